@@ -1,0 +1,537 @@
+/* meanfield.c -- the mean-field Markov chain on n-gon counts (paper Sec. 3, MODEL.md 2).
+ *
+ * State: L3 kept apart; every side count n >= 4 present has a slot holding (n, L_n), and a
+ * Fenwick tree over slots holds the weights n*L_n, so a draw from Q~ costs O(log slots) and
+ * a draw from Q is "3 with weight 3*L3, else the tree". Slots are recycled when L_n drops
+ * to zero, so memory follows the number of distinct side counts present, not N or 6N.
+ * The face-merge pair is drawn from its exact conditional law given (s1,s2) != (3,3), so a
+ * step costs the same when almost every cell is a 3-gon. */
+#include "meanfield.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rng.h"
+
+#define MF_DENSE 256     /* side counts below this are indexed directly, above by hash */
+#define MF_SLOTS0 64     /* initial slot capacity (power of two) */
+#define MF_NO_SLOT UINT32_MAX
+
+struct meanfield {
+    model base;
+    rng *r;
+    uint64_t N;     /* initial cells */
+    uint64_t m;     /* ruptures done */
+    uint64_t cells; /* sum L_n */
+    uint64_t c4;    /* sum_{n>=4} L_n */
+    uint64_t L3;
+    uint64_t sides; /* sum n L_n */
+    uint64_t wt;    /* sum_{n>=4} n L_n (the tree's total) */
+    /* slots */
+    uint32_t cap, used; /* capacity (power of two), high-water mark */
+    uint64_t *side;     /* slot -> n (0 when free) */
+    uint64_t *count;    /* slot -> L_n */
+    uint64_t *fen;      /* Fenwick tree, 1-based, cap entries */
+    uint32_t *freel;    /* free slots below used */
+    uint32_t nfree;
+    uint32_t nlive; /* slots with L_n > 0 */
+    /* index side -> slot */
+    uint32_t dense[MF_DENSE];
+    uint64_t *hkey; /* open addressing, key 0 = empty */
+    uint32_t *hval;
+    uint32_t hcap, hn;
+    uint64_t max_side; /* cached max{n: L_n > 0}; valid when max_ok */
+    bool max_ok;
+    bool absorbed;
+};
+
+static const char *const mf_presets[] = {"hex", "custom", NULL};
+
+static const model_option_spec mf_options[] = {
+    {"histogram", MODEL_OPT_HISTOGRAM, 3, (double)MF_SIDES_MAX, NULL, NULL,
+     "preset custom: initial counts, side number -> integer count"},
+};
+
+/* ---- slot index ---- */
+
+static uint64_t hash64(uint64_t x)
+{
+    x ^= x >> 33;
+    x *= 0xff51afd7ed558ccdULL;
+    x ^= x >> 33;
+    return x;
+}
+
+static uint32_t index_get(const meanfield *s, uint64_t n)
+{
+    if (n < MF_DENSE) return s->dense[n];
+    if (!s->hcap) return MF_NO_SLOT;
+    for (uint32_t i = (uint32_t)hash64(n) & (s->hcap - 1);; i = (i + 1) & (s->hcap - 1)) {
+        if (s->hkey[i] == n) return s->hval[i];
+        if (s->hkey[i] == 0) return MF_NO_SLOT;
+    }
+}
+
+static int hash_grow(meanfield *s)
+{
+    uint32_t ncap = s->hcap ? 2 * s->hcap : 64;
+    uint64_t *k = calloc(ncap, sizeof *k);
+    uint32_t *v = malloc(ncap * sizeof *v);
+    if (!k || !v) {
+        free(k);
+        free(v);
+        return MODEL_ENOMEM;
+    }
+    for (uint32_t j = 0; j < s->hcap; j++) {
+        if (!s->hkey[j]) continue;
+        uint32_t i = (uint32_t)hash64(s->hkey[j]) & (ncap - 1);
+        while (k[i]) i = (i + 1) & (ncap - 1);
+        k[i] = s->hkey[j];
+        v[i] = s->hval[j];
+    }
+    free(s->hkey);
+    free(s->hval);
+    s->hkey = k;
+    s->hval = v;
+    s->hcap = ncap;
+    return MODEL_OK;
+}
+
+static int index_put(meanfield *s, uint64_t n, uint32_t slot)
+{
+    if (n < MF_DENSE) {
+        s->dense[n] = slot;
+        return MODEL_OK;
+    }
+    if (2 * (s->hn + 1) > s->hcap && hash_grow(s)) return MODEL_ENOMEM; /* load <= 1/2 */
+    uint32_t i = (uint32_t)hash64(n) & (s->hcap - 1);
+    while (s->hkey[i]) i = (i + 1) & (s->hcap - 1);
+    s->hkey[i] = n;
+    s->hval[i] = slot;
+    s->hn++;
+    return MODEL_OK;
+}
+
+static void index_del(meanfield *s, uint64_t n)
+{
+    if (n < MF_DENSE) {
+        s->dense[n] = MF_NO_SLOT;
+        return;
+    }
+    uint32_t mask = s->hcap - 1, i = (uint32_t)hash64(n) & mask;
+    while (s->hkey[i] != n) i = (i + 1) & mask;
+    /* backward-shift deletion keeps probe chains intact without tombstones */
+    for (uint32_t j = (i + 1) & mask; s->hkey[j]; j = (j + 1) & mask) {
+        uint32_t home = (uint32_t)hash64(s->hkey[j]) & mask;
+        if (((j - home) & mask) >= ((j - i) & mask)) {
+            s->hkey[i] = s->hkey[j];
+            s->hval[i] = s->hval[j];
+            i = j;
+        }
+    }
+    s->hkey[i] = 0;
+    s->hn--;
+}
+
+/* ---- Fenwick tree over slot weights ---- */
+
+static void fen_add(meanfield *s, uint32_t slot, int64_t dw)
+{
+    for (uint32_t i = slot + 1; i <= s->cap; i += i & (0u - i)) s->fen[i - 1] += (uint64_t)dw;
+}
+
+/* The slot whose cumulative weight interval contains u, for u < s->wt. */
+static uint32_t fen_find(const meanfield *s, uint64_t u)
+{
+    uint32_t pos = 0;
+    for (uint32_t step = s->cap; step; step >>= 1) {
+        if (pos + step <= s->cap && s->fen[pos + step - 1] <= u) {
+            pos += step;
+            u -= s->fen[pos - 1];
+        }
+    }
+    assert(pos < s->used && s->count[pos] > 0);
+    return pos;
+}
+
+static void fen_rebuild(meanfield *s)
+{
+    memset(s->fen, 0, s->cap * sizeof *s->fen);
+    for (uint32_t i = 0; i < s->used; i++) s->fen[i] = s->side[i] * s->count[i];
+    for (uint32_t i = 1; i <= s->cap; i++) {
+        uint32_t j = i + (i & (0u - i));
+        if (j <= s->cap) s->fen[j - 1] += s->fen[i - 1];
+    }
+}
+
+static int slots_grow(meanfield *s)
+{
+    if (s->cap >= (1u << 30)) return MODEL_ENOMEM;
+    uint32_t ncap = s->cap ? 2 * s->cap : MF_SLOTS0;
+    uint64_t *side = realloc(s->side, ncap * sizeof *side);
+    if (side) s->side = side;
+    uint64_t *count = realloc(s->count, ncap * sizeof *count);
+    if (count) s->count = count;
+    uint64_t *fen = realloc(s->fen, ncap * sizeof *fen);
+    if (fen) s->fen = fen;
+    uint32_t *freel = realloc(s->freel, ncap * sizeof *freel);
+    if (freel) s->freel = freel;
+    if (!side || !count || !fen || !freel) return MODEL_ENOMEM; /* old arrays still valid */
+    s->cap = ncap;
+    fen_rebuild(s);
+    return MODEL_OK;
+}
+
+/* ---- counts ---- */
+
+/* Add k cells of n sides. Fails only on allocation (state unchanged). */
+static int mf_add(meanfield *s, uint64_t n, uint64_t k)
+{
+    assert(n >= 3);
+    if (n == 3) {
+        s->L3 += k;
+    } else {
+        uint32_t slot = index_get(s, n);
+        if (slot == MF_NO_SLOT) {
+            if (s->nfree) {
+                slot = s->freel[--s->nfree];
+            } else {
+                if (s->used == s->cap && slots_grow(s)) return MODEL_ENOMEM;
+                slot = s->used++;
+            }
+            if (index_put(s, n, slot)) {
+                if (slot == s->used - 1) s->used--;
+                else s->freel[s->nfree++] = slot;
+                return MODEL_ENOMEM;
+            }
+            s->side[slot] = n;
+            s->count[slot] = 0;
+            s->nlive++;
+        }
+        s->count[slot] += k;
+        fen_add(s, slot, (int64_t)(n * k));
+        s->wt += n * k;
+        s->c4 += k;
+    }
+    s->cells += k;
+    s->sides += n * k;
+    if (s->max_ok && n > s->max_side) s->max_side = n;
+    return MODEL_OK;
+}
+
+/* Remove one cell in tree slot `slot`; returns its side count. Can't fail. */
+static uint64_t mf_remove_slot(meanfield *s, uint32_t slot)
+{
+    uint64_t n = s->side[slot];
+    assert(s->count[slot] > 0);
+    s->count[slot]--;
+    fen_add(s, slot, -(int64_t)n);
+    s->wt -= n;
+    s->c4--;
+    s->cells--;
+    s->sides -= n;
+    if (s->count[slot] == 0) { /* recycle the slot: memory follows distinct sides */
+        index_del(s, n);
+        s->side[slot] = 0;
+        s->freel[s->nfree++] = slot;
+        s->nlive--;
+        if (n == s->max_side) s->max_ok = false;
+    }
+    return n;
+}
+
+static void mf_remove3(meanfield *s)
+{
+    assert(s->L3 > 0);
+    s->L3--;
+    s->cells--;
+    s->sides -= 3;
+    if (s->L3 == 0 && s->max_side == 3) s->max_ok = false;
+}
+
+/* Draw a slot from Q~ (n >= 4, weight n L_n). Requires wt > 0. */
+static uint32_t draw_tree(meanfield *s) { return fen_find(s, rng_below(s->r, s->wt)); }
+
+static bool mf_is_absorbing(const meanfield *s) { return s->c4 < 3 || s->cells < 4; }
+
+/* Draw s2 from Q on the current pool (3 with weight 3 L3, else the tree) and remove it. */
+static uint64_t draw_remove_q(meanfield *s)
+{
+    uint64_t u = rng_below(s->r, 3 * s->L3 + s->wt);
+    if (u < 3 * s->L3) {
+        mf_remove3(s);
+        return 3;
+    }
+    return mf_remove_slot(s, fen_find(s, u - 3 * s->L3));
+}
+
+/* One rupture (MODEL.md 2); the reactants go to trace[0..3] = (nu1, nu2, s1, s2) if trace is
+ * not NULL. literal selects the paper's rejection loop for (3,3) instead of the exact
+ * conditional draw (same law; kept as the tests' reference). Fails only on allocation,
+ * before any change is made. */
+static int mf_rupture(meanfield *s, uint64_t *trace, bool literal)
+{
+    /* products can need up to three new slots: make room first so no step half-applies */
+    if (s->used + 3 > s->cap && s->nfree < 3 && slots_grow(s)) return MODEL_ENOMEM;
+    while (2 * (s->hn + 3) > s->hcap)
+        if (hash_grow(s)) return MODEL_ENOMEM;
+
+    uint64_t nu1 = mf_remove_slot(s, draw_tree(s)); /* steps 1-2: edge-merge cells from Q~ */
+    uint64_t nu2 = mf_remove_slot(s, draw_tree(s));
+    uint64_t s1, s2;
+    if (literal) {
+        for (;;) { /* steps 3-4 as written: on (3,3) put s1 back and redraw both */
+            s1 = draw_remove_q(s);
+            uint64_t u = rng_below(s->r, 3 * s->L3 + s->wt);
+            bool three = u < 3 * s->L3;
+            if (s1 == 3 && three) {
+                int rc = mf_add(s, 3, 1); /* 3-gons need no slot: cannot fail */
+                assert(rc == MODEL_OK);
+                (void)rc;
+                continue;
+            }
+            if (three) {
+                mf_remove3(s);
+                s2 = 3;
+            } else {
+                s2 = mf_remove_slot(s, fen_find(s, u - 3 * s->L3));
+            }
+            break;
+        }
+    } else {
+        /* (s1, s2) from Q then Q, conditioned on (s1, s2) != (3,3):
+         * P(s1 = 3, ok) ~ 3 L3 (W - 3 - 3 (L3 - 1)),  P(s1 = i >= 4, ok) ~ i L_i (W - 3). */
+        uint64_t W = 3 * s->L3 + s->wt;
+        rng_u128 a = s->L3 ? (rng_u128)(3 * s->L3) * (W - 3 - 3 * (s->L3 - 1)) : 0;
+        rng_u128 b = (rng_u128)s->wt * (W - 3);
+        if (rng_below128(s->r, a + b) < a) {
+            s1 = 3;
+            mf_remove3(s);
+            s2 = mf_remove_slot(s, draw_tree(s)); /* s2 != 3 given s1 = 3 */
+        } else {
+            s1 = mf_remove_slot(s, draw_tree(s));
+            s2 = draw_remove_q(s);
+        }
+    }
+    /* step 5: room was reserved above, so these cannot fail */
+    int rc = mf_add(s, s1 + s2 - 4, 1);
+    rc |= mf_add(s, nu1 - 1, 1);
+    rc |= mf_add(s, nu2 - 1, 1);
+    assert(rc == MODEL_OK);
+    (void)rc;
+    s->m++;
+    if (trace) {
+        trace[0] = nu1;
+        trace[1] = nu2;
+        trace[2] = s1;
+        trace[3] = s2;
+    }
+    return MODEL_OK;
+}
+
+int mf_rupture_traced(model *m, uint64_t trace[4], bool literal)
+{
+    meanfield *s = (meanfield *)m;
+    if (mf_is_absorbing(s)) return MODEL_EINVAL;
+    return mf_rupture(s, trace, literal);
+}
+
+/* ---- model methods ---- */
+
+size_t mf_mem_estimate(const model_params *p)
+{
+    (void)p; /* independent of N: the slot store starts small and follows distinct sides */
+    return sizeof(meanfield) + MF_SLOTS0 * (3 * sizeof(uint64_t) + sizeof(uint32_t)) + 64 * 12;
+}
+
+static int mf_create(const model_params *p, model **out, model_error *err)
+{
+    const char *preset = p->preset;
+    const model_option_value *hist = model_params_get(p, "histogram");
+    if (strcmp(preset, "custom") == 0 && !hist)
+        return model_error_set(err, MODEL_EINVAL, "preset 'custom' needs a 'histogram'");
+    if (strcmp(preset, "custom") != 0 && hist)
+        return model_error_set(err, MODEL_EINVAL, "'histogram' is only for preset 'custom'");
+    if (p->seed > RNG_SEED_MAX)
+        return model_error_set(err, MODEL_EINVAL, "seed must be in [0, %llu]", RNG_SEED_MAX);
+
+    uint64_t N = p->cells;
+    if (hist) {
+        uint64_t total = 0, sides = 0;
+        for (size_t i = 0; i < hist->u.h.n; i++) {
+            double c = hist->u.h.v[i].count;
+            if (c != floor(c) || c > (double)MF_CELLS_MAX)
+                return model_error_set(err, MODEL_EINVAL, "histogram counts must be integers <= %llu",
+                                       (unsigned long long)MF_CELLS_MAX);
+            total += (uint64_t)c;
+            sides += (uint64_t)c * (uint64_t)hist->u.h.v[i].sides;
+            if (total > MF_CELLS_MAX || sides > MF_SIDES_MAX)
+                return model_error_set(err, MODEL_ELIMIT, "histogram exceeds %llu cells or %llu sides",
+                                       (unsigned long long)MF_CELLS_MAX,
+                                       (unsigned long long)MF_SIDES_MAX);
+        }
+        if (N && N != total)
+            return model_error_set(err, MODEL_EINVAL, "cells = %llu but the histogram holds %llu",
+                                   (unsigned long long)N, (unsigned long long)total);
+        N = total;
+    }
+    if (N < 1 || N > MF_CELLS_MAX)
+        return model_error_set(err, MODEL_EINVAL, "cells must be in [1, %llu]",
+                               (unsigned long long)MF_CELLS_MAX);
+
+    meanfield *s = calloc(1, sizeof *s);
+    if (!s) return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    s->base.cls = &meanfield_class;
+    for (int i = 0; i < MF_DENSE; i++) s->dense[i] = MF_NO_SLOT;
+    s->max_ok = true;
+    s->N = N;
+    s->r = rng_alloc(p->seed);
+    int rc = s->r ? slots_grow(s) : MODEL_ENOMEM;
+    if (!rc && hist) {
+        for (size_t i = 0; i < hist->u.h.n && !rc; i++)
+            if (hist->u.h.v[i].count > 0)
+                rc = mf_add(s, (uint64_t)hist->u.h.v[i].sides, (uint64_t)hist->u.h.v[i].count);
+    } else if (!rc) {
+        rc = mf_add(s, 6, N); /* hex: the ordered start, all 6-gons */
+    }
+    if (rc) {
+        mf_free(&s->base);
+        return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    }
+    s->absorbed = mf_is_absorbing(s);
+    *out = &s->base;
+    return MODEL_OK;
+}
+
+void mf_free(model *m)
+{
+    meanfield *s = (meanfield *)m;
+    if (!s) return;
+    rng_free(s->r);
+    free(s->side);
+    free(s->count);
+    free(s->fen);
+    free(s->freel);
+    free(s->hkey);
+    free(s->hval);
+    free(s);
+}
+
+int mf_step(model *m, const model_step_req *req, model_step_result *res, model_error *err)
+{
+    meanfield *s = (meanfield *)m;
+    uint64_t k = req->ruptures;
+    res->stop = MODEL_STOP_DONE;
+    if (req->until_time >= 0) {
+        uint64_t kt = model_ruptures_until(s->N, s->m, req->until_time);
+        if (kt <= k) {
+            k = kt;
+            res->stop = MODEL_STOP_TIME;
+        }
+    }
+    for (uint64_t i = 0; i < k; i++) {
+        if (mf_is_absorbing(s)) {
+            s->absorbed = true;
+            res->stop = MODEL_STOP_ABSORBED;
+            return MODEL_OK;
+        }
+        if (mf_rupture(s, NULL, false)) return model_error_set(err, MODEL_ENOMEM, "out of memory after %llu ruptures",
+                                                  (unsigned long long)res->performed);
+        res->performed++;
+    }
+    s->absorbed = mf_is_absorbing(s);
+    if (s->absorbed && res->stop == MODEL_STOP_DONE && res->performed < req->ruptures)
+        res->stop = MODEL_STOP_ABSORBED;
+    return MODEL_OK;
+}
+
+uint64_t mf_max_sides(const model *m)
+{
+    meanfield *s = (meanfield *)m; /* the cache is refreshed lazily: O(slots) once per miss */
+    if (!s->max_ok) {
+        uint64_t mx = s->L3 ? 3 : 0;
+        for (uint32_t i = 0; i < s->used; i++)
+            if (s->count[i] && s->side[i] > mx) mx = s->side[i];
+        s->max_side = mx;
+        s->max_ok = true;
+    }
+    return s->max_side;
+}
+
+static void mf_summary(const model *m, model_summary *o)
+{
+    const meanfield *s = (const meanfield *)m;
+    o->initial_cells = s->N;
+    o->cells = (double)s->cells;
+    o->ruptures = s->m;
+    o->time = (double)s->m / (double)s->N;
+    o->absorbed = mf_is_absorbing(s);
+    o->total_sides = (double)s->sides;
+    o->max_sides = (double)mf_max_sides(m);
+    o->gel_fraction = s->sides ? o->max_sides / (double)s->sides : 0;
+    o->integral = true;
+}
+
+static int cmp_entry(const void *a, const void *b)
+{
+    const model_hist_entry *x = a, *y = b;
+    return (x->sides > y->sides) - (x->sides < y->sides);
+}
+
+static int mf_histogram(const model *m, model_hist *h, model_error *err)
+{
+    const meanfield *s = (const meanfield *)m;
+    int rc = s->L3 ? model_hist_push(h, 3, (double)s->L3) : MODEL_OK;
+    for (uint32_t i = 0; i < s->used && !rc; i++)
+        if (s->count[i]) rc = model_hist_push(h, (int64_t)s->side[i], (double)s->count[i]);
+    if (rc) return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    qsort(h->v, h->n, sizeof *h->v, cmp_entry);
+    return MODEL_OK;
+}
+
+uint64_t mf_count(const model *m, uint64_t n)
+{
+    const meanfield *s = (const meanfield *)m;
+    if (n == 3) return s->L3;
+    if (n < 3) return 0;
+    uint32_t slot = index_get(s, n);
+    return slot == MF_NO_SLOT ? 0 : s->count[slot];
+}
+
+static size_t mf_diagnostics(const model *m, model_field *out, size_t cap)
+{
+    const meanfield *s = (const meanfield *)m;
+    model_field f[] = {
+        {.name = "distinct_sides", .type = MODEL_FIELD_INT, .u.i = s->nlive + (s->L3 > 0)},
+        {.name = "cells_4plus", .type = MODEL_FIELD_INT, .u.i = (int64_t)s->c4},
+    };
+    size_t n = sizeof f / sizeof f[0];
+    for (size_t i = 0; i < n && i < cap; i++) out[i] = f[i];
+    return n;
+}
+
+size_t mf_mem_usage(const model *m)
+{
+    const meanfield *s = (const meanfield *)m;
+    return sizeof *s + rng_state_size(s->r) +
+           (size_t)s->cap * (3 * sizeof(uint64_t) + sizeof(uint32_t)) +
+           (size_t)s->hcap * (sizeof(uint64_t) + sizeof(uint32_t));
+}
+
+const model_class meanfield_class = {
+    .name = "meanfield",
+    .presets = mf_presets,
+    .options = mf_options,
+    .noptions = sizeof mf_options / sizeof mf_options[0],
+    .mem_estimate = mf_mem_estimate,
+    .create = mf_create,
+    .free = mf_free,
+    .step = mf_step,
+    .summary = mf_summary,
+    .histogram = mf_histogram,
+    .diagnostics = mf_diagnostics,
+    .mem_usage = mf_mem_usage,
+    .svg = NULL,
+};

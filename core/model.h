@@ -1,0 +1,217 @@
+/* model.h -- the one interface every foam model (meanfield, kinetic, network) implements.
+ *
+ * A model is a class (struct model_class: name, presets, option table, methods) and an
+ * instance (struct model, opaque to callers; each model's own struct starts with it).
+ * The server has no per-model code: it validates a create request against the class's
+ * option table (model_params_check), then calls the methods through the model_* wrappers.
+ *
+ * Conventions shared by every method:
+ *  - integer status codes (MODEL_OK or a MODEL_E* code), details in a caller-owned
+ *    model_error; the core never prints, exits or aborts on bad input;
+ *  - no hidden shared state: an instance owns its RNG and all its memory, so distinct
+ *    instances may be used from distinct threads without locks;
+ *  - randomness only from the seed (GSL rng), and stepping k1 then k2 ruptures gives
+ *    bit-for-bit the state stepping k1+k2 gives. */
+#ifndef FOAM_MODEL_H
+#define FOAM_MODEL_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+/* ---- status codes ---- */
+enum {
+    MODEL_OK = 0,
+    MODEL_EINVAL = 1,   /* an option or request value is invalid (client error) */
+    MODEL_ENOMEM = 2,   /* allocation failed; the instance (if any) is unchanged */
+    MODEL_ELIMIT = 3,   /* over a model limit (e.g. cells for this preset) */
+    MODEL_ENOTSUP = 4,  /* the model or instance lacks this feature (e.g. SVG) */
+    MODEL_ENUMERIC = 5, /* numerical failure; the instance keeps its last good state */
+};
+
+typedef struct model_error {
+    int code;
+    char msg[256];
+} model_error;
+
+/* Set err (which may be NULL) to code and a printf-style message; returns code. */
+int model_error_set(model_error *err, int code, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+/* ---- options: a class declares them, the server fills them from JSON ---- */
+typedef enum {
+    MODEL_OPT_INT,      /* integer in [min, max] */
+    MODEL_OPT_REAL,     /* finite real in [min, max] */
+    MODEL_OPT_BOOL,     /* true/false */
+    MODEL_OPT_STRING,   /* one of choices (NULL-terminated) */
+    MODEL_OPT_HISTOGRAM /* object side number -> nonnegative value */
+} model_opt_type;
+
+typedef struct model_option_spec {
+    const char *name;
+    model_opt_type type;
+    double min, max;            /* INT/REAL: inclusive bounds; HISTOGRAM: bounds on sides */
+    const char *const *choices; /* STRING: allowed values, NULL-terminated */
+    const char *def;            /* default, as text, for documentation */
+    const char *doc;            /* one line */
+} model_option_spec;
+
+typedef struct model_hist_entry {
+    int64_t sides;
+    double count;
+} model_hist_entry;
+
+typedef struct model_option_value {
+    const char *name;
+    model_opt_type type;
+    union {
+        int64_t i;
+        double r;
+        bool b;
+        const char *s;
+        struct {
+            const model_hist_entry *v; /* sorted by sides, sides distinct */
+            size_t n;
+        } h;
+    } u;
+} model_option_value;
+
+/* What a create request carries. Strings and arrays are borrowed for the call only. */
+typedef struct model_params {
+    const char *preset;
+    uint64_t cells; /* 0 = implied by the preset (custom histograms) */
+    uint64_t seed;
+    const model_option_value *opts;
+    size_t nopts;
+} model_params;
+
+/* ---- queries ---- */
+typedef struct model_summary {
+    uint64_t initial_cells; /* N: the time scale, t = ruptures / N */
+    double cells;           /* current number of cells (real for the kinetic model) */
+    uint64_t ruptures;      /* ruptures performed so far */
+    double time;            /* t */
+    bool absorbed;          /* no further step can change the state */
+    double total_sides;     /* sum of |f| over cells */
+    double max_sides;       /* largest side count present (kinetic: see its diagnostics) */
+    double gel_fraction;    /* model's gel measure, in [0, 1] */
+    bool integral;          /* counts are integers (stochastic models) */
+} model_summary;
+
+typedef struct model_hist {
+    model_hist_entry *v; /* ascending sides, nonzero counts only */
+    size_t n, cap;
+} model_hist;
+
+/* A named scalar a model reports beside the summary (solver status, defects, ...). */
+typedef enum { MODEL_FIELD_REAL, MODEL_FIELD_INT, MODEL_FIELD_BOOL, MODEL_FIELD_STR } model_field_type;
+typedef struct model_field {
+    const char *name;
+    model_field_type type;
+    union {
+        double r;
+        int64_t i;
+        bool b;
+        const char *s; /* points into the instance; valid until its next step/free */
+    } u;
+} model_field;
+
+/* Growable byte buffer (for pictures). */
+typedef struct model_buf {
+    char *data;
+    size_t len, cap;
+} model_buf;
+
+/* ---- stepping ---- */
+typedef enum {
+    MODEL_STOP_DONE = 0,  /* performed all requested ruptures */
+    MODEL_STOP_TIME,      /* reached until_time */
+    MODEL_STOP_ABSORBED,  /* absorbing state: no rupture possible */
+    MODEL_STOP_NUMERIC,   /* the model cannot continue (see its diagnostics) */
+} model_stop;
+
+typedef struct model_step_req {
+    uint64_t ruptures; /* at most this many ruptures (kinetic: t advances by ruptures/N) */
+    double until_time; /* stop once t reaches it; < 0 means no time target */
+} model_step_req;
+
+typedef struct model_step_result {
+    uint64_t performed; /* ruptures done by this call */
+    model_stop stop;
+} model_step_result;
+
+/* ---- the class ---- */
+typedef struct model model;
+struct model {
+    const struct model_class *cls;
+};
+
+typedef struct model_class {
+    const char *name;
+    const char *const *presets; /* NULL-terminated */
+    const model_option_spec *options;
+    size_t noptions;
+    /* Upper bound of the bytes create would allocate; 0 if params are unusable. */
+    size_t (*mem_estimate)(const model_params *p);
+    /* Create an instance (params already checked by model_params_check). */
+    int (*create)(const model_params *p, model **out, model_error *err);
+    void (*free)(model *m);
+    /* Advance. On error the instance holds a consistent state (possibly advanced). */
+    int (*step)(model *m, const model_step_req *req, model_step_result *res, model_error *err);
+    void (*summary)(const model *m, model_summary *out);
+    int (*histogram)(const model *m, model_hist *out, model_error *err);
+    /* Fill up to cap extra fields; returns how many are available. May be NULL. */
+    size_t (*diagnostics)(const model *m, model_field *out, size_t cap);
+    size_t (*mem_usage)(const model *m);
+    /* SVG picture; NULL when the model has none. */
+    int (*svg)(const model *m, model_buf *out, model_error *err);
+} model_class;
+
+/* ---- registry and wrappers (model.c) ---- */
+
+/* The class named name, or NULL. This function can't fail. */
+const model_class *model_find(const char *name);
+/* The NULL-terminated list of every class. */
+const model_class *const *model_classes(void);
+/* True if preset is one of cls's presets. */
+bool model_has_preset(const model_class *cls, const char *preset);
+/* The spec of option name in cls, or NULL. */
+const model_option_spec *model_option_find(const model_class *cls, const char *name);
+
+/* Check p against cls: known preset, known option names (no duplicates), types and bounds.
+ * Returns MODEL_OK or MODEL_EINVAL with a message naming the offending field. */
+int model_params_check(const model_class *cls, const model_params *p, model_error *err);
+
+/* Look up an option value in p; NULL when absent (the caller applies its default). */
+const model_option_value *model_params_get(const model_params *p, const char *name);
+int64_t model_params_int(const model_params *p, const char *name, int64_t def);
+double model_params_real(const model_params *p, const char *name, double def);
+bool model_params_bool(const model_params *p, const char *name, bool def);
+const char *model_params_string(const model_params *p, const char *name, const char *def);
+
+/* Check, then create. On failure *out is NULL and err says why. */
+int model_create(const model_class *cls, const model_params *p, model **out, model_error *err);
+void model_free(model *m); /* NULL is a no-op */
+int model_step(model *m, const model_step_req *req, model_step_result *res, model_error *err);
+void model_get_summary(const model *m, model_summary *out);
+int model_get_histogram(const model *m, model_hist *out, model_error *err);
+size_t model_get_diagnostics(const model *m, model_field *out, size_t cap);
+size_t model_get_mem_usage(const model *m);
+int model_get_svg(const model *m, model_buf *out, model_error *err);
+
+/* For stochastic models: the number of ruptures still to do, from m done out of N initial
+ * cells, until t = m/N (computed as a double, as reported) first reaches until_time.
+ * Returns 0 if already there. This function can't fail. */
+uint64_t model_ruptures_until(uint64_t N, uint64_t m, double until_time);
+
+/* Histogram buffer helpers. push returns MODEL_ENOMEM on allocation failure. */
+void model_hist_clear(model_hist *h);
+int model_hist_push(model_hist *h, int64_t sides, double count);
+void model_hist_free(model_hist *h);
+
+/* Byte buffer helpers; append returns MODEL_ENOMEM on allocation failure. */
+int model_buf_append(model_buf *b, const char *s, size_t n);
+int model_buf_printf(model_buf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+void model_buf_free(model_buf *b);
+
+#endif

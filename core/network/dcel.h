@@ -1,0 +1,58 @@
+/* dcel.h -- the half-edge (DCEL) store of a combinatorial foam, and its validator.
+ *
+ * Layout (32-bit indices, structure of arrays):
+ *  - half-edges come in pairs: twin(h) = h ^ 1, so no twin array is stored; edge e owns
+ *    half-edges 2e and 2e+1. A rupture deletes five edges and creates two, so it reuses two
+ *    of the deleted pairs and the arrays never grow after generation;
+ *  - per half-edge: origin vertex, next and prev in its face loop, face (DCEL_OUTER for the
+ *    outside of the square);
+ *  - per face (cell): side count (the length of its loop; an isthmus counts twice) and one
+ *    half-edge of its loop;
+ *  - per vertex: wall flag (vertex lies on the square's boundary), one outgoing half-edge;
+ *  - coordinates (x, y per vertex) only when the session asked for pictures (geometry).
+ * Deleted elements are marked DCEL_NONE in origin (half-edges), sides = 0 (faces) and
+ * vhalf = DCEL_NONE (vertices). */
+#ifndef FOAM_DCEL_H
+#define FOAM_DCEL_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#define DCEL_NONE UINT32_MAX
+#define DCEL_OUTER (UINT32_MAX - 1) /* face id of the outside of the square */
+
+typedef enum { DCEL_SQUARE = 0, DCEL_TORUS = 1 } dcel_domain;
+
+typedef struct dcel {
+    dcel_domain domain;
+    uint32_t nv, nh, nf;        /* allocated vertices, half-edges (even), faces */
+    uint32_t live_v, live_e, live_f; /* current counts of vertices, edges, cells */
+    uint32_t *origin, *next, *prev, *face; /* per half-edge */
+    uint32_t *sides, *fhalf;               /* per face */
+    uint32_t *vhalf;                       /* per vertex: an outgoing half-edge */
+    uint8_t *vwall;                        /* per vertex: 1 if on the boundary */
+    double *x, *y;                         /* per vertex, NULL without geometry */
+    /* torus pictures only: per half-edge, the lattice shift (in periods, -1..1) of its
+     * destination relative to its origin; NULL otherwise */
+    int8_t *shift_x, *shift_y;
+} dcel;
+
+static inline uint32_t dcel_twin(uint32_t h) { return h ^ 1u; }
+static inline uint32_t dcel_dest(const dcel *d, uint32_t h) { return d->origin[h ^ 1u]; }
+
+/* Allocate a store for nv vertices, ne edges and nf faces, arrays uninitialised except
+ * sides/vwall (zeroed). geometry adds x/y; torus_shifts adds shift_x/shift_y.
+ * Returns NULL on allocation failure (nothing to free). Free with dcel_free. */
+dcel *dcel_alloc(uint32_t nv, uint32_t ne, uint32_t nf, bool geometry, bool torus_shifts);
+void dcel_free(dcel *d); /* NULL is a no-op */
+/* Bytes held by d. This function can't fail. */
+size_t dcel_bytes(const dcel *d);
+
+/* Check every invariant: twin/next/prev/face consistency, loops and side counts, vertex
+ * degrees (3, or 2 at the square's four corners), walls, simple graph (no loops, no multi-
+ * edges), every cell >= 3 sides, Euler relations for the domain, live counts. Returns 0 if
+ * valid, else -1 with a description in msg (msglen bytes). O(V + E). */
+int dcel_validate(const dcel *d, char *msg, size_t msglen);
+
+#endif

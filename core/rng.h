@@ -1,0 +1,35 @@
+/* rng.h -- a session's random stream: GSL mt19937 seeded from the session seed alone,
+ * with exact (unbiased) uniform integer draws and a serialisable state. */
+#ifndef FOAM_RNG_H
+#define FOAM_RNG_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct rng rng;
+
+__extension__ typedef unsigned __int128 rng_u128;
+
+#define RNG_SEED_MAX 4294967294ULL /* seeds are 0..RNG_SEED_MAX; all give distinct streams */
+
+/* New stream for seed (must be <= RNG_SEED_MAX). Returns NULL on allocation failure or a
+ * seed out of range. Free with rng_free. */
+rng *rng_alloc(uint64_t seed);
+void rng_free(rng *r); /* NULL is a no-op */
+
+/* 32 uniform random bits. This function can't fail. */
+uint32_t rng_u32(rng *r);
+/* Uniform on [0, n) exactly, n >= 1 (n = 0 returns 0). This function can't fail. */
+uint64_t rng_below(rng *r, uint64_t n);
+/* Uniform on [0, n) exactly for 128-bit n >= 1. This function can't fail. */
+rng_u128 rng_below128(rng *r, rng_u128 n);
+/* Uniform real in [0, 1) with 53 random bits. This function can't fail. */
+double rng_uniform(rng *r);
+
+/* Serialisation: the state is a byte string of rng_state_size() bytes. rng_save copies it
+ * out; rng_load replaces the state of r with it (returns 0, or -1 if len is wrong). */
+size_t rng_state_size(const rng *r);
+void rng_save(const rng *r, void *buf);
+int rng_load(rng *r, const void *buf, size_t len);
+
+#endif

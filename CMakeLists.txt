@@ -38,8 +38,10 @@ target_link_libraries(foamcore PUBLIC PkgConfig::GSL m)
 
 # server: the daemon.
 file(GLOB FOAM_SERVER_SRC CONFIGURE_DEPENDS server/*.c)
-add_executable(foamd ${FOAM_SERVER_SRC})
-target_link_libraries(foamd PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON Threads::Threads)
+if(FOAM_SERVER_SRC)
+  add_executable(foamd ${FOAM_SERVER_SRC})
+  target_link_libraries(foamd PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON Threads::Threads)
+endif()
 
 # client: the CLI.
 file(GLOB FOAM_CLIENT_SRC CONFIGURE_DEPENDS client/*.c)

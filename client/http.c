@@ -1,0 +1,287 @@
+/* http.c -- foamctl's HTTP transport over libcurl (multi interface, so waits can be ticked). */
+#include "http.h"
+
+#include <ctype.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <curl/curl.h>
+
+int http_global_init(void)
+{
+    return curl_global_init(CURL_GLOBAL_DEFAULT) == CURLE_OK ? 0 : -1;
+}
+
+void http_global_cleanup(void)
+{
+    curl_global_cleanup();
+}
+
+static char *http_strdup(const char *s)
+{
+    size_t n = strlen(s) + 1;
+    char *d = malloc(n);
+    if (d) memcpy(d, s, n);
+    return d;
+}
+
+int http_client_init(http_client *c, const char *base, const char *token)
+{
+    memset(c, 0, sizeof *c);
+    if (!base || !*base) {
+        snprintf(c->error, sizeof c->error, "the server URL is empty");
+        return HTTP_EURL;
+    }
+    if (strncmp(base, "http://", 7) != 0 && strncmp(base, "https://", 8) != 0) {
+        snprintf(c->error, sizeof c->error,
+                 "invalid server URL '%.180s' (expected http://HOST:PORT)", base);
+        return HTTP_EURL;
+    }
+    const char *host = strstr(base, "://") + 3;
+    if (!*host || *host == '/' || *host == ':') {
+        snprintf(c->error, sizeof c->error, "invalid server URL '%.180s' (no host)", base);
+        return HTTP_EURL;
+    }
+    for (const char *p = base; *p; p++) {
+        if (isspace((unsigned char)*p) || !isprint((unsigned char)*p)) {
+            snprintf(c->error, sizeof c->error, "invalid server URL (it contains spaces)");
+            return HTTP_EURL;
+        }
+    }
+    c->base = http_strdup(base);
+    if (!c->base) return HTTP_ENOMEM;
+    size_t n = strlen(c->base);
+    while (n > 0 && c->base[n - 1] == '/')
+        c->base[--n] = '\0';
+    if (token && *token) {
+        if (strpbrk(token, "\r\n")) {
+            free(c->base);
+            c->base = NULL;
+            snprintf(c->error, sizeof c->error, "the token contains a line break");
+            return HTTP_EURL;
+        }
+        static const char prefix[] = "Authorization: Bearer ";
+        c->auth = malloc(sizeof prefix + strlen(token));
+        if (!c->auth) {
+            free(c->base);
+            c->base = NULL;
+            return HTTP_ENOMEM;
+        }
+        memcpy(c->auth, prefix, sizeof prefix - 1);
+        strcpy(c->auth + sizeof prefix - 1, token);
+    }
+    return HTTP_OK;
+}
+
+void http_client_free(http_client *c)
+{
+    free(c->base);
+    free(c->auth);
+    c->base = c->auth = NULL;
+}
+
+void http_response_free(http_response *r)
+{
+    free(r->body);
+    free(r->content_type);
+    memset(r, 0, sizeof *r);
+}
+
+int http_is_json(const http_response *r)
+{
+    if (!r->content_type) return 0;
+    return strncmp(r->content_type, "application/json", 16) == 0 ||
+           strncmp(r->content_type, "application/problem+json", 24) == 0;
+}
+
+char *http_escape(const char *s)
+{
+    static const char hex[] = "0123456789ABCDEF";
+    size_t n = strlen(s);
+    char *out = malloc(3 * n + 1), *o = out;
+    if (!out) return NULL;
+    for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
+        if (isalnum(*p) || *p == '-' || *p == '_' || *p == '.' || *p == '~') {
+            *o++ = (char)*p;
+        } else {
+            *o++ = '%';
+            *o++ = hex[*p >> 4];
+            *o++ = hex[*p & 15];
+        }
+    }
+    *o = '\0';
+    return out;
+}
+
+typedef struct http_sink {
+    char *data;
+    size_t len, cap;
+    int oom;
+} http_sink;
+
+static size_t http_write_cb(char *ptr, size_t size, size_t nmemb, void *userdata)
+{
+    http_sink *s = userdata;
+    size_t n = size * nmemb;
+    if (s->len + n + 1 > s->cap) {
+        size_t cap = s->cap ? s->cap : 4096;
+        while (cap < s->len + n + 1)
+            cap *= 2;
+        char *d = realloc(s->data, cap);
+        if (!d) {
+            s->oom = 1;
+            return 0; /* makes curl fail the transfer */
+        }
+        s->data = d;
+        s->cap = cap;
+    }
+    memcpy(s->data + s->len, ptr, n);
+    s->len += n;
+    s->data[s->len] = '\0';
+    return n;
+}
+
+/* A plain-language reason for a transport failure. */
+static const char *http_reason(CURLcode rc)
+{
+    switch (rc) {
+    case CURLE_COULDNT_CONNECT:
+        return "connection refused";
+    case CURLE_COULDNT_RESOLVE_HOST:
+        return "unknown host";
+    case CURLE_OPERATION_TIMEDOUT:
+        return "no answer in time";
+    case CURLE_GOT_NOTHING:
+        return "the server closed the connection without answering";
+    case CURLE_RECV_ERROR:
+    case CURLE_SEND_ERROR:
+        return "the connection was lost";
+    case CURLE_SSL_CONNECT_ERROR:
+    case CURLE_PEER_FAILED_VERIFICATION:
+        return "secure connection failed";
+    default:
+        return "the request failed";
+    }
+}
+
+/* Append line to *list; 0 on allocation failure (*list is kept). */
+static int http_header(struct curl_slist **list, const char *line)
+{
+    struct curl_slist *l = curl_slist_append(*list, line);
+    if (!l) return 0;
+    *list = l;
+    return 1;
+}
+
+int http_request(http_client *c, const char *method, const char *path, const char *json_body,
+                 long timeout_s, http_tick_fn tick, void *arg, http_response *out)
+{
+    memset(out, 0, sizeof *out);
+    c->error[0] = '\0';
+    size_t ulen = strlen(c->base) + strlen(path) + 1;
+    char *url = malloc(ulen);
+    if (!url) return HTTP_ENOMEM;
+    snprintf(url, ulen, "%s%s", c->base, path);
+
+    CURL *e = curl_easy_init();
+    CURLM *m = curl_multi_init();
+    struct curl_slist *hdr = NULL;
+    http_sink sink = {0};
+    int ret = HTTP_ENOMEM;
+    if (!e || !m) goto done;
+
+    if (!http_header(&hdr, "Accept: application/json, application/problem+json, */*") ||
+        (json_body && !http_header(&hdr, "Content-Type: application/json")) ||
+        (c->auth && !http_header(&hdr, c->auth)) ||
+        !http_header(&hdr, "Expect:")) /* no 100-continue round trip */
+        goto done;
+
+    curl_easy_setopt(e, CURLOPT_URL, url);
+    curl_easy_setopt(e, CURLOPT_HTTPHEADER, hdr);
+    curl_easy_setopt(e, CURLOPT_USERAGENT, "foamctl/" FOAM_VERSION);
+    curl_easy_setopt(e, CURLOPT_WRITEFUNCTION, http_write_cb);
+    curl_easy_setopt(e, CURLOPT_WRITEDATA, &sink);
+    curl_easy_setopt(e, CURLOPT_NOSIGNAL, 1L);
+    curl_easy_setopt(e, CURLOPT_CONNECTTIMEOUT, 10L);
+    curl_easy_setopt(e, CURLOPT_PROTOCOLS_STR, "http,https");
+    if (timeout_s > 0) curl_easy_setopt(e, CURLOPT_TIMEOUT, timeout_s);
+    if (strcmp(method, "GET") == 0) {
+        curl_easy_setopt(e, CURLOPT_HTTPGET, 1L);
+    } else if (strcmp(method, "POST") == 0) {
+        curl_easy_setopt(e, CURLOPT_POST, 1L);
+        curl_easy_setopt(e, CURLOPT_POSTFIELDS, json_body ? json_body : "");
+    } else {
+        curl_easy_setopt(e, CURLOPT_CUSTOMREQUEST, method);
+        if (json_body) curl_easy_setopt(e, CURLOPT_POSTFIELDS, json_body);
+    }
+
+    if (curl_multi_add_handle(m, e) != CURLM_OK) goto done;
+    int running = 1;
+    int aborted = 0;
+    while (running) {
+        if (curl_multi_perform(m, &running) != CURLM_OK) break;
+        if (!running) break;
+        curl_multi_poll(m, NULL, 0, 100, NULL);
+        if (tick && tick(arg)) {
+            aborted = 1;
+            break;
+        }
+    }
+    CURLcode rc = CURLE_OK;
+    int finished = 0;
+    CURLMsg *msg;
+    int left;
+    while ((msg = curl_multi_info_read(m, &left)))
+        if (msg->msg == CURLMSG_DONE && msg->easy_handle == e) {
+            rc = msg->data.result;
+            finished = 1;
+        }
+    curl_multi_remove_handle(m, e);
+
+    if (aborted) {
+        snprintf(c->error, sizeof c->error, "interrupted");
+        ret = HTTP_EABORTED;
+        goto done;
+    }
+    if (sink.oom) goto done;
+    if (!finished || rc != CURLE_OK) {
+        if (rc == CURLE_URL_MALFORMAT || rc == CURLE_UNSUPPORTED_PROTOCOL) {
+            snprintf(c->error, sizeof c->error, "invalid server URL '%.180s'", c->base);
+            ret = HTTP_EURL;
+        } else {
+            snprintf(c->error, sizeof c->error, "cannot reach the foamd server at %.150s (%s)",
+                     c->base, finished ? http_reason(rc) : "the request failed");
+            ret = HTTP_EUNREACH;
+        }
+        goto done;
+    }
+    curl_easy_getinfo(e, CURLINFO_RESPONSE_CODE, &out->status);
+    char *ct = NULL;
+    curl_easy_getinfo(e, CURLINFO_CONTENT_TYPE, &ct);
+    if (ct) {
+        out->content_type = http_strdup(ct);
+        if (!out->content_type) goto done;
+    }
+    if (!sink.data) {
+        sink.data = calloc(1, 1);
+        if (!sink.data) goto done;
+    }
+    out->body = sink.data;
+    out->len = sink.len;
+    sink.data = NULL;
+    ret = HTTP_OK;
+
+done:
+    if (ret != HTTP_OK) {
+        free(out->content_type);
+        memset(out, 0, sizeof *out);
+        if (ret == HTTP_ENOMEM) snprintf(c->error, sizeof c->error, "out of memory");
+    }
+    free(sink.data);
+    curl_slist_free_all(hdr);
+    if (m) curl_multi_cleanup(m);
+    if (e) curl_easy_cleanup(e);
+    free(url);
+    return ret;
+}

@@ -15,8 +15,8 @@
 
 #include "rng.h"
 
-#define MF_DENSE 256     /* side counts below this are indexed directly, above by hash */
-#define MF_SLOTS0 64     /* initial slot capacity (power of two) */
+#define MF_DENSE 256 /* side counts below this are indexed directly, above by hash */
+#define MF_SLOTS0 64 /* initial slot capacity (power of two) */
 #define MF_NO_SLOT UINT32_MAX
 
 struct meanfield {
@@ -87,7 +87,8 @@ static int hash_grow(meanfield *s)
     for (uint32_t j = 0; j < s->hcap; j++) {
         if (!s->hkey[j]) continue;
         uint32_t i = (uint32_t)hash64(s->hkey[j]) & (ncap - 1);
-        while (k[i]) i = (i + 1) & (ncap - 1);
+        while (k[i])
+            i = (i + 1) & (ncap - 1);
         k[i] = s->hkey[j];
         v[i] = s->hval[j];
     }
@@ -107,7 +108,8 @@ static int index_put(meanfield *s, uint64_t n, uint32_t slot)
     }
     if (2 * (s->hn + 1) > s->hcap && hash_grow(s)) return MODEL_ENOMEM; /* load <= 1/2 */
     uint32_t i = (uint32_t)hash64(n) & (s->hcap - 1);
-    while (s->hkey[i]) i = (i + 1) & (s->hcap - 1);
+    while (s->hkey[i])
+        i = (i + 1) & (s->hcap - 1);
     s->hkey[i] = n;
     s->hval[i] = slot;
     s->hn++;
@@ -121,7 +123,8 @@ static void index_del(meanfield *s, uint64_t n)
         return;
     }
     uint32_t mask = s->hcap - 1, i = (uint32_t)hash64(n) & mask;
-    while (s->hkey[i] != n) i = (i + 1) & mask;
+    while (s->hkey[i] != n)
+        i = (i + 1) & mask;
     /* backward-shift deletion keeps probe chains intact without tombstones */
     for (uint32_t j = (i + 1) & mask; s->hkey[j]; j = (j + 1) & mask) {
         uint32_t home = (uint32_t)hash64(s->hkey[j]) & mask;
@@ -139,7 +142,8 @@ static void index_del(meanfield *s, uint64_t n)
 
 static void fen_add(meanfield *s, uint32_t slot, int64_t dw)
 {
-    for (uint32_t i = slot + 1; i <= s->cap; i += i & (0u - i)) s->fen[i - 1] += (uint64_t)dw;
+    for (uint32_t i = slot + 1; i <= s->cap; i += i & (0u - i))
+        s->fen[i - 1] += (uint64_t)dw;
 }
 
 /* The slot whose cumulative weight interval contains u, for u < s->wt. */
@@ -159,7 +163,8 @@ static uint32_t fen_find(const meanfield *s, uint64_t u)
 static void fen_rebuild(meanfield *s)
 {
     memset(s->fen, 0, s->cap * sizeof *s->fen);
-    for (uint32_t i = 0; i < s->used; i++) s->fen[i] = s->side[i] * s->count[i];
+    for (uint32_t i = 0; i < s->used; i++)
+        s->fen[i] = s->side[i] * s->count[i];
     for (uint32_t i = 1; i <= s->cap; i++) {
         uint32_t j = i + (i & (0u - i));
         if (j <= s->cap) s->fen[j - 1] += s->fen[i - 1];
@@ -202,8 +207,10 @@ static int mf_add(meanfield *s, uint64_t n, uint64_t k)
                 slot = s->used++;
             }
             if (index_put(s, n, slot)) {
-                if (slot == s->used - 1) s->used--;
-                else s->freel[s->nfree++] = slot;
+                if (slot == s->used - 1)
+                    s->used--;
+                else
+                    s->freel[s->nfree++] = slot;
                 return MODEL_ENOMEM;
             }
             s->side[slot] = n;
@@ -252,9 +259,15 @@ static void mf_remove3(meanfield *s)
 }
 
 /* Draw a slot from Q~ (n >= 4, weight n L_n). Requires wt > 0. */
-static uint32_t draw_tree(meanfield *s) { return fen_find(s, rng_below(s->r, s->wt)); }
+static uint32_t draw_tree(meanfield *s)
+{
+    return fen_find(s, rng_below(s->r, s->wt));
+}
 
-static bool mf_is_absorbing(const meanfield *s) { return s->c4 < 3 || s->cells < 4; }
+static bool mf_is_absorbing(const meanfield *s)
+{
+    return s->c4 < 3 || s->cells < 4;
+}
 
 /* Draw s2 from Q on the current pool (3 with weight 3 L3, else the tree) and remove it. */
 static uint64_t draw_remove_q(meanfield *s)
@@ -363,14 +376,15 @@ static int mf_create(const model_params *p, model **out, model_error *err)
         for (size_t i = 0; i < hist->u.h.n; i++) {
             double c = hist->u.h.v[i].count;
             if (c != floor(c) || c > (double)MF_CELLS_MAX)
-                return model_error_set(err, MODEL_EINVAL, "histogram counts must be integers <= %llu",
+                return model_error_set(err, MODEL_EINVAL,
+                                       "histogram counts must be integers <= %llu",
                                        (unsigned long long)MF_CELLS_MAX);
             total += (uint64_t)c;
             sides += (uint64_t)c * (uint64_t)hist->u.h.v[i].sides;
             if (total > MF_CELLS_MAX || sides > MF_SIDES_MAX)
-                return model_error_set(err, MODEL_ELIMIT, "histogram exceeds %llu cells or %llu sides",
-                                       (unsigned long long)MF_CELLS_MAX,
-                                       (unsigned long long)MF_SIDES_MAX);
+                return model_error_set(
+                    err, MODEL_ELIMIT, "histogram exceeds %llu cells or %llu sides",
+                    (unsigned long long)MF_CELLS_MAX, (unsigned long long)MF_SIDES_MAX);
         }
         if (N && N != total)
             return model_error_set(err, MODEL_EINVAL, "cells = %llu but the histogram holds %llu",
@@ -384,7 +398,8 @@ static int mf_create(const model_params *p, model **out, model_error *err)
     meanfield *s = calloc(1, sizeof *s);
     if (!s) return model_error_set(err, MODEL_ENOMEM, "out of memory");
     s->base.cls = &meanfield_class;
-    for (int i = 0; i < MF_DENSE; i++) s->dense[i] = MF_NO_SLOT;
+    for (int i = 0; i < MF_DENSE; i++)
+        s->dense[i] = MF_NO_SLOT;
     s->max_ok = true;
     s->N = N;
     s->r = rng_alloc(p->seed);
@@ -437,8 +452,9 @@ int mf_step(model *m, const model_step_req *req, model_step_result *res, model_e
             res->stop = MODEL_STOP_ABSORBED;
             return MODEL_OK;
         }
-        if (mf_rupture(s, NULL, false)) return model_error_set(err, MODEL_ENOMEM, "out of memory after %llu ruptures",
-                                                  (unsigned long long)res->performed);
+        if (mf_rupture(s, NULL, false))
+            return model_error_set(err, MODEL_ENOMEM, "out of memory after %llu ruptures",
+                                   (unsigned long long)res->performed);
         res->performed++;
     }
     s->absorbed = mf_is_absorbing(s);
@@ -508,7 +524,8 @@ static size_t mf_diagnostics(const model *m, model_field *out, size_t cap)
         {.name = "cells_4plus", .type = MODEL_FIELD_INT, .u.i = (int64_t)s->c4},
     };
     size_t n = sizeof f / sizeof f[0];
-    for (size_t i = 0; i < n && i < cap; i++) out[i] = f[i];
+    for (size_t i = 0; i < n && i < cap; i++)
+        out[i] = f[i];
     return n;
 }
 

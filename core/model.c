@@ -26,7 +26,10 @@ int model_error_set(model_error *err, int code, const char *fmt, ...)
     return code;
 }
 
-const model_class *const *model_classes(void) { return registry; }
+const model_class *const *model_classes(void)
+{
+    return registry;
+}
 
 const model_class *model_find(const char *name)
 {
@@ -54,11 +57,16 @@ const model_option_spec *model_option_find(const model_class *cls, const char *n
 static const char *type_name(model_opt_type t)
 {
     switch (t) {
-    case MODEL_OPT_INT: return "an integer";
-    case MODEL_OPT_REAL: return "a number";
-    case MODEL_OPT_BOOL: return "a boolean";
-    case MODEL_OPT_STRING: return "a string";
-    case MODEL_OPT_HISTOGRAM: return "an object of side counts";
+    case MODEL_OPT_INT:
+        return "an integer";
+    case MODEL_OPT_REAL:
+        return "a number";
+    case MODEL_OPT_BOOL:
+        return "a boolean";
+    case MODEL_OPT_STRING:
+        return "a string";
+    case MODEL_OPT_HISTOGRAM:
+        return "an object of side counts";
     }
     return "?";
 }
@@ -72,33 +80,40 @@ static int check_value(const model_option_spec *s, const model_option_value *v, 
     switch (s->type) {
     case MODEL_OPT_INT:
         if ((double)v->u.i < s->min || (double)v->u.i > s->max)
-            return model_error_set(err, MODEL_EINVAL, "option '%s' = %lld is outside [%.17g, %.17g]",
-                                   s->name, (long long)v->u.i, s->min, s->max);
+            return model_error_set(err, MODEL_EINVAL,
+                                   "option '%s' = %lld is outside [%.17g, %.17g]", s->name,
+                                   (long long)v->u.i, s->min, s->max);
         break;
     case MODEL_OPT_REAL:
         if (!isfinite(v->u.r) || v->u.r < s->min || v->u.r > s->max)
             return model_error_set(err, MODEL_EINVAL, "option '%s' = %g is outside [%.17g, %.17g]",
                                    s->name, v->u.r, s->min, s->max);
         break;
-    case MODEL_OPT_BOOL: break;
+    case MODEL_OPT_BOOL:
+        break;
     case MODEL_OPT_STRING: {
         bool ok = !s->choices;
         for (size_t i = 0; s->choices && s->choices[i]; i++)
             if (strcmp(s->choices[i], v->u.s) == 0) ok = true;
-        if (!ok) return model_error_set(err, MODEL_EINVAL, "option '%s': unknown value '%s'", s->name, v->u.s);
+        if (!ok)
+            return model_error_set(err, MODEL_EINVAL, "option '%s': unknown value '%s'", s->name,
+                                   v->u.s);
         break;
     }
     case MODEL_OPT_HISTOGRAM:
         for (size_t i = 0; i < v->u.h.n; i++) {
             const model_hist_entry *e = &v->u.h.v[i];
             if ((double)e->sides < s->min || (double)e->sides > s->max)
-                return model_error_set(err, MODEL_EINVAL, "option '%s': side number %lld is outside [%.17g, %.17g]",
+                return model_error_set(err, MODEL_EINVAL,
+                                       "option '%s': side number %lld is outside [%.17g, %.17g]",
                                        s->name, (long long)e->sides, s->min, s->max);
             if (!isfinite(e->count) || e->count < 0)
-                return model_error_set(err, MODEL_EINVAL, "option '%s': value for %lld sides must be finite and >= 0",
+                return model_error_set(err, MODEL_EINVAL,
+                                       "option '%s': value for %lld sides must be finite and >= 0",
                                        s->name, (long long)e->sides);
             if (i > 0 && e->sides <= v->u.h.v[i - 1].sides)
-                return model_error_set(err, MODEL_EINVAL, "option '%s': side numbers must be distinct and sorted",
+                return model_error_set(err, MODEL_EINVAL,
+                                       "option '%s': side numbers must be distinct and sorted",
                                        s->name);
         }
         break;
@@ -118,7 +133,8 @@ int model_params_check(const model_class *cls, const model_params *p, model_erro
                                    p->opts[i].name);
         for (size_t j = 0; j < i; j++)
             if (strcmp(p->opts[j].name, p->opts[i].name) == 0)
-                return model_error_set(err, MODEL_EINVAL, "option '%s' given twice", p->opts[i].name);
+                return model_error_set(err, MODEL_EINVAL, "option '%s' given twice",
+                                       p->opts[i].name);
         int rc = check_value(s, &p->opts[i], err);
         if (rc) return rc;
     }
@@ -197,7 +213,10 @@ size_t model_get_diagnostics(const model *m, model_field *out, size_t cap)
     return m->cls->diagnostics ? m->cls->diagnostics(m, out, cap) : 0;
 }
 
-size_t model_get_mem_usage(const model *m) { return m->cls->mem_usage(m); }
+size_t model_get_mem_usage(const model *m)
+{
+    return m->cls->mem_usage(m);
+}
 
 int model_get_svg(const model *m, model_buf *out, model_error *err)
 {
@@ -212,12 +231,17 @@ uint64_t model_ruptures_until(uint64_t N, uint64_t m, double until_time)
     double x = until_time * (double)N;
     if (x >= 1.8e19) return UINT64_MAX - m;
     uint64_t t = (uint64_t)x; /* then fix rounding so the test matches the reported time */
-    while (t > m && (double)(t - 1) / (double)N >= until_time) t--;
-    while ((double)t / (double)N < until_time) t++;
+    while (t > m && (double)(t - 1) / (double)N >= until_time)
+        t--;
+    while ((double)t / (double)N < until_time)
+        t++;
     return t > m ? t - m : 0;
 }
 
-void model_hist_clear(model_hist *h) { h->n = 0; }
+void model_hist_clear(model_hist *h)
+{
+    h->n = 0;
+}
 
 int model_hist_push(model_hist *h, int64_t sides, double count)
 {
@@ -245,7 +269,8 @@ int model_buf_append(model_buf *b, const char *s, size_t n)
 {
     if (b->len + n + 1 > b->cap) {
         size_t cap = b->cap ? b->cap : 4096;
-        while (cap < b->len + n + 1) cap *= 2;
+        while (cap < b->len + n + 1)
+            cap *= 2;
         char *d = realloc(b->data, cap);
         if (!d) return MODEL_ENOMEM;
         b->data = d;

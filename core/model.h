@@ -104,7 +104,12 @@ typedef struct model_hist {
 } model_hist;
 
 /* A named scalar a model reports beside the summary (solver status, defects, ...). */
-typedef enum { MODEL_FIELD_REAL, MODEL_FIELD_INT, MODEL_FIELD_BOOL, MODEL_FIELD_STR } model_field_type;
+typedef enum {
+    MODEL_FIELD_REAL,
+    MODEL_FIELD_INT,
+    MODEL_FIELD_BOOL,
+    MODEL_FIELD_STR
+} model_field_type;
 typedef struct model_field {
     const char *name;
     model_field_type type;
@@ -124,10 +129,10 @@ typedef struct model_buf {
 
 /* ---- stepping ---- */
 typedef enum {
-    MODEL_STOP_DONE = 0,  /* performed all requested ruptures */
-    MODEL_STOP_TIME,      /* reached until_time */
-    MODEL_STOP_ABSORBED,  /* absorbing state: no rupture possible */
-    MODEL_STOP_NUMERIC,   /* the model cannot continue (see its diagnostics) */
+    MODEL_STOP_DONE = 0, /* performed all requested ruptures */
+    MODEL_STOP_TIME,     /* reached until_time */
+    MODEL_STOP_ABSORBED, /* absorbing state: no rupture possible */
+    MODEL_STOP_NUMERIC,  /* the model cannot continue (see its diagnostics) */
 } model_stop;
 
 typedef struct model_step_req {

@@ -30,9 +30,15 @@ void rng_free(rng *r)
     free(r);
 }
 
-uint32_t rng_u32(rng *r) { return (uint32_t)gsl_rng_get(r->g); } /* mt19937 spans 2^32 */
+uint32_t rng_u32(rng *r)
+{
+    return (uint32_t)gsl_rng_get(r->g);
+} /* mt19937 spans 2^32 */
 
-static uint64_t u64(rng *r) { return ((uint64_t)rng_u32(r) << 32) | rng_u32(r); }
+static uint64_t u64(rng *r)
+{
+    return ((uint64_t)rng_u32(r) << 32) | rng_u32(r);
+}
 
 uint64_t rng_below(rng *r, uint64_t n)
 {
@@ -66,7 +72,8 @@ rng_u128 rng_below128(rng *r, rng_u128 n)
     if (n <= 1) return 0;
     if (n <= UINT64_MAX) return rng_below(r, (uint64_t)n);
     int bits = 128;
-    while (bits > 64 && !((n - 1) >> (bits - 1))) bits--;
+    while (bits > 64 && !((n - 1) >> (bits - 1)))
+        bits--;
     rng_u128 mask = bits == 128 ? ~(rng_u128)0 : (((rng_u128)1 << bits) - 1);
     for (;;) { /* masked rejection: accepts with probability > 1/2 */
         rng_u128 x = (((rng_u128)u64(r) << 64) | u64(r)) & mask;
@@ -74,11 +81,20 @@ rng_u128 rng_below128(rng *r, rng_u128 n)
     }
 }
 
-double rng_uniform(rng *r) { return (double)(u64(r) >> 11) * 0x1.0p-53; }
+double rng_uniform(rng *r)
+{
+    return (double)(u64(r) >> 11) * 0x1.0p-53;
+}
 
-size_t rng_state_size(const rng *r) { return gsl_rng_size(r->g); }
+size_t rng_state_size(const rng *r)
+{
+    return gsl_rng_size(r->g);
+}
 
-void rng_save(const rng *r, void *buf) { memcpy(buf, gsl_rng_state(r->g), gsl_rng_size(r->g)); }
+void rng_save(const rng *r, void *buf)
+{
+    memcpy(buf, gsl_rng_state(r->g), gsl_rng_size(r->g));
+}
 
 int rng_load(rng *r, const void *buf, size_t len)
 {

@@ -41,7 +41,8 @@ int main(int argc, char **argv)
            "model bytes", "peak RSS KiB", "gel");
     for (int e = 6; e <= emax; e++) {
         uint64_t n = 1;
-        for (int i = 0; i < e; i++) n *= 10;
+        for (int i = 0; i < e; i++)
+            n *= 10;
         model *m = hex(n, 1);
         model_step_req q = {.ruptures = UINT64_MAX, .until_time = 0.9};
         model_step_result r;
@@ -51,8 +52,8 @@ int main(int argc, char **argv)
         model_summary s;
         model_get_summary(m, &s);
         printf("%12llu %12llu %10.3f %14.3e %12zu %14ld %10.4f\n", (unsigned long long)n,
-               (unsigned long long)r.performed, dt, (double)r.performed / dt, model_get_mem_usage(m),
-               peak_rss_kb(), s.gel_fraction);
+               (unsigned long long)r.performed, dt, (double)r.performed / dt,
+               model_get_mem_usage(m), peak_rss_kb(), s.gel_fraction);
         model_free(m);
     }
     /* the paper's experiment: 50 runs of 10^5 cells, 9x10^4 ruptures each */

@@ -10,7 +10,8 @@
 static model *make_custom(const int64_t *sides, const double *counts, size_t n, uint64_t seed)
 {
     model_hist_entry e[32];
-    for (size_t i = 0; i < n; i++) e[i] = (model_hist_entry){sides[i], counts[i]};
+    for (size_t i = 0; i < n; i++)
+        e[i] = (model_hist_entry){sides[i], counts[i]};
     model_option_value o = {.name = "histogram", .type = MODEL_OPT_HISTOGRAM, .u.h = {e, n}};
     model_params p = {.preset = "custom", .seed = seed, .opts = &o, .nopts = 1};
     model *m = NULL;
@@ -36,7 +37,8 @@ static void exact_law(const double *L, double *P /* MAXS^4 */)
     double pool[MAXS];
     memset(P, 0, sizeof(double) * MAXS * MAXS * MAXS * MAXS);
     double w4 = 0;
-    for (int n = 4; n < MAXS; n++) w4 += n * L[n];
+    for (int n = 4; n < MAXS; n++)
+        w4 += n * L[n];
     for (int a = 4; a < MAXS; a++) {
         if (!L[a]) continue;
         double pa = a * L[a] / w4;
@@ -48,7 +50,8 @@ static void exact_law(const double *L, double *P /* MAXS^4 */)
             double pb = b * pool[b] / w4b;
             pool[b]--;
             double W = 0;
-            for (int n = 3; n < MAXS; n++) W += n * pool[n];
+            for (int n = 3; n < MAXS; n++)
+                W += n * pool[n];
             double joint[MAXS][MAXS] = {{0}}, Z = 0;
             for (int i = 3; i < MAXS; i++) {
                 if (!pool[i]) continue;
@@ -81,7 +84,8 @@ static void test_draw_law(const int64_t *sides, const double *counts, size_t n, 
                           int trials)
 {
     double L[MAXS] = {0};
-    for (size_t i = 0; i < n; i++) L[sides[i]] = counts[i];
+    for (size_t i = 0; i < n; i++)
+        L[sides[i]] = counts[i];
     static double P[MAXS * MAXS * MAXS * MAXS];
     static double obs[MAXS * MAXS * MAXS * MAXS];
     exact_law(L, P);
@@ -162,7 +166,8 @@ static void test_chunking(void)
 {
     model *a = make_hex(100000, 7), *b = make_hex(100000, 7), *c = make_hex(100000, 8);
     model_step_result r;
-    model_step_req k10 = {.ruptures = 10, .until_time = -1}, k20 = {.ruptures = 20, .until_time = -1};
+    model_step_req k10 = {.ruptures = 10, .until_time = -1},
+                   k20 = {.ruptures = 20, .until_time = -1};
     model_step(a, &k10, &r, NULL);
     model_step(a, &k10, &r, NULL);
     model_step(b, &k20, &r, NULL);

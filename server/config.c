@@ -1,0 +1,165 @@
+/* config.c -- the table of named settings: defaults, documentation and flag parsing. */
+#include "config.h"
+
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef enum { SET_U64, SET_STR, SET_BOOL } set_type;
+
+typedef struct setting {
+    const char *flag;
+    set_type type;
+    size_t off;  /* offset in srv_config */
+    size_t size; /* SET_STR: buffer size */
+    uint64_t min, max;
+    const char *def; /* default, as text */
+    const char *doc;
+} setting;
+
+#define U64(flag, field, lo, hi, def, doc)                                                         \
+    {                                                                                              \
+        flag, SET_U64, offsetof(srv_config, field), 0, lo, hi, def, doc                            \
+    }
+#define STR(flag, field, def, doc)                                                                 \
+    {                                                                                              \
+        flag, SET_STR, offsetof(srv_config, field), sizeof(((srv_config *)0)->field), 0, 0, def,   \
+            doc                                                                                    \
+    }
+#define BOOL(flag, field, doc)                                                                     \
+    {                                                                                              \
+        flag, SET_BOOL, offsetof(srv_config, field), 0, 0, 1, "off", doc                           \
+    }
+
+static const setting settings[] = {
+    STR("bind", bind, "127.0.0.1", "address to listen on"),
+    U64("port", port, 0, 65535, "8080", "TCP port (0: any free port)"),
+    U64("threads", threads, 1, 256, "4", "HTTP worker threads"),
+    U64("max-body-bytes", max_body_bytes, 64, 1ULL << 30, "1048576", "largest request body (413)"),
+    U64("max-sessions", max_sessions, 1, 1000000, "1000", "sessions in total (503)"),
+    U64("max-sessions-per-user", max_sessions_user, 1, 1000000, "100", "sessions per user (429)"),
+    U64("max-cells-meanfield", max_cells_meanfield, 4, 1000000000000ULL, "10000000000",
+        "largest mean-field session (422)"),
+    U64("max-cells-network", max_cells_network, 1, 268435456, "20000000",
+        "largest network session (422)"),
+    U64("max-cells-kinetic", max_cells_kinetic, 1, 1000000000000000ULL, "1000000000000",
+        "time scale N of a kinetic session (422)"),
+    U64("memory-budget", memory_budget, 1 << 20, 1ULL << 50, "8589934592",
+        "bytes all sessions may hold, checked before allocating (503)"),
+    U64("async-ruptures", async_ruptures, 1, UINT64_MAX, "5000000",
+        "steps above this many ruptures answer 202 and run in the background"),
+    U64("chunk-ruptures", chunk_ruptures, 1, UINT64_MAX, "65536",
+        "ruptures between progress snapshots and cancel checks"),
+    U64("max-operations", max_operations, 1, 4096, "8", "background steps running at once (503)"),
+    U64("max-connections", max_connections, 4, 100000, "512", "open connections"),
+    U64("connection-timeout", connection_timeout, 1, 86400, "60",
+        "idle connection timeout, seconds"),
+    STR("tokens", tokens, "", "file of 'token user' lines; requests then need a Bearer token"),
+    STR("cors-origin", cors_origin, "", "allowed browser origin (or *) for CORS; off if empty"),
+    BOOL("insecure-bind", insecure_bind, "allow a non-loopback bind without --tokens"),
+    BOOL("quiet", quiet, "no request log on stderr"),
+};
+#define NSETTINGS (sizeof settings / sizeof settings[0])
+
+static int set_value(srv_config *c, const setting *s, const char *val, char *err, size_t errlen)
+{
+    char *base = (char *)c + s->off;
+    if (s->type == SET_STR) {
+        if (strlen(val) >= s->size) {
+            snprintf(err, errlen, "--%s: value too long (at most %zu bytes)", s->flag, s->size - 1);
+            return -1;
+        }
+        strcpy(base, val);
+        return 0;
+    }
+    if (s->type == SET_BOOL) {
+        *(bool *)base = true;
+        return 0;
+    }
+    char *end;
+    errno = 0;
+    if (*val == '-' || *val == '\0') goto bad;
+    unsigned long long v = strtoull(val, &end, 10);
+    if (errno || *end || v < s->min || v > s->max) goto bad;
+    *(uint64_t *)base = v;
+    return 0;
+bad:
+    snprintf(err, errlen, "--%s: '%s' is not an integer in [%llu, %llu]", s->flag, val,
+             (unsigned long long)s->min, (unsigned long long)s->max);
+    return -1;
+}
+
+void cfg_defaults(srv_config *c)
+{
+    memset(c, 0, sizeof *c);
+    char err[128];
+    for (size_t i = 0; i < NSETTINGS; i++)
+        if (settings[i].type != SET_BOOL)
+            set_value(c, &settings[i], settings[i].def, err, sizeof err);
+}
+
+void cfg_usage(const char *prog)
+{
+    printf("usage: %s [--SETTING VALUE | --SETTING=VALUE]...\n\n"
+           "foamd serves foam-rupture simulations (meanfield, network, kinetic) as JSON over "
+           "HTTP.\n\n",
+           prog);
+    for (size_t i = 0; i < NSETTINGS; i++) {
+        const setting *s = &settings[i];
+        char head[64];
+        snprintf(head, sizeof head, "--%s%s", s->flag, s->type == SET_BOOL ? "" : " V");
+        printf("  %-28s %s (default: %s)\n", head, s->doc, *s->def ? s->def : "none");
+    }
+    printf("  %-28s this text\n", "--help");
+}
+
+int cfg_parse(srv_config *c, int argc, char **argv, char *err, size_t errlen)
+{
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            cfg_usage(argv[0]);
+            return 1;
+        }
+        if (strncmp(a, "--", 2) != 0) {
+            snprintf(err, errlen, "unexpected argument '%s' (see --help)", a);
+            return -1;
+        }
+        a += 2;
+        const char *eq = strchr(a, '=');
+        size_t len = eq ? (size_t)(eq - a) : strlen(a);
+        const setting *s = NULL;
+        for (size_t k = 0; k < NSETTINGS; k++)
+            if (strlen(settings[k].flag) == len && strncmp(settings[k].flag, a, len) == 0)
+                s = &settings[k];
+        if (!s) {
+            snprintf(err, errlen, "unknown option '%s' (see --help)", argv[i]);
+            return -1;
+        }
+        const char *val = eq ? eq + 1 : NULL;
+        if (s->type == SET_BOOL) {
+            if (val) {
+                snprintf(err, errlen, "--%s takes no value", s->flag);
+                return -1;
+            }
+            val = "1";
+        } else if (!val) {
+            if (i + 1 >= argc) {
+                snprintf(err, errlen, "--%s needs a value", s->flag);
+                return -1;
+            }
+            val = argv[++i];
+        }
+        if (set_value(c, s, val, err, errlen)) return -1;
+    }
+    return 0;
+}
+
+uint64_t cfg_max_cells(const srv_config *c, const char *model)
+{
+    if (strcmp(model, "meanfield") == 0) return c->max_cells_meanfield;
+    if (strcmp(model, "network") == 0) return c->max_cells_network;
+    if (strcmp(model, "kinetic") == 0) return c->max_cells_kinetic;
+    return 0;
+}

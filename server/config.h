@@ -1,0 +1,41 @@
+/* config.h -- the daemon's named settings (limits, network, behaviour) and their flags. */
+#ifndef FOAMD_CONFIG_H
+#define FOAMD_CONFIG_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+typedef struct srv_config {
+    char bind[64];
+    uint64_t port;
+    uint64_t threads;           /* HTTP worker threads */
+    uint64_t max_body_bytes;    /* request body limit (413 above) */
+    uint64_t max_sessions;      /* sessions in total (503 above) */
+    uint64_t max_sessions_user; /* sessions per user (429 above) */
+    uint64_t max_cells_meanfield;
+    uint64_t max_cells_network;
+    uint64_t max_cells_kinetic;
+    uint64_t memory_budget;  /* bytes, sum of session estimates (503 above) */
+    uint64_t async_ruptures; /* steps larger than this run as operations (202) */
+    uint64_t chunk_ruptures; /* ruptures between snapshots / cancel checks */
+    uint64_t max_operations; /* concurrently running background steps (503 above) */
+    uint64_t max_connections;
+    uint64_t connection_timeout; /* seconds */
+    char tokens[4096];           /* path of the token file, "" = no authentication */
+    char cors_origin[256];       /* "" = no CORS headers */
+    bool insecure_bind;
+    bool quiet;
+} srv_config;
+
+/* Defaults for every setting. This function can't fail. */
+void cfg_defaults(srv_config *c);
+/* Parse argv into c. Returns 0 on success, 1 if --help was printed (exit 0), -1 on a usage
+ * error (message written to err, errlen bytes). */
+int cfg_parse(srv_config *c, int argc, char **argv, char *err, size_t errlen);
+/* Print the usage text with every setting, its default and meaning. */
+void cfg_usage(const char *prog);
+/* The configured cell limit for a model name (0 if the model is unknown). */
+uint64_t cfg_max_cells(const srv_config *c, const char *model);
+
+#endif

@@ -1,0 +1,26 @@
+/* h_misc.c -- handlers for /v1/health, /v1/models and /metrics. */
+#include <stdlib.h>
+
+#include "http.h"
+#include "jsonmodel.h"
+
+enum MHD_Result h_health(http_req *r)
+{
+    return http_json(r, 200, json_pack("{s:s,s:s}", "status", "ok", "version", FOAM_VERSION));
+}
+
+enum MHD_Result h_models(http_req *r)
+{
+    json_t *a = json_array();
+    for (const model_class *const *c = model_classes(); *c; c++)
+        json_array_append_new(a, jm_class(*c));
+    return http_json(r, 200, json_pack("{s:o}", "models", a));
+}
+
+enum MHD_Result h_metrics(http_req *r)
+{
+    size_t len = 0;
+    char *text = metrics_render(r->server->metrics, r->server->table, &len);
+    if (!text) return http_problem(r, 503, "out-of-memory", "could not render the metrics");
+    return http_raw(r, 200, "text/plain; version=0.0.4", text, len);
+}

@@ -1,0 +1,181 @@
+/* h_sessions.c -- handlers for the session collection and items: create, list, get, delete. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/random.h>
+
+#include "http.h"
+#include "jsonmodel.h"
+#include "rng.h"
+
+static const char *const common_fields[] = {"model", "preset", "cells", "seed", NULL};
+
+static uint64_t pick_seed(void)
+{
+    uint64_t x = 0;
+    if (getrandom(&x, sizeof x, 0) != (ssize_t)sizeof x)
+        x = (uint64_t)(uintptr_t)&x ^ 0x9e3779b97f4a7c15ULL;
+    return x % (RNG_SEED_MAX + 1);
+}
+
+static enum MHD_Result create_from(http_req *r, json_t *body)
+{
+    srv *sv = r->server;
+    json_t *jm = json_object_get(body, "model"), *jp = json_object_get(body, "preset");
+    if (!json_is_string(jm))
+        return http_problem(r, 422, "invalid-field",
+                            "'model' is required and must be a string (one of /v1/models)");
+    const model_class *cls = model_find(json_string_value(jm));
+    if (!cls)
+        return http_problem(r, 422, "unknown-model", "unknown model '%s'", json_string_value(jm));
+    if (!json_is_string(jp))
+        return http_problem(r, 422, "invalid-field", "'preset' is required and must be a string");
+    if (!model_has_preset(cls, json_string_value(jp)))
+        return http_problem(r, 422, "unknown-preset", "model '%s' has no preset '%s'", cls->name,
+                            json_string_value(jp));
+    uint64_t limit = cfg_max_cells(&sv->cfg, cls->name), cells = 0, seed;
+    json_t *jc = json_object_get(body, "cells");
+    if (jc) {
+        int rc = jm_get_uint(jc, UINT64_MAX >> 1, &cells);
+        if (rc == -2) return http_problem(r, 422, "invalid-field", "'cells' must be an integer");
+        if (rc || cells < 1)
+            return http_problem(r, 422, "out-of-range", "'cells' must be an integer >= 1");
+        if (cells > limit)
+            return http_problem(r, 422, "limit-exceeded",
+                                "cells = %llu exceeds the limit max-cells-%s = %llu",
+                                (unsigned long long)cells, cls->name, (unsigned long long)limit);
+    }
+    json_t *js = json_object_get(body, "seed");
+    if (js) {
+        int rc = jm_get_uint(js, RNG_SEED_MAX, &seed);
+        if (rc == -2) return http_problem(r, 422, "invalid-field", "'seed' must be an integer");
+        if (rc)
+            return http_problem(r, 422, "out-of-range", "'seed' must be an integer in [0, %llu]",
+                                (unsigned long long)RNG_SEED_MAX);
+    } else {
+        seed = pick_seed();
+    }
+
+    char err[256];
+    jm_params_buf pb;
+    if (jm_params(cls, body, common_fields, &pb, err, sizeof err)) {
+        jm_params_free(&pb);
+        return http_problem(r, 422, "invalid-field", "%s", err);
+    }
+    pb.p.preset = json_string_value(jp);
+    pb.p.cells = cells;
+    pb.p.seed = seed;
+    model_error me = {0};
+    if (model_params_check(cls, &pb.p, &me)) {
+        jm_params_free(&pb);
+        return http_problem(r, 422, "invalid-field", "%s", me.msg);
+    }
+    size_t bytes = cls->mem_estimate(&pb.p);
+    if (bytes == 0) bytes = 1024;
+    switch (sess_table_reserve(sv->table, r->user, bytes)) {
+    case SESS_OK:
+        break;
+    case SESS_ETOTAL:
+        jm_params_free(&pb);
+        return http_problem(r, 503, "limit-exceeded",
+                            "the server holds max-sessions = %llu sessions",
+                            (unsigned long long)sv->cfg.max_sessions);
+    case SESS_EUSER:
+        jm_params_free(&pb);
+        return http_problem(r, 429, "limit-exceeded",
+                            "you hold max-sessions-per-user = %llu sessions",
+                            (unsigned long long)sv->cfg.max_sessions_user);
+    case SESS_EMEMORY:
+        jm_params_free(&pb);
+        return http_problem(r, 503, "limit-exceeded",
+                            "this session needs about %zu bytes; with what is held that exceeds "
+                            "memory-budget = %llu",
+                            bytes, (unsigned long long)sv->cfg.memory_budget);
+    default:
+        jm_params_free(&pb);
+        return http_problem(r, 503, "out-of-memory", "out of memory");
+    }
+    model *m = NULL;
+    int rc = model_create(cls, &pb.p, &m, &me);
+    jm_params_free(&pb);
+    if (rc) {
+        sess_table_unreserve(sv->table, r->user, bytes);
+        if (rc == MODEL_ENOMEM) return http_problem(r, 503, "out-of-memory", "%s", me.msg);
+        return http_problem(r, 422, rc == MODEL_ELIMIT ? "limit-exceeded" : "invalid-field", "%s",
+                            me.msg);
+    }
+    model_summary sum;
+    model_get_summary(m, &sum);
+    if (sum.initial_cells > limit) { /* presets that imply their own size (custom) */
+        model_free(m);
+        sess_table_unreserve(sv->table, r->user, bytes);
+        return http_problem(
+            r, 422, "limit-exceeded", "cells = %llu exceeds the limit max-cells-%s = %llu",
+            (unsigned long long)sum.initial_cells, cls->name, (unsigned long long)limit);
+    }
+    json_t *opts = json_deep_copy(body);
+    for (size_t i = 0; opts && common_fields[i]; i++)
+        json_object_del(opts, common_fields[i]);
+    session *s = opts ? sess_table_insert(sv->table, r->user, cls, m, json_string_value(jp), seed,
+                                          opts, bytes)
+                      : NULL;
+    if (!s) {
+        if (!opts) {
+            model_free(m);
+            sess_table_unreserve(sv->table, r->user, bytes);
+        }
+        return http_problem(r, 503, "out-of-memory", "out of memory");
+    }
+    json_t *out = jm_session(s);
+    sess_release(sv->table, s);
+    return http_json(r, 201, out);
+}
+
+enum MHD_Result h_sessions_create(http_req *r)
+{
+    enum MHD_Result sent;
+    json_t *body = http_body_object(r, false, &sent);
+    if (!body) return sent;
+    enum MHD_Result rc = create_from(r, body);
+    json_decref(body);
+    return rc;
+}
+
+enum MHD_Result h_sessions_list(http_req *r)
+{
+    session **v;
+    size_t n = sess_table_list(r->server->table, r->server->tokens ? r->user : NULL, &v);
+    json_t *a = json_array();
+    for (size_t i = 0; i < n; i++) {
+        json_array_append_new(a, jm_session(v[i]));
+        sess_release(r->server->table, v[i]);
+    }
+    free(v);
+    return http_json(r, 200, json_pack("{s:o}", "sessions", a));
+}
+
+/* The session named in the path for this user, or NULL after queueing a 404. */
+session *h_lookup(http_req *r, enum MHD_Result *sent)
+{
+    session *s = sess_table_get(r->server->table, r->args[0], r->server->tokens ? r->user : NULL);
+    if (!s) *sent = http_problem(r, 404, "unknown-session", "no session '%s'", r->args[0]);
+    return s;
+}
+
+enum MHD_Result h_session_get(http_req *r)
+{
+    enum MHD_Result sent;
+    session *s = h_lookup(r, &sent);
+    if (!s) return sent;
+    json_t *o = jm_session(s);
+    sess_release(r->server->table, s);
+    return http_json(r, 200, o);
+}
+
+enum MHD_Result h_session_delete(http_req *r)
+{
+    if (sess_table_remove(r->server->table, r->args[0], r->server->tokens ? r->user : NULL) !=
+        SESS_OK)
+        return http_problem(r, 404, "unknown-session", "no session '%s'", r->args[0]);
+    return http_empty(r, 204);
+}

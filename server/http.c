@@ -1,0 +1,377 @@
+/* http.c -- libmicrohttpd glue: body accumulation with a size limit, authentication, CORS,
+ * routing to handlers, JSON/problem responses, the request log and request metrics. */
+#include "http.h"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <unistd.h>
+#include <time.h>
+
+#include "auth.h"
+
+static double mono_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ---- responses ---- */
+
+static void add_common_headers(http_req *r, struct MHD_Response *resp)
+{
+    const srv_config *c = &r->server->cfg;
+    if (c->cors_origin[0]) {
+        MHD_add_response_header(resp, "Access-Control-Allow-Origin", c->cors_origin);
+        if (strcmp(c->cors_origin, "*") != 0) MHD_add_response_header(resp, "Vary", "Origin");
+    }
+}
+
+static enum MHD_Result queue(http_req *r, unsigned status, struct MHD_Response *resp)
+{
+    if (!resp) return MHD_NO;
+    add_common_headers(r, resp);
+    r->status = status;
+    enum MHD_Result rc = MHD_queue_response(r->conn, status, resp);
+    MHD_destroy_response(resp);
+    return rc;
+}
+
+enum MHD_Result http_raw(http_req *r, unsigned status, const char *ctype, char *data, size_t len)
+{
+    struct MHD_Response *resp = MHD_create_response_from_buffer(len, data, MHD_RESPMEM_MUST_FREE);
+    if (!resp) {
+        free(data);
+        return MHD_NO;
+    }
+    MHD_add_response_header(resp, "Content-Type", ctype);
+    return queue(r, status, resp);
+}
+
+enum MHD_Result http_json(http_req *r, unsigned status, json_t *json)
+{
+    char *text = json ? json_dumps(json, JSON_COMPACT | JSON_REAL_PRECISION(17)) : NULL;
+    json_decref(json);
+    if (!text) return http_problem(r, 500, "internal", "could not encode the response");
+    size_t len = strlen(text);
+    char *body = realloc(text, len + 2);
+    if (!body) {
+        free(text);
+        return MHD_NO;
+    }
+    body[len] = '\n';
+    return http_raw(r, status, "application/json", body, len + 1);
+}
+
+static const char *status_title(unsigned status)
+{
+    switch (status) {
+    case 400:
+        return "Bad Request";
+    case 401:
+        return "Unauthorized";
+    case 404:
+        return "Not Found";
+    case 405:
+        return "Method Not Allowed";
+    case 409:
+        return "Conflict";
+    case 413:
+        return "Payload Too Large";
+    case 422:
+        return "Unprocessable Content";
+    case 429:
+        return "Too Many Requests";
+    case 500:
+        return "Internal Server Error";
+    case 503:
+        return "Service Unavailable";
+    default:
+        return "Error";
+    }
+}
+
+enum MHD_Result http_problem(http_req *r, unsigned status, const char *slug, const char *fmt, ...)
+{
+    char detail[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(detail, sizeof detail, fmt, ap);
+    va_end(ap);
+    char type[96];
+    snprintf(type, sizeof type, "/v1/problems/%s", slug);
+    json_t *j = json_pack("{s:s,s:s,s:i,s:s}", "type", type, "title", status_title(status),
+                          "status", (int)status, "detail", detail);
+    char *text = j ? json_dumps(j, JSON_COMPACT) : NULL;
+    json_decref(j);
+    if (!text) return MHD_NO;
+    struct MHD_Response *resp =
+        MHD_create_response_from_buffer(strlen(text), text, MHD_RESPMEM_MUST_FREE);
+    if (!resp) {
+        free(text);
+        return MHD_NO;
+    }
+    MHD_add_response_header(resp, "Content-Type", "application/problem+json");
+    if (status == 401) MHD_add_response_header(resp, "WWW-Authenticate", "Bearer realm=\"foamd\"");
+    return queue(r, status, resp);
+}
+
+enum MHD_Result http_empty(http_req *r, unsigned status)
+{
+    struct MHD_Response *resp = MHD_create_response_from_buffer(0, NULL, MHD_RESPMEM_PERSISTENT);
+    return queue(r, status, resp);
+}
+
+json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent)
+{
+    size_t i = 0;
+    while (i < r->len &&
+           (r->body[i] == ' ' || r->body[i] == '\n' || r->body[i] == '\r' || r->body[i] == '\t'))
+        i++;
+    if (i == r->len) {
+        if (allow_empty) return json_object();
+        *sent = http_problem(r, 400, "malformed-json", "the request needs a JSON object body");
+        return NULL;
+    }
+    json_error_t e;
+    json_t *j = json_loadb(r->body, r->len, JSON_REJECT_DUPLICATES, &e);
+    if (!j) {
+        *sent = http_problem(r, 400, "malformed-json", "malformed JSON at line %d column %d: %s",
+                             e.line, e.column, e.text);
+        return NULL;
+    }
+    if (!json_is_object(j)) {
+        json_decref(j);
+        *sent = http_problem(r, 400, "malformed-json", "the body must be a JSON object");
+        return NULL;
+    }
+    return j;
+}
+
+/* ---- routing ---- */
+
+typedef enum MHD_Result (*handler)(http_req *r);
+
+typedef struct route {
+    const char *pattern; /* segments; "*" matches one path segment (a session id) */
+    const char *method;
+    handler fn;
+    bool open; /* no authentication needed */
+} route;
+
+static const route routes[] = {
+    {"/v1/health", "GET", h_health, true},
+    {"/v1/models", "GET", h_models, false},
+    {"/metrics", "GET", h_metrics, false},
+    {"/v1/sessions", "GET", h_sessions_list, false},
+    {"/v1/sessions", "POST", h_sessions_create, false},
+    {"/v1/sessions/*", "GET", h_session_get, false},
+    {"/v1/sessions/*", "DELETE", h_session_delete, false},
+    {"/v1/sessions/*/step", "POST", h_session_step, false},
+    {"/v1/sessions/*/cancel", "POST", h_session_cancel, false},
+    {"/v1/sessions/*/histogram", "GET", h_session_histogram, false},
+    {"/v1/sessions/*/gel", "GET", h_session_gel, false},
+    {"/v1/sessions/*/snapshot.svg", "GET", h_session_snapshot, false},
+};
+#define NROUTES (sizeof routes / sizeof routes[0])
+
+/* Match url against pattern, capturing "*" segments into r->argbuf. */
+static bool match(const char *pattern, const char *url, http_req *r)
+{
+    int nargs = 0;
+    const char *p = pattern, *u = url;
+    while (*p && *u) {
+        if (*p == '*') {
+            const char *end = strchr(u, '/');
+            size_t len = end ? (size_t)(end - u) : strlen(u);
+            if (len == 0 || len >= sizeof r->argbuf[0] || nargs == 2) return false;
+            memcpy(r->argbuf[nargs], u, len);
+            r->argbuf[nargs][len] = '\0';
+            r->args[nargs] = r->argbuf[nargs];
+            nargs++;
+            u += len;
+            p++;
+        } else if (*p == *u) {
+            p++;
+            u++;
+        } else {
+            return false;
+        }
+    }
+    return *p == '\0' && *u == '\0';
+}
+
+static enum MHD_Result dispatch(http_req *r)
+{
+    const char *method = strcmp(r->method, "HEAD") == 0 ? "GET" : r->method;
+    const route *hit = NULL;
+    char allow[64] = "";
+    bool path_known = false;
+    for (size_t i = 0; i < NROUTES; i++) {
+        if (!match(routes[i].pattern, r->url, r)) continue;
+        path_known = true;
+        r->route = routes[i].pattern;
+        if (strlen(allow) + strlen(routes[i].method) + 3 < sizeof allow) {
+            if (allow[0]) strcat(allow, ", ");
+            strcat(allow, routes[i].method);
+        }
+        if (strcmp(routes[i].method, method) == 0) hit = &routes[i];
+    }
+    if (!path_known) {
+        r->route = "unknown";
+        return http_problem(r, 404, "not-found", "no resource at %s", r->url);
+    }
+    if (strcmp(r->method, "OPTIONS") == 0 && r->server->cfg.cors_origin[0]) {
+        struct MHD_Response *resp =
+            MHD_create_response_from_buffer(0, NULL, MHD_RESPMEM_PERSISTENT);
+        if (!resp) return MHD_NO;
+        MHD_add_response_header(resp, "Access-Control-Allow-Methods", allow);
+        MHD_add_response_header(resp, "Access-Control-Allow-Headers",
+                                "Authorization, Content-Type");
+        MHD_add_response_header(resp, "Access-Control-Max-Age", "600");
+        return queue(r, 204, resp);
+    }
+    if (!hit) {
+        struct MHD_Response *resp = NULL;
+        enum MHD_Result rc =
+            http_problem(r, 405, "method-not-allowed", "%s is not allowed on %s (allowed: %s)",
+                         r->method, r->url, allow);
+        (void)resp;
+        return rc;
+    }
+    if (r->server->tokens && !hit->open) {
+        const char *h = MHD_lookup_connection_value(r->conn, MHD_HEADER_KIND, "Authorization");
+        const char *user = auth_user(r->server->tokens, h);
+        if (!user)
+            return http_problem(r, 401, "unauthorized",
+                                h ? "the bearer token is not valid"
+                                  : "an 'Authorization: Bearer' token is required");
+        r->user = user;
+    }
+    if (r->too_large)
+        return http_problem(r, 413, "body-too-large",
+                            "request body over the limit max-body-bytes = %llu",
+                            (unsigned long long)r->server->cfg.max_body_bytes);
+    return hit->fn(r);
+}
+
+static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const char *url,
+                                  const char *method, const char *version, const char *upload,
+                                  size_t *upload_size, void **con_cls)
+{
+    (void)version;
+    srv *s = cls;
+    http_req *r = *con_cls;
+    if (!r) {
+        r = calloc(1, sizeof *r);
+        if (!r) return MHD_NO;
+        r->server = s;
+        r->conn = conn;
+        r->method = method;
+        r->url = url;
+        r->t0 = mono_now();
+        r->user = "";
+        r->route = "unknown";
+        *con_cls = r;
+        return MHD_YES;
+    }
+    if (*upload_size) {
+        size_t n = *upload_size;
+        *upload_size = 0;
+        if (r->too_large || r->len + n > s->cfg.max_body_bytes) {
+            r->too_large = true; /* keep reading (and dropping) so the 413 can be sent */
+            return MHD_YES;
+        }
+        if (r->len + n + 1 > r->cap) {
+            size_t cap = r->cap ? r->cap : 1024;
+            while (cap < r->len + n + 1)
+                cap *= 2;
+            char *b = realloc(r->body, cap);
+            if (!b) {
+                r->too_large = true;
+                return MHD_YES;
+            }
+            r->body = b;
+            r->cap = cap;
+        }
+        memcpy(r->body + r->len, upload, n);
+        r->len += n;
+        r->body[r->len] = '\0';
+        return MHD_YES;
+    }
+    if (!r->body) {
+        r->body = calloc(1, 1);
+        if (!r->body) return MHD_NO;
+    }
+    return dispatch(r);
+}
+
+static void on_completed(void *cls, struct MHD_Connection *conn, void **con_cls,
+                         enum MHD_RequestTerminationCode toe)
+{
+    (void)conn;
+    (void)toe;
+    srv *s = cls;
+    http_req *r = *con_cls;
+    if (!r) return;
+    double dt = mono_now() - r->t0;
+    metrics_request(s->metrics, r->route, r->status, dt);
+    if (!s->cfg.quiet)
+        fprintf(stderr, "%s %s %u %.3fms user=%s\n", r->method, r->url, r->status, dt * 1e3,
+                r->user[0] ? r->user : "-");
+    free(r->body);
+    free(r);
+    *con_cls = NULL;
+}
+
+int http_start(srv *s, char *err, size_t errlen)
+{
+    struct sockaddr_storage ss;
+    memset(&ss, 0, sizeof ss);
+    unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_AUTO | MHD_USE_ITC;
+    struct sockaddr_in *a4 = (struct sockaddr_in *)&ss;
+    struct sockaddr_in6 *a6 = (struct sockaddr_in6 *)&ss;
+    if (inet_pton(AF_INET, s->cfg.bind, &a4->sin_addr) == 1) {
+        a4->sin_family = AF_INET;
+        a4->sin_port = htons((uint16_t)s->cfg.port);
+    } else if (inet_pton(AF_INET6, s->cfg.bind, &a6->sin6_addr) == 1) {
+        a6->sin6_family = AF_INET6;
+        a6->sin6_port = htons((uint16_t)s->cfg.port);
+        flags |= MHD_USE_IPv6;
+    } else {
+        snprintf(err, errlen, "--bind: '%s' is not an IPv4 or IPv6 address", s->cfg.bind);
+        return -1;
+    }
+    s->mhd = MHD_start_daemon(flags, (uint16_t)s->cfg.port, NULL, NULL, on_request, s,
+                              MHD_OPTION_SOCK_ADDR, &ss, MHD_OPTION_THREAD_POOL_SIZE,
+                              (unsigned)s->cfg.threads, MHD_OPTION_CONNECTION_LIMIT,
+                              (unsigned)s->cfg.max_connections, MHD_OPTION_CONNECTION_TIMEOUT,
+                              (unsigned)s->cfg.connection_timeout, MHD_OPTION_NOTIFY_COMPLETED,
+                              on_completed, s, MHD_OPTION_END);
+    if (!s->mhd) {
+        snprintf(err, errlen, "cannot listen on %s port %llu (in use, or not permitted)",
+                 s->cfg.bind, (unsigned long long)s->cfg.port);
+        return -1;
+    }
+    const union MHD_DaemonInfo *info = MHD_get_daemon_info(s->mhd, MHD_DAEMON_INFO_BIND_PORT);
+    if (info && info->port) s->cfg.port = info->port;
+    return 0;
+}
+
+void http_quiesce(srv *s)
+{
+    if (!s->mhd) return;
+    MHD_socket fd = MHD_quiesce_daemon(s->mhd);
+    if (fd != MHD_INVALID_SOCKET) close(fd);
+}
+
+void http_stop(srv *s)
+{
+    if (s->mhd) MHD_stop_daemon(s->mhd);
+    s->mhd = NULL;
+}

@@ -1,0 +1,79 @@
+/* http.h -- the daemon's HTTP layer: request context, routing table, JSON and problem
+ * responses on top of libmicrohttpd. */
+#ifndef FOAMD_HTTP_H
+#define FOAMD_HTTP_H
+
+#include <jansson.h>
+#include <microhttpd.h>
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "config.h"
+#include "metrics.h"
+#include "session.h"
+
+typedef struct srv srv;
+
+/* One request in flight. */
+typedef struct http_req {
+    srv *server;
+    struct MHD_Connection *conn;
+    const char *method;
+    const char *url;
+    char *body; /* NUL-terminated */
+    size_t len, cap;
+    bool too_large;
+    double t0;
+    const char *user; /* authenticated user ("" without --tokens) */
+    const char *route;
+    unsigned status;
+    const char *args[2]; /* path parameters: session id */
+    char argbuf[2][64];
+} http_req;
+
+/* The server: configuration, session table, tokens, metrics. Owned by main. */
+struct srv {
+    srv_config cfg;
+    sess_table *table;
+    metrics *metrics;
+    struct tokens *tokens;
+    struct MHD_Daemon *mhd;
+};
+
+/* Start serving (MHD thread pool). Returns 0, or -1 with a message in err. */
+int http_start(srv *s, char *err, size_t errlen);
+/* Stop accepting new connections (answers in flight still complete). */
+void http_quiesce(srv *s);
+/* Stop the daemon: waits for requests in flight. */
+void http_stop(srv *s);
+
+/* Response helpers; each queues the response and returns MHD_YES/MHD_NO. json is stolen. */
+enum MHD_Result http_json(http_req *r, unsigned status, json_t *json);
+enum MHD_Result http_problem(http_req *r, unsigned status, const char *slug, const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+enum MHD_Result http_raw(http_req *r, unsigned status, const char *ctype, char *data, size_t len);
+enum MHD_Result http_empty(http_req *r, unsigned status);
+
+/* Parse the body as a JSON object; on failure queues a 400 problem and returns NULL
+ * (*sent set to the MHD result). An empty body gives an empty object if allow_empty. */
+json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent);
+
+/* The session named in the path (visible to this user), holding a handle the caller
+ * releases; or NULL after queueing a 404 (*sent set). */
+session *h_lookup(http_req *r, enum MHD_Result *sent);
+
+/* Handlers (one file per resource). */
+enum MHD_Result h_health(http_req *r);
+enum MHD_Result h_models(http_req *r);
+enum MHD_Result h_metrics(http_req *r);
+enum MHD_Result h_sessions_create(http_req *r);
+enum MHD_Result h_sessions_list(http_req *r);
+enum MHD_Result h_session_get(http_req *r);
+enum MHD_Result h_session_delete(http_req *r);
+enum MHD_Result h_session_step(http_req *r);
+enum MHD_Result h_session_cancel(http_req *r);
+enum MHD_Result h_session_histogram(http_req *r);
+enum MHD_Result h_session_gel(http_req *r);
+enum MHD_Result h_session_snapshot(http_req *r);
+
+#endif

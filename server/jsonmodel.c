@@ -1,0 +1,353 @@
+/* jsonmodel.c -- JSON <-> core conversions: create requests into model_params (driven by
+ * each class's option table), sessions and histograms into response objects. */
+#include "jsonmodel.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "rng.h"
+
+static double mono_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+int jm_get_uint(json_t *v, uint64_t max, uint64_t *out)
+{
+    if (json_is_integer(v)) {
+        json_int_t i = json_integer_value(v);
+        if (i < 0 || (uint64_t)i > max) return -1;
+        *out = (uint64_t)i;
+        return 0;
+    }
+    if (json_is_real(v)) { /* 1e5 is a fine way to write 100000; 2.5 is not */
+        double d = json_real_value(v);
+        if (!(d >= 0) || d != floor(d) || d > (double)max || d >= 9.2e18) return -1;
+        *out = (uint64_t)d;
+        return 0;
+    }
+    return -2;
+}
+
+static const char *opt_type_name(model_opt_type t)
+{
+    switch (t) {
+    case MODEL_OPT_INT:
+        return "integer";
+    case MODEL_OPT_REAL:
+        return "number";
+    case MODEL_OPT_BOOL:
+        return "boolean";
+    case MODEL_OPT_STRING:
+        return "string";
+    case MODEL_OPT_HISTOGRAM:
+        return "histogram";
+    }
+    return "?";
+}
+
+/* Parse a histogram object {"6": 80, ...} into a sorted array. */
+static int parse_hist(json_t *obj, const char *name, model_hist_entry **out, size_t *n, char *err,
+                      size_t errlen)
+{
+    size_t cap = json_object_size(obj);
+    if (cap == 0) {
+        snprintf(err, errlen, "'%s' must hold at least one side number", name);
+        return -1;
+    }
+    model_hist_entry *v = malloc(cap * sizeof *v);
+    if (!v) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    size_t k = 0;
+    const char *key;
+    json_t *val;
+    json_object_foreach(obj, key, val)
+    {
+        size_t len = strlen(key);
+        bool digits = len > 0 && len <= 18 && key[0] != '0';
+        for (size_t i = 0; i < len; i++)
+            digits = digits && isdigit((unsigned char)key[i]);
+        if (!digits) {
+            snprintf(err, errlen, "'%s': key '%s' is not a side number", name, key);
+            free(v);
+            return -1;
+        }
+        if (!json_is_number(val)) {
+            snprintf(err, errlen, "'%s': the value for '%s' must be a number", name, key);
+            free(v);
+            return -1;
+        }
+        v[k].sides = strtoll(key, NULL, 10);
+        v[k].count = json_number_value(val);
+        /* insertion sort: objects are small and keys distinct */
+        for (size_t j = k; j > 0 && v[j - 1].sides > v[j].sides; j--) {
+            model_hist_entry t = v[j];
+            v[j] = v[j - 1];
+            v[j - 1] = t;
+        }
+        k++;
+    }
+    *out = v;
+    *n = k;
+    return 0;
+}
+
+int jm_params(const model_class *cls, json_t *body, const char *const *common, jm_params_buf *b,
+              char *err, size_t errlen)
+{
+    memset(b, 0, sizeof *b);
+    size_t n = json_object_size(body);
+    b->opts = calloc(n ? n : 1, sizeof *b->opts);
+    b->hists = calloc(n ? n : 1, sizeof *b->hists);
+    if (!b->opts || !b->hists) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    const char *key;
+    json_t *val;
+    json_object_foreach(body, key, val)
+    {
+        bool is_common = false;
+        for (size_t i = 0; common[i]; i++)
+            is_common = is_common || strcmp(common[i], key) == 0;
+        if (is_common) continue;
+        const model_option_spec *s = model_option_find(cls, key);
+        if (!s) {
+            snprintf(err, errlen, "unknown field '%s' for model '%s'", key, cls->name);
+            return -1;
+        }
+        model_option_value *o = &b->opts[b->p.nopts];
+        o->name = s->name;
+        o->type = s->type;
+        bool ok = true;
+        switch (s->type) {
+        case MODEL_OPT_INT: {
+            if (json_is_integer(val)) {
+                o->u.i = json_integer_value(val);
+            } else if (json_is_real(val) && json_real_value(val) == floor(json_real_value(val)) &&
+                       fabs(json_real_value(val)) < 9e18) {
+                o->u.i = (int64_t)json_real_value(val);
+            } else {
+                ok = false;
+            }
+            break;
+        }
+        case MODEL_OPT_REAL:
+            ok = json_is_number(val);
+            o->u.r = json_number_value(val);
+            break;
+        case MODEL_OPT_BOOL:
+            ok = json_is_boolean(val);
+            o->u.b = json_is_true(val);
+            break;
+        case MODEL_OPT_STRING:
+            ok = json_is_string(val);
+            o->u.s = json_string_value(val);
+            break;
+        case MODEL_OPT_HISTOGRAM:
+            ok = json_is_object(val);
+            if (ok) {
+                model_hist_entry *v;
+                size_t k;
+                if (parse_hist(val, key, &v, &k, err, errlen)) return -1;
+                b->hists[b->nhists++] = v;
+                o->u.h.v = v;
+                o->u.h.n = k;
+            }
+            break;
+        }
+        if (!ok) {
+            snprintf(err, errlen, "'%s' must be a %s", key, opt_type_name(s->type));
+            return -1;
+        }
+        b->p.nopts++;
+    }
+    b->p.opts = b->opts;
+    return 0;
+}
+
+void jm_params_free(jm_params_buf *b)
+{
+    for (size_t i = 0; i < b->nhists; i++)
+        free(b->hists[i]);
+    free(b->hists);
+    free(b->opts);
+    memset(b, 0, sizeof *b);
+}
+
+static json_t *num(double x, bool integral)
+{
+    if (!isfinite(x)) return json_null();
+    if (integral && fabs(x) < 9e15) return json_integer((json_int_t)x);
+    return json_real(x);
+}
+
+static const char *op_state_name(op_state s)
+{
+    switch (s) {
+    case OP_NONE:
+        return "none";
+    case OP_RUNNING:
+        return "running";
+    case OP_DONE:
+        return "done";
+    case OP_CANCELLED:
+        return "cancelled";
+    case OP_FAILED:
+        return "failed";
+    }
+    return "?";
+}
+
+const char *jm_stop_name(const sess_op *op)
+{
+    if (op->state == OP_CANCELLED) return "cancelled";
+    if (op->state == OP_FAILED) return "failed";
+    switch (op->stop) {
+    case MODEL_STOP_DONE:
+        return "done";
+    case MODEL_STOP_TIME:
+        return "time";
+    case MODEL_STOP_ABSORBED:
+        return "absorbed";
+    case MODEL_STOP_NUMERIC:
+        return "numeric";
+    }
+    return "?";
+}
+
+/* The operation object; caller holds s->lock. */
+static json_t *op_json(const session *s)
+{
+    const sess_op *op = &s->op;
+    if (op->state == OP_NONE) return json_null();
+    double now = op->state == OP_RUNNING ? mono_now() : op->t_end;
+    double elapsed = now - op->t_start;
+    json_t *eta = json_null();
+    if (op->state == OP_RUNNING) {
+        double frac = -1;
+        if (op->target != UINT64_MAX && op->target > 0)
+            frac = (double)op->done / (double)op->target;
+        if (op->until_time >= 0 && op->until_time > op->time_start) {
+            double ft = (s->snap.time - op->time_start) / (op->until_time - op->time_start);
+            if (ft > frac) frac = ft;
+        }
+        if (frac > 0) {
+            json_decref(eta);
+            eta = json_real(elapsed * (1 - frac) / frac);
+        }
+    }
+    json_t *o = json_object();
+    json_object_set_new(o, "state", json_string(op_state_name(op->state)));
+    json_object_set_new(o, "ruptures_done", json_integer((json_int_t)op->done));
+    json_object_set_new(o, "target_ruptures",
+                        op->target == UINT64_MAX ? json_null()
+                                                 : json_integer((json_int_t)op->target));
+    json_object_set_new(o, "until_time",
+                        op->until_time >= 0 ? json_real(op->until_time) : json_null());
+    json_object_set_new(o, "elapsed_seconds", json_real(elapsed));
+    json_object_set_new(o, "eta_seconds", eta);
+    if (op->state != OP_RUNNING) json_object_set_new(o, "stop", json_string(jm_stop_name(op)));
+    if (op->state == OP_FAILED) json_object_set_new(o, "error", json_string(op->error));
+    return o;
+}
+
+json_t *jm_session(session *s)
+{
+    pthread_mutex_lock(&s->lock);
+    const model_summary *m = &s->snap;
+    json_t *o = json_object();
+    json_object_set_new(o, "id", json_string(s->id));
+    json_object_set_new(o, "model", json_string(s->cls->name));
+    json_object_set_new(o, "preset", json_string(s->preset));
+    json_object_set_new(o, "seed", json_integer((json_int_t)s->seed));
+    json_object_set_new(o, "initial_cells", json_integer((json_int_t)m->initial_cells));
+    json_object_set_new(o, "cells", num(m->cells, m->integral));
+    json_object_set_new(o, "ruptures", json_integer((json_int_t)m->ruptures));
+    json_object_set_new(o, "time", json_real(m->time));
+    json_object_set_new(o, "absorbed", json_boolean(m->absorbed));
+    json_object_set_new(o, "total_sides", num(m->total_sides, m->integral));
+    json_object_set_new(o, "max_sides", num(m->max_sides, true));
+    json_object_set_new(o, "gel_fraction", num(m->gel_fraction, false));
+    json_object_set_new(o, "memory_bytes", json_integer((json_int_t)s->snap_mem));
+    json_object_set_new(o, "busy", json_boolean(s->busy));
+    json_object_set_new(o, "options", json_copy(s->options));
+    json_object_set_new(o, "diagnostics",
+                        s->snap_diag ? json_deep_copy(s->snap_diag) : json_object());
+    json_object_set_new(o, "operation", op_json(s));
+    pthread_mutex_unlock(&s->lock);
+    return o;
+}
+
+json_t *jm_histogram(session *s)
+{
+    pthread_mutex_lock(&s->lock);
+    const model_summary *m = &s->snap;
+    json_t *counts = json_object(), *fr = json_object();
+    char key[24];
+    for (size_t i = 0; i < s->snap_hist.n; i++) {
+        const model_hist_entry *e = &s->snap_hist.v[i];
+        snprintf(key, sizeof key, "%lld", (long long)e->sides);
+        json_object_set_new(counts, key, num(e->count, m->integral));
+        json_object_set_new(fr, key, json_real(m->cells > 0 ? e->count / m->cells : 0));
+    }
+    json_t *o = json_object();
+    json_object_set_new(o, "ruptures", json_integer((json_int_t)m->ruptures));
+    json_object_set_new(o, "time", json_real(m->time));
+    json_object_set_new(o, "cells", num(m->cells, m->integral));
+    json_object_set_new(o, "initial_cells", json_integer((json_int_t)m->initial_cells));
+    json_object_set_new(o, "counts", counts);
+    json_object_set_new(o, "fractions", fr);
+    pthread_mutex_unlock(&s->lock);
+    return o;
+}
+
+json_t *jm_gel(session *s)
+{
+    pthread_mutex_lock(&s->lock);
+    const model_summary *m = &s->snap;
+    json_t *o = json_object();
+    json_object_set_new(o, "ruptures", json_integer((json_int_t)m->ruptures));
+    json_object_set_new(o, "time", json_real(m->time));
+    json_object_set_new(o, "gel_fraction", num(m->gel_fraction, false));
+    json_object_set_new(o, "max_sides", num(m->max_sides, true));
+    json_object_set_new(o, "total_sides", num(m->total_sides, m->integral));
+    pthread_mutex_unlock(&s->lock);
+    return o;
+}
+
+json_t *jm_class(const model_class *c)
+{
+    json_t *presets = json_array(), *opts = json_array();
+    for (size_t i = 0; c->presets[i]; i++)
+        json_array_append_new(presets, json_string(c->presets[i]));
+    for (size_t i = 0; i < c->noptions; i++) {
+        const model_option_spec *s = &c->options[i];
+        json_t *o = json_object();
+        json_object_set_new(o, "name", json_string(s->name));
+        json_object_set_new(o, "type", json_string(opt_type_name(s->type)));
+        if (s->def) json_object_set_new(o, "default", json_string(s->def));
+        if (s->type == MODEL_OPT_INT || s->type == MODEL_OPT_REAL ||
+            s->type == MODEL_OPT_HISTOGRAM) {
+            json_object_set_new(o, "min", json_real(s->min));
+            json_object_set_new(o, "max", json_real(s->max));
+        }
+        if (s->choices) {
+            json_t *ch = json_array();
+            for (size_t k = 0; s->choices[k]; k++)
+                json_array_append_new(ch, json_string(s->choices[k]));
+            json_object_set_new(o, "choices", ch);
+        }
+        json_object_set_new(o, "doc", json_string(s->doc ? s->doc : ""));
+        json_array_append_new(opts, o);
+    }
+    return json_pack("{s:s,s:o,s:o}", "name", c->name, "presets", presets, "options", opts);
+}

@@ -1,0 +1,37 @@
+/* jsonmodel.h -- JSON <-> core conversions for the handlers. */
+#ifndef FOAMD_JSONMODEL_H
+#define FOAMD_JSONMODEL_H
+
+#include <jansson.h>
+
+#include "model.h"
+#include "session.h"
+
+/* Storage behind a model_params built from JSON (strings borrow from the JSON body). */
+typedef struct jm_params_buf {
+    model_params p;
+    model_option_value *opts;
+    model_hist_entry **hists;
+    size_t nhists;
+} jm_params_buf;
+
+/* Fill b->p's options from every field of body not named in common (NULL-terminated), by
+ * cls's option table. Returns 0, or -1 with a message (unknown field, wrong type). The
+ * caller sets b->p.preset/cells/seed and always calls jm_params_free. */
+int jm_params(const model_class *cls, json_t *body, const char *const *common, jm_params_buf *b,
+              char *err, size_t errlen);
+void jm_params_free(jm_params_buf *b);
+
+/* A nonnegative integer (or an integral real) <= max: 0; -1 out of range; -2 not a number. */
+int jm_get_uint(json_t *v, uint64_t max, uint64_t *out);
+
+/* Response objects built from a session's snapshot (each takes s->lock). NULL on ENOMEM. */
+json_t *jm_session(session *s);
+json_t *jm_histogram(session *s);
+json_t *jm_gel(session *s);
+/* A class's description: name, presets, options. */
+json_t *jm_class(const model_class *c);
+/* The stop reason of a finished operation, as reported in "stop". */
+const char *jm_stop_name(const sess_op *op);
+
+#endif

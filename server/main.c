@@ -1,0 +1,78 @@
+/* main.c -- foamd: flags, start-up checks, signal handling and orderly shutdown. */
+#include <gsl/gsl_errno.h>
+#include <signal.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "auth.h"
+#include "http.h"
+
+static bool is_loopback(const char *addr)
+{
+    return strncmp(addr, "127.", 4) == 0 || strcmp(addr, "::1") == 0;
+}
+
+int main(int argc, char **argv)
+{
+    srv s;
+    memset(&s, 0, sizeof s);
+    cfg_defaults(&s.cfg);
+    char err[512];
+    int rc = cfg_parse(&s.cfg, argc, argv, err, sizeof err);
+    if (rc > 0) return 0;
+    if (rc < 0) {
+        fprintf(stderr, "foamd: %s\n", err);
+        return 2;
+    }
+    if (!s.cfg.tokens[0] && !is_loopback(s.cfg.bind) && !s.cfg.insecure_bind) {
+        fprintf(stderr,
+                "foamd: refusing to bind %s without --tokens (use --insecure-bind to override)\n",
+                s.cfg.bind);
+        return 2;
+    }
+    if (s.cfg.tokens[0] && !(s.tokens = auth_load(s.cfg.tokens, err, sizeof err))) {
+        fprintf(stderr, "foamd: %s\n", err);
+        return 2;
+    }
+    gsl_set_error_handler_off(); /* the core checks every GSL status; never abort */
+
+    /* signals are taken by this thread alone (sigwait), never by the HTTP workers */
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGINT);
+    pthread_sigmask(SIG_BLOCK, &set, NULL);
+    signal(SIGPIPE, SIG_IGN);
+
+    s.metrics = metrics_new();
+    s.table = sess_table_new(&s.cfg);
+    if (!s.metrics || !s.table) {
+        fprintf(stderr, "foamd: out of memory\n");
+        return 1;
+    }
+    sess_table_set_hook(s.table, metrics_step, s.metrics);
+    if (http_start(&s, err, sizeof err)) {
+        fprintf(stderr, "foamd: %s\n", err);
+        sess_table_free(s.table);
+        metrics_free(s.metrics);
+        auth_free(s.tokens);
+        return 1;
+    }
+    const char *host = s.cfg.bind;
+    printf(strchr(host, ':') ? "foamd %s listening on http://[%s]:%llu\n"
+                             : "foamd %s listening on http://%s:%llu\n",
+           FOAM_VERSION, host, (unsigned long long)s.cfg.port);
+    fflush(stdout);
+
+    int sig = 0;
+    sigwait(&set, &sig);
+    if (!s.cfg.quiet) fprintf(stderr, "foamd: signal %d, shutting down\n", sig);
+    http_quiesce(&s);               /* no new connections */
+    sess_table_cancel_all(s.table); /* running steps stop at a consistent state */
+    http_stop(&s);                  /* answers in flight complete */
+    sess_table_free(s.table);       /* waits for background steps, frees every session */
+    metrics_free(s.metrics);
+    auth_free(s.tokens);
+    if (!s.cfg.quiet) fprintf(stderr, "foamd: stopped\n");
+    return 0;
+}

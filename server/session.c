@@ -1,0 +1,483 @@
+/* session.c -- the session table: limits, handles, per-session locks and step operations.
+ *
+ * Locking: the table mutex guards the list, the per-user counts, the memory reservation
+ * and the operation count; each session's mutex guards its fields. A running operation
+ * owns the model (busy = true) and steps it without holding the lock, one chunk at a
+ * time; between chunks it takes the lock to publish a snapshot, so readers never wait
+ * for a step. Lock order: table, then session. */
+#include "session.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/random.h>
+#include <time.h>
+
+typedef struct user_count {
+    char user[64];
+    uint64_t n;
+} user_count;
+
+struct sess_table {
+    const srv_config *cfg;
+    pthread_mutex_t lock;
+    pthread_cond_t ops_idle; /* signalled when running drops */
+    session **v;
+    size_t n, cap;
+    user_count *users;
+    size_t nusers;
+    uint64_t reserved_sessions; /* reserved or inserted */
+    size_t reserved_bytes;
+    uint64_t running;
+    bool stopping;
+    sess_step_hook hook;
+    void *hook_ctx;
+};
+
+static double mono_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+sess_table *sess_table_new(const srv_config *cfg)
+{
+    sess_table *t = calloc(1, sizeof *t);
+    if (!t) return NULL;
+    t->cfg = cfg;
+    pthread_mutex_init(&t->lock, NULL);
+    pthread_cond_init(&t->ops_idle, NULL);
+    return t;
+}
+
+void sess_table_set_hook(sess_table *t, sess_step_hook hook, void *ctx)
+{
+    t->hook = hook;
+    t->hook_ctx = ctx;
+}
+
+static user_count *user_slot(sess_table *t, const char *user, bool create)
+{
+    for (size_t i = 0; i < t->nusers; i++)
+        if (strcmp(t->users[i].user, user) == 0) return &t->users[i];
+    if (!create) return NULL;
+    user_count *u = realloc(t->users, (t->nusers + 1) * sizeof *u);
+    if (!u) return NULL;
+    t->users = u;
+    u = &t->users[t->nusers++];
+    snprintf(u->user, sizeof u->user, "%s", user);
+    u->n = 0;
+    return u;
+}
+
+sess_status sess_table_reserve(sess_table *t, const char *user, size_t bytes)
+{
+    sess_status st = SESS_OK;
+    pthread_mutex_lock(&t->lock);
+    user_count *u = user_slot(t, user, true);
+    if (!u)
+        st = SESS_ENOMEM;
+    else if (t->reserved_sessions >= t->cfg->max_sessions)
+        st = SESS_ETOTAL;
+    else if (u->n >= t->cfg->max_sessions_user)
+        st = SESS_EUSER;
+    else if (bytes > t->cfg->memory_budget || t->reserved_bytes > t->cfg->memory_budget - bytes)
+        st = SESS_EMEMORY;
+    if (st == SESS_OK) {
+        u->n++;
+        t->reserved_sessions++;
+        t->reserved_bytes += bytes;
+    }
+    pthread_mutex_unlock(&t->lock);
+    return st;
+}
+
+static void unreserve_locked(sess_table *t, const char *user, size_t bytes)
+{
+    user_count *u = user_slot(t, user, false);
+    if (u && u->n) u->n--;
+    t->reserved_sessions--;
+    t->reserved_bytes -= bytes;
+}
+
+void sess_table_unreserve(sess_table *t, const char *user, size_t bytes)
+{
+    pthread_mutex_lock(&t->lock);
+    unreserve_locked(t, user, bytes);
+    pthread_mutex_unlock(&t->lock);
+}
+
+static void session_destroy(session *s)
+{
+    model_free(s->m);
+    json_decref(s->options);
+    json_decref(s->snap_diag);
+    model_hist_free(&s->snap_hist);
+    pthread_mutex_destroy(&s->lock);
+    pthread_cond_destroy(&s->idle);
+    free(s);
+}
+
+/* Build the diagnostics object of m (NULL on allocation failure). */
+static json_t *diag_json(const model *m)
+{
+    model_field f[32];
+    size_t n = model_get_diagnostics(m, f, 32);
+    json_t *o = json_object();
+    for (size_t i = 0; o && i < n && i < 32; i++) {
+        json_t *v = NULL;
+        switch (f[i].type) {
+        case MODEL_FIELD_REAL:
+            v = isfinite(f[i].u.r) ? json_real(f[i].u.r) : json_null();
+            break;
+        case MODEL_FIELD_INT:
+            v = json_integer((json_int_t)f[i].u.i);
+            break;
+        case MODEL_FIELD_BOOL:
+            v = json_boolean(f[i].u.b);
+            break;
+        case MODEL_FIELD_STR:
+            v = json_string(f[i].u.s ? f[i].u.s : "");
+            break;
+        }
+        json_object_set_new(o, f[i].name, v ? v : json_null());
+    }
+    return o;
+}
+
+/* Publish the model's state for readers. Caller holds s->lock and owns the model. */
+static void refresh_snapshot(session *s)
+{
+    model_get_summary(s->m, &s->snap);
+    s->snap_mem = model_get_mem_usage(s->m);
+    if (model_get_histogram(s->m, &s->snap_hist, NULL)) s->snap_hist.n = 0;
+    json_t *d = diag_json(s->m);
+    if (d) {
+        json_decref(s->snap_diag);
+        s->snap_diag = d;
+    }
+}
+
+session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
+                           const char *preset, uint64_t seed, json_t *options, size_t bytes)
+{
+    session *s = calloc(1, sizeof *s);
+    if (s) {
+        uint8_t rnd[6] = {0};
+        if (getrandom(rnd, sizeof rnd, 0) != (ssize_t)sizeof rnd) {
+            uint64_t x = (uint64_t)(mono_now() * 1e9) ^ (uintptr_t)s;
+            memcpy(rnd, &x, sizeof rnd);
+        }
+        snprintf(s->id, sizeof s->id, "s%02x%02x%02x%02x%02x%02x", rnd[0], rnd[1], rnd[2], rnd[3],
+                 rnd[4], rnd[5]);
+        snprintf(s->owner, sizeof s->owner, "%s", user);
+        snprintf(s->preset, sizeof s->preset, "%s", preset);
+        s->cls = cls;
+        s->m = m;
+        s->seed = seed;
+        s->options = options;
+        s->reserved = bytes;
+        s->created = (double)time(NULL);
+        pthread_mutex_init(&s->lock, NULL);
+        pthread_cond_init(&s->idle, NULL);
+        atomic_init(&s->cancel, false);
+        s->refs = 2; /* the table's and the caller's */
+        refresh_snapshot(s);
+    }
+    pthread_mutex_lock(&t->lock);
+    if (s && t->n == t->cap) {
+        size_t cap = t->cap ? 2 * t->cap : 64;
+        session **v = realloc(t->v, cap * sizeof *v);
+        if (v) {
+            t->v = v;
+            t->cap = cap;
+        }
+    }
+    if (!s || t->n == t->cap) {
+        unreserve_locked(t, user, bytes);
+        pthread_mutex_unlock(&t->lock);
+        if (s) {
+            session_destroy(s);
+        } else {
+            model_free(m);
+            json_decref(options);
+        }
+        return NULL;
+    }
+    t->v[t->n++] = s;
+    pthread_mutex_unlock(&t->lock);
+    return s;
+}
+
+session *sess_table_get(sess_table *t, const char *id, const char *user)
+{
+    session *found = NULL;
+    pthread_mutex_lock(&t->lock);
+    for (size_t i = 0; i < t->n; i++) {
+        session *s = t->v[i];
+        if (strcmp(s->id, id) == 0 && (!user || strcmp(s->owner, user) == 0)) {
+            pthread_mutex_lock(&s->lock);
+            s->refs++;
+            pthread_mutex_unlock(&s->lock);
+            found = s;
+            break;
+        }
+    }
+    pthread_mutex_unlock(&t->lock);
+    return found;
+}
+
+void sess_release(sess_table *t, session *s)
+{
+    pthread_mutex_lock(&s->lock);
+    bool last = --s->refs == 0;
+    pthread_mutex_unlock(&s->lock);
+    if (last) {
+        sess_table_unreserve(t, s->owner, s->reserved);
+        session_destroy(s);
+    }
+}
+
+sess_status sess_table_remove(sess_table *t, const char *id, const char *user)
+{
+    session *s = NULL;
+    pthread_mutex_lock(&t->lock);
+    for (size_t i = 0; i < t->n; i++) {
+        if (strcmp(t->v[i]->id, id) == 0 && (!user || strcmp(t->v[i]->owner, user) == 0)) {
+            s = t->v[i];
+            memmove(&t->v[i], &t->v[i + 1], (t->n - i - 1) * sizeof *t->v);
+            t->n--;
+            break;
+        }
+    }
+    pthread_mutex_unlock(&t->lock);
+    if (!s) return SESS_ENOTFOUND;
+    atomic_store(&s->cancel, true); /* a running step stops at its next chunk */
+    sess_release(t, s);
+    return SESS_OK;
+}
+
+size_t sess_table_list(sess_table *t, const char *user, session ***out)
+{
+    *out = NULL;
+    pthread_mutex_lock(&t->lock);
+    session **v = t->n ? malloc(t->n * sizeof *v) : NULL;
+    size_t k = 0;
+    for (size_t i = 0; v && i < t->n; i++) {
+        session *s = t->v[i];
+        if (user && strcmp(s->owner, user) != 0) continue;
+        pthread_mutex_lock(&s->lock);
+        s->refs++;
+        pthread_mutex_unlock(&s->lock);
+        v[k++] = s;
+    }
+    pthread_mutex_unlock(&t->lock);
+    if (!k)
+        free(v);
+    else
+        *out = v;
+    return k;
+}
+
+size_t sess_table_count(sess_table *t, const char *model_name)
+{
+    size_t k = 0;
+    pthread_mutex_lock(&t->lock);
+    for (size_t i = 0; i < t->n; i++)
+        if (strcmp(t->v[i]->cls->name, model_name) == 0) k++;
+    pthread_mutex_unlock(&t->lock);
+    return k;
+}
+
+size_t sess_table_memory(sess_table *t)
+{
+    pthread_mutex_lock(&t->lock);
+    size_t b = t->reserved_bytes;
+    pthread_mutex_unlock(&t->lock);
+    return b;
+}
+
+uint64_t sess_table_running(sess_table *t)
+{
+    pthread_mutex_lock(&t->lock);
+    uint64_t r = t->running;
+    pthread_mutex_unlock(&t->lock);
+    return r;
+}
+
+/* ---- operations ---- */
+
+typedef struct op_job {
+    sess_table *t;
+    session *s;
+    model_step_req req;
+    bool background;
+} op_job;
+
+/* Step s->m in chunks until the request is met, the model stops, or cancel is set. */
+static void op_run(op_job *j)
+{
+    sess_table *t = j->t;
+    session *s = j->s;
+    model_summary sum;
+    model_get_summary(s->m, &sum);
+    /* chunks: at least chunk_ruptures, and at most ~1/256 of the time scale per chunk, so
+     * continuous models advance in bounded time steps; fixed by the request alone */
+    uint64_t chunk = t->cfg->chunk_ruptures;
+    if (sum.initial_cells / 256 > chunk) chunk = sum.initial_cells / 256;
+    uint64_t remaining = j->req.ruptures;
+    for (;;) {
+        if (atomic_load(&s->cancel)) {
+            pthread_mutex_lock(&s->lock);
+            s->op.state = OP_CANCELLED;
+            pthread_mutex_unlock(&s->lock);
+            break;
+        }
+        model_step_req q = {.ruptures = remaining < chunk ? remaining : chunk,
+                            .until_time = j->req.until_time};
+        model_step_result res;
+        model_error err = {0};
+        double c0 = mono_now();
+        int rc = model_step(s->m, &q, &res, &err);
+        double c1 = mono_now();
+        remaining -= res.performed;
+        bool finished = rc || res.stop != MODEL_STOP_DONE || remaining == 0;
+        pthread_mutex_lock(&s->lock);
+        s->op.done += res.performed;
+        refresh_snapshot(s);
+        if (rc) {
+            s->op.state = OP_FAILED;
+            snprintf(s->op.error, sizeof s->op.error, "%s", err.msg);
+        } else if (finished) {
+            s->op.state = OP_DONE;
+            s->op.stop = res.stop;
+        }
+        pthread_mutex_unlock(&s->lock);
+        if (t->hook) t->hook(t->hook_ctx, s->cls->name, res.performed, c1 - c0, false);
+        if (finished) break;
+    }
+    pthread_mutex_lock(&s->lock);
+    s->op.t_end = mono_now();
+    s->busy = false;
+    pthread_cond_broadcast(&s->idle);
+    double dur = s->op.t_end - s->op.t_start;
+    pthread_mutex_unlock(&s->lock);
+    if (t->hook) t->hook(t->hook_ctx, s->cls->name, 0, dur, true);
+}
+
+static void *op_thread(void *arg)
+{
+    op_job *j = arg;
+    op_run(j);
+    sess_table *t = j->t;
+    sess_release(t, j->s);
+    pthread_mutex_lock(&t->lock);
+    t->running--;
+    pthread_cond_broadcast(&t->ops_idle);
+    pthread_mutex_unlock(&t->lock);
+    free(j);
+    return NULL;
+}
+
+sess_status sess_step(sess_table *t, session *s, const model_step_req *req, bool background)
+{
+    op_job *j = malloc(sizeof *j);
+    if (!j) return SESS_ENOMEM;
+    *j = (op_job){t, s, *req, background};
+    pthread_mutex_lock(&t->lock);
+    if (t->stopping || (background && t->running >= t->cfg->max_operations)) {
+        pthread_mutex_unlock(&t->lock);
+        free(j);
+        return SESS_EOPS;
+    }
+    pthread_mutex_lock(&s->lock);
+    if (s->busy) {
+        pthread_mutex_unlock(&s->lock);
+        pthread_mutex_unlock(&t->lock);
+        free(j);
+        return SESS_EBUSY;
+    }
+    s->busy = true;
+    atomic_store(&s->cancel, false);
+    memset(&s->op, 0, sizeof s->op);
+    s->op.state = OP_RUNNING;
+    s->op.target = req->ruptures;
+    s->op.until_time = req->until_time;
+    s->op.t_start = mono_now();
+    s->op.time_start = s->snap.time;
+    if (background) {
+        s->refs++;
+        t->running++;
+    }
+    pthread_mutex_unlock(&s->lock);
+    pthread_mutex_unlock(&t->lock);
+    if (!background) {
+        op_run(j);
+        free(j);
+        return SESS_OK;
+    }
+    pthread_t th;
+    pthread_attr_t at;
+    pthread_attr_init(&at);
+    pthread_attr_setdetachstate(&at, PTHREAD_CREATE_DETACHED);
+    int rc = pthread_create(&th, &at, op_thread, j);
+    pthread_attr_destroy(&at);
+    if (rc) { /* undo: the session never left its previous state */
+        pthread_mutex_lock(&t->lock);
+        t->running--;
+        pthread_mutex_unlock(&t->lock);
+        pthread_mutex_lock(&s->lock);
+        s->busy = false;
+        s->op.state = OP_FAILED;
+        snprintf(s->op.error, sizeof s->op.error, "could not start a thread");
+        s->refs--;
+        pthread_mutex_unlock(&s->lock);
+        free(j);
+        return SESS_ENOMEM;
+    }
+    return SESS_OK;
+}
+
+bool sess_cancel(session *s)
+{
+    pthread_mutex_lock(&s->lock);
+    bool running = s->busy;
+    if (running) atomic_store(&s->cancel, true);
+    pthread_mutex_unlock(&s->lock);
+    return running;
+}
+
+void sess_table_free(sess_table *t)
+{
+    if (!t) return;
+    pthread_mutex_lock(&t->lock);
+    t->stopping = true;
+    for (size_t i = 0; i < t->n; i++)
+        atomic_store(&t->v[i]->cancel, true);
+    while (t->running)
+        pthread_cond_wait(&t->ops_idle, &t->lock);
+    session **v = t->v;
+    size_t n = t->n;
+    t->v = NULL;
+    t->n = 0;
+    pthread_mutex_unlock(&t->lock);
+    for (size_t i = 0; i < n; i++)
+        sess_release(t, v[i]);
+    free(v);
+    free(t->users);
+    pthread_mutex_destroy(&t->lock);
+    pthread_cond_destroy(&t->ops_idle);
+    free(t);
+}
+
+/* Cancel every running operation (shutdown): they stop at their next chunk. */
+void sess_table_cancel_all(sess_table *t)
+{
+    pthread_mutex_lock(&t->lock);
+    t->stopping = true;
+    for (size_t i = 0; i < t->n; i++)
+        atomic_store(&t->v[i]->cancel, true);
+    pthread_mutex_unlock(&t->lock);
+}

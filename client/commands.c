@@ -170,7 +170,7 @@ static void cmd_fmt(char *buf, size_t n, const json_t *v)
         snprintf(buf, n, "%lld", (long long)json_integer_value(v));
     } else if (json_is_real(v)) {
         double x = json_real_value(v);
-        if (x == floor(x) && fabs(x) < 1e15)
+        if (x == floor(x) && fabs(x) < 1e9)
             snprintf(buf, n, "%.0f", x);
         else
             snprintf(buf, n, "%.6g", x);
@@ -527,6 +527,10 @@ static int cmd_resolve_modelopts(cmd_ctx *c, const char *cmd, cmd_spec *s)
         rc = cmd_usage(cmd, "unknown model '%s' (this server has: %s)", s->model, known);
         goto out;
     }
+    if (!s->preset) { /* the model's first preset */
+        const char *p = json_string_value(json_array_get(json_object_get(m, "presets"), 0));
+        if (p) json_object_set_new(s->body, "preset", json_string(p));
+    }
     const json_t *opts = json_object_get(m, "options");
     for (size_t k = 0; k < s->nmopts; k++) {
         const cmd_modelopt *o = &s->mopts[k];
@@ -589,6 +593,13 @@ static int cmd_parse_spec(cmd_ctx *c, int argc, char **argv, const char *const *
     for (; i < argc; i++) {
         const char *a = argv[i], *v;
         int r;
+        if (a[0] != '-' && npos < 2) { /* MODEL, then PRESET */
+            if (npos++ == 0)
+                s->model = a;
+            else
+                s->preset = a;
+            continue;
+        }
         if (strcmp(a, "-q") == 0) a = "--quiet"; /* only create knows it (via extra) */
         if (strncmp(a, "--", 2) != 0 || a[2] == '\0') return cmd_unknown(cmd, argv[i]);
         /* the caller's own options */
@@ -652,8 +663,7 @@ static int cmd_parse_spec(cmd_ctx *c, int argc, char **argv, const char *const *
     if (!s->model) s->model = "meanfield";
     json_object_set_new(s->body, "model", json_string(s->model));
     if (s->preset) json_object_set_new(s->body, "preset", json_string(s->preset));
-    if (s->nmopts) {
-        /* a bare yes/no flag may have swallowed a following word as its value */
+    if (s->nmopts || !s->preset) {
         int rc = cmd_resolve_modelopts(c, cmd, s);
         if (rc) return rc;
     }
@@ -690,7 +700,8 @@ typedef struct cmd_watch {
 static void cmd_draw(const json_t *s)
 {
     const json_t *op = json_object_get(s, "operation");
-    if (!json_is_object(op)) return;
+    const char *state = json_string_value(json_object_get(op, "state"));
+    if (!state || strcmp(state, "running") != 0) return;
     double done = cmd_num(json_object_get(op, "ruptures_done"), 0);
     double target = cmd_num(json_object_get(op, "target_ruptures"), -1);
     double elapsed = cmd_num(json_object_get(op, "elapsed_seconds"), 0);
@@ -702,7 +713,7 @@ static void cmd_draw(const json_t *s)
         f = elapsed / (elapsed + eta);
     char text[160], etas[32] = "";
     if (eta >= 0) snprintf(etas, sizeof etas, "  eta %.0f s", ceil(eta));
-    snprintf(text, sizeof text, "t=%.4g  %.0f ruptures  %.0f s%s",
+    snprintf(text, sizeof text, "t=%.4g  %.0f ruptures  %.1f s%s",
              cmd_num(json_object_get(s, "time"), 0), done, elapsed, etas);
     prog_draw(f, text);
 }
@@ -836,6 +847,8 @@ static const char *cmd_step_stop(const json_t *js)
     const char *stop = json_string_value(json_object_get(js, "stop"));
     if (stop) return stop;
     const json_t *op = json_object_get(js, "operation");
+    stop = json_string_value(json_object_get(op, "stop"));
+    if (stop) return stop;
     const char *state = json_string_value(json_object_get(op, "state"));
     if (state && strcmp(state, "done") == 0 && json_is_true(json_object_get(js, "absorbed")))
         return "absorbed";
@@ -1168,10 +1181,13 @@ static int cmd_cancel(cmd_ctx *c, int argc, char **argv)
     if (rc) return rc;
     if (c->json) {
         cmd_print_raw(&r);
+    } else if (json_is_false(json_object_get(js, "cancelled"))) {
+        printf("session %s: no step was running\n", id);
     } else {
-        char op[256];
-        cmd_fmt_operation(op, sizeof op, json_object_get(js, "operation"));
-        printf("session %s: operation %s\n", id, op);
+        char t[64], rup[64];
+        cmd_fmt(t, sizeof t, json_object_get(js, "time"));
+        cmd_fmt(rup, sizeof rup, json_object_get(js, "ruptures"));
+        printf("session %s: step cancelled at t=%s (%s ruptures)\n", id, t, rup);
     }
     http_response_free(&r);
     json_decref(js);
@@ -1559,7 +1575,7 @@ static int cmd_run(cmd_ctx *c, int argc, char **argv)
 
 #define CMD_CREATE_OPTS                                                                            \
     "  MODEL, --model M      meanfield (default), network, kinetic (see 'foamctl presets')\n"      \
-    "  PRESET, --preset P    initial foam, e.g. hex or custom\n"                                   \
+    "  PRESET, --preset P    initial foam, e.g. hex or custom (default: the first)\n"              \
     "  --cells N             number of initial cells (1e6 is accepted)\n"                          \
     "  --seed S              random seed\n"                                                        \
     "  --NAME VALUE          a model option, typed from the server's list: e.g.\n"                 \

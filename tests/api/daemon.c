@@ -1,0 +1,141 @@
+/* daemon.c -- start/stop a real foamd for API tests, and a small libcurl request helper. */
+#include "daemon.h"
+
+#include <curl/curl.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+int daemon_start(test_daemon *d, const char *const *extra_args, int *exit_status)
+{
+    memset(d, 0, sizeof *d);
+    int fds[2];
+    if (pipe(fds)) return -1;
+    const char *argv[64];
+    int n = 0;
+    argv[n++] = FOAMD_PATH;
+    argv[n++] = "--port";
+    argv[n++] = "0";
+    argv[n++] = "--quiet";
+    for (int i = 0; extra_args && extra_args[i] && n < 62; i++) argv[n++] = extra_args[i];
+    argv[n] = NULL;
+    pid_t pid = fork();
+    if (pid < 0) return -1;
+    if (pid == 0) {
+        dup2(fds[1], 1);
+        close(fds[0]);
+        close(fds[1]);
+        execv(FOAMD_PATH, (char *const *)argv);
+        _exit(127);
+    }
+    close(fds[1]);
+    FILE *f = fdopen(fds[0], "r");
+    char line[256] = "";
+    bool ok = f && fgets(line, sizeof line, f) != NULL;
+    if (f) fclose(f);
+    const char *p = ok ? strstr(line, "http://127.0.0.1:") : NULL;
+    if (!p) {
+        int st = 0;
+        waitpid(pid, &st, 0);
+        if (exit_status) *exit_status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        return -1;
+    }
+    d->pid = pid;
+    d->port = atoi(p + strlen("http://127.0.0.1:"));
+    snprintf(d->url, sizeof d->url, "http://127.0.0.1:%d", d->port);
+    return 0;
+}
+
+int daemon_stop(test_daemon *d)
+{
+    if (!d->pid) return -1;
+    kill(d->pid, SIGTERM);
+    int st = 0;
+    if (waitpid(d->pid, &st, 0) < 0) return -1;
+    d->pid = 0;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+typedef struct sink {
+    char *p;
+    size_t n;
+} sink;
+
+static size_t on_data(char *ptr, size_t size, size_t nmemb, void *ud)
+{
+    sink *s = ud;
+    size_t k = size * nmemb;
+    char *q = realloc(s->p, s->n + k + 1);
+    if (!q) return 0;
+    memcpy(q + s->n, ptr, k);
+    s->p = q;
+    s->n += k;
+    s->p[s->n] = '\0';
+    return k;
+}
+
+static size_t on_header(char *ptr, size_t size, size_t nmemb, void *ud)
+{
+    test_resp *r = ud;
+    size_t k = size * nmemb, have = strlen(r->headers);
+    if (have + k + 1 < sizeof r->headers) {
+        memcpy(r->headers + have, ptr, k);
+        r->headers[have + k] = '\0';
+    }
+    if (k > 13 && strncasecmp(ptr, "Content-Type:", 13) == 0) {
+        size_t i = 13;
+        while (i < k && ptr[i] == ' ') i++;
+        size_t j = k;
+        while (j > i && (ptr[j - 1] == '\r' || ptr[j - 1] == '\n')) j--;
+        snprintf(r->ctype, sizeof r->ctype, "%.*s", (int)(j - i), ptr + i);
+    }
+    return k;
+}
+
+int http_call(const char *base, const char *method, const char *path, const char *body,
+              const char *const *headers, test_resp *out)
+{
+    memset(out, 0, sizeof *out);
+    CURL *c = curl_easy_init();
+    if (!c) return -1;
+    char url[1024];
+    snprintf(url, sizeof url, "%s%s", base, path);
+    sink s = {0};
+    struct curl_slist *h = NULL;
+    for (int i = 0; headers && headers[i]; i++) h = curl_slist_append(h, headers[i]);
+    if (body) h = curl_slist_append(h, "Content-Type: application/json");
+    curl_easy_setopt(c, CURLOPT_URL, url);
+    curl_easy_setopt(c, CURLOPT_CUSTOMREQUEST, method);
+    if (strcmp(method, "HEAD") == 0) curl_easy_setopt(c, CURLOPT_NOBODY, 1L);
+    if (body) {
+        curl_easy_setopt(c, CURLOPT_POSTFIELDS, body);
+        curl_easy_setopt(c, CURLOPT_POSTFIELDSIZE, (long)strlen(body));
+    }
+    curl_easy_setopt(c, CURLOPT_HTTPHEADER, h);
+    curl_easy_setopt(c, CURLOPT_WRITEFUNCTION, on_data);
+    curl_easy_setopt(c, CURLOPT_WRITEDATA, &s);
+    curl_easy_setopt(c, CURLOPT_HEADERFUNCTION, on_header);
+    curl_easy_setopt(c, CURLOPT_HEADERDATA, out);
+    curl_easy_setopt(c, CURLOPT_TIMEOUT, 120L);
+    curl_easy_setopt(c, CURLOPT_NOSIGNAL, 1L);
+    CURLcode rc = curl_easy_perform(c);
+    curl_easy_getinfo(c, CURLINFO_RESPONSE_CODE, &out->status);
+    curl_slist_free_all(h);
+    curl_easy_cleanup(c);
+    out->body = s.p ? s.p : calloc(1, 1);
+    out->len = s.n;
+    if (out->body && out->len) out->json = json_loads(out->body, 0, NULL);
+    return rc == CURLE_OK ? 0 : -1;
+}
+
+void test_resp_free(test_resp *r)
+{
+    free(r->body);
+    json_decref(r->json);
+    memset(r, 0, sizeof *r);
+}

@@ -1,0 +1,428 @@
+/* chain.c -- rupturable-set maintenance and edge rupture (paper Defs. typdef-rupdef2). */
+#include "chain.h"
+
+#include <assert.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define NOPOS UINT32_MAX
+#define HIST0 64 /* initial side-histogram capacity */
+
+struct chain {
+    dcel *d;
+    uint32_t ne;     /* edge slots (nh / 2) */
+    uint32_t *set;   /* rupturable edges, set[0..nset) */
+    uint32_t *pos;   /* edge -> index in set, NOPOS if absent */
+    uint8_t *status; /* edge -> chain_status */
+    uint32_t nset;
+    uint32_t *hist; /* cells by side count, hist[0..hcap) */
+    uint32_t hcap;
+    uint32_t max_sides;
+    uint64_t total_sides;
+    uint32_t doubled_now, doubled_peak;
+    uint64_t doubled_events, ruptures, by_type[3], relabel;
+};
+
+/* ---- static helpers on the dcel ---- */
+
+static bool adjacent(const dcel *d, uint32_t p, uint32_t q)
+{
+    uint32_t h0 = d->vhalf[p], h = h0;
+    do {
+        if (dcel_dest(d, h) == q) return true;
+        h = d->next[dcel_twin(h)];
+    } while (h != h0);
+    return false;
+}
+
+chain_status chain_edge_status(const dcel *d, uint32_t e)
+{
+    uint32_t h = 2 * e, t = h + 1;
+    if (d->origin[h] == DCEL_NONE) return CHAIN_NOT;
+    uint32_t f3 = d->face[h], f4 = d->face[t];
+    if (f3 == DCEL_OUTER || f4 == DCEL_OUTER || f3 == f4) return CHAIN_NOT; /* wall, isthmus */
+    uint32_t u0 = d->origin[h], v0 = d->origin[t];
+    uint32_t a = d->prev[h], b = d->next[h], c = d->prev[t], dd = d->next[t];
+    uint32_t f1 = DCEL_OUTER, f2 = DCEL_OUTER;
+    if (!d->vwall[u0]) {
+        f1 = d->face[dcel_twin(a)];
+        if (f1 == f3 || f1 == f4 || d->sides[f1] < 4) return CHAIN_NOT;
+    }
+    if (!d->vwall[v0]) {
+        f2 = d->face[dcel_twin(b)];
+        if (f2 == f3 || f2 == f4 || f2 == f1 || d->sides[f2] < 4) return CHAIN_NOT;
+    }
+    if (d->sides[f3] < 4 && d->sides[f4] < 4) return CHAIN_NOT;
+    /* doubled-edge rule: the new edges {u1,u2}, {v1,v2} must not exist already nor coincide */
+    uint32_t u1 = d->origin[a], u2 = dcel_dest(d, dd), v1 = dcel_dest(d, b), v2 = d->origin[c];
+    if ((u1 == v2 && u2 == v1) || adjacent(d, u1, u2) || adjacent(d, v1, v2)) return CHAIN_DOUBLED;
+    return CHAIN_RUPTURABLE;
+}
+
+/* ---- set maintenance ---- */
+
+static void set_add(chain *c, uint32_t e)
+{
+    assert(c->pos[e] == NOPOS);
+    c->pos[e] = c->nset;
+    c->set[c->nset++] = e;
+}
+
+static void set_del(chain *c, uint32_t e)
+{
+    uint32_t i = c->pos[e], last = c->set[--c->nset];
+    assert(i != NOPOS);
+    c->set[i] = last;
+    c->pos[last] = i;
+    c->pos[e] = NOPOS;
+}
+
+/* Recompute e's status and update the set and the doubled counters. */
+static void recheck(chain *c, uint32_t e)
+{
+    uint8_t s = (uint8_t)chain_edge_status(c->d, e), old = c->status[e];
+    if (s == old) return;
+    if (old == CHAIN_RUPTURABLE) set_del(c, e);
+    if (s == CHAIN_RUPTURABLE) set_add(c, e);
+    if (old == CHAIN_DOUBLED) c->doubled_now--;
+    if (s == CHAIN_DOUBLED) {
+        c->doubled_now++;
+        c->doubled_events++;
+    }
+    c->status[e] = s;
+}
+
+/* Recheck the edges at vertex v. */
+static void recheck_vertex(chain *c, uint32_t v)
+{
+    const dcel *d = c->d;
+    uint32_t h0 = d->vhalf[v], h = h0;
+    do {
+        recheck(c, h / 2);
+        h = d->next[dcel_twin(h)];
+    } while (h != h0);
+}
+
+/* Recheck the edges at every vertex adjacent to both p and q (their doubled-edge test
+ * reads the adjacency of p and q, which just changed). */
+static void recheck_common(chain *c, uint32_t p, uint32_t q)
+{
+    const dcel *d = c->d;
+    uint32_t h0 = d->vhalf[p], h = h0;
+    do {
+        uint32_t w = dcel_dest(d, h);
+        if (w != q && adjacent(d, w, q)) recheck_vertex(c, w);
+        h = d->next[dcel_twin(h)];
+    } while (h != h0);
+}
+
+/* Recheck every edge whose neighbourhood contains the loop from h0 up to (excluding)
+ * stop: the loop's edges and the third edge at each loop vertex. */
+static void recheck_loop(chain *c, uint32_t h0, uint32_t stop)
+{
+    const dcel *d = c->d;
+    for (uint32_t g = h0; g != stop; g = d->next[g]) {
+        recheck(c, g / 2);
+        recheck(c, d->next[dcel_twin(g)] / 2);
+    }
+}
+
+static void hist_move(chain *c, uint32_t from, uint32_t to)
+{
+    assert(from < c->hcap && to < c->hcap && c->hist[from] > 0);
+    c->hist[from]--;
+    c->hist[to]++;
+}
+
+static int hist_reserve(chain *c, uint32_t n)
+{
+    if (n < c->hcap) return 0;
+    uint64_t cap = (uint64_t)c->hcap * 2;
+    if (cap <= n) cap = (uint64_t)n + 1;
+    if (cap > UINT32_MAX) cap = UINT32_MAX;
+    uint32_t *h = realloc(c->hist, cap * sizeof *h);
+    if (!h) return CHAIN_ENOMEM;
+    memset(h + c->hcap, 0, (cap - c->hcap) * sizeof *h);
+    c->hist = h;
+    c->hcap = (uint32_t)cap;
+    return 0;
+}
+
+/* ---- public ---- */
+
+size_t chain_bytes_estimate(uint64_t ne, uint64_t max_sides)
+{
+    uint64_t hcap = max_sides + 1 > HIST0 ? max_sides + 1 : HIST0;
+    return sizeof(chain) + (size_t)ne * (2 * sizeof(uint32_t) + 1) + (size_t)hcap * 4;
+}
+
+chain *chain_new(dcel *d)
+{
+    chain *c = calloc(1, sizeof *c);
+    if (!c) return NULL;
+    c->d = d;
+    c->ne = d->nh / 2;
+    size_t n = c->ne ? c->ne : 1;
+    uint32_t maxs = 0;
+    for (uint32_t f = 0; f < d->nf; f++)
+        if (d->sides[f] > maxs) maxs = d->sides[f];
+    c->hcap = maxs + 1 > HIST0 ? maxs + 1 : HIST0;
+    c->set = malloc(n * sizeof *c->set);
+    c->pos = malloc(n * sizeof *c->pos);
+    c->status = calloc(n, 1);
+    c->hist = calloc(c->hcap, sizeof *c->hist);
+    if (!c->set || !c->pos || !c->status || !c->hist) {
+        chain_free(c);
+        return NULL;
+    }
+    for (uint32_t f = 0; f < d->nf; f++) {
+        if (!d->sides[f]) continue;
+        c->hist[d->sides[f]]++;
+        c->total_sides += d->sides[f];
+    }
+    c->max_sides = maxs;
+    for (uint32_t e = 0; e < c->ne; e++) {
+        c->pos[e] = NOPOS;
+        c->status[e] = CHAIN_NOT;
+        recheck(c, e);
+    }
+    c->doubled_events = c->doubled_now; /* count the initial exclusions once */
+    c->doubled_peak = c->doubled_now;
+    return c;
+}
+
+void chain_free(chain *c)
+{
+    if (!c) return;
+    free(c->set);
+    free(c->pos);
+    free(c->status);
+    free(c->hist);
+    free(c);
+}
+
+int chain_rupture(chain *c, uint32_t e, chain_reaction *rx)
+{
+    if (e >= c->ne || c->status[e] != CHAIN_RUPTURABLE) return CHAIN_ENOTRUP;
+    dcel *d = c->d;
+    uint32_t h = 2 * e, t = h + 1;
+    uint32_t a = d->prev[h], b = d->next[h], cc = d->prev[t], dd = d->next[t];
+    uint32_t ta = dcel_twin(a), tb = dcel_twin(b), tc = dcel_twin(cc), td = dcel_twin(dd);
+    uint32_t u0 = d->origin[h], v0 = d->origin[t];
+    uint32_t u1 = d->origin[a], u2 = d->origin[td], v1 = d->origin[tb], v2 = d->origin[cc];
+    uint32_t f3 = d->face[h], f4 = d->face[t], f1 = d->face[ta], f2 = d->face[tb];
+    uint32_t s3 = d->sides[f3], s4 = d->sides[f4], snew = s3 + s4 - 4;
+    uint32_t s1 = f1 == DCEL_OUTER ? 0 : d->sides[f1], s2 = f2 == DCEL_OUTER ? 0 : d->sides[f2];
+    if (hist_reserve(c, snew)) return CHAIN_ENOMEM;
+
+    /* The new edge {u1,u2} reuses a's pair (U = a: u1->u2 on the merged side, Up = ta:
+     * u2->u1 on f1 or the outer face) and {v1,v2} reuses c's pair (V = c: v2->v1,
+     * Vp = tc: v1->v2). A triangle f3 or f4 makes U and V consecutive. */
+    uint32_t U = a, Up = ta, V = cc, Vp = tc;
+    uint32_t pa = d->prev[a], nb = d->next[b], pc = d->prev[cc], nd = d->next[dd];
+    uint32_t p1 = d->prev[td], n1 = d->next[ta], p2 = d->prev[tb], n2 = d->next[tc];
+    uint32_t Uprev = pa == b ? V : pa, Unext = nd == cc ? V : nd;
+    uint32_t Vprev = pc == dd ? U : pc, Vnext = nb == a ? U : nb;
+    /* f1 == f2 only when both are the outer face (two wall endpoints) */
+    uint32_t Upprev = p1 == tc ? Vp : p1, Upnext = n1 == tb ? Vp : n1;
+    uint32_t Vpprev = p2 == ta ? Up : p2, Vpnext = n2 == td ? Up : n2;
+    if (d->shift_x) {
+        int sx = d->shift_x[a] + d->shift_x[dd], sy = d->shift_y[a] + d->shift_y[dd];
+        int tx = d->shift_x[cc] + d->shift_x[b], ty = d->shift_y[cc] + d->shift_y[b];
+        d->shift_x[U] = (int8_t)sx, d->shift_y[U] = (int8_t)sy;
+        d->shift_x[Up] = (int8_t)-sx, d->shift_y[Up] = (int8_t)-sy;
+        d->shift_x[V] = (int8_t)tx, d->shift_y[V] = (int8_t)ty;
+        d->shift_x[Vp] = (int8_t)-tx, d->shift_y[Vp] = (int8_t)-ty;
+    }
+    d->next[U] = Unext, d->prev[U] = Uprev, d->next[Uprev] = U, d->prev[Unext] = U;
+    d->next[V] = Vnext, d->prev[V] = Vprev, d->next[Vprev] = V, d->prev[Vnext] = V;
+    d->next[Up] = Upnext, d->prev[Up] = Upprev, d->next[Upprev] = Up, d->prev[Upnext] = Up;
+    d->next[Vp] = Vpnext, d->prev[Vp] = Vpprev, d->next[Vpprev] = Vp, d->prev[Vpnext] = Vp;
+    d->origin[Up] = u2;
+    d->origin[Vp] = v1;
+    d->origin[h] = d->origin[t] = DCEL_NONE;
+    d->origin[b] = d->origin[tb] = d->origin[dd] = d->origin[td] = DCEL_NONE;
+    d->vhalf[u0] = d->vhalf[v0] = DCEL_NONE;
+    d->vwall[u0] = d->vwall[v0] = 0;
+    d->vhalf[u1] = U, d->vhalf[u2] = Up, d->vhalf[v1] = Vp, d->vhalf[v2] = V;
+
+    /* faces: the larger of f3, f4 keeps its id, the smaller's loop part is relabelled */
+    uint32_t keep = s3 >= s4 ? f3 : f4, gone = keep == f3 ? f4 : f3;
+    /* gone's surviving half-edges run from after U to V (f4) or after V to U (f3) */
+    uint32_t g0 = gone == f4 ? Unext : Vnext, gstop = gone == f4 ? V : U;
+    d->face[U] = d->face[V] = keep;
+    uint64_t nrel = 0;
+    for (uint32_t g = g0; g != gstop; g = d->next[g]) {
+        d->face[g] = keep;
+        nrel++;
+    }
+    d->sides[keep] = snew;
+    d->fhalf[keep] = U;
+    d->sides[gone] = 0;
+    d->fhalf[gone] = DCEL_NONE;
+    hist_move(c, s3, snew);
+    c->hist[s4]--;
+    if (f1 != DCEL_OUTER) {
+        d->sides[f1] = s1 - 1;
+        d->fhalf[f1] = Up;
+        hist_move(c, s1, s1 - 1);
+    }
+    if (f2 != DCEL_OUTER) {
+        d->sides[f2] = s2 - 1;
+        d->fhalf[f2] = Vp;
+        hist_move(c, s2, s2 - 1);
+    }
+    d->live_v -= 2;
+    d->live_e -= 3;
+    d->live_f -= 1;
+    int type = (f1 == DCEL_OUTER) + (f2 == DCEL_OUTER);
+    c->total_sides -= 6u - (unsigned)type;
+    if (snew > c->max_sides) c->max_sides = snew;
+    /* the max drops by at most one per rupture, so this scan is O(1) */
+    while (c->max_sides > 0 && c->hist[c->max_sides] == 0)
+        c->max_sides--;
+
+    /* statuses: deleted edges, the local neighbourhood, then the far edges */
+    recheck(c, e);
+    recheck(c, b / 2);
+    recheck(c, dd / 2);
+    recheck_vertex(c, u1);
+    recheck_vertex(c, u2);
+    recheck_vertex(c, v1);
+    recheck_vertex(c, v2);
+    recheck_common(c, u1, u2);
+    recheck_common(c, v1, v2);
+    recheck_loop(c, g0, gstop);
+    if (snew == 3) recheck_loop(c, d->next[U], U), recheck(c, U / 2);
+    if (f1 != DCEL_OUTER && s1 == 4) recheck_loop(c, d->next[Up], Up), recheck(c, Up / 2);
+    if (f2 != DCEL_OUTER && s2 == 4) recheck_loop(c, d->next[Vp], Vp), recheck(c, Vp / 2);
+
+    c->ruptures++;
+    c->by_type[type]++;
+    c->relabel += nrel;
+    if (c->doubled_now > c->doubled_peak) c->doubled_peak = c->doubled_now;
+    if (rx) {
+        rx->type = (chain_type)type;
+        rx->edge = e;
+        rx->f1 = f1, rx->f2 = f2, rx->f3 = f3, rx->f4 = f4;
+        rx->s1 = s1, rx->s2 = s2, rx->s3 = s3, rx->s4 = s4;
+        rx->merged = keep;
+    }
+    return 0;
+}
+
+int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed)
+{
+    uint64_t done = 0;
+    int rc = 0;
+    while (done < k && c->nset > 0) {
+        uint32_t e = c->set[rng_below(r, c->nset)];
+        rc = chain_rupture(c, e, NULL);
+        if (rc) break;
+        done++;
+    }
+    if (performed) *performed = done;
+    return rc;
+}
+
+uint32_t chain_count(const chain *c)
+{
+    return c->nset;
+}
+
+bool chain_is_rupturable(const chain *c, uint32_t e)
+{
+    return e < c->ne && c->status[e] == CHAIN_RUPTURABLE;
+}
+
+uint32_t chain_edge_at(const chain *c, uint32_t i)
+{
+    return i < c->nset ? c->set[i] : DCEL_NONE;
+}
+
+uint32_t chain_sides_count(const chain *c, uint32_t n)
+{
+    return n < c->hcap ? c->hist[n] : 0;
+}
+
+void chain_get_stats(const chain *c, chain_stats *out)
+{
+    out->ruptures = c->ruptures;
+    memcpy(out->by_type, c->by_type, sizeof out->by_type);
+    out->rupturable = c->nset;
+    out->doubled_now = c->doubled_now;
+    out->doubled_peak = c->doubled_peak;
+    out->doubled_events = c->doubled_events;
+    out->relabel_halves = c->relabel;
+    out->total_sides = c->total_sides;
+    out->max_sides = c->max_sides;
+}
+
+size_t chain_bytes(const chain *c)
+{
+    return sizeof *c + (size_t)c->ne * (2 * sizeof(uint32_t) + 1) + (size_t)c->hcap * 4;
+}
+
+int chain_check(const chain *c, char *msg, size_t msglen)
+{
+    const dcel *d = c->d;
+    uint32_t ndoubled = 0, nrup = 0;
+    for (uint32_t e = 0; e < c->ne; e++) {
+        chain_status s = chain_edge_status(d, e);
+        if ((int)s != c->status[e]) {
+            snprintf(msg, msglen, "edge %u: maintained status %d, recomputed %d", e, c->status[e],
+                     (int)s);
+            return -1;
+        }
+        if (s == CHAIN_DOUBLED) ndoubled++;
+        if (s == CHAIN_RUPTURABLE) {
+            nrup++;
+            if (c->pos[e] >= c->nset || c->set[c->pos[e]] != e) {
+                snprintf(msg, msglen, "edge %u: rupturable but not indexed", e);
+                return -1;
+            }
+        } else if (c->pos[e] != NOPOS) {
+            snprintf(msg, msglen, "edge %u: indexed but not rupturable", e);
+            return -1;
+        }
+    }
+    if (nrup != c->nset || ndoubled != c->doubled_now) {
+        snprintf(msg, msglen, "set size %u / doubled %u, recomputed %u / %u", c->nset,
+                 c->doubled_now, nrup, ndoubled);
+        return -1;
+    }
+    uint64_t total = 0;
+    uint32_t maxs = 0;
+    uint32_t *cnt = calloc(c->hcap, sizeof *cnt);
+    if (!cnt) {
+        snprintf(msg, msglen, "out of memory while checking");
+        return -1;
+    }
+    int rc = 0;
+    for (uint32_t f = 0; f < d->nf && !rc; f++) {
+        uint32_t s = d->sides[f];
+        if (!s) continue;
+        if (s >= c->hcap) {
+            snprintf(msg, msglen, "cell %u has %u sides, beyond the histogram", f, s);
+            rc = -1;
+            break;
+        }
+        cnt[s]++;
+        total += s;
+        if (s > maxs) maxs = s;
+    }
+    for (uint32_t n = 0; n < c->hcap && !rc; n++)
+        if (cnt[n] != c->hist[n]) {
+            snprintf(msg, msglen, "%u cells with %u sides, histogram says %u", cnt[n], n,
+                     c->hist[n]);
+            rc = -1;
+        }
+    free(cnt);
+    if (!rc && (total != c->total_sides || maxs != c->max_sides)) {
+        snprintf(msg, msglen, "total sides %llu / max %u, recomputed %llu / %u",
+                 (unsigned long long)c->total_sides, c->max_sides, (unsigned long long)total, maxs);
+        rc = -1;
+    }
+    return rc;
+}

@@ -1,0 +1,98 @@
+/* chain.h -- the edge-rupture Markov chain on a dcel: rupturable set, rupture, uniform steps.
+ *
+ * A chain borrows a valid dcel and keeps, exactly and incrementally, the set R(G) of
+ * rupturable edges (MODEL.md 1, paper Defs. typdef, rupdef, plus the doubled-edge rule) in
+ * an indexable array with a position index, so a uniform draw is one rng_below. After a
+ * rupture only these edges can change status, and exactly these are recomputed:
+ *  - edges at u1, u2, v1, v2 (their rotations changed), and at common neighbours of u1
+ *    and u2 (resp. v1, v2), whose doubled-edge test reads the new adjacency;
+ *  - edges on or at a vertex of the smaller of f3, f4, whose identity disappears into the
+ *    larger (the relabelling walk visits them anyway);
+ *  - edges around a cell that dropped from 4 to 3 sides (a walk of length 3).
+ * The cost of a step is O(1) plus O(min(|f3|, |f4|)); the mean of min(|f3|,|f4|) over the
+ * edges of a planar map is bounded by a constant (Chiba-Nishizeki arboricity bound on the
+ * dual), and is reported as relabel_halves / ruptures. */
+#ifndef FOAM_CHAIN_H
+#define FOAM_CHAIN_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "dcel.h"
+#include "rng.h"
+
+typedef struct chain chain;
+
+/* Status of one edge. */
+typedef enum {
+    CHAIN_NOT = 0,    /* deleted, wall, atypical, or a neighbour too small */
+    CHAIN_RUPTURABLE, /* in R(G) */
+    CHAIN_DOUBLED,    /* rupturable by Def. rupdef, excluded only by the doubled-edge rule */
+} chain_status;
+
+/* Reaction types (Lemma reacttypes). */
+typedef enum { CHAIN_INTERIOR = 0, CHAIN_ONE_WALL = 1, CHAIN_TWO_WALL = 2 } chain_type;
+
+/* Error codes (negative). */
+enum { CHAIN_ENOTRUP = -1, CHAIN_ENOMEM = -2 };
+
+/* What one rupture did. Faces absent at a wall are DCEL_OUTER with sides 0. */
+typedef struct chain_reaction {
+    chain_type type;
+    uint32_t edge;           /* the ruptured edge */
+    uint32_t f3, f4;         /* edge neighbours (face(2e), face(2e+1)) before */
+    uint32_t f1, f2;         /* vertex neighbours at origin(2e), origin(2e+1) before */
+    uint32_t s1, s2, s3, s4; /* their side counts before */
+    uint32_t merged;         /* id of the merged cell (the larger of f3, f4; f3 on ties) */
+} chain_reaction;
+
+typedef struct chain_stats {
+    uint64_t ruptures;
+    uint64_t by_type[3];     /* indexed by chain_type */
+    uint32_t rupturable;     /* |R(G)| now */
+    uint32_t doubled_now;    /* edges excluded only by the doubled-edge rule now */
+    uint32_t doubled_peak;   /* max of doubled_now seen after any step */
+    uint64_t doubled_events; /* times an edge entered the doubled-excluded state */
+    uint64_t relabel_halves; /* half-edges relabelled by merges, summed */
+    uint64_t total_sides;    /* sum of |f| over cells */
+    uint32_t max_sides;      /* largest |f| present (0 without cells) */
+} chain_stats;
+
+/* Status of edge e of d computed from scratch in O(1) (e < nh/2). This function can't fail. */
+chain_status chain_edge_status(const dcel *d, uint32_t e);
+
+/* New chain over d (borrowed, must be valid and outlive the chain; the chain mutates it).
+ * O(E). Returns NULL on allocation failure. Free with chain_free. */
+chain *chain_new(dcel *d);
+void chain_free(chain *c); /* NULL is a no-op */
+
+/* Rupture edge e (Def. rupdef2) and update everything. Returns 0, CHAIN_ENOTRUP if e is not
+ * in R(G), CHAIN_ENOMEM if the side histogram could not grow (nothing changed). rx may be
+ * NULL. */
+int chain_rupture(chain *c, uint32_t e, chain_reaction *rx);
+
+/* Up to k ruptures, each drawn uniformly from R(G) with r. *performed (may be NULL) gets
+ * the number done: fewer than k only when R(G) became empty or on error. Returns 0 or
+ * CHAIN_ENOMEM (the state is consistent, with *performed ruptures done). */
+int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed);
+
+/* |R(G)|, and whether e is in it (maintained). These functions can't fail. */
+uint32_t chain_count(const chain *c);
+bool chain_is_rupturable(const chain *c, uint32_t e);
+/* The i-th rupturable edge in the set's internal order, i < chain_count. */
+uint32_t chain_edge_at(const chain *c, uint32_t i);
+
+/* Number of cells with n sides (maintained). This function can't fail. */
+uint32_t chain_sides_count(const chain *c, uint32_t n);
+void chain_get_stats(const chain *c, chain_stats *out);
+/* Bytes held by the chain (not the dcel). This function can't fail. */
+size_t chain_bytes(const chain *c);
+/* Bytes chain_new would allocate for a store of ne edges and the given max side count. */
+size_t chain_bytes_estimate(uint64_t ne, uint64_t max_sides);
+
+/* Full recomputation check: every edge's maintained status, the set and its index, the side
+ * histogram, the totals. O(E + F). Returns 0, or -1 with a description in msg. */
+int chain_check(const chain *c, char *msg, size_t msglen);
+
+#endif

@@ -370,6 +370,7 @@ typedef struct cmd_spec {
     size_t nmopts;
     int nargs; /* leftover arguments, for the caller */
     const char **args;
+    bool given; /* any create option was given */
 } cmd_spec;
 
 static void cmd_spec_free(cmd_spec *s)
@@ -572,7 +573,7 @@ out:
  * --seed, --set NAME=VALUE and the model's own --NAME options. Options in extra (a
  * NULL-terminated list of "--name" or "--name=" for options taking a value) are left in
  * s->args for the caller. Returns CMD_OK or an error status (printed). */
-static int cmd_parse_spec(cmd_ctx *c, int argc, char **argv, const char *const *extra, cmd_spec *s)
+static int cmd_parse_spec(int argc, char **argv, const char *const *extra, cmd_spec *s)
 {
     const char *cmd = argv[0];
     memset(s, 0, sizeof *s);
@@ -660,19 +661,21 @@ static int cmd_parse_spec(cmd_ctx *c, int argc, char **argv, const char *const *
             }
         }
     }
+    s->given = npos > 0 || json_object_size(s->body) > 0 || s->model || s->preset || s->nmopts;
     if (!s->model) s->model = "meanfield";
     json_object_set_new(s->body, "model", json_string(s->model));
     if (s->preset) json_object_set_new(s->body, "preset", json_string(s->preset));
-    if (s->nmopts || !s->preset) {
-        int rc = cmd_resolve_modelopts(c, cmd, s);
-        if (rc) return rc;
-    }
     return CMD_OK;
 }
 
 /* POST the session described by s; on success *out is the created session. */
-static int cmd_create_session(cmd_ctx *c, const cmd_spec *s, bool raw, json_t **out)
+static int cmd_create_session(cmd_ctx *c, const char *cmd, cmd_spec *s, bool raw, json_t **out)
 {
+    *out = NULL;
+    if (s->nmopts || !s->preset) {
+        int rc = cmd_resolve_modelopts(c, cmd, s);
+        if (rc) return rc;
+    }
     http_response r;
     int rc = cmd_call(c, "POST", "/v1/sessions", s->body, NULL, NULL, &r, out);
     if (rc) return rc;
@@ -959,10 +962,10 @@ static int cmd_create(cmd_ctx *c, int argc, char **argv)
 {
     static const char *const extra[] = {"--quiet", NULL};
     cmd_spec s;
-    int rc = cmd_parse_spec(c, argc, argv, extra, &s);
+    int rc = cmd_parse_spec(argc, argv, extra, &s);
     bool quiet = s.nargs > 0;
     json_t *js = NULL;
-    if (!rc) rc = cmd_create_session(c, &s, c->json, &js);
+    if (!rc) rc = cmd_create_session(c, argv[0], &s, c->json, &js);
     if (!rc && !c->json) {
         if (quiet) {
             printf("%s\n", json_string_value(json_object_get(js, "id")));
@@ -1361,6 +1364,14 @@ static int cmd_delete(cmd_ctx *c, int argc, char **argv)
 
 /* ---- run: the paper's experiment table ---- */
 
+/* x rounded to 12 significant digits (removes the error of a + k*d). */
+static double cmd_round12(double x)
+{
+    char buf[32];
+    snprintf(buf, sizeof buf, "%.12g", x);
+    return strtod(buf, NULL);
+}
+
 /* Parse "0,0.1,0.2" or "0,0.1,...,0.9" (an arithmetic progression) into *ts. */
 static int cmd_parse_times(const char *s, double **ts, size_t *n)
 {
@@ -1394,7 +1405,8 @@ static int cmd_parse_times(const char *s, double **ts, size_t *n)
                         if (!q) goto bad;
                         *ts = q;
                     }
-                    (*ts)[(*n)++] = a + (double)k * d;
+                    double x = a + (double)k * d; /* 3*0.1 -> 0.3, not 0.30000000000000004 */
+                    (*ts)[(*n)++] = x > 0 ? cmd_round12(x) : x;
                 }
                 ellipsis = false;
                 if (fabs((*ts)[*n - 1] - t) < 1e-9 * (1 + t)) {
@@ -1432,7 +1444,7 @@ static int cmd_run(cmd_ctx *c, int argc, char **argv)
                                         "--keep",   "--session=", NULL};
     const char *cmd = argv[0];
     cmd_spec s;
-    int rc = cmd_parse_spec(c, argc, argv, extra, &s);
+    int rc = cmd_parse_spec(argc, argv, extra, &s);
     const char *times = "0,0.1,...,0.9", *existing = NULL;
     bool csv = false, normalized = false, keep = false;
     for (int i = 0; !rc && i < s.nargs; i++) {
@@ -1460,7 +1472,7 @@ static int cmd_run(cmd_ctx *c, int argc, char **argv)
     if (!rc && cmd_parse_times(times, &ts, &nt))
         rc = cmd_usage(cmd, "--times expects increasing times like 0,0.1,...,0.9, not '%s'", times);
     if (!rc && existing && !*existing) rc = cmd_usage(cmd, "--session needs a session ID");
-    if (!rc && existing && (json_object_size(s.body) > 1 || s.preset || s.nmopts))
+    if (!rc && existing && s.given)
         rc = cmd_usage(cmd, "--session runs an existing session; it takes no create options");
 
     json_t *session = NULL, *rows = json_array();
@@ -1470,7 +1482,7 @@ static int cmd_run(cmd_ctx *c, int argc, char **argv)
             path = cmd_session_path(existing, "");
             rc = path ? cmd_get(c, path, false, &session) : CMD_ESERVER;
         } else {
-            rc = cmd_create_session(c, &s, false, &session);
+            rc = cmd_create_session(c, cmd, &s, false, &session);
         }
     }
     if (!rc) {

@@ -762,9 +762,10 @@ static int cmd_interrupted(cmd_ctx *c, const char *path)
         http_response_free(&r);
         const json_t *op = json_object_get(s, "operation");
         const char *state = json_string_value(json_object_get(op, "state"));
+        bool running = state && strcmp(state, "running") == 0;
         t = cmd_num(json_object_get(s, "time"), -1);
         json_decref(s);
-        if (!state || strcmp(state, "running") != 0) break;
+        if (!running) break;
         struct timespec ts = {0, 100000000};
         nanosleep(&ts, NULL);
     }

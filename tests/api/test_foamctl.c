@@ -615,7 +615,7 @@ static void test_run(const char *url)
     j = ctl_json(&r);
     const json_t *counts = json_object_get(j, "counts");
     for (int k = 3; k <= 8; k++) {
-        char key[4];
+        char key[16];
         snprintf(key, sizeof key, "%d", k);
         CHECK_NEAR(u[4][k], jnum(counts, key) / 2000, 1e-6);
     }

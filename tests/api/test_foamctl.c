@@ -779,7 +779,7 @@ static void test_tokens(void)
 /* Ctrl-C during a long step: exit 130 and the server's step is cancelled. */
 static void test_interrupt(const char *url)
 {
-    char *id = make_session(url, "1000000000", "9"); /* mean-field memory doesn't grow with N */
+    char *id = make_session(url, "200000000", "9"); /* mean-field memory does not grow with N */
     const char *const args[] = {"--server", url, "step", id, "--until-time", "0.9", NULL};
     FILE *o = tmpfile(), *e = tmpfile();
     pid_t pid = ctl_spawn(args, NULL, fileno(o), fileno(e));
@@ -793,6 +793,10 @@ static void test_interrupt(const char *url)
     const char *st = jstr(json_object_get(resp.json, "operation"), "state");
     CHECKF(st && strcmp(st, "running") == 0, "state %s", st ? st : "null");
     test_resp_free(&resp);
+    ctl_run r;
+    CTL(&r, "--server", url, "step", id, "10"); /* a second step meanwhile: busy */
+    CHECKF(r.status == 1 && has(r.err, "409"), "%d %s", r.status, r.err);
+    ctl_free(&r);
     kill(pid, SIGINT);
     int status = ctl_wait(pid);
     char *err = ctl_slurp(e), *out = ctl_slurp(o);
@@ -807,7 +811,35 @@ static void test_interrupt(const char *url)
     free(out);
     fclose(o);
     fclose(e);
-    ctl_run r;
+
+    /* a step started with --no-wait, stopped with cancel */
+    CTL(&r, "--server", url, "--json", "step", id, "--no-wait", "--until-time", "0.9");
+    json_t *j = ctl_json(&r);
+    st = jstr(json_object_get(j, "operation"), "state");
+    CHECKF(r.status == 0 && st && strcmp(st, "running") == 0, "%d %s", r.status, r.err);
+    json_decref(j);
+    ctl_free(&r);
+    CTL(&r, "--server", url, "step", id, "--no-wait", "5");
+    CHECK(r.status == 1 && has(r.err, "409"));
+    ctl_free(&r);
+    CTL(&r, "--server", url, "--json", "cancel", id);
+    j = ctl_json(&r);
+    st = jstr(json_object_get(j, "operation"), "state");
+    CHECK(r.status == 0 && json_is_true(json_object_get(j, "cancelled")));
+    CHECKF(st && strcmp(st, "cancelled") == 0, "state %s", st ? st : "null");
+    CHECK(jnum(j, "time") < 0.9);
+    json_decref(j);
+    ctl_free(&r);
+    CTL(&r, "--server", url, "show", id);
+    CHECK(r.status == 0 && has(r.out, "cancelled"));
+    ctl_free(&r);
+    CTL(&r, "--server", url, "step", id, "--no-wait", "1000");
+    CHECK(r.status == 0 && has(r.out, "operation"));
+    ctl_free(&r);
+    CTL(&r, "--server", url, "cancel", id); /* racing the short step: either message */
+    CHECK(r.status == 0 && (has(r.out, "step cancelled at") || has(r.out, "no step was running")));
+    ctl_free(&r);
+
     CTL(&r, "--server", url, "delete", id);
     CHECK(r.status == 0);
     ctl_free(&r);

@@ -26,16 +26,6 @@ struct chain {
 
 /* ---- static helpers on the dcel ---- */
 
-static bool adjacent(const dcel *d, uint32_t p, uint32_t q)
-{
-    uint32_t h0 = d->vhalf[p], h = h0;
-    do {
-        if (dcel_dest(d, h) == q) return true;
-        h = d->next[dcel_twin(h)];
-    } while (h != h0);
-    return false;
-}
-
 chain_status chain_edge_status(const dcel *d, uint32_t e)
 {
     uint32_t h = 2 * e, t = h + 1;
@@ -54,9 +44,15 @@ chain_status chain_edge_status(const dcel *d, uint32_t e)
         if (f2 == f3 || f2 == f4 || f2 == f1 || d->sides[f2] < 4) return CHAIN_NOT;
     }
     if (d->sides[f3] < 4 && d->sides[f4] < 4) return CHAIN_NOT;
-    /* doubled-edge rule: the new edges {u1,u2}, {v1,v2} must not exist already nor coincide */
+    /* doubled-edge rule: the new edges {u1,u2}, {v1,v2} must not exist already nor
+     * coincide. u1's other neighbours are the vertex before it on f3 and the one after it
+     * on the far side of a (likewise for v1), so no rotation loop is needed. */
     uint32_t u1 = d->origin[a], u2 = dcel_dest(d, dd), v1 = dcel_dest(d, b), v2 = d->origin[c];
-    if ((u1 == v2 && u2 == v1) || adjacent(d, u1, u2) || adjacent(d, v1, v2)) return CHAIN_DOUBLED;
+    if (u1 == v2 && u2 == v1) return CHAIN_DOUBLED;
+    if (d->origin[d->prev[a]] == u2 || dcel_dest(d, d->next[dcel_twin(a)]) == u2)
+        return CHAIN_DOUBLED;
+    if (dcel_dest(d, d->next[b]) == v2 || d->origin[d->prev[dcel_twin(b)]] == v2)
+        return CHAIN_DOUBLED;
     return CHAIN_RUPTURABLE;
 }
 
@@ -93,38 +89,75 @@ static void recheck(chain *c, uint32_t e)
     c->status[e] = s;
 }
 
-/* Recheck the edges at vertex v. */
-static void recheck_vertex(chain *c, uint32_t v)
+/* A deleted edge leaves the set without recomputation. */
+static void drop(chain *c, uint32_t e)
 {
-    const dcel *d = c->d;
+    if (c->status[e] == CHAIN_RUPTURABLE) set_del(c, e);
+    if (c->status[e] == CHAIN_DOUBLED) c->doubled_now--;
+    c->status[e] = CHAIN_NOT;
+}
+
+/* The distinct edges to recheck near a rupture (each status is computed once). */
+typedef struct pending {
+    uint32_t n;
+    uint32_t e[64];
+} pending;
+
+static bool pending_has(const pending *p, uint32_t e)
+{
+    for (uint32_t i = 0; i < p->n; i++)
+        if (p->e[i] == e) return true;
+    return false;
+}
+
+static void pending_add(pending *p, uint32_t e)
+{
+    if (!pending_has(p, e)) {
+        assert(p->n < 64);
+        p->e[p->n++] = e;
+    }
+}
+
+/* Queue the edges at vertex v. */
+static void pending_vertex(pending *p, const dcel *d, uint32_t v)
+{
     uint32_t h0 = d->vhalf[v], h = h0;
     do {
-        recheck(c, h / 2);
+        pending_add(p, h / 2);
         h = d->next[dcel_twin(h)];
     } while (h != h0);
 }
 
-/* Recheck the edges at every vertex adjacent to both p and q (their doubled-edge test
- * reads the adjacency of p and q, which just changed). */
-static void recheck_common(chain *c, uint32_t p, uint32_t q)
+/* The neighbours of v (2 or 3); returns how many. */
+static uint32_t neighbours(const dcel *d, uint32_t v, uint32_t nb[3])
 {
-    const dcel *d = c->d;
-    uint32_t h0 = d->vhalf[p], h = h0;
+    uint32_t h0 = d->vhalf[v], h = h0, n = 0;
     do {
-        uint32_t w = dcel_dest(d, h);
-        if (w != q && adjacent(d, w, q)) recheck_vertex(c, w);
+        nb[n++] = dcel_dest(d, h);
         h = d->next[dcel_twin(h)];
-    } while (h != h0);
+    } while (h != h0 && n < 3);
+    return n;
+}
+
+/* Queue the edges at every common neighbour of p and q (their doubled-edge test reads
+ * the adjacency of p and q, which just changed). */
+static void pending_common(pending *pd, const dcel *d, uint32_t p, uint32_t q)
+{
+    uint32_t np[3], nq[3], a = neighbours(d, p, np), b = neighbours(d, q, nq);
+    for (uint32_t i = 0; i < a; i++)
+        for (uint32_t j = 0; j < b; j++)
+            if (np[i] == nq[j]) pending_vertex(pd, d, np[i]);
 }
 
 /* Recheck every edge whose neighbourhood contains the loop from h0 up to (excluding)
- * stop: the loop's edges and the third edge at each loop vertex. */
-static void recheck_loop(chain *c, uint32_t h0, uint32_t stop)
+ * stop: the loop's edges and the third edge at each loop vertex; skip those in done. */
+static void recheck_loop(chain *c, const pending *done, uint32_t h0, uint32_t stop)
 {
     const dcel *d = c->d;
     for (uint32_t g = h0; g != stop; g = d->next[g]) {
-        recheck(c, g / 2);
-        recheck(c, d->next[dcel_twin(g)] / 2);
+        uint32_t e1 = g / 2, e2 = d->next[dcel_twin(g)] / 2;
+        if (!pending_has(done, e1)) recheck(c, e1);
+        if (!pending_has(done, e2)) recheck(c, e2);
     }
 }
 
@@ -284,19 +317,24 @@ int chain_rupture(chain *c, uint32_t e, chain_reaction *rx)
         c->max_sides--;
 
     /* statuses: deleted edges, the local neighbourhood, then the far edges */
-    recheck(c, e);
-    recheck(c, b / 2);
-    recheck(c, dd / 2);
-    recheck_vertex(c, u1);
-    recheck_vertex(c, u2);
-    recheck_vertex(c, v1);
-    recheck_vertex(c, v2);
-    recheck_common(c, u1, u2);
-    recheck_common(c, v1, v2);
-    recheck_loop(c, g0, gstop);
-    if (snew == 3) recheck_loop(c, d->next[U], U), recheck(c, U / 2);
-    if (f1 != DCEL_OUTER && s1 == 4) recheck_loop(c, d->next[Up], Up), recheck(c, Up / 2);
-    if (f2 != DCEL_OUTER && s2 == 4) recheck_loop(c, d->next[Vp], Vp), recheck(c, Vp / 2);
+    drop(c, e);
+    drop(c, b / 2);
+    drop(c, dd / 2);
+    pending p = {0};
+    pending_vertex(&p, d, u1);
+    pending_vertex(&p, d, u2);
+    pending_vertex(&p, d, v1);
+    pending_vertex(&p, d, v2);
+    pending_common(&p, d, u1, u2);
+    pending_common(&p, d, v1, v2);
+    for (uint32_t i = 0; i < p.n; i++)
+        recheck(c, p.e[i]);
+    recheck_loop(c, &p, g0, gstop);
+    /* a cell that dropped to 3 sides: every edge around it (U, Up, V, Vp and their
+     * endpoints' edges are queued already) */
+    if (snew == 3) recheck_loop(c, &p, d->next[U], U);
+    if (f1 != DCEL_OUTER && s1 == 4) recheck_loop(c, &p, d->next[Up], Up);
+    if (f2 != DCEL_OUTER && s2 == 4) recheck_loop(c, &p, d->next[Vp], Vp);
 
     c->ruptures++;
     c->by_type[type]++;

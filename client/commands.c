@@ -507,6 +507,15 @@ static json_t *cmd_convert(const char *cmd, const cmd_modelopt *o, const json_t 
     return cmd_parse_any(o->value); /* a type this client doesn't know: best effort */
 }
 
+/* True if option name equals the n bytes of flag, '-' in flag matching '_' in name. */
+static bool cmd_same_name(const char *name, const char *flag, size_t n)
+{
+    if (strlen(name) != n) return false;
+    for (size_t i = 0; i < n; i++)
+        if (name[i] != flag[i] && !(name[i] == '_' && flag[i] == '-')) return false;
+    return true;
+}
+
 /* Fetch the schema of s->model and add s->mopts to s->body. */
 static int cmd_resolve_modelopts(cmd_ctx *c, const char *cmd, cmd_spec *s)
 {
@@ -539,8 +548,7 @@ static int cmd_resolve_modelopts(cmd_ctx *c, const char *cmd, cmd_spec *s)
         json_array_foreach(opts, i, x)
         {
             const char *name = json_string_value(json_object_get(x, "name"));
-            if (name && strlen(name) == o->namelen && strncmp(name, o->name, o->namelen) == 0)
-                spec = x;
+            if (name && cmd_same_name(name, o->name, o->namelen)) spec = x;
         }
         if (!spec) {
             char list[256] = "";
@@ -560,9 +568,7 @@ static int cmd_resolve_modelopts(cmd_ctx *c, const char *cmd, cmd_spec *s)
             rc = CMD_EUSAGE;
             goto out;
         }
-        char key[128];
-        snprintf(key, sizeof key, "%.*s", (int)o->namelen, o->name);
-        json_object_set_new(s->body, key, v);
+        json_object_set_new(s->body, json_string_value(json_object_get(spec, "name")), v);
     }
 out:
     json_decref(models);
@@ -1612,7 +1618,9 @@ static const cmd_def cmd_defs[] = {
      "  --until-time T        step until the time t = ruptures/N reaches T\n"
      "  --time DT             step for a time span DT\n"
      "  --no-wait             start the step and return at once (poll with 'show')\n"
-     "Long steps draw a progress bar on a terminal; Ctrl-C cancels the step (exit 130).\n",
+     "Long steps draw a progress bar on a terminal; Ctrl-C cancels the step (exit 130).\n"
+     "With --json: the step's answer (with performed and stop), or for a step the server\n"
+     "runs as an operation (202), the session as it was when the operation ended.\n",
      cmd_step},
     {"cancel", "ID", "cancel a running step", "Asks the server to stop the session's step.\n",
      cmd_cancel},

@@ -21,24 +21,24 @@
 
 void lat_hex_shape(uint32_t n, dcel_domain dom, uint32_t *rows, uint32_t *cols)
 {
-    double N = n ? (double)n : 1.0, s3 = sqrt(3.0);
-    if (dom == DCEL_TORUS) {
-        /* N = R C with C = R sqrt(3)/2 */
-        uint32_t R = 2 * (uint32_t)lround(sqrt(2.0 * N / s3) / 2.0);
-        if (R < 4) R = 4;
-        uint32_t C = (uint32_t)lround(N / R);
-        if (C < 4) C = 4;
-        *rows = R;
-        *cols = C;
-        return;
+    /* Keep the hexagons as regular as whole rows allow and pick, among such shapes, the
+     * cell count nearest n. Torus: R rows (even) of C cells with C ~ R sqrt(3)/2.
+     * Square: R rows in height (R - 2/3) h, C half-widths with C ~ sqrt(3)(R - 2/3); two
+     * consecutive rows hold C + 2 cells (the cut cells at the side walls included). */
+    double N = n ? (double)n : 1.0, s3 = sqrt(3.0), best = INFINITY;
+    uint32_t top = (uint32_t)(sqrt(2.0 * N) + 8.0);
+    *rows = *cols = 0;
+    for (uint32_t R = dom == DCEL_TORUS ? 4 : 2; R <= top; R += dom == DCEL_TORUS ? 2 : 1) {
+        double c = dom == DCEL_TORUS ? R * s3 / 2.0 : s3 * (R - 2.0 / 3.0);
+        uint32_t C = (uint32_t)lround(c), lim = dom == DCEL_TORUS ? 4 : 2;
+        if (C < lim) C = lim;
+        double cells = dom == DCEL_TORUS ? (double)R * C : R * (C + 2.0) / 2.0;
+        if (fabs(cells - N) < best) {
+            best = fabs(cells - N);
+            *rows = R;
+            *cols = C;
+        }
     }
-    /* N ~ (C/2)(R - 2/3) with C ~ sqrt(3)(R - 2/3) */
-    uint32_t R = (uint32_t)lround(2.0 / 3.0 + sqrt(2.0 * N / s3));
-    if (R < 2) R = 2;
-    uint32_t C = (uint32_t)lround(s3 * (R - 2.0 / 3.0));
-    if (C < 2) C = 2;
-    *rows = R;
-    *cols = C;
 }
 
 int lat_hex(uint32_t n, dcel_domain dom, bool geometry, dcel **out, char *msg, size_t msglen)

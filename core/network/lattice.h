@@ -15,9 +15,10 @@
  *    cross edges at a quarter or half of their length, never at vertices (bottom and top
  *    rows are 5-gons, the half-cells along the left and right walls 4- or 5-gons, every
  *    other cell a 6-gon; the corners are degree-2 vertices of 4- or 5-gons). Hexagons are
- *    stretched by a few percent so that whole rows fit; the count is about n (>= 4).
+ *    stretched by a few percent so that whole rows fit; the count is the one nearest n
+ *    such a shape allows (at least 4; within a few percent of n for n >= 100).
  *  - DCEL_TORUS: a perfect honeycomb, every cell a 6-gon: R rows (R even, >= 4) of C >= 4
- *    cells with C/R near sqrt(3)/2; the count R*C is about max(n, 16).
+ *    cells with C/R near sqrt(3)/2; R*C is the count nearest n such shapes allow (>= 16).
  * The actual count is (*out)->live_f. geometry: fill x/y (torus: in [0,1), with shifts).
  * Returns MODEL_OK with *out owned by the caller (free with dcel_free); else *out = NULL
  * and MODEL_EINVAL (n = 0), MODEL_ELIMIT (n > LAT_CELLS_MAX) or MODEL_ENOMEM, msg set.

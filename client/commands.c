@@ -1,6 +1,7 @@
 /* commands.c -- foamctl's commands: argument parsing, API calls and human/JSON output. */
 #include "commands.h"
 
+#include <ctype.h>
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -590,14 +591,8 @@ static int cmd_parse_spec(int argc, char **argv, const char *const *extra, cmd_s
         cmd_errorf("out of memory");
         return CMD_ESERVER;
     }
-    int i = 1, npos = 0;
-    for (; i < argc && argv[i][0] != '-' && npos < 2; i++, npos++) {
-        if (npos == 0)
-            s->model = argv[i];
-        else
-            s->preset = argv[i];
-    }
-    for (; i < argc; i++) {
+    int npos = 0;
+    for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v;
         int r;
         if (a[0] != '-' && npos < 2) { /* MODEL, then PRESET */
@@ -728,11 +723,11 @@ static void cmd_draw(const json_t *s)
 }
 
 /* Poll the session for the progress bar (at most 4 times a second, after half a second). */
-static void cmd_watch_poll(cmd_watch *w, bool force)
+static void cmd_watch_poll(cmd_watch *w)
 {
     if (!w->progress) return;
     double now = prog_now();
-    if (!force && (now < w->next_poll || now - w->started < 0.5)) return;
+    if (now < w->next_poll || now - w->started < 0.5) return;
     w->next_poll = now + 0.25;
     http_response r;
     if (http_request(w->c->http, "GET", w->path, NULL, 5, NULL, NULL, &r) != HTTP_OK) return;
@@ -746,7 +741,7 @@ static int cmd_watch_tick(void *arg)
 {
     cmd_watch *w = arg;
     if (prog_interrupted()) return 1;
-    cmd_watch_poll(w, false);
+    cmd_watch_poll(w);
     return 0;
 }
 
@@ -1662,7 +1657,8 @@ const cmd_def *cmd_find(const char *name)
 
 void cmd_print_help(const cmd_def *cmd, FILE *f)
 {
-    fprintf(f, "Usage: foamctl [GLOBAL OPTIONS] %s%s%s\n%s.\n\n%s", cmd->name,
-            *cmd->synopsis ? " " : "", cmd->synopsis, cmd->summary, cmd->help);
+    fprintf(f, "Usage: foamctl [GLOBAL OPTIONS] %s%s%s\n%c%s.\n\n%s", cmd->name,
+            *cmd->synopsis ? " " : "", cmd->synopsis, toupper((unsigned char)cmd->summary[0]),
+            cmd->summary + 1, cmd->help);
     fprintf(f, "\nGlobal options: --server URL, --token T, --json (see 'foamctl help').\n");
 }

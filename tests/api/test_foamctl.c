@@ -223,6 +223,12 @@ static void test_health_presets(const char *url)
     CHECK(r.status == 0 && jstr(j, "status"));
     json_decref(j);
     ctl_free(&r);
+    /* a trailing '/' on the URL is fine */
+    char slash[80];
+    snprintf(slash, sizeof slash, "%s/", url);
+    CTL(&r, "--server", slash, "health");
+    CHECK(r.status == 0);
+    ctl_free(&r);
     /* FOAMD_URL from the environment */
     char env[128];
     snprintf(env, sizeof env, "FOAMD_URL=%s", url);
@@ -341,6 +347,9 @@ static void test_create_show_list(const char *url)
     CHECKF(r.status == 1 && has(r.err, "nosuchsession") && has(r.err, "404") && r.out[0] == '\0',
            "%d %s", r.status, r.err);
     ctl_free(&r);
+    CTL(&r, "--server", url, "--json", "show", "nosuchsession"); /* errors never go to stdout */
+    CHECK(r.status == 1 && r.out[0] == '\0' && has(r.err, "404"));
+    ctl_free(&r);
     CTL(&r, "--server", url, "show", "../health"); /* IDs are one path segment */
     CHECK(r.status == 1 && has(r.err, "404"));
     ctl_free(&r);
@@ -368,6 +377,14 @@ static void test_create_show_list(const char *url)
     ctl_free(&r);
     CTL(&r, "--server", url, "delete", id);
     CHECK(r.status == 1 && has(r.err, "404"));
+    ctl_free(&r);
+    free(id);
+    id = make_session(url, "10", "1");
+    CTL(&r, "--server", url, "--json", "delete", id); /* 204: nothing to print */
+    CHECK(r.status == 0 && r.out[0] == '\0' && r.err[0] == '\0');
+    ctl_free(&r);
+    CTL(&r, "--server", url, "show", id);
+    CHECK(r.status == 1);
     ctl_free(&r);
     free(id);
 }

@@ -1074,10 +1074,14 @@ static int cmd_print_step(cmd_ctx *c, const char *id, const json_t *js, const ch
         cmd_errorf("the step was cancelled");
         return CMD_ESERVER;
     }
-    if (strcmp(stop, "failed") == 0 || strcmp(stop, "numeric") == 0) {
-        cmd_errorf("the model could not continue (see 'foamctl show %s')", id);
+    if (strcmp(stop, "failed") == 0) {
+        const char *why =
+            json_string_value(json_object_get(json_object_get(js, "operation"), "error"));
+        cmd_errorf("the step failed: %s", why ? why : "(no reason given)");
         return CMD_ESERVER;
     }
+    if (strcmp(stop, "numeric") == 0)
+        cmd_errorf("warning: the model cannot continue (see 'foamctl show %s')", id);
     return CMD_OK;
 }
 
@@ -1523,6 +1527,9 @@ static int cmd_run(cmd_ctx *c, int argc, char **argv)
                 if (strcmp(stop, "cancelled") == 0 || strcmp(stop, "failed") == 0) {
                     cmd_errorf("the step to t=%g ended: %s", ts[i], stop);
                     rc = CMD_ESERVER;
+                } else if (strcmp(stop, "numeric") == 0) {
+                    cmd_errorf("warning: the model cannot continue past t=%g",
+                               cmd_num(json_object_get(res, "time"), 0));
                 }
                 json_decref(session);
                 session = res;

@@ -8,9 +8,11 @@
 #include <string.h>
 
 extern const model_class meanfield_class;
+extern const model_class network_class;
 
 static const model_class *const registry[] = {
     &meanfield_class,
+    &network_class,
     NULL,
 };
 

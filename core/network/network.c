@@ -1,0 +1,267 @@
+/* network.c -- the network model class: generated foam (Voronoi or hexagonal) + rupture chain.
+ *
+ * Memory per cell (no geometry): the dcel holds ~6 half-edges x 16 B, 1 face x 8 B and
+ * ~2 vertices x 5 B (~114 B), the chain 3 edges x 9 B (27 B): ~141 B. Geometry adds 16 B
+ * per vertex (32 B per cell), plus 2 B per half-edge on the torus. */
+#include "network.h"
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rng.h"
+#include "svg.h"
+#include "lattice.h"
+#include "voronoi.h"
+
+typedef struct network {
+    model base;
+    dcel *d;
+    chain *c;
+    rng *r;
+    uint64_t N;
+    char title[96];
+} network;
+
+static const char *const net_presets[] = {"voronoi", "hex", NULL};
+static const char *const net_domains[] = {"square", "torus", NULL};
+
+static const model_option_spec net_options[] = {
+    {"domain", MODEL_OPT_STRING, 0, 0, net_domains, "square",
+     "square (walls never rupture) or torus (periodic)"},
+    {"geometry", MODEL_OPT_BOOL, 0, 0, NULL, "false",
+     "keep vertex coordinates so that snapshot.svg can draw the foam"},
+};
+
+/* Bytes per cell of the steady state, and of the generation peak (Voronoi triangulation
+ * plus the dcel, as documented in voronoi.h). */
+static size_t per_cell(bool geometry, bool torus)
+{
+    size_t b = 6 * 16 + 8 + 2 * 5 + 3 * 9;
+    if (geometry) b += 2 * 16 + (torus ? 6 * 2 : 0);
+    return b;
+}
+
+static size_t net_mem_estimate(const model_params *p)
+{
+    if (p->cells == 0 || p->cells > NET_CELLS_MAX) return 0;
+    bool geometry = model_params_bool(p, "geometry", false);
+    bool torus = strcmp(model_params_string(p, "domain", "square"), "torus") == 0;
+    size_t steady = per_cell(geometry, torus), peak = 200 + (geometry ? 32 : 0);
+    return sizeof(network) + 4096 + (size_t)p->cells * (steady > peak ? steady : peak);
+}
+
+static void net_free(model *m)
+{
+    network *s = (network *)m;
+    if (!s) return;
+    chain_free(s->c);
+    dcel_free(s->d);
+    rng_free(s->r);
+    free(s);
+}
+
+/* Wrap d (owned) and r (owned) into an instance; frees both on failure. */
+static int wrap(dcel *d, rng *r, const char *title, model **out, model_error *err)
+{
+    network *s = calloc(1, sizeof *s);
+    chain *c = s ? chain_new(d) : NULL;
+    if (!s || !c) {
+        free(s);
+        dcel_free(d);
+        rng_free(r);
+        return model_error_set(err, MODEL_ENOMEM, "out of memory for the chain");
+    }
+    s->base.cls = &network_class;
+    s->d = d;
+    s->c = c;
+    s->r = r;
+    s->N = d->live_f;
+    snprintf(s->title, sizeof s->title, "%s", title);
+    *out = &s->base;
+    return MODEL_OK;
+}
+
+static int net_create(const model_params *p, model **out, model_error *err)
+{
+    *out = NULL;
+    if (p->seed > RNG_SEED_MAX)
+        return model_error_set(err, MODEL_EINVAL, "seed must be in [0, %llu]", RNG_SEED_MAX);
+    if (p->cells == 0) return model_error_set(err, MODEL_EINVAL, "'cells' is required (>= 1)");
+    if (p->cells > NET_CELLS_MAX)
+        return model_error_set(err, MODEL_ELIMIT, "network: at most %u cells", NET_CELLS_MAX);
+    bool geometry = model_params_bool(p, "geometry", false);
+    const char *dom_s = model_params_string(p, "domain", "square");
+    dcel_domain dom = strcmp(dom_s, "torus") == 0 ? DCEL_TORUS : DCEL_SQUARE;
+    rng *r = rng_alloc(p->seed);
+    if (!r) return model_error_set(err, MODEL_ENOMEM, "out of memory for the rng");
+    dcel *d = NULL;
+    char msg[200] = "";
+    int rc;
+    if (strcmp(p->preset, "voronoi") == 0) {
+        /* one stream: the sites are drawn first, then the ruptures */
+        rc = vor_generate_rng((uint32_t)p->cells, r, dom, geometry, &d, msg, sizeof msg);
+    } else {
+        rc = lat_hex((uint32_t)p->cells, dom, geometry, &d, msg, sizeof msg);
+    }
+    if (rc) {
+        rng_free(r);
+        return model_error_set(err, rc, "%s", msg);
+    }
+    char title[96];
+    snprintf(title, sizeof title, "network %s, %s, %llu cells, seed %llu", p->preset, dom_s,
+             (unsigned long long)d->live_f, (unsigned long long)p->seed);
+    return wrap(d, r, title, out, err);
+}
+
+int net_create_from(dcel *d, uint64_t seed, model **out, model_error *err)
+{
+    *out = NULL;
+    char msg[200];
+    if (dcel_validate(d, msg, sizeof msg)) {
+        dcel_free(d);
+        return model_error_set(err, MODEL_EINVAL, "invalid foam: %s", msg);
+    }
+    rng *r = rng_alloc(seed);
+    if (!r) {
+        dcel_free(d);
+        return model_error_set(err, MODEL_ENOMEM, "out of memory for the rng");
+    }
+    return wrap(d, r, "network", out, err);
+}
+
+static int net_step(model *m, const model_step_req *req, model_step_result *res, model_error *err)
+{
+    network *s = (network *)m;
+    uint64_t k = req->ruptures;
+    res->stop = MODEL_STOP_DONE;
+    if (req->until_time >= 0) {
+        chain_stats st;
+        chain_get_stats(s->c, &st);
+        uint64_t kt = model_ruptures_until(s->N, st.ruptures, req->until_time);
+        if (kt <= k) {
+            k = kt;
+            res->stop = MODEL_STOP_TIME;
+        }
+    }
+    uint64_t done = 0;
+    int rc = chain_step(s->c, s->r, k, &done);
+    res->performed = done;
+    if (rc)
+        return model_error_set(err, MODEL_ENOMEM, "out of memory after %llu ruptures",
+                               (unsigned long long)done);
+    if (done < k) res->stop = MODEL_STOP_ABSORBED;
+    return MODEL_OK;
+}
+
+static void net_summary(const model *m, model_summary *o)
+{
+    const network *s = (const network *)m;
+    chain_stats st;
+    chain_get_stats(s->c, &st);
+    o->initial_cells = s->N;
+    o->cells = s->d->live_f;
+    o->ruptures = st.ruptures;
+    o->time = s->N ? (double)st.ruptures / (double)s->N : 0;
+    o->absorbed = st.rupturable == 0;
+    o->total_sides = (double)st.total_sides;
+    o->max_sides = st.max_sides;
+    o->gel_fraction = st.total_sides ? (double)st.max_sides / (double)st.total_sides : 0;
+    o->integral = true;
+}
+
+static int net_histogram(const model *m, model_hist *out, model_error *err)
+{
+    const network *s = (const network *)m;
+    chain_stats st;
+    chain_get_stats(s->c, &st);
+    for (uint32_t n = 3; n <= st.max_sides; n++) {
+        uint32_t k = chain_sides_count(s->c, n);
+        if (k && model_hist_push(out, n, k))
+            return model_error_set(err, MODEL_ENOMEM, "out of memory for the histogram");
+    }
+    return MODEL_OK;
+}
+
+static size_t net_diagnostics(const model *m, model_field *out, size_t cap)
+{
+    const network *s = (const network *)m;
+    chain_stats st;
+    chain_get_stats(s->c, &st);
+    double relabel = st.ruptures ? (double)st.relabel_halves / (double)st.ruptures : 0;
+    model_field f[] = {
+        {.name = "domain",
+         .type = MODEL_FIELD_STR,
+         .u.s = s->d->domain == DCEL_TORUS ? "torus" : "square"},
+        {.name = "geometry", .type = MODEL_FIELD_BOOL, .u.b = s->d->x != NULL},
+        {.name = "rupturable_edges", .type = MODEL_FIELD_INT, .u.i = st.rupturable},
+        {.name = "doubled_edge_excluded", .type = MODEL_FIELD_INT, .u.i = st.doubled_now},
+        {.name = "doubled_edge_excluded_peak", .type = MODEL_FIELD_INT, .u.i = st.doubled_peak},
+        {.name = "doubled_edge_exclusions",
+         .type = MODEL_FIELD_INT,
+         .u.i = (int64_t)st.doubled_events},
+        {.name = "reactions_interior",
+         .type = MODEL_FIELD_INT,
+         .u.i = (int64_t)st.by_type[CHAIN_INTERIOR]},
+        {.name = "reactions_one_wall",
+         .type = MODEL_FIELD_INT,
+         .u.i = (int64_t)st.by_type[CHAIN_ONE_WALL]},
+        {.name = "reactions_two_wall",
+         .type = MODEL_FIELD_INT,
+         .u.i = (int64_t)st.by_type[CHAIN_TWO_WALL]},
+        {.name = "vertices", .type = MODEL_FIELD_INT, .u.i = s->d->live_v},
+        {.name = "edges", .type = MODEL_FIELD_INT, .u.i = s->d->live_e},
+        {.name = "relabel_per_rupture", .type = MODEL_FIELD_REAL, .u.r = relabel},
+    };
+    size_t n = sizeof f / sizeof f[0];
+    for (size_t i = 0; i < n && i < cap; i++)
+        out[i] = f[i];
+    return n;
+}
+
+static size_t net_mem_usage(const model *m)
+{
+    const network *s = (const network *)m;
+    return sizeof *s + dcel_bytes(s->d) + chain_bytes(s->c) + rng_state_size(s->r);
+}
+
+static int net_svg(const model *m, model_buf *out, model_error *err)
+{
+    const network *s = (const network *)m;
+    chain_stats st;
+    chain_get_stats(s->c, &st);
+    char title[200];
+    snprintf(title, sizeof title, "%s; %llu ruptures, t = %.4g, %u cells", s->title,
+             (unsigned long long)st.ruptures, s->N ? (double)st.ruptures / (double)s->N : 0.0,
+             s->d->live_f);
+    int rc = svg_draw(s->d, title, out);
+    if (rc == MODEL_ENOTSUP)
+        return model_error_set(err, rc, "session was created without geometry");
+    if (rc) return model_error_set(err, rc, "out of memory for the picture");
+    return MODEL_OK;
+}
+
+const dcel *net_dcel(const model *m)
+{
+    return ((const network *)m)->d;
+}
+const chain *net_chain(const model *m)
+{
+    return ((const network *)m)->c;
+}
+
+const model_class network_class = {
+    .name = "network",
+    .presets = net_presets,
+    .options = net_options,
+    .noptions = sizeof net_options / sizeof net_options[0],
+    .mem_estimate = net_mem_estimate,
+    .create = net_create,
+    .free = net_free,
+    .step = net_step,
+    .summary = net_summary,
+    .histogram = net_histogram,
+    .diagnostics = net_diagnostics,
+    .mem_usage = net_mem_usage,
+    .svg = net_svg,
+};

@@ -1,0 +1,88 @@
+/* test_voronoi_law.c -- n-gon frequencies of the initial Voronoi diagrams against the
+ * Poisson-Voronoi law (MODEL.md 4), on the torus (no boundary) and, excluding the cells
+ * that touch a wall, in the square. Fixed seeds.
+ *
+ * Tolerance: a frequency from F cells has standard deviation sqrt(p(1-p)/F) (measured over
+ * 30 seeds at 1e5 torus sites, the spread is 0.9-1.2 times this binomial value), so we
+ * allow 4 of those, times 1.3 for the cell correlations, plus 0.0005 because the reference
+ * values are rounded to three decimals. */
+#include "test.h"
+
+#include <stdint.h>
+
+#include "dcel.h"
+#include "model.h"
+#include "voronoi.h"
+
+static const double pv[11] = {0, 0, 0, .011, .107, .259, .295, .199, .090, .030, .007};
+
+/* Add the side counts of g's cells (only those off the walls if interior) to c. */
+static uint64_t tally(const dcel *g, bool interior, uint64_t c[16])
+{
+    uint64_t F = 0;
+    for (uint32_t f = 0; f < g->nf; f++) {
+        if (interior) {
+            uint32_t h0 = g->fhalf[f], h = h0;
+            bool wall = false;
+            do {
+                wall |= g->vwall[g->origin[h]] != 0;
+                h = g->next[h];
+            } while (h != h0);
+            if (wall) continue;
+        }
+        c[g->sides[f] < 15 ? g->sides[f] : 15]++;
+        F++;
+    }
+    return F;
+}
+
+static void compare(const uint64_t c[16], uint64_t F, const char *what)
+{
+    printf("%s: %llu cells\n", what, (unsigned long long)F);
+    for (int k = 3; k <= 10; k++) {
+        double p = (double)c[k] / (double)F, q = pv[k];
+        double tol = 4 * 1.3 * sqrt(q * (1 - q) / (double)F) + 0.0005;
+        printf("  p%-2d %.5f  law %.3f  tol %.5f\n", k, p, q, tol);
+        CHECKF(fabs(p - q) <= tol, "%s: p%d = %.5f vs %.3f (tol %.5f)", what, k, p, q, tol);
+    }
+}
+
+int main(void)
+{
+    char msg[256];
+    uint64_t c[16] = {0}, F = 0, sides = 0;
+    for (uint64_t seed = 1; seed <= 2; seed++) {
+        dcel *g;
+        int r = vor_generate(100000, seed, DCEL_TORUS, false, &g, msg, sizeof msg);
+        CHECKF(r == MODEL_OK, "%s", msg);
+        if (r) return TEST_DONE();
+        F += tally(g, false, c);
+        for (uint32_t f = 0; f < g->nf; f++)
+            sides += g->sides[f];
+        dcel_free(g);
+    }
+    CHECK(sides == 6 * F); /* mean exactly 6 on the torus */
+    CHECK(c[0] + c[1] + c[2] == 0);
+    compare(c, F, "torus, 2 x 1e5 sites");
+
+    uint64_t ci[16] = {0}, ca[16] = {0};
+    dcel *g;
+    CHECK(vor_generate(100000, 3, DCEL_SQUARE, false, &g, msg, sizeof msg) == MODEL_OK);
+    uint64_t Fi = tally(g, true, ci), Fa = tally(g, false, ca);
+    compare(ci, Fi, "square, 1e5 sites, cells off the walls");
+    /* the wall cells are what biases the square: by Euler, sum |f| = 6F + 2 - W exactly */
+    uint64_t si = 0, sa = 0, W = 0;
+    for (int k = 3; k < 15; k++) {
+        si += k * ci[k];
+        sa += k * ca[k];
+    }
+    CHECK(ca[15] == 0);
+    for (uint32_t h = 0; h < g->nh; h++)
+        W += g->face[h] == DCEL_OUTER;
+    printf("mean sides: off the walls %.4f, all %.4f (W = %llu)\n", (double)si / Fi,
+           (double)sa / Fa, (unsigned long long)W);
+    CHECK(sa == 6 * Fa + 2 - W);
+    CHECK((double)si / Fi > (double)sa / Fa && fabs((double)si / Fi - 6) < 0.03);
+    dcel_free(g);
+    return TEST_DONE();
+}

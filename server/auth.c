@@ -58,8 +58,8 @@ tokens *auth_load(const char *path, char *err, size_t errlen)
             break;
         }
         t->v = v;
-        snprintf(v[t->n].token, sizeof v->token, "%s", tok);
-        snprintf(v[t->n].user, sizeof v->user, "%s", user);
+        memcpy(v[t->n].token, tok, strlen(tok) + 1); /* lengths checked above */
+        memcpy(v[t->n].user, user, strlen(user) + 1);
         t->n++;
     }
     fclose(f);

@@ -62,6 +62,31 @@ static int parse_step(http_req *r, json_t *body, double now, model_step_req *q, 
     return 0;
 }
 
+/* Answer a finished synchronous step (called once the operation has ended). */
+static enum MHD_Result step_answer(http_req *r)
+{
+    session *s = r->wsession;
+    json_t *o = jm_session(s);
+    pthread_mutex_lock(&s->lock);
+    sess_op op = s->op;
+    pthread_mutex_unlock(&s->lock);
+    enum MHD_Result rc;
+    if (op.state == OP_FAILED) {
+        json_decref(o);
+        rc = http_problem(r, 503, "step-failed",
+                          "the step stopped after %llu ruptures: %s (the session holds that state)",
+                          (unsigned long long)op.done, op.error);
+    } else {
+        json_object_set_new(o, "performed", json_integer((json_int_t)op.done));
+        json_object_set_new(o, "stop", json_string(jm_stop_name(&op)));
+        rc = http_json(r, 200, o);
+    }
+    r->wsession = NULL;
+    sess_release(r->server->table, s);
+    return rc;
+}
+
+/* Start the step; s's handle passes to r->wsession on success. */
 static enum MHD_Result step(http_req *r, session *s, json_t *body)
 {
     srv *sv = r->server;
@@ -76,39 +101,29 @@ static enum MHD_Result step(http_req *r, session *s, json_t *body)
     /* large steps become operations: by ruptures, or by the ruptures a time target implies */
     double work = q.ruptures != UINT64_MAX ? (double)q.ruptures : (q.until_time - now) * N;
     bool background = !wait || work > (double)sv->cfg.async_ruptures;
-    switch (sess_step(sv->table, s, &q, background)) {
+    if (!background) {
+        pthread_mutex_init(&r->wlock, NULL);
+        r->wlock_init = true;
+    }
+    switch (sess_step(sv->table, s, &q, background ? NULL : http_wake, r)) {
     case SESS_OK:
         break;
     case SESS_EBUSY:
         return http_problem(r, 409, "session-busy",
                             "session '%s' is running a step; poll it or cancel it", s->id);
     case SESS_EOPS:
-        return http_problem(
-            r, 503, "limit-exceeded",
-            "max-operations = %llu background steps are running (or the server is stopping)",
-            (unsigned long long)sv->cfg.max_operations);
+        return http_problem(r, 503, "limit-exceeded",
+                            "max-operations = %llu steps are running (or the server is stopping)",
+                            (unsigned long long)sv->cfg.max_operations);
     default:
         return http_problem(r, 503, "out-of-memory", "could not start the step");
     }
-    json_t *o = jm_session(s);
-    if (background) {
-        struct MHD_Response *dummy = NULL;
-        (void)dummy;
-        return http_json(r, 202, o);
-    }
-    pthread_mutex_lock(&s->lock);
-    sess_op op = s->op;
+    if (background) return http_json(r, 202, jm_session(s));
+    pthread_mutex_lock(&s->lock); /* the answer needs the session until the step ends */
+    s->refs++;
     pthread_mutex_unlock(&s->lock);
-    if (op.state == OP_FAILED) {
-        json_decref(o);
-        return http_problem(
-            r, 503, "step-failed",
-            "the step stopped after %llu ruptures: %s (the session holds that state)",
-            (unsigned long long)op.done, op.error);
-    }
-    json_object_set_new(o, "performed", json_integer((json_int_t)op.done));
-    json_object_set_new(o, "stop", json_string(jm_stop_name(&op)));
-    return http_json(r, 200, o);
+    r->wsession = s;
+    return http_wait(r, step_answer);
 }
 
 enum MHD_Result h_session_step(http_req *r)

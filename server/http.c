@@ -127,6 +127,29 @@ enum MHD_Result http_empty(http_req *r, unsigned status)
     return queue(r, status, resp);
 }
 
+enum MHD_Result http_wait(http_req *r, enum MHD_Result (*resume)(http_req *r))
+{
+    pthread_mutex_lock(&r->wlock);
+    if (r->wdone) { /* already over: answer in this call */
+        pthread_mutex_unlock(&r->wlock);
+        return resume(r);
+    }
+    r->resume = resume;
+    r->wsuspended = true;
+    MHD_suspend_connection(r->conn);
+    pthread_mutex_unlock(&r->wlock);
+    return MHD_YES;
+}
+
+void http_wake(void *arg)
+{
+    http_req *r = arg;
+    pthread_mutex_lock(&r->wlock);
+    r->wdone = true;
+    if (r->wsuspended) MHD_resume_connection(r->conn);
+    pthread_mutex_unlock(&r->wlock);
+}
+
 json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent)
 {
     size_t i = 0;
@@ -304,6 +327,11 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
         r->body[r->len] = '\0';
         return MHD_YES;
     }
+    if (r->resume) { /* woken after http_wait: answer now */
+        enum MHD_Result (*fn)(http_req *) = r->resume;
+        r->resume = NULL;
+        return fn(r);
+    }
     if (!r->body) {
         r->body = calloc(1, 1);
         if (!r->body) return MHD_NO;
@@ -324,6 +352,7 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **con_cls,
     if (!s->cfg.quiet)
         fprintf(stderr, "%s %s %u %.3fms user=%s\n", r->method, r->url, r->status, dt * 1e3,
                 r->user[0] ? r->user : "-");
+    if (r->wlock_init) pthread_mutex_destroy(&r->wlock);
     free(r->body);
     free(r);
     *con_cls = NULL;
@@ -333,7 +362,8 @@ int http_start(srv *s, char *err, size_t errlen)
 {
     struct sockaddr_storage ss;
     memset(&ss, 0, sizeof ss);
-    unsigned flags = MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_AUTO | MHD_USE_ITC;
+    unsigned flags =
+        MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_AUTO | MHD_USE_ITC | MHD_ALLOW_SUSPEND_RESUME;
     struct sockaddr_in *a4 = (struct sockaddr_in *)&ss;
     struct sockaddr_in6 *a6 = (struct sockaddr_in6 *)&ss;
     if (inet_pton(AF_INET, s->cfg.bind, &a4->sin_addr) == 1) {

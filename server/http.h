@@ -29,6 +29,12 @@ typedef struct http_req {
     unsigned status;
     const char *args[2]; /* path parameters: session id */
     char argbuf[2][64];
+    /* a handler waiting for a step: the connection is suspended until done, then MHD calls
+     * back and resume(r) answers (the worker thread is free meanwhile) */
+    pthread_mutex_t wlock;
+    bool wlock_init, wdone, wsuspended;
+    enum MHD_Result (*resume)(struct http_req *r);
+    session *wsession;
 } http_req;
 
 /* The server: configuration, session table, tokens, metrics. Owned by main. */
@@ -53,6 +59,12 @@ enum MHD_Result http_problem(http_req *r, unsigned status, const char *slug, con
     __attribute__((format(printf, 4, 5)));
 enum MHD_Result http_raw(http_req *r, unsigned status, const char *ctype, char *data, size_t len);
 enum MHD_Result http_empty(http_req *r, unsigned status);
+
+/* Suspend r until http_wake(r) is called from another thread; then resume(r) answers.
+ * Returns MHD_YES (or resume's answer at once if already woken). */
+enum MHD_Result http_wait(http_req *r, enum MHD_Result (*resume)(http_req *r));
+/* Wake a request suspended (or about to be) by http_wait. Callable from any thread. */
+void http_wake(void *r);
 
 /* Parse the body as a JSON object; on failure queues a 400 problem and returns NULL
  * (*sent set to the MHD result). An empty body gives an empty object if allow_empty. */

@@ -69,6 +69,7 @@ int main(int argc, char **argv)
     if (!s.cfg.quiet) fprintf(stderr, "foamd: signal %d, shutting down\n", sig);
     http_quiesce(&s);               /* no new connections */
     sess_table_cancel_all(s.table); /* running steps stop at a consistent state */
+    sess_table_wait_idle(s.table);  /* ... and wake the requests waiting for them */
     http_stop(&s);                  /* answers in flight complete */
     sess_table_free(s.table);       /* waits for background steps, frees every session */
     metrics_free(s.metrics);

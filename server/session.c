@@ -313,7 +313,8 @@ typedef struct op_job {
     sess_table *t;
     session *s;
     model_step_req req;
-    bool background;
+    sess_done_fn done;
+    void *ctx;
 } op_job;
 
 /* Step s->m in chunks until the request is met, the model stops, or cancel is set. */
@@ -323,8 +324,8 @@ static void op_run(op_job *j)
     session *s = j->s;
     model_summary sum;
     model_get_summary(s->m, &sum);
-    /* chunks: at least chunk_ruptures, and at most ~1/256 of the time scale per chunk, so
-     * continuous models advance in bounded time steps; fixed by the request alone */
+    /* chunks: at least chunk_ruptures, and at least 1/256 of the time scale, so continuous
+     * models advance in bounded time steps; fixed by the request alone (reproducible) */
     uint64_t chunk = t->cfg->chunk_ruptures;
     if (sum.initial_cells / 256 > chunk) chunk = sum.initial_cells / 256;
     uint64_t remaining = j->req.ruptures;
@@ -370,8 +371,9 @@ static void op_run(op_job *j)
 static void *op_thread(void *arg)
 {
     op_job *j = arg;
-    op_run(j);
     sess_table *t = j->t;
+    op_run(j);
+    if (j->done) j->done(j->ctx);
     sess_release(t, j->s);
     pthread_mutex_lock(&t->lock);
     t->running--;
@@ -381,13 +383,14 @@ static void *op_thread(void *arg)
     return NULL;
 }
 
-sess_status sess_step(sess_table *t, session *s, const model_step_req *req, bool background)
+sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess_done_fn done,
+                      void *ctx)
 {
     op_job *j = malloc(sizeof *j);
     if (!j) return SESS_ENOMEM;
-    *j = (op_job){t, s, *req, background};
+    *j = (op_job){t, s, *req, done, ctx};
     pthread_mutex_lock(&t->lock);
-    if (t->stopping || (background && t->running >= t->cfg->max_operations)) {
+    if (t->stopping || t->running >= t->cfg->max_operations) {
         pthread_mutex_unlock(&t->lock);
         free(j);
         return SESS_EOPS;
@@ -407,17 +410,10 @@ sess_status sess_step(sess_table *t, session *s, const model_step_req *req, bool
     s->op.until_time = req->until_time;
     s->op.t_start = mono_now();
     s->op.time_start = s->snap.time;
-    if (background) {
-        s->refs++;
-        t->running++;
-    }
+    s->refs++; /* the operation's handle */
+    t->running++;
     pthread_mutex_unlock(&s->lock);
     pthread_mutex_unlock(&t->lock);
-    if (!background) {
-        op_run(j);
-        free(j);
-        return SESS_OK;
-    }
     pthread_t th;
     pthread_attr_t at;
     pthread_attr_init(&at);
@@ -427,17 +423,27 @@ sess_status sess_step(sess_table *t, session *s, const model_step_req *req, bool
     if (rc) { /* undo: the session never left its previous state */
         pthread_mutex_lock(&t->lock);
         t->running--;
+        pthread_cond_broadcast(&t->ops_idle);
         pthread_mutex_unlock(&t->lock);
         pthread_mutex_lock(&s->lock);
         s->busy = false;
         s->op.state = OP_FAILED;
         snprintf(s->op.error, sizeof s->op.error, "could not start a thread");
         s->refs--;
+        pthread_cond_broadcast(&s->idle);
         pthread_mutex_unlock(&s->lock);
         free(j);
         return SESS_ENOMEM;
     }
     return SESS_OK;
+}
+
+void sess_table_wait_idle(sess_table *t)
+{
+    pthread_mutex_lock(&t->lock);
+    while (t->running)
+        pthread_cond_wait(&t->ops_idle, &t->lock);
+    pthread_mutex_unlock(&t->lock);
 }
 
 bool sess_cancel(session *s)

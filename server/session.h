@@ -95,10 +95,16 @@ size_t sess_table_memory(sess_table *t);
 /* Operations running now. */
 uint64_t sess_table_running(sess_table *t);
 
-/* Start a step on s. With background false the step runs in the calling thread and
- * returns when done; otherwise a thread runs it and this returns at once. SESS_EBUSY if an
- * operation runs, SESS_EOPS over max_operations, SESS_ENOMEM if no thread could start. */
-sess_status sess_step(sess_table *t, session *s, const model_step_req *req, bool background);
+/* Called by the operation's thread once the step has ended and the session is idle. */
+typedef void (*sess_done_fn)(void *ctx);
+
+/* Start a step on s in a thread of its own (HTTP workers never run steps). done (may be
+ * NULL) is called from that thread when it ends. SESS_EBUSY if an operation runs,
+ * SESS_EOPS over max_operations or while stopping, SESS_ENOMEM if no thread could start. */
+sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess_done_fn done,
+                      void *ctx);
+/* Wait until no operation runs (after sess_table_cancel_all, at shutdown). */
+void sess_table_wait_idle(sess_table *t);
 /* Ask a running operation to stop at the next chunk; returns false if none runs. */
 bool sess_cancel(session *s);
 

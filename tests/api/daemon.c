@@ -22,7 +22,8 @@ int daemon_start(test_daemon *d, const char *const *extra_args, int *exit_status
     argv[n++] = "--port";
     argv[n++] = "0";
     argv[n++] = "--quiet";
-    for (int i = 0; extra_args && extra_args[i] && n < 62; i++) argv[n++] = extra_args[i];
+    for (int i = 0; extra_args && extra_args[i] && n < 62; i++)
+        argv[n++] = extra_args[i];
     argv[n] = NULL;
     pid_t pid = fork();
     if (pid < 0) return -1;
@@ -89,9 +90,11 @@ static size_t on_header(char *ptr, size_t size, size_t nmemb, void *ud)
     }
     if (k > 13 && strncasecmp(ptr, "Content-Type:", 13) == 0) {
         size_t i = 13;
-        while (i < k && ptr[i] == ' ') i++;
+        while (i < k && ptr[i] == ' ')
+            i++;
         size_t j = k;
-        while (j > i && (ptr[j - 1] == '\r' || ptr[j - 1] == '\n')) j--;
+        while (j > i && (ptr[j - 1] == '\r' || ptr[j - 1] == '\n'))
+            j--;
         snprintf(r->ctype, sizeof r->ctype, "%.*s", (int)(j - i), ptr + i);
     }
     return k;
@@ -107,7 +110,8 @@ int http_call(const char *base, const char *method, const char *path, const char
     snprintf(url, sizeof url, "%s%s", base, path);
     sink s = {0};
     struct curl_slist *h = NULL;
-    for (int i = 0; headers && headers[i]; i++) h = curl_slist_append(h, headers[i]);
+    for (int i = 0; headers && headers[i]; i++)
+        h = curl_slist_append(h, headers[i]);
     if (body) h = curl_slist_append(h, "Content-Type: application/json");
     curl_easy_setopt(c, CURLOPT_URL, url);
     curl_easy_setopt(c, CURLOPT_CUSTOMREQUEST, method);

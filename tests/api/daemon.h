@@ -21,11 +21,11 @@ int daemon_stop(test_daemon *d);
 
 typedef struct test_resp {
     long status;
-    char *body;          /* NUL-terminated, malloc'd */
+    char *body; /* NUL-terminated, malloc'd */
     size_t len;
-    json_t *json;        /* parsed body if JSON, else NULL */
-    char ctype[128];     /* Content-Type */
-    char headers[4096];  /* all response headers */
+    json_t *json;       /* parsed body if JSON, else NULL */
+    char ctype[128];    /* Content-Type */
+    char headers[4096]; /* all response headers */
 } test_resp;
 
 /* One request: method, url + path, optional body (NULL = none) and extra header lines

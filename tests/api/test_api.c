@@ -23,13 +23,23 @@ static void sleep_ms(long ms)
 static test_resp call(const char *method, const char *path, const char *body)
 {
     test_resp r;
-    CHECKF(http_call(D.url, method, path, body, NULL, &r) == 0, "%s %s: transport error", method, path);
+    CHECKF(http_call(D.url, method, path, body, NULL, &r) == 0, "%s %s: transport error", method,
+           path);
     return r;
 }
 
-static long jint(json_t *o, const char *k) { return (long)json_integer_value(json_object_get(o, k)); }
-static double jnum(json_t *o, const char *k) { return json_number_value(json_object_get(o, k)); }
-static const char *jstr(json_t *o, const char *k) { return json_string_value(json_object_get(o, k)); }
+static long jint(json_t *o, const char *k)
+{
+    return (long)json_integer_value(json_object_get(o, k));
+}
+static double jnum(json_t *o, const char *k)
+{
+    return json_number_value(json_object_get(o, k));
+}
+static const char *jstr(json_t *o, const char *k)
+{
+    return json_string_value(json_object_get(o, k));
+}
 
 /* Expect a problem+json answer with status. */
 static void expect_problem(const char *method, const char *path, const char *body, long status)
@@ -37,9 +47,10 @@ static void expect_problem(const char *method, const char *path, const char *bod
     test_resp r = call(method, path, body);
     CHECKF(r.status == status, "%s %s %s: got %ld, want %ld (%s)", method, path, body ? body : "",
            r.status, status, r.body);
-    CHECKF(strcmp(r.ctype, "application/problem+json") == 0, "%s %s: content type '%s'", method, path, r.ctype);
-    CHECK(r.json && jint(r.json, "status") == status && jstr(r.json, "type") && jstr(r.json, "title") &&
-          jstr(r.json, "detail"));
+    CHECKF(strcmp(r.ctype, "application/problem+json") == 0, "%s %s: content type '%s'", method,
+           path, r.ctype);
+    CHECK(r.json && jint(r.json, "status") == status && jstr(r.json, "type") &&
+          jstr(r.json, "title") && jstr(r.json, "detail"));
     test_resp_free(&r);
 }
 
@@ -81,12 +92,14 @@ static void test_contract(void)
     CHECK(strcmp(r.ctype, "application/json") == 0);
     test_resp_free(&r);
 
-    r = call("POST", "/v1/sessions", "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000,\"seed\":7}");
+    r = call("POST", "/v1/sessions",
+             "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000,\"seed\":7}");
     CHECK(r.status == 201);
     json_t *s = r.json;
     CHECK(strcmp(jstr(s, "model"), "meanfield") == 0 && strcmp(jstr(s, "preset"), "hex") == 0);
     CHECK(jint(s, "seed") == 7 && jint(s, "initial_cells") == 100000 && jint(s, "cells") == 100000);
-    CHECK(jint(s, "ruptures") == 0 && jnum(s, "time") == 0 && json_is_false(json_object_get(s, "absorbed")));
+    CHECK(jint(s, "ruptures") == 0 && jnum(s, "time") == 0 &&
+          json_is_false(json_object_get(s, "absorbed")));
     char id[32];
     snprintf(id, sizeof id, "%s", jstr(s, "id"));
     test_resp_free(&r);
@@ -108,7 +121,8 @@ static void test_contract(void)
         CHECK(json_is_integer(v) && json_integer_value(v) > 0);
         total += (long)json_integer_value(v);
         sides += atol(key) * (long)json_integer_value(v);
-        CHECK_NEAR(json_number_value(json_object_get(fr, key)), json_integer_value(v) / 99000.0, 1e-15);
+        CHECK_NEAR(json_number_value(json_object_get(fr, key)), json_integer_value(v) / 99000.0,
+                   1e-15);
     }
     CHECK(total == 99000 && sides == 594000);
     json_decref(h);
@@ -127,7 +141,8 @@ static void test_contract(void)
 
     /* until_time and time steps */
     r = step(id, "{\"until_time\":0.5}");
-    CHECK(r.status == 200 && jint(r.json, "ruptures") == 50000 && strcmp(jstr(r.json, "stop"), "time") == 0);
+    CHECK(r.status == 200 && jint(r.json, "ruptures") == 50000 &&
+          strcmp(jstr(r.json, "stop"), "time") == 0);
     test_resp_free(&r);
     r = step(id, "{\"time\":0.1}");
     CHECK(r.status == 200 && jint(r.json, "ruptures") == 60000);
@@ -145,15 +160,20 @@ static void test_contract(void)
     expect_problem("DELETE", path, NULL, 404);
 
     /* custom preset and the daemon-picked seed */
-    r = call("POST", "/v1/sessions", "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{\"5\":10,\"6\":80,\"7\":10}}");
-    CHECK(r.status == 201 && jint(r.json, "initial_cells") == 100 && jint(r.json, "total_sides") == 600);
+    r = call("POST", "/v1/sessions",
+             "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{\"5\":10,\"6\":80,"
+             "\"7\":10}}");
+    CHECK(r.status == 201 && jint(r.json, "initial_cells") == 100 &&
+          jint(r.json, "total_sides") == 600);
     CHECK(json_is_integer(json_object_get(r.json, "seed")));
     test_resp_free(&r);
 
     /* absorption through the API: performed < k */
-    const char *tiny = create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"seed\":1}");
+    const char *tiny =
+        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"seed\":1}");
     r = step(tiny, "{\"ruptures\":100}");
-    CHECK(r.status == 200 && jint(r.json, "performed") < 100 && strcmp(jstr(r.json, "stop"), "absorbed") == 0);
+    CHECK(r.status == 200 && jint(r.json, "performed") < 100 &&
+          strcmp(jstr(r.json, "stop"), "absorbed") == 0);
     CHECK(json_is_true(json_object_get(r.json, "absorbed")));
     test_resp_free(&r);
 }
@@ -170,7 +190,8 @@ static void test_determinism(void)
     test_resp_free(&r);
     r = step(b, "{\"ruptures\":40000}");
     test_resp_free(&r);
-    json_t *ha = get_json("/v1/sessions/%s/histogram", a), *hb = get_json("/v1/sessions/%s/histogram", b);
+    json_t *ha = get_json("/v1/sessions/%s/histogram", a),
+           *hb = get_json("/v1/sessions/%s/histogram", b);
     CHECK(json_equal(json_object_get(ha, "counts"), json_object_get(hb, "counts")));
     json_decref(ha);
     json_decref(hb);
@@ -182,8 +203,10 @@ static void test_bad_input(void)
     expect_problem("POST", P, "{bad json", 400);
     expect_problem("POST", P, "[1,2]", 400);
     expect_problem("POST", P, "", 400);
-    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"cells\":11}", 400);
-    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"colour\":1}", 422);
+    expect_problem("POST", P,
+                   "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"cells\":11}", 400);
+    expect_problem("POST", P,
+                   "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"colour\":1}", 422);
     expect_problem("POST", P, "{\"model\":7,\"preset\":\"hex\",\"cells\":10}", 422);
     expect_problem("POST", P, "{\"preset\":\"hex\",\"cells\":10}", 422);
     expect_problem("POST", P, "{\"model\":\"nosuch\",\"preset\":\"hex\",\"cells\":10}", 422);
@@ -193,20 +216,35 @@ static void test_bad_input(void)
     expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":2.5}", 422);
     expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":\"10\"}", 422);
     expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1e300}", 422);
-    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":99999999999999999999}", 400);
-    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000000000000}", 422);
-    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"seed\":-1}", 422);
-    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"seed\":1099511627776}", 422);
-    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"seed\":true}", 422);
+    expect_problem("POST", P,
+                   "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":99999999999999999999}",
+                   400);
+    expect_problem("POST", P,
+                   "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000000000000}", 422);
+    expect_problem("POST", P,
+                   "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"seed\":-1}", 422);
+    expect_problem(
+        "POST", P,
+        "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"seed\":1099511627776}", 422);
+    expect_problem("POST", P,
+                   "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"seed\":true}", 422);
     expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"custom\"}", 422);
-    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{\"x\":1}}", 422);
-    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{\"2\":1}}", 422);
-    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{\"6\":1.5}}", 422);
-    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{\"6\":-1}}", 422);
-    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{}}", 422);
-    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":[6]}", 422);
+    expect_problem("POST", P,
+                   "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{\"x\":1}}", 422);
+    expect_problem("POST", P,
+                   "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{\"2\":1}}", 422);
+    expect_problem("POST", P,
+                   "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{\"6\":1.5}}",
+                   422);
+    expect_problem("POST", P,
+                   "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{\"6\":-1}}", 422);
+    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{}}",
+                   422);
+    expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":[6]}",
+                   422);
 
-    const char *id = create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000,\"seed\":3}");
+    const char *id =
+        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000,\"seed\":3}");
     char sp[128];
     snprintf(sp, sizeof sp, "/v1/sessions/%s/step", id);
     expect_problem("POST", sp, "{\"ruptures\":-1}", 422);
@@ -236,13 +274,15 @@ static void test_bad_input(void)
 
 static void test_operations(void)
 {
-    const char *id = create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000000,\"seed\":5}");
+    const char *id =
+        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000000,\"seed\":5}");
     char sid[32];
     snprintf(sid, sizeof sid, "%s", id);
     test_resp r = step(sid, "{\"ruptures\":60000000,\"wait\":false}");
     CHECK(r.status == 202);
     json_t *op = json_object_get(r.json, "operation");
-    CHECK(op && strcmp(jstr(op, "state"), "running") == 0 && jint(op, "target_ruptures") == 60000000);
+    CHECK(op && strcmp(jstr(op, "state"), "running") == 0 &&
+          jint(op, "target_ruptures") == 60000000);
     test_resp_free(&r);
     /* busy: a second step conflicts; reads answer at once with a consistent snapshot */
     r = step(sid, "{\"ruptures\":1}");
@@ -263,7 +303,8 @@ static void test_operations(void)
     long done = jint(r.json, "ruptures");
     op = json_object_get(r.json, "operation");
     CHECKF(done < 60000000, "cancel came after the step finished (%ld)", done);
-    CHECK(op && (strcmp(jstr(op, "state"), "cancelled") == 0 || strcmp(jstr(op, "state"), "done") == 0));
+    CHECK(op &&
+          (strcmp(jstr(op, "state"), "cancelled") == 0 || strcmp(jstr(op, "state"), "done") == 0));
     CHECK(jint(op, "ruptures_done") == done && jint(r.json, "cells") == 100000000 - done);
     test_resp_free(&r);
 
@@ -285,7 +326,8 @@ static void test_operations(void)
         if (!running) break;
         sleep_ms(5);
     }
-    json_t *ha = get_json("/v1/sessions/%s/histogram", a), *hb = get_json("/v1/sessions/%s/histogram", b);
+    json_t *ha = get_json("/v1/sessions/%s/histogram", a),
+           *hb = get_json("/v1/sessions/%s/histogram", b);
     CHECK(json_equal(ha, hb));
     json_decref(ha);
     json_decref(hb);
@@ -327,7 +369,8 @@ static void test_openapi_paths(void)
     FILE *f = fopen(OPENAPI_PATH, "r");
     CHECKF(f != NULL, "cannot open %s", OPENAPI_PATH);
     if (!f) return;
-    const char *id = create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000,\"seed\":3}");
+    const char *id =
+        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000,\"seed\":3}");
     char line[256], method_path[256] = "";
     int paths = 0;
     bool in_paths = false;
@@ -348,14 +391,19 @@ static void test_openapi_paths(void)
             if (sscanf(line + 4, "%15[a-z]:", method) != 1) continue;
             if (strcmp(method, "parameters") == 0) continue;
             char path[600], *brace = strstr(method_path, "{id}");
-            if (brace) snprintf(path, sizeof path, "%.*s%s%s", (int)(brace - method_path), method_path, id, brace + 4);
-            else snprintf(path, sizeof path, "%s", method_path);
-            for (char *c = method; *c; c++) *c = (char)(*c - 'a' + 'A');
+            if (brace)
+                snprintf(path, sizeof path, "%.*s%s%s", (int)(brace - method_path), method_path, id,
+                         brace + 4);
+            else
+                snprintf(path, sizeof path, "%s", method_path);
+            for (char *c = method; *c; c++)
+                *c = (char)(*c - 'a' + 'A');
             if (strcmp(method, "DELETE") == 0) continue; /* exercised in test_contract */
             const char *body = strcmp(method, "POST") == 0 ? "{}" : NULL;
             test_resp r = call(method, path, body);
-            bool routed = r.status != 405 && !(r.status == 404 && r.json &&
-                                               strcmp(jstr(r.json, "type"), "/v1/problems/not-found") == 0);
+            bool routed =
+                r.status != 405 && !(r.status == 404 && r.json &&
+                                     strcmp(jstr(r.json, "type"), "/v1/problems/not-found") == 0);
             CHECKF(routed, "openapi %s %s is not served (%ld)", method, path, r.status);
             test_resp_free(&r);
         }
@@ -367,31 +415,41 @@ static void test_openapi_paths(void)
 static void test_limits(void)
 {
     test_daemon keep = D;
-    const char *args[] = {"--max-sessions-per-user", "2", "--max-body-bytes", "200", "--max-cells-meanfield", "1000", NULL};
+    const char *args[] = {"--max-sessions-per-user",
+                          "2",
+                          "--max-body-bytes",
+                          "200",
+                          "--max-cells-meanfield",
+                          "1000",
+                          NULL};
     CHECK(daemon_start(&D, args, NULL) == 0);
     create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}");
     create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}");
-    expect_problem("POST", "/v1/sessions", "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}", 429);
+    expect_problem("POST", "/v1/sessions",
+                   "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}", 429);
     char big[400];
     memset(big, ' ', sizeof big - 1);
     big[sizeof big - 1] = '\0';
     big[0] = '{';
     big[sizeof big - 2] = '}';
     expect_problem("POST", "/v1/sessions", big, 413);
-    expect_problem("POST", "/v1/sessions", "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1001}", 422);
+    expect_problem("POST", "/v1/sessions",
+                   "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1001}", 422);
     CHECK(daemon_stop(&D) == 0);
 
     const char *a2[] = {"--max-sessions", "1", NULL};
     CHECK(daemon_start(&D, a2, NULL) == 0);
     create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}");
-    expect_problem("POST", "/v1/sessions", "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}", 503);
+    expect_problem("POST", "/v1/sessions",
+                   "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}", 503);
     CHECK(daemon_stop(&D) == 0);
 
     const char *a3[] = {"--memory-budget", "1048576", "--max-sessions-per-user", "100000", NULL};
     CHECK(daemon_start(&D, a3, NULL) == 0);
     int made = 0;
     for (int i = 0; i < 1000; i++) {
-        test_resp r = call("POST", "/v1/sessions", "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}");
+        test_resp r = call("POST", "/v1/sessions",
+                           "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}");
         long st = r.status;
         test_resp_free(&r);
         if (st != 201) {
@@ -440,9 +498,11 @@ static void test_auth_and_cors(void)
     CHECK(r.status == 401);
     test_resp_free(&r);
     http_call(D.url, "GET", "/v1/health", NULL, NULL, &r);
-    CHECK(r.status == 200 && strstr(r.headers, "Access-Control-Allow-Origin: https://dash.example") != NULL);
+    CHECK(r.status == 200 &&
+          strstr(r.headers, "Access-Control-Allow-Origin: https://dash.example") != NULL);
     test_resp_free(&r);
-    http_call(D.url, "POST", "/v1/sessions", "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100}", alice, &r);
+    http_call(D.url, "POST", "/v1/sessions",
+              "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100}", alice, &r);
     CHECK(r.status == 201);
     char id[32], p[128];
     snprintf(id, sizeof id, "%s", jstr(r.json, "id"));
@@ -461,7 +521,8 @@ static void test_auth_and_cors(void)
     CHECK(r.status == 200 && json_array_size(json_object_get(r.json, "sessions")) == 0);
     test_resp_free(&r);
     /* CORS preflight */
-    const char *pre[] = {"Origin: https://dash.example", "Access-Control-Request-Method: POST", NULL};
+    const char *pre[] = {"Origin: https://dash.example", "Access-Control-Request-Method: POST",
+                         NULL};
     http_call(D.url, "OPTIONS", "/v1/sessions", NULL, pre, &r);
     CHECK(r.status == 204 && strstr(r.headers, "Access-Control-Allow-Methods: GET, POST") != NULL);
     CHECK(strstr(r.headers, "Access-Control-Allow-Headers: Authorization, Content-Type") != NULL);
@@ -477,7 +538,8 @@ static void test_shutdown_under_load(void)
     CHECK(daemon_start(&d2, NULL, NULL) == 0);
     test_daemon keep = D;
     D = d2;
-    const char *id = create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000000000,\"seed\":1}");
+    const char *id =
+        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000000000,\"seed\":1}");
     test_resp r = step(id, "{\"ruptures\":900000000,\"wait\":false}");
     CHECK(r.status == 202);
     test_resp_free(&r);

@@ -27,12 +27,13 @@ int main(void)
         for (double t = 0.05; t <= 0.7 + 1e-9; t += 0.05) {
             to_time(m, t);
             model_get_summary(m, &s);
-            CHECKF(s.gel_fraction < 0.01, "seed %llu t = %.2f gel %.4f", (unsigned long long)seed, t,
-                   s.gel_fraction);
+            CHECKF(s.gel_fraction < 0.01, "seed %llu t = %.2f gel %.4f", (unsigned long long)seed,
+                   t, s.gel_fraction);
         }
         to_time(m, 0.85);
         model_get_summary(m, &s);
-        CHECKF(s.gel_fraction > 0.1, "seed %llu t = 0.85 gel %.4f", (unsigned long long)seed, s.gel_fraction);
+        CHECKF(s.gel_fraction > 0.1, "seed %llu t = 0.85 gel %.4f", (unsigned long long)seed,
+               s.gel_fraction);
         to_time(m, 0.9);
         model_get_summary(m, &s);
         CHECK(s.gel_fraction > 0.1);
@@ -48,8 +49,8 @@ int main(void)
         model_summary s;
         model_get_summary(m, &s);
         double f3 = (double)mf_count(m, 3) / s.cells;
-        printf("t = %.2f: 3-gon fraction %.4f (expected %.3f), gel %.4f (expected %.3f)\n", t[i], f3,
-               p3[i], s.gel_fraction, gel[i]);
+        printf("t = %.2f: 3-gon fraction %.4f (expected %.3f), gel %.4f (expected %.3f)\n", t[i],
+               f3, p3[i], s.gel_fraction, gel[i]);
         CHECK_NEAR(f3, p3[i], 0.01);
         CHECK_NEAR(s.gel_fraction, gel[i], 0.03);
     }

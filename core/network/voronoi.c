@@ -325,7 +325,7 @@ static int sq_build(sq *s, bool geometry, dcel **out, char *msg, size_t msglen)
         setmsg(msg, msglen, "no site has a cell in the square");
         return MODEL_EINVAL;
     }
-    qsort(s->w, s->nw, sizeof *s->w, wpt_cmp);
+    if (s->nw) qsort(s->w, s->nw, sizeof *s->w, wpt_cmp);
     for (size_t i = 1; i < s->nw; i++)
         if (wpt_cmp(&s->w[i - 1], &s->w[i]) == 0) {
             setmsg(msg, msglen, "degenerate Voronoi diagram (two edges meet a wall at one point)");

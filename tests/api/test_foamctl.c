@@ -502,6 +502,10 @@ static void test_step_hist_gel(const char *url)
             fclose(f);
         }
         CHECKF(has(head, "<svg"), "snapshot file starts '%.60s'", head);
+        printf("snapshot checked with model %s\n", jstr(m, "name"));
+        CTL(&s, "--server", url, "snapshot", c.out, "-o", "-"); /* to stdout */
+        CHECK(s.status == 0 && strncmp(s.out, head, strlen(head)) == 0);
+        ctl_free(&s);
         unlink(svg);
         ctl_free(&s);
         ctl_free(&c);
@@ -509,6 +513,56 @@ static void test_step_hist_gel(const char *url)
     json_decref(j);
     ctl_free(&r);
     free(id);
+}
+
+/* Model options typed from the server's schema (string choices, booleans). */
+static void test_model_options(const char *url)
+{
+    ctl_run r;
+    CTL(&r, "--server", url, "presets", "network");
+    bool have = r.status == 0;
+    ctl_free(&r);
+    if (!have) {
+        printf("no network model on this server: typed options not checked\n");
+        return;
+    }
+    CTL(&r, "--server", url, "--json", "create", "network", "--cells", "50", "--seed", "1",
+        "--domain", "torus", "--geometry");
+    json_t *j = ctl_json(&r);
+    const json_t *o = json_object_get(j, "options");
+    CHECKF(r.status == 0, "%s", r.err);
+    CHECK(jstr(o, "domain") && strcmp(jstr(o, "domain"), "torus") == 0);
+    CHECK(json_is_true(json_object_get(o, "geometry")));
+    json_decref(j);
+    ctl_free(&r);
+    CTL(&r, "--server", url, "--json", "create", "network", "--cells", "50", "--domain=square",
+        "--no-geometry");
+    j = ctl_json(&r);
+    o = json_object_get(j, "options");
+    CHECK(r.status == 0 && json_is_false(json_object_get(o, "geometry")));
+    json_decref(j);
+    ctl_free(&r);
+    CTL(&r, "--server", url, "--json", "create", "network", "--cells", "50", "--geometry=false");
+    j = ctl_json(&r);
+    CHECK(r.status == 0 &&
+          json_is_false(json_object_get(json_object_get(j, "options"), "geometry")));
+    json_decref(j);
+    ctl_free(&r);
+    CTL(&r, "--server", url, "create", "network", "--domain", "hexagon");
+    CHECK(r.status == 2 && has(r.err, "square") && has(r.err, "torus"));
+    ctl_free(&r);
+    CTL(&r, "--server", url, "create", "network", "--geometry", "maybe");
+    CHECK(r.status == 2 && has(r.err, "true or false"));
+    ctl_free(&r);
+    CTL(&r, "--server", url, "create", "network", "--domain");
+    CHECK(r.status == 2 && has(r.err, "needs a value"));
+    ctl_free(&r);
+    CTL(&r, "--server", url, "create", "network", "--no-domain");
+    CHECK(r.status == 2);
+    ctl_free(&r);
+    CTL(&r, "--server", url, "create", "network", "--histogram", "6:5"); /* meanfield's, not its */
+    CHECK(r.status == 2 && has(r.err, "unknown option '--histogram'") && has(r.err, "--domain"));
+    ctl_free(&r);
 }
 
 /* Steps over --async-ruptures answer 202: foamctl polls and reports the final state. */
@@ -936,6 +990,7 @@ int main(void)
     RUN(test_health_presets(d.url));
     RUN(test_create_show_list(d.url));
     RUN(test_step_hist_gel(d.url));
+    RUN(test_model_options(d.url));
     RUN(test_run(d.url));
     RUN(test_interrupt(d.url));
     RUN(test_progress(d.url));

@@ -94,14 +94,13 @@ static void link(del *d, uint32_t h, uint32_t o)
     if (o != DEL_NONE) d->opp[o] = h;
 }
 
-int del_init(del *d, const int32_t *x, const int32_t *y, uint32_t npts)
+int del_init(del *d, const int32_t *x, const int32_t *y, uint32_t n, int32_t lo, int32_t hi)
 {
     *d = (del){0};
-    assert(npts >= 4);
-    d->x = x;
-    d->y = y;
+    uint32_t npts = n + 4;
+    assert(npts > n);
     d->npts = npts;
-    d->cap_t = 2 + 2 * (npts - 4);
+    d->cap_t = 2 + 2 * n;
     d->v = del_big_alloc((size_t)3 * d->cap_t * sizeof *d->v);
     d->opp = del_big_alloc((size_t)3 * d->cap_t * sizeof *d->opp);
     d->xy = del_big_alloc((size_t)npts * sizeof *d->xy);
@@ -111,8 +110,12 @@ int del_init(del *d, const int32_t *x, const int32_t *y, uint32_t npts)
         del_free(d);
         return -1;
     }
-    for (uint32_t i = 0; i < npts; i++)
+    for (uint32_t i = 0; i < n; i++)
         d->xy[i] = (struct del_pt){x[i], y[i]};
+    d->xy[n] = (struct del_pt){lo, lo};
+    d->xy[n + 1] = (struct del_pt){hi, lo};
+    d->xy[n + 2] = (struct del_pt){hi, hi};
+    d->xy[n + 3] = (struct del_pt){lo, hi};
     uint32_t c0 = npts - 4, c1 = npts - 3, c2 = npts - 2, c3 = npts - 1;
     set_tri(d, 0, c0, c1, c2);
     set_tri(d, 1, c0, c2, c3);

@@ -48,12 +48,12 @@ del_i128 del_incircle(const del *t, uint32_t a, uint32_t b, uint32_t c, uint32_t
  * computation. This function can't fail. */
 int del_incircle_sign(const del *t, uint32_t a, uint32_t b, uint32_t c, uint32_t d);
 
-/* Start a triangulation of npts points (x, y borrowed for the lifetime of d): the last four,
- * npts-4 .. npts-1, must be the corners of an axis-parallel square in counter-clockwise
- * order that strictly contains all other points. Allocates room for every point. Returns 0
- * or -1 on allocation failure (d is then empty; del_free is still safe). */
-int del_init(del *d, const int32_t *x, const int32_t *y, uint32_t npts);
-/* Insert point i (< npts-4) and restore the Delaunay property. Returns 0 if inserted, 1 if
+/* Start a triangulation of n points (x, y copied) inside the square [lo, hi]^2, whose
+ * corners become points n .. n+3 (counter-clockwise from (lo, lo)); every point must lie
+ * strictly inside it and |lo|, |hi| <= DEL_COORD_MAX. Allocates room for every point.
+ * Returns 0 or -1 on allocation failure (d is then empty; del_free is still safe). */
+int del_init(del *d, const int32_t *x, const int32_t *y, uint32_t n, int32_t lo, int32_t hi);
+/* Insert point i (< n) and restore the Delaunay property. Returns 0 if inserted, 1 if
  * i coincides with an already inserted point (nothing changed), -1 on allocation failure
  * of the flip stack (the triangulation is then still valid but lacks i). */
 int del_insert(del *d, uint32_t i);

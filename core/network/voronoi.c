@@ -110,8 +110,9 @@ static void setmsg(char *msg, size_t msglen, const char *s)
 static void circumcentre(const del *d, uint32_t t, double *cx, double *cy)
 {
     uint32_t a = d->v[3 * t], b = d->v[3 * t + 1], c = d->v[3 * t + 2];
-    double ax = d->x[a], ay = d->y[a];
-    double bx = d->x[b] - ax, by = d->y[b] - ay, cx2 = d->x[c] - ax, cy2 = d->y[c] - ay;
+    double ax = d->xy[a].x, ay = d->xy[a].y;
+    double bx = d->xy[b].x - ax, by = d->xy[b].y - ay;
+    double cx2 = d->xy[c].x - ax, cy2 = d->xy[c].y - ay;
     double den = 2.0 * (double)del_orient(d, a, b, c);
     double bl = bx * bx + by * by, cl = cx2 * cx2 + cy2 * cy2;
     *cx = ax + (cy2 * bl - by * cl) / den;
@@ -127,8 +128,9 @@ static uint8_t tri_side(const del *d, uint32_t t, uint32_t n)
 {
     uint32_t a = d->v[3 * t], b = d->v[3 * t + 1], c = d->v[3 * t + 2];
     if (a >= n || b >= n || c >= n) return 0;
-    double ax = d->x[a], ay = d->y[a];
-    double bx = d->x[b] - ax, by = d->y[b] - ay, cx = d->x[c] - ax, cy = d->y[c] - ay;
+    double ax = d->xy[a].x, ay = d->xy[a].y;
+    double bx = d->xy[b].x - ax, by = d->xy[b].y - ay;
+    double cx = d->xy[c].x - ax, cy = d->xy[c].y - ay;
     double den = 2.0 * (double)del_orient(d, a, b, c);
     double bl = bx * bx + by * by, cl = cx * cx + cy * cy;
     double nx = cy * bl - by * cl, ny = bx * cl - cx * bl;
@@ -159,7 +161,6 @@ static int wpt_cmp(const void *pa, const void *pb)
 
 typedef struct sq {
     del dt;
-    int32_t *px, *py; /* sites + 4 far corners */
     uint32_t n;
     uint32_t *hmap; /* Delaunay half-edge -> DCEL half-edge, NONE if not emitted */
     uint32_t *tvid; /* triangle -> interior vertex id */
@@ -174,8 +175,6 @@ typedef struct sq {
 static void sq_free(sq *s)
 {
     del_free(&s->dt);
-    free(s->px);
-    free(s->py);
     free(s->hmap);
     free(s->tvid);
     free(s->fid);
@@ -214,19 +213,20 @@ static int clip(const sq *s, uint32_t e, end *lo, end *hi, int64_t *sx_, int64_t
 {
     const del *d = &s->dt;
     uint32_t p = d->v[e], q = d->v[del_nxt(e)], o = d->opp[e];
-    int64_t px = s->px[p], py = s->py[p];
-    int64_t ux = s->px[q] - px, uy = s->py[q] - py;
-    int64_t sx = px + s->px[q], sy = py + s->py[q], M2 = 2 * (int64_t)VOR_M;
+    const struct del_pt *P = d->xy;
+    int64_t px = P[p].x, py = P[p].y;
+    int64_t ux = P[q].x - px, uy = P[q].y - py;
+    int64_t sx = px + P[q].x, sy = py + P[q].y, M2 = 2 * (int64_t)VOR_M;
     *sx_ = sx, *sy_ = sy, *ux_ = ux, *uy_ = uy;
     *lo = (end){{0, 1}, K_INF, false};
     *hi = (end){{0, 1}, K_INF, false};
     uint32_t rR = d->v[del_prv(o)], rL = d->v[del_prv(e)];
     if (rR < s->n) { /* circumcentre parameter (|w|^2 - u.w) / (2 u x w), w = r - p */
-        int64_t wx = s->px[rR] - px, wy = s->py[rR] - py;
+        int64_t wx = P[rR].x - px, wy = P[rR].y - py;
         take_max(lo, mkrat(wx * wx + wy * wy - ux * wx - uy * wy, 2 * (ux * wy - uy * wx)), K_VERT);
     }
     if (rL < s->n) {
-        int64_t wx = s->px[rL] - px, wy = s->py[rL] - py;
+        int64_t wx = P[rL].x - px, wy = P[rL].y - py;
         take_min(hi, mkrat(wx * wx + wy * wy - ux * wx - uy * wy, 2 * (ux * wy - uy * wx)), K_VERT);
     }
     /* x(s) = sx/2 - s uy in (0, M) */
@@ -443,18 +443,12 @@ nomem:
     return MODEL_ENOMEM;
 }
 
-/* Triangulate the sites of s (s->px/py hold n sites; room for 4 more). Returns 0, 1 if two
+/* Triangulate the n sites x, y into s->dt, inside four far corners. Returns 0, 1 if two
  * sites coincide, -1 on allocation failure. */
-static int sq_triangulate(sq *s)
+static int sq_triangulate(sq *s, const int32_t *x, const int32_t *y)
 {
-    uint32_t n = s->n;
-    int32_t lo = -3 * VOR_M, hi = 4 * VOR_M;
-    s->px[n] = lo, s->py[n] = lo;
-    s->px[n + 1] = hi, s->py[n + 1] = lo;
-    s->px[n + 2] = hi, s->py[n + 2] = hi;
-    s->px[n + 3] = lo, s->py[n + 3] = hi;
-    if (del_init(&s->dt, s->px, s->py, n + 4)) return -1;
-    for (uint32_t i = 0; i < n; i++) {
+    if (del_init(&s->dt, x, y, s->n, -3 * VOR_M, 4 * VOR_M)) return -1;
+    for (uint32_t i = 0; i < s->n; i++) {
         int r = del_insert(&s->dt, i);
         if (r) return r;
     }
@@ -553,16 +547,14 @@ static int tor_triangulate(tor *s, const int32_t *x, const int32_t *y, int64_t w
         }
     }
     uint32_t np = s->np;
-    int32_t lo = -3 * VOR_M, hi = 4 * VOR_M;
-    s->px[np] = lo, s->py[np] = lo;
-    s->px[np + 1] = hi, s->py[np + 1] = lo;
-    s->px[np + 2] = hi, s->py[np + 2] = hi;
-    s->px[np + 3] = lo, s->py[np + 3] = hi;
     for (uint32_t i = np; i < np + 4; i++) {
         s->orig[i] = NONE;
         s->shx[i] = s->shy[i] = 0;
     }
-    if (del_init(&s->dt, s->px, s->py, np + 4)) return -1;
+    if (del_init(&s->dt, s->px, s->py, np, -3 * VOR_M, 4 * VOR_M)) return -1;
+    free(s->px);
+    free(s->py);
+    s->px = s->py = NULL;
     for (uint32_t i = 0; i < np; i++) {
         int r = del_insert(&s->dt, i);
         if (r < 0) return -1;
@@ -580,7 +572,7 @@ static int tor_triangulate(tor *s, const int32_t *x, const int32_t *y, int64_t w
                 if (d->v[3 * t + k] >= np) return 1;
             double cx, cy;
             circumcentre(d, t, &cx, &cy);
-            double ax = d->x[d->v[3 * t]] - cx, ay = d->y[d->v[3 * t]] - cy;
+            double ax = d->xy[d->v[3 * t]].x - cx, ay = d->xy[d->v[3 * t]].y - cy;
             double r = sqrt(ax * ax + ay * ay) + slack;
             if (cx - r <= lim_lo || cx + r >= lim_hi || cy - r <= lim_lo || cy + r >= lim_hi)
                 return 1;
@@ -762,16 +754,7 @@ static int sq_run(const int32_t *x, const int32_t *y, uint32_t n, bool geometry,
 {
     sq s = {0};
     s.n = n;
-    s.px = del_big_alloc(((size_t)n + 4) * sizeof *s.px);
-    s.py = del_big_alloc(((size_t)n + 4) * sizeof *s.py);
-    int r;
-    if (!s.px || !s.py) {
-        r = -1;
-    } else {
-        memcpy(s.px, x, (size_t)n * sizeof *x);
-        memcpy(s.py, y, (size_t)n * sizeof *y);
-        r = sq_triangulate(&s);
-    }
+    int r = sq_triangulate(&s, x, y);
     if (r < 0) {
         setmsg(msg, msglen, "out of memory triangulating the sites");
         r = MODEL_ENOMEM;
@@ -844,14 +827,20 @@ int vor_generate_rng(uint32_t n, rng *r, dcel_domain dom, bool geometry, dcel **
             snprintf(msg, msglen, "a torus Voronoi diagram needs at least %u sites", VOR_TORUS_MIN);
         return MODEL_EINVAL;
     }
-    int32_t *x = del_big_alloc((size_t)n * sizeof *x), *y = del_big_alloc((size_t)n * sizeof *y);
+    /* sites in draw order (x, y), then along the curve (sx, sy); the former are freed
+     * before the triangulation to keep the peak low */
     int32_t *sx = del_big_alloc((size_t)n * sizeof *sx);
     int32_t *sy = del_big_alloc((size_t)n * sizeof *sy);
-    uint32_t *perm = del_big_alloc((size_t)n * sizeof *perm);
-    uint32_t *keys = del_big_alloc((size_t)n * sizeof *keys);
+    int32_t *x = NULL, *y = NULL;
+    uint32_t *perm = NULL, *keys = NULL;
     int ret = MODEL_ENOMEM;
-    if (!x || !y || !sx || !sy || !perm || !keys) goto done;
+    if (!sx || !sy) goto done;
     for (int attempt = 0; attempt < RETRY_MAX; attempt++) {
+        x = del_big_alloc((size_t)n * sizeof *x);
+        y = del_big_alloc((size_t)n * sizeof *y);
+        perm = del_big_alloc((size_t)n * sizeof *perm);
+        keys = del_big_alloc((size_t)n * sizeof *keys);
+        if (!x || !y || !perm || !keys) goto done;
         for (uint32_t i = 0; i < n; i++) {
             x[i] = (int32_t)(2 * rng_below(r, (uint64_t)VOR_M / 2) + 1);
             y[i] = (int32_t)(2 * rng_below(r, (uint64_t)VOR_M / 2) + 1);
@@ -873,6 +862,12 @@ int vor_generate_rng(uint32_t n, rng *r, dcel_domain dom, bool geometry, dcel **
             sx[i] = x[perm[i]];
             sy[i] = y[perm[i]];
         }
+        free(x);
+        free(y);
+        free(perm);
+        free(keys);
+        x = y = NULL;
+        perm = keys = NULL;
         ret = dom == DCEL_TORUS ? tor_run(sx, sy, n, geometry, out, msg, msglen)
                                 : sq_run(sx, sy, n, geometry, out, msg, msglen);
         if (ret != MODEL_ENUMERIC) break;

@@ -40,19 +40,11 @@ static void check_tri(const del *d, uint32_t n, const char *what)
     free(vh);
 }
 
-static void set_corners(int32_t *x, int32_t *y, uint32_t n)
-{
-    x[n] = -3 * S, y[n] = -3 * S;
-    x[n + 1] = 4 * S, y[n + 1] = -3 * S;
-    x[n + 2] = 4 * S, y[n + 2] = 4 * S;
-    x[n + 3] = -3 * S, y[n + 3] = 4 * S;
-}
-
 static void test_predicates(void)
 {
     int32_t x[5] = {0, 10, 0, 10, 3}, y[5] = {0, 0, 10, 10, 3};
     del d = {0};
-    CHECK(del_init(&d, x, y, 5) == 0); /* 1 point + 4 corners (corners unused here) */
+    CHECK(del_init(&d, x, y, 5, -S, S) == 0); /* the corners are not used here */
     CHECK(del_orient(&d, 0, 1, 2) > 0);
     CHECK(del_orient(&d, 0, 2, 1) < 0);
     CHECK(del_orient(&d, 0, 1, 0) == 0);
@@ -63,7 +55,7 @@ static void test_predicates(void)
     /* the filter agrees with the exact sign, including on and near circles at full range */
     rng *r = rng_alloc(5);
     uint32_t disagree = 0, zeros = 0;
-    int32_t px[8], py[8];
+    int32_t px[4], py[4];
     for (int it = 0; it < 20000; it++) {
         int64_t cx = (int64_t)rng_below(r, S) - S / 2, cy = (int64_t)rng_below(r, S) - S / 2;
         int64_t a = (int64_t)rng_below(r, 1u << 20) + 1, b = (int64_t)rng_below(r, 1u << 20) + 1;
@@ -72,9 +64,7 @@ static void test_predicates(void)
         px[1] = (int32_t)(cx - a), py[1] = (int32_t)(cy + b);
         px[2] = (int32_t)(cx - a), py[2] = (int32_t)(cy - b);
         px[3] = (int32_t)(cx + a), py[3] = (int32_t)(cy - b + (int64_t)rng_below(r, 3) - 1);
-        px[4] = px[5] = px[6] = px[7] = 0;
-        py[4] = py[5] = py[6] = py[7] = 0;
-        CHECK(del_init(&d, px, py, 8) == 0);
+        CHECK(del_init(&d, px, py, 4, -3 * S, 4 * S) == 0);
         del_i128 e = del_incircle(&d, 0, 1, 2, 3);
         int s = (e > 0) - (e < 0);
         zeros += s == 0;
@@ -89,14 +79,13 @@ static void test_predicates(void)
 static void test_random(uint32_t n, uint64_t seed)
 {
     rng *r = rng_alloc(seed);
-    int32_t *x = malloc((n + 4) * sizeof *x), *y = malloc((n + 4) * sizeof *y);
+    int32_t *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y);
     for (uint32_t i = 0; i < n; i++) {
         x[i] = (int32_t)rng_below(r, S);
         y[i] = (int32_t)rng_below(r, S);
     }
-    set_corners(x, y, n);
     del d;
-    CHECK(del_init(&d, x, y, n + 4) == 0);
+    CHECK(del_init(&d, x, y, n, -3 * S, 4 * S) == 0);
     for (uint32_t i = 0; i < n; i++)
         CHECK(del_insert(&d, i) == 0);
     char what[64];
@@ -113,14 +102,13 @@ static void test_random(uint32_t n, uint64_t seed)
 static void test_grid(uint32_t k)
 {
     uint32_t n = k * k;
-    int32_t *x = malloc((n + 4) * sizeof *x), *y = malloc((n + 4) * sizeof *y);
+    int32_t *x = malloc(n * sizeof *x), *y = malloc(n * sizeof *y);
     for (uint32_t i = 0; i < n; i++) {
         x[i] = (int32_t)(i % k) * 1000;
         y[i] = (int32_t)(i / k) * 1000;
     }
-    set_corners(x, y, n);
     del d;
-    CHECK(del_init(&d, x, y, n + 4) == 0);
+    CHECK(del_init(&d, x, y, n, -3 * S, 4 * S) == 0);
     for (uint32_t i = 0; i < n; i++)
         CHECK(del_insert(&d, i) == 0);
     check_tri(&d, n, "grid");
@@ -131,10 +119,9 @@ static void test_grid(uint32_t k)
 
 static void test_duplicates(void)
 {
-    int32_t x[7] = {5, 100, 5, 0, 0, 0, 0}, y[7] = {5, 7, 5, 0, 0, 0, 0};
-    set_corners(x, y, 3);
+    int32_t x[3] = {5, 100, 5}, y[3] = {5, 7, 5};
     del d;
-    CHECK(del_init(&d, x, y, 7) == 0);
+    CHECK(del_init(&d, x, y, 3, -3 * S, 4 * S) == 0);
     CHECK(del_insert(&d, 0) == 0);
     CHECK(del_insert(&d, 1) == 0);
     CHECK(del_insert(&d, 2) == 1); /* coincides with point 0: refused, nothing changed */

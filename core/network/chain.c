@@ -6,15 +6,15 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define NOPOS UINT32_MAX
-#define HIST0 64 /* initial side-histogram capacity */
+#define NOPOS UINT32_MAX         /* pos[e] of an edge not rupturable */
+#define DOUBLED (UINT32_MAX - 1) /* pos[e] of an edge excluded by the doubled-edge rule only */
+#define HIST0 64                 /* initial side-histogram capacity */
 
 struct chain {
     dcel *d;
-    uint32_t ne;     /* edge slots (nh / 2) */
-    uint32_t *set;   /* rupturable edges, set[0..nset) */
-    uint32_t *pos;   /* edge -> index in set, NOPOS if absent */
-    uint8_t *status; /* edge -> chain_status */
+    uint32_t ne;   /* edge slots (nh / 2) */
+    uint32_t *set; /* rupturable edges, set[0..nset) */
+    uint32_t *pos; /* edge -> index in set, or NOPOS / DOUBLED: the status in one array */
     uint32_t nset;
     uint32_t *hist; /* cells by side count, hist[0..hcap) */
     uint32_t hcap;
@@ -22,6 +22,10 @@ struct chain {
     uint64_t total_sides;
     uint32_t doubled_now, doubled_peak;
     uint64_t doubled_events, ruptures, by_type[3], relabel;
+    /* the next step's draw, made before the current rupture so its data can be prefetched
+     * (see chain_step); valid when have_next */
+    uint64_t next_j;
+    bool have_next;
 };
 
 /* ---- static helpers on the dcel ---- */
@@ -58,43 +62,49 @@ chain_status chain_edge_status(const dcel *d, uint32_t e)
 
 /* ---- set maintenance ---- */
 
-static void set_add(chain *c, uint32_t e)
+static chain_status status_of(const chain *c, uint32_t e)
 {
-    assert(c->pos[e] == NOPOS);
-    c->pos[e] = c->nset;
-    c->set[c->nset++] = e;
+    uint32_t p = c->pos[e];
+    return p == NOPOS ? CHAIN_NOT : p == DOUBLED ? CHAIN_DOUBLED : CHAIN_RUPTURABLE;
 }
 
 static void set_del(chain *c, uint32_t e)
 {
     uint32_t i = c->pos[e], last = c->set[--c->nset];
-    assert(i != NOPOS);
+    assert(i < DOUBLED);
     c->set[i] = last;
     c->pos[last] = i;
-    c->pos[e] = NOPOS;
 }
 
-/* Recompute e's status and update the set and the doubled counters. */
-static void recheck(chain *c, uint32_t e)
+/* Give e the status s (the set, the index and the doubled counters follow). */
+static void set_status(chain *c, uint32_t e, chain_status s)
 {
-    uint8_t s = (uint8_t)chain_edge_status(c->d, e), old = c->status[e];
+    chain_status old = status_of(c, e);
     if (s == old) return;
     if (old == CHAIN_RUPTURABLE) set_del(c, e);
-    if (s == CHAIN_RUPTURABLE) set_add(c, e);
     if (old == CHAIN_DOUBLED) c->doubled_now--;
-    if (s == CHAIN_DOUBLED) {
+    if (s == CHAIN_RUPTURABLE) {
+        c->pos[e] = c->nset;
+        c->set[c->nset++] = e;
+    } else if (s == CHAIN_DOUBLED) {
+        c->pos[e] = DOUBLED;
         c->doubled_now++;
         c->doubled_events++;
+    } else {
+        c->pos[e] = NOPOS;
     }
-    c->status[e] = s;
+}
+
+/* Recompute e's status. */
+static void recheck(chain *c, uint32_t e)
+{
+    set_status(c, e, chain_edge_status(c->d, e));
 }
 
 /* A deleted edge leaves the set without recomputation. */
 static void drop(chain *c, uint32_t e)
 {
-    if (c->status[e] == CHAIN_RUPTURABLE) set_del(c, e);
-    if (c->status[e] == CHAIN_DOUBLED) c->doubled_now--;
-    c->status[e] = CHAIN_NOT;
+    set_status(c, e, CHAIN_NOT);
 }
 
 /* The distinct edges to recheck near a rupture (each status is computed once). */
@@ -187,7 +197,7 @@ static int hist_reserve(chain *c, uint32_t n)
 size_t chain_bytes_estimate(uint64_t ne, uint64_t max_sides)
 {
     uint64_t hcap = max_sides + 1 > HIST0 ? max_sides + 1 : HIST0;
-    return sizeof(chain) + (size_t)ne * (2 * sizeof(uint32_t) + 1) + (size_t)hcap * 4;
+    return sizeof(chain) + (size_t)ne * 2 * sizeof(uint32_t) + (size_t)hcap * 4;
 }
 
 chain *chain_new(dcel *d)
@@ -203,9 +213,8 @@ chain *chain_new(dcel *d)
     c->hcap = maxs + 1 > HIST0 ? maxs + 1 : HIST0;
     c->set = malloc(n * sizeof *c->set);
     c->pos = malloc(n * sizeof *c->pos);
-    c->status = calloc(n, 1);
     c->hist = calloc(c->hcap, sizeof *c->hist);
-    if (!c->set || !c->pos || !c->status || !c->hist) {
+    if (!c->set || !c->pos || !c->hist) {
         chain_free(c);
         return NULL;
     }
@@ -217,7 +226,6 @@ chain *chain_new(dcel *d)
     c->max_sides = maxs;
     for (uint32_t e = 0; e < c->ne; e++) {
         c->pos[e] = NOPOS;
-        c->status[e] = CHAIN_NOT;
         recheck(c, e);
     }
     c->doubled_events = c->doubled_now; /* count the initial exclusions once */
@@ -230,14 +238,51 @@ void chain_free(chain *c)
     if (!c) return;
     free(c->set);
     free(c->pos);
-    free(c->status);
     free(c->hist);
     free(c);
 }
 
+/* Prefetch what the rupture of e reads first. */
+static void prefetch_edge(const chain *c, uint32_t e)
+{
+    const dcel *d = c->d;
+    __builtin_prefetch(&d->origin[2 * e]);
+    __builtin_prefetch(&d->next[2 * e]);
+    __builtin_prefetch(&d->prev[2 * e]);
+    __builtin_prefetch(&d->face[2 * e]);
+}
+
+/* Second stage, once e's own half-edges are (likely) cached: its neighbours' data. */
+static void prefetch_near(const chain *c, uint32_t e)
+{
+    const dcel *d = c->d;
+    uint32_t h = 2 * e, a = d->prev[h], b = d->next[h], cc = d->prev[h + 1], dd = d->next[h + 1];
+    __builtin_prefetch(&d->sides[d->face[h]]);
+    __builtin_prefetch(&d->sides[d->face[h + 1]]);
+    __builtin_prefetch(&d->vwall[d->origin[h]]);
+    __builtin_prefetch(&d->vwall[d->origin[h + 1]]);
+    uint32_t hs[4] = {a, b, cc, dd};
+    for (int i = 0; i < 4; i++) {
+        __builtin_prefetch(&d->origin[hs[i]]);
+        __builtin_prefetch(&d->next[hs[i]]);
+        __builtin_prefetch(&d->prev[hs[i]]);
+        __builtin_prefetch(&d->face[hs[i]]);
+        __builtin_prefetch(&c->pos[hs[i] / 2]);
+    }
+}
+
+static int rupture(chain *c, uint32_t e, chain_reaction *rx, int64_t ahead);
+
 int chain_rupture(chain *c, uint32_t e, chain_reaction *rx)
 {
-    if (e >= c->ne || c->status[e] != CHAIN_RUPTURABLE) return CHAIN_ENOTRUP;
+    if (e >= c->ne || status_of(c, e) != CHAIN_RUPTURABLE) return CHAIN_ENOTRUP;
+    c->have_next = false; /* a rupture outside the chain's law voids the pending draw */
+    return rupture(c, e, rx, -1);
+}
+
+/* Rupture e; ahead >= 0 is the next step's drawn index, prefetched midway. */
+static int rupture(chain *c, uint32_t e, chain_reaction *rx, int64_t ahead)
+{
     dcel *d = c->d;
     uint32_t h = 2 * e, t = h + 1;
     uint32_t a = d->prev[h], b = d->next[h], cc = d->prev[t], dd = d->next[t];
@@ -316,6 +361,7 @@ int chain_rupture(chain *c, uint32_t e, chain_reaction *rx)
     while (c->max_sides > 0 && c->hist[c->max_sides] == 0)
         c->max_sides--;
 
+    if (ahead >= 0 && (uint64_t)ahead < c->nset) prefetch_near(c, c->set[ahead]);
     /* statuses: deleted edges, the local neighbourhood, then the far edges */
     drop(c, e);
     drop(c, b / 2);
@@ -352,12 +398,30 @@ int chain_rupture(chain *c, uint32_t e, chain_reaction *rx)
 
 int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed)
 {
+    /* Each step's index is drawn during the previous step, before its rupture, as
+     * j ~ U[0, M) with M an upper bound of the set size after that rupture; at use, j is
+     * kept if j < |R| and otherwise redrawn from U[0, |R|). Given the state, j is
+     * independent of it, so the result is exactly uniform on R; and the pending j lives in
+     * the chain, so the draws do not depend on how the steps are split into calls. */
+    const dcel *d = c->d;
     uint64_t done = 0;
     int rc = 0;
     while (done < k && c->nset > 0) {
-        uint32_t e = c->set[rng_below(r, c->nset)];
-        rc = chain_rupture(c, e, NULL);
-        if (rc) break;
+        uint64_t j = c->have_next ? c->next_j : c->nset;
+        if (j >= c->nset) j = rng_below(r, c->nset);
+        uint32_t e = c->set[j], h = 2 * e;
+        uint32_t s3 = d->sides[d->face[h]], s4 = d->sides[d->face[h + 1]];
+        /* one rupture rechecks at most 64 queued edges, 2 per surviving half-edge of the
+         * smaller cell and 18 around cells that drop to 3 sides: each adds at most one */
+        uint64_t bound = (uint64_t)c->nset + 2 * (uint64_t)(s3 < s4 ? s3 : s4) + 96;
+        c->next_j = rng_below(r, bound);
+        c->have_next = true;
+        if (c->next_j < c->nset) prefetch_edge(c, c->set[c->next_j]);
+        rc = rupture(c, e, NULL, (int64_t)c->next_j);
+        if (rc) {
+            c->have_next = false;
+            break;
+        }
         done++;
     }
     if (performed) *performed = done;
@@ -371,7 +435,7 @@ uint32_t chain_count(const chain *c)
 
 bool chain_is_rupturable(const chain *c, uint32_t e)
 {
-    return e < c->ne && c->status[e] == CHAIN_RUPTURABLE;
+    return e < c->ne && status_of(c, e) == CHAIN_RUPTURABLE;
 }
 
 uint32_t chain_edge_at(const chain *c, uint32_t i)
@@ -399,7 +463,7 @@ void chain_get_stats(const chain *c, chain_stats *out)
 
 size_t chain_bytes(const chain *c)
 {
-    return sizeof *c + (size_t)c->ne * (2 * sizeof(uint32_t) + 1) + (size_t)c->hcap * 4;
+    return sizeof *c + (size_t)c->ne * 2 * sizeof(uint32_t) + (size_t)c->hcap * 4;
 }
 
 int chain_check(const chain *c, char *msg, size_t msglen)
@@ -408,9 +472,9 @@ int chain_check(const chain *c, char *msg, size_t msglen)
     uint32_t ndoubled = 0, nrup = 0;
     for (uint32_t e = 0; e < c->ne; e++) {
         chain_status s = chain_edge_status(d, e);
-        if ((int)s != c->status[e]) {
-            snprintf(msg, msglen, "edge %u: maintained status %d, recomputed %d", e, c->status[e],
-                     (int)s);
+        if (s != status_of(c, e)) {
+            snprintf(msg, msglen, "edge %u: maintained status %d, recomputed %d", e,
+                     (int)status_of(c, e), (int)s);
             return -1;
         }
         if (s == CHAIN_DOUBLED) ndoubled++;
@@ -420,9 +484,6 @@ int chain_check(const chain *c, char *msg, size_t msglen)
                 snprintf(msg, msglen, "edge %u: rupturable but not indexed", e);
                 return -1;
             }
-        } else if (c->pos[e] != NOPOS) {
-            snprintf(msg, msglen, "edge %u: indexed but not rupturable", e);
-            return -1;
         }
     }
     if (nrup != c->nset || ndoubled != c->doubled_now) {

@@ -1,7 +1,7 @@
 /* network.c -- the network model class: generated foam (Voronoi or hexagonal) + rupture chain.
  *
  * Memory per cell (no geometry): the dcel holds ~6 half-edges x 16 B, 1 face x 8 B and
- * ~2 vertices x 5 B (~114 B), the chain 3 edges x 9 B (27 B): ~141 B. Geometry adds 16 B
+ * ~2 vertices x 5 B (~114 B), the chain 3 edges x 8 B (24 B): ~138 B. Geometry adds 16 B
  * per vertex (32 B per cell), plus 2 B per half-edge on the torus. */
 #include "network.h"
 
@@ -37,7 +37,7 @@ static const model_option_spec net_options[] = {
  * plus the dcel, as documented in voronoi.h). */
 static size_t per_cell(bool geometry, bool torus)
 {
-    size_t b = 6 * 16 + 8 + 2 * 5 + 3 * 9;
+    size_t b = 6 * 16 + 8 + 2 * 5 + 3 * 8;
     if (geometry) b += 2 * 16 + (torus ? 6 * 2 : 0);
     return b;
 }

@@ -503,6 +503,7 @@ static void test_step_hist_gel(const char *url)
         }
         CHECKF(has(head, "<svg"), "snapshot file starts '%.60s'", head);
         printf("snapshot checked with model %s\n", jstr(m, "name"));
+        ctl_free(&s);
         CTL(&s, "--server", url, "snapshot", c.out, "-o", "-"); /* to stdout */
         CHECK(s.status == 0 && strncmp(s.out, head, strlen(head)) == 0);
         ctl_free(&s);

@@ -43,9 +43,9 @@ static void cmd_errorf(const char *fmt, ...)
 }
 
 /* Print the problem detail of an error answer on stderr. */
-static void cmd_problem(const http_response *r)
+static void cmd_problem(const net_response *r)
 {
-    json_t *p = http_is_json(r) ? json_loadb(r->body, r->len, 0, NULL) : NULL;
+    json_t *p = net_is_json(r) ? json_loadb(r->body, r->len, 0, NULL) : NULL;
     const char *title = p ? json_string_value(json_object_get(p, "title")) : NULL;
     const char *detail = p ? json_string_value(json_object_get(p, "detail")) : NULL;
     if (title && detail)
@@ -71,15 +71,15 @@ static int cmd_tick_sigint(void *arg)
 static int cmd_transport(cmd_ctx *c, int rc)
 {
     switch (rc) {
-    case HTTP_EUNREACH:
+    case NET_EUNREACH:
         cmd_errorf("%s", c->http->error);
         fputs("foamctl: is foamd running? Choose the server with --server URL or FOAMD_URL.\n",
               stderr);
         return CMD_EUNREACH;
-    case HTTP_EURL:
+    case NET_EURL:
         cmd_errorf("%s", c->http->error);
         return CMD_EUSAGE;
-    case HTTP_EABORTED:
+    case NET_EABORTED:
         return CMD_EINTR;
     default:
         cmd_errorf("%s", c->http->error);
@@ -91,7 +91,7 @@ static int cmd_transport(cmd_ctx *c, int rc)
  * on Ctrl-C". On CMD_OK *resp is a 2xx answer (caller frees it) and, if js is not NULL,
  * *js its JSON (NULL for an empty body; the caller decrefs). Errors are printed. */
 static int cmd_call(cmd_ctx *c, const char *method, const char *path, const json_t *body,
-                    http_tick_fn tick, void *arg, http_response *resp, json_t **js)
+                    net_tick_fn tick, void *arg, net_response *resp, json_t **js)
 {
     if (js) *js = NULL;
     char *text = NULL;
@@ -102,20 +102,20 @@ static int cmd_call(cmd_ctx *c, const char *method, const char *path, const json
             return CMD_ESERVER;
         }
     }
-    int rc = http_request(c->http, method, path, text, 0, tick ? tick : cmd_tick_sigint, arg, resp);
+    int rc = net_request(c->http, method, path, text, 0, tick ? tick : cmd_tick_sigint, arg, resp);
     free(text);
-    if (rc != HTTP_OK) return cmd_transport(c, rc);
+    if (rc != NET_OK) return cmd_transport(c, rc);
     if (resp->status < 200 || resp->status > 299) {
         cmd_problem(resp);
-        http_response_free(resp);
+        net_response_free(resp);
         return CMD_ESERVER;
     }
     if (js && resp->len > 0) {
         json_error_t err;
-        *js = http_is_json(resp) ? json_loadb(resp->body, resp->len, 0, &err) : NULL;
+        *js = net_is_json(resp) ? json_loadb(resp->body, resp->len, 0, &err) : NULL;
         if (!*js) {
             cmd_errorf("unexpected answer from the server (HTTP %ld, not JSON)", resp->status);
-            http_response_free(resp);
+            net_response_free(resp);
             return CMD_ESERVER;
         }
     }
@@ -125,7 +125,7 @@ static int cmd_call(cmd_ctx *c, const char *method, const char *path, const json
 /* "/v1/sessions/<escaped id><suffix>", or NULL (no memory). free() it. */
 static char *cmd_session_path(const char *id, const char *suffix)
 {
-    char *esc = http_escape(id);
+    char *esc = net_escape(id);
     if (!esc) return NULL;
     size_t n = strlen("/v1/sessions/") + strlen(esc) + strlen(suffix) + 1;
     char *p = malloc(n);
@@ -138,14 +138,14 @@ static char *cmd_session_path(const char *id, const char *suffix)
  * unchanged (for --json). */
 static int cmd_get(cmd_ctx *c, const char *path, bool raw, json_t **js)
 {
-    http_response r;
+    net_response r;
     int rc = cmd_call(c, "GET", path, NULL, NULL, NULL, &r, js);
     if (rc) return rc;
     if (raw) {
         fwrite(r.body, 1, r.len, stdout);
         if (r.len == 0 || r.body[r.len - 1] != '\n') putchar('\n');
     }
-    http_response_free(&r);
+    net_response_free(&r);
     if (!*js) {
         cmd_errorf("unexpected empty answer from the server");
         return CMD_ESERVER;
@@ -153,7 +153,7 @@ static int cmd_get(cmd_ctx *c, const char *path, bool raw, json_t **js)
     return CMD_OK;
 }
 
-static void cmd_print_raw(const http_response *r)
+static void cmd_print_raw(const net_response *r)
 {
     fwrite(r->body, 1, r->len, stdout);
     if (r->len == 0 || r->body[r->len - 1] != '\n') putchar('\n');
@@ -677,11 +677,11 @@ static int cmd_create_session(cmd_ctx *c, const char *cmd, cmd_spec *s, bool raw
         int rc = cmd_resolve_modelopts(c, cmd, s);
         if (rc) return rc;
     }
-    http_response r;
+    net_response r;
     int rc = cmd_call(c, "POST", "/v1/sessions", s->body, NULL, NULL, &r, out);
     if (rc) return rc;
     if (raw) cmd_print_raw(&r);
-    http_response_free(&r);
+    net_response_free(&r);
     if (!*out || !json_is_string(json_object_get(*out, "id"))) {
         json_decref(*out);
         *out = NULL;
@@ -729,12 +729,12 @@ static void cmd_watch_poll(cmd_watch *w)
     double now = prog_now();
     if (now < w->next_poll || now - w->started < 0.5) return;
     w->next_poll = now + 0.25;
-    http_response r;
-    if (http_request(w->c->http, "GET", w->path, NULL, 5, NULL, NULL, &r) != HTTP_OK) return;
+    net_response r;
+    if (net_request(w->c->http, "GET", w->path, NULL, 5, NULL, NULL, &r) != NET_OK) return;
     json_t *s = r.status == 200 ? json_loadb(r.body, r.len, 0, NULL) : NULL;
     if (s) cmd_draw(s);
     json_decref(s);
-    http_response_free(&r);
+    net_response_free(&r);
 }
 
 static int cmd_watch_tick(void *arg)
@@ -755,12 +755,12 @@ static int cmd_interrupted(cmd_ctx *c, const char *path)
     if (cpath) snprintf(cpath, n, "%s/cancel", path);
     double t = -1;
     for (int tries = 0; cpath && tries < 20; tries++) {
-        http_response r;
-        if (http_request(c->http, "POST", cpath, "{}", 10, NULL, NULL, &r) != HTTP_OK) break;
-        http_response_free(&r);
-        if (http_request(c->http, "GET", path, NULL, 10, NULL, NULL, &r) != HTTP_OK) break;
+        net_response r;
+        if (net_request(c->http, "POST", cpath, "{}", 10, NULL, NULL, &r) != NET_OK) break;
+        net_response_free(&r);
+        if (net_request(c->http, "GET", path, NULL, 10, NULL, NULL, &r) != NET_OK) break;
         json_t *s = r.status == 200 ? json_loadb(r.body, r.len, 0, NULL) : NULL;
-        http_response_free(&r);
+        net_response_free(&r);
         const json_t *op = json_object_get(s, "operation");
         const char *state = json_string_value(json_object_get(op, "state"));
         bool running = state && strcmp(state, "running") == 0;
@@ -791,7 +791,7 @@ static int cmd_step_wait(cmd_ctx *c, const char *path, const json_t *body, json_
     if (!spath) return CMD_ESERVER;
     snprintf(spath, n, "%s/step", path);
     cmd_watch w = {c, path, prog_now(), 0, prog_enabled()};
-    http_response r;
+    net_response r;
     json_t *js;
     int rc = cmd_call(c, "POST", spath, body, cmd_watch_tick, &w, &r, &js);
     free(spath);
@@ -802,7 +802,7 @@ static int cmd_step_wait(cmd_ctx *c, const char *path, const json_t *body, json_
     }
     if (!js) {
         prog_clear();
-        http_response_free(&r);
+        net_response_free(&r);
         cmd_errorf("unexpected empty answer from the server");
         return CMD_ESERVER;
     }
@@ -816,10 +816,10 @@ static int cmd_step_wait(cmd_ctx *c, const char *path, const json_t *body, json_
         }
         if (prog_interrupted()) {
             json_decref(js);
-            http_response_free(&r);
+            net_response_free(&r);
             return cmd_interrupted(c, path);
         }
-        http_response_free(&r);
+        net_response_free(&r);
         json_decref(js);
         rc = cmd_call(c, "GET", path, NULL, NULL, NULL, &r, &js);
         if (rc == CMD_EINTR) return cmd_interrupted(c, path);
@@ -829,7 +829,7 @@ static int cmd_step_wait(cmd_ctx *c, const char *path, const json_t *body, json_
         }
         if (!js) {
             prog_clear();
-            http_response_free(&r);
+            net_response_free(&r);
             cmd_errorf("unexpected empty answer from the server");
             return CMD_ESERVER;
         }
@@ -841,7 +841,7 @@ static int cmd_step_wait(cmd_ctx *c, const char *path, const json_t *body, json_
         *raw = malloc(r.len + 1);
         if (*raw) memcpy(*raw, r.body, r.len + 1);
     }
-    http_response_free(&r);
+    net_response_free(&r);
     *out = js;
     return CMD_OK;
 }
@@ -1140,7 +1140,7 @@ static int cmd_step(cmd_ctx *c, int argc, char **argv)
         json_object_set_new(body, "wait", json_false());
         size_t n = strlen(path) + 8;
         char *spath = malloc(n);
-        http_response r;
+        net_response r;
         json_t *js = NULL;
         rc = CMD_ESERVER;
         if (spath) {
@@ -1155,7 +1155,7 @@ static int cmd_step(cmd_ctx *c, int argc, char **argv)
                 cmd_fmt_operation(op, sizeof op, json_object_get(js, "operation"));
                 printf("session %s: operation %s\n", id, op);
             }
-            http_response_free(&r);
+            net_response_free(&r);
         }
         json_decref(js);
         free(spath);
@@ -1183,7 +1183,7 @@ static int cmd_cancel(cmd_ctx *c, int argc, char **argv)
     int rc = cmd_one_id(argc, argv, &id);
     if (rc) return rc;
     char *path = cmd_session_path(id, "/cancel");
-    http_response r;
+    net_response r;
     json_t *js = NULL;
     rc = path ? cmd_call(c, "POST", path, NULL, NULL, NULL, &r, &js) : CMD_ESERVER;
     free(path);
@@ -1198,7 +1198,7 @@ static int cmd_cancel(cmd_ctx *c, int argc, char **argv)
         cmd_fmt(rup, sizeof rup, json_object_get(js, "ruptures"));
         printf("session %s: step cancelled at t=%s (%s ruptures)\n", id, t, rup);
     }
-    http_response_free(&r);
+    net_response_free(&r);
     json_decref(js);
     return CMD_OK;
 }
@@ -1330,7 +1330,7 @@ static int cmd_snapshot(cmd_ctx *c, int argc, char **argv)
     if (rc) return rc;
     if (!file || !*file) return cmd_usage(cmd, "missing -o FILE.svg (or -o - for stdout)");
     char *path = cmd_session_path(id, "/snapshot.svg");
-    http_response r;
+    net_response r;
     rc = path ? cmd_call(c, "GET", path, NULL, NULL, NULL, &r, NULL) : CMD_ESERVER;
     free(path);
     if (rc) return rc;
@@ -1341,12 +1341,12 @@ static int cmd_snapshot(cmd_ctx *c, int argc, char **argv)
         if (!f || fwrite(r.body, 1, r.len, f) != r.len || fclose(f) != 0) {
             cmd_errorf("cannot write %s: %s", file, strerror(errno));
             if (f) remove(file);
-            http_response_free(&r);
+            net_response_free(&r);
             return CMD_ESERVER;
         }
         fprintf(c->json ? stderr : stdout, "wrote %s (%zu bytes)\n", file, r.len);
     }
-    http_response_free(&r);
+    net_response_free(&r);
     return CMD_OK;
 }
 
@@ -1356,7 +1356,7 @@ static int cmd_delete(cmd_ctx *c, int argc, char **argv)
     int rc = cmd_one_id(argc, argv, &id);
     if (rc) return rc;
     char *path = cmd_session_path(id, "");
-    http_response r;
+    net_response r;
     rc = path ? cmd_call(c, "DELETE", path, NULL, NULL, NULL, &r, NULL) : CMD_ESERVER;
     free(path);
     if (rc) return rc;
@@ -1364,7 +1364,7 @@ static int cmd_delete(cmd_ctx *c, int argc, char **argv)
         cmd_print_raw(&r);
     else if (!c->json)
         printf("deleted session %s\n", id);
-    http_response_free(&r);
+    net_response_free(&r);
     return CMD_OK;
 }
 
@@ -1575,9 +1575,9 @@ static int cmd_run(cmd_ctx *c, int argc, char **argv)
         if (keep) {
             fprintf(stderr, "foamctl: kept session %s\n", id);
         } else {
-            http_response r;
-            if (http_request(c->http, "DELETE", path, NULL, 10, NULL, NULL, &r) == HTTP_OK)
-                http_response_free(&r);
+            net_response r;
+            if (net_request(c->http, "DELETE", path, NULL, 10, NULL, NULL, &r) == NET_OK)
+                net_response_free(&r);
         }
     }
     tbl_free(&t);

@@ -5,7 +5,7 @@
 #include <stdbool.h>
 #include <stdio.h>
 
-#include "http.h"
+#include "net.h"
 
 /* Exit statuses (issue 6). */
 enum {
@@ -17,7 +17,7 @@ enum {
 };
 
 typedef struct cmd_ctx {
-    http_client *http;
+    net_client *http;
     bool json; /* --json: print the server's JSON unchanged */
 } cmd_ctx;
 

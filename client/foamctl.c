@@ -4,7 +4,7 @@
 #include <string.h>
 
 #include "commands.h"
-#include "http.h"
+#include "net.h"
 #include "progress.h"
 
 #define CTL_DEFAULT_URL "http://127.0.0.1:8080"
@@ -105,23 +105,23 @@ int main(int argc, char **argv)
         cmd_print_help(cmd, stdout);
         goto out;
     }
-    if (http_global_init()) {
+    if (net_global_init()) {
         fprintf(stderr, "foamctl: cannot initialise the HTTP library\n");
         rc = CMD_ESERVER;
         goto out;
     }
-    http_client http;
-    int hr = http_client_init(&http, server, token);
-    if (hr != HTTP_OK) {
-        fprintf(stderr, "foamctl: %s\n", hr == HTTP_ENOMEM ? "out of memory" : http.error);
-        rc = hr == HTTP_ENOMEM ? CMD_ESERVER : CMD_EUSAGE;
+    net_client http;
+    int hr = net_client_init(&http, server, token);
+    if (hr != NET_OK) {
+        fprintf(stderr, "foamctl: %s\n", hr == NET_ENOMEM ? "out of memory" : http.error);
+        rc = hr == NET_ENOMEM ? CMD_ESERVER : CMD_EUSAGE;
     } else {
         prog_catch_sigint();
         cmd_ctx ctx = {&http, json};
         rc = cmd->run(&ctx, nrest, rest);
-        http_client_free(&http);
+        net_client_free(&http);
     }
-    http_global_cleanup();
+    net_global_cleanup();
 out:
     free(rest);
     fflush(stdout);

@@ -17,8 +17,9 @@ typedef struct tbl {
 
 /* Start an empty table of ncols columns (all left-aligned). Returns 0 or -1 (no memory). */
 int tbl_init(tbl *t, size_t ncols);
+/* Free every cell; t must be initialised again before reuse. */
 void tbl_free(tbl *t);
-/* Right-align column col (numbers). */
+/* Right-align column col (numbers); an out-of-range col is ignored. */
 void tbl_right(tbl *t, size_t col);
 /* Append a printf-formatted cell to the current row; after ncols cells a new row starts.
  * The first row is the header. Allocation failures are remembered (t->oom). */

@@ -1,5 +1,5 @@
-/* http.c -- foamctl's HTTP transport over libcurl (multi interface, so waits can be ticked). */
-#include "http.h"
+/* net.c -- foamctl's HTTP transport over libcurl (multi interface, so waits can be ticked). */
+#include "net.h"
 
 #include <ctype.h>
 #include <stdio.h>
@@ -8,17 +8,17 @@
 
 #include <curl/curl.h>
 
-int http_global_init(void)
+int net_global_init(void)
 {
     return curl_global_init(CURL_GLOBAL_DEFAULT) == CURLE_OK ? 0 : -1;
 }
 
-void http_global_cleanup(void)
+void net_global_cleanup(void)
 {
     curl_global_cleanup();
 }
 
-static char *http_strdup(const char *s)
+static char *net_strdup(const char *s)
 {
     size_t n = strlen(s) + 1;
     char *d = malloc(n);
@@ -26,31 +26,31 @@ static char *http_strdup(const char *s)
     return d;
 }
 
-int http_client_init(http_client *c, const char *base, const char *token)
+int net_client_init(net_client *c, const char *base, const char *token)
 {
     memset(c, 0, sizeof *c);
     if (!base || !*base) {
         snprintf(c->error, sizeof c->error, "the server URL is empty");
-        return HTTP_EURL;
+        return NET_EURL;
     }
     if (strncmp(base, "http://", 7) != 0 && strncmp(base, "https://", 8) != 0) {
         snprintf(c->error, sizeof c->error,
                  "invalid server URL '%.180s' (expected http://HOST:PORT)", base);
-        return HTTP_EURL;
+        return NET_EURL;
     }
     const char *host = strstr(base, "://") + 3;
     if (!*host || *host == '/' || *host == ':') {
         snprintf(c->error, sizeof c->error, "invalid server URL '%.180s' (no host)", base);
-        return HTTP_EURL;
+        return NET_EURL;
     }
     for (const char *p = base; *p; p++) {
         if (isspace((unsigned char)*p) || !isprint((unsigned char)*p)) {
             snprintf(c->error, sizeof c->error, "invalid server URL (it contains spaces)");
-            return HTTP_EURL;
+            return NET_EURL;
         }
     }
-    c->base = http_strdup(base);
-    if (!c->base) return HTTP_ENOMEM;
+    c->base = net_strdup(base);
+    if (!c->base) return NET_ENOMEM;
     size_t n = strlen(c->base);
     while (n > 0 && c->base[n - 1] == '/')
         c->base[--n] = '\0';
@@ -59,43 +59,43 @@ int http_client_init(http_client *c, const char *base, const char *token)
             free(c->base);
             c->base = NULL;
             snprintf(c->error, sizeof c->error, "the token contains a line break");
-            return HTTP_EURL;
+            return NET_EURL;
         }
         static const char prefix[] = "Authorization: Bearer ";
         c->auth = malloc(sizeof prefix + strlen(token));
         if (!c->auth) {
             free(c->base);
             c->base = NULL;
-            return HTTP_ENOMEM;
+            return NET_ENOMEM;
         }
         memcpy(c->auth, prefix, sizeof prefix - 1);
         strcpy(c->auth + sizeof prefix - 1, token);
     }
-    return HTTP_OK;
+    return NET_OK;
 }
 
-void http_client_free(http_client *c)
+void net_client_free(net_client *c)
 {
     free(c->base);
     free(c->auth);
     c->base = c->auth = NULL;
 }
 
-void http_response_free(http_response *r)
+void net_response_free(net_response *r)
 {
     free(r->body);
     free(r->content_type);
     memset(r, 0, sizeof *r);
 }
 
-int http_is_json(const http_response *r)
+int net_is_json(const net_response *r)
 {
     if (!r->content_type) return 0;
     return strncmp(r->content_type, "application/json", 16) == 0 ||
            strncmp(r->content_type, "application/problem+json", 24) == 0;
 }
 
-char *http_escape(const char *s)
+char *net_escape(const char *s)
 {
     static const char hex[] = "0123456789ABCDEF";
     size_t n = strlen(s);
@@ -114,15 +114,15 @@ char *http_escape(const char *s)
     return out;
 }
 
-typedef struct http_sink {
+typedef struct net_sink {
     char *data;
     size_t len, cap;
     int oom;
-} http_sink;
+} net_sink;
 
-static size_t http_write_cb(char *ptr, size_t size, size_t nmemb, void *userdata)
+static size_t net_write_cb(char *ptr, size_t size, size_t nmemb, void *userdata)
 {
-    http_sink *s = userdata;
+    net_sink *s = userdata;
     size_t n = size * nmemb;
     if (s->len + n + 1 > s->cap) {
         size_t cap = s->cap ? s->cap : 4096;
@@ -143,7 +143,7 @@ static size_t http_write_cb(char *ptr, size_t size, size_t nmemb, void *userdata
 }
 
 /* A plain-language reason for a transport failure. */
-static const char *http_reason(CURLcode rc)
+static const char *net_reason(CURLcode rc)
 {
     switch (rc) {
     case CURLE_COULDNT_CONNECT:
@@ -166,7 +166,7 @@ static const char *http_reason(CURLcode rc)
 }
 
 /* Append line to *list; 0 on allocation failure (*list is kept). */
-static int http_header(struct curl_slist **list, const char *line)
+static int net_header(struct curl_slist **list, const char *line)
 {
     struct curl_slist *l = curl_slist_append(*list, line);
     if (!l) return 0;
@@ -174,33 +174,33 @@ static int http_header(struct curl_slist **list, const char *line)
     return 1;
 }
 
-int http_request(http_client *c, const char *method, const char *path, const char *json_body,
-                 long timeout_s, http_tick_fn tick, void *arg, http_response *out)
+int net_request(net_client *c, const char *method, const char *path, const char *json_body,
+                long timeout_s, net_tick_fn tick, void *arg, net_response *out)
 {
     memset(out, 0, sizeof *out);
     c->error[0] = '\0';
     size_t ulen = strlen(c->base) + strlen(path) + 1;
     char *url = malloc(ulen);
-    if (!url) return HTTP_ENOMEM;
+    if (!url) return NET_ENOMEM;
     snprintf(url, ulen, "%s%s", c->base, path);
 
     CURL *e = curl_easy_init();
     CURLM *m = curl_multi_init();
     struct curl_slist *hdr = NULL;
-    http_sink sink = {0};
-    int ret = HTTP_ENOMEM;
+    net_sink sink = {0};
+    int ret = NET_ENOMEM;
     if (!e || !m) goto done;
 
-    if (!http_header(&hdr, "Accept: application/json, application/problem+json, */*") ||
-        (json_body && !http_header(&hdr, "Content-Type: application/json")) ||
-        (c->auth && !http_header(&hdr, c->auth)) ||
-        !http_header(&hdr, "Expect:")) /* no 100-continue round trip */
+    if (!net_header(&hdr, "Accept: application/json, application/problem+json, */*") ||
+        (json_body && !net_header(&hdr, "Content-Type: application/json")) ||
+        (c->auth && !net_header(&hdr, c->auth)) ||
+        !net_header(&hdr, "Expect:")) /* no 100-continue round trip */
         goto done;
 
     curl_easy_setopt(e, CURLOPT_URL, url);
     curl_easy_setopt(e, CURLOPT_HTTPHEADER, hdr);
     curl_easy_setopt(e, CURLOPT_USERAGENT, "foamctl/" FOAM_VERSION);
-    curl_easy_setopt(e, CURLOPT_WRITEFUNCTION, http_write_cb);
+    curl_easy_setopt(e, CURLOPT_WRITEFUNCTION, net_write_cb);
     curl_easy_setopt(e, CURLOPT_WRITEDATA, &sink);
     curl_easy_setopt(e, CURLOPT_NOSIGNAL, 1L);
     curl_easy_setopt(e, CURLOPT_CONNECTTIMEOUT, 10L);
@@ -241,18 +241,18 @@ int http_request(http_client *c, const char *method, const char *path, const cha
 
     if (aborted) {
         snprintf(c->error, sizeof c->error, "interrupted");
-        ret = HTTP_EABORTED;
+        ret = NET_EABORTED;
         goto done;
     }
     if (sink.oom) goto done;
     if (!finished || rc != CURLE_OK) {
         if (rc == CURLE_URL_MALFORMAT || rc == CURLE_UNSUPPORTED_PROTOCOL) {
             snprintf(c->error, sizeof c->error, "invalid server URL '%.180s'", c->base);
-            ret = HTTP_EURL;
+            ret = NET_EURL;
         } else {
             snprintf(c->error, sizeof c->error, "cannot reach the foamd server at %.150s (%s)",
-                     c->base, finished ? http_reason(rc) : "the request failed");
-            ret = HTTP_EUNREACH;
+                     c->base, finished ? net_reason(rc) : "the request failed");
+            ret = NET_EUNREACH;
         }
         goto done;
     }
@@ -260,7 +260,7 @@ int http_request(http_client *c, const char *method, const char *path, const cha
     char *ct = NULL;
     curl_easy_getinfo(e, CURLINFO_CONTENT_TYPE, &ct);
     if (ct) {
-        out->content_type = http_strdup(ct);
+        out->content_type = net_strdup(ct);
         if (!out->content_type) goto done;
     }
     if (!sink.data) {
@@ -270,13 +270,13 @@ int http_request(http_client *c, const char *method, const char *path, const cha
     out->body = sink.data;
     out->len = sink.len;
     sink.data = NULL;
-    ret = HTTP_OK;
+    ret = NET_OK;
 
 done:
-    if (ret != HTTP_OK) {
+    if (ret != NET_OK) {
         free(out->content_type);
         memset(out, 0, sizeof *out);
-        if (ret == HTTP_ENOMEM) snprintf(c->error, sizeof c->error, "out of memory");
+        if (ret == NET_ENOMEM) snprintf(c->error, sizeof c->error, "out of memory");
     }
     free(sink.data);
     curl_slist_free_all(hdr);

@@ -749,6 +749,13 @@ static int tor_run(const int32_t *x, const int32_t *y, uint32_t n, bool geometry
 
 /* ---------------------------------------------------------------- public ---------- */
 
+/* A uniform coordinate: the centre of one of 2^bits grid cells across the square (odd
+ * multiples of VOR_M / 2^(bits+1)), so sites are never on a wall. */
+static int32_t draw(rng *r, int bits)
+{
+    return (int32_t)((2 * rng_below(r, (uint64_t)1 << bits) + 1) << (VOR_GRID_BITS - bits));
+}
+
 static int sq_run(const int32_t *x, const int32_t *y, uint32_t n, bool geometry, dcel **out,
                   char *msg, size_t msglen)
 {
@@ -813,6 +820,12 @@ int vor_from_sites(const int32_t *x, const int32_t *y, uint32_t n, dcel_domain d
 int vor_generate_rng(uint32_t n, rng *r, dcel_domain dom, bool geometry, dcel **out, char *msg,
                      size_t msglen)
 {
+    return vor_generate_grid(n, r, dom, VOR_GRID_BITS, geometry, out, msg, msglen);
+}
+
+int vor_generate_grid(uint32_t n, rng *r, dcel_domain dom, int bits, bool geometry, dcel **out,
+                      char *msg, size_t msglen)
+{
     *out = NULL;
     if (n == 0) {
         setmsg(msg, msglen, "a Voronoi diagram needs at least one site");
@@ -821,6 +834,10 @@ int vor_generate_rng(uint32_t n, rng *r, dcel_domain dom, bool geometry, dcel **
     if (n > VOR_CELLS_MAX) {
         setmsg(msg, msglen, "too many Voronoi cells");
         return MODEL_ELIMIT;
+    }
+    if (bits < 1 || bits > VOR_GRID_BITS || (uint64_t)n > ((uint64_t)1 << (2 * bits)) / 4) {
+        setmsg(msg, msglen, "grid too coarse for the number of sites");
+        return MODEL_EINVAL;
     }
     if (dom == DCEL_TORUS && n < VOR_TORUS_MIN) {
         if (msg && msglen)
@@ -842,8 +859,8 @@ int vor_generate_rng(uint32_t n, rng *r, dcel_domain dom, bool geometry, dcel **
         keys = del_big_alloc((size_t)n * sizeof *keys);
         if (!x || !y || !perm || !keys) goto done;
         for (uint32_t i = 0; i < n; i++) {
-            x[i] = (int32_t)(2 * rng_below(r, (uint64_t)VOR_M / 2) + 1);
-            y[i] = (int32_t)(2 * rng_below(r, (uint64_t)VOR_M / 2) + 1);
+            x[i] = draw(r, bits);
+            y[i] = draw(r, bits);
         }
         /* spatial order; coincident sites share a curve cell, hence are near in the order */
         for (;;) {
@@ -852,8 +869,8 @@ int vor_generate_rng(uint32_t n, rng *r, dcel_domain dom, bool geometry, dcel **
             for (uint32_t i = 0; i < n; i++)
                 for (uint32_t j = i + 1; j < n && keys[j] == keys[i]; j++)
                     if (x[perm[i]] == x[perm[j]] && y[perm[i]] == y[perm[j]]) {
-                        x[perm[j]] = (int32_t)(2 * rng_below(r, (uint64_t)VOR_M / 2) + 1);
-                        y[perm[j]] = (int32_t)(2 * rng_below(r, (uint64_t)VOR_M / 2) + 1);
+                        x[perm[j]] = draw(r, bits);
+                        y[perm[j]] = draw(r, bits);
                         dup = true;
                     }
             if (!dup) break;

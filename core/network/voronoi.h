@@ -14,6 +14,7 @@
  * sites are drawn at odd coordinates 2k+1, k < 2^26 (VOR_M = 2^27), so all predicates are
  * exact in 64/128-bit integers. */
 #define VOR_M (1 << 27)
+#define VOR_GRID_BITS 26         /* 2^26 possible site coordinates per side */
 #define VOR_CELLS_MAX 100000000u /* hard limit on N (32-bit half-edge ids, memory) */
 #define VOR_TORUS_MIN 16u        /* fewer torus sites often give a non-simple graph */
 
@@ -33,6 +34,13 @@
  * Peak memory about 200 bytes per site (triangulation plus the DCEL). */
 int vor_generate_rng(uint32_t n, rng *r, dcel_domain dom, bool geometry, dcel **out, char *msg,
                      size_t msglen);
+
+/* vor_generate_rng with sites drawn from a coarser 2^bits x 2^bits grid (1 <= bits <=
+ * VOR_GRID_BITS; n <= 4^bits / 4, else MODEL_EINVAL), for tests: coarse grids make
+ * coincident, cocircular and wall-touching configurations frequent, so a call either
+ * returns a valid foam or, after 8 degenerate draws, MODEL_ENUMERIC. */
+int vor_generate_grid(uint32_t n, rng *r, dcel_domain dom, int bits, bool geometry, dcel **out,
+                      char *msg, size_t msglen);
 
 /* Same, from a fresh stream seeded with seed (<= RNG_SEED_MAX, else MODEL_EINVAL). */
 int vor_generate(uint32_t n, uint64_t seed, dcel_domain dom, bool geometry, dcel **out, char *msg,

@@ -295,8 +295,50 @@ static void test_histogram(void)
     CHECK(vor_histogram(0, 11, counts, 6, &over, msg, sizeof msg) == MODEL_EINVAL);
 }
 
+/* Coarse grids: coincident sites (redrawn), cocircular quadruples, vertices on walls and
+ * bisectors through corners are frequent. Every success must be a valid foam with all its
+ * sites; every failure must be the documented MODEL_ENUMERIC. */
+static void test_coarse(void)
+{
+    char msg[256];
+    uint32_t ok = 0, degenerate = 0, other = 0;
+    for (int bits = 2; bits <= 5; bits++)
+        for (uint32_t n = 1; n <= 24 && n <= (1u << (2 * bits)) / 4; n++)
+            for (uint64_t seed = 0; seed < 40; seed++)
+                for (int dom = 0; dom < 2; dom++) {
+                    if (dom == DCEL_TORUS && n < VOR_TORUS_MIN) continue;
+                    rng *r = rng_alloc(seed);
+                    dcel *g = NULL;
+                    int rc = vor_generate_grid(n, r, (dcel_domain)dom, bits, seed % 2, &g, msg,
+                                               sizeof msg);
+                    rng_free(r);
+                    if (rc == MODEL_OK) {
+                        ok++;
+                        CHECKF(dcel_validate(g, msg, sizeof msg) == 0, "bits=%d n=%u: %s", bits, n,
+                               msg);
+                        CHECK(g->live_f == n);
+                        check_counts(g, "coarse");
+                        if (g->x) check_geometry(g, "coarse");
+                    } else if (rc == MODEL_ENUMERIC) {
+                        degenerate++;
+                        CHECK(g == NULL);
+                    } else {
+                        other++;
+                    }
+                    dcel_free(g);
+                }
+    printf("coarse grids: %u valid, %u degenerate after retries\n", ok, degenerate);
+    CHECK(other == 0);
+    CHECK(ok > 1000 && degenerate > 10); /* both paths are exercised */
+    rng *r = rng_alloc(1);
+    dcel *g;
+    CHECK(vor_generate_grid(5, r, DCEL_SQUARE, 1, false, &g, msg, sizeof msg) == MODEL_EINVAL);
+    rng_free(r);
+}
+
 int main(void)
 {
+    test_coarse();
     test_hand();
     test_errors();
     for (uint32_t n = 1; n <= 10; n++)

@@ -918,6 +918,40 @@ static void test_interrupt(const char *url)
     free(id);
 }
 
+/* Ctrl-C during run: exit 130, the rows so far printed, the server's step cancelled and the
+ * session deleted. */
+static void test_run_interrupt(const char *url)
+{
+    ctl_run r;
+    CTL(&r, "--server", url, "--json", "list");
+    json_t *j = ctl_json(&r);
+    size_t before = json_array_size(json_object_get(j, "sessions"));
+    json_decref(j);
+    ctl_free(&r);
+    const char *const args[] = {"--server", url,     "run",   "--cells", "200000000",
+                                "--times",  "0,0.9", "--csv", NULL};
+    FILE *o = tmpfile(), *e = tmpfile();
+    pid_t pid = ctl_spawn(args, NULL, fileno(o), fileno(e));
+    struct timespec ts = {0, 700000000};
+    nanosleep(&ts, NULL);
+    kill(pid, SIGINT);
+    int status = ctl_wait(pid);
+    char *out = ctl_slurp(o), *err = ctl_slurp(e);
+    CHECKF(status == 130, "exit %d: %s", status, err);
+    double rows[2][9];
+    CHECK(parse_csv(out, "u", rows, 2) == 1 && rows[0][0] == 0 && rows[0][6] == 1);
+    CHECK(has(err, "interrupted"));
+    free(out);
+    free(err);
+    fclose(o);
+    fclose(e);
+    CTL(&r, "--server", url, "--json", "list");
+    j = ctl_json(&r);
+    CHECK(json_array_size(json_object_get(j, "sessions")) == before);
+    json_decref(j);
+    ctl_free(&r);
+}
+
 /* With stderr on a terminal a long step draws a progress bar there; stdout stays clean. */
 static void test_progress(const char *url)
 {
@@ -994,6 +1028,7 @@ int main(void)
     RUN(test_model_options(d.url));
     RUN(test_run(d.url));
     RUN(test_interrupt(d.url));
+    RUN(test_run_interrupt(d.url));
     RUN(test_progress(d.url));
     CHECK(daemon_stop(&d) == 0);
     return TEST_DONE();

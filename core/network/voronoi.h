@@ -16,7 +16,9 @@
 #define VOR_M (1 << 27)
 #define VOR_GRID_BITS 26         /* 2^26 possible site coordinates per side */
 #define VOR_CELLS_MAX 100000000u /* hard limit on N (32-bit half-edge ids, memory) */
-#define VOR_TORUS_MIN 16u        /* fewer torus sites often give a non-simple graph */
+/* Torus minimum: a draw of n sites gives a non-simple periodic graph with probability
+ * about 0.73, 0.31, 0.11, 0.03, 0.002 for n = 3..8 (measured), and is then redrawn. */
+#define VOR_TORUS_MIN 5u
 
 /* Voronoi diagram of n uniform random sites drawn from r (the caller's stream; about 2n
  * draws, more if sites must be redrawn), as a DCEL in *out:
@@ -31,7 +33,10 @@
  * Returns MODEL_OK with *out owned by the caller (free with dcel_free); else *out = NULL
  * and MODEL_EINVAL (n = 0, or n too small for the torus), MODEL_ELIMIT (n > VOR_CELLS_MAX),
  * MODEL_ENOMEM or MODEL_ENUMERIC (8 degenerate draws in a row), with msg set.
- * Peak memory about 200 bytes per site (triangulation plus the DCEL). */
+ * The result holds 114 bytes per cell (dcel_bytes; +32 with geometry, +12 more on the
+ * torus). Peak memory while building: about 225 bytes per site for the square (measured
+ * peak RSS 223 MB at 1e6, 2.4 GB at 1e7), about the same on the torus.
+ * CPU time: about 1 s per 1e6 sites (square; 1.3 s torus). */
 int vor_generate_rng(uint32_t n, rng *r, dcel_domain dom, bool geometry, dcel **out, char *msg,
                      size_t msglen);
 
@@ -61,7 +66,7 @@ int vor_from_sites(const int32_t *x, const int32_t *y, uint32_t n, dcel_domain d
 /* n-gon counts of the square Voronoi diagram of n random sites drawn from seed (as
  * vor_generate with DCEL_SQUARE): counts[k] = number of k-sided cells for k < maxsides,
  * *over (may be NULL) = number of cells with >= maxsides sides. The diagram is freed
- * before returning; peak memory as vor_generate_rng without geometry (~200 bytes/site).
+ * before returning; peak memory as vor_generate_rng without geometry (~225 bytes/site).
  * Returns the codes of vor_generate; counts are zeroed first and undefined on failure. */
 int vor_histogram(uint32_t n, uint64_t seed, uint64_t *counts, size_t maxsides, uint64_t *over,
                   char *msg, size_t msglen);

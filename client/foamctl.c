@@ -97,7 +97,8 @@ int main(int argc, char **argv)
     }
     cmd = cmd_find(rest[0]);
     if (!cmd) {
-        fprintf(stderr, "foamctl: unknown command '%s'\nTry 'foamctl help'.\n", rest[0]);
+        fprintf(stderr, "foamctl: unknown %s '%s'\nTry 'foamctl help'.\n",
+                rest[0][0] == '-' ? "option" : "command", rest[0]);
         rc = CMD_EUSAGE;
         goto out;
     }

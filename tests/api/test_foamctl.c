@@ -199,6 +199,9 @@ static void test_help(void)
     CTL(&r, "bogus");
     CHECK(has(r.err, "unknown command 'bogus'"));
     ctl_free(&r);
+    CTL(&r, "--frobnicate", "health");
+    CHECK(r.status == 2 && has(r.err, "unknown option '--frobnicate'"));
+    ctl_free(&r);
     CTL(&r, "--server", "ftp://example.org", "health");
     CHECK(r.status == 2 && has(r.err, "invalid server URL"));
     ctl_free(&r);

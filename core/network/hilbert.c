@@ -8,21 +8,16 @@
 
 uint32_t hil_index(uint32_t x, uint32_t y, int order)
 {
-    uint32_t d = 0;
-    for (uint32_t s = 1u << (order - 1); s; s >>= 1) {
-        uint32_t rx = (x & s) ? 1 : 0, ry = (y & s) ? 1 : 0;
-        d += s * s * ((3 * rx) ^ ry);
-        if (!ry) { /* rotate the quadrant so the curve stays continuous */
-            if (rx) {
-                x = s - 1 - (x & (s - 1));
-                y = s - 1 - (y & (s - 1));
-            }
-            uint32_t t = x;
-            x = y;
-            y = t;
-        }
-        x &= s - 1;
-        y &= s - 1;
+    /* The curve as a 4-state machine (the state is the rotation/reflection accumulated by
+     * the coarser levels), indexed by state and quadrant (x bit, y bit): branch-free, so
+     * random points do not mispredict. Derived from the classic rotate-and-swap loop. */
+    static const uint8_t digit[4][4] = {{0, 1, 3, 2}, {0, 3, 1, 2}, {2, 1, 3, 0}, {2, 3, 1, 0}};
+    static const uint8_t nexts[4][4] = {{1, 0, 2, 0}, {0, 3, 1, 1}, {2, 2, 0, 3}, {3, 1, 3, 2}};
+    uint32_t d = 0, st = 0;
+    for (int l = order - 1; l >= 0; l--) {
+        uint32_t q = ((x >> l) & 1) << 1 | ((y >> l) & 1);
+        d = d << 2 | digit[st][q];
+        st = nexts[st][q];
     }
     return d;
 }

@@ -9,7 +9,7 @@
 uint32_t hil_index(uint32_t x, uint32_t y, int order);
 
 /* Sort n points with coordinates in [lo, hi) along the Hilbert curve (on a grid of about
- * 16 cells per point, at most 2^16 per side): writes into perm a
+ * 4 cells per point, at most 2^16 per side): writes into perm a
  * permutation of 0..n-1 (stable for equal curve cells) and, if keys is not NULL, the curve
  * index of each sorted point (keys[i] for point perm[i]; equal keys = same grid cell).
  * Returns 0, or -1 on allocation failure (perm, keys unspecified). Memory: 16 bytes per

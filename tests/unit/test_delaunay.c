@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "delaunay.h"
+#include "hilbert.h"
 #include "rng.h"
 
 #define S (1 << 27)
@@ -129,8 +130,60 @@ static void test_duplicates(void)
     del_free(&d);
 }
 
+/* The Hilbert index is a bijection whose consecutive cells are grid neighbours, starting
+ * at (0,0) and ending at (2^k - 1, 0); hil_sort orders points by it. */
+static void test_hilbert(void)
+{
+    for (int order = 1; order <= 6; order++) {
+        uint32_t side = 1u << order, cells = side * side;
+        uint32_t *cx = malloc(cells * sizeof *cx), *cy = malloc(cells * sizeof *cy);
+        uint32_t bad = 0, seen = 0;
+        for (uint32_t i = 0; i < cells; i++)
+            cx[i] = UINT32_MAX;
+        for (uint32_t x = 0; x < side; x++)
+            for (uint32_t y = 0; y < side; y++) {
+                uint32_t d = hil_index(x, y, order);
+                if (d >= cells || cx[d] != UINT32_MAX) {
+                    bad++;
+                    continue;
+                }
+                cx[d] = x, cy[d] = y;
+                seen++;
+            }
+        for (uint32_t d = 1; d < seen; d++) {
+            uint32_t dx = cx[d] > cx[d - 1] ? cx[d] - cx[d - 1] : cx[d - 1] - cx[d];
+            uint32_t dy = cy[d] > cy[d - 1] ? cy[d] - cy[d - 1] : cy[d - 1] - cy[d];
+            bad += dx + dy != 1;
+        }
+        CHECKF(bad == 0 && seen == cells, "order %d: %u bad", order, bad);
+        CHECK(cx[0] == 0 && cy[0] == 0 && cx[cells - 1] == side - 1 && cy[cells - 1] == 0);
+        free(cx);
+        free(cy);
+    }
+    CHECK(hil_index(65535, 0, 16) == 0xffffffffu);
+    /* sorting: keys ascending, perm a permutation */
+    enum { N = 5000 };
+    int32_t x[N], y[N];
+    uint32_t perm[N], keys[N], hit[N] = {0}, unsorted = 0, missing = 0;
+    rng *r = rng_alloc(9);
+    for (int i = 0; i < N; i++) {
+        x[i] = (int32_t)rng_below(r, 1000) - 500;
+        y[i] = (int32_t)rng_below(r, 1000) - 500;
+    }
+    rng_free(r);
+    CHECK(hil_sort(x, y, N, -500, 500, perm, keys) == 0);
+    for (int i = 0; i < N; i++) {
+        hit[perm[i]]++;
+        if (i && keys[i] < keys[i - 1]) unsorted++;
+    }
+    for (int i = 0; i < N; i++)
+        missing += hit[i] != 1;
+    CHECK(unsorted == 0 && missing == 0);
+}
+
 int main(void)
 {
+    test_hilbert();
     test_predicates();
     for (uint32_t n = 1; n <= 12; n++)
         for (uint64_t seed = 0; seed < 20; seed++)

@@ -271,6 +271,22 @@ static void prefetch_near(const chain *c, uint32_t e)
     }
 }
 
+/* Third stage: the half-edges around e's four outer vertices and their edges' slots. */
+static void prefetch_far(const chain *c, uint32_t e)
+{
+    const dcel *d = c->d;
+    uint32_t h = 2 * e, hs[4] = {d->prev[h], d->next[h], d->prev[h + 1], d->next[h + 1]};
+    for (int i = 0; i < 4; i++) {
+        uint32_t x = d->prev[hs[i]], y = d->next[hs[i]], tx = d->next[dcel_twin(hs[i])];
+        __builtin_prefetch(&d->origin[x]);
+        __builtin_prefetch(&d->next[tx]);
+        __builtin_prefetch(&d->origin[y]);
+        __builtin_prefetch(&c->pos[x / 2]);
+        __builtin_prefetch(&c->pos[y / 2]);
+        __builtin_prefetch(&c->pos[tx / 2]);
+    }
+}
+
 static int rupture(chain *c, uint32_t e, chain_reaction *rx, int64_t ahead);
 
 int chain_rupture(chain *c, uint32_t e, chain_reaction *rx)
@@ -361,7 +377,9 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, int64_t ahead)
     while (c->max_sides > 0 && c->hist[c->max_sides] == 0)
         c->max_sides--;
 
-    if (ahead >= 0 && (uint64_t)ahead < c->nset) prefetch_near(c, c->set[ahead]);
+    /* the next step's edge (drawn ahead): its data is fetched in stages while we work */
+    bool pre = ahead >= 0 && (uint64_t)ahead < c->nset;
+    if (pre) prefetch_edge(c, c->set[ahead]);
     /* statuses: deleted edges, the local neighbourhood, then the far edges */
     drop(c, e);
     drop(c, b / 2);
@@ -373,9 +391,13 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, int64_t ahead)
     pending_vertex(&p, d, v2);
     pending_common(&p, d, u1, u2);
     pending_common(&p, d, v1, v2);
-    for (uint32_t i = 0; i < p.n; i++)
+    for (uint32_t i = 0; i < p.n / 2; i++)
+        recheck(c, p.e[i]);
+    if (pre && (uint64_t)ahead < c->nset) prefetch_near(c, c->set[ahead]);
+    for (uint32_t i = p.n / 2; i < p.n; i++)
         recheck(c, p.e[i]);
     recheck_loop(c, &p, g0, gstop);
+    if (pre && (uint64_t)ahead < c->nset) prefetch_far(c, c->set[ahead]);
     /* a cell that dropped to 3 sides: every edge around it (U, Up, V, Vp and their
      * endpoints' edges are queued already) */
     if (snew == 3) recheck_loop(c, &p, d->next[U], U);
@@ -416,7 +438,7 @@ int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed)
         uint64_t bound = (uint64_t)c->nset + 2 * (uint64_t)(s3 < s4 ? s3 : s4) + 96;
         c->next_j = rng_below(r, bound);
         c->have_next = true;
-        if (c->next_j < c->nset) prefetch_edge(c, c->set[c->next_j]);
+        if (c->next_j < c->nset) __builtin_prefetch(&c->set[c->next_j]);
         rc = rupture(c, e, NULL, (int64_t)c->next_j);
         if (rc) {
             c->have_next = false;

@@ -413,14 +413,17 @@ static int sq_build(sq *s, bool geometry, dcel **out, char *msg, size_t msglen)
             if (s->tvid[t] == NONE) continue;
             double cx, cy;
             circumcentre(d, t, &cx, &cy);
-            g->x[s->tvid[t]] = cx / VOR_M;
-            g->y[s->tvid[t]] = cy / VOR_M;
+            /* exactly inside; keep rounding from putting it on or past a wall */
+            g->x[s->tvid[t]] = fmin(fmax(cx / VOR_M, 0x1p-60), 1 - 0x1p-53);
+            g->y[s->tvid[t]] = fmin(fmax(cy / VOR_M, 0x1p-60), 1 - 0x1p-53);
         }
-        for (uint32_t j = 0; j < nb; j++) {
+        /* boundary vertices: corner c (counter-clockwise from (0,0)) or a wall point */
+        for (uint32_t j = 0, c = 0; j < nb; j++) {
             uint32_t v = nint + j;
             if (bw[j] == NONE) {
-                int c = (int)(j == 0 ? 0 : 0);
-                (void)c;
+                g->x[v] = (c == 1 || c == 2) ? 1 : 0;
+                g->y[v] = c >= 2 ? 1 : 0;
+                c++;
                 continue;
             }
             const wpt *w = &s->w[bw[j]];
@@ -428,12 +431,6 @@ static int sq_build(sq *s, bool geometry, dcel **out, char *msg, size_t msglen)
             g->x[v] = w->wall == W_LEFT ? 0 : w->wall == W_RIGHT ? 1 : t;
             g->y[v] = w->wall == W_BOTTOM ? 0 : w->wall == W_TOP ? 1 : t;
         }
-        for (uint32_t j = 0, c = 0; j < nb; j++)
-            if (bw[j] == NONE) {
-                g->x[nint + j] = (c == 1 || c == 2) ? 1 : 0;
-                g->y[nint + j] = (c >= 2) ? 1 : 0;
-                c++;
-            }
     }
     free(bw);
     *out = g;

@@ -9,6 +9,7 @@
 #include "model.h"
 #include "network.h"
 #include "test.h"
+#include "voronoi.h"
 
 static char msg[512];
 
@@ -60,8 +61,9 @@ static void test_options(void)
     CHECK(!m && rc == MODEL_ELIMIT);
     m = make("voronoi", 100, 1, "sphere", false, &rc);
     CHECK(!m && rc == MODEL_EINVAL);
-    m = make("voronoi", 8, 1, "torus", false, &rc); /* too few sites for a simple torus */
+    m = make("voronoi", VOR_TORUS_MIN - 1, 1, "torus", false, &rc); /* too few for a torus */
     CHECK(!m && rc == MODEL_EINVAL);
+    model_free(m);
     model_params p = {.preset = "voronoi", .cells = 1000, .seed = 1};
     size_t est = network_class.mem_estimate(&p);
     m = make("voronoi", 1000, 1, "square", false, NULL);
@@ -146,7 +148,7 @@ static void test_random(void)
 {
     for (uint64_t seed = 1; seed <= 40; seed++) {
         run_checked("voronoi", 2 + seed % 12, seed, "square", 1); /* n = 1: see report */
-        run_checked("voronoi", 16 + seed % 40, seed, "torus", 1);
+        run_checked("voronoi", VOR_TORUS_MIN + seed % 40, seed, "torus", 1);
         run_checked("voronoi", 50 + 7 * seed, seed, "square", 1);
     }
     for (uint64_t seed = 1; seed <= 6; seed++) {

@@ -7,9 +7,10 @@
 
 #define NCLASS 10 /* side classes 3..11 and 12+ */
 
+/* 3..11 from red to dark blue; the large cells (12+) light grey so their borders show */
 static const char *const palette[NCLASS] = {
     "#d73027", "#fc8d59", "#fee090", "#ffffbf", "#e0f3f8",
-    "#91bfdb", "#4575b4", "#8073ac", "#542788", "#2d004b",
+    "#abd9e9", "#74add1", "#4575b4", "#313695", "#d0d0d0",
 };
 
 /* Buffered writer into a model_buf; the first failure sticks. */

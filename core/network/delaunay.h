@@ -54,8 +54,8 @@ int del_incircle_sign(const del *t, uint32_t a, uint32_t b, uint32_t c, uint32_t
  * Returns 0 or -1 on allocation failure (d is then empty; del_free is still safe). */
 int del_init(del *d, const int32_t *x, const int32_t *y, uint32_t n, int32_t lo, int32_t hi);
 /* Insert point i (< n) and restore the Delaunay property. Returns 0 if inserted, 1 if
- * i coincides with an already inserted point (nothing changed), -1 on allocation failure
- * of the flip stack (the triangulation is then still valid but lacks i). */
+ * i coincides with an already inserted point (nothing changed), -1 if growing the flip
+ * stack failed (the triangulation is then no longer Delaunay: only del_free it). */
 int del_insert(del *d, uint32_t i);
 /* One half-edge leaving each inserted point (out[i] = DEL_NONE for points not inserted).
  * out has npts entries. This function can't fail. */

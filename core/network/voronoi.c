@@ -565,7 +565,7 @@ static int tor_triangulate(tor *s, const int32_t *x, const int32_t *y, int64_t w
         uint32_t e0 = s->vh[p], e = e0;
         do {
             uint32_t t = e / 3;
-            for (int k = 0; k < 3; k++)
+            for (uint32_t k = 0; k < 3; k++)
                 if (d->v[3 * t + k] >= np) return 1;
             double cx, cy;
             circumcentre(d, t, &cx, &cy);

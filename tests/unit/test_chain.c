@@ -452,6 +452,83 @@ static void test_random(void)
     }
 }
 
+/* The edge a step ruptured: the deleted edge whose two endpoints were deleted too. */
+static uint32_t ruptured_edge(const dcel *d, const uint32_t *origin_before)
+{
+    for (uint32_t e = 0; e < d->nh / 2; e++)
+        if (origin_before[2 * e] != DCEL_NONE && d->origin[2 * e] == DCEL_NONE &&
+            d->vhalf[origin_before[2 * e]] == DCEL_NONE &&
+            d->vhalf[origin_before[2 * e + 1]] == DCEL_NONE)
+            return e;
+    return DCEL_NONE;
+}
+
+/* Exact uniformity of chain_step's draws: the second step's edge, given the first step's,
+ * is uniform over R after the first (chi-square). The second draw is the one made ahead
+ * with a bound and kept or redrawn, so both paths are exercised. */
+static void test_uniform(void)
+{
+    enum { RUNS = 30000 };
+    static uint32_t first[RUNS], second[RUNS];
+    uint32_t *orig = malloc(8192 * 2 * sizeof *orig);
+    for (uint32_t s = 0; s < RUNS; s++) {
+        dcel *d = brick(&F, 4, 3, 4, DCEL_SQUARE, 5, false);
+        chain *c = chain_new(d);
+        rng *r = rng_alloc(1000 + s);
+        memcpy(orig, d->origin, d->nh * sizeof *orig);
+        chain_step(c, r, 1, NULL);
+        first[s] = ruptured_edge(d, orig);
+        memcpy(orig, d->origin, d->nh * sizeof *orig);
+        chain_step(c, r, 1, NULL);
+        second[s] = ruptured_edge(d, orig);
+        rng_free(r), chain_free(c), dcel_free(d);
+    }
+    /* the most frequent first edge, and R after it */
+    static uint32_t freq[8192];
+    memset(freq, 0, sizeof freq);
+    uint32_t x = 0;
+    for (uint32_t s = 0; s < RUNS; s++)
+        if (++freq[first[s]] > freq[x]) x = first[s];
+    dcel *d = brick(&F, 4, 3, 4, DCEL_SQUARE, 5, false);
+    chain *c = chain_new(d);
+    uint32_t n0 = chain_count(c);
+    CHECK(chain_rupture(c, x, NULL) == 0);
+    uint32_t k = chain_count(c);
+    static uint32_t hits[8192];
+    memset(hits, 0, sizeof hits);
+    uint32_t total = 0, outside = 0;
+    for (uint32_t s = 0; s < RUNS; s++) {
+        if (first[s] != x) continue;
+        total++;
+        if (chain_is_rupturable(c, second[s]))
+            hits[second[s]]++;
+        else
+            outside++;
+    }
+    CHECKF(outside == 0 && total > 500 && k >= 5, "outside %u total %u k %u n0 %u", outside, total,
+           k, n0);
+    double chi2 = 0, expect = (double)total / k;
+    for (uint32_t i = 0; i < k; i++) {
+        double o = hits[chain_edge_at(c, i)];
+        chi2 += (o - expect) * (o - expect) / expect;
+    }
+    /* k - 1 degrees of freedom: mean k - 1, sd sqrt(2(k - 1)); 5 sd is a loose bound */
+    CHECKF(chi2 < (k - 1) + 5 * sqrt(2.0 * (k - 1)), "chi2 %.1f with %u cells (n0 %u, %u runs)",
+           chi2, k, n0, total);
+    /* and the first draw is uniform too */
+    chain_free(c), dcel_free(d);
+    d = brick(&F, 4, 3, 4, DCEL_SQUARE, 5, false);
+    c = chain_new(d);
+    chi2 = 0, expect = (double)RUNS / n0;
+    for (uint32_t i = 0; i < n0; i++) {
+        double o = freq[chain_edge_at(c, i)];
+        chi2 += (o - expect) * (o - expect) / expect;
+    }
+    CHECKF(chi2 < (n0 - 1) + 5 * sqrt(2.0 * (n0 - 1)), "first draw chi2 %.1f over %u", chi2, n0);
+    chain_free(c), dcel_free(d);
+    free(orig);
+}
+
 /* stepping k1 then k2 equals k1 + k2, bit for bit */
 static void test_chunking(void)
 {
@@ -488,5 +565,6 @@ int main(void)
     test_doubled();
     test_random();
     test_chunking();
+    test_uniform();
     return TEST_DONE();
 }

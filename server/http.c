@@ -146,8 +146,11 @@ void http_wake(void *arg)
     http_req *r = arg;
     pthread_mutex_lock(&r->wlock);
     r->wdone = true;
-    if (r->wsuspended) MHD_resume_connection(r->conn);
+    bool suspended = r->wsuspended;
+    struct MHD_Connection *conn = r->conn;
     pthread_mutex_unlock(&r->wlock);
+    /* after this call r may be answered and freed at any moment: touch nothing of it */
+    if (suspended) MHD_resume_connection(conn);
 }
 
 json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent)

@@ -3,6 +3,7 @@
  * the same steps done alone. Ends with shutdown while clients are still calling. */
 #include <curl/curl.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -128,11 +129,11 @@ static void *run_client(void *arg)
 }
 
 /* Clients that keep calling while the daemon is told to stop. */
-static volatile int stop_hammer;
+static atomic_int stop_hammer;
 static void *hammer(void *arg)
 {
     (void)arg;
-    while (!stop_hammer) {
+    while (!atomic_load(&stop_hammer)) {
         test_resp r;
         if (http_call(D.url, "GET", "/v1/sessions", NULL, NULL, &r) == 0)
             TCHECK(r.status == 200 || r.status == 503);
@@ -198,8 +199,8 @@ int main(void)
     for (int i = 0; i < 4; i++)
         pthread_create(&h[i], NULL, hammer, NULL);
     sleep_ms(200);
-    CHECK(daemon_stop(&D) == 0);
-    stop_hammer = 1;
+    TCHECK(daemon_stop(&D) == 0);
+    atomic_store(&stop_hammer, 1);
     for (int i = 0; i < 4; i++)
         pthread_join(h[i], NULL);
     curl_global_cleanup();

@@ -60,6 +60,11 @@ chain_status chain_edge_status(const dcel *d, uint32_t e)
     return CHAIN_RUPTURABLE;
 }
 
+static int clamp8(int v)
+{
+    return v > 127 ? 127 : v < -127 ? -127 : v;
+}
+
 /* ---- set maintenance ---- */
 
 static chain_status status_of(const chain *c, uint32_t e)
@@ -322,8 +327,11 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, int64_t ahead)
     uint32_t Upprev = p1 == tc ? Vp : p1, Upnext = n1 == tb ? Vp : n1;
     uint32_t Vpprev = p2 == ta ? Up : p2, Vpnext = n2 == td ? Up : n2;
     if (d->shift_x) {
-        int sx = d->shift_x[a] + d->shift_x[dd], sy = d->shift_y[a] + d->shift_y[dd];
-        int tx = d->shift_x[cc] + d->shift_x[b], ty = d->shift_y[cc] + d->shift_y[b];
+        /* the new edge's shift is the path's; saturate (pictures only) rather than wrap */
+        int sx = clamp8(d->shift_x[a] + d->shift_x[dd]),
+            sy = clamp8(d->shift_y[a] + d->shift_y[dd]);
+        int tx = clamp8(d->shift_x[cc] + d->shift_x[b]),
+            ty = clamp8(d->shift_y[cc] + d->shift_y[b]);
         d->shift_x[U] = (int8_t)sx, d->shift_y[U] = (int8_t)sy;
         d->shift_x[Up] = (int8_t)-sx, d->shift_y[Up] = (int8_t)-sy;
         d->shift_x[V] = (int8_t)tx, d->shift_y[V] = (int8_t)ty;

@@ -165,8 +165,6 @@ typedef struct sq {
     uint32_t *hmap; /* Delaunay half-edge -> DCEL half-edge, NONE if not emitted */
     uint32_t *tvid; /* triangle -> interior vertex id */
     uint32_t *fid;  /* site -> face id */
-    uint32_t *de;   /* emitted edge k -> Delaunay half-edge carrying DCEL half-edge 2k */
-    uint8_t *kinds; /* emitted edge k: lo kind | hi kind << 4 */
     uint8_t *tin;   /* triangle -> tri_side */
     wpt *w;
     size_t nw, wcap;
@@ -178,8 +176,6 @@ static void sq_free(sq *s)
     free(s->hmap);
     free(s->tvid);
     free(s->fid);
-    free(s->de);
-    free(s->kinds);
     free(s->tin);
     free(s->w);
 }
@@ -266,12 +262,8 @@ static int sq_build(sq *s, bool geometry, dcel **out, char *msg, size_t msglen)
     s->hmap = del_big_alloc((size_t)nh3 * sizeof *s->hmap);
     s->tvid = del_big_alloc((size_t)d->nt * sizeof *s->tvid);
     s->fid = del_big_alloc((size_t)n * sizeof *s->fid);
-    /* at most 3n - 3 Delaunay edges between sites */
-    size_t emax = 3 * (size_t)n + 3;
-    s->de = del_big_alloc(emax * sizeof *s->de);
-    s->kinds = del_big_alloc(emax);
     s->tin = del_big_alloc(d->nt);
-    if (!s->hmap || !s->tvid || !s->fid || !s->de || !s->kinds || !s->tin) goto nomem;
+    if (!s->hmap || !s->tvid || !s->fid || !s->tin) goto nomem;
     for (uint32_t t = 0; t < d->nt; t++)
         s->tin[t] = tri_side(d, t, n);
     memset(s->hmap, 0xff, (size_t)nh3 * sizeof *s->hmap);
@@ -301,9 +293,6 @@ static int sq_build(sq *s, bool geometry, dcel **out, char *msg, size_t msglen)
         }
         if (r == 0) continue;
         uint32_t k = nvor++;
-        assert(k < emax);
-        s->de[k] = e;
-        s->kinds[k] = (uint8_t)(lo.kind | hi.kind << 4);
         s->hmap[e] = 2 * k;
         s->hmap[o] = 2 * k + 1;
         s->fid[p] = s->fid[q] = 0;
@@ -337,16 +326,21 @@ static int sq_build(sq *s, bool geometry, dcel **out, char *msg, size_t msglen)
     advise_dcel(g);
     g->domain = DCEL_SQUARE;
 
-    for (uint32_t k = 0; k < nvor; k++) {
-        uint32_t e = s->de[k], o = d->opp[e], H = 2 * k;
+    /* Voronoi edges, in the order they were numbered. An end is a vertex exactly when its
+     * triangle got a vertex id (circumcentre inside: then all three of its edges end
+     * there), else a wall point, wired below. */
+    for (uint32_t e = 0; e < nh3; e++) {
+        uint32_t H = s->hmap[e];
+        if (H == NONE || (H & 1)) continue;
+        uint32_t o = d->opp[e];
         g->face[H] = s->fid[d->v[e]];
         g->face[H + 1] = s->fid[d->v[o]];
-        if ((s->kinds[k] & 15) == K_VERT) {
+        if (s->tvid[o / 3] != NONE) {
             g->origin[H] = s->tvid[o / 3];
             g->next[H + 1] = s->hmap[d->opp[del_prv(o)]];
             assert(g->next[H + 1] != NONE);
         }
-        if ((s->kinds[k] >> 4) == K_VERT) {
+        if (s->tvid[e / 3] != NONE) {
             g->origin[H + 1] = s->tvid[e / 3];
             g->next[H] = s->hmap[d->opp[del_prv(e)]];
             assert(g->next[H] != NONE);

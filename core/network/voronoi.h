@@ -24,7 +24,8 @@
  * draws, more if sites must be redrawn), as a DCEL in *out:
  *  - DCEL_SQUARE: clipped to the unit square; cells = n (one per site), four degree-2
  *    corners, every other vertex degree 3; n = 1 gives the square itself;
- *  - DCEL_TORUS: on the flat unit torus (n >= VOR_TORUS_MIN); V = 2n, E = 3n.
+ *  - DCEL_TORUS: on the flat unit torus (n >= VOR_TORUS_MIN); V = 2n, E = 3n; small n
+ *    are conditioned on the diagram being a simple graph (redrawn, see VOR_TORUS_MIN).
  * Cells are numbered along a Hilbert curve through the sites (vertices and edges follow),
  * so neighbours are near in memory. Duplicate sites are redrawn; a degenerate draw (four
  * cocircular sites, a Voronoi vertex on a wall, a wall vertex at a corner, a non-simple
@@ -34,8 +35,8 @@
  * and MODEL_EINVAL (n = 0, or n too small for the torus), MODEL_ELIMIT (n > VOR_CELLS_MAX),
  * MODEL_ENOMEM or MODEL_ENUMERIC (8 degenerate draws in a row), with msg set.
  * The result holds 114 bytes per cell (dcel_bytes; +32 with geometry, +12 more on the
- * torus). Peak memory while building: about 225 bytes per site for the square (measured
- * peak RSS 223 MB at 1e6, 2.4 GB at 1e7), about the same on the torus.
+ * torus). Peak memory while building: about 215 bytes per site for the square (measured
+ * peak RSS 212 MB at 1e6), about the same on the torus.
  * CPU time: about 1 s per 1e6 sites (square; 1.3 s torus). */
 int vor_generate_rng(uint32_t n, rng *r, dcel_domain dom, bool geometry, dcel **out, char *msg,
                      size_t msglen);
@@ -66,7 +67,7 @@ int vor_from_sites(const int32_t *x, const int32_t *y, uint32_t n, dcel_domain d
 /* n-gon counts of the square Voronoi diagram of n random sites drawn from seed (as
  * vor_generate with DCEL_SQUARE): counts[k] = number of k-sided cells for k < maxsides,
  * *over (may be NULL) = number of cells with >= maxsides sides. The diagram is freed
- * before returning; peak memory as vor_generate_rng without geometry (~225 bytes/site).
+ * before returning; peak memory as vor_generate_rng without geometry (~215 bytes/site).
  * Returns the codes of vor_generate; counts are zeroed first and undefined on failure. */
 int vor_histogram(uint32_t n, uint64_t seed, uint64_t *counts, size_t maxsides, uint64_t *over,
                   char *msg, size_t msglen);

@@ -22,13 +22,12 @@ struct chain {
     uint64_t total_sides;
     uint32_t doubled_now, doubled_peak;
     uint64_t doubled_events, ruptures, by_type[3], relabel;
-    /* the next step's draw, made before the current rupture so its data can be prefetched
-     * (see chain_step); valid when have_next */
-    uint64_t next_j;
-    bool have_next;
+    /* draws made ahead for the next steps (see chain_step): index and its range */
+    uint64_t pend_j[2], pend_m[2];
+    uint32_t npend;
 };
 
-/* ---- static helpers on the dcel ---- */
+/* ---- edge status ---- */
 
 chain_status chain_edge_status(const dcel *d, uint32_t e)
 {
@@ -292,17 +291,19 @@ static void prefetch_far(const chain *c, uint32_t e)
     }
 }
 
-static int rupture(chain *c, uint32_t e, chain_reaction *rx, int64_t ahead);
+static int rupture(chain *c, uint32_t e, chain_reaction *rx, uint64_t j1, uint64_t j2);
 
 int chain_rupture(chain *c, uint32_t e, chain_reaction *rx)
 {
     if (e >= c->ne || status_of(c, e) != CHAIN_RUPTURABLE) return CHAIN_ENOTRUP;
-    c->have_next = false; /* a rupture outside the chain's law voids the pending draw */
-    return rupture(c, e, rx, -1);
+    c->npend = 0; /* a rupture outside the chain's law voids the pending draws */
+    return rupture(c, e, rx, UINT64_MAX, UINT64_MAX);
 }
 
-/* Rupture e; ahead >= 0 is the next step's drawn index, prefetched midway. */
-static int rupture(chain *c, uint32_t e, chain_reaction *rx, int64_t ahead)
+/* Rupture e. j1, j2: the indices drawn for the next two steps (UINT64_MAX: none), whose
+ * data is prefetched in stages while this rupture works: the second and third stage of
+ * the next step (its first came one step ago), the first stage of the one after. */
+static int rupture(chain *c, uint32_t e, chain_reaction *rx, uint64_t j1, uint64_t j2)
 {
     dcel *d = c->d;
     uint32_t h = 2 * e, t = h + 1;
@@ -385,9 +386,8 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, int64_t ahead)
     while (c->max_sides > 0 && c->hist[c->max_sides] == 0)
         c->max_sides--;
 
-    /* the next step's edge (drawn ahead): its data is fetched in stages while we work */
-    bool pre = ahead >= 0 && (uint64_t)ahead < c->nset;
-    if (pre) prefetch_edge(c, c->set[ahead]);
+    if (j1 < c->nset) prefetch_near(c, c->set[j1]);
+    if (j2 < c->nset) prefetch_edge(c, c->set[j2]);
     /* statuses: deleted edges, the local neighbourhood, then the far edges */
     drop(c, e);
     drop(c, b / 2);
@@ -401,11 +401,10 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, int64_t ahead)
     pending_common(&p, d, v1, v2);
     for (uint32_t i = 0; i < p.n / 2; i++)
         recheck(c, p.e[i]);
-    if (pre && (uint64_t)ahead < c->nset) prefetch_near(c, c->set[ahead]);
     for (uint32_t i = p.n / 2; i < p.n; i++)
         recheck(c, p.e[i]);
     recheck_loop(c, &p, g0, gstop);
-    if (pre && (uint64_t)ahead < c->nset) prefetch_far(c, c->set[ahead]);
+    if (j1 < c->nset) prefetch_far(c, c->set[j1]);
     /* a cell that dropped to 3 sides: every edge around it (U, Up, V, Vp and their
      * endpoints' edges are queued already) */
     if (snew == 3) recheck_loop(c, &p, d->next[U], U);
@@ -428,28 +427,32 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, int64_t ahead)
 
 int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed)
 {
-    /* Each step's index is drawn during the previous step, before its rupture, as
-     * j ~ U[0, M) with M an upper bound of the set size after that rupture; at use, j is
-     * kept if j < |R| and otherwise redrawn from U[0, |R|). Given the state, j is
-     * independent of it, so the result is exactly uniform on R; and the pending j lives in
-     * the chain, so the draws do not depend on how the steps are split into calls. */
-    const dcel *d = c->d;
+    /* Each step's index is drawn two steps ahead (so its data can be prefetched) as
+     * j ~ U[0, M) with M = |R| + slack at that time. At use, j is kept if M >= |R| and
+     * j < |R|, and otherwise redrawn from U[0, |R|). j is independent of everything the
+     * state depends on, so given the state the result is exactly uniform on R. The
+     * pending draws live in the chain: the stream does not depend on how the steps are
+     * split into calls. */
     uint64_t done = 0;
     int rc = 0;
     while (done < k && c->nset > 0) {
-        uint64_t j = c->have_next ? c->next_j : c->nset;
-        if (j >= c->nset) j = rng_below(r, c->nset);
-        uint32_t e = c->set[j], h = 2 * e;
-        uint32_t s3 = d->sides[d->face[h]], s4 = d->sides[d->face[h + 1]];
-        /* one rupture rechecks at most 64 queued edges, 2 per surviving half-edge of the
-         * smaller cell and 18 around cells that drop to 3 sides: each adds at most one */
-        uint64_t bound = (uint64_t)c->nset + 2 * (uint64_t)(s3 < s4 ? s3 : s4) + 96;
-        c->next_j = rng_below(r, bound);
-        c->have_next = true;
-        if (c->next_j < c->nset) __builtin_prefetch(&c->set[c->next_j]);
-        rc = rupture(c, e, NULL, (int64_t)c->next_j);
+        uint64_t j = UINT64_MAX, m = 0;
+        if (c->npend) {
+            j = c->pend_j[0], m = c->pend_m[0];
+            c->pend_j[0] = c->pend_j[1], c->pend_m[0] = c->pend_m[1];
+            c->npend--;
+        }
+        if (m < c->nset || j >= c->nset) j = rng_below(r, c->nset);
+        uint32_t e = c->set[j];
+        while (c->npend < 2) {
+            uint64_t mm = (uint64_t)c->nset + 256; /* a few ruptures' worth of additions */
+            c->pend_m[c->npend] = mm;
+            c->pend_j[c->npend++] = rng_below(r, mm);
+        }
+        if (c->pend_j[1] < c->nset) __builtin_prefetch(&c->set[c->pend_j[1]]);
+        rc = rupture(c, e, NULL, c->pend_j[0], c->pend_j[1]);
         if (rc) {
-            c->have_next = false;
+            c->npend = 0;
             break;
         }
         done++;

@@ -51,6 +51,8 @@ static const setting settings[] = {
         "steps above this many ruptures answer 202 and run in the background"),
     U64("chunk-ruptures", chunk_ruptures, 1, UINT64_MAX, "65536",
         "ruptures between progress snapshots and cancel checks"),
+    U64("step-nice", step_nice, 0, 19, "10",
+        "nice value of step threads (queries stay responsive)"),
     U64("max-operations", max_operations, 1, 4096, "16", "steps running at once (503)"),
     U64("max-connections", max_connections, 4, 100000, "512", "open connections"),
     U64("connection-timeout", connection_timeout, 1, 86400, "60",

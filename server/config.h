@@ -19,6 +19,7 @@ typedef struct srv_config {
     uint64_t memory_budget;  /* bytes, sum of session estimates (503 above) */
     uint64_t async_ruptures; /* steps larger than this run as operations (202) */
     uint64_t chunk_ruptures; /* ruptures between snapshots / cancel checks */
+    uint64_t step_nice;      /* nice value of step threads */
     uint64_t max_operations; /* concurrently running background steps (503 above) */
     uint64_t max_connections;
     uint64_t connection_timeout; /* seconds */

@@ -9,9 +9,11 @@ enum MHD_Result h_session_histogram(http_req *r)
     enum MHD_Result sent;
     session *s = h_lookup(r, &sent);
     if (!s) return sent;
-    json_t *o = jm_histogram(s);
+    size_t len = 0;
+    char *text = jm_histogram_text(s, &len);
     sess_release(r->server->table, s);
-    return http_json(r, 200, o);
+    if (!text) return http_problem(r, 503, "out-of-memory", "could not render the histogram");
+    return http_raw(r, 200, "application/json", text, len);
 }
 
 enum MHD_Result h_session_gel(http_req *r)

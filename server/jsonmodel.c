@@ -287,14 +287,13 @@ json_t *jm_session(session *s)
     return o;
 }
 
-json_t *jm_histogram(session *s)
+/* Render the histogram answer from a copy of the snapshot (no lock held). */
+static char *render_histogram(const model_summary *m, const model_hist *h, size_t *len)
 {
-    pthread_mutex_lock(&s->lock);
-    const model_summary *m = &s->snap;
     json_t *counts = json_object(), *fr = json_object();
     char key[24];
-    for (size_t i = 0; i < s->snap_hist.n; i++) {
-        const model_hist_entry *e = &s->snap_hist.v[i];
+    for (size_t i = 0; i < h->n; i++) {
+        const model_hist_entry *e = &h->v[i];
         snprintf(key, sizeof key, "%lld", (long long)e->sides);
         json_object_set_new(counts, key, num(e->count, m->integral));
         json_object_set_new(fr, key, json_real(m->cells > 0 ? e->count / m->cells : 0));
@@ -306,8 +305,47 @@ json_t *jm_histogram(session *s)
     json_object_set_new(o, "initial_cells", json_integer((json_int_t)m->initial_cells));
     json_object_set_new(o, "counts", counts);
     json_object_set_new(o, "fractions", fr);
+    char *text = json_dumps(o, JSON_COMPACT | JSON_REAL_PRECISION(17));
+    json_decref(o);
+    if (text) *len = strlen(text);
+    return text;
+}
+
+char *jm_histogram_text(session *s, size_t *len)
+{
+    pthread_mutex_lock(&s->lock);
+    if (s->hist_text && s->hist_ver == s->snap_ver) { /* dashboards poll: serve the cache */
+        char *copy = malloc(s->hist_len + 1);
+        if (copy) memcpy(copy, s->hist_text, s->hist_len + 1);
+        *len = s->hist_len;
+        pthread_mutex_unlock(&s->lock);
+        return copy;
+    }
+    uint64_t ver = s->snap_ver;
+    model_summary m = s->snap;
+    model_hist h = {0};
+    int rc = MODEL_OK;
+    for (size_t i = 0; i < s->snap_hist.n && !rc; i++)
+        rc = model_hist_push(&h, s->snap_hist.v[i].sides, s->snap_hist.v[i].count);
     pthread_mutex_unlock(&s->lock);
-    return o;
+    char *text = rc ? NULL : render_histogram(&m, &h, len);
+    model_hist_free(&h);
+    if (!text) return NULL;
+    char *keep = malloc(*len + 1);
+    if (keep) {
+        memcpy(keep, text, *len + 1);
+        pthread_mutex_lock(&s->lock);
+        if (s->snap_ver == ver) { /* still current: cache it */
+            free(s->hist_text);
+            s->hist_text = keep;
+            s->hist_len = *len;
+            s->hist_ver = ver;
+            keep = NULL;
+        }
+        pthread_mutex_unlock(&s->lock);
+        free(keep);
+    }
+    return text;
 }
 
 json_t *jm_gel(session *s)

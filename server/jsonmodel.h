@@ -27,8 +27,10 @@ int jm_get_uint(json_t *v, uint64_t max, uint64_t *out);
 
 /* Response objects built from a session's snapshot (each takes s->lock). NULL on ENOMEM. */
 json_t *jm_session(session *s);
-json_t *jm_histogram(session *s);
 json_t *jm_gel(session *s);
+/* The histogram answer as JSON text (malloc'd, *len bytes, NUL-terminated), rendered once
+ * per snapshot and cached in the session; NULL on allocation failure. */
+char *jm_histogram_text(session *s, size_t *len);
 /* A class's description: name, presets, options. */
 json_t *jm_class(const model_class *c);
 /* The stop reason of a finished operation, as reported in "stop". */

@@ -5,6 +5,7 @@
  * owns the model (busy = true) and steps it without holding the lock, one chunk at a
  * time; between chunks it takes the lock to publish a snapshot, so readers never wait
  * for a step. Lock order: table, then session. */
+#define _GNU_SOURCE /* gettid, setpriority per thread */
 #include "session.h"
 
 #include <math.h>
@@ -12,6 +13,8 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/random.h>
+#include <sys/resource.h>
+#include <unistd.h>
 #include <time.h>
 
 typedef struct user_count {
@@ -115,6 +118,7 @@ static void session_destroy(session *s)
     json_decref(s->options);
     json_decref(s->snap_diag);
     model_hist_free(&s->snap_hist);
+    free(s->hist_text);
     pthread_mutex_destroy(&s->lock);
     pthread_cond_destroy(&s->idle);
     free(s);
@@ -152,6 +156,7 @@ static void refresh_snapshot(session *s)
 {
     model_get_summary(s->m, &s->snap);
     s->snap_mem = model_get_mem_usage(s->m);
+    s->snap_ver++;
     if (model_get_histogram(s->m, &s->snap_hist, NULL)) s->snap_hist.n = 0;
     json_t *d = diag_json(s->m);
     if (d) {
@@ -372,6 +377,8 @@ static void *op_thread(void *arg)
 {
     op_job *j = arg;
     sess_table *t = j->t;
+    /* steps yield the CPU to the HTTP workers: queries stay fast while long steps run */
+    if (t->cfg->step_nice) setpriority(PRIO_PROCESS, (id_t)gettid(), (int)t->cfg->step_nice);
     op_run(j);
     if (j->done) j->done(j->ctx);
     sess_release(t, j->s);

@@ -45,8 +45,12 @@ typedef struct session {
     model_summary snap;
     model_hist snap_hist;
     json_t *snap_diag;
-    size_t snap_mem; /* model_get_mem_usage at the snapshot */
-    int refs;        /* table reference + handles held by requests/operations */
+    size_t snap_mem;   /* model_get_mem_usage at the snapshot */
+    uint64_t snap_ver; /* bumped by every snapshot refresh */
+    char *hist_text;   /* rendered histogram answer of version hist_ver (a cache) */
+    size_t hist_len;
+    uint64_t hist_ver;
+    int refs; /* table reference + handles held by requests/operations */
 } session;
 
 typedef struct sess_table sess_table;

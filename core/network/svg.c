@@ -18,7 +18,7 @@ typedef struct emitter {
     model_buf *b;
     int err;
     size_t n;
-    char tmp[16384];
+    char tmp[4096];
 } emitter;
 
 static void em_flush(emitter *e)

@@ -329,6 +329,21 @@ static void test_isthmus(void)
     CHECK(d->live_f == 4 && count_sides(d, 11) == 1 && count_sides(d, 3) == 2);
     uint32_t bridge = edge_of(d, p, w);
     CHECK(d->face[2 * bridge] == d->face[2 * bridge + 1]);
+    uint32_t q1 = p - 2, q3 = p + 1, q4 = p + 2; /* island() numbers q1 q2 p q3 q4 */
+    /* isthmus neighbour: q1-p's vertex neighbour at p is the cell on both sides of the bridge */
+    uint32_t e1 = edge_of(d, q1, p), h1 = 2 * e1;
+    uint32_t vn = d->face[dcel_twin(d->next[h1])];
+    CHECK(vn == d->face[h1] || vn == d->face[h1 + 1]);
+    /* 3-gon vertex neighbour: q1-q3 has the triangle q2 q3 q4 at q3 (its edge neighbours
+     * are the 11-gon and the triangle q1 q4 q3) */
+    uint32_t e2 = edge_of(d, q1, q3), h2 = 2 * e2;
+    CHECK(d->sides[d->face[dcel_twin(d->next[h2])]] == 3);
+    CHECK(d->sides[d->face[h2]] + d->sides[d->face[h2 + 1]] == 14);
+    /* two 3-gon edge neighbours: q3-q4 */
+    uint32_t e3 = edge_of(d, q3, q4);
+    CHECK(d->sides[d->face[2 * e3]] == 3 && d->sides[d->face[2 * e3 + 1]] == 3);
+    CHECK(chain_edge_status(d, e1) == CHAIN_NOT && chain_edge_status(d, e2) == CHAIN_NOT);
+    CHECK(chain_edge_status(d, e3) == CHAIN_NOT && chain_edge_status(d, bridge) == CHAIN_NOT);
     for (uint32_t e = 0; e < d->nh / 2; e++)
         CHECK(chain_edge_status(d, e) == CHAIN_NOT);
     chain *c = chain_new(d);

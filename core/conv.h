@@ -1,0 +1,32 @@
+/* conv.h -- self-convolution c_k = sum_{i+j=k} a_i a_j of a real sequence, direct or by FFT. */
+#ifndef FOAM_CONV_H
+#define FOAM_CONV_H
+
+#include <stddef.h>
+
+typedef enum { CONV_AUTO, CONV_DIRECT, CONV_FFT } conv_method;
+
+/* AUTO uses the direct sum for inputs shorter than this and the FFT from here on (measured
+ * by bench_kinetic's convolution table: the FFT's O(L log L) wins from about this length). */
+#define CONV_CROSSOVER 160
+
+typedef struct conv conv;
+
+/* A plan for inputs of length n >= 1 and the outputs c_0..c_{m-1}, 1 <= m <= 2n - 1.
+ * Returns NULL on allocation failure or invalid sizes. */
+conv *conv_alloc(size_t n, size_t m, conv_method method);
+void conv_free(conv *c); /* NULL is a no-op */
+
+/* out[k] = sum_{i+j=k} a_i a_j for k < m (a has n entries, out m). The direct sum is exact up
+ * to rounding for any input. The FFT path is for nonnegative inputs: it has an absolute error
+ * floor (conv_floor), and outputs below it (noise, or negative) are set to 0, so it never
+ * reports a negative value. Returns 0, or -1 if GSL's FFT failed (out is then unspecified). */
+int conv_self(conv *c, const double *a, double *out);
+
+/* Absolute error bound of the last conv_self: 0 for the direct sum (rounding only), else
+ * 8 eps log2(L) sum a_i^2 for the FFT of length L. This function can't fail. */
+double conv_floor(const conv *c);
+/* The method the plan uses (DIRECT or FFT, never AUTO). This function can't fail. */
+conv_method conv_used(const conv *c);
+
+#endif

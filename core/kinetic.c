@@ -1,0 +1,834 @@
+/* kinetic.c -- the kinetic equations of the mean-field chain (paper Sec. 4, MODEL.md 3 and 5),
+ * truncated at n_max, integrated with GSL odeiv2 (ode.c), creation term by conv.c.
+ *
+ * Both systems share one right-hand side: the coefficients of every term depend on the state
+ * only through the aggregates S = sum n u_n, w3 = 3 u_3 and G, so they are computed once per
+ * evaluation with forward-mode derivatives in (S, w3, G) (the "dual" helpers), which gives the
+ * analytic Jacobian as "structured part + rank-3 aggregate part" without separate algebra.
+ * With w_n = n u_n:
+ *   du_n = cC C_n - cF w_n + ce (w_{n+1} - w_n [n>=4]) + c3 [n=3],  C_n = (w*w)_{n+4},
+ *   dG   = dGe + cG (m2 - 4 S) + cC T,   dlost_cells = cC Tc,
+ * where T, Tc are the side and cell mass of sol-sol products above n_max. For "paper" G is
+ * the lost side mass and takes no part in draws (then cG = dGe = 0). */
+#include "kinetic.h"
+
+#include <assert.h>
+#include <float.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "conv.h"
+#include "ode.h"
+
+#define KIN_HIST_MIN 1e-15    /* histogram: densities below this are not listed */
+#define KIN_MAXSIDE_CELLS 0.5 /* max_sides: largest n holding at least half an expected cell */
+#define KIN_ONSET_LOSS 1e-6   /* t_loss_onset: lost side mass reaches this fraction of S0 */
+#define KIN_NMAX_AUTO0 32     /* smallest automatic n_max */
+#define KIN_GEL_DISP 2.0      /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
+#define KIN_FIT_TAIL 1e-3     /* ... and stops once n > n_max/2 holds this share of m2 */
+
+typedef enum { SYS_GEL, SYS_PAPER } kin_system;
+
+typedef struct kinetic {
+    model base;
+    kin_system sys;
+    ode_method method;
+    conv_method convm;
+    double rtol, atol;
+    double cells; /* N: t advances 1/N per rupture */
+    uint64_t m;   /* ruptures accounted so far */
+    double t;
+    size_t nmax, nmax_cap;
+    bool nmax_auto;
+    uint64_t max_steps;
+    double *y; /* layout in kinetic.h */
+    /* workspace for nmax */
+    double *w, *cb, *sw, *sj;
+    conv *cv;
+    ode *o;
+    double m0_init, s_init, t_valid;
+    /* gelation-time fit: samples of 1/m2, each 10% below the previous */
+    double gt[3], gy[3];
+    int ng;
+    double tgel, tgel_err, t_onset;
+    bool fit_frozen;
+    /* status */
+    int sing;  /* last singularity kin_eval met */
+    bool dead; /* the system cannot be continued */
+    char status[192];
+    char reason[256];
+} kinetic;
+
+static const char *const kin_presets[] = {"hex", "custom", NULL};
+static const char *const kin_eqs[] = {"gel", "paper", NULL};
+static const char *const kin_steppers[] = {"rk8pd", "rkf45", "rkck", "msadams",
+                                           "msbdf", "bsimp", NULL};
+static const char *const kin_convs[] = {"auto", "direct", "fft", NULL};
+
+static const model_option_spec kin_options[] = {
+    {"equations", MODEL_OPT_STRING, 0, 0, kin_eqs, "gel",
+     "gel: MODEL.md 5, the gel is one cell in the draws; paper: Sec. 4, mass above n_max lost"},
+    {"histogram", MODEL_OPT_HISTOGRAM, 3, KIN_NMAX_MAX, NULL, NULL,
+     "preset custom: initial side number -> density (normalised to sum 1)"},
+    {"stepper", MODEL_OPT_STRING, 0, 0, kin_steppers, "rk8pd",
+     "GSL odeiv2 stepper; msbdf and bsimp use the analytic Jacobian (n_max <= 2048)"},
+    {"rtol", MODEL_OPT_REAL, 1e-14, 0.1, NULL, "1e-8", "relative tolerance per step"},
+    {"atol", MODEL_OPT_REAL, 0, 1, NULL, "1e-12", "absolute tolerance per step (densities)"},
+    {"n_max", MODEL_OPT_INT, 0, KIN_NMAX_MAX, NULL, "0",
+     "truncation; 0 = automatic: doubled while the side mass above n_max/2 exceeds the tolerance"},
+    {"n_max_cap", MODEL_OPT_INT, 16, KIN_NMAX_MAX, NULL, "4096",
+     "largest automatic n_max (2048 for implicit steppers)"},
+    {"convolution", MODEL_OPT_STRING, 0, 0, kin_convs, "auto",
+     "creation term: direct sum, FFT, or auto (FFT from n_max = 160)"},
+    {"max_steps", MODEL_OPT_INT, 1, 1e9, NULL, "100000",
+     "solver steps allowed per step request (then it stops, resumable)"},
+};
+
+/* ---- forward-mode derivatives in (S, w3, G) ---- */
+
+typedef struct {
+    double v, d[3];
+} dual;
+
+static dual dconst(double v)
+{
+    return (dual){v, {0, 0, 0}};
+}
+static dual dvar(double v, int i)
+{
+    dual r = dconst(v);
+    r.d[i] = 1;
+    return r;
+}
+static dual dadd(dual a, dual b)
+{
+    for (int i = 0; i < 3; i++)
+        a.d[i] += b.d[i];
+    a.v += b.v;
+    return a;
+}
+static dual dsub(dual a, dual b)
+{
+    for (int i = 0; i < 3; i++)
+        a.d[i] -= b.d[i];
+    a.v -= b.v;
+    return a;
+}
+static dual dmul(dual a, dual b)
+{
+    dual r = dconst(a.v * b.v);
+    for (int i = 0; i < 3; i++)
+        r.d[i] = a.d[i] * b.v + a.v * b.d[i];
+    return r;
+}
+static dual ddiv(dual a, dual b)
+{
+    dual r = dconst(a.v / b.v);
+    for (int i = 0; i < 3; i++)
+        r.d[i] = (a.d[i] - r.v * b.d[i]) / b.v;
+    return r;
+}
+static dual dscale(double c, dual a)
+{
+    a.v *= c;
+    for (int i = 0; i < 3; i++)
+        a.d[i] *= c;
+    return a;
+}
+
+typedef struct {
+    dual cC, cF, ce, c3, cG, dGe;
+} kin_coef;
+
+/* Face-merge coefficients of F(u, g) with total side mass St = S + g in the pool. */
+static void face_coef(dual S, dual w3, dual g, bool with_gel, kin_coef *k)
+{
+    dual one = dconst(1);
+    dual St = with_gel ? dadd(S, g) : S;
+    dual p3 = ddiv(w3, St);
+    dual Z = dsub(one, dmul(p3, p3));
+    dual ZSt = dmul(Z, St);
+    k->cC = ddiv(one, dmul(ZSt, St));
+    k->c3 = ddiv(dscale(2, dmul(p3, p3)), Z);
+    if (!with_gel) {
+        k->cF = ddiv(dconst(2), ZSt);
+        k->cG = dconst(0);
+        return;
+    }
+    /* b = pg (1 + 1/(1 - pg)) = g/St + g/S: gel-sol pairs, gel drawn first or second */
+    dual b = dadd(ddiv(g, St), ddiv(g, S));
+    dual pg = ddiv(g, St);
+    k->cF = ddiv(dadd(dscale(2, dsub(one, pg)), b), ZSt);
+    k->cG = ddiv(b, ZSt);
+}
+
+/* All coefficients at aggregates (S, w3, G); returns KIN_REGULAR or where it is singular. */
+static int coefficients(kin_system sys, double S, double w3, double G, kin_coef *k)
+{
+    if (G < 0) G = 0; /* solver noise; G is a nonnegative mass */
+    double tot = S + G;
+    if (!(S > 0) || !(tot > 0)) return KIN_SING_S;
+    if (!(S - w3 > KIN_SING_EPS * tot)) return KIN_SING_STILDE;
+    dual Sd = dvar(S, 0), w3d = dvar(w3, 1), Gd = dvar(G, 2);
+    dual Sv = dsub(Sd, w3d);
+    if (sys == SYS_PAPER) {
+        face_coef(Sd, w3d, Gd, false, k);
+        k->ce = ddiv(dconst(2), Sv);
+        k->dGe = dconst(0);
+        return KIN_REGULAR;
+    }
+    if (!(S > KIN_SING_EPS * tot)) return KIN_SING_SOL;
+    /* edge merging over sol n >= 4 and the gel; the gel is drawn at most once */
+    dual E = dadd(Sv, Gd);
+    dual peg = ddiv(Gd, E);
+    dual e = dadd(dsub(dconst(2), peg), ddiv(Gd, Sv)); /* pe_g/(1 - pe_g) = G / S~ */
+    k->ce = ddiv(e, E);
+    k->dGe = dscale(-1, dmul(peg, dsub(dconst(2), peg)));
+    dual q = ddiv(Sv, E);
+    q = dmul(q, q); /* the gel was not drawn for edge merging */
+    kin_coef k1, k0;
+    face_coef(Sd, w3d, Gd, true, &k1);
+    face_coef(Sd, w3d, Gd, false, &k0);
+    dual nq = dsub(dconst(1), q);
+    k->cC = dadd(dmul(q, k1.cC), dmul(nq, k0.cC));
+    k->cF = dadd(dmul(q, k1.cF), dmul(nq, k0.cF));
+    k->c3 = dadd(dmul(q, k1.c3), dmul(nq, k0.c3));
+    k->cG = dmul(q, k1.cG);
+    return KIN_REGULAR;
+}
+
+/* ---- right-hand side and Jacobian ---- */
+
+int kin_eval(model *mm, const double *y, double *f, double *jac)
+{
+    kinetic *s = (kinetic *)mm;
+    const size_t N = s->nmax, dim = N;
+    const double *u = y + 2 - 3; /* u[n] = u_n for n = 3..N */
+    double *w = s->w - 3;        /* w[n] = n u_n */
+    double S = 0, m2 = 0;
+    for (size_t n = N; n >= 3; n--) { /* small terms first */
+        w[n] = (double)n * u[n];
+        S += w[n];
+        m2 += (double)n * w[n];
+    }
+    const double w3 = w[3], G = s->sys == SYS_GEL ? y[0] : 0;
+    kin_coef k;
+    int rc = coefficients(s->sys, S, w3, G, &k);
+    if (rc) return s->sing = rc;
+    if (conv_self(s->cv, s->w, s->cb)) return s->sing = KIN_SING_FFT;
+    const double *C = s->cb - 2; /* C[n] = (w*w)_{n+4} */
+    /* suffix sums sw[j] = sum_{k>=j} w_k, sj[j] = sum_{k>=j} k w_k, zero above N */
+    double *sw = s->sw, *sj = s->sj;
+    sw[N + 1] = sj[N + 1] = 0;
+    for (size_t n = N; n >= 3; n--) {
+        sw[n] = sw[n + 1] + w[n];
+        sj[n] = sj[n + 1] + (double)n * w[n];
+    }
+    /* tails: ordered pairs (i, j) with i + j - 4 > N */
+    double T = 0, Tc = 0;
+    for (size_t i = 5; i <= N; i++) {
+        size_t j0 = N + 5 - i;
+        T += w[i] * (((double)i - 4) * sw[j0] + sj[j0]);
+        Tc += w[i] * sw[j0];
+    }
+    double *fu = f + 2 - 3;
+    for (size_t n = 3; n <= N; n++) {
+        double edge = (n < N ? w[n + 1] : 0) - (n >= 4 ? w[n] : 0);
+        fu[n] = k.cC.v * C[n] - k.cF.v * w[n] + k.ce.v * edge + (n == 3 ? k.c3.v : 0);
+    }
+    f[0] = k.dGe.v + k.cG.v * (m2 - 4 * S) + k.cC.v * T;
+    f[1] = k.cC.v * Tc;
+    if (!jac) return KIN_REGULAR;
+
+    /* J = structured part + sum_a (d f / d A_a) (d A_a / d y), A = (S, w3, G) */
+    memset(jac, 0, dim * dim * sizeof *jac);
+    for (size_t n = 3; n <= N; n++) {
+        double *row = jac + (n - 1) * dim;
+        double edge = (n < N ? w[n + 1] : 0) - (n >= 4 ? w[n] : 0);
+        double R[3];
+        for (int a = 0; a < 3; a++)
+            R[a] =
+                k.cC.d[a] * C[n] - k.cF.d[a] * w[n] + k.ce.d[a] * edge + (n == 3 ? k.c3.d[a] : 0);
+        for (size_t m = 3; m <= N; m++)
+            row[m - 1] = (double)m * R[0];
+        row[3 - 1] += 3 * R[1];
+        row[0] = R[2];
+        for (size_t m = 3; m <= n + 1 && m <= N; m++) /* d C_n / d u_m = 2 m w_{n+4-m} */
+            row[m - 1] += 2 * k.cC.v * (double)m * w[n + 4 - m];
+        row[n - 1] -= (k.cF.v + (n >= 4 ? k.ce.v : 0)) * (double)n;
+        if (n < N) row[n] += k.ce.v * (double)(n + 1);
+    }
+    double RG[3], RC[3];
+    for (int a = 0; a < 3; a++) {
+        RG[a] = k.dGe.d[a] + k.cG.d[a] * (m2 - 4 * S) + k.cC.d[a] * T;
+        RC[a] = k.cC.d[a] * Tc;
+    }
+    double *rg = jac, *rcl = jac + dim;
+    for (size_t m = 3; m <= N; m++) {
+        double dm = (double)m;
+        rg[m - 1] = dm * RG[0] + k.cG.v * (dm * dm - 4 * dm);
+        rcl[m - 1] = dm * RC[0];
+        if (m >= 5) { /* partners j >= N + 5 - m land above N */
+            size_t j0 = N + 5 - m;
+            rg[m - 1] += 2 * k.cC.v * dm * ((dm - 4) * sw[j0] + sj[j0]);
+            rcl[m - 1] += 2 * k.cC.v * dm * sw[j0];
+        }
+    }
+    rg[3 - 1] += 3 * RG[1];
+    rcl[3 - 1] += 3 * RC[1];
+    rg[0] = RG[2];
+    rcl[0] = RC[2];
+    return KIN_REGULAR;
+}
+
+static int ode_rhs(double t, const double *y, double *f, void *ctx)
+{
+    (void)t;
+    return kin_eval(ctx, y, f, NULL);
+}
+
+static int ode_jac(double t, const double *y, double *dfdy, void *ctx)
+{
+    (void)t;
+    kinetic *s = ctx;
+    double *f = malloc(s->nmax * sizeof *f); /* GSL wants only the matrix here */
+    if (!f) return -1;
+    int rc = kin_eval(ctx, y, f, dfdy);
+    free(f);
+    return rc;
+}
+
+/* ---- moments and derived quantities ---- */
+
+typedef struct {
+    double m0, m1, m2, G, cl, tail, tail2;
+} kin_moments;
+
+static void moments(const kinetic *s, kin_moments *o)
+{
+    const double *y = s->y;
+    memset(o, 0, sizeof *o);
+    for (size_t n = s->nmax; n >= 3; n--) {
+        double u = y[n - 1], dn = (double)n;
+        o->m0 += u;
+        o->m1 += dn * u;
+        o->m2 += dn * dn * u;
+        if (2 * n > s->nmax) {
+            o->tail += dn * u;
+            o->tail2 += dn * dn * u;
+        }
+    }
+    o->G = y[0];
+    o->cl = y[1];
+}
+
+static const char *sing_text(int code)
+{
+    switch (code) {
+    case KIN_SING_S:
+        return "S -> 0: no sol sides left";
+    case KIN_SING_STILDE:
+        return "S~ -> 0 and p3 -> 1: no sol cell with >= 4 sides to merge";
+    case KIN_SING_SOL:
+        return "S/(S+G) -> 0: the gel holds all sides";
+    case KIN_SING_FFT:
+        return "FFT failure";
+    }
+    return "regular";
+}
+
+/* ---- workspace for a given n_max ---- */
+
+static void work_free(kinetic *s)
+{
+    free(s->w);
+    free(s->cb);
+    free(s->sw);
+    free(s->sj);
+    conv_free(s->cv);
+    s->w = s->cb = s->sw = s->sj = NULL;
+    s->cv = NULL;
+}
+
+/* Allocate the workspace for nmax N (all or nothing). */
+static int work_alloc(kinetic *s, size_t N)
+{
+    double *w = calloc(N, sizeof *w), *cb = calloc(N, sizeof *cb);
+    double *sw = calloc(N + 2, sizeof *sw), *sj = calloc(N + 2, sizeof *sj);
+    conv *cv = conv_alloc(N - 2, N - 1, s->convm);
+    if (!w || !cb || !sw || !sj || !cv) {
+        free(w);
+        free(cb);
+        free(sw);
+        free(sj);
+        conv_free(cv);
+        return MODEL_ENOMEM;
+    }
+    work_free(s);
+    s->w = w;
+    s->cb = cb;
+    s->sw = sw;
+    s->sj = sj;
+    s->cv = cv;
+    return MODEL_OK;
+}
+
+/* Double n_max (to at most the cap), extending the state with zeros. */
+static int grow(kinetic *s)
+{
+    size_t N = s->nmax, N2 = 2 * N < s->nmax_cap ? 2 * N : s->nmax_cap;
+    double *y = realloc(s->y, N2 * sizeof *y);
+    if (!y) return MODEL_ENOMEM;
+    s->y = y;
+    for (size_t i = N; i < N2; i++)
+        y[i] = 0;
+    if (ode_resize(s->o, N2)) return MODEL_ENOMEM; /* nothing changed yet */
+    if (work_alloc(s, N2)) {
+        /* the integrator is already resized: shrink it back, or give up on the instance */
+        if (ode_resize(s->o, N)) s->dead = true;
+        return MODEL_ENOMEM;
+    }
+    s->nmax = N2;
+    return MODEL_OK;
+}
+
+/* ---- gelation time: 1/m2 extrapolated to zero ---- */
+
+static void gel_fit(kinetic *s, const kin_moments *mo)
+{
+    if (mo->m0 <= 0 || mo->m1 <= 0) return;
+    if (s->t_onset < 0 && mo->G > KIN_ONSET_LOSS * s->s_init) s->t_onset = s->t;
+    /* once the tail is truncated for good, m2 no longer follows the infinite system */
+    if (s->nmax >= s->nmax_cap && mo->tail2 > KIN_FIT_TAIL * mo->m2) s->fit_frozen = true;
+    if (s->fit_frozen || mo->m2 * mo->m0 / (mo->m1 * mo->m1) < KIN_GEL_DISP) return;
+    double yv = 1 / mo->m2;
+    if (s->ng > 0 && yv > 0.9 * s->gy[s->ng - 1]) return;
+    if (s->ng == 3) {
+        memmove(s->gt, s->gt + 1, 2 * sizeof *s->gt);
+        memmove(s->gy, s->gy + 1, 2 * sizeof *s->gy);
+        s->ng = 2;
+    }
+    s->gt[s->ng] = s->t;
+    s->gy[s->ng] = yv;
+    s->ng++;
+    if (s->ng < 2) return;
+    const double *t = s->gt + s->ng - 2, *g = s->gy + s->ng - 2;
+    double slope = (g[1] - g[0]) / (t[1] - t[0]);
+    if (!(slope < 0)) return;
+    double tl = t[1] - g[1] / slope;
+    double err = fabs(tl - t[1]);
+    if (s->ng == 3) { /* quadratic through the three samples: its root beyond t[1] */
+        const double *T3 = s->gt, *Y3 = s->gy;
+        double d01 = (Y3[1] - Y3[0]) / (T3[1] - T3[0]), d12 = (Y3[2] - Y3[1]) / (T3[2] - T3[1]);
+        double a = (d12 - d01) / (T3[2] - T3[0]);
+        double b = d12 - a * (T3[2] + T3[1]) + 2 * a * T3[2]; /* derivative at T3[2] */
+        /* y(t) = Y3[2] + b (t - T3[2]) + a (t - T3[2])^2 */
+        double disc = b * b - 4 * a * Y3[2];
+        if (disc >= 0 && a != 0) {
+            double r1 = (-b - sqrt(disc)) / (2 * a), r2 = (-b + sqrt(disc)) / (2 * a);
+            double r = r1 > 0 && (r2 <= 0 || r1 < r2) ? r1 : r2;
+            if (r > 0) err = fabs(T3[2] + r - tl);
+        }
+    }
+    if (s->tgel > 0) err = fmax(err, fabs(tl - s->tgel)); /* drift of successive estimates */
+    s->tgel = tl;
+    s->tgel_err = err;
+}
+
+/* ---- model methods ---- */
+
+static size_t kin_bytes(size_t N, bool implicit)
+{
+    size_t b = sizeof(kinetic) + N * sizeof(double) * 20;
+    if (implicit) b += 6 * N * N * sizeof(double);
+    return b;
+}
+
+static size_t kin_mem_estimate(const model_params *p)
+{
+    int64_t nm = model_params_int(p, "n_max", 0);
+    int64_t cap = model_params_int(p, "n_max_cap", 4096);
+    ode_method meth = ODE_RK8PD;
+    if (ode_method_parse(model_params_string(p, "stepper", "rk8pd"), &meth)) return 0;
+    size_t N = (size_t)(nm > 0 ? nm : cap);
+    if (N > KIN_NMAX_MAX) return 0;
+    return kin_bytes(N, ode_method_implicit(meth));
+}
+
+static void kin_free(model *m)
+{
+    kinetic *s = (kinetic *)m;
+    if (!s) return;
+    ode_free(s->o);
+    work_free(s);
+    free(s->y);
+    free(s);
+}
+
+/* Initial densities from the preset into a fresh array of size N (caller frees). */
+static int initial(const model_params *p, size_t *smax_out, double **u_out, model_error *err)
+{
+    const model_option_value *hist = model_params_get(p, "histogram");
+    bool custom = strcmp(p->preset, "custom") == 0;
+    if (custom && !hist)
+        return model_error_set(err, MODEL_EINVAL, "preset 'custom' needs a 'histogram'");
+    if (!custom && hist)
+        return model_error_set(err, MODEL_EINVAL, "'histogram' is only for preset 'custom'");
+    size_t smax = 6;
+    double total = 0;
+    if (custom) {
+        smax = 0;
+        for (size_t i = 0; i < hist->u.h.n; i++)
+            if (hist->u.h.v[i].count > 0) {
+                total += hist->u.h.v[i].count;
+                smax = (size_t)hist->u.h.v[i].sides;
+            }
+        if (!(total > 0) || !isfinite(total))
+            return model_error_set(err, MODEL_EINVAL,
+                                   "histogram must hold a positive finite total");
+    }
+    double *u = calloc(smax + 1, sizeof *u);
+    if (!u) return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    if (custom) {
+        for (size_t i = 0; i < hist->u.h.n; i++)
+            if (hist->u.h.v[i].count > 0) u[hist->u.h.v[i].sides] = hist->u.h.v[i].count / total;
+    } else {
+        u[6] = 1; /* hex: all 6-gons */
+    }
+    *smax_out = smax;
+    *u_out = u;
+    return MODEL_OK;
+}
+
+static void set_status(kinetic *s, const char *fmt, double t)
+{
+    snprintf(s->status, sizeof s->status, fmt, t);
+}
+
+static int kin_create(const model_params *p, model **out, model_error *err)
+{
+    ode_method meth;
+    if (ode_method_parse(model_params_string(p, "stepper", "rk8pd"), &meth))
+        return model_error_set(err, MODEL_EINVAL, "unknown stepper");
+    const char *cvs = model_params_string(p, "convolution", "auto");
+    conv_method cm = strcmp(cvs, "direct") == 0 ? CONV_DIRECT
+                     : strcmp(cvs, "fft") == 0  ? CONV_FFT
+                                                : CONV_AUTO;
+    size_t nfix = (size_t)model_params_int(p, "n_max", 0);
+    size_t cap = (size_t)model_params_int(p, "n_max_cap", 4096);
+    bool impl = ode_method_implicit(meth);
+    if (impl && cap > KIN_IMPLICIT_NMAX) cap = KIN_IMPLICIT_NMAX;
+    if (impl && nfix > KIN_IMPLICIT_NMAX)
+        return model_error_set(err, MODEL_ELIMIT, "stepper '%s' needs n_max <= %d (dense Jacobian)",
+                               ode_method_name(meth), KIN_IMPLICIT_NMAX);
+    size_t smax = 0;
+    double *u0 = NULL;
+    int rc = initial(p, &smax, &u0, err);
+    if (rc) return rc;
+    size_t N;
+    if (nfix) {
+        N = nfix;
+        if (N < smax || N < 6) {
+            free(u0);
+            return model_error_set(err, MODEL_EINVAL,
+                                   "n_max = %zu is below the largest initial side %zu (or 6)", N,
+                                   smax);
+        }
+    } else {
+        N = KIN_NMAX_AUTO0;
+        while (N < 2 * smax)
+            N *= 2;
+        if (N > cap) N = cap;
+        if (N < smax) {
+            free(u0);
+            return model_error_set(err, MODEL_EINVAL,
+                                   "n_max_cap = %zu is below the largest initial side %zu", cap,
+                                   smax);
+        }
+    }
+    kinetic *s = calloc(1, sizeof *s);
+    if (!s) {
+        free(u0);
+        return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    }
+    s->base.cls = &kinetic_class;
+    s->sys = strcmp(model_params_string(p, "equations", "gel"), "paper") == 0 ? SYS_PAPER : SYS_GEL;
+    s->method = meth;
+    s->convm = cm;
+    s->rtol = model_params_real(p, "rtol", 1e-8);
+    s->atol = model_params_real(p, "atol", 1e-12);
+    s->cells = p->cells ? (double)p->cells : KIN_CELLS_DEFAULT;
+    s->nmax = N;
+    s->nmax_auto = nfix == 0;
+    s->nmax_cap = nfix ? N : cap;
+    s->max_steps = (uint64_t)model_params_int(p, "max_steps", 100000);
+    s->tgel = s->tgel_err = s->t_onset = -1;
+    s->y = calloc(N, sizeof *s->y);
+    rc = s->y ? work_alloc(s, N) : MODEL_ENOMEM;
+    if (!rc) {
+        for (size_t n = 3; n <= smax; n++)
+            s->y[n - 1] = u0[n];
+        s->o = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, impl ? ode_jac : NULL, s);
+        if (!s->o) rc = MODEL_ENOMEM;
+    }
+    free(u0);
+    if (rc) {
+        kin_free(&s->base);
+        return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    }
+    kin_moments mo;
+    moments(s, &mo);
+    s->m0_init = mo.m0;
+    s->s_init = mo.m1;
+    s->t_valid = fmin(mo.m0, mo.m1 / 6); /* no cells, or no sides, left after this */
+    set_status(s, "ok", 0);
+    /* a start already on a singular set cannot move: say so now */
+    double *f = malloc(N * sizeof *f);
+    if (!f) {
+        kin_free(&s->base);
+        return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    }
+    int sg = kin_eval(&s->base, s->y, f, NULL);
+    free(f);
+    if (sg) {
+        s->dead = true;
+        snprintf(s->status, sizeof s->status, "singular at t = 0: %s", sing_text(sg));
+    }
+    *out = &s->base;
+    return MODEL_OK;
+}
+
+/* After an accepted step: the gel-time fit and the automatic n_max. */
+static int after_step(kinetic *s)
+{
+    kin_moments mo;
+    moments(s, &mo);
+    gel_fit(s, &mo);
+    double tol = fmax(s->rtol, s->atol);
+    if (s->nmax_auto && s->nmax < s->nmax_cap && mo.tail > tol * s->s_init) return grow(s);
+    return MODEL_OK;
+}
+
+static int kin_step(model *m, const model_step_req *req, model_step_result *res, model_error *err)
+{
+    kinetic *s = (kinetic *)m;
+    res->performed = 0;
+    res->stop = MODEL_STOP_DONE;
+    if (s->dead) {
+        res->stop = MODEL_STOP_NUMERIC;
+        snprintf(s->reason, sizeof s->reason, "no step: %s", s->status);
+        return MODEL_OK;
+    }
+    double target = ((double)s->m + (double)req->ruptures) / s->cells;
+    model_stop kind = MODEL_STOP_DONE;
+    if (req->until_time >= 0 && req->until_time <= target) {
+        target = req->until_time;
+        kind = MODEL_STOP_TIME;
+    }
+    bool past = false;
+    if (target > s->t_valid) {
+        target = s->t_valid;
+        past = true;
+    }
+    snprintf(s->reason, sizeof s->reason, "%s", "done");
+    uint64_t m_old = s->m;
+    uint64_t nsteps = 0;
+    int rc = MODEL_OK;
+    while (s->t < target) {
+        if (nsteps++ >= s->max_steps) {
+            res->stop = MODEL_STOP_NUMERIC;
+            snprintf(s->reason, sizeof s->reason,
+                     "step budget of %llu solver steps used at t = %.17g; step again to continue",
+                     (unsigned long long)s->max_steps, s->t);
+            break;
+        }
+        s->sing = KIN_REGULAR;
+        int orc = ode_step(s->o, &s->t, target, s->y);
+        if (orc) {
+            res->stop = MODEL_STOP_NUMERIC;
+            if (orc == ODE_ENOMEM) {
+                rc = model_error_set(err, MODEL_ENOMEM, "out of memory");
+                break;
+            }
+            s->dead = true;
+            if (orc == ODE_EFUNC)
+                snprintf(s->status, sizeof s->status, "singular at t = %.17g: %s", s->t,
+                         sing_text(s->sing));
+            else if (orc == ODE_EUNDERFLOW)
+                snprintf(s->status, sizeof s->status,
+                         "step size underflow at t = %.17g (stiff or near-singular; last: %s)",
+                         s->t, sing_text(s->sing));
+            else if (orc == ODE_ENONFINITE)
+                snprintf(s->status, sizeof s->status, "non-finite solution rejected at t = %.17g",
+                         s->t);
+            else
+                snprintf(s->status, sizeof s->status, "solver failure at t = %.17g", s->t);
+            snprintf(s->reason, sizeof s->reason, "%s", s->status);
+            break;
+        }
+        if ((rc = after_step(s)) != MODEL_OK) {
+            model_error_set(err, rc, "out of memory growing n_max at t = %.17g", s->t);
+            res->stop = MODEL_STOP_NUMERIC;
+            break;
+        }
+    }
+    if (s->t >= target && res->stop == MODEL_STOP_DONE) {
+        res->stop = kind;
+        if (past) {
+            s->dead = true;
+            res->stop = MODEL_STOP_NUMERIC;
+            snprintf(s->status, sizeof s->status,
+                     "end of validity at t = %.17g: no cells or no sides left", s->t);
+            snprintf(s->reason, sizeof s->reason, "%s", s->status);
+        }
+    }
+    /* ruptures: exact when the whole request was done, else the time in rupture units */
+    if (res->stop == MODEL_STOP_DONE) {
+        s->m += req->ruptures;
+    } else {
+        double mt = floor(s->t * s->cells);
+        uint64_t mm = mt >= 1.8e19 ? UINT64_MAX : (uint64_t)mt;
+        if (mm > s->m) s->m = mm;
+    }
+    res->performed = s->m - m_old;
+    if (s->sys == SYS_PAPER && s->t_onset >= 0 && !s->dead)
+        set_status(s,
+                   "past gelation (lost mass since t = %.6g): paper equations are not valid here, "
+                   "the lost mass is the truncated system's gel",
+                   s->t_onset);
+    return rc;
+}
+
+static double max_sides(const kinetic *s)
+{
+    for (size_t n = s->nmax; n >= 3; n--)
+        if (s->y[n - 1] * s->cells >= KIN_MAXSIDE_CELLS) return (double)n;
+    return 0;
+}
+
+static void kin_summary(const model *m, model_summary *o)
+{
+    const kinetic *s = (const kinetic *)m;
+    kin_moments mo;
+    moments(s, &mo);
+    double G = fmax(mo.G, 0);
+    o->initial_cells = (uint64_t)s->cells;
+    o->cells = s->cells * fmax(mo.m0, 0);
+    o->ruptures = s->m;
+    o->time = s->t;
+    o->absorbed = s->dead;
+    o->total_sides = s->cells * (mo.m1 + (s->sys == SYS_GEL ? G : 0));
+    o->max_sides = max_sides(s);
+    if (s->sys == SYS_GEL && s->cells * G > o->max_sides) o->max_sides = s->cells * G;
+    o->gel_fraction = mo.m1 + G > 0 ? G / (mo.m1 + G) : 0;
+    o->integral = false;
+}
+
+static int kin_histogram(const model *m, model_hist *h, model_error *err)
+{
+    const kinetic *s = (const kinetic *)m;
+    for (size_t n = 3; n <= s->nmax; n++) {
+        double u = s->y[n - 1];
+        if (u >= KIN_HIST_MIN && model_hist_push(h, (int64_t)n, s->cells * u))
+            return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    }
+    return MODEL_OK;
+}
+
+static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
+{
+    const kinetic *s = (const kinetic *)m;
+    kin_moments mo;
+    moments(s, &mo);
+    const ode_stats *st = ode_get_stats(s->o);
+    double G = mo.G;
+    double p3 = mo.m1 > 0 ? 3 * s->y[2] / (mo.m1 + (s->sys == SYS_GEL ? fmax(G, 0) : 0)) : 0;
+#define R(nm, val) {.name = nm, .type = MODEL_FIELD_REAL, .u.r = (val)}
+#define I(nm, val)                                                                                 \
+    {                                                                                              \
+        .name = nm, .type = MODEL_FIELD_INT, .u.i = (int64_t)(val)                                 \
+    }
+#define STR(nm, val)                                                                               \
+    {                                                                                              \
+        .name = nm, .type = MODEL_FIELD_STR, .u.s = (val)                                          \
+    }
+    model_field f[] = {
+        STR("equations", s->sys == SYS_GEL ? "gel" : "paper"),
+        STR("stepper", ode_method_name(s->method)),
+        STR("convolution", conv_used(s->cv) == CONV_FFT ? "fft" : "direct"),
+        STR("status", s->status),
+        STR("stop_reason", s->reason),
+        R("t", s->t),
+        R("m0", mo.m0),
+        R("m1", mo.m1),
+        R("m2", mo.m2),
+        R("gel", G),
+        R("gel_fraction", mo.m1 + G > 0 ? fmax(G, 0) / (mo.m1 + fmax(G, 0)) : 0),
+        R("cells_lost", mo.cl),
+        R("m0_defect", mo.m0 - (s->m0_init - s->t)),
+        R("side_defect", mo.m1 + G - (s->s_init - 6 * s->t)),
+        R("p3", p3),
+        R("s_tilde", mo.m1 - 3 * s->y[2]),
+        R("tail_mass", mo.tail),
+        I("n_max", s->nmax),
+        I("n_max_cap", s->nmax_cap),
+        R("rtol", s->rtol),
+        R("atol", s->atol),
+        R("err_estimate", st->err_abs),
+        R("err_last_step", st->err_last),
+        I("steps", st->steps),
+        I("failed_steps", st->failed),
+        I("rhs_evals", st->rhs_evals),
+        I("jac_evals", st->jac_evals),
+        R("t_gel_estimate", s->tgel),
+        R("t_gel_uncertainty", s->tgel_err),
+        R("t_loss_onset", s->t_onset),
+        R("fft_floor", conv_floor(s->cv)),
+    };
+#undef R
+#undef I
+#undef STR
+    size_t n = sizeof f / sizeof f[0];
+    for (size_t i = 0; i < n && i < cap; i++)
+        out[i] = f[i];
+    return n;
+}
+
+static size_t kin_mem_usage(const model *m)
+{
+    const kinetic *s = (const kinetic *)m;
+    return kin_bytes(s->nmax, ode_method_implicit(s->method));
+}
+
+size_t kin_dim(const model *m)
+{
+    return ((const kinetic *)m)->nmax;
+}
+const double *kin_state(const model *m)
+{
+    return ((const kinetic *)m)->y;
+}
+
+double kin_u(const model *m, int64_t n)
+{
+    const kinetic *s = (const kinetic *)m;
+    return n >= 3 && (uint64_t)n <= s->nmax ? s->y[n - 1] : 0;
+}
+
+const model_class kinetic_class = {
+    .name = "kinetic",
+    .presets = kin_presets,
+    .options = kin_options,
+    .noptions = sizeof kin_options / sizeof kin_options[0],
+    .mem_estimate = kin_mem_estimate,
+    .create = kin_create,
+    .free = kin_free,
+    .step = kin_step,
+    .summary = kin_summary,
+    .histogram = kin_histogram,
+    .diagnostics = kin_diagnostics,
+    .mem_usage = kin_mem_usage,
+    .svg = NULL,
+};

@@ -1,0 +1,36 @@
+/* kinetic.h -- the kinetic (mean-field hydrodynamic limit) model: class and test accessors. */
+#ifndef FOAM_KINETIC_H
+#define FOAM_KINETIC_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "model.h"
+
+#define KIN_NMAX_MAX 1048576      /* largest n_max accepted */
+#define KIN_IMPLICIT_NMAX 2048    /* largest n_max for the dense-Jacobian steppers */
+#define KIN_CELLS_DEFAULT 1000000 /* time scale when the request gives cells = 0 */
+#define KIN_SING_EPS 1e-10        /* relative size of S~ (or S) at which the system is singular */
+
+extern const model_class kinetic_class;
+
+/* Singularity codes kin_eval returns (0 = regular state). */
+enum { KIN_REGULAR = 0, KIN_SING_S, KIN_SING_STILDE, KIN_SING_SOL, KIN_SING_FFT };
+
+/* State layout: y[0] = gel side density G (system "gel") or side density lost above n_max
+ * (system "paper"); y[1] = cell density lost above n_max; y[n - 1] = u_n for n = 3..n_max.
+ * So the dimension is n_max. */
+
+/* Dimension (= current n_max) of a kinetic instance. This function can't fail. */
+size_t kin_dim(const model *m);
+/* The current state vector (kin_dim entries, layout above). This function can't fail. */
+const double *kin_state(const model *m);
+/* u_n (0 outside 3..n_max; may be slightly negative at the solver's error level). This
+ * function can't fail. */
+double kin_u(const model *m, int64_t n);
+/* Right-hand side f (and, if jac is not NULL, the dense Jacobian jac[i * dim + j]) of the
+ * instance's system at the state y of dimension kin_dim(m). Returns KIN_REGULAR or the
+ * singularity code (then f and jac are unspecified). */
+int kin_eval(model *m, const double *y, double *f, double *jac);
+
+#endif

@@ -1,0 +1,221 @@
+/* ode.c -- adaptive single steps over GSL odeiv2 with failure recovery and statistics. */
+#include "ode.h"
+
+#include <assert.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_odeiv2.h>
+
+struct ode {
+    ode_method method;
+    size_t dim;
+    double atol, rtol;
+    ode_rhs_fn rhs;
+    ode_jac_fn jac;
+    void *ctx;
+    gsl_odeiv2_system sys; /* the driver keeps a pointer to it: the address must not move */
+    gsl_odeiv2_driver *drv;
+    double *ysave;
+    ode_stats st;
+};
+
+static const char *const method_names[ODE_NMETHODS] = {"rk8pd",   "rkf45", "rkck",
+                                                       "msadams", "msbdf", "bsimp"};
+
+int ode_method_parse(const char *name, ode_method *out)
+{
+    for (int i = 0; i < ODE_NMETHODS && name; i++)
+        if (strcmp(name, method_names[i]) == 0) {
+            *out = (ode_method)i;
+            return 0;
+        }
+    return -1;
+}
+
+const char *ode_method_name(ode_method m)
+{
+    return (unsigned)m < ODE_NMETHODS ? method_names[m] : "?";
+}
+
+bool ode_method_implicit(ode_method m)
+{
+    return m == ODE_MSBDF || m == ODE_BSIMP;
+}
+
+static const gsl_odeiv2_step_type *gsl_type(ode_method m)
+{
+    switch (m) {
+    case ODE_RK8PD:
+        return gsl_odeiv2_step_rk8pd;
+    case ODE_RKF45:
+        return gsl_odeiv2_step_rkf45;
+    case ODE_RKCK:
+        return gsl_odeiv2_step_rkck;
+    case ODE_MSADAMS:
+        return gsl_odeiv2_step_msadams;
+    case ODE_MSBDF:
+        return gsl_odeiv2_step_msbdf;
+    case ODE_BSIMP:
+        return gsl_odeiv2_step_bsimp;
+    case ODE_NMETHODS:
+        break;
+    }
+    return NULL;
+}
+
+/* GSL trampolines: count calls and turn any refusal into GSL_EBADFUNC (GSL then restores y). */
+static int tramp_rhs(double t, const double y[], double f[], void *params)
+{
+    ode *o = params;
+    o->st.rhs_evals++;
+    return o->rhs(t, y, f, o->ctx) ? GSL_EBADFUNC : GSL_SUCCESS;
+}
+
+static int tramp_jac(double t, const double y[], double *dfdy, double dfdt[], void *params)
+{
+    ode *o = params;
+    o->st.jac_evals++;
+    memset(dfdt, 0, o->dim * sizeof *dfdt); /* autonomous */
+    return o->jac(t, y, dfdy, o->ctx) ? GSL_EBADFUNC : GSL_SUCCESS;
+}
+
+/* (Re)build the GSL objects for o->dim; on failure the old ones are kept. */
+static int build(ode *o, size_t dim)
+{
+    double *ys = malloc(dim * sizeof *ys);
+    if (!ys) return ODE_ENOMEM;
+    gsl_odeiv2_system old = o->sys;
+    o->sys.dimension = dim;
+    /* the "standard" control with a_y = 1, a_dydt = 0: |err_i| <= atol + rtol |y_i| */
+    gsl_odeiv2_driver *d = gsl_odeiv2_driver_alloc_standard_new(
+        &o->sys, gsl_type(o->method), o->st.h, o->atol, o->rtol, 1.0, 0.0);
+    if (!d) {
+        o->sys = old;
+        free(ys);
+        return ODE_ENOMEM;
+    }
+    if (o->drv) gsl_odeiv2_driver_free(o->drv);
+    free(o->ysave);
+    o->drv = d;
+    o->ysave = ys;
+    o->dim = dim;
+    return ODE_OK;
+}
+
+ode *ode_alloc(ode_method m, size_t dim, double atol, double rtol, double h0, ode_rhs_fn rhs,
+               ode_jac_fn jac, void *ctx)
+{
+    if ((unsigned)m >= ODE_NMETHODS || dim < 1 || !rhs || (ode_method_implicit(m) && !jac) ||
+        !(atol >= 0) || !(rtol >= 0) || atol + rtol <= 0 || !(h0 > 0) || !isfinite(h0))
+        return NULL;
+    ode *o = calloc(1, sizeof *o);
+    if (!o) return NULL;
+    o->method = m;
+    o->atol = atol;
+    o->rtol = rtol;
+    o->rhs = rhs;
+    o->jac = jac;
+    o->ctx = ctx;
+    o->sys.function = tramp_rhs;
+    o->sys.jacobian = jac ? tramp_jac : NULL;
+    o->sys.params = o;
+    o->st.h = h0;
+    if (build(o, dim)) {
+        free(o);
+        return NULL;
+    }
+    return o;
+}
+
+void ode_free(ode *o)
+{
+    if (!o) return;
+    if (o->drv) gsl_odeiv2_driver_free(o->drv);
+    free(o->ysave);
+    free(o);
+}
+
+int ode_resize(ode *o, size_t dim)
+{
+    if (dim < 1) return ODE_EFAIL;
+    return dim == o->dim ? ODE_OK : build(o, dim);
+}
+
+const ode_stats *ode_get_stats(const ode *o)
+{
+    return &o->st;
+}
+size_t ode_dim(const ode *o)
+{
+    return o->dim;
+}
+
+static void reset(ode *o)
+{
+    gsl_odeiv2_step_reset(o->drv->s);
+    gsl_odeiv2_evolve_reset(o->drv->e);
+}
+
+/* Error summary of the step just accepted. */
+static void record_error(ode *o, const double *y)
+{
+    const double *e = o->drv->e->yerr;
+    double rel = 0, mx = 0;
+    for (size_t i = 0; i < o->dim; i++) {
+        double a = fabs(e[i]);
+        double r = a / (o->atol + o->rtol * fabs(y[i]));
+        if (a > mx) mx = a;
+        if (r > rel) rel = r;
+    }
+    o->st.err_last = rel;
+    o->st.err_abs += mx;
+}
+
+int ode_step(ode *o, double *t, double t1, double *y)
+{
+    assert(t1 > *t);
+    memcpy(o->ysave, y, o->dim * sizeof *y);
+    const double t0 = *t;
+    const double hmin = 1e-14 * (1 + fabs(t0));
+    double h = o->st.h;
+    if (!(h > hmin)) h = 2 * hmin;
+    for (;;) {
+        unsigned long fails0 = o->drv->e->failed_steps;
+        double tt = t0;
+        int rc = gsl_odeiv2_evolve_apply(o->drv->e, o->drv->c, o->drv->s, &o->sys, &tt, t1, &h, y);
+        o->st.failed += o->drv->e->failed_steps - fails0;
+        if (rc == GSL_SUCCESS) {
+            bool finite = isfinite(tt);
+            for (size_t i = 0; i < o->dim && finite; i++)
+                finite = isfinite(y[i]);
+            if (!finite) {
+                memcpy(y, o->ysave, o->dim * sizeof *y);
+                reset(o);
+                return ODE_ENONFINITE;
+            }
+            *t = tt > t1 ? t1 : tt;
+            o->st.steps++;
+            o->st.h = h;
+            record_error(o, y);
+            return ODE_OK;
+        }
+        /* failure: GSL restores y for function failures; restore anyway for the others */
+        memcpy(y, o->ysave, o->dim * sizeof *y);
+        reset(o);
+        if (rc == GSL_EBADFUNC) {
+            /* a trial state left the domain: shorter steps locate the boundary */
+            o->st.failed++;
+            h *= 0.25;
+            if (h < hmin) {
+                o->st.h = hmin;
+                return ODE_EFUNC;
+            }
+            continue;
+        }
+        o->st.h = h > hmin ? h : hmin;
+        return rc == GSL_FAILURE ? ODE_EUNDERFLOW : ODE_EFAIL;
+    }
+}

@@ -1,0 +1,78 @@
+/* ode.h -- one adaptive step at a time of an autonomous ODE system with GSL odeiv2 (shared by
+ * the kinetic model and its Smoluchowski validation). */
+#ifndef FOAM_ODE_H
+#define FOAM_ODE_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+typedef enum {
+    ODE_RK8PD,   /* explicit Runge-Kutta Prince-Dormand (8,9) */
+    ODE_RKF45,   /* explicit Runge-Kutta-Fehlberg (4,5) */
+    ODE_RKCK,    /* explicit Runge-Kutta Cash-Karp (4,5) */
+    ODE_MSADAMS, /* explicit/implicit Adams multistep, functional iteration */
+    ODE_MSBDF,   /* implicit BDF multistep, needs the Jacobian */
+    ODE_BSIMP,   /* implicit Bulirsch-Stoer (Bader-Deuflhard), needs the Jacobian */
+    ODE_NMETHODS
+} ode_method;
+
+/* Return codes of ode_step and ode_resize. */
+enum {
+    ODE_OK = 0,
+    ODE_ENOMEM,     /* allocation failed */
+    ODE_EFUNC,      /* the system refused every trial state down to the minimum step */
+    ODE_EUNDERFLOW, /* the tolerance cannot be met: step size underflow */
+    ODE_ENONFINITE, /* a step produced a non-finite value */
+    ODE_EFAIL,      /* any other solver failure */
+};
+
+/* f = dy/dt at y (autonomous, t is passed for GSL). Returns 0, or nonzero when y is outside
+ * the system's domain (the step is then retried shorter). Must not call GSL's error handler. */
+typedef int (*ode_rhs_fn)(double t, const double *y, double *f, void *ctx);
+/* dfdy[i * dim + j] = d f_i / d y_j at y. Returns 0, or nonzero as for ode_rhs_fn. */
+typedef int (*ode_jac_fn)(double t, const double *y, double *dfdy, void *ctx);
+
+typedef struct ode_stats {
+    uint64_t steps;     /* accepted steps */
+    uint64_t failed;    /* rejected trial steps */
+    uint64_t rhs_evals; /* calls of the right-hand side */
+    uint64_t jac_evals; /* calls of the Jacobian */
+    double h;           /* step size the next step will try */
+    double err_last;    /* last accepted step: max_i |yerr_i| / (atol + rtol |y_i|) (<= ~1) */
+    double err_abs;     /* sum over accepted steps of max_i |yerr_i|: a crude global bound */
+} ode_stats;
+
+typedef struct ode ode;
+
+/* Method by name ("rk8pd", "rkf45", "rkck", "msadams", "msbdf", "bsimp"); returns 0, or -1 for
+ * an unknown name (then *out is unchanged). */
+int ode_method_parse(const char *name, ode_method *out);
+/* The method's name. This function can't fail. */
+const char *ode_method_name(ode_method m);
+/* True for the methods that call the Jacobian. This function can't fail. */
+bool ode_method_implicit(ode_method m);
+
+/* New integrator for a system of dim >= 1 equations with the standard GSL error control
+ * |err_i| <= atol + rtol |y_i| (atol >= 0, rtol >= 0, not both 0). jac may be NULL only for
+ * explicit methods. h0 > 0 is the first trial step. Returns NULL on allocation failure or
+ * invalid arguments. ctx is passed to rhs and jac. */
+ode *ode_alloc(ode_method m, size_t dim, double atol, double rtol, double h0, ode_rhs_fn rhs,
+               ode_jac_fn jac, void *ctx);
+void ode_free(ode *o); /* NULL is a no-op */
+
+/* Change the dimension (the caller extends its state vector). Multistep history is lost;
+ * statistics and the step size are kept. ODE_OK or ODE_ENOMEM (then o is unchanged). */
+int ode_resize(ode *o, size_t dim);
+
+/* One accepted step from *t toward t1 > *t (never past t1), updating *t and y. Trial states
+ * the system refuses are retried with halved steps down to hmin = 1e-14 (1 + |t|); failure
+ * then is ODE_EFUNC. On any failure *t and y are unchanged. */
+int ode_step(ode *o, double *t, double t1, double *y);
+
+/* Statistics so far. This function can't fail. */
+const ode_stats *ode_get_stats(const ode *o);
+/* Dimension. This function can't fail. */
+size_t ode_dim(const ode *o);
+
+#endif

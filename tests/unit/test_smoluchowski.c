@@ -1,0 +1,156 @@
+/* test_smoluchowski.c -- the shared integrator (ode.c) and convolution (conv.c) on Smoluchowski
+ * coagulation with exact solutions (MODEL.md 4): constant, additive and product kernels from
+ * c_k(0) = delta_k1, to 1e-9 relative where the solution is smooth, with both convolutions,
+ * explicit and implicit (analytic Jacobian) steppers. */
+#include <math.h>
+#include <stdint.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "conv.h"
+#include "ode.h"
+#include "test.h"
+
+typedef enum { K_CONST, K_ADD, K_PROD } kernel;
+
+typedef struct {
+    kernel ker;
+    size_t K; /* sizes 1..K; y[k-1] = c_k */
+    conv *cv;
+    double *a, *cc;
+} smol;
+
+/* c_k' = 1/2 sum_{i+j=k} K_ij c_i c_j - c_k sum_j K_kj c_j on the truncated range. */
+static int rhs(double t, const double *y, double *f, void *ctx)
+{
+    (void)t;
+    smol *s = ctx;
+    double M0 = 0, M1 = 0;
+    for (size_t k = s->K; k >= 1; k--) {
+        M0 += y[k - 1];
+        M1 += (double)k * y[k - 1];
+        s->a[k - 1] = s->ker == K_PROD ? (double)k * y[k - 1] : y[k - 1];
+    }
+    if (conv_self(s->cv, s->a, s->cc)) return -1;
+    for (size_t k = 1; k <= s->K; k++) {
+        double dk = (double)k, gain = k >= 2 ? 0.5 * s->cc[k - 2] : 0, loss;
+        switch (s->ker) {
+        case K_CONST:
+            loss = M0;
+            break;
+        case K_ADD:
+            gain *= dk;
+            loss = dk * M0 + M1;
+            break;
+        default:
+            loss = dk * M1;
+            break;
+        }
+        f[k - 1] = gain - y[k - 1] * loss;
+    }
+    return 0;
+}
+
+/* Jacobian of the constant-kernel system: d/dc_m [1/2 (c*c)_k - c_k M0]. */
+static int jac_const(double t, const double *y, double *J, void *ctx)
+{
+    (void)t;
+    smol *s = ctx;
+    size_t K = s->K;
+    double M0 = 0;
+    for (size_t k = 0; k < K; k++)
+        M0 += y[k];
+    for (size_t k = 1; k <= K; k++)
+        for (size_t m = 1; m <= K; m++) {
+            double v = (m < k ? y[k - m - 1] : 0) - y[k - 1] - (m == k ? M0 : 0);
+            J[(k - 1) * K + (m - 1)] = v;
+        }
+    return 0;
+}
+
+static double exact(kernel ker, size_t k, double t)
+{
+    double dk = (double)k;
+    switch (ker) {
+    case K_CONST:
+        return exp((dk - 1) * log(t / 2) - (dk + 1) * log1p(t / 2));
+    case K_ADD: {
+        double tau = -expm1(-t);
+        return exp(-t + (dk - 1) * log(dk * tau) - dk * tau - lgamma(dk + 1));
+    }
+    case K_PROD:
+        return exp((dk - 2) * log(dk) + (dk - 1) * log(t) - dk * t - lgamma(dk + 1));
+    }
+    return 0;
+}
+
+/* Integrate to each time in ts and compare c_k with the exact law where c_k > 1e9 atol (values
+ * near atol are only controlled absolutely) and > 1e10 times the FFT floor. With the FFT, atol may
+ * not go far below its error floor (~1e-16 here): the noisy right-hand side then stalls the
+ * step-size control. */
+static void run(kernel ker, size_t K, conv_method cm, ode_method om, const double *ts, int nts,
+                double atol, double rtol, double tol)
+{
+    smol s = {.ker = ker, .K = K};
+    s.cv = conv_alloc(K, K - 1, cm);
+    s.a = malloc(K * sizeof *s.a);
+    s.cc = malloc(K * sizeof *s.cc);
+    double *y = calloc(K, sizeof *y);
+    y[0] = 1;
+    ode *o = ode_alloc(om, K, atol, rtol, 1e-6, rhs, ker == K_CONST ? jac_const : NULL, &s);
+    CHECK(o && s.cv);
+    double t = 0;
+    for (int i = 0; i < nts; i++) {
+        int rc = ODE_OK;
+        while (t < ts[i] && rc == ODE_OK)
+            rc = ode_step(o, &t, ts[i], y);
+        CHECKF(rc == ODE_OK && t == ts[i], "kernel %d K %zu %s: rc %d at t %g", ker, K,
+               ode_method_name(om), rc, t);
+        double worst = 0, M2 = 0;
+        size_t compared = 0;
+        /* the FFT's absolute floor is part of every gain term: compare only well above it */
+        double thr = fmax(1e9 * atol, 1e10 * conv_floor(s.cv));
+        for (size_t k = 1; k <= K; k++) {
+            M2 += (double)k * (double)k * y[k - 1];
+            double ex = exact(ker, k, t);
+            if (ex < thr) continue;
+            worst = fmax(worst, fabs(y[k - 1] - ex) / ex);
+            compared++;
+        }
+        CHECKF(worst <= tol && compared >= 5,
+               "kernel %d K %zu %s conv %d t %g: rel err %.3g (%zu sizes)", ker, K,
+               ode_method_name(om), cm, t, worst, compared);
+        if (ker == K_PROD) /* M2 = 1/(1-t) before gelation at T = 1 */
+            CHECKF(fabs(M2 * (1 - t) - 1) <= tol, "product M2 %.15g vs %.15g", M2, 1 / (1 - t));
+    }
+    const ode_stats *st = ode_get_stats(o);
+    CHECK(st->steps > 0 && st->rhs_evals >= st->steps);
+    if (ode_method_implicit(om)) CHECK(st->jac_evals > 0);
+    ode_free(o);
+    conv_free(s.cv);
+    free(s.a);
+    free(s.cc);
+    free(y);
+}
+
+int main(int argc, char **argv)
+{
+    gsl_set_error_handler_off();
+    int only = argc > 1 ? atoi(argv[1]) : -1;
+/* a case can be run alone by its line number (for timing) */
+#define run(...)                                                                                   \
+    if (only < 0 || only == __LINE__) run(__VA_ARGS__)
+    const double tc[] = {0.5, 1, 2}, ta[] = {0.25, 0.5, 1}, tp[] = {0.3, 0.6, 0.8};
+    run(K_CONST, 128, CONV_DIRECT, ODE_RK8PD, tc, 3, 1e-22, 1e-13, 1e-9);
+    run(K_CONST, 128, CONV_FFT, ODE_RK8PD, tc, 3, 1e-18, 1e-13, 1e-9);
+    run(K_CONST, 128, CONV_DIRECT, ODE_MSBDF, tc, 3, 1e-22, 1e-14, 1e-9);
+    run(K_CONST, 64, CONV_DIRECT, ODE_BSIMP, tc, 2, 1e-22, 1e-13,
+        1e-9); /* bsimp: O(K^3) per step */
+    run(K_ADD, 384, CONV_DIRECT, ODE_RK8PD, ta, 3, 1e-22, 1e-13, 1e-9);
+    run(K_ADD, 512, CONV_AUTO, ODE_RK8PD, ta, 3, 1e-18, 1e-13, 1e-9);
+    run(K_PROD, 1024, CONV_DIRECT, ODE_RK8PD, tp, 2, 1e-22, 1e-13, 1e-9);
+    run(K_PROD, 2048, CONV_FFT, ODE_RK8PD, tp, 3, 1e-18, 1e-13, 1e-9);
+    run(K_PROD, 256, CONV_DIRECT, ODE_RKCK, tp, 2, 1e-22, 1e-13, 1e-9);
+    return TEST_DONE();
+}

@@ -1,0 +1,399 @@
+/* test_kinetic.c -- the kinetic model: Jacobian against finite differences, the moment
+ * identities of the right-hand side, agreement of all steppers, conservation, stiff and
+ * singular starts, n_max extremes, tolerances, zero and absurd steps, option checks. */
+#include <stdint.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "kinetic.h"
+#include "model.h"
+#include "test.h"
+
+typedef struct {
+    const char *preset, *eq, *stepper;
+    int64_t nmax, cap;
+    double rtol, atol;
+    const model_hist_entry *h;
+    size_t nh;
+} spec;
+
+static int make(const spec *sp, model **out, model_error *err)
+{
+    model_option_value o[8];
+    size_t n = 0;
+    o[n++] = (model_option_value){
+        .name = "equations", .type = MODEL_OPT_STRING, .u.s = sp->eq ? sp->eq : "gel"};
+    o[n++] = (model_option_value){
+        .name = "stepper", .type = MODEL_OPT_STRING, .u.s = sp->stepper ? sp->stepper : "rk8pd"};
+    o[n++] = (model_option_value){.name = "n_max", .type = MODEL_OPT_INT, .u.i = sp->nmax};
+    if (sp->cap)
+        o[n++] = (model_option_value){.name = "n_max_cap", .type = MODEL_OPT_INT, .u.i = sp->cap};
+    o[n++] = (model_option_value){
+        .name = "rtol", .type = MODEL_OPT_REAL, .u.r = sp->rtol ? sp->rtol : 1e-10};
+    o[n++] = (model_option_value){
+        .name = "atol", .type = MODEL_OPT_REAL, .u.r = sp->atol ? sp->atol : 1e-14};
+    if (sp->h) {
+        o[n].name = "histogram";
+        o[n].type = MODEL_OPT_HISTOGRAM;
+        o[n].u.h.v = sp->h;
+        o[n].u.h.n = sp->nh;
+        n++;
+    }
+    model_params p = {
+        .preset = sp->preset ? sp->preset : "hex", .cells = 1000000, .opts = o, .nopts = n};
+    return model_create(&kinetic_class, &p, out, err);
+}
+
+static model *mk(const spec *sp)
+{
+    model *m = NULL;
+    model_error e = {0};
+    int rc = make(sp, &m, &e);
+    CHECKF(rc == MODEL_OK, "create: %s", e.msg);
+    return m;
+}
+
+static const model_field *field(const model *m, const char *name)
+{
+    static model_field f[64]; /* test-only scratch */
+    size_t n = model_get_diagnostics(m, f, 64);
+    for (size_t i = 0; i < n && i < 64; i++)
+        if (strcmp(f[i].name, name) == 0) return &f[i];
+    return NULL;
+}
+
+static double dg(const model *m, const char *name)
+{
+    const model_field *f = field(m, name);
+    CHECKF(f != NULL, "no field %s", name);
+    return !f ? NAN : f->type == MODEL_FIELD_REAL ? f->u.r : (double)f->u.i;
+}
+
+static const char *ds(const model *m, const char *name)
+{
+    const model_field *f = field(m, name);
+    return f && f->type == MODEL_FIELD_STR ? f->u.s : "";
+}
+
+static model_stop go(model *m, double t)
+{
+    model_step_req rq = {.ruptures = UINT64_MAX, .until_time = t};
+    model_step_result r;
+    model_error e = {0};
+    int rc = model_step(m, &rq, &r, &e);
+    CHECKF(rc == MODEL_OK, "step: %s", e.msg);
+    return r.stop;
+}
+
+/* Every reported number is finite and in range (never NaN, no negative density). */
+static void check_sane(const model *m)
+{
+    model_summary s;
+    model_get_summary(m, &s);
+    CHECK(isfinite(s.cells) && s.cells >= 0 && isfinite(s.time) && isfinite(s.total_sides));
+    CHECK(s.gel_fraction >= 0 && s.gel_fraction <= 1 && !s.integral);
+    model_field f[64];
+    size_t n = model_get_diagnostics(m, f, 64);
+    for (size_t i = 0; i < n && i < 64; i++)
+        if (f[i].type == MODEL_FIELD_REAL) CHECKF(isfinite(f[i].u.r), "%s not finite", f[i].name);
+    model_hist h = {0};
+    model_error e;
+    CHECK(model_get_histogram(m, &h, &e) == MODEL_OK);
+    for (size_t i = 0; i < h.n; i++)
+        CHECK(h.v[i].count > 0 && isfinite(h.v[i].count));
+    model_hist_free(&h);
+}
+
+/* Jacobian against central differences, and the moment identities of f. */
+static void check_jacobian(const char *eq, double t)
+{
+    model *m = mk(&(spec){.eq = eq, .nmax = 40});
+    if (!m) return;
+    CHECK(go(m, t) == MODEL_STOP_TIME);
+    size_t d = kin_dim(m);
+    double *y = malloc(d * sizeof *y), *f = malloc(d * sizeof *f), *J = malloc(d * d * sizeof *J);
+    double *fp = malloc(d * sizeof *fp), *fm = malloc(d * sizeof *fm);
+    memcpy(y, kin_state(m), d * sizeof *y);
+    for (size_t i = 2; i < d; i++)
+        y[i] += 1e-4 / (double)(i * i); /* no exact zeros */
+    CHECK(kin_eval(m, y, f, J) == KIN_REGULAR);
+    /* sum_n du_n + d(cells lost) = -1; sum_n n du_n + dG = -6 */
+    double s0 = f[1], s1 = f[0];
+    for (size_t n = 3; n <= d; n++) {
+        s0 += f[n - 1];
+        s1 += (double)n * f[n - 1];
+    }
+    CHECKF(fabs(s0 + 1) < 1e-12 && fabs(s1 + 6) < 1e-11, "%s: cells %.17g sides %.17g", eq, s0, s1);
+    double scale = 0, worst = 0;
+    for (size_t i = 0; i < d * d; i++)
+        scale = fmax(scale, fabs(J[i]));
+    for (size_t j = 0; j < d; j++) {
+        if (j == 1) continue; /* cells lost feeds nothing: column identically 0 */
+        double h = 1e-6 * fmax(fabs(y[j]), 1e-3), keep = y[j];
+        y[j] = keep + h;
+        CHECK(kin_eval(m, y, fp, NULL) == KIN_REGULAR);
+        y[j] = keep - h;
+        CHECK(kin_eval(m, y, fm, NULL) == KIN_REGULAR);
+        y[j] = keep;
+        for (size_t i = 0; i < d; i++)
+            worst = fmax(worst, fabs((fp[i] - fm[i]) / (2 * h) - J[i * d + j]));
+    }
+    CHECKF(worst <= 1e-6 * scale, "%s t=%g: Jacobian off by %.3g (scale %.3g)", eq, t, worst,
+           scale);
+    for (size_t i = 0; i < d; i++)
+        CHECK(J[i * d + 1] == 0);
+    if (strcmp(eq, "gel") == 0) CHECK(y[0] > 0.01); /* the gel terms were exercised */
+    free(y);
+    free(f);
+    free(J);
+    free(fp);
+    free(fm);
+    model_free(m);
+}
+
+/* All steppers agree with rk8pd at tight tolerance before gelation; conservation holds. */
+static void check_steppers(void)
+{
+    const char *st[] = {"rk8pd", "rkf45", "rkck", "msadams", "msbdf", "bsimp"};
+    double ref[21] = {0};
+    for (int k = 0; k < 6; k++) {
+        model *m = mk(&(spec){.stepper = st[k], .nmax = 64, .rtol = 1e-11, .atol = 1e-15});
+        if (!m) continue;
+        CHECK(go(m, 0.5) == MODEL_STOP_TIME);
+        double worst = 0;
+        for (int n = 3; n <= 20; n++) {
+            if (k == 0) ref[n] = kin_u(m, n);
+            worst = fmax(worst, fabs(kin_u(m, n) - ref[n]));
+        }
+        CHECKF(worst < 1e-8, "%s differs from rk8pd by %.3g", st[k], worst);
+        /* before gelation: m0 = 1 - t up to the (tiny) truncation loss, S + G = 6 - 6 t */
+        CHECK(fabs(dg(m, "m0_defect") + dg(m, "cells_lost")) < 1e-9);
+        CHECK(fabs(dg(m, "side_defect")) < 1e-9);
+        CHECK(dg(m, "steps") > 0 && dg(m, "rhs_evals") > dg(m, "steps"));
+        if (k >= 4) CHECK(dg(m, "jac_evals") > 0);
+        CHECK(strcmp(ds(m, "stepper"), st[k]) == 0);
+        check_sane(m);
+        model_free(m);
+    }
+}
+
+/* Paper and gel systems coincide before gelation (G only collects truncation loss). */
+static void check_systems_agree(void)
+{
+    model *a = mk(&(spec){.eq = "paper", .nmax = 512});
+    model *b = mk(&(spec){.eq = "gel", .nmax = 512});
+    if (!a || !b) return;
+    go(a, 0.5);
+    go(b, 0.5);
+    for (int n = 3; n <= 30; n++)
+        CHECK_NEAR(kin_u(a, n), kin_u(b, n), 1e-11);
+    CHECK(dg(a, "gel") < 1e-9 && dg(b, "gel") < 1e-9);
+    model_free(a);
+    model_free(b);
+}
+
+/* Tolerances 1e-3 .. 1e-12 against rtol 1e-13: the error follows the tolerance. */
+static void check_tolerances(void)
+{
+    model *r = mk(&(spec){.nmax = 64, .rtol = 1e-13, .atol = 1e-16});
+    if (!r) return;
+    go(r, 0.5);
+    for (double tol = 1e-3; tol >= 1e-12; tol *= 0.1) {
+        model *m = mk(&(spec){.nmax = 64, .rtol = tol, .atol = tol * 1e-3});
+        if (!m) continue;
+        CHECK(go(m, 0.5) == MODEL_STOP_TIME);
+        double worst = 0;
+        for (int n = 3; n <= 20; n++)
+            worst = fmax(worst, fabs(kin_u(m, n) - kin_u(r, n)));
+        /* rk8pd's global error stays within a modest multiple of the local tolerance */
+        CHECKF(worst <= 100 * tol + 1e-12, "rtol %.0e: error %.3g", tol, worst);
+        model_free(m);
+    }
+    model_free(r);
+}
+
+/* Monodisperse, nearly singular and lopsided starts end correctly or with a clear status. */
+static void check_starts(void)
+{
+    int sides[] = {4, 6, 12};
+    for (int k = 0; k < 3; k++) {
+        model_hist_entry h[1] = {{sides[k], 1}};
+        model *m = mk(&(spec){.preset = "custom", .h = h, .nh = 1, .nmax = 256});
+        if (!m) continue;
+        model_stop st = go(m, 0.95);
+        const char *status = ds(m, "status");
+        CHECKF(st == MODEL_STOP_TIME || (st == MODEL_STOP_NUMERIC && strstr(status, "singular")),
+               "%d-gons: stop %d status %s", sides[k], st, status);
+        /* S + G = S0 - 6 t holds throughout for the gel system */
+        CHECKF(fabs(dg(m, "side_defect")) < 1e-8, "%d-gons: side defect %.3g", sides[k],
+               dg(m, "side_defect"));
+        check_sane(m);
+        model_free(m);
+    }
+    /* almost all 3-gons: the last 4-gons vanish quickly and the system becomes singular */
+    model_hist_entry h3[2] = {{3, 1}, {4, 1e-6}};
+    model *m = mk(&(spec){.preset = "custom", .h = h3, .nh = 2, .nmax = 16});
+    if (m) {
+        CHECK(go(m, 0.5) == MODEL_STOP_NUMERIC);
+        CHECKF(strstr(ds(m, "status"), "singular") || strstr(ds(m, "status"), "underflow"),
+               "status %s", ds(m, "status"));
+        CHECK(dg(m, "t") < 0.01);
+        check_sane(m);
+        /* the instance stays queryable and refuses further steps */
+        model_step_req rq = {.ruptures = 10, .until_time = -1};
+        model_step_result r;
+        CHECK(model_step(m, &rq, &r, NULL) == MODEL_OK && r.stop == MODEL_STOP_NUMERIC &&
+              r.performed == 0);
+        model_free(m);
+    }
+    /* all 3-gons: singular from the start */
+    model_hist_entry h0[1] = {{3, 5}};
+    m = mk(&(spec){.preset = "custom", .h = h0, .nh = 1, .nmax = 16});
+    if (m) {
+        CHECK(strstr(ds(m, "status"), "singular at t = 0") != NULL);
+        CHECK(go(m, 0.1) == MODEL_STOP_NUMERIC && dg(m, "t") == 0);
+        check_sane(m);
+        model_free(m);
+    }
+    /* one huge cell among hexagons */
+    model_hist_entry hb[2] = {{6, 1}, {1000, 1e-3}};
+    m = mk(&(spec){.preset = "custom", .h = hb, .nh = 2, .rtol = 1e-10, .atol = 1e-14});
+    if (m) {
+        CHECK(dg(m, "n_max") >= 1000);
+        CHECK(go(m, 0.3) == MODEL_STOP_TIME);
+        CHECKF(fabs(dg(m, "side_defect")) < 1e-7, "huge cell: side defect %.3g",
+               dg(m, "side_defect"));
+        CHECKF(fabs(dg(m, "m0_defect") + dg(m, "cells_lost")) < 1e-7, "huge cell: m0 defect %.3g",
+               dg(m, "m0_defect") + dg(m, "cells_lost"));
+        check_sane(m);
+        model_free(m);
+    }
+}
+
+/* n_max tiny and large; integration past gelation for both systems. */
+static void check_nmax(void)
+{
+    for (int k = 0; k < 2; k++) {
+        const char *eq = k ? "paper" : "gel";
+        model *m = mk(&(spec){.eq = eq, .nmax = 10});
+        if (!m) continue;
+        for (double t = 0.2; t < 0.95; t += 0.2) {
+            model_stop st = go(m, t);
+            CHECK(st == MODEL_STOP_TIME || st == MODEL_STOP_NUMERIC);
+            CHECKF(fabs(dg(m, "side_defect")) < 1e-8, "%s n_max 10 t %g: side defect %.3g", eq, t,
+                   dg(m, "side_defect"));
+            CHECK(fabs(dg(m, "m0_defect") + dg(m, "cells_lost")) < 1e-8);
+            check_sane(m);
+            if (k && st == MODEL_STOP_TIME && dg(m, "gel") > 1e-5) /* lost mass: says so */
+                CHECKF(strstr(ds(m, "status"), "past gelation") != NULL, "status %s",
+                       ds(m, "status"));
+            if (st != MODEL_STOP_TIME) {
+                CHECKF(strstr(ds(m, "status"), "singular") != NULL, "status %s", ds(m, "status"));
+                break;
+            }
+        }
+        CHECK(dg(m, "gel") > 0.01); /* n_max = 10 loses mass early */
+        model_free(m);
+    }
+    /* n_max = 10^4 (FFT) against n_max = 64 at a time where the truncation is nil */
+    model *a = mk(&(spec){.nmax = 10000, .rtol = 1e-10, .atol = 1e-13});
+    model *b = mk(&(spec){.nmax = 64, .rtol = 1e-10, .atol = 1e-13});
+    if (a && b) {
+        CHECK(strcmp(ds(a, "convolution"), "fft") == 0 &&
+              strcmp(ds(b, "convolution"), "direct") == 0);
+        go(a, 0.05);
+        go(b, 0.05);
+        for (int n = 3; n <= 20; n++)
+            CHECK_NEAR(kin_u(a, n), kin_u(b, n), 1e-9);
+        check_sane(a);
+    }
+    model_free(a);
+    model_free(b);
+    /* automatic n_max grows with the tail and stays within its cap */
+    model *c = mk(&(spec){.rtol = 1e-8, .atol = 1e-12, .cap = 512});
+    if (c) {
+        CHECK(dg(c, "n_max") == 32);
+        go(c, 0.72);
+        CHECK(dg(c, "n_max") > 32 && dg(c, "n_max") <= 512);
+        model_free(c);
+    }
+}
+
+/* Zero, tiny and absurd requests. */
+static void check_requests(void)
+{
+    model *m = mk(&(spec){.nmax = 64});
+    if (!m) return;
+    model_step_req rq = {.ruptures = 0, .until_time = -1};
+    model_step_result r;
+    CHECK(model_step(m, &rq, &r, NULL) == MODEL_OK && r.performed == 0 &&
+          r.stop == MODEL_STOP_DONE);
+    CHECK(dg(m, "t") == 0);
+    rq.ruptures = 1;
+    CHECK(model_step(m, &rq, &r, NULL) == MODEL_OK && r.performed == 1 &&
+          r.stop == MODEL_STOP_DONE);
+    model_summary s;
+    model_get_summary(m, &s);
+    CHECK(s.time == 1e-6 && s.ruptures == 1);
+    rq.ruptures = 1000;
+    rq.until_time = 0; /* already past */
+    CHECK(model_step(m, &rq, &r, NULL) == MODEL_OK && r.performed == 0 &&
+          r.stop == MODEL_STOP_TIME);
+    rq.until_time = -1;
+    rq.ruptures = 499999; /* to t = 0.5 exactly */
+    CHECK(model_step(m, &rq, &r, NULL) == MODEL_OK && r.performed == 499999);
+    model_get_summary(m, &s);
+    CHECK(s.time == 0.5 && s.ruptures == 500000);
+    CHECK_NEAR(s.cells, 1e6 * (0.5 - dg(m, "cells_lost")), 1e-3); /* cells m0, m0 = 1 - t - lost */
+    model_hist h = {0};
+    CHECK(model_get_histogram(m, &h, NULL) == MODEL_OK && h.n > 5);
+    double tot = 0;
+    for (size_t i = 0; i < h.n; i++)
+        tot += h.v[i].count;
+    CHECK_NEAR(tot, s.cells, 1e-3 * s.cells);
+    model_hist_free(&h);
+    /* absurd: every rupture there is; ends at the singular point, queryable */
+    rq.ruptures = UINT64_MAX;
+    CHECK(model_step(m, &rq, &r, NULL) == MODEL_OK && r.stop == MODEL_STOP_NUMERIC);
+    CHECK(strstr(ds(m, "status"), "singular") != NULL);
+    CHECK(strstr(ds(m, "stop_reason"), "singular") != NULL);
+    model_get_summary(m, &s);
+    CHECK(s.absorbed && s.time > 0.9 && s.time < 1);
+    CHECK(fabs(dg(m, "side_defect")) < 1e-8);
+    check_sane(m);
+    model_free(m);
+}
+
+static void check_options(void)
+{
+    model *m = NULL;
+    model_error e;
+    CHECK(make(&(spec){.stepper = "msbdf", .nmax = 4096}, &m, &e) == MODEL_ELIMIT && !m);
+    CHECK(make(&(spec){.preset = "custom"}, &m, &e) == MODEL_EINVAL && !m);
+    model_hist_entry h[1] = {{40, 1}};
+    CHECK(make(&(spec){.preset = "custom", .h = h, .nh = 1, .nmax = 20}, &m, &e) == MODEL_EINVAL);
+    CHECK(make(&(spec){.h = h, .nh = 1}, &m, &e) == MODEL_EINVAL);
+    model_hist_entry z[1] = {{5, 0}};
+    CHECK(make(&(spec){.preset = "custom", .h = z, .nh = 1}, &m, &e) == MODEL_EINVAL);
+    CHECK(make(&(spec){.stepper = "euler"}, &m, &e) == MODEL_EINVAL);
+    /* implicit steppers cap the automatic n_max */
+    CHECK(make(&(spec){.stepper = "bsimp", .cap = 100000}, &m, &e) == MODEL_OK);
+    CHECK(dg(m, "n_max_cap") == KIN_IMPLICIT_NMAX);
+    model_free(m);
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    check_jacobian("paper", 0.6);
+    check_jacobian("gel", 0.85);
+    check_steppers();
+    check_systems_agree();
+    check_tolerances();
+    check_starts();
+    check_nmax();
+    check_requests();
+    check_options();
+    return TEST_DONE();
+}

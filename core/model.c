@@ -8,10 +8,12 @@
 #include <string.h>
 
 extern const model_class meanfield_class;
+extern const model_class kinetic_class;
 extern const model_class network_class;
 
 static const model_class *const registry[] = {
     &meanfield_class,
+    &kinetic_class,
     &network_class,
     NULL,
 };

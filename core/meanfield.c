@@ -13,7 +13,9 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dcel.h"
 #include "rng.h"
+#include "voronoi.h"
 
 #define MF_DENSE 256 /* side counts below this are indexed directly, above by hash */
 #define MF_SLOTS0 64 /* initial slot capacity (power of two) */
@@ -47,7 +49,7 @@ struct meanfield {
     bool absorbed;
 };
 
-static const char *const mf_presets[] = {"hex", "custom", NULL};
+static const char *const mf_presets[] = {"hex", "voronoi", "custom", NULL};
 
 static const model_option_spec mf_options[] = {
     {"histogram", MODEL_OPT_HISTOGRAM, 3, (double)MF_SIDES_MAX, NULL, NULL,
@@ -355,8 +357,26 @@ int mf_rupture_traced(model *m, uint64_t trace[4], bool literal)
 
 size_t mf_mem_estimate(const model_params *p)
 {
-    (void)p; /* independent of N: the slot store starts small and follows distinct sides */
-    return sizeof(meanfield) + MF_SLOTS0 * (3 * sizeof(uint64_t) + sizeof(uint32_t)) + 64 * 12;
+    /* independent of N: the slot store starts small and follows distinct sides; the
+     * voronoi preset builds (and frees) a diagram first, about 215 bytes per site */
+    size_t base =
+        sizeof(meanfield) + MF_SLOTS0 * (3 * sizeof(uint64_t) + sizeof(uint32_t)) + 64 * 12;
+    if (strcmp(p->preset, "voronoi") == 0) base += (size_t)p->cells * MF_VORONOI_BYTES;
+    return base;
+}
+
+/* Initial counts from the clipped Voronoi diagram of N uniform sites, drawn from s->r (the
+ * chain then continues on the same stream). The diagram is freed before returning. */
+static int add_voronoi(meanfield *s, uint64_t N, model_error *err)
+{
+    dcel *d = NULL;
+    char msg[200];
+    int rc = vor_generate_rng((uint32_t)N, s->r, DCEL_SQUARE, false, &d, msg, sizeof msg);
+    if (rc) return model_error_set(err, rc, "voronoi: %s", msg);
+    for (uint32_t f = 0; f < d->nf && !rc; f++)
+        if (d->sides[f]) rc = mf_add(s, d->sides[f], 1);
+    dcel_free(d);
+    return rc ? model_error_set(err, MODEL_ENOMEM, "out of memory") : MODEL_OK;
 }
 
 static int mf_create(const model_params *p, model **out, model_error *err)
@@ -394,6 +414,10 @@ static int mf_create(const model_params *p, model **out, model_error *err)
     if (N < 1 || N > MF_CELLS_MAX)
         return model_error_set(err, MODEL_EINVAL, "cells must be in [1, %llu]",
                                (unsigned long long)MF_CELLS_MAX);
+    bool voronoi = strcmp(preset, "voronoi") == 0;
+    if (voronoi && N > VOR_CELLS_MAX)
+        return model_error_set(err, MODEL_ELIMIT, "preset 'voronoi' takes at most %u cells",
+                               VOR_CELLS_MAX);
 
     meanfield *s = calloc(1, sizeof *s);
     if (!s) return model_error_set(err, MODEL_ENOMEM, "out of memory");
@@ -408,6 +432,12 @@ static int mf_create(const model_params *p, model **out, model_error *err)
         for (size_t i = 0; i < hist->u.h.n && !rc; i++)
             if (hist->u.h.v[i].count > 0)
                 rc = mf_add(s, (uint64_t)hist->u.h.v[i].sides, (uint64_t)hist->u.h.v[i].count);
+    } else if (!rc && voronoi) {
+        rc = add_voronoi(s, N, err);
+        if (rc) {
+            mf_free(&s->base);
+            return rc;
+        }
     } else if (!rc) {
         rc = mf_add(s, 6, N); /* hex: the ordered start, all 6-gons */
     }

@@ -55,5 +55,25 @@ int main(void)
         CHECK_NEAR(s.gel_fraction, gel[i], 0.03);
     }
     model_free(m);
+
+    /* disordered start: the n-gon counts of a clipped Voronoi diagram of 10^5 sites (the
+     * paper's mean-field voronoi start); gelation near t = 0.75 */
+    model_params vp = {.preset = "voronoi", .cells = 100000, .seed = 3};
+    CHECK(model_create(&meanfield_class, &vp, &m, NULL) == MODEL_OK);
+    model_summary s;
+    model_get_summary(m, &s);
+    double f6 = (double)mf_count(m, 6) / s.cells;
+    printf("voronoi start: 6-gon fraction %.4f, mean sides %.4f\n", f6, s.total_sides / s.cells);
+    CHECK(s.cells == 100000 && s.total_sides < 6 * s.cells);
+    CHECK_NEAR(f6, 0.295, 0.01); /* Poisson-Voronoi 0.295; walls shift it by ~1/sqrt(N) */
+    double tg = 0;
+    for (double t = 0.5; t < 0.95 && !tg; t += 0.01) {
+        to_time(m, t);
+        model_get_summary(m, &s);
+        if (s.gel_fraction > 0.05) tg = t;
+    }
+    printf("voronoi start: gel fraction first above 0.05 at t = %.2f\n", tg);
+    CHECK(tg > 0.7 && tg < 0.82);
+    model_free(m);
     return TEST_DONE();
 }

@@ -281,8 +281,35 @@ static void test_sparse_store(void)
     model_free(m);
 }
 
+static void test_voronoi_preset(void)
+{
+    model_params p = {.preset = "voronoi", .cells = 2000, .seed = 5};
+    model *a = NULL, *b = NULL, *c = NULL;
+    CHECK(model_create(&meanfield_class, &p, &a, NULL) == MODEL_OK);
+    CHECK(model_create(&meanfield_class, &p, &b, NULL) == MODEL_OK);
+    p.seed = 6;
+    CHECK(model_create(&meanfield_class, &p, &c, NULL) == MODEL_OK);
+    model_summary s;
+    model_get_summary(a, &s);
+    CHECK(s.cells == 2000 && s.total_sides < 12000 && mf_count(a, 6) > 0);
+    CHECK(same_hist(a, b) && !same_hist(a, c)); /* the seed alone fixes the start */
+    model_step_req q = {.ruptures = 1000, .until_time = -1};
+    model_step_result r;
+    model_step(a, &q, &r, NULL);
+    model_step(b, &q, &r, NULL);
+    CHECK(same_hist(a, b));
+    model_free(a);
+    model_free(b);
+    model_free(c);
+    model_error err;
+    p.cells = 200000000;
+    CHECK(model_create(&meanfield_class, &p, &a, &err) == MODEL_ELIMIT && !a);
+    CHECK(mf_mem_estimate(&p) > 200000000ULL * 200); /* the transient diagram is counted */
+}
+
 int main(void)
 {
+    test_voronoi_preset();
     test_invariants();
     test_chunking();
     test_until_time();

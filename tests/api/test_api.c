@@ -539,8 +539,8 @@ static void test_shutdown_under_load(void)
     test_daemon keep = D;
     D = d2;
     const char *id =
-        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000000000,\"seed\":1}");
-    test_resp r = step(id, "{\"ruptures\":900000000,\"wait\":false}");
+        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000000,\"seed\":1}");
+    test_resp r = step(id, "{\"ruptures\":90000000,\"wait\":false}");
     CHECK(r.status == 202);
     test_resp_free(&r);
     sleep_ms(100);

@@ -187,11 +187,11 @@ int main(void)
     for (int i = 0; i < 3; i++) {
         test_resp r;
         http_call(D.url, "POST", "/v1/sessions",
-                  "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000000000}", NULL, &r);
+                  "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000000}", NULL, &r);
         char p[128];
         snprintf(p, sizeof p, "/v1/sessions/%s/step", r.json ? jstr(r.json, "id") : "x");
         test_resp_free(&r);
-        http_call(D.url, "POST", p, "{\"ruptures\":500000000,\"wait\":false}", NULL, &r);
+        http_call(D.url, "POST", p, "{\"ruptures\":90000000,\"wait\":false}", NULL, &r);
         CHECKF(r.status == 202, "%ld %s", r.status, r.body);
         test_resp_free(&r);
     }

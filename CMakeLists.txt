@@ -47,7 +47,7 @@ endif()
 file(GLOB FOAM_CLIENT_SRC CONFIGURE_DEPENDS client/*.c)
 if(FOAM_CLIENT_SRC)
   add_executable(foamctl ${FOAM_CLIENT_SRC})
-  target_link_libraries(foamctl PRIVATE PkgConfig::CURL PkgConfig::JANSSON)
+  target_link_libraries(foamctl PRIVATE PkgConfig::CURL PkgConfig::JANSSON m)
 endif()
 
 enable_testing()

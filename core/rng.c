@@ -5,10 +5,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-struct rng {
-    gsl_rng *g;
-};
-
 rng *rng_alloc(uint64_t seed)
 {
     if (seed > RNG_SEED_MAX) return NULL;
@@ -30,31 +26,21 @@ void rng_free(rng *r)
     free(r);
 }
 
-uint32_t rng_u32(rng *r)
-{
-    return (uint32_t)gsl_rng_get(r->g);
-} /* mt19937 spans 2^32 */
-
 static uint64_t u64(rng *r)
 {
     return ((uint64_t)rng_u32(r) << 32) | rng_u32(r);
 }
 
-uint64_t rng_below(rng *r, uint64_t n)
+uint64_t rng_below_reject(rng *r, uint64_t n, uint64_t m)
 {
-    if (n <= 1) return 0;
-    if (n <= UINT32_MAX) { /* Lemire's multiply-and-reject on 32 bits */
-        uint64_t m = (uint64_t)rng_u32(r) * n;
-        uint32_t l = (uint32_t)m;
-        if (l < n) {
-            uint32_t t = (uint32_t)(-(uint32_t)n) % (uint32_t)n;
-            while (l < t) {
-                m = (uint64_t)rng_u32(r) * n;
-                l = (uint32_t)m;
-            }
-        }
-        return m >> 32;
-    }
+    uint32_t t = (uint32_t)(-(uint32_t)n) % (uint32_t)n; /* 2^32 mod n */
+    while ((uint32_t)m < t)
+        m = (uint64_t)rng_u32(r) * n;
+    return m >> 32;
+}
+
+uint64_t rng_below_wide(rng *r, uint64_t n)
+{
     rng_u128 m = (rng_u128)u64(r) * n;
     uint64_t l = (uint64_t)m;
     if (l < n) {

@@ -3,10 +3,14 @@
 #ifndef FOAM_RNG_H
 #define FOAM_RNG_H
 
+#include <gsl/gsl_rng.h>
 #include <stddef.h>
 #include <stdint.h>
 
-typedef struct rng rng;
+/* Fields are private to rng.c; the struct is visible only so the hot draws inline. */
+typedef struct rng {
+    gsl_rng *g;
+} rng;
 
 __extension__ typedef unsigned __int128 rng_u128;
 
@@ -18,9 +22,25 @@ rng *rng_alloc(uint64_t seed);
 void rng_free(rng *r); /* NULL is a no-op */
 
 /* 32 uniform random bits. This function can't fail. */
-uint32_t rng_u32(rng *r);
+static inline uint32_t rng_u32(rng *r)
+{
+    return (uint32_t)r->g->type->get(r->g->state); /* mt19937 spans exactly 2^32 */
+}
+
+/* Out-of-line parts of rng_below (Lemire's method): the rare rejection test on the first
+ * product m, and ranges above 2^32. */
+uint64_t rng_below_reject(rng *r, uint64_t n, uint64_t m);
+uint64_t rng_below_wide(rng *r, uint64_t n);
+
 /* Uniform on [0, n) exactly, n >= 1 (n = 0 returns 0). This function can't fail. */
-uint64_t rng_below(rng *r, uint64_t n);
+static inline uint64_t rng_below(rng *r, uint64_t n)
+{
+    if (n - 1 >= UINT32_MAX) return n ? rng_below_wide(r, n) : 0;
+    uint64_t m = (uint64_t)rng_u32(r) * n;
+    if ((uint32_t)m >= (uint32_t)n) return m >> 32; /* low part >= n >= 2^32 mod n: accept */
+    return rng_below_reject(r, n, m);
+}
+
 /* Uniform on [0, n) exactly for 128-bit n >= 1. This function can't fail. */
 rng_u128 rng_below128(rng *r, rng_u128 n);
 /* Uniform real in [0, 1) with 53 random bits. This function can't fail. */

@@ -8,7 +8,7 @@ typedef enum { CONV_AUTO, CONV_DIRECT, CONV_FFT } conv_method;
 
 /* AUTO uses the direct sum for inputs shorter than this and the FFT from here on (measured
  * by bench_kinetic's convolution table: the FFT's O(L log L) wins from about this length). */
-#define CONV_CROSSOVER 160
+#define CONV_CROSSOVER 192
 
 typedef struct conv conv;
 

@@ -21,13 +21,14 @@
 
 #include "conv.h"
 #include "ode.h"
+#include "voronoi.h"
 
 #define KIN_HIST_MIN 1e-15    /* histogram: densities below this are not listed */
 #define KIN_MAXSIDE_CELLS 0.5 /* max_sides: largest n holding at least half an expected cell */
 #define KIN_ONSET_LOSS 1e-6   /* t_loss_onset: lost side mass reaches this fraction of S0 */
 #define KIN_NMAX_AUTO0 32     /* smallest automatic n_max */
-#define KIN_GEL_DISP 2.0      /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
-#define KIN_FIT_TAIL 1e-3     /* ... and stops once n > n_max/2 holds this share of m2 */
+#define KIN_GEL_DISP 1.8      /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
+#define KIN_FIT_TAIL 1e-2     /* ... and stops once n > n_max/2 holds this share of m2 */
 
 typedef enum { SYS_GEL, SYS_PAPER } kin_system;
 
@@ -61,7 +62,10 @@ typedef struct kinetic {
     char reason[256];
 } kinetic;
 
-static const char *const kin_presets[] = {"hex", "custom", NULL};
+static const char *const kin_presets[] = {"hex", "voronoi", "custom", NULL};
+
+#define KIN_VOR_SIDES 256 /* voronoi preset: side counts tallied (a Voronoi cell has ~< 20) */
+#define KIN_VOR_BYTES 215 /* ... and the diagram's peak bytes per site while it is built */
 static const char *const kin_eqs[] = {"gel", "paper", NULL};
 static const char *const kin_steppers[] = {"rk8pd", "rkf45", "rkck", "msadams",
                                            "msbdf", "bsimp", NULL};
@@ -81,7 +85,7 @@ static const model_option_spec kin_options[] = {
     {"n_max_cap", MODEL_OPT_INT, 16, KIN_NMAX_MAX, NULL, "4096",
      "largest automatic n_max (2048 for implicit steppers)"},
     {"convolution", MODEL_OPT_STRING, 0, 0, kin_convs, "auto",
-     "creation term: direct sum, FFT, or auto (FFT from n_max = 160)"},
+     "creation term: direct sum, FFT, or auto (FFT from n_max = 194)"},
     {"max_steps", MODEL_OPT_INT, 1, 1e9, NULL, "100000",
      "solver steps allowed per step request (then it stops, resumable)"},
 };
@@ -404,7 +408,7 @@ static void gel_fit(kinetic *s, const kin_moments *mo)
     if (s->nmax >= s->nmax_cap && mo->tail2 > KIN_FIT_TAIL * mo->m2) s->fit_frozen = true;
     if (s->fit_frozen || mo->m2 * mo->m0 / (mo->m1 * mo->m1) < KIN_GEL_DISP) return;
     double yv = 1 / mo->m2;
-    if (s->ng > 0 && yv > 0.9 * s->gy[s->ng - 1]) return;
+    if (s->ng > 0 && yv > 0.95 * s->gy[s->ng - 1]) return; /* samples 5% apart in 1/m2 */
     if (s->ng == 3) {
         memmove(s->gt, s->gt + 1, 2 * sizeof *s->gt);
         memmove(s->gy, s->gy + 1, 2 * sizeof *s->gy);
@@ -417,9 +421,11 @@ static void gel_fit(kinetic *s, const kin_moments *mo)
     const double *t = s->gt + s->ng - 2, *g = s->gy + s->ng - 2;
     double slope = (g[1] - g[0]) / (t[1] - t[0]);
     if (!(slope < 0)) return;
-    double tl = t[1] - g[1] / slope;
+    double tl = t[1] - g[1] / slope, est = tl;
     double err = fabs(tl - t[1]);
-    if (s->ng == 3) { /* quadratic through the three samples: its root beyond t[1] */
+    /* 1/m2 is concave here, so the chord overshoots: prefer the quadratic through the three
+     * samples (its first root beyond the last sample), the chord's distance the uncertainty */
+    if (s->ng == 3) {
         const double *T3 = s->gt, *Y3 = s->gy;
         double d01 = (Y3[1] - Y3[0]) / (T3[1] - T3[0]), d12 = (Y3[2] - Y3[1]) / (T3[2] - T3[1]);
         double a = (d12 - d01) / (T3[2] - T3[0]);
@@ -429,11 +435,14 @@ static void gel_fit(kinetic *s, const kin_moments *mo)
         if (disc >= 0 && a != 0) {
             double r1 = (-b - sqrt(disc)) / (2 * a), r2 = (-b + sqrt(disc)) / (2 * a);
             double r = r1 > 0 && (r2 <= 0 || r1 < r2) ? r1 : r2;
-            if (r > 0) err = fabs(T3[2] + r - tl);
+            if (r > 0) {
+                est = T3[2] + r;
+                err = fabs(est - tl);
+            }
         }
     }
-    if (s->tgel > 0) err = fmax(err, fabs(tl - s->tgel)); /* drift of successive estimates */
-    s->tgel = tl;
+    if (s->tgel > 0) err = fmax(err, fabs(est - s->tgel)); /* drift of successive estimates */
+    s->tgel = est;
     s->tgel_err = err;
 }
 
@@ -454,7 +463,13 @@ static size_t kin_mem_estimate(const model_params *p)
     if (ode_method_parse(model_params_string(p, "stepper", "rk8pd"), &meth)) return 0;
     size_t N = (size_t)(nm > 0 ? nm : cap);
     if (N > KIN_NMAX_MAX) return 0;
-    return kin_bytes(N, ode_method_implicit(meth));
+    size_t b = kin_bytes(N, ode_method_implicit(meth));
+    if (p->preset && strcmp(p->preset, "voronoi") == 0) {
+        uint64_t n = p->cells ? p->cells : KIN_CELLS_DEFAULT;
+        if (n > VOR_CELLS_MAX) return 0;
+        b += (size_t)n * KIN_VOR_BYTES; /* transient: the diagram is freed after counting */
+    }
+    return b;
 }
 
 static void kin_free(model *m)
@@ -467,7 +482,29 @@ static void kin_free(model *m)
     free(s);
 }
 
-/* Initial densities from the preset into a fresh array of size N (caller frees). */
+/* u[n] = n-gon frequency of a clipped Voronoi diagram of `cells` sites (seeded by the session
+ * seed), for n < KIN_VOR_SIDES (u has that many entries). */
+static int voronoi_start(const model_params *p, double *u, size_t len, model_error *err)
+{
+    uint64_t n = p->cells ? p->cells : KIN_CELLS_DEFAULT;
+    if (n > VOR_CELLS_MAX)
+        return model_error_set(err, MODEL_ELIMIT, "preset 'voronoi' takes at most %u cells",
+                               VOR_CELLS_MAX);
+    uint64_t *counts = calloc(len + 1, sizeof *counts), over = 0;
+    if (!counts) return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    char msg[200];
+    int rc = vor_histogram((uint32_t)n, p->seed, counts, len + 1, &over, msg, sizeof msg);
+    if (!rc && over)
+        rc = model_error_set(err, MODEL_ELIMIT, "voronoi: a cell with >= %zu sides", len + 1);
+    else if (rc)
+        model_error_set(err, rc, "voronoi: %s", msg);
+    for (size_t k = 3; k <= len && !rc; k++)
+        u[k] = (double)counts[k] / (double)n;
+    free(counts);
+    return rc;
+}
+
+/* Initial densities from the preset into a fresh array (caller frees) of smax + 1 entries. */
 static int initial(const model_params *p, size_t *smax_out, double **u_out, model_error *err)
 {
     const model_option_value *hist = model_params_get(p, "histogram");
@@ -476,7 +513,7 @@ static int initial(const model_params *p, size_t *smax_out, double **u_out, mode
         return model_error_set(err, MODEL_EINVAL, "preset 'custom' needs a 'histogram'");
     if (!custom && hist)
         return model_error_set(err, MODEL_EINVAL, "'histogram' is only for preset 'custom'");
-    size_t smax = 6;
+    size_t smax = strcmp(p->preset, "voronoi") == 0 ? KIN_VOR_SIDES - 1 : 6;
     double total = 0;
     if (custom) {
         smax = 0;
@@ -494,6 +531,14 @@ static int initial(const model_params *p, size_t *smax_out, double **u_out, mode
     if (custom) {
         for (size_t i = 0; i < hist->u.h.n; i++)
             if (hist->u.h.v[i].count > 0) u[hist->u.h.v[i].sides] = hist->u.h.v[i].count / total;
+    } else if (strcmp(p->preset, "voronoi") == 0) {
+        int rc = voronoi_start(p, u, smax, err);
+        if (rc) {
+            free(u);
+            return rc;
+        }
+        for (smax = KIN_VOR_SIDES - 1; smax > 3 && u[smax] == 0; smax--)
+            continue;
     } else {
         u[6] = 1; /* hex: all 6-gons */
     }

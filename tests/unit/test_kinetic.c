@@ -365,6 +365,29 @@ static void check_requests(void)
     model_free(m);
 }
 
+/* Voronoi start: frequencies of a clipped diagram, near the Poisson-Voronoi law. */
+static void check_voronoi(void)
+{
+    model_option_value o[1] = {{.name = "n_max", .type = MODEL_OPT_INT, .u.i = 64}};
+    model_params p = {.preset = "voronoi", .cells = 20000, .seed = 3, .opts = o, .nopts = 1};
+    model *m = NULL;
+    model_error e;
+    CHECKF(model_create(&kinetic_class, &p, &m, &e) == MODEL_OK, "%s", e.msg);
+    if (!m) return;
+    double sum = 0;
+    for (int n = 3; n <= 64; n++)
+        sum += kin_u(m, n);
+    CHECK_NEAR(sum, 1, 1e-12);
+    /* Poisson-Voronoi p5 .259, p6 .295, p7 .199 (MODEL.md 4); walls shift them a little */
+    CHECK_NEAR(kin_u(m, 5), 0.259, 0.03);
+    CHECK_NEAR(kin_u(m, 6), 0.295, 0.03);
+    CHECK_NEAR(kin_u(m, 7), 0.199, 0.03);
+    CHECK(go(m, 0.5) == MODEL_STOP_TIME);
+    CHECK(fabs(dg(m, "side_defect")) < 1e-8);
+    check_sane(m);
+    model_free(m);
+}
+
 static void check_options(void)
 {
     model *m = NULL;
@@ -394,6 +417,7 @@ int main(void)
     check_starts();
     check_nmax();
     check_requests();
+    check_voronoi();
     check_options();
     return TEST_DONE();
 }

@@ -1,0 +1,220 @@
+/* bench_kinetic.c -- figures for the kinetic model: convolution crossover, work-precision of
+ * every stepper, truncation convergence, gelation-time estimates, and the mean-field chain's
+ * error against the kinetic solution as a function of N. Usage: bench_kinetic [quick] */
+#include <math.h>
+#include <stdbool.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "conv.h"
+#include "kinetic.h"
+#include "meanfield.h"
+#include "model.h"
+
+#define NU 20 /* compare u_3..u_20 */
+
+static double cpu(void)
+{
+    return (double)clock() / CLOCKS_PER_SEC;
+}
+
+static double field(const model *m, const char *name)
+{
+    model_field f[64];
+    size_t n = model_get_diagnostics(m, f, 64);
+    for (size_t i = 0; i < n && i < 64; i++)
+        if (strcmp(f[i].name, name) == 0)
+            return f[i].type == MODEL_FIELD_REAL ? f[i].u.r : (double)f[i].u.i;
+    return NAN;
+}
+
+static model *kinetic(const char *eq, const char *stepper, int64_t nmax, int64_t cap, double rtol,
+                      double atol)
+{
+    model_option_value o[6] = {
+        {.name = "equations", .type = MODEL_OPT_STRING, .u.s = eq},
+        {.name = "stepper", .type = MODEL_OPT_STRING, .u.s = stepper},
+        {.name = "n_max", .type = MODEL_OPT_INT, .u.i = nmax},
+        {.name = "rtol", .type = MODEL_OPT_REAL, .u.r = rtol},
+        {.name = "atol", .type = MODEL_OPT_REAL, .u.r = atol},
+        {.name = "n_max_cap", .type = MODEL_OPT_INT, .u.i = cap},
+    };
+    model_params p = {.preset = "hex", .cells = 1000000, .opts = o, .nopts = cap ? 6 : 5};
+    model *m = NULL;
+    model_error e;
+    if (model_create(&kinetic_class, &p, &m, &e)) {
+        fprintf(stderr, "create: %s\n", e.msg);
+        exit(1);
+    }
+    return m;
+}
+
+static model_stop to(model *m, double t)
+{
+    model_step_req rq = {.ruptures = UINT64_MAX, .until_time = t};
+    model_step_result r;
+    model_error e;
+    if (model_step(m, &rq, &r, &e)) fprintf(stderr, "step: %s\n", e.msg);
+    return r.stop;
+}
+
+static void conv_table(void)
+{
+    printf("## Convolution: microseconds per self-convolution (n inputs, n+1 outputs)\n");
+    printf("%8s %12s %12s\n", "n", "direct", "fft");
+    size_t ns[] = {16, 32, 64, 96, 128, 160, 192, 256, 512, 1024, 4096, 16384};
+    for (size_t k = 0; k < sizeof ns / sizeof ns[0]; k++) {
+        size_t n = ns[k];
+        double *a = malloc(n * sizeof *a), *out = malloc((n + 1) * sizeof *out);
+        for (size_t i = 0; i < n; i++)
+            a[i] = exp(-0.1 * (double)i);
+        double us[2];
+        for (int mth = 0; mth < 2; mth++) {
+            conv *c = conv_alloc(n, n + 1, mth ? CONV_FFT : CONV_DIRECT);
+            int reps = 0;
+            double t0 = cpu(), t1;
+            do {
+                for (int r = 0; r < 16; r++)
+                    conv_self(c, a, out);
+                reps += 16;
+                t1 = cpu();
+            } while (t1 - t0 < 0.05);
+            us[mth] = 1e6 * (t1 - t0) / reps;
+            conv_free(c);
+        }
+        printf("%8zu %12.2f %12.2f\n", n, us[0], us[1]);
+        free(a);
+        free(out);
+    }
+}
+
+#define NIMPL 128 /* n_max of the implicit steppers' runs (dense Jacobian, LU per step) */
+
+/* u_3..u_NU at t = 0.5 and 0.7 from rk8pd at rtol 1e-13 with the given n_max. */
+static void reference(int64_t nmax, double ref[2][NU + 1])
+{
+    model *r = kinetic("gel", "rk8pd", nmax, 0, 1e-13, 1e-16);
+    for (int i = 0; i < 2; i++) {
+        to(r, i ? 0.7 : 0.5);
+        for (int n = 3; n <= NU; n++)
+            ref[i][n] = kin_u(r, n);
+    }
+    model_free(r);
+}
+
+static void work_precision(bool quick)
+{
+    const double ts[2] = {0.5, 0.7};
+    double ref[2][NU + 1], refi[2][NU + 1];
+    reference(4096, ref);
+    reference(NIMPL, refi);
+    double tr[2] = {0, 0};
+    for (int i = 0; i < 2; i++)
+        for (int n = 3; n <= NU; n++)
+            tr[i] = fmax(tr[i], fabs(ref[i][n] - refi[i][n]));
+    printf("\n## Work-precision: hex start, gel system; max |u_n - ref| over n <= %d\n", NU);
+    printf("reference: rk8pd, rtol 1e-13, atol 1e-16, n_max 4096; atol = rtol * 1e-3 below.\n");
+    printf("explicit steppers: automatic n_max (cap 4096), error against that reference.\n");
+    printf(
+        "implicit steppers: n_max fixed %d (dense LU), error against the rk8pd reference at the\n"
+        "same n_max (solver error only); truncation error of n_max %d itself: %.2e, %.2e\n",
+        NIMPL, NIMPL, tr[0], tr[1]);
+    printf("%-8s %6s %6s %11s %11s %9s %9s %8s %7s %7s\n", "stepper", "rtol", "n_max", "err t=0.5",
+           "err t=0.7", "cpu s", "rhs", "jac", "steps", "failed");
+    const char *st[] = {"rk8pd", "rkf45", "rkck", "msadams", "msbdf", "bsimp"};
+    for (int k = 0; k < 6; k++) {
+        bool impl = k >= 4;
+        for (int e = 3; e <= 12; e += quick ? 3 : 1) {
+            double tol = pow(10, -e);
+            model *m = kinetic("gel", st[k], impl ? NIMPL : 0, 4096, tol, tol * 1e-3);
+            double err[2], c0 = cpu();
+            for (int i = 0; i < 2; i++) {
+                to(m, ts[i]);
+                err[i] = 0;
+                for (int n = 3; n <= NU; n++)
+                    err[i] = fmax(err[i], fabs(kin_u(m, n) - (impl ? refi : ref)[i][n]));
+            }
+            double c1 = cpu();
+            printf("%-8s %6.0e %6.0f %11.3e %11.3e %9.4f %9.0f %8.0f %7.0f %7.0f\n", st[k], tol,
+                   field(m, "n_max"), err[0], err[1], c1 - c0, field(m, "rhs_evals"),
+                   field(m, "jac_evals"), field(m, "steps"), field(m, "failed_steps"));
+            model_free(m);
+        }
+    }
+}
+
+static void truncation(bool quick)
+{
+    printf("\n## Truncation: gel system, hex start, rk8pd rtol 1e-8, fixed n_max\n");
+    printf("%6s %10s %10s %10s %10s %9s\n", "n_max", "u3/m0 .85", "gel .85", "u3/m0 .90", "gel .90",
+           "cpu s");
+    for (int64_t N = 64; N <= (quick ? 2048 : 8192); N *= 2) {
+        model *m = kinetic("gel", "rk8pd", N, 0, 1e-8, 1e-12);
+        double c0 = cpu(), q[4];
+        for (int i = 0; i < 2; i++) {
+            to(m, i ? 0.9 : 0.85);
+            model_summary s;
+            model_get_summary(m, &s);
+            q[2 * i] = kin_u(m, 3) * 1e6 / s.cells;
+            q[2 * i + 1] = s.gel_fraction;
+        }
+        printf("%6lld %10.6f %10.6f %10.6f %10.6f %9.3f\n", (long long)N, q[0], q[1], q[2], q[3],
+               cpu() - c0);
+        model_free(m);
+    }
+    printf("MODEL.md 5 (chain, 10^7 cells): t=0.85: 0.597, 0.231; t=0.9: 0.806, 0.376\n");
+
+    printf("\n## Gelation time (paper system): 1/m2 extrapolated, and onset of mass loss\n");
+    printf("%6s %10s %10s %12s %9s\n", "n_max", "t_gel", "+-", "loss onset", "cpu s");
+    for (int64_t N = 256; N <= (quick ? 2048 : 16384); N *= 2) {
+        model *m = kinetic("paper", "rk8pd", N, 0, 1e-8, 1e-12);
+        double c0 = cpu();
+        to(m, 0.8);
+        printf("%6lld %10.4f %10.4f %12.4f %9.3f\n", (long long)N, field(m, "t_gel_estimate"),
+               field(m, "t_gel_uncertainty"), field(m, "t_loss_onset"), cpu() - c0);
+        model_free(m);
+    }
+}
+
+static void chain_error(bool quick)
+{
+    const double ts[2] = {0.5, 0.7};
+    double ref[2][NU + 1];
+    reference(4096, ref);
+    printf("\n## Mean-field chain (hex) against the kinetic solution: max_n<=%d |L_n/N - u_n|\n",
+           NU);
+    printf("%10s %11s %11s %12s %9s\n", "N", "err t=0.5", "err t=0.7", "err*sqrt(N)", "cpu s");
+    for (uint64_t N = 10000; N <= (quick ? 10000000ULL : 100000000ULL); N *= 10) {
+        model_params p = {.preset = "hex", .cells = N, .seed = 42};
+        model *m;
+        model_error e;
+        if (model_create(&meanfield_class, &p, &m, &e)) continue;
+        double c0 = cpu(), err[2];
+        for (int i = 0; i < 2; i++) {
+            to(m, ts[i]);
+            err[i] = 0;
+            for (int n = 3; n <= NU; n++)
+                err[i] =
+                    fmax(err[i], fabs((double)mf_count(m, (uint64_t)n) / (double)N - ref[i][n]));
+        }
+        printf("%10llu %11.3e %11.3e %12.3f %9.3f\n", (unsigned long long)N, err[0], err[1],
+               fmax(err[0], err[1]) * sqrt((double)N), cpu() - c0);
+        model_free(m);
+    }
+}
+
+int main(int argc, char **argv)
+{
+    gsl_set_error_handler_off();
+    bool quick = argc > 1 && strcmp(argv[1], "quick") == 0;
+    conv_table();
+    work_precision(quick);
+    truncation(quick);
+    chain_error(quick);
+    return 0;
+}

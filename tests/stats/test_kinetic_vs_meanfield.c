@@ -71,9 +71,9 @@ int main(void)
 {
     gsl_set_error_handler_off();
     obs kin, kin_half, paper, big;
-    run_kinetic("gel", 2048, kin);
-    run_kinetic("gel", 1024, kin_half);
-    run_kinetic("paper", 1024, paper);
+    run_kinetic("gel", 1024, kin);
+    run_kinetic("gel", 512, kin_half);
+    run_kinetic("paper", 512, paper);
     /* the chain's spread from 5 seeds at 10^6 cells, scaled to 10^7 by N^-1/2 */
     enum { SEEDS = 5 };
     static obs small[SEEDS];

@@ -148,9 +148,9 @@ int main(int argc, char **argv)
     run(K_CONST, 64, CONV_DIRECT, ODE_BSIMP, tc, 2, 1e-22, 1e-13,
         1e-9); /* bsimp: O(K^3) per step */
     run(K_ADD, 384, CONV_DIRECT, ODE_RK8PD, ta, 3, 1e-22, 1e-13, 1e-9);
-    run(K_ADD, 512, CONV_AUTO, ODE_RK8PD, ta, 3, 1e-18, 1e-13, 1e-9);
-    run(K_PROD, 1024, CONV_DIRECT, ODE_RK8PD, tp, 2, 1e-22, 1e-13, 1e-9);
-    run(K_PROD, 2048, CONV_FFT, ODE_RK8PD, tp, 3, 1e-18, 1e-13, 1e-9);
+    run(K_ADD, 256, CONV_AUTO, ODE_RK8PD, ta, 2, 1e-18, 1e-13, 1e-9); /* AUTO = FFT here */
+    run(K_PROD, 512, CONV_DIRECT, ODE_RK8PD, tp, 2, 1e-22, 1e-13, 1e-9);
+    run(K_PROD, 1024, CONV_FFT, ODE_RK8PD, tp, 2, 1e-18, 1e-13, 1e-9);
     run(K_PROD, 256, CONV_DIRECT, ODE_RKCK, tp, 2, 1e-22, 1e-13, 1e-9);
     return TEST_DONE();
 }

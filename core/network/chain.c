@@ -32,29 +32,30 @@ struct chain {
 chain_status chain_edge_status(const dcel *d, uint32_t e)
 {
     uint32_t h = 2 * e, t = h + 1;
-    if (d->origin[h] == DCEL_NONE) return CHAIN_NOT;
-    uint32_t f3 = d->face[h], f4 = d->face[t];
+    if (d->he[h].origin == DCEL_NONE) return CHAIN_NOT;
+    uint32_t f3 = d->he[h].face, f4 = d->he[t].face;
     if (f3 == DCEL_OUTER || f4 == DCEL_OUTER || f3 == f4) return CHAIN_NOT; /* wall, isthmus */
-    uint32_t u0 = d->origin[h], v0 = d->origin[t];
-    uint32_t a = d->prev[h], b = d->next[h], c = d->prev[t], dd = d->next[t];
+    uint32_t u0 = d->he[h].origin, v0 = d->he[t].origin;
+    uint32_t a = d->he[h].prev, b = d->he[h].next, c = d->he[t].prev, dd = d->he[t].next;
     uint32_t f1 = DCEL_OUTER, f2 = DCEL_OUTER;
     if (!d->vwall[u0]) {
-        f1 = d->face[dcel_twin(a)];
+        f1 = d->he[dcel_twin(a)].face;
         if (f1 == f3 || f1 == f4 || d->sides[f1] < 4) return CHAIN_NOT;
     }
     if (!d->vwall[v0]) {
-        f2 = d->face[dcel_twin(b)];
+        f2 = d->he[dcel_twin(b)].face;
         if (f2 == f3 || f2 == f4 || f2 == f1 || d->sides[f2] < 4) return CHAIN_NOT;
     }
     if (d->sides[f3] < 4 && d->sides[f4] < 4) return CHAIN_NOT;
     /* doubled-edge rule: the new edges {u1,u2}, {v1,v2} must not exist already nor
      * coincide. u1's other neighbours are the vertex before it on f3 and the one after it
      * on the far side of a (likewise for v1), so no rotation loop is needed. */
-    uint32_t u1 = d->origin[a], u2 = dcel_dest(d, dd), v1 = dcel_dest(d, b), v2 = d->origin[c];
+    uint32_t u1 = d->he[a].origin, u2 = dcel_dest(d, dd), v1 = dcel_dest(d, b),
+             v2 = d->he[c].origin;
     if (u1 == v2 && u2 == v1) return CHAIN_DOUBLED;
-    if (d->origin[d->prev[a]] == u2 || dcel_dest(d, d->next[dcel_twin(a)]) == u2)
+    if (d->he[d->he[a].prev].origin == u2 || dcel_dest(d, d->he[dcel_twin(a)].next) == u2)
         return CHAIN_DOUBLED;
-    if (dcel_dest(d, d->next[b]) == v2 || d->origin[d->prev[dcel_twin(b)]] == v2)
+    if (dcel_dest(d, d->he[b].next) == v2 || d->he[d->he[dcel_twin(b)].prev].origin == v2)
         return CHAIN_DOUBLED;
     return CHAIN_RUPTURABLE;
 }
@@ -138,7 +139,7 @@ static void pending_vertex(pending *p, const dcel *d, uint32_t v)
     uint32_t h0 = d->vhalf[v], h = h0;
     do {
         pending_add(p, h / 2);
-        h = d->next[dcel_twin(h)];
+        h = d->he[dcel_twin(h)].next;
     } while (h != h0);
 }
 
@@ -148,7 +149,7 @@ static uint32_t neighbours(const dcel *d, uint32_t v, uint32_t nb[3])
     uint32_t h0 = d->vhalf[v], h = h0, n = 0;
     do {
         nb[n++] = dcel_dest(d, h);
-        h = d->next[dcel_twin(h)];
+        h = d->he[dcel_twin(h)].next;
     } while (h != h0 && n < 3);
     return n;
 }
@@ -168,8 +169,8 @@ static void pending_common(pending *pd, const dcel *d, uint32_t p, uint32_t q)
 static void recheck_loop(chain *c, const pending *done, uint32_t h0, uint32_t stop)
 {
     const dcel *d = c->d;
-    for (uint32_t g = h0; g != stop; g = d->next[g]) {
-        uint32_t e1 = g / 2, e2 = d->next[dcel_twin(g)] / 2;
+    for (uint32_t g = h0; g != stop; g = d->he[g].next) {
+        uint32_t e1 = g / 2, e2 = d->he[dcel_twin(g)].next / 2;
         if (!pending_has(done, e1)) recheck(c, e1);
         if (!pending_has(done, e2)) recheck(c, e2);
     }
@@ -250,27 +251,28 @@ void chain_free(chain *c)
 static void prefetch_edge(const chain *c, uint32_t e)
 {
     const dcel *d = c->d;
-    __builtin_prefetch(&d->origin[2 * e]);
-    __builtin_prefetch(&d->next[2 * e]);
-    __builtin_prefetch(&d->prev[2 * e]);
-    __builtin_prefetch(&d->face[2 * e]);
+    __builtin_prefetch(&d->he[2 * e].origin);
+    __builtin_prefetch(&d->he[2 * e].next);
+    __builtin_prefetch(&d->he[2 * e].prev);
+    __builtin_prefetch(&d->he[2 * e].face);
 }
 
 /* Second stage, once e's own half-edges are (likely) cached: its neighbours' data. */
 static void prefetch_near(const chain *c, uint32_t e)
 {
     const dcel *d = c->d;
-    uint32_t h = 2 * e, a = d->prev[h], b = d->next[h], cc = d->prev[h + 1], dd = d->next[h + 1];
-    __builtin_prefetch(&d->sides[d->face[h]]);
-    __builtin_prefetch(&d->sides[d->face[h + 1]]);
-    __builtin_prefetch(&d->vwall[d->origin[h]]);
-    __builtin_prefetch(&d->vwall[d->origin[h + 1]]);
+    uint32_t h = 2 * e, a = d->he[h].prev, b = d->he[h].next, cc = d->he[h + 1].prev,
+             dd = d->he[h + 1].next;
+    __builtin_prefetch(&d->sides[d->he[h].face]);
+    __builtin_prefetch(&d->sides[d->he[h + 1].face]);
+    __builtin_prefetch(&d->vwall[d->he[h].origin]);
+    __builtin_prefetch(&d->vwall[d->he[h + 1].origin]);
     uint32_t hs[4] = {a, b, cc, dd};
     for (int i = 0; i < 4; i++) {
-        __builtin_prefetch(&d->origin[hs[i]]);
-        __builtin_prefetch(&d->next[hs[i]]);
-        __builtin_prefetch(&d->prev[hs[i]]);
-        __builtin_prefetch(&d->face[hs[i]]);
+        __builtin_prefetch(&d->he[hs[i]].origin);
+        __builtin_prefetch(&d->he[hs[i]].next);
+        __builtin_prefetch(&d->he[hs[i]].prev);
+        __builtin_prefetch(&d->he[hs[i]].face);
         __builtin_prefetch(&c->pos[hs[i] / 2]);
     }
 }
@@ -279,12 +281,13 @@ static void prefetch_near(const chain *c, uint32_t e)
 static void prefetch_far(const chain *c, uint32_t e)
 {
     const dcel *d = c->d;
-    uint32_t h = 2 * e, hs[4] = {d->prev[h], d->next[h], d->prev[h + 1], d->next[h + 1]};
+    uint32_t h = 2 * e,
+             hs[4] = {d->he[h].prev, d->he[h].next, d->he[h + 1].prev, d->he[h + 1].next};
     for (int i = 0; i < 4; i++) {
-        uint32_t x = d->prev[hs[i]], y = d->next[hs[i]], tx = d->next[dcel_twin(hs[i])];
-        __builtin_prefetch(&d->origin[x]);
-        __builtin_prefetch(&d->next[tx]);
-        __builtin_prefetch(&d->origin[y]);
+        uint32_t x = d->he[hs[i]].prev, y = d->he[hs[i]].next, tx = d->he[dcel_twin(hs[i])].next;
+        __builtin_prefetch(&d->he[x].origin);
+        __builtin_prefetch(&d->he[tx].next);
+        __builtin_prefetch(&d->he[y].origin);
         __builtin_prefetch(&c->pos[x / 2]);
         __builtin_prefetch(&c->pos[y / 2]);
         __builtin_prefetch(&c->pos[tx / 2]);
@@ -307,11 +310,12 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, uint64_t j1, uint64
 {
     dcel *d = c->d;
     uint32_t h = 2 * e, t = h + 1;
-    uint32_t a = d->prev[h], b = d->next[h], cc = d->prev[t], dd = d->next[t];
+    uint32_t a = d->he[h].prev, b = d->he[h].next, cc = d->he[t].prev, dd = d->he[t].next;
     uint32_t ta = dcel_twin(a), tb = dcel_twin(b), tc = dcel_twin(cc), td = dcel_twin(dd);
-    uint32_t u0 = d->origin[h], v0 = d->origin[t];
-    uint32_t u1 = d->origin[a], u2 = d->origin[td], v1 = d->origin[tb], v2 = d->origin[cc];
-    uint32_t f3 = d->face[h], f4 = d->face[t], f1 = d->face[ta], f2 = d->face[tb];
+    uint32_t u0 = d->he[h].origin, v0 = d->he[t].origin;
+    uint32_t u1 = d->he[a].origin, u2 = d->he[td].origin, v1 = d->he[tb].origin,
+             v2 = d->he[cc].origin;
+    uint32_t f3 = d->he[h].face, f4 = d->he[t].face, f1 = d->he[ta].face, f2 = d->he[tb].face;
     uint32_t s3 = d->sides[f3], s4 = d->sides[f4], snew = s3 + s4 - 4;
     uint32_t s1 = f1 == DCEL_OUTER ? 0 : d->sides[f1], s2 = f2 == DCEL_OUTER ? 0 : d->sides[f2];
     if (hist_reserve(c, snew)) return CHAIN_ENOMEM;
@@ -320,8 +324,8 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, uint64_t j1, uint64
      * u2->u1 on f1 or the outer face) and {v1,v2} reuses c's pair (V = c: v2->v1,
      * Vp = tc: v1->v2). A triangle f3 or f4 makes U and V consecutive. */
     uint32_t U = a, Up = ta, V = cc, Vp = tc;
-    uint32_t pa = d->prev[a], nb = d->next[b], pc = d->prev[cc], nd = d->next[dd];
-    uint32_t p1 = d->prev[td], n1 = d->next[ta], p2 = d->prev[tb], n2 = d->next[tc];
+    uint32_t pa = d->he[a].prev, nb = d->he[b].next, pc = d->he[cc].prev, nd = d->he[dd].next;
+    uint32_t p1 = d->he[td].prev, n1 = d->he[ta].next, p2 = d->he[tb].prev, n2 = d->he[tc].next;
     uint32_t Uprev = pa == b ? V : pa, Unext = nd == cc ? V : nd;
     uint32_t Vprev = pc == dd ? U : pc, Vnext = nb == a ? U : nb;
     /* f1 == f2 only when both are the outer face (two wall endpoints) */
@@ -338,14 +342,16 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, uint64_t j1, uint64
         d->shift_x[V] = (int8_t)tx, d->shift_y[V] = (int8_t)ty;
         d->shift_x[Vp] = (int8_t)-tx, d->shift_y[Vp] = (int8_t)-ty;
     }
-    d->next[U] = Unext, d->prev[U] = Uprev, d->next[Uprev] = U, d->prev[Unext] = U;
-    d->next[V] = Vnext, d->prev[V] = Vprev, d->next[Vprev] = V, d->prev[Vnext] = V;
-    d->next[Up] = Upnext, d->prev[Up] = Upprev, d->next[Upprev] = Up, d->prev[Upnext] = Up;
-    d->next[Vp] = Vpnext, d->prev[Vp] = Vpprev, d->next[Vpprev] = Vp, d->prev[Vpnext] = Vp;
-    d->origin[Up] = u2;
-    d->origin[Vp] = v1;
-    d->origin[h] = d->origin[t] = DCEL_NONE;
-    d->origin[b] = d->origin[tb] = d->origin[dd] = d->origin[td] = DCEL_NONE;
+    d->he[U].next = Unext, d->he[U].prev = Uprev, d->he[Uprev].next = U, d->he[Unext].prev = U;
+    d->he[V].next = Vnext, d->he[V].prev = Vprev, d->he[Vprev].next = V, d->he[Vnext].prev = V;
+    d->he[Up].next = Upnext, d->he[Up].prev = Upprev, d->he[Upprev].next = Up,
+    d->he[Upnext].prev = Up;
+    d->he[Vp].next = Vpnext, d->he[Vp].prev = Vpprev, d->he[Vpprev].next = Vp,
+    d->he[Vpnext].prev = Vp;
+    d->he[Up].origin = u2;
+    d->he[Vp].origin = v1;
+    d->he[h].origin = d->he[t].origin = DCEL_NONE;
+    d->he[b].origin = d->he[tb].origin = d->he[dd].origin = d->he[td].origin = DCEL_NONE;
     d->vhalf[u0] = d->vhalf[v0] = DCEL_NONE;
     d->vwall[u0] = d->vwall[v0] = 0;
     d->vhalf[u1] = U, d->vhalf[u2] = Up, d->vhalf[v1] = Vp, d->vhalf[v2] = V;
@@ -354,10 +360,10 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, uint64_t j1, uint64
     uint32_t keep = s3 >= s4 ? f3 : f4, gone = keep == f3 ? f4 : f3;
     /* gone's surviving half-edges run from after U to V (f4) or after V to U (f3) */
     uint32_t g0 = gone == f4 ? Unext : Vnext, gstop = gone == f4 ? V : U;
-    d->face[U] = d->face[V] = keep;
+    d->he[U].face = d->he[V].face = keep;
     uint64_t nrel = 0;
-    for (uint32_t g = g0; g != gstop; g = d->next[g]) {
-        d->face[g] = keep;
+    for (uint32_t g = g0; g != gstop; g = d->he[g].next) {
+        d->he[g].face = keep;
         nrel++;
     }
     d->sides[keep] = snew;
@@ -407,9 +413,9 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, uint64_t j1, uint64
     if (j1 < c->nset) prefetch_far(c, c->set[j1]);
     /* a cell that dropped to 3 sides: every edge around it (U, Up, V, Vp and their
      * endpoints' edges are queued already) */
-    if (snew == 3) recheck_loop(c, &p, d->next[U], U);
-    if (f1 != DCEL_OUTER && s1 == 4) recheck_loop(c, &p, d->next[Up], Up);
-    if (f2 != DCEL_OUTER && s2 == 4) recheck_loop(c, &p, d->next[Vp], Vp);
+    if (snew == 3) recheck_loop(c, &p, d->he[U].next, U);
+    if (f1 != DCEL_OUTER && s1 == 4) recheck_loop(c, &p, d->he[Up].next, Up);
+    if (f2 != DCEL_OUTER && s2 == 4) recheck_loop(c, &p, d->he[Vp].next, Vp);
 
     c->ruptures++;
     c->by_type[type]++;

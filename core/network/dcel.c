@@ -18,16 +18,13 @@ dcel *dcel_alloc(uint32_t nv, uint32_t ne, uint32_t nf, bool geometry, bool toru
     d->nf = nf;
     /* malloc(0) may return NULL: allocate at least one element everywhere */
     size_t hv = nh ? nh : 1, fv = nf ? nf : 1, vv = nv ? nv : 1;
-    d->origin = malloc(hv * sizeof *d->origin);
-    d->next = malloc(hv * sizeof *d->next);
-    d->prev = malloc(hv * sizeof *d->prev);
-    d->face = malloc(hv * sizeof *d->face);
+    if (hv & 1) hv++; /* aligned_alloc needs a multiple of the alignment */
+    d->he = aligned_alloc(32, hv * sizeof *d->he);
     d->sides = calloc(fv, sizeof *d->sides);
     d->fhalf = malloc(fv * sizeof *d->fhalf);
     d->vhalf = malloc(vv * sizeof *d->vhalf);
     d->vwall = calloc(vv, sizeof *d->vwall);
-    bool ok =
-        d->origin && d->next && d->prev && d->face && d->sides && d->fhalf && d->vhalf && d->vwall;
+    bool ok = d->he && d->sides && d->fhalf && d->vhalf && d->vwall;
     if (geometry) {
         d->x = malloc(vv * sizeof *d->x);
         d->y = malloc(vv * sizeof *d->y);
@@ -48,10 +45,7 @@ dcel *dcel_alloc(uint32_t nv, uint32_t ne, uint32_t nf, bool geometry, bool toru
 void dcel_free(dcel *d)
 {
     if (!d) return;
-    free(d->origin);
-    free(d->next);
-    free(d->prev);
-    free(d->face);
+    free(d->he);
     free(d->sides);
     free(d->fhalf);
     free(d->vhalf);
@@ -90,7 +84,7 @@ __attribute__((format(printf, 3, 4))) static int fail(char *msg, size_t msglen, 
 
 static bool half_live(const dcel *d, uint32_t h)
 {
-    return h < d->nh && d->origin[h] != DCEL_NONE;
+    return h < d->nh && d->he[h].origin != DCEL_NONE;
 }
 
 /* Half-edge links, origins and faces (everything local to one half-edge). */
@@ -98,34 +92,34 @@ static int check_halves(const dcel *d, uint64_t *live_h, char *msg, size_t msgle
 {
     uint64_t n = 0;
     for (uint32_t h = 0; h < d->nh; h++) {
-        uint32_t o = d->origin[h], t = dcel_twin(h);
+        uint32_t o = d->he[h].origin, t = dcel_twin(h);
         if (o == DCEL_NONE) {
-            if (d->origin[t] != DCEL_NONE)
+            if (d->he[t].origin != DCEL_NONE)
                 return fail(msg, msglen, "half-edge %u deleted but its twin %u is not", h, t);
             continue;
         }
         n++;
         if (o >= d->nv || d->vhalf[o] == DCEL_NONE)
             return fail(msg, msglen, "half-edge %u: origin %u is not a live vertex", h, o);
-        uint32_t nx = d->next[h], pv = d->prev[h];
+        uint32_t nx = d->he[h].next, pv = d->he[h].prev;
         if (!half_live(d, nx) || !half_live(d, pv))
             return fail(msg, msglen, "half-edge %u: next %u / prev %u not live", h, nx, pv);
-        if (d->prev[nx] != h || d->next[pv] != h)
+        if (d->he[nx].prev != h || d->he[pv].next != h)
             return fail(msg, msglen, "half-edge %u: next/prev not inverse", h);
-        if (d->origin[nx] != dcel_dest(d, h))
+        if (d->he[nx].origin != dcel_dest(d, h))
             return fail(msg, msglen, "half-edge %u: next %u does not start at its destination", h,
                         nx);
-        uint32_t f = d->face[h];
+        uint32_t f = d->he[h].face;
         if (f == DCEL_OUTER) {
             if (d->domain == DCEL_TORUS)
                 return fail(msg, msglen, "half-edge %u on the outer face of a torus", h);
         } else if (f >= d->nf || d->sides[f] == 0) {
             return fail(msg, msglen, "half-edge %u: face %u is not a live cell", h, f);
         }
-        if (d->face[nx] != f)
+        if (d->he[nx].face != f)
             return fail(msg, msglen, "half-edge %u and its next %u have different faces", h, nx);
         if (dcel_dest(d, h) == o) return fail(msg, msglen, "half-edge %u is a loop at %u", h, o);
-        if (f == DCEL_OUTER && d->face[t] == DCEL_OUTER)
+        if (f == DCEL_OUTER && d->he[t].face == DCEL_OUTER)
             return fail(msg, msglen, "edge %u has the outer face on both sides", h / 2);
         if (d->shift_x && (d->shift_x[t] != -d->shift_x[h] || d->shift_y[t] != -d->shift_y[h]))
             return fail(msg, msglen, "half-edge %u: twin shift is not the opposite", h);
@@ -144,17 +138,17 @@ static int check_faces(const dcel *d, uint64_t live_h, uint64_t *live_f, uint64_
         nf++;
         if (d->sides[f] < 3) return fail(msg, msglen, "cell %u has %u sides", f, d->sides[f]);
         uint32_t h0 = d->fhalf[f];
-        if (!half_live(d, h0) || d->face[h0] != f)
+        if (!half_live(d, h0) || d->he[h0].face != f)
             return fail(msg, msglen, "cell %u: fhalf %u is not on it", f, h0);
         uint64_t len = 0;
         uint32_t h = h0;
         do {
-            if (d->face[h] != f)
+            if (d->he[h].face != f)
                 return fail(msg, msglen, "cell %u: loop reaches half-edge %u of face %u", f, h,
-                            d->face[h]);
+                            d->he[h].face);
             if (++len > d->sides[f])
                 return fail(msg, msglen, "cell %u: loop longer than its %u sides", f, d->sides[f]);
-            h = d->next[h];
+            h = d->he[h].next;
         } while (h != h0);
         if (len != d->sides[f])
             return fail(msg, msglen, "cell %u: loop has %llu half-edges, sides = %u", f,
@@ -162,7 +156,7 @@ static int check_faces(const dcel *d, uint64_t live_h, uint64_t *live_f, uint64_
         sum += len;
     }
     for (uint32_t h = 0; h < d->nh; h++)
-        if (d->origin[h] != DCEL_NONE && d->face[h] != DCEL_OUTER) inner++;
+        if (d->he[h].origin != DCEL_NONE && d->he[h].face != DCEL_OUTER) inner++;
     /* loops are disjoint cycles of next, so equal totals mean every cell half-edge is on
      * its face's loop */
     if (inner != sum)
@@ -183,16 +177,16 @@ static int check_vertices(const dcel *d, uint64_t live_h, uint64_t *live_v, uint
         uint32_t h0 = d->vhalf[v];
         if (h0 == DCEL_NONE) continue;
         nv++;
-        if (!half_live(d, h0) || d->origin[h0] != v)
+        if (!half_live(d, h0) || d->he[h0].origin != v)
             return fail(msg, msglen, "vertex %u: vhalf %u does not leave it", v, h0);
         uint32_t nb[4], deg = 0, nouter = 0, h = h0;
         do {
-            if (d->origin[h] != v)
+            if (d->he[h].origin != v)
                 return fail(msg, msglen, "vertex %u: rotation reaches half-edge %u", v, h);
             if (deg == 3) return fail(msg, msglen, "vertex %u has degree > 3", v);
             nb[deg++] = dcel_dest(d, h);
-            if (d->face[h] == DCEL_OUTER || d->face[dcel_twin(h)] == DCEL_OUTER) nouter++;
-            h = d->next[dcel_twin(h)];
+            if (d->he[h].face == DCEL_OUTER || d->he[dcel_twin(h)].face == DCEL_OUTER) nouter++;
+            h = d->he[dcel_twin(h)].next;
         } while (h != h0);
         orbit_total += deg;
         for (uint32_t i = 0; i < deg; i++)
@@ -237,18 +231,18 @@ static int check_walls(const dcel *d, uint64_t outer_h, uint64_t live_v, uint8_t
 {
     uint32_t h0 = DCEL_NONE;
     for (uint32_t h = 0; h < d->nh && h0 == DCEL_NONE; h++)
-        if (d->origin[h] != DCEL_NONE && d->face[h] == DCEL_OUTER) h0 = h;
+        if (d->he[h].origin != DCEL_NONE && d->he[h].face == DCEL_OUTER) h0 = h;
     if (h0 == DCEL_NONE) return fail(msg, msglen, "square without walls");
     uint64_t len = 0, nwall = 0;
     uint32_t h = h0;
     memset(seen, 0, d->nv);
     do {
-        uint32_t v = d->origin[h];
+        uint32_t v = d->he[h].origin;
         if (!d->vwall[v]) return fail(msg, msglen, "wall cycle passes interior vertex %u", v);
         if (seen[v]) return fail(msg, msglen, "wall cycle visits vertex %u twice", v);
         seen[v] = 1;
         if (++len > outer_h) return fail(msg, msglen, "wall cycle does not close");
-        h = d->next[h];
+        h = d->he[h].next;
     } while (h != h0);
     if (len != outer_h)
         return fail(msg, msglen, "wall cycle has %llu of %llu wall edges", (unsigned long long)len,
@@ -283,7 +277,7 @@ static int check_connected(const dcel *d, uint64_t live_v, uint8_t *seen, uint32
                 seen[w] = 1;
                 stack[top++] = w;
             }
-            h = d->next[dcel_twin(h)];
+            h = d->he[dcel_twin(h)].next;
         } while (h != d->vhalf[v]);
     }
     if (reached != live_v)

@@ -4,8 +4,8 @@
  *  - half-edges come in pairs: twin(h) = h ^ 1, so no twin array is stored; edge e owns
  *    half-edges 2e and 2e+1. A rupture deletes five edges and creates two, so it reuses two
  *    of the deleted pairs and the arrays never grow after generation;
- *  - per half-edge: origin vertex, next and prev in its face loop, face (DCEL_OUTER for the
- *    outside of the square);
+ *  - per half-edge (array of structs, dcel_half): origin vertex, next and prev in its face
+ *    loop, face (DCEL_OUTER for the outside of the square);
  *  - per face (cell): side count (the length of its loop; an isthmus counts twice) and one
  *    half-edge of its loop;
  *  - per vertex: wall flag (vertex lies on the square's boundary), one outgoing half-edge;
@@ -24,22 +24,34 @@
 
 typedef enum { DCEL_SQUARE = 0, DCEL_TORUS = 1 } dcel_domain;
 
+/* One half-edge: what a rupture reads of it sits in 16 bytes, and a pair (an edge) in one
+ * 32-byte-aligned block, so touching an edge costs one cache line. */
+typedef struct dcel_half {
+    uint32_t origin, next, prev, face;
+} dcel_half;
+
 typedef struct dcel {
     dcel_domain domain;
-    uint32_t nv, nh, nf;        /* allocated vertices, half-edges (even), faces */
+    uint32_t nv, nh, nf;             /* allocated vertices, half-edges (even), faces */
     uint32_t live_v, live_e, live_f; /* current counts of vertices, edges, cells */
-    uint32_t *origin, *next, *prev, *face; /* per half-edge */
-    uint32_t *sides, *fhalf;               /* per face */
-    uint32_t *vhalf;                       /* per vertex: an outgoing half-edge */
-    uint8_t *vwall;                        /* per vertex: 1 if on the boundary */
-    double *x, *y;                         /* per vertex, NULL without geometry */
+    dcel_half *he;                   /* per half-edge, twins side by side */
+    uint32_t *sides, *fhalf;         /* per face */
+    uint32_t *vhalf;                 /* per vertex: an outgoing half-edge */
+    uint8_t *vwall;                  /* per vertex: 1 if on the boundary */
+    double *x, *y;                   /* per vertex, NULL without geometry */
     /* torus pictures only: per half-edge, the lattice shift (in periods, -1..1) of its
      * destination relative to its origin; NULL otherwise */
     int8_t *shift_x, *shift_y;
 } dcel;
 
-static inline uint32_t dcel_twin(uint32_t h) { return h ^ 1u; }
-static inline uint32_t dcel_dest(const dcel *d, uint32_t h) { return d->origin[h ^ 1u]; }
+static inline uint32_t dcel_twin(uint32_t h)
+{
+    return h ^ 1u;
+}
+static inline uint32_t dcel_dest(const dcel *d, uint32_t h)
+{
+    return d->he[h ^ 1u].origin;
+}
 
 /* Allocate a store for nv vertices, ne edges and nf faces, arrays uninitialised except
  * sides/vwall (zeroed). geometry adds x/y; torus_shifts adds shift_x/shift_y.

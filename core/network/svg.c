@@ -75,7 +75,7 @@ static void emit_loop(emitter *e, const dcel *d, uint32_t f, int ox, int oy)
 {
     uint32_t h0 = d->fhalf[f], h = h0;
     double ax = ox, ay = oy;
-    uint32_t v = d->origin[h];
+    uint32_t v = d->he[h].origin;
     long px = ux(d->x[v] + ax), py = uy(d->y[v] + ay);
     em_str(e, "M");
     em_int(e, px, false);
@@ -84,9 +84,9 @@ static void emit_loop(emitter *e, const dcel *d, uint32_t f, int ox, int oy)
     bool first = true;
     for (;;) {
         step_pos(d, h, &ax, &ay);
-        h = d->next[h];
+        h = d->he[h].next;
         if (h == h0) break;
-        v = d->origin[h];
+        v = d->he[h].origin;
         long qx = ux(d->x[v] + ax), qy = uy(d->y[v] + ay);
         em_int(e, qx - px, !first);
         em_int(e, qy - py, true);
@@ -104,14 +104,14 @@ static void loop_bbox(const dcel *d, uint32_t f, double bb[4])
     bb[0] = bb[2] = INFINITY;
     bb[1] = bb[3] = -INFINITY;
     do {
-        uint32_t v = d->origin[h];
+        uint32_t v = d->he[h].origin;
         double x = d->x[v] + ax, y = d->y[v] + ay;
         if (x < bb[0]) bb[0] = x;
         if (x > bb[1]) bb[1] = x;
         if (y < bb[2]) bb[2] = y;
         if (y > bb[3]) bb[3] = y;
         step_pos(d, h, &ax, &ay);
-        h = d->next[h];
+        h = d->he[h].next;
     } while (h != h0);
 }
 

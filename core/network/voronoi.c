@@ -89,10 +89,7 @@ static void take_min(end *e, rat s, int kind)
 /* Huge pages for the freshly allocated arrays of g (first touch is costly on some hosts). */
 static void advise_dcel(dcel *g)
 {
-    del_advise_huge(g->origin, (size_t)g->nh * 4);
-    del_advise_huge(g->next, (size_t)g->nh * 4);
-    del_advise_huge(g->prev, (size_t)g->nh * 4);
-    del_advise_huge(g->face, (size_t)g->nh * 4);
+    del_advise_huge(g->he, (size_t)g->nh * sizeof *g->he);
     del_advise_huge(g->fhalf, (size_t)g->nf * 4);
     del_advise_huge(g->vhalf, (size_t)g->nv * 4);
     if (g->x) {
@@ -333,17 +330,17 @@ static int sq_build(sq *s, bool geometry, dcel **out, char *msg, size_t msglen)
         uint32_t H = s->hmap[e];
         if (H == NONE || (H & 1)) continue;
         uint32_t o = d->opp[e];
-        g->face[H] = s->fid[d->v[e]];
-        g->face[H + 1] = s->fid[d->v[o]];
+        g->he[H].face = s->fid[d->v[e]];
+        g->he[H + 1].face = s->fid[d->v[o]];
         if (s->tvid[o / 3] != NONE) {
-            g->origin[H] = s->tvid[o / 3];
-            g->next[H + 1] = s->hmap[d->opp[del_prv(o)]];
-            assert(g->next[H + 1] != NONE);
+            g->he[H].origin = s->tvid[o / 3];
+            g->he[H + 1].next = s->hmap[d->opp[del_prv(o)]];
+            assert(g->he[H + 1].next != NONE);
         }
         if (s->tvid[e / 3] != NONE) {
-            g->origin[H + 1] = s->tvid[e / 3];
-            g->next[H] = s->hmap[d->opp[del_prv(e)]];
-            assert(g->next[H] != NONE);
+            g->he[H + 1].origin = s->tvid[e / 3];
+            g->he[H].next = s->hmap[d->opp[del_prv(e)]];
+            assert(g->he[H].next != NONE);
         }
     }
     /* boundary: b_j for j < nb; corner c sits before the points of wall c */
@@ -365,16 +362,16 @@ static int sq_build(sq *s, bool geometry, dcel **out, char *msg, size_t msglen)
     for (uint32_t j = 0; j < nb; j++) {
         uint32_t j1 = j + 1 == nb ? 0 : j + 1, jm = j == 0 ? nb - 1 : j - 1;
         uint32_t W = 2 * (nvor + j), v = nint + j;
-        g->origin[W] = v;
-        g->origin[W + 1] = nint + j1;
-        g->face[W + 1] = DCEL_OUTER;
-        g->next[W + 1] = 2 * (nvor + jm) + 1;
-        g->next[W] = bw[j1] == NONE ? 2 * (nvor + j1) : s->w[bw[j1]].hin ^ 1u;
+        g->he[W].origin = v;
+        g->he[W + 1].origin = nint + j1;
+        g->he[W + 1].face = DCEL_OUTER;
+        g->he[W + 1].next = 2 * (nvor + jm) + 1;
+        g->he[W].next = bw[j1] == NONE ? 2 * (nvor + j1) : s->w[bw[j1]].hin ^ 1u;
         g->vwall[v] = 1;
         if (bw[j] != NONE) {
             uint32_t hin = s->w[bw[j]].hin;
-            g->next[hin] = W;
-            g->origin[hin ^ 1u] = v;
+            g->he[hin].next = W;
+            g->he[hin ^ 1u].origin = v;
         }
     }
     /* faces of the wall half-edges: carried along from the last wall point */
@@ -386,17 +383,17 @@ static int sq_build(sq *s, bool geometry, dcel **out, char *msg, size_t msglen)
         }
         for (uint32_t t = 0; t < nb; t++) {
             uint32_t j = (j0 + t) % nb;
-            if (bw[j] != NONE) f = g->face[s->w[bw[j]].hin];
+            if (bw[j] != NONE) f = g->he[s->w[bw[j]].hin].face;
             assert(f != NONE);
-            g->face[2 * (nvor + j)] = f;
+            g->he[2 * (nvor + j)].face = f;
         }
     }
     for (uint32_t h = 0; h < g->nh; h++) {
-        g->prev[g->next[h]] = h;
-        g->vhalf[g->origin[h]] = h;
-        if (g->face[h] != DCEL_OUTER) {
-            g->sides[g->face[h]]++;
-            g->fhalf[g->face[h]] = h;
+        g->he[g->he[h].next].prev = h;
+        g->vhalf[g->he[h].origin] = h;
+        if (g->he[h].face != DCEL_OUTER) {
+            g->sides[g->he[h].face]++;
+            g->fhalf[g->he[h].face] = h;
         }
     }
     g->live_v = g->nv;
@@ -654,23 +651,23 @@ static int tor_build(tor *s, bool geometry, dcel **out, char *msg, size_t msglen
         uint32_t e0 = s->vh[p], e = e0;
         do {
             uint32_t H = s->hmap[e], r = d->opp[del_prv(e)];
-            g->face[H] = p;
-            g->origin[H] = s->tvid[d->opp[e] / 3];
-            g->next[H] = s->hmap[r];
+            g->he[H].face = p;
+            g->he[H].origin = s->tvid[d->opp[e] / 3];
+            g->he[H].next = s->hmap[r];
             e = r;
         } while (e != e0);
     }
     for (uint32_t h = 0; h < g->nh; h++) {
-        g->prev[g->next[h]] = h;
-        g->vhalf[g->origin[h]] = h;
-        g->sides[g->face[h]]++;
-        g->fhalf[g->face[h]] = h;
+        g->he[g->he[h].next].prev = h;
+        g->vhalf[g->he[h].origin] = h;
+        g->sides[g->he[h].face]++;
+        g->fhalf[g->he[h].face] = h;
     }
     /* simple graph: three distinct neighbours, none the vertex itself */
     for (uint32_t v = 0; v < nv; v++) {
-        uint32_t h0 = g->vhalf[v], h1 = g->next[h0 ^ 1u], h2 = g->next[h1 ^ 1u];
-        uint32_t a = g->origin[h0 ^ 1u], b = g->origin[h1 ^ 1u], c = g->origin[h2 ^ 1u];
-        if (g->next[h2 ^ 1u] != h0 || a == v || b == v || c == v || a == b || b == c || a == c) {
+        uint32_t h0 = g->vhalf[v], h1 = g->he[h0 ^ 1u].next, h2 = g->he[h1 ^ 1u].next;
+        uint32_t a = g->he[h0 ^ 1u].origin, b = g->he[h1 ^ 1u].origin, c = g->he[h2 ^ 1u].origin;
+        if (g->he[h2 ^ 1u].next != h0 || a == v || b == v || c == v || a == b || b == c || a == c) {
             dcel_free(g);
             goto bad;
         }
@@ -693,7 +690,7 @@ static int tor_build(tor *s, bool geometry, dcel **out, char *msg, size_t msglen
                 double rx, ry, lx, ly;
                 circumcentre(d, d->opp[e] / 3, &rx, &ry);
                 circumcentre(d, e / 3, &lx, &ly);
-                uint32_t a = g->origin[H], b = g->origin[H ^ 1u];
+                uint32_t a = g->he[H].origin, b = g->he[H ^ 1u].origin;
                 double fx = (lx - rx) / VOR_M - (g->x[b] - g->x[a]);
                 double fy = (ly - ry) / VOR_M - (g->y[b] - g->y[a]);
                 long kx = lround(fx), ky = lround(fy);

@@ -25,8 +25,8 @@ static uint64_t tally(const dcel *g, bool interior, uint64_t c[16])
             uint32_t h0 = g->fhalf[f], h = h0;
             bool wall = false;
             do {
-                wall |= g->vwall[g->origin[h]] != 0;
-                h = g->next[h];
+                wall |= g->vwall[g->he[h].origin] != 0;
+                h = g->he[h].next;
             } while (h != h0);
             if (wall) continue;
         }
@@ -78,7 +78,7 @@ int main(void)
     }
     CHECK(ca[15] == 0);
     for (uint32_t h = 0; h < g->nh; h++)
-        W += g->face[h] == DCEL_OUTER;
+        W += g->he[h].face == DCEL_OUTER;
     printf("mean sides: off the walls %.4f, all %.4f (W = %llu)\n", (double)si / Fi,
            (double)sa / Fa, (unsigned long long)W);
     CHECK(sa == 6 * Fa + 2 - W);

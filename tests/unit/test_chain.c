@@ -89,11 +89,11 @@ static dcel *build(const foam_in *f, dcel_domain dom, bool geometry)
     dcel *d = dcel_alloc(f->nv, f->ne, nf, geometry, dom == DCEL_TORUS && geometry);
     d->domain = dom;
     for (uint32_t h = 0; h < nh; h++) {
-        d->origin[h] = org[h];
-        d->next[h] = nxt[h];
-        d->prev[nxt[h]] = h;
+        d->he[h].origin = org[h];
+        d->he[h].next = nxt[h];
+        d->he[nxt[h]].prev = h;
         uint32_t l = lab[h];
-        d->face[h] = l == outer ? DCEL_OUTER : (outer != DCEL_NONE && l > outer ? l - 1 : l);
+        d->he[h].face = l == outer ? DCEL_OUTER : (outer != DCEL_NONE && l > outer ? l - 1 : l);
         if (d->shift_x) {
             int s = h & 1 ? -1 : 1;
             d->shift_x[h] = (int8_t)(s * f->sx[h / 2]);
@@ -101,7 +101,7 @@ static dcel *build(const foam_in *f, dcel_domain dom, bool geometry)
         }
     }
     for (uint32_t h = 0; h < nh; h++) {
-        uint32_t fc = d->face[h];
+        uint32_t fc = d->he[h].face;
         if (fc != DCEL_OUTER) d->sides[fc]++, d->fhalf[fc] = h;
     }
     for (uint32_t v = 0; v < f->nv; v++) {
@@ -185,7 +185,7 @@ static bool valid(const dcel *d)
 static uint32_t edge_of(const dcel *d, uint32_t p, uint32_t q)
 {
     for (uint32_t h = 0; h < d->nh; h++)
-        if (d->origin[h] == p && dcel_dest(d, h) == q) return h / 2;
+        if (d->he[h].origin == p && dcel_dest(d, h) == q) return h / 2;
     return DCEL_NONE;
 }
 
@@ -235,7 +235,7 @@ static void test_one_wall(void)
     uint32_t wall = edge_of(d, c0, c2), chord = edge_of(d, w6, w3);
     CHECK(wall != DCEL_NONE && chord != DCEL_NONE);
     CHECK(wall != DCEL_NONE &&
-          (d->face[2 * wall] == DCEL_OUTER) != (d->face[2 * wall + 1] == DCEL_OUTER));
+          (d->he[2 * wall].face == DCEL_OUTER) != (d->he[2 * wall + 1].face == DCEL_OUTER));
     chain_stats st;
     chain_get_stats(c, &st);
     CHECK(st.total_sides == 8 && st.max_sides == 4 && st.by_type[CHAIN_ONE_WALL] == 1);
@@ -328,20 +328,20 @@ static void test_isthmus(void)
     CHECK(valid(d));
     CHECK(d->live_f == 4 && count_sides(d, 11) == 1 && count_sides(d, 3) == 2);
     uint32_t bridge = edge_of(d, p, w);
-    CHECK(d->face[2 * bridge] == d->face[2 * bridge + 1]);
+    CHECK(d->he[2 * bridge].face == d->he[2 * bridge + 1].face);
     uint32_t q1 = p - 2, q3 = p + 1, q4 = p + 2; /* island() numbers q1 q2 p q3 q4 */
     /* isthmus neighbour: q1-p's vertex neighbour at p is the cell on both sides of the bridge */
     uint32_t e1 = edge_of(d, q1, p), h1 = 2 * e1;
-    uint32_t vn = d->face[dcel_twin(d->next[h1])];
-    CHECK(vn == d->face[h1] || vn == d->face[h1 + 1]);
+    uint32_t vn = d->he[dcel_twin(d->he[h1].next)].face;
+    CHECK(vn == d->he[h1].face || vn == d->he[h1 + 1].face);
     /* 3-gon vertex neighbour: q1-q3 has the triangle q2 q3 q4 at q3 (its edge neighbours
      * are the 11-gon and the triangle q1 q4 q3) */
     uint32_t e2 = edge_of(d, q1, q3), h2 = 2 * e2;
-    CHECK(d->sides[d->face[dcel_twin(d->next[h2])]] == 3);
-    CHECK(d->sides[d->face[h2]] + d->sides[d->face[h2 + 1]] == 14);
+    CHECK(d->sides[d->he[dcel_twin(d->he[h2].next)].face] == 3);
+    CHECK(d->sides[d->he[h2].face] + d->sides[d->he[h2 + 1].face] == 14);
     /* two 3-gon edge neighbours: q3-q4 */
     uint32_t e3 = edge_of(d, q3, q4);
-    CHECK(d->sides[d->face[2 * e3]] == 3 && d->sides[d->face[2 * e3 + 1]] == 3);
+    CHECK(d->sides[d->he[2 * e3].face] == 3 && d->sides[d->he[2 * e3 + 1].face] == 3);
     CHECK(chain_edge_status(d, e1) == CHAIN_NOT && chain_edge_status(d, e2) == CHAIN_NOT);
     CHECK(chain_edge_status(d, e3) == CHAIN_NOT && chain_edge_status(d, bridge) == CHAIN_NOT);
     for (uint32_t e = 0; e < d->nh / 2; e++)
@@ -370,7 +370,7 @@ static void test_repeated(void)
     CHECK(valid(d));
     CHECK(count_sides(d, 11) == 1 && count_sides(d, 5) == 1 && count_sides(d, 4) == 1);
     /* f1 = f2 = the 11-gon: not typical although all four are >= 4 or a 5-gon */
-    CHECK(d->face[dcel_twin(d->prev[2 * e])] == d->face[dcel_twin(d->next[2 * e])]);
+    CHECK(d->he[dcel_twin(d->he[2 * e].prev)].face == d->he[dcel_twin(d->he[2 * e].next)].face);
     CHECK(chain_edge_status(d, e) == CHAIN_NOT);
     CHECK(chain_edge_status(d, e_u) == CHAIN_RUPTURABLE); /* one wall endpoint, all fine */
     chain *c = chain_new(d);
@@ -471,7 +471,7 @@ static void test_random(void)
 static uint32_t ruptured_edge(const dcel *d, const uint32_t *origin_before)
 {
     for (uint32_t e = 0; e < d->nh / 2; e++)
-        if (origin_before[2 * e] != DCEL_NONE && d->origin[2 * e] == DCEL_NONE &&
+        if (origin_before[2 * e] != DCEL_NONE && d->he[2 * e].origin == DCEL_NONE &&
             d->vhalf[origin_before[2 * e]] == DCEL_NONE &&
             d->vhalf[origin_before[2 * e + 1]] == DCEL_NONE)
             return e;
@@ -490,10 +490,12 @@ static void test_uniform(void)
         dcel *d = brick(&F, 4, 3, 4, DCEL_SQUARE, 5, false);
         chain *c = chain_new(d);
         rng *r = rng_alloc(1000 + s);
-        memcpy(orig, d->origin, d->nh * sizeof *orig);
+        for (uint32_t h = 0; h < d->nh; h++)
+            orig[h] = d->he[h].origin;
         chain_step(c, r, 1, NULL);
         first[s] = ruptured_edge(d, orig);
-        memcpy(orig, d->origin, d->nh * sizeof *orig);
+        for (uint32_t h = 0; h < d->nh; h++)
+            orig[h] = d->he[h].origin;
         chain_step(c, r, 1, NULL);
         second[s] = ruptured_edge(d, orig);
         rng_free(r), chain_free(c), dcel_free(d);
@@ -558,9 +560,7 @@ static void test_chunking(void)
         chain_step(c2, r2, 113, &p3);
         CHECK(p1 == 150 && p2 + p3 == 150);
         size_t nh = d1->nh;
-        CHECK(memcmp(d1->origin, d2->origin, nh * 4) == 0);
-        CHECK(memcmp(d1->next, d2->next, nh * 4) == 0);
-        CHECK(memcmp(d1->face, d2->face, nh * 4) == 0);
+        CHECK(memcmp(d1->he, d2->he, nh * sizeof *d1->he) == 0);
         CHECK(memcmp(d1->sides, d2->sides, d1->nf * 4) == 0);
         CHECK(chain_count(c1) == chain_count(c2));
         for (uint32_t i = 0; i < chain_count(c1); i++)

@@ -25,22 +25,22 @@ static dcel *chord_square(void)
     if (!d) return NULL;
     d->domain = DCEL_SQUARE;
     for (uint32_t e = 0; e < 7; e++)
-        d->origin[2 * e] = ep[e][0], d->origin[2 * e + 1] = ep[e][1];
+        d->he[2 * e].origin = ep[e][0], d->he[2 * e + 1].origin = ep[e][1];
     for (uint32_t f = 0; f < 3; f++) {
         uint32_t n = 0;
         while (loops[f][n] != DCEL_NONE)
             n++;
         for (uint32_t i = 0; i < n; i++) {
             uint32_t h = loops[f][i], nx = loops[f][(i + 1) % n];
-            d->next[h] = nx, d->prev[nx] = h;
-            d->face[h] = f == 2 ? DCEL_OUTER : f;
+            d->he[h].next = nx, d->he[nx].prev = h;
+            d->he[h].face = f == 2 ? DCEL_OUTER : f;
         }
         if (f < 2) d->sides[f] = n, d->fhalf[f] = loops[f][0];
     }
     for (uint32_t v = 0; v < 6; v++) {
         d->x[v] = xy[v][0], d->y[v] = xy[v][1], d->vwall[v] = 1;
         for (uint32_t h = 0; h < 14; h++)
-            if (d->origin[h] == v) d->vhalf[v] = h;
+            if (d->he[h].origin == v) d->vhalf[v] = h;
     }
     d->live_v = 6, d->live_e = 7, d->live_f = 2;
     return d;
@@ -80,12 +80,12 @@ static void test_corruptions(void)
     dcel_free(d);
 
     d = chord_square();
-    d->next[0] = 8; /* L skips the chord */
+    d->he[0].next = 8; /* L skips the chord */
     CHECK(invalid_with(d, "next/prev"));
     dcel_free(d);
 
     d = chord_square();
-    d->face[8] = 1; /* half-edge 4->5 claims to be on R */
+    d->he[8].face = 1; /* half-edge 4->5 claims to be on R */
     CHECK(invalid_with(d, "different faces"));
     dcel_free(d);
 
@@ -110,7 +110,7 @@ static void test_corruptions(void)
     dcel_free(d);
 
     d = chord_square();
-    d->origin[12] = 0; /* chord leaves from vertex 0: next no longer starts at dest */
+    d->he[12].origin = 0; /* chord leaves from vertex 0: next no longer starts at dest */
     CHECK(invalid_with(d, "does not start"));
     dcel_free(d);
 
@@ -127,10 +127,10 @@ static void test_corruptions(void)
     /* delete the chord and merge the cells by hand: a single 6-sided cell on six wall
      * vertices of which only four may be degree 2 */
     d = chord_square();
-    d->origin[12] = d->origin[13] = DCEL_NONE;
-    d->next[0] = 2, d->prev[2] = 0, d->next[6] = 8, d->prev[8] = 6;
+    d->he[12].origin = d->he[13].origin = DCEL_NONE;
+    d->he[0].next = 2, d->he[2].prev = 0, d->he[6].next = 8, d->he[8].prev = 6;
     for (uint32_t h = 0; h < 14; h++)
-        if (d->face[h] == 1) d->face[h] = 0;
+        if (d->he[h].face == 1) d->he[h].face = 0;
     d->sides[0] = 6, d->sides[1] = 0, d->live_e = 6, d->live_f = 1;
     d->vhalf[1] = 2, d->vhalf[4] = 8;
     CHECK(invalid_with(d, "corners"));
@@ -151,7 +151,7 @@ static void test_corruptions(void)
     if (d) {
         CHECK(dcel_validate(d, msg, sizeof msg) == 0);
         uint32_t h = 2 * (d->nh / 4);
-        d->origin[h] = d->origin[d->prev[h]];
+        d->he[h].origin = d->he[d->he[h].prev].origin;
         CHECK(dcel_validate(d, msg, sizeof msg) == -1);
         dcel_free(d);
     }

@@ -34,7 +34,7 @@ static void check_square(uint32_t n)
     /* no short edges: every edge at least a fifth of the mean length; corners exact */
     double sum = 0, mn = 1e9;
     for (uint32_t h = 0; h < g->nh; h += 2) {
-        uint32_t u = g->origin[h], w = g->origin[h + 1];
+        uint32_t u = g->he[h].origin, w = g->he[h + 1].origin;
         double l = hypot(g->x[w] - g->x[u], g->y[w] - g->y[u]);
         sum += l;
         mn = l < mn ? l : mn;
@@ -70,7 +70,7 @@ static void check_torus(uint32_t n)
     if (g->x) { /* equal edges up to the stretch: lengths within 25% of each other */
         double mn = 1e9, mx = 0;
         for (uint32_t h = 0; h < g->nh; h++) {
-            uint32_t u = g->origin[h], w = g->origin[h ^ 1u];
+            uint32_t u = g->he[h].origin, w = g->he[h ^ 1u].origin;
             double l = hypot(g->x[w] + g->shift_x[h] - g->x[u], g->y[w] + g->shift_y[h] - g->y[u]);
             mn = l < mn ? l : mn;
             mx = l > mx ? l : mx;

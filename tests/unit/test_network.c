@@ -93,7 +93,7 @@ static void test_options(void)
     model_free(m);
     /* hand-built invalid foam is refused */
     dcel *d = dcel_alloc(4, 4, 1, false, false);
-    memset(d->origin, 0xff, 8 * sizeof *d->origin);
+    memset(d->he, 0xff, 8 * sizeof *d->he);
     memset(d->vhalf, 0xff, 4 * sizeof *d->vhalf);
     d->live_f = 1;
     m = NULL;
@@ -189,10 +189,7 @@ static void test_chunking(void)
             total += res.performed;
         }
         const dcel *da = net_dcel(a), *db = net_dcel(b);
-        CHECK(memcmp(da->origin, db->origin, da->nh * 4) == 0);
-        CHECK(memcmp(da->next, db->next, da->nh * 4) == 0);
-        CHECK(memcmp(da->prev, db->prev, da->nh * 4) == 0);
-        CHECK(memcmp(da->face, db->face, da->nh * 4) == 0);
+        CHECK(memcmp(da->he, db->he, da->nh * sizeof *da->he) == 0);
         CHECK(memcmp(da->sides, db->sides, da->nf * 4) == 0);
         model_buf ba = {0}, bb = {0};
         CHECK(model_get_svg(a, &ba, NULL) == MODEL_OK && model_get_svg(b, &bb, NULL) == MODEL_OK);
@@ -203,7 +200,7 @@ static void test_chunking(void)
         model_step(a, &all, &ra, NULL);
         model_step(b, &all, &rb, NULL);
         CHECK(ra.stop == MODEL_STOP_ABSORBED && rb.stop == MODEL_STOP_ABSORBED);
-        CHECK(ra.performed == rb.performed && memcmp(da->face, db->face, da->nh * 4) == 0);
+        CHECK(ra.performed == rb.performed && memcmp(da->he, db->he, da->nh * sizeof *da->he) == 0);
         CHECK(valid(a));
         model_buf_free(&ba), model_buf_free(&bb);
         model_free(a), model_free(b);

@@ -15,7 +15,7 @@ static uint32_t degree(const dcel *g, uint32_t v)
 {
     uint32_t h0 = g->vhalf[v], h = h0, k = 0;
     do {
-        h = g->next[h ^ 1u]; /* next outgoing half-edge around v */
+        h = g->he[h ^ 1u].next; /* next outgoing half-edge around v */
         k++;
     } while (h != h0 && k < 10);
     return k;
@@ -26,7 +26,7 @@ static void check_counts(const dcel *g, const char *what)
 {
     uint64_t V = g->live_v, E = g->live_e, F = g->live_f, W = 0, sides = 0, corners = 0;
     for (uint32_t h = 0; h < g->nh; h++)
-        W += g->face[h] == DCEL_OUTER;
+        W += g->he[h].face == DCEL_OUTER;
     for (uint32_t f = 0; f < g->nf; f++) {
         sides += g->sides[f];
         CHECKF(g->sides[f] >= 3, "%s: cell %u has %u sides", what, f, g->sides[f]);
@@ -70,9 +70,9 @@ static void check_geometry(const dcel *g, const char *what)
             double a = 0;
             uint32_t h0 = g->fhalf[f], h = h0;
             do {
-                uint32_t u = g->origin[h], w = g->origin[h ^ 1u];
+                uint32_t u = g->he[h].origin, w = g->he[h ^ 1u].origin;
                 a += g->x[u] * g->y[w] - g->x[w] * g->y[u];
-                h = g->next[h];
+                h = g->he[h].next;
             } while (h != h0);
             cw += a <= 0;
             total += a / 2;
@@ -88,7 +88,7 @@ static void check_geometry(const dcel *g, const char *what)
             double a = 0, px = 0, py = 0; /* signed area of the unwrapped polygon */
             uint32_t h0 = g->fhalf[f], h = h0;
             do {
-                uint32_t u = g->origin[h], w = g->origin[h ^ 1u];
+                uint32_t u = g->he[h].origin, w = g->he[h ^ 1u].origin;
                 double dx = g->x[w] + g->shift_x[h] - g->x[u];
                 double dy = g->y[w] + g->shift_y[h] - g->y[u];
                 if (g->nf >= 100 && dx * dx + dy * dy > 0.25) far++;
@@ -96,7 +96,7 @@ static void check_geometry(const dcel *g, const char *what)
                 px += dx, py += dy;
                 sx += g->shift_x[h];
                 sy += g->shift_y[h];
-                h = g->next[h];
+                h = g->he[h].next;
             } while (h != h0);
             /* the loop closes (total shift zero) and runs counter-clockwise */
             if (sx != 0 || sy != 0) open++;
@@ -239,8 +239,7 @@ static void test_errors(void)
 static bool same(const dcel *a, const dcel *b)
 {
     return a->nv == b->nv && a->nh == b->nh && a->nf == b->nf &&
-           !memcmp(a->origin, b->origin, a->nh * 4) && !memcmp(a->next, b->next, a->nh * 4) &&
-           !memcmp(a->face, b->face, a->nh * 4) && !memcmp(a->sides, b->sides, a->nf * 4);
+           !memcmp(a->he, b->he, a->nh * sizeof *a->he) && !memcmp(a->sides, b->sides, a->nf * 4);
 }
 
 static void test_determinism(void)
@@ -256,7 +255,7 @@ static void test_determinism(void)
         /* spatial layout: the two faces of an edge are mostly close in numbering */
         uint64_t close = 0, interior = 0;
         for (uint32_t h = 0; h < a->nh; h += 2) {
-            uint32_t f = a->face[h], g2 = a->face[h + 1];
+            uint32_t f = a->he[h].face, g2 = a->he[h + 1].face;
             if (f == DCEL_OUTER || g2 == DCEL_OUTER) continue;
             interior++;
             close += (f > g2 ? f - g2 : g2 - f) < 500;

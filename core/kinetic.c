@@ -58,8 +58,8 @@ typedef struct kinetic {
     /* status */
     int sing;  /* last singularity kin_eval met */
     bool dead; /* the system cannot be continued */
-    char status[192];
-    char reason[256];
+    char status[256];
+    char reason[320];
 } kinetic;
 
 static const char *const kin_presets[] = {"hex", "voronoi", "custom", NULL};
@@ -547,11 +547,6 @@ static int initial(const model_params *p, size_t *smax_out, double **u_out, mode
     return MODEL_OK;
 }
 
-static void set_status(kinetic *s, const char *fmt, double t)
-{
-    snprintf(s->status, sizeof s->status, fmt, t);
-}
-
 static int kin_create(const model_params *p, model **out, model_error *err)
 {
     ode_method meth;
@@ -628,7 +623,7 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     s->m0_init = mo.m0;
     s->s_init = mo.m1;
     s->t_valid = fmin(mo.m0, mo.m1 / 6); /* no cells, or no sides, left after this */
-    set_status(s, "ok", 0);
+    snprintf(s->status, sizeof s->status, "ok");
     /* a start already on a singular set cannot move: say so now */
     double *f = malloc(N * sizeof *f);
     if (!f) {
@@ -739,10 +734,11 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
     }
     res->performed = s->m - m_old;
     if (s->sys == SYS_PAPER && s->t_onset >= 0 && !s->dead)
-        set_status(s,
-                   "past gelation (lost mass since t = %.6g): paper equations are not valid here, "
-                   "the lost mass is the truncated system's gel",
-                   s->t_onset);
+        snprintf(s->status, sizeof s->status,
+                 "losing side mass above n_max since t = %.6g (past gelation, or n_max too "
+                 "small): the paper equations do not hold past gelation; the lost mass is the "
+                 "truncated system's gel",
+                 s->t_onset);
     return rc;
 }
 

@@ -1,4 +1,16 @@
-/* kinetic.h -- the kinetic (mean-field hydrodynamic limit) model: class and test accessors. */
+/* kinetic.h -- the kinetic (mean-field hydrodynamic limit) model: class and test accessors.
+ *
+ * Presets: hex (u_6(0) = 1), voronoi (n-gon frequencies of a clipped Voronoi diagram of
+ * `cells` sites drawn from the seed), custom (option histogram, normalised to sum 1).
+ * `cells` (default KIN_CELLS_DEFAULT) is the time scale only: k ruptures advance t by k/cells.
+ * Reported: summary.cells = cells m0, histogram counts = cells u_n for u_n >= 1e-15,
+ * max_sides = largest n with cells u_n >= 0.5 (gel system: or the gel's cells G sides if
+ * larger), gel_fraction = G / (S + G) (paper: lost / (S + lost)); diagnostics fields: see
+ * kin_diagnostics in kinetic.c (status, stop_reason, moments, defects, solver counters,
+ * gelation-time estimate). A singular state (S~ -> 0 / p3 -> 1, S -> 0, S/(S+G) -> 0), step
+ * size underflow or a non-finite step ends the integration with MODEL_STOP_NUMERIC and a
+ * "status" saying where and why; the instance stays queryable. GSL's error handler must be
+ * off (gsl_set_error_handler_off) in the process: all GSL return codes are checked. */
 #ifndef FOAM_KINETIC_H
 #define FOAM_KINETIC_H
 

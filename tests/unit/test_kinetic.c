@@ -286,7 +286,7 @@ static void check_nmax(void)
             CHECK(fabs(dg(m, "m0_defect") + dg(m, "cells_lost")) < 1e-8);
             check_sane(m);
             if (k && st == MODEL_STOP_TIME && dg(m, "gel") > 1e-5) /* lost mass: says so */
-                CHECKF(strstr(ds(m, "status"), "past gelation") != NULL, "status %s",
+                CHECKF(strstr(ds(m, "status"), "losing side mass above n_max") != NULL, "status %s",
                        ds(m, "status"));
             if (st != MODEL_STOP_TIME) {
                 CHECKF(strstr(ds(m, "status"), "singular") != NULL, "status %s", ds(m, "status"));

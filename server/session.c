@@ -17,6 +17,8 @@
 #include <unistd.h>
 #include <time.h>
 
+#define MAX_DIAG 64 /* diagnostics fields a session reports */
+
 typedef struct user_count {
     char user[64];
     uint64_t n;
@@ -127,10 +129,10 @@ static void session_destroy(session *s)
 /* Build the diagnostics object of m (NULL on allocation failure). */
 static json_t *diag_json(const model *m)
 {
-    model_field f[32];
-    size_t n = model_get_diagnostics(m, f, 32);
+    model_field f[MAX_DIAG];
+    size_t n = model_get_diagnostics(m, f, MAX_DIAG);
     json_t *o = json_object();
-    for (size_t i = 0; o && i < n && i < 32; i++) {
+    for (size_t i = 0; o && i < n && i < MAX_DIAG; i++) {
         json_t *v = NULL;
         switch (f[i].type) {
         case MODEL_FIELD_REAL:

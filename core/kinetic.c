@@ -79,7 +79,9 @@ static const model_option_spec kin_options[] = {
     {"stepper", MODEL_OPT_STRING, 0, 0, kin_steppers, "rk8pd",
      "GSL odeiv2 stepper; msbdf and bsimp use the analytic Jacobian (n_max <= 2048)"},
     {"rtol", MODEL_OPT_REAL, 1e-14, 0.1, NULL, "1e-8", "relative tolerance per step"},
-    {"atol", MODEL_OPT_REAL, 0, 1, NULL, "1e-12", "absolute tolerance per step (densities)"},
+    /* atol >= 1e-16: near the FFT's absolute floor (~1e-16 S^2) the step control stalls
+     * (measured: atol 0 stops at t ~ 6e-8 after 5e4 steps, 1e-20 is 50x slower than 1e-16) */
+    {"atol", MODEL_OPT_REAL, 1e-16, 1, NULL, "1e-12", "absolute tolerance per step (densities)"},
     {"n_max", MODEL_OPT_INT, 0, KIN_NMAX_MAX, NULL, "0",
      "truncation; 0 = automatic: doubled while the side mass above n_max/2 exceeds the tolerance"},
     {"n_max_cap", MODEL_OPT_INT, 16, KIN_NMAX_MAX, NULL, "4096",

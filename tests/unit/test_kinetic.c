@@ -400,6 +400,7 @@ static void check_options(void)
     model_hist_entry z[1] = {{5, 0}};
     CHECK(make(&(spec){.preset = "custom", .h = z, .nh = 1}, &m, &e) == MODEL_EINVAL);
     CHECK(make(&(spec){.stepper = "euler"}, &m, &e) == MODEL_EINVAL);
+    CHECK(make(&(spec){.atol = 1e-20}, &m, &e) == MODEL_EINVAL); /* below the FFT floor */
     /* implicit steppers cap the automatic n_max */
     CHECK(make(&(spec){.stepper = "bsimp", .cap = 100000}, &m, &e) == MODEL_OK);
     CHECK(dg(m, "n_max_cap") == KIN_IMPLICIT_NMAX);

@@ -388,6 +388,49 @@ static void check_voronoi(void)
     model_free(m);
 }
 
+/* Chunked requests agree with one request to tolerance; the step budget stops and resumes;
+ * the memory estimate bounds the usage. */
+static void check_chunks_budget(void)
+{
+    model *a = mk(&(spec){.nmax = 64}), *b = mk(&(spec){.nmax = 64});
+    if (!a || !b) return;
+    model_step_req rq = {.ruptures = 600000, .until_time = -1};
+    model_step_result r;
+    CHECK(model_step(a, &rq, &r, NULL) == MODEL_OK && r.performed == 600000);
+    rq.ruptures = 200000;
+    for (int i = 0; i < 3; i++)
+        CHECK(model_step(b, &rq, &r, NULL) == MODEL_OK);
+    for (int n = 3; n <= 20; n++)
+        CHECK_NEAR(kin_u(a, n), kin_u(b, n), 1e-8);
+    model_summary sa, sb;
+    model_get_summary(a, &sa);
+    model_get_summary(b, &sb);
+    CHECK(sa.ruptures == sb.ruptures && sa.time == sb.time);
+    model_free(a);
+    model_free(b);
+
+    model_option_value o[2] = {{.name = "max_steps", .type = MODEL_OPT_INT, .u.i = 3},
+                               {.name = "n_max", .type = MODEL_OPT_INT, .u.i = 64}};
+    model_params p = {.preset = "hex", .cells = 1000, .opts = o, .nopts = 2};
+    model *m = NULL;
+    CHECK(model_create(&kinetic_class, &p, &m, NULL) == MODEL_OK);
+    if (!m) return;
+    CHECK(kinetic_class.mem_estimate(&p) >= model_get_mem_usage(m));
+    rq = (model_step_req){.ruptures = 500, .until_time = -1};
+    CHECK(model_step(m, &rq, &r, NULL) == MODEL_OK && r.stop == MODEL_STOP_NUMERIC);
+    CHECK(strstr(ds(m, "stop_reason"), "step budget") != NULL);
+    CHECK(r.performed < 500 && dg(m, "t") > 0 && dg(m, "t") < 0.5);
+    int calls = 0;
+    uint64_t done = r.performed;
+    while (dg(m, "t") < 0.5 && calls++ < 1000) { /* resumable: the same target, in pieces */
+        rq.ruptures = 500 - done;
+        CHECK(model_step(m, &rq, &r, NULL) == MODEL_OK);
+        done += r.performed;
+    }
+    CHECK(dg(m, "t") == 0.5 && done == 500 && strcmp(ds(m, "status"), "ok") == 0);
+    model_free(m);
+}
+
 static void check_options(void)
 {
     model *m = NULL;
@@ -419,6 +462,7 @@ int main(void)
     check_nmax();
     check_requests();
     check_voronoi();
+    check_chunks_budget();
     check_options();
     return TEST_DONE();
 }

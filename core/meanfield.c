@@ -1,9 +1,12 @@
 /* meanfield.c -- the mean-field Markov chain on n-gon counts (paper Sec. 3, MODEL.md 2).
  *
- * State: L3 kept apart; every side count n >= 4 present has a slot holding (n, L_n), and a
- * Fenwick tree over slots holds the weights n*L_n, so a draw from Q~ costs O(log slots) and
- * a draw from Q is "3 with weight 3*L3, else the tree". Slots are recycled when L_n drops
- * to zero, so memory follows the number of distinct side counts present, not N or 6N.
+ * State: L3 kept apart; side counts 4..67 (nearly all cells) in a fixed dense store of
+ * weights n*L_n with block sums (a draw scans at most 8 blocks and 8 entries, an update is
+ * two additions); every larger side count present has a slot holding (n, L_n) in a Fenwick
+ * tree of weights, so a draw costs O(log slots) there. A draw from Q~ picks dense or sparse
+ * by total weight; a draw from Q is "3 with weight 3*L3, else Q~". Slots are recycled when
+ * L_n drops to zero, so memory follows the number of distinct side counts present, not N
+ * or 6N.
  * The face-merge pair is drawn from its exact conditional law given (s1,s2) != (3,3), so a
  * step costs the same when almost every cell is a 3-gon. */
 #include "meanfield.h"
@@ -20,6 +23,9 @@
 #define MF_DENSE 256 /* side counts below this are indexed directly, above by hash */
 #define MF_SLOTS0 64 /* initial slot capacity (power of two) */
 #define MF_NO_SLOT UINT32_MAX
+#define MF_DN 64            /* side counts 4 .. 4+MF_DN-1 live in the dense store */
+#define MF_DMAX (4 + MF_DN) /* first side count of the sparse (slot) store */
+#define MF_DBLK 8           /* dense entries per block sum */
 
 struct meanfield {
     model base;
@@ -30,7 +36,14 @@ struct meanfield {
     uint64_t c4;    /* sum_{n>=4} L_n */
     uint64_t L3;
     uint64_t sides; /* sum n L_n */
-    uint64_t wt;    /* sum_{n>=4} n L_n (the tree's total) */
+    uint64_t wt;    /* sum_{n>=4} n L_n = wd + ws */
+    uint64_t wd;    /* dense store's total weight */
+    uint64_t ws;    /* sparse store's (the Fenwick tree's) total weight */
+    /* dense store: index i holds side count 4 + i */
+    uint64_t dcnt[MF_DN];
+    uint64_t dw[MF_DN];             /* weights (4 + i) * dcnt[i] */
+    uint64_t dblk[MF_DN / MF_DBLK]; /* block sums of dw */
+    uint32_t dlive;                 /* dense entries with a nonzero count */
     /* slots */
     uint32_t cap, used; /* capacity (power of two), high-water mark */
     uint64_t *side;     /* slot -> n (0 when free) */
@@ -148,15 +161,16 @@ static void fen_add(meanfield *s, uint32_t slot, int64_t dw)
         s->fen[i - 1] += (uint64_t)dw;
 }
 
-/* The slot whose cumulative weight interval contains u, for u < s->wt. */
+/* The slot whose cumulative weight interval contains u, for u < s->ws. */
 static uint32_t fen_find(const meanfield *s, uint64_t u)
 {
-    uint32_t pos = 0;
-    for (uint32_t step = s->cap; step; step >>= 1) {
-        if (pos + step <= s->cap && s->fen[pos + step - 1] <= u) {
-            pos += step;
-            u -= s->fen[pos - 1];
-        }
+    assert(u < s->ws);
+    uint32_t pos = 0; /* cap is a power of two, so pos + step < cap: no bounds test */
+    for (uint32_t step = s->cap >> 1; step; step >>= 1) {
+        uint64_t w = s->fen[pos + step - 1];
+        bool right = w <= u; /* data-dependent: keep it branch-free (cmov) */
+        pos = right ? pos + step : pos;
+        u = right ? u - w : u;
     }
     assert(pos < s->used && s->count[pos] > 0);
     return pos;
@@ -199,6 +213,13 @@ static int mf_add(meanfield *s, uint64_t n, uint64_t k)
     assert(n >= 3);
     if (n == 3) {
         s->L3 += k;
+    } else if (n < MF_DMAX) {
+        uint32_t i = (uint32_t)(n - 4);
+        s->dlive += s->dcnt[i] == 0;
+        s->dcnt[i] += k;
+        s->dw[i] += n * k;
+        s->dblk[i / MF_DBLK] += n * k;
+        s->wd += n * k;
     } else {
         uint32_t slot = index_get(s, n);
         if (slot == MF_NO_SLOT) {
@@ -221,6 +242,9 @@ static int mf_add(meanfield *s, uint64_t n, uint64_t k)
         }
         s->count[slot] += k;
         fen_add(s, slot, (int64_t)(n * k));
+        s->ws += n * k;
+    }
+    if (n > 3) {
         s->wt += n * k;
         s->c4 += k;
     }
@@ -230,24 +254,39 @@ static int mf_add(meanfield *s, uint64_t n, uint64_t k)
     return MODEL_OK;
 }
 
-/* Remove one cell in tree slot `slot`; returns its side count. Can't fail. */
-static uint64_t mf_remove_slot(meanfield *s, uint32_t slot)
+/* Remove one cell of n >= 4 sides (one must exist). Can't fail. */
+static uint64_t mf_remove(meanfield *s, uint64_t n)
 {
-    uint64_t n = s->side[slot];
-    assert(s->count[slot] > 0);
-    s->count[slot]--;
-    fen_add(s, slot, -(int64_t)n);
+    assert(n >= 4);
+    bool gone;
+    if (n < MF_DMAX) {
+        uint32_t i = (uint32_t)(n - 4);
+        assert(s->dcnt[i] > 0);
+        s->dcnt[i]--;
+        s->dw[i] -= n;
+        s->dblk[i / MF_DBLK] -= n;
+        s->wd -= n;
+        gone = s->dcnt[i] == 0;
+        s->dlive -= gone;
+    } else {
+        uint32_t slot = index_get(s, n);
+        assert(slot != MF_NO_SLOT && s->count[slot] > 0);
+        s->count[slot]--;
+        fen_add(s, slot, -(int64_t)n);
+        s->ws -= n;
+        gone = s->count[slot] == 0;
+        if (gone) { /* recycle the slot: memory follows distinct sides */
+            index_del(s, n);
+            s->side[slot] = 0;
+            s->freel[s->nfree++] = slot;
+            s->nlive--;
+        }
+    }
     s->wt -= n;
     s->c4--;
     s->cells--;
     s->sides -= n;
-    if (s->count[slot] == 0) { /* recycle the slot: memory follows distinct sides */
-        index_del(s, n);
-        s->side[slot] = 0;
-        s->freel[s->nfree++] = slot;
-        s->nlive--;
-        if (n == s->max_side) s->max_ok = false;
-    }
+    if (gone && n == s->max_side) s->max_ok = false;
     return n;
 }
 
@@ -260,10 +299,25 @@ static void mf_remove3(meanfield *s)
     if (s->L3 == 0 && s->max_side == 3) s->max_ok = false;
 }
 
-/* Draw a slot from Q~ (n >= 4, weight n L_n). Requires wt > 0. */
-static uint32_t draw_tree(meanfield *s)
+/* The side count n >= 4 whose cumulative weight interval contains u < s->wt. */
+static uint64_t draw4(const meanfield *s, uint64_t u)
 {
-    return fen_find(s, rng_below(s->r, s->wt));
+    assert(u < s->wt);
+    if (u >= s->wd) return s->side[fen_find(s, u - s->wd)];
+    uint32_t b = 0; /* block sums, then entries: at most 8 + 8 steps */
+    while (u >= s->dblk[b])
+        u -= s->dblk[b++];
+    uint32_t i = b * MF_DBLK;
+    while (u >= s->dw[i])
+        u -= s->dw[i++];
+    assert(i < MF_DN && s->dcnt[i] > 0);
+    return 4 + i;
+}
+
+/* Draw a side count from Q~ (n >= 4, weight n L_n) and remove that cell. Requires wt > 0. */
+static uint64_t draw_remove_tree(meanfield *s)
+{
+    return mf_remove(s, draw4(s, rng_below(s->r, s->wt)));
 }
 
 static bool mf_is_absorbing(const meanfield *s)
@@ -279,7 +333,7 @@ static uint64_t draw_remove_q(meanfield *s)
         mf_remove3(s);
         return 3;
     }
-    return mf_remove_slot(s, fen_find(s, u - 3 * s->L3));
+    return mf_remove(s, draw4(s, u - 3 * s->L3));
 }
 
 /* One rupture (MODEL.md 2); the reactants go to trace[0..3] = (nu1, nu2, s1, s2) if trace is
@@ -293,8 +347,8 @@ static int mf_rupture(meanfield *s, uint64_t *trace, bool literal)
     while (2 * (s->hn + 3) > s->hcap)
         if (hash_grow(s)) return MODEL_ENOMEM;
 
-    uint64_t nu1 = mf_remove_slot(s, draw_tree(s)); /* steps 1-2: edge-merge cells from Q~ */
-    uint64_t nu2 = mf_remove_slot(s, draw_tree(s));
+    uint64_t nu1 = draw_remove_tree(s); /* steps 1-2: edge-merge cells from Q~ */
+    uint64_t nu2 = draw_remove_tree(s);
     uint64_t s1, s2;
     if (literal) {
         for (;;) { /* steps 3-4 as written: on (3,3) put s1 back and redraw both */
@@ -311,7 +365,7 @@ static int mf_rupture(meanfield *s, uint64_t *trace, bool literal)
                 mf_remove3(s);
                 s2 = 3;
             } else {
-                s2 = mf_remove_slot(s, fen_find(s, u - 3 * s->L3));
+                s2 = mf_remove(s, draw4(s, u - 3 * s->L3));
             }
             break;
         }
@@ -324,9 +378,9 @@ static int mf_rupture(meanfield *s, uint64_t *trace, bool literal)
         if (rng_below128(s->r, a + b) < a) {
             s1 = 3;
             mf_remove3(s);
-            s2 = mf_remove_slot(s, draw_tree(s)); /* s2 != 3 given s1 = 3 */
+            s2 = draw_remove_tree(s); /* s2 != 3 given s1 = 3 */
         } else {
-            s1 = mf_remove_slot(s, draw_tree(s));
+            s1 = draw_remove_tree(s);
             s2 = draw_remove_q(s);
         }
     }
@@ -498,6 +552,8 @@ uint64_t mf_max_sides(const model *m)
     meanfield *s = (meanfield *)m; /* the cache is refreshed lazily: O(slots) once per miss */
     if (!s->max_ok) {
         uint64_t mx = s->L3 ? 3 : 0;
+        for (uint32_t i = 0; i < MF_DN; i++)
+            if (s->dcnt[i]) mx = 4 + i;
         for (uint32_t i = 0; i < s->used; i++)
             if (s->count[i] && s->side[i] > mx) mx = s->side[i];
         s->max_side = mx;
@@ -530,6 +586,8 @@ static int mf_histogram(const model *m, model_hist *h, model_error *err)
 {
     const meanfield *s = (const meanfield *)m;
     int rc = s->L3 ? model_hist_push(h, 3, (double)s->L3) : MODEL_OK;
+    for (uint32_t i = 0; i < MF_DN && !rc; i++)
+        if (s->dcnt[i]) rc = model_hist_push(h, 4 + i, (double)s->dcnt[i]);
     for (uint32_t i = 0; i < s->used && !rc; i++)
         if (s->count[i]) rc = model_hist_push(h, (int64_t)s->side[i], (double)s->count[i]);
     if (rc) return model_error_set(err, MODEL_ENOMEM, "out of memory");
@@ -542,6 +600,7 @@ uint64_t mf_count(const model *m, uint64_t n)
     const meanfield *s = (const meanfield *)m;
     if (n == 3) return s->L3;
     if (n < 3) return 0;
+    if (n < MF_DMAX) return s->dcnt[n - 4];
     uint32_t slot = index_get(s, n);
     return slot == MF_NO_SLOT ? 0 : s->count[slot];
 }
@@ -550,7 +609,9 @@ static size_t mf_diagnostics(const model *m, model_field *out, size_t cap)
 {
     const meanfield *s = (const meanfield *)m;
     model_field f[] = {
-        {.name = "distinct_sides", .type = MODEL_FIELD_INT, .u.i = s->nlive + (s->L3 > 0)},
+        {.name = "distinct_sides",
+         .type = MODEL_FIELD_INT,
+         .u.i = s->nlive + s->dlive + (s->L3 > 0)},
         {.name = "cells_4plus", .type = MODEL_FIELD_INT, .u.i = (int64_t)s->c4},
     };
     size_t n = sizeof f / sizeof f[0];

@@ -1,4 +1,4 @@
-/* rng.c -- exact uniform draws on top of a per-session GSL mt19937 stream. */
+/* rng.c -- exact uniform draws on top of a per-session GSL taus2 stream. */
 #include "rng.h"
 
 #include <gsl/gsl_rng.h>
@@ -10,12 +10,12 @@ rng *rng_alloc(uint64_t seed)
     if (seed > RNG_SEED_MAX) return NULL;
     rng *r = malloc(sizeof *r);
     if (!r) return NULL;
-    r->g = gsl_rng_alloc(gsl_rng_mt19937);
+    r->g = gsl_rng_alloc(gsl_rng_taus2);
     if (!r->g) {
         free(r);
         return NULL;
     }
-    gsl_rng_set(r->g, (unsigned long)(seed + 1)); /* GSL maps seed 0 to 4357: shift by one */
+    gsl_rng_set(r->g, (unsigned long)(seed + 1)); /* GSL maps seed 0 to 1: shift by one */
     return r;
 }
 

@@ -5,7 +5,7 @@
 
 #include <string.h>
 
-#define MAXS 64
+#define MAXK 8 /* distinct side counts in a draw-law test state */
 
 static model *make_custom(const int64_t *sides, const double *counts, size_t n, uint64_t seed)
 {
@@ -30,45 +30,52 @@ static model *make_hex(uint64_t cells, uint64_t seed)
     return m;
 }
 
-/* Exact law of (nu1, nu2, s1, s2) from pool L (counts by side, < MAXS), computed directly
- * from the definition: Q~, Q~ without replacement, then (Q, Q) conditioned on != (3,3). */
-static void exact_law(const double *L, double *P /* MAXS^4 */)
+/* Exact law of (nu1, nu2, s1, s2) over the K distinct side counts sv[] with counts L[],
+ * computed directly from the definition: Q~, Q~ without replacement, then (Q, Q)
+ * conditioned on != (3,3). P is indexed by compact indices, ((a*K + b)*K + i)*K + j. */
+static void exact_law(const int64_t *sv, const double *L, int K, double *P)
 {
-    double pool[MAXS];
-    memset(P, 0, sizeof(double) * MAXS * MAXS * MAXS * MAXS);
+    double pool[MAXK];
+    memset(P, 0, sizeof(double) * K * K * K * K);
     double w4 = 0;
-    for (int n = 4; n < MAXS; n++)
-        w4 += n * L[n];
-    for (int a = 4; a < MAXS; a++) {
-        if (!L[a]) continue;
-        double pa = a * L[a] / w4;
+    for (int n = 0; n < K; n++)
+        if (sv[n] >= 4) w4 += sv[n] * L[n];
+    for (int a = 0; a < K; a++) {
+        if (!L[a] || sv[a] < 4) continue;
+        double pa = sv[a] * L[a] / w4;
         memcpy(pool, L, sizeof pool);
         pool[a]--;
-        double w4b = w4 - a;
-        for (int b = 4; b < MAXS; b++) {
-            if (!pool[b]) continue;
-            double pb = b * pool[b] / w4b;
+        double w4b = w4 - sv[a];
+        for (int b = 0; b < K; b++) {
+            if (!pool[b] || sv[b] < 4) continue;
+            double pb = sv[b] * pool[b] / w4b;
             pool[b]--;
             double W = 0;
-            for (int n = 3; n < MAXS; n++)
-                W += n * pool[n];
-            double joint[MAXS][MAXS] = {{0}}, Z = 0;
-            for (int i = 3; i < MAXS; i++) {
+            for (int n = 0; n < K; n++)
+                W += sv[n] * pool[n];
+            double joint[MAXK][MAXK] = {{0}}, Z = 0;
+            for (int i = 0; i < K; i++) {
                 if (!pool[i]) continue;
-                for (int j = 3; j < MAXS; j++) {
+                for (int j = 0; j < K; j++) {
                     double cj = pool[j] - (i == j);
-                    if (cj <= 0 || (i == 3 && j == 3)) continue;
-                    joint[i][j] = (i * pool[i] / W) * (j * cj / (W - i));
+                    if (cj <= 0 || (sv[i] == 3 && sv[j] == 3)) continue;
+                    joint[i][j] = (sv[i] * pool[i] / W) * (sv[j] * cj / (W - sv[i]));
                     Z += joint[i][j];
                 }
             }
-            for (int i = 3; i < MAXS; i++)
-                for (int j = 3; j < MAXS; j++)
-                    if (joint[i][j])
-                        P[((a * MAXS + b) * MAXS + i) * MAXS + j] += pa * pb * joint[i][j] / Z;
+            for (int i = 0; i < K; i++)
+                for (int j = 0; j < K; j++)
+                    if (joint[i][j]) P[((a * K + b) * K + i) * K + j] += pa * pb * joint[i][j] / Z;
             pool[b]++;
         }
     }
+}
+
+static int index_of(const int64_t *sv, int K, uint64_t side)
+{
+    for (int k = 0; k < K; k++)
+        if ((uint64_t)sv[k] == side) return k;
+    return -1;
 }
 
 /* Chi-square quantile at upper tail 1e-4 (Wilson-Hilferty): a fixed-seed test that fails
@@ -83,19 +90,19 @@ static double chi2_crit(int df)
 static void test_draw_law(const int64_t *sides, const double *counts, size_t n, bool literal,
                           int trials)
 {
-    double L[MAXS] = {0};
-    for (size_t i = 0; i < n; i++)
-        L[sides[i]] = counts[i];
-    static double P[MAXS * MAXS * MAXS * MAXS];
-    static double obs[MAXS * MAXS * MAXS * MAXS];
-    exact_law(L, P);
+    int K = (int)n;
+    static double P[MAXK * MAXK * MAXK * MAXK], obs[MAXK * MAXK * MAXK * MAXK];
+    exact_law(sides, counts, K, P);
     memset(obs, 0, sizeof obs);
     for (int t = 0; t < trials; t++) {
         model *m = make_custom(sides, counts, n, (uint64_t)t + (literal ? 1000000 : 0));
         uint64_t tr[4];
         CHECK(mf_rupture_traced(m, tr, literal) == MODEL_OK);
-        CHECK(tr[0] < MAXS && tr[1] < MAXS && tr[2] < MAXS && tr[3] < MAXS);
-        size_t k = ((tr[0] * MAXS + tr[1]) * MAXS + tr[2]) * MAXS + tr[3];
+        int k0 = index_of(sides, K, tr[0]), k1 = index_of(sides, K, tr[1]),
+            k2 = index_of(sides, K, tr[2]), k3 = index_of(sides, K, tr[3]);
+        CHECK(k0 >= 0 && k1 >= 0 && k2 >= 0 && k3 >= 0);
+        if (k0 < 0 || k1 < 0 || k2 < 0 || k3 < 0) break;
+        size_t k = (size_t)((k0 * K + k1) * K + k2) * K + k3;
         CHECKF(P[k] > 0, "impossible outcome (%llu,%llu,%llu,%llu)", (unsigned long long)tr[0],
                (unsigned long long)tr[1], (unsigned long long)tr[2], (unsigned long long)tr[3]);
         obs[k]++;
@@ -103,7 +110,7 @@ static void test_draw_law(const int64_t *sides, const double *counts, size_t n, 
     }
     double chi2 = 0, psum = 0;
     int cells = 0;
-    for (size_t k = 0; k < MAXS * MAXS * MAXS * MAXS; k++) {
+    for (size_t k = 0; k < (size_t)(K * K * K * K); k++) {
         if (P[k] <= 0) continue;
         double e = P[k] * trials;
         chi2 += (obs[k] - e) * (obs[k] - e) / e;
@@ -324,5 +331,10 @@ int main(void)
     double cb[] = {12, 3, 1};
     test_draw_law(sb, cb, 3, false, 60000);
     test_draw_law(sb, cb, 3, true, 60000);
+    /* side counts in both stores (dense below 68, sparse slots above) */
+    int64_t sc[] = {3, 5, 66, 70, 300};
+    double cc[] = {4, 2, 1, 2, 1};
+    test_draw_law(sc, cc, 5, false, 60000);
+    test_draw_law(sc, cc, 5, true, 60000);
     return TEST_DONE();
 }

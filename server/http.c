@@ -14,13 +14,6 @@
 
 #include "auth.h"
 
-static double mono_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 /* ---- responses ---- */
 
 static void add_common_headers(http_req *r, struct MHD_Response *resp)
@@ -300,7 +293,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
         r->conn = conn;
         r->method = method;
         r->url = url;
-        r->t0 = mono_now();
+        r->t0 = sess_now();
         r->user = "";
         r->route = "unknown";
         *con_cls = r;
@@ -350,7 +343,7 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **con_cls,
     srv *s = cls;
     http_req *r = *con_cls;
     if (!r) return;
-    double dt = mono_now() - r->t0;
+    double dt = sess_now() - r->t0;
     metrics_request(s->metrics, r->route, r->status, dt);
     if (!s->cfg.quiet)
         fprintf(stderr, "%s %s %u %.3fms user=%s\n", r->method, r->url, r->status, dt * 1e3,

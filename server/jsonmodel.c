@@ -11,13 +11,6 @@
 
 #include "rng.h"
 
-static double mono_now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
 int jm_get_uint(json_t *v, uint64_t max, uint64_t *out)
 {
     if (json_is_integer(v)) {
@@ -229,7 +222,7 @@ static json_t *op_json(const session *s)
 {
     const sess_op *op = &s->op;
     if (op->state == OP_NONE) return json_null();
-    double now = op->state == OP_RUNNING ? mono_now() : op->t_end;
+    double now = op->state == OP_RUNNING ? sess_now() : op->t_end;
     double elapsed = now - op->t_start;
     json_t *eta = json_null();
     if (op->state == OP_RUNNING) {

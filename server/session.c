@@ -40,7 +40,7 @@ struct sess_table {
     void *hook_ctx;
 };
 
-static double mono_now(void)
+double sess_now(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -174,7 +174,7 @@ session *sess_table_insert(sess_table *t, const char *user, const model_class *c
     if (s) {
         uint8_t rnd[6] = {0};
         if (getrandom(rnd, sizeof rnd, 0) != (ssize_t)sizeof rnd) {
-            uint64_t x = (uint64_t)(mono_now() * 1e9) ^ (uintptr_t)s;
+            uint64_t x = (uint64_t)(sess_now() * 1e9) ^ (uintptr_t)s;
             memcpy(rnd, &x, sizeof rnd);
         }
         snprintf(s->id, sizeof s->id, "s%02x%02x%02x%02x%02x%02x", rnd[0], rnd[1], rnd[2], rnd[3],
@@ -347,9 +347,9 @@ static void op_run(op_job *j)
                             .until_time = j->req.until_time};
         model_step_result res;
         model_error err = {0};
-        double c0 = mono_now();
+        double c0 = sess_now();
         int rc = model_step(s->m, &q, &res, &err);
-        double c1 = mono_now();
+        double c1 = sess_now();
         remaining -= res.performed;
         bool finished = rc || res.stop != MODEL_STOP_DONE || remaining == 0;
         pthread_mutex_lock(&s->lock);
@@ -367,7 +367,7 @@ static void op_run(op_job *j)
         if (finished) break;
     }
     pthread_mutex_lock(&s->lock);
-    s->op.t_end = mono_now();
+    s->op.t_end = sess_now();
     s->busy = false;
     pthread_cond_broadcast(&s->idle);
     double dur = s->op.t_end - s->op.t_start;
@@ -417,7 +417,7 @@ sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess
     s->op.state = OP_RUNNING;
     s->op.target = req->ruptures;
     s->op.until_time = req->until_time;
-    s->op.t_start = mono_now();
+    s->op.t_start = sess_now();
     s->op.time_start = s->snap.time;
     s->refs++; /* the operation's handle */
     t->running++;

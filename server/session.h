@@ -55,6 +55,9 @@ typedef struct session {
 
 typedef struct sess_table sess_table;
 
+/* Monotonic clock in seconds (operation timings, request durations). Can't fail. */
+double sess_now(void);
+
 /* A new empty table using the limits of cfg (which must outlive it). NULL on failure. */
 sess_table *sess_table_new(const srv_config *cfg);
 /* Refuse new steps and ask every running operation to stop at its next chunk. */

@@ -28,6 +28,8 @@
 #define KIN_ONSET_LOSS 1e-6   /* t_loss_onset: lost side mass reaches this fraction of S0 */
 #define KIN_NMAX_AUTO0 32     /* smallest automatic n_max */
 #define KIN_GEL_DISP 1.8      /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
+#define KIN_STALL_H 1e-7      /* a step shorter than this (relative to 1 + t) is "stalled" ... */
+#define KIN_STALL_STEPS 1000  /* ... and this many in a row end the integration */
 #define KIN_FIT_TAIL 1e-2     /* ... and stops once n > n_max/2 holds this share of m2 */
 
 typedef enum { SYS_GEL, SYS_PAPER } kin_system;
@@ -56,8 +58,9 @@ typedef struct kinetic {
     double tgel, tgel_err, t_onset;
     bool fit_frozen;
     /* status */
-    int sing;  /* last singularity kin_eval met */
-    bool dead; /* the system cannot be continued */
+    int sing;        /* last singularity kin_eval met */
+    uint64_t nstall; /* consecutive stalled steps */
+    bool dead;       /* the system cannot be continued */
     char status[256];
     char reason[320];
 } kinetic;
@@ -88,7 +91,7 @@ static const model_option_spec kin_options[] = {
      "largest automatic n_max (2048 for implicit steppers)"},
     {"convolution", MODEL_OPT_STRING, 0, 0, kin_convs, "auto",
      "creation term: direct sum, FFT, or auto (FFT from n_max = 194)"},
-    {"max_steps", MODEL_OPT_INT, 1, 1e9, NULL, "100000",
+    {"max_steps", MODEL_OPT_INT, 1, 1e9, NULL, "20000",
      "solver steps allowed per step request (then it stops, resumable)"},
 };
 
@@ -605,7 +608,7 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     s->nmax = N;
     s->nmax_auto = nfix == 0;
     s->nmax_cap = nfix ? N : cap;
-    s->max_steps = (uint64_t)model_params_int(p, "max_steps", 100000);
+    s->max_steps = (uint64_t)model_params_int(p, "max_steps", 20000);
     s->tgel = s->tgel_err = s->t_onset = -1;
     s->y = calloc(N, sizeof *s->y);
     rc = s->y ? work_alloc(s, N) : MODEL_ENOMEM;
@@ -687,6 +690,7 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
             break;
         }
         s->sing = KIN_REGULAR;
+        double t_prev = s->t;
         int orc = ode_step(s->o, &s->t, target, s->y);
         if (orc) {
             res->stop = MODEL_STOP_NUMERIC;
@@ -707,6 +711,23 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
                          s->t);
             else
                 snprintf(s->status, sizeof s->status, "solver failure at t = %.17g", s->t);
+            snprintf(s->reason, sizeof s->reason, "%s", s->status);
+            break;
+        }
+        /* stiff near-singular states (e.g. S~ hovering just above the threshold while
+         * every 4-gon is edge-merged at rate ~1/S~) stall explicit steppers: stop there */
+        s->nstall = s->t < target && s->t - t_prev < KIN_STALL_H * (1 + s->t) ? s->nstall + 1 : 0;
+        if (s->nstall >= KIN_STALL_STEPS) {
+            kin_moments mo;
+            moments(s, &mo);
+            s->dead = true;
+            res->stop = MODEL_STOP_NUMERIC;
+            snprintf(s->status, sizeof s->status,
+                     "stalled at t = %.17g: %d steps shorter than %g (stiff, nearly singular: "
+                     "S~/(S+G) = %.3g, p3 = %.6f)",
+                     s->t, KIN_STALL_STEPS, KIN_STALL_H,
+                     (mo.m1 - 3 * s->y[2]) / (mo.m1 + fmax(mo.G, 0)),
+                     3 * s->y[2] / (mo.m1 + (s->sys == SYS_GEL ? fmax(mo.G, 0) : 0)));
             snprintf(s->reason, sizeof s->reason, "%s", s->status);
             break;
         }

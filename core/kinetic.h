@@ -22,7 +22,7 @@
 #define KIN_NMAX_MAX 1048576      /* largest n_max accepted */
 #define KIN_IMPLICIT_NMAX 2048    /* largest n_max for the dense-Jacobian steppers */
 #define KIN_CELLS_DEFAULT 1000000 /* time scale when the request gives cells = 0 */
-#define KIN_SING_EPS 1e-10        /* relative size of S~ (or S) at which the system is singular */
+#define KIN_SING_EPS 1e-6         /* relative size of S~ (or S) at which the system is singular */
 
 extern const model_class kinetic_class;
 

@@ -43,7 +43,7 @@ static void exact_law(const int64_t *sv, const double *L, int K, double *P)
     for (int a = 0; a < K; a++) {
         if (!L[a] || sv[a] < 4) continue;
         double pa = sv[a] * L[a] / w4;
-        memcpy(pool, L, sizeof pool);
+        memcpy(pool, L, (size_t)K * sizeof *pool);
         pool[a]--;
         double w4b = w4 - sv[a];
         for (int b = 0; b < K; b++) {

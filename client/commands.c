@@ -698,7 +698,17 @@ typedef struct cmd_watch {
     const char *path; /* the session's path */
     double started, next_poll;
     bool progress;
+    double delay; /* seconds before the bar shows */
 } cmd_watch;
+
+/* Seconds a step runs before its progress bar shows: FOAMCTL_PROGRESS_DELAY, default 0.5. */
+static double cmd_progress_delay(void)
+{
+    const char *v = getenv("FOAMCTL_PROGRESS_DELAY");
+    char *end;
+    double d = v ? strtod(v, &end) : 0.5;
+    return v && (*end || !(d >= 0) || d > 3600) ? 0.5 : d;
+}
 
 /* Draw the bar from a session object polled while an operation runs. */
 static void cmd_draw(const json_t *s)
@@ -727,7 +737,7 @@ static void cmd_watch_poll(cmd_watch *w)
 {
     if (!w->progress) return;
     double now = prog_now();
-    if (now < w->next_poll || now - w->started < 0.5) return;
+    if (now < w->next_poll || now - w->started < w->delay) return;
     w->next_poll = now + 0.25;
     net_response r;
     if (net_request(w->c->http, "GET", w->path, NULL, 5, NULL, NULL, &r) != NET_OK) return;
@@ -790,7 +800,7 @@ static int cmd_step_wait(cmd_ctx *c, const char *path, const json_t *body, json_
     char *spath = malloc(n);
     if (!spath) return CMD_ESERVER;
     snprintf(spath, n, "%s/step", path);
-    cmd_watch w = {c, path, prog_now(), 0, prog_enabled()};
+    cmd_watch w = {c, path, prog_now(), 0, prog_enabled(), cmd_progress_delay()};
     net_response r;
     json_t *js;
     int rc = cmd_call(c, "POST", spath, body, cmd_watch_tick, &w, &r, &js);
@@ -833,7 +843,7 @@ static int cmd_step_wait(cmd_ctx *c, const char *path, const json_t *body, json_
             cmd_errorf("unexpected empty answer from the server");
             return CMD_ESERVER;
         }
-        if (w.progress && prog_now() - w.started >= 0.5) cmd_draw(js);
+        if (w.progress && prog_now() - w.started >= w.delay) cmd_draw(js);
         r.status = 202; /* keep polling until the operation ends */
     }
     prog_clear();

@@ -851,6 +851,31 @@ static void test_tokens(void)
     unlink(path);
 }
 
+/* Wait (up to 60 s) until a session of the server is running a step: the one at path, or
+ * any session if path is NULL. Signals sent after this always meet a running step. */
+static bool wait_running(const char *url, const char *path)
+{
+    for (int i = 0; i < 6000; i++) {
+        test_resp resp;
+        bool running = false;
+        if (http_call(url, "GET", path ? path : "/v1/sessions", NULL, NULL, &resp) == 0 &&
+            resp.json) {
+            json_t *v = path ? NULL : json_object_get(resp.json, "sessions");
+            size_t n = path ? 1 : json_array_size(v);
+            for (size_t k = 0; k < n; k++) {
+                json_t *s = path ? resp.json : json_array_get(v, k);
+                const char *st = jstr(json_object_get(s, "operation"), "state");
+                running = running || (st && strcmp(st, "running") == 0);
+            }
+        }
+        test_resp_free(&resp);
+        if (running) return true;
+        struct timespec ts = {0, 10000000};
+        nanosleep(&ts, NULL);
+    }
+    return false;
+}
+
 /* Ctrl-C during a long step: exit 130 and the server's step is cancelled. */
 static void test_interrupt(const char *url)
 {
@@ -858,12 +883,10 @@ static void test_interrupt(const char *url)
     const char *const args[] = {"--server", url, "step", id, "--until-time", "0.9", NULL};
     FILE *o = tmpfile(), *e = tmpfile();
     pid_t pid = ctl_spawn(args, NULL, fileno(o), fileno(e));
-    struct timespec ts = {0, 700000000};
-    nanosleep(&ts, NULL);
-    /* it is running on the server now */
     test_resp resp;
     char path[128];
     snprintf(path, sizeof path, "/v1/sessions/%s", id);
+    CHECK(wait_running(url, path)); /* it is running on the server now */
     CHECK(http_call(url, "GET", path, NULL, NULL, &resp) == 0);
     const char *st = jstr(json_object_get(resp.json, "operation"), "state");
     CHECKF(st && strcmp(st, "running") == 0, "state %s", st ? st : "null");
@@ -935,8 +958,7 @@ static void test_run_interrupt(const char *url)
                                 "--times",  "0,0.9", "--csv", NULL};
     FILE *o = tmpfile(), *e = tmpfile();
     pid_t pid = ctl_spawn(args, NULL, fileno(o), fileno(e));
-    struct timespec ts = {0, 700000000};
-    nanosleep(&ts, NULL);
+    CHECK(wait_running(url, NULL)); /* the run's first step has started */
     kill(pid, SIGINT);
     int status = ctl_wait(pid);
     char *out = ctl_slurp(o), *err = ctl_slurp(e);
@@ -969,7 +991,8 @@ static void test_progress(const char *url)
     CHECK(slave >= 0);
     FILE *o = tmpfile();
     const char *const args[] = {"--server", url, "step", id, "--until-time", "0.06", NULL};
-    const char *const env[] = {"TERM=xterm", NULL};
+    /* no delay before the bar: the test must not depend on how fast the step runs */
+    const char *const env[] = {"TERM=xterm", "FOAMCTL_PROGRESS_DELAY=0", NULL};
     pid_t pid = ctl_spawn(args, env, fileno(o), slave);
     close(slave);
     /* drain the terminal while foamctl runs */

@@ -18,6 +18,77 @@ static uint64_t pick_seed(void)
     return x % (RNG_SEED_MAX + 1);
 }
 
+/* A create request whose model is being built in a thread of its own. */
+typedef struct create_job {
+    http_req *r;
+    const model_class *cls;
+    jm_params_buf pb;
+    json_t *body;
+    uint64_t seed, limit;
+    size_t bytes;
+    model *m;
+    model_error me;
+    int rc;
+} create_job;
+
+static void *create_thread(void *arg)
+{
+    create_job *j = arg;
+    sess_table *t = j->r->server->table;
+    j->rc = model_create(j->cls, &j->pb.p, &j->m, &j->me);
+    http_wake(j->r); /* from here on j and its request may be gone */
+    sess_table_job_end(t);
+    return NULL;
+}
+
+/* Answer a create once its model is built (or failed): limits, insertion, 201. */
+static enum MHD_Result create_answer(http_req *r)
+{
+    create_job *j = r->wjob;
+    r->wjob = NULL;
+    srv *sv = r->server;
+    const model_class *cls = j->cls;
+    enum MHD_Result res;
+    model_summary sum;
+    if (j->rc) {
+        sess_table_unreserve(sv->table, r->user, j->bytes);
+        if (j->rc == MODEL_ENOMEM)
+            res = http_problem(r, 503, "out-of-memory", "%s", j->me.msg);
+        else
+            res = http_problem(r, 422, j->rc == MODEL_ELIMIT ? "limit-exceeded" : "invalid-field",
+                               "%s", j->me.msg);
+    } else if (model_get_summary(j->m, &sum), sum.initial_cells > j->limit) {
+        /* presets that imply their own size (custom) */
+        model_free(j->m);
+        sess_table_unreserve(sv->table, r->user, j->bytes);
+        res = http_problem(
+            r, 422, "limit-exceeded", "cells = %llu exceeds the limit max-cells-%s = %llu",
+            (unsigned long long)sum.initial_cells, cls->name, (unsigned long long)j->limit);
+    } else {
+        json_t *opts = json_deep_copy(j->body);
+        for (size_t i = 0; opts && common_fields[i]; i++)
+            json_object_del(opts, common_fields[i]);
+        session *s = NULL;
+        if (opts) {
+            s = sess_table_insert(sv->table, r->user, cls, j->m, j->pb.p.preset, j->seed, opts,
+                                  j->bytes);
+        } else {
+            model_free(j->m);
+            sess_table_unreserve(sv->table, r->user, j->bytes);
+        }
+        if (s) {
+            res = http_json(r, 201, jm_session(s));
+            sess_release(sv->table, s);
+        } else {
+            res = http_problem(r, 503, "out-of-memory", "out of memory");
+        }
+    }
+    jm_params_free(&j->pb);
+    json_decref(j->body);
+    free(j);
+    return res;
+}
+
 static enum MHD_Result create_from(http_req *r, json_t *body)
 {
     srv *sv = r->server;
@@ -95,40 +166,32 @@ static enum MHD_Result create_from(http_req *r, json_t *body)
         jm_params_free(&pb);
         return http_problem(r, 503, "out-of-memory", "out of memory");
     }
-    model *m = NULL;
-    int rc = model_create(cls, &pb.p, &m, &me);
-    jm_params_free(&pb);
-    if (rc) {
+    create_job *j = calloc(1, sizeof *j);
+    if (!j) {
+        jm_params_free(&pb);
         sess_table_unreserve(sv->table, r->user, bytes);
-        if (rc == MODEL_ENOMEM) return http_problem(r, 503, "out-of-memory", "%s", me.msg);
-        return http_problem(r, 422, rc == MODEL_ELIMIT ? "limit-exceeded" : "invalid-field", "%s",
-                            me.msg);
-    }
-    model_summary sum;
-    model_get_summary(m, &sum);
-    if (sum.initial_cells > limit) { /* presets that imply their own size (custom) */
-        model_free(m);
-        sess_table_unreserve(sv->table, r->user, bytes);
-        return http_problem(
-            r, 422, "limit-exceeded", "cells = %llu exceeds the limit max-cells-%s = %llu",
-            (unsigned long long)sum.initial_cells, cls->name, (unsigned long long)limit);
-    }
-    json_t *opts = json_deep_copy(body);
-    for (size_t i = 0; opts && common_fields[i]; i++)
-        json_object_del(opts, common_fields[i]);
-    session *s = opts ? sess_table_insert(sv->table, r->user, cls, m, json_string_value(jp), seed,
-                                          opts, bytes)
-                      : NULL;
-    if (!s) {
-        if (!opts) {
-            model_free(m);
-            sess_table_unreserve(sv->table, r->user, bytes);
-        }
         return http_problem(r, 503, "out-of-memory", "out of memory");
     }
-    json_t *out = jm_session(s);
-    sess_release(sv->table, s);
-    return http_json(r, 201, out);
+    j->r = r;
+    j->cls = cls;
+    j->pb = pb; /* its strings borrow from body, which the job holds */
+    j->body = json_incref(body);
+    j->seed = seed;
+    j->limit = limit;
+    j->bytes = bytes;
+    r->wjob = j;
+    pthread_mutex_init(&r->wlock, NULL);
+    r->wlock_init = true;
+    /* building a large foam takes seconds: do it off the HTTP workers */
+    pthread_t th;
+    pthread_attr_t at;
+    pthread_attr_init(&at);
+    pthread_attr_setdetachstate(&at, PTHREAD_CREATE_DETACHED);
+    sess_table_job_begin(sv->table);
+    int rc = pthread_create(&th, &at, create_thread, j);
+    pthread_attr_destroy(&at);
+    if (rc) create_thread(j); /* no thread to be had: build it here */
+    return http_wait(r, create_answer);
 }
 
 enum MHD_Result h_sessions_create(http_req *r)

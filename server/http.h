@@ -35,6 +35,7 @@ typedef struct http_req {
     bool wlock_init, wdone, wsuspended;
     enum MHD_Result (*resume)(struct http_req *r);
     session *wsession;
+    void *wjob; /* a handler's pending work (create) */
 } http_req;
 
 /* The server: configuration, session table, tokens, metrics. Owned by main. */

@@ -35,6 +35,7 @@ struct sess_table {
     uint64_t reserved_sessions; /* reserved or inserted */
     size_t reserved_bytes;
     uint64_t running;
+    uint64_t jobs; /* creates being built */
     bool stopping;
     sess_step_hook hook;
     void *hook_ctx;
@@ -450,8 +451,23 @@ sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess
 void sess_table_wait_idle(sess_table *t)
 {
     pthread_mutex_lock(&t->lock);
-    while (t->running)
+    while (t->running || t->jobs)
         pthread_cond_wait(&t->ops_idle, &t->lock);
+    pthread_mutex_unlock(&t->lock);
+}
+
+void sess_table_job_begin(sess_table *t)
+{
+    pthread_mutex_lock(&t->lock);
+    t->jobs++;
+    pthread_mutex_unlock(&t->lock);
+}
+
+void sess_table_job_end(sess_table *t)
+{
+    pthread_mutex_lock(&t->lock);
+    t->jobs--;
+    pthread_cond_broadcast(&t->ops_idle);
     pthread_mutex_unlock(&t->lock);
 }
 

@@ -110,7 +110,11 @@ typedef void (*sess_done_fn)(void *ctx);
  * SESS_EOPS over max_operations or while stopping, SESS_ENOMEM if no thread could start. */
 sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess_done_fn done,
                       void *ctx);
-/* Wait until no operation runs (after sess_table_cancel_all, at shutdown). */
+/* Count work done off the HTTP workers that is not a step (a create being built), so that
+ * shutdown waits for it. */
+void sess_table_job_begin(sess_table *t);
+void sess_table_job_end(sess_table *t);
+/* Wait until no operation or job runs (after sess_table_cancel_all, at shutdown). */
 void sess_table_wait_idle(sess_table *t);
 /* Ask a running operation to stop at the next chunk; returns false if none runs. */
 bool sess_cancel(session *s);

@@ -142,9 +142,48 @@ static void *hammer(void *arg)
     return NULL;
 }
 
+static atomic_int create_done;
+static void *big_create(void *arg)
+{
+    test_resp *r = arg;
+    http_call(D.url, "POST", "/v1/sessions",
+              "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":1000000,\"seed\":1}", NULL,
+              r);
+    atomic_store(&create_done, 1);
+    return NULL;
+}
+
+/* A daemon with one HTTP worker keeps answering while a large foam is being built: creation
+ * runs off the workers. */
+static void test_create_off_workers(void)
+{
+    test_daemon keep = D;
+    const char *args[] = {"--threads", "1", NULL};
+    CHECK(daemon_start(&D, args, NULL) == 0);
+    test_resp cr;
+    pthread_t th;
+    pthread_create(&th, NULL, big_create, &cr);
+    int answered_during = 0;
+    while (!atomic_load(&create_done)) {
+        test_resp r;
+        CHECK(http_call(D.url, "GET", "/v1/health", NULL, NULL, &r) == 0 && r.status == 200);
+        test_resp_free(&r);
+        if (!atomic_load(&create_done)) answered_during++;
+        sleep_ms(20);
+    }
+    pthread_join(th, NULL);
+    CHECKF(cr.status == 201, "create: %ld %s", cr.status, cr.body);
+    CHECKF(answered_during >= 5, "no health answer while the foam was built");
+    printf("health answered %d times while a 1e6-cell foam was built\n", answered_during);
+    test_resp_free(&cr);
+    CHECK(daemon_stop(&D) == 0);
+    D = keep;
+}
+
 int main(void)
 {
     curl_global_init(CURL_GLOBAL_DEFAULT);
+    test_create_off_workers();
     const char *args[] = {"--max-operations", "64", NULL};
     if (daemon_start(&D, args, NULL) != 0) return 1;
     client c[CLIENTS];

@@ -35,17 +35,13 @@ chain_status chain_edge_status(const dcel *d, uint32_t e)
     if (d->he[h].origin == DCEL_NONE) return CHAIN_NOT;
     uint32_t f3 = d->he[h].face, f4 = d->he[t].face;
     if (f3 == DCEL_OUTER || f4 == DCEL_OUTER || f3 == f4) return CHAIN_NOT; /* wall, isthmus */
-    uint32_t u0 = d->he[h].origin, v0 = d->he[t].origin;
     uint32_t a = d->he[h].prev, b = d->he[h].next, c = d->he[t].prev, dd = d->he[t].next;
-    uint32_t f1 = DCEL_OUTER, f2 = DCEL_OUTER;
-    if (!d->vwall[u0]) {
-        f1 = d->he[dcel_twin(a)].face;
-        if (f1 == f3 || f1 == f4 || d->sides[f1] < 4) return CHAIN_NOT;
-    }
-    if (!d->vwall[v0]) {
-        f2 = d->he[dcel_twin(b)].face;
-        if (f2 == f3 || f2 == f4 || f2 == f1 || d->sides[f2] < 4) return CHAIN_NOT;
-    }
+    /* e is not a wall edge, so an endpoint lies on a wall exactly when its third face
+     * (the vertex neighbour) is the outer face: no vwall read is needed. */
+    uint32_t f1 = d->he[dcel_twin(a)].face, f2 = d->he[dcel_twin(b)].face;
+    if (f1 != DCEL_OUTER && (f1 == f3 || f1 == f4 || d->sides[f1] < 4)) return CHAIN_NOT;
+    if (f2 != DCEL_OUTER && (f2 == f3 || f2 == f4 || f2 == f1 || d->sides[f2] < 4))
+        return CHAIN_NOT;
     if (d->sides[f3] < 4 && d->sides[f4] < 4) return CHAIN_NOT;
     /* doubled-edge rule: the new edges {u1,u2}, {v1,v2} must not exist already nor
      * coincide. u1's other neighbours are the vertex before it on f3 and the one after it
@@ -100,6 +96,23 @@ static void set_status(chain *c, uint32_t e, chain_status s)
     }
 }
 
+/* Prefetch what chain_edge_status(e) and the set update read beyond e's own line: the
+ * lines of e's loop neighbours, and the second ring the doubled-edge test reads. Run over
+ * a batch of edges before checking them, so the misses overlap instead of queueing behind
+ * each check's branches. */
+static void prefetch_status(const chain *c, uint32_t e)
+{
+    const dcel *d = c->d;
+    uint32_t h = 2 * e, a = d->he[h].prev, b = d->he[h].next;
+    __builtin_prefetch(&c->pos[e]);
+    __builtin_prefetch(&d->he[d->he[h + 1].prev]);
+    __builtin_prefetch(&d->he[d->he[h + 1].next]);
+    __builtin_prefetch(&d->he[d->he[a].prev]);
+    __builtin_prefetch(&d->he[d->he[dcel_twin(a)].next]);
+    __builtin_prefetch(&d->he[d->he[b].next]);
+    __builtin_prefetch(&d->he[d->he[dcel_twin(b)].prev]);
+}
+
 /* Recompute e's status. */
 static void recheck(chain *c, uint32_t e)
 {
@@ -143,25 +156,24 @@ static void pending_vertex(pending *p, const dcel *d, uint32_t v)
     } while (h != h0);
 }
 
-/* The neighbours of v (2 or 3); returns how many. */
-static uint32_t neighbours(const dcel *d, uint32_t v, uint32_t nb[3])
+/* Queue the edges at both endpoints of the new edge of half-edge n (n: p -> q), and at
+ * every common neighbour of p and q, whose doubled-edge test reads the adjacency of p and q
+ * (which just changed). The rotations are read off n's loops directly, no vhalf lookup:
+ * the edges at p are n, prev(n) and next(twin(n)), those at q are n, next(n) and
+ * prev(twin(n)) (at a corner of degree 2 the last two coincide and are queued once). */
+static void pending_new_edge(pending *pd, const dcel *d, uint32_t n)
 {
-    uint32_t h0 = d->vhalf[v], h = h0, n = 0;
-    do {
-        nb[n++] = dcel_dest(d, h);
-        h = d->he[dcel_twin(h)].next;
-    } while (h != h0 && n < 3);
-    return n;
-}
-
-/* Queue the edges at every common neighbour of p and q (their doubled-edge test reads
- * the adjacency of p and q, which just changed). */
-static void pending_common(pending *pd, const dcel *d, uint32_t p, uint32_t q)
-{
-    uint32_t np[3], nq[3], a = neighbours(d, p, np), b = neighbours(d, q, nq);
-    for (uint32_t i = 0; i < a; i++)
-        for (uint32_t j = 0; j < b; j++)
-            if (np[i] == nq[j]) pending_vertex(pd, d, np[i]);
+    uint32_t in_p = d->he[n].prev, out_p = d->he[dcel_twin(n)].next;
+    uint32_t out_q = d->he[n].next, in_q = d->he[dcel_twin(n)].prev;
+    pending_add(pd, n / 2);
+    pending_add(pd, in_p / 2);
+    pending_add(pd, out_p / 2);
+    pending_add(pd, out_q / 2);
+    pending_add(pd, in_q / 2);
+    uint32_t x1 = d->he[in_p].origin, x2 = dcel_dest(d, out_p); /* p's other neighbours */
+    uint32_t y1 = dcel_dest(d, out_q), y2 = d->he[in_q].origin; /* q's other neighbours */
+    if (x1 == y1 || x1 == y2) pending_vertex(pd, d, x1);
+    if (x2 != x1 && (x2 == y1 || x2 == y2)) pending_vertex(pd, d, x2);
 }
 
 /* Recheck every edge whose neighbourhood contains the loop from h0 up to (excluding)
@@ -169,6 +181,11 @@ static void pending_common(pending *pd, const dcel *d, uint32_t p, uint32_t q)
 static void recheck_loop(chain *c, const pending *done, uint32_t h0, uint32_t stop)
 {
     const dcel *d = c->d;
+    /* a first walk only prefetches (the loop's own lines are cached by now) */
+    for (uint32_t g = h0; g != stop; g = d->he[g].next) {
+        prefetch_status(c, g / 2);
+        prefetch_status(c, d->he[dcel_twin(g)].next / 2);
+    }
     for (uint32_t g = h0; g != stop; g = d->he[g].next) {
         uint32_t e1 = g / 2, e2 = d->he[dcel_twin(g)].next / 2;
         if (!pending_has(done, e1)) recheck(c, e1);
@@ -265,8 +282,6 @@ static void prefetch_near(const chain *c, uint32_t e)
              dd = d->he[h + 1].next;
     __builtin_prefetch(&d->sides[d->he[h].face]);
     __builtin_prefetch(&d->sides[d->he[h + 1].face]);
-    __builtin_prefetch(&d->vwall[d->he[h].origin]);
-    __builtin_prefetch(&d->vwall[d->he[h + 1].origin]);
     uint32_t hs[4] = {a, b, cc, dd};
     for (int i = 0; i < 4; i++) {
         __builtin_prefetch(&d->he[hs[i]].origin);
@@ -283,6 +298,9 @@ static void prefetch_far(const chain *c, uint32_t e)
     const dcel *d = c->d;
     uint32_t h = 2 * e,
              hs[4] = {d->he[h].prev, d->he[h].next, d->he[h + 1].prev, d->he[h + 1].next};
+    uint32_t f1 = d->he[dcel_twin(hs[0])].face, f2 = d->he[dcel_twin(hs[1])].face;
+    if (f1 != DCEL_OUTER) __builtin_prefetch(&d->sides[f1]);
+    if (f2 != DCEL_OUTER) __builtin_prefetch(&d->sides[f2]);
     for (int i = 0; i < 4; i++) {
         uint32_t x = d->he[hs[i]].prev, y = d->he[hs[i]].next, tx = d->he[dcel_twin(hs[i])].next;
         __builtin_prefetch(&d->he[x].origin);
@@ -353,7 +371,9 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, uint64_t j1, uint64
     d->he[h].origin = d->he[t].origin = DCEL_NONE;
     d->he[b].origin = d->he[tb].origin = d->he[dd].origin = d->he[td].origin = DCEL_NONE;
     d->vhalf[u0] = d->vhalf[v0] = DCEL_NONE;
-    d->vwall[u0] = d->vwall[v0] = 0;
+    /* only a wall endpoint (vertex neighbour = outer face) has its flag set */
+    if (f1 == DCEL_OUTER) d->vwall[u0] = 0;
+    if (f2 == DCEL_OUTER) d->vwall[v0] = 0;
     d->vhalf[u1] = U, d->vhalf[u2] = Up, d->vhalf[v1] = Vp, d->vhalf[v2] = V;
 
     /* faces: the larger of f3, f4 keeps its id, the smaller's loop part is relabelled */
@@ -398,16 +418,13 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, uint64_t j1, uint64
     drop(c, e);
     drop(c, b / 2);
     drop(c, dd / 2);
-    pending p = {0};
-    pending_vertex(&p, d, u1);
-    pending_vertex(&p, d, u2);
-    pending_vertex(&p, d, v1);
-    pending_vertex(&p, d, v2);
-    pending_common(&p, d, u1, u2);
-    pending_common(&p, d, v1, v2);
-    for (uint32_t i = 0; i < p.n / 2; i++)
-        recheck(c, p.e[i]);
-    for (uint32_t i = p.n / 2; i < p.n; i++)
+    pending p;
+    p.n = 0;
+    pending_new_edge(&p, d, U); /* u1, u2 and their common neighbours */
+    pending_new_edge(&p, d, V); /* v2, v1 and theirs */
+    for (uint32_t i = 0; i < p.n; i++)
+        prefetch_status(c, p.e[i]);
+    for (uint32_t i = 0; i < p.n; i++)
         recheck(c, p.e[i]);
     recheck_loop(c, &p, g0, gstop);
     if (j1 < c->nset) prefetch_far(c, c->set[j1]);

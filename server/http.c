@@ -111,6 +111,7 @@ enum MHD_Result http_problem(http_req *r, unsigned status, const char *slug, con
     }
     MHD_add_response_header(resp, "Content-Type", "application/problem+json");
     if (status == 401) MHD_add_response_header(resp, "WWW-Authenticate", "Bearer realm=\"foamd\"");
+    if (status == 405 && r->allow[0]) MHD_add_response_header(resp, "Allow", r->allow);
     return queue(r, status, resp);
 }
 
@@ -256,12 +257,9 @@ static enum MHD_Result dispatch(http_req *r)
         return queue(r, 204, resp);
     }
     if (!hit) {
-        struct MHD_Response *resp = NULL;
-        enum MHD_Result rc =
-            http_problem(r, 405, "method-not-allowed", "%s is not allowed on %s (allowed: %s)",
-                         r->method, r->url, allow);
-        (void)resp;
-        return rc;
+        snprintf(r->allow, sizeof r->allow, "%s", allow); /* becomes the Allow header */
+        return http_problem(r, 405, "method-not-allowed", "%s is not allowed on %s (allowed: %s)",
+                            r->method, r->url, allow);
     }
     if (r->server->tokens && !hit->open) {
         const char *h = MHD_lookup_connection_value(r->conn, MHD_HEADER_KIND, "Authorization");

@@ -26,6 +26,7 @@ typedef struct http_req {
     double t0;
     const char *user; /* authenticated user ("" without --tokens) */
     const char *route;
+    char allow[64]; /* methods of the path, for the Allow header of a 405 */
     unsigned status;
     const char *args[2]; /* path parameters: session id */
     char argbuf[2][64];

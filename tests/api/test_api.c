@@ -262,6 +262,9 @@ static void test_bad_input(void)
     expect_problem("GET", "/v1/sessions/nosuch/gel", NULL, 404);
     expect_problem("GET", "/v1/nothing", NULL, 404);
     expect_problem("PUT", "/v1/sessions", "{}", 405);
+    test_resp allow = call("PUT", "/v1/sessions", "{}");
+    CHECK(strstr(allow.headers, "Allow: GET, POST") != NULL);
+    test_resp_free(&allow);
     expect_problem("DELETE", "/v1/health", NULL, 405);
     expect_problem("GET", sp, NULL, 405);
     char svg[128];

@@ -389,13 +389,17 @@ int http_start(srv *s, char *err, size_t errlen)
 
 void http_quiesce(srv *s)
 {
-    if (!s->mhd) return;
+    if (!s->mhd || s->listen_fd >= 0) return;
+    /* MHD's workers drop the socket from their epoll sets asynchronously: closing it before
+     * MHD_stop_daemon makes that fail fatally, so it is closed in http_stop */
     MHD_socket fd = MHD_quiesce_daemon(s->mhd);
-    if (fd != MHD_INVALID_SOCKET) close(fd);
+    if (fd != MHD_INVALID_SOCKET) s->listen_fd = fd;
 }
 
 void http_stop(srv *s)
 {
     if (s->mhd) MHD_stop_daemon(s->mhd);
     s->mhd = NULL;
+    if (s->listen_fd >= 0) close(s->listen_fd);
+    s->listen_fd = -1;
 }

@@ -46,6 +46,7 @@ struct srv {
     metrics *metrics;
     struct tokens *tokens;
     struct MHD_Daemon *mhd;
+    int listen_fd; /* after http_quiesce: the listen socket, closed by http_stop; else -1 */
 };
 
 /* Start serving (MHD thread pool). Returns 0, or -1 with a message in err. */

@@ -16,6 +16,7 @@ int main(int argc, char **argv)
 {
     srv s;
     memset(&s, 0, sizeof s);
+    s.listen_fd = -1;
     cfg_defaults(&s.cfg);
     char err[512];
     int rc = cfg_parse(&s.cfg, argc, argv, err, sizeof err);

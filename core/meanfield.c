@@ -337,9 +337,10 @@ static uint64_t draw_remove_q(meanfield *s)
 }
 
 /* One rupture (MODEL.md 2); the reactants go to trace[0..3] = (nu1, nu2, s1, s2) if trace is
- * not NULL. literal selects the paper's rejection loop for (3,3) instead of the exact
- * conditional draw (same law; kept as the tests' reference). Fails only on allocation,
- * before any change is made. */
+ * not NULL. The face pair comes from the paper's rejection loop while 3-gons hold under half
+ * the sides (at most 4/3 rounds expected, two 32-bit draws a round), else from the exact
+ * conditional law (one wide draw, bounded as p3 -> 1); literal forces the loop (the tests'
+ * reference). Same law either way. Fails only on allocation, before any change is made. */
 static int mf_rupture(meanfield *s, uint64_t *trace, bool literal)
 {
     /* products can need up to three new slots: make room first so no step half-applies */
@@ -350,7 +351,7 @@ static int mf_rupture(meanfield *s, uint64_t *trace, bool literal)
     uint64_t nu1 = draw_remove_tree(s); /* steps 1-2: edge-merge cells from Q~ */
     uint64_t nu2 = draw_remove_tree(s);
     uint64_t s1, s2;
-    if (literal) {
+    if (literal || 6 * s->L3 < 3 * s->L3 + s->wt) { /* p3 < 1/2 */
         for (;;) { /* steps 3-4 as written: on (3,3) put s1 back and redraw both */
             s1 = draw_remove_q(s);
             uint64_t u = rng_below(s->r, 3 * s->L3 + s->wt);

@@ -123,7 +123,7 @@ static void test_draw_law(const int64_t *sides, const double *counts, size_t n, 
     CHECKF(chi2 < crit, "chi2 = %.1f over %d outcomes (crit %.1f), literal=%d", chi2, cells, crit,
            literal);
     printf("draw law (%s): %d outcomes, chi2 = %.1f (crit %.1f)\n",
-           literal ? "literal rejection" : "exact conditional", cells, chi2, crit);
+           literal ? "literal rejection" : "default sampler", cells, chi2, crit);
 }
 
 static void test_invariants(void)
@@ -336,5 +336,10 @@ int main(void)
     double cc[] = {4, 2, 1, 2, 1};
     test_draw_law(sc, cc, 5, false, 60000);
     test_draw_law(sc, cc, 5, true, 60000);
+    /* 3-gons hold over half the sides after any edge merges: the default sampler takes the
+     * exact conditional draw here (sa and sc exercise its loop), across both stores */
+    int64_t sd[] = {3, 5, 70, 90};
+    double cd[] = {60, 2, 1, 1};
+    test_draw_law(sd, cd, 4, false, 60000);
     return TEST_DONE();
 }

@@ -1048,17 +1048,28 @@ static int cmd_one_id(int argc, char **argv, const char **id)
     return cmd_need_id(argv[0], *id);
 }
 
+/* GET the session named by the one ID argument, or its sub-resource suffix ("", "/gel",
+ * ...). Returns CMD_OK with *js owned by the caller (NULL when --json printed the answer
+ * raw), or an exit code with *js = NULL. */
+static int cmd_get_session(cmd_ctx *c, int argc, char **argv, const char *suffix, const char **id,
+                           json_t **js)
+{
+    *js = NULL;
+    int rc = cmd_one_id(argc, argv, id);
+    if (rc) return rc;
+    char *path = cmd_session_path(*id, suffix);
+    rc = path ? cmd_get(c, path, c->json, js) : CMD_ESERVER;
+    free(path);
+    return rc;
+}
+
 static int cmd_show(cmd_ctx *c, int argc, char **argv)
 {
     const char *id;
-    int rc = cmd_one_id(argc, argv, &id);
-    if (rc) return rc;
-    char *path = cmd_session_path(id, "");
-    json_t *js = NULL;
-    rc = path ? cmd_get(c, path, c->json, &js) : CMD_ESERVER;
+    json_t *js;
+    int rc = cmd_get_session(c, argc, argv, "", &id, &js);
     if (!rc && !c->json) rc = cmd_print_session(js);
     json_decref(js);
-    free(path);
     return rc;
 }
 
@@ -1240,12 +1251,8 @@ static const char **cmd_sides(const json_t *obj, size_t *n)
 static int cmd_hist(cmd_ctx *c, int argc, char **argv)
 {
     const char *id;
-    int rc = cmd_one_id(argc, argv, &id);
-    if (rc) return rc;
-    char *path = cmd_session_path(id, "/histogram");
-    json_t *js = NULL;
-    rc = path ? cmd_get(c, path, c->json, &js) : CMD_ESERVER;
-    free(path);
+    json_t *js;
+    int rc = cmd_get_session(c, argc, argv, "/histogram", &id, &js);
     if (rc || c->json) {
         json_decref(js);
         return rc;
@@ -1291,12 +1298,8 @@ static int cmd_hist(cmd_ctx *c, int argc, char **argv)
 static int cmd_gel(cmd_ctx *c, int argc, char **argv)
 {
     const char *id;
-    int rc = cmd_one_id(argc, argv, &id);
-    if (rc) return rc;
-    char *path = cmd_session_path(id, "/gel");
-    json_t *js = NULL;
-    rc = path ? cmd_get(c, path, c->json, &js) : CMD_ESERVER;
-    free(path);
+    json_t *js;
+    int rc = cmd_get_session(c, argc, argv, "/gel", &id, &js);
     if (rc || c->json) {
         json_decref(js);
         return rc;

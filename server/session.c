@@ -483,12 +483,9 @@ bool sess_cancel(session *s)
 void sess_table_free(sess_table *t)
 {
     if (!t) return;
+    sess_table_cancel_all(t); /* nothing new starts once stopping is set */
+    sess_table_wait_idle(t);
     pthread_mutex_lock(&t->lock);
-    t->stopping = true;
-    for (size_t i = 0; i < t->n; i++)
-        atomic_store(&t->v[i]->cancel, true);
-    while (t->running)
-        pthread_cond_wait(&t->ops_idle, &t->lock);
     session **v = t->v;
     size_t n = t->n;
     t->v = NULL;

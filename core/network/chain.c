@@ -9,6 +9,20 @@
 #define NOPOS UINT32_MAX         /* pos[e] of an edge not rupturable */
 #define DOUBLED (UINT32_MAX - 1) /* pos[e] of an edge excluded by the doubled-edge rule only */
 #define HIST0 64                 /* initial side-histogram capacity */
+#define LOOK_LEVELS 5            /* neighbourhood rings prefetched before an edge is ruptured */
+#define AHEAD (LOOK_LEVELS + 1)  /* steps drawn ahead: one prefetch level per step */
+/* Below this many edge slots the foam stays in cache and the rings cost more than they
+ * save (measured: 15-25% slower at 10^4..5x10^4 cells, 1.7x faster at 10^5) */
+#define LOOK_MIN_EDGES (1u << 17)
+#define LOOK_MAX (1u << (LOOK_LEVELS - 1)) /* frontier half-edges of the last ring */
+
+/* A step drawn ahead: its index j ~ U[0, m) into the set, and the prefetch frontier of
+ * the edge set[j] (half-edges pointing away from it whose blocks were prefetched last). */
+typedef struct look {
+    uint64_t j, m;
+    uint32_t level, n;
+    uint32_t h[LOOK_MAX];
+} look;
 
 struct chain {
     dcel *d;
@@ -22,9 +36,9 @@ struct chain {
     uint64_t total_sides;
     uint32_t doubled_now, doubled_peak;
     uint64_t doubled_events, ruptures, by_type[3], relabel;
-    /* draws made ahead for the next steps (see chain_step): index and its range */
-    uint64_t pend_j[2], pend_m[2];
-    uint32_t npend;
+    /* draws made ahead for the next steps (see chain_step), oldest at look[lhead] */
+    look look[AHEAD];
+    uint32_t lhead, nlook;
 };
 
 /* ---- edge status ---- */
@@ -264,67 +278,57 @@ void chain_free(chain *c)
     free(c);
 }
 
-/* Prefetch what the rupture of e reads first. */
-static void prefetch_edge(const chain *c, uint32_t e)
+/* Advance the prefetch of a step drawn ahead by one level. Level 0 fetches the set slot,
+ * level 1 the edge's block, and each further level the blocks one vertex further out:
+ * the children of an outgoing half-edge g (p -> q) are the two half-edges leaving q,
+ * next(g) and twin(prev(twin(g))), both read off g's block. Each level reads only what
+ * the previous one fetched a step earlier, so no read here waits on memory for long.
+ * The edge may change before it is used: then the prefetch is wasted, never wrong. */
+static void look_advance(const chain *c, look *s)
 {
     const dcel *d = c->d;
-    __builtin_prefetch(&d->he[2 * e].origin);
-    __builtin_prefetch(&d->he[2 * e].next);
-    __builtin_prefetch(&d->he[2 * e].prev);
-    __builtin_prefetch(&d->he[2 * e].face);
-}
-
-/* Second stage, once e's own half-edges are (likely) cached: its neighbours' data. */
-static void prefetch_near(const chain *c, uint32_t e)
-{
-    const dcel *d = c->d;
-    uint32_t h = 2 * e, a = d->he[h].prev, b = d->he[h].next, cc = d->he[h + 1].prev,
-             dd = d->he[h + 1].next;
-    __builtin_prefetch(&d->sides[d->he[h].face]);
-    __builtin_prefetch(&d->sides[d->he[h + 1].face]);
-    uint32_t hs[4] = {a, b, cc, dd};
-    for (int i = 0; i < 4; i++) {
-        __builtin_prefetch(&d->he[hs[i]].origin);
-        __builtin_prefetch(&d->he[hs[i]].next);
-        __builtin_prefetch(&d->he[hs[i]].prev);
-        __builtin_prefetch(&d->he[hs[i]].face);
-        __builtin_prefetch(&c->pos[hs[i] / 2]);
+    if (s->level == 0) {
+        if (s->j < c->nset) __builtin_prefetch(&c->set[s->j]);
+    } else if (s->level == 1) {
+        s->n = 0;
+        if (s->j < c->nset) {
+            uint32_t e = c->set[s->j];
+            __builtin_prefetch(&d->he[2 * e]);
+            __builtin_prefetch(&c->pos[e]);
+            s->h[0] = 2 * e, s->h[1] = 2 * e + 1, s->n = 2;
+        }
+    } else if (s->level <= LOOK_LEVELS && c->ne >= LOOK_MIN_EDGES) {
+        uint32_t m = 0, out[LOOK_MAX];
+        bool last = s->level == LOOK_LEVELS;
+        for (uint32_t i = 0; i < s->n; i++) {
+            const dcel_half *g = &d->he[s->h[i]], *tg = &d->he[dcel_twin(s->h[i])];
+            uint32_t x = g->next, y = dcel_twin(tg->prev);
+            if (x >= d->nh || y >= d->nh) continue;
+            __builtin_prefetch(&d->he[x]);
+            __builtin_prefetch(&d->he[y]);
+            if (last) continue; /* the outermost ring is read for its links only */
+            if (g->face < d->nf) __builtin_prefetch(&d->sides[g->face]);
+            __builtin_prefetch(&c->pos[x / 2]);
+            __builtin_prefetch(&c->pos[y / 2]);
+            out[m++] = x, out[m++] = y;
+        }
+        memcpy(s->h, out, m * sizeof *out);
+        s->n = m;
     }
+    s->level++;
 }
 
-/* Third stage: the half-edges around e's four outer vertices and their edges' slots. */
-static void prefetch_far(const chain *c, uint32_t e)
-{
-    const dcel *d = c->d;
-    uint32_t h = 2 * e,
-             hs[4] = {d->he[h].prev, d->he[h].next, d->he[h + 1].prev, d->he[h + 1].next};
-    uint32_t f1 = d->he[dcel_twin(hs[0])].face, f2 = d->he[dcel_twin(hs[1])].face;
-    if (f1 != DCEL_OUTER) __builtin_prefetch(&d->sides[f1]);
-    if (f2 != DCEL_OUTER) __builtin_prefetch(&d->sides[f2]);
-    for (int i = 0; i < 4; i++) {
-        uint32_t x = d->he[hs[i]].prev, y = d->he[hs[i]].next, tx = d->he[dcel_twin(hs[i])].next;
-        __builtin_prefetch(&d->he[x].origin);
-        __builtin_prefetch(&d->he[tx].next);
-        __builtin_prefetch(&d->he[y].origin);
-        __builtin_prefetch(&c->pos[x / 2]);
-        __builtin_prefetch(&c->pos[y / 2]);
-        __builtin_prefetch(&c->pos[tx / 2]);
-    }
-}
-
-static int rupture(chain *c, uint32_t e, chain_reaction *rx, uint64_t j1, uint64_t j2);
+static int rupture(chain *c, uint32_t e, chain_reaction *rx);
 
 int chain_rupture(chain *c, uint32_t e, chain_reaction *rx)
 {
     if (e >= c->ne || status_of(c, e) != CHAIN_RUPTURABLE) return CHAIN_ENOTRUP;
-    c->npend = 0; /* a rupture outside the chain's law voids the pending draws */
-    return rupture(c, e, rx, UINT64_MAX, UINT64_MAX);
+    c->nlook = 0; /* a rupture outside the chain's law voids the draws made ahead */
+    return rupture(c, e, rx);
 }
 
-/* Rupture e. j1, j2: the indices drawn for the next two steps (UINT64_MAX: none), whose
- * data is prefetched in stages while this rupture works: the second and third stage of
- * the next step (its first came one step ago), the first stage of the one after. */
-static int rupture(chain *c, uint32_t e, chain_reaction *rx, uint64_t j1, uint64_t j2)
+/* Rupture e. */
+static int rupture(chain *c, uint32_t e, chain_reaction *rx)
 {
     dcel *d = c->d;
     uint32_t h = 2 * e, t = h + 1;
@@ -412,8 +416,6 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, uint64_t j1, uint64
     while (c->max_sides > 0 && c->hist[c->max_sides] == 0)
         c->max_sides--;
 
-    if (j1 < c->nset) prefetch_near(c, c->set[j1]);
-    if (j2 < c->nset) prefetch_edge(c, c->set[j2]);
     /* statuses: deleted edges, the local neighbourhood, then the far edges */
     drop(c, e);
     drop(c, b / 2);
@@ -427,7 +429,6 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, uint64_t j1, uint64
     for (uint32_t i = 0; i < p.n; i++)
         recheck(c, p.e[i]);
     recheck_loop(c, &p, g0, gstop);
-    if (j1 < c->nset) prefetch_far(c, c->set[j1]);
     /* a cell that dropped to 3 sides: every edge around it (U, Up, V, Vp and their
      * endpoints' edges are queued already) */
     if (snew == 3) recheck_loop(c, &p, d->he[U].next, U);
@@ -450,32 +451,34 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx, uint64_t j1, uint64
 
 int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed)
 {
-    /* Each step's index is drawn two steps ahead (so its data can be prefetched) as
-     * j ~ U[0, M) with M = |R| + slack at that time. At use, j is kept if M >= |R| and
-     * j < |R|, and otherwise redrawn from U[0, |R|). j is independent of everything the
-     * state depends on, so given the state the result is exactly uniform on R. The
-     * pending draws live in the chain: the stream does not depend on how the steps are
-     * split into calls. */
+    /* Each step's index is drawn AHEAD steps ahead (so its neighbourhood can be prefetched
+     * level by level) as j ~ U[0, M) with M = |R| + slack at that time. At use, j is kept
+     * if M >= |R| and j < |R|, and otherwise redrawn from U[0, |R|). j is independent of
+     * everything the state depends on, so given the state the result is exactly uniform
+     * on R. The draws made ahead live in the chain: the stream does not depend on how the
+     * steps are split into calls. */
     uint64_t done = 0;
     int rc = 0;
     while (done < k && c->nset > 0) {
         uint64_t j = UINT64_MAX, m = 0;
-        if (c->npend) {
-            j = c->pend_j[0], m = c->pend_m[0];
-            c->pend_j[0] = c->pend_j[1], c->pend_m[0] = c->pend_m[1];
-            c->npend--;
+        if (c->nlook) {
+            j = c->look[c->lhead].j, m = c->look[c->lhead].m;
+            c->lhead = (c->lhead + 1) % AHEAD;
+            c->nlook--;
         }
         if (m < c->nset || j >= c->nset) j = rng_below(r, c->nset);
         uint32_t e = c->set[j];
-        while (c->npend < 2) {
-            uint64_t mm = (uint64_t)c->nset + 256; /* a few ruptures' worth of additions */
-            c->pend_m[c->npend] = mm;
-            c->pend_j[c->npend++] = rng_below(r, mm);
+        for (; c->nlook < AHEAD; c->nlook++) {
+            look *s = &c->look[(c->lhead + c->nlook) % AHEAD];
+            s->m = (uint64_t)c->nset + 256; /* many ruptures' worth of additions */
+            s->j = rng_below(r, s->m);
+            s->level = s->n = 0;
         }
-        if (c->pend_j[1] < c->nset) __builtin_prefetch(&c->set[c->pend_j[1]]);
-        rc = rupture(c, e, NULL, c->pend_j[0], c->pend_j[1]);
+        for (uint32_t i = 0; i < c->nlook; i++)
+            look_advance(c, &c->look[(c->lhead + i) % AHEAD]);
+        rc = rupture(c, e, NULL);
         if (rc) {
-            c->npend = 0;
+            c->nlook = 0;
             break;
         }
         done++;

@@ -215,6 +215,33 @@ static void test_chunking(void)
     model_free(a), model_free(b);
 }
 
+/* A foam large enough for the chain's ring-by-ring prefetch of the steps drawn ahead (at
+ * least 2^17 edge slots): chunking still changes nothing and the set stays exact. */
+static void test_chunking_large(void)
+{
+    const char *doms[] = {"square", "torus"};
+    for (int k = 0; k < 2; k++) {
+        model *a = make("voronoi", 60000, 7, doms[k], false, NULL);
+        model *b = make("voronoi", 60000, 7, doms[k], false, NULL);
+        CHECK(a && b && net_dcel(a)->nh / 2 >= (1u << 17));
+        if (!a || !b) return;
+        model_step_req one = {.ruptures = 30000, .until_time = -1};
+        model_step_result res;
+        CHECK(model_step(a, &one, &res, NULL) == MODEL_OK && res.performed == 30000);
+        uint64_t total = 0;
+        for (uint64_t c = 1; total < 30000; c = c * 2 + 1) {
+            model_step_req rq = {.ruptures = c < 30000 - total ? c : 30000 - total,
+                                 .until_time = -1};
+            CHECK(model_step(b, &rq, &res, NULL) == MODEL_OK);
+            total += res.performed;
+        }
+        const dcel *da = net_dcel(a), *db = net_dcel(b);
+        CHECK(memcmp(da->he, db->he, da->nh * sizeof *da->he) == 0);
+        CHECK(valid(a) && valid(b));
+        model_free(a), model_free(b);
+    }
+}
+
 static size_t count_str(const char *s, const char *pat)
 {
     size_t n = 0;
@@ -263,6 +290,7 @@ int main(void)
     test_options();
     test_random();
     test_chunking();
+    test_chunking_large();
     test_svg();
     return TEST_DONE();
 }

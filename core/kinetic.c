@@ -46,7 +46,16 @@ typedef struct kinetic {
     size_t nmax, nmax_cap;
     bool nmax_auto;
     uint64_t max_steps;
-    double *y; /* layout in kinetic.h */
+    /* The trajectory is the integrator's own steps from t = 0, whole steps only, each
+     * taken once it ends by the requested time: (tc, yc) is its last point. The reported
+     * state (t, y) at a request's end comes from a separate integration from (tc, yc) that
+     * the trajectory never continues from. So where requests end cannot change the
+     * trajectory, and stepping k1 then k2 gives bit for bit what k1 + k2 gives. */
+    double *y;  /* reported state, layout in kinetic.h */
+    double *yc; /* the trajectory's last point, at time tc */
+    double tc;
+    ode *side;       /* the integrator from (tc, yc) to a request's end */
+    double side_err; /* err_abs of that last integration */
     /* workspace for nmax */
     double *w, *cb, *sw, *sj;
     conv *cv;
@@ -315,9 +324,8 @@ typedef struct {
     double m0, m1, m2, G, cl, tail, tail2;
 } kin_moments;
 
-static void moments(const kinetic *s, kin_moments *o)
+static void moments_of(const kinetic *s, const double *y, kin_moments *o)
 {
-    const double *y = s->y;
     memset(o, 0, sizeof *o);
     for (size_t n = s->nmax; n >= 3; n--) {
         double u = y[n - 1], dn = (double)n;
@@ -331,6 +339,12 @@ static void moments(const kinetic *s, kin_moments *o)
     }
     o->G = y[0];
     o->cl = y[1];
+}
+
+/* Moments of the reported state. */
+static void moments(const kinetic *s, kin_moments *o)
+{
+    moments_of(s, s->y, o);
 }
 
 static const char *sing_text(int code)
@@ -391,12 +405,15 @@ static int grow(kinetic *s)
     double *y = realloc(s->y, N2 * sizeof *y);
     if (!y) return MODEL_ENOMEM;
     s->y = y;
+    double *yc = realloc(s->yc, N2 * sizeof *yc);
+    if (!yc) return MODEL_ENOMEM; /* y is only longer: nothing else changed */
+    s->yc = yc;
     for (size_t i = N; i < N2; i++)
-        y[i] = 0;
+        y[i] = yc[i] = 0;
     if (ode_resize(s->o, N2)) return MODEL_ENOMEM; /* nothing changed yet */
-    if (work_alloc(s, N2)) {
-        /* the integrator is already resized: shrink it back, or give up on the instance */
-        if (ode_resize(s->o, N)) s->dead = true;
+    if (ode_resize(s->side, N2) || work_alloc(s, N2)) {
+        /* shrink the integrators back, or give up on the instance */
+        if (ode_resize(s->o, N) || ode_resize(s->side, N)) s->dead = true;
         return MODEL_ENOMEM;
     }
     s->nmax = N2;
@@ -408,7 +425,7 @@ static int grow(kinetic *s)
 static void gel_fit(kinetic *s, const kin_moments *mo)
 {
     if (mo->m0 <= 0 || mo->m1 <= 0) return;
-    if (s->t_onset < 0 && mo->G > KIN_ONSET_LOSS * s->s_init) s->t_onset = s->t;
+    if (s->t_onset < 0 && mo->G > KIN_ONSET_LOSS * s->s_init) s->t_onset = s->tc;
     /* once the tail is truncated for good, m2 no longer follows the infinite system */
     if (s->nmax >= s->nmax_cap && mo->tail2 > KIN_FIT_TAIL * mo->m2) s->fit_frozen = true;
     if (s->fit_frozen || mo->m2 * mo->m0 / (mo->m1 * mo->m1) < KIN_GEL_DISP) return;
@@ -419,7 +436,7 @@ static void gel_fit(kinetic *s, const kin_moments *mo)
         memmove(s->gy, s->gy + 1, 2 * sizeof *s->gy);
         s->ng = 2;
     }
-    s->gt[s->ng] = s->t;
+    s->gt[s->ng] = s->tc;
     s->gy[s->ng] = yv;
     s->ng++;
     if (s->ng < 2) return;
@@ -455,8 +472,9 @@ static void gel_fit(kinetic *s, const kin_moments *mo)
 
 static size_t kin_bytes(size_t N, bool implicit)
 {
-    size_t b = sizeof(kinetic) + N * sizeof(double) * 20;
-    if (implicit) b += 6 * N * N * sizeof(double);
+    /* state, trajectory, workspace and two integrators (trajectory and side) */
+    size_t b = sizeof(kinetic) + N * sizeof(double) * 40;
+    if (implicit) b += 12 * N * N * sizeof(double);
     return b;
 }
 
@@ -482,8 +500,10 @@ static void kin_free(model *m)
     kinetic *s = (kinetic *)m;
     if (!s) return;
     ode_free(s->o);
+    ode_free(s->side);
     work_free(s);
     free(s->y);
+    free(s->yc);
     free(s);
 }
 
@@ -611,12 +631,14 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     s->max_steps = (uint64_t)model_params_int(p, "max_steps", 20000);
     s->tgel = s->tgel_err = s->t_onset = -1;
     s->y = calloc(N, sizeof *s->y);
-    rc = s->y ? work_alloc(s, N) : MODEL_ENOMEM;
+    s->yc = calloc(N, sizeof *s->yc);
+    rc = s->y && s->yc ? work_alloc(s, N) : MODEL_ENOMEM;
     if (!rc) {
         for (size_t n = 3; n <= smax; n++)
-            s->y[n - 1] = u0[n];
+            s->y[n - 1] = s->yc[n - 1] = u0[n];
         s->o = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, impl ? ode_jac : NULL, s);
-        if (!s->o) rc = MODEL_ENOMEM;
+        s->side = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, impl ? ode_jac : NULL, s);
+        if (!s->o || !s->side) rc = MODEL_ENOMEM;
     }
     free(u0);
     if (rc) {
@@ -649,11 +671,86 @@ static int kin_create(const model_params *p, model **out, model_error *err)
 static int after_step(kinetic *s)
 {
     kin_moments mo;
-    moments(s, &mo);
+    moments_of(s, s->yc, &mo);
     gel_fit(s, &mo);
     double tol = fmax(s->rtol, s->atol);
     if (s->nmax_auto && s->nmax < s->nmax_cap && mo.tail > tol * s->s_init) return grow(s);
     return MODEL_OK;
+}
+
+/* An integrator failure (orc) at time t: the instance cannot continue (or, ENOMEM, the
+ * request fails). Sets the status, the stop and *rc. */
+static void solver_failed(kinetic *s, int orc, double t, model_step_result *res, model_error *err,
+                          int *rc)
+{
+    res->stop = MODEL_STOP_NUMERIC;
+    if (orc == ODE_ENOMEM) {
+        *rc = model_error_set(err, MODEL_ENOMEM, "out of memory");
+        return;
+    }
+    s->dead = true;
+    if (orc == ODE_EFUNC)
+        snprintf(s->status, sizeof s->status, "singular at t = %.17g: %s", t, sing_text(s->sing));
+    else if (orc == ODE_EUNDERFLOW)
+        snprintf(s->status, sizeof s->status,
+                 "step size underflow at t = %.17g (stiff or near-singular; last: %s)", t,
+                 sing_text(s->sing));
+    else if (orc == ODE_ENONFINITE)
+        snprintf(s->status, sizeof s->status, "non-finite solution rejected at t = %.17g", t);
+    else
+        snprintf(s->status, sizeof s->status, "solver failure at t = %.17g", t);
+    snprintf(s->reason, sizeof s->reason, "%s", s->status);
+}
+
+static void budget_used(kinetic *s, double t, model_step_result *res)
+{
+    res->stop = MODEL_STOP_NUMERIC;
+    snprintf(s->reason, sizeof s->reason,
+             "step budget of %llu solver steps used at t = %.17g; step again to continue",
+             (unsigned long long)s->max_steps, t);
+}
+
+/* Extend the trajectory by whole steps that end by target. Returns false when the request
+ * must stop here (budget, failure, stall; res, status and *rc say why). */
+static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, model_step_result *res,
+                               model_error *err, int *rc)
+{
+    while (ode_get_stats(s->o)->h <= target - s->tc) { /* GSL's own test: never clipped */
+        if ((*nsteps)++ >= s->max_steps) {
+            budget_used(s, s->tc, res);
+            return false;
+        }
+        s->sing = KIN_REGULAR;
+        double t_prev = s->tc;
+        int orc = ode_step(s->o, &s->tc, target, s->yc);
+        if (orc) {
+            solver_failed(s, orc, s->tc, res, err, rc);
+            return false;
+        }
+        /* stiff near-singular states (e.g. S~ hovering just above the threshold while
+         * every 4-gon is edge-merged at rate ~1/S~) stall explicit steppers: stop there */
+        s->nstall = s->tc - t_prev < KIN_STALL_H * (1 + s->tc) ? s->nstall + 1 : 0;
+        if (s->nstall >= KIN_STALL_STEPS) {
+            kin_moments mo;
+            moments_of(s, s->yc, &mo);
+            s->dead = true;
+            res->stop = MODEL_STOP_NUMERIC;
+            snprintf(s->status, sizeof s->status,
+                     "stalled at t = %.17g: %d steps shorter than %g (stiff, nearly singular: "
+                     "S~/(S+G) = %.3g, p3 = %.6f)",
+                     s->tc, KIN_STALL_STEPS, KIN_STALL_H,
+                     (mo.m1 - 3 * s->yc[2]) / (mo.m1 + fmax(mo.G, 0)),
+                     3 * s->yc[2] / (mo.m1 + (s->sys == SYS_GEL ? fmax(mo.G, 0) : 0)));
+            snprintf(s->reason, sizeof s->reason, "%s", s->status);
+            return false;
+        }
+        if ((*rc = after_step(s)) != MODEL_OK) {
+            model_error_set(err, *rc, "out of memory growing n_max at t = %.17g", s->tc);
+            res->stop = MODEL_STOP_NUMERIC;
+            return false;
+        }
+    }
+    return true;
 }
 
 static int kin_step(model *m, const model_step_req *req, model_step_result *res, model_error *err)
@@ -681,60 +778,27 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
     uint64_t m_old = s->m;
     uint64_t nsteps = 0;
     int rc = MODEL_OK;
-    while (s->t < target) {
-        if (nsteps++ >= s->max_steps) {
-            res->stop = MODEL_STOP_NUMERIC;
-            snprintf(s->reason, sizeof s->reason,
-                     "step budget of %llu solver steps used at t = %.17g; step again to continue",
-                     (unsigned long long)s->max_steps, s->t);
-            break;
-        }
-        s->sing = KIN_REGULAR;
-        double t_prev = s->t;
-        int orc = ode_step(s->o, &s->t, target, s->y);
-        if (orc) {
-            res->stop = MODEL_STOP_NUMERIC;
-            if (orc == ODE_ENOMEM) {
-                rc = model_error_set(err, MODEL_ENOMEM, "out of memory");
-                break;
+    if (s->t < target) {
+        bool go = advance_trajectory(s, target, &nsteps, res, err, &rc);
+        memcpy(s->y, s->yc, s->nmax * sizeof *s->y);
+        s->t = s->tc;
+        s->side_err = 0;
+        if (go && s->t < target) {
+            /* the rest of the way from the trajectory's last point, never continued from */
+            ode_restart(s->side, fmin(ode_get_stats(s->o)->h, target - s->tc));
+            while (s->t < target) {
+                if (nsteps++ >= s->max_steps) {
+                    budget_used(s, s->t, res);
+                    break;
+                }
+                s->sing = KIN_REGULAR;
+                int orc = ode_step(s->side, &s->t, target, s->y);
+                if (orc) {
+                    solver_failed(s, orc, s->t, res, err, &rc);
+                    break;
+                }
             }
-            s->dead = true;
-            if (orc == ODE_EFUNC)
-                snprintf(s->status, sizeof s->status, "singular at t = %.17g: %s", s->t,
-                         sing_text(s->sing));
-            else if (orc == ODE_EUNDERFLOW)
-                snprintf(s->status, sizeof s->status,
-                         "step size underflow at t = %.17g (stiff or near-singular; last: %s)",
-                         s->t, sing_text(s->sing));
-            else if (orc == ODE_ENONFINITE)
-                snprintf(s->status, sizeof s->status, "non-finite solution rejected at t = %.17g",
-                         s->t);
-            else
-                snprintf(s->status, sizeof s->status, "solver failure at t = %.17g", s->t);
-            snprintf(s->reason, sizeof s->reason, "%s", s->status);
-            break;
-        }
-        /* stiff near-singular states (e.g. S~ hovering just above the threshold while
-         * every 4-gon is edge-merged at rate ~1/S~) stall explicit steppers: stop there */
-        s->nstall = s->t < target && s->t - t_prev < KIN_STALL_H * (1 + s->t) ? s->nstall + 1 : 0;
-        if (s->nstall >= KIN_STALL_STEPS) {
-            kin_moments mo;
-            moments(s, &mo);
-            s->dead = true;
-            res->stop = MODEL_STOP_NUMERIC;
-            snprintf(s->status, sizeof s->status,
-                     "stalled at t = %.17g: %d steps shorter than %g (stiff, nearly singular: "
-                     "S~/(S+G) = %.3g, p3 = %.6f)",
-                     s->t, KIN_STALL_STEPS, KIN_STALL_H,
-                     (mo.m1 - 3 * s->y[2]) / (mo.m1 + fmax(mo.G, 0)),
-                     3 * s->y[2] / (mo.m1 + (s->sys == SYS_GEL ? fmax(mo.G, 0) : 0)));
-            snprintf(s->reason, sizeof s->reason, "%s", s->status);
-            break;
-        }
-        if ((rc = after_step(s)) != MODEL_OK) {
-            model_error_set(err, rc, "out of memory growing n_max at t = %.17g", s->t);
-            res->stop = MODEL_STOP_NUMERIC;
-            break;
+            s->side_err = ode_get_stats(s->side)->err_run;
         }
     }
     if (s->t >= target && res->stop == MODEL_STOP_DONE) {
@@ -806,7 +870,7 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
     const kinetic *s = (const kinetic *)m;
     kin_moments mo;
     moments(s, &mo);
-    const ode_stats *st = ode_get_stats(s->o);
+    const ode_stats *st = ode_get_stats(s->o), *sd = ode_get_stats(s->side);
     double G = mo.G;
     double p3 = mo.m1 > 0 ? 3 * s->y[2] / (mo.m1 + (s->sys == SYS_GEL ? fmax(G, 0) : 0)) : 0;
 #define R(nm, val) {.name = nm, .type = MODEL_FIELD_REAL, .u.r = (val)}
@@ -840,12 +904,13 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
         I("n_max_cap", s->nmax_cap),
         R("rtol", s->rtol),
         R("atol", s->atol),
-        R("err_estimate", st->err_abs),
+        R("err_estimate", st->err_abs + s->side_err),
         R("err_last_step", st->err_last),
-        I("steps", st->steps),
-        I("failed_steps", st->failed),
-        I("rhs_evals", st->rhs_evals),
-        I("jac_evals", st->jac_evals),
+        /* work counters include the steps to each request's end (from the trajectory) */
+        I("steps", st->steps + sd->steps),
+        I("failed_steps", st->failed + sd->failed),
+        I("rhs_evals", st->rhs_evals + sd->rhs_evals),
+        I("jac_evals", st->jac_evals + sd->jac_evals),
         R("t_gel_estimate", s->tgel),
         R("t_gel_uncertainty", s->tgel_err),
         R("t_loss_onset", s->t_onset),

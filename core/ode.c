@@ -138,6 +138,20 @@ void ode_free(ode *o)
     free(o);
 }
 
+static void reset(ode *o)
+{
+    gsl_odeiv2_step_reset(o->drv->s);
+    gsl_odeiv2_evolve_reset(o->drv->e);
+}
+
+void ode_restart(ode *o, double h0)
+{
+    assert(h0 > 0);
+    reset(o);
+    o->st.h = h0;
+    o->st.err_run = 0;
+}
+
 int ode_resize(ode *o, size_t dim)
 {
     if (dim < 1) return ODE_EFAIL;
@@ -153,12 +167,6 @@ size_t ode_dim(const ode *o)
     return o->dim;
 }
 
-static void reset(ode *o)
-{
-    gsl_odeiv2_step_reset(o->drv->s);
-    gsl_odeiv2_evolve_reset(o->drv->e);
-}
-
 /* Error summary of the step just accepted. */
 static void record_error(ode *o, const double *y)
 {
@@ -172,6 +180,7 @@ static void record_error(ode *o, const double *y)
     }
     o->st.err_last = rel;
     o->st.err_abs += mx;
+    o->st.err_run += mx;
 }
 
 int ode_step(ode *o, double *t, double t1, double *y)

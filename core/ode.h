@@ -41,6 +41,7 @@ typedef struct ode_stats {
     double h;           /* step size the next step will try */
     double err_last;    /* last accepted step: max_i |yerr_i| / (atol + rtol |y_i|) (<= ~1) */
     double err_abs;     /* sum over accepted steps of max_i |yerr_i|: a crude global bound */
+    double err_run;     /* the same sum since ode_alloc or the last ode_restart */
 } ode_stats;
 
 typedef struct ode ode;
@@ -69,6 +70,11 @@ int ode_resize(ode *o, size_t dim);
  * the system refuses are retried with halved steps down to hmin = 1e-14 (1 + |t|); failure
  * then is ODE_EFUNC. On any failure *t and y are unchanged. */
 int ode_step(ode *o, double *t, double t1, double *y);
+
+/* Start afresh, as a new integrator would: the next ode_step is not a continuation (GSL's
+ * step and evolve objects are reset, multistep history dropped) and tries h0 > 0 first.
+ * Statistics are kept, except err_run, which restarts at 0. This function can't fail. */
+void ode_restart(ode *o, double h0);
 
 /* Statistics so far. This function can't fail. */
 const ode_stats *ode_get_stats(const ode *o);

@@ -388,27 +388,71 @@ static void check_voronoi(void)
     model_free(m);
 }
 
-/* Chunked requests agree with one request to tolerance; the step budget stops and resumes;
- * the memory estimate bounds the usage. */
-static void check_chunks_budget(void)
+/* Same state, bit for bit: memcmp of the vectors, and the summary. */
+static bool same_state(const model *a, const model *b)
 {
-    model *a = mk(&(spec){.nmax = 64}), *b = mk(&(spec){.nmax = 64});
-    if (!a || !b) return;
-    model_step_req rq = {.ruptures = 600000, .until_time = -1};
-    model_step_result r;
-    CHECK(model_step(a, &rq, &r, NULL) == MODEL_OK && r.performed == 600000);
-    rq.ruptures = 200000;
-    for (int i = 0; i < 3; i++)
-        CHECK(model_step(b, &rq, &r, NULL) == MODEL_OK);
-    for (int n = 3; n <= 20; n++)
-        CHECK_NEAR(kin_u(a, n), kin_u(b, n), 1e-8);
     model_summary sa, sb;
     model_get_summary(a, &sa);
     model_get_summary(b, &sb);
-    CHECK(sa.ruptures == sb.ruptures && sa.time == sb.time);
-    model_free(a);
-    model_free(b);
+    return kin_dim(a) == kin_dim(b) &&
+           memcmp(kin_state(a), kin_state(b), kin_dim(a) * sizeof(double)) == 0 &&
+           sa.time == sb.time && sa.ruptures == sb.ruptures && sa.cells == sb.cells &&
+           dg(a, "err_estimate") == dg(b, "err_estimate");
+}
 
+/* Chunked requests give bit for bit what one request gives, for every stepper, through
+ * n_max growth and past gelation (gel system); a request's end is still reached exactly. */
+static void check_chunks_exact(void)
+{
+    static const char *const st[] = {"rk8pd", "rkf45", "rkck", "msadams", "msbdf", "bsimp"};
+    for (int k = 0; k < 6; k++) {
+        bool gel = k == 0; /* past gelation with a growing n_max (explicit: cheap enough) */
+        spec sp = {.stepper = st[k],
+                   .nmax = gel ? 0 : 48,
+                   .cap = gel ? 256 : 0,
+                   .rtol = 1e-8,
+                   .atol = 1e-12};
+        uint64_t total = gel ? 900000 : 500000;
+        model *a = mk(&sp), *b = mk(&sp), *c = mk(&sp);
+        if (!a || !b || !c) return;
+        model_step_req rq = {.ruptures = total, .until_time = -1};
+        model_step_result r;
+        CHECK(model_step(a, &rq, &r, NULL) == MODEL_OK && r.performed == total &&
+              r.stop == MODEL_STOP_DONE);
+        /* b: uneven rupture chunks, some shorter than one solver step */
+        uint64_t done = 0;
+        for (uint64_t ch = 1; done < total; ch = ch * 7 + 3) {
+            rq.ruptures = ch < total - done ? ch : total - done;
+            CHECK(model_step(b, &rq, &r, NULL) == MODEL_OK && r.performed == rq.ruptures);
+            done += r.performed;
+        }
+        /* c: time targets, then the rest in ruptures */
+        for (double t = 0.05; t < (double)total / 1e6; t += 0.1) {
+            model_step_req tq = {.ruptures = UINT64_MAX / 2, .until_time = t};
+            CHECK(model_step(c, &tq, &r, NULL) == MODEL_OK && r.stop == MODEL_STOP_TIME);
+            CHECK(dg(c, "t") == t);
+        }
+        model_summary sc;
+        model_get_summary(c, &sc);
+        rq.ruptures = total - sc.ruptures;
+        CHECK(model_step(c, &rq, &r, NULL) == MODEL_OK);
+        CHECKF(same_state(a, b), "%s: rupture chunks", st[k]);
+        CHECKF(same_state(a, c), "%s: time chunks", st[k]);
+        CHECK(dg(a, "t") == (double)total / 1e6);
+        if (gel) CHECK(kin_dim(a) > 48 && dg(a, "gel_fraction") > 0.3);
+        /* and the futures agree */
+        rq.ruptures = 20000;
+        model_step(a, &rq, &r, NULL), model_step(b, &rq, &r, NULL);
+        CHECK(same_state(a, b));
+        model_free(a), model_free(b), model_free(c);
+    }
+}
+
+/* The step budget stops and resumes; the memory estimate bounds the usage. */
+static void check_chunks_budget(void)
+{
+    model_step_req rq;
+    model_step_result r;
     model_option_value o[2] = {{.name = "max_steps", .type = MODEL_OPT_INT, .u.i = 3},
                                {.name = "n_max", .type = MODEL_OPT_INT, .u.i = 64}};
     model_params p = {.preset = "hex", .cells = 1000, .opts = o, .nopts = 2};
@@ -462,6 +506,7 @@ int main(void)
     check_nmax();
     check_requests();
     check_voronoi();
+    check_chunks_exact();
     check_chunks_budget();
     check_options();
     return TEST_DONE();

@@ -64,6 +64,10 @@ foreach(src ${FOAM_UNIT_TESTS})
   set_tests_properties(${kind}/${name} PROPERTIES LABELS ${kind} TIMEOUT 600)
 endforeach()
 
+# The allocation-failure test sees every allocation the core makes through wrappers.
+target_link_options(test_alloc_fail PRIVATE
+  "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign,--wrap=free")
+
 # API tests: real HTTP against a real daemon started on a free port.
 file(GLOB FOAM_API_TESTS CONFIGURE_DEPENDS tests/api/test_*.c)
 foreach(src ${FOAM_API_TESTS})

@@ -58,6 +58,7 @@ typedef struct kinetic {
     double side_err; /* err_abs of that last integration */
     /* workspace for nmax */
     double *w, *cb, *sw, *sj;
+    double *fj; /* the RHS the Jacobian call computes along (GSL wants only the matrix) */
     conv *cv;
     ode *o;
     double m0_init, s_init, t_valid;
@@ -311,11 +312,7 @@ static int ode_jac(double t, const double *y, double *dfdy, void *ctx)
 {
     (void)t;
     kinetic *s = ctx;
-    double *f = malloc(s->nmax * sizeof *f); /* GSL wants only the matrix here */
-    if (!f) return -1;
-    int rc = kin_eval(ctx, y, f, dfdy);
-    free(f);
-    return rc;
+    return kin_eval(ctx, y, s->fj, dfdy);
 }
 
 /* ---- moments and derived quantities ---- */
@@ -370,8 +367,9 @@ static void work_free(kinetic *s)
     free(s->cb);
     free(s->sw);
     free(s->sj);
+    free(s->fj);
     conv_free(s->cv);
-    s->w = s->cb = s->sw = s->sj = NULL;
+    s->w = s->cb = s->sw = s->sj = s->fj = NULL;
     s->cv = NULL;
 }
 
@@ -380,12 +378,14 @@ static int work_alloc(kinetic *s, size_t N)
 {
     double *w = calloc(N, sizeof *w), *cb = calloc(N, sizeof *cb);
     double *sw = calloc(N + 2, sizeof *sw), *sj = calloc(N + 2, sizeof *sj);
+    double *fj = calloc(N, sizeof *fj);
     conv *cv = conv_alloc(N - 2, N - 1, s->convm);
-    if (!w || !cb || !sw || !sj || !cv) {
+    if (!w || !cb || !sw || !sj || !fj || !cv) {
         free(w);
         free(cb);
         free(sw);
         free(sj);
+        free(fj);
         conv_free(cv);
         return MODEL_ENOMEM;
     }
@@ -394,6 +394,7 @@ static int work_alloc(kinetic *s, size_t N)
     s->cb = cb;
     s->sw = sw;
     s->sj = sj;
+    s->fj = fj;
     s->cv = cv;
     return MODEL_OK;
 }

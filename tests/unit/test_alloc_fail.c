@@ -1,0 +1,279 @@
+/* test_alloc_fail.c -- every allocation the core makes fails in turn: each call reports
+ * MODEL_ENOMEM (never crashes or reports another error), frees what it took, and leaves an
+ * instance it was given consistent and able to go on.
+ *
+ * The program is linked with -Wl,--wrap for malloc, calloc, realloc, aligned_alloc,
+ * posix_memalign and free (see CMakeLists.txt): the wrappers below count live blocks and
+ * make the k-th allocation from now fail. Allocations inside GSL are not seen. */
+#include <gsl/gsl_errno.h>
+#include <stdbool.h>
+#include <stdint.h>
+#include <string.h>
+
+#include "kinetic.h"
+#include "meanfield.h"
+#include "model.h"
+#include "network.h"
+#include "test.h"
+
+void *__real_malloc(size_t n);
+void *__real_calloc(size_t k, size_t n);
+void *__real_realloc(void *p, size_t n);
+void *__real_aligned_alloc(size_t a, size_t n);
+int __real_posix_memalign(void **p, size_t a, size_t n);
+void __real_free(void *p);
+
+static long countdown = -1; /* allocations left before one fails; < 0: none fails */
+static long injected;       /* failures injected so far */
+static long live;           /* blocks allocated through the wrappers and not freed */
+
+static bool fail_now(void)
+{
+    if (countdown < 0) return false;
+    if (countdown-- > 0) return false;
+    injected++;
+    return true;
+}
+
+void *__wrap_malloc(size_t n)
+{
+    if (fail_now()) return NULL;
+    void *p = __real_malloc(n);
+    live += p != NULL;
+    return p;
+}
+
+void *__wrap_calloc(size_t k, size_t n)
+{
+    if (fail_now()) return NULL;
+    void *p = __real_calloc(k, n);
+    live += p != NULL;
+    return p;
+}
+
+void *__wrap_realloc(void *p, size_t n)
+{
+    if (fail_now()) return NULL;
+    void *q = __real_realloc(p, n);
+    live += !p && q;
+    return q;
+}
+
+void *__wrap_aligned_alloc(size_t a, size_t n)
+{
+    if (fail_now()) return NULL;
+    void *p = __real_aligned_alloc(a, n);
+    live += p != NULL;
+    return p;
+}
+
+int __wrap_posix_memalign(void **p, size_t a, size_t n)
+{
+    if (fail_now()) return 12; /* ENOMEM */
+    int rc = __real_posix_memalign(p, a, n);
+    live += rc == 0;
+    return rc;
+}
+
+void __wrap_free(void *p)
+{
+    live -= p != NULL;
+    __real_free(p);
+}
+
+/* ---- scenarios: each returns a MODEL_* code and frees everything it allocated ---- */
+
+typedef struct scene {
+    const char *name;
+    const model_class *cls;
+    const char *preset;
+    uint64_t cells;
+    model_option_value opts[4];
+    size_t nopts;
+    model_step_req step; /* what the step scenarios run */
+} scene;
+
+static int create(const scene *sc, model **m)
+{
+    model_params p = {
+        .preset = sc->preset, .cells = sc->cells, .seed = 5, .opts = sc->opts, .nopts = sc->nopts};
+    model_error err = {0};
+    *m = NULL;
+    int rc = model_create(sc->cls, &p, m, &err);
+    CHECKF(rc == MODEL_OK || rc == MODEL_ENOMEM, "%s: create gave %d (%s)", sc->name, rc, err.msg);
+    CHECKF(rc != MODEL_OK || *m, "%s", sc->name);
+    CHECKF(rc == MODEL_OK || !*m, "%s: an instance after a failed create", sc->name);
+    return rc;
+}
+
+/* Is m consistent? Network: the full validator and the chain's own check. All: the
+ * summary is finite and the histogram adds up to the cells. */
+static bool consistent(const scene *sc, const model *m)
+{
+    char msg[256];
+    if (sc->cls == &network_class) {
+        if (dcel_validate(net_dcel(m), msg, sizeof msg) ||
+            chain_check(net_chain(m), msg, sizeof msg)) {
+            fprintf(stderr, "%s: %s\n", sc->name, msg);
+            return false;
+        }
+    }
+    model_summary s;
+    model_get_summary(m, &s);
+    long saved = countdown;
+    countdown = -1;
+    model_hist h = {0};
+    bool ok = model_get_histogram(m, &h, NULL) == MODEL_OK && isfinite(s.cells) && isfinite(s.time);
+    double cells = 0;
+    for (size_t i = 0; i < h.n; i++)
+        cells += h.v[i].count;
+    if (s.integral) ok = ok && cells == s.cells;
+    model_hist_free(&h);
+    countdown = saved;
+    return ok;
+}
+
+/* Fail the k-th allocation of create (k = 0, 1, ...) until create needs fewer. */
+static void sweep_create(const scene *sc)
+{
+    long base = live, k = 0;
+    for (;; k++) {
+        countdown = k;
+        injected = 0;
+        model *m;
+        int rc = create(sc, &m);
+        bool hit = injected > 0;
+        countdown = -1;
+        if (m) {
+            CHECKF(consistent(sc, m), "%s", sc->name);
+            model_free(m);
+        }
+        CHECKF(live == base, "%s: %ld blocks leaked with allocation %ld failing", sc->name,
+               live - base, k);
+        live = base;
+        if (!hit) {
+            CHECKF(rc == MODEL_OK, "%s: create failed without an injected failure", sc->name);
+            break;
+        }
+        CHECKF(rc == MODEL_ENOMEM, "%s: allocation %ld failed, create gave %d", sc->name, k, rc);
+    }
+    printf("%-28s create: %ld allocations, each failed once\n", sc->name, k);
+}
+
+/* Fail the k-th allocation of a step (and of the queries after it) on a fresh instance;
+ * then the instance must be consistent and finish the same request without failures. A
+ * step that succeeds despite a failure (the code worked around it) must stop as the
+ * step without failures does: an allocation failure is never reported as something else. */
+static void sweep_step(const scene *sc)
+{
+    long base = live, k = 0;
+    model *m;
+    if (create(sc, &m) != MODEL_OK) return;
+    model_step_result ref;
+    CHECK(model_step(m, &sc->step, &ref, NULL) == MODEL_OK);
+    model_free(m);
+    for (;; k++) {
+        if (create(sc, &m) != MODEL_OK) return;
+        countdown = k;
+        injected = 0;
+        model_step_result res;
+        model_error err = {0};
+        int rc = model_step(m, &sc->step, &res, &err);
+        model_hist h = {0};
+        int rh = model_get_histogram(m, &h, NULL);
+        model_hist_free(&h);
+        model_buf b = {0};
+        int rs = model_get_svg(m, &b, NULL);
+        model_buf_free(&b);
+        bool hit = injected > 0;
+        countdown = -1;
+        CHECKF(rc == MODEL_OK || rc == MODEL_ENOMEM, "%s: step gave %d (%s)", sc->name, rc,
+               err.msg);
+        CHECKF(rh == MODEL_OK || rh == MODEL_ENOMEM, "%s: histogram gave %d", sc->name, rh);
+        CHECKF(rs == MODEL_OK || rs == MODEL_ENOMEM || rs == MODEL_ENOTSUP, "%s: svg gave %d",
+               sc->name, rs);
+        CHECKF(hit || (rc == MODEL_OK && rh == MODEL_OK && rs != MODEL_ENOMEM),
+               "%s: a failure without an injected one", sc->name);
+        CHECKF(rc != MODEL_OK || (res.stop == ref.stop && res.performed == ref.performed),
+               "%s: allocation %ld failed, the step stopped as %d after %llu (not %d after %llu)",
+               sc->name, k, (int)res.stop, (unsigned long long)res.performed, (int)ref.stop,
+               (unsigned long long)ref.performed);
+        CHECKF(consistent(sc, m), "%s: inconsistent after allocation %ld failed", sc->name, k);
+        if (rc == MODEL_ENOMEM) {
+            /* the rest of the request goes through once memory is back */
+            model_summary s;
+            model_get_summary(m, &s);
+            model_step_req rest = sc->step;
+            if (rest.until_time < 0) rest.ruptures -= res.performed;
+            CHECKF(model_step(m, &rest, &res, &err) == MODEL_OK, "%s: %s", sc->name, err.msg);
+            CHECKF(consistent(sc, m), "%s: inconsistent after the retry", sc->name);
+        }
+        model_free(m);
+        CHECKF(live == base, "%s: %ld blocks leaked with allocation %ld failing", sc->name,
+               live - base, k);
+        live = base;
+        if (!hit) break;
+    }
+    printf("%-28s step+queries: %ld allocations, each failed once\n", sc->name, k);
+}
+
+#define S(n, v)                                                                                    \
+    {                                                                                              \
+        .name = n, .type = MODEL_OPT_STRING, .u.s = v                                              \
+    }
+#define B(n, v)                                                                                    \
+    {                                                                                              \
+        .name = n, .type = MODEL_OPT_BOOL, .u.b = v                                                \
+    }
+#define I(n, v)                                                                                    \
+    {                                                                                              \
+        .name = n, .type = MODEL_OPT_INT, .u.i = v                                                 \
+    }
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    const model_step_req all = {.ruptures = UINT64_MAX, .until_time = 0.95};
+    static const model_hist_entry custom[] = {
+        {.sides = 5, .count = 40}, {.sides = 7, .count = 40}, {.sides = 200, .count = 1}};
+    scene scenes[] = {
+        {"meanfield hex", &meanfield_class, "hex", 5000, {{0}}, 0, all},
+        {"meanfield voronoi", &meanfield_class, "voronoi", 3000, {{0}}, 0, all},
+        {"meanfield custom",
+         &meanfield_class,
+         "custom",
+         0,
+         {{.name = "histogram", .type = MODEL_OPT_HISTOGRAM, .u.h = {custom, 3}}},
+         1,
+         all},
+        {"network voronoi square", &network_class, "voronoi", 3000, {{0}}, 0, all},
+        {"network voronoi torus+geom",
+         &network_class,
+         "voronoi",
+         2000,
+         {S("domain", "torus"), B("geometry", true)},
+         2,
+         all},
+        {"network hex square+geom", &network_class, "hex", 1500, {B("geometry", true)}, 1, all},
+        {"network hex torus", &network_class, "hex", 1500, {S("domain", "torus")}, 1, all},
+        {"kinetic hex (n_max grows)",
+         &kinetic_class,
+         "hex",
+         1000000,
+         {I("n_max_cap", 256)},
+         1,
+         {.ruptures = 850000, .until_time = -1}},
+        {"kinetic voronoi msbdf",
+         &kinetic_class,
+         "voronoi",
+         2000,
+         {S("stepper", "msbdf"), I("n_max", 48)},
+         2,
+         {.ruptures = 1000, .until_time = -1}},
+    };
+    for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; i++) {
+        sweep_create(&scenes[i]);
+        sweep_step(&scenes[i]);
+    }
+    return TEST_DONE();
+}

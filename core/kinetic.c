@@ -30,6 +30,7 @@
 #define KIN_GEL_DISP 1.8      /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
 #define KIN_STALL_H 1e-7      /* a step shorter than this (relative to 1 + t) is "stalled" ... */
 #define KIN_STALL_STEPS 1000  /* ... and this many in a row end the integration */
+#define KIN_SIDE_EXPLICIT 64  /* explicit steps to a request's end before an implicit retry */
 #define KIN_FIT_TAIL 1e-2     /* ... and stops once n > n_max/2 holds this share of m2 */
 
 typedef enum { SYS_GEL, SYS_PAPER } kin_system;
@@ -53,9 +54,12 @@ typedef struct kinetic {
      * trajectory, and stepping k1 then k2 gives bit for bit what k1 + k2 gives. */
     double *y;  /* reported state, layout in kinetic.h */
     double *yc; /* the trajectory's last point, at time tc */
+    double *ys; /* scratch: the side integration's state */
     double tc;
-    ode *side;       /* the integrator from (tc, yc) to a request's end */
-    double side_err; /* err_abs of that last integration */
+    ode *side;         /* the integrator from (tc, yc) to a request's end: explicit, one-step */
+    ode *sidei;        /* implicit steppers only: the trajectory's method, when side stalls */
+    double err_report; /* error estimate of the reported state */
+    uint64_t legs, legs_implicit; /* side integrations, and those sidei finished */
     /* workspace for nmax */
     double *w, *cb, *sw, *sj;
     double *fj; /* the RHS the Jacobian call computes along (GSL wants only the matrix) */
@@ -409,12 +413,16 @@ static int grow(kinetic *s)
     double *yc = realloc(s->yc, N2 * sizeof *yc);
     if (!yc) return MODEL_ENOMEM; /* y is only longer: nothing else changed */
     s->yc = yc;
+    double *ys = realloc(s->ys, N2 * sizeof *ys);
+    if (!ys) return MODEL_ENOMEM;
+    s->ys = ys;
     for (size_t i = N; i < N2; i++)
-        y[i] = yc[i] = 0;
+        y[i] = yc[i] = ys[i] = 0;
     if (ode_resize(s->o, N2)) return MODEL_ENOMEM; /* nothing changed yet */
-    if (ode_resize(s->side, N2) || work_alloc(s, N2)) {
+    if (ode_resize(s->side, N2) || (s->sidei && ode_resize(s->sidei, N2)) || work_alloc(s, N2)) {
         /* shrink the integrators back, or give up on the instance */
-        if (ode_resize(s->o, N) || ode_resize(s->side, N)) s->dead = true;
+        if (ode_resize(s->o, N) || ode_resize(s->side, N) || (s->sidei && ode_resize(s->sidei, N)))
+            s->dead = true;
         return MODEL_ENOMEM;
     }
     s->nmax = N2;
@@ -502,9 +510,11 @@ static void kin_free(model *m)
     if (!s) return;
     ode_free(s->o);
     ode_free(s->side);
+    ode_free(s->sidei);
     work_free(s);
     free(s->y);
     free(s->yc);
+    free(s->ys);
     free(s);
 }
 
@@ -573,6 +583,15 @@ static int initial(const model_params *p, size_t *smax_out, double **u_out, mode
     return MODEL_OK;
 }
 
+/* The side integration starts afresh at every request. A multistep or implicit method
+ * would restart at order 1 with tiny steps and a new Jacobian each: it first tries the
+ * explicit one-step rk8pd (the explicit Runge-Kutta steppers use themselves), and an
+ * implicit trajectory falls back to its own method (sidei) only where that stalls. */
+static ode_method side_method(ode_method m)
+{
+    return m == ODE_RKF45 || m == ODE_RKCK ? m : ODE_RK8PD;
+}
+
 static int kin_create(const model_params *p, model **out, model_error *err)
 {
     ode_method meth;
@@ -633,13 +652,15 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     s->tgel = s->tgel_err = s->t_onset = -1;
     s->y = calloc(N, sizeof *s->y);
     s->yc = calloc(N, sizeof *s->yc);
-    rc = s->y && s->yc ? work_alloc(s, N) : MODEL_ENOMEM;
+    s->ys = calloc(N, sizeof *s->ys);
+    rc = s->y && s->yc && s->ys ? work_alloc(s, N) : MODEL_ENOMEM;
     if (!rc) {
         for (size_t n = 3; n <= smax; n++)
             s->y[n - 1] = s->yc[n - 1] = u0[n];
         s->o = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, impl ? ode_jac : NULL, s);
-        s->side = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, impl ? ode_jac : NULL, s);
-        if (!s->o || !s->side) rc = MODEL_ENOMEM;
+        s->side = ode_alloc(side_method(meth), N, s->atol, s->rtol, 1e-4, ode_rhs, NULL, s);
+        if (impl) s->sidei = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, ode_jac, s);
+        if (!s->o || !s->side || (impl && !s->sidei)) rc = MODEL_ENOMEM;
     }
     free(u0);
     if (rc) {
@@ -716,7 +737,10 @@ static void budget_used(kinetic *s, double t, model_step_result *res)
 static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, model_step_result *res,
                                model_error *err, int *rc)
 {
-    while (ode_get_stats(s->o)->h <= target - s->tc) { /* GSL's own test: never clipped */
+    /* a step is taken only if it ends by the target as GSL computes it (h <= target - tc,
+     * else GSL shortens it) and as the sum rounds (else ode_step clips it): so no step
+     * depends on the target, and no split of the requests changes the trajectory */
+    for (double h; (h = ode_get_stats(s->o)->h) <= target - s->tc && s->tc + h <= target;) {
         if ((*nsteps)++ >= s->max_steps) {
             budget_used(s, s->tc, res);
             return false;
@@ -754,6 +778,26 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
     return true;
 }
 
+enum { SIDE_OK = 0, SIDE_BUDGET = -1, SIDE_CAP = -2 };
+
+/* Integrate ys from the trajectory's last point (tc, yc) to target with o restarted, at
+ * most cap steps and within the request's budget (*nsteps). Returns SIDE_OK with *ts =
+ * target, SIDE_BUDGET, SIDE_CAP or an ODE_E* code, with *ts the time reached. */
+static int side_leg(kinetic *s, ode *o, double target, uint64_t cap, uint64_t *nsteps, double *ts)
+{
+    *ts = s->tc;
+    memcpy(s->ys, s->yc, s->nmax * sizeof *s->ys);
+    ode_restart(o, fmin(ode_get_stats(s->o)->h, target - s->tc));
+    for (uint64_t k = 0; *ts < target; k++) {
+        if (k >= cap) return SIDE_CAP;
+        if ((*nsteps)++ >= s->max_steps) return SIDE_BUDGET;
+        s->sing = KIN_REGULAR;
+        int orc = ode_step(o, ts, target, s->ys);
+        if (orc) return orc;
+    }
+    return SIDE_OK;
+}
+
 static int kin_step(model *m, const model_step_req *req, model_step_result *res, model_error *err)
 {
     kinetic *s = (kinetic *)m;
@@ -781,25 +825,34 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
     int rc = MODEL_OK;
     if (s->t < target) {
         bool go = advance_trajectory(s, target, &nsteps, res, err, &rc);
-        memcpy(s->y, s->yc, s->nmax * sizeof *s->y);
-        s->t = s->tc;
-        s->side_err = 0;
-        if (go && s->t < target) {
+        /* the reported state only moves forward: an early stop (budget, failure) can
+         * leave the trajectory behind the previous request's end */
+        if (s->tc >= s->t) {
+            memcpy(s->y, s->yc, s->nmax * sizeof *s->y);
+            s->t = s->tc;
+            s->err_report = ode_get_stats(s->o)->err_abs;
+        }
+        if (go && s->tc < target) {
             /* the rest of the way from the trajectory's last point, never continued from */
-            ode_restart(s->side, fmin(ode_get_stats(s->o)->h, target - s->tc));
-            while (s->t < target) {
-                if (nsteps++ >= s->max_steps) {
-                    budget_used(s, s->t, res);
-                    break;
-                }
-                s->sing = KIN_REGULAR;
-                int orc = ode_step(s->side, &s->t, target, s->y);
-                if (orc) {
-                    solver_failed(s, orc, s->t, res, err, &rc);
-                    break;
-                }
+            double ts;
+            ode *o = s->side;
+            int sr =
+                side_leg(s, o, target, s->sidei ? KIN_SIDE_EXPLICIT : UINT64_MAX, &nsteps, &ts);
+            s->legs++;
+            if (s->sidei && sr != SIDE_OK && sr != SIDE_BUDGET && sr != ODE_ENOMEM) {
+                o = s->sidei; /* stiff here: the implicit method, restarted */
+                s->legs_implicit++;
+                sr = side_leg(s, o, target, UINT64_MAX, &nsteps, &ts);
             }
-            s->side_err = ode_get_stats(s->side)->err_run;
+            if (sr == SIDE_BUDGET)
+                budget_used(s, ts, res);
+            else if (sr != SIDE_OK)
+                solver_failed(s, sr, ts, res, err, &rc);
+            if (ts > s->t) {
+                memcpy(s->y, s->ys, s->nmax * sizeof *s->y);
+                s->t = ts;
+                s->err_report = ode_get_stats(s->o)->err_abs + ode_get_stats(o)->err_run;
+            }
         }
     }
     if (s->t >= target && res->stop == MODEL_STOP_DONE) {
@@ -872,6 +925,8 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
     kin_moments mo;
     moments(s, &mo);
     const ode_stats *st = ode_get_stats(s->o), *sd = ode_get_stats(s->side);
+    ode_stats si = {0};
+    if (s->sidei) si = *ode_get_stats(s->sidei);
     double G = mo.G;
     double p3 = mo.m1 > 0 ? 3 * s->y[2] / (mo.m1 + (s->sys == SYS_GEL ? fmax(G, 0) : 0)) : 0;
 #define R(nm, val) {.name = nm, .type = MODEL_FIELD_REAL, .u.r = (val)}
@@ -905,13 +960,15 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
         I("n_max_cap", s->nmax_cap),
         R("rtol", s->rtol),
         R("atol", s->atol),
-        R("err_estimate", st->err_abs + s->side_err),
+        R("err_estimate", s->err_report),
         R("err_last_step", st->err_last),
         /* work counters include the steps to each request's end (from the trajectory) */
-        I("steps", st->steps + sd->steps),
-        I("failed_steps", st->failed + sd->failed),
-        I("rhs_evals", st->rhs_evals + sd->rhs_evals),
-        I("jac_evals", st->jac_evals + sd->jac_evals),
+        I("steps", st->steps + sd->steps + si.steps),
+        I("failed_steps", st->failed + sd->failed + si.failed),
+        I("rhs_evals", st->rhs_evals + sd->rhs_evals + si.rhs_evals),
+        I("jac_evals", st->jac_evals + sd->jac_evals + si.jac_evals),
+        I("side_legs", s->legs),
+        I("side_legs_implicit", s->legs_implicit),
         R("t_gel_estimate", s->tgel),
         R("t_gel_uncertainty", s->tgel_err),
         R("t_loss_onset", s->t_onset),

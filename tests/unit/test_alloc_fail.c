@@ -133,6 +133,34 @@ static bool consistent(const scene *sc, const model *m)
     return ok;
 }
 
+/* Do a and b hold the same state? The summary, the histogram and the model's own arrays
+ * (network: the half-edges; kinetic: the state vector). */
+static bool same(const scene *sc, const model *a, const model *b)
+{
+    model_summary x, y;
+    model_get_summary(a, &x);
+    model_get_summary(b, &y);
+    bool ok = x.cells == y.cells && x.ruptures == y.ruptures && x.time == y.time &&
+              x.total_sides == y.total_sides && x.max_sides == y.max_sides;
+    long saved = countdown;
+    countdown = -1;
+    model_hist ha = {0}, hb = {0};
+    ok = ok && model_get_histogram(a, &ha, NULL) == MODEL_OK &&
+         model_get_histogram(b, &hb, NULL) == MODEL_OK && ha.n == hb.n &&
+         memcmp(ha.v, hb.v, ha.n * sizeof *ha.v) == 0;
+    model_hist_free(&ha);
+    model_hist_free(&hb);
+    countdown = saved;
+    if (ok && sc->cls == &network_class) {
+        const dcel *da = net_dcel(a), *db = net_dcel(b);
+        ok = da->nh == db->nh && memcmp(da->he, db->he, da->nh * sizeof *da->he) == 0;
+    }
+    if (ok && sc->cls == &kinetic_class)
+        ok = kin_dim(a) == kin_dim(b) &&
+             memcmp(kin_state(a), kin_state(b), kin_dim(a) * sizeof(double)) == 0;
+    return ok;
+}
+
 /* Fail the k-th allocation of create (k = 0, 1, ...) until create needs fewer. */
 static void sweep_create(const scene *sc)
 {
@@ -162,16 +190,17 @@ static void sweep_create(const scene *sc)
 
 /* Fail the k-th allocation of a step (and of the queries after it) on a fresh instance;
  * then the instance must be consistent and finish the same request without failures. A
- * step that succeeds despite a failure (the code worked around it) must stop as the
- * step without failures does: an allocation failure is never reported as something else. */
+ * step that succeeds despite a failure (the code worked around it) must give exactly what
+ * the step without failures gives: an allocation failure is never swallowed or reported
+ * as something else. */
 static void sweep_step(const scene *sc)
 {
-    long base = live, k = 0;
-    model *m;
-    if (create(sc, &m) != MODEL_OK) return;
+    long k = 0;
+    model *m, *refm;
+    if (create(sc, &refm) != MODEL_OK) return;
     model_step_result ref;
-    CHECK(model_step(m, &sc->step, &ref, NULL) == MODEL_OK);
-    model_free(m);
+    CHECK(model_step(refm, &sc->step, &ref, NULL) == MODEL_OK);
+    long base = live;
     for (;; k++) {
         if (create(sc, &m) != MODEL_OK) return;
         countdown = k;
@@ -194,10 +223,10 @@ static void sweep_step(const scene *sc)
                sc->name, rs);
         CHECKF(hit || (rc == MODEL_OK && rh == MODEL_OK && rs != MODEL_ENOMEM),
                "%s: a failure without an injected one", sc->name);
-        CHECKF(rc != MODEL_OK || (res.stop == ref.stop && res.performed == ref.performed),
-               "%s: allocation %ld failed, the step stopped as %d after %llu (not %d after %llu)",
-               sc->name, k, (int)res.stop, (unsigned long long)res.performed, (int)ref.stop,
-               (unsigned long long)ref.performed);
+        CHECKF(rc != MODEL_OK ||
+                   (res.stop == ref.stop && res.performed == ref.performed && same(sc, m, refm)),
+               "%s: allocation %ld failed, yet the step succeeded with another result", sc->name,
+               k);
         CHECKF(consistent(sc, m), "%s: inconsistent after allocation %ld failed", sc->name, k);
         if (rc == MODEL_ENOMEM) {
             /* the rest of the request goes through once memory is back */
@@ -214,6 +243,7 @@ static void sweep_step(const scene *sc)
         live = base;
         if (!hit) break;
     }
+    model_free(refm);
     printf("%-28s step+queries: %ld allocations, each failed once\n", sc->name, k);
 }
 

@@ -448,11 +448,63 @@ static void check_chunks_exact(void)
     }
 }
 
+/* Near the hex start's singular state (t ~ 0.933) the system is stiff: the explicit leg to
+ * a request's end stalls and the implicit stepper's own method finishes it; still bit for
+ * bit what one request gives. */
+static void check_chunks_stiff(void)
+{
+    spec sp = {.stepper = "bsimp", .nmax = 128, .rtol = 1e-8, .atol = 1e-12};
+    model *a = mk(&sp), *b = mk(&sp);
+    if (!a || !b) return;
+    model_step_req rq = {.ruptures = 925000, .until_time = -1};
+    model_step_result r;
+    CHECK(model_step(a, &rq, &r, NULL) == MODEL_OK && r.stop == MODEL_STOP_DONE);
+    rq.ruptures = 900000;
+    CHECK(model_step(b, &rq, &r, NULL) == MODEL_OK);
+    rq.ruptures = 1000;
+    for (int i = 0; i < 25; i++)
+        CHECK(model_step(b, &rq, &r, NULL) == MODEL_OK && r.stop == MODEL_STOP_DONE);
+    CHECK(same_state(a, b));
+    CHECKF(dg(b, "side_legs_implicit") > 0, "%g implicit legs", dg(b, "side_legs_implicit"));
+    CHECK(dg(b, "side_legs") >= 26 && dg(a, "side_legs") <= 1);
+    model_free(a), model_free(b);
+}
+
 /* The step budget stops and resumes; the memory estimate bounds the usage. */
 static void check_chunks_budget(void)
 {
     model_step_req rq;
     model_step_result r;
+    /* under a tiny budget, requests of random length: the reported time never goes back
+     * (the trajectory can stop behind the previous request's end) and the ruptures follow */
+    static const char *const steppers[] = {"rk8pd", "bsimp"};
+    for (int k = 0; k < 2; k++) {
+        model_option_value o[3] = {
+            {.name = "max_steps", .type = MODEL_OPT_INT, .u.i = 1 + k},
+            {.name = "n_max", .type = MODEL_OPT_INT, .u.i = 48},
+            {.name = "stepper", .type = MODEL_OPT_STRING, .u.s = steppers[k]}};
+        model_params p = {.preset = "hex", .cells = 1000000, .opts = o, .nopts = 3};
+        model *m = NULL;
+        CHECK(model_create(&kinetic_class, &p, &m, NULL) == MODEL_OK);
+        if (!m) return;
+        uint64_t x = 12345;
+        double tprev = 0;
+        int back = 0, ahead = 0;
+        for (int i = 0; i < 400; i++) {
+            x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+            rq = (model_step_req){.ruptures = 1 + (x >> 33) % 20000, .until_time = -1};
+            model_step(m, &rq, &r, NULL);
+            model_summary s;
+            model_get_summary(m, &s);
+            back += s.time < tprev;
+            ahead += (double)s.ruptures > floor(s.time * 1e6) + 1;
+            tprev = s.time;
+        }
+        CHECKF(back == 0 && ahead == 0, "%s: time went back %d times, ruptures ahead %d",
+               steppers[k], back, ahead);
+        CHECK(tprev > 0.05);
+        model_free(m);
+    }
     model_option_value o[2] = {{.name = "max_steps", .type = MODEL_OPT_INT, .u.i = 3},
                                {.name = "n_max", .type = MODEL_OPT_INT, .u.i = 64}};
     model_params p = {.preset = "hex", .cells = 1000, .opts = o, .nopts = 2};
@@ -507,6 +559,7 @@ int main(void)
     check_requests();
     check_voronoi();
     check_chunks_exact();
+    check_chunks_stiff();
     check_chunks_budget();
     check_options();
     return TEST_DONE();

@@ -76,10 +76,10 @@ int chain_rupture(chain *c, uint32_t e, chain_reaction *rx);
  * the number done: fewer than k only when R(G) became empty or on error. Returns 0 or
  * CHAIN_ENOMEM (the state is consistent, with *performed ruptures done).
  * Each step's index is drawn six steps earlier (so its neighbourhood can be prefetched
- * ring by ring) as j ~ U[0, M), M a bound on |R| by then, kept if j < |R| else redrawn
- * from U[0, |R|): exactly uniform. The draws made ahead are chain state, so the result does
- * not depend on how steps are split into calls (use one r throughout); chain_rupture voids
- * them. */
+ * ring by ring) as j ~ U[0, M), M = |R| + 256 at the draw, kept if M >= |R| and j < |R|
+ * at use, else redrawn from U[0, |R|): exactly uniform either way. The draws made ahead are chain
+ * state, so the result does not depend on how steps are split into calls (use one r throughout);
+ * chain_rupture voids them. */
 int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed);
 
 /* |R(G)|, and whether e is in it (maintained). These functions can't fail. */

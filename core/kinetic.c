@@ -31,6 +31,7 @@
 #define KIN_STALL_H 1e-7      /* a step shorter than this (relative to 1 + t) is "stalled" ... */
 #define KIN_STALL_STEPS 1000  /* ... and this many in a row end the integration */
 #define KIN_SIDE_EXPLICIT 64  /* explicit steps to a request's end before an implicit retry */
+#define KIN_SIDE_MAX 10000    /* steps a leg to a request's end may take at most */
 #define KIN_FIT_TAIL 1e-2     /* ... and stops once n > n_max/2 holds this share of m2 */
 
 typedef enum { SYS_GEL, SYS_PAPER } kin_system;
@@ -479,11 +480,15 @@ static void gel_fit(kinetic *s, const kin_moments *mo)
 
 /* ---- model methods ---- */
 
-static size_t kin_bytes(size_t N, bool implicit)
+/* Bytes an instance with n_max N holds, GSL's integrators included: measured (malloc
+ * statistics after create and a step) at n_max 16..4096 and rounded up. Doubles per N:
+ * rk8pd 50, rkf45/rkck 36, msadams 68 (each with its side integrator); msbdf and bsimp
+ * hold dense matrices, 4.1 N^2 doubles with their fallback integrator. */
+static size_t kin_bytes(size_t N, ode_method m)
 {
-    /* state, trajectory, workspace and two integrators (trajectory and side) */
-    size_t b = sizeof(kinetic) + N * sizeof(double) * 40;
-    if (implicit) b += 12 * N * N * sizeof(double);
+    size_t per = m == ODE_RKF45 || m == ODE_RKCK ? 40 : m == ODE_MSADAMS ? 76 : 56;
+    size_t b = sizeof(kinetic) + 16384 + N * sizeof(double) * per;
+    if (ode_method_implicit(m)) b += (5 * N * N + 100 * N) * sizeof(double);
     return b;
 }
 
@@ -495,7 +500,7 @@ static size_t kin_mem_estimate(const model_params *p)
     if (ode_method_parse(model_params_string(p, "stepper", "rk8pd"), &meth)) return 0;
     size_t N = (size_t)(nm > 0 ? nm : cap);
     if (N > KIN_NMAX_MAX) return 0;
-    size_t b = kin_bytes(N, ode_method_implicit(meth));
+    size_t b = kin_bytes(N, meth);
     if (p->preset && strcmp(p->preset, "voronoi") == 0) {
         uint64_t n = p->cells ? p->cells : KIN_CELLS_DEFAULT;
         if (n > VOR_CELLS_MAX) return 0;
@@ -778,19 +783,19 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
     return true;
 }
 
-enum { SIDE_OK = 0, SIDE_BUDGET = -1, SIDE_CAP = -2 };
+enum { SIDE_OK = 0, SIDE_CAP = -1 };
 
 /* Integrate ys from the trajectory's last point (tc, yc) to target with o restarted, at
- * most cap steps and within the request's budget (*nsteps). Returns SIDE_OK with *ts =
- * target, SIDE_BUDGET, SIDE_CAP or an ODE_E* code, with *ts the time reached. */
-static int side_leg(kinetic *s, ode *o, double target, uint64_t cap, uint64_t *nsteps, double *ts)
+ * most cap steps. Returns SIDE_OK with *ts = target, SIDE_CAP or an ODE_E* code, with *ts
+ * the time reached. Legs are not charged to the request's step budget: a leg spans less
+ * than one trajectory step, and a budget cut would be redone from tc by every retry. */
+static int side_leg(kinetic *s, ode *o, double target, uint64_t cap, double *ts)
 {
     *ts = s->tc;
     memcpy(s->ys, s->yc, s->nmax * sizeof *s->ys);
     ode_restart(o, fmin(ode_get_stats(s->o)->h, target - s->tc));
     for (uint64_t k = 0; *ts < target; k++) {
         if (k >= cap) return SIDE_CAP;
-        if ((*nsteps)++ >= s->max_steps) return SIDE_BUDGET;
         s->sing = KIN_REGULAR;
         int orc = ode_step(o, ts, target, s->ys);
         if (orc) return orc;
@@ -836,18 +841,22 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
             /* the rest of the way from the trajectory's last point, never continued from */
             double ts;
             ode *o = s->side;
-            int sr =
-                side_leg(s, o, target, s->sidei ? KIN_SIDE_EXPLICIT : UINT64_MAX, &nsteps, &ts);
+            int sr = side_leg(s, o, target, s->sidei ? KIN_SIDE_EXPLICIT : KIN_SIDE_MAX, &ts);
             s->legs++;
-            if (s->sidei && sr != SIDE_OK && sr != SIDE_BUDGET && sr != ODE_ENOMEM) {
+            if (s->sidei && sr != SIDE_OK) {
                 o = s->sidei; /* stiff here: the implicit method, restarted */
                 s->legs_implicit++;
-                sr = side_leg(s, o, target, UINT64_MAX, &nsteps, &ts);
+                sr = side_leg(s, o, target, KIN_SIDE_MAX, &ts);
             }
-            if (sr == SIDE_BUDGET)
-                budget_used(s, ts, res);
-            else if (sr != SIDE_OK)
+            if (sr == SIDE_CAP) {
+                res->stop = MODEL_STOP_NUMERIC;
+                snprintf(s->reason, sizeof s->reason,
+                         "the last %.3g of the way to t = %.17g needs more than %d solver steps "
+                         "(stiff); the state stays at t = %.17g",
+                         target - s->tc, target, KIN_SIDE_MAX, ts > s->t ? ts : s->t);
+            } else if (sr != SIDE_OK) {
                 solver_failed(s, sr, ts, res, err, &rc);
+            }
             if (ts > s->t) {
                 memcpy(s->y, s->ys, s->nmax * sizeof *s->y);
                 s->t = ts;
@@ -986,7 +995,7 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
 static size_t kin_mem_usage(const model *m)
 {
     const kinetic *s = (const kinetic *)m;
-    return kin_bytes(s->nmax, ode_method_implicit(s->method));
+    return kin_bytes(s->nmax, s->method);
 }
 
 size_t kin_dim(const model *m)

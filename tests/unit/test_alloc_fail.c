@@ -202,7 +202,7 @@ static void sweep_step(const scene *sc)
     CHECK(model_step(refm, &sc->step, &ref, NULL) == MODEL_OK);
     long base = live;
     for (;; k++) {
-        if (create(sc, &m) != MODEL_OK) return;
+        if (create(sc, &m) != MODEL_OK) break;
         countdown = k;
         injected = 0;
         model_step_result res;

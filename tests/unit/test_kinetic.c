@@ -1,6 +1,7 @@
 /* test_kinetic.c -- the kinetic model: Jacobian against finite differences, the moment
  * identities of the right-hand side, agreement of all steppers, conservation, stiff and
  * singular starts, n_max extremes, tolerances, zero and absurd steps, option checks. */
+#include <malloc.h> /* mallinfo2 (glibc) */
 #include <stdint.h>
 #include <string.h>
 
@@ -448,6 +449,38 @@ static void check_chunks_exact(void)
     }
 }
 
+/* Heap bytes in use (glibc's statistics; 0 under a sanitizer's allocator). */
+static size_t heap_used(void)
+{
+    struct mallinfo2 mi = mallinfo2();
+    return mi.uordblks + mi.hblkhd;
+}
+
+/* The memory estimate (which the server checks against its budget before creating) bounds
+ * what an instance really holds, GSL's integrators included, for every stepper. */
+static void check_memory_estimate(void)
+{
+    static const char *const st[] = {"rk8pd", "rkf45", "rkck", "msadams", "msbdf", "bsimp"};
+    for (int k = 0; k < 6; k++)
+        for (int64_t N = 16; N <= (k < 4 ? 4096 : 256); N *= 4) {
+            model_option_value o[2] = {{.name = "stepper", .type = MODEL_OPT_STRING, .u.s = st[k]},
+                                       {.name = "n_max", .type = MODEL_OPT_INT, .u.i = N}};
+            model_params p = {.preset = "hex", .cells = 1000000, .opts = o, .nopts = 2};
+            size_t u0 = heap_used();
+            model *m = NULL;
+            CHECK(model_create(&kinetic_class, &p, &m, NULL) == MODEL_OK);
+            if (!m) continue;
+            model_step_req rq = {.ruptures = 2000, .until_time = -1};
+            model_step_result r;
+            CHECK(model_step(m, &rq, &r, NULL) == MODEL_OK);
+            size_t used = heap_used() - u0;
+            CHECKF(used <= kinetic_class.mem_estimate(&p) && used <= model_get_mem_usage(m),
+                   "%s n_max %lld: %zu bytes held, estimate %zu", st[k], (long long)N, used,
+                   kinetic_class.mem_estimate(&p));
+            model_free(m);
+        }
+}
+
 /* Near the hex start's singular state (t ~ 0.933) the system is stiff: the explicit leg to
  * a request's end stalls and the implicit stepper's own method finishes it; still bit for
  * bit what one request gives. */
@@ -560,6 +593,7 @@ int main(void)
     check_voronoi();
     check_chunks_exact();
     check_chunks_stiff();
+    check_memory_estimate();
     check_chunks_budget();
     check_options();
     return TEST_DONE();

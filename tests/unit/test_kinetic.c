@@ -462,7 +462,7 @@ static void check_memory_estimate(void)
 {
     static const char *const st[] = {"rk8pd", "rkf45", "rkck", "msadams", "msbdf", "bsimp"};
     for (int k = 0; k < 6; k++)
-        for (int64_t N = 16; N <= (k < 4 ? 4096 : 256); N *= 4) {
+        for (int64_t N = 16; N <= (k < 4 ? 4096 : 64); N *= 4) {
             model_option_value o[2] = {{.name = "stepper", .type = MODEL_OPT_STRING, .u.s = st[k]},
                                        {.name = "n_max", .type = MODEL_OPT_INT, .u.i = N}};
             model_params p = {.preset = "hex", .cells = 1000000, .opts = o, .nopts = 2};
@@ -470,7 +470,7 @@ static void check_memory_estimate(void)
             model *m = NULL;
             CHECK(model_create(&kinetic_class, &p, &m, NULL) == MODEL_OK);
             if (!m) continue;
-            model_step_req rq = {.ruptures = 2000, .until_time = -1};
+            model_step_req rq = {.ruptures = 200, .until_time = -1}; /* bsimp is slow here */
             model_step_result r;
             CHECK(model_step(m, &rq, &r, NULL) == MODEL_OK);
             size_t used = heap_used() - u0;

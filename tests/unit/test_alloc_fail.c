@@ -35,20 +35,21 @@ static bool fail_now(void)
     return true;
 }
 
-void *__wrap_malloc(size_t n)
+/* A block handed out: count it. */
+static void *counted(void *p)
 {
-    if (fail_now()) return NULL;
-    void *p = __real_malloc(n);
     live += p != NULL;
     return p;
 }
 
+void *__wrap_malloc(size_t n)
+{
+    return fail_now() ? NULL : counted(__real_malloc(n));
+}
+
 void *__wrap_calloc(size_t k, size_t n)
 {
-    if (fail_now()) return NULL;
-    void *p = __real_calloc(k, n);
-    live += p != NULL;
-    return p;
+    return fail_now() ? NULL : counted(__real_calloc(k, n));
 }
 
 void *__wrap_realloc(void *p, size_t n)
@@ -61,10 +62,7 @@ void *__wrap_realloc(void *p, size_t n)
 
 void *__wrap_aligned_alloc(size_t a, size_t n)
 {
-    if (fail_now()) return NULL;
-    void *p = __real_aligned_alloc(a, n);
-    live += p != NULL;
-    return p;
+    return fail_now() ? NULL : counted(__real_aligned_alloc(a, n));
 }
 
 int __wrap_posix_memalign(void **p, size_t a, size_t n)

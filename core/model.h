@@ -15,6 +15,7 @@
 #ifndef FOAM_MODEL_H
 #define FOAM_MODEL_H
 
+#include <stdatomic.h>
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -133,11 +134,20 @@ typedef enum {
     MODEL_STOP_TIME,     /* reached until_time */
     MODEL_STOP_ABSORBED, /* absorbing state: no rupture possible */
     MODEL_STOP_NUMERIC,  /* the model cannot continue (see its diagnostics) */
+    MODEL_STOP_CANCELLED /* req->cancel was seen set; the state is consistent */
 } model_stop;
+
+/* Wall time within which a step polls req->cancel, whatever the model and its size: the
+ * chains every so many ruptures, the kinetic model at every solver step. */
+#define MODEL_CANCEL_POLL_MS 50
 
 typedef struct model_step_req {
     uint64_t ruptures; /* at most this many ruptures (kinetic: t advances by ruptures/N) */
     double until_time; /* stop once t reaches it; < 0 means no time target */
+    /* Polled within MODEL_CANCEL_POLL_MS of work; once it reads true the step returns
+     * MODEL_OK with MODEL_STOP_CANCELLED at a consistent state (what was done is kept and
+     * counted in performed). NULL: never cancelled. */
+    const atomic_bool *cancel;
 } model_step_req;
 
 typedef struct model_step_result {
@@ -156,6 +166,9 @@ typedef struct model_class {
     const char *const *presets; /* NULL-terminated */
     const model_option_spec *options;
     size_t noptions;
+    /* The server's cell limit for this model: default and the largest value its
+     * --max-cells-NAME setting accepts (cells = the time scale N for the kinetic model). */
+    uint64_t max_cells_default, max_cells_ceiling;
     /* Upper bound of the bytes create would allocate; 0 if params are unusable. */
     size_t (*mem_estimate)(const model_params *p);
     /* Create an instance (params already checked by model_params_check). */

@@ -213,6 +213,8 @@ const char *jm_stop_name(const sess_op *op)
         return "absorbed";
     case MODEL_STOP_NUMERIC:
         return "numeric";
+    case MODEL_STOP_CANCELLED:
+        return "cancelled";
     }
     return "?";
 }

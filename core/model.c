@@ -222,6 +222,11 @@ size_t model_get_mem_usage(const model *m)
     return m->cls->mem_usage(m);
 }
 
+size_t model_mem_estimate(const model_class *cls, const model_params *p)
+{
+    return cls->mem_estimate(p);
+}
+
 int model_get_svg(const model *m, model_buf *out, model_error *err)
 {
     if (!m->cls->svg)

@@ -207,6 +207,9 @@ double model_params_real(const model_params *p, const char *name, double def);
 bool model_params_bool(const model_params *p, const char *name, bool def);
 const char *model_params_string(const model_params *p, const char *name, const char *def);
 
+/* Upper bound of the bytes creating an instance of cls from p would allocate (p already
+ * checked); 0 if p is unusable. This function can't fail. */
+size_t model_mem_estimate(const model_class *cls, const model_params *p);
 /* Check, then create. On failure *out is NULL and err says why. */
 int model_create(const model_class *cls, const model_params *p, model **out, model_error *err);
 void model_free(model *m); /* NULL is a no-op */

@@ -1,4 +1,8 @@
-/* config.c -- the table of named settings: defaults, documentation and flag parsing. */
+/* config.c -- the table of named settings: defaults, documentation and flag parsing.
+ *
+ * Most settings are rows of settings[]. The cell limits are one per model class, generated
+ * from model_classes() (--max-cells-NAME, default and ceiling from the class), so a new
+ * model needs no edit here. */
 #include "config.h"
 
 #include <errno.h>
@@ -39,12 +43,6 @@ static const setting settings[] = {
     U64("max-body-bytes", max_body_bytes, 64, 1ULL << 30, "1048576", "largest request body (413)"),
     U64("max-sessions", max_sessions, 1, 1000000, "1000", "sessions in total (503)"),
     U64("max-sessions-per-user", max_sessions_user, 1, 1000000, "100", "sessions per user (429)"),
-    U64("max-cells-meanfield", max_cells_meanfield, 4, 1000000000000ULL, "10000000000",
-        "largest mean-field session (422)"),
-    U64("max-cells-network", max_cells_network, 1, 268435456, "20000000",
-        "largest network session (422)"),
-    U64("max-cells-kinetic", max_cells_kinetic, 1, 1000000000000000ULL, "1000000000000",
-        "time scale N of a kinetic session (422)"),
     U64("memory-budget", memory_budget, 1 << 20, 1ULL << 50, "8589934592",
         "bytes all sessions may hold, checked before allocating (503)"),
     U64("async-ruptures", async_ruptures, 1, UINT64_MAX, "5000000",
@@ -64,6 +62,47 @@ static const setting settings[] = {
 };
 #define NSETTINGS (sizeof settings / sizeof settings[0])
 
+/* Parse val as an integer in [min, max] into *out; -1 with a message naming --flag. */
+static int parse_u64(const char *flag, const char *val, uint64_t min, uint64_t max, uint64_t *out,
+                     char *err, size_t errlen)
+{
+    char *end;
+    errno = 0;
+    if (*val == '-' || *val == '\0') goto bad;
+    unsigned long long v = strtoull(val, &end, 10);
+    if (errno || *end || v < min || v > max) goto bad;
+    *out = v;
+    return 0;
+bad:
+    snprintf(err, errlen, "--%s: '%s' is not an integer in [%llu, %llu]", flag, val,
+             (unsigned long long)min, (unsigned long long)max);
+    return -1;
+}
+
+/* ---- the per-class cell limits ---- */
+
+#define CELLS_PREFIX "max-cells-"
+
+/* The index of the class whose --max-cells-NAME is flag (len bytes), or -1. */
+static int cells_flag(const char *flag, size_t len)
+{
+    size_t plen = strlen(CELLS_PREFIX);
+    if (len <= plen || strncmp(flag, CELLS_PREFIX, plen) != 0) return -1;
+    const model_class *const *v = model_classes();
+    for (int i = 0; v[i] && i < CFG_MAX_CLASSES; i++)
+        if (strlen(v[i]->name) == len - plen && strncmp(v[i]->name, flag + plen, len - plen) == 0)
+            return i;
+    return -1;
+}
+
+uint64_t cfg_max_cells(const srv_config *c, const model_class *cls)
+{
+    const model_class *const *v = model_classes();
+    for (int i = 0; v[i] && i < CFG_MAX_CLASSES; i++)
+        if (v[i] == cls) return c->max_cells[i];
+    return 0;
+}
+
 static int set_value(srv_config *c, const setting *s, const char *val, char *err, size_t errlen)
 {
     char *base = (char *)c + s->off;
@@ -79,17 +118,7 @@ static int set_value(srv_config *c, const setting *s, const char *val, char *err
         *(bool *)base = true;
         return 0;
     }
-    char *end;
-    errno = 0;
-    if (*val == '-' || *val == '\0') goto bad;
-    unsigned long long v = strtoull(val, &end, 10);
-    if (errno || *end || v < s->min || v > s->max) goto bad;
-    *(uint64_t *)base = v;
-    return 0;
-bad:
-    snprintf(err, errlen, "--%s: '%s' is not an integer in [%llu, %llu]", s->flag, val,
-             (unsigned long long)s->min, (unsigned long long)s->max);
-    return -1;
+    return parse_u64(s->flag, val, s->min, s->max, (uint64_t *)base, err, errlen);
 }
 
 void cfg_defaults(srv_config *c)
@@ -99,6 +128,9 @@ void cfg_defaults(srv_config *c)
     for (size_t i = 0; i < NSETTINGS; i++)
         if (settings[i].type != SET_BOOL)
             set_value(c, &settings[i], settings[i].def, err, sizeof err);
+    const model_class *const *v = model_classes();
+    for (int i = 0; v[i] && i < CFG_MAX_CLASSES; i++)
+        c->max_cells[i] = v[i]->max_cells_default;
 }
 
 void cfg_usage(const char *prog)
@@ -112,6 +144,14 @@ void cfg_usage(const char *prog)
         char head[64];
         snprintf(head, sizeof head, "--%s%s", s->flag, s->type == SET_BOOL ? "" : " V");
         printf("  %-28s %s (default: %s)\n", head, s->doc, *s->def ? s->def : "none");
+    }
+    const model_class *const *v = model_classes();
+    for (int i = 0; v[i] && i < CFG_MAX_CLASSES; i++) {
+        char head[64];
+        snprintf(head, sizeof head, "--%s%s V", CELLS_PREFIX, v[i]->name);
+        printf("  %-28s largest %s session, in cells (422; at most %llu) (default: %llu)\n", head,
+               v[i]->name, (unsigned long long)v[i]->max_cells_ceiling,
+               (unsigned long long)v[i]->max_cells_default);
     }
     printf("  %-28s this text\n", "--help");
 }
@@ -135,11 +175,25 @@ int cfg_parse(srv_config *c, int argc, char **argv, char *err, size_t errlen)
         for (size_t k = 0; k < NSETTINGS; k++)
             if (strlen(settings[k].flag) == len && strncmp(settings[k].flag, a, len) == 0)
                 s = &settings[k];
-        if (!s) {
+        int cls = s ? -1 : cells_flag(a, len);
+        if (!s && cls < 0) {
             snprintf(err, errlen, "unknown option '%s' (see --help)", argv[i]);
             return -1;
         }
         const char *val = eq ? eq + 1 : NULL;
+        if (cls >= 0) {
+            if (!val && i + 1 >= argc) {
+                snprintf(err, errlen, "--%.*s needs a value", (int)len, a);
+                return -1;
+            }
+            if (!val) val = argv[++i];
+            char flag[64];
+            snprintf(flag, sizeof flag, "%.*s", (int)len, a);
+            if (parse_u64(flag, val, 1, model_classes()[cls]->max_cells_ceiling, &c->max_cells[cls],
+                          err, errlen))
+                return -1;
+            continue;
+        }
         if (s->type == SET_BOOL) {
             if (val) {
                 snprintf(err, errlen, "--%s takes no value", s->flag);
@@ -155,13 +209,5 @@ int cfg_parse(srv_config *c, int argc, char **argv, char *err, size_t errlen)
         }
         if (set_value(c, s, val, err, errlen)) return -1;
     }
-    return 0;
-}
-
-uint64_t cfg_max_cells(const srv_config *c, const char *model)
-{
-    if (strcmp(model, "meanfield") == 0) return c->max_cells_meanfield;
-    if (strcmp(model, "network") == 0) return c->max_cells_network;
-    if (strcmp(model, "kinetic") == 0) return c->max_cells_kinetic;
     return 0;
 }

@@ -6,6 +6,10 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "model.h"
+
+#define CFG_MAX_CLASSES 16 /* model classes a configuration has cell limits for */
+
 typedef struct srv_config {
     char bind[64];
     uint64_t port;
@@ -13,9 +17,8 @@ typedef struct srv_config {
     uint64_t max_body_bytes;    /* request body limit (413 above) */
     uint64_t max_sessions;      /* sessions in total (503 above) */
     uint64_t max_sessions_user; /* sessions per user (429 above) */
-    uint64_t max_cells_meanfield;
-    uint64_t max_cells_network;
-    uint64_t max_cells_kinetic;
+    /* --max-cells-NAME of each class, in model_classes() order (from max_cells_default) */
+    uint64_t max_cells[CFG_MAX_CLASSES];
     uint64_t memory_budget;  /* bytes, sum of session estimates (503 above) */
     uint64_t async_ruptures; /* steps larger than this run as operations (202) */
     uint64_t chunk_ruptures; /* ruptures between snapshots / cancel checks */
@@ -36,7 +39,7 @@ void cfg_defaults(srv_config *c);
 int cfg_parse(srv_config *c, int argc, char **argv, char *err, size_t errlen);
 /* Print the usage text with every setting, its default and meaning. */
 void cfg_usage(const char *prog);
-/* The configured cell limit for a model name (0 if the model is unknown). */
-uint64_t cfg_max_cells(const srv_config *c, const char *model);
+/* The configured cell limit (--max-cells-NAME) of a class (0 if it is not registered). */
+uint64_t cfg_max_cells(const srv_config *c, const model_class *cls);
 
 #endif

@@ -26,30 +26,38 @@ enum MHD_Result h_session_gel(http_req *r)
     return http_json(r, 200, o);
 }
 
+/* A drawing and why it failed. */
+typedef struct drawing {
+    model_buf b;
+    model_error err;
+} drawing;
+
+static int draw(const model *m, void *ctx)
+{
+    drawing *d = ctx;
+    return model_get_svg(m, &d->b, &d->err);
+}
+
 enum MHD_Result h_session_snapshot(http_req *r)
 {
     enum MHD_Result sent;
     session *s = h_lookup(r, &sent);
     if (!s) return sent;
-    model_buf b = {0};
-    model_error err = {0};
-    int rc;
-    pthread_mutex_lock(&s->lock); /* drawing reads the model itself: only when no step owns it */
-    bool busy = s->busy;
-    rc = busy ? 0 : model_get_svg(s->m, &b, &err);
-    pthread_mutex_unlock(&s->lock);
-    const char *id = s->id;
+    drawing d = {0};
+    int rc = MODEL_OK;
+    /* drawing reads the model itself: only when no step owns it */
+    sess_status st = sess_with_model(s, draw, &d, &rc);
     enum MHD_Result res;
-    if (busy)
+    if (st == SESS_EBUSY)
         res = http_problem(r, 409, "session-busy",
-                           "session '%s' is running a step; draw it when it is done", id);
+                           "session '%s' is running a step; draw it when it is done", sess_id(s));
     else if (rc == MODEL_ENOTSUP)
-        res = http_problem(r, 422, "no-geometry", "%s", err.msg);
+        res = http_problem(r, 422, "no-geometry", "%s", d.err.msg);
     else if (rc)
-        res = http_problem(r, 503, "out-of-memory", "%s", err.msg);
+        res = http_problem(r, 503, "out-of-memory", "%s", d.err.msg);
     else
-        res = http_raw(r, 200, "image/svg+xml", b.data, b.len);
-    if (busy || rc) model_buf_free(&b);
+        res = http_raw(r, 200, "image/svg+xml", d.b.data, d.b.len);
+    if (st != SESS_OK || rc) model_buf_free(&d.b);
     sess_release(r->server->table, s);
     return res;
 }

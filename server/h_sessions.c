@@ -104,7 +104,7 @@ static enum MHD_Result create_from(http_req *r, json_t *body)
     if (!model_has_preset(cls, json_string_value(jp)))
         return http_problem(r, 422, "unknown-preset", "model '%s' has no preset '%s'", cls->name,
                             json_string_value(jp));
-    uint64_t limit = cfg_max_cells(&sv->cfg, cls->name), cells = 0, seed;
+    uint64_t limit = cfg_max_cells(&sv->cfg, cls), cells = 0, seed;
     json_t *jc = json_object_get(body, "cells");
     if (jc) {
         int rc = jm_get_uint(jc, UINT64_MAX >> 1, &cells);
@@ -141,7 +141,7 @@ static enum MHD_Result create_from(http_req *r, json_t *body)
         jm_params_free(&pb);
         return http_problem(r, 422, "invalid-field", "%s", me.msg);
     }
-    size_t bytes = cls->mem_estimate(&pb.p);
+    size_t bytes = model_mem_estimate(cls, &pb.p);
     if (bytes == 0) bytes = 1024;
     switch (sess_table_reserve(sv->table, r->user, bytes)) {
     case SESS_OK:

@@ -66,22 +66,22 @@ static int parse_step(http_req *r, json_t *body, double now, model_step_req *q, 
 static enum MHD_Result step_answer(http_req *r)
 {
     session *s = r->wsession;
-    json_t *o = jm_session(s);
-    pthread_mutex_lock(&s->lock);
-    sess_op op = s->op;
-    pthread_mutex_unlock(&s->lock);
+    r->wsession = NULL;
+    sess_view v;
     enum MHD_Result rc;
-    if (op.state == OP_FAILED) {
-        json_decref(o);
+    if (sess_view_get(s, &v)) {
+        rc = http_problem(r, 503, "out-of-memory", "could not report the step");
+    } else if (v.op.state == OP_FAILED) {
         rc = http_problem(r, 503, "step-failed",
                           "the step stopped after %llu ruptures: %s (the session holds that state)",
-                          (unsigned long long)op.done, op.error);
+                          (unsigned long long)v.op.done, v.op.error);
     } else {
-        json_object_set_new(o, "performed", json_integer((json_int_t)op.done));
-        json_object_set_new(o, "stop", json_string(jm_stop_name(&op)));
+        json_t *o = jm_session_view(&v);
+        json_object_set_new(o, "performed", json_integer((json_int_t)v.op.done));
+        json_object_set_new(o, "stop", json_string(jm_stop_name(&v.op)));
         rc = http_json(r, 200, o);
     }
-    r->wsession = NULL;
+    sess_view_free(&v);
     sess_release(r->server->table, s);
     return rc;
 }
@@ -90,10 +90,11 @@ static enum MHD_Result step_answer(http_req *r)
 static enum MHD_Result step(http_req *r, session *s, json_t *body)
 {
     srv *sv = r->server;
-    pthread_mutex_lock(&s->lock);
-    double now = s->snap.time;
-    double N = (double)s->snap.initial_cells;
-    pthread_mutex_unlock(&s->lock);
+    sess_view v;
+    if (sess_view_get(s, &v)) return http_problem(r, 503, "out-of-memory", "out of memory");
+    double now = v.sum.time;
+    double N = (double)v.sum.initial_cells;
+    sess_view_free(&v);
     model_step_req q;
     bool wait;
     enum MHD_Result sent;
@@ -110,7 +111,7 @@ static enum MHD_Result step(http_req *r, session *s, json_t *body)
         break;
     case SESS_EBUSY:
         return http_problem(r, 409, "session-busy",
-                            "session '%s' is running a step; poll it or cancel it", s->id);
+                            "session '%s' is running a step; poll it or cancel it", sess_id(s));
     case SESS_EOPS:
         return http_problem(r, 503, "limit-exceeded",
                             "max-operations = %llu steps are running (or the server is stopping)",
@@ -119,9 +120,7 @@ static enum MHD_Result step(http_req *r, session *s, json_t *body)
         return http_problem(r, 503, "out-of-memory", "could not start the step");
     }
     if (background) return http_json(r, 202, jm_session(s));
-    pthread_mutex_lock(&s->lock); /* the answer needs the session until the step ends */
-    s->refs++;
-    pthread_mutex_unlock(&s->lock);
+    sess_retain(s); /* the answer needs the session until the step ends */
     r->wsession = s;
     return http_wait(r, step_answer);
 }
@@ -142,18 +141,32 @@ enum MHD_Result h_session_step(http_req *r)
     return rc;
 }
 
+/* Answer a cancel with the consistent state the step stopped at. */
+static enum MHD_Result cancel_answer(http_req *r)
+{
+    session *s = r->wsession;
+    r->wsession = NULL;
+    json_t *o = jm_session(s);
+    if (o) json_object_set_new(o, "cancelled", json_true());
+    sess_release(r->server->table, s);
+    return http_json(r, 200, o);
+}
+
 enum MHD_Result h_session_cancel(http_req *r)
 {
     enum MHD_Result sent;
     session *s = h_lookup(r, &sent);
     if (!s) return sent;
-    bool was = sess_cancel(s);
-    pthread_mutex_lock(&s->lock); /* answer with the consistent state the step stopped at */
-    while (s->busy)
-        pthread_cond_wait(&s->idle, &s->lock);
-    pthread_mutex_unlock(&s->lock);
-    json_t *o = jm_session(s);
-    json_object_set_new(o, "cancelled", json_boolean(was));
-    sess_release(r->server->table, s);
-    return http_json(r, 200, o);
+    if (!sess_cancel(s)) {
+        json_t *o = jm_session(s);
+        if (o) json_object_set_new(o, "cancelled", json_false());
+        sess_release(r->server->table, s);
+        return http_json(r, 200, o);
+    }
+    /* the step stops within a cancel poll; wait for it with the connection suspended */
+    pthread_mutex_init(&r->wlock, NULL);
+    r->wlock_init = true;
+    r->wsession = s; /* the lookup's handle passes to the answer */
+    if (!sess_when_idle(s, http_wake, r)) http_wake(r); /* already idle (or no memory) */
+    return http_wait(r, cancel_answer);
 }

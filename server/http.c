@@ -13,6 +13,7 @@
 #include <time.h>
 
 #include "auth.h"
+#include "jsonmodel.h"
 
 /* ---- responses ---- */
 
@@ -48,10 +49,10 @@ enum MHD_Result http_raw(http_req *r, unsigned status, const char *ctype, char *
 
 enum MHD_Result http_json(http_req *r, unsigned status, json_t *json)
 {
-    char *text = json ? json_dumps(json, JSON_COMPACT | JSON_REAL_PRECISION(17)) : NULL;
+    size_t len = 0;
+    char *text = jm_dumps(json, &len);
     json_decref(json);
     if (!text) return http_problem(r, 500, "internal", "could not encode the response");
-    size_t len = strlen(text);
     char *body = realloc(text, len + 2);
     if (!body) {
         free(text);
@@ -149,17 +150,17 @@ void http_wake(void *arg)
 
 json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent)
 {
-    size_t i = 0;
-    while (i < r->len &&
-           (r->body[i] == ' ' || r->body[i] == '\n' || r->body[i] == '\r' || r->body[i] == '\t'))
+    const char *body = r->body.data;
+    size_t len = r->body.len, i = 0;
+    while (i < len && (body[i] == ' ' || body[i] == '\n' || body[i] == '\r' || body[i] == '\t'))
         i++;
-    if (i == r->len) {
+    if (i == len) {
         if (allow_empty) return json_object();
         *sent = http_problem(r, 400, "malformed-json", "the request needs a JSON object body");
         return NULL;
     }
     json_error_t e;
-    json_t *j = json_loadb(r->body, r->len, JSON_REJECT_DUPLICATES, &e);
+    json_t *j = json_loadb(body, len, JSON_REJECT_DUPLICATES, &e);
     if (!j) {
         *sent = http_problem(r, 400, "malformed-json", "malformed JSON at line %d column %d: %s",
                              e.line, e.column, e.text);
@@ -300,25 +301,9 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
     if (*upload_size) {
         size_t n = *upload_size;
         *upload_size = 0;
-        if (r->too_large || r->len + n > s->cfg.max_body_bytes) {
+        if (r->too_large || r->body.len + n > s->cfg.max_body_bytes ||
+            model_buf_append(&r->body, upload, n))
             r->too_large = true; /* keep reading (and dropping) so the 413 can be sent */
-            return MHD_YES;
-        }
-        if (r->len + n + 1 > r->cap) {
-            size_t cap = r->cap ? r->cap : 1024;
-            while (cap < r->len + n + 1)
-                cap *= 2;
-            char *b = realloc(r->body, cap);
-            if (!b) {
-                r->too_large = true;
-                return MHD_YES;
-            }
-            r->body = b;
-            r->cap = cap;
-        }
-        memcpy(r->body + r->len, upload, n);
-        r->len += n;
-        r->body[r->len] = '\0';
         return MHD_YES;
     }
     if (r->resume) { /* woken after http_wait: answer now */
@@ -326,10 +311,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
         r->resume = NULL;
         return fn(r);
     }
-    if (!r->body) {
-        r->body = calloc(1, 1);
-        if (!r->body) return MHD_NO;
-    }
+    if (!r->body.data && model_buf_append(&r->body, "", 0)) return MHD_NO;
     return dispatch(r);
 }
 
@@ -347,7 +329,7 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **con_cls,
         fprintf(stderr, "%s %s %u %.3fms user=%s\n", r->method, r->url, r->status, dt * 1e3,
                 r->user[0] ? r->user : "-");
     if (r->wlock_init) pthread_mutex_destroy(&r->wlock);
-    free(r->body);
+    model_buf_free(&r->body);
     free(r);
     *con_cls = NULL;
 }

@@ -20,8 +20,7 @@ typedef struct http_req {
     struct MHD_Connection *conn;
     const char *method;
     const char *url;
-    char *body; /* NUL-terminated */
-    size_t len, cap;
+    model_buf body; /* NUL-terminated once anything (or nothing) was read */
     bool too_large;
     double t0;
     const char *user; /* authenticated user ("" without --tokens) */

@@ -176,6 +176,78 @@ void jm_params_free(jm_params_buf *b)
     memset(b, 0, sizeof *b);
 }
 
+/* Write x in the fewest significant digits that read back as exactly x (shortest
+ * round-trip), keeping it a JSON real (a '.' or an exponent). Returns the length. */
+static int shortest_real(double x, char *out, size_t cap)
+{
+    int n = 0;
+    for (int prec = 1; prec <= 17; prec++) {
+        n = snprintf(out, cap, "%.*g", prec, x);
+        if (strtod(out, NULL) == x) break;
+    }
+    if (!strpbrk(out, ".eEn") && (size_t)n + 2 < cap) { /* 1.0 stays a real: "1.0" */
+        memcpy(out + n, ".0", 3);
+        n += 2;
+    }
+    return n;
+}
+
+/* Copy text (jansson's compact output), rewriting every real number outside strings in its
+ * shortest round-trip form. Integers and strings are copied as they are. */
+static char *shorten_reals(const char *text, size_t *len)
+{
+    size_t n = strlen(text);
+    model_buf b = {0};
+    int rc = model_buf_append(&b, "", 0);
+    for (size_t i = 0; i < n && !rc;) {
+        if (text[i] == '"') { /* a string: up to its closing quote, escapes skipped */
+            size_t j = i + 1;
+            while (j < n && text[j] != '"')
+                j += text[j] == '\\' ? 2 : 1;
+            j = j < n ? j + 1 : n;
+            rc = model_buf_append(&b, text + i, j - i);
+            i = j;
+        } else if (text[i] == '-' || isdigit((unsigned char)text[i])) {
+            size_t j = i;
+            bool real = false;
+            while (j < n && strchr("+-0123456789.eE", text[j])) {
+                real = real || text[j] == '.' || text[j] == 'e' || text[j] == 'E';
+                j++;
+            }
+            char num[40];
+            if (real && j - i < sizeof num) {
+                double x = strtod(text + i, NULL);
+                int k = shortest_real(x, num, sizeof num);
+                rc = model_buf_append(&b, num, (size_t)k);
+            } else {
+                rc = model_buf_append(&b, text + i, j - i);
+            }
+            i = j;
+        } else {
+            size_t j = i;
+            while (j < n && text[j] != '"' && text[j] != '-' && !isdigit((unsigned char)text[j]))
+                j++;
+            rc = model_buf_append(&b, text + i, j - i);
+            i = j;
+        }
+    }
+    if (rc) {
+        model_buf_free(&b);
+        return NULL;
+    }
+    *len = b.len;
+    return b.data;
+}
+
+char *jm_dumps(const json_t *j, size_t *len)
+{
+    char *text = j ? json_dumps(j, JSON_COMPACT | JSON_REAL_PRECISION(17)) : NULL;
+    if (!text) return NULL;
+    char *out = shorten_reals(text, len);
+    free(text);
+    return out;
+}
+
 static json_t *num(double x, bool integral)
 {
     if (!isfinite(x)) return json_null();
@@ -219,10 +291,10 @@ const char *jm_stop_name(const sess_op *op)
     return "?";
 }
 
-/* The operation object; caller holds s->lock. */
-static json_t *op_json(const session *s)
+/* The operation object of a view. */
+static json_t *op_json(const sess_view *v)
 {
-    const sess_op *op = &s->op;
+    const sess_op *op = &v->op;
     if (op->state == OP_NONE) return json_null();
     double now = op->state == OP_RUNNING ? sess_now() : op->t_end;
     double elapsed = now - op->t_start;
@@ -232,7 +304,7 @@ static json_t *op_json(const session *s)
         if (op->target != UINT64_MAX && op->target > 0)
             frac = (double)op->done / (double)op->target;
         if (op->until_time >= 0 && op->until_time > op->time_start) {
-            double ft = (s->snap.time - op->time_start) / (op->until_time - op->time_start);
+            double ft = (v->sum.time - op->time_start) / (op->until_time - op->time_start);
             if (ft > frac) frac = ft;
         }
         if (frac > 0) {
@@ -255,15 +327,14 @@ static json_t *op_json(const session *s)
     return o;
 }
 
-json_t *jm_session(session *s)
+json_t *jm_session_view(const sess_view *v)
 {
-    pthread_mutex_lock(&s->lock);
-    const model_summary *m = &s->snap;
+    const model_summary *m = &v->sum;
     json_t *o = json_object();
-    json_object_set_new(o, "id", json_string(s->id));
-    json_object_set_new(o, "model", json_string(s->cls->name));
-    json_object_set_new(o, "preset", json_string(s->preset));
-    json_object_set_new(o, "seed", json_integer((json_int_t)s->seed));
+    json_object_set_new(o, "id", json_string(v->id));
+    json_object_set_new(o, "model", json_string(v->cls->name));
+    json_object_set_new(o, "preset", json_string(v->preset));
+    json_object_set_new(o, "seed", json_integer((json_int_t)v->seed));
     json_object_set_new(o, "initial_cells", json_integer((json_int_t)m->initial_cells));
     json_object_set_new(o, "cells", num(m->cells, m->integral));
     json_object_set_new(o, "ruptures", json_integer((json_int_t)m->ruptures));
@@ -272,13 +343,20 @@ json_t *jm_session(session *s)
     json_object_set_new(o, "total_sides", num(m->total_sides, m->integral));
     json_object_set_new(o, "max_sides", num(m->max_sides, true));
     json_object_set_new(o, "gel_fraction", num(m->gel_fraction, false));
-    json_object_set_new(o, "memory_bytes", json_integer((json_int_t)s->snap_mem));
-    json_object_set_new(o, "busy", json_boolean(s->busy));
-    json_object_set_new(o, "options", json_copy(s->options));
-    json_object_set_new(o, "diagnostics",
-                        s->snap_diag ? json_deep_copy(s->snap_diag) : json_object());
-    json_object_set_new(o, "operation", op_json(s));
-    pthread_mutex_unlock(&s->lock);
+    json_object_set_new(o, "memory_bytes", json_integer((json_int_t)v->mem));
+    json_object_set_new(o, "busy", json_boolean(v->busy));
+    json_object_set_new(o, "options", json_incref(v->options));
+    json_object_set_new(o, "diagnostics", json_incref(v->diag));
+    json_object_set_new(o, "operation", op_json(v));
+    return o;
+}
+
+json_t *jm_session(session *s)
+{
+    sess_view v;
+    if (sess_view_get(s, &v)) return NULL;
+    json_t *o = jm_session_view(&v);
+    sess_view_free(&v);
     return o;
 }
 
@@ -300,60 +378,28 @@ static char *render_histogram(const model_summary *m, const model_hist *h, size_
     json_object_set_new(o, "initial_cells", json_integer((json_int_t)m->initial_cells));
     json_object_set_new(o, "counts", counts);
     json_object_set_new(o, "fractions", fr);
-    char *text = json_dumps(o, JSON_COMPACT | JSON_REAL_PRECISION(17));
+    char *text = jm_dumps(o, len);
     json_decref(o);
-    if (text) *len = strlen(text);
     return text;
 }
 
 char *jm_histogram_text(session *s, size_t *len)
 {
-    pthread_mutex_lock(&s->lock);
-    if (s->hist_text && s->hist_ver == s->snap_ver) { /* dashboards poll: serve the cache */
-        char *copy = malloc(s->hist_len + 1);
-        if (copy) memcpy(copy, s->hist_text, s->hist_len + 1);
-        *len = s->hist_len;
-        pthread_mutex_unlock(&s->lock);
-        return copy;
-    }
-    uint64_t ver = s->snap_ver;
-    model_summary m = s->snap;
-    model_hist h = {0};
-    int rc = MODEL_OK;
-    for (size_t i = 0; i < s->snap_hist.n && !rc; i++)
-        rc = model_hist_push(&h, s->snap_hist.v[i].sides, s->snap_hist.v[i].count);
-    pthread_mutex_unlock(&s->lock);
-    char *text = rc ? NULL : render_histogram(&m, &h, len);
-    model_hist_free(&h);
-    if (!text) return NULL;
-    char *keep = malloc(*len + 1);
-    if (keep) {
-        memcpy(keep, text, *len + 1);
-        pthread_mutex_lock(&s->lock);
-        if (s->snap_ver == ver) { /* still current: cache it */
-            free(s->hist_text);
-            s->hist_text = keep;
-            s->hist_len = *len;
-            s->hist_ver = ver;
-            keep = NULL;
-        }
-        pthread_mutex_unlock(&s->lock);
-        free(keep);
-    }
-    return text;
+    return sess_render_cached(s, render_histogram, len);
 }
 
 json_t *jm_gel(session *s)
 {
-    pthread_mutex_lock(&s->lock);
-    const model_summary *m = &s->snap;
+    sess_view v;
+    if (sess_view_get(s, &v)) return NULL;
+    const model_summary *m = &v.sum;
     json_t *o = json_object();
     json_object_set_new(o, "ruptures", json_integer((json_int_t)m->ruptures));
     json_object_set_new(o, "time", json_real(m->time));
     json_object_set_new(o, "gel_fraction", num(m->gel_fraction, false));
     json_object_set_new(o, "max_sides", num(m->max_sides, true));
     json_object_set_new(o, "total_sides", num(m->total_sides, m->integral));
-    pthread_mutex_unlock(&s->lock);
+    sess_view_free(&v);
     return o;
 }
 

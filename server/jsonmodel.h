@@ -25,8 +25,13 @@ void jm_params_free(jm_params_buf *b);
 /* A nonnegative integer (or an integral real) <= max: 0; -1 out of range; -2 not a number. */
 int jm_get_uint(json_t *v, uint64_t max, uint64_t *out);
 
-/* Response objects built from a session's snapshot (each takes s->lock). NULL on ENOMEM. */
+/* j as compact JSON text, every real in its shortest round-trip form ("time":0.8):
+ * malloc'd, NUL-terminated, *len bytes; NULL on allocation or encoding failure. */
+char *jm_dumps(const json_t *j, size_t *len);
+
+/* Response objects built from a consistent copy of a session's state. NULL on ENOMEM. */
 json_t *jm_session(session *s);
+json_t *jm_session_view(const sess_view *v);
 json_t *jm_gel(session *s);
 /* The histogram answer as JSON text (malloc'd, *len bytes, NUL-terminated), rendered once
  * per snapshot and cached in the session; NULL on allocation failure. */

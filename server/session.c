@@ -17,7 +17,52 @@
 #include <unistd.h>
 #include <time.h>
 
-#define MAX_DIAG 64 /* diagnostics fields a session reports */
+#define MAX_DIAG 64    /* diagnostics fields a session reports */
+#define RENDER_SLOTS 2 /* kinds of cached renders a session keeps */
+
+/* A cached text rendered from one snapshot version. */
+typedef struct render_slot {
+    sess_render_fn fn; /* NULL: empty slot */
+    char *text;
+    size_t len;
+    uint64_t ver;
+} render_slot;
+
+/* Someone waiting for the running step to end (a cancel answering with the state reached). */
+typedef struct idle_waiter {
+    sess_done_fn fn;
+    void *ctx;
+    struct idle_waiter *next;
+} idle_waiter;
+
+/* id, owner, cls, preset, seed, options, reserved and created are fixed at insertion.
+ * Everything below lock is guarded by it. The model belongs to the running operation while
+ * busy (no one else touches it) and to the lock holder otherwise. */
+struct session {
+    char id[24];
+    char owner[64];
+    const model_class *cls;
+    model *m;
+    char preset[32];
+    uint64_t seed;
+    json_t *options; /* the model options as given at creation */
+    size_t reserved; /* bytes reserved from the memory budget */
+    double created;  /* wall clock, seconds since the epoch */
+
+    pthread_mutex_t lock;
+    bool busy;          /* an operation owns the model */
+    atomic_bool cancel; /* polled by the model during a step (and by op_run between chunks) */
+    sess_op op;
+    idle_waiter *waiters; /* called once the running operation ends */
+    /* last consistent state, refreshed between chunks for readers while busy */
+    model_summary snap;
+    model_hist snap_hist;
+    json_t *snap_diag;
+    size_t snap_mem;   /* model_get_mem_usage at the snapshot */
+    uint64_t snap_ver; /* bumped by every snapshot refresh */
+    render_slot renders[RENDER_SLOTS];
+    int refs; /* table reference + handles held by requests/operations */
+};
 
 typedef struct user_count {
     char user[64];
@@ -121,9 +166,9 @@ static void session_destroy(session *s)
     json_decref(s->options);
     json_decref(s->snap_diag);
     model_hist_free(&s->snap_hist);
-    free(s->hist_text);
+    for (int i = 0; i < RENDER_SLOTS; i++)
+        free(s->renders[i].text);
     pthread_mutex_destroy(&s->lock);
-    pthread_cond_destroy(&s->idle);
     free(s);
 }
 
@@ -189,7 +234,6 @@ session *sess_table_insert(sess_table *t, const char *user, const model_class *c
         s->reserved = bytes;
         s->created = (double)time(NULL);
         pthread_mutex_init(&s->lock, NULL);
-        pthread_cond_init(&s->idle, NULL);
         atomic_init(&s->cancel, false);
         s->refs = 2; /* the table's and the caller's */
         refresh_snapshot(s);
@@ -235,6 +279,104 @@ session *sess_table_get(sess_table *t, const char *id, const char *user)
     }
     pthread_mutex_unlock(&t->lock);
     return found;
+}
+
+void sess_retain(session *s)
+{
+    pthread_mutex_lock(&s->lock);
+    s->refs++;
+    pthread_mutex_unlock(&s->lock);
+}
+
+const char *sess_id(const session *s)
+{
+    return s->id;
+}
+
+const model_class *sess_class(const session *s)
+{
+    return s->cls;
+}
+
+int sess_view_get(session *s, sess_view *v)
+{
+    memset(v, 0, sizeof *v);
+    snprintf(v->id, sizeof v->id, "%s", s->id);
+    snprintf(v->preset, sizeof v->preset, "%s", s->preset);
+    v->cls = s->cls;
+    v->seed = s->seed;
+    pthread_mutex_lock(&s->lock);
+    v->sum = s->snap;
+    v->mem = s->snap_mem;
+    v->busy = s->busy;
+    v->op = s->op;
+    v->options = json_copy(s->options); /* the values are never changed: share them */
+    v->diag = s->snap_diag ? json_deep_copy(s->snap_diag) : json_object();
+    pthread_mutex_unlock(&s->lock);
+    if (!v->options || !v->diag) {
+        sess_view_free(v);
+        return -1;
+    }
+    return 0;
+}
+
+void sess_view_free(sess_view *v)
+{
+    json_decref(v->options);
+    json_decref(v->diag);
+    v->options = v->diag = NULL;
+}
+
+static char *dup_text(const char *text, size_t len)
+{
+    char *c = malloc(len + 1);
+    if (c) memcpy(c, text, len + 1);
+    return c;
+}
+
+char *sess_render_cached(session *s, sess_render_fn fn, size_t *len)
+{
+    pthread_mutex_lock(&s->lock);
+    render_slot *slot = NULL;
+    for (int i = 0; i < RENDER_SLOTS && !slot; i++)
+        if (s->renders[i].fn == fn || !s->renders[i].fn) slot = &s->renders[i];
+    if (!slot) slot = &s->renders[0];
+    if (slot->fn == fn && slot->text && slot->ver == s->snap_ver) {
+        char *copy = dup_text(slot->text, slot->len);
+        *len = slot->len;
+        pthread_mutex_unlock(&s->lock);
+        return copy;
+    }
+    /* render from a copy, without the lock: readers and the step's snapshots go on */
+    uint64_t ver = s->snap_ver;
+    model_summary sum = s->snap;
+    model_hist h = {0};
+    int rc = MODEL_OK;
+    for (size_t i = 0; i < s->snap_hist.n && !rc; i++)
+        rc = model_hist_push(&h, s->snap_hist.v[i].sides, s->snap_hist.v[i].count);
+    pthread_mutex_unlock(&s->lock);
+    char *text = rc ? NULL : fn(&sum, &h, len);
+    model_hist_free(&h);
+    if (!text) return NULL;
+    char *keep = dup_text(text, *len);
+    pthread_mutex_lock(&s->lock);
+    if (keep && s->snap_ver == ver) { /* still current: cache it */
+        free(slot->text);
+        *slot = (render_slot){fn, keep, *len, ver};
+        keep = NULL;
+    }
+    pthread_mutex_unlock(&s->lock);
+    free(keep);
+    return text;
+}
+
+sess_status sess_with_model(session *s, sess_model_fn fn, void *ctx, int *rc)
+{
+    pthread_mutex_lock(&s->lock);
+    bool busy = s->busy;
+    if (!busy) *rc = fn(s->m, ctx);
+    pthread_mutex_unlock(&s->lock);
+    return busy ? SESS_EBUSY : SESS_OK;
 }
 
 void sess_release(sess_table *t, session *s)
@@ -345,7 +487,8 @@ static void op_run(op_job *j)
             break;
         }
         model_step_req q = {.ruptures = remaining < chunk ? remaining : chunk,
-                            .until_time = j->req.until_time};
+                            .until_time = j->req.until_time,
+                            .cancel = &s->cancel};
         model_step_result res;
         model_error err = {0};
         double c0 = sess_now();
@@ -370,10 +513,17 @@ static void op_run(op_job *j)
     pthread_mutex_lock(&s->lock);
     s->op.t_end = sess_now();
     s->busy = false;
-    pthread_cond_broadcast(&s->idle);
+    idle_waiter *w = s->waiters;
+    s->waiters = NULL;
     double dur = s->op.t_end - s->op.t_start;
     pthread_mutex_unlock(&s->lock);
     if (t->hook) t->hook(t->hook_ctx, s->cls->name, 0, dur, true);
+    while (w) {
+        idle_waiter *next = w->next;
+        w->fn(w->ctx);
+        free(w);
+        w = next;
+    }
 }
 
 static void *op_thread(void *arg)
@@ -440,7 +590,6 @@ sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess
         s->op.state = OP_FAILED;
         snprintf(s->op.error, sizeof s->op.error, "could not start a thread");
         s->refs--;
-        pthread_cond_broadcast(&s->idle);
         pthread_mutex_unlock(&s->lock);
         free(j);
         return SESS_ENOMEM;
@@ -478,6 +627,21 @@ bool sess_cancel(session *s)
     if (running) atomic_store(&s->cancel, true);
     pthread_mutex_unlock(&s->lock);
     return running;
+}
+
+bool sess_when_idle(session *s, sess_done_fn done, void *ctx)
+{
+    idle_waiter *w = malloc(sizeof *w);
+    if (!w) return false;
+    pthread_mutex_lock(&s->lock);
+    bool busy = s->busy;
+    if (busy) {
+        *w = (idle_waiter){done, ctx, s->waiters};
+        s->waiters = w;
+    }
+    pthread_mutex_unlock(&s->lock);
+    if (!busy) free(w);
+    return busy;
 }
 
 void sess_table_free(sess_table *t)

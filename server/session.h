@@ -25,33 +25,25 @@ typedef struct sess_op {
     char error[256];
 } sess_op;
 
-typedef struct session {
+/* A session: one model instance with its identity, owner, snapshot and running step. Its
+ * fields and their locking rules live in session.c; callers hold handles (sess_retain /
+ * sess_release) and read it through the calls below. */
+typedef struct session session;
+
+/* A consistent copy of what a session reports, taken under its lock in one go. options and
+ * diag are new references owned by the view (sess_view_free). */
+typedef struct sess_view {
     char id[24];
-    char owner[64];
     const model_class *cls;
-    model *m; /* owned by the running operation while busy, else by the lock holder */
     char preset[32];
     uint64_t seed;
-    json_t *options; /* the model options as given at creation */
-    size_t reserved; /* bytes reserved from the memory budget */
-    double created;  /* wall clock, seconds since the epoch */
-
-    pthread_mutex_t lock;
-    pthread_cond_t idle; /* signalled when an operation ends */
-    bool busy;           /* an operation owns the model */
-    atomic_bool cancel;  /* ask the operation to stop at the next chunk */
+    model_summary sum; /* the last snapshot (between chunks while a step runs) */
+    size_t mem;        /* model_get_mem_usage at the snapshot */
+    bool busy;         /* a step owns the model */
     sess_op op;
-    /* last consistent state, refreshed between chunks for readers while busy */
-    model_summary snap;
-    model_hist snap_hist;
-    json_t *snap_diag;
-    size_t snap_mem;   /* model_get_mem_usage at the snapshot */
-    uint64_t snap_ver; /* bumped by every snapshot refresh */
-    char *hist_text;   /* rendered histogram answer of version hist_ver (a cache) */
-    size_t hist_len;
-    uint64_t hist_ver;
-    int refs; /* table reference + handles held by requests/operations */
-} session;
+    json_t *options; /* the model options as given at creation */
+    json_t *diag;    /* the model's diagnostics at the snapshot (an object) */
+} sess_view;
 
 typedef struct sess_table sess_table;
 
@@ -60,7 +52,7 @@ double sess_now(void);
 
 /* A new empty table using the limits of cfg (which must outlive it). NULL on failure. */
 sess_table *sess_table_new(const srv_config *cfg);
-/* Refuse new steps and ask every running operation to stop at its next chunk. */
+/* Refuse new steps and ask every running operation to stop (within a cancel poll). */
 void sess_table_cancel_all(sess_table *t);
 /* Cancel every operation, wait for them, free every session and the table. */
 void sess_table_free(sess_table *t);
@@ -95,7 +87,28 @@ sess_status sess_table_remove(sess_table *t, const char *id, const char *user);
  * caller releases each and frees the array. Returns the count (0 and *out = NULL if none
  * or on allocation failure). */
 size_t sess_table_list(sess_table *t, const char *user, session ***out);
+/* Take another handle on s (the caller holds one already). Can't fail. */
+void sess_retain(session *s);
+/* Drop a handle; the last one frees the session and returns its memory reservation. */
 void sess_release(sess_table *t, session *s);
+/* The id and model class, fixed at creation: readable through any handle without a lock. */
+const char *sess_id(const session *s);
+const model_class *sess_class(const session *s);
+/* Fill v with a consistent copy of s's state (one lock, one snapshot). Returns 0, or -1 on
+ * allocation failure with v holding no references. */
+int sess_view_get(session *s, sess_view *v);
+void sess_view_free(sess_view *v);
+
+/* A text rendered from a snapshot (the histogram answer): malloc'd, NUL-terminated, *len
+ * bytes, or NULL on allocation failure. Called with no lock held. */
+typedef char *(*sess_render_fn)(const model_summary *sum, const model_hist *h, size_t *len);
+/* fn's text for the current snapshot, rendered once per snapshot and kept in the session
+ * (dashboards poll); returns a malloc'd copy, or NULL on allocation failure. */
+char *sess_render_cached(session *s, sess_render_fn fn, size_t *len);
+/* Run fn on the model itself while no step owns it, holding s's lock (other readers of s
+ * wait for it). SESS_OK with fn's result in *rc, or SESS_EBUSY (fn not called). */
+typedef int (*sess_model_fn)(const model *m, void *ctx);
+sess_status sess_with_model(session *s, sess_model_fn fn, void *ctx, int *rc);
 /* Totals for metrics: sessions per class name and bytes in use. */
 size_t sess_table_count(sess_table *t, const char *model_name);
 size_t sess_table_memory(sess_table *t);
@@ -116,8 +129,13 @@ void sess_table_job_begin(sess_table *t);
 void sess_table_job_end(sess_table *t);
 /* Wait until no operation or job runs (after sess_table_cancel_all, at shutdown). */
 void sess_table_wait_idle(sess_table *t);
-/* Ask a running operation to stop at the next chunk; returns false if none runs. */
+/* Ask a running operation to stop; the model sees it within MODEL_CANCEL_POLL_MS of work.
+ * Returns false if none runs. */
 bool sess_cancel(session *s);
+/* Have done(ctx) called once s has no running step: from the step's thread as it ends.
+ * Returns false, and never calls done, if s is idle already or no room was left for the
+ * waiter (the caller then answers at once). */
+bool sess_when_idle(session *s, sess_done_fn done, void *ctx);
 
 /* Called after every finished chunk of ruptures (for metrics): a hook set by the server. */
 typedef void (*sess_step_hook)(void *ctx, const char *model, uint64_t ruptures, double seconds,

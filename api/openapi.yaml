@@ -99,7 +99,7 @@ paths:
     parameters:
       - {name: id, in: path, required: true, schema: {type: string}}
     post:
-      summary: Advance by ruptures, to a time, or by a time. Large steps (over --async-ruptures) or wait=false run as an operation (202) to poll and cancel.
+      summary: Advance by ruptures, to a time, or by a time. Waits for the end whatever the size; wait=false or Prefer respond-async runs it as an operation (202 with Location and Retry-After) to poll and cancel.
       requestBody:
         required: true
         content:

@@ -519,6 +519,8 @@ void mf_free(model *m)
     free(s);
 }
 
+#define MF_CANCEL_EVERY 4096 /* ruptures between two polls of req->cancel */
+
 int mf_step(model *m, const model_step_req *req, model_step_result *res, model_error *err)
 {
     meanfield *s = (meanfield *)m;
@@ -532,6 +534,12 @@ int mf_step(model *m, const model_step_req *req, model_step_result *res, model_e
         }
     }
     for (uint64_t i = 0; i < k; i++) {
+        /* a rupture costs well under a microsecond: polling every MF_CANCEL_EVERY of them
+         * stays far inside MODEL_CANCEL_POLL_MS */
+        if (i % MF_CANCEL_EVERY == 0 && req->cancel && atomic_load(req->cancel)) {
+            res->stop = MODEL_STOP_CANCELLED;
+            return MODEL_OK;
+        }
         if (mf_is_absorbing(s)) {
             s->absorbed = true;
             res->stop = MODEL_STOP_ABSORBED;

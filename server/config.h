@@ -20,12 +20,12 @@ typedef struct srv_config {
     /* --max-cells-NAME of each class, in model_classes() order (from max_cells_default) */
     uint64_t max_cells[CFG_MAX_CLASSES];
     uint64_t memory_budget;  /* bytes, sum of session estimates (503 above) */
-    uint64_t async_ruptures; /* steps larger than this run as operations (202) */
     uint64_t chunk_ruptures; /* ruptures between snapshots / cancel checks */
     uint64_t step_nice;      /* nice value of step threads */
     uint64_t max_operations; /* concurrently running background steps (503 above) */
     uint64_t max_connections;
     uint64_t connection_timeout; /* seconds */
+    uint64_t shutdown_grace_ms;  /* at shutdown, how long answers to waiting steps may take */
     char tokens[4096];           /* path of the token file, "" = no authentication */
     char cors_origin[256];       /* "" = no CORS headers */
     bool insecure_bind;

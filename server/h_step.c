@@ -1,12 +1,19 @@
-/* h_step.c -- handlers that advance sessions: step (sync or as an operation) and cancel. */
+/* h_step.c -- handlers that advance sessions: step (waiting, or as an operation) and cancel.
+ *
+ * A step runs in a thread of its own (session.c). By default the request waits for it with
+ * its connection suspended; "wait": false or Prefer: respond-async answers 202 at once with
+ * Location (the session to poll) and Retry-After. A cancel waits the same way for the step to
+ * stop, which the model does within MODEL_CANCEL_POLL_MS. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <strings.h>
 
 #include "http.h"
 #include "jsonmodel.h"
 
-#define STEP_TIME_MAX 1e9 /* no model's time scale reaches this: larger is a client error */
+#define STEP_TIME_MAX 1e9  /* no model's time scale reaches this: larger is a client error */
+#define STEP_RETRY_AFTER 1 /* seconds a client polling an operation is asked to wait */
 
 /* Parse {"ruptures":k} | {"until_time":T} | {"time":dt}, "wait". Returns 0 or queues 422. */
 static int parse_step(http_req *r, json_t *body, double now, model_step_req *q, bool *wait,
@@ -62,28 +69,87 @@ static int parse_step(http_req *r, json_t *body, double now, model_step_req *q, 
     return 0;
 }
 
-/* Answer a finished synchronous step (called once the operation has ended). */
+/* What a waiting request answers once its step has ended, built from the state the step
+ * ended at (the step's thread fills it; the request's worker answers it). */
+typedef struct step_end {
+    json_t *session; /* NULL: no copy could be made */
+    sess_op op;
+} step_end;
+
+/* The step's thread: keep the end state for the answer, then resume the request. */
+static void keep_end(void *arg, const sess_view *end)
+{
+    http_req *r = arg;
+    step_end *e = r->wjob;
+    if (end) {
+        e->session = jm_session_view(end);
+        e->op = end->op;
+    }
+    http_wake(r);
+}
+
+/* Answer a waiting step with the state it ended at. */
 static enum MHD_Result step_answer(http_req *r)
 {
-    session *s = r->wsession;
-    r->wsession = NULL;
-    sess_view v;
+    step_end *e = r->wjob;
+    r->wjob = NULL;
     enum MHD_Result rc;
-    if (sess_view_get(s, &v)) {
+    if (!e->session) {
         rc = http_problem(r, 503, "out-of-memory", "could not report the step");
-    } else if (v.op.state == OP_FAILED) {
+    } else if (e->op.state == OP_FAILED) {
+        json_decref(e->session);
         rc = http_problem(r, 503, "step-failed",
                           "the step stopped after %llu ruptures: %s (the session holds that state)",
-                          (unsigned long long)v.op.done, v.op.error);
+                          (unsigned long long)e->op.done, e->op.error);
     } else {
-        json_t *o = jm_session_view(&v);
-        json_object_set_new(o, "performed", json_integer((json_int_t)v.op.done));
-        json_object_set_new(o, "stop", json_string(jm_stop_name(&v.op)));
-        rc = http_json(r, 200, o);
+        json_object_set_new(e->session, "performed", json_integer((json_int_t)e->op.done));
+        json_object_set_new(e->session, "stop", json_string(jm_stop_name(&e->op)));
+        rc = http_json(r, 200, e->session);
     }
-    sess_view_free(&v);
-    sess_release(r->server->table, s);
+    free(e);
     return rc;
+}
+
+/* Answer a cancel with the state the step stopped at. */
+static enum MHD_Result cancel_answer(http_req *r)
+{
+    step_end *e = r->wjob;
+    r->wjob = NULL;
+    json_t *o = e->session;
+    free(e);
+    if (!o) return http_problem(r, 503, "out-of-memory", "could not report the step");
+    json_object_set_new(o, "cancelled", json_true());
+    return http_json(r, 200, o);
+}
+
+/* Prepare r to wait for a step's end (answered by resume once keep_end has run). */
+static int wait_for_end(http_req *r)
+{
+    step_end *e = calloc(1, sizeof *e);
+    if (!e) return -1;
+    r->wjob = e;
+    pthread_mutex_init(&r->wlock, NULL);
+    r->wlock_init = true;
+    return 0;
+}
+
+/* True if the request carries Prefer: respond-async (RFC 7240; tokens case-insensitive). */
+static bool prefers_async(http_req *r)
+{
+    const char *h = MHD_lookup_connection_value(r->conn, MHD_HEADER_KIND, "Prefer");
+    const char *tok = "respond-async";
+    size_t n = strlen(tok);
+    for (const char *p = h; p && *p;) {
+        while (*p == ' ' || *p == '\t' || *p == ',')
+            p++;
+        const char *end = p + strcspn(p, ",;");
+        const char *e = end;
+        while (e > p && (e[-1] == ' ' || e[-1] == '\t'))
+            e--;
+        if ((size_t)(e - p) == n && strncasecmp(p, tok, n) == 0) return true;
+        p = end + strcspn(end, ","); /* skip the preference's parameters */
+    }
+    return false;
 }
 
 /* Start the step; s's handle passes to r->wsession on success. */
@@ -93,22 +159,26 @@ static enum MHD_Result step(http_req *r, session *s, json_t *body)
     sess_view v;
     if (sess_view_get(s, &v)) return http_problem(r, 503, "out-of-memory", "out of memory");
     double now = v.sum.time;
-    double N = (double)v.sum.initial_cells;
     sess_view_free(&v);
     model_step_req q;
     bool wait;
     enum MHD_Result sent;
     if (parse_step(r, body, now, &q, &wait, &sent)) return sent;
-    /* large steps become operations: by ruptures, or by the ruptures a time target implies */
-    double work = q.ruptures != UINT64_MAX ? (double)q.ruptures : (q.until_time - now) * N;
-    bool background = !wait || work > (double)sv->cfg.async_ruptures;
-    if (!background) {
-        pthread_mutex_init(&r->wlock, NULL);
-        r->wlock_init = true;
+    /* the step contract: a step waits whatever its size (its connection suspended, no worker
+     * held); the client asks for an operation with "wait": false or Prefer: respond-async */
+    bool background = !wait || prefers_async(r);
+    if (!background && wait_for_end(r))
+        return http_problem(r, 503, "out-of-memory", "could not start the step");
+    sess_status st = sess_step(sv->table, s, &q, background ? NULL : keep_end, r);
+    if (st != SESS_OK) {
+        free(r->wjob);
+        r->wjob = NULL;
     }
-    switch (sess_step(sv->table, s, &q, background ? NULL : http_wake, r)) {
+    switch (st) {
     case SESS_OK:
         break;
+    case SESS_ENOTFOUND:
+        return http_problem(r, 404, "unknown-session", "no session '%s'", sess_id(s));
     case SESS_EBUSY:
         return http_problem(r, 409, "session-busy",
                             "session '%s' is running a step; poll it or cancel it", sess_id(s));
@@ -119,9 +189,11 @@ static enum MHD_Result step(http_req *r, session *s, json_t *body)
     default:
         return http_problem(r, 503, "out-of-memory", "could not start the step");
     }
-    if (background) return http_json(r, 202, jm_session(s));
-    sess_retain(s); /* the answer needs the session until the step ends */
-    r->wsession = s;
+    if (background) {
+        snprintf(r->location, sizeof r->location, "/v1/sessions/%s", sess_id(s));
+        r->retry_after = STEP_RETRY_AFTER;
+        return http_json(r, 202, jm_session(s));
+    }
     return http_wait(r, step_answer);
 }
 
@@ -141,17 +213,6 @@ enum MHD_Result h_session_step(http_req *r)
     return rc;
 }
 
-/* Answer a cancel with the consistent state the step stopped at. */
-static enum MHD_Result cancel_answer(http_req *r)
-{
-    session *s = r->wsession;
-    r->wsession = NULL;
-    json_t *o = jm_session(s);
-    if (o) json_object_set_new(o, "cancelled", json_true());
-    sess_release(r->server->table, s);
-    return http_json(r, 200, o);
-}
-
 enum MHD_Result h_session_cancel(http_req *r)
 {
     enum MHD_Result sent;
@@ -163,10 +224,15 @@ enum MHD_Result h_session_cancel(http_req *r)
         sess_release(r->server->table, s);
         return http_json(r, 200, o);
     }
-    /* the step stops within a cancel poll; wait for it with the connection suspended */
-    pthread_mutex_init(&r->wlock, NULL);
-    r->wlock_init = true;
-    r->wsession = s; /* the lookup's handle passes to the answer */
-    if (!sess_when_idle(s, http_wake, r)) http_wake(r); /* already idle (or no memory) */
-    return http_wait(r, cancel_answer);
+    /* the step stops within a cancel poll: wait for it with the connection suspended */
+    if (!wait_for_end(r) && sess_when_idle(s, keep_end, r)) {
+        sess_release(r->server->table, s);
+        return http_wait(r, cancel_answer);
+    }
+    free(r->wjob); /* it ended meanwhile (or no memory to wait): answer with what is now */
+    r->wjob = NULL;
+    json_t *o = jm_session(s);
+    if (o) json_object_set_new(o, "cancelled", json_true());
+    sess_release(r->server->table, s);
+    return http_json(r, 200, o);
 }

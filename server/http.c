@@ -20,6 +20,12 @@
 static void add_common_headers(http_req *r, struct MHD_Response *resp)
 {
     const srv_config *c = &r->server->cfg;
+    if (r->location[0]) MHD_add_response_header(resp, "Location", r->location);
+    if (r->retry_after) {
+        char v[24];
+        snprintf(v, sizeof v, "%u", r->retry_after);
+        MHD_add_response_header(resp, "Retry-After", v);
+    }
     if (c->cors_origin[0]) {
         MHD_add_response_header(resp, "Access-Control-Allow-Origin", c->cors_origin);
         if (strcmp(c->cors_origin, "*") != 0) MHD_add_response_header(resp, "Vary", "Origin");
@@ -131,6 +137,8 @@ enum MHD_Result http_wait(http_req *r, enum MHD_Result (*resume)(http_req *r))
     }
     r->resume = resume;
     r->wsuspended = true;
+    r->wcounted = true;
+    atomic_fetch_add(&r->server->waiting, 1);
     MHD_suspend_connection(r->conn);
     pthread_mutex_unlock(&r->wlock);
     return MHD_YES;
@@ -328,6 +336,7 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **con_cls,
     if (!s->cfg.quiet)
         fprintf(stderr, "%s %s %u %.3fms user=%s\n", r->method, r->url, r->status, dt * 1e3,
                 r->user[0] ? r->user : "-");
+    if (r->wcounted) atomic_fetch_sub(&s->waiting, 1);
     if (r->wlock_init) pthread_mutex_destroy(&r->wlock);
     model_buf_free(&r->body);
     free(r);
@@ -376,6 +385,14 @@ void http_quiesce(srv *s)
      * MHD_stop_daemon makes that fail fatally, so it is closed in http_stop */
     MHD_socket fd = MHD_quiesce_daemon(s->mhd);
     if (fd != MHD_INVALID_SOCKET) s->listen_fd = fd;
+}
+
+void http_drain(srv *s, uint64_t ms)
+{
+    double end = sess_now() + 1e-3 * (double)ms;
+    struct timespec pause = {0, 2000000};
+    while (atomic_load(&s->waiting) && sess_now() < end)
+        nanosleep(&pause, NULL);
 }
 
 void http_stop(srv *s)

@@ -5,6 +5,7 @@
 
 #include <jansson.h>
 #include <microhttpd.h>
+#include <stdatomic.h>
 #include <stdbool.h>
 #include <stddef.h>
 
@@ -27,15 +28,16 @@ typedef struct http_req {
     const char *route;
     char allow[64]; /* methods of the path, for the Allow header of a 405 */
     unsigned status;
-    const char *args[2]; /* path parameters: session id */
+    char location[96];    /* "" or the Location header of the answer */
+    unsigned retry_after; /* 0 or the Retry-After header of the answer, seconds */
+    const char *args[2];  /* path parameters: session id */
     char argbuf[2][64];
     /* a handler waiting for a step: the connection is suspended until done, then MHD calls
      * back and resume(r) answers (the worker thread is free meanwhile) */
     pthread_mutex_t wlock;
-    bool wlock_init, wdone, wsuspended;
+    bool wlock_init, wdone, wsuspended, wcounted;
     enum MHD_Result (*resume)(struct http_req *r);
-    session *wsession;
-    void *wjob; /* a handler's pending work (create) */
+    void *wjob; /* a handler's pending work (a create being built, a step's end) */
 } http_req;
 
 /* The server: configuration, session table, tokens, metrics. Owned by main. */
@@ -45,13 +47,17 @@ struct srv {
     metrics *metrics;
     struct tokens *tokens;
     struct MHD_Daemon *mhd;
-    int listen_fd; /* after http_quiesce: the listen socket, closed by http_stop; else -1 */
+    int listen_fd;       /* after http_quiesce: the listen socket, closed by http_stop; else -1 */
+    atomic_uint waiting; /* requests suspended by http_wait and not yet completed */
 };
 
 /* Start serving (MHD thread pool). Returns 0, or -1 with a message in err. */
 int http_start(srv *s, char *err, size_t errlen);
 /* Stop accepting new connections (answers in flight still complete). */
 void http_quiesce(srv *s);
+/* Wait until every request suspended by http_wait has been answered and sent (after the
+ * steps they wait for have ended), at most ms milliseconds. */
+void http_drain(srv *s, uint64_t ms);
 /* Stop the daemon: waits for requests in flight. */
 void http_stop(srv *s);
 

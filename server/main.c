@@ -68,11 +68,12 @@ int main(int argc, char **argv)
     int sig = 0;
     sigwait(&set, &sig);
     if (!s.cfg.quiet) fprintf(stderr, "foamd: signal %d, shutting down\n", sig);
-    http_quiesce(&s);               /* no new connections */
-    sess_table_cancel_all(s.table); /* running steps stop at a consistent state */
-    sess_table_wait_idle(s.table);  /* ... and wake the requests waiting for them */
-    http_stop(&s);                  /* answers in flight complete */
-    sess_table_free(s.table);       /* waits for background steps, frees every session */
+    http_quiesce(&s);                        /* no new connections */
+    sess_table_cancel_all(s.table);          /* running steps stop at a consistent state */
+    sess_table_wait_idle(s.table);           /* ... and wake the requests waiting for them */
+    http_drain(&s, s.cfg.shutdown_grace_ms); /* which answer */
+    http_stop(&s);
+    sess_table_free(s.table); /* waits for background steps, frees every session */
     metrics_free(s.metrics);
     auth_free(s.tokens);
     if (!s.cfg.quiet) fprintf(stderr, "foamd: stopped\n");

@@ -51,6 +51,7 @@ struct session {
 
     pthread_mutex_t lock;
     bool busy;          /* an operation owns the model */
+    bool removed;       /* out of the table: no new step starts */
     atomic_bool cancel; /* polled by the model during a step (and by op_run between chunks) */
     sess_op op;
     idle_waiter *waiters; /* called once the running operation ends */
@@ -298,26 +299,33 @@ const model_class *sess_class(const session *s)
     return s->cls;
 }
 
-int sess_view_get(session *s, sess_view *v)
+/* Fill v from s; the caller holds s->lock. */
+static int view_locked(session *s, sess_view *v)
 {
     memset(v, 0, sizeof *v);
     snprintf(v->id, sizeof v->id, "%s", s->id);
     snprintf(v->preset, sizeof v->preset, "%s", s->preset);
     v->cls = s->cls;
     v->seed = s->seed;
-    pthread_mutex_lock(&s->lock);
     v->sum = s->snap;
     v->mem = s->snap_mem;
     v->busy = s->busy;
     v->op = s->op;
     v->options = json_copy(s->options); /* the values are never changed: share them */
     v->diag = s->snap_diag ? json_deep_copy(s->snap_diag) : json_object();
-    pthread_mutex_unlock(&s->lock);
     if (!v->options || !v->diag) {
         sess_view_free(v);
         return -1;
     }
     return 0;
+}
+
+int sess_view_get(session *s, sess_view *v)
+{
+    pthread_mutex_lock(&s->lock);
+    int rc = view_locked(s, v);
+    pthread_mutex_unlock(&s->lock);
+    return rc;
 }
 
 void sess_view_free(sess_view *v)
@@ -404,7 +412,10 @@ sess_status sess_table_remove(sess_table *t, const char *id, const char *user)
     }
     pthread_mutex_unlock(&t->lock);
     if (!s) return SESS_ENOTFOUND;
-    atomic_store(&s->cancel, true); /* a running step stops at its next chunk */
+    pthread_mutex_lock(&s->lock);
+    s->removed = true;
+    atomic_store(&s->cancel, true); /* a running step stops within a cancel poll */
+    pthread_mutex_unlock(&s->lock);
     sess_release(t, s);
     return SESS_OK;
 }
@@ -465,6 +476,9 @@ typedef struct op_job {
     model_step_req req;
     sess_done_fn done;
     void *ctx;
+    idle_waiter *waiters; /* taken from the session as the step ends */
+    sess_view end;        /* the state it ended at (if end_ok) */
+    bool end_ok;
 } op_job;
 
 /* Step s->m in chunks until the request is met, the model stops, or cancel is set. */
@@ -503,7 +517,7 @@ static void op_run(op_job *j)
             s->op.state = OP_FAILED;
             snprintf(s->op.error, sizeof s->op.error, "%s", err.msg);
         } else if (finished) {
-            s->op.state = OP_DONE;
+            s->op.state = res.stop == MODEL_STOP_CANCELLED ? OP_CANCELLED : OP_DONE;
             s->op.stop = res.stop;
         }
         pthread_mutex_unlock(&s->lock);
@@ -513,17 +527,25 @@ static void op_run(op_job *j)
     pthread_mutex_lock(&s->lock);
     s->op.t_end = sess_now();
     s->busy = false;
-    idle_waiter *w = s->waiters;
+    j->waiters = s->waiters;
     s->waiters = NULL;
+    j->end_ok = view_locked(s, &j->end) == 0; /* the state the step ended at, for answers */
     double dur = s->op.t_end - s->op.t_start;
     pthread_mutex_unlock(&s->lock);
     if (t->hook) t->hook(t->hook_ctx, s->cls->name, 0, dur, true);
-    while (w) {
-        idle_waiter *next = w->next;
-        w->fn(w->ctx);
+}
+
+/* Tell whoever waits for the step's end (the step's own request, cancels) how it ended. */
+static void op_notify(op_job *j)
+{
+    const sess_view *end = j->end_ok ? &j->end : NULL;
+    if (j->done) j->done(j->ctx, end);
+    for (idle_waiter *w = j->waiters, *next; w; w = next) {
+        next = w->next;
+        w->fn(w->ctx, end);
         free(w);
-        w = next;
     }
+    if (j->end_ok) sess_view_free(&j->end);
 }
 
 static void *op_thread(void *arg)
@@ -533,7 +555,7 @@ static void *op_thread(void *arg)
     /* steps yield the CPU to the HTTP workers: queries stay fast while long steps run */
     if (t->cfg->step_nice) setpriority(PRIO_PROCESS, (id_t)gettid(), (int)t->cfg->step_nice);
     op_run(j);
-    if (j->done) j->done(j->ctx);
+    op_notify(j);
     sess_release(t, j->s);
     pthread_mutex_lock(&t->lock);
     t->running--;
@@ -548,19 +570,19 @@ sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess
 {
     op_job *j = malloc(sizeof *j);
     if (!j) return SESS_ENOMEM;
-    *j = (op_job){t, s, *req, done, ctx};
+    *j = (op_job){.t = t, .s = s, .req = *req, .done = done, .ctx = ctx};
     pthread_mutex_lock(&t->lock);
-    if (t->stopping || t->running >= t->cfg->max_operations) {
-        pthread_mutex_unlock(&t->lock);
-        free(j);
-        return SESS_EOPS;
-    }
     pthread_mutex_lock(&s->lock);
-    if (s->busy) {
+    /* a busy session is the client's conflict (409) whatever the server's load */
+    sess_status st = s->removed                                            ? SESS_ENOTFOUND
+                     : s->busy                                             ? SESS_EBUSY
+                     : t->stopping || t->running >= t->cfg->max_operations ? SESS_EOPS
+                                                                           : SESS_OK;
+    if (st != SESS_OK) {
         pthread_mutex_unlock(&s->lock);
         pthread_mutex_unlock(&t->lock);
         free(j);
-        return SESS_EBUSY;
+        return st;
     }
     s->busy = true;
     atomic_store(&s->cancel, false);

@@ -115,11 +115,13 @@ size_t sess_table_memory(sess_table *t);
 /* Operations running now. */
 uint64_t sess_table_running(sess_table *t);
 
-/* Called by the operation's thread once the step has ended and the session is idle. */
-typedef void (*sess_done_fn)(void *ctx);
+/* Called by the operation's thread once the step has ended and the session is idle, with
+ * the state it ended at (NULL if no copy could be made); end is valid for the call only. */
+typedef void (*sess_done_fn)(void *ctx, const sess_view *end);
 
 /* Start a step on s in a thread of its own (HTTP workers never run steps). done (may be
- * NULL) is called from that thread when it ends. SESS_EBUSY if an operation runs,
+ * NULL) is called from that thread when it ends. SESS_ENOTFOUND if s was removed meanwhile,
+ * SESS_EBUSY if an operation runs (checked first: a conflict whatever the load),
  * SESS_EOPS over max_operations or while stopping, SESS_ENOMEM if no thread could start. */
 sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess_done_fn done,
                       void *ctx);
@@ -132,7 +134,7 @@ void sess_table_wait_idle(sess_table *t);
 /* Ask a running operation to stop; the model sees it within MODEL_CANCEL_POLL_MS of work.
  * Returns false if none runs. */
 bool sess_cancel(session *s);
-/* Have done(ctx) called once s has no running step: from the step's thread as it ends.
+/* Have done(ctx, end) called once s's running step ends, from the step's thread.
  * Returns false, and never calls done, if s is idle already or no room was left for the
  * waiter (the caller then answers at once). */
 bool sess_when_idle(session *s, sess_done_fn done, void *ctx);

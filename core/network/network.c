@@ -130,6 +130,8 @@ int net_create_from(dcel *d, uint64_t seed, model **out, model_error *err)
     return wrap(d, r, "network", out, err);
 }
 
+#define NET_CANCEL_EVERY 1024 /* ruptures between two polls of req->cancel */
+
 static int net_step(model *m, const model_step_req *req, model_step_result *res, model_error *err)
 {
     network *s = (network *)m;
@@ -144,8 +146,21 @@ static int net_step(model *m, const model_step_req *req, model_step_result *res,
             res->stop = MODEL_STOP_TIME;
         }
     }
+    /* the chain runs in pieces of NET_CANCEL_EVERY ruptures with req->cancel polled between
+     * them (the chain's stream does not depend on how its steps are split) */
     uint64_t done = 0;
-    int rc = chain_step(s->c, s->r, k, &done);
+    int rc = 0;
+    while (done < k) {
+        if (req->cancel && atomic_load(req->cancel)) {
+            res->performed = done;
+            res->stop = MODEL_STOP_CANCELLED;
+            return MODEL_OK;
+        }
+        uint64_t want = k - done < NET_CANCEL_EVERY ? k - done : NET_CANCEL_EVERY, piece = 0;
+        rc = chain_step(s->c, s->r, want, &piece);
+        done += piece;
+        if (rc || piece < want) break;
+    }
     res->performed = done;
     if (rc)
         return model_error_set(err, MODEL_ENOMEM, "out of memory after %llu ruptures",

@@ -569,11 +569,11 @@ static void test_model_options(const char *url)
     ctl_free(&r);
 }
 
-/* Steps over --async-ruptures answer 202: foamctl polls and reports the final state. */
+/* A step waits by default; --no-wait starts an operation (202) that 'show' polls. */
 static void test_async_step(void)
 {
     test_daemon d;
-    const char *const args[] = {"--async-ruptures", "1000", "--chunk-ruptures", "500", NULL};
+    const char *const args[] = {"--chunk-ruptures", "500", NULL};
     CHECK(daemon_start(&d, args, NULL) == 0);
     if (!d.pid) return;
     char *a = make_session(d.url, "100000", "5"), *b = make_session(d.url, "100000", "5");

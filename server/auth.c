@@ -4,6 +4,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/stat.h>
 
 typedef struct token_entry {
@@ -23,9 +24,10 @@ tokens *auth_load(const char *path, char *err, size_t errlen)
         snprintf(err, errlen, "cannot read token file '%s'", path);
         return NULL;
     }
-    if (st.st_mode & (S_IROTH | S_IWOTH)) {
+    if (st.st_mode & (S_IRGRP | S_IWGRP | S_IROTH | S_IWOTH)) {
         snprintf(err, errlen,
-                 "token file '%s' must not be readable or writable by others (chmod 600)", path);
+                 "token file '%s' must be readable and writable by its owner only (chmod 600)",
+                 path);
         return NULL;
     }
     FILE *f = fopen(path, "r");
@@ -89,9 +91,19 @@ static int same(const char *a, const char *b, size_t blen)
 
 const char *auth_user(const tokens *t, const char *header)
 {
-    if (!header || strncmp(header, "Bearer ", 7) != 0) return NULL;
+    /* RFC 9110: the scheme is case-insensitive; white space around the token is not part
+     * of it */
+    if (!header) return NULL;
+    while (*header == ' ' || *header == '\t')
+        header++;
+    if (strncasecmp(header, "Bearer", 6) != 0 || (header[6] != ' ' && header[6] != '\t'))
+        return NULL;
     const char *tok = header + 7;
+    while (*tok == ' ' || *tok == '\t')
+        tok++;
     size_t len = strlen(tok);
+    while (len && (tok[len - 1] == ' ' || tok[len - 1] == '\t'))
+        len--;
     if (len == 0 || len >= sizeof t->v->token) return NULL;
     const char *user = NULL;
     for (size_t i = 0; i < t->n; i++)

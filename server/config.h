@@ -24,10 +24,14 @@ typedef struct srv_config {
     uint64_t step_nice;      /* nice value of step threads */
     uint64_t max_operations; /* concurrently running background steps (503 above) */
     uint64_t max_connections;
-    uint64_t connection_timeout; /* seconds */
-    uint64_t shutdown_grace_ms;  /* at shutdown, how long answers to waiting steps may take */
-    char tokens[4096];           /* path of the token file, "" = no authentication */
-    char cors_origin[256];       /* "" = no CORS headers */
+    uint64_t connection_timeout;          /* seconds */
+    uint64_t request_deadline;            /* seconds from a request's head to its whole body */
+    uint64_t max_connections_per_address; /* open connections from one client address */
+    uint64_t max_renders;                 /* snapshot pictures being built or sent at once */
+    char allow_host[1024];                /* Host names accepted besides loopback ones */
+    uint64_t shutdown_grace_ms; /* at shutdown, how long answers to waiting steps may take */
+    char tokens[4096];          /* path of the token file, "" = no authentication */
+    char cors_origin[256];      /* "" = no CORS headers */
     bool insecure_bind;
     bool quiet;
 } srv_config;

@@ -1,4 +1,6 @@
 /* h_sessions.c -- handlers for the session collection and items: create, list, get, delete. */
+#define _GNU_SOURCE /* POLLRDHUP */
+#include <poll.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,6 +27,7 @@ typedef struct create_job {
     jm_params_buf pb;
     json_t *body;
     uint64_t seed, limit;
+    bool implied; /* no cells requested: the preset implies them */
     size_t bytes;
     model *m;
     model_error me;
@@ -39,6 +42,16 @@ static void *create_thread(void *arg)
     http_wake(j->r); /* from here on j and its request may be gone */
     sess_table_job_end(t);
     return NULL;
+}
+
+/* True if the client of r has closed its connection (checked before a create is kept). */
+static bool client_gone(http_req *r)
+{
+    const union MHD_ConnectionInfo *ci =
+        MHD_get_connection_info(r->conn, MHD_CONNECTION_INFO_CONNECTION_FD);
+    if (!ci) return false;
+    struct pollfd p = {.fd = ci->connect_fd, .events = POLLIN | POLLRDHUP};
+    return poll(&p, 1, 0) == 1 && (p.revents & (POLLRDHUP | POLLHUP | POLLERR));
 }
 
 /* Answer a create once its model is built (or failed): limits, insertion, 201. */
@@ -57,8 +70,14 @@ static enum MHD_Result create_answer(http_req *r)
         else
             res = http_problem(r, 422, j->rc == MODEL_ELIMIT ? "limit-exceeded" : "invalid-field",
                                "%s", j->me.msg);
-    } else if (model_get_summary(j->m, &sum), sum.initial_cells > j->limit) {
-        /* presets that imply their own size (custom) */
+    } else if (client_gone(r)) {
+        /* nobody can learn the new session's id: do not keep it */
+        model_free(j->m);
+        sess_table_unreserve(sv->table, r->user, j->bytes);
+        res = MHD_NO;
+    } else if (j->implied && (model_get_summary(j->m, &sum), sum.initial_cells > j->limit)) {
+        /* presets that imply their own size (custom); a requested size was checked before
+         * building, and the cells built (a lattice rounds) are reported as initial_cells */
         model_free(j->m);
         sess_table_unreserve(sv->table, r->user, j->bytes);
         res = http_problem(
@@ -178,6 +197,7 @@ static enum MHD_Result create_from(http_req *r, json_t *body)
     j->body = json_incref(body);
     j->seed = seed;
     j->limit = limit;
+    j->implied = cells == 0;
     j->bytes = bytes;
     r->wjob = j;
     pthread_mutex_init(&r->wlock, NULL);

@@ -3,11 +3,13 @@
 #include "http.h"
 
 #include <arpa/inet.h>
+#include <ctype.h>
 #include <netinet/in.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 #include <sys/socket.h>
 #include <unistd.h>
 #include <time.h>
@@ -81,8 +83,14 @@ static const char *status_title(unsigned status)
         return "Method Not Allowed";
     case 409:
         return "Conflict";
+    case 408:
+        return "Request Timeout";
     case 413:
         return "Payload Too Large";
+    case 415:
+        return "Unsupported Media Type";
+    case 421:
+        return "Misdirected Request";
     case 422:
         return "Unprocessable Content";
     case 429:
@@ -96,13 +104,49 @@ static const char *status_title(unsigned status)
     }
 }
 
+/* The length of the valid UTF-8 sequence at p (at most n bytes), or 0 if it is not one. */
+static size_t utf8_seq(const unsigned char *p, size_t n)
+{
+    size_t len = p[0] < 0x80                    ? 1
+                 : p[0] >= 0xc2 && p[0] <= 0xdf ? 2
+                 : p[0] >= 0xe0 && p[0] <= 0xef ? 3
+                 : p[0] >= 0xf0 && p[0] <= 0xf4 ? 4
+                                                : 0;
+    if (len == 0 || len > n) return 0;
+    for (size_t i = 1; i < len; i++)
+        if ((p[i] & 0xc0) != 0x80) return 0;
+    if (len == 3 && ((p[0] == 0xe0 && p[1] < 0xa0) || (p[0] == 0xed && p[1] >= 0xa0))) return 0;
+    if (len == 4 && ((p[0] == 0xf0 && p[1] < 0x90) || (p[0] == 0xf4 && p[1] >= 0x90))) return 0;
+    return len;
+}
+
+/* Copy src into dst (cap bytes) as valid UTF-8: every byte that starts no valid sequence
+ * becomes U+FFFD, and the copy is cut on a character boundary. */
+static void utf8_clean(char *dst, size_t cap, const char *src)
+{
+    static const char repl[] = "\xef\xbf\xbd";
+    const unsigned char *p = (const unsigned char *)src;
+    size_t n = strlen(src), k = 0;
+    for (size_t i = 0; i < n;) {
+        size_t len = utf8_seq(p + i, n - i);
+        const char *c = len ? src + i : repl;
+        size_t clen = len ? len : 3;
+        if (k + clen + 1 > cap) break;
+        memcpy(dst + k, c, clen);
+        k += clen;
+        i += len ? len : 1;
+    }
+    dst[k] = '\0';
+}
+
 enum MHD_Result http_problem(http_req *r, unsigned status, const char *slug, const char *fmt, ...)
 {
-    char detail[512];
+    char raw[1024], detail[512];
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(detail, sizeof detail, fmt, ap);
+    vsnprintf(raw, sizeof raw, fmt, ap); /* may cut a character: utf8_clean mends it */
     va_end(ap);
+    utf8_clean(detail, sizeof detail, raw);
     char type[96];
     snprintf(type, sizeof type, "/v1/problems/%s", slug);
     json_t *j = json_pack("{s:s,s:s,s:i,s:s}", "type", type, "title", status_title(status),
@@ -169,6 +213,11 @@ json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent)
     }
     json_error_t e;
     json_t *j = json_loadb(body, len, JSON_REJECT_DUPLICATES, &e);
+    if (!j && json_error_code(&e) == json_error_numeric_overflow) { /* valid JSON, huge value */
+        *sent = http_problem(r, 422, "out-of-range", "number at line %d column %d: %s", e.line,
+                             e.column, e.text);
+        return NULL;
+    }
     if (!j) {
         *sent = http_problem(r, 400, "malformed-json", "malformed JSON at line %d column %d: %s",
                              e.line, e.column, e.text);
@@ -286,6 +335,118 @@ static enum MHD_Result dispatch(http_req *r)
     return hit->fn(r);
 }
 
+/* ---- checks on a request's head, before its body is read ---- */
+
+/* MHD's unescaping of the path, except that %00 stays as written: a NUL would end the path
+ * early (DELETE /v1/sessions/ID%00../x would name ID), and "%00" is refused whole. */
+static size_t unescape(void *cls, struct MHD_Connection *c, char *uri)
+{
+    (void)cls;
+    (void)c;
+    char *w = uri;
+    for (const char *p = uri; *p;) {
+        if (p[0] == '%' && isxdigit((unsigned char)p[1]) && isxdigit((unsigned char)p[2])) {
+            char hex[3] = {p[1], p[2], '\0'};
+            long v = strtol(hex, NULL, 16);
+            if (v) {
+                *w++ = (char)v;
+                p += 3;
+                continue;
+            }
+        }
+        *w++ = *p++;
+    }
+    *w = '\0';
+    return (size_t)(w - uri);
+}
+
+/* The header name's value and whether it holds a NUL byte (which would cut it short). */
+static const char *header(http_req *r, const char *name, bool *nul)
+{
+    const char *v = NULL;
+    size_t len = 0;
+    if (MHD_lookup_connection_value_n(r->conn, MHD_HEADER_KIND, name, strlen(name), &v, &len) !=
+        MHD_YES)
+        return NULL;
+    if (nul && v && strlen(v) != len) *nul = true;
+    return v;
+}
+
+/* True if host (a Host header: name or address, optional port) names this machine's loopback
+ * or one of the comma-separated names in allow ("*" allows any). */
+static bool host_allowed(const char *host, const char *allow)
+{
+    char name[256];
+    size_t n;
+    if (host[0] == '[') { /* [v6]:port */
+        const char *end = strchr(host, ']');
+        n = end ? (size_t)(end - host - 1) : 0;
+        host++;
+    } else {
+        const char *colon = strchr(host, ':');
+        n = colon && !strchr(colon + 1, ':') ? (size_t)(colon - host) : strlen(host);
+    }
+    if (n == 0 || n >= sizeof name) return false;
+    memcpy(name, host, n);
+    name[n] = '\0';
+    if (strcasecmp(name, "localhost") == 0 || strcmp(name, "::1") == 0) return true;
+    struct in_addr a4;
+    if (inet_pton(AF_INET, name, &a4) == 1 && (ntohl(a4.s_addr) >> 24) == 127) return true;
+    for (const char *p = allow; *p;) {
+        size_t k = strcspn(p, ",");
+        if ((k == 1 && p[0] == '*') || (k == n && strncasecmp(p, name, n) == 0)) return true;
+        p += k + (p[k] == ',');
+    }
+    return false;
+}
+
+/* True if ctype is application/json (parameters such as charset allowed). */
+static bool is_json_type(const char *ctype)
+{
+    static const char json[] = "application/json";
+    size_t n = sizeof json - 1;
+    if (!ctype || strncasecmp(ctype, json, n) != 0) return false;
+    return ctype[n] == '\0' || ctype[n] == ';' || ctype[n] == ' ';
+}
+
+/* Refuse a request from its head alone (before any body is read, so an over-limit
+ * Content-Length gets its 413 instead of a 100 Continue). Returns true with the answer in
+ * *sent when refused. */
+static bool refuse_head(http_req *r, enum MHD_Result *sent)
+{
+    const srv_config *c = &r->server->cfg;
+    bool nul = false;
+    const char *host = header(r, MHD_HTTP_HEADER_HOST, &nul);
+    const char *auth = header(r, MHD_HTTP_HEADER_AUTHORIZATION, &nul);
+    const char *clen = header(r, MHD_HTTP_HEADER_CONTENT_LENGTH, NULL);
+    const char *chunked = header(r, MHD_HTTP_HEADER_TRANSFER_ENCODING, NULL);
+    (void)auth;
+    if (strstr(r->url, "%00") || nul) {
+        *sent = http_problem(r, 400, "bad-request", "a NUL byte in the path or a header");
+        return true;
+    }
+    if (host && !host_allowed(host, c->allow_host)) { /* browsers always send Host */
+        *sent = http_problem(r, 421, "misdirected-request",
+                             "Host '%s' is not this server's (loopback names only; see "
+                             "--allow-host)",
+                             host);
+        return true;
+    }
+    unsigned long long len = clen ? strtoull(clen, NULL, 10) : 0;
+    if (len > c->max_body_bytes) {
+        *sent = http_problem(r, 413, "body-too-large",
+                             "request body over the limit max-body-bytes = %llu",
+                             (unsigned long long)c->max_body_bytes);
+        return true;
+    }
+    if ((len > 0 || chunked) && !is_json_type(header(r, MHD_HTTP_HEADER_CONTENT_TYPE, NULL))) {
+        *sent = http_problem(r, 415, "unsupported-media-type",
+                             "a request body must be sent as Content-Type: application/json");
+        return true;
+    }
+    return false;
+}
+
 static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const char *url,
                                   const char *method, const char *version, const char *upload,
                                   size_t *upload_size, void **con_cls)
@@ -304,11 +465,16 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
         r->user = "";
         r->route = "unknown";
         *con_cls = r;
-        return MHD_YES;
+        enum MHD_Result sent;
+        return refuse_head(r, &sent) ? sent : MHD_YES;
     }
     if (*upload_size) {
         size_t n = *upload_size;
         *upload_size = 0;
+        if (sess_now() - r->t0 > (double)s->cfg.request_deadline) /* a body sent too slowly */
+            return http_problem(r, 408, "request-timeout",
+                                "the body took over request-deadline = %llu s",
+                                (unsigned long long)s->cfg.request_deadline);
         if (r->too_large || r->body.len + n > s->cfg.max_body_bytes ||
             model_buf_append(&r->body, upload, n))
             r->too_large = true; /* keep reading (and dropping) so the 413 can be sent */
@@ -362,12 +528,13 @@ int http_start(srv *s, char *err, size_t errlen)
         snprintf(err, errlen, "--bind: '%s' is not an IPv4 or IPv6 address", s->cfg.bind);
         return -1;
     }
-    s->mhd = MHD_start_daemon(flags, (uint16_t)s->cfg.port, NULL, NULL, on_request, s,
-                              MHD_OPTION_SOCK_ADDR, &ss, MHD_OPTION_THREAD_POOL_SIZE,
-                              (unsigned)s->cfg.threads, MHD_OPTION_CONNECTION_LIMIT,
-                              (unsigned)s->cfg.max_connections, MHD_OPTION_CONNECTION_TIMEOUT,
-                              (unsigned)s->cfg.connection_timeout, MHD_OPTION_NOTIFY_COMPLETED,
-                              on_completed, s, MHD_OPTION_END);
+    s->mhd = MHD_start_daemon(
+        flags, (uint16_t)s->cfg.port, NULL, NULL, on_request, s, MHD_OPTION_SOCK_ADDR, &ss,
+        MHD_OPTION_THREAD_POOL_SIZE, (unsigned)s->cfg.threads, MHD_OPTION_CONNECTION_LIMIT,
+        (unsigned)s->cfg.max_connections, MHD_OPTION_CONNECTION_TIMEOUT,
+        (unsigned)s->cfg.connection_timeout, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
+        (unsigned)s->cfg.max_connections_per_address, MHD_OPTION_UNESCAPE_CALLBACK, unescape, NULL,
+        MHD_OPTION_NOTIFY_COMPLETED, on_completed, s, MHD_OPTION_END);
     if (!s->mhd) {
         snprintf(err, errlen, "cannot listen on %s port %llu (in use, or not permitted)",
                  s->cfg.bind, (unsigned long long)s->cfg.port);

@@ -45,6 +45,12 @@ static const char *opt_type_name(model_opt_type t)
     return "?";
 }
 
+static int cmp_sides(const void *a, const void *b)
+{
+    const model_hist_entry *x = a, *y = b;
+    return (x->sides > y->sides) - (x->sides < y->sides);
+}
+
 /* Parse a histogram object {"6": 80, ...} into a sorted array. */
 static int parse_hist(json_t *obj, const char *name, model_hist_entry **out, size_t *n, char *err,
                       size_t errlen)
@@ -80,14 +86,11 @@ static int parse_hist(json_t *obj, const char *name, model_hist_entry **out, siz
         }
         v[k].sides = strtoll(key, NULL, 10);
         v[k].count = json_number_value(val);
-        /* insertion sort: objects are small and keys distinct */
-        for (size_t j = k; j > 0 && v[j - 1].sides > v[j].sides; j--) {
-            model_hist_entry t = v[j];
-            v[j] = v[j - 1];
-            v[j - 1] = t;
-        }
         k++;
     }
+    /* O(n log n) whatever the order sent; keys are distinct (no leading zeros, duplicates
+     * refused by the parser), so sides are too */
+    qsort(v, k, sizeof *v, cmp_sides);
     *out = v;
     *n = k;
     return 0;

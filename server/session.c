@@ -133,7 +133,7 @@ sess_status sess_table_reserve(sess_table *t, const char *user, size_t bytes)
         st = SESS_ENOMEM;
     else if (t->reserved_sessions >= t->cfg->max_sessions)
         st = SESS_ETOTAL;
-    else if (u->n >= t->cfg->max_sessions_user)
+    else if (user[0] && u->n >= t->cfg->max_sessions_user) /* "": the one anonymous user */
         st = SESS_EUSER;
     else if (bytes > t->cfg->memory_budget || t->reserved_bytes > t->cfg->memory_budget - bytes)
         st = SESS_EMEMORY;

@@ -69,7 +69,9 @@ typedef enum {
 } sess_status;
 
 /* Reserve room for a session of estimated size bytes owned by user: checks the session
- * limits and the memory budget before anything is allocated. On SESS_OK the caller must
+ * limits and the memory budget before anything is allocated. The per-user limit applies to
+ * named users (--tokens); without tokens every client is the one user "", held only to
+ * max_sessions. On SESS_OK the caller must
  * either sess_table_insert or sess_table_unreserve. */
 sess_status sess_table_reserve(sess_table *t, const char *user, size_t bytes);
 void sess_table_unreserve(sess_table *t, const char *user, size_t bytes);

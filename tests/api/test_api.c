@@ -218,7 +218,7 @@ static void test_bad_input(void)
     expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1e300}", 422);
     expect_problem("POST", P,
                    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":99999999999999999999}",
-                   400);
+                   422); /* valid JSON, out of range */
     expect_problem("POST", P,
                    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000000000000}", 422);
     expect_problem("POST", P,
@@ -426,10 +426,9 @@ static void test_limits(void)
                           "1000",
                           NULL};
     CHECK(daemon_start(&D, args, NULL) == 0);
-    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}");
-    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}");
-    expect_problem("POST", "/v1/sessions",
-                   "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}", 429);
+    /* without --tokens every client is the one anonymous user: held to max-sessions only */
+    for (int i = 0; i < 3; i++)
+        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}");
     char big[400];
     memset(big, ' ', sizeof big - 1);
     big[sizeof big - 1] = '\0';
@@ -486,8 +485,12 @@ static void test_auth_and_cors(void)
     close(fd);
     chmod(path, 0644);
     int st = 0;
-    const char *args[] = {"--tokens", path, "--cors-origin", "https://dash.example", NULL};
+    const char *args[] = {
+        "--tokens", path, "--cors-origin", "https://dash.example", "--max-sessions-per-user",
+        "2",        NULL};
     CHECK(daemon_start(&D, args, &st) != 0 && st == 2); /* world-readable token file refused */
+    chmod(path, 0640);
+    CHECK(daemon_start(&D, args, &st) != 0 && st == 2); /* group-readable too */
     chmod(path, 0600);
     CHECK(daemon_start(&D, args, NULL) == 0);
     test_resp r;
@@ -522,6 +525,21 @@ static void test_auth_and_cors(void)
     test_resp_free(&r);
     http_call(D.url, "GET", "/v1/sessions", NULL, bob, &r);
     CHECK(r.status == 200 && json_array_size(json_object_get(r.json, "sessions")) == 0);
+    test_resp_free(&r);
+    /* the scheme is case-insensitive and white space around the token is not part of it */
+    const char *loose[] = {"Authorization: bearer   tok-bob  ", NULL};
+    http_call(D.url, "POST", "/v1/sessions",
+              "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100}", loose, &r);
+    CHECKF(r.status == 201, "%ld %s", r.status, r.body);
+    test_resp_free(&r);
+    /* the per-user limit holds named users: alice's third session is refused */
+    http_call(D.url, "POST", "/v1/sessions",
+              "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100}", alice, &r);
+    CHECK(r.status == 201);
+    test_resp_free(&r);
+    http_call(D.url, "POST", "/v1/sessions",
+              "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100}", alice, &r);
+    CHECKF(r.status == 429 && strcmp(r.ctype, "application/problem+json") == 0, "%ld", r.status);
     test_resp_free(&r);
     /* CORS preflight */
     const char *pre[] = {"Origin: https://dash.example", "Access-Control-Request-Method: POST",

@@ -1,0 +1,346 @@
+/* test_hardening.c -- hostile and careless input against a real foamd: every reply is sent
+ * and is problem+json with the right status, and nothing changes. Some requests are written
+ * byte by byte on a raw socket (NUL bytes, Expect: 100-continue, a client that hangs up). */
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "daemon.h"
+#include "test.h"
+
+static test_daemon D;
+
+static const char *jstr(json_t *o, const char *k)
+{
+    const char *s = json_string_value(json_object_get(o, k));
+    return s ? s : "";
+}
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void sleep_ms(long ms)
+{
+    struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
+    nanosleep(&ts, NULL);
+}
+
+/* A problem+json answer of status whose text is valid UTF-8 JSON (jansson checks it). */
+static void check_problem(const test_resp *r, long status, const char *what)
+{
+    CHECKF(r->status == status, "%s: got %ld, want %ld (%s)", what, r->status, status, r->body);
+    CHECKF(strcmp(r->ctype, "application/problem+json") == 0, "%s: content type '%s'", what,
+           r->ctype);
+    CHECKF(r->json && json_integer_value(json_object_get(r->json, "status")) == status &&
+               json_string_value(json_object_get(r->json, "detail")),
+           "%s: body %s", what, r->body);
+}
+
+static void expect(const char *method, const char *path, const char *body,
+                   const char *const *headers, long status)
+{
+    test_resp r;
+    CHECKF(http_call(D.url, method, path, body, headers, &r) == 0, "%s %s: no reply", method, path);
+    check_problem(&r, status, path);
+    test_resp_free(&r);
+}
+
+/* Send len bytes on a new connection to port and read the reply until the server closes or
+ * waits more than timeout_ms; the reply (NUL-terminated) in out[cap]. Returns its length. */
+static size_t raw_exchange(int port, const char *req, size_t len, int timeout_ms, char *out,
+                           size_t cap)
+{
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    size_t n = 0;
+    out[0] = '\0';
+    if (fd < 0 || connect(fd, (struct sockaddr *)&a, sizeof a) != 0) {
+        if (fd >= 0) close(fd);
+        return 0;
+    }
+    if (send(fd, req, len, MSG_NOSIGNAL) != (ssize_t)len) {
+        close(fd);
+        return 0;
+    }
+    struct pollfd p = {.fd = fd, .events = POLLIN};
+    while (n + 1 < cap && poll(&p, 1, timeout_ms) == 1) {
+        ssize_t k = recv(fd, out + n, cap - 1 - n, 0);
+        if (k <= 0) break;
+        n += (size_t)k;
+        out[n] = '\0';
+        if (strstr(out, "\r\n\r\n") && strstr(out, "Connection: close") == NULL && strstr(out, "}"))
+            break; /* a complete small JSON answer on a kept-alive connection */
+    }
+    close(fd);
+    return n;
+}
+
+static long raw_status(const char *reply)
+{
+    return strncmp(reply, "HTTP/1.1 ", 9) == 0 ? strtol(reply + 9, NULL, 10) : -1;
+}
+
+static size_t count_sessions(void)
+{
+    test_resp r;
+    size_t n = (size_t)-1;
+    if (http_call(D.url, "GET", "/v1/sessions", NULL, NULL, &r) == 0 && r.status == 200)
+        n = json_array_size(json_object_get(r.json, "sessions"));
+    test_resp_free(&r);
+    return n;
+}
+
+static void create(const char *body, char id[32])
+{
+    test_resp r;
+    CHECK(http_call(D.url, "POST", "/v1/sessions", body, NULL, &r) == 0);
+    CHECKF(r.status == 201, "create %s: %ld %s", body, r.status, r.body);
+    snprintf(id, 32, "%s", r.json ? jstr(r.json, "id") : "none");
+    test_resp_free(&r);
+}
+
+/* Bytes that are not UTF-8 end up in details: the reply still comes, as valid JSON. */
+static void test_invalid_utf8(void)
+{
+    expect("GET", "/v1/sessions/%FF", NULL, NULL, 404);
+    expect("GET", "/v1/%FF%FE/x", NULL, NULL, 404);
+    /* a long non-ASCII model name: the detail is cut on a character boundary */
+    char body[2048] = "{\"model\":\"";
+    for (int i = 0; i < 300; i++)
+        strcat(body, "\xc3\xa9"); /* é */
+    strcat(body, "\",\"preset\":\"hex\"}");
+    test_resp r;
+    CHECK(http_call(D.url, "POST", "/v1/sessions", body, NULL, &r) == 0);
+    check_problem(&r, 422, "long model name");
+    const char *d = r.json ? jstr(r.json, "detail") : "";
+    CHECK(strlen(d) > 400 && strstr(d, "\xc3\xa9\xc3\xa9"));
+    test_resp_free(&r);
+    /* invalid bytes inside a JSON string are jansson's to refuse: a 400, still sent */
+    expect("POST", "/v1/sessions", "{\"model\":\"\xff\xfe\"}", NULL, 400);
+    /* %FF through a session path the handlers echo */
+    expect("POST", "/v1/sessions/s%FF%C3/step", "{\"ruptures\":1}", NULL, 404);
+}
+
+/* A NUL byte must not end a path or a token early. */
+static void test_nul_bytes(void)
+{
+    char id[32], path[128];
+    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}", id);
+    snprintf(path, sizeof path, "/v1/sessions/%s%%00../../x", id);
+    expect("DELETE", path, NULL, NULL, 400);
+    snprintf(path, sizeof path, "/v1/sessions/%s", id);
+    test_resp r;
+    CHECK(http_call(D.url, "GET", path, NULL, NULL, &r) == 0 && r.status == 200); /* kept */
+    test_resp_free(&r);
+}
+
+/* Valid JSON with an out-of-range number is 422, not malformed-json. */
+static void test_huge_numbers(void)
+{
+    expect("POST", "/v1/sessions",
+           "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":9223372036854775808}", NULL, 422);
+    expect("POST", "/v1/sessions", "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1e400}",
+           NULL, 422);
+    char id[32], path[96];
+    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}", id);
+    snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
+    expect("POST", path, "{\"until_time\":1e400}", NULL, 422);
+    expect("POST", path, "{\"ruptures\":-9223372036854775809}", NULL, 422);
+    expect("POST", path, "{\"ruptures\":", NULL, 400); /* truly malformed stays 400 */
+}
+
+/* Bodies must be JSON by type; Host must name this server (DNS rebinding). */
+static void test_browser_guards(void)
+{
+    char out[4096];
+    const char *req = "POST /v1/sessions HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+                      "text/plain\r\nContent-Length: 48\r\nConnection: close\r\n\r\n"
+                      "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}";
+    size_t before = count_sessions();
+    raw_exchange(D.port, req, strlen(req), 5000, out, sizeof out);
+    CHECKF(raw_status(out) == 415 && strstr(out, "application/problem+json"), "%s", out);
+    const char *charset[] = {"Content-Type: application/json; charset=utf-8", NULL};
+    test_resp r;
+    CHECK(http_call(D.url, "POST", "/v1/sessions",
+                    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}", charset, &r) == 0);
+    CHECKF(r.status == 201, "charset: %ld %s", r.status, r.body);
+    test_resp_free(&r);
+    CHECK(count_sessions() == before + 1);
+    const char *evil[] = {"Host: evil.example:8080", NULL};
+    expect("GET", "/v1/sessions", NULL, evil, 421);
+    const char *ok[] = {"Host: localhost:1234", NULL};
+    CHECK(http_call(D.url, "GET", "/v1/health", NULL, ok, &r) == 0 && r.status == 200);
+    test_resp_free(&r);
+    const char *v6[] = {"Host: [::1]:8080", NULL};
+    CHECK(http_call(D.url, "GET", "/v1/health", NULL, v6, &r) == 0 && r.status == 200);
+    test_resp_free(&r);
+    /* --allow-host names more */
+    test_daemon d;
+    const char *args[] = {"--allow-host", "foam.lab,other.lab", NULL};
+    CHECK(daemon_start(&d, args, NULL) == 0);
+    const char *lab[] = {"Host: FOAM.lab:80", NULL};
+    CHECK(http_call(d.url, "GET", "/v1/health", NULL, lab, &r) == 0 && r.status == 200);
+    test_resp_free(&r);
+    CHECK(http_call(d.url, "GET", "/v1/health", NULL, evil, &r) == 0 && r.status == 421);
+    test_resp_free(&r);
+    CHECK(daemon_stop(&d) == 0);
+}
+
+/* An over-limit Content-Length is refused before the body: 413, never 100 Continue. */
+static void test_expect_continue(void)
+{
+    char out[4096];
+    const char *req = "POST /v1/sessions HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+                      "application/json\r\nContent-Length: 1000000000\r\nExpect: "
+                      "100-continue\r\n\r\n";
+    raw_exchange(D.port, req, strlen(req), 5000, out, sizeof out);
+    CHECKF(raw_status(out) == 413 && !strstr(out, "100 Continue") &&
+               strstr(out, "application/problem+json"),
+           "%s", out);
+}
+
+/* Numbers in shortest round-trip form. */
+static void test_number_text(void)
+{
+    char id[32], path[96];
+    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"seed\":1}", id);
+    snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
+    test_resp r;
+    CHECK(http_call(D.url, "POST", path, "{\"ruptures\":4}", NULL, &r) == 0 && r.status == 200);
+    CHECKF(strstr(r.body, "\"time\":0.4,") != NULL, "%s", r.body);
+    test_resp_free(&r);
+    snprintf(path, sizeof path, "/v1/sessions/%s/histogram", id);
+    CHECK(http_call(D.url, "GET", path, NULL, NULL, &r) == 0 && r.status == 200);
+    CHECKF(strstr(r.body, "\"time\":0.4,") != NULL, "%s", r.body);
+    test_resp_free(&r);
+    snprintf(path, sizeof path, "/v1/sessions/%s", id);
+    CHECK(http_call(D.url, "GET", path, NULL, NULL, &r) == 0);
+    CHECKF(strstr(r.body, "\"ruptures\":4,") && strstr(r.body, "\"time\":0.4,"), "%s", r.body);
+    test_resp_free(&r);
+}
+
+/* A custom histogram sent in descending key order: sorted in O(n log n), known answer. */
+static void test_descending_histogram(void)
+{
+    char id[32], path[96];
+    create("{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{\"9\":1,\"7\":2,"
+           "\"5\":3,\"3\":4}}",
+           id);
+    snprintf(path, sizeof path, "/v1/sessions/%s/histogram", id);
+    test_resp r;
+    CHECK(http_call(D.url, "GET", path, NULL, NULL, &r) == 0);
+    json_t *c = json_object_get(r.json, "counts");
+    CHECK(json_integer_value(json_object_get(c, "3")) == 4 &&
+          json_integer_value(json_object_get(c, "9")) == 1 && json_object_size(c) == 4);
+    test_resp_free(&r);
+    /* 90,000 keys, descending: answered (whatever the verdict) well within a second's work
+     * (insertion sort took 11 s); a generous bound for a shared machine */
+    size_t cap = 1 << 20, n = 0;
+    char *big = malloc(cap);
+    n += (size_t)snprintf(big + n, cap - n,
+                          "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{");
+    for (int k = 90002; k >= 3; k--)
+        n += (size_t)snprintf(big + n, cap - n, "\"%d\":1%s", k, k > 3 ? "," : "}}");
+    double t0 = now_s();
+    CHECK(http_call(D.url, "POST", "/v1/sessions", big, NULL, &r) == 0);
+    double dt = now_s() - t0;
+    CHECKF(r.status == 201 || r.status == 422, "%ld %s", r.status, r.body);
+    CHECKF(dt < 5, "a 90,000-key histogram took %.2f s", dt);
+    printf("90,000-key descending histogram: %ld in %.0f ms\n", r.status, dt * 1e3);
+    test_resp_free(&r);
+    free(big);
+}
+
+/* --max-operations 1: a busy session is the client's conflict (409), not the server's load. */
+static void test_busy_is_409(void)
+{
+    test_daemon d;
+    const char *args[] = {"--max-operations", "1", "--chunk-ruptures", "1000000000000", NULL};
+    CHECK(daemon_start(&d, args, NULL) == 0);
+    test_resp r;
+    CHECK(http_call(d.url, "POST", "/v1/sessions",
+                    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000}", NULL,
+                    &r) == 0);
+    char path[96], cpath[96];
+    snprintf(path, sizeof path, "/v1/sessions/%s/step", jstr(r.json, "id"));
+    snprintf(cpath, sizeof cpath, "/v1/sessions/%s/cancel", jstr(r.json, "id"));
+    test_resp_free(&r);
+    CHECK(http_call(d.url, "POST", path, "{\"ruptures\":4000000000,\"wait\":false}", NULL, &r) ==
+              0 &&
+          r.status == 202);
+    test_resp_free(&r);
+    CHECK(http_call(d.url, "POST", path, "{\"ruptures\":1}", NULL, &r) == 0);
+    check_problem(&r, 409, "busy session at max-operations");
+    test_resp_free(&r);
+    CHECK(http_call(d.url, "POST", cpath, "{}", NULL, &r) == 0 && r.status == 200);
+    test_resp_free(&r);
+    CHECK(daemon_stop(&d) == 0);
+}
+
+/* --max-cells-network is checked on the request's cells; the cells built are reported. */
+static void test_network_cell_limit(void)
+{
+    test_daemon d;
+    const char *args[] = {"--max-cells-network", "1000", NULL};
+    CHECK(daemon_start(&d, args, NULL) == 0);
+    test_resp r;
+    const char *ok[] = {"{\"model\":\"network\",\"preset\":\"hex\",\"cells\":990}",
+                        "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":1000}"};
+    for (int i = 0; i < 2; i++) {
+        CHECK(http_call(d.url, "POST", "/v1/sessions", ok[i], NULL, &r) == 0);
+        CHECKF(r.status == 201 && json_integer_value(json_object_get(r.json, "initial_cells")) > 0,
+               "%s: %ld %s", ok[i], r.status, r.body);
+        test_resp_free(&r);
+    }
+    CHECK(http_call(d.url, "POST", "/v1/sessions",
+                    "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":1001}", NULL, &r) == 0);
+    check_problem(&r, 422, "over max-cells-network");
+    test_resp_free(&r);
+    CHECK(daemon_stop(&d) == 0);
+}
+
+/* A create whose client hung up before the answer is not kept. */
+static void test_create_abandoned(void)
+{
+    size_t before = count_sessions();
+    const char *body = "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":300000}";
+    char req[512], out[64];
+    int n = snprintf(req, sizeof req,
+                     "POST /v1/sessions HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+                     "application/json\r\nContent-Length: %zu\r\n\r\n%s",
+                     strlen(body), body);
+    raw_exchange(D.port, req, (size_t)n, 0, out, sizeof out); /* send and hang up */
+    sleep_ms(3000); /* building 3x10^5 cells takes about a second here */
+    CHECKF(count_sessions() == before, "%zu sessions, %zu before", count_sessions(), before);
+}
+
+int main(void)
+{
+    if (daemon_start(&D, NULL, NULL)) {
+        fprintf(stderr, "could not start foamd\n");
+        return 1;
+    }
+    test_invalid_utf8();
+    test_nul_bytes();
+    test_huge_numbers();
+    test_browser_guards();
+    test_expect_continue();
+    test_number_text();
+    test_descending_histogram();
+    test_create_abandoned();
+    CHECK(daemon_stop(&D) == 0);
+    test_busy_is_409();
+    test_network_cell_limit();
+    return TEST_DONE();
+}

@@ -56,7 +56,7 @@ static const setting settings[] = {
     U64("max-connections-per-address", max_connections_per_address, 1, 100000, "256",
         "open connections from one client address"),
     U64("request-deadline", request_deadline, 1, 86400, "30",
-        "seconds a request's body may take once its head has arrived (408)"),
+        "seconds a request's body may take once its head has arrived (then closed)"),
     U64("max-renders", max_renders, 1, 1024, "2",
         "snapshot pictures built or being sent at once (503 above)"),
     STR("allow-host", allow_host, "",

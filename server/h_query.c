@@ -1,5 +1,6 @@
 /* h_query.c -- read-only handlers: histogram, gel fraction and the SVG snapshot. */
 #include <stdlib.h>
+#include <stdatomic.h>
 
 #include "http.h"
 #include "jsonmodel.h"
@@ -38,26 +39,74 @@ static int draw(const model *m, void *ctx)
     return model_get_svg(m, &d->b, &d->err);
 }
 
-enum MHD_Result h_session_snapshot(http_req *r)
+/* A picture being sent: its bytes are held against the memory budget and it occupies one of
+ * max_renders slots until MHD frees it (a slow reader holds both). */
+typedef struct render_hold {
+    srv *sv;
+    size_t bytes;
+} render_hold;
+
+static void render_done(void *arg)
 {
-    enum MHD_Result sent;
-    session *s = h_lookup(r, &sent);
-    if (!s) return sent;
+    render_hold *h = arg;
+    if (h->bytes) sess_table_unreserve_bytes(h->sv->table, h->bytes);
+    atomic_fetch_sub(&h->sv->renders, 1);
+    free(h);
+}
+
+/* Draw s and send it, the picture counted as above. *held says whether the render slot
+ * passed to the response (released by render_done); else the caller releases it. */
+static enum MHD_Result send_snapshot(http_req *r, session *s, bool *held)
+{
+    srv *sv = r->server;
     drawing d = {0};
     int rc = MODEL_OK;
     /* drawing reads the model itself: only when no step owns it */
-    sess_status st = sess_with_model(s, draw, &d, &rc);
-    enum MHD_Result res;
-    if (st == SESS_EBUSY)
-        res = http_problem(r, 409, "session-busy",
-                           "session '%s' is running a step; draw it when it is done", sess_id(s));
-    else if (rc == MODEL_ENOTSUP)
-        res = http_problem(r, 422, "no-geometry", "%s", d.err.msg);
-    else if (rc)
-        res = http_problem(r, 503, "out-of-memory", "%s", d.err.msg);
-    else
-        res = http_raw(r, 200, "image/svg+xml", d.b.data, d.b.len);
-    if (st != SESS_OK || rc) model_buf_free(&d.b);
-    sess_release(r->server->table, s);
+    if (sess_with_model(s, draw, &d, &rc) == SESS_EBUSY)
+        return http_problem(r, 409, "session-busy",
+                            "session '%s' is running a step; draw it when it is done", sess_id(s));
+    if (rc == MODEL_ENOTSUP) return http_problem(r, 422, "no-geometry", "%s", d.err.msg);
+    if (rc) {
+        model_buf_free(&d.b);
+        return http_problem(r, 503, "out-of-memory", "%s", d.err.msg);
+    }
+    if (sess_table_reserve_bytes(sv->table, d.b.len) != SESS_OK) {
+        model_buf_free(&d.b);
+        return http_problem(r, 503, "limit-exceeded",
+                            "the picture (%zu bytes) with what is held exceeds memory-budget = "
+                            "%llu",
+                            d.b.len, (unsigned long long)sv->cfg.memory_budget);
+    }
+    render_hold *h = malloc(sizeof *h);
+    if (!h) {
+        sess_table_unreserve_bytes(sv->table, d.b.len);
+        model_buf_free(&d.b);
+        return http_problem(r, 503, "out-of-memory", "out of memory");
+    }
+    *h = (render_hold){sv, d.b.len};
+    *held = true;
+    return http_raw_then(r, 200, "image/svg+xml", d.b.data, d.b.len, render_done, h);
+}
+
+enum MHD_Result h_session_snapshot(http_req *r)
+{
+    srv *sv = r->server;
+    if (atomic_fetch_add(&sv->renders, 1) >= sv->cfg.max_renders) {
+        atomic_fetch_sub(&sv->renders, 1);
+        r->retry_after = 1;
+        return http_problem(r, 503, "limit-exceeded",
+                            "max-renders = %llu pictures are being drawn or sent; retry",
+                            (unsigned long long)sv->cfg.max_renders);
+    }
+    enum MHD_Result sent;
+    session *s = h_lookup(r, &sent);
+    if (!s) {
+        atomic_fetch_sub(&sv->renders, 1);
+        return sent;
+    }
+    bool held = false;
+    enum MHD_Result res = send_snapshot(r, s, &held);
+    if (!held) atomic_fetch_sub(&sv->renders, 1);
+    sess_release(sv->table, s);
     return res;
 }

@@ -55,6 +55,38 @@ enum MHD_Result http_raw(http_req *r, unsigned status, const char *ctype, char *
     return queue(r, status, resp);
 }
 
+/* A response buffer and whom to tell once MHD frees it. */
+typedef struct raw_owner {
+    char *data;
+    void (*done)(void *ctx);
+    void *ctx;
+} raw_owner;
+
+static void raw_free(void *arg)
+{
+    raw_owner *o = arg;
+    free(o->data);
+    if (o->done) o->done(o->ctx);
+    free(o);
+}
+
+enum MHD_Result http_raw_then(http_req *r, unsigned status, const char *ctype, char *data,
+                              size_t len, void (*done)(void *ctx), void *ctx)
+{
+    raw_owner *o = malloc(sizeof *o);
+    struct MHD_Response *resp =
+        o ? MHD_create_response_from_buffer_with_free_callback_cls(len, data, raw_free, o) : NULL;
+    if (!resp) {
+        free(o);
+        free(data);
+        if (done) done(ctx);
+        return MHD_NO;
+    }
+    *o = (raw_owner){data, done, ctx};
+    MHD_add_response_header(resp, "Content-Type", ctype);
+    return queue(r, status, resp);
+}
+
 enum MHD_Result http_json(http_req *r, unsigned status, json_t *json)
 {
     size_t len = 0;
@@ -83,8 +115,6 @@ static const char *status_title(unsigned status)
         return "Method Not Allowed";
     case 409:
         return "Conflict";
-    case 408:
-        return "Request Timeout";
     case 413:
         return "Payload Too Large";
     case 415:
@@ -471,10 +501,9 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
     if (*upload_size) {
         size_t n = *upload_size;
         *upload_size = 0;
-        if (sess_now() - r->t0 > (double)s->cfg.request_deadline) /* a body sent too slowly */
-            return http_problem(r, 408, "request-timeout",
-                                "the body took over request-deadline = %llu s",
-                                (unsigned long long)s->cfg.request_deadline);
+        /* a body still arriving after the deadline: MHD cannot answer while it reads a
+         * body, so the connection is closed */
+        if (sess_now() - r->t0 > (double)s->cfg.request_deadline) return MHD_NO;
         if (r->too_large || r->body.len + n > s->cfg.max_body_bytes ||
             model_buf_append(&r->body, upload, n))
             r->too_large = true; /* keep reading (and dropping) so the 413 can be sent */

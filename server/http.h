@@ -49,6 +49,7 @@ struct srv {
     struct MHD_Daemon *mhd;
     int listen_fd;       /* after http_quiesce: the listen socket, closed by http_stop; else -1 */
     atomic_uint waiting; /* requests suspended by http_wait and not yet completed */
+    atomic_uint renders; /* snapshot pictures being built or sent (at most max_renders) */
 };
 
 /* Start serving (MHD thread pool). Returns 0, or -1 with a message in err. */
@@ -67,6 +68,10 @@ enum MHD_Result http_problem(http_req *r, unsigned status, const char *slug, con
     __attribute__((format(printf, 4, 5)));
 enum MHD_Result http_raw(http_req *r, unsigned status, const char *ctype, char *data, size_t len);
 enum MHD_Result http_empty(http_req *r, unsigned status);
+/* Like http_raw, but done(ctx) is called (from MHD) once the response is freed: when it has
+ * been sent or the connection is gone. data is freed before done is called. */
+enum MHD_Result http_raw_then(http_req *r, unsigned status, const char *ctype, char *data,
+                              size_t len, void (*done)(void *ctx), void *ctx);
 
 /* Suspend r until http_wake(r) is called from another thread; then resume(r) answers.
  * Returns MHD_YES (or resume's answer at once if already woken). */

@@ -146,6 +146,23 @@ sess_status sess_table_reserve(sess_table *t, const char *user, size_t bytes)
     return st;
 }
 
+sess_status sess_table_reserve_bytes(sess_table *t, size_t bytes)
+{
+    pthread_mutex_lock(&t->lock);
+    bool fits =
+        bytes <= t->cfg->memory_budget && t->reserved_bytes <= t->cfg->memory_budget - bytes;
+    if (fits) t->reserved_bytes += bytes;
+    pthread_mutex_unlock(&t->lock);
+    return fits ? SESS_OK : SESS_EMEMORY;
+}
+
+void sess_table_unreserve_bytes(sess_table *t, size_t bytes)
+{
+    pthread_mutex_lock(&t->lock);
+    t->reserved_bytes -= bytes;
+    pthread_mutex_unlock(&t->lock);
+}
+
 static void unreserve_locked(sess_table *t, const char *user, size_t bytes)
 {
     user_count *u = user_slot(t, user, false);

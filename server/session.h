@@ -75,6 +75,10 @@ typedef enum {
  * either sess_table_insert or sess_table_unreserve. */
 sess_status sess_table_reserve(sess_table *t, const char *user, size_t bytes);
 void sess_table_unreserve(sess_table *t, const char *user, size_t bytes);
+/* Reserve (or return) bytes of the memory budget held by no session (a picture being sent).
+ * SESS_OK or SESS_EMEMORY. */
+sess_status sess_table_reserve_bytes(sess_table *t, size_t bytes);
+void sess_table_unreserve_bytes(sess_table *t, size_t bytes);
 /* Wrap a created model into a session (takes ownership of m and options) and insert it.
  * Returns the session with one handle held by the caller (release with sess_release), or
  * NULL on allocation failure (m and options are then freed, the reservation returned). */

@@ -325,6 +325,129 @@ static void test_create_abandoned(void)
     CHECKF(count_sessions() == before, "%zu sessions, %zu before", count_sessions(), before);
 }
 
+/* The session memory gauge from /metrics (-1 if absent). */
+static long long memory_gauge(const char *base)
+{
+    test_resp r;
+    long long v = -1;
+    if (http_call(base, "GET", "/metrics", NULL, NULL, &r) == 0 && r.status == 200) {
+        const char *p = strstr(r.body, "\nfoamd_session_memory_bytes ");
+        if (p) v = strtoll(p + strlen("\nfoamd_session_memory_bytes "), NULL, 10);
+    }
+    test_resp_free(&r);
+    return v;
+}
+
+/* A snapshot.svg being sent is counted against the memory budget and holds one of
+ * --max-renders slots until it is sent: a reader that does not read holds both. */
+static void test_snapshot_budget(void)
+{
+    test_daemon d;
+    const char *args[] = {"--max-renders", "1", NULL};
+    CHECK(daemon_start(&d, args, NULL) == 0);
+    test_resp r;
+    CHECK(http_call(d.url, "POST", "/v1/sessions",
+                    "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":300000,"
+                    "\"geometry\":true}",
+                    NULL, &r) == 0);
+    char path[96];
+    snprintf(path, sizeof path, "/v1/sessions/%s/snapshot.svg", jstr(r.json, "id"));
+    test_resp_free(&r);
+    CHECK(http_call(d.url, "GET", path, NULL, NULL, &r) == 0 && r.status == 200);
+    size_t svg = r.len;
+    test_resp_free(&r);
+    long long m0 = memory_gauge(d.url);
+    /* a reader with a small receive buffer that reads nothing: the picture (megabytes)
+     * cannot all leave the server */
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    int small = 4096;
+    setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+    struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)d.port)};
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    CHECK(connect(fd, (struct sockaddr *)&a, sizeof a) == 0);
+    char req[256];
+    int n = snprintf(req, sizeof req, "GET %s HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n", path);
+    CHECK(send(fd, req, (size_t)n, MSG_NOSIGNAL) == n);
+    long long held = -1;
+    for (int i = 0; i < 200 && held < m0 + (long long)svg; i++) {
+        sleep_ms(10);
+        held = memory_gauge(d.url);
+    }
+    CHECKF(held >= m0 + (long long)svg, "memory %lld, before %lld, picture %zu", held, m0, svg);
+    CHECK(http_call(d.url, "GET", path, NULL, NULL, &r) == 0);
+    check_problem(&r, 503, "second picture over max-renders");
+    CHECK(strstr(r.headers, "Retry-After: ") != NULL);
+    test_resp_free(&r);
+    close(fd); /* the reader goes: its slot and bytes come back */
+    long long after = -1;
+    for (int i = 0; i < 200 && after != m0; i++) {
+        sleep_ms(10);
+        after = memory_gauge(d.url);
+    }
+    CHECKF(after == m0, "memory %lld after the reader left, %lld before", after, m0);
+    CHECK(http_call(d.url, "GET", path, NULL, NULL, &r) == 0 && r.status == 200 && r.len == svg);
+    test_resp_free(&r);
+    printf("snapshot of 3x10^5 cells: %zu bytes held against the budget while sent\n", svg);
+    CHECK(daemon_stop(&d) == 0);
+}
+
+static int connect_to(int port)
+{
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    if (fd >= 0 && connect(fd, (struct sockaddr *)&a, sizeof a) != 0) {
+        close(fd);
+        fd = -1;
+    }
+    return fd;
+}
+
+/* Slow clients: a body slower than --request-deadline has its connection closed (MHD cannot
+ * answer while it reads a body); one address holds at most
+ * --max-connections-per-address connections. */
+static void test_slow_clients(void)
+{
+    test_daemon d;
+    const char *args[] = {"--request-deadline", "1", "--max-connections-per-address", "4", NULL};
+    CHECK(daemon_start(&d, args, NULL) == 0);
+    /* eight idle connections from one address: the server closes all but four */
+    int idle[8], closed = 0;
+    for (int i = 0; i < 8; i++)
+        idle[i] = connect_to(d.port);
+    sleep_ms(300);
+    for (int i = 0; i < 8; i++) {
+        struct pollfd q = {.fd = idle[i], .events = POLLIN};
+        char c;
+        if (idle[i] < 0 || (poll(&q, 1, 0) == 1 && recv(idle[i], &c, 1, 0) <= 0)) closed++;
+    }
+    CHECKF(closed == 4, "%d of 8 connections refused, want 4", closed);
+    for (int i = 0; i < 8; i++)
+        if (idle[i] >= 0) close(idle[i]);
+    sleep_ms(100);
+    int fd = connect_to(d.port);
+    const char *head = "POST /v1/sessions HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+                       "application/json\r\nContent-Length: 40\r\n\r\n{\"model\"";
+    CHECK(send(fd, head, strlen(head), MSG_NOSIGNAL) == (ssize_t)strlen(head));
+    sleep_ms(1500);
+    CHECK(send(fd, ":", 1, MSG_NOSIGNAL) == 1);
+    char out[4096] = "";
+    size_t n = 0;
+    struct pollfd p = {.fd = fd, .events = POLLIN};
+    while (n + 1 < sizeof out && poll(&p, 1, 3000) == 1) {
+        ssize_t k = recv(fd, out + n, sizeof out - 1 - n, 0);
+        if (k <= 0) break;
+        n += (size_t)k;
+        out[n] = '\0';
+    }
+    close(fd);
+    CHECKF(n == 0, "a body over the deadline was answered: %s", out); /* closed */
+    test_resp r;
+    CHECK(http_call(d.url, "GET", "/v1/health", NULL, NULL, &r) == 0 && r.status == 200);
+    test_resp_free(&r);
+    CHECK(daemon_stop(&d) == 0);
+}
+
 int main(void)
 {
     if (daemon_start(&D, NULL, NULL)) {
@@ -342,5 +465,7 @@ int main(void)
     CHECK(daemon_stop(&D) == 0);
     test_busy_is_409();
     test_network_cell_limit();
+    test_snapshot_budget();
+    test_slow_clients();
     return TEST_DONE();
 }

@@ -48,6 +48,9 @@ typedef struct kinetic {
     size_t nmax, nmax_cap;
     bool nmax_auto;
     uint64_t max_steps;
+    /* the running request's cancel flag (NULL outside kin_step, or never cancelled): polled
+     * before every solver step and by every right-hand side and Jacobian call */
+    const atomic_bool *cancel;
     /* The trajectory is the integrator's own steps from t = 0, whole steps only, each
      * taken once it ends by the requested time: (tc, yc) is its last point. The reported
      * state (t, y) at a request's end comes from a separate integration from (tc, yc) that
@@ -307,17 +310,24 @@ int kin_eval(model *mm, const double *y, double *f, double *jac)
     return KIN_REGULAR;
 }
 
+static bool cancelled(const kinetic *s)
+{
+    return s->cancel && atomic_load_explicit(s->cancel, memory_order_relaxed);
+}
+
 static int ode_rhs(double t, const double *y, double *f, void *ctx)
 {
     (void)t;
-    return kin_eval(ctx, y, f, NULL);
+    if (cancelled(ctx)) return ODE_CALL_ABORT;
+    return kin_eval(ctx, y, f, NULL) ? ODE_CALL_DOMAIN : 0;
 }
 
 static int ode_jac(double t, const double *y, double *dfdy, void *ctx)
 {
     (void)t;
     kinetic *s = ctx;
-    return kin_eval(ctx, y, s->fj, dfdy);
+    if (cancelled(s)) return ODE_CALL_ABORT;
+    return kin_eval(ctx, y, s->fj, dfdy) ? ODE_CALL_DOMAIN : 0;
 }
 
 /* ---- moments and derived quantities ---- */
@@ -746,6 +756,10 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
      * else GSL shortens it) and as the sum rounds (else ode_step clips it): so no step
      * depends on the target, and no split of the requests changes the trajectory */
     for (double h; (h = ode_get_stats(s->o)->h) <= target - s->tc && s->tc + h <= target;) {
+        if (cancelled(s)) {
+            res->stop = MODEL_STOP_CANCELLED;
+            return false;
+        }
         if ((*nsteps)++ >= s->max_steps) {
             budget_used(s, s->tc, res);
             return false;
@@ -753,6 +767,10 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
         s->sing = KIN_REGULAR;
         double t_prev = s->tc;
         int orc = ode_step(s->o, &s->tc, target, s->yc);
+        if (orc == ODE_ECANCELLED) {
+            res->stop = MODEL_STOP_CANCELLED; /* the step was not taken: tc, yc unchanged */
+            return false;
+        }
         if (orc) {
             solver_failed(s, orc, s->tc, res, err, rc);
             return false;
@@ -796,6 +814,7 @@ static int side_leg(kinetic *s, ode *o, double target, uint64_t cap, double *ts)
     ode_restart(o, fmin(ode_get_stats(s->o)->h, target - s->tc));
     for (uint64_t k = 0; *ts < target; k++) {
         if (k >= cap) return SIDE_CAP;
+        if (cancelled(s)) return ODE_ECANCELLED;
         s->sing = KIN_REGULAR;
         int orc = ode_step(o, ts, target, s->ys);
         if (orc) return orc;
@@ -813,6 +832,7 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
         snprintf(s->reason, sizeof s->reason, "no step: %s", s->status);
         return MODEL_OK;
     }
+    s->cancel = req->cancel;
     double target = ((double)s->m + (double)req->ruptures) / s->cells;
     model_stop kind = MODEL_STOP_DONE;
     if (req->until_time >= 0 && req->until_time <= target) {
@@ -843,7 +863,7 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
             ode *o = s->side;
             int sr = side_leg(s, o, target, s->sidei ? KIN_SIDE_EXPLICIT : KIN_SIDE_MAX, &ts);
             s->legs++;
-            if (s->sidei && sr != SIDE_OK) {
+            if (s->sidei && sr != SIDE_OK && sr != ODE_ECANCELLED) {
                 o = s->sidei; /* stiff here: the implicit method, restarted */
                 s->legs_implicit++;
                 sr = side_leg(s, o, target, KIN_SIDE_MAX, &ts);
@@ -854,6 +874,8 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
                          "the last %.3g of the way to t = %.17g needs more than %d solver steps "
                          "(stiff); the state stays at t = %.17g",
                          target - s->tc, target, KIN_SIDE_MAX, ts > s->t ? ts : s->t);
+            } else if (sr == ODE_ECANCELLED) {
+                res->stop = MODEL_STOP_CANCELLED;
             } else if (sr != SIDE_OK) {
                 solver_failed(s, sr, ts, res, err, &rc);
             }
@@ -883,6 +905,9 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
         if (mm > s->m) s->m = mm;
     }
     res->performed = s->m - m_old;
+    if (res->stop == MODEL_STOP_CANCELLED)
+        snprintf(s->reason, sizeof s->reason, "cancelled at t = %.17g", s->t);
+    s->cancel = NULL;
     if (s->sys == SYS_PAPER && s->t_onset >= 0 && !s->dead)
         snprintf(s->status, sizeof s->status,
                  "losing side mass above n_max since t = %.6g (past gelation, or n_max too "

@@ -16,6 +16,7 @@ struct ode {
     ode_rhs_fn rhs;
     ode_jac_fn jac;
     void *ctx;
+    bool aborted;          /* a call returned ODE_CALL_ABORT during the current ode_step */
     gsl_odeiv2_system sys; /* the driver keeps a pointer to it: the address must not move */
     gsl_odeiv2_driver *drv;
     double *ysave;
@@ -66,20 +67,29 @@ static const gsl_odeiv2_step_type *gsl_type(ode_method m)
     return NULL;
 }
 
-/* GSL trampolines: count calls and turn any refusal into GSL_EBADFUNC (GSL then restores y). */
+/* GSL trampolines: count calls and turn any refusal into GSL_EBADFUNC (GSL then restores y);
+ * an abort is remembered so that ode_step stops instead of retrying. */
+static int call_status(ode *o, int rc)
+{
+    if (rc == ODE_CALL_ABORT) o->aborted = true;
+    return rc ? GSL_EBADFUNC : GSL_SUCCESS;
+}
+
 static int tramp_rhs(double t, const double y[], double f[], void *params)
 {
     ode *o = params;
+    if (o->aborted) return GSL_EBADFUNC;
     o->st.rhs_evals++;
-    return o->rhs(t, y, f, o->ctx) ? GSL_EBADFUNC : GSL_SUCCESS;
+    return call_status(o, o->rhs(t, y, f, o->ctx));
 }
 
 static int tramp_jac(double t, const double y[], double *dfdy, double dfdt[], void *params)
 {
     ode *o = params;
     o->st.jac_evals++;
+    if (o->aborted) return GSL_EBADFUNC;
     memset(dfdt, 0, o->dim * sizeof *dfdt); /* autonomous */
-    return o->jac(t, y, dfdy, o->ctx) ? GSL_EBADFUNC : GSL_SUCCESS;
+    return call_status(o, o->jac(t, y, dfdy, o->ctx));
 }
 
 /* (Re)build the GSL objects for o->dim; on failure the old ones are kept. */
@@ -191,11 +201,13 @@ int ode_step(ode *o, double *t, double t1, double *y)
     const double hmin = 1e-14 * (1 + fabs(t0));
     double h = o->st.h;
     if (!(h > hmin)) h = 2 * hmin;
+    o->aborted = false;
     for (;;) {
         unsigned long fails0 = o->drv->e->failed_steps;
         double tt = t0;
         int rc = gsl_odeiv2_evolve_apply(o->drv->e, o->drv->c, o->drv->s, &o->sys, &tt, t1, &h, y);
         o->st.failed += o->drv->e->failed_steps - fails0;
+        if (rc == GSL_SUCCESS && o->aborted) rc = GSL_EBADFUNC; /* a stepper that went on */
         if (rc == GSL_SUCCESS) {
             bool finite = isfinite(tt);
             for (size_t i = 0; i < o->dim && finite; i++)
@@ -214,6 +226,10 @@ int ode_step(ode *o, double *t, double t1, double *y)
         /* failure: GSL restores y for function failures; restore anyway for the others */
         memcpy(y, o->ysave, o->dim * sizeof *y);
         reset(o);
+        if (o->aborted) {
+            o->aborted = false;
+            return ODE_ECANCELLED; /* st.h untouched: the next step tries the same size */
+        }
         if (rc == GSL_EBADFUNC) {
             /* a trial state left the domain: shorter steps locate the boundary */
             o->st.failed++;

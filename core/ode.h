@@ -25,12 +25,19 @@ enum {
     ODE_EUNDERFLOW, /* the tolerance cannot be met: step size underflow */
     ODE_ENONFINITE, /* a step produced a non-finite value */
     ODE_EFAIL,      /* any other solver failure */
+    ODE_ECANCELLED, /* the right-hand side or Jacobian asked to stop (ODE_CALL_ABORT) */
 };
 
-/* f = dy/dt at y (autonomous, t is passed for GSL). Returns 0, or nonzero when y is outside
- * the system's domain (the step is then retried shorter). Must not call GSL's error handler. */
+/* What a right-hand side or Jacobian call returns besides 0: ODE_CALL_DOMAIN when y is outside
+ * the system's domain (the step is then retried shorter), ODE_CALL_ABORT to stop the step at
+ * once (ode_step then returns ODE_ECANCELLED with *t and y unchanged). */
+enum { ODE_CALL_DOMAIN = 1, ODE_CALL_ABORT = -1 };
+
+/* f = dy/dt at y (autonomous, t is passed for GSL). Returns 0, ODE_CALL_DOMAIN or
+ * ODE_CALL_ABORT (any other positive value counts as DOMAIN). Must not call GSL's error
+ * handler. */
 typedef int (*ode_rhs_fn)(double t, const double *y, double *f, void *ctx);
-/* dfdy[i * dim + j] = d f_i / d y_j at y. Returns 0, or nonzero as for ode_rhs_fn. */
+/* dfdy[i * dim + j] = d f_i / d y_j at y. Returns as ode_rhs_fn does. */
 typedef int (*ode_jac_fn)(double t, const double *y, double *dfdy, void *ctx);
 
 typedef struct ode_stats {
@@ -68,7 +75,9 @@ int ode_resize(ode *o, size_t dim);
 
 /* One accepted step from *t toward t1 > *t (never past t1), updating *t and y. Trial states
  * the system refuses are retried with halved steps down to hmin = 1e-14 (1 + |t|); failure
- * then is ODE_EFUNC. On any failure *t and y are unchanged. */
+ * then is ODE_EFUNC. On any failure *t and y are unchanged. After ODE_ECANCELLED the step
+ * size is unchanged, so a one-step method (rk8pd, rkf45, rkck) continues exactly as if the
+ * step had not been tried; multistep history (msadams, msbdf) and bsimp's state restart. */
 int ode_step(ode *o, double *t, double t1, double *y);
 
 /* Start afresh, as a new integrator would: the next ode_step is not a continuation (GSL's

@@ -33,6 +33,7 @@
 #define KIN_SIDE_EXPLICIT 64  /* explicit steps to a request's end before an implicit retry */
 #define KIN_SIDE_MAX 10000    /* steps a leg to a request's end may take at most */
 #define KIN_FIT_TAIL 1e-2     /* ... and stops once n > n_max/2 holds this share of m2 */
+#define KIN_NMAX_CAP_DEFAULT 4096 /* largest automatic n_max unless n_max_cap says otherwise */
 
 typedef enum { SYS_GEL, SYS_PAPER } kin_system;
 
@@ -83,6 +84,9 @@ typedef struct kinetic {
     char reason[320];
 } kinetic;
 
+#define KIN_STR_(x) #x
+#define KIN_STR(x) KIN_STR_(x) /* a number's digits, for the option table's defaults */
+
 static const char *const kin_presets[] = {"hex", "voronoi", "custom", NULL};
 
 #define KIN_VOR_SIDES 256 /* voronoi preset: side counts tallied (a Voronoi cell has ~< 20) */
@@ -105,7 +109,7 @@ static const model_option_spec kin_options[] = {
     {"atol", MODEL_OPT_REAL, 1e-16, 1, NULL, "1e-12", "absolute tolerance per step (densities)"},
     {"n_max", MODEL_OPT_INT, 0, KIN_NMAX_MAX, NULL, "0",
      "truncation; 0 = automatic: doubled while the side mass above n_max/2 exceeds the tolerance"},
-    {"n_max_cap", MODEL_OPT_INT, 16, KIN_NMAX_MAX, NULL, "4096",
+    {"n_max_cap", MODEL_OPT_INT, 16, KIN_NMAX_MAX, NULL, KIN_STR(KIN_NMAX_CAP_DEFAULT),
      "largest automatic n_max (2048 for implicit steppers)"},
     {"convolution", MODEL_OPT_STRING, 0, 0, kin_convs, "auto",
      "creation term: direct sum, FFT, or auto (FFT from n_max = 194)"},
@@ -502,14 +506,27 @@ static size_t kin_bytes(size_t N, ode_method m)
     return b;
 }
 
+/* The truncation options of p for stepper meth: *fixed = n_max (0 = automatic) and *cap = the
+ * largest automatic n_max, clamped to KIN_IMPLICIT_NMAX for the dense-Jacobian steppers.
+ * Returns the largest n_max an instance from p reaches, or 0 when create refuses p (a fixed
+ * n_max too large for a dense Jacobian). This function can't fail. */
+static size_t nmax_reach(const model_params *p, ode_method meth, size_t *fixed, size_t *cap)
+{
+    *fixed = (size_t)model_params_int(p, "n_max", 0);
+    *cap = (size_t)model_params_int(p, "n_max_cap", KIN_NMAX_CAP_DEFAULT);
+    if (ode_method_implicit(meth)) {
+        if (*cap > KIN_IMPLICIT_NMAX) *cap = KIN_IMPLICIT_NMAX;
+        if (*fixed > KIN_IMPLICIT_NMAX) return 0;
+    }
+    return *fixed ? *fixed : *cap;
+}
+
 static size_t kin_mem_estimate(const model_params *p)
 {
-    int64_t nm = model_params_int(p, "n_max", 0);
-    int64_t cap = model_params_int(p, "n_max_cap", 4096);
     ode_method meth = ODE_RK8PD;
     if (ode_method_parse(model_params_string(p, "stepper", "rk8pd"), &meth)) return 0;
-    size_t N = (size_t)(nm > 0 ? nm : cap);
-    if (N > KIN_NMAX_MAX) return 0;
+    size_t fixed, cap, N = nmax_reach(p, meth, &fixed, &cap);
+    if (N == 0 || N > KIN_NMAX_MAX) return 0;
     size_t b = kin_bytes(N, meth);
     if (p->preset && strcmp(p->preset, "voronoi") == 0) {
         uint64_t n = p->cells ? p->cells : KIN_CELLS_DEFAULT;
@@ -616,11 +633,9 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     conv_method cm = strcmp(cvs, "direct") == 0 ? CONV_DIRECT
                      : strcmp(cvs, "fft") == 0  ? CONV_FFT
                                                 : CONV_AUTO;
-    size_t nfix = (size_t)model_params_int(p, "n_max", 0);
-    size_t cap = (size_t)model_params_int(p, "n_max_cap", 4096);
+    size_t nfix, cap;
     bool impl = ode_method_implicit(meth);
-    if (impl && cap > KIN_IMPLICIT_NMAX) cap = KIN_IMPLICIT_NMAX;
-    if (impl && nfix > KIN_IMPLICIT_NMAX)
+    if (nmax_reach(p, meth, &nfix, &cap) == 0)
         return model_error_set(err, MODEL_ELIMIT, "stepper '%s' needs n_max <= %d (dense Jacobian)",
                                ode_method_name(meth), KIN_IMPLICIT_NMAX);
     size_t smax = 0;

@@ -375,6 +375,44 @@ static void check_memory_estimate(void)
         }
 }
 
+/* Estimate for stepper st with n_max nm (0 = automatic) and cap (0 = default). */
+static size_t estimate(const char *st, int64_t nm, int64_t cap)
+{
+    model_option_value o[3] = {{.name = "stepper", .type = MODEL_OPT_STRING, .u.s = st},
+                               {.name = "n_max", .type = MODEL_OPT_INT, .u.i = nm},
+                               {.name = "n_max_cap", .type = MODEL_OPT_INT, .u.i = cap}};
+    model_params p = {.preset = "hex", .cells = 1000000, .opts = o, .nopts = cap ? 3 : 2};
+    return kinetic_class.mem_estimate(&p);
+}
+
+/* The implicit steppers clamp the automatic n_max to KIN_IMPLICIT_NMAX: the estimate charges
+ * the clamped size (not the cap asked for), and an instance at that size fits it with at most
+ * a third to spare. A fixed n_max above the clamp is refused: no estimate. */
+static void check_memory_estimate_implicit(void)
+{
+    static const char *const st[] = {"msbdf", "bsimp"};
+    for (int k = 0; k < 2; k++) {
+        size_t at_clamp = estimate(st[k], KIN_IMPLICIT_NMAX, 0);
+        CHECK(estimate(st[k], 0, 0) == at_clamp);
+        CHECK(estimate(st[k], 0, 16384) == at_clamp);
+        CHECK(estimate(st[k], 0, KIN_NMAX_MAX) == at_clamp);
+        CHECK(estimate(st[k], 0, 512) == estimate(st[k], 512, 0));
+        CHECK(estimate(st[k], 4096, 0) == 0);
+        model *m = NULL;
+        model_error e;
+        CHECK(make(&(spec){.stepper = st[k], .cap = 16384}, &m, &e) == MODEL_OK);
+        CHECK(m && dg(m, "n_max_cap") == KIN_IMPLICIT_NMAX);
+        model_free(m);
+    }
+    /* an msbdf instance created at the clamp (GSL allocates its matrices there) */
+    size_t est = estimate("msbdf", 0, 16384), u0 = heap_used();
+    model *m = mk(&(spec){.stepper = "msbdf", .nmax = KIN_IMPLICIT_NMAX});
+    size_t used = heap_used() - u0;
+    CHECKF(used == 0 || (used <= est && est <= used + used / 3),
+           "msbdf at n_max %d: %zu bytes held, estimate %zu", KIN_IMPLICIT_NMAX, used, est);
+    model_free(m);
+}
+
 /* Near the hex start's singular state (t ~ 0.933) the system is stiff: the explicit leg to
  * a request's end stalls and the implicit stepper's own method finishes it; still bit for
  * bit what one request gives. */
@@ -488,6 +526,7 @@ int main(void)
     check_chunks_exact();
     check_chunks_stiff();
     check_memory_estimate();
+    check_memory_estimate_implicit();
     check_chunks_budget();
     check_options();
     return TEST_DONE();

@@ -1,15 +1,7 @@
-/* kinetic.c -- the kinetic equations of the mean-field chain (paper Sec. 4, MODEL.md 3 and 5),
- * truncated at n_max, integrated with GSL odeiv2 (ode.c), creation term by conv.c.
- *
- * Both systems share one right-hand side: the coefficients of every term depend on the state
- * only through the aggregates S = sum n u_n, w3 = 3 u_3 and G, so they are computed once per
- * evaluation with forward-mode derivatives in (S, w3, G) (the "dual" helpers), which gives the
- * analytic Jacobian as "structured part + rank-3 aggregate part" without separate algebra.
- * With w_n = n u_n:
- *   du_n = cC C_n - cF w_n + ce (w_{n+1} - w_n [n>=4]) + c3 [n=3],  C_n = (w*w)_{n+4},
- *   dG   = dGe + cG (m2 - 4 S) + cC T,   dlost_cells = cC Tc,
- * where T, Tc are the side and cell mass of sol-sol products above n_max. For "paper" G is
- * the lost side mass and takes no part in draws (then cG = dGe = 0). */
+/* kinetic.c -- the kinetic model class: the kinetic equations of the mean-field chain
+ * (kinetic_rhs.c) truncated at n_max, integrated with GSL odeiv2 (ode.c) along a trajectory
+ * that no request's end can change, with an automatic n_max, statuses for singular and stiff
+ * states, a gelation-time estimate and cancellation. */
 #include "kinetic.h"
 
 #include <assert.h>
@@ -20,6 +12,7 @@
 #include <string.h>
 
 #include "conv.h"
+#include "kinetic_rhs.h"
 #include "ode.h"
 #include "voronoi.h"
 
@@ -30,12 +23,10 @@
 #define KIN_GEL_DISP 1.8      /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
 #define KIN_STALL_H 1e-7      /* a step shorter than this (relative to 1 + t) is "stalled" ... */
 #define KIN_STALL_STEPS 1000  /* ... and this many in a row end the integration */
-#define KIN_SIDE_EXPLICIT 64  /* explicit steps to a request's end before an implicit retry */
-#define KIN_SIDE_MAX 10000    /* steps a leg to a request's end may take at most */
+#define KIN_LEG_EXPLICIT 64   /* explicit steps to a request's end before an implicit retry */
+#define KIN_LEG_MAX 10000     /* steps a leg to a request's end may take at most */
 #define KIN_FIT_TAIL 1e-2     /* ... and stops once n > n_max/2 holds this share of m2 */
 #define KIN_NMAX_CAP_DEFAULT 4096 /* largest automatic n_max unless n_max_cap says otherwise */
-
-typedef enum { SYS_GEL, SYS_PAPER } kin_system;
 
 typedef struct kinetic {
     model base;
@@ -43,8 +34,8 @@ typedef struct kinetic {
     ode_method method;
     conv_method convm;
     double rtol, atol;
-    double cells; /* N: t advances 1/N per rupture */
-    uint64_t m;   /* ruptures accounted so far */
+    double cells;      /* N: t advances 1/N per rupture */
+    uint64_t ruptures; /* ruptures accounted so far */
     double t;
     size_t nmax, nmax_cap;
     bool nmax_auto;
@@ -59,16 +50,15 @@ typedef struct kinetic {
      * trajectory, and stepping k1 then k2 gives bit for bit what k1 + k2 gives. */
     double *y;  /* reported state, layout in kinetic.h */
     double *yc; /* the trajectory's last point, at time tc */
-    double *ys; /* scratch: the side integration's state */
+    double *yl; /* scratch: the end leg's state */
     double tc;
-    ode *side;         /* the integrator from (tc, yc) to a request's end: explicit, one-step */
-    ode *sidei;        /* implicit steppers only: the trajectory's method, when side stalls */
+    ode *leg;          /* the end leg's integrator, from (tc, yc) to a request's end: one-step */
+    ode *leg_impl;     /* implicit steppers only: the trajectory's method, where leg stalls */
     double err_report; /* error estimate of the reported state */
-    uint64_t legs, legs_implicit; /* side integrations, and those sidei finished */
+    uint64_t legs, legs_implicit; /* end legs, and those leg_impl finished */
     /* workspace for nmax */
-    double *w, *cb, *sw, *sj;
+    kin_rhs *rhs;
     double *fj; /* the RHS the Jacobian call computes along (GSL wants only the matrix) */
-    conv *cv;
     ode *o;
     double m0_init, s_init, t_valid;
     /* gelation-time fit: samples of 1/m2, each 10% below the previous */
@@ -117,201 +107,14 @@ static const model_option_spec kin_options[] = {
      "solver steps allowed per step request (then it stops, resumable)"},
 };
 
-/* ---- forward-mode derivatives in (S, w3, G) ---- */
+/* ---- right-hand side for the integrators ---- */
 
-typedef struct {
-    double v, d[3];
-} dual;
-
-static dual dconst(double v)
+int kin_eval(model *m, const double *y, double *f, double *jac)
 {
-    return (dual){v, {0, 0, 0}};
-}
-static dual dvar(double v, int i)
-{
-    dual r = dconst(v);
-    r.d[i] = 1;
-    return r;
-}
-static dual dadd(dual a, dual b)
-{
-    for (int i = 0; i < 3; i++)
-        a.d[i] += b.d[i];
-    a.v += b.v;
-    return a;
-}
-static dual dsub(dual a, dual b)
-{
-    for (int i = 0; i < 3; i++)
-        a.d[i] -= b.d[i];
-    a.v -= b.v;
-    return a;
-}
-static dual dmul(dual a, dual b)
-{
-    dual r = dconst(a.v * b.v);
-    for (int i = 0; i < 3; i++)
-        r.d[i] = a.d[i] * b.v + a.v * b.d[i];
-    return r;
-}
-static dual ddiv(dual a, dual b)
-{
-    dual r = dconst(a.v / b.v);
-    for (int i = 0; i < 3; i++)
-        r.d[i] = (a.d[i] - r.v * b.d[i]) / b.v;
-    return r;
-}
-static dual dscale(double c, dual a)
-{
-    a.v *= c;
-    for (int i = 0; i < 3; i++)
-        a.d[i] *= c;
-    return a;
-}
-
-typedef struct {
-    dual cC, cF, ce, c3, cG, dGe;
-} kin_coef;
-
-/* Face-merge coefficients of F(u, g) with total side mass St = S + g in the pool. */
-static void face_coef(dual S, dual w3, dual g, bool with_gel, kin_coef *k)
-{
-    dual one = dconst(1);
-    dual St = with_gel ? dadd(S, g) : S;
-    dual p3 = ddiv(w3, St);
-    dual Z = dsub(one, dmul(p3, p3));
-    dual ZSt = dmul(Z, St);
-    k->cC = ddiv(one, dmul(ZSt, St));
-    k->c3 = ddiv(dscale(2, dmul(p3, p3)), Z);
-    if (!with_gel) {
-        k->cF = ddiv(dconst(2), ZSt);
-        k->cG = dconst(0);
-        return;
-    }
-    /* b = pg (1 + 1/(1 - pg)) = g/St + g/S: gel-sol pairs, gel drawn first or second */
-    dual b = dadd(ddiv(g, St), ddiv(g, S));
-    dual pg = ddiv(g, St);
-    k->cF = ddiv(dadd(dscale(2, dsub(one, pg)), b), ZSt);
-    k->cG = ddiv(b, ZSt);
-}
-
-/* All coefficients at aggregates (S, w3, G); returns KIN_REGULAR or where it is singular. */
-static int coefficients(kin_system sys, double S, double w3, double G, kin_coef *k)
-{
-    if (G < 0) G = 0; /* solver noise; G is a nonnegative mass */
-    double tot = S + G;
-    if (!(S > 0) || !(tot > 0)) return KIN_SING_S;
-    if (!(S - w3 > KIN_SING_EPS * tot)) return KIN_SING_STILDE;
-    dual Sd = dvar(S, 0), w3d = dvar(w3, 1), Gd = dvar(G, 2);
-    dual Sv = dsub(Sd, w3d);
-    if (sys == SYS_PAPER) {
-        face_coef(Sd, w3d, Gd, false, k);
-        k->ce = ddiv(dconst(2), Sv);
-        k->dGe = dconst(0);
-        return KIN_REGULAR;
-    }
-    if (!(S > KIN_SING_EPS * tot)) return KIN_SING_SOL;
-    /* edge merging over sol n >= 4 and the gel; the gel is drawn at most once */
-    dual E = dadd(Sv, Gd);
-    dual peg = ddiv(Gd, E);
-    dual e = dadd(dsub(dconst(2), peg), ddiv(Gd, Sv)); /* pe_g/(1 - pe_g) = G / S~ */
-    k->ce = ddiv(e, E);
-    k->dGe = dscale(-1, dmul(peg, dsub(dconst(2), peg)));
-    dual q = ddiv(Sv, E);
-    q = dmul(q, q); /* the gel was not drawn for edge merging */
-    kin_coef k1, k0;
-    face_coef(Sd, w3d, Gd, true, &k1);
-    face_coef(Sd, w3d, Gd, false, &k0);
-    dual nq = dsub(dconst(1), q);
-    k->cC = dadd(dmul(q, k1.cC), dmul(nq, k0.cC));
-    k->cF = dadd(dmul(q, k1.cF), dmul(nq, k0.cF));
-    k->c3 = dadd(dmul(q, k1.c3), dmul(nq, k0.c3));
-    k->cG = dmul(q, k1.cG);
-    return KIN_REGULAR;
-}
-
-/* ---- right-hand side and Jacobian ---- */
-
-int kin_eval(model *mm, const double *y, double *f, double *jac)
-{
-    kinetic *s = (kinetic *)mm;
-    const size_t N = s->nmax, dim = N;
-    const double *u = y + 2 - 3; /* u[n] = u_n for n = 3..N */
-    double *w = s->w - 3;        /* w[n] = n u_n */
-    double S = 0, m2 = 0;
-    for (size_t n = N; n >= 3; n--) { /* small terms first */
-        w[n] = (double)n * u[n];
-        S += w[n];
-        m2 += (double)n * w[n];
-    }
-    const double w3 = w[3], G = s->sys == SYS_GEL ? y[0] : 0;
-    kin_coef k;
-    int rc = coefficients(s->sys, S, w3, G, &k);
-    if (rc) return s->sing = rc;
-    if (conv_self(s->cv, s->w, s->cb)) return s->sing = KIN_SING_FFT;
-    const double *C = s->cb - 2; /* C[n] = (w*w)_{n+4} */
-    /* suffix sums sw[j] = sum_{k>=j} w_k, sj[j] = sum_{k>=j} k w_k, zero above N */
-    double *sw = s->sw, *sj = s->sj;
-    sw[N + 1] = sj[N + 1] = 0;
-    for (size_t n = N; n >= 3; n--) {
-        sw[n] = sw[n + 1] + w[n];
-        sj[n] = sj[n + 1] + (double)n * w[n];
-    }
-    /* tails: ordered pairs (i, j) with i + j - 4 > N */
-    double T = 0, Tc = 0;
-    for (size_t i = 5; i <= N; i++) {
-        size_t j0 = N + 5 - i;
-        T += w[i] * (((double)i - 4) * sw[j0] + sj[j0]);
-        Tc += w[i] * sw[j0];
-    }
-    double *fu = f + 2 - 3;
-    for (size_t n = 3; n <= N; n++) {
-        double edge = (n < N ? w[n + 1] : 0) - (n >= 4 ? w[n] : 0);
-        fu[n] = k.cC.v * C[n] - k.cF.v * w[n] + k.ce.v * edge + (n == 3 ? k.c3.v : 0);
-    }
-    f[0] = k.dGe.v + k.cG.v * (m2 - 4 * S) + k.cC.v * T;
-    f[1] = k.cC.v * Tc;
-    if (!jac) return KIN_REGULAR;
-
-    /* J = structured part + sum_a (d f / d A_a) (d A_a / d y), A = (S, w3, G) */
-    memset(jac, 0, dim * dim * sizeof *jac);
-    for (size_t n = 3; n <= N; n++) {
-        double *row = jac + (n - 1) * dim;
-        double edge = (n < N ? w[n + 1] : 0) - (n >= 4 ? w[n] : 0);
-        double R[3];
-        for (int a = 0; a < 3; a++)
-            R[a] =
-                k.cC.d[a] * C[n] - k.cF.d[a] * w[n] + k.ce.d[a] * edge + (n == 3 ? k.c3.d[a] : 0);
-        for (size_t m = 3; m <= N; m++)
-            row[m - 1] = (double)m * R[0];
-        row[3 - 1] += 3 * R[1];
-        row[0] = R[2];
-        for (size_t m = 3; m <= n + 1 && m <= N; m++) /* d C_n / d u_m = 2 m w_{n+4-m} */
-            row[m - 1] += 2 * k.cC.v * (double)m * w[n + 4 - m];
-        row[n - 1] -= (k.cF.v + (n >= 4 ? k.ce.v : 0)) * (double)n;
-        if (n < N) row[n] += k.ce.v * (double)(n + 1);
-    }
-    double RG[3], RC[3];
-    for (int a = 0; a < 3; a++) {
-        RG[a] = k.dGe.d[a] + k.cG.d[a] * (m2 - 4 * S) + k.cC.d[a] * T;
-        RC[a] = k.cC.d[a] * Tc;
-    }
-    double *rg = jac, *rcl = jac + dim;
-    for (size_t m = 3; m <= N; m++) {
-        double dm = (double)m;
-        rg[m - 1] = dm * RG[0] + k.cG.v * (dm * dm - 4 * dm);
-        rcl[m - 1] = dm * RC[0];
-        if (m >= 5) { /* partners j >= N + 5 - m land above N */
-            size_t j0 = N + 5 - m;
-            rg[m - 1] += 2 * k.cC.v * dm * ((dm - 4) * sw[j0] + sj[j0]);
-            rcl[m - 1] += 2 * k.cC.v * dm * sw[j0];
-        }
-    }
-    rg[3 - 1] += 3 * RG[1];
-    rcl[3 - 1] += 3 * RC[1];
-    rg[0] = RG[2];
-    rcl[0] = RC[2];
-    return KIN_REGULAR;
+    kinetic *s = (kinetic *)m;
+    int rc = kin_rhs_eval(s->rhs, y, f, jac);
+    if (rc) s->sing = rc;
+    return rc;
 }
 
 static bool cancelled(const kinetic *s)
@@ -363,62 +166,32 @@ static void moments(const kinetic *s, kin_moments *o)
     moments_of(s, s->y, o);
 }
 
-static const char *sing_text(int code)
-{
-    switch (code) {
-    case KIN_SING_S:
-        return "S -> 0: no sol sides left";
-    case KIN_SING_STILDE:
-        return "S~ -> 0 and p3 -> 1: no sol cell with >= 4 sides to merge";
-    case KIN_SING_SOL:
-        return "S/(S+G) -> 0: the gel holds all sides";
-    case KIN_SING_FFT:
-        return "FFT failure";
-    }
-    return "regular";
-}
-
 /* ---- workspace for a given n_max ---- */
 
 static void work_free(kinetic *s)
 {
-    free(s->w);
-    free(s->cb);
-    free(s->sw);
-    free(s->sj);
+    kin_rhs_free(s->rhs);
     free(s->fj);
-    conv_free(s->cv);
-    s->w = s->cb = s->sw = s->sj = s->fj = NULL;
-    s->cv = NULL;
+    s->rhs = NULL;
+    s->fj = NULL;
 }
 
 /* Allocate the workspace for nmax N (all or nothing). */
 static int work_alloc(kinetic *s, size_t N)
 {
-    double *w = calloc(N, sizeof *w), *cb = calloc(N, sizeof *cb);
-    double *sw = calloc(N + 2, sizeof *sw), *sj = calloc(N + 2, sizeof *sj);
+    kin_rhs *r = kin_rhs_alloc(s->sys, N, s->convm);
     double *fj = calloc(N, sizeof *fj);
-    conv *cv = conv_alloc(N - 2, N - 1, s->convm);
-    if (!w || !cb || !sw || !sj || !fj || !cv) {
-        free(w);
-        free(cb);
-        free(sw);
-        free(sj);
+    if (!r || !fj) {
+        kin_rhs_free(r);
         free(fj);
-        conv_free(cv);
         return MODEL_ENOMEM;
     }
     work_free(s);
-    s->w = w;
-    s->cb = cb;
-    s->sw = sw;
-    s->sj = sj;
+    s->rhs = r;
     s->fj = fj;
-    s->cv = cv;
     return MODEL_OK;
 }
 
-/* Double n_max (to at most the cap), extending the state with zeros. */
 static int grow(kinetic *s)
 {
     size_t N = s->nmax, N2 = 2 * N < s->nmax_cap ? 2 * N : s->nmax_cap;
@@ -428,15 +201,17 @@ static int grow(kinetic *s)
     double *yc = realloc(s->yc, N2 * sizeof *yc);
     if (!yc) return MODEL_ENOMEM; /* y is only longer: nothing else changed */
     s->yc = yc;
-    double *ys = realloc(s->ys, N2 * sizeof *ys);
-    if (!ys) return MODEL_ENOMEM;
-    s->ys = ys;
+    double *yl = realloc(s->yl, N2 * sizeof *yl);
+    if (!yl) return MODEL_ENOMEM;
+    s->yl = yl;
     for (size_t i = N; i < N2; i++)
-        y[i] = yc[i] = ys[i] = 0;
+        y[i] = yc[i] = yl[i] = 0;
     if (ode_resize(s->o, N2)) return MODEL_ENOMEM; /* nothing changed yet */
-    if (ode_resize(s->side, N2) || (s->sidei && ode_resize(s->sidei, N2)) || work_alloc(s, N2)) {
+    if (ode_resize(s->leg, N2) || (s->leg_impl && ode_resize(s->leg_impl, N2)) ||
+        work_alloc(s, N2)) {
         /* shrink the integrators back, or give up on the instance */
-        if (ode_resize(s->o, N) || ode_resize(s->side, N) || (s->sidei && ode_resize(s->sidei, N)))
+        if (ode_resize(s->o, N) || ode_resize(s->leg, N) ||
+            (s->leg_impl && ode_resize(s->leg_impl, N)))
             s->dead = true;
         return MODEL_ENOMEM;
     }
@@ -496,7 +271,7 @@ static void gel_fit(kinetic *s, const kin_moments *mo)
 
 /* Bytes an instance with n_max N holds, GSL's integrators included: measured (malloc
  * statistics after create and a step) at n_max 16..4096 and rounded up. Doubles per N:
- * rk8pd 50, rkf45/rkck 36, msadams 68 (each with its side integrator); msbdf and bsimp
+ * rk8pd 50, rkf45/rkck 36, msadams 68 (each with its end-leg integrator); msbdf and bsimp
  * hold dense matrices, 4.1 N^2 doubles with their fallback integrator. */
 static size_t kin_bytes(size_t N, ode_method m)
 {
@@ -541,12 +316,12 @@ static void kin_free(model *m)
     kinetic *s = (kinetic *)m;
     if (!s) return;
     ode_free(s->o);
-    ode_free(s->side);
-    ode_free(s->sidei);
+    ode_free(s->leg);
+    ode_free(s->leg_impl);
     work_free(s);
     free(s->y);
     free(s->yc);
-    free(s->ys);
+    free(s->yl);
     free(s);
 }
 
@@ -615,11 +390,11 @@ static int initial(const model_params *p, size_t *smax_out, double **u_out, mode
     return MODEL_OK;
 }
 
-/* The side integration starts afresh at every request. A multistep or implicit method
+/* An end leg starts afresh at every request. A multistep or implicit method
  * would restart at order 1 with tiny steps and a new Jacobian each: it first tries the
  * explicit one-step rk8pd (the explicit Runge-Kutta steppers use themselves), and an
- * implicit trajectory falls back to its own method (sidei) only where that stalls. */
-static ode_method side_method(ode_method m)
+ * implicit trajectory falls back to its own method (leg_impl) only where that stalls. */
+static ode_method leg_method(ode_method m)
 {
     return m == ODE_RKF45 || m == ODE_RKCK ? m : ODE_RK8PD;
 }
@@ -669,7 +444,8 @@ static int kin_create(const model_params *p, model **out, model_error *err)
         return model_error_set(err, MODEL_ENOMEM, "out of memory");
     }
     s->base.cls = &kinetic_class;
-    s->sys = strcmp(model_params_string(p, "equations", "gel"), "paper") == 0 ? SYS_PAPER : SYS_GEL;
+    s->sys = strcmp(model_params_string(p, "equations", "gel"), "paper") == 0 ? KIN_SYS_PAPER
+                                                                              : KIN_SYS_GEL;
     s->method = meth;
     s->convm = cm;
     s->rtol = model_params_real(p, "rtol", 1e-8);
@@ -682,15 +458,15 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     s->tgel = s->tgel_err = s->t_onset = -1;
     s->y = calloc(N, sizeof *s->y);
     s->yc = calloc(N, sizeof *s->yc);
-    s->ys = calloc(N, sizeof *s->ys);
-    rc = s->y && s->yc && s->ys ? work_alloc(s, N) : MODEL_ENOMEM;
+    s->yl = calloc(N, sizeof *s->yl);
+    rc = s->y && s->yc && s->yl ? work_alloc(s, N) : MODEL_ENOMEM;
     if (!rc) {
         for (size_t n = 3; n <= smax; n++)
             s->y[n - 1] = s->yc[n - 1] = u0[n];
         s->o = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, impl ? ode_jac : NULL, s);
-        s->side = ode_alloc(side_method(meth), N, s->atol, s->rtol, 1e-4, ode_rhs, NULL, s);
-        if (impl) s->sidei = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, ode_jac, s);
-        if (!s->o || !s->side || (impl && !s->sidei)) rc = MODEL_ENOMEM;
+        s->leg = ode_alloc(leg_method(meth), N, s->atol, s->rtol, 1e-4, ode_rhs, NULL, s);
+        if (impl) s->leg_impl = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, ode_jac, s);
+        if (!s->o || !s->leg || (impl && !s->leg_impl)) rc = MODEL_ENOMEM;
     }
     free(u0);
     if (rc) {
@@ -713,7 +489,7 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     free(f);
     if (sg) {
         s->dead = true;
-        snprintf(s->status, sizeof s->status, "singular at t = 0: %s", sing_text(sg));
+        snprintf(s->status, sizeof s->status, "singular at t = 0: %s", kin_sing_text(sg));
     }
     *out = &s->base;
     return MODEL_OK;
@@ -742,11 +518,12 @@ static void solver_failed(kinetic *s, int orc, double t, model_step_result *res,
     }
     s->dead = true;
     if (orc == ODE_EFUNC)
-        snprintf(s->status, sizeof s->status, "singular at t = %.17g: %s", t, sing_text(s->sing));
+        snprintf(s->status, sizeof s->status, "singular at t = %.17g: %s", t,
+                 kin_sing_text(s->sing));
     else if (orc == ODE_EUNDERFLOW)
         snprintf(s->status, sizeof s->status,
                  "step size underflow at t = %.17g (stiff or near-singular; last: %s)", t,
-                 sing_text(s->sing));
+                 kin_sing_text(s->sing));
     else if (orc == ODE_ENONFINITE)
         snprintf(s->status, sizeof s->status, "non-finite solution rejected at t = %.17g", t);
     else
@@ -803,7 +580,7 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
                      "S~/(S+G) = %.3g, p3 = %.6f)",
                      s->tc, KIN_STALL_STEPS, KIN_STALL_H,
                      (mo.m1 - 3 * s->yc[2]) / (mo.m1 + fmax(mo.G, 0)),
-                     3 * s->yc[2] / (mo.m1 + (s->sys == SYS_GEL ? fmax(mo.G, 0) : 0)));
+                     3 * s->yc[2] / (mo.m1 + (s->sys == KIN_SYS_GEL ? fmax(mo.G, 0) : 0)));
             snprintf(s->reason, sizeof s->reason, "%s", s->status);
             return false;
         }
@@ -816,25 +593,58 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
     return true;
 }
 
-enum { SIDE_OK = 0, SIDE_CAP = -1 };
+enum { LEG_OK = 0, LEG_CAP = -1 };
 
-/* Integrate ys from the trajectory's last point (tc, yc) to target with o restarted, at
- * most cap steps. Returns SIDE_OK with *ts = target, SIDE_CAP or an ODE_E* code, with *ts
+/* Integrate yl from the trajectory's last point (tc, yc) to target with o restarted, at
+ * most cap steps. Returns LEG_OK with *ts = target, LEG_CAP or an ODE_E* code, with *ts
  * the time reached. Legs are not charged to the request's step budget: a leg spans less
  * than one trajectory step, and a budget cut would be redone from tc by every retry. */
-static int side_leg(kinetic *s, ode *o, double target, uint64_t cap, double *ts)
+static int end_leg(kinetic *s, ode *o, double target, uint64_t cap, double *ts)
 {
     *ts = s->tc;
-    memcpy(s->ys, s->yc, s->nmax * sizeof *s->ys);
+    memcpy(s->yl, s->yc, s->nmax * sizeof *s->yl);
     ode_restart(o, fmin(ode_get_stats(s->o)->h, target - s->tc));
     for (uint64_t k = 0; *ts < target; k++) {
-        if (k >= cap) return SIDE_CAP;
+        if (k >= cap) return LEG_CAP;
         if (cancelled(s)) return ODE_ECANCELLED;
         s->sing = KIN_REGULAR;
-        int orc = ode_step(o, ts, target, s->ys);
+        int orc = ode_step(o, ts, target, s->yl);
         if (orc) return orc;
     }
-    return SIDE_OK;
+    return LEG_OK;
+}
+
+/* The rest of the way to target from the trajectory's last point: an end leg, reported
+ * (as far as it got) and never continued from. Sets res->stop, the reason and *rc when it
+ * stops short. */
+static void finish_request(kinetic *s, double target, model_step_result *res, model_error *err,
+                           int *rc)
+{
+    double ts;
+    ode *o = s->leg;
+    int sr = end_leg(s, o, target, s->leg_impl ? KIN_LEG_EXPLICIT : KIN_LEG_MAX, &ts);
+    s->legs++;
+    if (s->leg_impl && sr != LEG_OK && sr != ODE_ECANCELLED) {
+        o = s->leg_impl; /* stiff here: the implicit method, restarted */
+        s->legs_implicit++;
+        sr = end_leg(s, o, target, KIN_LEG_MAX, &ts);
+    }
+    if (sr == LEG_CAP) {
+        res->stop = MODEL_STOP_NUMERIC;
+        snprintf(s->reason, sizeof s->reason,
+                 "the last %.3g of the way to t = %.17g needs more than %d solver steps "
+                 "(stiff); the state stays at t = %.17g",
+                 target - s->tc, target, KIN_LEG_MAX, ts > s->t ? ts : s->t);
+    } else if (sr == ODE_ECANCELLED) {
+        res->stop = MODEL_STOP_CANCELLED;
+    } else if (sr != LEG_OK) {
+        solver_failed(s, sr, ts, res, err, rc);
+    }
+    if (ts > s->t) {
+        memcpy(s->y, s->yl, s->nmax * sizeof *s->y);
+        s->t = ts;
+        s->err_report = ode_get_stats(s->o)->err_abs + ode_get_stats(o)->err_run;
+    }
 }
 
 static int kin_step(model *m, const model_step_req *req, model_step_result *res, model_error *err)
@@ -848,7 +658,7 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
         return MODEL_OK;
     }
     s->cancel = req->cancel;
-    double target = ((double)s->m + (double)req->ruptures) / s->cells;
+    double target = ((double)s->ruptures + (double)req->ruptures) / s->cells;
     model_stop kind = MODEL_STOP_DONE;
     if (req->until_time >= 0 && req->until_time <= target) {
         target = req->until_time;
@@ -860,7 +670,7 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
         past = true;
     }
     snprintf(s->reason, sizeof s->reason, "%s", "done");
-    uint64_t m_old = s->m;
+    uint64_t done_before = s->ruptures;
     uint64_t nsteps = 0;
     int rc = MODEL_OK;
     if (s->t < target) {
@@ -872,34 +682,7 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
             s->t = s->tc;
             s->err_report = ode_get_stats(s->o)->err_abs;
         }
-        if (go && s->tc < target) {
-            /* the rest of the way from the trajectory's last point, never continued from */
-            double ts;
-            ode *o = s->side;
-            int sr = side_leg(s, o, target, s->sidei ? KIN_SIDE_EXPLICIT : KIN_SIDE_MAX, &ts);
-            s->legs++;
-            if (s->sidei && sr != SIDE_OK && sr != ODE_ECANCELLED) {
-                o = s->sidei; /* stiff here: the implicit method, restarted */
-                s->legs_implicit++;
-                sr = side_leg(s, o, target, KIN_SIDE_MAX, &ts);
-            }
-            if (sr == SIDE_CAP) {
-                res->stop = MODEL_STOP_NUMERIC;
-                snprintf(s->reason, sizeof s->reason,
-                         "the last %.3g of the way to t = %.17g needs more than %d solver steps "
-                         "(stiff); the state stays at t = %.17g",
-                         target - s->tc, target, KIN_SIDE_MAX, ts > s->t ? ts : s->t);
-            } else if (sr == ODE_ECANCELLED) {
-                res->stop = MODEL_STOP_CANCELLED;
-            } else if (sr != SIDE_OK) {
-                solver_failed(s, sr, ts, res, err, &rc);
-            }
-            if (ts > s->t) {
-                memcpy(s->y, s->ys, s->nmax * sizeof *s->y);
-                s->t = ts;
-                s->err_report = ode_get_stats(s->o)->err_abs + ode_get_stats(o)->err_run;
-            }
-        }
+        if (go && s->tc < target) finish_request(s, target, res, err, &rc);
     }
     if (s->t >= target && res->stop == MODEL_STOP_DONE) {
         res->stop = kind;
@@ -913,17 +696,17 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
     }
     /* ruptures: exact when the whole request was done, else the time in rupture units */
     if (res->stop == MODEL_STOP_DONE) {
-        s->m += req->ruptures;
+        s->ruptures += req->ruptures;
     } else {
         double mt = floor(s->t * s->cells);
-        uint64_t mm = mt >= 1.8e19 ? UINT64_MAX : (uint64_t)mt;
-        if (mm > s->m) s->m = mm;
+        uint64_t whole = mt >= 1.8e19 ? UINT64_MAX : (uint64_t)mt;
+        if (whole > s->ruptures) s->ruptures = whole;
     }
-    res->performed = s->m - m_old;
+    res->performed = s->ruptures - done_before;
     if (res->stop == MODEL_STOP_CANCELLED)
         snprintf(s->reason, sizeof s->reason, "cancelled at t = %.17g", s->t);
     s->cancel = NULL;
-    if (s->sys == SYS_PAPER && s->t_onset >= 0 && !s->dead)
+    if (s->sys == KIN_SYS_PAPER && s->t_onset >= 0 && !s->dead)
         snprintf(s->status, sizeof s->status,
                  "losing side mass above n_max since t = %.6g (past gelation, or n_max too "
                  "small): the paper equations do not hold past gelation; the lost mass is the "
@@ -947,12 +730,12 @@ static void kin_summary(const model *m, model_summary *o)
     double G = fmax(mo.G, 0);
     o->initial_cells = (uint64_t)s->cells;
     o->cells = s->cells * fmax(mo.m0, 0);
-    o->ruptures = s->m;
+    o->ruptures = s->ruptures;
     o->time = s->t;
     o->absorbed = s->dead;
-    o->total_sides = s->cells * (mo.m1 + (s->sys == SYS_GEL ? G : 0));
+    o->total_sides = s->cells * (mo.m1 + (s->sys == KIN_SYS_GEL ? G : 0));
     o->max_sides = max_sides(s);
-    if (s->sys == SYS_GEL && s->cells * G > o->max_sides) o->max_sides = s->cells * G;
+    if (s->sys == KIN_SYS_GEL && s->cells * G > o->max_sides) o->max_sides = s->cells * G;
     o->gel_fraction = mo.m1 + G > 0 ? G / (mo.m1 + G) : 0;
     o->integral = false;
 }
@@ -973,11 +756,11 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
     const kinetic *s = (const kinetic *)m;
     kin_moments mo;
     moments(s, &mo);
-    const ode_stats *st = ode_get_stats(s->o), *sd = ode_get_stats(s->side);
+    const ode_stats *st = ode_get_stats(s->o), *sd = ode_get_stats(s->leg);
     ode_stats si = {0};
-    if (s->sidei) si = *ode_get_stats(s->sidei);
+    if (s->leg_impl) si = *ode_get_stats(s->leg_impl);
     double G = mo.G;
-    double p3 = mo.m1 > 0 ? 3 * s->y[2] / (mo.m1 + (s->sys == SYS_GEL ? fmax(G, 0) : 0)) : 0;
+    double p3 = mo.m1 > 0 ? 3 * s->y[2] / (mo.m1 + (s->sys == KIN_SYS_GEL ? fmax(G, 0) : 0)) : 0;
 #define R(nm, val) {.name = nm, .type = MODEL_FIELD_REAL, .u.r = (val)}
 #define I(nm, val)                                                                                 \
     {                                                                                              \
@@ -988,9 +771,9 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
         .name = nm, .type = MODEL_FIELD_STR, .u.s = (val)                                          \
     }
     model_field f[] = {
-        STR("equations", s->sys == SYS_GEL ? "gel" : "paper"),
+        STR("equations", s->sys == KIN_SYS_GEL ? "gel" : "paper"),
         STR("stepper", ode_method_name(s->method)),
-        STR("convolution", conv_used(s->cv) == CONV_FFT ? "fft" : "direct"),
+        STR("convolution", conv_used(kin_rhs_conv(s->rhs)) == CONV_FFT ? "fft" : "direct"),
         STR("status", s->status),
         STR("stop_reason", s->reason),
         R("t", s->t),
@@ -1016,20 +799,17 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
         I("failed_steps", st->failed + sd->failed + si.failed),
         I("rhs_evals", st->rhs_evals + sd->rhs_evals + si.rhs_evals),
         I("jac_evals", st->jac_evals + sd->jac_evals + si.jac_evals),
-        I("side_legs", s->legs),
-        I("side_legs_implicit", s->legs_implicit),
+        I("end_legs", s->legs),
+        I("end_legs_implicit", s->legs_implicit),
         R("t_gel_estimate", s->tgel),
         R("t_gel_uncertainty", s->tgel_err),
         R("t_loss_onset", s->t_onset),
-        R("fft_floor", conv_floor(s->cv)),
+        R("fft_floor", conv_floor(kin_rhs_conv(s->rhs))),
     };
 #undef R
 #undef I
 #undef STR
-    size_t n = sizeof f / sizeof f[0];
-    for (size_t i = 0; i < n && i < cap; i++)
-        out[i] = f[i];
-    return n;
+    return model_fields_copy(f, sizeof f / sizeof f[0], out, cap);
 }
 
 static size_t kin_mem_usage(const model *m)

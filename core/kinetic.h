@@ -17,21 +17,16 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "kinetic_rhs.h"
 #include "model.h"
 
 #define KIN_NMAX_MAX 1048576      /* largest n_max accepted */
 #define KIN_IMPLICIT_NMAX 2048    /* largest n_max for the dense-Jacobian steppers */
 #define KIN_CELLS_DEFAULT 1000000 /* time scale when the request gives cells = 0 */
-#define KIN_SING_EPS 1e-6         /* relative size of S~ (or S) at which the system is singular */
 
 extern const model_class kinetic_class;
 
-/* Singularity codes kin_eval returns (0 = regular state). */
-enum { KIN_REGULAR = 0, KIN_SING_S, KIN_SING_STILDE, KIN_SING_SOL, KIN_SING_FFT };
-
-/* State layout: y[0] = gel side density G (system "gel") or side density lost above n_max
- * (system "paper"); y[1] = cell density lost above n_max; y[n - 1] = u_n for n = 3..n_max.
- * So the dimension is n_max. */
+/* The state layout is kinetic_rhs.h's: its dimension is the current n_max. */
 
 /* Dimension (= current n_max) of a kinetic instance. This function can't fail. */
 size_t kin_dim(const model *m);

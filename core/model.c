@@ -217,6 +217,13 @@ size_t model_get_diagnostics(const model *m, model_field *out, size_t cap)
     return m->cls->diagnostics ? m->cls->diagnostics(m, out, cap) : 0;
 }
 
+size_t model_fields_copy(const model_field *f, size_t n, model_field *out, size_t cap)
+{
+    for (size_t i = 0; i < n && i < cap; i++)
+        out[i] = f[i];
+    return n;
+}
+
 size_t model_get_mem_usage(const model *m)
 {
     return m->cls->mem_usage(m);

@@ -214,6 +214,9 @@ int model_step(model *m, const model_step_req *req, model_step_result *res, mode
 void model_get_summary(const model *m, model_summary *out);
 int model_get_histogram(const model *m, model_hist *out, model_error *err);
 size_t model_get_diagnostics(const model *m, model_field *out, size_t cap);
+/* For a class's diagnostics method: copy the first min(n, cap) fields of f to out; returns n
+ * (the diagnostics contract). This function can't fail. */
+size_t model_fields_copy(const model_field *f, size_t n, model_field *out, size_t cap);
 size_t model_get_mem_usage(const model *m);
 int model_get_svg(const model *m, model_buf *out, model_error *err);
 

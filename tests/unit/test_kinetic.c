@@ -430,8 +430,8 @@ static void check_chunks_stiff(void)
     for (int i = 0; i < 25; i++)
         CHECK(model_step(b, &rq, &r, NULL) == MODEL_OK && r.stop == MODEL_STOP_DONE);
     CHECK(same_state(a, b));
-    CHECKF(dg(b, "side_legs_implicit") > 0, "%g implicit legs", dg(b, "side_legs_implicit"));
-    CHECK(dg(b, "side_legs") >= 26 && dg(a, "side_legs") <= 1);
+    CHECKF(dg(b, "end_legs_implicit") > 0, "%g implicit legs", dg(b, "end_legs_implicit"));
+    CHECK(dg(b, "end_legs") >= 26 && dg(a, "end_legs") <= 1);
     model_free(a), model_free(b);
 }
 

@@ -83,7 +83,6 @@ typedef struct kinetic {
 static const char *const kin_presets[] = {"hex", "voronoi", "custom", NULL};
 
 #define KIN_VOR_SIDES 256 /* voronoi preset: side counts tallied (a Voronoi cell has ~< 20) */
-#define KIN_VOR_BYTES 215 /* ... and the diagram's peak bytes per site while it is built */
 static const char *const kin_eqs[] = {"gel", "paper", NULL};
 static const char *const kin_steppers[] = {"rk8pd", "rkf45", "rkck", "msadams",
                                            "msbdf", "bsimp", NULL};
@@ -504,7 +503,8 @@ static size_t kin_mem_estimate(const model_params *p)
     if (p->preset && strcmp(p->preset, "voronoi") == 0) {
         uint64_t n = p->cells ? p->cells : KIN_CELLS_DEFAULT;
         if (n > VOR_CELLS_MAX) return 0;
-        b += (size_t)n * KIN_VOR_BYTES; /* transient: the diagram is freed after counting */
+        /* transient: the diagram is freed after counting */
+        b += (size_t)n * VOR_PEAK_BYTES_PER_SITE;
     }
     return b;
 }

@@ -413,10 +413,10 @@ int mf_rupture_traced(model *m, uint64_t trace[4], bool literal)
 size_t mf_mem_estimate(const model_params *p)
 {
     /* independent of N: the slot store starts small and follows distinct sides; the
-     * voronoi preset builds (and frees) a diagram first, about 215 bytes per site */
+     * voronoi preset builds (and frees) a diagram first, VOR_PEAK_BYTES_PER_SITE */
     size_t base =
         sizeof(meanfield) + MF_SLOTS0 * (3 * sizeof(uint64_t) + sizeof(uint32_t)) + 64 * 12;
-    if (strcmp(p->preset, "voronoi") == 0) base += (size_t)p->cells * MF_VORONOI_BYTES;
+    if (strcmp(p->preset, "voronoi") == 0) base += (size_t)p->cells * VOR_PEAK_BYTES_PER_SITE;
     return base;
 }
 

@@ -5,7 +5,6 @@
 #include "model.h"
 
 #define MF_CELLS_MAX 1000000000000ULL   /* hard model limit on N (the server's is lower) */
-#define MF_VORONOI_BYTES 256            /* transient bytes per site of the voronoi preset */
 #define MF_SIDES_MAX 100000000000000ULL /* hard limit on total sides of a custom start */
 
 typedef struct meanfield meanfield;

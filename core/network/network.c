@@ -47,7 +47,7 @@ static size_t net_mem_estimate(const model_params *p)
     if (p->cells == 0 || p->cells > NET_CELLS_MAX) return 0;
     bool geometry = model_params_bool(p, "geometry", false);
     bool torus = strcmp(model_params_string(p, "domain", "square"), "torus") == 0;
-    size_t steady = per_cell(geometry, torus), peak = 200 + (geometry ? 32 : 0);
+    size_t steady = per_cell(geometry, torus), peak = VOR_PEAK_BYTES_PER_SITE + (geometry ? 32 : 0);
     return sizeof(network) + 4096 + (size_t)p->cells * (steady > peak ? steady : peak);
 }
 

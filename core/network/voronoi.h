@@ -16,6 +16,11 @@
 #define VOR_M (1 << 27)
 #define VOR_GRID_BITS 26         /* 2^26 possible site coordinates per side */
 #define VOR_CELLS_MAX 100000000u /* hard limit on N (32-bit half-edge ids, memory) */
+/* Peak bytes per site while a diagram is built (the triangulation plus the DCEL it becomes,
+ * without geometry; geometry adds 32): the bound every memory estimate of a Voronoi start
+ * uses. Measured peak RSS 212 MB at 1e6 sites on the square (about 215 bytes per site),
+ * about the same on the torus; the bound leaves about 20% for the allocator. */
+#define VOR_PEAK_BYTES_PER_SITE 256
 /* Torus minimum: a draw of n sites gives a non-simple periodic graph with probability
  * about 0.73, 0.31, 0.11, 0.03, 0.002 for n = 3..8 (measured), and is then redrawn. */
 #define VOR_TORUS_MIN 5u
@@ -35,8 +40,7 @@
  * and MODEL_EINVAL (n = 0, or n too small for the torus), MODEL_ELIMIT (n > VOR_CELLS_MAX),
  * MODEL_ENOMEM or MODEL_ENUMERIC (8 degenerate draws in a row), with msg set.
  * The result holds 114 bytes per cell (dcel_bytes; +32 with geometry, +12 more on the
- * torus). Peak memory while building: about 215 bytes per site for the square (measured
- * peak RSS 212 MB at 1e6), about the same on the torus.
+ * torus). Peak memory while building: VOR_PEAK_BYTES_PER_SITE.
  * CPU time: about 1 s per 1e6 sites (square; 1.3 s torus). */
 int vor_generate_rng(uint32_t n, rng *r, dcel_domain dom, bool geometry, dcel **out, char *msg,
                      size_t msglen);
@@ -67,7 +71,7 @@ int vor_from_sites(const int32_t *x, const int32_t *y, uint32_t n, dcel_domain d
 /* n-gon counts of the square Voronoi diagram of n random sites drawn from seed (as
  * vor_generate with DCEL_SQUARE): counts[k] = number of k-sided cells for k < maxsides,
  * *over (may be NULL) = number of cells with >= maxsides sides. The diagram is freed
- * before returning; peak memory as vor_generate_rng without geometry (~215 bytes/site).
+ * before returning; peak memory VOR_PEAK_BYTES_PER_SITE.
  * Returns the codes of vor_generate; counts are zeroed first and undefined on failure. */
 int vor_histogram(uint32_t n, uint64_t seed, uint64_t *counts, size_t maxsides, uint64_t *over,
                   char *msg, size_t msglen);

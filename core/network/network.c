@@ -1,4 +1,5 @@
-/* network.c -- the network model class: generated foam (Voronoi or hexagonal) + rupture chain.
+/* network.c -- the network model class: generated foam (Voronoi or hexagonal) + rupture chain,
+ * with geometry optionally kept through ruptures and relaxed every so many (geom.h).
  *
  * Memory per cell (no geometry): the dcel holds ~6 half-edges x 16 B, 1 face x 8 B and
  * ~2 vertices x 5 B (~114 B), the chain 3 edges x 8 B (24 B): ~138 B. Geometry adds 16 B
@@ -9,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geom.h"
 #include "rng.h"
 #include "svg.h"
 #include "lattice.h"
@@ -20,6 +22,9 @@ typedef struct network {
     chain *c;
     rng *r;
     uint64_t N;
+    uint64_t relax_every;  /* relax after every this many ruptures (0: never) */
+    uint32_t relax_sweeps; /* sweeps per relaxation */
+    uint64_t relaxations;  /* relaxations done */
     char title[96];
 } network;
 
@@ -30,7 +35,11 @@ static const model_option_spec net_options[] = {
     {"domain", MODEL_OPT_STRING, 0, 0, net_domains, "square",
      "square (walls never rupture) or torus (periodic)"},
     {"geometry", MODEL_OPT_BOOL, 0, 0, NULL, "false",
-     "keep vertex coordinates so that snapshot.svg can draw the foam"},
+     "keep vertex coordinates through ruptures (snapshot.svg, lengths, areas)"},
+    {"relax_every", MODEL_OPT_INT, 0, NET_RELAX_EVERY_MAX, NULL, "0",
+     "with geometry: relax the vertex positions after every this many ruptures (0: never)"},
+    {"relax_sweeps", MODEL_OPT_INT, 1, NET_RELAX_SWEEPS_MAX, NULL, "3",
+     "with relax_every: spring (Tutte) sweeps per relaxation, O(cells) each"},
 };
 
 /* Bytes per cell of the steady state, and of the generation peak (Voronoi triangulation
@@ -82,6 +91,19 @@ static int wrap(dcel *d, rng *r, const char *title, model **out, model_error *er
     return MODEL_OK;
 }
 
+/* The geometry options that need geometry, checked against it. */
+static int relax_options(const model_params *p, bool geometry, uint64_t *every, uint32_t *sweeps,
+                         model_error *err)
+{
+    *every = (uint64_t)model_params_int(p, "relax_every", 0);
+    *sweeps = (uint32_t)model_params_int(p, "relax_sweeps", 3);
+    if (*every && !geometry)
+        return model_error_set(err, MODEL_EINVAL, "relax_every needs \"geometry\": true");
+    if (!*every && model_params_get(p, "relax_sweeps"))
+        return model_error_set(err, MODEL_EINVAL, "relax_sweeps needs relax_every >= 1");
+    return MODEL_OK;
+}
+
 static int net_create(const model_params *p, model **out, model_error *err)
 {
     *out = NULL;
@@ -91,13 +113,16 @@ static int net_create(const model_params *p, model **out, model_error *err)
     if (p->cells > NET_CELLS_MAX)
         return model_error_set(err, MODEL_ELIMIT, "network: at most %u cells", NET_CELLS_MAX);
     bool geometry = model_params_bool(p, "geometry", false);
+    uint64_t relax_every;
+    uint32_t relax_sweeps;
+    int rc = relax_options(p, geometry, &relax_every, &relax_sweeps, err);
+    if (rc) return rc;
     const char *dom_s = model_params_string(p, "domain", "square");
     dcel_domain dom = strcmp(dom_s, "torus") == 0 ? DCEL_TORUS : DCEL_SQUARE;
     rng *r = rng_alloc(p->seed);
     if (!r) return model_error_set(err, MODEL_ENOMEM, "out of memory for the rng");
     dcel *d = NULL;
     char msg[200] = "";
-    int rc;
     if (strcmp(p->preset, "voronoi") == 0) {
         /* one stream: the sites are drawn first, then the ruptures */
         rc = vor_generate_rng((uint32_t)p->cells, r, dom, geometry, &d, msg, sizeof msg);
@@ -111,7 +136,12 @@ static int net_create(const model_params *p, model **out, model_error *err)
     char title[96];
     snprintf(title, sizeof title, "network %s, %s, %llu cells, seed %llu", p->preset, dom_s,
              (unsigned long long)d->live_f, (unsigned long long)p->seed);
-    return wrap(d, r, title, out, err);
+    rc = wrap(d, r, title, out, err);
+    if (rc) return rc;
+    network *s = (network *)*out;
+    s->relax_every = relax_every;
+    s->relax_sweeps = relax_sweeps;
+    return MODEL_OK;
 }
 
 int net_create_from(dcel *d, uint64_t seed, model **out, model_error *err)
@@ -130,6 +160,32 @@ int net_create_from(dcel *d, uint64_t seed, model **out, model_error *err)
     return wrap(d, r, "network", out, err);
 }
 
+/* Up to k ruptures as chain_step does, relaxing the geometry each time the rupture count
+ * reaches a multiple of relax_every: the relaxations fall at the same counts however the
+ * steps are split into calls. */
+static int advance(network *s, uint64_t k, uint64_t *performed)
+{
+    uint64_t done = 0;
+    int rc = 0;
+    while (done < k) {
+        chain_stats st;
+        chain_get_stats(s->c, &st);
+        uint64_t seg = k - done,
+                 left = s->relax_every ? s->relax_every - st.ruptures % s->relax_every : 0;
+        if (left && left < seg) seg = left;
+        uint64_t got = 0;
+        rc = chain_step(s->c, s->r, seg, &got);
+        done += got;
+        if (rc || got < seg) break;
+        if (left == seg) {
+            geom_relax(s->d, s->relax_sweeps);
+            s->relaxations++;
+        }
+    }
+    *performed = done;
+    return rc;
+}
+
 static int net_step(model *m, const model_step_req *req, model_step_result *res, model_error *err)
 {
     network *s = (network *)m;
@@ -145,7 +201,7 @@ static int net_step(model *m, const model_step_req *req, model_step_result *res,
         }
     }
     uint64_t done = 0;
-    int rc = chain_step(s->c, s->r, k, &done);
+    int rc = advance(s, k, &done);
     res->performed = done;
     if (rc)
         return model_error_set(err, MODEL_ENOMEM, "out of memory after %llu ruptures",
@@ -212,6 +268,7 @@ static size_t net_diagnostics(const model *m, model_field *out, size_t cap)
         {.name = "vertices", .type = MODEL_FIELD_INT, .u.i = s->d->live_v},
         {.name = "edges", .type = MODEL_FIELD_INT, .u.i = s->d->live_e},
         {.name = "relabel_per_rupture", .type = MODEL_FIELD_REAL, .u.r = relabel},
+        {.name = "relaxations", .type = MODEL_FIELD_INT, .u.i = (int64_t)s->relaxations},
     };
     size_t n = sizeof f / sizeof f[0];
     for (size_t i = 0; i < n && i < cap; i++)

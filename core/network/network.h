@@ -10,6 +10,9 @@
  * ~150 bytes per cell 2^28 cells is already ~40 GB (the server's limit is lower). */
 #define NET_CELLS_MAX (1u << 28)
 
+#define NET_RELAX_EVERY_MAX (1ll << 40) /* relax_every: at most this many ruptures apart */
+#define NET_RELAX_SWEEPS_MAX 1000       /* relax_sweeps per relaxation */
+
 extern const model_class network_class;
 
 /* Create an instance around a foam d built elsewhere (tests, custom starts): takes

@@ -1,6 +1,9 @@
 /* chain.c -- rupturable-set maintenance and edge rupture (paper Defs. typdef-rupdef2). */
 #include "chain.h"
 
+#include "geom.h"
+#include "sumtree.h"
+
 #include <assert.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -19,7 +22,8 @@
 /* A step drawn ahead: its index j ~ U[0, m) into the set, and the prefetch frontier of
  * the edge set[j] (half-edges pointing away from it whose blocks were prefetched last). */
 typedef struct look {
-    uint64_t j, m;
+    uint64_t j, m; /* uniform law: the index and its range; length law: unused */
+    double u;      /* length law: the uniform that picks the edge at use */
     uint32_t level, n;
     uint32_t h[LOOK_MAX];
 } look;
@@ -39,6 +43,9 @@ struct chain {
     /* draws made ahead for the next steps (see chain_step), oldest at look[lhead] */
     look look[AHEAD];
     uint32_t lhead, nlook;
+    /* length-weighted selection only (chain_use_lengths): leaf e = length of e if e is
+     * rupturable, else 0; updated wherever a status or a length changes */
+    sumtree *len;
 };
 
 /* ---- edge status ---- */
@@ -127,16 +134,32 @@ static void prefetch_status(const chain *c, uint32_t e)
     __builtin_prefetch(&d->he[d->he[dcel_twin(b)].prev]);
 }
 
-/* Recompute e's status. */
+/* e's weight for length-weighted selection. */
+static double weight_of(const chain *c, uint32_t e)
+{
+    return c->pos[e] < DOUBLED ? geom_edge_length(c->d, e) : 0.0;
+}
+
+/* Give e its current weight (after its status or its length changed). */
+static void reweigh(chain *c, uint32_t e)
+{
+    double w = weight_of(c, e);
+    if (w != sumtree_get(c->len, e)) sumtree_set(c->len, e, w);
+}
+
+/* Recompute e's status (and its weight if that changed it). */
 static void recheck(chain *c, uint32_t e)
 {
-    set_status(c, e, chain_edge_status(c->d, e));
+    chain_status old = status_of(c, e), s = chain_edge_status(c->d, e);
+    set_status(c, e, s);
+    if (c->len && s != old) reweigh(c, e);
 }
 
 /* A deleted edge leaves the set without recomputation. */
 static void drop(chain *c, uint32_t e)
 {
     set_status(c, e, CHAIN_NOT);
+    if (c->len && sumtree_get(c->len, e) != 0) sumtree_set(c->len, e, 0);
 }
 
 /* The distinct edges to recheck near a rupture (each status is computed once). */
@@ -272,6 +295,7 @@ chain *chain_new(dcel *d)
 void chain_free(chain *c)
 {
     if (!c) return;
+    sumtree_free(c->len);
     free(c->set);
     free(c->pos);
     free(c->hist);
@@ -306,6 +330,13 @@ static void look_advance(const chain *c, look *s)
             if (x >= d->nh || y >= d->nh) continue;
             __builtin_prefetch(&d->he[x]);
             __builtin_prefetch(&d->he[y]);
+            /* length law: the films the rupture joins end at the destinations of the
+             * second ring, whose coordinates give the new lengths */
+            if (c->len && s->level == 3) {
+                uint32_t v = tg->origin;
+                __builtin_prefetch(&d->x[v]);
+                __builtin_prefetch(&d->y[v]);
+            }
             if (last) continue; /* the outermost ring is read for its links only */
             if (g->face < d->nf) __builtin_prefetch(&d->sides[g->face]);
             __builtin_prefetch(&c->pos[x / 2]);
@@ -434,6 +465,10 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx)
     if (snew == 3) recheck_loop(c, &p, d->he[U].next, U);
     if (f1 != DCEL_OUTER && s1 == 4) recheck_loop(c, &p, d->he[Up].next, Up);
     if (f2 != DCEL_OUTER && s2 == 4) recheck_loop(c, &p, d->he[Vp].next, Vp);
+    if (c->len) { /* the two joined films have new lengths */
+        reweigh(c, U / 2);
+        reweigh(c, V / 2);
+    }
 
     c->ruptures++;
     c->by_type[type]++;
@@ -487,6 +522,82 @@ int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed)
     return rc;
 }
 
+/* ---- length-weighted selection ---- */
+
+int chain_use_lengths(chain *c)
+{
+    if (!geom_present(c->d)) return CHAIN_ENOGEOM;
+    if (!c->len) {
+        c->len = sumtree_new(c->ne ? c->ne : 1);
+        if (!c->len) return CHAIN_ENOMEM;
+    }
+    chain_lengths_changed(c);
+    return 0;
+}
+
+void chain_lengths_changed(chain *c)
+{
+    if (!c->len) return;
+    for (uint32_t e = 0; e < c->ne; e++)
+        sumtree_put(c->len, e, weight_of(c, e));
+    sumtree_rebuild(c->len);
+}
+
+double chain_length_total(const chain *c)
+{
+    return c->len ? sumtree_total(c->len) : 0.0;
+}
+
+uint32_t chain_length_draw(const chain *c, rng *r)
+{
+    return sumtree_draw(c->len, rng_uniform(r));
+}
+
+/* A length-law step drawn ahead: u now, and the edge it would pick in the tree as it is now,
+ * whose block is prefetched (look_advance takes the rings further out from level 2). */
+static void look_length(chain *c, look *s, rng *r)
+{
+    s->u = rng_uniform(r);
+    uint32_t e = sumtree_draw(c->len, s->u);
+    __builtin_prefetch(&c->d->he[2 * e]);
+    __builtin_prefetch(&c->pos[e]);
+    s->h[0] = 2 * e, s->h[1] = 2 * e + 1, s->n = 2;
+    s->level = 2;
+}
+
+int chain_step_length(chain *c, rng *r, uint64_t k, uint64_t *performed)
+{
+    /* As chain_step: each step's uniform u is drawn AHEAD steps ahead and its edge's
+     * neighbourhood prefetched, but the edge is picked at use, from the tree as it is then
+     * (u is independent of everything the state depends on, so the law is exact; a
+     * prefetch of an edge the intermediate ruptures moved is wasted, never wrong). */
+    uint64_t done = 0;
+    int rc = 0;
+    while (done < k && c->nset > 0 && sumtree_total(c->len) > 0) {
+        double u;
+        if (c->nlook) {
+            u = c->look[c->lhead].u;
+            c->lhead = (c->lhead + 1) % AHEAD;
+            c->nlook--;
+        } else {
+            u = rng_uniform(r);
+        }
+        uint32_t e = sumtree_draw(c->len, u);
+        for (; c->nlook < AHEAD; c->nlook++)
+            look_length(c, &c->look[(c->lhead + c->nlook) % AHEAD], r);
+        for (uint32_t i = 0; i < c->nlook; i++)
+            look_advance(c, &c->look[(c->lhead + i) % AHEAD]);
+        rc = rupture(c, e, NULL);
+        if (rc) {
+            c->nlook = 0;
+            break;
+        }
+        done++;
+    }
+    if (performed) *performed = done;
+    return rc;
+}
+
 uint32_t chain_count(const chain *c)
 {
     return c->nset;
@@ -522,7 +633,8 @@ void chain_get_stats(const chain *c, chain_stats *out)
 
 size_t chain_bytes(const chain *c)
 {
-    return sizeof *c + (size_t)c->ne * 2 * sizeof(uint32_t) + (size_t)c->hcap * 4;
+    return sizeof *c + (size_t)c->ne * 2 * sizeof(uint32_t) + (size_t)c->hcap * 4 +
+           (c->len ? sumtree_bytes(c->ne ? c->ne : 1) : 0);
 }
 
 int chain_check(const chain *c, char *msg, size_t msglen)
@@ -545,6 +657,12 @@ int chain_check(const chain *c, char *msg, size_t msglen)
             }
         }
     }
+    for (uint32_t e = 0; c->len && e < c->ne; e++)
+        if (sumtree_get(c->len, e) != weight_of(c, e)) {
+            snprintf(msg, msglen, "edge %u: weight %.17g, length-weighted selection wants %.17g", e,
+                     sumtree_get(c->len, e), weight_of(c, e));
+            return -1;
+        }
     if (nrup != c->nset || ndoubled != c->doubled_now) {
         snprintf(msg, msglen, "set size %u / doubled %u, recomputed %u / %u", c->nset,
                  c->doubled_now, nrup, ndoubled);

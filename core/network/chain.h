@@ -35,7 +35,7 @@ typedef enum {
 typedef enum { CHAIN_INTERIOR = 0, CHAIN_ONE_WALL = 1, CHAIN_TWO_WALL = 2 } chain_type;
 
 /* Error codes (negative). */
-enum { CHAIN_ENOTRUP = -1, CHAIN_ENOMEM = -2 };
+enum { CHAIN_ENOTRUP = -1, CHAIN_ENOMEM = -2, CHAIN_ENOGEOM = -3 };
 
 /* What one rupture did. Faces absent at a wall are DCEL_OUTER with sides 0. */
 typedef struct chain_reaction {
@@ -82,6 +82,28 @@ int chain_rupture(chain *c, uint32_t e, chain_reaction *rx);
  * chain_rupture voids them. */
 int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed);
 
+/* Length-weighted selection (Chae and Tabor; Forel et al.): each step ruptures edge e of
+ * R(G) with probability len(e) / (sum of the lengths over R(G)), exactly, by a sum tree over
+ * the edges (sumtree.h) that the chain keeps up to date wherever a status or a length
+ * changes: O(log E) per draw and per changed edge, one rng_uniform per step. As with
+ * chain_step, each step's uniform is drawn six steps ahead (its edge's neighbourhood is
+ * prefetched), the edge is picked from the tree as it is at use, and the draws made ahead
+ * are chain state: the result does not depend on how steps are split into calls. Lengths come
+ * from the coordinates (geom.h). Memory: about 9.2 bytes per edge slot more.
+ *
+ * chain_use_lengths: build the tree (O(E)); CHAIN_ENOGEOM if d has no geometry,
+ * CHAIN_ENOMEM. chain_lengths_changed: after vertices moved (relaxation), O(E).
+ * chain_step_length: as chain_step with the length-weighted law (use one law per chain); it also
+ * stops early when every rupturable edge has length 0 (none can be drawn). chain_length_total: the
+ * sum of the weights (0 without the tree). chain_length_draw: an edge drawn by the length-weighted
+ * law with one rng_uniform (the tree must exist and its total be > 0); it leaves the draws
+ * chain_step_length made ahead alone. */
+int chain_use_lengths(chain *c);
+void chain_lengths_changed(chain *c);
+int chain_step_length(chain *c, rng *r, uint64_t k, uint64_t *performed);
+double chain_length_total(const chain *c);
+uint32_t chain_length_draw(const chain *c, rng *r);
+
 /* |R(G)|, and whether e is in it (maintained). These functions can't fail. */
 uint32_t chain_count(const chain *c);
 bool chain_is_rupturable(const chain *c, uint32_t e);
@@ -96,8 +118,9 @@ size_t chain_bytes(const chain *c);
 /* Bytes chain_new would allocate for a store of ne edges and the given max side count. */
 size_t chain_bytes_estimate(uint64_t ne, uint64_t max_sides);
 
-/* Full recomputation check: every edge's maintained status, the set and its index, the side
- * histogram, the totals. O(E + F). Returns 0, or -1 with a description in msg. */
+/* Full recomputation check: every edge's maintained status, the set and its index, the
+ * length weights if kept (bit for bit), the side histogram, the totals. O(E + F). Returns 0, or -1
+ * with a description in msg. */
 int chain_check(const chain *c, char *msg, size_t msglen);
 
 #endif

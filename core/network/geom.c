@@ -7,7 +7,7 @@ double geom_edge_length(const dcel *d, uint32_t e)
 {
     double dx, dy;
     geom_half_vec(d, 2 * e, &dx, &dy);
-    return hypot(dx, dy);
+    return sqrt(dx * dx + dy * dy);
 }
 
 double geom_cell_area(const dcel *d, uint32_t f)

@@ -22,7 +22,8 @@
  * The actual count is (*out)->live_f. geometry: fill x/y (torus: in [0,1), with shifts).
  * Returns MODEL_OK with *out owned by the caller (free with dcel_free); else *out = NULL
  * and MODEL_EINVAL (n = 0), MODEL_ELIMIT (n > LAT_CELLS_MAX) or MODEL_ENOMEM, msg set.
- * Memory as vor_generate_rng (114 bytes per cell kept, at most VOR_PEAK_BYTES_PER_SITE at the peak). */
+ * Memory as vor_generate_rng (114 bytes per cell kept, at most VOR_PEAK_BYTES_PER_SITE at the
+ * peak). */
 int lat_hex(uint32_t n, dcel_domain dom, bool geometry, dcel **out, char *msg, size_t msglen);
 
 /* The rows and row length lat_hex uses for n cells (square: rows and half-cell columns

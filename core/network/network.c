@@ -12,6 +12,7 @@
 
 #include "geom.h"
 #include "rng.h"
+#include "sumtree.h"
 #include "svg.h"
 #include "lattice.h"
 #include "voronoi.h"
@@ -25,17 +26,22 @@ typedef struct network {
     uint64_t relax_every;  /* relax after every this many ruptures (0: never) */
     uint32_t relax_sweeps; /* sweeps per relaxation */
     uint64_t relaxations;  /* relaxations done */
+    bool by_length;        /* selection "length": rupture probability proportional to length */
     char title[96];
 } network;
 
 static const char *const net_presets[] = {"voronoi", "hex", NULL};
 static const char *const net_domains[] = {"square", "torus", NULL};
+static const char *const net_selections[] = {"uniform", "length", NULL};
 
 static const model_option_spec net_options[] = {
     {"domain", MODEL_OPT_STRING, 0, 0, net_domains, "square",
      "square (walls never rupture) or torus (periodic)"},
     {"geometry", MODEL_OPT_BOOL, 0, 0, NULL, "false",
      "keep vertex coordinates through ruptures (snapshot.svg, lengths, areas)"},
+    {"selection", MODEL_OPT_STRING, 0, 0, net_selections, "uniform",
+     "which rupturable edge breaks: uniform, or length (probability proportional to the "
+     "edge's current length; needs geometry)"},
     {"relax_every", MODEL_OPT_INT, 0, NET_RELAX_EVERY_MAX, NULL, "0",
      "with geometry: relax the vertex positions after every this many ruptures (0: never)"},
     {"relax_sweeps", MODEL_OPT_INT, 1, NET_RELAX_SWEEPS_MAX, NULL, "3",
@@ -57,7 +63,10 @@ static size_t net_mem_estimate(const model_params *p)
     bool geometry = model_params_bool(p, "geometry", false);
     bool torus = strcmp(model_params_string(p, "domain", "square"), "torus") == 0;
     size_t steady = per_cell(geometry, torus), peak = VOR_PEAK_BYTES_PER_SITE + (geometry ? 32 : 0);
-    return sizeof(network) + 4096 + (size_t)p->cells * (steady > peak ? steady : peak);
+    size_t b = sizeof(network) + 4096 + (size_t)p->cells * (steady > peak ? steady : peak);
+    if (strcmp(model_params_string(p, "selection", "uniform"), "length") == 0)
+        b += sumtree_bytes((uint32_t)(4 * p->cells)); /* over 3N + walls edge slots */
+    return b;
 }
 
 static void net_free(model *m)
@@ -91,9 +100,9 @@ static int wrap(dcel *d, rng *r, const char *title, model **out, model_error *er
     return MODEL_OK;
 }
 
-/* The geometry options that need geometry, checked against it. */
-static int relax_options(const model_params *p, bool geometry, uint64_t *every, uint32_t *sweeps,
-                         model_error *err)
+/* The options that need geometry (relaxation, length selection), checked against it. */
+static int geometry_options(const model_params *p, bool geometry, uint64_t *every, uint32_t *sweeps,
+                            model_error *err)
 {
     *every = (uint64_t)model_params_int(p, "relax_every", 0);
     *sweeps = (uint32_t)model_params_int(p, "relax_sweeps", 3);
@@ -101,6 +110,10 @@ static int relax_options(const model_params *p, bool geometry, uint64_t *every, 
         return model_error_set(err, MODEL_EINVAL, "relax_every needs \"geometry\": true");
     if (!*every && model_params_get(p, "relax_sweeps"))
         return model_error_set(err, MODEL_EINVAL, "relax_sweeps needs relax_every >= 1");
+    if (strcmp(model_params_string(p, "selection", "uniform"), "length") == 0 && !geometry)
+        return model_error_set(err, MODEL_EINVAL,
+                               "selection \"length\" needs \"geometry\": true (lengths come "
+                               "from the coordinates)");
     return MODEL_OK;
 }
 
@@ -115,7 +128,7 @@ static int net_create(const model_params *p, model **out, model_error *err)
     bool geometry = model_params_bool(p, "geometry", false);
     uint64_t relax_every;
     uint32_t relax_sweeps;
-    int rc = relax_options(p, geometry, &relax_every, &relax_sweeps, err);
+    int rc = geometry_options(p, geometry, &relax_every, &relax_sweeps, err);
     if (rc) return rc;
     const char *dom_s = model_params_string(p, "domain", "square");
     dcel_domain dom = strcmp(dom_s, "torus") == 0 ? DCEL_TORUS : DCEL_SQUARE;
@@ -141,6 +154,14 @@ static int net_create(const model_params *p, model **out, model_error *err)
     network *s = (network *)*out;
     s->relax_every = relax_every;
     s->relax_sweeps = relax_sweeps;
+    if (strcmp(model_params_string(p, "selection", "uniform"), "length") == 0) {
+        s->by_length = true;
+        if (chain_use_lengths(s->c)) {
+            net_free(*out);
+            *out = NULL;
+            return model_error_set(err, MODEL_ENOMEM, "out of memory for the length tree");
+        }
+    }
     return MODEL_OK;
 }
 
@@ -174,11 +195,13 @@ static int advance(network *s, uint64_t k, uint64_t *performed)
                  left = s->relax_every ? s->relax_every - st.ruptures % s->relax_every : 0;
         if (left && left < seg) seg = left;
         uint64_t got = 0;
-        rc = chain_step(s->c, s->r, seg, &got);
+        rc = s->by_length ? chain_step_length(s->c, s->r, seg, &got)
+                          : chain_step(s->c, s->r, seg, &got);
         done += got;
         if (rc || got < seg) break;
         if (left == seg) {
             geom_relax(s->d, s->relax_sweeps);
+            chain_lengths_changed(s->c);
             s->relaxations++;
         }
     }
@@ -268,6 +291,8 @@ static size_t net_diagnostics(const model *m, model_field *out, size_t cap)
         {.name = "vertices", .type = MODEL_FIELD_INT, .u.i = s->d->live_v},
         {.name = "edges", .type = MODEL_FIELD_INT, .u.i = s->d->live_e},
         {.name = "relabel_per_rupture", .type = MODEL_FIELD_REAL, .u.r = relabel},
+        {.name = "selection", .type = MODEL_FIELD_STR, .u.s = s->by_length ? "length" : "uniform"},
+        {.name = "rupturable_length", .type = MODEL_FIELD_REAL, .u.r = chain_length_total(s->c)},
         {.name = "relaxations", .type = MODEL_FIELD_INT, .u.i = (int64_t)s->relaxations},
     };
     size_t n = sizeof f / sizeof f[0];

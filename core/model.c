@@ -229,6 +229,71 @@ int model_get_svg(const model *m, model_buf *out, model_error *err)
     return m->cls->svg(m, out, err);
 }
 
+void model_stats_real(model_stats *s, const char *name, double v)
+{
+    if (s->nfields < MODEL_STATS_FIELDS)
+        s->field[s->nfields++] = (model_field){.name = name, .type = MODEL_FIELD_REAL, .u.r = v};
+}
+
+void model_stats_int(model_stats *s, const char *name, int64_t v)
+{
+    if (s->nfields < MODEL_STATS_FIELDS)
+        s->field[s->nfields++] = (model_field){.name = name, .type = MODEL_FIELD_INT, .u.i = v};
+}
+
+double *model_stats_table(model_stats *s, const char *name, const char *const *columns,
+                          size_t ncols, size_t nrows)
+{
+    if (s->ntables == MODEL_STATS_TABLES || (ncols && nrows > SIZE_MAX / ncols)) return NULL;
+    size_t cnt = nrows * ncols;
+    double *v = calloc(cnt ? cnt : 1, sizeof *v);
+    if (!v) return NULL;
+    s->table[s->ntables++] =
+        (model_table){.name = name, .columns = columns, .ncols = ncols, .nrows = nrows, .v = v};
+    return v;
+}
+
+void model_stats_free(model_stats *s)
+{
+    for (size_t i = 0; i < s->ntables; i++)
+        free(s->table[i].v);
+    *s = (model_stats){0};
+}
+
+/* The moments of the side distribution every model has. */
+static int side_moments(const model *m, model_stats *out, model_error *err)
+{
+    model_hist h = {0};
+    int rc = model_get_histogram(m, &h, err);
+    double n0 = 0, n1 = 0;
+    for (size_t i = 0; !rc && i < h.n; i++) {
+        n0 += h.v[i].count;
+        n1 += h.v[i].count * (double)h.v[i].sides;
+    }
+    double mean = n0 > 0 ? n1 / n0 : 0, var = 0;
+    for (size_t i = 0; !rc && i < h.n; i++) {
+        double d = (double)h.v[i].sides - mean;
+        var += h.v[i].count * d * d;
+    }
+    model_hist_free(&h);
+    if (rc) return rc;
+    model_stats_real(out, "cells", n0);
+    if (n0 > 0) {
+        model_stats_real(out, "mean_sides", mean);
+        model_stats_real(out, "mu2", var / n0);
+    }
+    return MODEL_OK;
+}
+
+int model_get_statistics(const model *m, model_stats *out, model_error *err)
+{
+    *out = (model_stats){0};
+    int rc = side_moments(m, out, err);
+    if (!rc && m->cls->statistics) rc = m->cls->statistics(m, out, err);
+    if (rc) model_stats_free(out);
+    return rc;
+}
+
 uint64_t model_ruptures_until(uint64_t N, uint64_t m, double until_time)
 {
     if (N == 0 || !(until_time > (double)m / (double)N)) return 0;

@@ -122,6 +122,27 @@ typedef struct model_field {
     } u;
 } model_field;
 
+/* Statistics of the state (GET .../statistics): named scalars and named tables of reals, in
+ * core types; the server renders them without knowing the model. Every model gets the
+ * side-distribution moments from its histogram (model_get_statistics); a class adds its own.
+ * Names and column names are static strings. A table is nrows x ncols reals, row-major,
+ * owned by the model_stats (model_stats_free). A quantity that is undefined in the current
+ * state (a fit with fewer than two points) is left out, never NaN. */
+#define MODEL_STATS_FIELDS 32
+#define MODEL_STATS_TABLES 8
+typedef struct model_table {
+    const char *name;
+    const char *const *columns;
+    size_t ncols, nrows;
+    double *v;
+} model_table;
+typedef struct model_stats {
+    model_field field[MODEL_STATS_FIELDS];
+    size_t nfields;
+    model_table table[MODEL_STATS_TABLES];
+    size_t ntables;
+} model_stats;
+
 /* Growable byte buffer (for pictures). */
 typedef struct model_buf {
     char *data;
@@ -183,6 +204,9 @@ typedef struct model_class {
     size_t (*mem_usage)(const model *m);
     /* SVG picture; NULL when the model has none. */
     int (*svg)(const model *m, model_buf *out, model_error *err);
+    /* Add the class's own statistics to out, which holds the side-distribution moments
+     * already (model_get_statistics). O(cells log cells) at most. May be NULL. */
+    int (*statistics)(const model *m, model_stats *out, model_error *err);
 } model_class;
 
 /* ---- registry and wrappers (model.c) ---- */
@@ -216,6 +240,17 @@ int model_get_histogram(const model *m, model_hist *out, model_error *err);
 size_t model_get_diagnostics(const model *m, model_field *out, size_t cap);
 size_t model_get_mem_usage(const model *m);
 int model_get_svg(const model *m, model_buf *out, model_error *err);
+/* Statistics: from the histogram, "cells", "mean_sides" and "mu2" (the variance of the side
+ * number, sum p_n (n - <n>)^2), then the class's own. On failure out is freed, err says why. */
+int model_get_statistics(const model *m, model_stats *out, model_error *err);
+/* Helpers for statistics methods: add a field (ignored once MODEL_STATS_FIELDS are
+ * there: a class stays well below), add a table of nrows x ncols zeros and return its
+ * values (NULL: MODEL_ENOMEM, or MODEL_STATS_TABLES reached). free: NULL-safe, zeroes. */
+void model_stats_real(model_stats *s, const char *name, double v);
+void model_stats_int(model_stats *s, const char *name, int64_t v);
+double *model_stats_table(model_stats *s, const char *name, const char *const *columns,
+                          size_t ncols, size_t nrows);
+void model_stats_free(model_stats *s);
 
 /* For stochastic models: the number of ruptures still to do, from m done out of N initial
  * cells, until t = m/N (computed as a double, as reported) first reaches until_time.

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "geom.h"
+#include "netstats.h"
 #include "rng.h"
 #include "sumtree.h"
 #include "svg.h"
@@ -323,6 +324,11 @@ static int net_svg(const model *m, model_buf *out, model_error *err)
     return MODEL_OK;
 }
 
+static int net_statistics(const model *m, model_stats *out, model_error *err)
+{
+    return netstats_add(((const network *)m)->d, out, err);
+}
+
 const dcel *net_dcel(const model *m)
 {
     return ((const network *)m)->d;
@@ -348,4 +354,5 @@ const model_class network_class = {
     .diagnostics = net_diagnostics,
     .mem_usage = net_mem_usage,
     .svg = net_svg,
+    .statistics = net_statistics,
 };

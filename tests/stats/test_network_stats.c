@@ -1,0 +1,169 @@
+/* test_network_stats.c -- the statistics method against known answers: the regular
+ * honeycomb (mu2 = 0, m(6) = 6, equal areas: Gini 0), a Poisson-Voronoi start (p_6 and mu2
+ * against their known values, tolerances from the sample's own variance), Weaire's identity
+ * on the torus (mean of n m(n) = 36 + mu2 exactly, at any time), and the mean-field model's
+ * mu2 from its histogram. */
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "model.h"
+#include "network.h"
+#include "test.h"
+
+/* Known Poisson-Voronoi values (Hilhorst; Lazar, Mason, MacPherson and Srolovitz 2013). */
+#define PV_P6 0.294680
+#define PV_MU2 1.78081
+
+static model *make(const model_class *cls, const char *preset, uint64_t cells, const char *dom,
+                   bool geometry, uint64_t seed)
+{
+    model_option_value opts[2] = {
+        {.name = "domain", .type = MODEL_OPT_STRING, .u.s = dom},
+        {.name = "geometry", .type = MODEL_OPT_BOOL, .u.b = geometry},
+    };
+    model_params p = {
+        .preset = preset, .cells = cells, .seed = seed, .opts = opts, .nopts = dom ? 2 : 0};
+    model *m = NULL;
+    model_error err;
+    if (model_create(cls, &p, &m, &err)) fprintf(stderr, "create: %s\n", err.msg);
+    return m;
+}
+
+static const model_field *field(const model_stats *s, const char *name)
+{
+    for (size_t i = 0; i < s->nfields; i++)
+        if (strcmp(s->field[i].name, name) == 0) return &s->field[i];
+    return NULL;
+}
+
+static double real(const model_stats *s, const char *name)
+{
+    const model_field *f = field(s, name);
+    return !f ? NAN : f->type == MODEL_FIELD_REAL ? f->u.r : (double)f->u.i;
+}
+
+static const model_table *table(const model_stats *s, const char *name)
+{
+    for (size_t i = 0; i < s->ntables; i++)
+        if (strcmp(s->table[i].name, name) == 0) return &s->table[i];
+    return NULL;
+}
+
+static void test_honeycomb(void)
+{
+    model *m = make(&network_class, "hex", 900, "torus", true, 1);
+    model_stats s;
+    model_error err;
+    CHECK(model_get_statistics(m, &s, &err) == MODEL_OK);
+    CHECK(real(&s, "mu2") == 0 && real(&s, "mean_sides") == 6);
+    const model_table *aw = table(&s, "aboav_weaire");
+    CHECK(aw && aw->nrows == 1 && aw->v[0] == 6 && aw->v[2] == 6 && aw->v[3] == 36);
+    CHECK(!field(&s, "aboav_a")); /* one side number: no fit */
+    CHECK(!field(&s, "neighbour_side_correlation"));
+    CHECK(real(&s, "weaire_mean_n_m") == 36 && real(&s, "m_uncorrelated") == 6);
+    CHECK_NEAR(real(&s, "area_total"), 1.0, 1e-12);
+    CHECK_NEAR(real(&s, "area_gini"), 0.0, 1e-6); /* sites on the integer grid: ~1e-8 */
+    const model_table *lw = table(&s, "lewis"), *pd = table(&s, "perimeter_distribution");
+    CHECK(lw && lw->nrows == 1 && fabs(lw->v[3] - 1) < 1e-9);
+    CHECK(pd && pd->nrows == 20 && pd->v[3 * 19 + 2] == real(&s, "cells"));
+    CHECK(real(&s, "cells_nonpositive_area") == 0);
+    model_stats_free(&s);
+    model_free(m);
+}
+
+/* Poisson-Voronoi on the torus (no wall effects), 2x10^5 cells. The tolerance is five
+ * standard errors: for p_6 the binomial sqrt(p(1-p)/N), for mu2 sqrt((mu4 - mu2^2)/N) with
+ * mu4 from the sample (neighbouring cells are correlated; the test checks known values,
+ * not the error model, so five of these is the margin). */
+static void test_poisson_voronoi(void)
+{
+    const uint64_t N = 200000;
+    model *m = make(&network_class, "voronoi", N, "torus", false, 3);
+    model_stats s;
+    model_error err;
+    CHECK(model_get_statistics(m, &s, &err) == MODEL_OK);
+    const model_table *aw = table(&s, "aboav_weaire");
+    double p6 = 0, mu4 = 0, mu2 = real(&s, "mu2");
+    for (size_t r = 0; aw && r < aw->nrows; r++) {
+        double n = aw->v[4 * r], c = aw->v[4 * r + 1];
+        if (n == 6) p6 = c / (double)N;
+        mu4 += c * pow(n - 6, 4) / (double)N;
+    }
+    double tol6 = 5 * sqrt(PV_P6 * (1 - PV_P6) / (double)N);
+    double tol2 = 5 * sqrt((mu4 - mu2 * mu2) / (double)N);
+    CHECKF(fabs(p6 - PV_P6) < tol6, "p6 %.5f, known %.5f, tolerance %.5f", p6, PV_P6, tol6);
+    CHECKF(fabs(mu2 - PV_MU2) < tol2, "mu2 %.4f, known %.4f, tolerance %.4f", mu2, PV_MU2, tol2);
+    /* many-sided cells have fewer-sided neighbours (Aboav): a > 0, a negative correlation,
+     * m(n) falling from n = 4 to n = 9 (thousands of cells in each class here) */
+    double a = real(&s, "aboav_a"), r = real(&s, "neighbour_side_correlation"), m4 = 0, m9 = 0;
+    for (size_t k = 0; aw && k < aw->nrows; k++) {
+        if (aw->v[4 * k] == 4) m4 = aw->v[4 * k + 2];
+        if (aw->v[4 * k] == 9) m9 = aw->v[4 * k + 2];
+    }
+    printf("Poisson-Voronoi, %llu cells: p6 %.5f mu2 %.4f aboav a %.3f r %.4f m(4) %.3f m(9) "
+           "%.3f\n",
+           (unsigned long long)N, p6, mu2, a, r, m4, m9);
+    CHECKF(a > 0 && r < 0 && m4 > m9, "aboav a = %g, r = %g", a, r);
+    model_stats_free(&s);
+    model_free(m);
+}
+
+/* Weaire's identity: on the torus <n> = 6 and sum_n N_n n m(n) = sum_cells n^2, so the mean
+ * of n m(n) is 36 + mu2 exactly, at any time (checked to rounding). */
+static void test_weaire_identity(void)
+{
+    model *m = make(&network_class, "voronoi", 5000, "torus", true, 9);
+    uint64_t chunks[] = {0, 1, 100, 1000, 2000, 1500};
+    for (size_t i = 0; i < sizeof chunks / sizeof chunks[0]; i++) {
+        model_step_result res;
+        model_error err;
+        if (chunks[i])
+            CHECK(model_step(m, &(model_step_req){.ruptures = chunks[i], .until_time = -1}, &res,
+                             &err) == MODEL_OK);
+        model_stats s;
+        CHECK(model_get_statistics(m, &s, &err) == MODEL_OK);
+        double lhs = real(&s, "weaire_mean_n_m"), rhs = 36 + real(&s, "mu2");
+        CHECKF(fabs(lhs - rhs) <= 1e-12 * rhs, "after %zu chunks: %.15g vs %.15g", i, lhs, rhs);
+        CHECK(real(&s, "mean_sides") == 6);
+        CHECK_NEAR(real(&s, "area_total"), 1.0, 1e-11);
+        model_stats_free(&s);
+    }
+    model_free(m);
+}
+
+/* The mean-field model has no neighbours: its statistics are the side moments, mu2 from its
+ * histogram (hex: 0; a custom-free Voronoi start: as the histogram says). */
+static void test_meanfield(void)
+{
+    const model_class *mf = model_find("meanfield");
+    CHECK(mf != NULL);
+    if (!mf) return;
+    model *m = make(mf, "voronoi", 20000, NULL, false, 2);
+    model_stats s;
+    model_error err;
+    CHECK(model_get_statistics(m, &s, &err) == MODEL_OK);
+    model_hist h = {0};
+    CHECK(model_get_histogram(m, &h, &err) == MODEL_OK);
+    double n0 = 0, n1 = 0, n2 = 0;
+    for (size_t i = 0; i < h.n; i++) {
+        n0 += h.v[i].count;
+        n1 += h.v[i].count * (double)h.v[i].sides;
+        n2 += h.v[i].count * (double)h.v[i].sides * (double)h.v[i].sides;
+    }
+    CHECK_NEAR(real(&s, "mu2"), n2 / n0 - (n1 / n0) * (n1 / n0), 1e-9);
+    CHECK(real(&s, "cells") == n0 && s.ntables == 0 && !field(&s, "aboav_a"));
+    model_hist_free(&h);
+    model_stats_free(&s);
+    model_free(m);
+}
+
+int main(void)
+{
+    test_honeycomb();
+    test_poisson_voronoi();
+    test_weaire_identity();
+    test_meanfield();
+    return TEST_DONE();
+}

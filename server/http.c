@@ -184,6 +184,7 @@ typedef struct route {
     bool open; /* no authentication needed */
 } route;
 
+enum MHD_Result h_session_statistics(http_req *r); /* h_stats.c */
 static const route routes[] = {
     {"/v1/health", "GET", h_health, true},
     {"/v1/models", "GET", h_models, false},
@@ -197,6 +198,7 @@ static const route routes[] = {
     {"/v1/sessions/*/histogram", "GET", h_session_histogram, false},
     {"/v1/sessions/*/gel", "GET", h_session_gel, false},
     {"/v1/sessions/*/snapshot.svg", "GET", h_session_snapshot, false},
+    {"/v1/sessions/*/statistics", "GET", h_session_statistics, false},
 };
 #define NROUTES (sizeof routes / sizeof routes[0])
 

@@ -204,6 +204,34 @@ paths:
         "404": {$ref: "#/components/responses/Problem"}
         "409": {$ref: "#/components/responses/Problem"}
         "422": {$ref: "#/components/responses/Problem"}
+  /v1/sessions/{id}/statistics:
+    parameters:
+      - {name: id, in: path, required: true, schema: {type: string}}
+    get:
+      summary: Statistics of the current state, as the model computes them.
+      description: >-
+        Every model: cells, mean_sides, mu2 (variance of the side number). Network sessions add
+        aboav_weaire (rows n, cells, m, n_m), aboav_a, aboav_mu2, weaire_mean_n_m, m_uncorrelated,
+        neighbour_side_correlation and, with geometry, lewis (rows n, cells, mean_area,
+        area_over_mean, mean_perimeter), lewis_slope, lewis_intercept, area_total, area_gini,
+        cells_nonpositive_area, perimeter_mean, perimeter_distribution (rows lo, hi, cells).
+        Quantities undefined in the state (a fit over one side number) are absent.
+      responses:
+        "200":
+          description: Scalars as members, tables as arrays of row objects.
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  id: {type: string}
+                  mu2: {type: number}
+                additionalProperties:
+                  oneOf:
+                    - {type: [number, integer, boolean, string, "null"]}
+                    - {type: array, items: {type: object, additionalProperties: {type: [number, "null"]}}}
+        "404": {$ref: "#/components/responses/Problem"}
+        "409": {$ref: "#/components/responses/Problem"}
 components:
   responses:
     Problem:

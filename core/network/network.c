@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "geom.h"
+#include "lloyd.h"
 #include "netstats.h"
 #include "rng.h"
 #include "sumtree.h"
@@ -40,6 +41,9 @@ static const model_option_spec net_options[] = {
      "square (walls never rupture) or torus (periodic)"},
     {"geometry", MODEL_OPT_BOOL, 0, 0, NULL, "false",
      "keep vertex coordinates through ruptures (snapshot.svg, lengths, areas)"},
+    {"lloyd", MODEL_OPT_INT, 0, LLOYD_ITERS_MAX, NULL, "0",
+     "voronoi preset: Lloyd iterations (sites to their cells' centroids; mu2 falls from 1.78 "
+     "toward 0), each costing one more diagram"},
     {"selection", MODEL_OPT_STRING, 0, 0, net_selections, "uniform",
      "which rupturable edge breaks: uniform, or length (probability proportional to the "
      "edge's current length; needs geometry)"},
@@ -63,7 +67,10 @@ static size_t net_mem_estimate(const model_params *p)
     if (p->cells == 0 || p->cells > NET_CELLS_MAX) return 0;
     bool geometry = model_params_bool(p, "geometry", false);
     bool torus = strcmp(model_params_string(p, "domain", "square"), "torus") == 0;
-    size_t steady = per_cell(geometry, torus), peak = VOR_PEAK_BYTES_PER_SITE + (geometry ? 32 : 0);
+    /* Lloyd iterations build with geometry (centroids) and hold the sites (8 B) */
+    bool lloyd = model_params_int(p, "lloyd", 0) > 0;
+    size_t steady = per_cell(geometry, torus),
+           peak = VOR_PEAK_BYTES_PER_SITE + (geometry || lloyd ? 32 : 0) + (lloyd ? 8 : 0);
     size_t b = sizeof(network) + 4096 + (size_t)p->cells * (steady > peak ? steady : peak);
     if (strcmp(model_params_string(p, "selection", "uniform"), "length") == 0)
         b += sumtree_bytes((uint32_t)(4 * p->cells)); /* over 3N + walls edge slots */
@@ -137,9 +144,13 @@ static int net_create(const model_params *p, model **out, model_error *err)
     if (!r) return model_error_set(err, MODEL_ENOMEM, "out of memory for the rng");
     dcel *d = NULL;
     char msg[200] = "";
+    uint32_t lloyd = (uint32_t)model_params_int(p, "lloyd", 0);
     if (strcmp(p->preset, "voronoi") == 0) {
         /* one stream: the sites are drawn first, then the ruptures */
-        rc = vor_generate_rng((uint32_t)p->cells, r, dom, geometry, &d, msg, sizeof msg);
+        rc = lloyd_generate((uint32_t)p->cells, r, dom, lloyd, geometry, &d, msg, sizeof msg);
+    } else if (model_params_get(p, "lloyd")) {
+        rng_free(r);
+        return model_error_set(err, MODEL_EINVAL, "'lloyd' applies to the voronoi preset only");
     } else {
         rc = lat_hex((uint32_t)p->cells, dom, geometry, &d, msg, sizeof msg);
     }

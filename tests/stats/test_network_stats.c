@@ -1,14 +1,15 @@
 /* test_network_stats.c -- the statistics method against known answers: the regular
  * honeycomb (mu2 = 0, m(6) = 6, equal areas: Gini 0), a Poisson-Voronoi start (p_6 and mu2
  * against their known values, tolerances from the sample's own variance), Weaire's identity
- * on the torus (mean of n m(n) = 36 + mu2 exactly, at any time), and the mean-field model's
- * mu2 from its histogram. */
+ * on the torus (mean of n m(n) = 36 + mu2 exactly, at any time), the mean-field model's
+ * mu2 from its histogram, and Lloyd-relaxed starts (mu2 falling). */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "model.h"
+#include "dcel.h"
 #include "network.h"
 #include "test.h"
 
@@ -159,8 +160,49 @@ static void test_meanfield(void)
     model_free(m);
 }
 
+/* Lloyd iterations: mu2 falls at every iteration, to well below 1.78 within three (measured
+ * 1.77, 1.13, 0.91, 0.78 at 2x10^4 cells, against a standard error of about 0.02); every
+ * foam valid with all its cells, areas summing to 1; square and torus. */
+static void test_lloyd(const char *dom)
+{
+    double prev = 1e9;
+    for (int64_t k = 0; k <= 3; k++) {
+        model_option_value opts[3] = {
+            {.name = "domain", .type = MODEL_OPT_STRING, .u.s = dom},
+            {.name = "geometry", .type = MODEL_OPT_BOOL, .u.b = true},
+            {.name = "lloyd", .type = MODEL_OPT_INT, .u.i = k},
+        };
+        model_params p = {.preset = "voronoi", .cells = 20000, .seed = 5, .opts = opts, .nopts = 3};
+        model *m = NULL;
+        model_error err;
+        CHECK(model_create(&network_class, &p, &m, &err) == MODEL_OK);
+        if (!m) return;
+        model_stats s;
+        CHECK(model_get_statistics(m, &s, &err) == MODEL_OK);
+        double mu2 = real(&s, "mu2");
+        CHECKF(mu2 < prev - 0.05, "%s lloyd %lld: mu2 %g after %g", dom, (long long)k, mu2, prev);
+        prev = mu2;
+        CHECK(real(&s, "cells") == 20000);
+        CHECK_NEAR(real(&s, "area_total"), 1.0, 1e-11);
+        CHECK(real(&s, "cells_nonpositive_area") == 0);
+        char msg[256];
+        CHECK(dcel_validate(net_dcel(m), msg, sizeof msg) == 0);
+        model_stats_free(&s);
+        model_free(m);
+    }
+    CHECKF(prev < 1.0, "%s: mu2 %g after three Lloyd iterations", dom, prev);
+    model_option_value bad[1] = {{.name = "lloyd", .type = MODEL_OPT_INT, .u.i = 2}};
+    model_params p = {.preset = "hex", .cells = 100, .seed = 1, .opts = bad, .nopts = 1};
+    model *m = NULL;
+    model_error err;
+    CHECK(model_create(&network_class, &p, &m, &err) == MODEL_EINVAL && !m &&
+          strstr(err.msg, "voronoi"));
+}
+
 int main(void)
 {
+    test_lloyd("square");
+    test_lloyd("torus");
     test_honeycomb();
     test_poisson_voronoi();
     test_weaire_identity();

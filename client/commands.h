@@ -1,4 +1,4 @@
-/* commands.h -- foamctl's commands: argument parsing, API calls and human/JSON output. */
+/* commands.h -- foamctl's commands: exit statuses, the context each runs with, and their table. */
 #ifndef FOAMCTL_COMMANDS_H
 #define FOAMCTL_COMMANDS_H
 

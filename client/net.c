@@ -8,6 +8,8 @@
 
 #include <curl/curl.h>
 
+#include "buf.h"
+
 int net_global_init(void)
 {
     return curl_global_init(CURL_GLOBAL_DEFAULT) == CURLE_OK ? 0 : -1;
@@ -114,32 +116,12 @@ char *net_escape(const char *s)
     return out;
 }
 
-typedef struct net_sink {
-    char *data;
-    size_t len, cap;
-    int oom;
-} net_sink;
-
+/* curl's write callback: the body grows in a buf; returning short fails the transfer. */
 static size_t net_write_cb(char *ptr, size_t size, size_t nmemb, void *userdata)
 {
-    net_sink *s = userdata;
+    buf *b = userdata;
     size_t n = size * nmemb;
-    if (s->len + n + 1 > s->cap) {
-        size_t cap = s->cap ? s->cap : 4096;
-        while (cap < s->len + n + 1)
-            cap *= 2;
-        char *d = realloc(s->data, cap);
-        if (!d) {
-            s->oom = 1;
-            return 0; /* makes curl fail the transfer */
-        }
-        s->data = d;
-        s->cap = cap;
-    }
-    memcpy(s->data + s->len, ptr, n);
-    s->len += n;
-    s->data[s->len] = '\0';
-    return n;
+    return buf_append(b, ptr, n) ? 0 : n;
 }
 
 /* A plain-language reason for a transport failure. */
@@ -174,34 +156,24 @@ static int net_header(struct curl_slist **list, const char *line)
     return 1;
 }
 
-int net_request(net_client *c, const char *method, const char *path, const char *json_body,
-                long timeout_s, net_tick_fn tick, void *arg, net_response *out)
+/* The headers of a request: what it accepts, its body's type, the token, no 100-continue. */
+static int net_headers(const net_client *c, const char *json_body, struct curl_slist **hdr)
 {
-    memset(out, 0, sizeof *out);
-    c->error[0] = '\0';
-    size_t ulen = strlen(c->base) + strlen(path) + 1;
-    char *url = malloc(ulen);
-    if (!url) return NET_ENOMEM;
-    snprintf(url, ulen, "%s%s", c->base, path);
+    return net_header(hdr, "Accept: application/json, application/problem+json, */*") &&
+           (!json_body || net_header(hdr, "Content-Type: application/json")) &&
+           (!c->auth || net_header(hdr, c->auth)) &&
+           net_header(hdr, "Expect:"); /* no 100-continue round trip */
+}
 
-    CURL *e = curl_easy_init();
-    CURLM *m = curl_multi_init();
-    struct curl_slist *hdr = NULL;
-    net_sink sink = {0};
-    int ret = NET_ENOMEM;
-    if (!e || !m) goto done;
-
-    if (!net_header(&hdr, "Accept: application/json, application/problem+json, */*") ||
-        (json_body && !net_header(&hdr, "Content-Type: application/json")) ||
-        (c->auth && !net_header(&hdr, c->auth)) ||
-        !net_header(&hdr, "Expect:")) /* no 100-continue round trip */
-        goto done;
-
+/* Set up the easy handle e for method on url; the body goes into *body. */
+static void net_setup(CURL *e, const char *url, const char *method, const char *json_body,
+                      long timeout_s, struct curl_slist *hdr, buf *body)
+{
     curl_easy_setopt(e, CURLOPT_URL, url);
     curl_easy_setopt(e, CURLOPT_HTTPHEADER, hdr);
     curl_easy_setopt(e, CURLOPT_USERAGENT, "foamctl/" FOAM_VERSION);
     curl_easy_setopt(e, CURLOPT_WRITEFUNCTION, net_write_cb);
-    curl_easy_setopt(e, CURLOPT_WRITEDATA, &sink);
+    curl_easy_setopt(e, CURLOPT_WRITEDATA, body);
     curl_easy_setopt(e, CURLOPT_NOSIGNAL, 1L);
     curl_easy_setopt(e, CURLOPT_CONNECTTIMEOUT, 10L);
     curl_easy_setopt(e, CURLOPT_PROTOCOLS_STR, "http,https");
@@ -215,70 +187,89 @@ int net_request(net_client *c, const char *method, const char *path, const char 
         curl_easy_setopt(e, CURLOPT_CUSTOMREQUEST, method);
         if (json_body) curl_easy_setopt(e, CURLOPT_POSTFIELDS, json_body);
     }
+}
 
-    if (curl_multi_add_handle(m, e) != CURLM_OK) goto done;
+/* Run the transfer of e on m, calling tick about every 100 ms. Returns 1 if tick asked to
+ * stop, else 0 with *finished set when curl reported the end (and *rc its result). */
+static int net_perform(CURLM *m, CURL *e, net_tick_fn tick, void *arg, CURLcode *rc, int *finished)
+{
     int running = 1;
-    int aborted = 0;
     while (running) {
-        if (curl_multi_perform(m, &running) != CURLM_OK) break;
-        if (!running) break;
+        if (curl_multi_perform(m, &running) != CURLM_OK || !running) break;
         curl_multi_poll(m, NULL, 0, 100, NULL);
-        if (tick && tick(arg)) {
-            aborted = 1;
-            break;
-        }
+        if (tick && tick(arg)) return 1;
     }
-    CURLcode rc = CURLE_OK;
-    int finished = 0;
     CURLMsg *msg;
     int left;
     while ((msg = curl_multi_info_read(m, &left)))
         if (msg->msg == CURLMSG_DONE && msg->easy_handle == e) {
-            rc = msg->data.result;
-            finished = 1;
+            *rc = msg->data.result;
+            *finished = 1;
         }
-    curl_multi_remove_handle(m, e);
+    return 0;
+}
 
-    if (aborted) {
-        snprintf(c->error, sizeof c->error, "interrupted");
-        ret = NET_EABORTED;
-        goto done;
+/* Explain a transfer that did not finish well in c->error; NET_EURL or NET_EUNREACH. */
+static int net_failure(net_client *c, CURLcode rc, int finished)
+{
+    if (rc == CURLE_URL_MALFORMAT || rc == CURLE_UNSUPPORTED_PROTOCOL) {
+        snprintf(c->error, sizeof c->error, "invalid server URL '%.180s'", c->base);
+        return NET_EURL;
     }
-    if (sink.oom) goto done;
-    if (!finished || rc != CURLE_OK) {
-        if (rc == CURLE_URL_MALFORMAT || rc == CURLE_UNSUPPORTED_PROTOCOL) {
-            snprintf(c->error, sizeof c->error, "invalid server URL '%.180s'", c->base);
-            ret = NET_EURL;
-        } else {
-            snprintf(c->error, sizeof c->error, "cannot reach the foamd server at %.150s (%s)",
-                     c->base, finished ? net_reason(rc) : "the request failed");
-            ret = NET_EUNREACH;
-        }
-        goto done;
-    }
+    snprintf(c->error, sizeof c->error, "cannot reach the foamd server at %.150s (%s)", c->base,
+             finished ? net_reason(rc) : "the request failed");
+    return NET_EUNREACH;
+}
+
+/* Fill out from the finished transfer e and its body (handed over). NET_OK or NET_ENOMEM. */
+static int net_answer(CURL *e, buf *body, net_response *out)
+{
     curl_easy_getinfo(e, CURLINFO_RESPONSE_CODE, &out->status);
     char *ct = NULL;
     curl_easy_getinfo(e, CURLINFO_CONTENT_TYPE, &ct);
-    if (ct) {
-        out->content_type = net_strdup(ct);
-        if (!out->content_type) goto done;
-    }
-    if (!sink.data) {
-        sink.data = calloc(1, 1);
-        if (!sink.data) goto done;
-    }
-    out->body = sink.data;
-    out->len = sink.len;
-    sink.data = NULL;
-    ret = NET_OK;
-
-done:
-    if (ret != NET_OK) {
+    if (ct && !(out->content_type = net_strdup(ct))) return NET_ENOMEM;
+    out->body = buf_take(body, &out->len);
+    if (!out->body) {
         free(out->content_type);
-        memset(out, 0, sizeof *out);
-        if (ret == NET_ENOMEM) snprintf(c->error, sizeof c->error, "out of memory");
+        out->content_type = NULL;
+        return NET_ENOMEM;
     }
-    free(sink.data);
+    return NET_OK;
+}
+
+int net_request(net_client *c, const char *method, const char *path, const char *json_body,
+                long timeout_s, net_tick_fn tick, void *arg, net_response *out)
+{
+    memset(out, 0, sizeof *out);
+    c->error[0] = '\0';
+    size_t ulen = strlen(c->base) + strlen(path) + 1;
+    char *url = malloc(ulen);
+    CURL *e = curl_easy_init();
+    CURLM *m = curl_multi_init();
+    struct curl_slist *hdr = NULL;
+    buf body = {0};
+    int ret = NET_ENOMEM;
+    if (!url || !e || !m || !net_headers(c, json_body, &hdr)) goto done;
+    snprintf(url, ulen, "%s%s", c->base, path);
+    net_setup(e, url, method, json_body, timeout_s, hdr, &body);
+    if (curl_multi_add_handle(m, e) != CURLM_OK) goto done;
+    CURLcode rc = CURLE_OK;
+    int finished = 0;
+    int aborted = net_perform(m, e, tick, arg, &rc, &finished);
+    curl_multi_remove_handle(m, e);
+    if (aborted) {
+        snprintf(c->error, sizeof c->error, "interrupted");
+        ret = NET_EABORTED;
+    } else if (finished && rc == CURLE_WRITE_ERROR) {
+        ret = NET_ENOMEM; /* net_write_cb ran out of memory */
+    } else if (!finished || rc != CURLE_OK) {
+        ret = net_failure(c, rc, finished);
+    } else {
+        ret = net_answer(e, &body, out);
+    }
+done:
+    if (ret == NET_ENOMEM) snprintf(c->error, sizeof c->error, "out of memory");
+    buf_free(&body);
     curl_slist_free_all(hdr);
     if (m) curl_multi_cleanup(m);
     if (e) curl_easy_cleanup(e);

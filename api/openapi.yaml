@@ -2,30 +2,98 @@ openapi: 3.1.0
 info:
   title: foamd
   version: 0.1.0
-  description: >
-    Simulation server for two-dimensional foams coarsening by edge rupture (meanfield,
-    network and kinetic models). Every error is application/problem+json (RFC 9457) with
-    type, title, status and detail. With --tokens every route but /v1/health needs
-    "Authorization: Bearer TOKEN"; sessions are private to the user who created them.
+  summary: Simulations of two-dimensional foams coarsening by edge rupture, over HTTP.
+  description: |
+    foamd holds simulation sessions of three models (meanfield, network, kinetic; see
+    `GET /v1/models`) and steps them on request. A session is created from a preset, advanced
+    by a number of ruptures, to a time or by a time span, and read back as a histogram of
+    n-gons, gel measures or (network with geometry) an SVG picture.
+
+    Every error is `application/problem+json` (RFC 9457) with `type`, `title`, `status` and
+    `detail`; each `type` is a page (`GET /v1/problems/{slug}`) saying what it means and what
+    to do. Request bodies must be `Content-Type: application/json` (415 otherwise). Only
+    loopback `Host` names are accepted unless `--allow-host` names more (421 otherwise).
+
+    With `--tokens` every route but health, this description and the problem pages needs
+    `Authorization: Bearer TOKEN`; sessions are private to the user who created them.
+
+    This file is the contract the API tests are checked against (tests/contract): every
+    answer they receive has a status listed here for its operation and a body valid against
+    its schema.
+  license:
+    name: MIT
+    identifier: MIT
+  contact:
+    name: foamd maintainers
 servers:
   - url: http://127.0.0.1:8080
+    description: the default loopback address
+security:
+  - bearer: []
+tags:
+  - name: server
+    description: Health, models, metrics and this description.
+  - name: sessions
+    description: Creating, stepping, reading and deleting sessions.
+  - name: problems
+    description: The pages behind each problem type.
 paths:
   /v1/health:
     get:
-      summary: Liveness and version.
+      operationId: getHealth
+      tags: [server]
+      summary: Liveness, version and the versions of the libraries foamd runs with.
+      security: []
       responses:
         "200":
           description: Serving.
           content:
             application/json:
-              schema:
-                type: object
-                required: [status, version]
-                properties:
-                  status: {type: string, const: ok}
-                  version: {type: string}
+              schema: {$ref: "#/components/schemas/Health"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+  /v1/openapi.yaml:
+    get:
+      operationId: getOpenApi
+      tags: [server]
+      summary: This description, as the running binary was built with it.
+      security: []
+      responses:
+        "200":
+          description: The OpenAPI document.
+          content:
+            application/yaml:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+  /v1/problems/{slug}:
+    parameters:
+      - name: slug
+        in: path
+        required: true
+        description: The last part of a problem's `type`.
+        schema: {$ref: "#/components/schemas/ProblemSlug"}
+    get:
+      operationId: getProblemPage
+      tags: [problems]
+      summary: What a problem type means and what to do about it.
+      security: []
+      responses:
+        "200":
+          description: A short human-readable page.
+          content:
+            text/html:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
   /v1/models:
     get:
+      operationId: listModels
+      tags: [server]
       summary: Every model with its presets and options (types, bounds, defaults).
       responses:
         "200":
@@ -34,32 +102,56 @@ paths:
             application/json:
               schema:
                 type: object
+                required: [models]
+                additionalProperties: false
                 properties:
-                  models: {type: array, items: {$ref: "#/components/schemas/ModelClass"}}
-        "401": {$ref: "#/components/responses/Problem"}
+                  models:
+                    type: array
+                    items: {$ref: "#/components/schemas/ModelClass"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
   /metrics:
     get:
+      operationId: getMetrics
+      tags: [server]
       summary: Prometheus text metrics (sessions by model, requests by route and status, ruptures, step durations, session memory).
       responses:
         "200":
-          description: Metrics.
+          description: Metrics in the Prometheus text format 0.0.4.
           content:
-            text/plain: {schema: {type: string}}
-        "401": {$ref: "#/components/responses/Problem"}
+            text/plain:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
   /v1/sessions:
     get:
-      summary: The caller's sessions.
+      operationId: listSessions
+      tags: [sessions]
+      summary: The caller's sessions, in creation order.
       responses:
         "200":
-          description: Sessions in creation order.
+          description: The sessions.
           content:
             application/json:
               schema:
                 type: object
+                required: [sessions]
+                additionalProperties: false
                 properties:
-                  sessions: {type: array, items: {$ref: "#/components/schemas/Session"}}
-        "401": {$ref: "#/components/responses/Problem"}
+                  sessions:
+                    type: array
+                    items: {$ref: "#/components/schemas/Session"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
     post:
+      operationId: createSession
+      tags: [sessions]
       summary: Create a session from a preset.
       requestBody:
         required: true
@@ -72,16 +164,22 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/Session"}
-        "400": {$ref: "#/components/responses/Problem"}
-        "401": {$ref: "#/components/responses/Problem"}
-        "413": {$ref: "#/components/responses/Problem"}
-        "422": {$ref: "#/components/responses/Problem"}
-        "429": {$ref: "#/components/responses/Problem"}
-        "503": {$ref: "#/components/responses/Problem"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "429": {$ref: "#/components/responses/TooManyRequests"}
+        "500": {$ref: "#/components/responses/InternalServerError"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}:
     parameters:
-      - {name: id, in: path, required: true, schema: {type: string}}
+      - {$ref: "#/components/parameters/SessionId"}
     get:
+      operationId: getSession
+      tags: [sessions]
       summary: One session (its last consistent state, also while a step runs).
       responses:
         "200":
@@ -89,137 +187,321 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/Session"}
-        "404": {$ref: "#/components/responses/Problem"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
     delete:
+      operationId: deleteSession
+      tags: [sessions]
       summary: Delete a session (a running step is cancelled).
       responses:
         "204": {description: Deleted.}
-        "404": {$ref: "#/components/responses/Problem"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
   /v1/sessions/{id}/step:
     parameters:
-      - {name: id, in: path, required: true, schema: {type: string}}
+      - {$ref: "#/components/parameters/SessionId"}
     post:
-      summary: Advance by ruptures, to a time, or by a time. Large steps (over --async-ruptures) or wait=false run as an operation (202) to poll and cancel.
+      operationId: stepSession
+      tags: [sessions]
+      summary: Advance by ruptures, to a time, or by a time span.
+      description: |
+        A step waits by default, whatever its size (the connection is held, no worker is),
+        and answers 200 with the session and what this call did. With `"wait": false` or
+        `Prefer: respond-async` it answers 202 at once: the step runs as an operation to poll
+        at `Location` (the session) and to cancel with `POST .../cancel`.
+      parameters:
+        - name: Prefer
+          in: header
+          required: false
+          description: "`respond-async` asks for a 202 answer, like `\"wait\": false`."
+          schema: {type: string, examples: [respond-async]}
       requestBody:
         required: true
         content:
           application/json:
-            schema:
-              type: object
-              additionalProperties: false
-              properties:
-                ruptures: {type: integer, minimum: 0, maximum: 9223372036854775807}
-                until_time: {type: number, minimum: 0, maximum: 1.0e9}
-                time: {type: number, minimum: 0, maximum: 1.0e9, description: advance t by this much}
-                wait: {type: boolean, default: true}
-              description: exactly one of ruptures, until_time, time
+            schema: {$ref: "#/components/schemas/StepRequest"}
       responses:
         "200":
           description: Done; the session plus what this call did.
           content:
             application/json:
-              schema:
-                allOf:
-                  - $ref: "#/components/schemas/Session"
-                  - type: object
-                    properties:
-                      performed: {type: integer, description: ruptures done by this call (fewer than asked only if the chain absorbed or a time target was reached)}
-                      stop: {type: string, enum: [done, time, absorbed, numeric, cancelled]}
+              schema: {$ref: "#/components/schemas/StepResult"}
         "202":
-          description: Running as an operation; poll GET /v1/sessions/{id}.
+          description: Running as an operation; poll the session at Location.
+          headers:
+            Location:
+              description: The session's path.
+              schema: {type: string}
+            Retry-After:
+              description: Seconds before the first poll is worth it.
+              schema: {type: integer, minimum: 0}
           content:
             application/json:
               schema: {$ref: "#/components/schemas/Session"}
-        "400": {$ref: "#/components/responses/Problem"}
-        "404": {$ref: "#/components/responses/Problem"}
-        "409": {$ref: "#/components/responses/Problem"}
-        "422": {$ref: "#/components/responses/Problem"}
-        "503": {$ref: "#/components/responses/Problem"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "500": {$ref: "#/components/responses/InternalServerError"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/cancel:
     parameters:
-      - {name: id, in: path, required: true, schema: {type: string}}
+      - {$ref: "#/components/parameters/SessionId"}
     post:
+      operationId: cancelStep
+      tags: [sessions]
       summary: Cancel the running step; answers once the session holds the consistent state reached.
+      requestBody:
+        required: false
+        content:
+          application/json:
+            schema: {type: object, maxProperties: 0}
       responses:
         "200":
           description: The session; cancelled says whether a step was running.
           content:
             application/json:
-              schema:
-                allOf:
-                  - $ref: "#/components/schemas/Session"
-                  - type: object
-                    properties:
-                      cancelled: {type: boolean}
-        "404": {$ref: "#/components/responses/Problem"}
+              schema: {$ref: "#/components/schemas/CancelResult"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
   /v1/sessions/{id}/histogram:
     parameters:
-      - {name: id, in: path, required: true, schema: {type: string}}
+      - {$ref: "#/components/parameters/SessionId"}
     get:
+      operationId: getHistogram
+      tags: [sessions]
       summary: n-gon counts and fractions (count / cells), nonzero entries only, ascending side number.
       responses:
         "200":
           description: The histogram.
           content:
             application/json:
-              schema:
-                type: object
-                properties:
-                  ruptures: {type: integer}
-                  time: {type: number}
-                  cells: {type: number}
-                  initial_cells: {type: integer}
-                  counts: {type: object, additionalProperties: {type: number}, description: side number (string) -> count (integer for stochastic models, real for kinetic)}
-                  fractions: {type: object, additionalProperties: {type: number}}
-        "404": {$ref: "#/components/responses/Problem"}
+              schema: {$ref: "#/components/schemas/Histogram"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/gel:
     parameters:
-      - {name: id, in: path, required: true, schema: {type: string}}
+      - {$ref: "#/components/parameters/SessionId"}
     get:
-      summary: Gel fraction (largest cell's share of all sides).
+      operationId: getGel
+      tags: [sessions]
+      summary: Gel measures (the largest cell's share of all sides).
       responses:
         "200":
-          description: The gel fraction.
+          description: The gel measures.
           content:
             application/json:
-              schema:
-                type: object
-                properties:
-                  ruptures: {type: integer}
-                  time: {type: number}
-                  gel_fraction: {type: number}
-                  max_sides: {type: number}
-                  total_sides: {type: number}
-        "404": {$ref: "#/components/responses/Problem"}
+              schema: {$ref: "#/components/schemas/Gel"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
   /v1/sessions/{id}/snapshot.svg:
     parameters:
-      - {name: id, in: path, required: true, schema: {type: string}}
+      - {$ref: "#/components/parameters/SessionId"}
     get:
+      operationId: getSnapshot
+      tags: [sessions]
       summary: SVG picture of a network session created with geometry true.
       responses:
         "200":
           description: The picture.
           content:
-            image/svg+xml: {schema: {type: string}}
-        "404": {$ref: "#/components/responses/Problem"}
-        "409": {$ref: "#/components/responses/Problem"}
-        "422": {$ref: "#/components/responses/Problem"}
+            image/svg+xml:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
 components:
+  securitySchemes:
+    bearer:
+      type: http
+      scheme: bearer
+      description: A token from the daemon's --tokens file ("token user" lines). Without --tokens no token is needed.
+  parameters:
+    SessionId:
+      name: id
+      in: path
+      required: true
+      description: The id a create answered.
+      schema: {type: string, minLength: 1}
   responses:
-    Problem:
-      description: An error.
+    BadRequest:
+      description: Malformed JSON, a NUL in the path, or a bad Host header.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    Unauthorized:
+      description: A token is needed (--tokens) and was missing or unknown.
+      headers:
+        WWW-Authenticate:
+          description: Bearer realm="foamd".
+          schema: {type: string}
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    NotFound:
+      description: No such session for this user, or no such route or problem page.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    MethodNotAllowed:
+      description: The path exists but not with this method.
+      headers:
+        Allow:
+          description: The methods the path accepts.
+          schema: {type: string}
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    Conflict:
+      description: The session is busy with another step, or has no picture.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    ContentTooLarge:
+      description: The body exceeds --max-body-bytes.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    UnsupportedMediaType:
+      description: A body was sent with a Content-Type other than application/json.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    MisdirectedRequest:
+      description: The Host header names no address this daemon serves (see --allow-host).
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    UnprocessableContent:
+      description: Valid JSON with a field that is unknown, of the wrong type or out of range.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    TooManyRequests:
+      description: The per-user session limit (--max-sessions-per-user) is reached.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    InternalServerError:
+      description: A bug; the detail says where.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
+    ServiceUnavailable:
+      description: A server-wide limit (sessions, memory budget, operations) is reached, memory ran out, or a step failed.
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
   schemas:
+    ProblemSlug:
+      type: string
+      description: The problem types foamd sends; each has a page at /v1/problems/{slug}.
+      enum:
+        - malformed-json
+        - invalid-field
+        - out-of-range
+        - unknown-model
+        - unknown-preset
+        - unknown-session
+        - not-found
+        - method-not-allowed
+        - unauthorized
+        - session-busy
+        - no-geometry
+        - body-too-large
+        - unsupported-media-type
+        - bad-request
+        - misdirected-request
+        - limit-exceeded
+        - out-of-memory
+        - step-failed
+        - internal
     Problem:
       type: object
       required: [type, title, status, detail]
+      additionalProperties: false
       properties:
-        type: {type: string, description: "/v1/problems/<slug>, e.g. malformed-json, invalid-field, out-of-range, unknown-model, unknown-preset, unknown-session, limit-exceeded, session-busy, no-geometry, body-too-large, unauthorized, method-not-allowed"}
+        type:
+          type: string
+          pattern: "^/v1/problems/[a-z-]+$"
+          description: /v1/problems/{slug}, one of ProblemSlug.
         title: {type: string}
-        status: {type: integer}
+        status: {type: integer, minimum: 400, maximum: 599}
         detail: {type: string}
+    Health:
+      type: object
+      required: [status, version]
+      additionalProperties: false
+      properties:
+        status: {type: string, const: ok}
+        version: {type: string, description: foamd's version}
+        versions:
+          type: object
+          description: The libraries foamd runs with (as loaded, not as built).
+          required: [gsl, libmicrohttpd, jansson]
+          additionalProperties: false
+          properties:
+            gsl: {type: string}
+            libmicrohttpd: {type: string}
+            jansson: {type: string}
+    Histogram:
+      type: object
+      required: [ruptures, time, cells, initial_cells, counts, fractions]
+      additionalProperties: false
+      properties:
+        ruptures: {type: integer, minimum: 0}
+        time: {type: number, minimum: 0}
+        cells: {type: number, minimum: 0}
+        initial_cells: {type: integer, minimum: 1}
+        counts:
+          $ref: "#/components/schemas/SideMap"
+          description: "side number (as a string) -> count: an integer for the stochastic models, a real for kinetic"
+        fractions:
+          $ref: "#/components/schemas/SideMap"
+          description: side number -> count / cells
+    SideMap:
+      type: object
+      description: "Keys are side numbers (3, 4, ...), values nonnegative."
+      propertyNames: {pattern: "^[0-9]+$"}
+      additionalProperties: {type: number, minimum: 0}
+    Gel:
+      type: object
+      required: [ruptures, time, gel_fraction, max_sides, total_sides]
+      additionalProperties: false
+      properties:
+        ruptures: {type: integer, minimum: 0}
+        time: {type: number, minimum: 0}
+        gel_fraction: {type: number, minimum: 0, maximum: 1}
+        max_sides: {type: number, minimum: 0}
+        total_sides: {type: number, minimum: 0}
     CreateSession:
       type: object
       required: [model, preset]
@@ -229,53 +511,189 @@ components:
         cells: {type: integer, minimum: 1, description: "N; limited by --max-cells-MODEL; implied by the histogram for preset custom"}
         seed: {type: integer, minimum: 0, maximum: 4294967294, description: chosen by the daemon and reported when absent}
       additionalProperties:
-        description: model options as listed by /v1/models (e.g. histogram, domain, geometry, equations); unknown fields are refused
+        description: model options as listed by /v1/models (e.g. histogram, domain, geometry, equations); unknown fields are refused (422)
+    StepRequest:
+      type: object
+      description: Exactly one of ruptures, until_time, time.
+      additionalProperties: false
+      properties:
+        ruptures: {type: integer, minimum: 0, maximum: 9223372036854775807}
+        until_time: {type: number, minimum: 0, maximum: 1.0e9}
+        time: {type: number, minimum: 0, maximum: 1.0e9, description: advance t by this much}
+        wait: {type: boolean, default: true, description: false answers 202 at once}
+      oneOf:
+        - required: [ruptures]
+        - required: [until_time]
+        - required: [time]
+    StopReason:
+      type: string
+      description: "done: all ruptures performed; time: the time target reached; absorbed: no rupture possible; numeric: the model cannot continue (see diagnostics); cancelled; failed (operation.error says why)."
+      enum: [done, time, absorbed, numeric, cancelled, failed]
+    StepResult:
+      allOf:
+        - $ref: "#/components/schemas/Session"
+        - type: object
+          required: [performed, stop]
+          properties:
+            performed: {type: integer, minimum: 0, description: ruptures done by this call (fewer than asked only if the chain absorbed or a time target was reached)}
+            stop: {$ref: "#/components/schemas/StopReason"}
+    CancelResult:
+      allOf:
+        - $ref: "#/components/schemas/Session"
+        - type: object
+          required: [cancelled]
+          properties:
+            cancelled: {type: boolean}
     Operation:
       type: object
+      required: [state, ruptures_done, target_ruptures, until_time, elapsed_seconds, eta_seconds]
+      additionalProperties: false
       properties:
         state: {type: string, enum: [running, done, cancelled, failed]}
-        ruptures_done: {type: integer}
+        ruptures_done: {type: integer, minimum: 0}
         target_ruptures: {type: [integer, "null"]}
         until_time: {type: [number, "null"]}
-        elapsed_seconds: {type: number}
+        elapsed_seconds: {type: number, minimum: 0}
         eta_seconds: {type: [number, "null"]}
-        stop: {type: string, enum: [done, time, absorbed, numeric, cancelled, failed]}
+        stop: {$ref: "#/components/schemas/StopReason"}
         error: {type: string}
+    Provenance:
+      type: object
+      description: What reproduces this result - create a session from spec on the same foamd and model versions, then step it the same way.
+      required: [foamd_version, model, model_version, seed, spec, spec_sha256]
+      additionalProperties: false
+      properties:
+        foamd_version: {type: string}
+        model: {type: string}
+        model_version: {type: string}
+        seed: {type: integer, minimum: 0}
+        spec:
+          type: object
+          description: The create request as received, with the seed the daemon chose when it had none.
+        spec_sha256:
+          type: string
+          pattern: "^[0-9a-f]{64}$"
+          description: SHA-256 of the spec's canonical JSON (sorted keys, compact).
     Session:
       type: object
-      required: [id, model, preset, seed, initial_cells, cells, ruptures, time, absorbed]
+      required: [id, model, preset, seed, initial_cells, cells, ruptures, time, absorbed, total_sides, max_sides, gel_fraction, memory_bytes, busy, options, diagnostics, operation]
+      additionalProperties: false
       properties:
         id: {type: string}
-        model: {type: string}
+        model: {type: string, enum: [meanfield, network, kinetic]}
         preset: {type: string}
-        seed: {type: integer}
-        initial_cells: {type: integer}
-        cells: {type: number}
-        ruptures: {type: integer}
-        time: {type: number, description: ruptures / initial_cells}
+        seed: {type: integer, minimum: 0}
+        initial_cells: {type: integer, minimum: 1}
+        cells: {type: number, minimum: 0}
+        ruptures: {type: integer, minimum: 0}
+        time: {type: number, minimum: 0, description: ruptures / initial_cells}
         absorbed: {type: boolean}
-        total_sides: {type: number}
-        max_sides: {type: number}
-        gel_fraction: {type: number}
-        memory_bytes: {type: integer}
+        total_sides: {type: number, minimum: 0}
+        max_sides: {type: number, minimum: 0}
+        gel_fraction: {type: number, minimum: 0, maximum: 1}
+        memory_bytes: {type: integer, minimum: 0}
         busy: {type: boolean}
-        options: {type: object}
-        diagnostics: {type: object, description: model-specific figures (solver status, defects, rupturable edges, ...)}
-        operation: {oneOf: [{type: "null"}, {$ref: "#/components/schemas/Operation"}]}
+        options: {type: object, description: the model options the session was created with}
+        diagnostics: {type: object, description: "the model's own figures; their fields per model below"}
+        operation:
+          oneOf:
+            - type: "null"
+            - $ref: "#/components/schemas/Operation"
+        provenance: {$ref: "#/components/schemas/Provenance"}
+        performed: {type: integer, minimum: 0}
+        stop: {$ref: "#/components/schemas/StopReason"}
+        cancelled: {type: boolean}
+      allOf:
+        - if: {properties: {model: {const: meanfield}}}
+          then: {properties: {diagnostics: {$ref: "#/components/schemas/MeanfieldDiagnostics"}}}
+        - if: {properties: {model: {const: network}}}
+          then: {properties: {diagnostics: {$ref: "#/components/schemas/NetworkDiagnostics"}}}
+        - if: {properties: {model: {const: kinetic}}}
+          then: {properties: {diagnostics: {$ref: "#/components/schemas/KineticDiagnostics"}}}
+    MeanfieldDiagnostics:
+      type: object
+      description: core/meanfield.c mf_diagnostics.
+      required: [distinct_sides, cells_4plus]
+      additionalProperties: false
+      properties:
+        distinct_sides: {type: integer, minimum: 0, description: side numbers present}
+        cells_4plus: {type: integer, minimum: 0, description: cells with 4 or more sides}
+    NetworkDiagnostics:
+      type: object
+      description: core/network/network.c net_diagnostics.
+      required: [domain, geometry, rupturable_edges, doubled_edge_excluded, doubled_edge_excluded_peak, doubled_edge_exclusions, reactions_interior, reactions_one_wall, reactions_two_wall, vertices, edges, relabel_per_rupture]
+      additionalProperties: false
+      properties:
+        domain: {type: string, enum: [square, torus]}
+        geometry: {type: boolean, description: vertex coordinates are kept (snapshot.svg works)}
+        rupturable_edges: {type: integer, minimum: 0}
+        doubled_edge_excluded: {type: integer, minimum: 0, description: edges excluded now because rupturing them would double an edge}
+        doubled_edge_excluded_peak: {type: integer, minimum: 0}
+        doubled_edge_exclusions: {type: integer, minimum: 0, description: exclusion events so far}
+        reactions_interior: {type: integer, minimum: 0}
+        reactions_one_wall: {type: integer, minimum: 0}
+        reactions_two_wall: {type: integer, minimum: 0}
+        vertices: {type: integer, minimum: 0}
+        edges: {type: integer, minimum: 0}
+        relabel_per_rupture: {type: number, minimum: 0, description: "half-edges relabelled per rupture, on average"}
+    KineticDiagnostics:
+      type: object
+      description: core/kinetic.c diagnostics (the ODE solver's state and the moments of the density).
+      required: [equations, stepper, convolution, status, stop_reason, t, m0, m1, m2, gel, gel_fraction, cells_lost, m0_defect, side_defect, p3, s_tilde, tail_mass, n_max, n_max_cap, rtol, atol, err_estimate, err_last_step, steps, failed_steps, rhs_evals, jac_evals]
+      additionalProperties: false
+      properties:
+        equations: {type: string, enum: [gel, paper]}
+        stepper: {type: string, enum: [rk8pd, rkf45, rkck, msadams, msbdf, bsimp]}
+        convolution: {type: string, enum: [direct, fft]}
+        status: {type: string}
+        stop_reason: {type: string}
+        t: {type: number}
+        m0: {type: number, description: cells per initial cell}
+        m1: {type: number, description: sides per initial cell}
+        m2: {type: number}
+        gel: {type: number}
+        gel_fraction: {type: number}
+        cells_lost: {type: number}
+        m0_defect: {type: number}
+        side_defect: {type: number}
+        p3: {type: number}
+        s_tilde: {type: number}
+        tail_mass: {type: number}
+        n_max: {type: integer}
+        n_max_cap: {type: integer}
+        rtol: {type: number}
+        atol: {type: number}
+        err_estimate: {type: number}
+        err_last_step: {type: number}
+        steps: {type: integer, minimum: 0}
+        failed_steps: {type: integer, minimum: 0}
+        rhs_evals: {type: integer, minimum: 0}
+        jac_evals: {type: integer, minimum: 0}
+        side_legs: {type: integer, minimum: 0, description: integrations that finished a step request}
+        side_legs_implicit: {type: integer, minimum: 0}
+        t_gel_estimate: {type: number, description: "-1 until estimated"}
+        t_gel_uncertainty: {type: number}
+        t_loss_onset: {type: number}
+        fft_floor: {type: number}
+    ModelOption:
+      type: object
+      required: [name, type, doc]
+      additionalProperties: false
+      properties:
+        name: {type: string}
+        type: {type: string, enum: [integer, number, boolean, string, histogram]}
+        default: {type: string, description: "the default, written as text"}
+        min: {type: number}
+        max: {type: number}
+        choices: {type: array, items: {type: string}}
+        doc: {type: string}
     ModelClass:
       type: object
+      required: [name, presets, options]
+      additionalProperties: false
       properties:
         name: {type: string}
         presets: {type: array, items: {type: string}}
         options:
           type: array
-          items:
-            type: object
-            properties:
-              name: {type: string}
-              type: {type: string, enum: [integer, number, boolean, string, histogram]}
-              default: {type: string}
-              min: {type: number}
-              max: {type: number}
-              choices: {type: array, items: {type: string}}
-              doc: {type: string}
+          items: {$ref: "#/components/schemas/ModelOption"}

@@ -41,6 +41,14 @@ file(GLOB FOAM_SERVER_SRC CONFIGURE_DEPENDS server/*.c)
 if(FOAM_SERVER_SRC)
   add_executable(foamd ${FOAM_SERVER_SRC})
   target_link_libraries(foamd PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON Threads::Threads)
+  # GET /v1/openapi.yaml serves the description as it was at build time.
+  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/openapi_yaml.c
+    COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/api/openapi.yaml
+            -DOUT=${CMAKE_BINARY_DIR}/openapi_yaml.c -DNAME=foamd_openapi_yaml
+            -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+    DEPENDS ${CMAKE_SOURCE_DIR}/api/openapi.yaml ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+    COMMENT "Embedding api/openapi.yaml")
+  target_sources(foamd PRIVATE ${CMAKE_BINARY_DIR}/openapi_yaml.c)
 endif()
 
 # client: the CLI.
@@ -78,7 +86,8 @@ foreach(src ${FOAM_API_TESTS})
   target_compile_definitions(${name} PRIVATE
     FOAMD_PATH="$<TARGET_FILE:foamd>"
     FOAMCTL_PATH="${CMAKE_BINARY_DIR}/foamctl"
-    OPENAPI_PATH="${CMAKE_SOURCE_DIR}/api/openapi.yaml")
+    OPENAPI_PATH="${CMAKE_SOURCE_DIR}/api/openapi.yaml"
+    FOAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(${name} foamd)
   if(TARGET foamctl)
     add_dependencies(${name} foamctl)

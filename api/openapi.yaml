@@ -458,7 +458,7 @@ components:
         detail: {type: string}
     Health:
       type: object
-      required: [status, version]
+      required: [status, version, versions]
       additionalProperties: false
       properties:
         status: {type: string, const: ok}

@@ -1,12 +1,18 @@
 /* h_misc.c -- handlers for /v1/health, /v1/models and /metrics. */
 #include <stdlib.h>
 
+#include <gsl/gsl_version.h>
+
 #include "http.h"
 #include "jsonmodel.h"
 
 enum MHD_Result h_health(http_req *r)
 {
-    return http_json(r, 200, json_pack("{s:s,s:s}", "status", "ok", "version", FOAM_VERSION));
+    /* the libraries as loaded at run time, which may differ from the headers built against */
+    return http_json(r, 200,
+                     json_pack("{s:s,s:s,s:{s:s,s:s,s:s}}", "status", "ok", "version", FOAM_VERSION,
+                               "versions", "gsl", gsl_version, "libmicrohttpd", MHD_get_version(),
+                               "jansson", jansson_version_str()));
 }
 
 enum MHD_Result h_models(http_req *r)

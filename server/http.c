@@ -13,6 +13,8 @@
 #include <time.h>
 
 #include "auth.h"
+#include "openapi.h"
+#include "problems.h"
 
 /* ---- responses ---- */
 
@@ -186,6 +188,8 @@ typedef struct route {
 
 static const route routes[] = {
     {"/v1/health", "GET", h_health, true},
+    {"/v1/openapi.yaml", "GET", h_openapi, true},
+    {"/v1/problems/*", "GET", h_problem_page, true},
     {"/v1/models", "GET", h_models, false},
     {"/metrics", "GET", h_metrics, false},
     {"/v1/sessions", "GET", h_sessions_list, false},

@@ -393,6 +393,8 @@ static void test_openapi_paths(void)
             char method[16];
             if (sscanf(line + 4, "%15[a-z]:", method) != 1) continue;
             if (strcmp(method, "parameters") == 0) continue;
+            char *slug = strstr(method_path, "{slug}"); /* a problem page */
+            if (slug) memmove(slug, "not-found", 10);
             char path[600], *brace = strstr(method_path, "{id}");
             if (brace)
                 snprintf(path, sizeof path, "%.*s%s%s", (int)(brace - method_path), method_path, id,

@@ -77,6 +77,14 @@ target_link_options(test_alloc_fail PRIVATE
   "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign,--wrap=free")
 
 # API tests: real HTTP against a real daemon started on a free port.
+set(FOAM_CONTRACT_LOG ${CMAKE_BINARY_DIR}/contract.log)
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE AND EXISTS ${CMAKE_SOURCE_DIR}/node_modules/ajv/package.json)
+  set(FOAM_CONTRACT ON)
+else()
+  set(FOAM_CONTRACT OFF)
+  message(WARNING "node or node_modules missing (run npm ci): the contract test is left out")
+endif()
 file(GLOB FOAM_API_TESTS CONFIGURE_DEPENDS tests/api/test_*.c)
 foreach(src ${FOAM_API_TESTS})
   get_filename_component(name ${src} NAME_WE)
@@ -93,8 +101,21 @@ foreach(src ${FOAM_API_TESTS})
     add_dependencies(${name} foamctl)
   endif()
   add_test(NAME api/${name} COMMAND ${name})
-  set_tests_properties(api/${name} PROPERTIES LABELS api TIMEOUT 600)
+  set_tests_properties(api/${name} PROPERTIES LABELS api TIMEOUT 600
+    ENVIRONMENT FOAMD_CONTRACT_LOG=${FOAM_CONTRACT_LOG}
+    FIXTURES_REQUIRED contract_clean FIXTURES_SETUP contract_log)
 endforeach()
+
+# The contract test: the API tests above log every exchange (tests/api/daemon.c) and
+# tests/contract/validate.js checks each against api/openapi.yaml. Needs node and `npm ci`.
+if(FOAM_CONTRACT)
+  add_test(NAME contract/clean COMMAND ${CMAKE_COMMAND} -E remove -f ${FOAM_CONTRACT_LOG})
+  set_tests_properties(contract/clean PROPERTIES FIXTURES_SETUP contract_clean LABELS contract)
+  add_test(NAME contract/validate
+    COMMAND ${NODE_EXECUTABLE} tests/contract/validate.js ${FOAM_CONTRACT_LOG} api/openapi.yaml
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(contract/validate PROPERTIES FIXTURES_REQUIRED contract_log LABELS contract)
+endif()
 
 # Benchmarks: programs that print figures (not run by ctest).
 file(GLOB FOAM_BENCH CONFIGURE_DEPENDS tests/bench/bench_*.c)

@@ -363,6 +363,7 @@ static void op_run(op_job *j)
             s->op.state = OP_DONE;
             s->op.stop = res.stop;
         }
+        if (rc || finished) s->op.t_end = sess_now(); /* readers see an ended op with its end */
         pthread_mutex_unlock(&s->lock);
         if (t->hook) t->hook(t->hook_ctx, s->cls->name, res.performed, c1 - c0, false);
         if (finished) break;

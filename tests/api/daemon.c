@@ -2,6 +2,7 @@
 #include "daemon.h"
 
 #include <curl/curl.h>
+#include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -100,6 +101,34 @@ static size_t on_header(char *ptr, size_t size, size_t nmemb, void *ud)
     return k;
 }
 
+/* With FOAMD_CONTRACT_LOG set, append the exchange to that file as one JSON line for the
+ * contract test (tests/contract/validate.js): one write() on an O_APPEND descriptor, so lines
+ * from concurrent calls don't mix. */
+static void contract_log(const char *method, const char *path, const char *body, const test_resp *r)
+{
+    const char *file = getenv("FOAMD_CONTRACT_LOG");
+    if (!file || !*file) return;
+    json_t *e =
+        json_pack("{s:s,s:s,s:i,s:s,s:o,s:o}", "method", method, "path", path, "status",
+                  (int)r->status, "ctype", r->ctype, "request",
+                  body ? json_string(body) : json_null(), "body", json_stringn(r->body, r->len));
+    char *line = e ? json_dumps(e, JSON_COMPACT) : NULL;
+    json_decref(e);
+    if (!line) { /* a body that is not UTF-8 cannot be logged: say so, the check fails */
+        line = strdup("{\"unloggable\":true}");
+        if (!line) return;
+    }
+    int fd = open(file, O_WRONLY | O_APPEND | O_CREAT, 0644);
+    size_t n = strlen(line);
+    line[n] = '\n'; /* replaces the NUL: written with its length */
+    if (fd >= 0) {
+        ssize_t w = write(fd, line, n + 1);
+        (void)w;
+        close(fd);
+    }
+    free(line);
+}
+
 int http_call(const char *base, const char *method, const char *path, const char *body,
               const char *const *headers, test_resp *out)
 {
@@ -134,6 +163,7 @@ int http_call(const char *base, const char *method, const char *path, const char
     out->body = s.p ? s.p : calloc(1, 1);
     out->len = s.n;
     if (out->body && out->len) out->json = json_loads(out->body, 0, NULL);
+    if (rc == CURLE_OK && out->body) contract_log(method, path, body, out);
     return rc == CURLE_OK ? 0 : -1;
 }
 

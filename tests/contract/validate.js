@@ -1,0 +1,171 @@
+#!/usr/bin/env node
+// validate.js -- the contract test: every exchange the API tests logged (tests/api/daemon.c
+// writes one JSON line per request when FOAMD_CONTRACT_LOG is set) is checked against
+// api/openapi.yaml. For each answer: its operation is described (a 2xx on an undescribed route
+// or method fails), its status is listed for that operation, its media type is listed for that
+// status, and a JSON body validates against the schema (ajv, JSON Schema 2020-12, as OpenAPI 3.1
+// uses). Request bodies of successful calls are validated against the requestBody schema too.
+// Usage: node tests/contract/validate.js LOG [api/openapi.yaml]
+'use strict';
+const fs = require('fs');
+const path = require('path');
+const YAML = require('yaml');
+const Ajv2020 = require('ajv/dist/2020').default;
+
+const logFile = process.argv[2];
+const specFile = process.argv[3] || path.join(__dirname, '..', '..', 'api', 'openapi.yaml');
+if (!logFile) {
+  console.error('usage: validate.js LOG [openapi.yaml]');
+  process.exit(2);
+}
+
+const doc = YAML.parse(fs.readFileSync(specFile, 'utf8'));
+const DOC_ID = 'https://foamd.invalid/openapi.json';
+// The whole document is one schema resource so that "#/components/schemas/..." refs resolve;
+// strict off because the document's other keys (paths, info, ...) are not schema keywords.
+const ajv = new Ajv2020({ strict: false, allErrors: true, validateFormats: false });
+ajv.addSchema(Object.assign({}, doc, { $id: DOC_ID }));
+
+function pointer(parts) {
+  return '#/' + parts.map((p) => String(p).replace(/~/g, '~0').replace(/\//g, '~1')).join('/');
+}
+const validators = new Map();
+function validatorAt(parts) {
+  const key = pointer(parts);
+  if (!validators.has(key)) validators.set(key, ajv.compile({ $ref: DOC_ID + key }));
+  return validators.get(key);
+}
+// Follow a local $ref of a response or parameter object; returns [object, pointer parts].
+function deref(obj, parts) {
+  while (obj && obj.$ref) {
+    parts = obj.$ref.replace(/^#\//, '').split('/').map((p) => p.replace(/~1/g, '/').replace(/~0/g, '~'));
+    obj = parts.reduce((o, k) => (o ? o[k] : undefined), doc);
+  }
+  return [obj, parts];
+}
+
+const routes = Object.keys(doc.paths).map((tpl) => ({
+  tpl,
+  re: new RegExp('^' + tpl.replace(/[.]/g, '\\.').replace(/\{[^}]+\}/g, '[^/]+') + '$'),
+}));
+function findPath(urlPath) {
+  const p = urlPath.split('?')[0];
+  const hit = routes.find((r) => r.re.test(p));
+  return hit ? hit.tpl : null;
+}
+
+const failures = [];
+const seen = new Map(); // "METHOD tpl" -> Set of statuses
+const models = new Set();
+let checked = 0;
+
+function fail(e, why) {
+  failures.push(`${e.method} ${e.path} -> ${e.status}: ${why}`);
+}
+function isProblem(e, slug) {
+  try {
+    const b = JSON.parse(e.body);
+    return e.ctype.startsWith('application/problem+json') && (!slug || b.type === `/v1/problems/${slug}`);
+  } catch (_) {
+    return false;
+  }
+}
+function noteModels(body) {
+  const visit = (v) => {
+    if (Array.isArray(v)) v.forEach(visit);
+    else if (v && typeof v === 'object') {
+      if (typeof v.model === 'string' && v.diagnostics) models.add(v.model);
+      Object.values(v).forEach(visit);
+    }
+  };
+  visit(body);
+}
+
+function checkEntry(e) {
+  if (e.unloggable) return fail({ method: '?', path: '?', status: '?' }, 'an answer was not UTF-8');
+  const method = (e.method === 'HEAD' ? 'GET' : e.method).toLowerCase();
+  const tpl = findPath(e.path);
+  if (!tpl) {
+    // probing unknown routes is expected; answering them is not
+    if (e.status === 404 && isProblem(e, 'not-found')) return;
+    if (e.status === 400 && isProblem(e)) return;
+    return fail(e, 'the route is not in the description');
+  }
+  const item = doc.paths[tpl];
+  const op = item[method];
+  if (!op) {
+    if (e.status === 405 && isProblem(e, 'method-not-allowed')) return;
+    if (e.method === 'OPTIONS' && e.status === 204) return; // CORS preflight, answered by the HTTP layer
+    return fail(e, `${method.toUpperCase()} is not described for ${tpl}`);
+  }
+  const key = `${method.toUpperCase()} ${tpl}`;
+  if (!seen.has(key)) seen.set(key, new Set());
+  seen.get(key).add(e.status);
+  const [resp, rparts] = deref(op.responses[String(e.status)], ['paths', tpl, method, 'responses', String(e.status)]);
+  if (!resp) return fail(e, `status ${e.status} is not listed for ${key} (listed: ${Object.keys(op.responses).join(', ')})`);
+  checked++;
+  if (!resp.content) {
+    if (e.body && e.method !== 'HEAD') fail(e, 'a body where the description has none');
+    return;
+  }
+  const media = (e.ctype || '').split(';')[0].trim();
+  if (!resp.content[media]) return fail(e, `media type '${media}' is not listed (listed: ${Object.keys(resp.content).join(', ')})`);
+  if (e.method === 'HEAD' || !/json$/.test(media)) return;
+  let body;
+  try {
+    body = JSON.parse(e.body);
+  } catch (err) {
+    return fail(e, `the body is not JSON: ${err.message}`);
+  }
+  const v = validatorAt(rparts.concat(['content', media, 'schema']));
+  if (!v(body)) return fail(e, 'body: ' + ajv.errorsText(v.errors, { separator: '; ' }) + ` in ${e.body.slice(0, 300)}`);
+  noteModels(body);
+  if (e.status >= 200 && e.status < 300 && e.request && op.requestBody) {
+    const [rb, bparts] = deref(op.requestBody, ['paths', tpl, method, 'requestBody']);
+    const schema = rb && rb.content && rb.content['application/json'];
+    if (!schema) return;
+    let req;
+    try {
+      req = JSON.parse(e.request);
+    } catch (_) {
+      return fail(e, 'a request body that is not JSON was accepted');
+    }
+    const rv = validatorAt(bparts.concat(['content', 'application/json', 'schema']));
+    if (!rv(req)) fail(e, 'accepted request: ' + ajv.errorsText(rv.errors, { separator: '; ' }) + ` in ${e.request.slice(0, 200)}`);
+  }
+}
+
+const lines = fs.existsSync(logFile) ? fs.readFileSync(logFile, 'utf8').split('\n').filter(Boolean) : [];
+for (const l of lines) {
+  let e;
+  try {
+    e = JSON.parse(l);
+  } catch (err) {
+    failures.push(`unreadable log line: ${l.slice(0, 120)}`);
+    continue;
+  }
+  checkEntry(e);
+}
+
+// The check must have had something to check: enough answers, and sessions of every model
+// the description has diagnostics for (so each model's diagnostics schema was exercised).
+if (checked < 100) failures.push(`only ${checked} answers were checked (is FOAMD_CONTRACT_LOG set for the API tests?)`);
+for (const m of ['meanfield', 'network', 'kinetic'])
+  if (!models.has(m)) failures.push(`no ${m} session answer was checked`);
+
+const ops = [...seen.keys()].sort();
+console.log(`${lines.length} exchanges, ${checked} answers checked against ${path.relative(process.cwd(), specFile)}`);
+for (const k of ops) console.log(`  ${k}: ${[...seen.get(k)].sort().join(' ')}`);
+const undescribed = [];
+for (const [tpl, item] of Object.entries(doc.paths))
+  for (const m of ['get', 'post', 'delete', 'put', 'patch'])
+    if (item[m] && !seen.has(`${m.toUpperCase()} ${tpl}`)) undescribed.push(`${m.toUpperCase()} ${tpl}`);
+if (undescribed.length) console.log(`not exercised by the API tests: ${undescribed.join(', ')}`);
+if (failures.length) {
+  console.error(`${failures.length} answers break the contract:`);
+  const shown = failures.slice(0, 50);
+  for (const f of shown) console.error('  ' + f);
+  if (failures.length > shown.length) console.error(`  ... and ${failures.length - shown.length} more`);
+  process.exit(1);
+}
+console.log('contract holds');

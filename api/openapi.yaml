@@ -576,7 +576,7 @@ components:
           description: SHA-256 of the spec's canonical JSON (sorted keys, compact).
     Session:
       type: object
-      required: [id, model, preset, seed, initial_cells, cells, ruptures, time, absorbed, total_sides, max_sides, gel_fraction, memory_bytes, busy, options, diagnostics, operation]
+      required: [id, model, preset, seed, initial_cells, cells, ruptures, time, absorbed, total_sides, max_sides, gel_fraction, memory_bytes, busy, options, diagnostics, operation, provenance]
       additionalProperties: false
       properties:
         id: {type: string}

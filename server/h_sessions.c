@@ -6,6 +6,7 @@
 
 #include "http.h"
 #include "jsonmodel.h"
+#include "provenance.h"
 #include "rng.h"
 
 static const char *const common_fields[] = {"model", "preset", "cells", "seed", NULL};
@@ -65,14 +66,16 @@ static enum MHD_Result create_answer(http_req *r)
             r, 422, "limit-exceeded", "cells = %llu exceeds the limit max-cells-%s = %llu",
             (unsigned long long)sum.initial_cells, cls->name, (unsigned long long)j->limit);
     } else {
-        json_t *opts = json_deep_copy(j->body);
+        json_t *opts = json_deep_copy(j->body), *prov = prov_make(cls, j->body, j->seed);
         for (size_t i = 0; opts && common_fields[i]; i++)
             json_object_del(opts, common_fields[i]);
         session *s = NULL;
-        if (opts) {
+        if (opts && prov) {
             s = sess_table_insert(sv->table, r->user, cls, j->m, j->pb.p.preset, j->seed, opts,
-                                  j->bytes);
+                                  prov, j->bytes);
         } else {
+            json_decref(opts);
+            json_decref(prov);
             model_free(j->m);
             sess_table_unreserve(sv->table, r->user, j->bytes);
         }

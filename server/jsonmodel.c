@@ -278,6 +278,7 @@ json_t *jm_session(session *s)
     json_object_set_new(o, "diagnostics",
                         s->snap_diag ? json_deep_copy(s->snap_diag) : json_object());
     json_object_set_new(o, "operation", op_json(s));
+    if (s->provenance) json_object_set_new(o, "provenance", json_deep_copy(s->provenance));
     pthread_mutex_unlock(&s->lock);
     return o;
 }

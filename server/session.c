@@ -119,6 +119,7 @@ static void session_destroy(session *s)
 {
     model_free(s->m);
     json_decref(s->options);
+    json_decref(s->provenance);
     json_decref(s->snap_diag);
     model_hist_free(&s->snap_hist);
     free(s->hist_text);
@@ -169,7 +170,8 @@ static void refresh_snapshot(session *s)
 }
 
 session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
-                           const char *preset, uint64_t seed, json_t *options, size_t bytes)
+                           const char *preset, uint64_t seed, json_t *options, json_t *provenance,
+                           size_t bytes)
 {
     session *s = calloc(1, sizeof *s);
     if (s) {
@@ -186,6 +188,7 @@ session *sess_table_insert(sess_table *t, const char *user, const model_class *c
         s->m = m;
         s->seed = seed;
         s->options = options;
+        s->provenance = provenance;
         s->reserved = bytes;
         s->created = (double)time(NULL);
         pthread_mutex_init(&s->lock, NULL);
@@ -211,6 +214,7 @@ session *sess_table_insert(sess_table *t, const char *user, const model_class *c
         } else {
             model_free(m);
             json_decref(options);
+            json_decref(provenance);
         }
         return NULL;
     }

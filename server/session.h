@@ -32,9 +32,10 @@ typedef struct session {
     model *m; /* owned by the running operation while busy, else by the lock holder */
     char preset[32];
     uint64_t seed;
-    json_t *options; /* the model options as given at creation */
-    size_t reserved; /* bytes reserved from the memory budget */
-    double created;  /* wall clock, seconds since the epoch */
+    json_t *options;    /* the model options as given at creation */
+    json_t *provenance; /* provenance.c's object, set at creation */
+    size_t reserved;    /* bytes reserved from the memory budget */
+    double created;     /* wall clock, seconds since the epoch */
 
     pthread_mutex_t lock;
     pthread_cond_t idle; /* signalled when an operation ends */
@@ -81,11 +82,13 @@ typedef enum {
  * either sess_table_insert or sess_table_unreserve. */
 sess_status sess_table_reserve(sess_table *t, const char *user, size_t bytes);
 void sess_table_unreserve(sess_table *t, const char *user, size_t bytes);
-/* Wrap a created model into a session (takes ownership of m and options) and insert it.
- * Returns the session with one handle held by the caller (release with sess_release), or
- * NULL on allocation failure (m and options are then freed, the reservation returned). */
+/* Wrap a created model into a session (takes ownership of m, options and provenance) and
+ * insert it. Returns the session with one handle held by the caller (release with
+ * sess_release), or NULL on allocation failure (m, options and provenance are then freed, the
+ * reservation returned). */
 session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
-                           const char *preset, uint64_t seed, json_t *options, size_t bytes);
+                           const char *preset, uint64_t seed, json_t *options, json_t *provenance,
+                           size_t bytes);
 /* Look up id for user; returns a handle (release with sess_release) or NULL. */
 session *sess_table_get(sess_table *t, const char *id, const char *user);
 /* Remove id from the table (a running operation is cancelled; the session is freed when

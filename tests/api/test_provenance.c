@@ -1,0 +1,140 @@
+/* test_provenance.c -- every session answer carries its provenance (foamd and model versions,
+ * seed, the create request as received, its SHA-256), and the provenance reproduces the
+ * session: a session created from it and stepped the same way has the same histogram. Run on
+ * every model GET /v1/models lists. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "daemon.h"
+#include "test.h"
+
+static test_daemon D;
+
+static test_resp call(const char *method, const char *path, const char *body)
+{
+    test_resp r;
+    CHECKF(http_call(D.url, method, path, body, NULL, &r) == 0, "%s %s: transport error", method,
+           path);
+    return r;
+}
+
+/* SHA-256 of text by coreutils' sha256sum, independent of the server's implementation. */
+static void sha256sum(const char *text, char hex[65])
+{
+    char tmp[] = "/tmp/foamd-prov-XXXXXX";
+    int fd = mkstemp(tmp);
+    hex[0] = '\0';
+    if (fd < 0) return;
+    ssize_t w = write(fd, text, strlen(text));
+    close(fd);
+    char cmd[96];
+    snprintf(cmd, sizeof cmd, "sha256sum %s", tmp);
+    FILE *p = w >= 0 ? popen(cmd, "r") : NULL;
+    if (p) {
+        if (fscanf(p, "%64s", hex) != 1) hex[0] = '\0';
+        pclose(p);
+    }
+    unlink(tmp);
+}
+
+/* Create from body, step it by {"ruptures":12}, return the session (caller decrefs) and its
+ * histogram counts (caller decrefs), then delete it. */
+static json_t *run(const char *body, json_t **counts)
+{
+    *counts = NULL;
+    test_resp r = call("POST", "/v1/sessions", body);
+    CHECKF(r.status == 201, "create %s: %ld %s", body, r.status, r.body);
+    json_t *s = json_incref(r.json);
+    test_resp_free(&r);
+    const char *id = json_string_value(json_object_get(s, "id"));
+    if (!id) return s;
+    char path[128];
+    snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
+    r = call("POST", path, "{\"ruptures\":12}");
+    CHECKF(r.status == 200, "step: %ld %s", r.status, r.body);
+    json_t *prov = json_object_get(r.json, "provenance");
+    CHECKF(json_equal(prov, json_object_get(s, "provenance")), "provenance changed on a step");
+    test_resp_free(&r);
+    snprintf(path, sizeof path, "/v1/sessions/%s/histogram", id);
+    r = call("GET", path, NULL);
+    *counts = json_incref(json_object_get(r.json, "counts"));
+    test_resp_free(&r);
+    snprintf(path, sizeof path, "/v1/sessions/%s", id);
+    r = call("DELETE", path, NULL);
+    test_resp_free(&r);
+    return s;
+}
+
+static void check_model(const char *model, const char *preset, const char *version)
+{
+    /* no seed: the daemon picks one, and the provenance must carry it */
+    char body[192];
+    snprintf(body, sizeof body, "{\"model\":\"%s\",\"preset\":\"%s\",\"cells\":300}", model,
+             preset);
+    json_t *h1, *h2, *sent = json_loads(body, 0, NULL);
+    json_t *s1 = run(body, &h1);
+    json_t *prov = json_object_get(s1, "provenance");
+    CHECKF(json_is_object(prov), "%s: no provenance", model);
+    const char *pv = json_string_value(json_object_get(prov, "foamd_version"));
+    CHECK(pv && strcmp(pv, version) == 0);
+    const char *pm = json_string_value(json_object_get(prov, "model"));
+    CHECK(pm && strcmp(pm, model) == 0);
+    CHECK(json_string_value(json_object_get(prov, "model_version")));
+    CHECK(json_integer_value(json_object_get(prov, "seed")) ==
+          json_integer_value(json_object_get(s1, "seed")));
+    json_t *spec = json_object_get(prov, "spec");
+    CHECKF(json_equal(spec, sent), "%s: the spec is not the request as sent", model);
+    char *canon = json_dumps(spec, JSON_COMPACT | JSON_SORT_KEYS | JSON_REAL_PRECISION(17));
+    char hex[65];
+    sha256sum(canon ? canon : "", hex);
+    const char *ph = json_string_value(json_object_get(prov, "spec_sha256"));
+    CHECKF(ph && strcmp(ph, hex) == 0, "%s: spec_sha256 %s, sha256sum says %s", model,
+           ph ? ph : "(none)", hex);
+    free(canon);
+
+    /* reproduce: the spec with the reported seed, stepped the same way */
+    json_t *again = json_deep_copy(spec);
+    json_object_set(again, "seed", json_object_get(prov, "seed"));
+    char *text = json_dumps(again, JSON_COMPACT);
+    json_t *s2 = run(text, &h2);
+    CHECKF(h1 && json_equal(h1, h2), "%s: the provenance did not reproduce the histogram", model);
+    CHECKF(json_equal(json_object_get(s1, "diagnostics"), json_object_get(s2, "diagnostics")),
+           "%s: the reproduced session reports other diagnostics", model);
+    /* a different spec hashes differently */
+    const char *h_again =
+        json_string_value(json_object_get(json_object_get(s2, "provenance"), "spec_sha256"));
+    CHECK(h_again && ph && strcmp(h_again, ph) != 0);
+    free(text);
+    json_decref(again);
+    json_decref(s1);
+    json_decref(s2);
+    json_decref(h1);
+    json_decref(h2);
+    json_decref(sent);
+}
+
+int main(void)
+{
+    if (daemon_start(&D, NULL, NULL) != 0) {
+        fprintf(stderr, "foamd did not start\n");
+        return 1;
+    }
+    test_resp h = call("GET", "/v1/health", NULL);
+    const char *version = json_string_value(json_object_get(h.json, "version"));
+    test_resp m = call("GET", "/v1/models", NULL);
+    json_t *models = json_object_get(m.json, "models"), *x;
+    size_t i;
+    CHECK(version && json_array_size(models) >= 3);
+    json_array_foreach(models, i, x)
+    {
+        const char *name = json_string_value(json_object_get(x, "name"));
+        const char *preset = json_string_value(json_array_get(json_object_get(x, "presets"), 0));
+        if (name && preset && version) check_model(name, preset, version);
+    }
+    test_resp_free(&m);
+    test_resp_free(&h);
+    CHECK(daemon_stop(&D) == 0);
+    return TEST_DONE();
+}

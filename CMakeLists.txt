@@ -111,8 +111,12 @@ endforeach()
 if(FOAM_CONTRACT)
   add_test(NAME contract/clean COMMAND ${CMAKE_COMMAND} -E remove -f ${FOAM_CONTRACT_LOG})
   set_tests_properties(contract/clean PROPERTIES FIXTURES_SETUP contract_clean LABELS contract)
+  # the models' own diagnostics field lists, compared with the description's schemas
+  add_executable(diag_fields tests/contract/diag_fields.c)
+  target_link_libraries(diag_fields PRIVATE foamcore)
   add_test(NAME contract/validate
     COMMAND ${NODE_EXECUTABLE} tests/contract/validate.js ${FOAM_CONTRACT_LOG} api/openapi.yaml
+            $<TARGET_FILE:diag_fields>
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(contract/validate PROPERTIES FIXTURES_REQUIRED contract_log LABELS contract)
 endif()

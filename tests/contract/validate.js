@@ -5,7 +5,9 @@
 // or method fails), its status is listed for that operation, its media type is listed for that
 // status, and a JSON body validates against the schema (ajv, JSON Schema 2020-12, as OpenAPI 3.1
 // uses). Request bodies of successful calls are validated against the requestBody schema too.
-// Usage: node tests/contract/validate.js LOG [api/openapi.yaml]
+// With FIELDS (the diag_fields program), each model's diagnostics schema is also compared with
+// the model's own field list: the same names, all required, the same types.
+// Usage: node tests/contract/validate.js LOG [api/openapi.yaml [FIELDS]]
 'use strict';
 const fs = require('fs');
 const path = require('path');
@@ -14,6 +16,7 @@ const Ajv2020 = require('ajv/dist/2020').default;
 
 const logFile = process.argv[2];
 const specFile = process.argv[3] || path.join(__dirname, '..', '..', 'api', 'openapi.yaml');
+const fieldsProgram = process.argv[4];
 if (!logFile) {
   console.error('usage: validate.js LOG [openapi.yaml]');
   process.exit(2);
@@ -135,6 +138,44 @@ function checkEntry(e) {
   }
 }
 
+// Each model's diagnostics schema, from the Session schema's "if model is M then" branches.
+function diagnosticsSchemas() {
+  const out = {};
+  for (const branch of doc.components.schemas.Session.allOf || []) {
+    const m = branch.if && branch.if.properties && branch.if.properties.model && branch.if.properties.model.const;
+    const ref = branch.then && branch.then.properties && branch.then.properties.diagnostics;
+    if (m && ref) out[m] = deref(ref, [])[0];
+  }
+  return out;
+}
+function checkDiagnosticsFields() {
+  const declared = JSON.parse(require('child_process').execFileSync(fieldsProgram, { encoding: 'utf8' }));
+  const described = diagnosticsSchemas();
+  const enumModels = doc.components.schemas.Session.properties.model.enum || [];
+  for (const [model, fields] of Object.entries(declared)) {
+    const s = described[model];
+    if (!s) {
+      failures.push(`model ${model}: no diagnostics schema in the description`);
+      continue;
+    }
+    if (!enumModels.includes(model)) failures.push(`model ${model}: not in Session.model's enum`);
+    const props = s.properties || {};
+    const required = new Set(s.required || []);
+    for (const [name, type] of Object.entries(fields)) {
+      if (!props[name]) failures.push(`${model} diagnostics: field ${name} (${type}) is not described`);
+      else if (props[name].type !== type) failures.push(`${model} diagnostics: ${name} is ${type}, described as ${props[name].type}`);
+      if (!required.has(name)) failures.push(`${model} diagnostics: ${name} is always reported but not required`);
+    }
+    for (const name of Object.keys(props))
+      if (!(name in fields)) failures.push(`${model} diagnostics: ${name} is described but the model has no such field`);
+    if (s.additionalProperties !== false) failures.push(`${model} diagnostics: additionalProperties must be false`);
+  }
+  for (const m of Object.keys(described))
+    if (!(m in declared)) failures.push(`the description has diagnostics for ${m}, which the core does not have`);
+  console.log(`diagnostics schemas compared with the core's field lists: ${Object.keys(declared).join(', ')}`);
+}
+if (fieldsProgram) checkDiagnosticsFields();
+
 const lines = fs.existsSync(logFile) ? fs.readFileSync(logFile, 'utf8').split('\n').filter(Boolean) : [];
 for (const l of lines) {
   let e;
@@ -162,7 +203,7 @@ for (const [tpl, item] of Object.entries(doc.paths))
     if (item[m] && !seen.has(`${m.toUpperCase()} ${tpl}`)) undescribed.push(`${m.toUpperCase()} ${tpl}`);
 if (undescribed.length) console.log(`not exercised by the API tests: ${undescribed.join(', ')}`);
 if (failures.length) {
-  console.error(`${failures.length} answers break the contract:`);
+  console.error(`${failures.length} breaks of the contract:`);
   const shown = failures.slice(0, 50);
   for (const f of shown) console.error('  ' + f);
   if (failures.length > shown.length) console.error(`  ... and ${failures.length - shown.length} more`);

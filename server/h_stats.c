@@ -64,29 +64,38 @@ fail:
     return NULL;
 }
 
+typedef struct stats_ctx {
+    model_stats st;
+    model_error err;
+} stats_ctx;
+
+/* Computed on the model itself, under the session lock while no step owns it. */
+static int compute(const model *m, void *ctx)
+{
+    stats_ctx *c = ctx;
+    return model_get_statistics(m, &c->st, &c->err);
+}
+
 enum MHD_Result h_session_statistics(http_req *r)
 {
     enum MHD_Result sent;
     session *s = h_lookup(r, &sent);
     if (!s) return sent;
-    model_stats st = {0};
-    model_error err = {0};
-    pthread_mutex_lock(&s->lock); /* the model itself is read: only when no step owns it */
-    bool busy = s->busy;
-    int rc = busy ? 0 : model_get_statistics(s->m, &st, &err);
-    pthread_mutex_unlock(&s->lock);
+    stats_ctx c = {0};
+    int rc = 0;
+    sess_status ss = sess_with_model(s, compute, &c, &rc);
     enum MHD_Result res;
     json_t *o = NULL;
-    if (busy)
+    if (ss == SESS_EBUSY)
         res = http_problem(r, 409, "session-busy",
-                           "session '%s' is running a step; ask when it is done", s->id);
+                           "session '%s' is running a step; ask when it is done", sess_id(s));
     else if (rc)
-        res = http_problem(r, 503, "out-of-memory", "%s", err.msg);
-    else if (!(o = stats_json(s->id, &st)))
+        res = http_problem(r, 503, "out-of-memory", "%s", c.err.msg);
+    else if (!(o = stats_json(sess_id(s), &c.st)))
         res = http_problem(r, 503, "out-of-memory", "could not render the statistics");
     else
         res = http_json(r, 200, o);
-    model_stats_free(&st);
+    model_stats_free(&c.st);
     sess_release(r->server->table, s);
     return res;
 }

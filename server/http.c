@@ -16,6 +16,8 @@
 
 #include "auth.h"
 #include "jsonmodel.h"
+#include "openapi.h"
+#include "problems.h"
 
 /* ---- responses ---- */
 
@@ -245,6 +247,8 @@ typedef struct route {
 enum MHD_Result h_session_statistics(http_req *r); /* h_stats.c */
 static const route routes[] = {
     {"/v1/health", "GET", h_health, true},
+    {"/v1/openapi.yaml", "GET", h_openapi, true},
+    {"/v1/problems/*", "GET", h_problem_page, true},
     {"/v1/models", "GET", h_models, false},
     {"/metrics", "GET", h_metrics, false},
     {"/v1/sessions", "GET", h_sessions_list, false},

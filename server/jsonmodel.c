@@ -351,6 +351,7 @@ json_t *jm_session_view(const sess_view *v)
     json_object_set_new(o, "options", json_incref(v->options));
     json_object_set_new(o, "diagnostics", json_incref(v->diag));
     json_object_set_new(o, "operation", op_json(v));
+    if (v->provenance) json_object_set_new(o, "provenance", json_incref(v->provenance));
     return o;
 }
 

@@ -45,7 +45,8 @@ struct session {
     model *m;
     char preset[32];
     uint64_t seed;
-    json_t *options; /* the model options as given at creation */
+    json_t *options;    /* the model options as given at creation */
+    json_t *provenance; /* provenance.c's object, set at creation, never changed */
     size_t reserved; /* bytes reserved from the memory budget */
     double created;  /* wall clock, seconds since the epoch */
 
@@ -182,6 +183,7 @@ static void session_destroy(session *s)
 {
     model_free(s->m);
     json_decref(s->options);
+    json_decref(s->provenance);
     json_decref(s->snap_diag);
     model_hist_free(&s->snap_hist);
     for (int i = 0; i < RENDER_SLOTS; i++)
@@ -232,7 +234,8 @@ static void refresh_snapshot(session *s)
 }
 
 session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
-                           const char *preset, uint64_t seed, json_t *options, size_t bytes)
+                           const char *preset, uint64_t seed, json_t *options, json_t *provenance,
+                           size_t bytes)
 {
     session *s = calloc(1, sizeof *s);
     if (s) {
@@ -249,6 +252,7 @@ session *sess_table_insert(sess_table *t, const char *user, const model_class *c
         s->m = m;
         s->seed = seed;
         s->options = options;
+        s->provenance = provenance;
         s->reserved = bytes;
         s->created = (double)time(NULL);
         pthread_mutex_init(&s->lock, NULL);
@@ -273,6 +277,7 @@ session *sess_table_insert(sess_table *t, const char *user, const model_class *c
         } else {
             model_free(m);
             json_decref(options);
+            json_decref(provenance);
         }
         return NULL;
     }
@@ -330,6 +335,7 @@ static int view_locked(session *s, sess_view *v)
     v->op = s->op;
     v->options = json_copy(s->options); /* the values are never changed: share them */
     v->diag = s->snap_diag ? json_deep_copy(s->snap_diag) : json_object();
+    v->provenance = json_incref(s->provenance); /* immutable: shared (atomic refcount) */
     if (!v->options || !v->diag) {
         sess_view_free(v);
         return -1;
@@ -349,7 +355,8 @@ void sess_view_free(sess_view *v)
 {
     json_decref(v->options);
     json_decref(v->diag);
-    v->options = v->diag = NULL;
+    json_decref(v->provenance);
+    v->options = v->diag = v->provenance = NULL;
 }
 
 static char *dup_text(const char *text, size_t len)
@@ -537,6 +544,7 @@ static void op_run(op_job *j)
             s->op.state = res.stop == MODEL_STOP_CANCELLED ? OP_CANCELLED : OP_DONE;
             s->op.stop = res.stop;
         }
+        if (rc || finished) s->op.t_end = sess_now(); /* readers see an ended op with its end */
         pthread_mutex_unlock(&s->lock);
         if (t->hook) t->hook(t->hook_ctx, s->cls->name, res.performed, c1 - c0, false);
         if (finished) break;

@@ -40,6 +40,7 @@ typedef struct sess_view {
     model_summary sum; /* the last snapshot (between chunks while a step runs) */
     size_t mem;        /* model_get_mem_usage at the snapshot */
     bool busy;         /* a step owns the model */
+    json_t *provenance; /* provenance.c's object, set at creation */
     sess_op op;
     json_t *options; /* the model options as given at creation */
     json_t *diag;    /* the model's diagnostics at the snapshot (an object) */
@@ -79,11 +80,13 @@ void sess_table_unreserve(sess_table *t, const char *user, size_t bytes);
  * SESS_OK or SESS_EMEMORY. */
 sess_status sess_table_reserve_bytes(sess_table *t, size_t bytes);
 void sess_table_unreserve_bytes(sess_table *t, size_t bytes);
-/* Wrap a created model into a session (takes ownership of m and options) and insert it.
- * Returns the session with one handle held by the caller (release with sess_release), or
- * NULL on allocation failure (m and options are then freed, the reservation returned). */
+/* Wrap a created model into a session (takes ownership of m, options and provenance) and
+ * insert it. Returns the session with one handle held by the caller (release with
+ * sess_release), or NULL on allocation failure (m, options and provenance are then freed, the
+ * reservation returned). */
 session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
-                           const char *preset, uint64_t seed, json_t *options, size_t bytes);
+                           const char *preset, uint64_t seed, json_t *options, json_t *provenance,
+                           size_t bytes);
 /* Look up id for user; returns a handle (release with sess_release) or NULL. */
 session *sess_table_get(sess_table *t, const char *id, const char *user);
 /* Remove id from the table (a running operation is cancelled; the session is freed when

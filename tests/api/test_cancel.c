@@ -1,5 +1,5 @@
 /* test_cancel.c -- cancellation and liveness against a real foamd: a running step of every
- * chain model stops within a bound whatever its size (cancel, DELETE, SIGTERM), and the step
+ * model stops within a bound whatever its size (cancel, DELETE, SIGTERM), and the step
  * contract (a step waits by default; "wait": false or Prefer: respond-async gives 202 with
  * Location and Retry-After).
  *
@@ -165,6 +165,12 @@ static void test_operations_cancelled(void)
          "{\"until_time\":0.9,\"wait\":false}", NULL, 0.9 * 299586},
         {"{\"model\":\"network\",\"preset\":\"hex\",\"cells\":1000000,\"seed\":1}",
          "{\"ruptures\":900000}", "Prefer: wait=5, respond-async", 9e5},
+        /* the kinetic model polls at every solver step (issue 15's cases: one chunk each) */
+        {"{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000,\"n_max_cap\":8192}",
+         "{\"until_time\":0.99,\"wait\":false}", NULL, 990},
+        {"{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000000000000,"
+         "\"n_max_cap\":8192}",
+         "{\"until_time\":0.99,\"wait\":false}", NULL, 0.99e12},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char id[32];
@@ -221,8 +227,8 @@ static void test_delete_stops_step(void)
     printf("delete stopped the step in %.1f ms\n", dt * 1e3);
 }
 
-/* SIGTERM with long steps running (an operation and a waiting request): the daemon answers
- * the waiting request and exits 0 within the bound. */
+/* SIGTERM with long steps running (operations of each model and a waiting request): the
+ * daemon answers the waiting request and exits 0 within the bound. */
 static void test_shutdown_latency(void)
 {
     test_daemon d;
@@ -234,6 +240,10 @@ static void test_shutdown_latency(void)
     create(d.url, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000}", a);
     create(d.url, "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":300000}", w.id);
     start_async(d.url, a, "{\"ruptures\":4000000000,\"wait\":false}", NULL);
+    char k[32];
+    create(d.url, "{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000,\"n_max_cap\":8192}",
+           k);
+    start_async(d.url, k, "{\"until_time\":0.99,\"wait\":false}", NULL);
     pthread_t th;
     pthread_create(&th, NULL, run_waiting_step, &w);
     sleep_ms(300);
@@ -256,7 +266,7 @@ static void test_shutdown_latency(void)
     CHECKF(w.r.status == 200 && strcmp(jstr(w.r.json, "stop"), "cancelled") == 0, "%ld %s",
            w.r.status, w.r.body);
     test_resp_free(&w.r);
-    printf("shutdown with two running steps took %.1f ms\n", dt * 1e3);
+    printf("shutdown with three running steps took %.1f ms\n", dt * 1e3);
 }
 
 int main(void)

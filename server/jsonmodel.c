@@ -183,8 +183,10 @@ void jm_params_free(jm_params_buf *b)
  * round-trip), keeping it a JSON real (a '.' or an exponent). Returns the length. */
 static int shortest_real(double x, char *out, size_t cap)
 {
+    /* %g drops trailing zeros, so if some form of at most 15 digits reads back as x, %.15g
+     * is that form (a double carries more than 15 significant digits); else 16 or 17 */
     int n = 0;
-    for (int prec = 1; prec <= 17; prec++) {
+    for (int prec = 15; prec <= 17; prec++) {
         n = snprintf(out, cap, "%.*g", prec, x);
         if (strtod(out, NULL) == x) break;
     }

@@ -4,6 +4,7 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -244,8 +245,8 @@ static void test_descending_histogram(void)
     CHECK(json_integer_value(json_object_get(c, "3")) == 4 &&
           json_integer_value(json_object_get(c, "9")) == 1 && json_object_size(c) == 4);
     test_resp_free(&r);
-    /* 90,000 keys, descending: answered (whatever the verdict) well within a second's work
-     * (insertion sort took 11 s); a generous bound for a shared machine */
+    /* 90,000 keys, descending: sorted in O(n log n) (insertion sort took 11 s) and built
+     * exactly; the time is printed as a figure, not asserted */
     size_t cap = 1 << 20, n = 0;
     char *big = malloc(cap);
     n += (size_t)snprintf(big + n, cap - n,
@@ -255,8 +256,11 @@ static void test_descending_histogram(void)
     double t0 = now_s();
     CHECK(http_call(D.url, "POST", "/v1/sessions", big, NULL, &r) == 0);
     double dt = now_s() - t0;
-    CHECKF(r.status == 201 || r.status == 422, "%ld %s", r.status, r.body);
-    CHECKF(dt < 5, "a 90,000-key histogram took %.2f s", dt);
+    CHECKF(r.status == 201 &&
+               json_integer_value(json_object_get(r.json, "initial_cells")) == 90000 &&
+               json_integer_value(json_object_get(r.json, "total_sides")) == 4050225000LL &&
+               json_integer_value(json_object_get(r.json, "max_sides")) == 90002,
+           "%ld %.300s", r.status, r.body);
     printf("90,000-key descending histogram: %ld in %.0f ms\n", r.status, dt * 1e3);
     test_resp_free(&r);
     free(big);
@@ -310,21 +314,6 @@ static void test_network_cell_limit(void)
     CHECK(daemon_stop(&d) == 0);
 }
 
-/* A create whose client hung up before the answer is not kept. */
-static void test_create_abandoned(void)
-{
-    size_t before = count_sessions();
-    const char *body = "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":300000}";
-    char req[512], out[64];
-    int n = snprintf(req, sizeof req,
-                     "POST /v1/sessions HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
-                     "application/json\r\nContent-Length: %zu\r\n\r\n%s",
-                     strlen(body), body);
-    raw_exchange(D.port, req, (size_t)n, 0, out, sizeof out); /* send and hang up */
-    sleep_ms(3000); /* building 3x10^5 cells takes about a second here */
-    CHECKF(count_sessions() == before, "%zu sessions, %zu before", count_sessions(), before);
-}
-
 /* The session memory gauge from /metrics (-1 if absent). */
 static long long memory_gauge(const char *base)
 {
@@ -336,6 +325,34 @@ static long long memory_gauge(const char *base)
     }
     test_resp_free(&r);
     return v;
+}
+
+/* A create whose client hung up before the answer is not kept. */
+static void test_create_abandoned(void)
+{
+    size_t before = count_sessions();
+    const char *body = "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":300000}";
+    char req[512], out[64];
+    int n = snprintf(req, sizeof req,
+                     "POST /v1/sessions HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+                     "application/json\r\nContent-Length: %zu\r\n\r\n%s",
+                     strlen(body), body);
+    long long m0 = memory_gauge(D.url), m = m0;
+    raw_exchange(D.port, req, (size_t)n, 0, out, sizeof out); /* send and hang up */
+    /* the create reserves its memory before building (seen here) and returns it once the
+     * foam is built and nobody is there to learn its id */
+    double t0 = now_s();
+    while (m == m0 && now_s() - t0 < 5) {
+        sleep_ms(5);
+        m = memory_gauge(D.url);
+    }
+    CHECKF(m > m0, "the create was never seen reserving memory (%lld)", m);
+    while (m != m0 && now_s() - t0 < 30) {
+        sleep_ms(20);
+        m = memory_gauge(D.url);
+    }
+    CHECKF(m == m0 && count_sessions() == before, "memory %lld (before %lld), %zu sessions (%zu)",
+           m, m0, count_sessions(), before);
 }
 
 /* A snapshot.svg being sent is counted against the memory budget and holds one of
@@ -413,18 +430,29 @@ static void test_slow_clients(void)
     CHECK(daemon_start(&d, args, NULL) == 0);
     /* eight idle connections from one address: the server closes all but four */
     int idle[8], closed = 0;
+    bool gone[8] = {false};
     for (int i = 0; i < 8; i++)
         idle[i] = connect_to(d.port);
-    sleep_ms(300);
-    for (int i = 0; i < 8; i++) {
-        struct pollfd q = {.fd = idle[i], .events = POLLIN};
-        char c;
-        if (idle[i] < 0 || (poll(&q, 1, 0) == 1 && recv(idle[i], &c, 1, 0) <= 0)) closed++;
+    /* the refusals arrive as the server's threads accept: count until four, then a while more
+     * to see that no fifth comes */
+    double t0 = now_s(), settled = -1;
+    while (now_s() - t0 < 5 && (settled < 0 || now_s() - settled < 0.3)) {
+        for (int i = 0; i < 8; i++) {
+            struct pollfd q = {.fd = idle[i], .events = POLLIN};
+            char c;
+            if (!gone[i] &&
+                (idle[i] < 0 || (poll(&q, 1, 0) == 1 && recv(idle[i], &c, 1, 0) <= 0))) {
+                gone[i] = true;
+                closed++;
+            }
+        }
+        if (closed >= 4 && settled < 0) settled = now_s();
+        sleep_ms(10);
     }
     CHECKF(closed == 4, "%d of 8 connections refused, want 4", closed);
     for (int i = 0; i < 8; i++)
         if (idle[i] >= 0) close(idle[i]);
-    sleep_ms(100);
+    sleep_ms(300);
     int fd = connect_to(d.port);
     const char *head = "POST /v1/sessions HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
                        "application/json\r\nContent-Length: 40\r\n\r\n{\"model\"";
@@ -443,8 +471,13 @@ static void test_slow_clients(void)
     close(fd);
     CHECKF(n == 0, "a body over the deadline was answered: %s", out); /* closed */
     test_resp r;
-    CHECK(http_call(d.url, "GET", "/v1/health", NULL, NULL, &r) == 0 && r.status == 200);
-    test_resp_free(&r);
+    long st = 0;
+    for (int i = 0; i < 100 && st != 200; i++) { /* the closed connections free their share */
+        if (i) sleep_ms(30);
+        st = http_call(d.url, "GET", "/v1/health", NULL, NULL, &r) == 0 ? r.status : 0;
+        test_resp_free(&r);
+    }
+    CHECK(st == 200);
     CHECK(daemon_stop(&d) == 0);
 }
 

@@ -350,10 +350,12 @@ json_t *jm_session_view(const sess_view *v)
     json_object_set_new(o, "gel_fraction", num(m->gel_fraction, false));
     json_object_set_new(o, "memory_bytes", json_integer((json_int_t)v->mem));
     json_object_set_new(o, "busy", json_boolean(v->busy));
-    json_object_set_new(o, "options", json_incref(v->options));
-    json_object_set_new(o, "diagnostics", json_incref(v->diag));
+    /* copies, not references: a view may be freed by another thread than the answer's (a
+     * step's end), and jansson's refcounts are invisible to ThreadSanitizer */
+    json_object_set_new(o, "options", json_deep_copy(v->options));
+    json_object_set_new(o, "diagnostics", json_deep_copy(v->diag));
     json_object_set_new(o, "operation", op_json(v));
-    if (v->provenance) json_object_set_new(o, "provenance", json_incref(v->provenance));
+    if (v->provenance) json_object_set_new(o, "provenance", json_deep_copy(v->provenance));
     return o;
 }
 

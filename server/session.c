@@ -333,10 +333,12 @@ static int view_locked(session *s, sess_view *v)
     v->mem = s->snap_mem;
     v->busy = s->busy;
     v->op = s->op;
-    v->options = json_copy(s->options); /* the values are never changed: share them */
+    /* copies, never shared references: a view lives in other threads, and a refcount one
+     * thread changes while another reads it is a data race (jansson tests it unlocked) */
+    v->options = json_deep_copy(s->options);
     v->diag = s->snap_diag ? json_deep_copy(s->snap_diag) : json_object();
-    v->provenance = json_incref(s->provenance); /* immutable: shared (atomic refcount) */
-    if (!v->options || !v->diag) {
+    v->provenance = s->provenance ? json_deep_copy(s->provenance) : NULL;
+    if (!v->options || !v->diag || (s->provenance && !v->provenance)) {
         sess_view_free(v);
         return -1;
     }

@@ -386,7 +386,7 @@ static void test_snapshot_budget(void)
     int n = snprintf(req, sizeof req, "GET %s HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n", path);
     CHECK(send(fd, req, (size_t)n, MSG_NOSIGNAL) == n);
     long long held = -1;
-    for (int i = 0; i < 200 && held < m0 + (long long)svg; i++) {
+    for (int i = 0; i < 6000 && held < m0 + (long long)svg; i++) { /* sanitizers draw slowly */
         sleep_ms(10);
         held = memory_gauge(d.url);
     }
@@ -397,7 +397,7 @@ static void test_snapshot_budget(void)
     test_resp_free(&r);
     close(fd); /* the reader goes: its slot and bytes come back */
     long long after = -1;
-    for (int i = 0; i < 200 && after != m0; i++) {
+    for (int i = 0; i < 3000 && after != m0; i++) {
         sleep_ms(10);
         after = memory_gauge(d.url);
     }

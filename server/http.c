@@ -1,5 +1,7 @@
-/* http.c -- libmicrohttpd glue: body accumulation with a size limit, authentication, CORS,
- * routing to handlers, JSON/problem responses, the request log and request metrics. */
+/* http.c -- libmicrohttpd glue: checks on a request's head (NUL bytes, Host, body size and
+ * type, before any body is read), body accumulation with a size limit and a deadline,
+ * authentication, CORS, routing to handlers, JSON/problem responses (details always valid
+ * UTF-8), waiting requests, the request log and request metrics. */
 #include "http.h"
 
 #include <arpa/inet.h>
@@ -453,10 +455,11 @@ static bool refuse_head(http_req *r, enum MHD_Result *sent)
     const srv_config *c = &r->server->cfg;
     bool nul = false;
     const char *host = header(r, MHD_HTTP_HEADER_HOST, &nul);
-    const char *auth = header(r, MHD_HTTP_HEADER_AUTHORIZATION, &nul);
+    /* a token holding a NUL is refused where the library keeps the byte (0.9.75 ends the
+     * header value there: the token is read up to the NUL) */
+    header(r, MHD_HTTP_HEADER_AUTHORIZATION, &nul);
     const char *clen = header(r, MHD_HTTP_HEADER_CONTENT_LENGTH, NULL);
     const char *chunked = header(r, MHD_HTTP_HEADER_TRANSFER_ENCODING, NULL);
-    (void)auth;
     if (strstr(r->url, "%00") || nul) {
         *sent = http_problem(r, 400, "bad-request", "a NUL byte in the path or a header");
         return true;

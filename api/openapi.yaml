@@ -656,7 +656,7 @@ components:
     NetworkDiagnostics:
       type: object
       description: core/network/network.c net_diagnostics.
-      required: [domain, geometry, rupturable_edges, doubled_edge_excluded, doubled_edge_excluded_peak, doubled_edge_exclusions, reactions_interior, reactions_one_wall, reactions_two_wall, vertices, edges, relabel_per_rupture]
+      required: [domain, geometry, rupturable_edges, doubled_edge_excluded, doubled_edge_excluded_peak, doubled_edge_exclusions, reactions_interior, reactions_one_wall, reactions_two_wall, vertices, edges, relabel_per_rupture, selection, rupturable_length, relaxations]
       additionalProperties: false
       properties:
         domain: {type: string, enum: [square, torus]}
@@ -671,10 +671,13 @@ components:
         vertices: {type: integer, minimum: 0}
         edges: {type: integer, minimum: 0}
         relabel_per_rupture: {type: number, minimum: 0, description: "half-edges relabelled per rupture, on average"}
+        selection: {type: string, enum: [uniform, length], description: how the ruptured edge is drawn}
+        rupturable_length: {type: number, minimum: 0, description: "total length of the rupturable edges (0 without geometry)"}
+        relaxations: {type: integer, minimum: 0, description: geometry relaxations run so far (relax_every)}
     KineticDiagnostics:
       type: object
       description: core/kinetic.c diagnostics (the ODE solver's state and the moments of the density).
-      required: [equations, stepper, convolution, status, stop_reason, t, m0, m1, m2, gel, gel_fraction, cells_lost, m0_defect, side_defect, p3, s_tilde, tail_mass, n_max, n_max_cap, rtol, atol, err_estimate, err_last_step, steps, failed_steps, rhs_evals, jac_evals, side_legs, side_legs_implicit, t_gel_estimate, t_gel_uncertainty, t_loss_onset, fft_floor]
+      required: [equations, stepper, convolution, status, stop_reason, t, m0, m1, m2, gel, gel_fraction, cells_lost, m0_defect, side_defect, p3, s_tilde, tail_mass, n_max, n_max_cap, rtol, atol, err_estimate, err_last_step, steps, failed_steps, rhs_evals, jac_evals, end_legs, end_legs_implicit, t_gel_estimate, t_gel_uncertainty, t_loss_onset, fft_floor]
       additionalProperties: false
       properties:
         equations: {type: string, enum: [gel, paper]}
@@ -704,8 +707,8 @@ components:
         failed_steps: {type: integer, minimum: 0}
         rhs_evals: {type: integer, minimum: 0}
         jac_evals: {type: integer, minimum: 0}
-        side_legs: {type: integer, minimum: 0, description: integrations that finished a step request}
-        side_legs_implicit: {type: integer, minimum: 0}
+        end_legs: {type: integer, minimum: 0, description: "integrations from the trajectory's last point to a request's end"}
+        end_legs_implicit: {type: integer, minimum: 0, description: end legs that fell back to the implicit stepper}
         t_gel_estimate: {type: number, description: "-1 until estimated"}
         t_gel_uncertainty: {type: number}
         t_loss_onset: {type: number}

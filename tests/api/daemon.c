@@ -104,17 +104,54 @@ static size_t on_header(char *ptr, size_t size, size_t nmemb, void *ud)
 /* With FOAMD_CONTRACT_LOG set, append the exchange to that file as one JSON line for the
  * contract test (tests/contract/validate.js): one write() on an O_APPEND descriptor, so lines
  * from concurrent calls don't mix. */
+/* True if the k bytes at p are one valid UTF-8 character (jansson decides). */
+static bool utf8_char(const char *p, size_t k)
+{
+    json_t *j = json_stringn(p, k);
+    json_decref(j);
+    return j != NULL;
+}
+
+/* A JSON string of what the test sent, which may be deliberately broken UTF-8 (the hardening
+ * tests send such paths and bodies): bytes that are not UTF-8 become U+FFFD. */
+static json_t *sent_string(const char *text)
+{
+    if (!text) return json_null();
+    json_t *j = json_string(text);
+    if (j) return j;
+    size_t n = strlen(text), o = 0;
+    char *c = malloc(3 * n + 1);
+    if (!c) return NULL;
+    for (size_t i = 0; i < n;) {
+        size_t k = 1;
+        while (k <= 4 && i + k <= n && !utf8_char(text + i, k)) k++;
+        if (k <= 4 && i + k <= n) {
+            memcpy(c + o, text + i, k);
+            o += k;
+            i += k;
+        } else {
+            memcpy(c + o, "\xEF\xBF\xBD", 3);
+            o += 3;
+            i++;
+        }
+    }
+    j = json_stringn(c, o);
+    free(c);
+    return j;
+}
+
 static void contract_log(const char *method, const char *path, const char *body, const test_resp *r)
 {
     const char *file = getenv("FOAMD_CONTRACT_LOG");
     if (!file || !*file) return;
-    json_t *e =
-        json_pack("{s:s,s:s,s:i,s:s,s:o,s:o}", "method", method, "path", path, "status",
-                  (int)r->status, "ctype", r->ctype, "request",
-                  body ? json_string(body) : json_null(), "body", json_stringn(r->body, r->len));
+    json_t *answer = json_stringn(r->body, r->len);
+    json_t *e = !answer ? NULL
+                        : json_pack("{s:s,s:o,s:i,s:s,s:o,s:o}", "method", method, "path",
+                                    sent_string(path), "status", (int)r->status, "ctype",
+                                    r->ctype, "request", sent_string(body), "body", answer);
     char *line = e ? json_dumps(e, JSON_COMPACT) : NULL;
     json_decref(e);
-    if (!line) { /* a body that is not UTF-8 cannot be logged: say so, the check fails */
+    if (!line) { /* an answer that is not UTF-8 cannot be logged: say so, the check fails */
         line = strdup("{\"unloggable\":true}");
         if (!line) return;
     }

@@ -35,6 +35,16 @@ file(GLOB FOAM_CORE_SRC CONFIGURE_DEPENDS core/*.c core/network/*.c)
 add_library(foamcore STATIC ${FOAM_CORE_SRC})
 target_include_directories(foamcore PUBLIC core core/network)
 target_link_libraries(foamcore PUBLIC PkgConfig::GSL m)
+# SUNDIALS CVODE (Debian libsundials-dev, no pkg-config file): the kinetic "cvode" stepper.
+find_path(SUNDIALS_INCLUDE_DIR cvode/cvode.h)
+find_library(SUNDIALS_CVODE_LIB sundials_cvode)
+find_library(SUNDIALS_NVEC_LIB sundials_nvecserial)
+find_library(SUNDIALS_SPGMR_LIB sundials_sunlinsolspgmr)
+if(NOT SUNDIALS_INCLUDE_DIR OR NOT SUNDIALS_CVODE_LIB OR NOT SUNDIALS_NVEC_LIB OR NOT SUNDIALS_SPGMR_LIB)
+  message(FATAL_ERROR "SUNDIALS CVODE not found: install libsundials-dev (scripts/install-deps)")
+endif()
+target_include_directories(foamcore PUBLIC ${SUNDIALS_INCLUDE_DIR})
+target_link_libraries(foamcore PUBLIC ${SUNDIALS_CVODE_LIB} ${SUNDIALS_SPGMR_LIB} ${SUNDIALS_NVEC_LIB})
 
 # server: the daemon.
 file(GLOB FOAM_SERVER_SRC CONFIGURE_DEPENDS server/*.c)

@@ -1,4 +1,5 @@
-/* conv.h -- self-convolution c_k = sum_{i+j=k} a_i a_j of a real sequence, direct or by FFT. */
+/* conv.h -- self-convolution c_k = sum_{i+j=k} a_i a_j of a real sequence, and the cross
+ * convolution of two, direct or by FFT. */
 #ifndef FOAM_CONV_H
 #define FOAM_CONV_H
 
@@ -22,6 +23,14 @@ void conv_free(conv *c); /* NULL is a no-op */
  * floor (conv_floor), and outputs below it (noise, or negative) are set to 0, so it never
  * reports a negative value. Returns 0, or -1 if GSL's FFT failed (out is then unspecified). */
 int conv_self(conv *c, const double *a, double *out);
+
+/* out[k] = sum_{i+j=k} a_i b_j for k < m (a, b of n entries each), any signs: nothing is
+ * clipped (the FFT's error is about eps log2(L) |a| |b|). Returns 0, or -1 if GSL's FFT
+ * failed. Does not change conv_floor. */
+int conv_cross(conv *c, const double *a, const double *b, double *out);
+/* Allocate conv_cross's buffer now (so that conv_cross cannot fail for want of memory).
+ * Returns 0, or -1 on allocation failure. */
+int conv_reserve_cross(conv *c);
 
 /* Absolute error bound of the last conv_self: 0 for the direct sum (rounding only), else
  * 8 eps log2(L) sum a_i^2 for the FFT of length L. This function can't fail. */

@@ -28,7 +28,17 @@
 #define KIN_FIT_TAIL 1e-2     /* ... and stops once n > n_max/2 holds this share of m2 */
 #define KIN_NMAX_CAP_DEFAULT 4096 /* largest automatic n_max unless n_max_cap says otherwise */
 
-typedef struct kinetic {
+typedef struct kinetic kinetic;
+
+/* A Newton-Krylov integrator's context: the instance and its own linearisation workspace. */
+typedef struct kin_lin {
+    kinetic *s;
+    kin_rhs *at; /* the evaluation at the last state this integrator's right-hand side saw */
+    double *y;   /* ... that state (CVODE linearises at the state it just evaluated) */
+    bool valid;  /* at and y hold a regular evaluation */
+} kin_lin;
+
+struct kinetic {
     model base;
     kin_system sys;
     ode_method method;
@@ -59,6 +69,9 @@ typedef struct kinetic {
     /* workspace for nmax */
     kin_rhs *rhs;
     double *fj; /* the RHS the Jacobian call computes along (GSL wants only the matrix) */
+    /* cvode only: the linearisations of the trajectory's and the end leg's integrators, kept
+     * apart so that an end leg never changes the trajectory's Newton-Krylov solves */
+    kin_lin lin_traj, lin_leg;
     ode *o;
     double m0_init, s_init, t_valid;
     /* gelation-time fit: samples of 1/m2, each 10% below the previous */
@@ -72,7 +85,7 @@ typedef struct kinetic {
     bool dead;       /* the system cannot be continued */
     char status[256];
     char reason[320];
-} kinetic;
+};
 
 #define KIN_STR_(x) #x
 #define KIN_STR(x) KIN_STR_(x) /* a number's digits, for the option table's defaults */
@@ -82,8 +95,8 @@ static const char *const kin_presets[] = {"hex", "voronoi", "custom", NULL};
 #define KIN_VOR_SIDES 256 /* voronoi preset: side counts tallied (a Voronoi cell has ~< 20) */
 #define KIN_VOR_BYTES 215 /* ... and the diagram's peak bytes per site while it is built */
 static const char *const kin_eqs[] = {"gel", "paper", NULL};
-static const char *const kin_steppers[] = {"rk8pd", "rkf45", "rkck", "msadams",
-                                           "msbdf", "bsimp", NULL};
+static const char *const kin_steppers[] = {"rk8pd", "rkf45", "rkck",  "msadams",
+                                           "msbdf", "bsimp", "cvode", NULL};
 static const char *const kin_convs[] = {"auto", "direct", "fft", NULL};
 
 static const model_option_spec kin_options[] = {
@@ -92,7 +105,8 @@ static const model_option_spec kin_options[] = {
     {"histogram", MODEL_OPT_HISTOGRAM, 3, KIN_NMAX_MAX, NULL, NULL,
      "preset custom: initial side number -> density (normalised to sum 1)"},
     {"stepper", MODEL_OPT_STRING, 0, 0, kin_steppers, "rk8pd",
-     "GSL odeiv2 stepper; msbdf and bsimp use the analytic Jacobian (n_max <= 2048)"},
+     "GSL odeiv2 stepper (msbdf and bsimp: dense analytic Jacobian, n_max <= 2048), or cvode: "
+     "SUNDIALS BDF, Newton-Krylov with the Jacobian-vector product by FFT (any n_max)"},
     {"rtol", MODEL_OPT_REAL, 1e-14, 0.1, NULL, "1e-8", "relative tolerance per step"},
     /* atol >= 1e-16: near the FFT's absolute floor (~1e-16 S^2) the step control stalls
      * (measured: atol 0 stops at t ~ 6e-8 after 5e4 steps, 1e-20 is 50x slower than 1e-16) */
@@ -137,6 +151,48 @@ static int ode_jac(double t, const double *y, double *dfdy, void *ctx)
     return kin_eval(ctx, y, s->fj, dfdy) ? ODE_CALL_DOMAIN : 0;
 }
 
+/* Newton-Krylov callbacks (ode_krylov_fns): ctx is a kin_lin. The right-hand side is
+ * evaluated in the integrator's own workspace and remembers its state, so linearising at the
+ * state just evaluated (what CVODE does at every Newton iteration) costs no evaluation. */
+static int lin_rhs(double t, const double *y, double *f, void *ctx)
+{
+    (void)t;
+    kin_lin *l = ctx;
+    l->valid = false;
+    if (cancelled(l->s)) return ODE_CALL_ABORT;
+    int rc = kin_rhs_eval(l->at, y, f, NULL);
+    if (rc) {
+        l->s->sing = rc;
+        return ODE_CALL_DOMAIN;
+    }
+    memcpy(l->y, y, l->s->nmax * sizeof *y);
+    l->valid = true;
+    return 0;
+}
+
+static int lin_setup(const double *y, const double *f, void *ctx)
+{
+    kin_lin *l = ctx;
+    (void)f; /* f(y) itself is not needed, only the coefficients its evaluation leaves */
+    if (l->valid && memcmp(y, l->y, l->s->nmax * sizeof *y) == 0) return 0;
+    return lin_rhs(0, y, l->s->fj, ctx);
+}
+
+static int lin_jv(const double *v, double *out, void *ctx)
+{
+    kin_lin *l = ctx;
+    if (cancelled(l->s)) return ODE_CALL_ABORT;
+    return kin_rhs_jv(l->at, v, out) ? ODE_CALL_DOMAIN : 0;
+}
+
+static int lin_psolve(const double *r, double *z, double gamma, void *ctx)
+{
+    kin_lin *l = ctx;
+    return kin_rhs_psolve(l->at, r, z, gamma) ? ODE_CALL_DOMAIN : 0;
+}
+
+static const ode_krylov_fns lin_fns = {lin_setup, lin_jv, lin_psolve};
+
 /* ---- moments and derived quantities ---- */
 
 typedef struct {
@@ -168,12 +224,35 @@ static void moments(const kinetic *s, kin_moments *o)
 
 /* ---- workspace for a given n_max ---- */
 
+static void lin_free(kin_lin *l)
+{
+    kin_rhs_free(l->at);
+    free(l->y);
+    l->at = NULL;
+    l->y = NULL;
+    l->valid = false;
+}
+
+/* A linearisation workspace for nmax N into *l (all or nothing). */
+static int lin_alloc(kinetic *s, size_t N, kin_lin *l)
+{
+    kin_lin n = {s, kin_rhs_alloc(s->sys, N, s->convm), calloc(N, sizeof(double)), false};
+    if (!n.at || !n.y || kin_rhs_want_jv(n.at)) {
+        lin_free(&n);
+        return MODEL_ENOMEM;
+    }
+    *l = n;
+    return MODEL_OK;
+}
+
 static void work_free(kinetic *s)
 {
     kin_rhs_free(s->rhs);
     free(s->fj);
     s->rhs = NULL;
     s->fj = NULL;
+    lin_free(&s->lin_traj);
+    lin_free(&s->lin_leg);
 }
 
 /* Allocate the workspace for nmax N (all or nothing). */
@@ -181,14 +260,19 @@ static int work_alloc(kinetic *s, size_t N)
 {
     kin_rhs *r = kin_rhs_alloc(s->sys, N, s->convm);
     double *fj = calloc(N, sizeof *fj);
-    if (!r || !fj) {
+    kin_lin lt = {0}, ll = {0};
+    bool kry = ode_method_krylov(s->method);
+    if (!r || !fj || (kry && (lin_alloc(s, N, &lt) || lin_alloc(s, N, &ll)))) {
         kin_rhs_free(r);
         free(fj);
+        lin_free(&lt);
         return MODEL_ENOMEM;
     }
     work_free(s);
     s->rhs = r;
     s->fj = fj;
+    s->lin_traj = lt;
+    s->lin_leg = ll;
     return MODEL_OK;
 }
 
@@ -269,14 +353,20 @@ static void gel_fit(kinetic *s, const kin_moments *mo)
 
 /* ---- model methods ---- */
 
-/* Bytes an instance with n_max N holds, GSL's integrators included: measured (malloc
- * statistics after create and a step) at n_max 16..4096 and rounded up. Doubles per N:
- * rk8pd 50, rkf45/rkck 36, msadams 68 (each with its end-leg integrator); msbdf and bsimp
- * hold dense matrices, 4.1 N^2 doubles with their fallback integrator. */
+/* Bytes an instance with n_max N holds, its integrators included: measured (malloc
+ * statistics after create and a step) at n_max 16..4096 (cvode: ..65536) and rounded up.
+ * Doubles per N: rk8pd 50, rkf45/rkck 36, msadams 68 (each with its end-leg integrator);
+ * cvode 117 (two CVODE integrators with 21 Krylov vectors each, two linearisations) plus
+ * about 70 KB of SUNDIALS structures; msbdf and bsimp hold dense matrices, 4.1 N^2 doubles
+ * with their fallback integrator. */
 static size_t kin_bytes(size_t N, ode_method m)
 {
-    size_t per = m == ODE_RKF45 || m == ODE_RKCK ? 40 : m == ODE_MSADAMS ? 76 : 56;
+    size_t per = m == ODE_RKF45 || m == ODE_RKCK ? 40
+                 : m == ODE_MSADAMS              ? 76
+                 : m == ODE_CVODE                ? 128
+                                                 : 56;
     size_t b = sizeof(kinetic) + 16384 + N * sizeof(double) * per;
+    if (m == ODE_CVODE) b += 98304;
     if (ode_method_implicit(m)) b += (5 * N * N + 100 * N) * sizeof(double);
     return b;
 }
@@ -390,13 +480,22 @@ static int initial(const model_params *p, size_t *smax_out, double **u_out, mode
     return MODEL_OK;
 }
 
-/* An end leg starts afresh at every request. A multistep or implicit method
- * would restart at order 1 with tiny steps and a new Jacobian each: it first tries the
+/* An end leg starts afresh at every request. A multistep or implicit GSL method would
+ * restart at order 1 with tiny steps and a new dense Jacobian each: it first tries the
  * explicit one-step rk8pd (the explicit Runge-Kutta steppers use themselves), and an
- * implicit trajectory falls back to its own method (leg_impl) only where that stalls. */
+ * implicit trajectory falls back to its own method (leg_impl) only where that stalls.
+ * cvode uses itself (an explicit leg past gelation costs about n_max steps). */
 static ode_method leg_method(ode_method m)
 {
-    return m == ODE_RKF45 || m == ODE_RKCK ? m : ODE_RK8PD;
+    return m == ODE_RKF45 || m == ODE_RKCK || m == ODE_CVODE ? m : ODE_RK8PD;
+}
+
+/* The integrator of method meth for the instance (ctx: its own linearisation for cvode). */
+static ode *integrator(kinetic *s, ode_method meth, size_t N, bool jac, kin_lin *lin)
+{
+    if (ode_method_krylov(meth))
+        return ode_alloc_krylov(N, s->atol, s->rtol, 1e-4, lin_rhs, &lin_fns, lin);
+    return ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, jac ? ode_jac : NULL, s);
 }
 
 static int kin_create(const model_params *p, model **out, model_error *err)
@@ -463,8 +562,8 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     if (!rc) {
         for (size_t n = 3; n <= smax; n++)
             s->y[n - 1] = s->yc[n - 1] = u0[n];
-        s->o = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, impl ? ode_jac : NULL, s);
-        s->leg = ode_alloc(leg_method(meth), N, s->atol, s->rtol, 1e-4, ode_rhs, NULL, s);
+        s->o = integrator(s, meth, N, impl, &s->lin_traj);
+        s->leg = integrator(s, leg_method(meth), N, false, &s->lin_leg);
         if (impl) s->leg_impl = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, ode_jac, s);
         if (!s->o || !s->leg || (impl && !s->leg_impl)) rc = MODEL_ENOMEM;
     }

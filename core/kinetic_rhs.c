@@ -18,51 +18,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* Workspace for one n_max: all of it is scratch, rewritten by every evaluation. */
-struct kin_rhs {
-    kin_system sys;
-    size_t nmax;
-    double *w;       /* w[n - 3] = n u_n, n = 3..nmax */
-    double *cb;      /* the convolution (w*w)_k, k = 0..nmax-2 */
-    double *sw, *sj; /* suffix sums of w_k and k w_k, indices 0..nmax+1 */
-    conv *cv;
-};
-
-kin_rhs *kin_rhs_alloc(kin_system sys, size_t nmax, conv_method cm)
-{
-    if (nmax < 6) return NULL;
-    kin_rhs *r = calloc(1, sizeof *r);
-    if (!r) return NULL;
-    r->sys = sys;
-    r->nmax = nmax;
-    r->w = calloc(nmax, sizeof *r->w);
-    r->cb = calloc(nmax, sizeof *r->cb);
-    r->sw = calloc(nmax + 2, sizeof *r->sw);
-    r->sj = calloc(nmax + 2, sizeof *r->sj);
-    r->cv = conv_alloc(nmax - 2, nmax - 1, cm);
-    if (!r->w || !r->cb || !r->sw || !r->sj || !r->cv) {
-        kin_rhs_free(r);
-        return NULL;
-    }
-    return r;
-}
-
-void kin_rhs_free(kin_rhs *r)
-{
-    if (!r) return;
-    free(r->w);
-    free(r->cb);
-    free(r->sw);
-    free(r->sj);
-    conv_free(r->cv);
-    free(r);
-}
-
-const conv *kin_rhs_conv(const kin_rhs *r)
-{
-    return r->cv;
-}
-
 /* ---- forward-mode derivatives in (S, w3, G) ---- */
 
 typedef struct {
@@ -176,6 +131,67 @@ static int coefficients(kin_system sys, double S, double w3, double G, kin_coef 
     return KIN_REGULAR;
 }
 
+/* Workspace for one n_max: all of it is scratch, rewritten by every evaluation. */
+struct kin_rhs {
+    kin_system sys;
+    size_t nmax;
+    double *w;       /* w[n - 3] = n u_n, n = 3..nmax */
+    double *cb;      /* the convolution (w*w)_k, k = 0..nmax-2 */
+    double *sw, *sj; /* suffix sums of w_k and k w_k, indices 0..nmax+1 */
+    conv *cv;
+    /* the last regular evaluation, for kin_rhs_jv and kin_rhs_psolve */
+    kin_coef k;
+    double S, m2, T, Tc;
+    bool lin;       /* the fields above (and w, cb, sw, sj) describe a regular state */
+    double *x, *xc; /* kin_rhs_jv: x_m = m v_m and the convolution (x*w) */
+};
+
+kin_rhs *kin_rhs_alloc(kin_system sys, size_t nmax, conv_method cm)
+{
+    if (nmax < 6) return NULL;
+    kin_rhs *r = calloc(1, sizeof *r);
+    if (!r) return NULL;
+    r->sys = sys;
+    r->nmax = nmax;
+    r->w = calloc(nmax, sizeof *r->w);
+    r->cb = calloc(nmax, sizeof *r->cb);
+    r->sw = calloc(nmax + 2, sizeof *r->sw);
+    r->sj = calloc(nmax + 2, sizeof *r->sj);
+    r->cv = conv_alloc(nmax - 2, nmax - 1, cm);
+    if (!r->w || !r->cb || !r->sw || !r->sj || !r->cv) {
+        kin_rhs_free(r);
+        return NULL;
+    }
+    return r;
+}
+
+int kin_rhs_want_jv(kin_rhs *r)
+{
+    if (!r->x) r->x = calloc(r->nmax, sizeof *r->x);
+    if (!r->xc) r->xc = calloc(r->nmax, sizeof *r->xc);
+    return r->x && r->xc && conv_reserve_cross(r->cv) == 0 ? 0 : -1;
+}
+
+void kin_rhs_free(kin_rhs *r)
+{
+    if (!r) return;
+    free(r->w);
+    free(r->cb);
+    free(r->sw);
+    free(r->sj);
+    free(r->x);
+    free(r->xc);
+    conv_free(r->cv);
+    free(r);
+}
+
+const conv *kin_rhs_conv(const kin_rhs *r)
+{
+    return r->cv;
+}
+
+/* ---- right-hand side and Jacobian ---- */
+
 int kin_rhs_eval(kin_rhs *s, const double *y, double *f, double *jac)
 {
     const size_t N = s->nmax, dim = N;
@@ -189,6 +205,7 @@ int kin_rhs_eval(kin_rhs *s, const double *y, double *f, double *jac)
     }
     const double w3 = w[3], G = s->sys == KIN_SYS_GEL ? y[0] : 0;
     kin_coef k;
+    s->lin = false;
     int rc = coefficients(s->sys, S, w3, G, &k);
     if (rc) return rc;
     if (conv_self(s->cv, s->w, s->cb)) return KIN_SING_FFT;
@@ -214,6 +231,12 @@ int kin_rhs_eval(kin_rhs *s, const double *y, double *f, double *jac)
     }
     f[0] = k.dGe.v + k.cG.v * (m2 - 4 * S) + k.cC.v * T;
     f[1] = k.cC.v * Tc;
+    s->k = k;
+    s->S = S;
+    s->m2 = m2;
+    s->T = T;
+    s->Tc = Tc;
+    s->lin = true;
     if (!jac) return KIN_REGULAR;
 
     /* J = structured part + sum_a (d f / d A_a) (d A_a / d y), A = (S, w3, G) */
@@ -270,4 +293,89 @@ const char *kin_sing_text(int code)
         return "FFT failure";
     }
     return "regular";
+}
+
+/* ---- Jacobian-vector product and preconditioner at the last evaluation ---- */
+
+/* The aggregate derivatives of row n's structured terms: R[a] = d(du_n)/dA_a, A = (S, w3, G). */
+static void row_aggregates(const kin_rhs *s, size_t n, double R[3])
+{
+    const size_t N = s->nmax;
+    const double *w = s->w - 3, *C = s->cb - 2;
+    double edge = (n < N ? w[n + 1] : 0) - (n >= 4 ? w[n] : 0);
+    for (int a = 0; a < 3; a++)
+        R[a] = s->k.cC.d[a] * C[n] - s->k.cF.d[a] * w[n] + s->k.ce.d[a] * edge +
+               (n == 3 ? s->k.c3.d[a] : 0);
+}
+
+/* The same rows of the dense Jacobian kin_rhs_eval builds, applied to v without forming it:
+ * J v = (aggregate part) + 2 cC (x*w)_{n+4} - loss n v_n + ce (n+1) v_{n+1}, x_m = m v_m. */
+int kin_rhs_jv(kin_rhs *s, const double *v, double *out)
+{
+    if (!s->lin || !s->x) return KIN_SING_S;
+    const size_t N = s->nmax;
+    const double *vu = v + 2 - 3, *sw = s->sw, *sj = s->sj;
+    double *x = s->x - 3, *ou = out + 2 - 3;
+    const kin_coef *k = &s->k;
+    double sigma = 0; /* dS along v */
+    double gsum = 0, gtail = 0, ctail = 0;
+    for (size_t m = N; m >= 3; m--) {
+        double dm = (double)m;
+        x[m] = dm * vu[m];
+        sigma += x[m];
+        gsum += (dm * dm - 4 * dm) * vu[m];
+        if (m >= 5) {
+            size_t j0 = N + 5 - m;
+            gtail += x[m] * ((dm - 4) * sw[j0] + sj[j0]);
+            ctail += x[m] * sw[j0];
+        }
+    }
+    const double dA[3] = {sigma, 3 * vu[3], s->sys == KIN_SYS_GEL ? v[0] : 0};
+    if (conv_cross(s->cv, s->x, s->w, s->xc)) return KIN_SING_FFT;
+    const double *X = s->xc - 2; /* X[n] = (x*w)_{n+4} */
+    for (size_t n = 3; n <= N; n++) {
+        double R[3];
+        row_aggregates(s, n, R);
+        double loss = (k->cF.v + (n >= 4 ? k->ce.v : 0)) * (double)n;
+        ou[n] = R[0] * dA[0] + R[1] * dA[1] + R[2] * dA[2] + 2 * k->cC.v * X[n] - loss * vu[n] +
+                (n < N ? k->ce.v * (double)(n + 1) * vu[n + 1] : 0);
+    }
+    double RG[3], RC[3];
+    for (int a = 0; a < 3; a++) {
+        RG[a] = k->dGe.d[a] + k->cG.d[a] * (s->m2 - 4 * s->S) + k->cC.d[a] * s->T;
+        RC[a] = k->cC.d[a] * s->Tc;
+    }
+    out[0] = RG[0] * dA[0] + RG[1] * dA[1] + RG[2] * dA[2] + k->cG.v * gsum + 2 * k->cC.v * gtail;
+    out[1] = RC[0] * dA[0] + RC[1] * dA[1] + RC[2] * dA[2] + 2 * k->cC.v * ctail;
+    return KIN_REGULAR;
+}
+
+/* P = I - gamma (D + U): D the Jacobian's diagonal, U its superdiagonal among the u_n (the
+ * edge-merge gain and the neighbouring creation and aggregate terms); the gel and lost-cell
+ * rows keep only their diagonal. The loss rate that makes the system stiff grows like n and
+ * sits on D, so P catches the stiffness; solved by back substitution in O(n_max). */
+int kin_rhs_psolve(kin_rhs *s, const double *r, double *z, double gamma)
+{
+    if (!s->lin) return KIN_SING_S;
+    const size_t N = s->nmax;
+    const double *w = s->w - 3, *ru = r + 2 - 3;
+    double *zu = z + 2 - 3;
+    const kin_coef *k = &s->k;
+    double znext = 0;
+    for (size_t n = N; n >= 3; n--) {
+        double R[3], dn = (double)n;
+        row_aggregates(s, n, R);
+        double D = dn * R[0] + (n == 3 ? 3 * R[1] : 0) + 2 * k->cC.v * dn * w[4] -
+                   (k->cF.v + (n >= 4 ? k->ce.v : 0)) * dn;
+        double U = n < N ? (dn + 1) * (R[0] + 2 * k->cC.v * w[3] + k->ce.v) : 0;
+        double p = 1 - gamma * D;
+        if (!(fabs(p) > 1e-12)) p = 1; /* no preconditioning on a (near) singular row */
+        zu[n] = (ru[n] + gamma * U * znext) / p;
+        znext = zu[n];
+    }
+    double RG2 = k->dGe.d[2] + k->cG.d[2] * (s->m2 - 4 * s->S) + k->cC.d[2] * s->T;
+    double p0 = 1 - gamma * (s->sys == KIN_SYS_GEL ? RG2 : 0);
+    z[0] = r[0] / (fabs(p0) > 1e-12 ? p0 : 1);
+    z[1] = r[1];
+    return KIN_REGULAR;
 }

@@ -31,6 +31,17 @@ void kin_rhs_free(kin_rhs *r); /* NULL is a no-op */
  * jac are unspecified). */
 int kin_rhs_eval(kin_rhs *r, const double *y, double *f, double *jac);
 
+/* Prepare r for kin_rhs_jv (its work arrays and the convolution's second buffer). Returns 0,
+ * or -1 on allocation failure. */
+int kin_rhs_want_jv(kin_rhs *r);
+/* out = J v, J the Jacobian at the state of the last regular kin_rhs_eval on r, in
+ * O(n_max log n_max) (one cross convolution) without forming J. Returns KIN_REGULAR, or a
+ * singularity code when there is no regular evaluation to linearise at (or the FFT failed). */
+int kin_rhs_jv(kin_rhs *r, const double *v, double *out);
+/* z = P^-1 r for P = I - gamma (diagonal + superdiagonal of that J): the preconditioner of a
+ * Newton-Krylov solve, O(n_max). Returns as kin_rhs_jv. */
+int kin_rhs_psolve(kin_rhs *r, const double *rv, double *z, double gamma);
+
 /* What a singularity code means, in words. This function can't fail. */
 const char *kin_sing_text(int code);
 

@@ -1,4 +1,5 @@
-/* ode.c -- adaptive single steps over GSL odeiv2 with failure recovery and statistics. */
+/* ode.c -- adaptive single steps over GSL odeiv2 with failure recovery and statistics; the
+ * Newton-Krylov method is ode_cvode.c's, behind the same calls. */
 #include "ode.h"
 
 #include <assert.h>
@@ -9,6 +10,8 @@
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_odeiv2.h>
 
+#include "ode_cvode.h"
+
 struct ode {
     ode_method method;
     size_t dim;
@@ -16,15 +19,16 @@ struct ode {
     ode_rhs_fn rhs;
     ode_jac_fn jac;
     void *ctx;
-    bool aborted;          /* a call returned ODE_CALL_ABORT during the current ode_step */
-    gsl_odeiv2_system sys; /* the driver keeps a pointer to it: the address must not move */
-    gsl_odeiv2_driver *drv;
+    bool aborted;           /* a call returned ODE_CALL_ABORT during the current ode_step */
+    gsl_odeiv2_system sys;  /* the driver keeps a pointer to it: the address must not move */
+    gsl_odeiv2_driver *drv; /* GSL methods */
+    cvb *cv;                /* ODE_CVODE */
     double *ysave;
     ode_stats st;
 };
 
-static const char *const method_names[ODE_NMETHODS] = {"rk8pd",   "rkf45", "rkck",
-                                                       "msadams", "msbdf", "bsimp"};
+static const char *const method_names[ODE_NMETHODS] = {"rk8pd", "rkf45", "rkck", "msadams",
+                                                       "msbdf", "bsimp", "cvode"};
 
 int ode_method_parse(const char *name, ode_method *out)
 {
@@ -46,6 +50,11 @@ bool ode_method_implicit(ode_method m)
     return m == ODE_MSBDF || m == ODE_BSIMP;
 }
 
+bool ode_method_krylov(ode_method m)
+{
+    return m == ODE_CVODE;
+}
+
 static const gsl_odeiv2_step_type *gsl_type(ode_method m)
 {
     switch (m) {
@@ -61,6 +70,7 @@ static const gsl_odeiv2_step_type *gsl_type(ode_method m)
         return gsl_odeiv2_step_msbdf;
     case ODE_BSIMP:
         return gsl_odeiv2_step_bsimp;
+    case ODE_CVODE:
     case ODE_NMETHODS:
         break;
     }
@@ -118,8 +128,9 @@ static int build(ode *o, size_t dim)
 ode *ode_alloc(ode_method m, size_t dim, double atol, double rtol, double h0, ode_rhs_fn rhs,
                ode_jac_fn jac, void *ctx)
 {
-    if ((unsigned)m >= ODE_NMETHODS || dim < 1 || !rhs || (ode_method_implicit(m) && !jac) ||
-        !(atol >= 0) || !(rtol >= 0) || atol + rtol <= 0 || !(h0 > 0) || !isfinite(h0))
+    if ((unsigned)m >= ODE_NMETHODS || ode_method_krylov(m) || dim < 1 || !rhs ||
+        (ode_method_implicit(m) && !jac) || !(atol >= 0) || !(rtol >= 0) || atol + rtol <= 0 ||
+        !(h0 > 0) || !isfinite(h0))
         return NULL;
     ode *o = calloc(1, sizeof *o);
     if (!o) return NULL;
@@ -140,9 +151,29 @@ ode *ode_alloc(ode_method m, size_t dim, double atol, double rtol, double h0, od
     return o;
 }
 
+ode *ode_alloc_krylov(size_t dim, double atol, double rtol, double h0, ode_rhs_fn rhs,
+                      const ode_krylov_fns *k, void *ctx)
+{
+    if (!(atol >= 0) || !(rtol >= 0) || atol + rtol <= 0 || !(h0 > 0) || !isfinite(h0)) return NULL;
+    ode *o = calloc(1, sizeof *o);
+    if (!o) return NULL;
+    o->method = ODE_CVODE;
+    o->atol = atol;
+    o->rtol = rtol;
+    o->st.h = h0;
+    o->cv = cvb_alloc(dim, atol, rtol, rhs, k, ctx, &o->st);
+    if (!o->cv) {
+        free(o);
+        return NULL;
+    }
+    o->dim = dim;
+    return o;
+}
+
 void ode_free(ode *o)
 {
     if (!o) return;
+    cvb_free(o->cv);
     if (o->drv) gsl_odeiv2_driver_free(o->drv);
     free(o->ysave);
     free(o);
@@ -157,7 +188,10 @@ static void reset(ode *o)
 void ode_restart(ode *o, double h0)
 {
     assert(h0 > 0);
-    reset(o);
+    if (o->cv)
+        cvb_restart(o->cv);
+    else
+        reset(o);
     o->st.h = h0;
     o->st.err_run = 0;
 }
@@ -165,7 +199,13 @@ void ode_restart(ode *o, double h0)
 int ode_resize(ode *o, size_t dim)
 {
     if (dim < 1) return ODE_EFAIL;
-    return dim == o->dim ? ODE_OK : build(o, dim);
+    if (dim == o->dim) return ODE_OK;
+    if (o->cv) {
+        int rc = cvb_resize(o->cv, dim);
+        if (!rc) o->dim = dim;
+        return rc;
+    }
+    return build(o, dim);
 }
 
 const ode_stats *ode_get_stats(const ode *o)
@@ -196,6 +236,7 @@ static void record_error(ode *o, const double *y)
 int ode_step(ode *o, double *t, double t1, double *y)
 {
     assert(t1 > *t);
+    if (o->cv) return cvb_step(o->cv, t, t1, y);
     memcpy(o->ysave, y, o->dim * sizeof *y);
     const double t0 = *t;
     const double hmin = 1e-14 * (1 + fabs(t0));

@@ -1,5 +1,7 @@
-/* ode.h -- one adaptive step at a time of an autonomous ODE system with GSL odeiv2 (shared by
- * the kinetic model and its Smoluchowski validation). */
+/* ode.h -- one adaptive step at a time of an autonomous ODE system (shared by the kinetic
+ * model and its Smoluchowski validation): GSL odeiv2's steppers, and SUNDIALS CVODE's BDF with
+ * a matrix-free Newton-Krylov solve for large stiff systems whose Jacobian-vector product is
+ * cheap (ode_cvode.c). */
 #ifndef FOAM_ODE_H
 #define FOAM_ODE_H
 
@@ -14,6 +16,7 @@ typedef enum {
     ODE_MSADAMS, /* explicit/implicit Adams multistep, functional iteration */
     ODE_MSBDF,   /* implicit BDF multistep, needs the Jacobian */
     ODE_BSIMP,   /* implicit Bulirsch-Stoer (Bader-Deuflhard), needs the Jacobian */
+    ODE_CVODE,   /* CVODE BDF orders 1-5, Newton-Krylov (SPGMR): needs ode_krylov_fns */
     ODE_NMETHODS
 } ode_method;
 
@@ -40,11 +43,23 @@ typedef int (*ode_rhs_fn)(double t, const double *y, double *f, void *ctx);
 /* dfdy[i * dim + j] = d f_i / d y_j at y. Returns as ode_rhs_fn does. */
 typedef int (*ode_jac_fn)(double t, const double *y, double *dfdy, void *ctx);
 
+/* The linear algebra a Newton-Krylov method (ODE_CVODE) asks of the system. Each returns as
+ * ode_rhs_fn does. */
+typedef struct ode_krylov_fns {
+    /* Linearise at y (f = the right-hand side there): jv and psolve use this point until the
+     * next setup. */
+    int (*setup)(const double *y, const double *f, void *ctx);
+    /* out = J v, J the Jacobian at the linearisation point. */
+    int (*jv)(const double *v, double *out, void *ctx);
+    /* z = P^-1 r with P ~ I - gamma J, cheap to solve (the preconditioner). */
+    int (*psolve)(const double *r, double *z, double gamma, void *ctx);
+} ode_krylov_fns;
+
 typedef struct ode_stats {
     uint64_t steps;     /* accepted steps */
     uint64_t failed;    /* rejected trial steps */
     uint64_t rhs_evals; /* calls of the right-hand side */
-    uint64_t jac_evals; /* calls of the Jacobian */
+    uint64_t jac_evals; /* calls of the Jacobian (ODE_CVODE: linearisations) */
     double h;           /* step size the next step will try */
     double err_last;    /* last accepted step: max_i |yerr_i| / (atol + rtol |y_i|) (<= ~1) */
     double err_abs;     /* sum over accepted steps of max_i |yerr_i|: a crude global bound */
@@ -53,13 +68,15 @@ typedef struct ode_stats {
 
 typedef struct ode ode;
 
-/* Method by name ("rk8pd", "rkf45", "rkck", "msadams", "msbdf", "bsimp"); returns 0, or -1 for
- * an unknown name (then *out is unchanged). */
+/* Method by name ("rk8pd", "rkf45", "rkck", "msadams", "msbdf", "bsimp", "cvode"); returns 0,
+ * or -1 for an unknown name (then *out is unchanged). */
 int ode_method_parse(const char *name, ode_method *out);
 /* The method's name. This function can't fail. */
 const char *ode_method_name(ode_method m);
-/* True for the methods that call the Jacobian. This function can't fail. */
+/* True for the methods that call the dense Jacobian (msbdf, bsimp). This function can't fail. */
 bool ode_method_implicit(ode_method m);
+/* True for the Newton-Krylov methods (ode_alloc_krylov). This function can't fail. */
+bool ode_method_krylov(ode_method m);
 
 /* New integrator for a system of dim >= 1 equations with the standard GSL error control
  * |err_i| <= atol + rtol |y_i| (atol >= 0, rtol >= 0, not both 0). jac may be NULL only for
@@ -67,6 +84,11 @@ bool ode_method_implicit(ode_method m);
  * invalid arguments. ctx is passed to rhs and jac. */
 ode *ode_alloc(ode_method m, size_t dim, double atol, double rtol, double h0, ode_rhs_fn rhs,
                ode_jac_fn jac, void *ctx);
+/* The same for ODE_CVODE: the linear algebra comes from k (copied), which must set all three
+ * functions. The error test is the weighted 2-norm, sqrt(sum_i (err_i / (atol + rtol
+ * |y_i|))^2) <= 1, which implies the max-norm test of the GSL methods. */
+ode *ode_alloc_krylov(size_t dim, double atol, double rtol, double h0, ode_rhs_fn rhs,
+                      const ode_krylov_fns *k, void *ctx);
 void ode_free(ode *o); /* NULL is a no-op */
 
 /* Change the dimension (the caller extends its state vector). Multistep history is lost;

@@ -62,9 +62,9 @@ static void check_jacobian(const char *eq, double t)
 /* All steppers agree with rk8pd at tight tolerance before gelation; conservation holds. */
 static void check_steppers(void)
 {
-    const char *st[] = {"rk8pd", "rkf45", "rkck", "msadams", "msbdf", "bsimp"};
+    const char *st[] = {"rk8pd", "rkf45", "rkck", "msadams", "msbdf", "bsimp", "cvode"};
     double ref[21] = {0};
-    for (int k = 0; k < 6; k++) {
+    for (int k = 0; k < 7; k++) {
         model *m = mk(&(spec){.stepper = st[k], .nmax = 64, .rtol = 1e-11, .atol = 1e-15});
         if (!m) continue;
         CHECK(go(m, 0.5) == MODEL_STOP_TIME);
@@ -299,9 +299,11 @@ static void check_voronoi(void)
  * n_max growth and past gelation (gel system); a request's end is still reached exactly. */
 static void check_chunks_exact(void)
 {
-    static const char *const st[] = {"rk8pd", "rkf45", "rkck", "msadams", "msbdf", "bsimp"};
-    for (int k = 0; k < 6; k++) {
-        bool gel = k == 0; /* past gelation with a growing n_max (explicit: cheap enough) */
+    static const char *const st[] = {"rk8pd", "rkf45", "rkck", "msadams",
+                                     "msbdf", "bsimp", "cvode"};
+    for (int k = 0; k < 7; k++) {
+        /* past gelation with a growing n_max (explicit and cvode: cheap enough) */
+        bool gel = k == 0 || k == 6;
         spec sp = {.stepper = st[k],
                    .nmax = gel ? 0 : 48,
                    .cap = gel ? 256 : 0,
@@ -354,9 +356,10 @@ static size_t heap_used(void)
  * what an instance really holds, GSL's integrators included, for every stepper. */
 static void check_memory_estimate(void)
 {
-    static const char *const st[] = {"rk8pd", "rkf45", "rkck", "msadams", "msbdf", "bsimp"};
-    for (int k = 0; k < 6; k++)
-        for (int64_t N = 16; N <= (k < 4 ? 4096 : 64); N *= 4) {
+    static const char *const st[] = {"rk8pd", "rkf45", "rkck", "msadams",
+                                     "msbdf", "bsimp", "cvode"};
+    for (int k = 0; k < 7; k++)
+        for (int64_t N = 16; N <= (k < 4 || k == 6 ? 4096 : 64); N *= 4) {
             model_option_value o[2] = {{.name = "stepper", .type = MODEL_OPT_STRING, .u.s = st[k]},
                                        {.name = "n_max", .type = MODEL_OPT_INT, .u.i = N}};
             model_params p = {.preset = "hex", .cells = 1000000, .opts = o, .nopts = 2};

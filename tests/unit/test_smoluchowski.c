@@ -1,7 +1,8 @@
 /* test_smoluchowski.c -- the shared integrator (ode.c) and convolution (conv.c) on Smoluchowski
  * coagulation with exact solutions (MODEL.md 4): constant, additive and product kernels from
  * c_k(0) = delta_k1, to 1e-9 relative where the solution is smooth, with both convolutions,
- * explicit and implicit (analytic Jacobian) steppers. */
+ * explicit and implicit (analytic Jacobian) steppers, and CVODE's Newton-Krylov BDF with the
+ * Jacobian-vector product by a cross convolution. */
 #include <math.h>
 #include <stdint.h>
 #include <string.h>
@@ -19,6 +20,8 @@ typedef struct {
     size_t K; /* sizes 1..K; y[k-1] = c_k */
     conv *cv;
     double *a, *cc;
+    double *ylin, *al, *b, *cx; /* Newton-Krylov: the linearisation state, its weights, work */
+    double M0, M1;              /* ... and its moments */
 } smol;
 
 /* c_k' = 1/2 sum_{i+j=k} K_ij c_i c_j - c_k sum_j K_kj c_j on the truncated range. */
@@ -69,6 +72,65 @@ static int jac_const(double t, const double *y, double *J, void *ctx)
     return 0;
 }
 
+/* The weights the kernel convolves: c_i, or i c_i for the product kernel. */
+static double weight(const smol *s, size_t k, double c)
+{
+    return s->ker == K_PROD ? (double)k * c : c;
+}
+
+/* The loss rate of size k at moments M0, M1. */
+static double loss_rate(const smol *s, size_t k, double M0, double M1)
+{
+    double dk = (double)k;
+    return s->ker == K_CONST ? M0 : s->ker == K_ADD ? dk * M0 + M1 : dk * M1;
+}
+
+/* Newton-Krylov (cvode): linearise at y. */
+static int kry_setup(const double *y, const double *f, void *ctx)
+{
+    (void)f;
+    smol *s = ctx;
+    s->M0 = s->M1 = 0;
+    for (size_t k = s->K; k >= 1; k--) {
+        s->ylin[k - 1] = y[k - 1];
+        s->al[k - 1] = weight(s, k, y[k - 1]);
+        s->M0 += y[k - 1];
+        s->M1 += (double)k * y[k - 1];
+    }
+    return 0;
+}
+
+/* J v at the linearisation: the gain's derivative is one cross convolution (weights of y
+ * against weights of v; times k for the additive kernel), the loss's is diagonal plus the
+ * moments' change along v. */
+static int kry_jv(const double *v, double *out, void *ctx)
+{
+    smol *s = ctx;
+    double dM0 = 0, dM1 = 0;
+    for (size_t k = s->K; k >= 1; k--) {
+        s->b[k - 1] = weight(s, k, v[k - 1]);
+        dM0 += v[k - 1];
+        dM1 += (double)k * v[k - 1];
+    }
+    if (conv_cross(s->cv, s->al, s->b, s->cx)) return -1;
+    for (size_t k = 1; k <= s->K; k++) {
+        double dk = (double)k, gain = k >= 2 ? s->cx[k - 2] : 0;
+        if (s->ker == K_ADD) gain *= dk;
+        double dloss = s->ker == K_CONST ? dM0 : s->ker == K_ADD ? dk * dM0 + dM1 : dk * dM1;
+        out[k - 1] = gain - v[k - 1] * loss_rate(s, k, s->M0, s->M1) - s->ylin[k - 1] * dloss;
+    }
+    return 0;
+}
+
+/* Preconditioner: the loss diagonal, (1 + gamma loss_k) z_k = r_k. */
+static int kry_psolve(const double *r, double *z, double gamma, void *ctx)
+{
+    smol *s = ctx;
+    for (size_t k = 1; k <= s->K; k++)
+        z[k - 1] = r[k - 1] / (1 + gamma * loss_rate(s, k, s->M0, s->M1));
+    return 0;
+}
+
 static double exact(kernel ker, size_t k, double t)
 {
     double dk = (double)k;
@@ -96,9 +158,16 @@ static void run(kernel ker, size_t K, conv_method cm, ode_method om, const doubl
     s.cv = conv_alloc(K, K - 1, cm);
     s.a = malloc(K * sizeof *s.a);
     s.cc = malloc(K * sizeof *s.cc);
+    s.ylin = malloc(K * sizeof *s.ylin);
+    s.al = malloc(K * sizeof *s.al);
+    s.b = malloc(K * sizeof *s.b);
+    s.cx = malloc(K * sizeof *s.cx);
     double *y = calloc(K, sizeof *y);
     y[0] = 1;
-    ode *o = ode_alloc(om, K, atol, rtol, 1e-6, rhs, ker == K_CONST ? jac_const : NULL, &s);
+    const ode_krylov_fns kf = {kry_setup, kry_jv, kry_psolve};
+    ode *o = ode_method_krylov(om)
+                 ? ode_alloc_krylov(K, atol, rtol, 1e-6, rhs, &kf, &s)
+                 : ode_alloc(om, K, atol, rtol, 1e-6, rhs, ker == K_CONST ? jac_const : NULL, &s);
     CHECK(o && s.cv);
     double t = 0;
     for (int i = 0; i < nts; i++) {
@@ -126,11 +195,15 @@ static void run(kernel ker, size_t K, conv_method cm, ode_method om, const doubl
     }
     const ode_stats *st = ode_get_stats(o);
     CHECK(st->steps > 0 && st->rhs_evals >= st->steps);
-    if (ode_method_implicit(om)) CHECK(st->jac_evals > 0);
+    if (ode_method_implicit(om) || ode_method_krylov(om)) CHECK(st->jac_evals > 0);
     ode_free(o);
     conv_free(s.cv);
     free(s.a);
     free(s.cc);
+    free(s.ylin);
+    free(s.al);
+    free(s.b);
+    free(s.cx);
     free(y);
 }
 
@@ -152,5 +225,10 @@ int main(int argc, char **argv)
     run(K_PROD, 512, CONV_DIRECT, ODE_RK8PD, tp, 2, 1e-22, 1e-13, 1e-9);
     run(K_PROD, 1024, CONV_FFT, ODE_RK8PD, tp, 2, 1e-18, 1e-13, 1e-9);
     run(K_PROD, 256, CONV_DIRECT, ODE_RKCK, tp, 2, 1e-22, 1e-13, 1e-9);
+    /* cvode: BDF with the Jacobian-vector product by a cross convolution */
+    run(K_CONST, 128, CONV_DIRECT, ODE_CVODE, tc, 3, 1e-22, 1e-13, 1e-9);
+    run(K_CONST, 128, CONV_FFT, ODE_CVODE, tc, 3, 1e-18, 1e-13, 1e-9);
+    run(K_ADD, 256, CONV_FFT, ODE_CVODE, ta, 3, 1e-18, 1e-13, 1e-9);
+    run(K_PROD, 1024, CONV_FFT, ODE_CVODE, tp, 2, 1e-18, 1e-13, 1e-9);
     return TEST_DONE();
 }

@@ -1,0 +1,182 @@
+/* test_kinetic_cvode.c -- the kinetic model's Newton-Krylov stepper (cvode): the matrix-free
+ * Jacobian-vector product against the dense Jacobian, agreement with rk8pd at n_max 512 before
+ * and after gelation, the hex start's singular stop near t = 0.933, stiff and extreme cases
+ * ending in an answer or a clear status (never NaN, never a hang), and cancellation. */
+#include <stdatomic.h>
+#include <stdint.h>
+#include <string.h>
+
+#include <gsl/gsl_errno.h>
+
+#include "kinetic.h"
+#include "kinetic_rhs.h"
+#include "kinetic_test.h"
+#include "model.h"
+#include "test.h"
+
+/* kin_rhs_jv and kin_rhs_psolve against the dense Jacobian of the same evaluation, both
+ * systems, at a state past gelation (gel terms exercised) with no zero entries. */
+static void check_jv(kin_system sys, const char *eq, double t)
+{
+    model *m = mk(&(spec){.eq = eq, .nmax = 300});
+    if (!m) return;
+    CHECK(go(m, t) == MODEL_STOP_TIME);
+    size_t d = kin_dim(m);
+    double *y = malloc(d * sizeof *y), *f = malloc(d * sizeof *f), *J = malloc(d * d * sizeof *J);
+    double *v = malloc(d * sizeof *v), *jv = malloc(d * sizeof *jv), *z = malloc(d * sizeof *z);
+    memcpy(y, kin_state(m), d * sizeof *y);
+    for (size_t i = 2; i < d; i++)
+        y[i] += 1e-4 / (double)(i * i);
+    kin_rhs *r = kin_rhs_alloc(sys, d, CONV_FFT);
+    CHECK(r && kin_rhs_want_jv(r) == 0);
+    CHECK(kin_rhs_eval(r, y, f, J) == KIN_REGULAR);
+    uint64_t x = 99;
+    for (size_t i = 0; i < d; i++) {
+        x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+        v[i] = ((double)(x >> 11) / 9007199254740992.0 - 0.5) / (double)(i + 1);
+    }
+    CHECK(kin_rhs_jv(r, v, jv) == KIN_REGULAR);
+    double worst = 0, scale = 0;
+    for (size_t i = 0; i < d; i++) {
+        double ref = 0;
+        for (size_t j = 0; j < d; j++)
+            ref += J[i * d + j] * v[j];
+        scale = fmax(scale, fabs(ref));
+        worst = fmax(worst, fabs(ref - jv[i]));
+    }
+    CHECKF(worst <= 1e-12 * scale, "%s: J v off by %.3g (scale %.3g)", eq, worst, scale);
+    /* the preconditioner inverts I - gamma (diagonal + superdiagonal) exactly */
+    double gamma = 0.01;
+    CHECK(kin_rhs_psolve(r, v, z, gamma) == KIN_REGULAR);
+    worst = 0;
+    for (size_t n = 3; n <= d; n++) {
+        size_t i = n - 1;
+        double Pz =
+            z[i] - gamma * J[i * d + i] * z[i] - (n < d ? gamma * J[i * d + i + 1] * z[i + 1] : 0);
+        worst = fmax(worst, fabs(Pz - v[i]));
+    }
+    CHECKF(worst <= 1e-12, "%s: preconditioner residual %.3g", eq, worst);
+    kin_rhs_free(r);
+    free(y), free(f), free(J), free(v), free(jv), free(z);
+    model_free(m);
+}
+
+/* cvode against rk8pd at n_max 512, tight tolerance, before and after gelation. */
+static void check_agree(void)
+{
+    model *a = mk(&(spec){.stepper = "cvode", .nmax = 512, .rtol = 1e-10, .atol = 1e-14});
+    model *b = mk(&(spec){.stepper = "rk8pd", .nmax = 512, .rtol = 1e-10, .atol = 1e-14});
+    if (!a || !b) return;
+    const double ts[] = {0.5, 0.75, 0.85};
+    for (int i = 0; i < 3; i++) {
+        CHECK(go(a, ts[i]) == MODEL_STOP_TIME && go(b, ts[i]) == MODEL_STOP_TIME);
+        double worst = 0;
+        for (int n = 3; n <= 40; n++)
+            worst = fmax(worst, fabs(kin_u(a, n) - kin_u(b, n)));
+        worst = fmax(worst, fabs(dg(a, "gel") - dg(b, "gel")));
+        /* both at rtol 1e-10: their global errors stay within a few hundred times that */
+        CHECKF(worst < 1e-7, "t = %g: cvode and rk8pd differ by %.3g", ts[i], worst);
+        CHECK(fabs(dg(a, "side_defect")) < 1e-9);
+        check_sane(a);
+    }
+    CHECK(dg(a, "gel_fraction") > 0.2); /* past gelation indeed */
+    CHECK(strcmp(ds(a, "stepper"), "cvode") == 0 && dg(a, "jac_evals") > 0);
+    model_free(a);
+    model_free(b);
+}
+
+/* Every stop has a status and every number is finite; the side mass balance holds to defect
+ * (which follows the tolerance). */
+static void check_ends(model *m, double t, const char *what, double defect)
+{
+    model_stop st = go(m, t);
+    const char *status = ds(m, "status");
+    CHECKF(st == MODEL_STOP_TIME || (st == MODEL_STOP_NUMERIC &&
+                                     (strstr(status, "singular") || strstr(status, "underflow") ||
+                                      strstr(status, "stalled"))),
+           "%s: stop %d status '%s' reason '%s'", what, st, status, ds(m, "stop_reason"));
+    CHECKF(fabs(dg(m, "side_defect")) < defect, "%s: side defect %.3g", what, dg(m, "side_defect"));
+    check_sane(m);
+}
+
+static void check_stiff(void)
+{
+    /* the hex start runs into the singular state near t = 0.933 and says so */
+    model *m = mk(&(spec){.stepper = "cvode", .nmax = 256, .rtol = 1e-8, .atol = 1e-12});
+    if (m) {
+        CHECK(go(m, 0.99) == MODEL_STOP_NUMERIC);
+        CHECKF(strstr(ds(m, "status"), "singular") != NULL, "status %s", ds(m, "status"));
+        CHECKF(dg(m, "t") > 0.92 && dg(m, "t") < 0.94, "stopped at t = %.6f", dg(m, "t"));
+        check_sane(m);
+        model_free(m);
+    }
+    /* almost all 3-gons */
+    model_hist_entry h3[2] = {{3, 1}, {4, 1e-6}};
+    m = mk(&(spec){.stepper = "cvode", .preset = "custom", .h = h3, .nh = 2, .nmax = 16});
+    if (m) {
+        CHECK(go(m, 0.5) == MODEL_STOP_NUMERIC);
+        check_sane(m);
+        model_free(m);
+    }
+    /* one huge cell among hexagons (automatic n_max) */
+    model_hist_entry hb[2] = {{6, 1}, {1000, 1e-3}};
+    m = mk(&(spec){.stepper = "cvode", .preset = "custom", .h = hb, .nh = 2});
+    if (m) {
+        check_ends(m, 0.3, "huge cell", 1e-7);
+        CHECK(dg(m, "t") == 0.3);
+        model_free(m);
+    }
+    /* tolerances at both bounds of the option table */
+    m = mk(&(spec){.stepper = "cvode", .nmax = 64, .rtol = 1e-14, .atol = 1e-16});
+    if (m) {
+        check_ends(m, 0.05, "rtol 1e-14", 1e-12);
+        model_free(m);
+    }
+    m = mk(&(spec){.stepper = "cvode", .nmax = 64, .rtol = 0.1, .atol = 1});
+    if (m) {
+        check_ends(m, 0.9, "rtol 0.1", 6); /* S0 = 6: any answer */
+        model_free(m);
+    }
+    /* n_max at the smallest the hex start allows, and large (65536: a short step) */
+    m = mk(&(spec){.stepper = "cvode", .nmax = 6});
+    if (m) {
+        check_ends(m, 0.9, "n_max 6", 1e-7);
+        model_free(m);
+    }
+    m = mk(&(spec){.stepper = "cvode", .nmax = 65536, .rtol = 1e-8, .atol = 1e-12});
+    if (m) {
+        check_ends(m, 0.05, "n_max 65536", 1e-7);
+        CHECK(dg(m, "t") == 0.05 && strcmp(ds(m, "convolution"), "fft") == 0);
+        model_free(m);
+    }
+}
+
+/* A set flag stops at once; stepping on afterwards agrees with an uncancelled run. */
+static void check_cancel(void)
+{
+    spec sp = {.stepper = "cvode", .nmax = 128, .rtol = 1e-9, .atol = 1e-13};
+    model *a = mk(&sp), *b = mk(&sp);
+    if (!a || !b) return;
+    atomic_bool flag = true;
+    model_step_req rq = {.ruptures = UINT64_MAX, .until_time = 0.8, .cancel = &flag};
+    model_step_result r;
+    CHECK(model_step(a, &rq, &r, NULL) == MODEL_OK && r.stop == MODEL_STOP_CANCELLED);
+    CHECK(r.performed == 0 && dg(a, "steps") == 0 && dg(a, "rhs_evals") == 0);
+    atomic_store(&flag, false);
+    CHECK(model_step(a, &rq, &r, NULL) == MODEL_OK && r.stop == MODEL_STOP_TIME);
+    CHECK(go(b, 0.8) == MODEL_STOP_TIME);
+    CHECK(same_state(a, b));
+    model_free(a);
+    model_free(b);
+}
+
+int main(void)
+{
+    gsl_set_error_handler_off();
+    check_jv(KIN_SYS_GEL, "gel", 0.85);
+    check_jv(KIN_SYS_PAPER, "paper", 0.6);
+    check_agree();
+    check_stiff();
+    check_cancel();
+    return TEST_DONE();
+}

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "conv.h"
+#include "geltime.h"
 #include "kinetic_rhs.h"
 #include "ode.h"
 #include "voronoi.h"
@@ -78,6 +79,9 @@ struct kinetic {
     double gt[3], gy[3];
     int ng;
     double tgel, tgel_err, t_onset;
+    /* T_gel from the closed equation of m2 (geltime.c), fed u_3 along the trajectory */
+    geltime m2eq;
+    double gt_u3, gt_du3; /* u_3 and its derivative at the trajectory's last point */
     bool fit_frozen;
     /* status */
     int sing;        /* last singularity kin_eval met */
@@ -351,6 +355,40 @@ static void gel_fit(kinetic *s, const kin_moments *mo)
     s->tgel_err = err;
 }
 
+/* ---- gelation time: the closed equation of m2 (MODEL.md 4, paper eq. foam2nd with +126) ----
+ * In x = 1/m2, with m1 = m1(0) - 6 t (exact before gelation) and p3 = 3 u_3 / m1:
+ *   x' = -(2 - 16 m1 x + (16 m1^2 + 126 u3^2) x^2) / (m1^2 (1 - p3^2))
+ *        + (4 x - (2 m1 + 30 u3) x^2) / (m1 - 3 u3). */
+static double m2_rate(double t, double x, const double *in, void *ctx)
+{
+    const kinetic *s = ctx;
+    double m1 = s->s_init - 6 * t, u3 = in[0], p3 = 3 * u3 / m1;
+    return -(2 - 16 * m1 * x + (16 * m1 * m1 + 126 * u3 * u3) * x * x) / (m1 * m1 * (1 - p3 * p3)) +
+           (4 * x - (2 * m1 + 30 * u3) * x * x) / (m1 - 3 * u3);
+}
+
+/* Start the m2 equation at the initial state (m2 = sum n^2 u_n). */
+static void geltime_start(kinetic *s, double m2)
+{
+    gt_init(&s->m2eq, 0, 1 / m2);
+    s->gt_u3 = s->yc[2];
+    if (kin_rhs_du3(s->sys, s->yc, s->nmax, &s->gt_du3)) s->m2eq.done = s->m2eq.failed = true;
+}
+
+/* The trajectory reached (tc, yc): carry the m2 equation along. */
+static void geltime_follow(kinetic *s)
+{
+    if (s->m2eq.done) return;
+    double u3 = s->yc[2], du3;
+    if (kin_rhs_du3(s->sys, s->yc, s->nmax, &du3)) {
+        s->m2eq.done = s->m2eq.failed = true;
+        return;
+    }
+    gt_advance(&s->m2eq, s->tc, &s->gt_u3, &s->gt_du3, &u3, &du3, 1, m2_rate, s);
+    s->gt_u3 = u3;
+    s->gt_du3 = du3;
+}
+
 /* ---- model methods ---- */
 
 /* Bytes an instance with n_max N holds, its integrators included: measured (malloc
@@ -577,6 +615,7 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     s->m0_init = mo.m0;
     s->s_init = mo.m1;
     s->t_valid = fmin(mo.m0, mo.m1 / 6); /* no cells, or no sides, left after this */
+    geltime_start(s, mo.m2);
     snprintf(s->status, sizeof s->status, "ok");
     /* a start already on a singular set cannot move: say so now */
     double *f = malloc(N * sizeof *f);
@@ -597,6 +636,7 @@ static int kin_create(const model_params *p, model **out, model_error *err)
 /* After an accepted step: the gel-time fit and the automatic n_max. */
 static int after_step(kinetic *s)
 {
+    geltime_follow(s);
     kin_moments mo;
     moments_of(s, s->yc, &mo);
     gel_fit(s, &mo);
@@ -856,6 +896,8 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
     kin_moments mo;
     moments(s, &mo);
     const ode_stats *st = ode_get_stats(s->o), *sd = ode_get_stats(s->leg);
+    double tg = -1, tge = -1; /* the m2 equation's T_gel, -1 until its root is passed */
+    if (!gt_result(&s->m2eq, &tg, &tge)) tg = tge = -1;
     ode_stats si = {0};
     if (s->leg_impl) si = *ode_get_stats(s->leg_impl);
     double G = mo.G;
@@ -902,6 +944,8 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
         I("end_legs_implicit", s->legs_implicit),
         R("t_gel_estimate", s->tgel),
         R("t_gel_uncertainty", s->tgel_err),
+        R("t_gel", tg),
+        R("t_gel_error", tge),
         R("t_loss_onset", s->t_onset),
         R("fft_floor", conv_floor(kin_rhs_conv(s->rhs))),
     };

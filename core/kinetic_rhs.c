@@ -295,6 +295,20 @@ const char *kin_sing_text(int code)
     return "regular";
 }
 
+int kin_rhs_du3(kin_system sys, const double *y, size_t nmax, double *du3)
+{
+    double S = 0;
+    for (size_t n = nmax; n >= 3; n--)
+        S += (double)n * y[n - 1];
+    double w3 = 3 * y[2], w4 = 4 * y[3], G = sys == KIN_SYS_GEL ? y[0] : 0;
+    kin_coef k;
+    int rc = coefficients(sys, S, w3, G, &k);
+    if (rc) return rc;
+    /* row 3 of the right-hand side: C_3 = (w*w)_7 = 2 w3 w4, edge gain w4, no edge loss */
+    *du3 = k.cC.v * 2 * w3 * w4 - k.cF.v * w3 + k.ce.v * w4 + k.c3.v;
+    return KIN_REGULAR;
+}
+
 /* ---- Jacobian-vector product and preconditioner at the last evaluation ---- */
 
 /* The aggregate derivatives of row n's structured terms: R[a] = d(du_n)/dA_a, A = (S, w3, G). */

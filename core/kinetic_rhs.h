@@ -31,6 +31,10 @@ void kin_rhs_free(kin_rhs *r); /* NULL is a no-op */
  * jac are unspecified). */
 int kin_rhs_eval(kin_rhs *r, const double *y, double *f, double *jac);
 
+/* du_3/dt alone at y (dimension nmax), in O(nmax) without the convolution (u_3's creation
+ * needs only u_3 and u_4). Returns as kin_rhs_eval. */
+int kin_rhs_du3(kin_system sys, const double *y, size_t nmax, double *du3);
+
 /* Prepare r for kin_rhs_jv (its work arrays and the convolution's second buffer). Returns 0,
  * or -1 on allocation failure. */
 int kin_rhs_want_jv(kin_rhs *r);

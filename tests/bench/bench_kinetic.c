@@ -1,6 +1,9 @@
 /* bench_kinetic.c -- figures for the kinetic model: convolution crossover, work-precision of
  * every stepper, truncation convergence, gelation-time estimates, and the mean-field chain's
- * error against the kinetic solution as a function of N. Usage: bench_kinetic [quick] */
+ * error against the kinetic solution as a function of N. Usage: bench_kinetic [quick], or
+ * bench_kinetic gel N... for the work-precision table past gelation at the given n_max (each
+ * stepper at rtol 1e-8 against cvode at rtol 1e-12 with the same n_max), or bench_kinetic
+ * time N STEPPER (CPU seconds to t = 0.9 and G, u_3..u_20 there: for scipy_kinetic.py). */
 #include <math.h>
 #include <stdbool.h>
 #include <stdint.h>
@@ -208,9 +211,59 @@ static void chain_error(bool quick)
     }
 }
 
+/* Past gelation, hex start, fixed n_max N: CPU seconds to t = 0.9 and the error at t = 0.7,
+ * 0.8, 0.9 (max over n <= 20 of |u_n - ref| and |G - ref|) of every stepper that takes N. */
+static void gel_table(int64_t N)
+{
+    static const double ts[3] = {0.7, 0.8, 0.9};
+    double ref[3][NU + 2];
+    model *r = kinetic("gel", "cvode", N, 0, 1e-12, 1e-16);
+    for (int i = 0; i < 3; i++) {
+        to(r, ts[i]);
+        for (int n = 3; n <= NU; n++)
+            ref[i][n] = kin_u(r, n);
+        ref[i][NU + 1] = field(r, "gel");
+    }
+    model_free(r);
+    static const char *const st[] = {"rk8pd", "rkf45", "rkck", "msadams", "msbdf", "cvode"};
+    for (int k = 0; k < 6; k++) {
+        if (N > KIN_IMPLICIT_NMAX && k == 4) continue;
+        model *m = kinetic("gel", st[k], N, 0, 1e-8, 1e-12);
+        double err[3], c0 = cpu();
+        for (int i = 0; i < 3; i++) {
+            to(m, ts[i]);
+            err[i] = fabs(field(m, "gel") - ref[i][NU + 1]);
+            for (int n = 3; n <= NU; n++)
+                err[i] = fmax(err[i], fabs(kin_u(m, n) - ref[i][n]));
+        }
+        printf("| %s | %lld | %.2g | %.2g | %.2g | %.3g | %.0f |\n", st[k], (long long)N, err[0],
+               err[1], err[2], cpu() - c0, field(m, "rhs_evals"));
+        fflush(stdout);
+        model_free(m);
+    }
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
+    if (argc == 4 && strcmp(argv[1], "time") == 0) { /* for scipy_kinetic.py */
+        model *m = kinetic("gel", argv[3], atoll(argv[2]), 0, 1e-8, 1e-12);
+        double c0 = cpu();
+        to(m, 0.9);
+        printf("%.6f %.17g", cpu() - c0, field(m, "gel"));
+        for (int n = 3; n <= NU; n++)
+            printf(" %.17g", kin_u(m, n));
+        printf("\n");
+        model_free(m);
+        return 0;
+    }
+    if (argc > 1 && strcmp(argv[1], "gel") == 0) {
+        printf("| stepper | n_max | error t = 0.7 | error t = 0.8 | error t = 0.9 | CPU s | RHS "
+               "evaluations |\n|---|---|---|---|---|---|---|\n");
+        for (int i = 2; i < argc; i++)
+            gel_table(atoll(argv[i]));
+        return 0;
+    }
     bool quick = argc > 1 && strcmp(argv[1], "quick") == 0;
     conv_table();
     work_precision(quick);

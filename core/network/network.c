@@ -16,6 +16,7 @@
 #include "rng.h"
 #include "sumtree.h"
 #include "svg.h"
+#include "tiling.h"
 #include "lattice.h"
 #include "voronoi.h"
 
@@ -32,7 +33,7 @@ typedef struct network {
     char title[96];
 } network;
 
-static const char *const net_presets[] = {"voronoi", "hex", NULL};
+static const char *const net_presets[] = {"voronoi", "hex", "4.8.8", "4.6.12", "3.12.12", NULL};
 static const char *const net_domains[] = {"square", "torus", NULL};
 static const char *const net_selections[] = {"uniform", "length", NULL};
 
@@ -71,6 +72,7 @@ static size_t net_mem_estimate(const model_params *p)
     bool lloyd = model_params_int(p, "lloyd", 0) > 0;
     size_t steady = per_cell(geometry, torus),
            peak = VOR_PEAK_BYTES_PER_SITE + (geometry || lloyd ? 32 : 0) + (lloyd ? 8 : 0);
+    if (strchr(p->preset, '.')) peak = TILING_PEAK_BYTES_PER_CELL; /* an Archimedean tiling */
     size_t b = sizeof(network) + 4096 + (size_t)p->cells * (steady > peak ? steady : peak);
     if (strcmp(model_params_string(p, "selection", "uniform"), "length") == 0)
         b += sumtree_bytes((uint32_t)(4 * p->cells)); /* over 3N + walls edge slots */
@@ -151,6 +153,8 @@ static int net_create(const model_params *p, model **out, model_error *err)
     } else if (model_params_get(p, "lloyd")) {
         rng_free(r);
         return model_error_set(err, MODEL_EINVAL, "'lloyd' applies to the voronoi preset only");
+    } else if (strchr(p->preset, '.')) {
+        rc = tiling_build(p->preset, (uint32_t)p->cells, dom, geometry, &d, msg, sizeof msg);
     } else {
         rc = lat_hex((uint32_t)p->cells, dom, geometry, &d, msg, sizeof msg);
     }

@@ -2,7 +2,8 @@
  * honeycomb (mu2 = 0, m(6) = 6, equal areas: Gini 0), a Poisson-Voronoi start (p_6 and mu2
  * against their known values, tolerances from the sample's own variance), Weaire's identity
  * on the torus (mean of n m(n) = 36 + mu2 exactly, at any time), the mean-field model's
- * mu2 from its histogram, and Lloyd-relaxed starts (mu2 falling). */
+ * mu2 from its histogram, Lloyd-relaxed starts (mu2 falling), and the Archimedean tilings'
+ * exact values. */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -199,8 +200,71 @@ static void test_lloyd(const char *dom)
           strstr(err.msg, "voronoi"));
 }
 
+/* The Archimedean tilings have exact statistics: per lattice point 4.8.8 has an octagon
+ * and a square, 4.6.12 a 12-gon, two hexagons and three squares, 3.12.12 a 12-gon and two
+ * triangles; each cell's neighbours are known, hence mu2 and m(n) (36 + mu2 = the mean of
+ * n m(n) follows). Then ruptures to absorption keep the foam valid and the areas summing
+ * to 1. */
+static void test_tilings(void)
+{
+    struct {
+        const char *name;
+        double mu2;
+        int n[3];
+        double p[3], m[3];
+        double area_ratio; /* mean area of the last class over the first, edge e: exact */
+    } t[] = {
+        {"4.8.8", 4, {4, 8, 0}, {0.5, 0.5, 0}, {8, 6, 0}, 2 * (1 + sqrt(2.0))},
+        {"4.6.12", 8, {4, 6, 12}, {0.5, 1.0 / 3, 1.0 / 6}, {9, 8, 5}, 3 * (2 + sqrt(3.0))},
+        {"3.12.12", 18, {3, 12, 0}, {2.0 / 3, 1.0 / 3, 0}, {12, 7.5, 0}, 12 + 8 * sqrt(3.0)},
+    };
+    for (size_t k = 0; k < 3; k++) {
+        model *m = make(&network_class, t[k].name, 2000, "torus", true, 1);
+        CHECK(m != NULL);
+        if (!m) continue;
+        model_stats s;
+        model_error err;
+        CHECK(model_get_statistics(m, &s, &err) == MODEL_OK);
+        double N = real(&s, "cells");
+        CHECKF(fabs(real(&s, "mu2") - t[k].mu2) < 1e-12, "%s: mu2 %g", t[k].name, real(&s, "mu2"));
+        CHECK(real(&s, "mean_sides") == 6);
+        CHECK_NEAR(real(&s, "weaire_mean_n_m"), 36 + t[k].mu2, 1e-12);
+        const model_table *aw = table(&s, "aboav_weaire"), *lw = table(&s, "lewis");
+        size_t rows = t[k].n[2] ? 3 : 2;
+        CHECK(aw && aw->nrows == rows && lw && lw->nrows == rows);
+        for (size_t r = 0; aw && r < aw->nrows && r < rows; r++) {
+            CHECK(aw->v[4 * r] == t[k].n[r]);
+            CHECK_NEAR(aw->v[4 * r + 1] / N, t[k].p[r], 1e-12);
+            CHECK_NEAR(aw->v[4 * r + 2], t[k].m[r], 1e-12);
+        }
+        if (lw && lw->nrows == rows)
+            CHECKF(fabs(lw->v[5 * (rows - 1) + 2] / lw->v[2] - t[k].area_ratio) < 1e-6,
+                   "%s: area ratio %.9g, exact %.9g", t[k].name,
+                   lw->v[5 * (rows - 1) + 2] / lw->v[2], t[k].area_ratio);
+        CHECK_NEAR(real(&s, "area_total"), 1.0, 1e-12);
+        model_stats_free(&s);
+        model_step_result res;
+        CHECK(model_step(m, &(model_step_req){.ruptures = UINT64_MAX, .until_time = -1}, &res,
+                         &err) == MODEL_OK);
+        char msg[256];
+        CHECK(res.stop == MODEL_STOP_ABSORBED && res.performed > 0);
+        CHECK(dcel_validate(net_dcel(m), msg, sizeof msg) == 0);
+        CHECK(model_get_statistics(m, &s, &err) == MODEL_OK);
+        CHECK_NEAR(real(&s, "area_total"), 1.0, 1e-11);
+        CHECK_NEAR(real(&s, "weaire_mean_n_m"), 36 + real(&s, "mu2"), 1e-9);
+        model_stats_free(&s);
+        model_free(m);
+    }
+    model_error err;
+    model_params p = {.preset = "4.8.8", .cells = 100, .seed = 1};
+    model *m = NULL;
+    CHECK(model_create(&network_class, &p, &m, &err) == MODEL_EINVAL && !m &&
+          strstr(err.msg, "torus"));
+}
+
 int main(void)
 {
+    test_tilings();
     test_lloyd("square");
     test_lloyd("torus");
     test_honeycomb();

@@ -583,6 +583,11 @@ int chain_step_length(chain *c, rng *r, uint64_t k, uint64_t *performed)
             u = rng_uniform(r);
         }
         uint32_t e = sumtree_draw(c->len, u);
+        if (c->pos[e] >= DOUBLED) { /* impossible while the weights are kept (chain_check) */
+            rc = CHAIN_ENOTRUP;
+            c->nlook = 0;
+            break;
+        }
         for (; c->nlook < AHEAD; c->nlook++)
             look_length(c, &c->look[(c->lhead + c->nlook) % AHEAD], r);
         for (uint32_t i = 0; i < c->nlook; i++)

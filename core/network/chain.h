@@ -94,7 +94,9 @@ int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed);
  * chain_use_lengths: build the tree (O(E)); CHAIN_ENOGEOM if d has no geometry,
  * CHAIN_ENOMEM. chain_lengths_changed: after vertices moved (relaxation), O(E).
  * chain_step_length: as chain_step with the length-weighted law (use one law per chain); it also
- * stops early when every rupturable edge has length 0 (none can be drawn). chain_length_total: the
+ * stops early when every rupturable edge has length 0 (none can be drawn), and
+ * returns CHAIN_ENOTRUP if the tree ever gave an edge outside R(G) (a broken invariant;
+ * nothing is ruptured then). chain_length_total: the
  * sum of the weights (0 without the tree). chain_length_draw: an edge drawn by the length-weighted
  * law with one rng_uniform (the tree must exist and its total be > 0); it leaves the draws
  * chain_step_length made ahead alone. */

@@ -242,6 +242,11 @@ static int net_step(model *m, const model_step_req *req, model_step_result *res,
     uint64_t done = 0;
     int rc = advance(s, k, &done);
     res->performed = done;
+    if (rc == CHAIN_ENOTRUP)
+        return model_error_set(err, MODEL_ENUMERIC,
+                               "length selection drew an edge that is not rupturable after %llu "
+                               "ruptures",
+                               (unsigned long long)done);
     if (rc)
         return model_error_set(err, MODEL_ENOMEM, "out of memory after %llu ruptures",
                                (unsigned long long)done);

@@ -14,8 +14,9 @@
  *  - table "aboav_weaire" (n, cells, m, n_m): m(n) = mean side number of the cells across
  *    the sides of n-sided cells, each shared side counted once per side (walls skipped);
  *    fields "aboav_a", "aboav_mu2" from the weighted least-squares fit (weights: cells)
- *    of n m(n) = (6 - a) n + 6 a + mu2 (with two distinct n or more); "weaire_mean_n_m":
- *    the mean over cells of n m(n), which on the torus is <n^2> = 36 + mu2 exactly;
+ *    of n m(n) = (6 - a) n + 6 a + mu2 (with two distinct n or more; on the torus the fit
+ *    passes through (6, 36 + mu2), so "aboav_mu2" is mu2 there by Weaire's identity);
+ * "weaire_mean_n_m": the mean over cells of n m(n), which on the torus is <n^2> = 36 + mu2 exactly;
  *    "m_uncorrelated": <n^2>/<n>, what m(n) would be for every n without correlations;
  *    "neighbour_side_correlation": Pearson's r of (n, n') over ordered pairs of cells
  *    across a side (omitted if the foam is regular);

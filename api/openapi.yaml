@@ -20,6 +20,7 @@ info:
     This file is the contract the API tests are checked against (tests/contract): every
     answer they receive has a status listed here for its operation and a body valid against
     its schema.
+  # The repository has no LICENSE file yet: MIT is a placeholder for the maintainers to confirm.
   license:
     name: MIT
     identifier: MIT

@@ -26,8 +26,7 @@ static void api_problem(const net_response *r)
     json_decref(p);
 }
 
-/* ---- requests ---- */
-
+/* The default tick of a request: stop on Ctrl-C. */
 static int api_tick_sigint(void *arg)
 {
     (void)arg;

@@ -39,9 +39,10 @@ static const problem_type types[] = {
     {"body-too-large", 413, "Body too large", "The request body exceeds --max-body-bytes.",
      "Send a smaller body, or start the daemon with a larger --max-body-bytes."},
     {"request-timeout", 408, "Request timeout",
-     "The request body arrived more slowly than --request-deadline allows, so the daemon "
-     "stopped waiting for it (this keeps slow clients from holding connections).",
-     "Send the whole body promptly, or start the daemon with a larger --request-deadline."},
+     "The request's headers and body took longer than --request-deadline seconds to arrive "
+     "(a slow or stalled client holds a connection this long at most).",
+     "Send the whole request at once; for very large bodies on a slow link, start the daemon "
+     "with a larger --request-deadline."},
     {"unsupported-media-type", 415, "Unsupported media type",
      "A request body was sent with a Content-Type other than application/json (this also "
      "keeps web pages from posting to a local daemon).",

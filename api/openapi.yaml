@@ -20,6 +20,7 @@ info:
     This file is the contract the API tests are checked against (tests/contract): every
     answer they receive has a status listed here for its operation and a body valid against
     its schema.
+  # The repository has no LICENSE file yet: MIT is a placeholder for the maintainers to confirm.
   license:
     name: MIT
     identifier: MIT
@@ -167,6 +168,7 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "408": {$ref: "#/components/responses/RequestTimeout"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
@@ -249,6 +251,7 @@ paths:
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "409": {$ref: "#/components/responses/Conflict"}
+        "408": {$ref: "#/components/responses/RequestTimeout"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
@@ -277,6 +280,7 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "408": {$ref: "#/components/responses/RequestTimeout"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
@@ -420,6 +424,11 @@ components:
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
+    RequestTimeout:
+      description: The body took longer than --request-deadline to arrive.
+      content:
+        application/problem+json:
+          schema: {$ref: "#/components/schemas/Problem"}
     ContentTooLarge:
       description: The body exceeds --max-body-bytes.
       content:
@@ -472,6 +481,7 @@ components:
         - session-busy
         - no-geometry
         - body-too-large
+        - request-timeout
         - unsupported-media-type
         - bad-request
         - misdirected-request

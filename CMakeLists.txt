@@ -34,7 +34,7 @@ find_package(Threads REQUIRED)
 file(GLOB FOAM_CORE_SRC CONFIGURE_DEPENDS core/*.c core/network/*.c)
 add_library(foamcore STATIC ${FOAM_CORE_SRC})
 target_include_directories(foamcore PUBLIC core core/network)
-target_link_libraries(foamcore PUBLIC PkgConfig::GSL m)
+target_link_libraries(foamcore PUBLIC PkgConfig::GSL Threads::Threads m)
 
 # server: the daemon.
 file(GLOB FOAM_SERVER_SRC CONFIGURE_DEPENDS server/*.c)

@@ -1020,6 +1020,7 @@ const model_class kinetic_class = {
     .noptions = sizeof kin_options / sizeof kin_options[0],
     .max_cells_default = 1000000000000ULL,
     .max_cells_ceiling = 1000000000000000ULL,
+    .deterministic = true,
     .mem_estimate = kin_mem_estimate,
     .create = kin_create,
     .free = kin_free,

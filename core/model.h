@@ -169,6 +169,9 @@ typedef struct model_class {
     /* The server's cell limit for this model: default and the largest value its
      * --max-cells-NAME setting accepts (cells = the time scale N for the kinetic model). */
     uint64_t max_cells_default, max_cells_ceiling;
+    /* True when the seed plays no part (an instance is a function of its options): an
+     * ensemble of such a model has one replica and no error bars. */
+    bool deterministic;
     /* Upper bound of the bytes create would allocate; 0 if params are unusable. */
     size_t (*mem_estimate)(const model_params *p);
     /* Create an instance (params already checked by model_params_check). */

@@ -51,6 +51,20 @@ if(FOAM_CLIENT_SRC)
 endif()
 
 enable_testing()
+
+# mpi: foam-ensemble, ensembles under MPI (built only when MPI is found). It parses specs and
+# renders results with the daemon's own files, so both give the same bytes.
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+  add_executable(foam-ensemble mpi/foam-ensemble.c server/jsonensemble.c server/jsonmodel.c
+    server/session.c)
+  target_include_directories(foam-ensemble PRIVATE server)
+  target_link_libraries(foam-ensemble PRIVATE foamcore MPI::MPI_C PkgConfig::JANSSON
+    Threads::Threads)
+  add_test(NAME mpi/test_ranks COMMAND ${CMAKE_SOURCE_DIR}/tests/mpi/test_ranks.sh
+    $<TARGET_FILE:foam-ensemble> ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi/test_ranks PROPERTIES LABELS mpi TIMEOUT 600)
+endif()
 # Unit and statistics tests: one program per file, linked against the core.
 file(GLOB FOAM_UNIT_TESTS CONFIGURE_DEPENDS tests/unit/test_*.c tests/stats/test_*.c)
 foreach(src ${FOAM_UNIT_TESTS})

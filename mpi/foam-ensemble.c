@@ -1,0 +1,208 @@
+/* foam-ensemble.c -- run one ensemble spec (the JSON of POST /v1/ensembles) under MPI and
+ * print its result: the same bytes as the daemon's GET /v1/ensembles/{id}/result.
+ *
+ * For ensembles past one machine (10^4 network replicas on a cluster). It lives in mpi/
+ * because it is the one program that needs MPI: CMake builds it only when MPI is found, and
+ * nothing else links it. Each rank parses the spec (rank 0 reads it and broadcasts the text),
+ * runs the contiguous block of replicas [R k / P, R (k + 1) / P) on --threads threads
+ * (ensemble.h), and rank 0 gathers every block's raw rows in rank order, which is replica
+ * order, and reduces them exactly as the daemon does: the output depends on the spec alone,
+ * not on the number of ranks or threads.
+ *
+ *   mpirun -np 2 foam-ensemble [--threads N] [--csv] SPEC.json      (SPEC "-" reads stdin)
+ *
+ * Exit status: 0 done, 1 failure (a message on stderr), 2 bad usage or spec, 3 interrupted
+ * (SIGINT/SIGTERM stop every replica within the models' cancel poll). */
+#include <mpi.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "jsonensemble.h"
+
+/* Spec size limits of this program (the daemon has its own settings). */
+#define FE_MAX_SPEC_BYTES (16u << 20)
+#define FE_MAX_TIMES 100000ULL
+#define FE_MAX_POINTS 1000000000ULL
+
+static atomic_bool interrupted;
+
+static void on_signal(int sig)
+{
+    (void)sig;
+    atomic_store(&interrupted, true);
+}
+
+typedef struct fe_opts {
+    unsigned threads;
+    bool csv;
+    const char *spec_path;
+} fe_opts;
+
+static int parse_args(int argc, char **argv, fe_opts *o)
+{
+    *o = (fe_opts){.threads = 1};
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--threads") == 0 && i + 1 < argc) {
+            char *end;
+            unsigned long t = strtoul(argv[++i], &end, 10);
+            if (*end || t < 1 || t > 1024) return -1;
+            o->threads = (unsigned)t;
+        } else if (strcmp(argv[i], "--csv") == 0) {
+            o->csv = true;
+        } else if (!o->spec_path && (argv[i][0] != '-' || strcmp(argv[i], "-") == 0)) {
+            o->spec_path = argv[i];
+        } else {
+            return -1;
+        }
+    }
+    return o->spec_path ? 0 : -1;
+}
+
+/* Rank 0 reads the spec file; every rank gets the text. NULL (on every rank) on failure. */
+static char *spec_text(const char *path, int rank)
+{
+    long n = -1;
+    char *text = NULL;
+    if (rank == 0) {
+        FILE *f = strcmp(path, "-") == 0 ? stdin : fopen(path, "rb");
+        text = f ? malloc(FE_MAX_SPEC_BYTES + 1) : NULL;
+        if (text) {
+            size_t got = fread(text, 1, FE_MAX_SPEC_BYTES + 1, f);
+            n = got <= FE_MAX_SPEC_BYTES && !ferror(f) ? (long)got : -1;
+        }
+        if (f && f != stdin) fclose(f);
+        if (n < 0) fprintf(stderr, "foam-ensemble: cannot read %s (or over 16 MiB)\n", path);
+    }
+    MPI_Bcast(&n, 1, MPI_LONG, 0, MPI_COMM_WORLD);
+    if (n < 0) {
+        free(text);
+        return NULL;
+    }
+    if (rank != 0) text = malloc((size_t)n + 1);
+    if (!text) MPI_Abort(MPI_COMM_WORLD, 1);
+    MPI_Bcast(text, (int)n, MPI_CHAR, 0, MPI_COMM_WORLD);
+    text[n] = '\0';
+    return text;
+}
+
+/* Parse the spec the way the daemon does, then this program's own rules. */
+static int parse_spec(const char *text, ensj_spec *s, int rank)
+{
+    json_error_t je;
+    json_t *body = json_loads(text, JSON_REJECT_DUPLICATES, &je);
+    if (!body) {
+        if (rank == 0) fprintf(stderr, "foam-ensemble: the spec is not JSON: %s\n", je.text);
+        return -1;
+    }
+    ensj_limits lim = {ENS_REPLICAS_MAX, FE_MAX_TIMES, FE_MAX_POINTS};
+    ensj_error e;
+    int rc = ensj_parse(body, &lim, s, &e);
+    json_decref(body);
+    if (rc) {
+        if (rank == 0) fprintf(stderr, "foam-ensemble: %s (%s)\n", e.msg, e.type);
+        return -1;
+    }
+    if (!s->has_seed || s->spec.params.cells > s->spec.cls->max_cells_ceiling) {
+        if (rank == 0)
+            fprintf(stderr, "foam-ensemble: %s\n",
+                    !s->has_seed ? "'seed' is required (a batch run must be reproducible)"
+                                 : "'cells' exceeds the model's largest limit");
+        ensj_spec_free(s);
+        return -1;
+    }
+    return 0;
+}
+
+/* Run this rank's block; rank 0 returns every row (NULL elsewhere). rc is agreed by all. */
+static double *run_and_gather(ensj_spec *s, int rank, int size, int *status)
+{
+    uint64_t R = s->spec.replicas;
+    size_t len = ens_row_len(&s->spec);
+    uint64_t r0 = R * (uint64_t)rank / (uint64_t)size, r1 = R * (uint64_t)(rank + 1) / size;
+    double *mine = malloc(((r1 - r0) ? (r1 - r0) : 1) * len * sizeof *mine);
+    model_error err = {0};
+    bool cancelled = false;
+    int rc = mine ? ens_run(&s->spec, r0, r1, mine, &cancelled, &err) : MODEL_ENOMEM;
+    if (rc) fprintf(stderr, "foam-ensemble: rank %d: %s\n", rank, mine ? err.msg : "no memory");
+    int local = rc ? 1 : cancelled ? 3 : 0;
+    MPI_Allreduce(&local, status, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    double *all = NULL;
+    int *counts = NULL, *displs = NULL;
+    if (*status == 0) {
+        if ((double)R * (double)len > 2147483647.0) {
+            if (rank == 0) fprintf(stderr, "foam-ensemble: over 2^31 doubles to gather\n");
+            *status = 1;
+        } else if (rank == 0) {
+            all = malloc((size_t)R * len * sizeof *all);
+            counts = malloc((size_t)size * sizeof *counts);
+            displs = malloc((size_t)size * sizeof *displs);
+            if (!all || !counts || !displs) MPI_Abort(MPI_COMM_WORLD, 1);
+            for (int k = 0; k < size; k++) {
+                uint64_t a = R * (uint64_t)k / size, b = R * (uint64_t)(k + 1) / size;
+                counts[k] = (int)((b - a) * len);
+                displs[k] = (int)(a * len);
+            }
+        }
+    }
+    if (*status == 0)
+        MPI_Gatherv(mine, (int)((r1 - r0) * len), MPI_DOUBLE, all, counts, displs, MPI_DOUBLE, 0,
+                    MPI_COMM_WORLD);
+    free(counts);
+    free(displs);
+    free(mine);
+    return all;
+}
+
+static int write_result(const ensj_spec *s, const double *rows, bool csv)
+{
+    ens_result res;
+    model_error err;
+    if (ens_reduce(&s->spec, rows, s->paths && !csv, &res, &err)) {
+        fprintf(stderr, "foam-ensemble: %s\n", err.msg);
+        return 1;
+    }
+    size_t len = 0;
+    char *text = ensj_render(s, &res, csv, &len);
+    ens_result_free(&res);
+    if (!text) return 1;
+    int ok = fwrite(text, 1, len, stdout) == len && (csv || fputc('\n', stdout) != EOF) &&
+             fflush(stdout) == 0;
+    free(text);
+    return ok ? 0 : 1;
+}
+
+int main(int argc, char **argv)
+{
+    MPI_Init(&argc, &argv);
+    int rank, size;
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    fe_opts o;
+    if (parse_args(argc, argv, &o)) {
+        if (rank == 0)
+            fprintf(stderr, "usage: mpirun -np P foam-ensemble [--threads N] [--csv] SPEC.json\n");
+        MPI_Finalize();
+        return 2;
+    }
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    char *text = spec_text(o.spec_path, rank);
+    ensj_spec s;
+    int status = text ? 0 : 2;
+    if (text && parse_spec(text, &s, rank)) status = 2;
+    free(text);
+    if (status == 0) {
+        s.spec.threads = o.threads;
+        s.spec.cancel = &interrupted;
+        double *rows = run_and_gather(&s, rank, size, &status);
+        if (status == 0 && rank == 0) status = write_result(&s, rows, o.csv);
+        if (status == 3 && rank == 0) fprintf(stderr, "foam-ensemble: interrupted\n");
+        free(rows);
+        ensj_spec_free(&s);
+    }
+    MPI_Bcast(&status, 1, MPI_INT, 0, MPI_COMM_WORLD);
+    MPI_Finalize();
+    return status;
+}

@@ -1,0 +1,330 @@
+/* jsonensemble.c -- ensemble specs from JSON and results into JSON or CSV (jsonensemble.h).
+ *
+ * Numbers are written with 17 significant digits in both forms, so a CSV field parses back
+ * to the double of the JSON value; a quantity without a value (the SE of one replica, a
+ * point a replica never reached) is null in JSON and an empty CSV field. */
+#include "jsonensemble.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "rng.h"
+
+static const char *const ensj_fields[] = {"model", "preset", "cells", "seed", "replicas",
+                                          "times", "K",      "paths", NULL};
+
+static int fail(ensj_error *e, int status, const char *type, const char *fmt, const char *a)
+{
+    e->status = status;
+    e->type = type;
+    snprintf(e->msg, sizeof e->msg, fmt, a);
+    return -1;
+}
+
+/* ---- parsing ---- */
+
+/* A required unsigned field, or a default when absent. */
+static int get_uint(json_t *body, const char *name, uint64_t max, uint64_t def, uint64_t *out,
+                    ensj_error *e)
+{
+    json_t *v = json_object_get(body, name);
+    if (!v) {
+        *out = def;
+        return 0;
+    }
+    int rc = jm_get_uint(v, max, out);
+    if (rc == -2) return fail(e, 422, "invalid-field", "'%s' must be an integer", name);
+    if (rc) {
+        e->status = 422;
+        e->type = "out-of-range";
+        snprintf(e->msg, sizeof e->msg, "'%s' must be an integer in [0, %llu]", name,
+                 (unsigned long long)max);
+        return -1;
+    }
+    return 0;
+}
+
+/* times as {"from", "to", "every"}: from, from + every, ... up to to (to itself when the
+ * span is a whole number of steps, within 1e-9 of a step). */
+static int times_range(json_t *o, const ensj_limits *lim, double **out, size_t *n, ensj_error *e)
+{
+    double v[3];
+    const char *names[3] = {"from", "to", "every"};
+    const char *key;
+    json_t *val;
+    json_object_foreach(o, key, val)
+    {
+        if (strcmp(key, "from") && strcmp(key, "to") && strcmp(key, "every"))
+            return fail(e, 422, "invalid-field", "'times' has no field '%s' (from, to, every)",
+                        key);
+    }
+    for (int i = 0; i < 3; i++) {
+        json_t *x = json_object_get(o, names[i]);
+        if (!json_is_number(x))
+            return fail(e, 422, "invalid-field", "'times.%s' is required and must be a number",
+                        names[i]);
+        v[i] = json_number_value(x);
+    }
+    if (!(v[0] >= 0) || !(v[1] >= v[0]) || !isfinite(v[1]) || !(v[2] > 0) || !isfinite(v[2]))
+        return fail(e, 422, "out-of-range", "%s",
+                    "'times' needs 0 <= from <= to (finite) and every > 0");
+    double q = (v[1] - v[0]) / v[2];
+    if (q + 1 > (double)lim->max_times) {
+        e->status = 413;
+        e->type = "limit-exceeded";
+        snprintf(e->msg, sizeof e->msg, "'times' gives %.0f times; the limit is %llu",
+                 floor(q + 1e-9) + 1, (unsigned long long)lim->max_times);
+        return -1;
+    }
+    size_t k = (size_t)floor(q + 1e-9);
+    double *t = malloc((k + 1) * sizeof *t);
+    if (!t) return fail(e, 503, "out-of-memory", "%s", "out of memory");
+    for (size_t i = 0; i <= k; i++)
+        t[i] = v[0] + (double)i * v[2];
+    if (fabs(q - (double)k) < 1e-9 || t[k] > v[1]) t[k] = v[1];
+    *out = t;
+    *n = k + 1;
+    return 0;
+}
+
+static int times_list(json_t *a, const ensj_limits *lim, double **out, size_t *n, ensj_error *e)
+{
+    size_t k = json_array_size(a);
+    if (k > lim->max_times) {
+        e->status = 413;
+        e->type = "limit-exceeded";
+        snprintf(e->msg, sizeof e->msg, "'times' has %zu entries; the limit is %llu", k,
+                 (unsigned long long)lim->max_times);
+        return -1;
+    }
+    double *t = malloc((k ? k : 1) * sizeof *t);
+    if (!t) return fail(e, 503, "out-of-memory", "%s", "out of memory");
+    for (size_t i = 0; i < k; i++) {
+        json_t *x = json_array_get(a, i);
+        if (!json_is_number(x)) {
+            free(t);
+            return fail(e, 422, "invalid-field", "%s", "'times' entries must be numbers");
+        }
+        t[i] = json_number_value(x);
+    }
+    *out = t;
+    *n = k;
+    return 0;
+}
+
+/* The model part: class, preset, cells, options (as a session create reads them). */
+static int parse_model(json_t *body, ensj_spec *s, ensj_error *e)
+{
+    json_t *jm = json_object_get(body, "model"), *jp = json_object_get(body, "preset");
+    if (!json_is_string(jm))
+        return fail(e, 422, "invalid-field", "%s",
+                    "'model' is required and must be a string (one of /v1/models)");
+    const model_class *cls = model_find(json_string_value(jm));
+    if (!cls) return fail(e, 422, "unknown-model", "unknown model '%s'", json_string_value(jm));
+    if (!json_is_string(jp))
+        return fail(e, 422, "invalid-field", "%s", "'preset' is required and must be a string");
+    if (!model_has_preset(cls, json_string_value(jp)))
+        return fail(e, 422, "unknown-preset", "no such preset '%s' for this model",
+                    json_string_value(jp));
+    uint64_t cells;
+    if (get_uint(body, "cells", UINT64_MAX >> 1, 0, &cells, e)) return -1;
+    if (json_object_get(body, "cells") && cells < 1)
+        return fail(e, 422, "out-of-range", "%s", "'cells' must be an integer >= 1");
+    if (jm_params(cls, body, ensj_fields, &s->pb, e->msg, sizeof e->msg)) {
+        e->status = 422;
+        e->type = "invalid-field";
+        return -1;
+    }
+    s->spec.cls = cls;
+    s->spec.params = s->pb.p;
+    s->spec.params.preset = json_string_value(jp);
+    s->spec.params.cells = cells;
+    return 0;
+}
+
+/* The ensemble part: replicas, seed, times, K, paths. */
+static int parse_ensemble(json_t *body, const ensj_limits *lim, ensj_spec *s, ensj_error *e)
+{
+    uint64_t R, seed, K;
+    if (get_uint(body, "replicas", UINT64_MAX >> 1, 1, &R, e)) return -1;
+    if (R < 1) return fail(e, 422, "out-of-range", "%s", "'replicas' must be >= 1");
+    if (R > lim->max_replicas) {
+        e->status = 413;
+        e->type = "limit-exceeded";
+        snprintf(e->msg, sizeof e->msg, "replicas = %llu exceeds the limit %llu",
+                 (unsigned long long)R, (unsigned long long)lim->max_replicas);
+        return -1;
+    }
+    s->has_seed = json_object_get(body, "seed") != NULL;
+    if (get_uint(body, "seed", RNG_SEED_MAX, 0, &seed, e)) return -1;
+    if (get_uint(body, "K", REC_KMAX_MAX, ENSJ_K_DEFAULT, &K, e)) return -1;
+    json_t *jpaths = json_object_get(body, "paths");
+    if (jpaths && !json_is_boolean(jpaths))
+        return fail(e, 422, "invalid-field", "%s", "'paths' must be a boolean");
+    json_t *jt = json_object_get(body, "times");
+    size_t n = 0;
+    if (json_is_array(jt)) {
+        if (times_list(jt, lim, &s->times, &n, e)) return -1;
+    } else if (json_is_object(jt)) {
+        if (times_range(jt, lim, &s->times, &n, e)) return -1;
+    } else {
+        return fail(e, 422, "invalid-field", "%s",
+                    "'times' is required: a list, or {\"from\", \"to\", \"every\"}");
+    }
+    if ((double)R * (double)n > (double)lim->max_points) {
+        e->status = 413;
+        e->type = "limit-exceeded";
+        snprintf(e->msg, sizeof e->msg,
+                 "replicas x times = %.0f exceeds the limit max-ensemble-points = %llu",
+                 (double)R * (double)n, (unsigned long long)lim->max_points);
+        return -1;
+    }
+    s->spec.replicas = R;
+    s->spec.params.seed = seed;
+    s->spec.times = s->times;
+    s->spec.ntimes = n;
+    s->spec.kmax = (unsigned)K;
+    s->spec.threads = 1;
+    s->paths = json_is_true(jpaths);
+    return 0;
+}
+
+int ensj_parse(json_t *body, const ensj_limits *lim, ensj_spec *out, ensj_error *e)
+{
+    memset(out, 0, sizeof *out);
+    if (!json_is_object(body)) {
+        fail(e, 422, "invalid-field", "%s", "the spec must be a JSON object");
+        return -1;
+    }
+    out->body = json_incref(body);
+    model_error me = {0};
+    if (parse_model(body, out, e) || parse_ensemble(body, lim, out, e)) goto bad;
+    if (ens_check(&out->spec, &me)) {
+        e->status = 422;
+        e->type = "invalid-field";
+        snprintf(e->msg, sizeof e->msg, "%s", me.msg);
+        goto bad;
+    }
+    return 0;
+bad:
+    ensj_spec_free(out);
+    return -1;
+}
+
+void ensj_spec_free(ensj_spec *s)
+{
+    jm_params_free(&s->pb);
+    free(s->times);
+    json_decref(s->body);
+    memset(s, 0, sizeof *s);
+}
+
+/* ---- rendering ---- */
+
+/* The name of quantity q (buf holds at least 16 bytes). */
+static const char *q_name(unsigned K, size_t q, char *buf)
+{
+    static const char *const fixed[] = {"t", "cells", "gel_fraction", "error_estimate"};
+    if (q < ENS_Q_P3) return fixed[q];
+    size_t k = q - ENS_Q_P3;
+    snprintf(buf, 16, "%c%zu", k < K - 2 ? 'p' : 'u', 3 + k % (K - 2));
+    return buf;
+}
+
+/* Quantities shown: the error estimate only for deterministic models (NaN for the chains). */
+static bool q_shown(const ensj_spec *s, size_t q)
+{
+    return q != ENS_Q_ERR || s->spec.cls->deterministic;
+}
+
+static json_t *jnum(double x)
+{
+    return isfinite(x) ? json_real(x) : json_null();
+}
+
+/* {"t": [...], "cells": [...], ...} from v[i * stride + q] over the times. */
+static json_t *columns(const ensj_spec *s, const double *v, size_t stride)
+{
+    json_t *o = json_object();
+    char buf[16];
+    for (size_t q = 0; q < stride; q++) {
+        if (!q_shown(s, q)) continue;
+        json_t *a = json_array();
+        for (size_t i = 0; i < s->spec.ntimes; i++)
+            json_array_append_new(a, jnum(v[i * stride + q]));
+        json_object_set_new(o, q_name(s->spec.kmax, q, buf), a);
+    }
+    return o;
+}
+
+static char *render_json(const ensj_spec *s, const ens_result *r, size_t *len)
+{
+    json_t *times = json_array();
+    for (size_t i = 0; i < s->spec.ntimes; i++)
+        json_array_append_new(times, json_real(s->spec.times[i]));
+    json_t *o = json_object();
+    json_object_set_new(o, "model", json_string(s->spec.cls->name));
+    json_object_set_new(o, "preset", json_string(s->spec.params.preset));
+    json_object_set_new(o, "initial_cells", json_integer((json_int_t)r->initial_cells));
+    json_object_set_new(o, "replicas", json_integer((json_int_t)r->replicas));
+    json_object_set_new(o, "seed", json_integer((json_int_t)s->spec.params.seed));
+    json_object_set_new(o, "K", json_integer(s->spec.kmax));
+    json_object_set_new(o, "times", times);
+    json_object_set_new(o, "mean", columns(s, r->mean, r->nq));
+    json_object_set_new(o, "se", columns(s, r->se, r->nq));
+    if (r->values) {
+        json_t *paths = json_array();
+        for (uint64_t k = 0; k < r->replicas; k++) {
+            json_t *p = columns(s, r->values + k * r->ntimes * r->nq, r->nq);
+            json_object_set_new(p, "replica", json_integer((json_int_t)k));
+            json_object_set_new(p, "seed",
+                                json_integer((json_int_t)ens_replica_seed(s->spec.params.seed, k)));
+            json_array_append_new(paths, p);
+        }
+        json_object_set_new(o, "paths", paths);
+    }
+    char *text = json_dumps(o, JSON_COMPACT | JSON_REAL_PRECISION(17));
+    json_decref(o);
+    if (text) *len = strlen(text);
+    return text;
+}
+
+static int csv_num(model_buf *b, double x)
+{
+    return isfinite(x) ? model_buf_printf(b, ",%.17g", x) : model_buf_append(b, ",", 1);
+}
+
+static char *render_csv(const ensj_spec *s, const ens_result *r, size_t *len)
+{
+    model_buf b = {0};
+    char buf[16];
+    int rc = model_buf_append(&b, "time", 4);
+    for (size_t q = 0; q < r->nq && !rc; q++) {
+        if (!q_shown(s, q)) continue;
+        const char *nm = q_name(s->spec.kmax, q, buf);
+        rc = model_buf_printf(&b, ",%s_mean,%s_se", nm, nm);
+    }
+    if (!rc) rc = model_buf_append(&b, "\n", 1);
+    for (size_t i = 0; i < r->ntimes && !rc; i++) {
+        rc = model_buf_printf(&b, "%.17g", s->spec.times[i]);
+        for (size_t q = 0; q < r->nq && !rc; q++) {
+            if (!q_shown(s, q)) continue;
+            rc = csv_num(&b, r->mean[i * r->nq + q]);
+            if (!rc) rc = csv_num(&b, r->se[i * r->nq + q]);
+        }
+        if (!rc) rc = model_buf_append(&b, "\n", 1);
+    }
+    if (rc) {
+        model_buf_free(&b);
+        return NULL;
+    }
+    *len = b.len;
+    return b.data;
+}
+
+char *ensj_render(const ensj_spec *s, const ens_result *r, bool csv, size_t *len)
+{
+    return csv ? render_csv(s, r, len) : render_json(s, r, len);
+}

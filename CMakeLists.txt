@@ -88,7 +88,7 @@ foreach(src ${FOAM_API_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} tests/api/daemon.c)
   target_include_directories(${name} PRIVATE tests tests/api)
-  target_link_libraries(${name} PRIVATE PkgConfig::CURL PkgConfig::JANSSON Threads::Threads)
+  target_link_libraries(${name} PRIVATE PkgConfig::CURL PkgConfig::JANSSON Threads::Threads m)
   target_compile_definitions(${name} PRIVATE
     FOAMD_PATH="$<TARGET_FILE:foamd>"
     FOAMCTL_PATH="${CMAKE_BINARY_DIR}/foamctl"
@@ -100,6 +100,13 @@ foreach(src ${FOAM_API_TESTS})
   add_test(NAME api/${name} COMMAND ${name})
   set_tests_properties(api/${name} PROPERTIES LABELS api TIMEOUT 600)
 endforeach()
+
+# The daemon's ensemble results against foam-ensemble's, when it is built.
+if(TARGET foam-ensemble AND TARGET test_ensembles)
+  target_compile_definitions(test_ensembles PRIVATE
+    FOAM_ENSEMBLE_PATH="$<TARGET_FILE:foam-ensemble>" MPIEXEC_PATH="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(test_ensembles foam-ensemble)
+endif()
 
 # Benchmarks: programs that print figures (not run by ctest).
 file(GLOB FOAM_BENCH CONFIGURE_DEPENDS tests/bench/bench_*.c)

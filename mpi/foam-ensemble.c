@@ -167,8 +167,7 @@ static int write_result(const ensj_spec *s, const double *rows, bool csv)
     char *text = ensj_render(s, &res, csv, &len);
     ens_result_free(&res);
     if (!text) return 1;
-    int ok = fwrite(text, 1, len, stdout) == len && (csv || fputc('\n', stdout) != EOF) &&
-             fflush(stdout) == 0;
+    int ok = fwrite(text, 1, len, stdout) == len && fflush(stdout) == 0;
     free(text);
     return ok ? 0 : 1;
 }

@@ -30,6 +30,11 @@ typedef struct srv_config {
     char cors_origin[256];       /* "" = no CORS headers */
     bool insecure_bind;
     bool quiet;
+    /* ensembles (ensemble_run.h) */
+    uint64_t ensemble_threads;      /* replica threads of the (one) running ensemble */
+    uint64_t max_ensemble_replicas; /* replicas of one ensemble (413 above) */
+    uint64_t max_ensemble_times;    /* recording times of one ensemble or series (413) */
+    uint64_t max_ensemble_points;   /* replicas x times of one ensemble (413 above) */
 } srv_config;
 
 /* Defaults for every setting. This function can't fail. */

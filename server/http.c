@@ -198,6 +198,12 @@ static const route routes[] = {
     {"/v1/sessions/*/histogram", "GET", h_session_histogram, false},
     {"/v1/sessions/*/gel", "GET", h_session_gel, false},
     {"/v1/sessions/*/snapshot.svg", "GET", h_session_snapshot, false},
+    {"/v1/ensembles", "GET", h_ensembles_list, false},
+    {"/v1/ensembles", "POST", h_ensembles_create, false},
+    {"/v1/ensembles/*", "GET", h_ensemble_get, false},
+    {"/v1/ensembles/*", "DELETE", h_ensemble_delete, false},
+    {"/v1/ensembles/*/result", "GET", h_ensemble_result, false},
+    {"/v1/ensembles/*/cancel", "POST", h_ensemble_cancel, false},
 };
 #define NROUTES (sizeof routes / sizeof routes[0])
 

@@ -44,6 +44,7 @@ struct srv {
     sess_table *table;
     metrics *metrics;
     struct tokens *tokens;
+    struct ens_table *ensembles;
     struct MHD_Daemon *mhd;
     int listen_fd; /* after http_quiesce: the listen socket, closed by http_stop; else -1 */
 };
@@ -89,5 +90,11 @@ enum MHD_Result h_session_cancel(http_req *r);
 enum MHD_Result h_session_histogram(http_req *r);
 enum MHD_Result h_session_gel(http_req *r);
 enum MHD_Result h_session_snapshot(http_req *r);
+enum MHD_Result h_ensembles_create(http_req *r);
+enum MHD_Result h_ensembles_list(http_req *r);
+enum MHD_Result h_ensemble_get(http_req *r);
+enum MHD_Result h_ensemble_result(http_req *r);
+enum MHD_Result h_ensemble_cancel(http_req *r);
+enum MHD_Result h_ensemble_delete(http_req *r);
 
 #endif

@@ -1,8 +1,9 @@
 /* jsonensemble.c -- ensemble specs from JSON and results into JSON or CSV (jsonensemble.h).
  *
- * Numbers are written with 17 significant digits in both forms, so a CSV field parses back
- * to the double of the JSON value; a quantity without a value (the SE of one replica, a
- * point a replica never reached) is null in JSON and an empty CSV field. */
+ * JSON reals are in their shortest round-trip form (jm_dumps) and CSV fields in 17
+ * significant digits, so a CSV field parses back to the double of the JSON value; a quantity
+ * without a value (the SE of one replica, a point a replica never reached) is null in JSON and an
+ * empty CSV field. */
 #include "jsonensemble.h"
 
 #include <math.h>
@@ -285,10 +286,16 @@ static char *render_json(const ensj_spec *s, const ens_result *r, size_t *len)
         }
         json_object_set_new(o, "paths", paths);
     }
-    char *text = json_dumps(o, JSON_COMPACT | JSON_REAL_PRECISION(17));
+    char *text = jm_dumps(o, len);
     json_decref(o);
-    if (text) *len = strlen(text);
-    return text;
+    char *nl = text ? realloc(text, *len + 2) : NULL; /* a text file: ends with a newline */
+    if (!nl) {
+        free(text);
+        return NULL;
+    }
+    nl[(*len)++] = '\n';
+    nl[*len] = '\0';
+    return nl;
 }
 
 static int csv_num(model_buf *b, double x)

@@ -51,8 +51,9 @@ typedef struct ensj_error {
 int ensj_parse(json_t *body, const ensj_limits *lim, ensj_spec *out, ensj_error *e);
 void ensj_spec_free(ensj_spec *s);
 
-/* The result of a parsed spec as text (malloc'd, NUL-terminated, *len bytes): JSON, or CSV
- * with one header row and one row per time (no paths). NULL on allocation failure. */
+/* The result of a parsed spec as text (malloc'd, NUL-terminated, *len bytes, ending in a
+ * newline): JSON, or CSV with one header row and one row per time (no paths). NULL on allocation
+ * failure. */
 char *ensj_render(const ensj_spec *s, const ens_result *r, bool csv, size_t *len);
 
 #endif

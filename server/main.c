@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "auth.h"
+#include "ensemble_run.h"
 #include "http.h"
 
 static bool is_loopback(const char *addr)
@@ -47,13 +48,15 @@ int main(int argc, char **argv)
 
     s.metrics = metrics_new();
     s.table = sess_table_new(&s.cfg);
-    if (!s.metrics || !s.table) {
+    s.ensembles = s.table ? ens_table_new(&s.cfg, s.table) : NULL;
+    if (!s.metrics || !s.table || !s.ensembles) {
         fprintf(stderr, "foamd: out of memory\n");
         return 1;
     }
     sess_table_set_hook(s.table, metrics_step, s.metrics);
     if (http_start(&s, err, sizeof err)) {
         fprintf(stderr, "foamd: %s\n", err);
+        ens_table_free(s.ensembles);
         sess_table_free(s.table);
         metrics_free(s.metrics);
         auth_free(s.tokens);
@@ -72,6 +75,7 @@ int main(int argc, char **argv)
     sess_table_cancel_all(s.table); /* running steps stop at a consistent state */
     sess_table_wait_idle(s.table);  /* ... and wake the requests waiting for them */
     http_stop(&s);                  /* answers in flight complete */
+    ens_table_free(s.ensembles);    /* cancels and waits for the running ensemble */
     sess_table_free(s.table);       /* waits for background steps, frees every session */
     metrics_free(s.metrics);
     auth_free(s.tokens);

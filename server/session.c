@@ -160,6 +160,13 @@ void sess_table_unreserve(sess_table *t, const char *user, size_t bytes)
     pthread_mutex_unlock(&t->lock);
 }
 
+void sess_table_shrink(sess_table *t, size_t bytes)
+{
+    pthread_mutex_lock(&t->lock);
+    t->reserved_bytes -= bytes < t->reserved_bytes ? bytes : t->reserved_bytes;
+    pthread_mutex_unlock(&t->lock);
+}
+
 static void session_destroy(session *s)
 {
     model_free(s->m);

@@ -73,6 +73,9 @@ typedef enum {
  * either sess_table_insert or sess_table_unreserve. */
 sess_status sess_table_reserve(sess_table *t, const char *user, size_t bytes);
 void sess_table_unreserve(sess_table *t, const char *user, size_t bytes);
+/* Return bytes of a reservation that stays held (its session slot is kept): an ensemble
+ * whose run has ended keeps only its result. */
+void sess_table_shrink(sess_table *t, size_t bytes);
 /* Wrap a created model into a session (takes ownership of m and options) and insert it.
  * Returns the session with one handle held by the caller (release with sess_release), or
  * NULL on allocation failure (m and options are then freed, the reservation returned). */

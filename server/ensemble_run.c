@@ -1,0 +1,409 @@
+/* ensemble_run.c -- the ensemble table of ensemble_run.h and its runner thread.
+ *
+ * Locking: one table mutex guards the list, the queue, every entry's refs, state, texts,
+ * error and reservation. Progress counters are atomics written by the replica threads and
+ * read without the lock. The runner thread takes the queue's head, runs it with no lock held
+ * (ens_run blocks on its replica threads), then stores the rendered result under the lock.
+ * An entry is freed when its last handle goes: the table's (until removed), the runner's
+ * (while it runs) and each request's.
+ *
+ * One ensemble runs at a time on --ensemble-threads replica threads, so the replica threads
+ * of the daemon are bounded by that setting whatever is queued. */
+#include "ensemble_run.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/random.h>
+
+typedef enum { ENS_QUEUED, ENS_RUNNING, ENS_DONE, ENS_CANCELLED, ENS_FAILED } ens_state;
+
+static const char *const state_names[] = {"queued", "running", "done", "cancelled", "failed"};
+
+struct ens_entry {
+    char id[24];
+    char user[64];
+    ensj_spec spec;
+    ens_state state;
+    int refs;
+    bool in_table;
+    size_t reserved, running_bytes; /* reserved now; the part returned when the run ends */
+    double t_created, t_start, t_end;
+    atomic_bool cancel;
+    atomic_uint_fast64_t points_done, replicas_done;
+    char *json, *csv; /* the result, rendered once when it is done */
+    size_t json_len, csv_len;
+    char error[256];
+    ens_entry *next;       /* creation order */
+    ens_entry *queue_next; /* while queued */
+};
+
+struct ens_table {
+    const srv_config *cfg;
+    sess_table *sessions;
+    pthread_mutex_t lock;
+    pthread_cond_t wake;
+    ens_entry *head, *tail;   /* every entry in the table */
+    ens_entry *qhead, *qtail; /* queued, first come first run */
+    ens_entry *current;       /* the one running */
+    bool stopping;
+    pthread_t runner;
+};
+
+/* ---- entries ---- */
+
+static void entry_free(ens_table *t, ens_entry *e)
+{
+    sess_table_unreserve(t->sessions, e->user, e->reserved);
+    ensj_spec_free(&e->spec);
+    free(e->json);
+    free(e->csv);
+    free(e);
+}
+
+/* Drop a reference; caller holds t->lock. True if e must be freed (after unlocking). */
+static bool unref_locked(ens_entry *e)
+{
+    return --e->refs == 0;
+}
+
+void ens_entry_release(ens_table *t, ens_entry *e)
+{
+    pthread_mutex_lock(&t->lock);
+    bool last = unref_locked(e);
+    pthread_mutex_unlock(&t->lock);
+    if (last) entry_free(t, e);
+}
+
+static void new_id(char *id, size_t cap)
+{
+    uint64_t x = 0;
+    if (getrandom(&x, sizeof x, 0) != (ssize_t)sizeof x)
+        x = (uint64_t)(uintptr_t)id ^ (uint64_t)(sess_now() * 1e9);
+    snprintf(id, cap, "e%016llx", (unsigned long long)x);
+}
+
+/* ---- the runner ---- */
+
+static void on_replica(void *ctx, uint64_t r, const double *rows)
+{
+    (void)r;
+    (void)rows;
+    atomic_fetch_add(&((ens_entry *)ctx)->replicas_done, 1);
+}
+
+/* Run e (no lock held) and return its outcome: the rendered texts or an error. */
+static ens_state run_entry(ens_table *t, ens_entry *e, char **json, size_t *jlen, char **csv,
+                           size_t *clen, char *error, size_t errlen)
+{
+    ens_spec *s = &e->spec.spec;
+    s->threads = (unsigned)t->cfg->ensemble_threads;
+    s->cancel = &e->cancel;
+    s->points_done = &e->points_done;
+    s->on_replica = on_replica;
+    s->ctx = e;
+    double *rows = malloc((size_t)s->replicas * ens_row_len(s) * sizeof *rows);
+    model_error err = {0};
+    bool cancelled = false;
+    int rc = rows ? ens_run(s, 0, s->replicas, rows, &cancelled, &err) : MODEL_ENOMEM;
+    if (!rows) snprintf(err.msg, sizeof err.msg, "out of memory for the replicas' points");
+    ens_state st = rc ? ENS_FAILED : cancelled ? ENS_CANCELLED : ENS_DONE;
+    if (st == ENS_DONE) {
+        ens_result res;
+        if (ens_reduce(s, rows, e->spec.paths, &res, &err) == MODEL_OK) {
+            *json = ensj_render(&e->spec, &res, false, jlen);
+            *csv = ensj_render(&e->spec, &res, true, clen);
+            ens_result_free(&res);
+        }
+        if (!*json || !*csv) {
+            st = ENS_FAILED;
+            snprintf(err.msg, sizeof err.msg, "out of memory rendering the result");
+        }
+    }
+    if (st == ENS_FAILED) snprintf(error, errlen, "%s", err.msg);
+    free(rows);
+    return st;
+}
+
+static void *runner(void *arg)
+{
+    ens_table *t = arg;
+    pthread_mutex_lock(&t->lock);
+    for (;;) {
+        while (!t->stopping && !t->qhead)
+            pthread_cond_wait(&t->wake, &t->lock);
+        if (t->stopping) break;
+        ens_entry *e = t->qhead;
+        t->qhead = e->queue_next;
+        if (!t->qhead) t->qtail = NULL;
+        e->state = ENS_RUNNING;
+        e->t_start = sess_now();
+        e->refs++;
+        t->current = e;
+        pthread_mutex_unlock(&t->lock);
+
+        char *json = NULL, *csv = NULL, error[256] = "";
+        size_t jlen = 0, clen = 0;
+        ens_state st = run_entry(t, e, &json, &jlen, &csv, &clen, error, sizeof error);
+
+        pthread_mutex_lock(&t->lock);
+        t->current = NULL;
+        e->state = st;
+        e->t_end = sess_now();
+        e->json = json;
+        e->json_len = jlen;
+        e->csv = csv;
+        e->csv_len = clen;
+        snprintf(e->error, sizeof e->error, "%s", error);
+        sess_table_shrink(t->sessions, e->running_bytes);
+        e->reserved -= e->running_bytes;
+        bool last = unref_locked(e);
+        if (last) {
+            pthread_mutex_unlock(&t->lock);
+            entry_free(t, e);
+            pthread_mutex_lock(&t->lock);
+        }
+    }
+    pthread_mutex_unlock(&t->lock);
+    return NULL;
+}
+
+/* ---- the table ---- */
+
+ens_table *ens_table_new(const srv_config *cfg, sess_table *sessions)
+{
+    ens_table *t = calloc(1, sizeof *t);
+    if (!t) return NULL;
+    t->cfg = cfg;
+    t->sessions = sessions;
+    pthread_mutex_init(&t->lock, NULL);
+    pthread_cond_init(&t->wake, NULL);
+    if (pthread_create(&t->runner, NULL, runner, t)) {
+        pthread_cond_destroy(&t->wake);
+        pthread_mutex_destroy(&t->lock);
+        free(t);
+        return NULL;
+    }
+    return t;
+}
+
+void ens_table_free(ens_table *t)
+{
+    if (!t) return;
+    pthread_mutex_lock(&t->lock);
+    t->stopping = true;
+    if (t->current) atomic_store(&t->current->cancel, true);
+    pthread_cond_signal(&t->wake);
+    pthread_mutex_unlock(&t->lock);
+    pthread_join(t->runner, NULL);
+    for (ens_entry *e = t->head, *next; e; e = next) {
+        next = e->next;
+        entry_free(t, e); /* requests are over by now: the table's handle is the last */
+    }
+    pthread_cond_destroy(&t->wake);
+    pthread_mutex_destroy(&t->lock);
+    free(t);
+}
+
+void ens_table_bytes(const ens_table *t, const ensj_spec *spec, size_t *total, size_t *running)
+{
+    ens_spec s = spec->spec;
+    s.threads = (unsigned)t->cfg->ensemble_threads;
+    size_t all = ens_mem_estimate(&s);
+    /* the result texts: about 26 bytes a number, mean and SE (and every replica for paths)
+     * in JSON, mean and SE in CSV */
+    double numbers =
+        (double)s.ntimes * (double)ens_nq(s.kmax) * (4.0 + (spec->paths ? (double)s.replicas : 0));
+    double text = 26.0 * numbers + 4096;
+    double reduced = 2.0 * (double)s.ntimes * (double)ens_nq(s.kmax) * sizeof(double);
+    *running = all > reduced ? all - (size_t)reduced : all;
+    double sum = (double)all + text;
+    *total = all == 0 || sum >= (double)SIZE_MAX ? SIZE_MAX : (size_t)sum;
+}
+
+ens_entry *ens_table_add(ens_table *t, const char *user, ensj_spec *spec, sess_status *st)
+{
+    size_t total, running;
+    ens_table_bytes(t, spec, &total, &running);
+    *st = sess_table_reserve(t->sessions, user, total);
+    if (*st != SESS_OK) {
+        ensj_spec_free(spec);
+        return NULL;
+    }
+    ens_entry *e = calloc(1, sizeof *e);
+    if (!e || strlen(user) >= sizeof e->user) {
+        free(e);
+        sess_table_unreserve(t->sessions, user, total);
+        ensj_spec_free(spec);
+        *st = SESS_ENOMEM;
+        return NULL;
+    }
+    new_id(e->id, sizeof e->id);
+    snprintf(e->user, sizeof e->user, "%s", user);
+    e->spec = *spec;
+    memset(spec, 0, sizeof *spec);
+    e->reserved = total;
+    e->running_bytes = running;
+    e->t_created = sess_now();
+    atomic_init(&e->cancel, false);
+    atomic_init(&e->points_done, 0);
+    atomic_init(&e->replicas_done, 0);
+    e->refs = 2; /* the table's and the caller's */
+    e->in_table = true;
+    pthread_mutex_lock(&t->lock);
+    if (t->tail)
+        t->tail->next = e;
+    else
+        t->head = e;
+    t->tail = e;
+    if (t->qtail)
+        t->qtail->queue_next = e;
+    else
+        t->qhead = e;
+    t->qtail = e;
+    pthread_cond_signal(&t->wake);
+    pthread_mutex_unlock(&t->lock);
+    return e;
+}
+
+static bool visible(const ens_entry *e, const char *id, const char *user)
+{
+    return strcmp(e->id, id) == 0 && strcmp(e->user, user) == 0;
+}
+
+ens_entry *ens_table_get(ens_table *t, const char *id, const char *user)
+{
+    pthread_mutex_lock(&t->lock);
+    ens_entry *e = t->head;
+    while (e && !visible(e, id, user))
+        e = e->next;
+    if (e) e->refs++;
+    pthread_mutex_unlock(&t->lock);
+    return e;
+}
+
+size_t ens_table_list(ens_table *t, const char *user, ens_entry ***out)
+{
+    *out = NULL;
+    pthread_mutex_lock(&t->lock);
+    size_t n = 0;
+    for (ens_entry *e = t->head; e; e = e->next)
+        n += strcmp(e->user, user) == 0;
+    ens_entry **v = n ? malloc(n * sizeof *v) : NULL;
+    size_t k = 0;
+    for (ens_entry *e = t->head; v && e; e = e->next)
+        if (strcmp(e->user, user) == 0) {
+            e->refs++;
+            v[k++] = e;
+        }
+    pthread_mutex_unlock(&t->lock);
+    *out = v;
+    return k;
+}
+
+/* Take e off the queue if it is queued, ending it as cancelled; caller holds t->lock. */
+static void dequeue_locked(ens_table *t, ens_entry *e)
+{
+    if (e->state != ENS_QUEUED) return;
+    ens_entry **p = &t->qhead, *prev = NULL;
+    while (*p && *p != e) {
+        prev = *p;
+        p = &(*p)->queue_next;
+    }
+    if (*p) {
+        *p = e->queue_next;
+        if (t->qtail == e) t->qtail = prev;
+    }
+    e->state = ENS_CANCELLED;
+    e->t_start = e->t_end = sess_now();
+    sess_table_shrink(t->sessions, e->running_bytes);
+    e->reserved -= e->running_bytes;
+}
+
+sess_status ens_table_remove(ens_table *t, const char *id, const char *user)
+{
+    pthread_mutex_lock(&t->lock);
+    ens_entry **p = &t->head, *prev = NULL;
+    while (*p && !visible(*p, id, user)) {
+        prev = *p;
+        p = &(*p)->next;
+    }
+    ens_entry *e = *p;
+    bool last = false;
+    if (e) {
+        *p = e->next;
+        if (t->tail == e) t->tail = prev;
+        e->in_table = false;
+        dequeue_locked(t, e);
+        atomic_store(&e->cancel, true);
+        last = unref_locked(e);
+    }
+    pthread_mutex_unlock(&t->lock);
+    if (last) entry_free(t, e);
+    return e ? SESS_OK : SESS_ENOTFOUND;
+}
+
+bool ens_entry_cancel(ens_table *t, ens_entry *e)
+{
+    pthread_mutex_lock(&t->lock);
+    bool live = e->state == ENS_QUEUED || e->state == ENS_RUNNING;
+    dequeue_locked(t, e);
+    if (live) atomic_store(&e->cancel, true);
+    pthread_mutex_unlock(&t->lock);
+    return live;
+}
+
+json_t *ens_entry_state(ens_table *t, ens_entry *e)
+{
+    pthread_mutex_lock(&t->lock);
+    ens_state st = e->state;
+    double now = sess_now(), t0 = e->t_start, t1 = st <= ENS_RUNNING ? now : e->t_end;
+    char error[256];
+    snprintf(error, sizeof error, "%s", e->error);
+    size_t reserved = e->reserved;
+    pthread_mutex_unlock(&t->lock);
+    const ens_spec *s = &e->spec.spec;
+    uint64_t total = s->replicas * (uint64_t)s->ntimes;
+    uint64_t points = atomic_load(&e->points_done), reps = atomic_load(&e->replicas_done);
+    double elapsed = st == ENS_QUEUED ? 0 : t1 - t0;
+    json_t *eta = json_null();
+    if (st == ENS_RUNNING && points > 0 && points <= total)
+        eta = json_real(elapsed * (double)(total - points) / (double)points);
+    else if (st == ENS_DONE)
+        eta = json_real(0);
+    char link[64];
+    snprintf(link, sizeof link, "/v1/ensembles/%s/result", e->id);
+    json_t *o =
+        json_pack("{s:s,s:s,s:s,s:I,s:I,s:I,s:i,s:b,s:I,s:I,s:I,s:f,s:o,s:s}", "id", e->id, "model",
+                  s->cls->name, "preset", s->params.preset, "seed", (json_int_t)s->params.seed,
+                  "cells", (json_int_t)s->params.cells, "replicas", (json_int_t)s->replicas, "K",
+                  (int)s->kmax, "paths", e->spec.paths, "times", (json_int_t)s->ntimes,
+                  "replicas_done", (json_int_t)reps, "points_done", (json_int_t)points,
+                  "elapsed_seconds", elapsed, "eta_seconds", eta, "result", link);
+    if (o) json_object_set_new(o, "state", json_string(state_names[st]));
+    if (o) json_object_set_new(o, "memory_bytes", json_integer((json_int_t)reserved));
+    if (o && st == ENS_FAILED) json_object_set_new(o, "error", json_string(error));
+    return o;
+}
+
+ens_result_status ens_entry_result(ens_table *t, ens_entry *e, bool csv, char **text, size_t *len,
+                                   const char **state)
+{
+    pthread_mutex_lock(&t->lock);
+    ens_result_status rc = ENS_RESULT_OK;
+    *state = state_names[e->state];
+    if (e->state != ENS_DONE) {
+        rc = ENS_RESULT_NOT_DONE;
+    } else {
+        const char *src = csv ? e->csv : e->json;
+        *len = csv ? e->csv_len : e->json_len;
+        *text = malloc(*len + 1);
+        if (*text)
+            memcpy(*text, src, *len + 1);
+        else
+            rc = ENS_RESULT_NOMEM;
+    }
+    pthread_mutex_unlock(&t->lock);
+    return rc;
+}

@@ -1,0 +1,157 @@
+/* h_ensembles.c -- handlers for the ensemble collection and items: create (202, queued),
+ * list, state, result (JSON or CSV), cancel, delete. An ensemble is visible to its user
+ * only (another user's id is 404). The spec is jsonensemble.h's, shared with foam-ensemble. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/random.h>
+
+#include "ensemble_run.h"
+#include "http.h"
+#include "rng.h"
+
+static uint64_t random_seed(void)
+{
+    uint64_t x = 0;
+    if (getrandom(&x, sizeof x, 0) != (ssize_t)sizeof x)
+        x = (uint64_t)(uintptr_t)&x ^ 0x9e3779b97f4a7c15ULL;
+    return x % (RNG_SEED_MAX + 1);
+}
+
+static enum MHD_Result refused(http_req *r, sess_status st, size_t bytes)
+{
+    const srv_config *c = &r->server->cfg;
+    switch (st) {
+    case SESS_ETOTAL:
+        return http_problem(r, 503, "limit-exceeded",
+                            "the server holds max-sessions = %llu sessions and ensembles",
+                            (unsigned long long)c->max_sessions);
+    case SESS_EUSER:
+        return http_problem(r, 429, "limit-exceeded",
+                            "you hold max-sessions-per-user = %llu sessions and ensembles",
+                            (unsigned long long)c->max_sessions_user);
+    case SESS_EMEMORY:
+        return http_problem(r, 503, "limit-exceeded",
+                            "this ensemble needs about %zu bytes; with what is held that exceeds "
+                            "memory-budget = %llu",
+                            bytes, (unsigned long long)c->memory_budget);
+    default:
+        return http_problem(r, 503, "out-of-memory", "out of memory");
+    }
+}
+
+enum MHD_Result h_ensembles_create(http_req *r)
+{
+    srv *sv = r->server;
+    enum MHD_Result sent;
+    json_t *body = http_body_object(r, false, &sent);
+    if (!body) return sent;
+    ensj_limits lim = {sv->cfg.max_ensemble_replicas, sv->cfg.max_ensemble_times,
+                       sv->cfg.max_ensemble_points};
+    ensj_spec spec;
+    ensj_error e;
+    int rc = ensj_parse(body, &lim, &spec, &e);
+    json_decref(body); /* the spec holds its own reference */
+    if (rc) return http_problem(r, (unsigned)e.status, e.type, "%s", e.msg);
+    uint64_t limit = cfg_max_cells(&sv->cfg, spec.spec.cls);
+    if (spec.spec.params.cells > limit) {
+        enum MHD_Result res = http_problem(r, 422, "limit-exceeded",
+                                           "cells = %llu exceeds the limit max-cells-%s = %llu",
+                                           (unsigned long long)spec.spec.params.cells,
+                                           spec.spec.cls->name, (unsigned long long)limit);
+        ensj_spec_free(&spec);
+        return res;
+    }
+    if (!spec.has_seed) spec.spec.params.seed = random_seed();
+    size_t bytes, running;
+    ens_table_bytes(sv->ensembles, &spec, &bytes, &running);
+    sess_status st;
+    ens_entry *en = ens_table_add(sv->ensembles, r->user, &spec, &st);
+    if (!en) return refused(r, st, bytes);
+    json_t *o = ens_entry_state(sv->ensembles, en);
+    ens_entry_release(sv->ensembles, en);
+    if (!o) return http_problem(r, 503, "out-of-memory", "out of memory");
+    return http_json(r, 202, o);
+}
+
+enum MHD_Result h_ensembles_list(http_req *r)
+{
+    ens_entry **v;
+    size_t n = ens_table_list(r->server->ensembles, r->user, &v);
+    json_t *a = json_array();
+    for (size_t i = 0; i < n; i++) {
+        json_t *o = ens_entry_state(r->server->ensembles, v[i]);
+        if (o) json_array_append_new(a, o);
+        ens_entry_release(r->server->ensembles, v[i]);
+    }
+    free(v);
+    return http_json(r, 200, json_pack("{s:o}", "ensembles", a));
+}
+
+/* The ensemble named in the path for this user, or NULL after queueing a 404. */
+static ens_entry *lookup(http_req *r, enum MHD_Result *sent)
+{
+    ens_entry *e = ens_table_get(r->server->ensembles, r->args[0], r->user);
+    if (!e) *sent = http_problem(r, 404, "unknown-ensemble", "no ensemble '%s'", r->args[0]);
+    return e;
+}
+
+enum MHD_Result h_ensemble_get(http_req *r)
+{
+    enum MHD_Result sent;
+    ens_entry *e = lookup(r, &sent);
+    if (!e) return sent;
+    json_t *o = ens_entry_state(r->server->ensembles, e);
+    ens_entry_release(r->server->ensembles, e);
+    if (!o) return http_problem(r, 503, "out-of-memory", "out of memory");
+    return http_json(r, 200, o);
+}
+
+/* CSV when ?format=csv or the Accept header asks for text/csv; -1 for an unknown format. */
+static int wants_csv(http_req *r)
+{
+    const char *f = MHD_lookup_connection_value(r->conn, MHD_GET_ARGUMENT_KIND, "format");
+    if (f) return strcmp(f, "csv") == 0 ? 1 : strcmp(f, "json") == 0 ? 0 : -1;
+    const char *accept = MHD_lookup_connection_value(r->conn, MHD_HEADER_KIND, "Accept");
+    return accept && strstr(accept, "text/csv") ? 1 : 0;
+}
+
+enum MHD_Result h_ensemble_result(http_req *r)
+{
+    int csv = wants_csv(r);
+    if (csv < 0)
+        return http_problem(r, 400, "invalid-parameter", "'format' must be 'json' or 'csv'");
+    enum MHD_Result sent;
+    ens_entry *e = lookup(r, &sent);
+    if (!e) return sent;
+    char *text = NULL;
+    size_t len = 0;
+    const char *state;
+    ens_result_status rc = ens_entry_result(r->server->ensembles, e, csv, &text, &len, &state);
+    ens_entry_release(r->server->ensembles, e);
+    if (rc == ENS_RESULT_NOT_DONE)
+        return http_problem(r, 409, "not-done",
+                            "ensemble '%s' is %s: a result exists only once it is done", r->args[0],
+                            state);
+    if (rc) return http_problem(r, 503, "out-of-memory", "out of memory");
+    return http_raw(r, 200, csv ? "text/csv; charset=utf-8" : "application/json", text, len);
+}
+
+enum MHD_Result h_ensemble_cancel(http_req *r)
+{
+    enum MHD_Result sent;
+    ens_entry *e = lookup(r, &sent);
+    if (!e) return sent;
+    ens_entry_cancel(r->server->ensembles, e);
+    json_t *o = ens_entry_state(r->server->ensembles, e);
+    ens_entry_release(r->server->ensembles, e);
+    if (!o) return http_problem(r, 503, "out-of-memory", "out of memory");
+    return http_json(r, 202, o);
+}
+
+enum MHD_Result h_ensemble_delete(http_req *r)
+{
+    if (ens_table_remove(r->server->ensembles, r->args[0], r->user) != SESS_OK)
+        return http_problem(r, 404, "unknown-ensemble", "no ensemble '%s'", r->args[0]);
+    return http_empty(r, 204);
+}

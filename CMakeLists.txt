@@ -56,8 +56,10 @@ enable_testing()
 # renders results with the daemon's own files, so both give the same bytes.
 find_package(MPI COMPONENTS C)
 if(MPI_C_FOUND)
+  # jsonmodel.c's session renders pull in session.c (and its series.c); only the spec
+  # parsing and result rendering are used
   add_executable(foam-ensemble mpi/foam-ensemble.c server/jsonensemble.c server/jsonmodel.c
-    server/session.c)
+    server/session.c server/series.c)
   target_include_directories(foam-ensemble PRIVATE server)
   target_link_libraries(foam-ensemble PRIVATE foamcore MPI::MPI_C PkgConfig::JANSSON
     Threads::Threads)

@@ -114,7 +114,7 @@ static int take_point(recorder *r, const model *m, const model_summary *s, model
     return MODEL_OK;
 }
 
-int rec_catch_up(recorder *r, model *m, model_error *err)
+int rec_catch_up(recorder *r, const model *m, model_error *err)
 {
     model_summary s;
     model_get_summary(m, &s);

@@ -62,7 +62,7 @@ int rec_step(recorder *r, model *m, const model_step_req *req, model_step_result
              model_error *err);
 
 /* Take the points already reached without stepping (e.g. right after create). */
-int rec_catch_up(recorder *r, model *m, model_error *err);
+int rec_catch_up(recorder *r, const model *m, model_error *err);
 
 /* Points taken so far, and all recording times. Valid until the next rec_step/rec_free. */
 size_t rec_count(const recorder *r);

@@ -107,8 +107,7 @@ enum MHD_Result h_ensemble_get(http_req *r)
     return http_json(r, 200, o);
 }
 
-/* CSV when ?format=csv or the Accept header asks for text/csv; -1 for an unknown format. */
-static int wants_csv(http_req *r)
+int h_wants_csv(http_req *r)
 {
     const char *f = MHD_lookup_connection_value(r->conn, MHD_GET_ARGUMENT_KIND, "format");
     if (f) return strcmp(f, "csv") == 0 ? 1 : strcmp(f, "json") == 0 ? 0 : -1;
@@ -118,7 +117,7 @@ static int wants_csv(http_req *r)
 
 enum MHD_Result h_ensemble_result(http_req *r)
 {
-    int csv = wants_csv(r);
+    int csv = h_wants_csv(r);
     if (csv < 0)
         return http_problem(r, 400, "invalid-parameter", "'format' must be 'json' or 'csv'");
     enum MHD_Result sent;

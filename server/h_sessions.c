@@ -6,9 +6,10 @@
 
 #include "http.h"
 #include "jsonmodel.h"
+#include "series.h"
 #include "rng.h"
 
-static const char *const common_fields[] = {"model", "preset", "cells", "seed", NULL};
+static const char *const common_fields[] = {"model", "preset", "cells", "seed", "record", NULL};
 
 static uint64_t pick_seed(void)
 {
@@ -29,6 +30,8 @@ typedef struct create_job {
     model *m;
     model_error me;
     int rc;
+    struct sess_series *series; /* "record", attached once the session exists */
+    size_t series_bytes;
 } create_job;
 
 static void *create_thread(void *arg)
@@ -76,13 +79,19 @@ static enum MHD_Result create_answer(http_req *r)
             model_free(j->m);
             sess_table_unreserve(sv->table, r->user, j->bytes);
         }
-        if (s) {
+        struct sess_series *ser = j->series;
+        j->series = NULL; /* attach takes it over */
+        if (s && ser && h_series_attach(r, s, ser, j->series_bytes, &res)) {
+            sess_table_remove(sv->table, sess_id(s), NULL); /* refused: nothing is created */
+            sess_release(sv->table, s);
+        } else if (s) {
             res = http_json(r, 201, jm_session(s));
             sess_release(sv->table, s);
         } else {
             res = http_problem(r, 503, "out-of-memory", "out of memory");
         }
     }
+    series_free(j->series);
     jm_params_free(&j->pb);
     json_decref(j->body);
     free(j);
@@ -166,12 +175,24 @@ static enum MHD_Result create_from(http_req *r, json_t *body)
         jm_params_free(&pb);
         return http_problem(r, 503, "out-of-memory", "out of memory");
     }
+    struct sess_series *ser = NULL;
+    size_t ser_bytes = 0;
+    json_t *jr = json_object_get(body, "record");
+    enum MHD_Result sent;
+    if (jr && h_series_build(r, jr, &ser, &ser_bytes, &sent)) {
+        jm_params_free(&pb);
+        sess_table_unreserve(sv->table, r->user, bytes);
+        return sent;
+    }
     create_job *j = calloc(1, sizeof *j);
     if (!j) {
+        series_free(ser);
         jm_params_free(&pb);
         sess_table_unreserve(sv->table, r->user, bytes);
         return http_problem(r, 503, "out-of-memory", "out of memory");
     }
+    j->series = ser;
+    j->series_bytes = ser_bytes;
     j->r = r;
     j->cls = cls;
     j->pb = pb; /* its strings borrow from body, which the job holds */

@@ -198,6 +198,8 @@ static const route routes[] = {
     {"/v1/sessions/*/histogram", "GET", h_session_histogram, false},
     {"/v1/sessions/*/gel", "GET", h_session_gel, false},
     {"/v1/sessions/*/snapshot.svg", "GET", h_session_snapshot, false},
+    {"/v1/sessions/*/record", "POST", h_session_record, false},
+    {"/v1/sessions/*/series", "GET", h_session_series, false},
     {"/v1/ensembles", "GET", h_ensembles_list, false},
     {"/v1/ensembles", "POST", h_ensembles_create, false},
     {"/v1/ensembles/*", "GET", h_ensemble_get, false},

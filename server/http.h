@@ -76,6 +76,17 @@ json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent);
 /* The session named in the path (visible to this user), holding a handle the caller
  * releases; or NULL after queueing a 404 (*sent set). */
 session *h_lookup(http_req *r, enum MHD_Result *sent);
+/* 1 when a tabular answer should be CSV (?format=csv, or Accept: text/csv), 0 for JSON
+ * (?format=json or neither), -1 for another ?format. */
+int h_wants_csv(http_req *r);
+/* A session's "record" value into a new series (h_series.c): 0, or -1 with a problem
+ * queued (*sent). Then attach it to the session: 0, or -1 with a problem queued and the
+ * series freed. */
+struct sess_series;
+int h_series_build(http_req *r, json_t *record, struct sess_series **out, size_t *bytes,
+                   enum MHD_Result *sent);
+int h_series_attach(http_req *r, session *s, struct sess_series *ser, size_t bytes,
+                    enum MHD_Result *sent);
 
 /* Handlers (one file per resource). */
 enum MHD_Result h_health(http_req *r);
@@ -90,6 +101,8 @@ enum MHD_Result h_session_cancel(http_req *r);
 enum MHD_Result h_session_histogram(http_req *r);
 enum MHD_Result h_session_gel(http_req *r);
 enum MHD_Result h_session_snapshot(http_req *r);
+enum MHD_Result h_session_record(http_req *r);
+enum MHD_Result h_session_series(http_req *r);
 enum MHD_Result h_ensembles_create(http_req *r);
 enum MHD_Result h_ensembles_list(http_req *r);
 enum MHD_Result h_ensemble_get(http_req *r);

@@ -48,8 +48,11 @@ static int get_uint(json_t *body, const char *name, uint64_t max, uint64_t def, 
 }
 
 /* times as {"from", "to", "every"}: from, from + every, ... up to to (to itself when the
- * span is a whole number of steps, within 1e-9 of a step). */
-static int times_range(json_t *o, const ensj_limits *lim, double **out, size_t *n, ensj_error *e)
+ * span is a whole number of steps, within 1e-9 of a step). open: "from" defaults to 0 and
+ * "to" to the last of max_times times, and fields other than extra (may be NULL) are refused
+ * by the caller instead. */
+static int times_range(json_t *o, const ensj_limits *lim, bool open, const char *extra,
+                       double **out, size_t *n, ensj_error *e)
 {
     double v[3];
     const char *names[3] = {"from", "to", "every"};
@@ -57,12 +60,23 @@ static int times_range(json_t *o, const ensj_limits *lim, double **out, size_t *
     json_t *val;
     json_object_foreach(o, key, val)
     {
-        if (strcmp(key, "from") && strcmp(key, "to") && strcmp(key, "every"))
+        if (strcmp(key, "from") && strcmp(key, "to") && strcmp(key, "every") &&
+            (!extra || strcmp(key, extra)))
             return fail(e, 422, "invalid-field", "'times' has no field '%s' (from, to, every)",
                         key);
     }
     for (int i = 0; i < 3; i++) {
         json_t *x = json_object_get(o, names[i]);
+        if (open && !x && i == 0) {
+            v[0] = 0;
+            continue;
+        }
+        if (open && !x && i == 1 && json_is_number(json_object_get(o, "every")) &&
+            json_number_value(json_object_get(o, "every")) > 0) {
+            v[1] = v[0] +
+                   json_number_value(json_object_get(o, "every")) * (double)(lim->max_times - 1);
+            continue;
+        }
         if (!json_is_number(x))
             return fail(e, 422, "invalid-field", "'times.%s' is required and must be a number",
                         names[i]);
@@ -169,7 +183,7 @@ static int parse_ensemble(json_t *body, const ensj_limits *lim, ensj_spec *s, en
     if (json_is_array(jt)) {
         if (times_list(jt, lim, &s->times, &n, e)) return -1;
     } else if (json_is_object(jt)) {
-        if (times_range(jt, lim, &s->times, &n, e)) return -1;
+        if (times_range(jt, lim, false, NULL, &s->times, &n, e)) return -1;
     } else {
         return fail(e, 422, "invalid-field", "%s",
                     "'times' is required: a list, or {\"from\", \"to\", \"every\"}");
@@ -189,6 +203,52 @@ static int parse_ensemble(json_t *body, const ensj_limits *lim, ensj_spec *s, en
     s->spec.kmax = (unsigned)K;
     s->spec.threads = 1;
     s->paths = json_is_true(jpaths);
+    return 0;
+}
+
+int ensj_record(json_t *v, const ensj_limits *lim, double **times, size_t *n, unsigned *kmax,
+                ensj_error *e)
+{
+    *times = NULL;
+    *n = 0;
+    *kmax = ENSJ_K_DEFAULT;
+    int rc;
+    json_t *list = json_is_object(v) ? json_object_get(v, "times") : NULL;
+    if (json_is_array(v)) {
+        rc = times_list(v, lim, times, n, e);
+    } else if (list) { /* {"times": [...], "K": k} */
+        const char *key;
+        json_t *val;
+        json_object_foreach(v, key, val)
+        {
+            if (strcmp(key, "times") && strcmp(key, "K"))
+                return fail(e, 422, "invalid-field", "'record' has no field '%s'", key);
+        }
+        uint64_t K;
+        if (get_uint(v, "K", REC_KMAX_MAX, ENSJ_K_DEFAULT, &K, e)) return -1;
+        *kmax = (unsigned)K;
+        if (!json_is_array(list))
+            return fail(e, 422, "invalid-field", "%s", "'record.times' must be a list");
+        rc = times_list(list, lim, times, n, e);
+    } else if (json_is_object(v)) {
+        uint64_t K;
+        if (get_uint(v, "K", REC_KMAX_MAX, ENSJ_K_DEFAULT, &K, e)) return -1;
+        *kmax = (unsigned)K;
+        rc = times_range(v, lim, true, "K", times, n, e);
+    } else {
+        return fail(e, 422, "invalid-field", "%s",
+                    "'record' must be a list of times or {\"every\", \"from\", \"to\", \"K\"}");
+    }
+    if (rc) return -1;
+    model_error me;
+    if (rec_check_times(*times, *n, &me) || *kmax < 3) {
+        free(*times);
+        *times = NULL;
+        e->status = 422;
+        e->type = "invalid-field";
+        snprintf(e->msg, sizeof e->msg, "'record': %.200s", *kmax < 3 ? "K must be >= 3" : me.msg);
+        return -1;
+    }
     return 0;
 }
 

@@ -51,6 +51,12 @@ typedef struct ensj_error {
 int ensj_parse(json_t *body, const ensj_limits *lim, ensj_spec *out, ensj_error *e);
 void ensj_spec_free(ensj_spec *s);
 
+/* A session's "record": a list of times, {"times": [...], "K": k}, or {"every": dt,
+ * "from": 0, "to": (the last of max_times times), "K": ENSJ_K_DEFAULT}. Returns 0 with *times
+ * malloc'd (the caller frees), or -1 with e set. */
+int ensj_record(json_t *v, const ensj_limits *lim, double **times, size_t *n, unsigned *kmax,
+                ensj_error *e);
+
 /* The result of a parsed spec as text (malloc'd, NUL-terminated, *len bytes, ending in a
  * newline): JSON, or CSV with one header row and one row per time (no paths). NULL on allocation
  * failure. */

@@ -17,6 +17,8 @@
 #include <unistd.h>
 #include <time.h>
 
+#include "series.h"
+
 #define MAX_DIAG 64    /* diagnostics fields a session reports */
 #define RENDER_SLOTS 2 /* kinds of cached renders a session keeps */
 
@@ -62,6 +64,10 @@ struct session {
     uint64_t snap_ver; /* bumped by every snapshot refresh */
     render_slot renders[RENDER_SLOTS];
     int refs; /* table reference + handles held by requests/operations */
+    /* the time series (series.h), stepped by the running operation; set only while idle,
+     * with series_bytes (its reservation) under the table lock too */
+    sess_series *series;
+    size_t series_bytes;
 };
 
 typedef struct user_count {
@@ -169,6 +175,7 @@ void sess_table_shrink(sess_table *t, size_t bytes)
 
 static void session_destroy(session *s)
 {
+    series_free(s->series);
     model_free(s->m);
     json_decref(s->options);
     json_decref(s->snap_diag);
@@ -377,6 +384,41 @@ char *sess_render_cached(session *s, sess_render_fn fn, size_t *len)
     return text;
 }
 
+sess_status sess_set_series(sess_table *t, session *s, sess_series *ser, size_t bytes,
+                            model_error *err)
+{
+    pthread_mutex_lock(&t->lock);
+    pthread_mutex_lock(&s->lock);
+    sess_status st = SESS_OK;
+    size_t others = t->reserved_bytes - s->series_bytes;
+    if (s->busy)
+        st = SESS_EBUSY;
+    else if (bytes > t->cfg->memory_budget || others > t->cfg->memory_budget - bytes)
+        st = SESS_EMEMORY;
+    else if (series_catch_up(ser, s->m, err))
+        st = SESS_ENOMEM;
+    sess_series *old = NULL;
+    if (st == SESS_OK) {
+        old = s->series;
+        s->series = ser;
+        t->reserved_bytes = others + bytes;
+        s->series_bytes = bytes;
+    }
+    pthread_mutex_unlock(&s->lock);
+    pthread_mutex_unlock(&t->lock);
+    series_free(st == SESS_OK ? old : ser);
+    return st;
+}
+
+char *sess_series_text(session *s, bool csv, size_t *len, bool *none)
+{
+    pthread_mutex_lock(&s->lock);
+    *none = !s->series;
+    char *text = s->series ? series_render(s->series, s->cls, csv, len) : NULL;
+    pthread_mutex_unlock(&s->lock);
+    return text;
+}
+
 sess_status sess_with_model(session *s, sess_model_fn fn, void *ctx, int *rc)
 {
     pthread_mutex_lock(&s->lock);
@@ -392,7 +434,7 @@ void sess_release(sess_table *t, session *s)
     bool last = --s->refs == 0;
     pthread_mutex_unlock(&s->lock);
     if (last) {
-        sess_table_unreserve(t, s->owner, s->reserved);
+        sess_table_unreserve(t, s->owner, s->reserved + s->series_bytes);
         session_destroy(s);
     }
 }
@@ -499,7 +541,8 @@ static void op_run(op_job *j)
         model_step_result res;
         model_error err = {0};
         double c0 = sess_now();
-        int rc = model_step(s->m, &q, &res, &err);
+        int rc = s->series ? series_step(s->series, s->m, &q, &res, &err)
+                           : model_step(s->m, &q, &res, &err);
         double c1 = sess_now();
         remaining -= res.performed;
         bool finished = rc || res.stop != MODEL_STOP_DONE || remaining == 0;

@@ -112,6 +112,16 @@ char *sess_render_cached(session *s, sess_render_fn fn, size_t *len);
  * wait for it). SESS_OK with fn's result in *rc, or SESS_EBUSY (fn not called). */
 typedef int (*sess_model_fn)(const model *m, void *ctx);
 sess_status sess_with_model(session *s, sess_model_fn fn, void *ctx, int *rc);
+/* Record s's time series with ser (taken over in every case), replacing any it had; bytes
+ * (series_mem_estimate) count against the memory budget. The points already reached are
+ * taken at once. SESS_EBUSY while a step runs, SESS_EMEMORY over the budget, SESS_ENOMEM
+ * (err says why); ser is freed on failure and s is unchanged. */
+struct sess_series;
+sess_status sess_set_series(sess_table *t, session *s, struct sess_series *ser, size_t bytes,
+                            model_error *err);
+/* The recorded series as JSON or CSV text (series_render); NULL with *none set when s
+ * records nothing, NULL alone on allocation failure. */
+char *sess_series_text(session *s, bool csv, size_t *len, bool *none);
 /* Totals for metrics: sessions per class name and bytes in use. */
 size_t sess_table_count(sess_table *t, const char *model_name);
 size_t sess_table_memory(sess_table *t);

@@ -1,0 +1,111 @@
+/* h_series.c -- handlers for a session's time series: start recording (POST .../record, or
+ * "record" in a create request through h_series_build/h_series_attach) and read it
+ * (GET .../series, JSON or CSV). The recording itself happens inside the session's steps
+ * (series.h), at exact rupture counts whatever the steps' sizes. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "http.h"
+#include "jsonensemble.h"
+#include "series.h"
+
+static enum MHD_Result series_refused(http_req *r, session *s, sess_status st, size_t bytes,
+                                      const model_error *me)
+{
+    switch (st) {
+    case SESS_EBUSY:
+        return http_problem(r, 409, "session-busy",
+                            "session '%s' is running a step; recording starts between steps",
+                            sess_id(s));
+    case SESS_EMEMORY:
+        return http_problem(r, 503, "limit-exceeded",
+                            "recording needs about %zu bytes; with what is held that exceeds "
+                            "memory-budget = %llu",
+                            bytes, (unsigned long long)r->server->cfg.memory_budget);
+    default:
+        return http_problem(r, 503, "out-of-memory", "%s", me->msg[0] ? me->msg : "out of memory");
+    }
+}
+
+int h_series_build(http_req *r, json_t *record, struct sess_series **out, size_t *bytes,
+                   enum MHD_Result *sent)
+{
+    const srv_config *c = &r->server->cfg;
+    ensj_limits lim = {1, c->max_ensemble_times, c->max_ensemble_times};
+    double *times;
+    size_t n;
+    unsigned K;
+    ensj_error e;
+    if (ensj_record(record, &lim, &times, &n, &K, &e)) {
+        *sent = http_problem(r, (unsigned)e.status, e.type, "%s", e.msg);
+        return -1;
+    }
+    model_error me = {0};
+    *out = series_new(times, n, K, &me);
+    free(times);
+    if (!*out) {
+        bool nomem = me.code == MODEL_ENOMEM;
+        *sent = http_problem(r, nomem ? 503 : 422, nomem ? "out-of-memory" : "invalid-field", "%s",
+                             me.msg);
+        return -1;
+    }
+    *bytes = series_mem_estimate(n, K);
+    return 0;
+}
+
+int h_series_attach(http_req *r, session *s, struct sess_series *ser, size_t bytes,
+                    enum MHD_Result *sent)
+{
+    model_error me = {0};
+    sess_status st = sess_set_series(r->server->table, s, ser, bytes, &me);
+    if (st != SESS_OK) *sent = series_refused(r, s, st, bytes, &me);
+    return st == SESS_OK ? 0 : -1;
+}
+
+enum MHD_Result h_session_record(http_req *r)
+{
+    enum MHD_Result sent;
+    json_t *body = http_body_object(r, false, &sent);
+    if (!body) return sent;
+    struct sess_series *ser;
+    size_t bytes;
+    int rc = h_series_build(r, body, &ser, &bytes, &sent);
+    json_decref(body);
+    if (rc) return sent;
+    session *s = h_lookup(r, &sent);
+    if (!s) {
+        series_free(ser);
+        return sent;
+    }
+    if (h_series_attach(r, s, ser, bytes, &sent) == 0) { /* answer with the series so far */
+        size_t len = 0;
+        bool none;
+        char *text = sess_series_text(s, false, &len, &none);
+        sent = text ? http_raw(r, 200, "application/json", text, len)
+                    : http_problem(r, 503, "out-of-memory", "out of memory");
+    }
+    sess_release(r->server->table, s);
+    return sent;
+}
+
+enum MHD_Result h_session_series(http_req *r)
+{
+    int csv = h_wants_csv(r);
+    if (csv < 0)
+        return http_problem(r, 400, "invalid-parameter", "'format' must be 'json' or 'csv'");
+    enum MHD_Result sent;
+    session *s = h_lookup(r, &sent);
+    if (!s) return sent;
+    size_t len = 0;
+    bool none = false;
+    char *text = sess_series_text(s, csv, &len, &none);
+    char id[24];
+    snprintf(id, sizeof id, "%s", sess_id(s));
+    sess_release(r->server->table, s);
+    if (none)
+        return http_problem(r, 404, "no-series",
+                            "session '%s' records no series (POST /v1/sessions/%s/record)", id, id);
+    if (!text) return http_problem(r, 503, "out-of-memory", "out of memory");
+    return http_raw(r, 200, csv ? "text/csv; charset=utf-8" : "application/json", text, len);
+}

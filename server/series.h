@@ -1,0 +1,34 @@
+/* series.h -- a session's time series: a recorder (core/record.h) that the session's steps
+ * drive, and a copy of its points that requests read while a step runs.
+ *
+ * The stepping thread takes points through rec_step; each point is copied under the
+ * series' own lock as it is taken, so readers never touch the recorder and never wait for a
+ * step. The session owns its series (session.c: sess_set_series, sess_series_text). */
+#ifndef FOAMD_SERIES_H
+#define FOAMD_SERIES_H
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "record.h"
+
+typedef struct sess_series sess_series;
+
+/* A series recording at times[0..n) (copied) with p_3..p_kmax. NULL with err set on failure. */
+sess_series *series_new(const double *times, size_t n, unsigned kmax, model_error *err);
+void series_free(sess_series *s); /* NULL is a no-op */
+
+/* Bytes a series of n times holds (for the memory budget). This can't fail. */
+size_t series_mem_estimate(size_t n, unsigned kmax);
+
+/* Take the points m has reached already (when recording starts). */
+int series_catch_up(sess_series *s, const model *m, model_error *err);
+/* model_step for a recorded session: as rec_step. Called by the one stepping thread. */
+int series_step(sess_series *s, model *m, const model_step_req *req, model_step_result *res,
+                model_error *err);
+
+/* The points so far as JSON ({"K", "times", "points", "t": [...], "cells": [...], ...}) or
+ * CSV (header row, one row per point), ending in a newline; malloc'd, NULL on ENOMEM. */
+char *series_render(sess_series *s, const model_class *cls, bool csv, size_t *len);
+
+#endif

@@ -302,14 +302,15 @@ static void test_results(void)
                    422);
 }
 
-static const char *const big =
-    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":3000000,\"replicas\":8,\"seed\":1,"
-    "\"times\":{\"from\":0,\"to\":0.9,\"every\":0.1}}";
+/* Runs for minutes unless cancelled (splits of 10^5 ruptures: cancelled promptly). */
+static const char *const endless =
+    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000,\"replicas\":1000,"
+    "\"seed\":1,\"times\":{\"from\":0,\"to\":0.9,\"every\":0.01}}";
 
 static void test_cancel_delete(void)
 {
     char id[64], path[128];
-    CHECK(create(big, id) == 202);
+    CHECK(create(endless, id) == 202);
     sleep_ms(100);
     snprintf(path, sizeof path, "/v1/ensembles/%s/cancel", id);
     test_resp r = call("POST", path, "{}");
@@ -320,7 +321,7 @@ static void test_cancel_delete(void)
     expect_problem("GET", path, NULL, 409);
 
     /* delete a running one: gone at once, and the next one runs */
-    CHECK(create(big, id) == 202);
+    CHECK(create(endless, id) == 202);
     sleep_ms(100);
     snprintf(path, sizeof path, "/v1/ensembles/%s", id);
     test_resp d = call("DELETE", path, NULL);
@@ -448,7 +449,7 @@ static void test_limits(void)
     json_t *st = state(id);
     wbytes = st ? (long long)json_integer_value(json_object_get(st, "memory_bytes")) : 0;
     json_decref(st);
-    CHECK(create(big, id) == 202);
+    CHECK(create(endless, id) == 202);
     st = state(id);
     bbytes = st ? (long long)json_integer_value(json_object_get(st, "memory_bytes")) : 0;
     json_decref(st);
@@ -462,8 +463,8 @@ static void test_limits(void)
     const char *a3[] = {"--memory-budget", budget, NULL};
     CHECK(daemon_start(&D, a3, NULL) == 0);
     char id2[64], path[128];
-    CHECK(create(big, id2) == 202);
-    CHECK(create(wide, id) == 202); /* queued behind big */
+    CHECK(create(endless, id2) == 202);
+    CHECK(create(wide, id) == 202); /* queued behind endless */
     expect_problem("POST", "/v1/ensembles", wide, 503);
     snprintf(path, sizeof path, "/v1/ensembles/%s", id);
     test_resp d = call("DELETE", path, NULL);

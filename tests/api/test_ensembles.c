@@ -232,7 +232,10 @@ static void check_mpi(const char *json_body)
     CHECK(fd >= 0 && write(fd, spec_mf, strlen(spec_mf)) == (ssize_t)strlen(spec_mf));
     close(fd);
     char cmd[1024];
-    snprintf(cmd, sizeof cmd, "%s --allow-run-as-root --oversubscribe -np 2 %s --threads 2 %s",
+    /* Open MPI's own allocations are never freed: no leak check of the MPI processes */
+    snprintf(cmd, sizeof cmd,
+             "ASAN_OPTIONS=\"$ASAN_OPTIONS:detect_leaks=0\" %s --allow-run-as-root --oversubscribe "
+             "-np 2 %s --threads 2 %s",
              MPIEXEC_PATH, FOAM_ENSEMBLE_PATH, spec);
     FILE *p = popen(cmd, "r");
     CHECK(p != NULL);

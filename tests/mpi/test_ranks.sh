@@ -4,6 +4,10 @@
 # usage: test_ranks.sh FOAM_ENSEMBLE MPIEXEC
 set -u
 fe=$1 mpiexec=$2
+# Open MPI never frees its own start-up allocations: under ASan (CI) only foam-ensemble's
+# leaks would matter, and its code is the core's and jsonensemble.c's, leak-checked by the
+# unit and API tests. Other sanitizer reports still fail the run.
+export ASAN_OPTIONS="${ASAN_OPTIONS:-}${ASAN_OPTIONS:+:}detect_leaks=0"
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 run() { # np threads extra-args... > out

@@ -9,12 +9,16 @@
  * order, and reduces them exactly as the daemon does: the output depends on the spec alone,
  * not on the number of ranks or threads.
  *
- *   mpirun -np 2 foam-ensemble [--threads N] [--csv] SPEC.json      (SPEC "-" reads stdin)
+ *   mpirun -np 2 foam-ensemble [--threads N] [--csv] [--timing] SPEC.json  (SPEC "-": stdin)
+ *
+ * --timing prints to stderr the wall time of the run and gather, replicas per second, and
+ * the CPU seconds of every rank (the figures the README's scaling notes use).
  *
  * Exit status: 0 done, 1 failure (a message on stderr), 2 bad usage or spec, 3 interrupted
  * (SIGINT/SIGTERM stop every replica within the models' cancel poll). */
 #include <mpi.h>
 #include <signal.h>
+#include <time.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -36,7 +40,7 @@ static void on_signal(int sig)
 
 typedef struct fe_opts {
     unsigned threads;
-    bool csv;
+    bool csv, timing;
     const char *spec_path;
 } fe_opts;
 
@@ -51,6 +55,8 @@ static int parse_args(int argc, char **argv, fe_opts *o)
             o->threads = (unsigned)t;
         } else if (strcmp(argv[i], "--csv") == 0) {
             o->csv = true;
+        } else if (strcmp(argv[i], "--timing") == 0) {
+            o->timing = true;
         } else if (!o->spec_path && (argv[i][0] != '-' || strcmp(argv[i], "-") == 0)) {
             o->spec_path = argv[i];
         } else {
@@ -172,6 +178,30 @@ static int write_result(const ensj_spec *s, const double *rows, bool csv)
     return ok ? 0 : 1;
 }
 
+static double cpu_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Rank 0 prints the run's wall time, replicas/s and every rank's CPU seconds. */
+static void report_timing(const ensj_spec *s, double wall, int rank, int size, unsigned threads)
+{
+    double cpu = cpu_seconds(), *all = rank == 0 ? malloc((size_t)size * sizeof *all) : NULL;
+    MPI_Gather(&cpu, 1, MPI_DOUBLE, all, 1, MPI_DOUBLE, 0, MPI_COMM_WORLD);
+    if (rank != 0) return;
+    double sum = 0;
+    for (int k = 0; k < size; k++)
+        sum += all ? all[k] : 0;
+    fprintf(stderr,
+            "foam-ensemble: %d ranks x %u threads, %llu replicas: wall %.3f s, %.2f replicas/s, "
+            "CPU %.3f s in all (%.3f s per replica)\n",
+            size, threads, (unsigned long long)s->spec.replicas, wall,
+            (double)s->spec.replicas / wall, sum, sum / (double)s->spec.replicas);
+    free(all);
+}
+
 int main(int argc, char **argv)
 {
     MPI_Init(&argc, &argv);
@@ -181,7 +211,8 @@ int main(int argc, char **argv)
     fe_opts o;
     if (parse_args(argc, argv, &o)) {
         if (rank == 0)
-            fprintf(stderr, "usage: mpirun -np P foam-ensemble [--threads N] [--csv] SPEC.json\n");
+            fprintf(stderr, "usage: mpirun -np P foam-ensemble [--threads N] [--csv] [--timing] "
+                            "SPEC.json\n");
         MPI_Finalize();
         return 2;
     }
@@ -195,7 +226,10 @@ int main(int argc, char **argv)
     if (status == 0) {
         s.spec.threads = o.threads;
         s.spec.cancel = &interrupted;
+        MPI_Barrier(MPI_COMM_WORLD);
+        double t0 = MPI_Wtime();
         double *rows = run_and_gather(&s, rank, size, &status);
+        if (o.timing && status == 0) report_timing(&s, MPI_Wtime() - t0, rank, size, o.threads);
         if (status == 0 && rank == 0) status = write_result(&s, rows, o.csv);
         if (status == 3 && rank == 0) fprintf(stderr, "foam-ensemble: interrupted\n");
         free(rows);

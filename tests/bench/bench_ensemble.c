@@ -75,35 +75,40 @@ static double at(const ens_result *r, const double *v, size_t i, size_t q)
     return v[i * r->nq + q];
 }
 
+/* Best of k runs: wall and CPU seconds. */
+static void best_of(int k, const model_class *cls, const char *preset, uint64_t N, uint64_t R,
+                    const double *times, size_t nt, unsigned threads, double *w, double *c)
+{
+    *w = *c = 1e300;
+    for (int i = 0; i < k; i++) {
+        double ci, wi = run(cls, preset, N, R, times, nt, threads, NULL, &ci);
+        if (wi < *w) *w = wi;
+        if (ci < *c) *c = ci;
+    }
+}
+
+/* One experiment with 91 points and with the last point only. */
+static void experiment(const char *label, const model_class *cls, const char *preset, uint64_t N,
+                       int k, unsigned threads, double goal)
+{
+    double one = 0.9, w, c, w1, c1;
+    best_of(k, cls, preset, N, 50, times91, NT, threads, &w, &c);
+    best_of(k, cls, preset, N, 50, &one, 1, threads, &w1, &c1);
+    printf("%-26s wall %6.3f s (goal < %g s), CPU %6.3f s, %5.1f replicas/s\n", label, w, goal, c,
+           50 / w);
+    printf("  recording t = 0.9 only:  wall %6.3f s, CPU %6.3f s: 91 points cost %+.1f%% CPU "
+           "(goal < 5%%)\n",
+           w1, c1, 100 * (c / c1 - 1));
+}
+
 static void goals(unsigned threads)
 {
-    printf("== the paper's experiments as one ensemble (%u threads, 91 times 0..0.9) ==\n",
+    printf("== the paper's experiments as one ensemble (%u threads, 91 times 0..0.9, best of "
+           "runs) ==\n",
            threads);
-    double best = 1e9;
-    for (int k = 0; k < 3; k++) {
-        double w = run(&meanfield_class, "hex", 100000, 50, times91, NT, threads, NULL, NULL);
-        if (w < best) best = w;
-    }
-    printf("meanfield 50 x 1e5 hex:       %.3f s (best of 3; goal < 1 s)\n", best);
-    double one = 0.9;
-    double best1 = 1e9;
-    for (int k = 0; k < 3; k++) {
-        double w = run(&meanfield_class, "hex", 100000, 50, &one, 1, threads, NULL, NULL);
-        if (w < best1) best1 = w;
-    }
-    printf("  same, recording t = 0.9 only: %.3f s: 91 points cost %+.1f%% (goal < 5%%)\n", best1,
-           100 * (best / best1 - 1));
-    double nb = 1e9, nb1 = 1e9;
-    for (int k = 0; k < 2; k++) {
-        double w = run(&network_class, "voronoi", 30000, 50, times91, NT, threads, NULL, NULL);
-        if (w < nb) nb = w;
-        w = run(&network_class, "voronoi", 30000, 50, &one, 1, threads, NULL, NULL);
-        if (w < nb1) nb1 = w;
-    }
-    printf("network 50 x 3e4 Voronoi:     %.3f s (best of 2; goal < 2 s)\n", nb);
-    printf("  same, recording t = 0.9 only: %.3f s: 91 points cost %+.1f%% (goal < 5%%)\n", nb1,
-           100 * (nb / nb1 - 1));
-    printf("  replicas/s: meanfield 1e5 %.1f, network 3e4 %.1f\n\n", 50 / best, 50 / nb);
+    experiment("meanfield 50 x 1e5 hex", &meanfield_class, "hex", 100000, 3, threads, 1);
+    experiment("network 50 x 3e4 Voronoi", &network_class, "voronoi", 30000, 2, threads, 2);
+    printf("\n");
 }
 
 /* The kinetic limit at the table's times: p_3(0.5), p_3(0.9), gel(0.9). */

@@ -3,7 +3,7 @@
  * recording 91 points against recording one, and the error-against-run-time table: for a
  * fixed total of cells N x R, the standard error of p_3 at t = 0.5, 0.9 and of the gel
  * fraction at 0.9, with the bias of the mean against the kinetic (N -> infinity) limit.
- * Usage: bench_ensemble [threads] [skip-table] */
+ * Usage: bench_ensemble [threads] [goals|meanfield|network] (default: all) */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -116,7 +116,7 @@ static void kinetic_limit(const char *preset, double *p3a, double *p3b, double *
 {
     double t3[3] = {0.5, 0.9};
     ens_result r;
-    run(&kinetic_class, preset, 1000000000, 1, t3, 2, 1, &r, NULL);
+    run(&kinetic_class, preset, 10000000, 1, t3, 2, 1, &r, NULL);
     size_t p3 = ens_q_p(12, 3);
     *p3a = at(&r, r.mean, 0, p3);
     *p3b = at(&r, r.mean, 1, p3);
@@ -158,9 +158,10 @@ int main(int argc, char **argv)
     if (threads < 1) threads = 1;
     for (int i = 0; i < NT; i++)
         times91[i] = i / 100.0;
-    goals(threads);
-    if (argc > 2) return 0;
-    table(&meanfield_class, "hex", "hex", threads);
-    table(&network_class, "voronoi", "voronoi", threads);
+    const char *part = argc > 2 ? argv[2] : "all";
+    bool all = strcmp(part, "all") == 0;
+    if (all || strcmp(part, "goals") == 0) goals(threads);
+    if (all || strcmp(part, "meanfield") == 0) table(&meanfield_class, "hex", "hex", threads);
+    if (all || strcmp(part, "network") == 0) table(&network_class, "voronoi", "voronoi", threads);
     return 0;
 }

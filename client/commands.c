@@ -1617,6 +1617,10 @@ static int cmd_run(cmd_ctx *c, int argc, char **argv)
     "                        --histogram 5:10,6:80, --equations gel\n"                             \
     "  --set NAME=JSON       send an option verbatim (JSON value, else a string)\n"
 
+/* cmd_ensemble.c: ensembles and a session's series */
+int cmd_ensemble(cmd_ctx *c, int argc, char **argv);
+int cmd_series(cmd_ctx *c, int argc, char **argv);
+
 static const cmd_def cmd_defs[] = {
     {"health", "", "check that the server answers", "Prints the server's status and version.\n",
      cmd_health},
@@ -1660,6 +1664,22 @@ static const cmd_def cmd_defs[] = {
      "With --json: {\"session\": ID, \"rows\": [{\"requested_time\", \"histogram\", \"gel\"}]}\n"
      "holding the server's histogram and gel answers.\n",
      cmd_run},
+    {"ensemble", "MODEL PRESET --times LIST [--cells N] [--replicas R] [--seed S] [OPTIONS]",
+     "run an ensemble and print mean +- standard error per time",
+     "Runs R replicas on the server (Ctrl-C cancels) and prints, per time, mean +- SE of\n"
+     "cells, gel fraction and p_3..p_K.\n"
+     "  --times LIST          T1,T2,... or FROM:TO:EVERY (e.g. 0:0.9:0.01)\n"
+     "  --cells N, --replicas R, --seed S, --K K   the spec's fields (K default 12)\n"
+     "  --set NAME=JSON       a model option, sent verbatim (JSON value, else a string)\n"
+     "  --paths               keep every replica's values (printed with --json)\n"
+     "  --csv                 the server's CSV (one row per time, mean and SE columns)\n"
+     "  --keep                keep the ensemble on the server (default: delete it)\n",
+     cmd_ensemble},
+    {"series", "ID [--csv]", "print a session's recorded time series",
+     "Prints the points recorded so far (start recording with \"record\" at create or\n"
+     "POST /v1/sessions/ID/record): time, t, cells, gel fraction, p_3..p_K.\n"
+     "  --csv                 the server's CSV\n",
+     cmd_series},
     {NULL, NULL, NULL, NULL, NULL},
 };
 

@@ -1,0 +1,162 @@
+/* test_foamctl_ensemble.c -- foamctl ensemble and series against a real foamd: --csv and
+ * --json print the server's own result bytes, the table holds mean +- SE, the ensemble is
+ * deleted afterwards (kept with --keep), bad usage exits 2. */
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "daemon.h"
+#include "test.h"
+
+static test_daemon D;
+
+/* Run foamctl with args; its stdout in *out (malloc'd). Returns the exit status. */
+static int ctl(char **out, const char *const *args)
+{
+    const char *argv[32];
+    int n = 0;
+    argv[n++] = FOAMCTL_PATH;
+    argv[n++] = "--server";
+    argv[n++] = D.url;
+    for (int i = 0; args[i] && n < 31; i++)
+        argv[n++] = args[i];
+    argv[n] = NULL;
+    FILE *o = tmpfile();
+    pid_t pid = fork();
+    if (pid == 0) {
+        int null = open("/dev/null", O_RDWR);
+        dup2(null, 0);
+        dup2(fileno(o), 1);
+        dup2(null, 2);
+        execv(FOAMCTL_PATH, (char *const *)argv);
+        _exit(127);
+    }
+    int st = 0;
+    waitpid(pid, &st, 0);
+    long len = ftell(o);
+    rewind(o);
+    *out = calloc((size_t)(len > 0 ? len : 0) + 1, 1);
+    if (len > 0 && fread(*out, 1, (size_t)len, o) != (size_t)len) **out = '\0';
+    fclose(o);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+static test_resp call(const char *method, const char *path, const char *body)
+{
+    test_resp r;
+    CHECK(http_call(D.url, method, path, body, NULL, &r) == 0);
+    return r;
+}
+
+/* The server's result text of spec (format "" or "?format=csv"). */
+static char *server_result(const char *spec, const char *format)
+{
+    test_resp r = call("POST", "/v1/ensembles", spec);
+    CHECK(r.status == 202);
+    char path[200];
+    snprintf(path, sizeof path, "/v1/ensembles/%s/result%s",
+             json_string_value(json_object_get(r.json, "id")), format);
+    test_resp_free(&r);
+    for (int i = 0; i < 1000; i++) {
+        r = call("GET", path, NULL);
+        if (r.status == 200) break;
+        test_resp_free(&r);
+        struct timespec ts = {0, 10000000};
+        nanosleep(&ts, NULL);
+    }
+    CHECK(r.status == 200);
+    char *text = strdup(r.body ? r.body : "");
+    test_resp_free(&r);
+    return text;
+}
+
+static size_t count(void)
+{
+    test_resp r = call("GET", "/v1/ensembles", NULL);
+    size_t n = json_array_size(json_object_get(r.json, "ensembles"));
+    test_resp_free(&r);
+    return n;
+}
+
+int main(void)
+{
+    if (daemon_start(&D, NULL, NULL)) return 1;
+    const char *spec = "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":5000,"
+                       "\"replicas\":4,\"seed\":9,\"times\":{\"from\":0,\"to\":0.9,\"every\":0.3}}";
+    char *want_csv = server_result(spec, "?format=csv"), *want_json = server_result(spec, "");
+    size_t before = count();
+    char *out;
+    const char *base[] = {"ensemble",   "meanfield", "hex",    "--cells", "5000",
+                          "--replicas", "4",         "--seed", "9",       "--times",
+                          "0:0.9:0.3",  "--csv",     NULL};
+    CHECK(ctl(&out, base) == 0);
+    CHECKF(strcmp(out, want_csv) == 0, "foamctl --csv:\n%s\nserver:\n%s", out, want_csv);
+    free(out);
+    CHECK(count() == before); /* deleted after printing */
+    const char *js[] = {"--json",  "ensemble",   "meanfield", "hex",    "--cells",
+                        "5000",    "--replicas", "4",         "--seed", "9",
+                        "--times", "0:0.9:0.3",  NULL};
+    CHECK(ctl(&out, js) == 0 && strcmp(out, want_json) == 0);
+    free(out);
+    const char *table[] = {"ensemble",   "meanfield", "hex",    "--cells", "5000",
+                           "--replicas", "4",         "--seed", "9",       "--times",
+                           "0:0.9:0.3",  "--keep",    NULL};
+    CHECK(ctl(&out, table) == 0);
+    CHECK(strstr(out, "p3") && strstr(out, " +- ") && strncmp(out, "time", 4) == 0);
+    /* the p3 mean at 0.9 as the server computed it, to 6 digits */
+    json_t *res = json_loads(want_json, 0, NULL);
+    char p3[32];
+    snprintf(
+        p3, sizeof p3, "%.6g +- ",
+        json_number_value(json_array_get(json_object_get(json_object_get(res, "mean"), "p3"), 3)));
+    CHECKF(strstr(out, p3) != NULL, "table lacks '%s':\n%s", p3, out);
+    json_decref(res);
+    free(out);
+    CHECK(count() == before + 1);                                /* --keep */
+    const char *bad1[] = {"ensemble", "meanfield", "hex", NULL}; /* no --times */
+    CHECK(ctl(&out, bad1) == 2);
+    free(out);
+    const char *bad2[] = {"ensemble", "meanfield", "hex", "--times", "x", NULL};
+    CHECK(ctl(&out, bad2) == 2);
+    free(out);
+    const char *bad3[] = {"ensemble", "meanfield",  "hex", "--times",
+                          "0.1",      "--replicas", "0",   NULL}; /* the server refuses: 422 */
+    CHECK(ctl(&out, bad3) == 1);
+    free(out);
+
+    /* series */
+    test_resp c = call("POST", "/v1/sessions",
+                       "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":3000,\"seed\":2,"
+                       "\"record\":{\"every\":0.2,\"to\":0.8}}");
+    CHECK(c.status == 201);
+    char id[64], p[128];
+    snprintf(id, sizeof id, "%s", json_string_value(json_object_get(c.json, "id")));
+    test_resp_free(&c);
+    snprintf(p, sizeof p, "/v1/sessions/%s/step", id);
+    test_resp s = call("POST", p, "{\"until_time\":0.8}");
+    test_resp_free(&s);
+    snprintf(p, sizeof p, "/v1/sessions/%s/series?format=csv", id);
+    test_resp sc = call("GET", p, NULL);
+    const char *ser[] = {"series", id, "--csv", NULL};
+    CHECK(ctl(&out, ser) == 0 && strcmp(out, sc.body) == 0);
+    free(out);
+    test_resp_free(&sc);
+    const char *ser2[] = {"series", id, NULL};
+    CHECK(ctl(&out, ser2) == 0 && strncmp(out, "time", 4) == 0);
+    int lines = 0;
+    for (char *q = out; *q; q++)
+        lines += *q == '\n';
+    CHECK(lines == 1 + 5);
+    free(out);
+    const char *ser3[] = {"series", "nosuch", NULL};
+    CHECK(ctl(&out, ser3) == 1);
+    free(out);
+    free(want_csv);
+    free(want_json);
+    CHECK(daemon_stop(&D) == 0);
+    return TEST_DONE();
+}

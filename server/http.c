@@ -291,6 +291,14 @@ static const route routes[] = {
     {"/v1/sessions/*/gel", "GET", h_session_gel, false},
     {"/v1/sessions/*/snapshot.svg", "GET", h_session_snapshot, false},
     {"/v1/sessions/*/statistics", "GET", h_session_statistics, false},
+    {"/v1/sessions/*/record", "POST", h_session_record, false},
+    {"/v1/sessions/*/series", "GET", h_session_series, false},
+    {"/v1/ensembles", "GET", h_ensembles_list, false},
+    {"/v1/ensembles", "POST", h_ensembles_create, false},
+    {"/v1/ensembles/*", "GET", h_ensemble_get, false},
+    {"/v1/ensembles/*", "DELETE", h_ensemble_delete, false},
+    {"/v1/ensembles/*/result", "GET", h_ensemble_result, false},
+    {"/v1/ensembles/*/cancel", "POST", h_ensemble_cancel, false},
 };
 #define NROUTES (sizeof routes / sizeof routes[0])
 

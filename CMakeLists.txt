@@ -41,6 +41,14 @@ file(GLOB FOAM_SERVER_SRC CONFIGURE_DEPENDS server/*.c)
 if(FOAM_SERVER_SRC)
   add_executable(foamd ${FOAM_SERVER_SRC})
   target_link_libraries(foamd PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON Threads::Threads)
+  # the dashboard (ui/) compiled in as C arrays, regenerated when a file of it changes
+  file(GLOB FOAM_UI_FILES CONFIGURE_DEPENDS ui/*.html ui/*.js ui/*.css)
+  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/ui_assets.c
+    COMMAND ${CMAKE_COMMAND} -DUI_DIR=${CMAKE_SOURCE_DIR}/ui -DOUT=${CMAKE_BINARY_DIR}/ui_assets.c
+            -P ${CMAKE_SOURCE_DIR}/ui/embed.cmake
+    DEPENDS ${FOAM_UI_FILES} ${CMAKE_SOURCE_DIR}/ui/embed.cmake VERBATIM)
+  target_sources(foamd PRIVATE ${CMAKE_BINARY_DIR}/ui_assets.c)
+  target_include_directories(foamd PRIVATE server)
 endif()
 
 # client: the CLI.
@@ -95,3 +103,16 @@ foreach(src ${FOAM_BENCH})
   target_include_directories(${name} PRIVATE tests)
   target_link_libraries(${name} PRIVATE foamcore Threads::Threads)
 endforeach()
+
+# The dashboard in a real browser (tests/ui): node, playwright-core (npm ci in tests/ui) and
+# Debian's chromium. Exit 77 is a skip, with its reason printed; FOAM_REQUIRE_BROWSER=1 (CI)
+# makes a missing browser a failure.
+find_program(FOAM_NODE node)
+if(FOAM_NODE)
+  add_test(NAME ui/dashboard COMMAND ${FOAM_NODE} ${CMAKE_SOURCE_DIR}/tests/ui/dashboard.test.mjs)
+else()
+  add_test(NAME ui/dashboard COMMAND sh -c
+    "echo 'SKIPPED: browser test not run: node is not installed (scripts/install-test-deps)'; [ \"$FOAM_REQUIRE_BROWSER\" = 1 ] && exit 1; exit 77")
+endif()
+set_tests_properties(ui/dashboard PROPERTIES LABELS ui TIMEOUT 600 SKIP_RETURN_CODE 77
+  ENVIRONMENT "FOAMD=$<TARGET_FILE:foamd>;ARTIFACTS=${CMAKE_BINARY_DIR}/ui-artifacts")

@@ -35,6 +35,11 @@ static enum MHD_Result queue(http_req *r, unsigned status, struct MHD_Response *
     return rc;
 }
 
+enum MHD_Result http_queue(http_req *r, unsigned status, struct MHD_Response *resp)
+{
+    return queue(r, status, resp);
+}
+
 enum MHD_Result http_raw(http_req *r, unsigned status, const char *ctype, char *data, size_t len)
 {
     struct MHD_Response *resp = MHD_create_response_from_buffer(len, data, MHD_RESPMEM_MUST_FREE);
@@ -197,6 +202,8 @@ static const route routes[] = {
     {"/v1/sessions/*/histogram", "GET", h_session_histogram, false},
     {"/v1/sessions/*/gel", "GET", h_session_gel, false},
     {"/v1/sessions/*/snapshot.svg", "GET", h_session_snapshot, false},
+    {"/", "GET", h_ui_page, true},
+    {"/ui/*", "GET", h_ui_asset, true},
 };
 #define NROUTES (sizeof routes / sizeof routes[0])
 

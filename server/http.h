@@ -62,6 +62,8 @@ enum MHD_Result http_problem(http_req *r, unsigned status, const char *slug, con
     __attribute__((format(printf, 4, 5)));
 enum MHD_Result http_raw(http_req *r, unsigned status, const char *ctype, char *data, size_t len);
 enum MHD_Result http_empty(http_req *r, unsigned status);
+/* Queue a response the caller built (headers of its own); resp is destroyed. */
+enum MHD_Result http_queue(http_req *r, unsigned status, struct MHD_Response *resp);
 
 /* Suspend r until http_wake(r) is called from another thread; then resume(r) answers.
  * Returns MHD_YES (or resume's answer at once if already woken). */
@@ -90,5 +92,7 @@ enum MHD_Result h_session_cancel(http_req *r);
 enum MHD_Result h_session_histogram(http_req *r);
 enum MHD_Result h_session_gel(http_req *r);
 enum MHD_Result h_session_snapshot(http_req *r);
+enum MHD_Result h_ui_page(http_req *r);
+enum MHD_Result h_ui_asset(http_req *r);
 
 #endif

@@ -1,0 +1,328 @@
+// dashboard.test.mjs -- the dashboard in a real browser: Debian's headless chromium driven by
+// playwright-core, against real foamd daemons on free ports (--port 0).
+//
+// Checks: the page loads with no console error and no failed request; a mean-field session is
+// created from the form, stepped, and its fractions plot gains points while the step runs; the
+// exports (CSV, SVG, PNG) hold the data; bad input shows the server's own problem detail next to
+// the control; a network snapshot shows; a kinetic overlay is drawn; a --tokens server refuses
+// without the token and works with it; another foamd works through --cors-origin (and one
+// without it is reported as unreachable). Screenshots go to $ARTIFACTS and are checked to be
+// non-blank.
+//
+// Environment: FOAMD (the binary), ARTIFACTS (a directory), CHROMIUM (default /usr/bin/chromium),
+// FOAM_REQUIRE_BROWSER=1 turns "no browser" from a skip (exit 77) into a failure.
+import { spawn } from 'node:child_process';
+import { mkdirSync, mkdtempSync, readFileSync, writeFileSync, existsSync, chmodSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join, dirname } from 'node:path';
+import { fileURLToPath } from 'node:url';
+
+const here = dirname(fileURLToPath(import.meta.url));
+const FOAMD = process.env.FOAMD || join(here, '../../build/foamd');
+const ARTIFACTS = process.env.ARTIFACTS || join(here, '../../build/ui-artifacts');
+const CHROMIUM = process.env.CHROMIUM || '/usr/bin/chromium';
+
+function skip(why) {
+  const must = process.env.FOAM_REQUIRE_BROWSER === '1';
+  console.log(`${must ? 'FAILED' : 'SKIPPED'}: browser test not run: ${why}` +
+              (must ? '' : ' (install with scripts/install-test-deps)'));
+  process.exit(must ? 1 : 77);
+}
+
+if (!existsSync(CHROMIUM)) skip(`no browser at ${CHROMIUM} (apt-get install chromium)`);
+let chromium;
+try {
+  ({ chromium } = await import(join(here, 'node_modules/playwright-core/index.mjs')));
+} catch (e) {
+  skip(`playwright-core is not installed in ${here} (npm ci there)`);
+}
+
+let failures = 0, checks = 0;
+function check(cond, what) {
+  checks++;
+  if (!cond) { failures++; console.log(`CHECK failed: ${what}`); }
+  else console.log(`ok: ${what}`);
+}
+
+/* ---- daemons ---- */
+
+const daemons = [];
+function startDaemon(args = []) {
+  return new Promise((resolve, reject) => {
+    const p = spawn(FOAMD, ['--port', '0', '--quiet', ...args], { stdio: ['ignore', 'pipe', 'inherit'] });
+    daemons.push(p);
+    let out = '';
+    p.stdout.on('data', d => {
+      out += d;
+      const m = /listening on (http:\/\/\S+)/.exec(out);
+      if (m) resolve({ url: m[1], proc: p });
+    });
+    p.on('exit', code => reject(new Error(`foamd ${args.join(' ')} exited with ${code}`)));
+  });
+}
+
+function stopDaemons() {
+  return Promise.all(daemons.map(p => new Promise(res => {
+    if (p.exitCode !== null) return res(p.exitCode);
+    p.removeAllListeners('exit');
+    p.on('exit', code => res(code));
+    p.kill('SIGTERM');
+  })));
+}
+
+/* ---- page helpers ---- */
+
+/* Console errors, page errors, failed requests and HTTP errors seen by a page. */
+function watch(page) {
+  const seen = [];
+  page.on('console', m => { if (m.type() === 'error') seen.push('console: ' + m.text()); });
+  page.on('pageerror', e => seen.push('page error: ' + e.message));
+  page.on('requestfailed', r => seen.push(`request failed: ${r.url()} ${r.failure() && r.failure().errorText}`));
+  page.on('response', r => { if (r.status() >= 400) seen.push(`HTTP ${r.status()} ${r.url()}`); });
+  return seen;
+}
+
+/* A screenshot written to ARTIFACTS and checked in the browser: decoded on a canvas, it must have
+ * many colours and no colour covering more than 98% of it. */
+async function screenshot(page, name, target) {
+  const png = await (target || page).screenshot(target ? {} : { fullPage: true });
+  writeFileSync(join(ARTIFACTS, name), png);
+  const stats = await page.evaluate(async b64 => {
+    const img = new Image();
+    img.src = 'data:image/png;base64,' + b64;
+    await img.decode();
+    const c = document.createElement('canvas');
+    c.width = img.width; c.height = img.height;
+    const ctx = c.getContext('2d');
+    ctx.drawImage(img, 0, 0);
+    const d = ctx.getImageData(0, 0, c.width, c.height).data;
+    const counts = new Map();
+    for (let i = 0; i < d.length; i += 4) {
+      const k = (d[i] << 16) | (d[i + 1] << 8) | d[i + 2];
+      counts.set(k, (counts.get(k) || 0) + 1);
+    }
+    return { colours: counts.size, top: Math.max(...counts.values()) / (d.length / 4), w: c.width, h: c.height };
+  }, png.toString('base64'));
+  check(stats.colours >= 16 && stats.top < 0.98,
+        `screenshot ${name} (${stats.w}x${stats.h}) is not blank: ${stats.colours} colours, largest ${(stats.top * 100).toFixed(1)}%`);
+}
+
+async function connect(page, server, token) {
+  await page.fill('#server', server || '');
+  await page.fill('#token', token || '');
+  await page.click('#connect-btn');
+}
+
+async function createSession(page, fields) {
+  await page.selectOption('#f-model', fields.model);
+  for (const [k, v] of Object.entries(fields)) {
+    if (k === 'model') continue;
+    const sel = `#f-${k}`;
+    const tag = await page.$eval(sel, e => e.tagName + ':' + e.type);
+    if (tag.startsWith('SELECT')) await page.selectOption(sel, String(v));
+    else if (tag.endsWith('checkbox')) await page.setChecked(sel, !!v);
+    else await page.fill(sel, String(v));
+  }
+  const before = await page.textContent('#s-title').catch(() => '');
+  await page.click('#create-btn');
+  await page.waitForFunction(prev => {
+    const t = document.getElementById('s-title').textContent;
+    return t && t !== prev && !document.getElementById('session').hidden;
+  }, before);
+  return (await page.textContent('#s-title')).split(':')[0];
+}
+
+async function download(page, button) {
+  const [d] = await Promise.all([page.waitForEvent('download'), page.click(button)]);
+  const path = join(ARTIFACTS, d.suggestedFilename());
+  await d.saveAs(path);
+  return readFileSync(path);
+}
+
+/* ---- the tests ---- */
+
+async function testMain(browser, A) {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+  const seen = watch(page);
+  const t0 = Date.now();
+  await page.goto(A.url + '/');
+  await page.waitForSelector('#work', { state: 'visible' });
+  check((await page.textContent('#conn-state')).includes(A.url), 'the page connects to its own server');
+  console.log(`page ready in ${Date.now() - t0} ms`);
+
+  /* a mean-field session, stepped to t = 0.9 in 40 points; every redraw's point count is logged */
+  const id = await createSession(page, { model: 'meanfield', preset: 'hex', cells: 200000, seed: 7 });
+  check(/^s[0-9a-f]+$/.test(id), `created session ${id}`);
+  await page.evaluate(() => {
+    window.__points = [];
+    const svg = document.getElementById('plot-fractions');
+    new MutationObserver(() => window.__points.push({
+      n: Number(svg.dataset.points), running: document.getElementById('run-btn').disabled,
+    })).observe(svg, { attributes: true, attributeFilter: ['data-points'] });
+  });
+  await page.fill('#target', '0.9');
+  await page.fill('#points', '40');
+  await page.click('#run-btn');
+  await page.waitForFunction(() => !document.getElementById('run-btn').disabled, null, { timeout: 120000 });
+  const log = await page.evaluate(() => window.__points);
+  const during = log.filter(x => x.running).map(x => x.n);
+  const rising = during.every((n, i) => i === 0 || n >= during[i - 1]) && during[during.length - 1] > during[0];
+  check(during.length >= 20 && rising, `the fractions plot gains points while the step runs (${during.join(' ')})`);
+  check(Number(await page.getAttribute('#plot-fractions', 'data-points')) === 6 * 41,
+        'the fractions plot ends with 41 points of 6 curves');
+  check((await page.$$('#plot-fractions path')).length >= 6, 'the fractions plot has its 6 curves');
+
+  const csv = (await download(page, '#fractions-csv')).toString().trim().split('\n');
+  const head = csv[0].split(','), last = csv[csv.length - 1].split(',').map(Number);
+  const col = name => last[head.indexOf(name)];
+  check(csv.length === 42 && Math.abs(col('t') - 0.9) < 1e-9, `fractions CSV: 41 rows up to t = 0.9 (${csv.length - 1} rows)`);
+  check(col('f3') > 0.6 && col('f3') < 1, `at t = 0.9 most cells are 3-gons (f3 = ${col('f3')}; the paper's figure 9)`);
+  const svg = (await download(page, '#fractions-svg')).toString();
+  check(svg.startsWith('<?xml') && svg.includes('<svg') && (svg.match(/<path/g) || []).length >= 6, 'fractions SVG export');
+  const png = await download(page, '#gel-png');
+  check(png.length > 2000 && png.subarray(1, 4).toString() === 'PNG', `gel PNG export (${png.length} bytes)`);
+  const gel = (await download(page, '#gel-csv')).toString().trim().split('\n');
+  check(gel[0] === 't,ruptures,gel_fraction' && gel.length === 42, 'gel CSV export');
+
+  await page.check('#dist-log');
+  await page.fill('#dist-times', '0, 0.45, 0.9');
+  await page.press('#dist-times', 'Enter');
+  await page.dispatchEvent('#dist-times', 'change');
+  const dist = (await download(page, '#distribution-csv')).toString().trim().split('\n');
+  check(dist[0] === 'n,t=0,t=0.45,t=0.9', `distribution CSV at the chosen times (${dist[0]})`);
+
+  await page.click('#overlay-btn');
+  await page.waitForFunction(() => document.querySelectorAll('#plot-fractions path[stroke-dasharray]').length >= 6,
+                             null, { timeout: 60000 });
+  check(true, 'the kinetic overlay draws its 6 dashed curves');
+  await page.waitForFunction(() => !document.getElementById('overlay-btn').disabled, null, { timeout: 60000 });
+  await screenshot(page, 'fractions-plot.png', await page.$('#plot-fractions'));
+
+  /* a network session with geometry shows its snapshot */
+  await createSession(page, { model: 'network', preset: 'voronoi', cells: 400, seed: 3, geometry: true });
+  await page.waitForFunction(() => { const i = document.getElementById('snap-img'); return !i.hidden && i.complete && i.naturalWidth > 0; });
+  await page.click('#mode-ruptures');
+  await page.fill('#target', '150');
+  await page.fill('#points', '5');
+  await page.click('#run-btn');
+  await page.waitForFunction(() => !document.getElementById('run-btn').disabled);
+  await page.click('#snap-btn');
+  await page.waitForFunction(() => { const i = document.getElementById('snap-img'); return i.complete && i.naturalWidth > 0; });
+  const snapSvg = (await download(page, '#snap-dl')).toString();
+  check(/150 ruptures/.test(snapSvg), 'the refreshed network snapshot shows 150 ruptures');
+  await screenshot(page, 'snapshot.png', await page.$('#snap-img'));
+
+  check(seen.length === 0, `no console error or failed request (${seen.join('; ') || 'none'})`);
+
+  /* bad input: the server's problem detail, next to the control that caused it */
+  const curl = await fetch(A.url + '/v1/sessions', { method: 'POST', body: '{"model":"meanfield","preset":"hex","cells":-5}' });
+  const problem = await curl.json();
+  await page.selectOption('#f-model', 'meanfield');
+  await page.fill('#f-cells', '-5');
+  await page.click('#create-btn');
+  await page.waitForSelector('.err[data-for="cells"]:not([hidden])');
+  const msg = await page.textContent('.err[data-for="cells"]');
+  check(msg.includes(problem.detail) && msg.includes('422'), `bad cells: "${msg}" next to the cells field`);
+  check(await page.getAttribute('#f-cells', 'aria-invalid') === 'true', 'the cells field is marked invalid');
+  await page.fill('#f-cells', '1000');
+  await page.fill('#f-histogram', '2:5');
+  await page.selectOption('#f-preset', 'custom');
+  await page.click('#create-btn');
+  await page.waitForSelector('.err[data-for="histogram"]:not([hidden])');
+  check((await page.textContent('.err[data-for="histogram"]')).includes('side number 2 is outside'),
+        'a bad histogram option is reported next to its field');
+
+  /* the whole page, for the README, and at phone width */
+  await page.fill('#f-histogram', '');
+  await page.selectOption('#f-preset', 'hex');
+  await page.click(`#sessions tr[data-id="${id}"] button`);
+  await page.waitForFunction(i => document.getElementById('s-title').textContent.startsWith(i), id);
+  await page.fill('#dist-times', '');
+  await page.dispatchEvent('#dist-times', 'change');
+  await screenshot(page, 'dashboard.png');
+  await page.setViewportSize({ width: 390, height: 844 });
+  const wide = await page.evaluate(() => document.documentElement.scrollWidth);
+  check(wide <= 400, `no sideways scrolling at phone width (page ${wide} px wide)`);
+  await screenshot(page, 'dashboard-phone.png');
+
+  /* keyboard: Tab reaches the run button and Enter on it starts a step */
+  await page.setViewportSize({ width: 1280, height: 900 });
+  let reached = false;
+  for (let i = 0; i < 80 && !reached; i++) {
+    await page.keyboard.press('Tab');
+    reached = await page.evaluate(() => document.activeElement && document.activeElement.id === 'run-btn');
+  }
+  check(reached, 'the run button is reachable with Tab');
+  await page.close();
+}
+
+async function testTokens(browser, tokensFile) {
+  const T = await startDaemon(['--tokens', tokensFile]);
+  const page = await browser.newPage();
+  await page.goto(T.url + '/');
+  await page.waitForSelector('.err[data-for="token"]:not([hidden])');
+  const msg = await page.textContent('.err[data-for="token"]');
+  check(/token is required/.test(msg) && /401/.test(msg), `without the token: "${msg}" next to the token field`);
+  check(await page.isHidden('#work'), 'nothing is shown without the token');
+  await connect(page, '', 'wrong-token');
+  await page.waitForFunction(() => /not valid/.test(document.querySelector('.err[data-for="token"]').textContent));
+  check(true, 'a wrong token is refused');
+  await connect(page, '', 'tok-ui-test');
+  await page.waitForSelector('#work', { state: 'visible' });
+  const id = await createSession(page, { model: 'meanfield', preset: 'hex', cells: 1000 });
+  const r = await fetch(`${T.url}/v1/sessions/${id}`, { headers: { Authorization: 'Bearer tok-ui-test' } });
+  check(r.status === 200, `with the token the page creates a session (${id})`);
+  const stored = await page.evaluate(() => [sessionStorage.getItem('foamd.token'), localStorage.length]);
+  check(stored[0] === 'tok-ui-test' && stored[1] === 0, 'the token is in sessionStorage and nothing in localStorage');
+  await page.close();
+}
+
+async function testCors(browser, A, tokensFile) {
+  const origin = new URL(A.url).origin;
+  const C = await startDaemon(['--cors-origin', origin, '--tokens', tokensFile]);
+  const N = await startDaemon([]); /* no --cors-origin */
+  const page = await browser.newPage();
+  await page.goto(A.url + '/');
+  await page.waitForSelector('#work', { state: 'visible' });
+  await connect(page, C.url, 'tok-ui-test');
+  await page.waitForFunction(u => document.getElementById('conn-state').textContent.includes(u), C.url);
+  const id = await createSession(page, { model: 'kinetic', preset: 'hex', cells: 5000 });
+  await page.fill('#target', '0.5');
+  await page.fill('#points', '5');
+  await page.click('#run-btn');
+  await page.waitForFunction(() => !document.getElementById('run-btn').disabled);
+  const r = await fetch(`${C.url}/v1/sessions/${id}`, { headers: { Authorization: 'Bearer tok-ui-test' } });
+  const s = await r.json();
+  check(r.status === 200 && Math.abs(s.time - 0.5) < 1e-9, `a second origin (${C.url}) works through CORS, with a token`);
+  check(await page.getAttribute('#plot-fractions', 'data-points') === String(6 * 6), 'its plot has the 6 points');
+  await connect(page, N.url, '');
+  await page.waitForSelector('.err[data-for="server"]:not([hidden])');
+  const msg = await page.textContent('.err[data-for="server"]');
+  check(msg.includes('--cors-origin ' + origin), `a foamd without --cors-origin: "${msg}"`);
+  await page.evaluate(() => sessionStorage.clear());
+  await page.close();
+}
+
+mkdirSync(ARTIFACTS, { recursive: true });
+const dir = mkdtempSync(join(tmpdir(), 'foamd-ui-'));
+const tokensFile = join(dir, 'tokens');
+writeFileSync(tokensFile, 'tok-ui-test alice\n');
+chmodSync(tokensFile, 0o600);
+
+let browser;
+try {
+  const A = await startDaemon([]);
+  browser = await chromium.launch({ executablePath: CHROMIUM, args: ['--no-sandbox', '--disable-dev-shm-usage'] });
+  await testMain(browser, A);
+  await testTokens(browser, tokensFile);
+  await testCors(browser, A, tokensFile);
+} catch (e) {
+  failures++;
+  console.log('FAILED: ' + (e.stack || e));
+} finally {
+  if (browser) await browser.close();
+  const codes = await stopDaemons();
+  check(codes.every(c => c === 0), `every foamd exited cleanly (${codes.join(' ')})`);
+}
+console.log(`${checks} checks, ${failures} failed; screenshots in ${ARTIFACTS}`);
+process.exit(failures ? 1 : 0);

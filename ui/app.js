@@ -1,0 +1,553 @@
+/* app.js -- the dashboard page: connect, list and create sessions, step them while recording
+ * curves, and plot what was recorded (fractions, distributions, gel fraction, a kinetic overlay,
+ * the network snapshot). It uses the public API only, through FoamApi; plots are FoamPlot's.
+ *
+ * Curves over time: the API of this server answers a session's current histogram and gel
+ * fraction, not its past. So a step is cut into K requests ("points"): step to the k-th of K
+ * times (or ruptures), then read the histogram and the gel fraction, and add a point. The
+ * curves are the page's own record of what it stepped (kept per tab, lost on reload); a
+ * session stepped by someone else shows only the points this tab saw. */
+'use strict';
+
+(() => {
+  const $ = id => document.getElementById(id);
+  const NS = [3, 4, 5, 6, 7, 8];
+  /* the snapshot's palette (core/network/svg.c), darkened where a line on white would be faint */
+  const COLORS = { 3: '#d73027', 4: '#f46d43', 5: '#b8860b', 6: '#1a9850', 7: '#4575b4', 8: '#313695' };
+  const KINETIC_DASH = '6 4';
+
+  const state = {
+    models: [],
+    sessions: [],
+    selected: '',
+    records: new Map(), /* id -> { points: [{t, ruptures, cells, fractions, gel}], overlay: id } */
+    jobs: new Map(),    /* id -> { cancelled } while the page is stepping it */
+    timer: 0,
+  };
+
+  /* ---- messages next to the control that caused them ---- */
+
+  function clearErrors(scope) {
+    for (const e of scope.querySelectorAll('.err')) { e.textContent = ''; e.hidden = true; }
+    for (const e of scope.querySelectorAll('[aria-invalid]')) e.removeAttribute('aria-invalid');
+  }
+
+  /* Show err next to the control named by its field (or fallbackId's message slot). */
+  function showError(scope, err, fallbackId) {
+    let slot = null, control = null;
+    if (err.field) {
+      control = scope.querySelector(`[name="${err.field}"]`);
+      if (control) slot = scope.querySelector(`.err[data-for="${err.field}"]`);
+    }
+    if (!slot) slot = $(fallbackId);
+    slot.textContent = err.status ? `${err.detail} (${err.status}${err.title ? ' ' + err.title : ''})` : err.detail;
+    slot.hidden = false;
+    if (control) { control.setAttribute('aria-invalid', 'true'); control.focus(); }
+  }
+
+  function say(id, text) { $(id).textContent = text; }
+
+  /* ---- connect ---- */
+
+  async function connect() {
+    const form = $('connect');
+    clearErrors(form);
+    FoamApi.setServer($('server').value);
+    FoamApi.setToken($('token').value);
+    say('conn-state', 'connecting...');
+    try {
+      const m = await FoamApi.request('GET', '/v1/models');
+      state.models = m.models;
+      buildCreateForm();
+      await refreshList();
+      say('conn-state', `connected to ${FoamApi.base()}`);
+      $('work').hidden = false;
+      clearInterval(state.timer);
+      state.timer = setInterval(() => { if (!document.hidden) refreshList().catch(() => {}); }, 2000);
+    } catch (e) {
+      say('conn-state', 'not connected');
+      $('work').hidden = true;
+      clearInterval(state.timer);
+      if (e.status === 401) e.field = 'token';
+      else if (e.status === 0) e.field = 'server';
+      showError(form, e, 'conn-err');
+    }
+  }
+
+  /* ---- the create form, built from GET /v1/models ---- */
+
+  function field(name, label, input, doc) {
+    const wrap = document.createElement('div');
+    wrap.className = 'field';
+    const l = document.createElement('label');
+    l.textContent = label;
+    input.name = name;
+    input.id = 'f-' + name;
+    l.htmlFor = input.id;
+    const err = document.createElement('span');
+    err.className = 'err';
+    err.dataset.for = name;
+    err.hidden = true;
+    err.setAttribute('role', 'alert');
+    wrap.append(l, input);
+    if (doc) { const d = document.createElement('small'); d.textContent = doc; wrap.append(d); }
+    wrap.append(err);
+    return wrap;
+  }
+
+  function select(values, def) {
+    const s = document.createElement('select');
+    for (const v of values) {
+      const o = document.createElement('option');
+      o.value = o.textContent = v;
+      if (v === def) o.selected = true;
+      s.append(o);
+    }
+    return s;
+  }
+
+  function optionInput(o) {
+    if (o.choices) return select(o.choices, o.default);
+    const i = document.createElement('input');
+    if (o.type === 'boolean') {
+      i.type = 'checkbox';
+      i.checked = o.default === 'true';
+    } else if (o.type === 'integer' || o.type === 'number') {
+      i.type = 'number';
+      if (o.min !== undefined) i.min = o.min;
+      if (o.max !== undefined) i.max = o.max;
+      i.step = o.type === 'integer' ? '1' : 'any';
+      i.placeholder = o.default !== undefined ? `default ${o.default}` : '';
+    } else if (o.type === 'histogram') {
+      i.type = 'text';
+      i.placeholder = 'side:count, e.g. 5:100, 6:800, 7:100';
+    } else {
+      i.type = 'text';
+      i.placeholder = o.default || '';
+    }
+    i.dataset.type = o.type;
+    return i;
+  }
+
+  function buildCreateForm() {
+    const form = $('create');
+    const model = select(state.models.map(m => m.name), 'meanfield');
+    const box = $('create-fields');
+    box.replaceChildren(field('model', 'model', model));
+    const rest = document.createElement('div');
+    box.append(rest);
+    const fill = () => {
+      const m = state.models.find(x => x.name === model.value);
+      const cells = document.createElement('input');
+      cells.type = 'number'; cells.min = '1'; cells.step = '1'; cells.value = '10000';
+      const seed = document.createElement('input');
+      seed.type = 'number'; seed.min = '0'; seed.step = '1'; seed.placeholder = 'random';
+      rest.replaceChildren(field('preset', 'preset', select(m.presets, m.presets[0])),
+                           field('cells', 'cells', cells), field('seed', 'seed', seed),
+                           ...m.options.map(o => field(o.name, o.name, optionInput(o), o.doc)));
+      clearErrors(form);
+    };
+    model.addEventListener('change', fill);
+    fill();
+  }
+
+  /* "5:100, 6:800" (or a JSON object) -> {"5":100,"6":800}; anything else is passed on as
+   * text, so the server's own message explains what is wrong with it. */
+  function parseHistogram(text) {
+    text = text.trim();
+    if (text.startsWith('{')) { try { return JSON.parse(text); } catch (e) { return text; } }
+    const out = {};
+    for (const part of text.split(/[\s,;]+/).filter(Boolean)) {
+      const m = /^(-?\d+)\s*[:=]\s*(-?[\d.eE+-]+)$/.exec(part);
+      if (!m) return text;
+      out[m[1]] = Number(m[2]);
+    }
+    return out;
+  }
+
+  function formBody(form) {
+    const body = {};
+    for (const i of form.querySelectorAll('[name]')) {
+      if (i.type === 'checkbox') { if (i.checked) body[i.name] = true; continue; }
+      if (i.value === '') continue;
+      if (i.dataset.type === 'histogram') body[i.name] = parseHistogram(i.value);
+      else if (i.type === 'number') body[i.name] = Number(i.value);
+      else body[i.name] = i.value;
+    }
+    return body;
+  }
+
+  async function create(ev) {
+    ev.preventDefault();
+    const form = $('create');
+    clearErrors(form);
+    const btn = $('create-btn');
+    btn.disabled = true;
+    try {
+      const s = await FoamApi.request('POST', '/v1/sessions', formBody(form));
+      await refreshList();
+      select_(s.id);
+    } catch (e) {
+      showError(form, e, 'create-err');
+    } finally {
+      btn.disabled = false;
+    }
+  }
+
+  /* ---- the session list ---- */
+
+  function progressText(s) {
+    const op = s.operation;
+    if (state.jobs.has(s.id)) return 'recording';
+    if (!op) return s.absorbed ? 'absorbed' : 'idle';
+    if (op.state !== 'running') return op.state + (op.stop ? ` (${op.stop})` : '');
+    const frac = op.target_ruptures ? op.ruptures_done / op.target_ruptures : null;
+    return 'running' + (frac !== null ? ` ${Math.round(frac * 100)}%` : '') +
+           (op.eta_seconds ? `, ${op.eta_seconds.toFixed(1)} s left` : '');
+  }
+
+  async function refreshList() {
+    const l = await FoamApi.request('GET', '/v1/sessions');
+    state.sessions = l.sessions;
+    const tb = $('sessions').tBodies[0];
+    tb.replaceChildren();
+    for (const s of l.sessions) {
+      const tr = tb.insertRow();
+      tr.dataset.id = s.id;
+      if (s.id === state.selected) tr.className = 'sel';
+      const overlayOf = [...state.records].find(([, r]) => r.overlay === s.id);
+      const cells = [s.id, s.model + (overlayOf ? ` (overlay of ${overlayOf[0]})` : ''), s.preset,
+                     fmtNum(s.cells), fmtNum(s.time), progressText(s)];
+      for (const c of cells) tr.insertCell().textContent = c;
+      const act = tr.insertCell();
+      const open = button('open', () => select_(s.id), `open session ${s.id}`);
+      const del = button('delete', () => remove(s.id), `delete session ${s.id}`);
+      act.append(open, del);
+    }
+    $('no-sessions').hidden = l.sessions.length > 0;
+    const cur = l.sessions.find(s => s.id === state.selected);
+    if (cur) showSession(cur);
+    else if (state.selected) { state.selected = ''; $('session').hidden = true; }
+  }
+
+  function button(text, fn, label) {
+    const b = document.createElement('button');
+    b.type = 'button';
+    b.textContent = text;
+    if (label) b.setAttribute('aria-label', label);
+    b.addEventListener('click', fn);
+    return b;
+  }
+
+  function fmtNum(v) {
+    if (typeof v !== 'number') return '';
+    return Number.isInteger(v) ? String(v) : String(+v.toPrecision(5));
+  }
+
+  async function remove(id) {
+    clearErrors($('list-box'));
+    try {
+      const job = state.jobs.get(id);
+      if (job) job.cancelled = true;
+      await FoamApi.request('DELETE', `/v1/sessions/${id}`);
+      state.records.delete(id);
+      await refreshList();
+    } catch (e) {
+      showError($('list-box'), e, 'list-err');
+    }
+  }
+
+  /* ---- one session ---- */
+
+  function record(id) {
+    if (!state.records.has(id)) state.records.set(id, { points: [], overlay: '' });
+    return state.records.get(id);
+  }
+
+  async function readPoint(id) {
+    const [h, g] = await Promise.all([FoamApi.request('GET', `/v1/sessions/${id}/histogram`),
+                                      FoamApi.request('GET', `/v1/sessions/${id}/gel`)]);
+    return { t: h.time, ruptures: h.ruptures, cells: h.cells, fractions: h.fractions,
+             gel: g.gel_fraction };
+  }
+
+  function addPoint(rec, p) {
+    const last = rec.points[rec.points.length - 1];
+    if (last && last.ruptures === p.ruptures && last.t === p.t) return;
+    rec.points.push(p);
+  }
+
+  async function select_(id) {
+    state.selected = id;
+    for (const tr of $('sessions').tBodies[0].rows) tr.className = tr.dataset.id === id ? 'sel' : '';
+    const s = state.sessions.find(x => x.id === id);
+    $('session').hidden = false;
+    clearErrors($('session'));
+    if (s) showSession(s);
+    const rec = record(id);
+    if (!rec.points.length) {
+      try { addPoint(rec, await readPoint(id)); } catch (e) { showError($('session'), e, 'step-err'); }
+    }
+    $('snap-img').hidden = true;
+    $('snap-img').removeAttribute('src');
+    redraw();
+    if (s && s.options && s.options.geometry) snapshot();
+  }
+
+  function showSession(s) {
+    say('s-title', `${s.id}: ${s.model} ${s.preset}, ${s.initial_cells} cells, seed ${s.seed}`);
+    say('s-state', `t = ${fmtNum(s.time)}, ${s.ruptures} ruptures, ${fmtNum(s.cells)} cells, ` +
+        `gel fraction ${fmtNum(s.gel_fraction)}; ${progressText(s)}`);
+    const net = s.model === 'network';
+    $('snap-box').hidden = !net;
+    $('snap-note').hidden = !net || (s.options && s.options.geometry);
+    $('snap-btn').disabled = !(s.options && s.options.geometry);
+    $('overlay-btn').disabled = s.model === 'kinetic' || state.jobs.has(s.id);
+    $('cancel-btn').disabled = !(state.jobs.has(s.id) || s.busy);
+    $('run-btn').disabled = state.jobs.has(s.id);
+  }
+
+  const sleep = ms => new Promise(r => setTimeout(r, ms));
+
+  /* Step id to `target` (a time, or a number of ruptures to add) in `k` requests, reading a
+   * point after each; onPoint is called with every new point. */
+  async function stepRecording(id, mode, target, k, onPoint, onProgress) {
+    const job = { cancelled: false };
+    state.jobs.set(id, job);
+    try {
+      const s0 = await FoamApi.request('GET', `/v1/sessions/${id}`);
+      const rec = record(id);
+      addPoint(rec, await readPoint(id));
+      let done = 0;
+      for (let i = 1; i <= k && !job.cancelled; i++) {
+        const body = { wait: false };
+        if (mode === 'time') body.until_time = s0.time + (target - s0.time) * i / k;
+        else { const upto = Math.round(target * i / k); body.ruptures = upto - done; done = upto; }
+        if (body.ruptures === 0) continue;
+        let s = await FoamApi.request('POST', `/v1/sessions/${id}/step`, body);
+        while (s.busy && !job.cancelled) {
+          onProgress(i, k, s);
+          await sleep(100);
+          s = await FoamApi.request('GET', `/v1/sessions/${id}`);
+        }
+        const p = await readPoint(id);
+        addPoint(rec, p);
+        onPoint(p, i, k);
+        if (s.absorbed) break;
+      }
+    } finally {
+      state.jobs.delete(id);
+    }
+  }
+
+  async function run(ev) {
+    ev.preventDefault();
+    const form = $('step');
+    clearErrors(form);
+    const id = state.selected;
+    const mode = form.querySelector('[name="mode"]:checked').value;
+    const target = Number($('target').value);
+    const k = Math.max(1, Math.min(1000, Math.round(Number($('points').value) || 1)));
+    /* the form names its target after the API's field, so a 422 lands next to it */
+    $('target').name = mode === 'time' ? 'until_time' : 'ruptures';
+    $('run-btn').disabled = true;
+    $('cancel-btn').disabled = false;
+    const bar = $('progress');
+    bar.value = 0;
+    try {
+      await stepRecording(id, mode, target, k, (p, i, n) => {
+        bar.value = i / n;
+        if (id === state.selected) redraw();
+      }, (i, n, s) => {
+        const op = s.operation || {};
+        const f = op.target_ruptures ? op.ruptures_done / op.target_ruptures : 0;
+        bar.value = (i - 1 + f) / n;
+        say('s-state', `point ${i}/${n}: ${op.ruptures_done || 0} ruptures done, ` +
+            `${(op.elapsed_seconds || 0).toFixed(1)} s`);
+      });
+      bar.value = 1;
+    } catch (e) {
+      showError(form, e, 'step-err');
+    } finally {
+      $('run-btn').disabled = false;
+      $('cancel-btn').disabled = true;
+      refreshList().catch(() => {});
+    }
+  }
+
+  async function cancel() {
+    const id = state.selected;
+    const job = state.jobs.get(id);
+    if (job) job.cancelled = true;
+    try {
+      await FoamApi.request('POST', `/v1/sessions/${id}/cancel`);
+    } catch (e) {
+      if (e.status !== 409) showError($('step'), e, 'step-err');
+    }
+  }
+
+  /* A kinetic session from the same start, stepped to the times of this session's points. */
+  async function overlay() {
+    const id = state.selected;
+    const s = state.sessions.find(x => x.id === id);
+    const rec = record(id);
+    clearErrors($('session'));
+    $('overlay-btn').disabled = true;
+    try {
+      const body = { model: 'kinetic', preset: s.preset, cells: s.initial_cells };
+      if (s.options && s.options.histogram) body.histogram = s.options.histogram;
+      const k = await FoamApi.request('POST', '/v1/sessions', body);
+      rec.overlay = k.id;
+      const krec = record(k.id);
+      addPoint(krec, await readPoint(k.id));
+      for (const p of rec.points) {
+        if (p.t <= 0) continue;
+        let st = await FoamApi.request('POST', `/v1/sessions/${k.id}/step`, { until_time: p.t, wait: false });
+        while (st.busy) { await sleep(100); st = await FoamApi.request('GET', `/v1/sessions/${k.id}`); }
+        addPoint(krec, await readPoint(k.id));
+        if (id === state.selected) redraw();
+      }
+      await refreshList();
+    } catch (e) {
+      showError($('session'), e, 'overlay-err');
+    } finally {
+      $('overlay-btn').disabled = false;
+    }
+  }
+
+  async function snapshot() {
+    const id = state.selected;
+    clearErrors($('snap-box'));
+    try {
+      const svg = await FoamApi.request('GET', `/v1/sessions/${id}/snapshot.svg`);
+      const img = $('snap-img');
+      if (img.src) URL.revokeObjectURL(img.src);
+      img.src = URL.createObjectURL(new Blob([svg], { type: 'image/svg+xml' }));
+      img.hidden = false;
+      $('snap-dl').disabled = false;
+      state.snapSvg = svg;
+    } catch (e) {
+      showError($('snap-box'), e, 'snap-err');
+    }
+  }
+
+  /* ---- plots ---- */
+
+  function plotSpecs() {
+    const rec = record(state.selected);
+    const krec = rec.overlay ? record(rec.overlay) : null;
+    const pts = rec.points, kpts = krec ? krec.points : [];
+    const frac = (p, n) => (p.fractions && p.fractions[n]) || 0;
+    const fractions = {
+      xLabel: 't (ruptures / initial cells)', yLabel: 'fraction of cells',
+      series: NS.map(n => ({ name: `${n}-gons`, color: COLORS[n], points: pts.map(p => [p.t, frac(p, n)]) }))
+        .concat(kpts.length ? NS.map(n => ({ name: `kinetic ${n}`, color: COLORS[n], dash: KINETIC_DASH,
+          width: 1.5, legend: n === 3, legendName: 'kinetic (dashed)', points: kpts.map(p => [p.t, frac(p, n)]) })) : []),
+    };
+    const gel = {
+      xLabel: 't (ruptures / initial cells)', yLabel: 'gel fraction (largest cell\'s share of sides)',
+      series: [{ name: 'chain', color: '#222', points: pts.map(p => [p.t, p.gel]) }]
+        .concat(kpts.length ? [{ name: 'kinetic', color: '#d73027', dash: KINETIC_DASH, points: kpts.map(p => [p.t, p.gel]) }] : []),
+    };
+    const chosen = distributionPoints(pts);
+    const ramp = ['#4575b4', '#1a9850', '#b8860b', '#f46d43', '#d73027', '#762a83'];
+    const distribution = {
+      xLabel: 'sides n', yLabel: 'fraction of cells', yLog: $('dist-log').checked, xInteger: true,
+      series: chosen.map((p, i) => ({
+        name: `t = ${fmtNum(p.t)}`, color: ramp[i % ramp.length], marks: true,
+        points: Object.keys(p.fractions || {}).map(Number).sort((a, b) => a - b)
+          .filter(n => n <= 40).map(n => [n, p.fractions[n]]),
+      })),
+    };
+    return { fractions, gel, distribution, pts, kpts, chosen };
+  }
+
+  /* The points nearest to the times typed in (or four spread over the record). */
+  function distributionPoints(pts) {
+    if (!pts.length) return [];
+    const typed = $('dist-times').value.split(/[\s,;]+/).filter(Boolean).map(Number).filter(isFinite);
+    const want = typed.length ? typed
+      : [...new Set([0, 1, 2, 3].map(i => Math.round(i * (pts.length - 1) / 3)))].map(i => pts[i].t);
+    const out = [];
+    for (const t of want) {
+      let best = pts[0];
+      for (const p of pts) if (Math.abs(p.t - t) < Math.abs(best.t - t)) best = p;
+      if (!out.includes(best)) out.push(best);
+    }
+    return out;
+  }
+
+  function redraw() {
+    if (!state.selected) return;
+    const sp = plotSpecs();
+    const ms = FoamPlot.draw($('plot-fractions'), sp.fractions) + FoamPlot.draw($('plot-gel'), sp.gel) +
+               FoamPlot.draw($('plot-distribution'), sp.distribution);
+    say('plot-note', `${sp.pts.length} points recorded by this page (stepped in pieces: this ` +
+        `server keeps no time series); plots drawn in ${ms.toFixed(1)} ms`);
+  }
+
+  function csvOf(which) {
+    const sp = plotSpecs();
+    const kt = new Map(sp.kpts.map(p => [p.t, p]));
+    if (which === 'fractions')
+      return FoamPlot.csv(['t', 'ruptures', 'cells', ...NS.map(n => 'f' + n), ...(sp.kpts.length ? NS.map(n => 'kinetic_f' + n) : [])],
+        sp.pts.map(p => [p.t, p.ruptures, p.cells, ...NS.map(n => p.fractions[n] || 0),
+                         ...(sp.kpts.length ? NS.map(n => kt.has(p.t) ? (kt.get(p.t).fractions[n] || 0) : '') : [])]));
+    if (which === 'gel')
+      return FoamPlot.csv(['t', 'ruptures', 'gel_fraction', ...(sp.kpts.length ? ['kinetic_gel_fraction'] : [])],
+        sp.pts.map(p => [p.t, p.ruptures, p.gel, ...(sp.kpts.length ? [kt.has(p.t) ? kt.get(p.t).gel : ''] : [])]));
+    const ns = [...new Set(sp.chosen.flatMap(p => Object.keys(p.fractions).map(Number)))].sort((a, b) => a - b);
+    return FoamPlot.csv(['n', ...sp.chosen.map(p => 't=' + p.t)], ns.map(n => [n, ...sp.chosen.map(p => p.fractions[n] || 0)]));
+  }
+
+  function wireExports() {
+    for (const which of ['fractions', 'distribution', 'gel']) {
+      const svg = $('plot-' + which);
+      const name = () => `${state.selected}-${which}`;
+      $(`${which}-csv`).addEventListener('click', () =>
+        FoamPlot.download(name() + '.csv', new Blob([csvOf(which)], { type: 'text/csv' })));
+      $(`${which}-svg`).addEventListener('click', () =>
+        FoamPlot.download(name() + '.svg', new Blob([FoamPlot.source(svg)], { type: 'image/svg+xml' })));
+      $(`${which}-png`).addEventListener('click', async () => {
+        try { FoamPlot.download(name() + '.png', await FoamPlot.png(svg)); }
+        catch (e) { say('plot-note', e.message); }
+      });
+    }
+    $('snap-dl').addEventListener('click', () =>
+      FoamPlot.download(`${state.selected}-snapshot.svg`, new Blob([state.snapSvg], { type: 'image/svg+xml' })));
+  }
+
+  /* ---- start ---- */
+
+  function init() {
+    $('server').value = FoamApi.base() === window.location.origin ? '' : FoamApi.base();
+    $('server').placeholder = window.location.origin;
+    $('token').value = FoamApi.token();
+    $('connect').addEventListener('submit', ev => { ev.preventDefault(); connect(); });
+    $('create').addEventListener('submit', create);
+    $('step').addEventListener('submit', run);
+    $('cancel-btn').addEventListener('click', cancel);
+    $('overlay-btn').addEventListener('click', overlay);
+    $('snap-btn').addEventListener('click', snapshot);
+    $('dist-log').addEventListener('change', redraw);
+    $('dist-times').addEventListener('change', redraw);
+    for (const r of document.querySelectorAll('[name="mode"]'))
+      r.addEventListener('change', () => {
+        const time = $('mode-time').checked;
+        $('target-label').textContent = time ? 'until time t' : 'ruptures to add';
+        $('target').value = time ? '0.9' : '5000';
+        $('target').step = time ? 'any' : '1';
+      });
+    /* editing a control clears its message */
+    for (const f of ['connect', 'create', 'step'])
+      $(f).addEventListener('input', ev => {
+        const n = ev.target.name;
+        ev.target.removeAttribute('aria-invalid');
+        for (const e of $(f).querySelectorAll(`.err[data-for="${n}"]`)) { e.textContent = ''; e.hidden = true; }
+      });
+    wireExports();
+    connect();
+  }
+
+  init();
+})();

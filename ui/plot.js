@@ -7,7 +7,9 @@
  *
  * FoamPlot.draw(svg, spec) redraws svg from scratch; spec:
  *   { xLabel, yLabel, yLog, xInteger, empty (the text shown without data),
- *     series: [{ name, color, points: [[x, y], ...], dash, width, opacity, marks (dots),
+ *     series: [{ name, color, points: [[x, y], ...], lines: [points, ...] (several polylines
+ *                drawn as one path: many faint paths cost one element), dash, width, opacity,
+ *                marks (dots),
  *                legend (false: not listed), legendName,
  *                band: [[x, lo, hi], ...] }] }
  * Points with y <= 0 are dropped on a log axis. The number of points drawn is written to
@@ -46,7 +48,8 @@ const FoamPlot = (() => {
   function extent(series, pick, ok) {
     let lo = Infinity, hi = -Infinity;
     for (const s of series) {
-      for (const p of s.points) { const v = pick(p); if (ok(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); } }
+      for (const line of [s.points, ...(s.lines || [])])
+        for (const p of line) { const v = pick(p); if (ok(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); } }
       if (s.band) for (const b of s.band) for (const v of pick === X ? [b[0]] : [b[1], b[2]]) if (ok(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
     }
     return [lo, hi];
@@ -59,7 +62,7 @@ const FoamPlot = (() => {
     svg.setAttribute('xmlns', NS);
     svg.setAttribute('role', 'img');
     svg.replaceChildren();
-    const series = spec.series.filter(s => s.points.length || (s.band && s.band.length));
+    const series = spec.series.filter(s => s.points.length || (s.band && s.band.length) || (s.lines && s.lines.length));
     const yok = spec.yLog ? v => v > 0 && isFinite(v) : v => isFinite(v);
     let [x0, x1] = extent(series, X, v => isFinite(v));
     let [y0, y1] = extent(series, Y, yok);
@@ -116,11 +119,19 @@ const FoamPlot = (() => {
       d += 'L' + b.reverse().map(p => sx(p[0]).toFixed(1) + ',' + sy(p[1]).toFixed(1)).join('L') + 'Z';
       el('path', { d, fill: s.color, 'fill-opacity': 0.2, stroke: 'none' }, plot);
     }
+    /* coordinates to 0.1 px by integer rounding (toFixed is twice as slow on 10^4+ points) */
+    const r1 = v => ((v * 10 + 0.5) | 0) / 10;
+    const polyline = pts => {
+      let d = '';
+      for (let i = 0; i < pts.length; i++) d += (i ? 'L' : 'M') + r1(sx(pts[i][0])) + ',' + r1(sy(pts[i][1]));
+      return d;
+    };
     for (const s of series) {
-      const pts = s.points.filter(p => yok(p[1]) && isFinite(p[0]));
-      if (!pts.length) continue;
-      drawn += pts.length;
-      const d = 'M' + pts.map(p => sx(p[0]).toFixed(1) + ',' + sy(p[1]).toFixed(1)).join('L');
+      const lines = (s.lines || [s.points]).map(l => l.filter(p => yok(p[1]) && isFinite(p[0]))).filter(l => l.length);
+      if (!lines.length) continue;
+      const pts = lines[0];
+      for (const l of lines) drawn += l.length;
+      const d = lines.map(polyline).join('');
       const a = { d, fill: 'none', stroke: s.color, 'stroke-width': s.width || 2,
                   'stroke-linejoin': 'round', 'stroke-opacity': s.opacity || 1 };
       if (s.dash) a['stroke-dasharray'] = s.dash;

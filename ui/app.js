@@ -6,7 +6,11 @@
  * fraction, not its past. So a step is cut into K requests ("points"): step to the k-th of K
  * times (or ruptures), then read the histogram and the gel fraction, and add a point. The
  * curves are the page's own record of what it stepped (kept per tab, lost on reload); a
- * session stepped by someone else shows only the points this tab saw. */
+ * session stepped by someone else shows only the points this tab saw.
+ *
+ * Ensembles (POST /v1/ensembles, on servers that have them) are reduced by the server: the page
+ * polls the ensemble's state and, once done, plots its result (FoamEnsemble). The ensembles
+ * panel asks the server only when it is opened, so a server without them costs no request. */
 'use strict';
 
 (() => {
@@ -22,7 +26,12 @@
     selected: '',
     records: new Map(), /* id -> { points: [{t, ruptures, cells, fractions, gel}], overlay: id } */
     jobs: new Map(),    /* id -> { cancelled } while the page is stepping it */
+    overlays: new Set(), /* ids whose kinetic overlay is being computed */
+    listSeq: 0,         /* the latest session list request (older answers are dropped) */
     timer: 0,
+    view: 'session',   /* what the plots show: the selected session or ensemble */
+    ensembles: null,   /* null until the panel is opened; [] when the server has none */
+    ensemble: null,    /* the selected ensemble { id, result } */
   };
 
   /* ---- messages next to the control that caused them ---- */
@@ -37,7 +46,7 @@
     let slot = null, control = null;
     if (err.field) {
       control = scope.querySelector(`[name="${err.field}"]`);
-      if (control) slot = scope.querySelector(`.err[data-for="${err.field}"]`);
+      slot = scope.querySelector(`.err[data-for="${err.field}"]`);
     }
     if (!slot) slot = $(fallbackId);
     slot.textContent = err.status ? `${err.detail} (${err.status}${err.title ? ' ' + err.title : ''})` : err.detail;
@@ -207,7 +216,9 @@
   }
 
   async function refreshList() {
+    const seq = ++state.listSeq;
     const l = await FoamApi.request('GET', '/v1/sessions');
+    if (seq !== state.listSeq) return;
     state.sessions = l.sessions;
     const tb = $('sessions').tBodies[0];
     tb.replaceChildren();
@@ -216,7 +227,7 @@
       tr.dataset.id = s.id;
       if (s.id === state.selected) tr.className = 'sel';
       const overlayOf = [...state.records].find(([, r]) => r.overlay === s.id);
-      const cells = [s.id, s.model + (overlayOf ? ` (overlay of ${overlayOf[0]})` : ''), s.preset,
+      const cells = [s.id, `${s.model} ${s.preset}` + (overlayOf ? ' (overlay)' : ''),
                      fmtNum(s.cells), fmtNum(s.time), progressText(s)];
       for (const c of cells) tr.insertCell().textContent = c;
       const act = tr.insertCell();
@@ -226,8 +237,10 @@
     }
     $('no-sessions').hidden = l.sessions.length > 0;
     const cur = l.sessions.find(s => s.id === state.selected);
+    if (state.view !== 'session') return refreshEnsembles();
     if (cur) showSession(cur);
     else if (state.selected) { state.selected = ''; $('session').hidden = true; }
+    if (state.ensembles && state.ensembles.length) await refreshEnsembles();
   }
 
   function button(text, fn, label) {
@@ -279,6 +292,10 @@
 
   async function select_(id) {
     state.selected = id;
+    state.view = 'session';
+    $('step').hidden = false;
+    $('paths-label').hidden = true;
+    $('overlay-btn').hidden = false;
     for (const tr of $('sessions').tBodies[0].rows) tr.className = tr.dataset.id === id ? 'sel' : '';
     const s = state.sessions.find(x => x.id === id);
     $('session').hidden = false;
@@ -302,7 +319,7 @@
     $('snap-box').hidden = !net;
     $('snap-note').hidden = !net || (s.options && s.options.geometry);
     $('snap-btn').disabled = !(s.options && s.options.geometry);
-    $('overlay-btn').disabled = s.model === 'kinetic' || state.jobs.has(s.id);
+    $('overlay-btn').disabled = s.model === 'kinetic' || state.jobs.has(s.id) || state.overlays.has(s.id);
     $('cancel-btn').disabled = !(state.jobs.has(s.id) || s.busy);
     $('run-btn').disabled = state.jobs.has(s.id);
   }
@@ -393,6 +410,7 @@
     const rec = record(id);
     clearErrors($('session'));
     $('overlay-btn').disabled = true;
+    state.overlays.add(id);
     try {
       const body = { model: 'kinetic', preset: s.preset, cells: s.initial_cells };
       if (s.options && s.options.histogram) body.histogram = s.options.histogram;
@@ -411,6 +429,7 @@
     } catch (e) {
       showError($('session'), e, 'overlay-err');
     } finally {
+      state.overlays.delete(id);
       $('overlay-btn').disabled = false;
     }
   }
@@ -442,7 +461,7 @@
       xLabel: 't (ruptures / initial cells)', yLabel: 'fraction of cells',
       series: NS.map(n => ({ name: `${n}-gons`, color: COLORS[n], points: pts.map(p => [p.t, frac(p, n)]) }))
         .concat(kpts.length ? NS.map(n => ({ name: `kinetic ${n}`, color: COLORS[n], dash: KINETIC_DASH,
-          width: 1.5, legend: n === 3, legendName: 'kinetic (dashed)', points: kpts.map(p => [p.t, frac(p, n)]) })) : []),
+          width: 1.5, legend: n === 3, legendName: 'kinetic', points: kpts.map(p => [p.t, frac(p, n)]) })) : []),
     };
     const gel = {
       xLabel: 't (ruptures / initial cells)', yLabel: 'gel fraction (largest cell\'s share of sides)',
@@ -478,6 +497,7 @@
   }
 
   function redraw() {
+    if (state.view === 'ensemble') return redrawEnsemble();
     if (!state.selected) return;
     const sp = plotSpecs();
     const ms = FoamPlot.draw($('plot-fractions'), sp.fractions) + FoamPlot.draw($('plot-gel'), sp.gel) +
@@ -487,6 +507,13 @@
   }
 
   function csvOf(which) {
+    if (state.view === 'ensemble') {
+      const r = state.ensemble.result;
+      if (which !== 'distribution') return r ? FoamEnsemble.csv(r) : '';
+      const pts = distributionPoints(ensemblePoints(r));
+      const ns = [...new Set(pts.flatMap(p => Object.keys(p.fractions).map(Number)))].sort((a, b) => a - b);
+      return FoamPlot.csv(['n', ...pts.map(p => 't=' + p.t)], ns.map(n => [n, ...pts.map(p => p.fractions[n])]));
+    }
     const sp = plotSpecs();
     const kt = new Map(sp.kpts.map(p => [p.t, p]));
     if (which === 'fractions')
@@ -498,6 +525,143 @@
         sp.pts.map(p => [p.t, p.ruptures, p.gel, ...(sp.kpts.length ? [kt.has(p.t) ? kt.get(p.t).gel : ''] : [])]));
     const ns = [...new Set(sp.chosen.flatMap(p => Object.keys(p.fractions).map(Number)))].sort((a, b) => a - b);
     return FoamPlot.csv(['n', ...sp.chosen.map(p => 't=' + p.t)], ns.map(n => [n, ...sp.chosen.map(p => p.fractions[n] || 0)]));
+  }
+
+  /* ---- ensembles ---- */
+
+  function ensembleProgress(e) {
+    if (e.state !== 'running' && e.state !== 'queued') return e.state + (e.error ? `: ${e.error}` : '');
+    const total = e.replicas * e.times;
+    return `${e.state} ${total ? Math.floor(100 * e.points_done / total) : 0}%` +
+           (typeof e.eta_seconds === 'number' && e.state === 'running' ? `, ${e.eta_seconds.toFixed(1)} s left` : '');
+  }
+
+  /* The first call (the panel opened) finds out whether the server has ensembles. */
+  async function refreshEnsembles() {
+    const box = $('ens-box');
+    let l;
+    try {
+      l = await FoamApi.request('GET', '/v1/ensembles');
+    } catch (e) {
+      if (e.status === 404 && state.ensembles === null) {
+        state.ensembles = [];
+        $('ens-form').hidden = true;
+        e.detail = 'this server has no ensembles API (a foamd without /v1/ensembles)';
+      }
+      showError(box, e, 'ens-list-err');
+      return;
+    }
+    state.ensembles = l.ensembles;
+    const tb = $('ensembles').tBodies[0];
+    tb.replaceChildren();
+    for (const e of l.ensembles) {
+      const tr = tb.insertRow();
+      tr.dataset.id = e.id;
+      if (state.view === 'ensemble' && state.ensemble.id === e.id) tr.className = 'sel';
+      for (const c of [e.id, `${e.model} ${e.preset}`, e.replicas, ensembleProgress(e)]) tr.insertCell().textContent = c;
+      const act = tr.insertCell();
+      act.append(button('open', () => openEnsemble(e.id), `open ensemble ${e.id}`),
+                 button('delete', () => removeEnsemble(e.id), `delete ensemble ${e.id}`));
+    }
+    const cur = l.ensembles.find(e => state.view === 'ensemble' && e.id === state.ensemble.id);
+    if (cur) showEnsemble(cur);
+  }
+
+  async function createEnsemble(ev) {
+    ev.preventDefault();
+    const form = $('ens-form');
+    clearErrors(form);
+    clearErrors($('create'));
+    const body = formBody($('create'));
+    const num = id => $(id).value === '' ? undefined : Number($(id).value);
+    body.replicas = num('e-replicas');
+    body.times = { from: num('e-from'), to: num('e-to'), every: num('e-every') };
+    body.paths = $('e-paths').checked;
+    $('ens-btn').disabled = true;
+    try {
+      const e = await FoamApi.request('POST', '/v1/ensembles', body);
+      await refreshEnsembles();
+      openEnsemble(e.id);
+    } catch (e) {
+      /* the model fields are the create form's: their messages go there */
+      if (e.field && $('create').querySelector(`[name="${e.field}"]`)) showError($('create'), e, 'ens-err');
+      else showError(form, e, 'ens-err');
+    } finally {
+      $('ens-btn').disabled = false;
+    }
+  }
+
+  async function openEnsemble(id) {
+    state.view = 'ensemble';
+    state.ensemble = { id, result: null };
+    state.selected = '';
+    for (const tr of $('sessions').tBodies[0].rows) tr.className = '';
+    for (const tr of $('ensembles').tBodies[0].rows) tr.className = tr.dataset.id === id ? 'sel' : '';
+    $('session').hidden = false;
+    $('step').hidden = true;
+    $('snap-box').hidden = true;
+    $('overlay-btn').hidden = true;
+    clearErrors($('session'));
+    const e = state.ensembles.find(x => x.id === id);
+    if (e) showEnsemble(e);
+    redraw();
+  }
+
+  async function showEnsemble(e) {
+    say('s-title', `${e.id}: ensemble of ${e.replicas} ${e.model} ${e.preset}, ${e.cells} cells, seed ${e.seed}`);
+    say('s-state', `${e.times} times; ${ensembleProgress(e)}`);
+    $('paths-label').hidden = !e.paths;
+    const ens = state.ensemble;
+    if (e.state === 'done' && !ens.result && !ens.loading) {
+      ens.loading = true;
+      try {
+        ens.result = await FoamApi.request('GET', e.result);
+        if (state.ensemble === ens) redraw();
+      } catch (err) {
+        showError($('session'), err, 'step-err');
+      }
+    }
+  }
+
+  async function removeEnsemble(id) {
+    try {
+      await FoamApi.request('DELETE', `/v1/ensembles/${id}`);
+      if (state.view === 'ensemble' && state.ensemble.id === id) { state.view = 'session'; $('session').hidden = true; }
+      await refreshEnsembles();
+    } catch (e) {
+      showError($('ens-box'), e, 'ens-list-err');
+    }
+  }
+
+  /* An ensemble's mean at each time as the points the distribution plot takes. */
+  function ensemblePoints(r) {
+    const t = r.mean.t || r.times;
+    return t.map((ti, i) => {
+      const fractions = {};
+      for (const k of Object.keys(r.mean)) if (/^p\d+$/.test(k) && r.mean[k][i] !== null) fractions[k.slice(1)] = r.mean[k][i];
+      return { t: ti, fractions };
+    });
+  }
+
+  function redrawEnsemble() {
+    const r = state.ensemble.result;
+    const empty = { xLabel: 't', yLabel: '', series: [], empty: 'waiting for the ensemble to finish' };
+    if (!r) {
+      for (const w of ['fractions', 'gel', 'distribution']) FoamPlot.draw($('plot-' + w), empty);
+      return;
+    }
+    const paths = $('show-paths').checked;
+    const chosen = distributionPoints(ensemblePoints(r));
+    const ramp = ['#4575b4', '#1a9850', '#b8860b', '#f46d43', '#d73027', '#762a83'];
+    const ms = FoamPlot.draw($('plot-fractions'), FoamEnsemble.fractionsSpec(r, NS, COLORS, paths)) +
+      FoamPlot.draw($('plot-gel'), FoamEnsemble.gelSpec(r, paths)) +
+      FoamPlot.draw($('plot-distribution'), {
+        xLabel: 'sides n', yLabel: `mean fraction of cells (${r.replicas} replicas)`, yLog: $('dist-log').checked, xInteger: true,
+        series: chosen.map((p, i) => ({ name: `t = ${fmtNum(p.t)}`, color: ramp[i % ramp.length], marks: true,
+          points: Object.keys(p.fractions).map(Number).sort((a, b) => a - b).map(n => [n, p.fractions[n]]) })),
+      });
+    say('plot-note', `mean of ${r.replicas} replicas at ${(r.mean.t || r.times).length} times, ` +
+        `band +-1 standard error; plots drawn in ${ms.toFixed(1)} ms`);
   }
 
   function wireExports() {
@@ -530,6 +694,9 @@
     $('overlay-btn').addEventListener('click', overlay);
     $('snap-btn').addEventListener('click', snapshot);
     $('dist-log').addEventListener('change', redraw);
+    $('show-paths').addEventListener('change', redraw);
+    $('ens-form').addEventListener('submit', createEnsemble);
+    $('ens-box').addEventListener('toggle', () => { if ($('ens-box').open) refreshEnsembles(); });
     $('dist-times').addEventListener('change', redraw);
     for (const r of document.querySelectorAll('[name="mode"]'))
       r.addEventListener('change', () => {
@@ -539,7 +706,7 @@
         $('target').step = time ? 'any' : '1';
       });
     /* editing a control clears its message */
-    for (const f of ['connect', 'create', 'step'])
+    for (const f of ['connect', 'create', 'step', 'ens-form'])
       $(f).addEventListener('input', ev => {
         const n = ev.target.name;
         ev.target.removeAttribute('aria-invalid');

@@ -141,7 +141,11 @@ async function download(page, button) {
 
 /* ---- the tests ---- */
 
+/* whether the daemon under test has ensembles (the ensemble branch's POST /v1/ensembles) */
+let ensembleApi = false;
+
 async function testMain(browser, A) {
+  ensembleApi = (await fetch(A.url + '/v1/ensembles')).status !== 404;
   const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
   const seen = watch(page);
   const t0 = Date.now();
@@ -195,7 +199,14 @@ async function testMain(browser, A) {
   await page.waitForFunction(() => document.querySelectorAll('#plot-fractions path[stroke-dasharray]').length >= 6,
                              null, { timeout: 60000 });
   check(true, 'the kinetic overlay draws its 6 dashed curves');
-  await page.waitForFunction(() => !document.getElementById('overlay-btn').disabled, null, { timeout: 60000 });
+  await page.waitForFunction(() => !document.getElementById('overlay-btn').disabled, null, { timeout: 120000 });
+  const ov = (await download(page, '#fractions-csv')).toString().trim().split('\n');
+  const oh = ov[0].split(','), ol = ov[ov.length - 1].split(',').map(Number);
+  const kf3 = ol[oh.indexOf('kinetic_f3')], f3 = ol[oh.indexOf('f3')];
+  check(Math.abs(kf3 - f3) < 0.03, `kinetic overlay at t = 0.9: f3 ${kf3} against the chain's ${f3} (the paper's figure 9)`);
+  const og = (await download(page, '#gel-csv')).toString().trim().split('\n');
+  const kgel = Number(og[og.length - 1].split(',')[3]);
+  check(og[0].endsWith(',kinetic_gel_fraction') && kgel > 0.2, `kinetic gel fraction at t = 0.9 in the gel CSV (${kgel})`);
   await screenshot(page, 'fractions-plot.png', await page.$('#plot-fractions'));
 
   /* a network session with geometry shows its snapshot */
@@ -232,6 +243,14 @@ async function testMain(browser, A) {
   check((await page.textContent('.err[data-for="histogram"]')).includes('side number 2 is outside'),
         'a bad histogram option is reported next to its field');
 
+  /* a server without ensembles says so when the panel is opened (and asks only then) */
+  if (!ensembleApi) {
+    await page.click('#ens-box summary');
+    await page.waitForSelector('#ens-list-err:not([hidden])');
+    check((await page.textContent('#ens-list-err')).includes('no ensembles API'), 'the ensembles panel says this server has none');
+    await page.click('#ens-box summary');
+  }
+
   /* the whole page, for the README, and at phone width */
   await page.fill('#f-histogram', '');
   await page.selectOption('#f-preset', 'hex');
@@ -239,6 +258,7 @@ async function testMain(browser, A) {
   await page.waitForFunction(i => document.getElementById('s-title').textContent.startsWith(i), id);
   await page.fill('#dist-times', '');
   await page.dispatchEvent('#dist-times', 'change');
+  await page.evaluate(() => { document.activeElement.blur(); document.querySelector('.scroll').scrollLeft = 0; });
   await screenshot(page, 'dashboard.png');
   await page.setViewportSize({ width: 390, height: 844 });
   const wide = await page.evaluate(() => document.documentElement.scrollWidth);

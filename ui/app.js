@@ -341,9 +341,14 @@
         if (mode === 'time') body.until_time = s0.time + (target - s0.time) * i / k;
         else { const upto = Math.round(target * i / k); body.ruptures = upto - done; done = upto; }
         if (body.ruptures === 0) continue;
+        const from = rec.points[rec.points.length - 1].t;
         let s = await FoamApi.request('POST', `/v1/sessions/${id}/step`, body);
         while (s.busy && !job.cancelled) {
-          onProgress(i, k, s);
+          /* the published snapshot's time, or the operation's ruptures, against this piece */
+          const op = s.operation || {};
+          const f = body.until_time !== undefined ? (s.time - from) / (body.until_time - from)
+                  : op.target_ruptures ? op.ruptures_done / op.target_ruptures : 0;
+          onProgress(i, k, s, Math.min(1, Math.max(0, f || 0)));
           await sleep(100);
           s = await FoamApi.request('GET', `/v1/sessions/${id}`);
         }
@@ -375,9 +380,8 @@
       await stepRecording(id, mode, target, k, (p, i, n) => {
         bar.value = i / n;
         if (id === state.selected) redraw();
-      }, (i, n, s) => {
+      }, (i, n, s, f) => {
         const op = s.operation || {};
-        const f = op.target_ruptures ? op.ruptures_done / op.target_ruptures : 0;
         bar.value = (i - 1 + f) / n;
         say('s-state', `point ${i}/${n}: ${op.ruptures_done || 0} ruptures done, ` +
             `${(op.elapsed_seconds || 0).toFixed(1)} s`);

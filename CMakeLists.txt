@@ -34,7 +34,7 @@ find_package(Threads REQUIRED)
 file(GLOB FOAM_CORE_SRC CONFIGURE_DEPENDS core/*.c core/network/*.c)
 add_library(foamcore STATIC ${FOAM_CORE_SRC})
 target_include_directories(foamcore PUBLIC core core/network)
-target_link_libraries(foamcore PUBLIC PkgConfig::GSL m)
+target_link_libraries(foamcore PUBLIC PkgConfig::GSL Threads::Threads m)
 
 # server: the daemon.
 file(GLOB FOAM_SERVER_SRC CONFIGURE_DEPENDS server/*.c)
@@ -59,6 +59,22 @@ if(FOAM_CLIENT_SRC)
 endif()
 
 enable_testing()
+
+# mpi: foam-ensemble, ensembles under MPI (built only when MPI is found). It parses specs and
+# renders results with the daemon's own files, so both give the same bytes.
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+  # jsonmodel.c's session renders pull in session.c (and its series.c); only the spec
+  # parsing and result rendering are used
+  add_executable(foam-ensemble mpi/foam-ensemble.c server/jsonensemble.c server/jsonmodel.c
+    server/session.c server/series.c)
+  target_include_directories(foam-ensemble PRIVATE server)
+  target_link_libraries(foam-ensemble PRIVATE foamcore MPI::MPI_C PkgConfig::JANSSON
+    Threads::Threads)
+  add_test(NAME mpi/test_ranks COMMAND ${CMAKE_SOURCE_DIR}/tests/mpi/test_ranks.sh
+    $<TARGET_FILE:foam-ensemble> ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi/test_ranks PROPERTIES LABELS mpi TIMEOUT 600)
+endif()
 # Unit and statistics tests: one program per file, linked against the core.
 file(GLOB FOAM_UNIT_TESTS CONFIGURE_DEPENDS tests/unit/test_*.c tests/stats/test_*.c)
 foreach(src ${FOAM_UNIT_TESTS})
@@ -82,7 +98,7 @@ foreach(src ${FOAM_API_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} tests/api/daemon.c)
   target_include_directories(${name} PRIVATE tests tests/api)
-  target_link_libraries(${name} PRIVATE PkgConfig::CURL PkgConfig::JANSSON Threads::Threads)
+  target_link_libraries(${name} PRIVATE PkgConfig::CURL PkgConfig::JANSSON Threads::Threads m)
   target_compile_definitions(${name} PRIVATE
     FOAMD_PATH="$<TARGET_FILE:foamd>"
     FOAMCTL_PATH="${CMAKE_BINARY_DIR}/foamctl"
@@ -94,6 +110,13 @@ foreach(src ${FOAM_API_TESTS})
   add_test(NAME api/${name} COMMAND ${name})
   set_tests_properties(api/${name} PROPERTIES LABELS api TIMEOUT 600)
 endforeach()
+
+# The daemon's ensemble results against foam-ensemble's, when it is built.
+if(TARGET foam-ensemble AND TARGET test_ensembles)
+  target_compile_definitions(test_ensembles PRIVATE
+    FOAM_ENSEMBLE_PATH="$<TARGET_FILE:foam-ensemble>" MPIEXEC_PATH="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(test_ensembles foam-ensemble)
+endif()
 
 # Benchmarks: programs that print figures (not run by ctest).
 file(GLOB FOAM_BENCH CONFIGURE_DEPENDS tests/bench/bench_*.c)

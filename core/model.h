@@ -169,6 +169,9 @@ typedef struct model_class {
     /* The server's cell limit for this model: default and the largest value its
      * --max-cells-NAME setting accepts (cells = the time scale N for the kinetic model). */
     uint64_t max_cells_default, max_cells_ceiling;
+    /* True when the seed plays no part (an instance is a function of its options): an
+     * ensemble of such a model has one replica and no error bars. */
+    bool deterministic;
     /* Upper bound of the bytes create would allocate; 0 if params are unusable. */
     size_t (*mem_estimate)(const model_params *p);
     /* Create an instance (params already checked by model_params_check). */
@@ -207,6 +210,9 @@ double model_params_real(const model_params *p, const char *name, double def);
 bool model_params_bool(const model_params *p, const char *name, bool def);
 const char *model_params_string(const model_params *p, const char *name, const char *def);
 
+/* Upper bound of the bytes creating an instance of cls from p would allocate (p already
+ * checked); 0 if p is unusable. This function can't fail. */
+size_t model_mem_estimate(const model_class *cls, const model_params *p);
 /* Check, then create. On failure *out is NULL and err says why. */
 int model_create(const model_class *cls, const model_params *p, model **out, model_error *err);
 void model_free(model *m); /* NULL is a no-op */

@@ -20,8 +20,7 @@ typedef struct http_req {
     struct MHD_Connection *conn;
     const char *method;
     const char *url;
-    char *body; /* NUL-terminated */
-    size_t len, cap;
+    model_buf body; /* NUL-terminated once anything (or nothing) was read */
     bool too_large;
     double t0;
     const char *user; /* authenticated user ("" without --tokens) */
@@ -45,6 +44,7 @@ struct srv {
     sess_table *table;
     metrics *metrics;
     struct tokens *tokens;
+    struct ens_table *ensembles;
     struct MHD_Daemon *mhd;
     int listen_fd; /* after http_quiesce: the listen socket, closed by http_stop; else -1 */
 };
@@ -78,6 +78,17 @@ json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent);
 /* The session named in the path (visible to this user), holding a handle the caller
  * releases; or NULL after queueing a 404 (*sent set). */
 session *h_lookup(http_req *r, enum MHD_Result *sent);
+/* 1 when a tabular answer should be CSV (?format=csv, or Accept: text/csv), 0 for JSON
+ * (?format=json or neither), -1 for another ?format. */
+int h_wants_csv(http_req *r);
+/* A session's "record" value into a new series (h_series.c): 0, or -1 with a problem
+ * queued (*sent). Then attach it to the session: 0, or -1 with a problem queued and the
+ * series freed. */
+struct sess_series;
+int h_series_build(http_req *r, json_t *record, struct sess_series **out, size_t *bytes,
+                   enum MHD_Result *sent);
+int h_series_attach(http_req *r, session *s, struct sess_series *ser, size_t bytes,
+                    enum MHD_Result *sent);
 
 /* Handlers (one file per resource). */
 enum MHD_Result h_health(http_req *r);
@@ -92,6 +103,14 @@ enum MHD_Result h_session_cancel(http_req *r);
 enum MHD_Result h_session_histogram(http_req *r);
 enum MHD_Result h_session_gel(http_req *r);
 enum MHD_Result h_session_snapshot(http_req *r);
+enum MHD_Result h_session_record(http_req *r);
+enum MHD_Result h_session_series(http_req *r);
+enum MHD_Result h_ensembles_create(http_req *r);
+enum MHD_Result h_ensembles_list(http_req *r);
+enum MHD_Result h_ensemble_get(http_req *r);
+enum MHD_Result h_ensemble_result(http_req *r);
+enum MHD_Result h_ensemble_cancel(http_req *r);
+enum MHD_Result h_ensemble_delete(http_req *r);
 enum MHD_Result h_ui_page(http_req *r);
 enum MHD_Result h_ui_asset(http_req *r);
 

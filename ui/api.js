@@ -66,7 +66,7 @@ const FoamApi = (() => {
       if (ctype.includes('json')) problem = await resp.json().catch(() => problem);
       throw new ApiError(resp.status, problem);
     }
-    if (resp.status === 204) return null;
+    if (resp.status === 204) { await resp.arrayBuffer(); return null; } /* read to the end: an unread answer counts as aborted */
     if (ctype.includes('json')) return resp.json();
     return resp.text();
   }

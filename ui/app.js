@@ -2,15 +2,15 @@
  * curves, and plot what was recorded (fractions, distributions, gel fraction, a kinetic overlay,
  * the network snapshot). It uses the public API only, through FoamApi; plots are FoamPlot's.
  *
- * Curves over time: the API of this server answers a session's current histogram and gel
- * fraction, not its past. So a step is cut into K requests ("points"): step to the k-th of K
- * times (or ruptures), then read the histogram and the gel fraction, and add a point. The
- * curves are the page's own record of what it stepped (kept per tab, lost on reload); a
- * session stepped by someone else shows only the points this tab saw.
+ * Curves over time come from the session's series when the server records one (sessions the
+ * page creates ask for "record": every dt up to T, sides 3..K; GET .../series is polled while
+ * a step runs). A server without series (no /v1/ensembles either: the page asks once, at
+ * connect), or a session created without "record", gets the fallback: a step is cut into P
+ * requests ("points"), the histogram and gel fraction read after each; those curves are the
+ * page's own record (kept per tab, lost on reload).
  *
  * Ensembles (POST /v1/ensembles, on servers that have them) are reduced by the server: the page
- * polls the ensemble's state and, once done, plots its result (FoamEnsemble). The ensembles
- * panel asks the server only when it is opened, so a server without them costs no request. */
+ * polls the ensemble's state and, once done, plots its result (FoamEnsemble). */
 'use strict';
 
 (() => {
@@ -32,6 +32,7 @@
     view: 'session',   /* what the plots show: the selected session or ensemble */
     ensembles: null,   /* null until the panel is opened; [] when the server has none */
     ensemble: null,    /* the selected ensemble { id, result } */
+    caps: { ensembles: false }, /* the server has /v1/ensembles, and with them session series */
   };
 
   /* ---- messages next to the control that caused them ---- */
@@ -67,6 +68,12 @@
     try {
       const m = await FoamApi.request('GET', '/v1/models');
       state.models = m.models;
+      state.caps.ensembles = await FoamApi.request('GET', '/v1/ensembles').then(() => true, e => {
+        if (e.status === 404) return false;
+        throw e;
+      });
+      state.ensembles = state.caps.ensembles ? null : [];
+      $('record-box').hidden = !state.caps.ensembles;
       buildCreateForm();
       await refreshList();
       say('conn-state', `connected to ${FoamApi.base()}`);
@@ -193,7 +200,13 @@
     const btn = $('create-btn');
     btn.disabled = true;
     try {
-      const s = await FoamApi.request('POST', '/v1/sessions', formBody(form));
+      const body = formBody(form);
+      if (state.caps.ensembles && $('r-every').value !== '') { /* blank: no series, the fallback */
+        const num = id => $(id).value === '' ? undefined : Number($(id).value);
+        body.record = { every: num('r-every'), from: 0, to: num('r-to'), K: num('r-K') };
+      }
+      const s = await FoamApi.request('POST', '/v1/sessions', body);
+      record(s.id).series = !!body.record;
       await refreshList();
       select_(s.id);
     } catch (e) {
@@ -284,6 +297,20 @@
              gel: g.gel_fraction };
   }
 
+  /* The session's series as the page's points (replacing what it had). */
+  async function readSeries(id) {
+    const sr = await FoamApi.request('GET', `/v1/sessions/${id}/series`);
+    const rec = record(id);
+    rec.points = sr.t.map((t, i) => {
+      const fractions = {};
+      for (let n = 3; n <= sr.K; n++) if (sr['p' + n] && sr['p' + n][i] !== null) fractions[n] = sr['p' + n][i];
+      return { t, cells: sr.cells[i], gel: sr.gel_fraction[i], fractions };
+    });
+    rec.times = sr.times;
+    rec.K = sr.K;
+    return rec;
+  }
+
   function addPoint(rec, p) {
     const last = rec.points[rec.points.length - 1];
     if (last && last.ruptures === p.ruptures && last.t === p.t) return;
@@ -302,9 +329,14 @@
     clearErrors($('session'));
     if (s) showSession(s);
     const rec = record(id);
-    if (!rec.points.length) {
-      try { addPoint(rec, await readPoint(id)); } catch (e) { showError($('session'), e, 'step-err'); }
-    }
+    try {
+      /* a session this page did not create: it has a series if GET .../series answers */
+      if (rec.series === undefined && state.caps.ensembles)
+        rec.series = await readSeries(id).then(() => true, e => { if (e.status === 404) return false; throw e; });
+      if (rec.series) await readSeries(id);
+      else if (!rec.points.length) addPoint(rec, await readPoint(id));
+    } catch (e) { showError($('session'), e, 'step-err'); }
+    $('points-box').hidden = !!rec.series;
     $('snap-img').hidden = true;
     $('snap-img').removeAttribute('src');
     redraw();
@@ -362,6 +394,31 @@
     }
   }
 
+  /* One step request; the series is read while it runs (the server records as it goes). */
+  async function stepSeries(id, mode, target, onProgress) {
+    const job = { cancelled: false };
+    state.jobs.set(id, job);
+    try {
+      const body = { wait: false };
+      if (mode === 'time') body.until_time = target;
+      else body.ruptures = target;
+      const s0 = await FoamApi.request('GET', `/v1/sessions/${id}`);
+      let s = await FoamApi.request('POST', `/v1/sessions/${id}/step`, body);
+      while (s.busy) {
+        const op = s.operation || {};
+        onProgress(mode === 'time' ? (s.time - s0.time) / (target - s0.time)
+                   : op.target_ruptures ? op.ruptures_done / op.target_ruptures : 0, s);
+        await readSeries(id);
+        if (id === state.selected) redraw();
+        await sleep(250);
+        s = await FoamApi.request('GET', `/v1/sessions/${id}`);
+      }
+      await readSeries(id);
+    } finally {
+      state.jobs.delete(id);
+    }
+  }
+
   async function run(ev) {
     ev.preventDefault();
     const form = $('step');
@@ -377,6 +434,17 @@
     const bar = $('progress');
     bar.value = 0;
     try {
+      if (record(id).series) {
+        await stepSeries(id, mode, target, (f, s) => {
+          const op = s.operation || {};
+          bar.value = Math.min(1, Math.max(0, f || 0));
+          say('s-state', `t = ${fmtNum(s.time)}: ${op.ruptures_done || 0} ruptures done, ` +
+              `${(op.elapsed_seconds || 0).toFixed(1)} s` + (op.eta_seconds ? `, ${op.eta_seconds.toFixed(1)} s left` : ''));
+        });
+        bar.value = 1;
+        if (id === state.selected) redraw();
+        return;
+      }
       await stepRecording(id, mode, target, k, (p, i, n) => {
         bar.value = i / n;
         if (id === state.selected) redraw();
@@ -418,9 +486,20 @@
     try {
       const body = { model: 'kinetic', preset: s.preset, cells: s.initial_cells };
       if (s.options && s.options.histogram) body.histogram = s.options.histogram;
+      if (rec.series) body.record = { times: rec.times, K: rec.K };
       const k = await FoamApi.request('POST', '/v1/sessions', body);
       rec.overlay = k.id;
       const krec = record(k.id);
+      krec.series = !!rec.series;
+      if (rec.series) { /* one step to the chain's last time; the server records the rest */
+        const last = rec.points[rec.points.length - 1].t;
+        let st = await FoamApi.request('POST', `/v1/sessions/${k.id}/step`, { until_time: last, wait: false });
+        while (st.busy) { await sleep(150); st = await FoamApi.request('GET', `/v1/sessions/${k.id}`); }
+        await readSeries(k.id);
+        if (id === state.selected) redraw();
+        await refreshList();
+        return;
+      }
       addPoint(krec, await readPoint(k.id));
       for (const p of rec.points) {
         if (p.t <= 0) continue;
@@ -506,8 +585,10 @@
     const sp = plotSpecs();
     const ms = FoamPlot.draw($('plot-fractions'), sp.fractions) + FoamPlot.draw($('plot-gel'), sp.gel) +
                FoamPlot.draw($('plot-distribution'), sp.distribution);
-    say('plot-note', `${sp.pts.length} points recorded by this page (stepped in pieces: this ` +
-        `server keeps no time series); plots drawn in ${ms.toFixed(1)} ms`);
+    say('plot-note', (record(state.selected).series
+      ? `${sp.pts.length} points of the session's series (recorded by the server)`
+      : `${sp.pts.length} points recorded by this page (stepped in pieces: no series on the server)`) +
+      `; plots drawn in ${ms.toFixed(1)} ms`);
   }
 
   function csvOf(which) {
@@ -519,7 +600,9 @@
       return FoamPlot.csv(['n', ...pts.map(p => 't=' + p.t)], ns.map(n => [n, ...pts.map(p => p.fractions[n])]));
     }
     const sp = plotSpecs();
-    const kt = new Map(sp.kpts.map(p => [p.t, p]));
+    /* the kinetic point at a chain point's time (the same recording time, to rounding) */
+    const kt = { get: t => sp.kpts.find(k => Math.abs(k.t - t) <= 1e-9 * Math.max(1, t)) };
+    kt.has = t => kt.get(t) !== undefined;
     if (which === 'fractions')
       return FoamPlot.csv(['t', 'ruptures', 'cells', ...NS.map(n => 'f' + n), ...(sp.kpts.length ? NS.map(n => 'kinetic_f' + n) : [])],
         sp.pts.map(p => [p.t, p.ruptures, p.cells, ...NS.map(n => p.fractions[n] || 0),
@@ -540,18 +623,18 @@
            (typeof e.eta_seconds === 'number' && e.state === 'running' ? `, ${e.eta_seconds.toFixed(1)} s left` : '');
   }
 
-  /* The first call (the panel opened) finds out whether the server has ensembles. */
   async function refreshEnsembles() {
     const box = $('ens-box');
+    if (!state.caps.ensembles) {
+      $('ens-form').hidden = true;
+      showError(box, { detail: 'this server has no ensembles API (a foamd without /v1/ensembles)' }, 'ens-list-err');
+      return;
+    }
+    $('ens-form').hidden = false;
     let l;
     try {
       l = await FoamApi.request('GET', '/v1/ensembles');
     } catch (e) {
-      if (e.status === 404 && state.ensembles === null) {
-        state.ensembles = [];
-        $('ens-form').hidden = true;
-        e.detail = 'this server has no ensembles API (a foamd without /v1/ensembles)';
-      }
       showError(box, e, 'ens-list-err');
       return;
     }

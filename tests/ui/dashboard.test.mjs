@@ -77,7 +77,7 @@ function watch(page) {
   const seen = [];
   page.on('console', m => { if (m.type() === 'error') seen.push('console: ' + m.text()); });
   page.on('pageerror', e => seen.push('page error: ' + e.message));
-  page.on('requestfailed', r => seen.push(`request failed: ${r.url()} ${r.failure() && r.failure().errorText}`));
+  page.on('requestfailed', r => seen.push(`request failed: ${r.method()} ${r.url()} ${r.failure() && r.failure().errorText}`));
   page.on('response', r => { if (r.status() >= 400) seen.push(`HTTP ${r.status()} ${r.url()}`); });
   return seen;
 }
@@ -141,6 +141,65 @@ async function download(page, button) {
 
 /* ---- the tests ---- */
 
+/* Sessions with a server-side series (record every 0.01): the same run as the fallback's in one
+ * request; a long run whose plot grows while it runs, then cancelled; an ensemble's band. */
+async function testSeries(page, fallbackF3) {
+  await page.fill('#r-every', '0.01');
+  const sid = await createSession(page, { model: 'meanfield', preset: 'hex', cells: 200000, seed: 7 });
+  await page.waitForSelector('#points-box', { state: 'hidden', timeout: 10000 }).catch(() => {});
+  check(await page.isHidden('#points-box'), 'a recording session steps in one request (no "points" field)');
+  await page.fill('#target', '0.9');
+  await page.click('#run-btn');
+  await page.waitForFunction(() => !document.getElementById('run-btn').disabled, null, { timeout: 120000 });
+  check(Number(await page.getAttribute('#plot-fractions', 'data-points')) === 6 * 91,
+        'the series plot ends with 91 points (every 0.01 up to 0.9) of 6 curves');
+  const csv = (await download(page, '#fractions-csv')).toString().trim().split('\n');
+  const head = csv[0].split(','), last = csv[csv.length - 1].split(',').map(Number);
+  check(csv.length === 92 && last[head.indexOf('f3')] === fallbackF3,
+        `the series at t = 0.9 equals the 40-piece run (f3 ${last[head.indexOf('f3')]} and ${fallbackF3})`);
+  check(/series \(recorded by the server\)/.test(await page.textContent('#plot-note')), 'the plot says its points are the server\'s series');
+
+  /* a long step: the plot grows while it runs; cancel stops it */
+  const big = await createSession(page, { model: 'meanfield', preset: 'hex', cells: 1000000000, seed: 1 });
+  console.log(`long session ${big}, series session ${sid}`);
+  await page.fill('#target', '0.9');
+  await page.click('#run-btn');
+  await page.waitForFunction(() => Number(document.getElementById('plot-fractions').dataset.points) >= 6 * 3, null, { timeout: 300000 });
+  const n1 = Number(await page.getAttribute('#plot-fractions', 'data-points'));
+  await page.waitForFunction(n => Number(document.getElementById('plot-fractions').dataset.points) > n, n1, { timeout: 300000 });
+  const running = await page.isDisabled('#run-btn');
+  const bar = Number(await page.getAttribute('#progress', 'value'));
+  check(running && bar > 0 && bar < 1, `the series plot gains points while the step runs (${n1} -> more, progress ${bar.toFixed(3)})`);
+  await page.click('#cancel-btn');
+  await page.waitForFunction(() => !document.getElementById('run-btn').disabled, null, { timeout: 60000 });
+  const s = await (await fetch(`${page.url().replace(/\/$/, '')}/v1/sessions/${big}`)).json();
+  check(s.operation && s.operation.stop === 'cancelled' && s.time < 0.9, `cancel stopped the step (stop ${s.operation && s.operation.stop}, t = ${s.time})`);
+  await page.click(`#sessions tr[data-id="${big}"] button:nth-of-type(2)`);
+  await page.waitForFunction(i => !document.querySelector(`#sessions tr[data-id="${i}"]`), big);
+  check(true, 'delete removes the session from the list');
+
+  /* an ensemble: mean with an SE band and the single paths */
+  await page.selectOption('#f-model', 'meanfield');
+  await page.fill('#f-cells', '2000');
+  await page.click('#ens-box summary');
+  await page.fill('#e-replicas', '20');
+  await page.fill('#e-every', '0.01');
+  await page.click('#ens-btn');
+  await page.waitForFunction(() => /mean of 20 replicas/.test(document.getElementById('plot-note').textContent), null, { timeout: 300000 });
+  const bands = await page.$$eval('#plot-fractions path[fill-opacity]', ps => ps.length);
+  check(bands === 6, `an ensemble's fractions plot has 6 SE bands (${bands})`);
+  await page.check('#show-paths');
+  const faint = await page.$$eval('#plot-fractions path[stroke-opacity="0.18"]', ps => ps.map(p => (p.getAttribute('d').match(/M/g) || []).length));
+  check(faint.length === 6 && faint.every(n => n === 20), `the single paths: 6 curves of 20 replicas (${faint.join(' ')})`);
+  const ecsv = (await download(page, '#fractions-csv')).toString().trim().split('\n');
+  check(ecsv[0].startsWith('t,') && ecsv[0].includes('p3,p3_se') && ecsv.length === 92, `the ensemble CSV: mean and SE at 91 times (${ecsv.length - 1} rows)`);
+  await screenshot(page, 'ensemble-plot.png', await page.$('#plot-fractions'));
+  await page.click('#ens-box summary');
+  await page.click(`#sessions tr[data-id="${sid}"] button`);
+  await page.waitForFunction(i => document.getElementById('s-title').textContent.startsWith(i), sid);
+  return sid;
+}
+
 /* whether the daemon under test has ensembles (the ensemble branch's POST /v1/ensembles) */
 let ensembleApi = false;
 
@@ -154,7 +213,9 @@ async function testMain(browser, A) {
   check((await page.textContent('#conn-state')).includes(A.url), 'the page connects to its own server');
   console.log(`page ready in ${Date.now() - t0} ms`);
 
-  /* a mean-field session, stepped to t = 0.9 in 40 points; every redraw's point count is logged */
+  /* the fallback (no series): a mean-field session stepped to t = 0.9 in 40 pieces, every
+   * redraw's point count logged */
+  if (ensembleApi) await page.fill('#r-every', '');
   const id = await createSession(page, { model: 'meanfield', preset: 'hex', cells: 200000, seed: 7 });
   check(/^s[0-9a-f]+$/.test(id), `created session ${id}`);
   await page.evaluate(() => {
@@ -188,6 +249,10 @@ async function testMain(browser, A) {
   const gel = (await download(page, '#gel-csv')).toString().trim().split('\n');
   check(gel[0] === 't,ruptures,gel_fraction' && gel.length === 42, 'gel CSV export');
 
+  const fallbackF3 = col('f3');
+  let sid = id;
+  if (ensembleApi) sid = await testSeries(page, fallbackF3);
+
   await page.check('#dist-log');
   await page.fill('#dist-times', '0, 0.45, 0.9');
   await page.press('#dist-times', 'Enter');
@@ -214,7 +279,7 @@ async function testMain(browser, A) {
   await page.waitForFunction(() => { const i = document.getElementById('snap-img'); return !i.hidden && i.complete && i.naturalWidth > 0; });
   await page.click('#mode-ruptures');
   await page.fill('#target', '150');
-  await page.fill('#points', '5');
+  if (await page.isVisible('#points')) await page.fill('#points', '5');
   await page.click('#run-btn');
   await page.waitForFunction(() => !document.getElementById('run-btn').disabled);
   await page.click('#snap-btn');
@@ -254,8 +319,8 @@ async function testMain(browser, A) {
   /* the whole page, for the README, and at phone width */
   await page.fill('#f-histogram', '');
   await page.selectOption('#f-preset', 'hex');
-  await page.click(`#sessions tr[data-id="${id}"] button`);
-  await page.waitForFunction(i => document.getElementById('s-title').textContent.startsWith(i), id);
+  await page.click(`#sessions tr[data-id="${sid}"] button`);
+  await page.waitForFunction(i => document.getElementById('s-title').textContent.startsWith(i), sid);
   await page.fill('#dist-times', '');
   await page.dispatchEvent('#dist-times', 'change');
   await page.evaluate(() => { document.activeElement.blur(); document.querySelector('.scroll').scrollLeft = 0; });
@@ -308,13 +373,14 @@ async function testCors(browser, A, tokensFile) {
   await page.waitForFunction(u => document.getElementById('conn-state').textContent.includes(u), C.url);
   const id = await createSession(page, { model: 'kinetic', preset: 'hex', cells: 5000 });
   await page.fill('#target', '0.5');
-  await page.fill('#points', '5');
+  if (await page.isVisible('#points')) await page.fill('#points', '5');
   await page.click('#run-btn');
   await page.waitForFunction(() => !document.getElementById('run-btn').disabled);
   const r = await fetch(`${C.url}/v1/sessions/${id}`, { headers: { Authorization: 'Bearer tok-ui-test' } });
   const s = await r.json();
   check(r.status === 200 && Math.abs(s.time - 0.5) < 1e-9, `a second origin (${C.url}) works through CORS, with a token`);
-  check(await page.getAttribute('#plot-fractions', 'data-points') === String(6 * 6), 'its plot has the 6 points');
+  const want = ensembleApi ? 51 : 6; /* its series every 0.01, or the 5 pieces and the start */
+  check(await page.getAttribute('#plot-fractions', 'data-points') === String(6 * want), `its plot has the ${want} points`);
   await connect(page, N.url, '');
   await page.waitForSelector('.err[data-for="server"]:not([hidden])');
   const msg = await page.textContent('.err[data-for="server"]');

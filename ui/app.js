@@ -208,7 +208,7 @@
       const s = await FoamApi.request('POST', '/v1/sessions', body);
       record(s.id).series = !!body.record;
       await refreshList();
-      select_(s.id);
+      openSession(s.id);
     } catch (e) {
       showError(form, e, 'create-err');
     } finally {
@@ -244,7 +244,7 @@
                      fmtNum(s.cells), fmtNum(s.time), progressText(s)];
       for (const c of cells) tr.insertCell().textContent = c;
       const act = tr.insertCell();
-      const open = button('open', () => select_(s.id), `open session ${s.id}`);
+      const open = button('open', () => openSession(s.id), `open session ${s.id}`);
       const del = button('delete', () => remove(s.id), `delete session ${s.id}`);
       act.append(open, del);
     }
@@ -253,6 +253,11 @@
     if (state.view !== 'session') return refreshEnsembles();
     if (cur) showSession(cur);
     else if (state.selected) { state.selected = ''; $('session').hidden = true; }
+    /* a step run by someone else (foamctl, another tab): follow its series */
+    if (cur && cur.busy && record(cur.id).series && !state.jobs.has(cur.id)) {
+      await readSeries(cur.id);
+      redraw();
+    }
     if (state.ensembles && state.ensembles.length) await refreshEnsembles();
   }
 
@@ -317,7 +322,7 @@
     rec.points.push(p);
   }
 
-  async function select_(id) {
+  async function openSession(id) {
     state.selected = id;
     state.view = 'session';
     $('step').hidden = false;
@@ -754,7 +759,7 @@
   function wireExports() {
     for (const which of ['fractions', 'distribution', 'gel']) {
       const svg = $('plot-' + which);
-      const name = () => `${state.selected}-${which}`;
+      const name = () => `${state.view === 'ensemble' ? state.ensemble.id : state.selected}-${which}`;
       $(`${which}-csv`).addEventListener('click', () =>
         FoamPlot.download(name() + '.csv', new Blob([csvOf(which)], { type: 'text/csv' })));
       $(`${which}-svg`).addEventListener('click', () =>

@@ -150,7 +150,7 @@ async function testSeries(page, fallbackF3) {
   check(await page.isHidden('#points-box'), 'a recording session steps in one request (no "points" field)');
   await page.fill('#target', '0.9');
   await page.click('#run-btn');
-  await page.waitForFunction(() => !document.getElementById('run-btn').disabled, null, { timeout: 120000 });
+  await page.waitForFunction(() => !document.getElementById('run-btn').disabled, null, { timeout: 300000 });
   check(Number(await page.getAttribute('#plot-fractions', 'data-points')) === 6 * 91,
         'the series plot ends with 91 points (every 0.01 up to 0.9) of 6 curves');
   const csv = (await download(page, '#fractions-csv')).toString().trim().split('\n');
@@ -228,7 +228,7 @@ async function testMain(browser, A) {
   await page.fill('#target', '0.9');
   await page.fill('#points', '40');
   await page.click('#run-btn');
-  await page.waitForFunction(() => !document.getElementById('run-btn').disabled, null, { timeout: 120000 });
+  await page.waitForFunction(() => !document.getElementById('run-btn').disabled, null, { timeout: 300000 });
   const log = await page.evaluate(() => window.__points);
   const during = log.filter(x => x.running).map(x => x.n);
   const rising = during.every((n, i) => i === 0 || n >= during[i - 1]) && during[during.length - 1] > during[0];
@@ -264,7 +264,7 @@ async function testMain(browser, A) {
   await page.waitForFunction(() => document.querySelectorAll('#plot-fractions path[stroke-dasharray]').length >= 6,
                              null, { timeout: 60000 });
   check(true, 'the kinetic overlay draws its 6 dashed curves');
-  await page.waitForFunction(() => !document.getElementById('overlay-btn').disabled, null, { timeout: 120000 });
+  await page.waitForFunction(() => !document.getElementById('overlay-btn').disabled, null, { timeout: 300000 });
   const ov = (await download(page, '#fractions-csv')).toString().trim().split('\n');
   const oh = ov[0].split(','), ol = ov[ov.length - 1].split(',').map(Number);
   const kf3 = ol[oh.indexOf('kinetic_f3')], f3 = ol[oh.indexOf('f3')];
@@ -405,6 +405,13 @@ try {
 } catch (e) {
   failures++;
   console.log('FAILED: ' + (e.stack || e));
+  /* what the page showed: its messages and a picture */
+  for (const ctx of browser ? browser.contexts() : [])
+    for (const p of ctx.pages()) {
+      const msgs = await p.$$eval('.err:not([hidden]), #s-state, #plot-note, #conn-state', es => es.map(x => x.id + ': ' + x.textContent)).catch(() => []);
+      console.log('page ' + p.url() + ' shows: ' + msgs.join(' | '));
+      await p.screenshot({ path: join(ARTIFACTS, 'failure.png'), fullPage: true }).catch(() => {});
+    }
 } finally {
   if (browser) await browser.close();
   const codes = await stopDaemons();

@@ -46,6 +46,11 @@ static enum MHD_Result queue(http_req *r, unsigned status, struct MHD_Response *
     return rc;
 }
 
+enum MHD_Result http_queue(http_req *r, unsigned status, struct MHD_Response *resp)
+{
+    return queue(r, status, resp);
+}
+
 enum MHD_Result http_raw(http_req *r, unsigned status, const char *ctype, char *data, size_t len)
 {
     struct MHD_Response *resp = MHD_create_response_from_buffer(len, data, MHD_RESPMEM_MUST_FREE);
@@ -299,6 +304,8 @@ static const route routes[] = {
     {"/v1/ensembles/*", "DELETE", h_ensemble_delete, false},
     {"/v1/ensembles/*/result", "GET", h_ensemble_result, false},
     {"/v1/ensembles/*/cancel", "POST", h_ensemble_cancel, false},
+    {"/", "GET", h_ui_page, true},
+    {"/ui/*", "GET", h_ui_asset, true},
 };
 #define NROUTES (sizeof routes / sizeof routes[0])
 

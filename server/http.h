@@ -73,6 +73,8 @@ enum MHD_Result http_empty(http_req *r, unsigned status);
  * been sent or the connection is gone. data is freed before done is called. */
 enum MHD_Result http_raw_then(http_req *r, unsigned status, const char *ctype, char *data,
                               size_t len, void (*done)(void *ctx), void *ctx);
+/* Queue a response the caller built (headers of its own); resp is destroyed. */
+enum MHD_Result http_queue(http_req *r, unsigned status, struct MHD_Response *resp);
 
 /* Suspend r until http_wake(r) is called from another thread; then resume(r) answers.
  * Returns MHD_YES (or resume's answer at once if already woken). */
@@ -120,5 +122,7 @@ enum MHD_Result h_ensemble_get(http_req *r);
 enum MHD_Result h_ensemble_result(http_req *r);
 enum MHD_Result h_ensemble_cancel(http_req *r);
 enum MHD_Result h_ensemble_delete(http_req *r);
+enum MHD_Result h_ui_page(http_req *r);
+enum MHD_Result h_ui_asset(http_req *r);
 
 #endif

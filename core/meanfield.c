@@ -629,6 +629,184 @@ size_t mf_mem_usage(const model *m)
            (size_t)s->hcap * (sizeof(uint64_t) + sizeof(uint32_t));
 }
 
+/* ---- checkpoints ----
+ * Payload v1: u64 version, N, m, L3, the 64 dense counts, cap, used, then side and count of
+ * every slot below used, nfree and the free list, then the RNG state (u64 length, bytes).
+ * The slot order and the free list are saved as they are, not rebuilt from the histogram:
+ * a draw walks the slots in index order, so only the same layout steps bit for bit. Every
+ * derived sum (weights, block sums, Fenwick tree, index) is recomputed on load. */
+
+#define MF_CKPT_VERSION 1
+
+static int mf_save(const model *m, model_buf *b, model_error *err)
+{
+    (void)err;
+    const meanfield *s = (const meanfield *)m;
+    uint64_t head[] = {MF_CKPT_VERSION, s->N, s->m, s->L3};
+    int rc = MODEL_OK;
+    for (size_t i = 0; i < sizeof head / sizeof head[0] && !rc; i++)
+        rc = model_buf_put_u64(b, head[i]);
+    for (uint32_t i = 0; i < MF_DN && !rc; i++)
+        rc = model_buf_put_u64(b, s->dcnt[i]);
+    rc = rc ? rc : model_buf_put_u64(b, s->cap);
+    rc = rc ? rc : model_buf_put_u64(b, s->used);
+    for (uint32_t i = 0; i < s->used && !rc; i++) {
+        rc = model_buf_put_u64(b, s->side[i]);
+        rc = rc ? rc : model_buf_put_u64(b, s->count[i]);
+    }
+    rc = rc ? rc : model_buf_put_u64(b, s->nfree);
+    for (uint32_t i = 0; i < s->nfree && !rc; i++)
+        rc = model_buf_put_u64(b, s->freel[i]);
+    size_t rlen = rng_state_size(s->r);
+    unsigned char st[256];
+    if (!rc && rlen > sizeof st) return MODEL_ENOTSUP;
+    rng_save(s->r, st);
+    rc = rc ? rc : model_buf_put_u64(b, rlen);
+    rc = rc ? rc : model_buf_append(b, (const char *)st, rlen);
+    return rc;
+}
+
+/* Read u64 fields into v[0..n); a message naming field on truncation. */
+static int mf_get(model_reader *r, uint64_t *v, size_t n, const char *field, model_error *err)
+{
+    for (size_t i = 0; i < n; i++)
+        if (model_get_u64(r, &v[i]))
+            return model_error_set(err, MODEL_EINVAL, "truncated in %s", field);
+    return MODEL_OK;
+}
+
+/* The slots of a checkpoint: sizes, each slot's side and count, the free list. */
+static int mf_load_slots(meanfield *s, model_reader *r, uint64_t *cells, model_error *err)
+{
+    uint64_t cu[2], nfree;
+    if (mf_get(r, cu, 2, "slot sizes", err)) return MODEL_EINVAL;
+    if (cu[0] < MF_SLOTS0 || cu[0] > (1u << 30) || (cu[0] & (cu[0] - 1)) || cu[1] > cu[0])
+        return model_error_set(err, MODEL_EINVAL,
+                               "slot capacity %llu / used %llu (capacity a power of two in "
+                               "[%u, 2^30], used at most that)",
+                               (unsigned long long)cu[0], (unsigned long long)cu[1], MF_SLOTS0);
+    while (s->cap < cu[0])
+        if (slots_grow(s)) return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    s->used = (uint32_t)cu[1];
+    for (uint32_t i = 0; i < s->used; i++) {
+        uint64_t sc[2];
+        if (mf_get(r, sc, 2, "slots", err)) return MODEL_EINVAL;
+        s->side[i] = sc[0];
+        s->count[i] = sc[1];
+        if (sc[0] == 0 && sc[1] == 0) continue; /* a free slot */
+        if (sc[0] < MF_DMAX || sc[0] > MF_SIDES_MAX || sc[1] == 0 || sc[1] > MF_CELLS_MAX ||
+            sc[1] > (MF_SIDES_MAX - s->ws) / sc[0] || index_get(s, sc[0]) != MF_NO_SLOT)
+            return model_error_set(err, MODEL_EINVAL,
+                                   "slot %u holds %llu cells of %llu sides (sides in [%u, %llu], "
+                                   "distinct, counts in [1, %llu], sides in all)",
+                                   i, (unsigned long long)sc[1], (unsigned long long)sc[0], MF_DMAX,
+                                   (unsigned long long)MF_SIDES_MAX,
+                                   (unsigned long long)MF_CELLS_MAX);
+        if (sc[0] >= MF_DENSE && 2 * (s->hn + 1) > s->hcap && hash_grow(s))
+            return model_error_set(err, MODEL_ENOMEM, "out of memory");
+        index_put(s, sc[0], i);
+        s->nlive++;
+        *cells += sc[1];
+        s->ws += sc[0] * sc[1];
+        if (*cells > MF_CELLS_MAX)
+            return model_error_set(err, MODEL_EINVAL, "slot %u: over %llu cells", i,
+                                   (unsigned long long)MF_CELLS_MAX);
+    }
+    if (mf_get(r, &nfree, 1, "free list", err)) return MODEL_EINVAL;
+    if (nfree != s->used - s->nlive)
+        return model_error_set(err, MODEL_EINVAL, "free list of %llu slots, %u slots are free",
+                               (unsigned long long)nfree, s->used - s->nlive);
+    for (uint32_t i = 0; i < nfree; i++) {
+        uint64_t f;
+        if (mf_get(r, &f, 1, "free list", err)) return MODEL_EINVAL;
+        bool listed = false;
+        for (uint32_t k = 0; k < s->nfree && !listed; k++)
+            listed = s->freel[k] == f;
+        if (f >= s->used || s->side[f] != 0 || listed)
+            return model_error_set(err, MODEL_EINVAL,
+                                   "free list entry %u names slot %llu (not a free slot, or twice)",
+                                   i, (unsigned long long)f);
+        s->freel[s->nfree++] = (uint32_t)f;
+    }
+    fen_rebuild(s);
+    return MODEL_OK;
+}
+
+static int mf_load_state(meanfield *s, model_reader *r, model_error *err)
+{
+    uint64_t head[4];
+    if (mf_get(r, head, 4, "header", err)) return MODEL_EINVAL;
+    if (head[0] != MF_CKPT_VERSION)
+        return model_error_set(err, MODEL_EINVAL, "payload version %llu unknown (reads %d)",
+                               (unsigned long long)head[0], MF_CKPT_VERSION);
+    s->N = head[1];
+    s->m = head[2];
+    s->L3 = head[3];
+    if (s->N < 1 || s->N > MF_CELLS_MAX || s->m > s->N || s->L3 > MF_CELLS_MAX)
+        return model_error_set(err, MODEL_EINVAL,
+                               "N = %llu, ruptures = %llu, L3 = %llu (N in [1, %llu], "
+                               "ruptures <= N)",
+                               (unsigned long long)s->N, (unsigned long long)s->m,
+                               (unsigned long long)s->L3, (unsigned long long)MF_CELLS_MAX);
+    uint64_t cells = s->L3;
+    if (mf_get(r, s->dcnt, MF_DN, "dense counts", err)) return MODEL_EINVAL;
+    for (uint32_t i = 0; i < MF_DN; i++) {
+        uint64_t c = s->dcnt[i], n = 4 + i;
+        if (c > MF_CELLS_MAX)
+            return model_error_set(err, MODEL_EINVAL, "count of %llu-gons is %llu (over %llu)",
+                                   (unsigned long long)n, (unsigned long long)c,
+                                   (unsigned long long)MF_CELLS_MAX);
+        cells += c;
+        s->dlive += c > 0;
+        s->dw[i] = n * c;
+        s->dblk[i / MF_DBLK] += n * c;
+        s->wd += n * c;
+        s->c4 += c;
+    }
+    int rc = mf_load_slots(s, r, &cells, err);
+    if (rc) return rc;
+    for (uint32_t i = 0; i < s->used; i++)
+        s->c4 += s->count[i];
+    s->wt = s->wd + s->ws;
+    s->cells = cells;
+    s->sides = 3 * s->L3 + s->wt;
+    if (cells + s->m != s->N)
+        return model_error_set(err, MODEL_EINVAL,
+                               "%llu cells after %llu ruptures of N = %llu (a rupture removes "
+                               "one cell)",
+                               (unsigned long long)cells, (unsigned long long)s->m,
+                               (unsigned long long)s->N);
+    uint64_t rlen;
+    unsigned char st[256];
+    if (mf_get(r, &rlen, 1, "rng", err)) return MODEL_EINVAL;
+    if (rlen != rng_state_size(s->r) || model_get_bytes(r, st, rlen) || rng_load(s->r, st, rlen))
+        return model_error_set(err, MODEL_EINVAL, "rng state of %llu bytes (expected %zu)",
+                               (unsigned long long)rlen, rng_state_size(s->r));
+    if (r->left)
+        return model_error_set(err, MODEL_EINVAL, "%zu bytes after the rng state", r->left);
+    s->max_ok = false;
+    s->absorbed = mf_is_absorbing(s);
+    return MODEL_OK;
+}
+
+static int mf_load(const void *data, size_t len, model **out, model_error *err)
+{
+    meanfield *s = calloc(1, sizeof *s);
+    if (!s) return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    s->base.cls = &meanfield_class;
+    for (int i = 0; i < MF_DENSE; i++)
+        s->dense[i] = MF_NO_SLOT;
+    s->r = rng_alloc(0);
+    model_reader r = {data, len};
+    int rc = s->r ? mf_load_state(s, &r, err) : model_error_set(err, MODEL_ENOMEM, "out of memory");
+    if (rc) {
+        mf_free(&s->base);
+        return rc;
+    }
+    *out = &s->base;
+    return MODEL_OK;
+}
+
 const model_class meanfield_class = {
     .name = "meanfield",
     .presets = mf_presets,
@@ -645,4 +823,6 @@ const model_class meanfield_class = {
     .diagnostics = mf_diagnostics,
     .mem_usage = mf_mem_usage,
     .svg = NULL,
+    .save = mf_save,
+    .load = mf_load,
 };

@@ -183,6 +183,12 @@ typedef struct model_class {
     size_t (*mem_usage)(const model *m);
     /* SVG picture; NULL when the model has none. */
     int (*svg)(const model *m, model_buf *out, model_error *err);
+    /* Checkpoints (model_save.c frames them): save appends the instance's whole state, RNG
+     * included, to out; load rebuilds an instance from those bytes, checking every field
+     * (MODEL_EINVAL naming the first that does not validate). Then load(save(m)) steps
+     * exactly as m does. NULL when the model has none (sessions are restored by replay). */
+    int (*save)(const model *m, model_buf *out, model_error *err);
+    int (*load)(const void *data, size_t len, model **out, model_error *err);
 } model_class;
 
 /* ---- registry and wrappers (model.c) ---- */
@@ -219,6 +225,31 @@ int model_get_histogram(const model *m, model_hist *out, model_error *err);
 size_t model_get_diagnostics(const model *m, model_field *out, size_t cap);
 size_t model_get_mem_usage(const model *m);
 int model_get_svg(const model *m, model_buf *out, model_error *err);
+
+/* ---- checkpoints (model_save.c) ----
+ * A checkpoint is "FOAMCKPT", u32 format version (MODEL_CKPT_VERSION), u32 length of the
+ * class name, the name, u64 payload length, the payload (the class's save), then the u64
+ * FNV-1a checksum of every byte before it; integers little-endian. */
+#define MODEL_CKPT_VERSION 1
+/* True if m's class can save and load checkpoints. This function can't fail. */
+bool model_can_save(const model *m);
+/* Append m's checkpoint to out. MODEL_ENOTSUP without save, MODEL_ENOMEM. */
+int model_save(const model *m, model_buf *out, model_error *err);
+/* A new instance from a checkpoint. MODEL_EINVAL with a message naming what is wrong and
+ * where (truncated, checksum, version, class, the field that does not validate). */
+int model_load(const void *data, size_t len, model **out, model_error *err);
+/* FNV-1a 64 of n bytes (the checkpoint checksum). This function can't fail. */
+uint64_t model_checksum(const void *data, size_t n);
+
+/* Little-endian fields for save methods: put appends (MODEL_ENOMEM), get reads from a
+ * cursor and returns -1, consuming nothing, when fewer bytes remain. */
+int model_buf_put_u64(model_buf *b, uint64_t v);
+typedef struct model_reader {
+    const unsigned char *p;
+    size_t left;
+} model_reader;
+int model_get_u64(model_reader *r, uint64_t *v);
+int model_get_bytes(model_reader *r, void *out, size_t n);
 
 /* For stochastic models: the number of ruptures still to do, from m done out of N initial
  * cells, until t = m/N (computed as a double, as reported) first reaches until_time.

@@ -28,6 +28,7 @@ pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(CURL REQUIRED IMPORTED_TARGET libcurl)
+pkg_check_modules(SQLITE REQUIRED IMPORTED_TARGET sqlite3)
 find_package(Threads REQUIRED)
 
 # core: the models; no HTTP, no JSON.
@@ -40,7 +41,8 @@ target_link_libraries(foamcore PUBLIC PkgConfig::GSL m)
 file(GLOB FOAM_SERVER_SRC CONFIGURE_DEPENDS server/*.c)
 if(FOAM_SERVER_SRC)
   add_executable(foamd ${FOAM_SERVER_SRC})
-  target_link_libraries(foamd PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON Threads::Threads)
+  target_link_libraries(foamd PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON PkgConfig::SQLITE
+                        Threads::Threads)
 endif()
 
 # client: the CLI.
@@ -95,3 +97,8 @@ foreach(src ${FOAM_BENCH})
   target_include_directories(${name} PRIVATE tests)
   target_link_libraries(${name} PRIVATE foamcore Threads::Threads)
 endforeach()
+
+# The durability test reads and damages the store itself, and reseals checkpoints.
+if(TARGET test_durable)
+  target_link_libraries(test_durable PRIVATE foamcore PkgConfig::SQLITE)
+endif()

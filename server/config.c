@@ -57,6 +57,15 @@ static const setting settings[] = {
         "at shutdown, time left to send the answers of stopped steps"),
     STR("tokens", tokens, "", "file of 'token user' lines; requests then need a Bearer token"),
     STR("cors-origin", cors_origin, "", "allowed browser origin (or *) for CORS; off if empty"),
+    STR("data-dir", data_dir, "",
+        "keep sessions in DIR (SQLite): every answered create, step and delete survives a "
+        "restart or crash; off if empty"),
+    STR("check-data", check_data, "", "verify the store in DIR offline, then exit (1: damaged)"),
+    U64("checkpoint-seconds", checkpoint_seconds, 0, 86400, "10",
+        "checkpoint a session after a step once replaying its steps since the last "
+        "checkpoint would take longer (0: every step); and at orderly shutdown"),
+    U64("data-max-bytes", data_max_bytes, 0, 1ULL << 50, "0",
+        "largest store file; writes beyond it are refused (503 storage-full); 0: the disk"),
     BOOL("insecure-bind", insecure_bind, "allow a non-loopback bind without --tokens"),
     BOOL("quiet", quiet, "no request log on stderr"),
 };

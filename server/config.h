@@ -28,6 +28,10 @@ typedef struct srv_config {
     uint64_t shutdown_grace_ms;  /* at shutdown, how long answers to waiting steps may take */
     char tokens[4096];           /* path of the token file, "" = no authentication */
     char cors_origin[256];       /* "" = no CORS headers */
+    char data_dir[4096];         /* "" = in memory only; else the store (store.c) */
+    char check_data[4096];       /* verify this store and exit */
+    uint64_t checkpoint_seconds; /* checkpoint once a session's replay would take longer */
+    uint64_t data_max_bytes;     /* largest store (0: the disk's room) */
     bool insecure_bind;
     bool quiet;
 } srv_config;

@@ -7,6 +7,7 @@
 #include "http.h"
 #include "jsonmodel.h"
 #include "rng.h"
+#include "store.h"
 
 static const char *const common_fields[] = {"model", "preset", "cells", "seed", NULL};
 
@@ -76,7 +77,16 @@ static enum MHD_Result create_answer(http_req *r)
             model_free(j->m);
             sess_table_unreserve(sv->table, r->user, j->bytes);
         }
-        if (s) {
+        char serr[300];
+        store_status ss = s && sv->store ? store_create(sv->store, sess_id(s), r->user, j->body,
+                                                        j->seed, serr, sizeof serr)
+                                         : STORE_OK;
+        if (ss) { /* answered only once stored */
+            sess_table_remove(sv->table, sess_id(s), NULL);
+            sess_release(sv->table, s);
+            res = http_problem(r, 503, ss == STORE_EFULL ? "storage-full" : "storage-failed",
+                               "the session could not be stored, nothing was created: %s", serr);
+        } else if (s) {
             res = http_json(r, 201, jm_session(s));
             sess_release(sv->table, s);
         } else {
@@ -237,6 +247,17 @@ enum MHD_Result h_session_get(http_req *r)
 
 enum MHD_Result h_session_delete(http_req *r)
 {
+    if (r->server->store) { /* answered only once the delete is stored */
+        enum MHD_Result sent;
+        session *s = h_lookup(r, &sent);
+        if (!s) return sent;
+        sess_release(r->server->table, s);
+        char serr[300];
+        store_status ss = store_delete(r->server->store, r->args[0], serr, sizeof serr);
+        if (ss)
+            return http_problem(r, 503, ss == STORE_EFULL ? "storage-full" : "storage-failed",
+                                "the delete could not be stored, the session is kept: %s", serr);
+    }
     if (sess_table_remove(r->server->table, r->args[0], r->server->tokens ? r->user : NULL) !=
         SESS_OK)
         return http_problem(r, 404, "unknown-session", "no session '%s'", r->args[0]);

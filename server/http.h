@@ -46,6 +46,7 @@ struct srv {
     sess_table *table;
     metrics *metrics;
     struct tokens *tokens;
+    struct store *store; /* with --data-dir, else NULL */
     struct MHD_Daemon *mhd;
     int listen_fd;       /* after http_quiesce: the listen socket, closed by http_stop; else -1 */
     atomic_uint waiting; /* requests suspended by http_wait and not yet completed */

@@ -6,6 +6,7 @@
 
 #include "auth.h"
 #include "http.h"
+#include "store.h"
 
 static bool is_loopback(const char *addr)
 {
@@ -36,6 +37,7 @@ int main(int argc, char **argv)
         return 2;
     }
     gsl_set_error_handler_off(); /* the core checks every GSL status; never abort */
+    if (s.cfg.check_data[0]) return store_check(s.cfg.check_data, &s.cfg, stderr);
 
     /* signals are taken by this thread alone (sigwait), never by the HTTP workers */
     sigset_t set;
@@ -52,9 +54,21 @@ int main(int argc, char **argv)
         return 1;
     }
     sess_table_set_hook(s.table, metrics_step, s.metrics);
+    /* every stored session is back before the port opens */
+    if (s.cfg.data_dir[0] && (!(s.store = store_open(s.cfg.data_dir, &s.cfg, err, sizeof err)) ||
+                              store_restore(s.store, s.table, stderr, err, sizeof err))) {
+        fprintf(stderr, "foamd: refusing to start: %s\n", err);
+        sess_table_free(s.table);
+        store_close(s.store);
+        metrics_free(s.metrics);
+        auth_free(s.tokens);
+        return 1;
+    }
+    if (s.store) sess_table_set_persist(s.table, store_persist_step, s.store);
     if (http_start(&s, err, sizeof err)) {
         fprintf(stderr, "foamd: %s\n", err);
         sess_table_free(s.table);
+        store_close(s.store);
         metrics_free(s.metrics);
         auth_free(s.tokens);
         return 1;
@@ -73,7 +87,9 @@ int main(int argc, char **argv)
     sess_table_wait_idle(s.table);           /* ... and wake the requests waiting for them */
     http_drain(&s, s.cfg.shutdown_grace_ms); /* which answer */
     http_stop(&s);
+    if (s.store) store_checkpoint_all(s.store, s.table); /* a quick restore next time */
     sess_table_free(s.table); /* waits for background steps, frees every session */
+    store_close(s.store);     /* after the last step is stored */
     metrics_free(s.metrics);
     auth_free(s.tokens);
     if (!s.cfg.quiet) fprintf(stderr, "foamd: stopped\n");

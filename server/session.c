@@ -85,6 +85,8 @@ struct sess_table {
     bool stopping;
     sess_step_hook hook;
     void *hook_ctx;
+    sess_persist_fn persist; /* the store's, with --data-dir */
+    void *persist_ctx;
 };
 
 double sess_now(void)
@@ -108,6 +110,12 @@ void sess_table_set_hook(sess_table *t, sess_step_hook hook, void *ctx)
 {
     t->hook = hook;
     t->hook_ctx = ctx;
+}
+
+void sess_table_set_persist(sess_table *t, sess_persist_fn fn, void *ctx)
+{
+    t->persist = fn;
+    t->persist_ctx = ctx;
 }
 
 static user_count *user_slot(sess_table *t, const char *user, bool create)
@@ -214,11 +222,14 @@ static void refresh_snapshot(session *s)
     }
 }
 
-session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
-                           const char *preset, uint64_t seed, json_t *options, size_t bytes)
+/* sess_table_insert, with the id given (a restored session) or drawn (id NULL). */
+static session *insert(sess_table *t, const char *id, const char *user, const model_class *cls,
+                       model *m, const char *preset, uint64_t seed, json_t *options, size_t bytes)
 {
     session *s = calloc(1, sizeof *s);
-    if (s) {
+    if (s && id) {
+        snprintf(s->id, sizeof s->id, "%s", id);
+    } else if (s) {
         uint8_t rnd[6] = {0};
         if (getrandom(rnd, sizeof rnd, 0) != (ssize_t)sizeof rnd) {
             uint64_t x = (uint64_t)(sess_now() * 1e9) ^ (uintptr_t)s;
@@ -226,6 +237,8 @@ session *sess_table_insert(sess_table *t, const char *user, const model_class *c
         }
         snprintf(s->id, sizeof s->id, "s%02x%02x%02x%02x%02x%02x", rnd[0], rnd[1], rnd[2], rnd[3],
                  rnd[4], rnd[5]);
+    }
+    if (s) {
         snprintf(s->owner, sizeof s->owner, "%s", user);
         snprintf(s->preset, sizeof s->preset, "%s", preset);
         s->cls = cls;
@@ -262,6 +275,19 @@ session *sess_table_insert(sess_table *t, const char *user, const model_class *c
     t->v[t->n++] = s;
     pthread_mutex_unlock(&t->lock);
     return s;
+}
+
+session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
+                           const char *preset, uint64_t seed, json_t *options, size_t bytes)
+{
+    return insert(t, NULL, user, cls, m, preset, seed, options, bytes);
+}
+
+session *sess_table_restore(sess_table *t, const char *id, const char *user,
+                            const model_class *cls, model *m, const char *preset, uint64_t seed,
+                            json_t *options, size_t bytes)
+{
+    return insert(t, id, user, cls, m, preset, seed, options, bytes);
 }
 
 session *sess_table_get(sess_table *t, const char *id, const char *user)
@@ -481,6 +507,23 @@ typedef struct op_job {
     bool end_ok;
 } op_job;
 
+/* Have the store commit the ended step before the session turns idle and anyone is
+ * answered; if it cannot, the operation fails with its message (and the store may have put
+ * the model back at its stored state). The step's thread owns the model here. */
+static void persist_step(sess_table *t, session *s, const model_step_req *req)
+{
+    if (!t->persist) return;
+    char err[sizeof s->op.error];
+    if (t->persist(t->persist_ctx, s->id, &s->m, req, s->op.done, sess_now() - s->op.t_start,
+                   err, sizeof err) == 0)
+        return;
+    pthread_mutex_lock(&s->lock);
+    s->op.state = OP_FAILED;
+    snprintf(s->op.error, sizeof s->op.error, "%s", err);
+    refresh_snapshot(s);
+    pthread_mutex_unlock(&s->lock);
+}
+
 /* Step s->m in chunks until the request is met, the model stops, or cancel is set. */
 static void op_run(op_job *j)
 {
@@ -524,6 +567,7 @@ static void op_run(op_job *j)
         if (t->hook) t->hook(t->hook_ctx, s->cls->name, res.performed, c1 - c0, false);
         if (finished) break;
     }
+    persist_step(t, s, &j->req);
     pthread_mutex_lock(&s->lock);
     s->op.t_end = sess_now();
     s->busy = false;

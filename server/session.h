@@ -78,6 +78,10 @@ void sess_table_unreserve(sess_table *t, const char *user, size_t bytes);
  * NULL on allocation failure (m and options are then freed, the reservation returned). */
 session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
                            const char *preset, uint64_t seed, json_t *options, size_t bytes);
+/* sess_table_insert for a session restored from the store: it keeps its id. */
+session *sess_table_restore(sess_table *t, const char *id, const char *user,
+                            const model_class *cls, model *m, const char *preset, uint64_t seed,
+                            json_t *options, size_t bytes);
 /* Look up id for user; returns a handle (release with sess_release) or NULL. */
 session *sess_table_get(sess_table *t, const char *id, const char *user);
 /* Remove id from the table (a running operation is cancelled; the session is freed when
@@ -143,5 +147,13 @@ bool sess_when_idle(session *s, sess_done_fn done, void *ctx);
 typedef void (*sess_step_hook)(void *ctx, const char *model, uint64_t ruptures, double seconds,
                                bool final);
 void sess_table_set_hook(sess_table *t, sess_step_hook hook, void *ctx);
+
+/* Called by a step's thread once the step of session id has ended (performed ruptures in
+ * seconds), before the session turns idle and before anyone is answered: the store commits
+ * the step here. It owns *m for the call and may replace it (freeing the old one). Nonzero
+ * fails the operation with the message in err. */
+typedef int (*sess_persist_fn)(void *ctx, const char *id, model **m, const model_step_req *req,
+                               uint64_t performed, double seconds, char *err, size_t errlen);
+void sess_table_set_persist(sess_table *t, sess_persist_fn fn, void *ctx);
 
 #endif

@@ -1,0 +1,978 @@
+/* store.c -- the durable store behind --data-dir: SQLite in WAL mode with full synchronous
+ * commits, one writer thread that groups the commits of concurrent requests, and the
+ * restore that rebuilds every session before the port opens.
+ *
+ * What is stored (STORE_FORMAT 1):
+ *   meta(key, value)               'format' = STORE_FORMAT
+ *   sessions(id, owner, spec)      the create request as received, with the seed it got
+ *   steps(session, seq, ruptures, until_time, performed, total, seconds)
+ *                                  every acknowledged step: its request (NULL = not given),
+ *                                  the ruptures it performed and the session's total after it
+ *   checkpoints(session, seq, blob) model_save after step seq (the latest only)
+ * A session is rebuilt from its latest checkpoint, or from its spec, then by replaying the
+ * steps after it: every model steps k1 then k2 ruptures exactly as k1 + k2, so a replayed
+ * step with ruptures = performed (and its time target) lands on the same state, and each
+ * replay must perform exactly the ruptures recorded or the store is reported damaged.
+ *
+ * Durability: a request is answered only after its record is committed. Callers queue an
+ * operation and wait; the writer takes everything queued, commits it in one transaction
+ * (one WAL fsync for the lot) and wakes them. If a batch fails, each operation is retried
+ * alone so one failure (a full disk) is reported to the requests it concerns. A step that
+ * is running at a crash has no record: it is not there at all. A step whose record cannot
+ * be committed is undone (the session is rebuilt from the store) and answered 503.
+ *
+ * Locking: lock guards the queue, stop and the per-session marks; rlock guards the read
+ * connection (restore, rebuild). Neither is held while a model steps. */
+#include "store.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <pthread.h>
+#include <sqlite3.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "jsonmodel.h"
+#include "rng.h"
+
+#define STORE_BUSY_MS 5000                  /* wait for a lock held by a reader this long */
+#define STORE_PROGRESS_RUPTURES 10000000ULL /* a restore line for sessions replaying more */
+
+/* ---- the per-session marks: where the next step goes, what a replay would cost ---- */
+
+typedef struct mark {
+    char id[24];
+    uint64_t next_seq; /* seq of the session's next step */
+    uint64_t ckpt_seq; /* step of its latest checkpoint (0: none) */
+    double replay_s;   /* seconds of stepping since that checkpoint */
+    bool diverged;     /* a step could not be stored nor undone: refuse further steps */
+} mark;
+
+/* One write waiting for the writer. Lives on the caller's stack until done. */
+typedef enum { W_CREATE, W_STEP, W_CHECKPOINT, W_DELETE } wkind;
+typedef struct wop {
+    wkind kind;
+    const char *id, *owner, *spec;
+    uint64_t seq, performed, total;
+    int64_t ruptures; /* < 0: not given */
+    double until_time, seconds;
+    const void *blob; /* a checkpoint after this step (W_STEP, W_CHECKPOINT); NULL: none */
+    size_t blen;
+    int rc; /* SQLite result */
+    char err[200];
+    bool done;
+    struct wop *next;
+} wop;
+
+struct store {
+    const srv_config *cfg;
+    char dir[4096];
+    char file[4200];
+    int lockfd;
+    sqlite3 *w; /* the writer thread's connection */
+    sqlite3 *r; /* reads, under rlock */
+    pthread_mutex_t rlock;
+    pthread_mutex_t lock;
+    pthread_cond_t work, done;
+    wop *head, *tail;
+    bool stop, started;
+    pthread_t writer;
+    mark *marks;
+    size_t nmarks, capmarks;
+};
+
+static mark *mark_get(store *st, const char *id)
+{
+    for (size_t i = 0; i < st->nmarks; i++)
+        if (strcmp(st->marks[i].id, id) == 0) return &st->marks[i];
+    return NULL;
+}
+
+/* Add a mark for id (called with lock held or before the writer starts); NULL on ENOMEM. */
+static mark *mark_add(store *st, const char *id)
+{
+    if (st->nmarks == st->capmarks) {
+        size_t cap = st->capmarks ? 2 * st->capmarks : 64;
+        mark *v = realloc(st->marks, cap * sizeof *v);
+        if (!v) return NULL;
+        st->marks = v;
+        st->capmarks = cap;
+    }
+    mark *k = &st->marks[st->nmarks++];
+    memset(k, 0, sizeof *k);
+    snprintf(k->id, sizeof k->id, "%s", id);
+    k->next_seq = 1;
+    return k;
+}
+
+static void mark_del(store *st, const char *id)
+{
+    mark *k = mark_get(st, id);
+    if (k) *k = st->marks[--st->nmarks];
+}
+
+/* ---- SQL ---- */
+
+static const char schema[] =
+    "CREATE TABLE meta(key TEXT PRIMARY KEY, value INTEGER NOT NULL);"
+    "CREATE TABLE sessions(id TEXT PRIMARY KEY, owner TEXT NOT NULL, spec TEXT NOT NULL);"
+    "CREATE TABLE steps(session TEXT NOT NULL, seq INTEGER NOT NULL, ruptures INTEGER,"
+    " until_time REAL, performed INTEGER NOT NULL, total INTEGER NOT NULL,"
+    " seconds REAL NOT NULL, PRIMARY KEY(session, seq)) WITHOUT ROWID;"
+    "CREATE TABLE checkpoints(session TEXT NOT NULL, seq INTEGER NOT NULL, blob BLOB NOT NULL,"
+    " PRIMARY KEY(session, seq)) WITHOUT ROWID;";
+
+/* Run sql with up to 4 text/integer parameters: a NULL-terminated list of "t:" texts or
+ * "i:" integers is overkill here, so each statement binds its own (see the callers). */
+static int exec(sqlite3 *db, const char *sql)
+{
+    return sqlite3_exec(db, sql, NULL, NULL, NULL);
+}
+
+static int finish(sqlite3_stmt *q)
+{
+    int rc = sqlite3_step(q);
+    int fin = sqlite3_finalize(q);
+    return rc == SQLITE_DONE || rc == SQLITE_ROW ? fin : rc;
+}
+
+static int put_checkpoint(sqlite3 *db, const wop *o)
+{
+    sqlite3_stmt *q;
+    int rc = sqlite3_prepare_v2(db,
+                                "INSERT OR REPLACE INTO checkpoints SELECT ?1, ?2, ?3 WHERE "
+                                "EXISTS (SELECT 1 FROM sessions WHERE id = ?1)",
+                                -1, &q, NULL);
+    if (rc) return rc;
+    sqlite3_bind_text(q, 1, o->id, -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 2, (sqlite3_int64)o->seq);
+    sqlite3_bind_blob(q, 3, o->blob, (int)o->blen, SQLITE_STATIC);
+    if ((rc = finish(q))) return rc;
+    rc = sqlite3_prepare_v2(db, "DELETE FROM checkpoints WHERE session = ?1 AND seq < ?2", -1, &q,
+                            NULL);
+    if (rc) return rc;
+    sqlite3_bind_text(q, 1, o->id, -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 2, (sqlite3_int64)o->seq);
+    return finish(q);
+}
+
+/* The statements of one write, inside the writer's transaction. */
+static int apply(sqlite3 *db, const wop *o)
+{
+    sqlite3_stmt *q;
+    int rc;
+    switch (o->kind) {
+    case W_CREATE:
+        rc = sqlite3_prepare_v2(db, "INSERT INTO sessions(id, owner, spec) VALUES(?1, ?2, ?3)", -1,
+                                &q, NULL);
+        if (rc) return rc;
+        sqlite3_bind_text(q, 1, o->id, -1, SQLITE_STATIC);
+        sqlite3_bind_text(q, 2, o->owner, -1, SQLITE_STATIC);
+        sqlite3_bind_text(q, 3, o->spec, -1, SQLITE_STATIC);
+        return finish(q);
+    case W_STEP: /* a step of a session deleted meanwhile is dropped */
+        rc = sqlite3_prepare_v2(db,
+                                "INSERT INTO steps SELECT ?1, ?2, ?3, ?4, ?5, ?6, ?7 WHERE "
+                                "EXISTS (SELECT 1 FROM sessions WHERE id = ?1)",
+                                -1, &q, NULL);
+        if (rc) return rc;
+        sqlite3_bind_text(q, 1, o->id, -1, SQLITE_STATIC);
+        sqlite3_bind_int64(q, 2, (sqlite3_int64)o->seq);
+        if (o->ruptures >= 0)
+            sqlite3_bind_int64(q, 3, o->ruptures);
+        else
+            sqlite3_bind_null(q, 3);
+        if (o->until_time >= 0)
+            sqlite3_bind_double(q, 4, o->until_time);
+        else
+            sqlite3_bind_null(q, 4);
+        sqlite3_bind_int64(q, 5, (sqlite3_int64)o->performed);
+        sqlite3_bind_int64(q, 6, (sqlite3_int64)o->total);
+        sqlite3_bind_double(q, 7, o->seconds);
+        if ((rc = finish(q))) return rc;
+        return o->blob ? put_checkpoint(db, o) : SQLITE_OK;
+    case W_CHECKPOINT:
+        return put_checkpoint(db, o);
+    case W_DELETE:
+        for (int i = 0; i < 3; i++) {
+            static const char *const del[] = {"DELETE FROM sessions WHERE id = ?1",
+                                              "DELETE FROM steps WHERE session = ?1",
+                                              "DELETE FROM checkpoints WHERE session = ?1"};
+            if ((rc = sqlite3_prepare_v2(db, del[i], -1, &q, NULL))) return rc;
+            sqlite3_bind_text(q, 1, o->id, -1, SQLITE_STATIC);
+            if ((rc = finish(q))) return rc;
+        }
+        return SQLITE_OK;
+    }
+    return SQLITE_MISUSE;
+}
+
+/* ---- the writer: one transaction per batch of queued writes ---- */
+
+/* o alone in its own transaction; its result and message in o. */
+static void commit_one(sqlite3 *db, wop *o)
+{
+    o->rc = exec(db, "BEGIN IMMEDIATE");
+    if (!o->rc) o->rc = apply(db, o);
+    if (!o->rc) o->rc = exec(db, "COMMIT");
+    if (o->rc) {
+        snprintf(o->err, sizeof o->err, "%s", sqlite3_errmsg(db));
+        exec(db, "ROLLBACK");
+    }
+}
+
+static void commit_batch(sqlite3 *db, wop *batch)
+{
+    if (!batch->next) {
+        commit_one(db, batch);
+        return;
+    }
+    int rc = exec(db, "BEGIN IMMEDIATE");
+    for (wop *o = batch; o && !rc; o = o->next)
+        rc = apply(db, o);
+    if (!rc) rc = exec(db, "COMMIT");
+    if (!rc) {
+        for (wop *o = batch; o; o = o->next)
+            o->rc = SQLITE_OK;
+        return;
+    }
+    exec(db, "ROLLBACK"); /* then each alone: a failure reaches only the writes it concerns */
+    for (wop *o = batch; o; o = o->next)
+        commit_one(db, o);
+}
+
+static void *writer_thread(void *arg)
+{
+    store *st = arg;
+    pthread_mutex_lock(&st->lock);
+    for (;;) {
+        while (!st->head && !st->stop)
+            pthread_cond_wait(&st->work, &st->lock);
+        if (!st->head) break;
+        wop *batch = st->head;
+        st->head = st->tail = NULL;
+        pthread_mutex_unlock(&st->lock);
+        commit_batch(st->w, batch);
+        pthread_mutex_lock(&st->lock);
+        for (wop *o = batch, *next; o; o = next) {
+            next = o->next; /* o may be gone once done is seen */
+            o->done = true;
+        }
+        pthread_cond_broadcast(&st->done);
+    }
+    pthread_mutex_unlock(&st->lock);
+    return NULL;
+}
+
+/* Queue o and wait until it is committed (or failed). */
+static store_status submit(store *st, wop *o, char *err, size_t errlen)
+{
+    o->done = false;
+    o->next = NULL;
+    pthread_mutex_lock(&st->lock);
+    if (st->stop || !st->started) {
+        pthread_mutex_unlock(&st->lock);
+        snprintf(err, errlen, "the store is closed");
+        return STORE_EFAIL;
+    }
+    if (st->tail)
+        st->tail->next = o;
+    else
+        st->head = o;
+    st->tail = o;
+    pthread_cond_signal(&st->work);
+    while (!o->done)
+        pthread_cond_wait(&st->done, &st->lock);
+    pthread_mutex_unlock(&st->lock);
+    if (o->rc == SQLITE_OK) return STORE_OK;
+    if (o->rc == SQLITE_FULL) {
+        snprintf(err, errlen, "the store is full (%s; data-max-bytes = %llu, 0: the disk)", o->err,
+                 (unsigned long long)st->cfg->data_max_bytes);
+        return STORE_EFULL;
+    }
+    snprintf(err, errlen, "the store failed: %s", o->err);
+    return STORE_EFAIL;
+}
+
+/* ---- opening and checking ---- */
+
+static unsigned be(const unsigned char *p, int n)
+{
+    unsigned v = 0;
+    for (int i = 0; i < n; i++)
+        v = v << 8 | p[i];
+    return v;
+}
+
+/* The main file is as long as its header says (run after the WAL is checkpointed). */
+static int check_length(const char *file, char *err, size_t errlen)
+{
+    int fd = open(file, O_RDONLY | O_CLOEXEC);
+    struct stat sb;
+    unsigned char h[100];
+    if (fd < 0 || fstat(fd, &sb)) {
+        snprintf(err, errlen, "%s: %s", file, strerror(errno));
+        if (fd >= 0) close(fd);
+        return -1;
+    }
+    ssize_t n = sb.st_size ? read(fd, h, sizeof h) : 0;
+    close(fd);
+    if (sb.st_size == 0) return 0; /* a new store */
+    if (n != (ssize_t)sizeof h) {
+        snprintf(err, errlen, "%s: truncated: %lld bytes, less than its 100-byte header", file,
+                 (long long)sb.st_size);
+        return -1;
+    }
+    if (memcmp(h, "SQLite format 3", 16) != 0) {
+        snprintf(err, errlen, "%s: not an SQLite database (bytes 0-15)", file);
+        return -1;
+    }
+    unsigned psz = be(h + 16, 2), pages = be(h + 28, 4);
+    if (psz == 1) psz = 65536;
+    if (psz < 512 || (unsigned long long)sb.st_size < (unsigned long long)pages * psz ||
+        sb.st_size % psz) {
+        snprintf(err, errlen,
+                 "%s: truncated: %lld bytes, its header says %u pages of %u bytes (%llu bytes)",
+                 file, (long long)sb.st_size, pages, psz, (unsigned long long)pages * psz);
+        return -1;
+    }
+    return 0;
+}
+
+static int db_open(store *st, const char *file, sqlite3 **db, char *err, size_t errlen)
+{
+    int rc = sqlite3_open_v2(file, db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL);
+    if (!rc) sqlite3_busy_timeout(*db, STORE_BUSY_MS);
+    if (!rc) rc = exec(*db, "PRAGMA journal_mode=WAL");
+    if (!rc) rc = exec(*db, "PRAGMA synchronous=FULL");
+    if (rc) {
+        snprintf(err, errlen, "%s: %s", file, *db ? sqlite3_errmsg(*db) : sqlite3_errstr(rc));
+        return -1;
+    }
+    (void)st;
+    return 0;
+}
+
+static int int_query(sqlite3 *db, const char *sql, sqlite3_int64 *out)
+{
+    sqlite3_stmt *q;
+    int rc = sqlite3_prepare_v2(db, sql, -1, &q, NULL);
+    if (rc) return rc;
+    rc = sqlite3_step(q);
+    if (rc == SQLITE_ROW) *out = sqlite3_column_int64(q, 0);
+    int fin = sqlite3_finalize(q);
+    return rc == SQLITE_ROW ? fin : rc == SQLITE_DONE ? SQLITE_NOTFOUND : rc;
+}
+
+/* SQLite's own check, the format, or a new store's tables. */
+static int check_db(store *st, bool fresh, char *err, size_t errlen)
+{
+    sqlite3 *db = st->w;
+    sqlite3_stmt *q;
+    int rc = sqlite3_prepare_v2(db, "PRAGMA quick_check(1)", -1, &q, NULL);
+    if (!rc && sqlite3_step(q) == SQLITE_ROW) {
+        const char *res = (const char *)sqlite3_column_text(q, 0);
+        if (!res || strcmp(res, "ok") != 0) {
+            snprintf(err, errlen, "%s: damaged: %s", st->file, res ? res : "?");
+            sqlite3_finalize(q);
+            return -1;
+        }
+    }
+    if (rc || sqlite3_finalize(q)) {
+        snprintf(err, errlen, "%s: damaged: %s", st->file, sqlite3_errmsg(db));
+        return -1;
+    }
+    sqlite3_int64 tables = 0, format = 0;
+    if (int_query(db, "SELECT count(*) FROM sqlite_schema", &tables)) {
+        snprintf(err, errlen, "%s: %s", st->file, sqlite3_errmsg(db));
+        return -1;
+    }
+    if (tables == 0 && fresh) {
+        char sql[sizeof schema + 128];
+        snprintf(sql, sizeof sql, "BEGIN; %s INSERT INTO meta VALUES('format', %d); COMMIT;",
+                 schema, STORE_FORMAT);
+        if (exec(db, sql)) {
+            snprintf(err, errlen, "%s: cannot create the store: %s", st->file, sqlite3_errmsg(db));
+            return -1;
+        }
+        return 0;
+    }
+    rc = int_query(db, "SELECT value FROM meta WHERE key = 'format'", &format);
+    if (rc) {
+        snprintf(err, errlen, "%s: not a foamd store (no format in table meta: %s)", st->file,
+                 rc == SQLITE_NOTFOUND ? "missing" : sqlite3_errmsg(db));
+        return -1;
+    }
+    if (format != STORE_FORMAT) {
+        snprintf(err, errlen, "%s: store format %lld is unknown (this foamd reads %d)", st->file,
+                 (long long)format, STORE_FORMAT);
+        return -1;
+    }
+    return 0;
+}
+
+/* Open and check; with fresh a missing store is created. No writer thread yet. */
+static store *open_checked(const char *dir, const srv_config *cfg, bool fresh, char *err,
+                           size_t errlen)
+{
+    store *st = calloc(1, sizeof *st);
+    if (!st) {
+        snprintf(err, errlen, "out of memory");
+        return NULL;
+    }
+    st->cfg = cfg;
+    st->lockfd = -1;
+    pthread_mutex_init(&st->lock, NULL);
+    pthread_mutex_init(&st->rlock, NULL);
+    pthread_cond_init(&st->work, NULL);
+    pthread_cond_init(&st->done, NULL);
+    snprintf(st->dir, sizeof st->dir, "%s", dir);
+    snprintf(st->file, sizeof st->file, "%s/%s", dir, STORE_FILE);
+    char lock[4300];
+    snprintf(lock, sizeof lock, "%s/%s", dir, STORE_LOCK);
+    struct stat sb;
+    if (fresh && stat(dir, &sb) && errno == ENOENT) mkdir(dir, 0700);
+    if (!fresh && stat(st->file, &sb)) {
+        snprintf(err, errlen, "%s: %s", st->file, strerror(errno));
+        goto fail;
+    }
+    st->lockfd = open(lock, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+    if (st->lockfd < 0) {
+        snprintf(err, errlen, "--data-dir %s: %s", dir, strerror(errno));
+        goto fail;
+    }
+    if (flock(st->lockfd, LOCK_EX | LOCK_NB)) {
+        snprintf(err, errlen, "--data-dir %s: in use by another foamd (%s is locked)", dir, lock);
+        goto fail;
+    }
+    /* the main file alone holds the store unless a crash left a WAL: check its length now,
+     * or once SQLite has moved the WAL's committed pages into it */
+    char wal[4300];
+    snprintf(wal, sizeof wal, "%s-wal", st->file);
+    bool walled = stat(wal, &sb) == 0 && sb.st_size > 0;
+    if (stat(st->file, &sb) == 0 && !walled && check_length(st->file, err, errlen)) goto fail;
+    if (db_open(st, st->file, &st->w, err, errlen)) goto fail;
+    if (exec(st->w, "PRAGMA wal_checkpoint(TRUNCATE)")) {
+        snprintf(err, errlen, "%s: %s", st->file, sqlite3_errmsg(st->w));
+        goto fail;
+    }
+    if (check_length(st->file, err, errlen) || check_db(st, fresh, err, errlen)) goto fail;
+    if (cfg->data_max_bytes) {
+        sqlite3_int64 psz = 4096;
+        int_query(st->w, "PRAGMA page_size", &psz);
+        char sql[96];
+        snprintf(sql, sizeof sql, "PRAGMA max_page_count = %llu",
+                 (unsigned long long)(cfg->data_max_bytes / (uint64_t)psz + 1));
+        exec(st->w, sql);
+    }
+    if (db_open(st, st->file, &st->r, err, errlen)) goto fail;
+    return st;
+fail:
+    store_close(st);
+    return NULL;
+}
+
+store *store_open(const char *dir, const srv_config *cfg, char *err, size_t errlen)
+{
+    store *st = open_checked(dir, cfg, true, err, errlen);
+    if (!st) return NULL;
+    if (pthread_create(&st->writer, NULL, writer_thread, st)) {
+        snprintf(err, errlen, "cannot start the store's writer thread");
+        store_close(st);
+        return NULL;
+    }
+    st->started = true;
+    return st;
+}
+
+void store_close(store *st)
+{
+    if (!st) return;
+    pthread_mutex_lock(&st->lock);
+    st->stop = true;
+    pthread_cond_signal(&st->work);
+    pthread_mutex_unlock(&st->lock);
+    if (st->started) pthread_join(st->writer, NULL);
+    if (st->w) exec(st->w, "PRAGMA wal_checkpoint(TRUNCATE)");
+    sqlite3_close(st->r);
+    sqlite3_close(st->w);
+    if (st->lockfd >= 0) close(st->lockfd);
+    pthread_mutex_destroy(&st->lock);
+    pthread_mutex_destroy(&st->rlock);
+    pthread_cond_destroy(&st->work);
+    pthread_cond_destroy(&st->done);
+    free(st->marks);
+    free(st);
+}
+
+/* ---- rebuilding a session ---- */
+
+static const char *const spec_common[] = {"model", "preset", "cells", "seed", NULL};
+
+/* A model from a stored create request (as create_from builds it). */
+static int spec_build(json_t *spec, model **out, char *err, size_t errlen)
+{
+    const model_class *cls = model_find(json_string_value(json_object_get(spec, "model")));
+    const char *preset = json_string_value(json_object_get(spec, "preset"));
+    json_t *jc = json_object_get(spec, "cells");
+    uint64_t cells = 0, seed = 0;
+    if (!cls || !model_has_preset(cls, preset) ||
+        (jc && jm_get_uint(jc, UINT64_MAX >> 1, &cells)) ||
+        jm_get_uint(json_object_get(spec, "seed"), RNG_SEED_MAX, &seed)) {
+        snprintf(err, errlen, "its create request lacks a known model, preset, cells or seed");
+        return -1;
+    }
+    jm_params_buf pb;
+    char perr[256];
+    model_error me = {0};
+    int rc = jm_params(cls, spec, spec_common, &pb, perr, sizeof perr);
+    if (rc) {
+        snprintf(err, errlen, "its create request: %s", perr);
+    } else {
+        pb.p.preset = preset;
+        pb.p.cells = cells;
+        pb.p.seed = seed;
+        rc = model_create(cls, &pb.p, out, &me);
+        if (rc) snprintf(err, errlen, "its create request fails: %s", me.msg);
+    }
+    jm_params_free(&pb);
+    return rc ? -1 : 0;
+}
+
+typedef struct rebuilt {
+    uint64_t steps, ruptures; /* replayed */
+    uint64_t ckpt_seq, next_seq;
+    double replay_s; /* recorded seconds of the steps after the checkpoint */
+} rebuilt;
+
+/* The latest checkpoint of id, loaded, checked against the step it follows. 0 with *m NULL
+ * if there is none. */
+static int load_checkpoint(sqlite3 *db, const char *id, const model_class *cls, model **m,
+                           uint64_t *seq, char *err, size_t errlen)
+{
+    sqlite3_stmt *q;
+    *m = NULL;
+    *seq = 0;
+    if (sqlite3_prepare_v2(db,
+                           "SELECT c.seq, c.blob, s.total FROM checkpoints c LEFT JOIN steps s ON "
+                           "s.session = c.session AND s.seq = c.seq WHERE c.session = ?1 ORDER BY "
+                           "c.seq DESC LIMIT 1",
+                           -1, &q, NULL)) {
+        snprintf(err, errlen, "%s", sqlite3_errmsg(db));
+        return -1;
+    }
+    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
+    int rc = 0;
+    if (sqlite3_step(q) == SQLITE_ROW) {
+        *seq = (uint64_t)sqlite3_column_int64(q, 0);
+        const void *blob = sqlite3_column_blob(q, 1);
+        size_t len = (size_t)sqlite3_column_bytes(q, 1);
+        bool has_total = sqlite3_column_type(q, 2) != SQLITE_NULL;
+        uint64_t total = (uint64_t)sqlite3_column_int64(q, 2);
+        model_error me = {0};
+        model_summary sum;
+        if (model_load(blob, len, m, &me)) {
+            snprintf(err, errlen, "checkpoint after step %llu: %s", (unsigned long long)*seq,
+                     me.msg);
+            rc = -1;
+        } else if ((*m)->cls != cls || !has_total ||
+                   (model_get_summary(*m, &sum), sum.ruptures != total)) {
+            snprintf(err, errlen,
+                     "checkpoint after step %llu does not match the session (model %s, "
+                     "%llu ruptures; the step records %s%llu)",
+                     (unsigned long long)*seq, (*m)->cls->name, (unsigned long long)sum.ruptures,
+                     has_total ? "" : "no step, ", (unsigned long long)total);
+            rc = -1;
+        }
+    }
+    sqlite3_finalize(q);
+    if (rc) {
+        model_free(*m);
+        *m = NULL;
+    }
+    return rc;
+}
+
+/* Replay the steps of id after seq on m, each performing what it recorded. */
+static int replay(sqlite3 *db, const char *id, model *m, rebuilt *rb, char *err, size_t errlen)
+{
+    sqlite3_stmt *q;
+    if (sqlite3_prepare_v2(db,
+                           "SELECT seq, until_time, performed, total, seconds FROM steps WHERE "
+                           "session = ?1 AND seq > ?2 ORDER BY seq",
+                           -1, &q, NULL)) {
+        snprintf(err, errlen, "%s", sqlite3_errmsg(db));
+        return -1;
+    }
+    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 2, (sqlite3_int64)rb->ckpt_seq);
+    int rc = 0;
+    rb->next_seq = rb->ckpt_seq + 1;
+    while (!rc && sqlite3_step(q) == SQLITE_ROW) {
+        uint64_t seq = (uint64_t)sqlite3_column_int64(q, 0);
+        double until = sqlite3_column_type(q, 1) == SQLITE_NULL ? -1 : sqlite3_column_double(q, 1);
+        uint64_t performed = (uint64_t)sqlite3_column_int64(q, 2);
+        uint64_t total = (uint64_t)sqlite3_column_int64(q, 3);
+        if (seq != rb->next_seq) {
+            snprintf(err, errlen, "step %llu missing (the next stored is step %llu)",
+                     (unsigned long long)rb->next_seq, (unsigned long long)seq);
+            rc = -1;
+            break;
+        }
+        model_step_req req = {.ruptures = performed, .until_time = until, .cancel = NULL};
+        model_step_result res = {0};
+        model_error me = {0};
+        model_summary sum;
+        if (model_step(m, &req, &res, &me)) {
+            snprintf(err, errlen, "step %llu: replay failed: %s", (unsigned long long)seq, me.msg);
+            rc = -1;
+        } else if (model_get_summary(m, &sum),
+                   res.performed != performed || sum.ruptures != total) {
+            snprintf(err, errlen,
+                     "step %llu: replay performed %llu ruptures (total %llu), the store "
+                     "records %llu (total %llu)",
+                     (unsigned long long)seq, (unsigned long long)res.performed,
+                     (unsigned long long)sum.ruptures, (unsigned long long)performed,
+                     (unsigned long long)total);
+            rc = -1;
+        }
+        rb->steps++;
+        rb->ruptures += performed;
+        rb->replay_s += sqlite3_column_double(q, 4);
+        rb->next_seq = seq + 1;
+    }
+    sqlite3_finalize(q);
+    return rc;
+}
+
+/* Session id at its stored state: checkpoint (or spec), then the steps after it. */
+static int rebuild(sqlite3 *db, const char *id, json_t *spec, model **out, rebuilt *rb, FILE *log,
+                   char *err, size_t errlen)
+{
+    memset(rb, 0, sizeof *rb);
+    *out = NULL;
+    const model_class *cls = model_find(json_string_value(json_object_get(spec, "model")));
+    model *m = NULL;
+    if (!cls) {
+        snprintf(err, errlen, "its create request names no known model");
+        return -1;
+    }
+    if (load_checkpoint(db, id, cls, &m, &rb->ckpt_seq, err, errlen)) return -1;
+    if (!m && spec_build(spec, &m, err, errlen)) return -1;
+    if (log) {
+        sqlite3_stmt *q;
+        sqlite3_int64 todo = 0;
+        if (!sqlite3_prepare_v2(db,
+                                "SELECT coalesce(sum(performed), 0) FROM steps WHERE session = ?1 "
+                                "AND seq > ?2",
+                                -1, &q, NULL)) {
+            sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
+            sqlite3_bind_int64(q, 2, (sqlite3_int64)rb->ckpt_seq);
+            if (sqlite3_step(q) == SQLITE_ROW) todo = sqlite3_column_int64(q, 0);
+            sqlite3_finalize(q);
+        }
+        if ((uint64_t)todo >= STORE_PROGRESS_RUPTURES) {
+            fprintf(log, "foamd: restoring session %s (%s): replaying %lld ruptures after %s\n", id,
+                    cls->name, (long long)todo, rb->ckpt_seq ? "its checkpoint" : "creation");
+            fflush(log);
+        }
+    }
+    if (replay(db, id, m, rb, err, errlen)) {
+        model_free(m);
+        return -1;
+    }
+    *out = m;
+    return 0;
+}
+
+/* rebuild() of a session read back from the store by id (undoing an unstored step). */
+static int rebuild_id(store *st, const char *id, model **out, char *err, size_t errlen)
+{
+    pthread_mutex_lock(&st->rlock);
+    sqlite3_stmt *q;
+    int rc = -1;
+    json_t *spec = NULL;
+    if (!sqlite3_prepare_v2(st->r, "SELECT spec FROM sessions WHERE id = ?1", -1, &q, NULL)) {
+        sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
+        if (sqlite3_step(q) == SQLITE_ROW)
+            spec = json_loads((const char *)sqlite3_column_text(q, 0), 0, NULL);
+        sqlite3_finalize(q);
+    }
+    rebuilt rb;
+    if (!spec)
+        snprintf(err, errlen, "session %s is not in the store", id);
+    else
+        rc = rebuild(st->r, id, spec, out, &rb, NULL, err, errlen);
+    json_decref(spec);
+    pthread_mutex_unlock(&st->rlock);
+    return rc;
+}
+
+/* ---- restore ---- */
+
+/* Put a rebuilt session into t with its id, owner and options. */
+static int insert_restored(sess_table *t, const char *id, const char *owner, json_t *spec, model *m,
+                           char *err, size_t errlen)
+{
+    size_t bytes = model_get_mem_usage(m);
+    if (bytes == 0) bytes = 1024;
+    sess_status ss = sess_table_reserve(t, owner, bytes);
+    if (ss != SESS_OK) {
+        model_free(m);
+        snprintf(err, errlen,
+                 "does not fit this server's limits (%s): raise max-sessions, "
+                 "max-sessions-per-user or memory-budget",
+                 ss == SESS_ETOTAL    ? "max-sessions"
+                 : ss == SESS_EUSER   ? "max-sessions-per-user"
+                 : ss == SESS_EMEMORY ? "memory-budget"
+                                      : "out of memory");
+        return -1;
+    }
+    json_t *opts = json_deep_copy(spec);
+    for (size_t i = 0; opts && spec_common[i]; i++)
+        json_object_del(opts, spec_common[i]);
+    uint64_t seed = 0;
+    jm_get_uint(json_object_get(spec, "seed"), RNG_SEED_MAX, &seed);
+    session *s = opts ? sess_table_restore(t, id, owner, m->cls, m,
+                                           json_string_value(json_object_get(spec, "preset")), seed,
+                                           opts, bytes)
+                      : NULL;
+    if (!opts) {
+        model_free(m);
+        sess_table_unreserve(t, owner, bytes);
+    }
+    if (!s) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    sess_release(t, s);
+    return 0;
+}
+
+int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen)
+{
+    double t0 = sess_now();
+    uint64_t n = 0, steps = 0, ckpts = 0;
+    sqlite3_stmt *q;
+    pthread_mutex_lock(&st->rlock);
+    if (sqlite3_prepare_v2(st->r, "SELECT id, owner, spec FROM sessions ORDER BY rowid", -1, &q,
+                           NULL)) {
+        snprintf(err, errlen, "%s: %s", st->file, sqlite3_errmsg(st->r));
+        pthread_mutex_unlock(&st->rlock);
+        return -1;
+    }
+    int rc = 0;
+    while (!rc && sqlite3_step(q) == SQLITE_ROW) {
+        const char *id = (const char *)sqlite3_column_text(q, 0);
+        const char *owner = (const char *)sqlite3_column_text(q, 1);
+        const char *text = (const char *)sqlite3_column_text(q, 2);
+        char why[300] = "";
+        json_error_t je;
+        json_t *spec = text ? json_loads(text, 0, &je) : NULL;
+        model *m = NULL;
+        rebuilt rb;
+        if (!id || strlen(id) >= sizeof st->marks[0].id || !owner)
+            snprintf(why, sizeof why, "a session row without a valid id or owner");
+        else if (!json_is_object(spec))
+            snprintf(why, sizeof why, "its create request is not a JSON object (%s)",
+                     spec ? "not an object" : je.text);
+        else if (rebuild(st->r, id, spec, &m, &rb, log, why, sizeof why) == 0 && t) {
+            insert_restored(t, id, owner, spec, m, why, sizeof why);
+            m = NULL; /* the table's now, or freed */
+        }
+        if (!why[0]) {
+            mark *k = mark_add(st, id);
+            if (k) {
+                k->next_seq = rb.next_seq;
+                k->ckpt_seq = rb.ckpt_seq;
+                k->replay_s = rb.replay_s;
+            } else {
+                snprintf(why, sizeof why, "out of memory");
+            }
+            n++;
+            steps += rb.steps;
+            ckpts += rb.ckpt_seq > 0;
+        }
+        model_free(m);
+        json_decref(spec);
+        if (why[0]) {
+            snprintf(err, errlen, "%s: session %s: %s", st->file, id ? id : "?", why);
+            rc = -1;
+        }
+    }
+    sqlite3_finalize(q);
+    pthread_mutex_unlock(&st->rlock);
+    if (!rc && log)
+        fprintf(log,
+                "foamd: %s %llu sessions from %s (%llu from checkpoints, %llu steps replayed) "
+                "in %.2f s\n",
+                t ? "restored" : "checked", (unsigned long long)n, st->file,
+                (unsigned long long)ckpts, (unsigned long long)steps, sess_now() - t0);
+    return rc;
+}
+
+/* ---- writes ---- */
+
+store_status store_create(store *st, const char *id, const char *owner, const json_t *body,
+                          uint64_t seed, char *err, size_t errlen)
+{
+    size_t len;
+    json_t *spec = json_deep_copy(body);
+    if (spec) json_object_set_new(spec, "seed", json_integer((json_int_t)seed));
+    char *text = jm_dumps(spec, &len);
+    json_decref(spec);
+    if (!text) {
+        snprintf(err, errlen, "out of memory");
+        return STORE_EFAIL;
+    }
+    pthread_mutex_lock(&st->lock);
+    mark *k = mark_get(st, id) ? NULL : mark_add(st, id);
+    pthread_mutex_unlock(&st->lock);
+    if (!k) {
+        free(text);
+        snprintf(err, errlen, "out of memory");
+        return STORE_EFAIL;
+    }
+    wop o = {.kind = W_CREATE, .id = id, .owner = owner, .spec = text};
+    store_status ss = submit(st, &o, err, errlen);
+    free(text);
+    if (ss) {
+        pthread_mutex_lock(&st->lock);
+        mark_del(st, id);
+        pthread_mutex_unlock(&st->lock);
+    }
+    return ss;
+}
+
+store_status store_delete(store *st, const char *id, char *err, size_t errlen)
+{
+    wop o = {.kind = W_DELETE, .id = id};
+    store_status ss = submit(st, &o, err, errlen);
+    if (!ss) {
+        pthread_mutex_lock(&st->lock);
+        mark_del(st, id);
+        pthread_mutex_unlock(&st->lock);
+    }
+    return ss;
+}
+
+int store_persist_step(void *ctx, const char *id, model **m, const model_step_req *req,
+                       uint64_t performed, double seconds, char *err, size_t errlen)
+{
+    store *st = ctx;
+    pthread_mutex_lock(&st->lock);
+    mark *k = mark_get(st, id);
+    mark now = k ? *k : (mark){0};
+    pthread_mutex_unlock(&st->lock);
+    if (!k) return 0; /* deleted (the store has forgotten it): nothing to keep */
+    if (now.diverged) {
+        snprintf(err, errlen,
+                 "session %s is no longer in step with the store (an earlier step could not be "
+                 "stored nor undone): delete it",
+                 id);
+        return -1;
+    }
+    model_summary sum;
+    model_get_summary(*m, &sum);
+    double replay_s = now.replay_s + seconds;
+    model_buf blob = {0};
+    bool ckpt = model_can_save(*m) && replay_s >= (double)st->cfg->checkpoint_seconds &&
+                model_save(*m, &blob, NULL) == MODEL_OK;
+    wop o = {.kind = W_STEP,
+             .id = id,
+             .seq = now.next_seq,
+             .ruptures = req->ruptures > (uint64_t)INT64_MAX ? -1 : (int64_t)req->ruptures,
+             .until_time = req->until_time,
+             .performed = performed,
+             .total = sum.ruptures,
+             .seconds = seconds,
+             .blob = ckpt ? blob.data : NULL,
+             .blen = blob.len};
+    char why[256];
+    store_status ss = submit(st, &o, why, sizeof why);
+    model_buf_free(&blob);
+    pthread_mutex_lock(&st->lock);
+    k = mark_get(st, id);
+    if (k && !ss) {
+        k->next_seq = now.next_seq + 1;
+        k->replay_s = ckpt ? 0 : replay_s;
+        if (ckpt) k->ckpt_seq = now.next_seq;
+    }
+    pthread_mutex_unlock(&st->lock);
+    if (!ss || !k) return 0;
+    /* not stored: put the session back where the store has it */
+    model *back = NULL;
+    char rerr[200];
+    if (rebuild_id(st, id, &back, rerr, sizeof rerr) == 0) {
+        model_summary b;
+        model_get_summary(back, &b);
+        model_free(*m);
+        *m = back;
+        snprintf(err, errlen,
+                 "could not store the step: %s; the step is undone (the session is back at "
+                 "%llu ruptures)",
+                 why, (unsigned long long)b.ruptures);
+    } else {
+        pthread_mutex_lock(&st->lock);
+        if ((k = mark_get(st, id))) k->diverged = true;
+        pthread_mutex_unlock(&st->lock);
+        snprintf(err, errlen, "could not store the step: %s; nor undo it: %s", why, rerr);
+    }
+    return -1;
+}
+
+static int save_fn(const model *m, void *ctx)
+{
+    return model_save(m, ctx, NULL);
+}
+
+void store_checkpoint_all(store *st, sess_table *t)
+{
+    session **v;
+    size_t n = sess_table_list(t, NULL, &v);
+    for (size_t i = 0; i < n; i++) {
+        const char *id = sess_id(v[i]);
+        pthread_mutex_lock(&st->lock);
+        mark *k = mark_get(st, id);
+        mark now = k ? *k : (mark){0};
+        pthread_mutex_unlock(&st->lock);
+        model_buf blob = {0};
+        int rc = -1;
+        if (k && !now.diverged && now.next_seq - 1 > now.ckpt_seq &&
+            sess_with_model(v[i], save_fn, &blob, &rc) == SESS_OK && rc == MODEL_OK) {
+            wop o = {.kind = W_CHECKPOINT,
+                     .id = id,
+                     .seq = now.next_seq - 1,
+                     .blob = blob.data,
+                     .blen = blob.len};
+            char err[256];
+            if (submit(st, &o, err, sizeof err) == STORE_OK) {
+                pthread_mutex_lock(&st->lock);
+                if ((k = mark_get(st, id))) {
+                    k->ckpt_seq = now.next_seq - 1;
+                    k->replay_s = 0;
+                }
+                pthread_mutex_unlock(&st->lock);
+            }
+        }
+        model_buf_free(&blob);
+        sess_release(t, v[i]);
+    }
+    free(v);
+}
+
+int store_check(const char *dir, const srv_config *cfg, FILE *out)
+{
+    char err[768];
+    store *st = open_checked(dir, cfg, false, err, sizeof err);
+    int rc = st ? store_restore(st, NULL, out, err, sizeof err) : -1;
+    if (rc)
+        fprintf(out, "foamd: damaged store: %s\n", err);
+    else
+        fprintf(out, "foamd: %s/%s is sound\n", dir, STORE_FILE);
+    store_close(st);
+    return rc ? 1 : 0;
+}

@@ -1,0 +1,434 @@
+/* test_durable.c -- --data-dir against real daemons: a restart (orderly or SIGKILL) loses no
+ * answered create, step or delete and every session equals its replay from scratch; a
+ * damaged store (truncated, checksum, format, invalid checkpoint, replay mismatch) stops the
+ * daemon from starting and --check-data names it; a full store answers 503 and loses nothing.
+ *
+ * "Equals its replay" is checked against a session built from scratch in the same daemon
+ * (same spec and seed) and stepped the same total ruptures: every model promises that
+ * stepping k1 then k2 gives the state k1 + k2 gives, so histograms must agree exactly. */
+#include <signal.h>
+#include <sqlite3.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "daemon.h"
+#include "model.h"
+#include "test.h"
+
+/* ---- client helpers ---- */
+
+static const char *jstr(json_t *o, const char *k)
+{
+    const char *s = json_string_value(json_object_get(o, k));
+    return s ? s : "";
+}
+
+/* POST body to path; the status, and the answer in *out if not NULL. */
+static long call(const char *base, const char *method, const char *path, const char *body,
+                 test_resp *out)
+{
+    test_resp r;
+    if (http_call(base, method, path, body, NULL, &r)) {
+        test_resp_free(&r);
+        return -1;
+    }
+    long st = r.status;
+    if (out)
+        *out = r;
+    else
+        test_resp_free(&r);
+    return st;
+}
+
+/* Create from body; its id in id[32] ("" on failure). */
+static void create(const char *base, const char *body, char id[32])
+{
+    test_resp r;
+    long st = call(base, "POST", "/v1/sessions", body, &r);
+    CHECKF(st == 201, "create %s: %ld %s", body, st, r.body);
+    snprintf(id, 32, "%s", r.json ? jstr(r.json, "id") : "");
+    test_resp_free(&r);
+}
+
+static long step(const char *base, const char *id, const char *body)
+{
+    char path[192];
+    snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
+    return call(base, "POST", path, body, NULL);
+}
+
+/* The session's histogram counts as canonical text (malloc'd; "" if it has none), and its
+ * ruptures in *ruptures. */
+static char *counts(const char *base, const char *id, long long *ruptures)
+{
+    char path[192];
+    snprintf(path, sizeof path, "/v1/sessions/%s/histogram", id);
+    test_resp r;
+    long st = call(base, "GET", path, NULL, &r);
+    char *text = NULL;
+    if (st == 200 && r.json) {
+        text = json_dumps(json_object_get(r.json, "counts"), JSON_SORT_KEYS | JSON_COMPACT);
+        if (ruptures) *ruptures = json_integer_value(json_object_get(r.json, "ruptures"));
+    }
+    test_resp_free(&r);
+    return text ? text : strdup("");
+}
+
+/* The session built from scratch from body, stepped total ruptures, has the counts of id. */
+static void check_replay(const char *base, const char *id, const char *body)
+{
+    long long total = -1, t2 = -1;
+    char *have = counts(base, id, &total);
+    char ref[32], req[64];
+    create(base, body, ref);
+    snprintf(req, sizeof req, "{\"ruptures\":%lld}", total);
+    if (total > 0) CHECK(step(base, ref, req) == 200);
+    char *want = counts(base, ref, &t2);
+    CHECKF(total == t2 && strcmp(have, want) == 0 && have[0], "%s (%lld ruptures) %s vs %s", id,
+           total, have, want);
+    char path[192];
+    snprintf(path, sizeof path, "/v1/sessions/%s", ref);
+    CHECK(call(base, "DELETE", path, NULL, NULL) == 204);
+    free(have);
+    free(want);
+}
+
+static int start(test_daemon *d, const char *dir, const char *extra)
+{
+    const char *args[8] = {"--data-dir", dir, NULL};
+    int n = 2;
+    char buf[256];
+    if (extra) {
+        snprintf(buf, sizeof buf, "%s", extra);
+        for (char *tok = strtok(buf, " "); tok && n < 7; tok = strtok(NULL, " "))
+            args[n++] = tok;
+        args[n] = NULL;
+    }
+    int ex = 0;
+    int rc = daemon_start(d, args, &ex);
+    return rc ? -(ex ? ex : 1000) : 0;
+}
+
+static void new_dir(char *dir, size_t len)
+{
+    snprintf(dir, len, "/tmp/foamd-durable-XXXXXX");
+    CHECK(mkdtemp(dir) != NULL);
+}
+
+static void remove_dir(const char *dir)
+{
+    const char *files[] = {"foamd.db", "foamd.db-wal", "foamd.db-shm", "foamd.lock"};
+    char p[512];
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+        snprintf(p, sizeof p, "%s/%s", dir, files[i]);
+        unlink(p);
+    }
+    rmdir(dir);
+}
+
+static void sigkill(test_daemon *d)
+{
+    kill(d->pid, SIGKILL);
+    waitpid(d->pid, NULL, 0);
+    d->pid = 0;
+}
+
+/* ---- restart ---- */
+
+#define NSPEC 4
+static const char *const specs[NSPEC] = {
+    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":5000,\"seed\":11}",
+    "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{\"3\":5,\"6\":900,"
+    "\"80\":3,\"400\":1},\"seed\":12}",
+    "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":800,\"seed\":13}",
+    "{\"model\":\"meanfield\",\"preset\":\"voronoi\",\"cells\":3000,\"seed\":14}",
+};
+
+/* Sessions of every kind, stepped by ruptures and by time; one deleted. Then a restart
+ * (orderly, then SIGKILL) keeps each with its counts, and each equals its replay. */
+static void test_restart(const char *extra, bool orderly)
+{
+    char dir[64];
+    new_dir(dir, sizeof dir);
+    test_daemon d;
+    CHECK(start(&d, dir, extra) == 0);
+    char id[NSPEC][32], gone[32];
+    char *before[NSPEC];
+    for (int i = 0; i < NSPEC; i++) {
+        create(d.url, specs[i], id[i]);
+        CHECK(step(d.url, id[i], "{\"ruptures\":300}") == 200);
+        CHECK(step(d.url, id[i], "{\"until_time\":0.2}") == 200);
+        CHECK(step(d.url, id[i], "{\"ruptures\":17}") == 200);
+    }
+    create(d.url, specs[0], gone);
+    CHECK(step(d.url, gone, "{\"ruptures\":5}") == 200);
+    char path[192];
+    snprintf(path, sizeof path, "/v1/sessions/%s", gone);
+    CHECK(call(d.url, "DELETE", path, NULL, NULL) == 204);
+    for (int i = 0; i < NSPEC; i++)
+        before[i] = counts(d.url, id[i], NULL);
+    if (orderly)
+        CHECK(daemon_stop(&d) == 0);
+    else
+        sigkill(&d);
+    for (int round = 0; round < 2; round++) { /* and once more: restored, then restored again */
+        CHECK(start(&d, dir, extra) == 0);
+        for (int i = 0; i < NSPEC; i++) {
+            char *after = counts(d.url, id[i], NULL);
+            CHECKF(strcmp(before[i], after) == 0, "%s: %s vs %s", specs[i], before[i], after);
+            free(after);
+            check_replay(d.url, id[i], specs[i]);
+        }
+        CHECK(call(d.url, "GET", path, NULL, NULL) == 404);
+        test_resp r;
+        CHECK(call(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
+        CHECK(json_array_size(json_object_get(r.json, "sessions")) == NSPEC);
+        test_resp_free(&r);
+        /* restored sessions step on as if never stopped */
+        CHECK(step(d.url, id[0], "{\"ruptures\":100}") == 200);
+        check_replay(d.url, id[0], specs[0]);
+        free(before[0]);
+        before[0] = counts(d.url, id[0], NULL);
+        if (round == 0) sigkill(&d);
+    }
+    CHECK(daemon_stop(&d) == 0);
+    for (int i = 0; i < NSPEC; i++)
+        free(before[i]);
+    remove_dir(dir);
+}
+
+/* ---- damaged stores ---- */
+
+static sqlite3 *db_of(const char *dir)
+{
+    char p[256];
+    snprintf(p, sizeof p, "%s/foamd.db", dir);
+    sqlite3 *db = NULL;
+    CHECK(sqlite3_open(p, &db) == SQLITE_OK);
+    return db;
+}
+
+static void sql(const char *dir, const char *text)
+{
+    sqlite3 *db = db_of(dir);
+    char *msg = NULL;
+    CHECKF(sqlite3_exec(db, text, NULL, NULL, &msg) == SQLITE_OK, "%s: %s", text, msg);
+    sqlite3_free(msg);
+    sqlite3_close(db);
+}
+
+/* A store with one stepped, checkpointed meanfield session and one network session. */
+static void make_store(const char *dir)
+{
+    test_daemon d;
+    CHECK(start(&d, dir, "--checkpoint-seconds 0") == 0);
+    char a[32], b[32];
+    create(d.url, specs[0], a);
+    CHECK(step(d.url, a, "{\"ruptures\":500}") == 200);
+    CHECK(step(d.url, a, "{\"ruptures\":100}") == 200);
+    create(d.url, specs[2], b);
+    CHECK(step(d.url, b, "{\"ruptures\":50}") == 200);
+    CHECK(daemon_stop(&d) == 0);
+}
+
+/* --check-data's exit status and first line. */
+static int check_data(const char *dir, char *out, size_t len)
+{
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "%s --check-data %s 2>&1", FOAMD_PATH, dir);
+    FILE *p = popen(cmd, "r");
+    out[0] = '\0';
+    size_t n = p ? fread(out, 1, len - 1, p) : 0;
+    out[n] = '\0';
+    int st = p ? pclose(p) : -1;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* Damage a fresh store with how(dir); the daemon must refuse to start and --check-data must
+ * report what (a substring of its message). */
+static void expect_refused(const char *label, void (*how)(const char *dir), const char *what)
+{
+    char dir[64], out[2048];
+    new_dir(dir, sizeof dir);
+    make_store(dir);
+    CHECKF(check_data(dir, out, sizeof out) == 0 && strstr(out, "is sound"), "%s: before: %s",
+           label, out);
+    how(dir);
+    int rc = check_data(dir, out, sizeof out);
+    CHECKF(rc == 1 && strstr(out, what), "%s: --check-data %d: %s (want '%s')", label, rc, out,
+           what);
+    test_daemon d;
+    rc = start(&d, dir, NULL);
+    CHECKF(rc == -1, "%s: the daemon started on a damaged store (%d)", label, rc);
+    if (rc == 0) daemon_stop(&d);
+    remove_dir(dir);
+}
+
+static void truncate_file(const char *dir)
+{
+    char p[256];
+    snprintf(p, sizeof p, "%s/foamd.db", dir);
+    struct stat sb;
+    CHECK(stat(p, &sb) == 0 && sb.st_size > 8192);
+    CHECK(truncate(p, sb.st_size - 4096 - 100) == 0);
+}
+
+static void flip_checkpoint(const char *dir)
+{
+    sql(dir, "UPDATE checkpoints SET blob = CAST(substr(blob, 1, 60) || 'x' || "
+             "substr(blob, 62) AS BLOB)");
+}
+
+static void bad_format(const char *dir)
+{
+    sql(dir, "UPDATE meta SET value = 99 WHERE key = 'format'");
+}
+
+/* The checkpoint's ruptures field changed and the checksum recomputed: it passes the frame
+ * check and fails the model's own validation. */
+static void invalid_checkpoint(const char *dir)
+{
+    sqlite3 *db = db_of(dir);
+    sqlite3_stmt *q;
+    CHECK(sqlite3_prepare_v2(db, "SELECT session, seq, blob FROM checkpoints", -1, &q, NULL) ==
+          SQLITE_OK);
+    CHECK(sqlite3_step(q) == SQLITE_ROW);
+    char sess[32];
+    snprintf(sess, sizeof sess, "%s", (const char *)sqlite3_column_text(q, 0));
+    int64_t seq = sqlite3_column_int64(q, 1);
+    size_t n = (size_t)sqlite3_column_bytes(q, 2);
+    unsigned char *b = malloc(n);
+    memcpy(b, sqlite3_column_blob(q, 2), n);
+    sqlite3_finalize(q);
+    const size_t payload = 8 + 4 + 4 + 9 + 8; /* the frame of a meanfield checkpoint */
+    b[payload + 16] ^= 1;                     /* ruptures */
+    uint64_t h = model_checksum(b, n - 8);
+    for (int i = 0; i < 8; i++)
+        b[n - 8 + i] = (unsigned char)(h >> (8 * i));
+    CHECK(sqlite3_prepare_v2(db, "UPDATE checkpoints SET blob = ?1 WHERE session = ?2 AND seq = ?3",
+                             -1, &q, NULL) == SQLITE_OK);
+    sqlite3_bind_blob(q, 1, b, (int)n, SQLITE_STATIC);
+    sqlite3_bind_text(q, 2, sess, -1, SQLITE_STATIC);
+    sqlite3_bind_int64(q, 3, seq);
+    CHECK(sqlite3_step(q) == SQLITE_DONE);
+    sqlite3_finalize(q);
+    sqlite3_close(db);
+    free(b);
+}
+
+static void replay_mismatch(const char *dir)
+{
+    sql(dir, "DELETE FROM checkpoints; UPDATE steps SET performed = performed + 1 WHERE seq = 1");
+}
+
+static void missing_step(const char *dir)
+{
+    sql(dir, "DELETE FROM checkpoints; DELETE FROM steps WHERE seq = 1");
+}
+
+static void bad_spec(const char *dir)
+{
+    sql(dir, "UPDATE sessions SET spec = '{\"model\":\"meanfield\"' WHERE rowid = 1");
+}
+
+static void test_damage(void)
+{
+    expect_refused("truncated", truncate_file, "truncated");
+    expect_refused("checksum", flip_checkpoint, "checksum mismatch");
+    expect_refused("format", bad_format, "store format 99 is unknown");
+    expect_refused("invalid checkpoint", invalid_checkpoint, "cells after 601 ruptures");
+    expect_refused("replay", replay_mismatch, "the store records 501 (total 500)");
+    expect_refused("missing step", missing_step, "step 1 missing");
+    expect_refused("spec", bad_spec, "not a JSON object");
+    char out[1024];
+    CHECK(check_data("/nonexistent/foamd-store", out, sizeof out) == 1 &&
+          strstr(out, "/nonexistent/foamd-store/foamd.db"));
+}
+
+/* ---- a full store ---- */
+
+/* Creates and steps until the store is full: each refused with 503 storage-full and a
+ * detail; what was answered before survives a restart with room, nothing refused is there. */
+static void test_full(void)
+{
+    char dir[64];
+    new_dir(dir, sizeof dir);
+    test_daemon d;
+    CHECK(start(&d, dir, "--data-max-bytes 65536") == 0);
+    /* a large create request body: the custom histogram's entries */
+    char body[8192];
+    int n = snprintf(body, sizeof body,
+                     "{\"model\":\"meanfield\",\"preset\":\"custom\","
+                     "\"seed\":1,\"histogram\":{\"6\":1000");
+    for (int s = 100; s < 400; s++)
+        n += snprintf(body + n, sizeof body - (size_t)n, ",\"%d\":1", s);
+    snprintf(body + n, sizeof body - (size_t)n, "}}");
+    char ids[64][32];
+    int kept = 0, full = 0;
+    for (int i = 0; i < 64 && !full; i++) {
+        test_resp r;
+        long st = call(d.url, "POST", "/v1/sessions", body, &r);
+        if (st == 201) {
+            snprintf(ids[kept++], 32, "%s", jstr(r.json, "id"));
+        } else {
+            CHECKF(st == 503 &&
+                       strcmp(jstr(r.json, "type") + strlen(jstr(r.json, "type")) -
+                                  strlen("storage-full"),
+                              "storage-full") == 0 &&
+                       strstr(jstr(r.json, "detail"), "the store is full"),
+                   "%ld %s", st, r.body);
+            full = 1;
+        }
+        test_resp_free(&r);
+    }
+    CHECKF(full && kept > 0, "full %d after %d creates", full, kept);
+    /* steps on a full store: each either stored (200) or refused and undone (503) */
+    long long stored = 0;
+    int refused = 0;
+    for (int i = 0; i < 400 && !refused; i++) {
+        test_resp r;
+        char path[192];
+        snprintf(path, sizeof path, "/v1/sessions/%s/step", ids[0]);
+        long st = call(d.url, "POST", path, "{\"ruptures\":3}", &r);
+        if (st == 200) {
+            stored += 3;
+        } else {
+            CHECKF(st == 503 && strstr(jstr(r.json, "detail"), "the store is full") &&
+                       strstr(jstr(r.json, "detail"), "undone"),
+                   "%ld %s", st, r.body);
+            refused = 1;
+        }
+        test_resp_free(&r);
+    }
+    CHECKF(refused, "400 steps on a full store were all stored");
+    long long have = -1;
+    char *c0 = counts(d.url, ids[0], &have);
+    CHECKF(have == stored, "after a refused step: %lld ruptures, %lld stored", have, stored);
+    sigkill(&d);
+    CHECK(start(&d, dir, NULL) == 0); /* room again */
+    test_resp r;
+    CHECK(call(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
+    CHECKF(json_array_size(json_object_get(r.json, "sessions")) == (size_t)kept, "%zu vs %d",
+           json_array_size(json_object_get(r.json, "sessions")), kept);
+    test_resp_free(&r);
+    long long after = -1;
+    char *c1 = counts(d.url, ids[0], &after);
+    CHECK(after == stored && strcmp(c0, c1) == 0);
+    free(c0);
+    free(c1);
+    CHECK(daemon_stop(&d) == 0);
+    remove_dir(dir);
+}
+
+int main(void)
+{
+    test_restart(NULL, true);                      /* replay only (no checkpoint is due) */
+    test_restart("--checkpoint-seconds 0", false); /* from checkpoints */
+    test_damage();
+    test_full();
+    return TEST_DONE();
+}

@@ -6,6 +6,8 @@
  * "Equals its replay" is checked against a session built from scratch in the same daemon
  * (same spec and seed) and stepped the same total ruptures: every model promises that
  * stepping k1 then k2 gives the state k1 + k2 gives, so histograms must agree exactly. */
+#include <curl/curl.h>
+#include <pthread.h>
 #include <signal.h>
 #include <sqlite3.h>
 #include <stdio.h>
@@ -424,8 +426,220 @@ static void test_full(void)
     remove_dir(dir);
 }
 
+/* ---- crash rounds ----
+ * Client threads run a seeded mixed workload (create, step, query, delete) against a daemon
+ * with --data-dir; the main thread SIGKILLs it at a seeded moment, restarts it and checks
+ * each client's acknowledged state: every answered create is there and every answered
+ * delete is gone, each session holds exactly its answered ruptures (or those plus the one
+ * step whose answer the kill cut off), and every session present equals its replay from
+ * scratch. A session whose create answer was lost is found by its seed, which names its
+ * spec (each client draws distinct seeds), and must equal its replay too. */
+
+#define CRASH_ROUNDS 14
+#define CRASH_CLIENTS 3
+#define CRASH_SESSIONS 4 /* a client deletes when it holds more */
+#define CRASH_SEED 20261215ULL
+
+static const char *const crash_specs[] = {
+    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":4000,\"seed\":%llu}",
+    "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":1500,\"seed\":%llu}",
+};
+
+typedef struct tracked {
+    char id[32];
+    uint64_t seed;
+    long long ruptures, pending; /* answered; and a step in doubt (0: none) */
+    bool deleted, delete_pending;
+} tracked;
+
+typedef struct client {
+    int no;
+    const char *url;
+    uint64_t rng;
+    tracked s[512];
+    int n;
+    uint64_t next_seed;
+    volatile bool *stop;
+} client;
+
+static int crash_doubts[2]; /* steps in doubt at a kill: [0] not stored, [1] stored */
+
+static uint64_t xorshift(uint64_t *x)
+{
+    *x ^= *x << 13;
+    *x ^= *x >> 7;
+    *x ^= *x << 17;
+    return *x;
+}
+
+static void spec_of(uint64_t seed, char *out, size_t len)
+{
+    snprintf(out, len, crash_specs[seed % 2], (unsigned long long)seed);
+}
+
+/* One operation of the workload; false once the daemon is gone (the answer was lost). */
+static bool crash_op(client *c)
+{
+    int live[512], nl = 0;
+    for (int i = 0; i < c->n; i++)
+        if (!c->s[i].deleted && !c->s[i].delete_pending && !c->s[i].pending) live[nl++] = i;
+    uint64_t r = xorshift(&c->rng) % 10;
+    test_resp resp;
+    char path[192], body[192];
+    if (nl == 0 || (r < 2 && nl < CRASH_SESSIONS && c->n < 512)) {
+        uint64_t seed = c->next_seed++;
+        spec_of(seed, body, sizeof body);
+        long st = call(c->url, "POST", "/v1/sessions", body, &resp);
+        if (st == 201) {
+            tracked *t = &c->s[c->n++];
+            memset(t, 0, sizeof *t);
+            snprintf(t->id, sizeof t->id, "%s", jstr(resp.json, "id"));
+            t->seed = seed;
+        }
+        test_resp_free(&resp);
+        if (st != 201 && st >= 0) CHECKF(0, "create: %ld", st);
+        return st == 201;
+    }
+    tracked *t = &c->s[live[xorshift(&c->rng) % (uint64_t)nl]];
+    if (r < 3 && nl > 1) {
+        snprintf(path, sizeof path, "/v1/sessions/%s", t->id);
+        long st = call(c->url, "DELETE", path, NULL, NULL);
+        if (st == 204) t->deleted = true;
+        if (st < 0) t->delete_pending = true;
+        if (st >= 0) CHECKF(st == 204, "delete: %ld", st);
+        return st == 204;
+    }
+    if (r < 5) {
+        snprintf(path, sizeof path, "/v1/sessions/%s/histogram", t->id);
+        long st = call(c->url, "GET", path, NULL, NULL);
+        if (st >= 0) CHECKF(st == 200, "histogram: %ld", st);
+        return st == 200;
+    }
+    long long k = 1 + (long long)(xorshift(&c->rng) % 200);
+    snprintf(path, sizeof path, "/v1/sessions/%s/step", t->id);
+    snprintf(body, sizeof body, "{\"ruptures\":%lld}", k);
+    long st = call(c->url, "POST", path, body, &resp);
+    if (st == 200)
+        t->ruptures += json_integer_value(json_object_get(resp.json, "performed"));
+    else if (st < 0)
+        t->pending = k;
+    else
+        CHECKF(0, "step: %ld %s", st, resp.body);
+    test_resp_free(&resp);
+    return st == 200;
+}
+
+static void *crash_client(void *arg)
+{
+    client *c = arg;
+    while (!*c->stop && crash_op(c))
+        ;
+    return NULL;
+}
+
+/* After a restart: c's sessions as it was answered, each equal to its replay. Resolves the
+ * operations in doubt to what the store kept. */
+static void crash_check(client *c, const char *url, bool *seen, size_t nseen, json_t *list)
+{
+    for (int i = 0; i < c->n; i++) {
+        tracked *t = &c->s[i];
+        if (t->deleted) continue;
+        long long have = -1;
+        char *h = counts(url, t->id, &have);
+        bool there = h[0] != '\0';
+        free(h);
+        if (!there) {
+            CHECKF(t->delete_pending, "session %s (answered) is gone", t->id);
+            t->deleted = true;
+            continue;
+        }
+        /* a step in doubt performed at most what it asked (fewer if the foam absorbs) */
+        CHECKF(have == t->ruptures ||
+                   (t->pending && have > t->ruptures && have <= t->ruptures + t->pending),
+               "session %s: %lld ruptures, answered %lld (+%lld in doubt)", t->id, have,
+               t->ruptures, t->pending);
+        if (t->pending) crash_doubts[have > t->ruptures]++;
+        t->ruptures = have;
+        t->pending = 0;
+        t->delete_pending = false;
+        char spec[192];
+        spec_of(t->seed, spec, sizeof spec);
+        check_replay(url, t->id, spec);
+        for (size_t k = 0; k < nseen; k++)
+            if (strcmp(jstr(json_array_get(list, k), "id"), t->id) == 0) seen[k] = true;
+    }
+}
+
+static void test_crash(void)
+{
+    char dir[64];
+    new_dir(dir, sizeof dir);
+    uint64_t master = CRASH_SEED;
+    client *cl = calloc(CRASH_CLIENTS, sizeof *cl);
+    volatile bool stop = false;
+    for (int i = 0; i < CRASH_CLIENTS; i++) {
+        cl[i].no = i;
+        cl[i].rng = CRASH_SEED * 31 + (uint64_t)i + 1;
+        cl[i].next_seed = 1000000ULL * (uint64_t)(i + 1);
+        cl[i].stop = &stop;
+    }
+    int killed_mid = 0;
+    for (int round = 0; round < CRASH_ROUNDS; round++) {
+        test_daemon d;
+        CHECK(start(&d, dir, round % 2 ? "--checkpoint-seconds 0" : NULL) == 0);
+        if (!d.pid) break;
+        /* the state the last round left, checked on this start */
+        test_resp r;
+        CHECK(call(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
+        json_t *list = json_object_get(r.json, "sessions");
+        size_t n = json_array_size(list);
+        bool *seen = calloc(n + 1, sizeof *seen);
+        for (int i = 0; i < CRASH_CLIENTS; i++)
+            crash_check(&cl[i], d.url, seen, n, list);
+        for (size_t k = 0; k < n; k++) { /* created, but the answer was lost */
+            if (seen[k]) continue;
+            json_t *o = json_array_get(list, k);
+            char spec[192], path[192];
+            spec_of((uint64_t)json_integer_value(json_object_get(o, "seed")), spec, sizeof spec);
+            check_replay(d.url, jstr(o, "id"), spec);
+            snprintf(path, sizeof path, "/v1/sessions/%s", jstr(o, "id"));
+            CHECK(call(d.url, "DELETE", path, NULL, NULL) == 204);
+        }
+        free(seen);
+        test_resp_free(&r);
+        /* the workload, and a kill at a seeded moment in it */
+        stop = false;
+        pthread_t th[CRASH_CLIENTS];
+        for (int i = 0; i < CRASH_CLIENTS; i++) {
+            cl[i].url = d.url;
+            pthread_create(&th[i], NULL, crash_client, &cl[i]);
+        }
+        long ms = 20 + (long)(xorshift(&master) % 300);
+        struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
+        nanosleep(&ts, NULL);
+        sigkill(&d);
+        stop = true;
+        for (int i = 0; i < CRASH_CLIENTS; i++)
+            pthread_join(th[i], NULL);
+        for (int i = 0; i < CRASH_CLIENTS; i++)
+            for (int k = 0; k < cl[i].n; k++)
+                killed_mid += cl[i].s[k].pending > 0 || cl[i].s[k].delete_pending;
+    }
+    printf("crash: %d rounds, %d operations cut off by the kill; of the steps, %d were "
+           "stored and %d not\n",
+           CRASH_ROUNDS, killed_mid, crash_doubts[1], crash_doubts[0]);
+    free(cl);
+    if (getenv("KEEP"))
+        printf("kept %s\n", dir);
+    else
+        remove_dir(dir);
+}
+
 int main(void)
 {
+    curl_global_init(CURL_GLOBAL_ALL);
+    test_crash();
+    if (getenv("KEEP")) return TEST_DONE();
     test_restart(NULL, true);                      /* replay only (no checkpoint is due) */
     test_restart("--checkpoint-seconds 0", false); /* from checkpoints */
     test_damage();

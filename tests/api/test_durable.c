@@ -8,6 +8,7 @@
  * stepping k1 then k2 gives the state k1 + k2 gives, so histograms must agree exactly. */
 #include <curl/curl.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <signal.h>
 #include <sqlite3.h>
 #include <stdio.h>
@@ -36,6 +37,7 @@ static long call(const char *base, const char *method, const char *path, const c
     test_resp r;
     if (http_call(base, method, path, body, NULL, &r)) {
         test_resp_free(&r);
+        if (out) *out = r; /* empty */
         return -1;
     }
     long st = r.status;
@@ -459,7 +461,9 @@ typedef struct client {
     tracked s[512];
     int n;
     uint64_t next_seed;
-    volatile bool *stop;
+    atomic_bool *stop;
+    int errors; /* unexpected answers (checked by the main thread after the join) */
+    char error[256];
 } client;
 
 static int crash_doubts[2]; /* steps in doubt at a kill: [0] not stored, [1] stored */
@@ -475,6 +479,12 @@ static uint64_t xorshift(uint64_t *x)
 static void spec_of(uint64_t seed, char *out, size_t len)
 {
     snprintf(out, len, crash_specs[seed % 2], (unsigned long long)seed);
+}
+
+/* Note an unexpected answer (the harness's counters are the main thread's). */
+static void crash_fail(client *c, const char *what, long st)
+{
+    if (!c->errors++) snprintf(c->error, sizeof c->error, "%s: %ld", what, st);
 }
 
 /* One operation of the workload; false once the daemon is gone (the answer was lost). */
@@ -497,7 +507,7 @@ static bool crash_op(client *c)
             t->seed = seed;
         }
         test_resp_free(&resp);
-        if (st != 201 && st >= 0) CHECKF(0, "create: %ld", st);
+        if (st != 201 && st >= 0) crash_fail(c, "create", st);
         return st == 201;
     }
     tracked *t = &c->s[live[xorshift(&c->rng) % (uint64_t)nl]];
@@ -506,13 +516,13 @@ static bool crash_op(client *c)
         long st = call(c->url, "DELETE", path, NULL, NULL);
         if (st == 204) t->deleted = true;
         if (st < 0) t->delete_pending = true;
-        if (st >= 0) CHECKF(st == 204, "delete: %ld", st);
+        if (st >= 0 && st != 204) crash_fail(c, "delete", st);
         return st == 204;
     }
     if (r < 5) {
         snprintf(path, sizeof path, "/v1/sessions/%s/histogram", t->id);
         long st = call(c->url, "GET", path, NULL, NULL);
-        if (st >= 0) CHECKF(st == 200, "histogram: %ld", st);
+        if (st >= 0 && st != 200) crash_fail(c, "histogram", st);
         return st == 200;
     }
     long long k = 1 + (long long)(xorshift(&c->rng) % 200);
@@ -524,7 +534,7 @@ static bool crash_op(client *c)
     else if (st < 0)
         t->pending = k;
     else
-        CHECKF(0, "step: %ld %s", st, resp.body);
+        crash_fail(c, "step", st);
     test_resp_free(&resp);
     return st == 200;
 }
@@ -532,7 +542,7 @@ static bool crash_op(client *c)
 static void *crash_client(void *arg)
 {
     client *c = arg;
-    while (!*c->stop && crash_op(c))
+    while (!atomic_load(c->stop) && crash_op(c))
         ;
     return NULL;
 }
@@ -551,6 +561,7 @@ static void crash_check(client *c, const char *url, bool *seen, size_t nseen, js
         if (!there) {
             CHECKF(t->delete_pending, "session %s (answered) is gone", t->id);
             t->deleted = true;
+            t->delete_pending = false;
             continue;
         }
         /* a step in doubt performed at most what it asked (fewer if the foam absorbs) */
@@ -576,7 +587,7 @@ static void test_crash(void)
     new_dir(dir, sizeof dir);
     uint64_t master = CRASH_SEED;
     client *cl = calloc(CRASH_CLIENTS, sizeof *cl);
-    volatile bool stop = false;
+    atomic_bool stop = false;
     for (int i = 0; i < CRASH_CLIENTS; i++) {
         cl[i].no = i;
         cl[i].rng = CRASH_SEED * 31 + (uint64_t)i + 1;
@@ -608,7 +619,7 @@ static void test_crash(void)
         free(seen);
         test_resp_free(&r);
         /* the workload, and a kill at a seeded moment in it */
-        stop = false;
+        atomic_store(&stop, false);
         pthread_t th[CRASH_CLIENTS];
         for (int i = 0; i < CRASH_CLIENTS; i++) {
             cl[i].url = d.url;
@@ -618,9 +629,13 @@ static void test_crash(void)
         struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
         nanosleep(&ts, NULL);
         sigkill(&d);
-        stop = true;
-        for (int i = 0; i < CRASH_CLIENTS; i++)
+        atomic_store(&stop, true);
+        for (int i = 0; i < CRASH_CLIENTS; i++) {
             pthread_join(th[i], NULL);
+            CHECKF(cl[i].errors == 0, "client %d: %d unexpected answers, first %s", i, cl[i].errors,
+                   cl[i].error);
+            cl[i].errors = 0;
+        }
         for (int i = 0; i < CRASH_CLIENTS; i++)
             for (int k = 0; k < cl[i].n; k++)
                 killed_mid += cl[i].s[k].pending > 0 || cl[i].s[k].delete_pending;

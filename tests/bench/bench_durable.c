@@ -1,0 +1,268 @@
+/* bench_durable.c -- what --data-dir costs: small queries and small steps per second with
+ * and without it (concurrent clients, so the store's grouped commits show), the latency of
+ * an acknowledged step, and the time to restore many sessions at start (from checkpoints
+ * after an orderly stop, by replay after SIGKILL).
+ * Usage: bench_durable FOAMD [SECONDS [CLIENTS [SESSIONS [CELLS]]]]
+ *        (default 3 s, 16 clients, 100 network sessions of 10000 cells for the restore) */
+#define _GNU_SOURCE /* strcasestr */
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+#include <pthread.h>
+#include <signal.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/socket.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+static const char *foamd;
+static int port;
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* ---- a daemon ---- */
+
+/* Start foamd with args (NULL-terminated) on a free port; its pid, or -1. */
+static pid_t start(const char *const *args)
+{
+    int fds[2];
+    if (pipe(fds)) return -1;
+    const char *argv[16] = {foamd, "--port", "0", "--quiet"};
+    int n = 4;
+    for (int i = 0; args && args[i] && n < 15; i++)
+        argv[n++] = args[i];
+    argv[n] = NULL;
+    pid_t pid = fork();
+    if (pid == 0) {
+        dup2(fds[1], 1);
+        close(fds[0]);
+        close(fds[1]);
+        execv(foamd, (char *const *)argv);
+        _exit(127);
+    }
+    close(fds[1]);
+    FILE *f = fdopen(fds[0], "r");
+    char line[256] = "";
+    const char *p = f && fgets(line, sizeof line, f) ? strstr(line, "127.0.0.1:") : NULL;
+    if (f) fclose(f);
+    if (!p) {
+        waitpid(pid, NULL, 0);
+        return -1;
+    }
+    port = atoi(p + strlen("127.0.0.1:"));
+    return pid;
+}
+
+static void stop(pid_t pid, int sig)
+{
+    kill(pid, sig);
+    waitpid(pid, NULL, 0);
+}
+
+/* ---- HTTP/1.1 keep-alive requests (as bench_http.c) ---- */
+
+static int connect_to(void)
+{
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
+    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
+    if (connect(fd, (struct sockaddr *)&a, sizeof a) != 0) {
+        close(fd);
+        return -1;
+    }
+    int one = 1;
+    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
+    return fd;
+}
+
+/* One request on fd; the status (or -1), the body in out (cap bytes) if not NULL. */
+static int request(int fd, const char *method, const char *path, const char *body, char *out,
+                   size_t cap)
+{
+    char req[1024];
+    int n = snprintf(req, sizeof req,
+                     "%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: %zu\r\n\r\n%s", method,
+                     path, body ? strlen(body) : 0, body ? body : "");
+    if (write(fd, req, (size_t)n) != n) return -1;
+    static __thread char buf[1 << 16];
+    size_t have = 0;
+    char *hdr_end = NULL;
+    while (!hdr_end) {
+        ssize_t k = read(fd, buf + have, sizeof buf - 1 - have);
+        if (k <= 0) return -1;
+        have += (size_t)k;
+        buf[have] = '\0';
+        hdr_end = strstr(buf, "\r\n\r\n");
+    }
+    int status = atoi(buf + 9);
+    const char *cl = strcasestr(buf, "Content-Length:");
+    size_t len = cl ? (size_t)atol(cl + 15) : 0;
+    size_t hdr = (size_t)(hdr_end + 4 - buf);
+    while (have < hdr + len) {
+        ssize_t k = read(fd, buf + have, sizeof buf - 1 - have);
+        if (k <= 0) return -1;
+        have += (size_t)k;
+    }
+    if (out) {
+        size_t m = len < cap - 1 ? len : cap - 1;
+        memcpy(out, buf + hdr, m);
+        out[m] = '\0';
+    }
+    return status;
+}
+
+/* Create a session from body; its id in id[32]. */
+static int create(int fd, const char *body, char id[32])
+{
+    char out[4096];
+    if (request(fd, "POST", "/v1/sessions", body, out, sizeof out) != 201) return -1;
+    const char *p = strstr(out, "\"id\":\"");
+    if (!p) return -1;
+    snprintf(id, 32, "%.*s", (int)strcspn(p + 6, "\""), p + 6);
+    return 0;
+}
+
+/* ---- throughput ---- */
+
+typedef struct client {
+    char id[32];
+    bool steps; /* POST small steps, else GET the histogram */
+    double until, busy;
+    long n, errors;
+} client;
+
+static void *client_run(void *arg)
+{
+    client *c = arg;
+    int fd = connect_to();
+    char path[96];
+    snprintf(path, sizeof path, c->steps ? "/v1/sessions/%s/step" : "/v1/sessions/%s/histogram",
+             c->id);
+    while (fd >= 0 && now() < c->until) {
+        double t0 = now();
+        int st = c->steps ? request(fd, "POST", path, "{\"ruptures\":100}", NULL, 0)
+                          : request(fd, "GET", path, NULL, NULL, 0);
+        c->busy += now() - t0;
+        if (st == 200)
+            c->n++;
+        else
+            c->errors++;
+    }
+    if (fd >= 0) close(fd);
+    return NULL;
+}
+
+static void throughput(const char *label, const char *dir, double seconds, int clients)
+{
+    const char *args[] = {"--data-dir", dir, NULL};
+    pid_t pid = start(dir ? args : NULL);
+    if (pid < 0) {
+        fprintf(stderr, "bench_durable: %s did not start\n", foamd);
+        exit(1);
+    }
+    client *c = calloc((size_t)clients, sizeof *c);
+    pthread_t *th = calloc((size_t)clients, sizeof *th);
+    int fd = connect_to();
+    for (int i = 0; i < clients; i++)
+        create(fd, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000}", c[i].id);
+    close(fd);
+    for (int pass = 0; pass < 2; pass++) {
+        double t0 = now();
+        for (int i = 0; i < clients; i++) {
+            c[i].steps = pass == 1;
+            c[i].until = t0 + seconds;
+            c[i].n = c[i].errors = 0;
+            c[i].busy = 0;
+            pthread_create(&th[i], NULL, client_run, &c[i]);
+        }
+        long n = 0, errors = 0;
+        double busy = 0;
+        for (int i = 0; i < clients; i++) {
+            pthread_join(th[i], NULL);
+            n += c[i].n;
+            errors += c[i].errors;
+            busy += c[i].busy;
+        }
+        double el = now() - t0;
+        printf("%-10s %-22s %9.0f /s  mean %.3f ms  (%d clients, %ld errors)\n", label,
+               pass ? "steps of 100 ruptures" : "histogram queries", (double)n / el,
+               n ? 1e3 * busy / (double)n : 0, clients, errors);
+    }
+    stop(pid, SIGTERM);
+    free(c);
+    free(th);
+}
+
+/* ---- restore ---- */
+
+static double timed_start(const char *dir, pid_t *pid)
+{
+    const char *args[] = {"--data-dir", dir, NULL};
+    double t0 = now();
+    *pid = start(args);
+    return now() - t0;
+}
+
+static void restore(const char *dir, const char *model, int sessions, long cells, long ruptures)
+{
+    pid_t pid;
+    timed_start(dir, &pid);
+    int fd = connect_to();
+    char body[256], path[96], step[64];
+    snprintf(body, sizeof body, "{\"model\":\"%s\",\"preset\":\"%s\",\"cells\":%ld}", model,
+             strcmp(model, "network") == 0 ? "voronoi" : "hex", cells);
+    snprintf(step, sizeof step, "{\"ruptures\":%ld}", ruptures);
+    double t0 = now();
+    for (int i = 0; i < sessions; i++) {
+        char id[32];
+        if (create(fd, body, id)) {
+            fprintf(stderr, "bench_durable: create failed\n");
+            exit(1);
+        }
+        snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
+        for (int k = 0; k < 10; k++)
+            request(fd, "POST", path, step, NULL, 0);
+    }
+    double built = now() - t0;
+    close(fd);
+    stop(pid, SIGTERM);
+    double orderly = timed_start(dir, &pid);
+    stop(pid, SIGKILL);
+    double killed = timed_start(dir, &pid);
+    stop(pid, SIGTERM);
+    printf("restore    %d %s sessions x %ld cells, 10 steps of %ld ruptures each (built in %.2f "
+           "s): start after SIGTERM %.2f s, after SIGKILL %.2f s\n",
+           sessions, model, cells, ruptures, built, orderly, killed);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fprintf(stderr, "usage: bench_durable FOAMD [SECONDS [CLIENTS [SESSIONS [CELLS]]]]\n");
+        return 2;
+    }
+    foamd = argv[1];
+    double seconds = argc > 2 ? atof(argv[2]) : 3;
+    int clients = argc > 3 ? atoi(argv[3]) : 16;
+    int sessions = argc > 4 ? atoi(argv[4]) : 100;
+    long cells = argc > 5 ? atol(argv[5]) : 10000;
+    char dir[] = "/tmp/bench-durable-XXXXXX";
+    if (!mkdtemp(dir)) return 1;
+    throughput("in memory", NULL, seconds, clients);
+    throughput("data-dir", dir, seconds, clients);
+    char d2[] = "/tmp/bench-durable-XXXXXX", d3[] = "/tmp/bench-durable-XXXXXX";
+    if (!mkdtemp(d2) || !mkdtemp(d3)) return 1;
+    restore(d2, "network", sessions, cells, cells / 20);
+    restore(d3, "meanfield", sessions, 100 * cells, 10 * cells);
+    printf("(stores left in %s %s %s)\n", dir, d2, d3);
+    return 0;
+}

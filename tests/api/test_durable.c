@@ -644,17 +644,13 @@ static void test_crash(void)
            "stored and %d not\n",
            CRASH_ROUNDS, killed_mid, crash_doubts[1], crash_doubts[0]);
     free(cl);
-    if (getenv("KEEP"))
-        printf("kept %s\n", dir);
-    else
-        remove_dir(dir);
+    remove_dir(dir);
 }
 
 int main(void)
 {
     curl_global_init(CURL_GLOBAL_ALL);
     test_crash();
-    if (getenv("KEEP")) return TEST_DONE();
     test_restart(NULL, true);                      /* replay only (no checkpoint is due) */
     test_restart("--checkpoint-seconds 0", false); /* from checkpoints */
     test_damage();

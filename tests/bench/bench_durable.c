@@ -244,6 +244,17 @@ static void restore(const char *dir, const char *model, int sessions, long cells
            sessions, model, cells, ruptures, built, orderly, killed);
 }
 
+static void remove_store(const char *dir)
+{
+    const char *files[] = {"foamd.db", "foamd.db-wal", "foamd.db-shm", "foamd.lock"};
+    char p[512];
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+        snprintf(p, sizeof p, "%s/%s", dir, files[i]);
+        unlink(p);
+    }
+    rmdir(dir);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -263,6 +274,8 @@ int main(int argc, char **argv)
     if (!mkdtemp(d2) || !mkdtemp(d3)) return 1;
     restore(d2, "network", sessions, cells, cells / 20);
     restore(d3, "meanfield", sessions, 100 * cells, 10 * cells);
-    printf("(stores left in %s %s %s)\n", dir, d2, d3);
+    remove_store(dir);
+    remove_store(d2);
+    remove_store(d3);
     return 0;
 }

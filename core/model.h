@@ -122,6 +122,27 @@ typedef struct model_field {
     } u;
 } model_field;
 
+/* Statistics of the state (GET .../statistics): named scalars and named tables of reals, in
+ * core types; the server renders them without knowing the model. Every model gets the
+ * side-distribution moments from its histogram (model_get_statistics); a class adds its own.
+ * Names and column names are static strings. A table is nrows x ncols reals, row-major,
+ * owned by the model_stats (model_stats_free). A quantity that is undefined in the current
+ * state (a fit with fewer than two points) is left out, never NaN. */
+#define MODEL_STATS_FIELDS 32
+#define MODEL_STATS_TABLES 8
+typedef struct model_table {
+    const char *name;
+    const char *const *columns;
+    size_t ncols, nrows;
+    double *v;
+} model_table;
+typedef struct model_stats {
+    model_field field[MODEL_STATS_FIELDS];
+    size_t nfields;
+    model_table table[MODEL_STATS_TABLES];
+    size_t ntables;
+} model_stats;
+
 /* Growable byte buffer (for pictures). */
 typedef struct model_buf {
     char *data;
@@ -183,6 +204,9 @@ typedef struct model_class {
     size_t (*mem_usage)(const model *m);
     /* SVG picture; NULL when the model has none. */
     int (*svg)(const model *m, model_buf *out, model_error *err);
+    /* Add the class's own statistics to out, which holds the side-distribution moments
+     * already (model_get_statistics). O(cells log cells) at most. May be NULL. */
+    int (*statistics)(const model *m, model_stats *out, model_error *err);
     /* Checkpoints (model_save.c frames them): save appends the instance's whole state, RNG
      * included, to out; load rebuilds an instance from those bytes, checking every field
      * (MODEL_EINVAL naming the first that does not validate). Then load(save(m)) steps
@@ -223,8 +247,22 @@ int model_step(model *m, const model_step_req *req, model_step_result *res, mode
 void model_get_summary(const model *m, model_summary *out);
 int model_get_histogram(const model *m, model_hist *out, model_error *err);
 size_t model_get_diagnostics(const model *m, model_field *out, size_t cap);
+/* For a class's diagnostics method: copy the first min(n, cap) fields of f to out; returns n
+ * (the diagnostics contract). This function can't fail. */
+size_t model_fields_copy(const model_field *f, size_t n, model_field *out, size_t cap);
 size_t model_get_mem_usage(const model *m);
 int model_get_svg(const model *m, model_buf *out, model_error *err);
+/* Statistics: from the histogram, "cells", "mean_sides" and "mu2" (the variance of the side
+ * number, sum p_n (n - <n>)^2), then the class's own. On failure out is freed, err says why. */
+int model_get_statistics(const model *m, model_stats *out, model_error *err);
+/* Helpers for statistics methods: add a field (ignored once MODEL_STATS_FIELDS are
+ * there: a class stays well below), add a table of nrows x ncols zeros and return its
+ * values (NULL: MODEL_ENOMEM, or MODEL_STATS_TABLES reached). free: NULL-safe, zeroes. */
+void model_stats_real(model_stats *s, const char *name, double v);
+void model_stats_int(model_stats *s, const char *name, int64_t v);
+double *model_stats_table(model_stats *s, const char *name, const char *const *columns,
+                          size_t ncols, size_t nrows);
+void model_stats_free(model_stats *s);
 
 /* ---- checkpoints (model_save.c) ----
  * A checkpoint is "FOAMCKPT", u32 format version (MODEL_CKPT_VERSION), u32 length of the

@@ -45,9 +45,10 @@ struct session {
     model *m;
     char preset[32];
     uint64_t seed;
-    json_t *options; /* the model options as given at creation */
-    size_t reserved; /* bytes reserved from the memory budget */
-    double created;  /* wall clock, seconds since the epoch */
+    json_t *options;    /* the model options as given at creation */
+    json_t *provenance; /* provenance.c's object, set at creation, never changed */
+    size_t reserved;    /* bytes reserved from the memory budget */
+    double created;     /* wall clock, seconds since the epoch */
 
     pthread_mutex_t lock;
     bool busy;          /* an operation owns the model */
@@ -141,7 +142,7 @@ sess_status sess_table_reserve(sess_table *t, const char *user, size_t bytes)
         st = SESS_ENOMEM;
     else if (t->reserved_sessions >= t->cfg->max_sessions)
         st = SESS_ETOTAL;
-    else if (u->n >= t->cfg->max_sessions_user)
+    else if (user[0] && u->n >= t->cfg->max_sessions_user) /* "": the one anonymous user */
         st = SESS_EUSER;
     else if (bytes > t->cfg->memory_budget || t->reserved_bytes > t->cfg->memory_budget - bytes)
         st = SESS_EMEMORY;
@@ -152,6 +153,23 @@ sess_status sess_table_reserve(sess_table *t, const char *user, size_t bytes)
     }
     pthread_mutex_unlock(&t->lock);
     return st;
+}
+
+sess_status sess_table_reserve_bytes(sess_table *t, size_t bytes)
+{
+    pthread_mutex_lock(&t->lock);
+    bool fits =
+        bytes <= t->cfg->memory_budget && t->reserved_bytes <= t->cfg->memory_budget - bytes;
+    if (fits) t->reserved_bytes += bytes;
+    pthread_mutex_unlock(&t->lock);
+    return fits ? SESS_OK : SESS_EMEMORY;
+}
+
+void sess_table_unreserve_bytes(sess_table *t, size_t bytes)
+{
+    pthread_mutex_lock(&t->lock);
+    t->reserved_bytes -= bytes;
+    pthread_mutex_unlock(&t->lock);
 }
 
 static void unreserve_locked(sess_table *t, const char *user, size_t bytes)
@@ -173,6 +191,7 @@ static void session_destroy(session *s)
 {
     model_free(s->m);
     json_decref(s->options);
+    json_decref(s->provenance);
     json_decref(s->snap_diag);
     model_hist_free(&s->snap_hist);
     for (int i = 0; i < RENDER_SLOTS; i++)
@@ -224,7 +243,8 @@ static void refresh_snapshot(session *s)
 
 /* sess_table_insert, with the id given (a restored session) or drawn (id NULL). */
 static session *insert(sess_table *t, const char *id, const char *user, const model_class *cls,
-                       model *m, const char *preset, uint64_t seed, json_t *options, size_t bytes)
+                       model *m, const char *preset, uint64_t seed, json_t *options,
+                       json_t *provenance, size_t bytes)
 {
     session *s = calloc(1, sizeof *s);
     if (s && id) {
@@ -245,6 +265,7 @@ static session *insert(sess_table *t, const char *id, const char *user, const mo
         s->m = m;
         s->seed = seed;
         s->options = options;
+        s->provenance = provenance;
         s->reserved = bytes;
         s->created = (double)time(NULL);
         pthread_mutex_init(&s->lock, NULL);
@@ -269,6 +290,7 @@ static session *insert(sess_table *t, const char *id, const char *user, const mo
         } else {
             model_free(m);
             json_decref(options);
+            json_decref(provenance);
         }
         return NULL;
     }
@@ -278,16 +300,17 @@ static session *insert(sess_table *t, const char *id, const char *user, const mo
 }
 
 session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
-                           const char *preset, uint64_t seed, json_t *options, size_t bytes)
+                           const char *preset, uint64_t seed, json_t *options, json_t *provenance,
+                           size_t bytes)
 {
-    return insert(t, NULL, user, cls, m, preset, seed, options, bytes);
+    return insert(t, NULL, user, cls, m, preset, seed, options, provenance, bytes);
 }
 
-session *sess_table_restore(sess_table *t, const char *id, const char *user,
-                            const model_class *cls, model *m, const char *preset, uint64_t seed,
-                            json_t *options, size_t bytes)
+session *sess_table_restore(sess_table *t, const char *id, const char *user, const model_class *cls,
+                            model *m, const char *preset, uint64_t seed, json_t *options,
+                            json_t *provenance, size_t bytes)
 {
-    return insert(t, id, user, cls, m, preset, seed, options, bytes);
+    return insert(t, id, user, cls, m, preset, seed, options, provenance, bytes);
 }
 
 session *sess_table_get(sess_table *t, const char *id, const char *user)
@@ -339,6 +362,7 @@ static int view_locked(session *s, sess_view *v)
     v->op = s->op;
     v->options = json_copy(s->options); /* the values are never changed: share them */
     v->diag = s->snap_diag ? json_deep_copy(s->snap_diag) : json_object();
+    v->provenance = json_incref(s->provenance); /* immutable: shared (atomic refcount) */
     if (!v->options || !v->diag) {
         sess_view_free(v);
         return -1;
@@ -358,7 +382,8 @@ void sess_view_free(sess_view *v)
 {
     json_decref(v->options);
     json_decref(v->diag);
-    v->options = v->diag = NULL;
+    json_decref(v->provenance);
+    v->options = v->diag = v->provenance = NULL;
 }
 
 static char *dup_text(const char *text, size_t len)
@@ -514,8 +539,8 @@ static void persist_step(sess_table *t, session *s, const model_step_req *req)
 {
     if (!t->persist) return;
     char err[sizeof s->op.error];
-    if (t->persist(t->persist_ctx, s->id, &s->m, req, s->op.done, sess_now() - s->op.t_start,
-                   err, sizeof err) == 0)
+    if (t->persist(t->persist_ctx, s->id, &s->m, req, s->op.done, sess_now() - s->op.t_start, err,
+                   sizeof err) == 0)
         return;
     pthread_mutex_lock(&s->lock);
     s->op.state = OP_FAILED;
@@ -563,6 +588,7 @@ static void op_run(op_job *j)
             s->op.state = res.stop == MODEL_STOP_CANCELLED ? OP_CANCELLED : OP_DONE;
             s->op.stop = res.stop;
         }
+        if (rc || finished) s->op.t_end = sess_now(); /* readers see an ended op with its end */
         pthread_mutex_unlock(&s->lock);
         if (t->hook) t->hook(t->hook_ctx, s->cls->name, res.performed, c1 - c0, false);
         if (finished) break;

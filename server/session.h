@@ -37,9 +37,10 @@ typedef struct sess_view {
     const model_class *cls;
     char preset[32];
     uint64_t seed;
-    model_summary sum; /* the last snapshot (between chunks while a step runs) */
-    size_t mem;        /* model_get_mem_usage at the snapshot */
-    bool busy;         /* a step owns the model */
+    model_summary sum;  /* the last snapshot (between chunks while a step runs) */
+    size_t mem;         /* model_get_mem_usage at the snapshot */
+    bool busy;          /* a step owns the model */
+    json_t *provenance; /* provenance.c's object, set at creation */
     sess_op op;
     json_t *options; /* the model options as given at creation */
     json_t *diag;    /* the model's diagnostics at the snapshot (an object) */
@@ -69,19 +70,27 @@ typedef enum {
 } sess_status;
 
 /* Reserve room for a session of estimated size bytes owned by user: checks the session
- * limits and the memory budget before anything is allocated. On SESS_OK the caller must
+ * limits and the memory budget before anything is allocated. The per-user limit applies to
+ * named users (--tokens); without tokens every client is the one user "", held only to
+ * max_sessions. On SESS_OK the caller must
  * either sess_table_insert or sess_table_unreserve. */
 sess_status sess_table_reserve(sess_table *t, const char *user, size_t bytes);
 void sess_table_unreserve(sess_table *t, const char *user, size_t bytes);
-/* Wrap a created model into a session (takes ownership of m and options) and insert it.
- * Returns the session with one handle held by the caller (release with sess_release), or
- * NULL on allocation failure (m and options are then freed, the reservation returned). */
+/* Reserve (or return) bytes of the memory budget held by no session (a picture being sent).
+ * SESS_OK or SESS_EMEMORY. */
+sess_status sess_table_reserve_bytes(sess_table *t, size_t bytes);
+void sess_table_unreserve_bytes(sess_table *t, size_t bytes);
+/* Wrap a created model into a session (takes ownership of m, options and provenance) and
+ * insert it. Returns the session with one handle held by the caller (release with
+ * sess_release), or NULL on allocation failure (m, options and provenance are then freed, the
+ * reservation returned). */
 session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
-                           const char *preset, uint64_t seed, json_t *options, size_t bytes);
+                           const char *preset, uint64_t seed, json_t *options, json_t *provenance,
+                           size_t bytes);
 /* sess_table_insert for a session restored from the store: it keeps its id. */
-session *sess_table_restore(sess_table *t, const char *id, const char *user,
-                            const model_class *cls, model *m, const char *preset, uint64_t seed,
-                            json_t *options, size_t bytes);
+session *sess_table_restore(sess_table *t, const char *id, const char *user, const model_class *cls,
+                            model *m, const char *preset, uint64_t seed, json_t *options,
+                            json_t *provenance, size_t bytes);
 /* Look up id for user; returns a handle (release with sess_release) or NULL. */
 session *sess_table_get(sess_table *t, const char *id, const char *user);
 /* Remove id from the table (a running operation is cancelled; the session is freed when

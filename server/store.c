@@ -4,7 +4,7 @@
  *
  * What is stored (STORE_FORMAT 1):
  *   meta(key, value)               'format' = STORE_FORMAT
- *   sessions(id, owner, spec)      the create request as received, with the seed it got
+ *   sessions(id, owner, spec, seed) the create request as received, and the seed it got
  *   steps(session, seq, ruptures, until_time, performed, total, seconds)
  *                                  every acknowledged step: its request (NULL = not given),
  *                                  the ruptures it performed and the session's total after it
@@ -36,6 +36,7 @@
 #include <unistd.h>
 
 #include "jsonmodel.h"
+#include "provenance.h"
 #include "rng.h"
 
 #define STORE_BUSY_MS 5000                  /* wait for a lock held by a reader this long */
@@ -56,7 +57,7 @@ typedef enum { W_CREATE, W_STEP, W_CHECKPOINT, W_DELETE } wkind;
 typedef struct wop {
     wkind kind;
     const char *id, *owner, *spec;
-    uint64_t seq, performed, total;
+    uint64_t seed, seq, performed, total;
     int64_t ruptures; /* < 0: not given */
     double until_time, seconds;
     const void *blob; /* a checkpoint after this step (W_STEP, W_CHECKPOINT); NULL: none */
@@ -118,7 +119,8 @@ static void mark_del(store *st, const char *id)
 
 static const char schema[] =
     "CREATE TABLE meta(key TEXT PRIMARY KEY, value INTEGER NOT NULL);"
-    "CREATE TABLE sessions(id TEXT PRIMARY KEY, owner TEXT NOT NULL, spec TEXT NOT NULL);"
+    "CREATE TABLE sessions(id TEXT PRIMARY KEY, owner TEXT NOT NULL, spec TEXT NOT NULL,"
+    " seed INTEGER NOT NULL);"
     "CREATE TABLE steps(session TEXT NOT NULL, seq INTEGER NOT NULL, ruptures INTEGER,"
     " until_time REAL, performed INTEGER NOT NULL, total INTEGER NOT NULL,"
     " seconds REAL NOT NULL, PRIMARY KEY(session, seq)) WITHOUT ROWID;"
@@ -166,12 +168,12 @@ static int apply(sqlite3 *db, const wop *o)
     int rc;
     switch (o->kind) {
     case W_CREATE:
-        rc = sqlite3_prepare_v2(db, "INSERT INTO sessions(id, owner, spec) VALUES(?1, ?2, ?3)", -1,
-                                &q, NULL);
+        rc = sqlite3_prepare_v2(db, "INSERT INTO sessions VALUES(?1, ?2, ?3, ?4)", -1, &q, NULL);
         if (rc) return rc;
         sqlite3_bind_text(q, 1, o->id, -1, SQLITE_STATIC);
         sqlite3_bind_text(q, 2, o->owner, -1, SQLITE_STATIC);
         sqlite3_bind_text(q, 3, o->spec, -1, SQLITE_STATIC);
+        sqlite3_bind_int64(q, 4, (sqlite3_int64)o->seed);
         return finish(q);
     case W_STEP: /* a step of a session deleted meanwhile is dropped */
         rc = sqlite3_prepare_v2(db,
@@ -512,17 +514,18 @@ void store_close(store *st)
 
 static const char *const spec_common[] = {"model", "preset", "cells", "seed", NULL};
 
-/* A model from a stored create request (as create_from builds it). */
-static int spec_build(json_t *spec, model **out, char *err, size_t errlen)
+/* A model from a stored create request and its seed (as create_from builds it). */
+static int spec_build(json_t *spec, uint64_t seed, model **out, char *err, size_t errlen)
 {
     const model_class *cls = model_find(json_string_value(json_object_get(spec, "model")));
     const char *preset = json_string_value(json_object_get(spec, "preset"));
     json_t *jc = json_object_get(spec, "cells");
-    uint64_t cells = 0, seed = 0;
+    uint64_t cells = 0;
     if (!cls || !model_has_preset(cls, preset) ||
-        (jc && jm_get_uint(jc, UINT64_MAX >> 1, &cells)) ||
-        jm_get_uint(json_object_get(spec, "seed"), RNG_SEED_MAX, &seed)) {
-        snprintf(err, errlen, "its create request lacks a known model, preset, cells or seed");
+        (jc && jm_get_uint(jc, UINT64_MAX >> 1, &cells)) || seed > RNG_SEED_MAX) {
+        snprintf(err, errlen,
+                 "its create request lacks a known model, preset or cells, or its "
+                 "seed is out of range");
         return -1;
     }
     jm_params_buf pb;
@@ -649,8 +652,8 @@ static int replay(sqlite3 *db, const char *id, model *m, rebuilt *rb, char *err,
 }
 
 /* Session id at its stored state: checkpoint (or spec), then the steps after it. */
-static int rebuild(sqlite3 *db, const char *id, json_t *spec, model **out, rebuilt *rb, FILE *log,
-                   char *err, size_t errlen)
+static int rebuild(sqlite3 *db, const char *id, json_t *spec, uint64_t seed, model **out,
+                   rebuilt *rb, FILE *log, char *err, size_t errlen)
 {
     memset(rb, 0, sizeof *rb);
     *out = NULL;
@@ -661,7 +664,7 @@ static int rebuild(sqlite3 *db, const char *id, json_t *spec, model **out, rebui
         return -1;
     }
     if (load_checkpoint(db, id, cls, &m, &rb->ckpt_seq, err, errlen)) return -1;
-    if (!m && spec_build(spec, &m, err, errlen)) return -1;
+    if (!m && spec_build(spec, seed, &m, err, errlen)) return -1;
     if (log) {
         sqlite3_stmt *q;
         sqlite3_int64 todo = 0;
@@ -695,17 +698,20 @@ static int rebuild_id(store *st, const char *id, model **out, char *err, size_t 
     sqlite3_stmt *q;
     int rc = -1;
     json_t *spec = NULL;
-    if (!sqlite3_prepare_v2(st->r, "SELECT spec FROM sessions WHERE id = ?1", -1, &q, NULL)) {
+    uint64_t seed = 0;
+    if (!sqlite3_prepare_v2(st->r, "SELECT spec, seed FROM sessions WHERE id = ?1", -1, &q, NULL)) {
         sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-        if (sqlite3_step(q) == SQLITE_ROW)
+        if (sqlite3_step(q) == SQLITE_ROW) {
             spec = json_loads((const char *)sqlite3_column_text(q, 0), 0, NULL);
+            seed = (uint64_t)sqlite3_column_int64(q, 1);
+        }
         sqlite3_finalize(q);
     }
     rebuilt rb;
     if (!spec)
         snprintf(err, errlen, "session %s is not in the store", id);
     else
-        rc = rebuild(st->r, id, spec, out, &rb, NULL, err, errlen);
+        rc = rebuild(st->r, id, spec, seed, out, &rb, NULL, err, errlen);
     json_decref(spec);
     pthread_mutex_unlock(&st->rlock);
     return rc;
@@ -714,8 +720,8 @@ static int rebuild_id(store *st, const char *id, model **out, char *err, size_t 
 /* ---- restore ---- */
 
 /* Put a rebuilt session into t with its id, owner and options. */
-static int insert_restored(sess_table *t, const char *id, const char *owner, json_t *spec, model *m,
-                           char *err, size_t errlen)
+static int insert_restored(sess_table *t, const char *id, const char *owner, json_t *spec,
+                           uint64_t seed, model *m, char *err, size_t errlen)
 {
     size_t bytes = model_get_mem_usage(m);
     if (bytes == 0) bytes = 1024;
@@ -731,16 +737,16 @@ static int insert_restored(sess_table *t, const char *id, const char *owner, jso
                                       : "out of memory");
         return -1;
     }
-    json_t *opts = json_deep_copy(spec);
+    json_t *opts = json_deep_copy(spec), *prov = prov_make(m->cls, spec, seed);
     for (size_t i = 0; opts && spec_common[i]; i++)
         json_object_del(opts, spec_common[i]);
-    uint64_t seed = 0;
-    jm_get_uint(json_object_get(spec, "seed"), RNG_SEED_MAX, &seed);
-    session *s = opts ? sess_table_restore(t, id, owner, m->cls, m,
-                                           json_string_value(json_object_get(spec, "preset")), seed,
-                                           opts, bytes)
-                      : NULL;
-    if (!opts) {
+    const char *preset = json_string_value(json_object_get(spec, "preset"));
+    session *s = opts && prov
+                     ? sess_table_restore(t, id, owner, m->cls, m, preset, seed, opts, prov, bytes)
+                     : NULL;
+    if (!opts || !prov) {
+        json_decref(opts);
+        json_decref(prov);
         model_free(m);
         sess_table_unreserve(t, owner, bytes);
     }
@@ -758,8 +764,8 @@ int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen)
     uint64_t n = 0, steps = 0, ckpts = 0;
     sqlite3_stmt *q;
     pthread_mutex_lock(&st->rlock);
-    if (sqlite3_prepare_v2(st->r, "SELECT id, owner, spec FROM sessions ORDER BY rowid", -1, &q,
-                           NULL)) {
+    if (sqlite3_prepare_v2(st->r, "SELECT id, owner, spec, seed FROM sessions ORDER BY rowid", -1,
+                           &q, NULL)) {
         snprintf(err, errlen, "%s: %s", st->file, sqlite3_errmsg(st->r));
         pthread_mutex_unlock(&st->rlock);
         return -1;
@@ -769,6 +775,7 @@ int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen)
         const char *id = (const char *)sqlite3_column_text(q, 0);
         const char *owner = (const char *)sqlite3_column_text(q, 1);
         const char *text = (const char *)sqlite3_column_text(q, 2);
+        uint64_t seed = (uint64_t)sqlite3_column_int64(q, 3);
         char why[300] = "";
         json_error_t je;
         json_t *spec = text ? json_loads(text, 0, &je) : NULL;
@@ -779,8 +786,8 @@ int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen)
         else if (!json_is_object(spec))
             snprintf(why, sizeof why, "its create request is not a JSON object (%s)",
                      spec ? "not an object" : je.text);
-        else if (rebuild(st->r, id, spec, &m, &rb, log, why, sizeof why) == 0 && t) {
-            insert_restored(t, id, owner, spec, m, why, sizeof why);
+        else if (rebuild(st->r, id, spec, seed, &m, &rb, log, why, sizeof why) == 0 && t) {
+            insert_restored(t, id, owner, spec, seed, m, why, sizeof why);
             m = NULL; /* the table's now, or freed */
         }
         if (!why[0]) {
@@ -820,10 +827,7 @@ store_status store_create(store *st, const char *id, const char *owner, const js
                           uint64_t seed, char *err, size_t errlen)
 {
     size_t len;
-    json_t *spec = json_deep_copy(body);
-    if (spec) json_object_set_new(spec, "seed", json_integer((json_int_t)seed));
-    char *text = jm_dumps(spec, &len);
-    json_decref(spec);
+    char *text = jm_dumps(body, &len);
     if (!text) {
         snprintf(err, errlen, "out of memory");
         return STORE_EFAIL;
@@ -836,7 +840,7 @@ store_status store_create(store *st, const char *id, const char *owner, const js
         snprintf(err, errlen, "out of memory");
         return STORE_EFAIL;
     }
-    wop o = {.kind = W_CREATE, .id = id, .owner = owner, .spec = text};
+    wop o = {.kind = W_CREATE, .id = id, .owner = owner, .spec = text, .seed = seed};
     store_status ss = submit(st, &o, err, errlen);
     free(text);
     if (ss) {

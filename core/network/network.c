@@ -1,4 +1,5 @@
-/* network.c -- the network model class: generated foam (Voronoi or hexagonal) + rupture chain.
+/* network.c -- the network model class: generated foam (Voronoi or hexagonal) + rupture chain,
+ * with geometry optionally kept through ruptures and relaxed every so many (geom.h).
  *
  * Memory per cell (no geometry): the dcel holds ~6 half-edges x 16 B, 1 face x 8 B and
  * ~2 vertices x 5 B (~114 B), the chain 3 edges x 8 B (24 B): ~138 B. Geometry adds 16 B
@@ -9,7 +10,11 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "geom.h"
+#include "lloyd.h"
+#include "netstats.h"
 #include "rng.h"
+#include "sumtree.h"
 #include "svg.h"
 #include "lattice.h"
 #include "voronoi.h"
@@ -20,17 +25,32 @@ typedef struct network {
     chain *c;
     rng *r;
     uint64_t N;
+    uint64_t relax_every;  /* relax after every this many ruptures (0: never) */
+    uint32_t relax_sweeps; /* sweeps per relaxation */
+    uint64_t relaxations;  /* relaxations done */
+    bool by_length;        /* selection "length": rupture probability proportional to length */
     char title[96];
 } network;
 
 static const char *const net_presets[] = {"voronoi", "hex", NULL};
 static const char *const net_domains[] = {"square", "torus", NULL};
+static const char *const net_selections[] = {"uniform", "length", NULL};
 
 static const model_option_spec net_options[] = {
     {"domain", MODEL_OPT_STRING, 0, 0, net_domains, "square",
      "square (walls never rupture) or torus (periodic)"},
     {"geometry", MODEL_OPT_BOOL, 0, 0, NULL, "false",
-     "keep vertex coordinates so that snapshot.svg can draw the foam"},
+     "keep vertex coordinates through ruptures (snapshot.svg, lengths, areas)"},
+    {"lloyd", MODEL_OPT_INT, 0, LLOYD_ITERS_MAX, NULL, "0",
+     "voronoi preset: Lloyd iterations (sites to their cells' centroids; mu2 falls from 1.78 "
+     "toward 0), each costing one more diagram"},
+    {"selection", MODEL_OPT_STRING, 0, 0, net_selections, "uniform",
+     "which rupturable edge breaks: uniform, or length (probability proportional to the "
+     "edge's current length; needs geometry)"},
+    {"relax_every", MODEL_OPT_INT, 0, NET_RELAX_EVERY_MAX, NULL, "0",
+     "with geometry: relax the vertex positions after every this many ruptures (0: never)"},
+    {"relax_sweeps", MODEL_OPT_INT, 1, NET_RELAX_SWEEPS_MAX, NULL, "3",
+     "with relax_every: spring (Tutte) sweeps per relaxation, O(cells) each"},
 };
 
 /* Bytes per cell of the steady state, and of the generation peak (Voronoi triangulation
@@ -47,8 +67,14 @@ static size_t net_mem_estimate(const model_params *p)
     if (p->cells == 0 || p->cells > NET_CELLS_MAX) return 0;
     bool geometry = model_params_bool(p, "geometry", false);
     bool torus = strcmp(model_params_string(p, "domain", "square"), "torus") == 0;
-    size_t steady = per_cell(geometry, torus), peak = 200 + (geometry ? 32 : 0);
-    return sizeof(network) + 4096 + (size_t)p->cells * (steady > peak ? steady : peak);
+    /* Lloyd iterations build with geometry (centroids) and hold the sites (8 B) */
+    bool lloyd = model_params_int(p, "lloyd", 0) > 0;
+    size_t steady = per_cell(geometry, torus),
+           peak = VOR_PEAK_BYTES_PER_SITE + (geometry || lloyd ? 32 : 0) + (lloyd ? 8 : 0);
+    size_t b = sizeof(network) + 4096 + (size_t)p->cells * (steady > peak ? steady : peak);
+    if (strcmp(model_params_string(p, "selection", "uniform"), "length") == 0)
+        b += sumtree_bytes((uint32_t)(4 * p->cells)); /* over 3N + walls edge slots */
+    return b;
 }
 
 static void net_free(model *m)
@@ -82,6 +108,23 @@ static int wrap(dcel *d, rng *r, const char *title, model **out, model_error *er
     return MODEL_OK;
 }
 
+/* The options that need geometry (relaxation, length selection), checked against it. */
+static int geometry_options(const model_params *p, bool geometry, uint64_t *every, uint32_t *sweeps,
+                            model_error *err)
+{
+    *every = (uint64_t)model_params_int(p, "relax_every", 0);
+    *sweeps = (uint32_t)model_params_int(p, "relax_sweeps", 3);
+    if (*every && !geometry)
+        return model_error_set(err, MODEL_EINVAL, "relax_every needs \"geometry\": true");
+    if (!*every && model_params_get(p, "relax_sweeps"))
+        return model_error_set(err, MODEL_EINVAL, "relax_sweeps needs relax_every >= 1");
+    if (strcmp(model_params_string(p, "selection", "uniform"), "length") == 0 && !geometry)
+        return model_error_set(err, MODEL_EINVAL,
+                               "selection \"length\" needs \"geometry\": true (lengths come "
+                               "from the coordinates)");
+    return MODEL_OK;
+}
+
 static int net_create(const model_params *p, model **out, model_error *err)
 {
     *out = NULL;
@@ -91,16 +134,23 @@ static int net_create(const model_params *p, model **out, model_error *err)
     if (p->cells > NET_CELLS_MAX)
         return model_error_set(err, MODEL_ELIMIT, "network: at most %u cells", NET_CELLS_MAX);
     bool geometry = model_params_bool(p, "geometry", false);
+    uint64_t relax_every;
+    uint32_t relax_sweeps;
+    int rc = geometry_options(p, geometry, &relax_every, &relax_sweeps, err);
+    if (rc) return rc;
     const char *dom_s = model_params_string(p, "domain", "square");
     dcel_domain dom = strcmp(dom_s, "torus") == 0 ? DCEL_TORUS : DCEL_SQUARE;
     rng *r = rng_alloc(p->seed);
     if (!r) return model_error_set(err, MODEL_ENOMEM, "out of memory for the rng");
     dcel *d = NULL;
     char msg[200] = "";
-    int rc;
+    uint32_t lloyd = (uint32_t)model_params_int(p, "lloyd", 0);
     if (strcmp(p->preset, "voronoi") == 0) {
         /* one stream: the sites are drawn first, then the ruptures */
-        rc = vor_generate_rng((uint32_t)p->cells, r, dom, geometry, &d, msg, sizeof msg);
+        rc = lloyd_generate((uint32_t)p->cells, r, dom, lloyd, geometry, &d, msg, sizeof msg);
+    } else if (model_params_get(p, "lloyd")) {
+        rng_free(r);
+        return model_error_set(err, MODEL_EINVAL, "'lloyd' applies to the voronoi preset only");
     } else {
         rc = lat_hex((uint32_t)p->cells, dom, geometry, &d, msg, sizeof msg);
     }
@@ -111,7 +161,20 @@ static int net_create(const model_params *p, model **out, model_error *err)
     char title[96];
     snprintf(title, sizeof title, "network %s, %s, %llu cells, seed %llu", p->preset, dom_s,
              (unsigned long long)d->live_f, (unsigned long long)p->seed);
-    return wrap(d, r, title, out, err);
+    rc = wrap(d, r, title, out, err);
+    if (rc) return rc;
+    network *s = (network *)*out;
+    s->relax_every = relax_every;
+    s->relax_sweeps = relax_sweeps;
+    if (strcmp(model_params_string(p, "selection", "uniform"), "length") == 0) {
+        s->by_length = true;
+        if (chain_use_lengths(s->c)) {
+            net_free(*out);
+            *out = NULL;
+            return model_error_set(err, MODEL_ENOMEM, "out of memory for the length tree");
+        }
+    }
+    return MODEL_OK;
 }
 
 int net_create_from(dcel *d, uint64_t seed, model **out, model_error *err)
@@ -131,6 +194,34 @@ int net_create_from(dcel *d, uint64_t seed, model **out, model_error *err)
 }
 
 #define NET_CANCEL_EVERY 1024 /* ruptures between two polls of req->cancel */
+
+/* Up to k ruptures as chain_step does, relaxing the geometry each time the rupture count
+ * reaches a multiple of relax_every: the relaxations fall at the same counts however the
+ * steps are split into calls. */
+static int advance(network *s, uint64_t k, uint64_t *performed)
+{
+    uint64_t done = 0;
+    int rc = 0;
+    while (done < k) {
+        chain_stats st;
+        chain_get_stats(s->c, &st);
+        uint64_t seg = k - done,
+                 left = s->relax_every ? s->relax_every - st.ruptures % s->relax_every : 0;
+        if (left && left < seg) seg = left;
+        uint64_t got = 0;
+        rc = s->by_length ? chain_step_length(s->c, s->r, seg, &got)
+                          : chain_step(s->c, s->r, seg, &got);
+        done += got;
+        if (rc || got < seg) break;
+        if (left == seg) {
+            geom_relax(s->d, s->relax_sweeps);
+            chain_lengths_changed(s->c);
+            s->relaxations++;
+        }
+    }
+    *performed = done;
+    return rc;
+}
 
 static int net_step(model *m, const model_step_req *req, model_step_result *res, model_error *err)
 {
@@ -157,7 +248,7 @@ static int net_step(model *m, const model_step_req *req, model_step_result *res,
             return MODEL_OK;
         }
         uint64_t want = k - done < NET_CANCEL_EVERY ? k - done : NET_CANCEL_EVERY, piece = 0;
-        rc = chain_step(s->c, s->r, want, &piece);
+        rc = advance(s, want, &piece);
         done += piece;
         if (rc || piece < want) break;
     }
@@ -227,6 +318,9 @@ static size_t net_diagnostics(const model *m, model_field *out, size_t cap)
         {.name = "vertices", .type = MODEL_FIELD_INT, .u.i = s->d->live_v},
         {.name = "edges", .type = MODEL_FIELD_INT, .u.i = s->d->live_e},
         {.name = "relabel_per_rupture", .type = MODEL_FIELD_REAL, .u.r = relabel},
+        {.name = "selection", .type = MODEL_FIELD_STR, .u.s = s->by_length ? "length" : "uniform"},
+        {.name = "rupturable_length", .type = MODEL_FIELD_REAL, .u.r = chain_length_total(s->c)},
+        {.name = "relaxations", .type = MODEL_FIELD_INT, .u.i = (int64_t)s->relaxations},
     };
     size_t n = sizeof f / sizeof f[0];
     for (size_t i = 0; i < n && i < cap; i++)
@@ -256,6 +350,11 @@ static int net_svg(const model *m, model_buf *out, model_error *err)
     return MODEL_OK;
 }
 
+static int net_statistics(const model *m, model_stats *out, model_error *err)
+{
+    return netstats_add(((const network *)m)->d, out, err);
+}
+
 const dcel *net_dcel(const model *m)
 {
     return ((const network *)m)->d;
@@ -281,4 +380,5 @@ const model_class network_class = {
     .diagnostics = net_diagnostics,
     .mem_usage = net_mem_usage,
     .svg = net_svg,
+    .statistics = net_statistics,
 };

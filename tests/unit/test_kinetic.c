@@ -8,103 +8,9 @@
 #include <gsl/gsl_errno.h>
 
 #include "kinetic.h"
+#include "kinetic_test.h"
 #include "model.h"
 #include "test.h"
-
-typedef struct {
-    const char *preset, *eq, *stepper;
-    int64_t nmax, cap;
-    double rtol, atol;
-    const model_hist_entry *h;
-    size_t nh;
-} spec;
-
-static int make(const spec *sp, model **out, model_error *err)
-{
-    model_option_value o[8];
-    size_t n = 0;
-    o[n++] = (model_option_value){
-        .name = "equations", .type = MODEL_OPT_STRING, .u.s = sp->eq ? sp->eq : "gel"};
-    o[n++] = (model_option_value){
-        .name = "stepper", .type = MODEL_OPT_STRING, .u.s = sp->stepper ? sp->stepper : "rk8pd"};
-    o[n++] = (model_option_value){.name = "n_max", .type = MODEL_OPT_INT, .u.i = sp->nmax};
-    if (sp->cap)
-        o[n++] = (model_option_value){.name = "n_max_cap", .type = MODEL_OPT_INT, .u.i = sp->cap};
-    o[n++] = (model_option_value){
-        .name = "rtol", .type = MODEL_OPT_REAL, .u.r = sp->rtol ? sp->rtol : 1e-10};
-    o[n++] = (model_option_value){
-        .name = "atol", .type = MODEL_OPT_REAL, .u.r = sp->atol ? sp->atol : 1e-14};
-    if (sp->h) {
-        o[n].name = "histogram";
-        o[n].type = MODEL_OPT_HISTOGRAM;
-        o[n].u.h.v = sp->h;
-        o[n].u.h.n = sp->nh;
-        n++;
-    }
-    model_params p = {
-        .preset = sp->preset ? sp->preset : "hex", .cells = 1000000, .opts = o, .nopts = n};
-    return model_create(&kinetic_class, &p, out, err);
-}
-
-static model *mk(const spec *sp)
-{
-    model *m = NULL;
-    model_error e = {0};
-    int rc = make(sp, &m, &e);
-    CHECKF(rc == MODEL_OK, "create: %s", e.msg);
-    return m;
-}
-
-static const model_field *field(const model *m, const char *name)
-{
-    static model_field f[64]; /* test-only scratch */
-    size_t n = model_get_diagnostics(m, f, 64);
-    for (size_t i = 0; i < n && i < 64; i++)
-        if (strcmp(f[i].name, name) == 0) return &f[i];
-    return NULL;
-}
-
-static double dg(const model *m, const char *name)
-{
-    const model_field *f = field(m, name);
-    CHECKF(f != NULL, "no field %s", name);
-    return !f ? NAN : f->type == MODEL_FIELD_REAL ? f->u.r : (double)f->u.i;
-}
-
-static const char *ds(const model *m, const char *name)
-{
-    const model_field *f = field(m, name);
-    return f && f->type == MODEL_FIELD_STR ? f->u.s : "";
-}
-
-static model_stop go(model *m, double t)
-{
-    model_step_req rq = {.ruptures = UINT64_MAX, .until_time = t};
-    model_step_result r;
-    model_error e = {0};
-    int rc = model_step(m, &rq, &r, &e);
-    CHECKF(rc == MODEL_OK, "step: %s", e.msg);
-    return r.stop;
-}
-
-/* Every reported number is finite and in range (never NaN, no negative density). */
-static void check_sane(const model *m)
-{
-    model_summary s;
-    model_get_summary(m, &s);
-    CHECK(isfinite(s.cells) && s.cells >= 0 && isfinite(s.time) && isfinite(s.total_sides));
-    CHECK(s.gel_fraction >= 0 && s.gel_fraction <= 1 && !s.integral);
-    model_field f[64];
-    size_t n = model_get_diagnostics(m, f, 64);
-    for (size_t i = 0; i < n && i < 64; i++)
-        if (f[i].type == MODEL_FIELD_REAL) CHECKF(isfinite(f[i].u.r), "%s not finite", f[i].name);
-    model_hist h = {0};
-    model_error e;
-    CHECK(model_get_histogram(m, &h, &e) == MODEL_OK);
-    for (size_t i = 0; i < h.n; i++)
-        CHECK(h.v[i].count > 0 && isfinite(h.v[i].count));
-    model_hist_free(&h);
-}
 
 /* Jacobian against central differences, and the moment identities of f. */
 static void check_jacobian(const char *eq, double t)
@@ -389,18 +295,6 @@ static void check_voronoi(void)
     model_free(m);
 }
 
-/* Same state, bit for bit: memcmp of the vectors, and the summary. */
-static bool same_state(const model *a, const model *b)
-{
-    model_summary sa, sb;
-    model_get_summary(a, &sa);
-    model_get_summary(b, &sb);
-    return kin_dim(a) == kin_dim(b) &&
-           memcmp(kin_state(a), kin_state(b), kin_dim(a) * sizeof(double)) == 0 &&
-           sa.time == sb.time && sa.ruptures == sb.ruptures && sa.cells == sb.cells &&
-           dg(a, "err_estimate") == dg(b, "err_estimate");
-}
-
 /* Chunked requests give bit for bit what one request gives, for every stepper, through
  * n_max growth and past gelation (gel system); a request's end is still reached exactly. */
 static void check_chunks_exact(void)
@@ -481,6 +375,44 @@ static void check_memory_estimate(void)
         }
 }
 
+/* Estimate for stepper st with n_max nm (0 = automatic) and cap (0 = default). */
+static size_t estimate(const char *st, int64_t nm, int64_t cap)
+{
+    model_option_value o[3] = {{.name = "stepper", .type = MODEL_OPT_STRING, .u.s = st},
+                               {.name = "n_max", .type = MODEL_OPT_INT, .u.i = nm},
+                               {.name = "n_max_cap", .type = MODEL_OPT_INT, .u.i = cap}};
+    model_params p = {.preset = "hex", .cells = 1000000, .opts = o, .nopts = cap ? 3 : 2};
+    return kinetic_class.mem_estimate(&p);
+}
+
+/* The implicit steppers clamp the automatic n_max to KIN_IMPLICIT_NMAX: the estimate charges
+ * the clamped size (not the cap asked for), and an instance at that size fits it with at most
+ * a third to spare. A fixed n_max above the clamp is refused: no estimate. */
+static void check_memory_estimate_implicit(void)
+{
+    static const char *const st[] = {"msbdf", "bsimp"};
+    for (int k = 0; k < 2; k++) {
+        size_t at_clamp = estimate(st[k], KIN_IMPLICIT_NMAX, 0);
+        CHECK(estimate(st[k], 0, 0) == at_clamp);
+        CHECK(estimate(st[k], 0, 16384) == at_clamp);
+        CHECK(estimate(st[k], 0, KIN_NMAX_MAX) == at_clamp);
+        CHECK(estimate(st[k], 0, 512) == estimate(st[k], 512, 0));
+        CHECK(estimate(st[k], 4096, 0) == 0);
+        model *m = NULL;
+        model_error e;
+        CHECK(make(&(spec){.stepper = st[k], .cap = 16384}, &m, &e) == MODEL_OK);
+        CHECK(m && dg(m, "n_max_cap") == KIN_IMPLICIT_NMAX);
+        model_free(m);
+    }
+    /* an msbdf instance created at the clamp (GSL allocates its matrices there) */
+    size_t est = estimate("msbdf", 0, 16384), u0 = heap_used();
+    model *m = mk(&(spec){.stepper = "msbdf", .nmax = KIN_IMPLICIT_NMAX});
+    size_t used = heap_used() - u0;
+    CHECKF(used == 0 || (used <= est && est <= used + used / 3),
+           "msbdf at n_max %d: %zu bytes held, estimate %zu", KIN_IMPLICIT_NMAX, used, est);
+    model_free(m);
+}
+
 /* Near the hex start's singular state (t ~ 0.933) the system is stiff: the explicit leg to
  * a request's end stalls and the implicit stepper's own method finishes it; still bit for
  * bit what one request gives. */
@@ -498,8 +430,8 @@ static void check_chunks_stiff(void)
     for (int i = 0; i < 25; i++)
         CHECK(model_step(b, &rq, &r, NULL) == MODEL_OK && r.stop == MODEL_STOP_DONE);
     CHECK(same_state(a, b));
-    CHECKF(dg(b, "side_legs_implicit") > 0, "%g implicit legs", dg(b, "side_legs_implicit"));
-    CHECK(dg(b, "side_legs") >= 26 && dg(a, "side_legs") <= 1);
+    CHECKF(dg(b, "end_legs_implicit") > 0, "%g implicit legs", dg(b, "end_legs_implicit"));
+    CHECK(dg(b, "end_legs") >= 26 && dg(a, "end_legs") <= 1);
     model_free(a), model_free(b);
 }
 
@@ -594,6 +526,7 @@ int main(void)
     check_chunks_exact();
     check_chunks_stiff();
     check_memory_estimate();
+    check_memory_estimate_implicit();
     check_chunks_budget();
     check_options();
     return TEST_DONE();

@@ -82,6 +82,19 @@ static char *counts(const char *base, const char *id, long long *ruptures)
     return text ? text : strdup("");
 }
 
+/* The session's provenance object as canonical text (malloc'd; "" if none). */
+static char *provenance(const char *base, const char *id)
+{
+    char path[192];
+    snprintf(path, sizeof path, "/v1/sessions/%s", id);
+    test_resp r;
+    char *text = NULL;
+    if (call(base, "GET", path, NULL, &r) == 200 && r.json)
+        text = json_dumps(json_object_get(r.json, "provenance"), JSON_SORT_KEYS | JSON_COMPACT);
+    test_resp_free(&r);
+    return text ? text : strdup("");
+}
+
 /* The session built from scratch from body, stepped total ruptures, has the counts of id. */
 static void check_replay(const char *base, const char *id, const char *body)
 {
@@ -173,8 +186,11 @@ static void test_restart(const char *extra, bool orderly)
     char path[192];
     snprintf(path, sizeof path, "/v1/sessions/%s", gone);
     CHECK(call(d.url, "DELETE", path, NULL, NULL) == 204);
-    for (int i = 0; i < NSPEC; i++)
+    char *prov[NSPEC];
+    for (int i = 0; i < NSPEC; i++) {
         before[i] = counts(d.url, id[i], NULL);
+        prov[i] = provenance(d.url, id[i]);
+    }
     if (orderly)
         CHECK(daemon_stop(&d) == 0);
     else
@@ -185,6 +201,9 @@ static void test_restart(const char *extra, bool orderly)
             char *after = counts(d.url, id[i], NULL);
             CHECKF(strcmp(before[i], after) == 0, "%s: %s vs %s", specs[i], before[i], after);
             free(after);
+            char *p = provenance(d.url, id[i]);
+            CHECKF(strcmp(p, prov[i]) == 0 && p[0], "provenance %s vs %s", p, prov[i]);
+            free(p);
             check_replay(d.url, id[i], specs[i]);
         }
         CHECK(call(d.url, "GET", path, NULL, NULL) == 404);
@@ -200,8 +219,10 @@ static void test_restart(const char *extra, bool orderly)
         if (round == 0) sigkill(&d);
     }
     CHECK(daemon_stop(&d) == 0);
-    for (int i = 0; i < NSPEC; i++)
+    for (int i = 0; i < NSPEC; i++) {
         free(before[i]);
+        free(prov[i]);
+    }
     remove_dir(dir);
 }
 

@@ -18,6 +18,11 @@ option(FOAM_WERROR "treat warnings as errors" OFF)
 if(FOAM_WERROR)
   add_compile_options(-Werror)
 endif()
+# -DFOAM_FUZZ=ON (with CMAKE_C_COMPILER=clang) builds the libFuzzer harnesses of tests/fuzz.
+option(FOAM_FUZZ "build the libFuzzer harnesses (clang)" OFF)
+if(FOAM_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 if(FOAM_SANITIZE)
   add_compile_options(-fsanitize=${FOAM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${FOAM_SANITIZE})
@@ -28,6 +33,7 @@ pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(CURL REQUIRED IMPORTED_TARGET libcurl)
+pkg_check_modules(SQLITE REQUIRED IMPORTED_TARGET sqlite3)
 find_package(Threads REQUIRED)
 
 # core: the models; no HTTP, no JSON.
@@ -50,7 +56,8 @@ target_link_libraries(foamcore PUBLIC ${SUNDIALS_CVODE_LIB} ${SUNDIALS_SPGMR_LIB
 file(GLOB FOAM_SERVER_SRC CONFIGURE_DEPENDS server/*.c)
 if(FOAM_SERVER_SRC)
   add_executable(foamd ${FOAM_SERVER_SRC})
-  target_link_libraries(foamd PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON Threads::Threads)
+  target_link_libraries(foamd PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON PkgConfig::SQLITE
+                        Threads::Threads)
   # GET /v1/openapi.yaml serves the description as it was at build time.
   add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/openapi_yaml.c
     COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/api/openapi.yaml
@@ -182,3 +189,23 @@ else()
 endif()
 set_tests_properties(ui/dashboard PROPERTIES LABELS ui TIMEOUT 600 SKIP_RETURN_CODE 77
   ENVIRONMENT "FOAMD=$<TARGET_FILE:foamd>;ARTIFACTS=${CMAKE_BINARY_DIR}/ui-artifacts")
+
+# The durability test reads and damages the store itself, and reseals checkpoints.
+if(TARGET test_durable)
+  target_link_libraries(test_durable PRIVATE foamcore PkgConfig::SQLITE)
+endif()
+
+# libFuzzer harnesses: one per file, with the server's JSON layer (no main, no HTTP daemon).
+if(FOAM_FUZZ)
+  file(GLOB FOAM_FUZZ_SRC CONFIGURE_DEPENDS tests/fuzz/fuzz_*.c)
+  set(FOAM_FUZZ_SERVER ${FOAM_SERVER_SRC})
+  list(FILTER FOAM_FUZZ_SERVER EXCLUDE REGEX "/main\\.c$")
+  foreach(src ${FOAM_FUZZ_SRC})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src} ${FOAM_FUZZ_SERVER})
+    target_include_directories(${name} PRIVATE server)
+    target_link_libraries(${name} PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON
+                          PkgConfig::SQLITE Threads::Threads)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()

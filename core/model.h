@@ -210,6 +210,12 @@ typedef struct model_class {
     /* Add the class's own statistics to out, which holds the side-distribution moments
      * already (model_get_statistics). O(cells log cells) at most. May be NULL. */
     int (*statistics)(const model *m, model_stats *out, model_error *err);
+    /* Checkpoints (model_save.c frames them): save appends the instance's whole state, RNG
+     * included, to out; load rebuilds an instance from those bytes, checking every field
+     * (MODEL_EINVAL naming the first that does not validate). Then load(save(m)) steps
+     * exactly as m does. NULL when the model has none (sessions are restored by replay). */
+    int (*save)(const model *m, model_buf *out, model_error *err);
+    int (*load)(const void *data, size_t len, model **out, model_error *err);
 } model_class;
 
 /* ---- registry and wrappers (model.c) ---- */
@@ -260,6 +266,31 @@ void model_stats_int(model_stats *s, const char *name, int64_t v);
 double *model_stats_table(model_stats *s, const char *name, const char *const *columns,
                           size_t ncols, size_t nrows);
 void model_stats_free(model_stats *s);
+
+/* ---- checkpoints (model_save.c) ----
+ * A checkpoint is "FOAMCKPT", u32 format version (MODEL_CKPT_VERSION), u32 length of the
+ * class name, the name, u64 payload length, the payload (the class's save), then the u64
+ * FNV-1a checksum of every byte before it; integers little-endian. */
+#define MODEL_CKPT_VERSION 1
+/* True if m's class can save and load checkpoints. This function can't fail. */
+bool model_can_save(const model *m);
+/* Append m's checkpoint to out. MODEL_ENOTSUP without save, MODEL_ENOMEM. */
+int model_save(const model *m, model_buf *out, model_error *err);
+/* A new instance from a checkpoint. MODEL_EINVAL with a message naming what is wrong and
+ * where (truncated, checksum, version, class, the field that does not validate). */
+int model_load(const void *data, size_t len, model **out, model_error *err);
+/* FNV-1a 64 of n bytes (the checkpoint checksum). This function can't fail. */
+uint64_t model_checksum(const void *data, size_t n);
+
+/* Little-endian fields for save methods: put appends (MODEL_ENOMEM), get reads from a
+ * cursor and returns -1, consuming nothing, when fewer bytes remain. */
+int model_buf_put_u64(model_buf *b, uint64_t v);
+typedef struct model_reader {
+    const unsigned char *p;
+    size_t left;
+} model_reader;
+int model_get_u64(model_reader *r, uint64_t *v);
+int model_get_bytes(model_reader *r, void *out, size_t n);
 
 /* For stochastic models: the number of ruptures still to do, from m done out of N initial
  * cells, until t = m/N (computed as a double, as reported) first reaches until_time.

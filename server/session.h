@@ -37,9 +37,9 @@ typedef struct sess_view {
     const model_class *cls;
     char preset[32];
     uint64_t seed;
-    model_summary sum; /* the last snapshot (between chunks while a step runs) */
-    size_t mem;        /* model_get_mem_usage at the snapshot */
-    bool busy;         /* a step owns the model */
+    model_summary sum;  /* the last snapshot (between chunks while a step runs) */
+    size_t mem;         /* model_get_mem_usage at the snapshot */
+    bool busy;          /* a step owns the model */
     json_t *provenance; /* provenance.c's object, set at creation */
     sess_op op;
     json_t *options; /* the model options as given at creation */
@@ -90,6 +90,10 @@ void sess_table_shrink(sess_table *t, size_t bytes);
 session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
                            const char *preset, uint64_t seed, json_t *options, json_t *provenance,
                            size_t bytes);
+/* sess_table_insert for a session restored from the store: it keeps its id. */
+session *sess_table_restore(sess_table *t, const char *id, const char *user, const model_class *cls,
+                            model *m, const char *preset, uint64_t seed, json_t *options,
+                            json_t *provenance, size_t bytes);
 /* Look up id for user; returns a handle (release with sess_release) or NULL. */
 session *sess_table_get(sess_table *t, const char *id, const char *user);
 /* Remove id from the table (a running operation is cancelled; the session is freed when
@@ -165,5 +169,13 @@ bool sess_when_idle(session *s, sess_done_fn done, void *ctx);
 typedef void (*sess_step_hook)(void *ctx, const char *model, uint64_t ruptures, double seconds,
                                bool final);
 void sess_table_set_hook(sess_table *t, sess_step_hook hook, void *ctx);
+
+/* Called by a step's thread once the step of session id has ended (performed ruptures in
+ * seconds), before the session turns idle and before anyone is answered: the store commits
+ * the step here. It owns *m for the call and may replace it (freeing the old one). Nonzero
+ * fails the operation with the message in err. */
+typedef int (*sess_persist_fn)(void *ctx, const char *id, model **m, const model_step_req *req,
+                               uint64_t performed, double seconds, char *err, size_t errlen);
+void sess_table_set_persist(sess_table *t, sess_persist_fn fn, void *ctx);
 
 #endif

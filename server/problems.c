@@ -24,6 +24,29 @@ static const problem_type types[] = {
      "No session with this id belongs to you: it never existed, was deleted, or another user "
      "owns it.",
      "List your sessions with GET /v1/sessions, or create one."},
+    {"unknown-ensemble", 404, "Unknown ensemble",
+     "No ensemble with this id belongs to you: it never existed, was deleted, or another user "
+     "owns it.",
+     "List your ensembles with GET /v1/ensembles, or start one with POST /v1/ensembles."},
+    {"no-series", 404, "No series",
+     "The session records no time series: it was created without \"record\" and none was "
+     "asked for since.",
+     "Ask for one with POST /v1/sessions/ID/record (or \"record\" at creation), then step."},
+    {"invalid-parameter", 400, "Invalid query parameter",
+     "A query parameter of the URL has a value the route does not accept (format must be json "
+     "or csv).",
+     "Fix the parameter the detail names, or send Accept: text/csv instead of ?format=csv."},
+    {"not-done", 409, "Not done",
+     "The ensemble has not finished, so it has no result yet.",
+     "Poll GET /v1/ensembles/ID until its state is done (or follow its events), then ask again."},
+    {"storage-full", 503, "Storage full",
+     "The daemon's --data-dir has no room left, so the request could not be made durable; "
+     "nothing was changed and everything stored before is kept.",
+     "Free space on the data directory's file system (or ask the server's operator to), then "
+     "retry."},
+    {"storage-failed", 503, "Storage failed",
+     "Writing the request to the --data-dir store failed (an I/O error); nothing was changed.",
+     "Retry; if it persists, the operator should check the daemon's log and the disk."},
     {"not-found", 404, "Not found", "No route or resource has this path.",
      "See GET /v1/openapi.yaml for the paths foamd serves."},
     {"method-not-allowed", 405, "Method not allowed",

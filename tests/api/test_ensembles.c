@@ -395,7 +395,18 @@ static void test_limits(void)
 {
     test_daemon keep = D;
     char id[64];
-    const char *a1[] = {"--max-ensemble-replicas",
+    /* a named user (the anonymous one is held to --max-sessions only) */
+    char tokens[] = "/tmp/foamd-ens-limits-XXXXXX";
+    int fd = mkstemp(tokens);
+    const char *text = "tok-carol carol\n";
+    CHECK(fd >= 0 && write(fd, text, strlen(text)) == (ssize_t)strlen(text));
+    close(fd);
+    chmod(tokens, 0600);
+    const char *carol[] = {"Authorization: Bearer tok-carol", NULL};
+    AUTH = carol;
+    const char *a1[] = {"--tokens",
+                        tokens,
+                        "--max-ensemble-replicas",
                         "10",
                         "--max-ensemble-times",
                         "20",
@@ -435,6 +446,8 @@ static void test_limits(void)
     expect_problem("POST", "/v1/sessions",
                    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}", 429);
     CHECK(daemon_stop(&D) == 0);
+    AUTH = NULL;
+    unlink(tokens);
 
     const char *a2[] = {"--max-sessions", "1", NULL};
     CHECK(daemon_start(&D, a2, NULL) == 0);

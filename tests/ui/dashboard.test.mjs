@@ -291,7 +291,9 @@ async function testMain(browser, A) {
   check(seen.length === 0, `no console error or failed request (${seen.join('; ') || 'none'})`);
 
   /* bad input: the server's problem detail, next to the control that caused it */
-  const curl = await fetch(A.url + '/v1/sessions', { method: 'POST', body: '{"model":"meanfield","preset":"hex","cells":-5}' });
+  const curl = await fetch(A.url + '/v1/sessions', {
+    method: 'POST', headers: { 'Content-Type': 'application/json' },
+    body: '{"model":"meanfield","preset":"hex","cells":-5}' });
   const problem = await curl.json();
   await page.selectOption('#f-model', 'meanfield');
   await page.fill('#f-cells', '-5');

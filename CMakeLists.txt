@@ -74,6 +74,7 @@ foreach(src ${FOAM_UNIT_TESTS})
   set_tests_properties(${kind}/${name} PROPERTIES LABELS ${kind} TIMEOUT 600)
 endforeach()
 
+target_link_libraries(test_kinetic_cancel PRIVATE Threads::Threads)
 # The allocation-failure test sees every allocation the core makes through wrappers.
 target_link_options(test_alloc_fail PRIVATE
   "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign,--wrap=free")

@@ -3,10 +3,10 @@
  * sets it during a long step, and the instance stays valid: stepping on after a cancel gives
  * what an uncancelled run gives (bit for bit for the one-step methods, whose trajectory a
  * cancelled step never touches). */
+#include <pthread.h>
 #include <stdatomic.h>
 #include <stdint.h>
 #include <string.h>
-#include <threads.h>
 #include <time.h>
 
 #include <gsl/gsl_errno.h>
@@ -74,15 +74,16 @@ typedef struct {
     double delay, set_at;
 } canceller;
 
-static int cancel_later(void *arg)
+/* pthreads, not C11 threads: ThreadSanitizer does not see glibc's thrd_create */
+static void *cancel_later(void *arg)
 {
     canceller *c = arg;
-    thrd_sleep(&(struct timespec){.tv_sec = (time_t)c->delay,
-                                  .tv_nsec = (long)((c->delay - floor(c->delay)) * 1e9)},
-               NULL);
+    nanosleep(&(struct timespec){.tv_sec = (time_t)c->delay,
+                                 .tv_nsec = (long)((c->delay - floor(c->delay)) * 1e9)},
+              NULL);
     c->set_at = now();
     atomic_store(c->flag, true);
-    return 0;
+    return NULL;
 }
 
 /* A step of minutes (n_max 65536 past gelation) stops soon after another thread sets the
@@ -93,12 +94,12 @@ static void check_cancel_long(void)
     if (!m) return;
     atomic_bool flag = false;
     canceller c = {.flag = &flag, .delay = 0.3};
-    thrd_t th;
-    CHECK(thrd_create(&th, cancel_later, &c) == thrd_success);
+    pthread_t th;
+    CHECK(pthread_create(&th, NULL, cancel_later, &c) == 0);
     uint64_t done = 0;
     model_stop st = step_flag(m, 0.9, &flag, &done);
     double returned = now();
-    thrd_join(th, NULL);
+    pthread_join(th, NULL);
     CHECK(st == MODEL_STOP_CANCELLED);
     /* one right-hand side at this size takes milliseconds; 2 s is a sanity bound only */
     CHECKF(returned - c.set_at < 2.0, "returned %.3f s after the flag", returned - c.set_at);
@@ -126,10 +127,10 @@ static void check_cancel_anywhere(const char *stepper, int64_t nmax, double dela
     if (!a || !b) return;
     atomic_bool flag = false;
     canceller c = {.flag = &flag, .delay = delay};
-    thrd_t th;
-    CHECK(thrd_create(&th, cancel_later, &c) == thrd_success);
+    pthread_t th;
+    CHECK(pthread_create(&th, NULL, cancel_later, &c) == 0);
     model_stop st = step_flag(a, 0.6, &flag, NULL);
-    thrd_join(th, NULL);
+    pthread_join(th, NULL);
     CHECK(st == MODEL_STOP_CANCELLED || st == MODEL_STOP_TIME);
     check_ruptures_follow_time(a);
     check_sane(a);

@@ -28,6 +28,8 @@
 #define KIN_LEG_MAX 10000     /* steps a leg to a request's end may take at most */
 #define KIN_FIT_TAIL 1e-2     /* ... and stops once n > n_max/2 holds this share of m2 */
 #define KIN_NMAX_CAP_DEFAULT 4096 /* largest automatic n_max unless n_max_cap says otherwise */
+/* the default stepper: 4.5x faster than rk8pd for `foamctl run kinetic hex` (README) */
+#define KIN_STEPPER_DEFAULT "cvode"
 
 typedef struct kinetic kinetic;
 
@@ -108,7 +110,7 @@ static const model_option_spec kin_options[] = {
      "gel: MODEL.md 5, the gel is one cell in the draws; paper: Sec. 4, mass above n_max lost"},
     {"histogram", MODEL_OPT_HISTOGRAM, 3, KIN_NMAX_MAX, NULL, NULL,
      "preset custom: initial side number -> density (normalised to sum 1)"},
-    {"stepper", MODEL_OPT_STRING, 0, 0, kin_steppers, "rk8pd",
+    {"stepper", MODEL_OPT_STRING, 0, 0, kin_steppers, KIN_STEPPER_DEFAULT,
      "GSL odeiv2 stepper (msbdf and bsimp: dense analytic Jacobian, n_max <= 2048), or cvode: "
      "SUNDIALS BDF, Newton-Krylov with the Jacobian-vector product by FFT (any n_max)"},
     {"rtol", MODEL_OPT_REAL, 1e-14, 0.1, NULL, "1e-8", "relative tolerance per step"},
@@ -427,7 +429,7 @@ static size_t nmax_reach(const model_params *p, ode_method meth, size_t *fixed, 
 static size_t kin_mem_estimate(const model_params *p)
 {
     ode_method meth = ODE_RK8PD;
-    if (ode_method_parse(model_params_string(p, "stepper", "rk8pd"), &meth)) return 0;
+    if (ode_method_parse(model_params_string(p, "stepper", KIN_STEPPER_DEFAULT), &meth)) return 0;
     size_t fixed, cap, N = nmax_reach(p, meth, &fixed, &cap);
     if (N == 0 || N > KIN_NMAX_MAX) return 0;
     size_t b = kin_bytes(N, meth);
@@ -539,7 +541,7 @@ static ode *integrator(kinetic *s, ode_method meth, size_t N, bool jac, kin_lin 
 static int kin_create(const model_params *p, model **out, model_error *err)
 {
     ode_method meth;
-    if (ode_method_parse(model_params_string(p, "stepper", "rk8pd"), &meth))
+    if (ode_method_parse(model_params_string(p, "stepper", KIN_STEPPER_DEFAULT), &meth))
         return model_error_set(err, MODEL_EINVAL, "unknown stepper");
     const char *cvs = model_params_string(p, "convolution", "auto");
     conv_method cm = strcmp(cvs, "direct") == 0 ? CONV_DIRECT

@@ -88,9 +88,9 @@ static void *cancel_later(void *arg)
 
 /* A step of minutes (n_max 65536 past gelation) stops soon after another thread sets the
  * flag, at a consistent, sane state from which it can step on. */
-static void check_cancel_long(void)
+static void check_cancel_long(const char *stepper)
 {
-    model *m = mk(&(spec){.nmax = 65536, .rtol = 1e-8, .atol = 1e-12});
+    model *m = mk(&(spec){.stepper = stepper, .nmax = 65536, .rtol = 1e-8, .atol = 1e-12});
     if (!m) return;
     atomic_bool flag = false;
     canceller c = {.flag = &flag, .delay = 0.3};
@@ -137,7 +137,7 @@ static void check_cancel_anywhere(const char *stepper, int64_t nmax, double dela
     atomic_store(&flag, false);
     CHECK(step_flag(a, 0.6, &flag, NULL) == MODEL_STOP_TIME);
     CHECK(go(b, 0.6) == MODEL_STOP_TIME);
-    if (strcmp(stepper, "msbdf") == 0) {
+    if (strcmp(stepper, "msbdf") == 0 || strcmp(stepper, "cvode") == 0) {
         /* a multistep history restarts after a cancel inside a step: equal to the tolerance */
         double worst = 0;
         for (int n = 3; n <= 30; n++)
@@ -157,9 +157,12 @@ int main(void)
     check_cancel_before("rk8pd");
     check_cancel_before("msadams");
     check_cancel_before("msbdf");
-    check_cancel_long();
+    check_cancel_before("cvode");
+    check_cancel_long("rk8pd");
+    check_cancel_long("cvode");
     for (int i = 0; i < 4; i++)
         check_cancel_anywhere("rk8pd", 4096, 0.002 + 0.01 * i);
     check_cancel_anywhere("msbdf", 256, 0.005);
+    check_cancel_anywhere("cvode", 4096, 0.01);
     return TEST_DONE();
 }

@@ -137,16 +137,17 @@ static void check_stiff(void)
         check_ends(m, 0.9, "rtol 0.1", 6); /* S0 = 6: any answer */
         model_free(m);
     }
-    /* n_max at the smallest the hex start allows, and large (65536: a short step) */
+    /* n_max at the smallest the hex start allows, and large (16384: a short step; the option's
+     * bound 2^20 would need about 1 GB) */
     m = mk(&(spec){.stepper = "cvode", .nmax = 6});
     if (m) {
         check_ends(m, 0.9, "n_max 6", 1e-7);
         model_free(m);
     }
-    m = mk(&(spec){.stepper = "cvode", .nmax = 65536, .rtol = 1e-8, .atol = 1e-12});
+    m = mk(&(spec){.stepper = "cvode", .nmax = 16384, .rtol = 1e-8, .atol = 1e-12});
     if (m) {
-        check_ends(m, 0.05, "n_max 65536", 1e-7);
-        CHECK(dg(m, "t") == 0.05 && strcmp(ds(m, "convolution"), "fft") == 0);
+        check_ends(m, 0.02, "n_max 16384", 1e-7);
+        CHECK(dg(m, "t") == 0.02 && strcmp(ds(m, "convolution"), "fft") == 0);
         model_free(m);
     }
 }

@@ -140,6 +140,12 @@ static int run_replica(const ens_spec *s, uint64_t r, double *row, bool *cancell
     if (s->points_done) rec_set_notify(rec, count_point, s->points_done);
     model_summary sum;
     model_get_summary(m, &sum);
+    if (s->max_cells && sum.initial_cells > s->max_cells) {
+        rc = model_error_set(err, MODEL_ELIMIT, "cells = %llu exceeds the limit %llu",
+                             (unsigned long long)sum.initial_cells,
+                             (unsigned long long)s->max_cells);
+        goto done;
+    }
     row[0] = (double)sum.initial_cells;
     rc = record_all(s, rec, m, cancelled, err);
     for (size_t i = 0; i < rec_count(rec); i++)

@@ -34,8 +34,11 @@ typedef struct ens_spec {
     uint64_t replicas;   /* R >= 1 (exactly 1 for a deterministic model: kinetic) */
     const double *times; /* ntimes recording times (rec_check_times) */
     size_t ntimes;
-    unsigned kmax;             /* L_3..L_kmax */
-    unsigned threads;          /* worker threads, >= 1; never changes a result */
+    unsigned kmax;    /* L_3..L_kmax */
+    unsigned threads; /* worker threads, >= 1; never changes a result */
+    /* A replica with more initial cells fails with MODEL_ELIMIT (presets that imply their
+     * size, custom histograms); 0: no limit. */
+    uint64_t max_cells;
     const atomic_bool *cancel; /* polled by the models (model_step_req.cancel); NULL: never */
     /* Optional progress: incremented once per recorded point of any replica. */
     atomic_uint_fast64_t *points_done;

@@ -225,6 +225,7 @@ int main(int argc, char **argv)
     free(text);
     if (status == 0) {
         s.spec.threads = o.threads;
+        s.spec.max_cells = s.spec.cls->max_cells_ceiling;
         s.spec.cancel = &interrupted;
         MPI_Barrier(MPI_COMM_WORLD);
         double t0 = MPI_Wtime();

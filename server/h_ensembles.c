@@ -63,6 +63,7 @@ enum MHD_Result h_ensembles_create(http_req *r)
         return res;
     }
     if (!spec.has_seed) spec.spec.params.seed = random_seed();
+    spec.spec.max_cells = limit; /* presets that imply their size fail when they start */
     size_t bytes, running;
     ens_table_bytes(sv->ensembles, &spec, &bytes, &running);
     sess_status st;

@@ -269,6 +269,13 @@ static void test_cancel_and_bad_specs(void)
     CHECK(ens_check(&s, &err) == MODEL_EINVAL);
     s.params.preset = "hex";
     CHECK(ens_check(&s, &err) == MODEL_OK);
+    /* a replica over max_cells fails with the model limit */
+    s.max_cells = 1000;
+    rows = malloc(3 * ens_row_len(&s) * sizeof *rows);
+    CHECK(ens_run(&s, 0, 3, rows, &cancelled, &err) == MODEL_ELIMIT && !cancelled);
+    CHECK(strstr(err.msg, "exceeds the limit 1000") != NULL);
+    free(rows);
+    s.max_cells = 0;
     /* the estimate counts one model per worker and the rows */
     size_t one = meanfield_class.mem_estimate(&s.params);
     CHECK(ens_mem_estimate(&s) >= 2 * one + 3 * ens_row_len(&s) * sizeof(double));

@@ -133,6 +133,10 @@ int rec_step(recorder *r, model *m, const model_step_req *req, model_step_result
     int rc = rec_catch_up(r, m, err);
     if (rc) return rc;
     for (;;) {
+        if (req->cancel && atomic_load(req->cancel)) { /* between splits too */
+            res->stop = MODEL_STOP_CANCELLED;
+            return MODEL_OK;
+        }
         model_step_req sub = *req;
         sub.ruptures = req->ruptures - res->performed;
         bool to_point = false;

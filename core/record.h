@@ -56,8 +56,9 @@ void rec_set_notify(recorder *r, rec_notify fn, void *ctx);
 /* Take every point whose time the model has reached, then step m as req asks, split at the
  * recording times on the way, taking each point as its time is reached. When the model is
  * absorbed (no step can change it) every remaining point is taken from the final state.
- * res and the return value are as model_step's for the whole request. On an error return the
- * points taken so far are kept and the model is consistent. */
+ * res and the return value are as model_step's for the whole request; req->cancel is also
+ * read before every split (MODEL_STOP_CANCELLED). On an error return the points taken so far
+ * are kept and the model is consistent. */
 int rec_step(recorder *r, model *m, const model_step_req *req, model_step_result *res,
              model_error *err);
 

@@ -305,9 +305,9 @@ static void test_results(void)
                    422);
 }
 
-/* Runs for minutes unless cancelled (splits of 10^5 ruptures: cancelled promptly). */
+/* Runs for minutes unless cancelled (splits of 10^4 ruptures: cancelled promptly). */
 static const char *const endless =
-    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000,\"replicas\":1000,"
+    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000000,\"replicas\":5000,"
     "\"seed\":1,\"times\":{\"from\":0,\"to\":0.9,\"every\":0.01}}";
 
 static void test_cancel_delete(void)

@@ -247,6 +247,18 @@ static void test_cancel_and_bad_specs(void)
     CHECK(ens_run(&s, 0, 4, rows, &cancelled, &err) == MODEL_OK && cancelled);
     free(rows);
 
+    /* the recorder reads the flag before every split */
+    model *m = NULL;
+    recorder *rec = NULL;
+    CHECK(model_create(&meanfield_class, &s.params, &m, &err) == MODEL_OK);
+    CHECK(rec_new(times10, NT, 12, &rec, &err) == MODEL_OK);
+    model_step_req req = {.ruptures = 100000, .until_time = -1, .cancel = &stop};
+    model_step_result sr;
+    CHECK(rec_step(rec, m, &req, &sr, &err) == MODEL_OK);
+    CHECK(sr.stop == MODEL_STOP_CANCELLED && sr.performed == 0 && rec_count(rec) == 1);
+    rec_free(rec);
+    model_free(m);
+
     double bad[] = {0.1, 0.1};
     s.times = bad;
     s.ntimes = 2;

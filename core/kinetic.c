@@ -1,15 +1,7 @@
-/* kinetic.c -- the kinetic equations of the mean-field chain (paper Sec. 4, MODEL.md 3 and 5),
- * truncated at n_max, integrated with GSL odeiv2 (ode.c), creation term by conv.c.
- *
- * Both systems share one right-hand side: the coefficients of every term depend on the state
- * only through the aggregates S = sum n u_n, w3 = 3 u_3 and G, so they are computed once per
- * evaluation with forward-mode derivatives in (S, w3, G) (the "dual" helpers), which gives the
- * analytic Jacobian as "structured part + rank-3 aggregate part" without separate algebra.
- * With w_n = n u_n:
- *   du_n = cC C_n - cF w_n + ce (w_{n+1} - w_n [n>=4]) + c3 [n=3],  C_n = (w*w)_{n+4},
- *   dG   = dGe + cG (m2 - 4 S) + cC T,   dlost_cells = cC Tc,
- * where T, Tc are the side and cell mass of sol-sol products above n_max. For "paper" G is
- * the lost side mass and takes no part in draws (then cG = dGe = 0). */
+/* kinetic.c -- the kinetic model class: the kinetic equations of the mean-field chain
+ * (kinetic_rhs.c) truncated at n_max, integrated with GSL odeiv2 (ode.c) along a trajectory
+ * that no request's end can change, with an automatic n_max, statuses for singular and stiff
+ * states, a gelation-time estimate and cancellation. */
 #include "kinetic.h"
 
 #include <assert.h>
@@ -20,6 +12,8 @@
 #include <string.h>
 
 #include "conv.h"
+#include "geltime.h"
+#include "kinetic_rhs.h"
 #include "ode.h"
 #include "voronoi.h"
 
@@ -30,24 +24,36 @@
 #define KIN_GEL_DISP 1.8      /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
 #define KIN_STALL_H 1e-7      /* a step shorter than this (relative to 1 + t) is "stalled" ... */
 #define KIN_STALL_STEPS 1000  /* ... and this many in a row end the integration */
-#define KIN_SIDE_EXPLICIT 64  /* explicit steps to a request's end before an implicit retry */
-#define KIN_SIDE_MAX 10000    /* steps a leg to a request's end may take at most */
+#define KIN_LEG_EXPLICIT 64   /* explicit steps to a request's end before an implicit retry */
+#define KIN_LEG_MAX 10000     /* steps a leg to a request's end may take at most */
 #define KIN_FIT_TAIL 1e-2     /* ... and stops once n > n_max/2 holds this share of m2 */
+#define KIN_NMAX_CAP_DEFAULT 4096 /* largest automatic n_max unless n_max_cap says otherwise */
 
-typedef enum { SYS_GEL, SYS_PAPER } kin_system;
+typedef struct kinetic kinetic;
 
-typedef struct kinetic {
+/* A Newton-Krylov integrator's context: the instance and its own linearisation workspace. */
+typedef struct kin_lin {
+    kinetic *s;
+    kin_rhs *at; /* the evaluation at the last state this integrator's right-hand side saw */
+    double *y;   /* ... that state (CVODE linearises at the state it just evaluated) */
+    bool valid;  /* at and y hold a regular evaluation */
+} kin_lin;
+
+struct kinetic {
     model base;
     kin_system sys;
     ode_method method;
     conv_method convm;
     double rtol, atol;
-    double cells; /* N: t advances 1/N per rupture */
-    uint64_t m;   /* ruptures accounted so far */
+    double cells;      /* N: t advances 1/N per rupture */
+    uint64_t ruptures; /* ruptures accounted so far */
     double t;
     size_t nmax, nmax_cap;
     bool nmax_auto;
     uint64_t max_steps;
+    /* the running request's cancel flag (NULL outside kin_step, or never cancelled): polled
+     * before every solver step and by every right-hand side and Jacobian call */
+    const atomic_bool *cancel;
     /* The trajectory is the integrator's own steps from t = 0, whole steps only, each
      * taken once it ends by the requested time: (tc, yc) is its last point. The reported
      * state (t, y) at a request's end comes from a separate integration from (tc, yc) that
@@ -55,22 +61,27 @@ typedef struct kinetic {
      * trajectory, and stepping k1 then k2 gives bit for bit what k1 + k2 gives. */
     double *y;  /* reported state, layout in kinetic.h */
     double *yc; /* the trajectory's last point, at time tc */
-    double *ys; /* scratch: the side integration's state */
+    double *yl; /* scratch: the end leg's state */
     double tc;
-    ode *side;         /* the integrator from (tc, yc) to a request's end: explicit, one-step */
-    ode *sidei;        /* implicit steppers only: the trajectory's method, when side stalls */
+    ode *leg;          /* the end leg's integrator, from (tc, yc) to a request's end: one-step */
+    ode *leg_impl;     /* implicit steppers only: the trajectory's method, where leg stalls */
     double err_report; /* error estimate of the reported state */
-    uint64_t legs, legs_implicit; /* side integrations, and those sidei finished */
+    uint64_t legs, legs_implicit; /* end legs, and those leg_impl finished */
     /* workspace for nmax */
-    double *w, *cb, *sw, *sj;
+    kin_rhs *rhs;
     double *fj; /* the RHS the Jacobian call computes along (GSL wants only the matrix) */
-    conv *cv;
+    /* cvode only: the linearisations of the trajectory's and the end leg's integrators, kept
+     * apart so that an end leg never changes the trajectory's Newton-Krylov solves */
+    kin_lin lin_traj, lin_leg;
     ode *o;
     double m0_init, s_init, t_valid;
     /* gelation-time fit: samples of 1/m2, each 10% below the previous */
     double gt[3], gy[3];
     int ng;
     double tgel, tgel_err, t_onset;
+    /* T_gel from the closed equation of m2 (geltime.c), fed u_3 along the trajectory */
+    geltime m2eq;
+    double gt_u3, gt_du3; /* u_3 and its derivative at the trajectory's last point */
     bool fit_frozen;
     /* status */
     int sing;        /* last singularity kin_eval met */
@@ -78,15 +89,17 @@ typedef struct kinetic {
     bool dead;       /* the system cannot be continued */
     char status[256];
     char reason[320];
-} kinetic;
+};
+
+#define KIN_STR_(x) #x
+#define KIN_STR(x) KIN_STR_(x) /* a number's digits, for the option table's defaults */
 
 static const char *const kin_presets[] = {"hex", "voronoi", "custom", NULL};
 
 #define KIN_VOR_SIDES 256 /* voronoi preset: side counts tallied (a Voronoi cell has ~< 20) */
-#define KIN_VOR_BYTES 215 /* ... and the diagram's peak bytes per site while it is built */
 static const char *const kin_eqs[] = {"gel", "paper", NULL};
-static const char *const kin_steppers[] = {"rk8pd", "rkf45", "rkck", "msadams",
-                                           "msbdf", "bsimp", NULL};
+static const char *const kin_steppers[] = {"rk8pd", "rkf45", "rkck",  "msadams",
+                                           "msbdf", "bsimp", "cvode", NULL};
 static const char *const kin_convs[] = {"auto", "direct", "fft", NULL};
 
 static const model_option_spec kin_options[] = {
@@ -95,14 +108,15 @@ static const model_option_spec kin_options[] = {
     {"histogram", MODEL_OPT_HISTOGRAM, 3, KIN_NMAX_MAX, NULL, NULL,
      "preset custom: initial side number -> density (normalised to sum 1)"},
     {"stepper", MODEL_OPT_STRING, 0, 0, kin_steppers, "rk8pd",
-     "GSL odeiv2 stepper; msbdf and bsimp use the analytic Jacobian (n_max <= 2048)"},
+     "GSL odeiv2 stepper (msbdf and bsimp: dense analytic Jacobian, n_max <= 2048), or cvode: "
+     "SUNDIALS BDF, Newton-Krylov with the Jacobian-vector product by FFT (any n_max)"},
     {"rtol", MODEL_OPT_REAL, 1e-14, 0.1, NULL, "1e-8", "relative tolerance per step"},
     /* atol >= 1e-16: near the FFT's absolute floor (~1e-16 S^2) the step control stalls
      * (measured: atol 0 stops at t ~ 6e-8 after 5e4 steps, 1e-20 is 50x slower than 1e-16) */
     {"atol", MODEL_OPT_REAL, 1e-16, 1, NULL, "1e-12", "absolute tolerance per step (densities)"},
     {"n_max", MODEL_OPT_INT, 0, KIN_NMAX_MAX, NULL, "0",
      "truncation; 0 = automatic: doubled while the side mass above n_max/2 exceeds the tolerance"},
-    {"n_max_cap", MODEL_OPT_INT, 16, KIN_NMAX_MAX, NULL, "4096",
+    {"n_max_cap", MODEL_OPT_INT, 16, KIN_NMAX_MAX, NULL, KIN_STR(KIN_NMAX_CAP_DEFAULT),
      "largest automatic n_max (2048 for implicit steppers)"},
     {"convolution", MODEL_OPT_STRING, 0, 0, kin_convs, "auto",
      "creation term: direct sum, FFT, or auto (FFT from n_max = 194)"},
@@ -110,215 +124,77 @@ static const model_option_spec kin_options[] = {
      "solver steps allowed per step request (then it stops, resumable)"},
 };
 
-/* ---- forward-mode derivatives in (S, w3, G) ---- */
+/* ---- right-hand side for the integrators ---- */
 
-typedef struct {
-    double v, d[3];
-} dual;
-
-static dual dconst(double v)
+int kin_eval(model *m, const double *y, double *f, double *jac)
 {
-    return (dual){v, {0, 0, 0}};
-}
-static dual dvar(double v, int i)
-{
-    dual r = dconst(v);
-    r.d[i] = 1;
-    return r;
-}
-static dual dadd(dual a, dual b)
-{
-    for (int i = 0; i < 3; i++)
-        a.d[i] += b.d[i];
-    a.v += b.v;
-    return a;
-}
-static dual dsub(dual a, dual b)
-{
-    for (int i = 0; i < 3; i++)
-        a.d[i] -= b.d[i];
-    a.v -= b.v;
-    return a;
-}
-static dual dmul(dual a, dual b)
-{
-    dual r = dconst(a.v * b.v);
-    for (int i = 0; i < 3; i++)
-        r.d[i] = a.d[i] * b.v + a.v * b.d[i];
-    return r;
-}
-static dual ddiv(dual a, dual b)
-{
-    dual r = dconst(a.v / b.v);
-    for (int i = 0; i < 3; i++)
-        r.d[i] = (a.d[i] - r.v * b.d[i]) / b.v;
-    return r;
-}
-static dual dscale(double c, dual a)
-{
-    a.v *= c;
-    for (int i = 0; i < 3; i++)
-        a.d[i] *= c;
-    return a;
+    kinetic *s = (kinetic *)m;
+    int rc = kin_rhs_eval(s->rhs, y, f, jac);
+    if (rc) s->sing = rc;
+    return rc;
 }
 
-typedef struct {
-    dual cC, cF, ce, c3, cG, dGe;
-} kin_coef;
-
-/* Face-merge coefficients of F(u, g) with total side mass St = S + g in the pool. */
-static void face_coef(dual S, dual w3, dual g, bool with_gel, kin_coef *k)
+static bool cancelled(const kinetic *s)
 {
-    dual one = dconst(1);
-    dual St = with_gel ? dadd(S, g) : S;
-    dual p3 = ddiv(w3, St);
-    dual Z = dsub(one, dmul(p3, p3));
-    dual ZSt = dmul(Z, St);
-    k->cC = ddiv(one, dmul(ZSt, St));
-    k->c3 = ddiv(dscale(2, dmul(p3, p3)), Z);
-    if (!with_gel) {
-        k->cF = ddiv(dconst(2), ZSt);
-        k->cG = dconst(0);
-        return;
-    }
-    /* b = pg (1 + 1/(1 - pg)) = g/St + g/S: gel-sol pairs, gel drawn first or second */
-    dual b = dadd(ddiv(g, St), ddiv(g, S));
-    dual pg = ddiv(g, St);
-    k->cF = ddiv(dadd(dscale(2, dsub(one, pg)), b), ZSt);
-    k->cG = ddiv(b, ZSt);
-}
-
-/* All coefficients at aggregates (S, w3, G); returns KIN_REGULAR or where it is singular. */
-static int coefficients(kin_system sys, double S, double w3, double G, kin_coef *k)
-{
-    if (G < 0) G = 0; /* solver noise; G is a nonnegative mass */
-    double tot = S + G;
-    if (!(S > 0) || !(tot > 0)) return KIN_SING_S;
-    if (!(S - w3 > KIN_SING_EPS * tot)) return KIN_SING_STILDE;
-    dual Sd = dvar(S, 0), w3d = dvar(w3, 1), Gd = dvar(G, 2);
-    dual Sv = dsub(Sd, w3d);
-    if (sys == SYS_PAPER) {
-        face_coef(Sd, w3d, Gd, false, k);
-        k->ce = ddiv(dconst(2), Sv);
-        k->dGe = dconst(0);
-        return KIN_REGULAR;
-    }
-    if (!(S > KIN_SING_EPS * tot)) return KIN_SING_SOL;
-    /* edge merging over sol n >= 4 and the gel; the gel is drawn at most once */
-    dual E = dadd(Sv, Gd);
-    dual peg = ddiv(Gd, E);
-    dual e = dadd(dsub(dconst(2), peg), ddiv(Gd, Sv)); /* pe_g/(1 - pe_g) = G / S~ */
-    k->ce = ddiv(e, E);
-    k->dGe = dscale(-1, dmul(peg, dsub(dconst(2), peg)));
-    dual q = ddiv(Sv, E);
-    q = dmul(q, q); /* the gel was not drawn for edge merging */
-    kin_coef k1, k0;
-    face_coef(Sd, w3d, Gd, true, &k1);
-    face_coef(Sd, w3d, Gd, false, &k0);
-    dual nq = dsub(dconst(1), q);
-    k->cC = dadd(dmul(q, k1.cC), dmul(nq, k0.cC));
-    k->cF = dadd(dmul(q, k1.cF), dmul(nq, k0.cF));
-    k->c3 = dadd(dmul(q, k1.c3), dmul(nq, k0.c3));
-    k->cG = dmul(q, k1.cG);
-    return KIN_REGULAR;
-}
-
-/* ---- right-hand side and Jacobian ---- */
-
-int kin_eval(model *mm, const double *y, double *f, double *jac)
-{
-    kinetic *s = (kinetic *)mm;
-    const size_t N = s->nmax, dim = N;
-    const double *u = y + 2 - 3; /* u[n] = u_n for n = 3..N */
-    double *w = s->w - 3;        /* w[n] = n u_n */
-    double S = 0, m2 = 0;
-    for (size_t n = N; n >= 3; n--) { /* small terms first */
-        w[n] = (double)n * u[n];
-        S += w[n];
-        m2 += (double)n * w[n];
-    }
-    const double w3 = w[3], G = s->sys == SYS_GEL ? y[0] : 0;
-    kin_coef k;
-    int rc = coefficients(s->sys, S, w3, G, &k);
-    if (rc) return s->sing = rc;
-    if (conv_self(s->cv, s->w, s->cb)) return s->sing = KIN_SING_FFT;
-    const double *C = s->cb - 2; /* C[n] = (w*w)_{n+4} */
-    /* suffix sums sw[j] = sum_{k>=j} w_k, sj[j] = sum_{k>=j} k w_k, zero above N */
-    double *sw = s->sw, *sj = s->sj;
-    sw[N + 1] = sj[N + 1] = 0;
-    for (size_t n = N; n >= 3; n--) {
-        sw[n] = sw[n + 1] + w[n];
-        sj[n] = sj[n + 1] + (double)n * w[n];
-    }
-    /* tails: ordered pairs (i, j) with i + j - 4 > N */
-    double T = 0, Tc = 0;
-    for (size_t i = 5; i <= N; i++) {
-        size_t j0 = N + 5 - i;
-        T += w[i] * (((double)i - 4) * sw[j0] + sj[j0]);
-        Tc += w[i] * sw[j0];
-    }
-    double *fu = f + 2 - 3;
-    for (size_t n = 3; n <= N; n++) {
-        double edge = (n < N ? w[n + 1] : 0) - (n >= 4 ? w[n] : 0);
-        fu[n] = k.cC.v * C[n] - k.cF.v * w[n] + k.ce.v * edge + (n == 3 ? k.c3.v : 0);
-    }
-    f[0] = k.dGe.v + k.cG.v * (m2 - 4 * S) + k.cC.v * T;
-    f[1] = k.cC.v * Tc;
-    if (!jac) return KIN_REGULAR;
-
-    /* J = structured part + sum_a (d f / d A_a) (d A_a / d y), A = (S, w3, G) */
-    memset(jac, 0, dim * dim * sizeof *jac);
-    for (size_t n = 3; n <= N; n++) {
-        double *row = jac + (n - 1) * dim;
-        double edge = (n < N ? w[n + 1] : 0) - (n >= 4 ? w[n] : 0);
-        double R[3];
-        for (int a = 0; a < 3; a++)
-            R[a] =
-                k.cC.d[a] * C[n] - k.cF.d[a] * w[n] + k.ce.d[a] * edge + (n == 3 ? k.c3.d[a] : 0);
-        for (size_t m = 3; m <= N; m++)
-            row[m - 1] = (double)m * R[0];
-        row[3 - 1] += 3 * R[1];
-        row[0] = R[2];
-        for (size_t m = 3; m <= n + 1 && m <= N; m++) /* d C_n / d u_m = 2 m w_{n+4-m} */
-            row[m - 1] += 2 * k.cC.v * (double)m * w[n + 4 - m];
-        row[n - 1] -= (k.cF.v + (n >= 4 ? k.ce.v : 0)) * (double)n;
-        if (n < N) row[n] += k.ce.v * (double)(n + 1);
-    }
-    double RG[3], RC[3];
-    for (int a = 0; a < 3; a++) {
-        RG[a] = k.dGe.d[a] + k.cG.d[a] * (m2 - 4 * S) + k.cC.d[a] * T;
-        RC[a] = k.cC.d[a] * Tc;
-    }
-    double *rg = jac, *rcl = jac + dim;
-    for (size_t m = 3; m <= N; m++) {
-        double dm = (double)m;
-        rg[m - 1] = dm * RG[0] + k.cG.v * (dm * dm - 4 * dm);
-        rcl[m - 1] = dm * RC[0];
-        if (m >= 5) { /* partners j >= N + 5 - m land above N */
-            size_t j0 = N + 5 - m;
-            rg[m - 1] += 2 * k.cC.v * dm * ((dm - 4) * sw[j0] + sj[j0]);
-            rcl[m - 1] += 2 * k.cC.v * dm * sw[j0];
-        }
-    }
-    rg[3 - 1] += 3 * RG[1];
-    rcl[3 - 1] += 3 * RC[1];
-    rg[0] = RG[2];
-    rcl[0] = RC[2];
-    return KIN_REGULAR;
+    return s->cancel && atomic_load_explicit(s->cancel, memory_order_relaxed);
 }
 
 static int ode_rhs(double t, const double *y, double *f, void *ctx)
 {
     (void)t;
-    return kin_eval(ctx, y, f, NULL);
+    if (cancelled(ctx)) return ODE_CALL_ABORT;
+    return kin_eval(ctx, y, f, NULL) ? ODE_CALL_DOMAIN : 0;
 }
 
 static int ode_jac(double t, const double *y, double *dfdy, void *ctx)
 {
     (void)t;
     kinetic *s = ctx;
-    return kin_eval(ctx, y, s->fj, dfdy);
+    if (cancelled(s)) return ODE_CALL_ABORT;
+    return kin_eval(ctx, y, s->fj, dfdy) ? ODE_CALL_DOMAIN : 0;
 }
+
+/* Newton-Krylov callbacks (ode_krylov_fns): ctx is a kin_lin. The right-hand side is
+ * evaluated in the integrator's own workspace and remembers its state, so linearising at the
+ * state just evaluated (what CVODE does at every Newton iteration) costs no evaluation. */
+static int lin_rhs(double t, const double *y, double *f, void *ctx)
+{
+    (void)t;
+    kin_lin *l = ctx;
+    l->valid = false;
+    if (cancelled(l->s)) return ODE_CALL_ABORT;
+    int rc = kin_rhs_eval(l->at, y, f, NULL);
+    if (rc) {
+        l->s->sing = rc;
+        return ODE_CALL_DOMAIN;
+    }
+    memcpy(l->y, y, l->s->nmax * sizeof *y);
+    l->valid = true;
+    return 0;
+}
+
+static int lin_setup(const double *y, const double *f, void *ctx)
+{
+    kin_lin *l = ctx;
+    (void)f; /* f(y) itself is not needed, only the coefficients its evaluation leaves */
+    if (l->valid && memcmp(y, l->y, l->s->nmax * sizeof *y) == 0) return 0;
+    return lin_rhs(0, y, l->s->fj, ctx);
+}
+
+static int lin_jv(const double *v, double *out, void *ctx)
+{
+    kin_lin *l = ctx;
+    if (cancelled(l->s)) return ODE_CALL_ABORT;
+    return kin_rhs_jv(l->at, v, out) ? ODE_CALL_DOMAIN : 0;
+}
+
+static int lin_psolve(const double *r, double *z, double gamma, void *ctx)
+{
+    kin_lin *l = ctx;
+    return kin_rhs_psolve(l->at, r, z, gamma) ? ODE_CALL_DOMAIN : 0;
+}
+
+static const ode_krylov_fns lin_fns = {lin_setup, lin_jv, lin_psolve};
 
 /* ---- moments and derived quantities ---- */
 
@@ -349,62 +225,60 @@ static void moments(const kinetic *s, kin_moments *o)
     moments_of(s, s->y, o);
 }
 
-static const char *sing_text(int code)
+/* ---- workspace for a given n_max ---- */
+
+static void lin_free(kin_lin *l)
 {
-    switch (code) {
-    case KIN_SING_S:
-        return "S -> 0: no sol sides left";
-    case KIN_SING_STILDE:
-        return "S~ -> 0 and p3 -> 1: no sol cell with >= 4 sides to merge";
-    case KIN_SING_SOL:
-        return "S/(S+G) -> 0: the gel holds all sides";
-    case KIN_SING_FFT:
-        return "FFT failure";
-    }
-    return "regular";
+    kin_rhs_free(l->at);
+    free(l->y);
+    l->at = NULL;
+    l->y = NULL;
+    l->valid = false;
 }
 
-/* ---- workspace for a given n_max ---- */
+/* A linearisation workspace for nmax N into *l (all or nothing). */
+static int lin_alloc(kinetic *s, size_t N, kin_lin *l)
+{
+    kin_lin n = {s, kin_rhs_alloc(s->sys, N, s->convm), calloc(N, sizeof(double)), false};
+    if (!n.at || !n.y || kin_rhs_want_jv(n.at)) {
+        lin_free(&n);
+        return MODEL_ENOMEM;
+    }
+    *l = n;
+    return MODEL_OK;
+}
 
 static void work_free(kinetic *s)
 {
-    free(s->w);
-    free(s->cb);
-    free(s->sw);
-    free(s->sj);
+    kin_rhs_free(s->rhs);
     free(s->fj);
-    conv_free(s->cv);
-    s->w = s->cb = s->sw = s->sj = s->fj = NULL;
-    s->cv = NULL;
+    s->rhs = NULL;
+    s->fj = NULL;
+    lin_free(&s->lin_traj);
+    lin_free(&s->lin_leg);
 }
 
 /* Allocate the workspace for nmax N (all or nothing). */
 static int work_alloc(kinetic *s, size_t N)
 {
-    double *w = calloc(N, sizeof *w), *cb = calloc(N, sizeof *cb);
-    double *sw = calloc(N + 2, sizeof *sw), *sj = calloc(N + 2, sizeof *sj);
+    kin_rhs *r = kin_rhs_alloc(s->sys, N, s->convm);
     double *fj = calloc(N, sizeof *fj);
-    conv *cv = conv_alloc(N - 2, N - 1, s->convm);
-    if (!w || !cb || !sw || !sj || !fj || !cv) {
-        free(w);
-        free(cb);
-        free(sw);
-        free(sj);
+    kin_lin lt = {0}, ll = {0};
+    bool kry = ode_method_krylov(s->method);
+    if (!r || !fj || (kry && (lin_alloc(s, N, &lt) || lin_alloc(s, N, &ll)))) {
+        kin_rhs_free(r);
         free(fj);
-        conv_free(cv);
+        lin_free(&lt);
         return MODEL_ENOMEM;
     }
     work_free(s);
-    s->w = w;
-    s->cb = cb;
-    s->sw = sw;
-    s->sj = sj;
+    s->rhs = r;
     s->fj = fj;
-    s->cv = cv;
+    s->lin_traj = lt;
+    s->lin_leg = ll;
     return MODEL_OK;
 }
 
-/* Double n_max (to at most the cap), extending the state with zeros. */
 static int grow(kinetic *s)
 {
     size_t N = s->nmax, N2 = 2 * N < s->nmax_cap ? 2 * N : s->nmax_cap;
@@ -414,15 +288,17 @@ static int grow(kinetic *s)
     double *yc = realloc(s->yc, N2 * sizeof *yc);
     if (!yc) return MODEL_ENOMEM; /* y is only longer: nothing else changed */
     s->yc = yc;
-    double *ys = realloc(s->ys, N2 * sizeof *ys);
-    if (!ys) return MODEL_ENOMEM;
-    s->ys = ys;
+    double *yl = realloc(s->yl, N2 * sizeof *yl);
+    if (!yl) return MODEL_ENOMEM;
+    s->yl = yl;
     for (size_t i = N; i < N2; i++)
-        y[i] = yc[i] = ys[i] = 0;
+        y[i] = yc[i] = yl[i] = 0;
     if (ode_resize(s->o, N2)) return MODEL_ENOMEM; /* nothing changed yet */
-    if (ode_resize(s->side, N2) || (s->sidei && ode_resize(s->sidei, N2)) || work_alloc(s, N2)) {
+    if (ode_resize(s->leg, N2) || (s->leg_impl && ode_resize(s->leg_impl, N2)) ||
+        work_alloc(s, N2)) {
         /* shrink the integrators back, or give up on the instance */
-        if (ode_resize(s->o, N) || ode_resize(s->side, N) || (s->sidei && ode_resize(s->sidei, N)))
+        if (ode_resize(s->o, N) || ode_resize(s->leg, N) ||
+            (s->leg_impl && ode_resize(s->leg_impl, N)))
             s->dead = true;
         return MODEL_ENOMEM;
     }
@@ -478,33 +354,87 @@ static void gel_fit(kinetic *s, const kin_moments *mo)
     s->tgel_err = err;
 }
 
+/* ---- gelation time: the closed equation of m2 (MODEL.md 4, paper eq. foam2nd with +126) ----
+ * In x = 1/m2, with m1 = m1(0) - 6 t (exact before gelation) and p3 = 3 u_3 / m1:
+ *   x' = -(2 - 16 m1 x + (16 m1^2 + 126 u3^2) x^2) / (m1^2 (1 - p3^2))
+ *        + (4 x - (2 m1 + 30 u3) x^2) / (m1 - 3 u3). */
+static double m2_rate(double t, double x, const double *in, void *ctx)
+{
+    const kinetic *s = ctx;
+    double m1 = s->s_init - 6 * t, u3 = in[0], p3 = 3 * u3 / m1;
+    return -(2 - 16 * m1 * x + (16 * m1 * m1 + 126 * u3 * u3) * x * x) / (m1 * m1 * (1 - p3 * p3)) +
+           (4 * x - (2 * m1 + 30 * u3) * x * x) / (m1 - 3 * u3);
+}
+
+/* Start the m2 equation at the initial state (m2 = sum n^2 u_n). */
+static void geltime_start(kinetic *s, double m2)
+{
+    gt_init(&s->m2eq, 0, 1 / m2);
+    s->gt_u3 = s->yc[2];
+    if (kin_rhs_du3(s->sys, s->yc, s->nmax, &s->gt_du3)) s->m2eq.done = s->m2eq.failed = true;
+}
+
+/* The trajectory reached (tc, yc): carry the m2 equation along. */
+static void geltime_follow(kinetic *s)
+{
+    if (s->m2eq.done) return;
+    double u3 = s->yc[2], du3;
+    if (kin_rhs_du3(s->sys, s->yc, s->nmax, &du3)) {
+        s->m2eq.done = s->m2eq.failed = true;
+        return;
+    }
+    gt_advance(&s->m2eq, s->tc, &s->gt_u3, &s->gt_du3, &u3, &du3, 1, m2_rate, s);
+    s->gt_u3 = u3;
+    s->gt_du3 = du3;
+}
+
 /* ---- model methods ---- */
 
-/* Bytes an instance with n_max N holds, GSL's integrators included: measured (malloc
- * statistics after create and a step) at n_max 16..4096 and rounded up. Doubles per N:
- * rk8pd 50, rkf45/rkck 36, msadams 68 (each with its side integrator); msbdf and bsimp
- * hold dense matrices, 4.1 N^2 doubles with their fallback integrator. */
+/* Bytes an instance with n_max N holds, its integrators included: measured (malloc
+ * statistics after create and a step) at n_max 16..4096 (cvode: ..65536) and rounded up.
+ * Doubles per N: rk8pd 50, rkf45/rkck 36, msadams 68 (each with its end-leg integrator);
+ * cvode 117 (two CVODE integrators with 21 Krylov vectors each, two linearisations) plus
+ * about 70 KB of SUNDIALS structures; msbdf and bsimp hold dense matrices, 4.1 N^2 doubles
+ * with their fallback integrator. */
 static size_t kin_bytes(size_t N, ode_method m)
 {
-    size_t per = m == ODE_RKF45 || m == ODE_RKCK ? 40 : m == ODE_MSADAMS ? 76 : 56;
+    size_t per = m == ODE_RKF45 || m == ODE_RKCK ? 40
+                 : m == ODE_MSADAMS              ? 76
+                 : m == ODE_CVODE                ? 128
+                                                 : 56;
     size_t b = sizeof(kinetic) + 16384 + N * sizeof(double) * per;
+    if (m == ODE_CVODE) b += 98304;
     if (ode_method_implicit(m)) b += (5 * N * N + 100 * N) * sizeof(double);
     return b;
 }
 
+/* The truncation options of p for stepper meth: *fixed = n_max (0 = automatic) and *cap = the
+ * largest automatic n_max, clamped to KIN_IMPLICIT_NMAX for the dense-Jacobian steppers.
+ * Returns the largest n_max an instance from p reaches, or 0 when create refuses p (a fixed
+ * n_max too large for a dense Jacobian). This function can't fail. */
+static size_t nmax_reach(const model_params *p, ode_method meth, size_t *fixed, size_t *cap)
+{
+    *fixed = (size_t)model_params_int(p, "n_max", 0);
+    *cap = (size_t)model_params_int(p, "n_max_cap", KIN_NMAX_CAP_DEFAULT);
+    if (ode_method_implicit(meth)) {
+        if (*cap > KIN_IMPLICIT_NMAX) *cap = KIN_IMPLICIT_NMAX;
+        if (*fixed > KIN_IMPLICIT_NMAX) return 0;
+    }
+    return *fixed ? *fixed : *cap;
+}
+
 static size_t kin_mem_estimate(const model_params *p)
 {
-    int64_t nm = model_params_int(p, "n_max", 0);
-    int64_t cap = model_params_int(p, "n_max_cap", 4096);
     ode_method meth = ODE_RK8PD;
     if (ode_method_parse(model_params_string(p, "stepper", "rk8pd"), &meth)) return 0;
-    size_t N = (size_t)(nm > 0 ? nm : cap);
-    if (N > KIN_NMAX_MAX) return 0;
+    size_t fixed, cap, N = nmax_reach(p, meth, &fixed, &cap);
+    if (N == 0 || N > KIN_NMAX_MAX) return 0;
     size_t b = kin_bytes(N, meth);
     if (p->preset && strcmp(p->preset, "voronoi") == 0) {
         uint64_t n = p->cells ? p->cells : KIN_CELLS_DEFAULT;
         if (n > VOR_CELLS_MAX) return 0;
-        b += (size_t)n * KIN_VOR_BYTES; /* transient: the diagram is freed after counting */
+        /* transient: the diagram is freed after counting */
+        b += (size_t)n * VOR_PEAK_BYTES_PER_SITE;
     }
     return b;
 }
@@ -514,12 +444,12 @@ static void kin_free(model *m)
     kinetic *s = (kinetic *)m;
     if (!s) return;
     ode_free(s->o);
-    ode_free(s->side);
-    ode_free(s->sidei);
+    ode_free(s->leg);
+    ode_free(s->leg_impl);
     work_free(s);
     free(s->y);
     free(s->yc);
-    free(s->ys);
+    free(s->yl);
     free(s);
 }
 
@@ -588,13 +518,22 @@ static int initial(const model_params *p, size_t *smax_out, double **u_out, mode
     return MODEL_OK;
 }
 
-/* The side integration starts afresh at every request. A multistep or implicit method
- * would restart at order 1 with tiny steps and a new Jacobian each: it first tries the
+/* An end leg starts afresh at every request. A multistep or implicit GSL method would
+ * restart at order 1 with tiny steps and a new dense Jacobian each: it first tries the
  * explicit one-step rk8pd (the explicit Runge-Kutta steppers use themselves), and an
- * implicit trajectory falls back to its own method (sidei) only where that stalls. */
-static ode_method side_method(ode_method m)
+ * implicit trajectory falls back to its own method (leg_impl) only where that stalls.
+ * cvode uses itself (an explicit leg past gelation costs about n_max steps). */
+static ode_method leg_method(ode_method m)
 {
-    return m == ODE_RKF45 || m == ODE_RKCK ? m : ODE_RK8PD;
+    return m == ODE_RKF45 || m == ODE_RKCK || m == ODE_CVODE ? m : ODE_RK8PD;
+}
+
+/* The integrator of method meth for the instance (ctx: its own linearisation for cvode). */
+static ode *integrator(kinetic *s, ode_method meth, size_t N, bool jac, kin_lin *lin)
+{
+    if (ode_method_krylov(meth))
+        return ode_alloc_krylov(N, s->atol, s->rtol, 1e-4, lin_rhs, &lin_fns, lin);
+    return ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, jac ? ode_jac : NULL, s);
 }
 
 static int kin_create(const model_params *p, model **out, model_error *err)
@@ -606,11 +545,9 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     conv_method cm = strcmp(cvs, "direct") == 0 ? CONV_DIRECT
                      : strcmp(cvs, "fft") == 0  ? CONV_FFT
                                                 : CONV_AUTO;
-    size_t nfix = (size_t)model_params_int(p, "n_max", 0);
-    size_t cap = (size_t)model_params_int(p, "n_max_cap", 4096);
+    size_t nfix, cap;
     bool impl = ode_method_implicit(meth);
-    if (impl && cap > KIN_IMPLICIT_NMAX) cap = KIN_IMPLICIT_NMAX;
-    if (impl && nfix > KIN_IMPLICIT_NMAX)
+    if (nmax_reach(p, meth, &nfix, &cap) == 0)
         return model_error_set(err, MODEL_ELIMIT, "stepper '%s' needs n_max <= %d (dense Jacobian)",
                                ode_method_name(meth), KIN_IMPLICIT_NMAX);
     size_t smax = 0;
@@ -644,7 +581,8 @@ static int kin_create(const model_params *p, model **out, model_error *err)
         return model_error_set(err, MODEL_ENOMEM, "out of memory");
     }
     s->base.cls = &kinetic_class;
-    s->sys = strcmp(model_params_string(p, "equations", "gel"), "paper") == 0 ? SYS_PAPER : SYS_GEL;
+    s->sys = strcmp(model_params_string(p, "equations", "gel"), "paper") == 0 ? KIN_SYS_PAPER
+                                                                              : KIN_SYS_GEL;
     s->method = meth;
     s->convm = cm;
     s->rtol = model_params_real(p, "rtol", 1e-8);
@@ -657,15 +595,15 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     s->tgel = s->tgel_err = s->t_onset = -1;
     s->y = calloc(N, sizeof *s->y);
     s->yc = calloc(N, sizeof *s->yc);
-    s->ys = calloc(N, sizeof *s->ys);
-    rc = s->y && s->yc && s->ys ? work_alloc(s, N) : MODEL_ENOMEM;
+    s->yl = calloc(N, sizeof *s->yl);
+    rc = s->y && s->yc && s->yl ? work_alloc(s, N) : MODEL_ENOMEM;
     if (!rc) {
         for (size_t n = 3; n <= smax; n++)
             s->y[n - 1] = s->yc[n - 1] = u0[n];
-        s->o = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, impl ? ode_jac : NULL, s);
-        s->side = ode_alloc(side_method(meth), N, s->atol, s->rtol, 1e-4, ode_rhs, NULL, s);
-        if (impl) s->sidei = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, ode_jac, s);
-        if (!s->o || !s->side || (impl && !s->sidei)) rc = MODEL_ENOMEM;
+        s->o = integrator(s, meth, N, impl, &s->lin_traj);
+        s->leg = integrator(s, leg_method(meth), N, false, &s->lin_leg);
+        if (impl) s->leg_impl = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, ode_jac, s);
+        if (!s->o || !s->leg || (impl && !s->leg_impl)) rc = MODEL_ENOMEM;
     }
     free(u0);
     if (rc) {
@@ -677,6 +615,7 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     s->m0_init = mo.m0;
     s->s_init = mo.m1;
     s->t_valid = fmin(mo.m0, mo.m1 / 6); /* no cells, or no sides, left after this */
+    geltime_start(s, mo.m2);
     snprintf(s->status, sizeof s->status, "ok");
     /* a start already on a singular set cannot move: say so now */
     double *f = malloc(N * sizeof *f);
@@ -688,7 +627,7 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     free(f);
     if (sg) {
         s->dead = true;
-        snprintf(s->status, sizeof s->status, "singular at t = 0: %s", sing_text(sg));
+        snprintf(s->status, sizeof s->status, "singular at t = 0: %s", kin_sing_text(sg));
     }
     *out = &s->base;
     return MODEL_OK;
@@ -697,6 +636,7 @@ static int kin_create(const model_params *p, model **out, model_error *err)
 /* After an accepted step: the gel-time fit and the automatic n_max. */
 static int after_step(kinetic *s)
 {
+    geltime_follow(s);
     kin_moments mo;
     moments_of(s, s->yc, &mo);
     gel_fit(s, &mo);
@@ -717,11 +657,12 @@ static void solver_failed(kinetic *s, int orc, double t, model_step_result *res,
     }
     s->dead = true;
     if (orc == ODE_EFUNC)
-        snprintf(s->status, sizeof s->status, "singular at t = %.17g: %s", t, sing_text(s->sing));
+        snprintf(s->status, sizeof s->status, "singular at t = %.17g: %s", t,
+                 kin_sing_text(s->sing));
     else if (orc == ODE_EUNDERFLOW)
         snprintf(s->status, sizeof s->status,
                  "step size underflow at t = %.17g (stiff or near-singular; last: %s)", t,
-                 sing_text(s->sing));
+                 kin_sing_text(s->sing));
     else if (orc == ODE_ENONFINITE)
         snprintf(s->status, sizeof s->status, "non-finite solution rejected at t = %.17g", t);
     else
@@ -746,6 +687,10 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
      * else GSL shortens it) and as the sum rounds (else ode_step clips it): so no step
      * depends on the target, and no split of the requests changes the trajectory */
     for (double h; (h = ode_get_stats(s->o)->h) <= target - s->tc && s->tc + h <= target;) {
+        if (cancelled(s)) {
+            res->stop = MODEL_STOP_CANCELLED;
+            return false;
+        }
         if ((*nsteps)++ >= s->max_steps) {
             budget_used(s, s->tc, res);
             return false;
@@ -753,6 +698,10 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
         s->sing = KIN_REGULAR;
         double t_prev = s->tc;
         int orc = ode_step(s->o, &s->tc, target, s->yc);
+        if (orc == ODE_ECANCELLED) {
+            res->stop = MODEL_STOP_CANCELLED; /* the step was not taken: tc, yc unchanged */
+            return false;
+        }
         if (orc) {
             solver_failed(s, orc, s->tc, res, err, rc);
             return false;
@@ -770,7 +719,7 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
                      "S~/(S+G) = %.3g, p3 = %.6f)",
                      s->tc, KIN_STALL_STEPS, KIN_STALL_H,
                      (mo.m1 - 3 * s->yc[2]) / (mo.m1 + fmax(mo.G, 0)),
-                     3 * s->yc[2] / (mo.m1 + (s->sys == SYS_GEL ? fmax(mo.G, 0) : 0)));
+                     3 * s->yc[2] / (mo.m1 + (s->sys == KIN_SYS_GEL ? fmax(mo.G, 0) : 0)));
             snprintf(s->reason, sizeof s->reason, "%s", s->status);
             return false;
         }
@@ -783,24 +732,58 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
     return true;
 }
 
-enum { SIDE_OK = 0, SIDE_CAP = -1 };
+enum { LEG_OK = 0, LEG_CAP = -1 };
 
-/* Integrate ys from the trajectory's last point (tc, yc) to target with o restarted, at
- * most cap steps. Returns SIDE_OK with *ts = target, SIDE_CAP or an ODE_E* code, with *ts
+/* Integrate yl from the trajectory's last point (tc, yc) to target with o restarted, at
+ * most cap steps. Returns LEG_OK with *ts = target, LEG_CAP or an ODE_E* code, with *ts
  * the time reached. Legs are not charged to the request's step budget: a leg spans less
  * than one trajectory step, and a budget cut would be redone from tc by every retry. */
-static int side_leg(kinetic *s, ode *o, double target, uint64_t cap, double *ts)
+static int end_leg(kinetic *s, ode *o, double target, uint64_t cap, double *ts)
 {
     *ts = s->tc;
-    memcpy(s->ys, s->yc, s->nmax * sizeof *s->ys);
+    memcpy(s->yl, s->yc, s->nmax * sizeof *s->yl);
     ode_restart(o, fmin(ode_get_stats(s->o)->h, target - s->tc));
     for (uint64_t k = 0; *ts < target; k++) {
-        if (k >= cap) return SIDE_CAP;
+        if (k >= cap) return LEG_CAP;
+        if (cancelled(s)) return ODE_ECANCELLED;
         s->sing = KIN_REGULAR;
-        int orc = ode_step(o, ts, target, s->ys);
+        int orc = ode_step(o, ts, target, s->yl);
         if (orc) return orc;
     }
-    return SIDE_OK;
+    return LEG_OK;
+}
+
+/* The rest of the way to target from the trajectory's last point: an end leg, reported
+ * (as far as it got) and never continued from. Sets res->stop, the reason and *rc when it
+ * stops short. */
+static void finish_request(kinetic *s, double target, model_step_result *res, model_error *err,
+                           int *rc)
+{
+    double ts;
+    ode *o = s->leg;
+    int sr = end_leg(s, o, target, s->leg_impl ? KIN_LEG_EXPLICIT : KIN_LEG_MAX, &ts);
+    s->legs++;
+    if (s->leg_impl && sr != LEG_OK && sr != ODE_ECANCELLED) {
+        o = s->leg_impl; /* stiff here: the implicit method, restarted */
+        s->legs_implicit++;
+        sr = end_leg(s, o, target, KIN_LEG_MAX, &ts);
+    }
+    if (sr == LEG_CAP) {
+        res->stop = MODEL_STOP_NUMERIC;
+        snprintf(s->reason, sizeof s->reason,
+                 "the last %.3g of the way to t = %.17g needs more than %d solver steps "
+                 "(stiff); the state stays at t = %.17g",
+                 target - s->tc, target, KIN_LEG_MAX, ts > s->t ? ts : s->t);
+    } else if (sr == ODE_ECANCELLED) {
+        res->stop = MODEL_STOP_CANCELLED;
+    } else if (sr != LEG_OK) {
+        solver_failed(s, sr, ts, res, err, rc);
+    }
+    if (ts > s->t) {
+        memcpy(s->y, s->yl, s->nmax * sizeof *s->y);
+        s->t = ts;
+        s->err_report = ode_get_stats(s->o)->err_abs + ode_get_stats(o)->err_run;
+    }
 }
 
 static int kin_step(model *m, const model_step_req *req, model_step_result *res, model_error *err)
@@ -813,7 +796,8 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
         snprintf(s->reason, sizeof s->reason, "no step: %s", s->status);
         return MODEL_OK;
     }
-    double target = ((double)s->m + (double)req->ruptures) / s->cells;
+    s->cancel = req->cancel;
+    double target = ((double)s->ruptures + (double)req->ruptures) / s->cells;
     model_stop kind = MODEL_STOP_DONE;
     if (req->until_time >= 0 && req->until_time <= target) {
         target = req->until_time;
@@ -825,7 +809,7 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
         past = true;
     }
     snprintf(s->reason, sizeof s->reason, "%s", "done");
-    uint64_t m_old = s->m;
+    uint64_t done_before = s->ruptures;
     uint64_t nsteps = 0;
     int rc = MODEL_OK;
     if (s->t < target) {
@@ -837,32 +821,7 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
             s->t = s->tc;
             s->err_report = ode_get_stats(s->o)->err_abs;
         }
-        if (go && s->tc < target) {
-            /* the rest of the way from the trajectory's last point, never continued from */
-            double ts;
-            ode *o = s->side;
-            int sr = side_leg(s, o, target, s->sidei ? KIN_SIDE_EXPLICIT : KIN_SIDE_MAX, &ts);
-            s->legs++;
-            if (s->sidei && sr != SIDE_OK) {
-                o = s->sidei; /* stiff here: the implicit method, restarted */
-                s->legs_implicit++;
-                sr = side_leg(s, o, target, KIN_SIDE_MAX, &ts);
-            }
-            if (sr == SIDE_CAP) {
-                res->stop = MODEL_STOP_NUMERIC;
-                snprintf(s->reason, sizeof s->reason,
-                         "the last %.3g of the way to t = %.17g needs more than %d solver steps "
-                         "(stiff); the state stays at t = %.17g",
-                         target - s->tc, target, KIN_SIDE_MAX, ts > s->t ? ts : s->t);
-            } else if (sr != SIDE_OK) {
-                solver_failed(s, sr, ts, res, err, &rc);
-            }
-            if (ts > s->t) {
-                memcpy(s->y, s->ys, s->nmax * sizeof *s->y);
-                s->t = ts;
-                s->err_report = ode_get_stats(s->o)->err_abs + ode_get_stats(o)->err_run;
-            }
-        }
+        if (go && s->tc < target) finish_request(s, target, res, err, &rc);
     }
     if (s->t >= target && res->stop == MODEL_STOP_DONE) {
         res->stop = kind;
@@ -876,14 +835,17 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
     }
     /* ruptures: exact when the whole request was done, else the time in rupture units */
     if (res->stop == MODEL_STOP_DONE) {
-        s->m += req->ruptures;
+        s->ruptures += req->ruptures;
     } else {
         double mt = floor(s->t * s->cells);
-        uint64_t mm = mt >= 1.8e19 ? UINT64_MAX : (uint64_t)mt;
-        if (mm > s->m) s->m = mm;
+        uint64_t whole = mt >= 1.8e19 ? UINT64_MAX : (uint64_t)mt;
+        if (whole > s->ruptures) s->ruptures = whole;
     }
-    res->performed = s->m - m_old;
-    if (s->sys == SYS_PAPER && s->t_onset >= 0 && !s->dead)
+    res->performed = s->ruptures - done_before;
+    if (res->stop == MODEL_STOP_CANCELLED)
+        snprintf(s->reason, sizeof s->reason, "cancelled at t = %.17g", s->t);
+    s->cancel = NULL;
+    if (s->sys == KIN_SYS_PAPER && s->t_onset >= 0 && !s->dead)
         snprintf(s->status, sizeof s->status,
                  "losing side mass above n_max since t = %.6g (past gelation, or n_max too "
                  "small): the paper equations do not hold past gelation; the lost mass is the "
@@ -907,12 +869,12 @@ static void kin_summary(const model *m, model_summary *o)
     double G = fmax(mo.G, 0);
     o->initial_cells = (uint64_t)s->cells;
     o->cells = s->cells * fmax(mo.m0, 0);
-    o->ruptures = s->m;
+    o->ruptures = s->ruptures;
     o->time = s->t;
     o->absorbed = s->dead;
-    o->total_sides = s->cells * (mo.m1 + (s->sys == SYS_GEL ? G : 0));
+    o->total_sides = s->cells * (mo.m1 + (s->sys == KIN_SYS_GEL ? G : 0));
     o->max_sides = max_sides(s);
-    if (s->sys == SYS_GEL && s->cells * G > o->max_sides) o->max_sides = s->cells * G;
+    if (s->sys == KIN_SYS_GEL && s->cells * G > o->max_sides) o->max_sides = s->cells * G;
     o->gel_fraction = mo.m1 + G > 0 ? G / (mo.m1 + G) : 0;
     o->integral = false;
 }
@@ -933,11 +895,13 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
     const kinetic *s = (const kinetic *)m;
     kin_moments mo;
     moments(s, &mo);
-    const ode_stats *st = ode_get_stats(s->o), *sd = ode_get_stats(s->side);
+    const ode_stats *st = ode_get_stats(s->o), *sd = ode_get_stats(s->leg);
+    double tg = -1, tge = -1; /* the m2 equation's T_gel, -1 until its root is passed */
+    if (!gt_result(&s->m2eq, &tg, &tge)) tg = tge = -1;
     ode_stats si = {0};
-    if (s->sidei) si = *ode_get_stats(s->sidei);
+    if (s->leg_impl) si = *ode_get_stats(s->leg_impl);
     double G = mo.G;
-    double p3 = mo.m1 > 0 ? 3 * s->y[2] / (mo.m1 + (s->sys == SYS_GEL ? fmax(G, 0) : 0)) : 0;
+    double p3 = mo.m1 > 0 ? 3 * s->y[2] / (mo.m1 + (s->sys == KIN_SYS_GEL ? fmax(G, 0) : 0)) : 0;
 #define R(nm, val) {.name = nm, .type = MODEL_FIELD_REAL, .u.r = (val)}
 #define I(nm, val)                                                                                 \
     {                                                                                              \
@@ -948,9 +912,9 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
         .name = nm, .type = MODEL_FIELD_STR, .u.s = (val)                                          \
     }
     model_field f[] = {
-        STR("equations", s->sys == SYS_GEL ? "gel" : "paper"),
+        STR("equations", s->sys == KIN_SYS_GEL ? "gel" : "paper"),
         STR("stepper", ode_method_name(s->method)),
-        STR("convolution", conv_used(s->cv) == CONV_FFT ? "fft" : "direct"),
+        STR("convolution", conv_used(kin_rhs_conv(s->rhs)) == CONV_FFT ? "fft" : "direct"),
         STR("status", s->status),
         STR("stop_reason", s->reason),
         R("t", s->t),
@@ -976,20 +940,19 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
         I("failed_steps", st->failed + sd->failed + si.failed),
         I("rhs_evals", st->rhs_evals + sd->rhs_evals + si.rhs_evals),
         I("jac_evals", st->jac_evals + sd->jac_evals + si.jac_evals),
-        I("side_legs", s->legs),
-        I("side_legs_implicit", s->legs_implicit),
+        I("end_legs", s->legs),
+        I("end_legs_implicit", s->legs_implicit),
         R("t_gel_estimate", s->tgel),
         R("t_gel_uncertainty", s->tgel_err),
+        R("t_gel", tg),
+        R("t_gel_error", tge),
         R("t_loss_onset", s->t_onset),
-        R("fft_floor", conv_floor(s->cv)),
+        R("fft_floor", conv_floor(kin_rhs_conv(s->rhs))),
     };
 #undef R
 #undef I
 #undef STR
-    size_t n = sizeof f / sizeof f[0];
-    for (size_t i = 0; i < n && i < cap; i++)
-        out[i] = f[i];
-    return n;
+    return model_fields_copy(f, sizeof f / sizeof f[0], out, cap);
 }
 
 static size_t kin_mem_usage(const model *m)

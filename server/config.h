@@ -20,14 +20,22 @@ typedef struct srv_config {
     /* --max-cells-NAME of each class, in model_classes() order (from max_cells_default) */
     uint64_t max_cells[CFG_MAX_CLASSES];
     uint64_t memory_budget;  /* bytes, sum of session estimates (503 above) */
-    uint64_t async_ruptures; /* steps larger than this run as operations (202) */
     uint64_t chunk_ruptures; /* ruptures between snapshots / cancel checks */
     uint64_t step_nice;      /* nice value of step threads */
     uint64_t max_operations; /* concurrently running background steps (503 above) */
     uint64_t max_connections;
-    uint64_t connection_timeout; /* seconds */
-    char tokens[4096];           /* path of the token file, "" = no authentication */
-    char cors_origin[256];       /* "" = no CORS headers */
+    uint64_t connection_timeout;          /* seconds */
+    uint64_t request_deadline;            /* seconds from a request's head to its whole body */
+    uint64_t max_connections_per_address; /* open connections from one client address */
+    uint64_t max_renders;                 /* snapshot pictures being built or sent at once */
+    char allow_host[1024];                /* Host names accepted besides loopback ones */
+    uint64_t shutdown_grace_ms; /* at shutdown, how long answers to waiting steps may take */
+    char tokens[4096];          /* path of the token file, "" = no authentication */
+    char cors_origin[256];      /* "" = no CORS headers */
+    char data_dir[4096];         /* "" = in memory only; else the store (store.c) */
+    char check_data[4096];       /* verify this store and exit */
+    uint64_t checkpoint_seconds; /* checkpoint once a session's replay would take longer */
+    uint64_t data_max_bytes;     /* largest store (0: the disk's room) */
     bool insecure_bind;
     bool quiet;
     /* ensembles (ensemble_run.h) */

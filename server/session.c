@@ -47,12 +47,14 @@ struct session {
     model *m;
     char preset[32];
     uint64_t seed;
-    json_t *options; /* the model options as given at creation */
-    size_t reserved; /* bytes reserved from the memory budget */
-    double created;  /* wall clock, seconds since the epoch */
+    json_t *options;    /* the model options as given at creation */
+    json_t *provenance; /* provenance.c's object, set at creation, never changed */
+    size_t reserved;    /* bytes reserved from the memory budget */
+    double created;     /* wall clock, seconds since the epoch */
 
     pthread_mutex_t lock;
     bool busy;          /* an operation owns the model */
+    bool removed;       /* out of the table: no new step starts */
     atomic_bool cancel; /* polled by the model during a step (and by op_run between chunks) */
     sess_op op;
     idle_waiter *waiters; /* called once the running operation ends */
@@ -90,6 +92,8 @@ struct sess_table {
     bool stopping;
     sess_step_hook hook;
     void *hook_ctx;
+    sess_persist_fn persist; /* the store's, with --data-dir */
+    void *persist_ctx;
 };
 
 double sess_now(void)
@@ -115,6 +119,12 @@ void sess_table_set_hook(sess_table *t, sess_step_hook hook, void *ctx)
     t->hook_ctx = ctx;
 }
 
+void sess_table_set_persist(sess_table *t, sess_persist_fn fn, void *ctx)
+{
+    t->persist = fn;
+    t->persist_ctx = ctx;
+}
+
 static user_count *user_slot(sess_table *t, const char *user, bool create)
 {
     for (size_t i = 0; i < t->nusers; i++)
@@ -138,7 +148,7 @@ sess_status sess_table_reserve(sess_table *t, const char *user, size_t bytes)
         st = SESS_ENOMEM;
     else if (t->reserved_sessions >= t->cfg->max_sessions)
         st = SESS_ETOTAL;
-    else if (u->n >= t->cfg->max_sessions_user)
+    else if (user[0] && u->n >= t->cfg->max_sessions_user) /* "": the one anonymous user */
         st = SESS_EUSER;
     else if (bytes > t->cfg->memory_budget || t->reserved_bytes > t->cfg->memory_budget - bytes)
         st = SESS_EMEMORY;
@@ -149,6 +159,23 @@ sess_status sess_table_reserve(sess_table *t, const char *user, size_t bytes)
     }
     pthread_mutex_unlock(&t->lock);
     return st;
+}
+
+sess_status sess_table_reserve_bytes(sess_table *t, size_t bytes)
+{
+    pthread_mutex_lock(&t->lock);
+    bool fits =
+        bytes <= t->cfg->memory_budget && t->reserved_bytes <= t->cfg->memory_budget - bytes;
+    if (fits) t->reserved_bytes += bytes;
+    pthread_mutex_unlock(&t->lock);
+    return fits ? SESS_OK : SESS_EMEMORY;
+}
+
+void sess_table_unreserve_bytes(sess_table *t, size_t bytes)
+{
+    pthread_mutex_lock(&t->lock);
+    t->reserved_bytes -= bytes;
+    pthread_mutex_unlock(&t->lock);
 }
 
 static void unreserve_locked(sess_table *t, const char *user, size_t bytes)
@@ -178,6 +205,7 @@ static void session_destroy(session *s)
     series_free(s->series);
     model_free(s->m);
     json_decref(s->options);
+    json_decref(s->provenance);
     json_decref(s->snap_diag);
     model_hist_free(&s->snap_hist);
     for (int i = 0; i < RENDER_SLOTS; i++)
@@ -227,11 +255,15 @@ static void refresh_snapshot(session *s)
     }
 }
 
-session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
-                           const char *preset, uint64_t seed, json_t *options, size_t bytes)
+/* sess_table_insert, with the id given (a restored session) or drawn (id NULL). */
+static session *insert(sess_table *t, const char *id, const char *user, const model_class *cls,
+                       model *m, const char *preset, uint64_t seed, json_t *options,
+                       json_t *provenance, size_t bytes)
 {
     session *s = calloc(1, sizeof *s);
-    if (s) {
+    if (s && id) {
+        snprintf(s->id, sizeof s->id, "%s", id);
+    } else if (s) {
         uint8_t rnd[6] = {0};
         if (getrandom(rnd, sizeof rnd, 0) != (ssize_t)sizeof rnd) {
             uint64_t x = (uint64_t)(sess_now() * 1e9) ^ (uintptr_t)s;
@@ -239,12 +271,15 @@ session *sess_table_insert(sess_table *t, const char *user, const model_class *c
         }
         snprintf(s->id, sizeof s->id, "s%02x%02x%02x%02x%02x%02x", rnd[0], rnd[1], rnd[2], rnd[3],
                  rnd[4], rnd[5]);
+    }
+    if (s) {
         snprintf(s->owner, sizeof s->owner, "%s", user);
         snprintf(s->preset, sizeof s->preset, "%s", preset);
         s->cls = cls;
         s->m = m;
         s->seed = seed;
         s->options = options;
+        s->provenance = provenance;
         s->reserved = bytes;
         s->created = (double)time(NULL);
         pthread_mutex_init(&s->lock, NULL);
@@ -269,12 +304,27 @@ session *sess_table_insert(sess_table *t, const char *user, const model_class *c
         } else {
             model_free(m);
             json_decref(options);
+            json_decref(provenance);
         }
         return NULL;
     }
     t->v[t->n++] = s;
     pthread_mutex_unlock(&t->lock);
     return s;
+}
+
+session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
+                           const char *preset, uint64_t seed, json_t *options, json_t *provenance,
+                           size_t bytes)
+{
+    return insert(t, NULL, user, cls, m, preset, seed, options, provenance, bytes);
+}
+
+session *sess_table_restore(sess_table *t, const char *id, const char *user, const model_class *cls,
+                            model *m, const char *preset, uint64_t seed, json_t *options,
+                            json_t *provenance, size_t bytes)
+{
+    return insert(t, id, user, cls, m, preset, seed, options, provenance, bytes);
 }
 
 session *sess_table_get(sess_table *t, const char *id, const char *user)
@@ -312,21 +362,21 @@ const model_class *sess_class(const session *s)
     return s->cls;
 }
 
-int sess_view_get(session *s, sess_view *v)
+/* Fill v from s; the caller holds s->lock. */
+static int view_locked(session *s, sess_view *v)
 {
     memset(v, 0, sizeof *v);
     snprintf(v->id, sizeof v->id, "%s", s->id);
     snprintf(v->preset, sizeof v->preset, "%s", s->preset);
     v->cls = s->cls;
     v->seed = s->seed;
-    pthread_mutex_lock(&s->lock);
     v->sum = s->snap;
     v->mem = s->snap_mem;
     v->busy = s->busy;
     v->op = s->op;
     v->options = json_copy(s->options); /* the values are never changed: share them */
     v->diag = s->snap_diag ? json_deep_copy(s->snap_diag) : json_object();
-    pthread_mutex_unlock(&s->lock);
+    v->provenance = json_incref(s->provenance); /* immutable: shared (atomic refcount) */
     if (!v->options || !v->diag) {
         sess_view_free(v);
         return -1;
@@ -334,11 +384,20 @@ int sess_view_get(session *s, sess_view *v)
     return 0;
 }
 
+int sess_view_get(session *s, sess_view *v)
+{
+    pthread_mutex_lock(&s->lock);
+    int rc = view_locked(s, v);
+    pthread_mutex_unlock(&s->lock);
+    return rc;
+}
+
 void sess_view_free(sess_view *v)
 {
     json_decref(v->options);
     json_decref(v->diag);
-    v->options = v->diag = NULL;
+    json_decref(v->provenance);
+    v->options = v->diag = v->provenance = NULL;
 }
 
 static char *dup_text(const char *text, size_t len)
@@ -453,7 +512,10 @@ sess_status sess_table_remove(sess_table *t, const char *id, const char *user)
     }
     pthread_mutex_unlock(&t->lock);
     if (!s) return SESS_ENOTFOUND;
-    atomic_store(&s->cancel, true); /* a running step stops at its next chunk */
+    pthread_mutex_lock(&s->lock);
+    s->removed = true;
+    atomic_store(&s->cancel, true); /* a running step stops within a cancel poll */
+    pthread_mutex_unlock(&s->lock);
     sess_release(t, s);
     return SESS_OK;
 }
@@ -514,7 +576,27 @@ typedef struct op_job {
     model_step_req req;
     sess_done_fn done;
     void *ctx;
+    idle_waiter *waiters; /* taken from the session as the step ends */
+    sess_view end;        /* the state it ended at (if end_ok) */
+    bool end_ok;
 } op_job;
+
+/* Have the store commit the ended step before the session turns idle and anyone is
+ * answered; if it cannot, the operation fails with its message (and the store may have put
+ * the model back at its stored state). The step's thread owns the model here. */
+static void persist_step(sess_table *t, session *s, const model_step_req *req)
+{
+    if (!t->persist) return;
+    char err[sizeof s->op.error];
+    if (t->persist(t->persist_ctx, s->id, &s->m, req, s->op.done, sess_now() - s->op.t_start, err,
+                   sizeof err) == 0)
+        return;
+    pthread_mutex_lock(&s->lock);
+    s->op.state = OP_FAILED;
+    snprintf(s->op.error, sizeof s->op.error, "%s", err);
+    refresh_snapshot(s);
+    pthread_mutex_unlock(&s->lock);
+}
 
 /* Step s->m in chunks until the request is met, the model stops, or cancel is set. */
 static void op_run(op_job *j)
@@ -553,27 +635,37 @@ static void op_run(op_job *j)
             s->op.state = OP_FAILED;
             snprintf(s->op.error, sizeof s->op.error, "%s", err.msg);
         } else if (finished) {
-            s->op.state = OP_DONE;
+            s->op.state = res.stop == MODEL_STOP_CANCELLED ? OP_CANCELLED : OP_DONE;
             s->op.stop = res.stop;
         }
+        if (rc || finished) s->op.t_end = sess_now(); /* readers see an ended op with its end */
         pthread_mutex_unlock(&s->lock);
         if (t->hook) t->hook(t->hook_ctx, s->cls->name, res.performed, c1 - c0, false);
         if (finished) break;
     }
+    persist_step(t, s, &j->req);
     pthread_mutex_lock(&s->lock);
     s->op.t_end = sess_now();
     s->busy = false;
-    idle_waiter *w = s->waiters;
+    j->waiters = s->waiters;
     s->waiters = NULL;
+    j->end_ok = view_locked(s, &j->end) == 0; /* the state the step ended at, for answers */
     double dur = s->op.t_end - s->op.t_start;
     pthread_mutex_unlock(&s->lock);
     if (t->hook) t->hook(t->hook_ctx, s->cls->name, 0, dur, true);
-    while (w) {
-        idle_waiter *next = w->next;
-        w->fn(w->ctx);
+}
+
+/* Tell whoever waits for the step's end (the step's own request, cancels) how it ended. */
+static void op_notify(op_job *j)
+{
+    const sess_view *end = j->end_ok ? &j->end : NULL;
+    if (j->done) j->done(j->ctx, end);
+    for (idle_waiter *w = j->waiters, *next; w; w = next) {
+        next = w->next;
+        w->fn(w->ctx, end);
         free(w);
-        w = next;
     }
+    if (j->end_ok) sess_view_free(&j->end);
 }
 
 static void *op_thread(void *arg)
@@ -583,7 +675,7 @@ static void *op_thread(void *arg)
     /* steps yield the CPU to the HTTP workers: queries stay fast while long steps run */
     if (t->cfg->step_nice) setpriority(PRIO_PROCESS, (id_t)gettid(), (int)t->cfg->step_nice);
     op_run(j);
-    if (j->done) j->done(j->ctx);
+    op_notify(j);
     sess_release(t, j->s);
     pthread_mutex_lock(&t->lock);
     t->running--;
@@ -598,19 +690,19 @@ sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess
 {
     op_job *j = malloc(sizeof *j);
     if (!j) return SESS_ENOMEM;
-    *j = (op_job){t, s, *req, done, ctx};
+    *j = (op_job){.t = t, .s = s, .req = *req, .done = done, .ctx = ctx};
     pthread_mutex_lock(&t->lock);
-    if (t->stopping || t->running >= t->cfg->max_operations) {
-        pthread_mutex_unlock(&t->lock);
-        free(j);
-        return SESS_EOPS;
-    }
     pthread_mutex_lock(&s->lock);
-    if (s->busy) {
+    /* a busy session is the client's conflict (409) whatever the server's load */
+    sess_status st = s->removed                                            ? SESS_ENOTFOUND
+                     : s->busy                                             ? SESS_EBUSY
+                     : t->stopping || t->running >= t->cfg->max_operations ? SESS_EOPS
+                                                                           : SESS_OK;
+    if (st != SESS_OK) {
         pthread_mutex_unlock(&s->lock);
         pthread_mutex_unlock(&t->lock);
         free(j);
-        return SESS_EBUSY;
+        return st;
     }
     s->busy = true;
     atomic_store(&s->cancel, false);

@@ -18,6 +18,11 @@ option(FOAM_WERROR "treat warnings as errors" OFF)
 if(FOAM_WERROR)
   add_compile_options(-Werror)
 endif()
+# -DFOAM_FUZZ=ON (with CMAKE_C_COMPILER=clang) builds the libFuzzer harnesses of tests/fuzz.
+option(FOAM_FUZZ "build the libFuzzer harnesses (clang)" OFF)
+if(FOAM_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 if(FOAM_SANITIZE)
   add_compile_options(-fsanitize=${FOAM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${FOAM_SANITIZE})
@@ -28,19 +33,31 @@ pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(CURL REQUIRED IMPORTED_TARGET libcurl)
+pkg_check_modules(SQLITE REQUIRED IMPORTED_TARGET sqlite3)
 find_package(Threads REQUIRED)
 
 # core: the models; no HTTP, no JSON.
 file(GLOB FOAM_CORE_SRC CONFIGURE_DEPENDS core/*.c core/network/*.c)
 add_library(foamcore STATIC ${FOAM_CORE_SRC})
 target_include_directories(foamcore PUBLIC core core/network)
-target_link_libraries(foamcore PUBLIC PkgConfig::GSL m)
+target_link_libraries(foamcore PUBLIC PkgConfig::GSL Threads::Threads m)
+# SUNDIALS CVODE (Debian libsundials-dev, no pkg-config file): the kinetic "cvode" stepper.
+find_path(SUNDIALS_INCLUDE_DIR cvode/cvode.h)
+find_library(SUNDIALS_CVODE_LIB sundials_cvode)
+find_library(SUNDIALS_NVEC_LIB sundials_nvecserial)
+find_library(SUNDIALS_SPGMR_LIB sundials_sunlinsolspgmr)
+if(NOT SUNDIALS_INCLUDE_DIR OR NOT SUNDIALS_CVODE_LIB OR NOT SUNDIALS_NVEC_LIB OR NOT SUNDIALS_SPGMR_LIB)
+  message(FATAL_ERROR "SUNDIALS CVODE not found: install libsundials-dev (scripts/install-deps)")
+endif()
+target_include_directories(foamcore PUBLIC ${SUNDIALS_INCLUDE_DIR})
+target_link_libraries(foamcore PUBLIC ${SUNDIALS_CVODE_LIB} ${SUNDIALS_SPGMR_LIB} ${SUNDIALS_NVEC_LIB})
 
 # server: the daemon.
 file(GLOB FOAM_SERVER_SRC CONFIGURE_DEPENDS server/*.c)
 if(FOAM_SERVER_SRC)
   add_executable(foamd ${FOAM_SERVER_SRC})
-  target_link_libraries(foamd PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON Threads::Threads)
+  target_link_libraries(foamd PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON PkgConfig::SQLITE
+                        Threads::Threads)
   # GET /v1/openapi.yaml serves the description as it was at build time.
   add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/openapi_yaml.c
     COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/api/openapi.yaml
@@ -49,6 +66,14 @@ if(FOAM_SERVER_SRC)
     DEPENDS ${CMAKE_SOURCE_DIR}/api/openapi.yaml ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
     COMMENT "Embedding api/openapi.yaml")
   target_sources(foamd PRIVATE ${CMAKE_BINARY_DIR}/openapi_yaml.c)
+  # the dashboard (ui/) compiled in as C arrays, regenerated when a file of it changes
+  file(GLOB FOAM_UI_FILES CONFIGURE_DEPENDS ui/*.html ui/*.js ui/*.css)
+  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/ui_assets.c
+    COMMAND ${CMAKE_COMMAND} -DUI_DIR=${CMAKE_SOURCE_DIR}/ui -DOUT=${CMAKE_BINARY_DIR}/ui_assets.c
+            -P ${CMAKE_SOURCE_DIR}/ui/embed.cmake
+    DEPENDS ${FOAM_UI_FILES} ${CMAKE_SOURCE_DIR}/ui/embed.cmake VERBATIM)
+  target_sources(foamd PRIVATE ${CMAKE_BINARY_DIR}/ui_assets.c)
+  target_include_directories(foamd PRIVATE server)
 endif()
 
 # client: the CLI.
@@ -59,6 +84,22 @@ if(FOAM_CLIENT_SRC)
 endif()
 
 enable_testing()
+
+# mpi: foam-ensemble, ensembles under MPI (built only when MPI is found). It parses specs and
+# renders results with the daemon's own files, so both give the same bytes.
+find_package(MPI COMPONENTS C)
+if(MPI_C_FOUND)
+  # jsonmodel.c's session renders pull in session.c (and its series.c); only the spec
+  # parsing and result rendering are used
+  add_executable(foam-ensemble mpi/foam-ensemble.c server/jsonensemble.c server/jsonmodel.c
+    server/session.c server/series.c)
+  target_include_directories(foam-ensemble PRIVATE server)
+  target_link_libraries(foam-ensemble PRIVATE foamcore MPI::MPI_C PkgConfig::JANSSON
+    Threads::Threads)
+  add_test(NAME mpi/test_ranks COMMAND ${CMAKE_SOURCE_DIR}/tests/mpi/test_ranks.sh
+    $<TARGET_FILE:foam-ensemble> ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi/test_ranks PROPERTIES LABELS mpi TIMEOUT 600)
+endif()
 # Unit and statistics tests: one program per file, linked against the core.
 file(GLOB FOAM_UNIT_TESTS CONFIGURE_DEPENDS tests/unit/test_*.c tests/stats/test_*.c)
 foreach(src ${FOAM_UNIT_TESTS})
@@ -72,6 +113,7 @@ foreach(src ${FOAM_UNIT_TESTS})
   set_tests_properties(${kind}/${name} PROPERTIES LABELS ${kind} TIMEOUT 600)
 endforeach()
 
+target_link_libraries(test_kinetic_cancel PRIVATE Threads::Threads)
 # The allocation-failure test sees every allocation the core makes through wrappers.
 target_link_options(test_alloc_fail PRIVATE
   "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign,--wrap=free")
@@ -90,7 +132,7 @@ foreach(src ${FOAM_API_TESTS})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src} tests/api/daemon.c)
   target_include_directories(${name} PRIVATE tests tests/api)
-  target_link_libraries(${name} PRIVATE PkgConfig::CURL PkgConfig::JANSSON Threads::Threads)
+  target_link_libraries(${name} PRIVATE PkgConfig::CURL PkgConfig::JANSSON Threads::Threads m)
   target_compile_definitions(${name} PRIVATE
     FOAMD_PATH="$<TARGET_FILE:foamd>"
     FOAMCTL_PATH="${CMAKE_BINARY_DIR}/foamctl"
@@ -120,6 +162,12 @@ if(FOAM_CONTRACT)
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(contract/validate PROPERTIES FIXTURES_REQUIRED contract_log LABELS contract)
 endif()
+# The daemon's ensemble results against foam-ensemble's, when it is built.
+if(TARGET foam-ensemble AND TARGET test_ensembles)
+  target_compile_definitions(test_ensembles PRIVATE
+    FOAM_ENSEMBLE_PATH="$<TARGET_FILE:foam-ensemble>" MPIEXEC_PATH="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(test_ensembles foam-ensemble)
+endif()
 
 # Benchmarks: programs that print figures (not run by ctest).
 file(GLOB FOAM_BENCH CONFIGURE_DEPENDS tests/bench/bench_*.c)
@@ -129,3 +177,36 @@ foreach(src ${FOAM_BENCH})
   target_include_directories(${name} PRIVATE tests)
   target_link_libraries(${name} PRIVATE foamcore Threads::Threads)
 endforeach()
+
+# The dashboard in a real browser (tests/ui): node, playwright-core (npm ci in tests/ui) and
+# Debian's chromium. Exit 77 is a skip, with its reason printed; FOAM_REQUIRE_BROWSER=1 (CI)
+# makes a missing browser a failure.
+find_program(FOAM_NODE node)
+if(FOAM_NODE)
+  add_test(NAME ui/dashboard COMMAND ${FOAM_NODE} ${CMAKE_SOURCE_DIR}/tests/ui/dashboard.test.mjs)
+else()
+  add_test(NAME ui/dashboard COMMAND sh -c
+    "echo 'SKIPPED: browser test not run: node is not installed (scripts/install-test-deps)'; [ \"$FOAM_REQUIRE_BROWSER\" = 1 ] && exit 1; exit 77")
+endif()
+set_tests_properties(ui/dashboard PROPERTIES LABELS ui TIMEOUT 600 SKIP_RETURN_CODE 77
+  ENVIRONMENT "FOAMD=$<TARGET_FILE:foamd>;ARTIFACTS=${CMAKE_BINARY_DIR}/ui-artifacts")
+
+# The durability test reads and damages the store itself, and reseals checkpoints.
+if(TARGET test_durable)
+  target_link_libraries(test_durable PRIVATE foamcore PkgConfig::SQLITE)
+endif()
+
+# libFuzzer harnesses: one per file, with the server's JSON layer (no main, no HTTP daemon).
+if(FOAM_FUZZ)
+  file(GLOB FOAM_FUZZ_SRC CONFIGURE_DEPENDS tests/fuzz/fuzz_*.c)
+  set(FOAM_FUZZ_SERVER ${FOAM_SERVER_SRC})
+  list(FILTER FOAM_FUZZ_SERVER EXCLUDE REGEX "/main\\.c$")
+  foreach(src ${FOAM_FUZZ_SRC})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src} ${FOAM_FUZZ_SERVER})
+    target_include_directories(${name} PRIVATE server)
+    target_link_libraries(${name} PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON
+                          PkgConfig::SQLITE Threads::Threads)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()

@@ -32,8 +32,17 @@ typedef struct srv_config {
     uint64_t shutdown_grace_ms; /* at shutdown, how long answers to waiting steps may take */
     char tokens[4096];          /* path of the token file, "" = no authentication */
     char cors_origin[256];      /* "" = no CORS headers */
+    char data_dir[4096];         /* "" = in memory only; else the store (store.c) */
+    char check_data[4096];       /* verify this store and exit */
+    uint64_t checkpoint_seconds; /* checkpoint once a session's replay would take longer */
+    uint64_t data_max_bytes;     /* largest store (0: the disk's room) */
     bool insecure_bind;
     bool quiet;
+    /* ensembles (ensemble_run.h) */
+    uint64_t ensemble_threads;      /* replica threads of the (one) running ensemble */
+    uint64_t max_ensemble_replicas; /* replicas of one ensemble (413 above) */
+    uint64_t max_ensemble_times;    /* recording times of one ensemble or series (413) */
+    uint64_t max_ensemble_points;   /* replicas x times of one ensemble (413 above) */
 } srv_config;
 
 /* Defaults for every setting. This function can't fail. */

@@ -9,9 +9,11 @@
 #include "http.h"
 #include "jsonmodel.h"
 #include "provenance.h"
+#include "series.h"
 #include "rng.h"
+#include "store.h"
 
-static const char *const common_fields[] = {"model", "preset", "cells", "seed", NULL};
+static const char *const common_fields[] = {"model", "preset", "cells", "seed", "record", NULL};
 
 static uint64_t pick_seed(void)
 {
@@ -33,6 +35,8 @@ typedef struct create_job {
     model *m;
     model_error me;
     int rc;
+    struct sess_series *series; /* "record", attached once the session exists */
+    size_t series_bytes;
 } create_job;
 
 static void *create_thread(void *arg)
@@ -98,13 +102,28 @@ static enum MHD_Result create_answer(http_req *r)
             model_free(j->m);
             sess_table_unreserve(sv->table, r->user, j->bytes);
         }
-        if (s) {
+        struct sess_series *ser = j->series;
+        j->series = NULL; /* attach takes it over */
+        char serr[300];
+        store_status ss = STORE_OK;
+        if (s && ser && h_series_attach(r, s, ser, j->series_bytes, &res)) {
+            sess_table_remove(sv->table, sess_id(s), NULL); /* refused: nothing is created */
+            sess_release(sv->table, s);
+        } else if (s && sv->store &&
+                   (ss = store_create(sv->store, sess_id(s), r->user, j->body, j->seed, serr,
+                                      sizeof serr))) { /* answered only once stored */
+            sess_table_remove(sv->table, sess_id(s), NULL);
+            sess_release(sv->table, s);
+            res = http_problem(r, 503, ss == STORE_EFULL ? "storage-full" : "storage-failed",
+                               "the session could not be stored, nothing was created: %s", serr);
+        } else if (s) {
             res = http_json(r, 201, jm_session(s));
             sess_release(sv->table, s);
         } else {
             res = http_problem(r, 503, "out-of-memory", "out of memory");
         }
     }
+    series_free(j->series);
     jm_params_free(&j->pb);
     json_decref(j->body);
     free(j);
@@ -188,12 +207,24 @@ static enum MHD_Result create_from(http_req *r, json_t *body)
         jm_params_free(&pb);
         return http_problem(r, 503, "out-of-memory", "out of memory");
     }
+    struct sess_series *ser = NULL;
+    size_t ser_bytes = 0;
+    json_t *jr = json_object_get(body, "record");
+    enum MHD_Result sent;
+    if (jr && h_series_build(r, jr, &ser, &ser_bytes, &sent)) {
+        jm_params_free(&pb);
+        sess_table_unreserve(sv->table, r->user, bytes);
+        return sent;
+    }
     create_job *j = calloc(1, sizeof *j);
     if (!j) {
+        series_free(ser);
         jm_params_free(&pb);
         sess_table_unreserve(sv->table, r->user, bytes);
         return http_problem(r, 503, "out-of-memory", "out of memory");
     }
+    j->series = ser;
+    j->series_bytes = ser_bytes;
     j->r = r;
     j->cls = cls;
     j->pb = pb; /* its strings borrow from body, which the job holds */
@@ -260,6 +291,17 @@ enum MHD_Result h_session_get(http_req *r)
 
 enum MHD_Result h_session_delete(http_req *r)
 {
+    if (r->server->store) { /* answered only once the delete is stored */
+        enum MHD_Result sent;
+        session *s = h_lookup(r, &sent);
+        if (!s) return sent;
+        sess_release(r->server->table, s);
+        char serr[300];
+        store_status ss = store_delete(r->server->store, r->args[0], serr, sizeof serr);
+        if (ss)
+            return http_problem(r, 503, ss == STORE_EFULL ? "storage-full" : "storage-failed",
+                                "the delete could not be stored, the session is kept: %s", serr);
+    }
     if (sess_table_remove(r->server->table, r->args[0], r->server->tokens ? r->user : NULL) !=
         SESS_OK)
         return http_problem(r, 404, "unknown-session", "no session '%s'", r->args[0]);

@@ -48,6 +48,11 @@ static enum MHD_Result queue(http_req *r, unsigned status, struct MHD_Response *
     return rc;
 }
 
+enum MHD_Result http_queue(http_req *r, unsigned status, struct MHD_Response *resp)
+{
+    return queue(r, status, resp);
+}
+
 enum MHD_Result http_raw(http_req *r, unsigned status, const char *ctype, char *data, size_t len)
 {
     struct MHD_Response *resp = MHD_create_response_from_buffer(len, data, MHD_RESPMEM_MUST_FREE);
@@ -293,6 +298,16 @@ static const route routes[] = {
     {"/v1/sessions/*/gel", "GET", h_session_gel, false},
     {"/v1/sessions/*/snapshot.svg", "GET", h_session_snapshot, false},
     {"/v1/sessions/*/statistics", "GET", h_session_statistics, false},
+    {"/v1/sessions/*/record", "POST", h_session_record, false},
+    {"/v1/sessions/*/series", "GET", h_session_series, false},
+    {"/v1/ensembles", "GET", h_ensembles_list, false},
+    {"/v1/ensembles", "POST", h_ensembles_create, false},
+    {"/v1/ensembles/*", "GET", h_ensemble_get, false},
+    {"/v1/ensembles/*", "DELETE", h_ensemble_delete, false},
+    {"/v1/ensembles/*/result", "GET", h_ensemble_result, false},
+    {"/v1/ensembles/*/cancel", "POST", h_ensemble_cancel, false},
+    {"/", "GET", h_ui_page, true},
+    {"/ui/*", "GET", h_ui_asset, true},
 };
 #define NROUTES (sizeof routes / sizeof routes[0])
 

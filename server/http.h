@@ -46,6 +46,8 @@ struct srv {
     sess_table *table;
     metrics *metrics;
     struct tokens *tokens;
+    struct ens_table *ensembles;
+    struct store *store; /* with --data-dir, else NULL */
     struct MHD_Daemon *mhd;
     int listen_fd;       /* after http_quiesce: the listen socket, closed by http_stop; else -1 */
     atomic_uint waiting; /* requests suspended by http_wait and not yet completed */
@@ -72,6 +74,8 @@ enum MHD_Result http_empty(http_req *r, unsigned status);
  * been sent or the connection is gone. data is freed before done is called. */
 enum MHD_Result http_raw_then(http_req *r, unsigned status, const char *ctype, char *data,
                               size_t len, void (*done)(void *ctx), void *ctx);
+/* Queue a response the caller built (headers of its own); resp is destroyed. */
+enum MHD_Result http_queue(http_req *r, unsigned status, struct MHD_Response *resp);
 
 /* Suspend r until http_wake(r) is called from another thread; then resume(r) answers.
  * Returns MHD_YES (or resume's answer at once if already woken). */
@@ -86,6 +90,17 @@ json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent);
 /* The session named in the path (visible to this user), holding a handle the caller
  * releases; or NULL after queueing a 404 (*sent set). */
 session *h_lookup(http_req *r, enum MHD_Result *sent);
+/* 1 when a tabular answer should be CSV (?format=csv, or Accept: text/csv), 0 for JSON
+ * (?format=json or neither), -1 for another ?format. */
+int h_wants_csv(http_req *r);
+/* A session's "record" value into a new series (h_series.c): 0, or -1 with a problem
+ * queued (*sent). Then attach it to the session: 0, or -1 with a problem queued and the
+ * series freed. */
+struct sess_series;
+int h_series_build(http_req *r, json_t *record, struct sess_series **out, size_t *bytes,
+                   enum MHD_Result *sent);
+int h_series_attach(http_req *r, session *s, struct sess_series *ser, size_t bytes,
+                    enum MHD_Result *sent);
 
 /* Handlers (one file per resource). */
 enum MHD_Result h_health(http_req *r);
@@ -100,5 +115,15 @@ enum MHD_Result h_session_cancel(http_req *r);
 enum MHD_Result h_session_histogram(http_req *r);
 enum MHD_Result h_session_gel(http_req *r);
 enum MHD_Result h_session_snapshot(http_req *r);
+enum MHD_Result h_session_record(http_req *r);
+enum MHD_Result h_session_series(http_req *r);
+enum MHD_Result h_ensembles_create(http_req *r);
+enum MHD_Result h_ensembles_list(http_req *r);
+enum MHD_Result h_ensemble_get(http_req *r);
+enum MHD_Result h_ensemble_result(http_req *r);
+enum MHD_Result h_ensemble_cancel(http_req *r);
+enum MHD_Result h_ensemble_delete(http_req *r);
+enum MHD_Result h_ui_page(http_req *r);
+enum MHD_Result h_ui_asset(http_req *r);
 
 #endif

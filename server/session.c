@@ -17,6 +17,8 @@
 #include <unistd.h>
 #include <time.h>
 
+#include "series.h"
+
 #define MAX_DIAG 64    /* diagnostics fields a session reports */
 #define RENDER_SLOTS 2 /* kinds of cached renders a session keeps */
 
@@ -47,8 +49,8 @@ struct session {
     uint64_t seed;
     json_t *options;    /* the model options as given at creation */
     json_t *provenance; /* provenance.c's object, set at creation, never changed */
-    size_t reserved; /* bytes reserved from the memory budget */
-    double created;  /* wall clock, seconds since the epoch */
+    size_t reserved;    /* bytes reserved from the memory budget */
+    double created;     /* wall clock, seconds since the epoch */
 
     pthread_mutex_t lock;
     bool busy;          /* an operation owns the model */
@@ -64,6 +66,10 @@ struct session {
     uint64_t snap_ver; /* bumped by every snapshot refresh */
     render_slot renders[RENDER_SLOTS];
     int refs; /* table reference + handles held by requests/operations */
+    /* the time series (series.h), stepped by the running operation; set only while idle,
+     * with series_bytes (its reservation) under the table lock too */
+    sess_series *series;
+    size_t series_bytes;
 };
 
 typedef struct user_count {
@@ -86,6 +92,8 @@ struct sess_table {
     bool stopping;
     sess_step_hook hook;
     void *hook_ctx;
+    sess_persist_fn persist; /* the store's, with --data-dir */
+    void *persist_ctx;
 };
 
 double sess_now(void)
@@ -109,6 +117,12 @@ void sess_table_set_hook(sess_table *t, sess_step_hook hook, void *ctx)
 {
     t->hook = hook;
     t->hook_ctx = ctx;
+}
+
+void sess_table_set_persist(sess_table *t, sess_persist_fn fn, void *ctx)
+{
+    t->persist = fn;
+    t->persist_ctx = ctx;
 }
 
 static user_count *user_slot(sess_table *t, const char *user, bool create)
@@ -179,8 +193,16 @@ void sess_table_unreserve(sess_table *t, const char *user, size_t bytes)
     pthread_mutex_unlock(&t->lock);
 }
 
+void sess_table_shrink(sess_table *t, size_t bytes)
+{
+    pthread_mutex_lock(&t->lock);
+    t->reserved_bytes -= bytes < t->reserved_bytes ? bytes : t->reserved_bytes;
+    pthread_mutex_unlock(&t->lock);
+}
+
 static void session_destroy(session *s)
 {
+    series_free(s->series);
     model_free(s->m);
     json_decref(s->options);
     json_decref(s->provenance);
@@ -233,12 +255,15 @@ static void refresh_snapshot(session *s)
     }
 }
 
-session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
-                           const char *preset, uint64_t seed, json_t *options, json_t *provenance,
-                           size_t bytes)
+/* sess_table_insert, with the id given (a restored session) or drawn (id NULL). */
+static session *insert(sess_table *t, const char *id, const char *user, const model_class *cls,
+                       model *m, const char *preset, uint64_t seed, json_t *options,
+                       json_t *provenance, size_t bytes)
 {
     session *s = calloc(1, sizeof *s);
-    if (s) {
+    if (s && id) {
+        snprintf(s->id, sizeof s->id, "%s", id);
+    } else if (s) {
         uint8_t rnd[6] = {0};
         if (getrandom(rnd, sizeof rnd, 0) != (ssize_t)sizeof rnd) {
             uint64_t x = (uint64_t)(sess_now() * 1e9) ^ (uintptr_t)s;
@@ -246,6 +271,8 @@ session *sess_table_insert(sess_table *t, const char *user, const model_class *c
         }
         snprintf(s->id, sizeof s->id, "s%02x%02x%02x%02x%02x%02x", rnd[0], rnd[1], rnd[2], rnd[3],
                  rnd[4], rnd[5]);
+    }
+    if (s) {
         snprintf(s->owner, sizeof s->owner, "%s", user);
         snprintf(s->preset, sizeof s->preset, "%s", preset);
         s->cls = cls;
@@ -284,6 +311,20 @@ session *sess_table_insert(sess_table *t, const char *user, const model_class *c
     t->v[t->n++] = s;
     pthread_mutex_unlock(&t->lock);
     return s;
+}
+
+session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
+                           const char *preset, uint64_t seed, json_t *options, json_t *provenance,
+                           size_t bytes)
+{
+    return insert(t, NULL, user, cls, m, preset, seed, options, provenance, bytes);
+}
+
+session *sess_table_restore(sess_table *t, const char *id, const char *user, const model_class *cls,
+                            model *m, const char *preset, uint64_t seed, json_t *options,
+                            json_t *provenance, size_t bytes)
+{
+    return insert(t, id, user, cls, m, preset, seed, options, provenance, bytes);
 }
 
 session *sess_table_get(sess_table *t, const char *id, const char *user)
@@ -404,6 +445,41 @@ char *sess_render_cached(session *s, sess_render_fn fn, size_t *len)
     return text;
 }
 
+sess_status sess_set_series(sess_table *t, session *s, sess_series *ser, size_t bytes,
+                            model_error *err)
+{
+    pthread_mutex_lock(&t->lock);
+    pthread_mutex_lock(&s->lock);
+    sess_status st = SESS_OK;
+    size_t others = t->reserved_bytes - s->series_bytes;
+    if (s->busy)
+        st = SESS_EBUSY;
+    else if (bytes > t->cfg->memory_budget || others > t->cfg->memory_budget - bytes)
+        st = SESS_EMEMORY;
+    else if (series_catch_up(ser, s->m, err))
+        st = SESS_ENOMEM;
+    sess_series *old = NULL;
+    if (st == SESS_OK) {
+        old = s->series;
+        s->series = ser;
+        t->reserved_bytes = others + bytes;
+        s->series_bytes = bytes;
+    }
+    pthread_mutex_unlock(&s->lock);
+    pthread_mutex_unlock(&t->lock);
+    series_free(st == SESS_OK ? old : ser);
+    return st;
+}
+
+char *sess_series_text(session *s, bool csv, size_t *len, bool *none)
+{
+    pthread_mutex_lock(&s->lock);
+    *none = !s->series;
+    char *text = s->series ? series_render(s->series, s->cls, csv, len) : NULL;
+    pthread_mutex_unlock(&s->lock);
+    return text;
+}
+
 sess_status sess_with_model(session *s, sess_model_fn fn, void *ctx, int *rc)
 {
     pthread_mutex_lock(&s->lock);
@@ -419,7 +495,7 @@ void sess_release(sess_table *t, session *s)
     bool last = --s->refs == 0;
     pthread_mutex_unlock(&s->lock);
     if (last) {
-        sess_table_unreserve(t, s->owner, s->reserved);
+        sess_table_unreserve(t, s->owner, s->reserved + s->series_bytes);
         session_destroy(s);
     }
 }
@@ -507,6 +583,23 @@ typedef struct op_job {
     bool end_ok;
 } op_job;
 
+/* Have the store commit the ended step before the session turns idle and anyone is
+ * answered; if it cannot, the operation fails with its message (and the store may have put
+ * the model back at its stored state). The step's thread owns the model here. */
+static void persist_step(sess_table *t, session *s, const model_step_req *req)
+{
+    if (!t->persist) return;
+    char err[sizeof s->op.error];
+    if (t->persist(t->persist_ctx, s->id, &s->m, req, s->op.done, sess_now() - s->op.t_start, err,
+                   sizeof err) == 0)
+        return;
+    pthread_mutex_lock(&s->lock);
+    s->op.state = OP_FAILED;
+    snprintf(s->op.error, sizeof s->op.error, "%s", err);
+    refresh_snapshot(s);
+    pthread_mutex_unlock(&s->lock);
+}
+
 /* Step s->m in chunks until the request is met, the model stops, or cancel is set. */
 static void op_run(op_job *j)
 {
@@ -532,7 +625,8 @@ static void op_run(op_job *j)
         model_step_result res;
         model_error err = {0};
         double c0 = sess_now();
-        int rc = model_step(s->m, &q, &res, &err);
+        int rc = s->series ? series_step(s->series, s->m, &q, &res, &err)
+                           : model_step(s->m, &q, &res, &err);
         double c1 = sess_now();
         remaining -= res.performed;
         bool finished = rc || res.stop != MODEL_STOP_DONE || remaining == 0;
@@ -551,6 +645,7 @@ static void op_run(op_job *j)
         if (t->hook) t->hook(t->hook_ctx, s->cls->name, res.performed, c1 - c0, false);
         if (finished) break;
     }
+    persist_step(t, s, &j->req);
     pthread_mutex_lock(&s->lock);
     s->op.t_end = sess_now();
     s->busy = false;

@@ -37,9 +37,9 @@ typedef struct sess_view {
     const model_class *cls;
     char preset[32];
     uint64_t seed;
-    model_summary sum; /* the last snapshot (between chunks while a step runs) */
-    size_t mem;        /* model_get_mem_usage at the snapshot */
-    bool busy;         /* a step owns the model */
+    model_summary sum;  /* the last snapshot (between chunks while a step runs) */
+    size_t mem;         /* model_get_mem_usage at the snapshot */
+    bool busy;          /* a step owns the model */
     json_t *provenance; /* provenance.c's object, set at creation */
     sess_op op;
     json_t *options; /* the model options as given at creation */
@@ -80,6 +80,9 @@ void sess_table_unreserve(sess_table *t, const char *user, size_t bytes);
  * SESS_OK or SESS_EMEMORY. */
 sess_status sess_table_reserve_bytes(sess_table *t, size_t bytes);
 void sess_table_unreserve_bytes(sess_table *t, size_t bytes);
+/* Return bytes of a reservation that stays held (its session slot is kept): an ensemble
+ * whose run has ended keeps only its result. */
+void sess_table_shrink(sess_table *t, size_t bytes);
 /* Wrap a created model into a session (takes ownership of m, options and provenance) and
  * insert it. Returns the session with one handle held by the caller (release with
  * sess_release), or NULL on allocation failure (m, options and provenance are then freed, the
@@ -87,6 +90,10 @@ void sess_table_unreserve_bytes(sess_table *t, size_t bytes);
 session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
                            const char *preset, uint64_t seed, json_t *options, json_t *provenance,
                            size_t bytes);
+/* sess_table_insert for a session restored from the store: it keeps its id. */
+session *sess_table_restore(sess_table *t, const char *id, const char *user, const model_class *cls,
+                            model *m, const char *preset, uint64_t seed, json_t *options,
+                            json_t *provenance, size_t bytes);
 /* Look up id for user; returns a handle (release with sess_release) or NULL. */
 session *sess_table_get(sess_table *t, const char *id, const char *user);
 /* Remove id from the table (a running operation is cancelled; the session is freed when
@@ -118,6 +125,16 @@ char *sess_render_cached(session *s, sess_render_fn fn, size_t *len);
  * wait for it). SESS_OK with fn's result in *rc, or SESS_EBUSY (fn not called). */
 typedef int (*sess_model_fn)(const model *m, void *ctx);
 sess_status sess_with_model(session *s, sess_model_fn fn, void *ctx, int *rc);
+/* Record s's time series with ser (taken over in every case), replacing any it had; bytes
+ * (series_mem_estimate) count against the memory budget. The points already reached are
+ * taken at once. SESS_EBUSY while a step runs, SESS_EMEMORY over the budget, SESS_ENOMEM
+ * (err says why); ser is freed on failure and s is unchanged. */
+struct sess_series;
+sess_status sess_set_series(sess_table *t, session *s, struct sess_series *ser, size_t bytes,
+                            model_error *err);
+/* The recorded series as JSON or CSV text (series_render); NULL with *none set when s
+ * records nothing, NULL alone on allocation failure. */
+char *sess_series_text(session *s, bool csv, size_t *len, bool *none);
 /* Totals for metrics: sessions per class name and bytes in use. */
 size_t sess_table_count(sess_table *t, const char *model_name);
 size_t sess_table_memory(sess_table *t);
@@ -152,5 +169,13 @@ bool sess_when_idle(session *s, sess_done_fn done, void *ctx);
 typedef void (*sess_step_hook)(void *ctx, const char *model, uint64_t ruptures, double seconds,
                                bool final);
 void sess_table_set_hook(sess_table *t, sess_step_hook hook, void *ctx);
+
+/* Called by a step's thread once the step of session id has ended (performed ruptures in
+ * seconds), before the session turns idle and before anyone is answered: the store commits
+ * the step here. It owns *m for the call and may replace it (freeing the old one). Nonzero
+ * fails the operation with the message in err. */
+typedef int (*sess_persist_fn)(void *ctx, const char *id, model **m, const model_step_req *req,
+                               uint64_t performed, double seconds, char *err, size_t errlen);
+void sess_table_set_persist(sess_table *t, sess_persist_fn fn, void *ctx);
 
 #endif

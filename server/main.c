@@ -93,8 +93,8 @@ int main(int argc, char **argv)
     http_stop(&s);
     if (s.store) store_checkpoint_all(s.store, s.table); /* a quick restore next time */
     ens_table_free(s.ensembles); /* cancels and waits for the running ensemble */
-    sess_table_free(s.table); /* waits for background steps, frees every session */
-    store_close(s.store);     /* after the last step is stored */
+    sess_table_free(s.table);    /* waits for background steps, frees every session */
+    store_close(s.store);        /* after the last step is stored */
     metrics_free(s.metrics);
     auth_free(s.tokens);
     if (!s.cfg.quiet) fprintf(stderr, "foamd: stopped\n");

@@ -124,7 +124,8 @@ static json_t *sent_string(const char *text)
     if (!c) return NULL;
     for (size_t i = 0; i < n;) {
         size_t k = 1;
-        while (k <= 4 && i + k <= n && !utf8_char(text + i, k)) k++;
+        while (k <= 4 && i + k <= n && !utf8_char(text + i, k))
+            k++;
         if (k <= 4 && i + k <= n) {
             memcpy(c + o, text + i, k);
             o += k;
@@ -147,8 +148,8 @@ static void contract_log(const char *method, const char *path, const char *body,
     json_t *answer = json_stringn(r->body, r->len);
     json_t *e = !answer ? NULL
                         : json_pack("{s:s,s:o,s:i,s:s,s:o,s:o}", "method", method, "path",
-                                    sent_string(path), "status", (int)r->status, "ctype",
-                                    r->ctype, "request", sent_string(body), "body", answer);
+                                    sent_string(path), "status", (int)r->status, "ctype", r->ctype,
+                                    "request", sent_string(body), "body", answer);
     char *line = e ? json_dumps(e, JSON_COMPACT) : NULL;
     json_decref(e);
     if (!line) { /* an answer that is not UTF-8 cannot be logged: say so, the check fails */

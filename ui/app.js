@@ -499,7 +499,12 @@
       if (rec.series) { /* one step to the chain's last time; the server records the rest */
         const last = rec.points[rec.points.length - 1].t;
         let st = await FoamApi.request('POST', `/v1/sessions/${k.id}/step`, { until_time: last, wait: false });
-        while (st.busy) { await sleep(150); st = await FoamApi.request('GET', `/v1/sessions/${k.id}`); }
+        while (st.busy) { /* the dashed curves grow as the server records */
+          await readSeries(k.id);
+          if (id === state.selected) redraw();
+          await sleep(250);
+          st = await FoamApi.request('GET', `/v1/sessions/${k.id}`);
+        }
         await readSeries(k.id);
         if (id === state.selected) redraw();
         await refreshList();

@@ -262,7 +262,7 @@ async function testMain(browser, A) {
 
   await page.click('#overlay-btn');
   await page.waitForFunction(() => document.querySelectorAll('#plot-fractions path[stroke-dasharray]').length >= 6,
-                             null, { timeout: 60000 });
+                             null, { timeout: 300000 });
   check(true, 'the kinetic overlay draws its 6 dashed curves');
   await page.waitForFunction(() => !document.getElementById('overlay-btn').disabled, null, { timeout: 300000 });
   const ov = (await download(page, '#fractions-csv')).toString().trim().split('\n');

@@ -18,6 +18,11 @@ option(FOAM_WERROR "treat warnings as errors" OFF)
 if(FOAM_WERROR)
   add_compile_options(-Werror)
 endif()
+# -DFOAM_FUZZ=ON (with CMAKE_C_COMPILER=clang) builds the libFuzzer harnesses of tests/fuzz.
+option(FOAM_FUZZ "build the libFuzzer harnesses (clang)" OFF)
+if(FOAM_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 if(FOAM_SANITIZE)
   add_compile_options(-fsanitize=${FOAM_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${FOAM_SANITIZE})
@@ -28,6 +33,7 @@ pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(CURL REQUIRED IMPORTED_TARGET libcurl)
+pkg_check_modules(SQLITE REQUIRED IMPORTED_TARGET sqlite3)
 find_package(Threads REQUIRED)
 
 # core: the models; no HTTP, no JSON.
@@ -35,12 +41,31 @@ file(GLOB FOAM_CORE_SRC CONFIGURE_DEPENDS core/*.c core/network/*.c)
 add_library(foamcore STATIC ${FOAM_CORE_SRC})
 target_include_directories(foamcore PUBLIC core core/network)
 target_link_libraries(foamcore PUBLIC PkgConfig::GSL Threads::Threads m)
+# SUNDIALS CVODE (Debian libsundials-dev, no pkg-config file): the kinetic "cvode" stepper.
+find_path(SUNDIALS_INCLUDE_DIR cvode/cvode.h)
+find_library(SUNDIALS_CVODE_LIB sundials_cvode)
+find_library(SUNDIALS_NVEC_LIB sundials_nvecserial)
+find_library(SUNDIALS_SPGMR_LIB sundials_sunlinsolspgmr)
+if(NOT SUNDIALS_INCLUDE_DIR OR NOT SUNDIALS_CVODE_LIB OR NOT SUNDIALS_NVEC_LIB OR NOT SUNDIALS_SPGMR_LIB)
+  message(FATAL_ERROR "SUNDIALS CVODE not found: install libsundials-dev (scripts/install-deps)")
+endif()
+target_include_directories(foamcore PUBLIC ${SUNDIALS_INCLUDE_DIR})
+target_link_libraries(foamcore PUBLIC ${SUNDIALS_CVODE_LIB} ${SUNDIALS_SPGMR_LIB} ${SUNDIALS_NVEC_LIB})
 
 # server: the daemon.
 file(GLOB FOAM_SERVER_SRC CONFIGURE_DEPENDS server/*.c)
 if(FOAM_SERVER_SRC)
   add_executable(foamd ${FOAM_SERVER_SRC})
-  target_link_libraries(foamd PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON Threads::Threads)
+  target_link_libraries(foamd PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON PkgConfig::SQLITE
+                        Threads::Threads)
+  # GET /v1/openapi.yaml serves the description as it was at build time.
+  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/openapi_yaml.c
+    COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/api/openapi.yaml
+            -DOUT=${CMAKE_BINARY_DIR}/openapi_yaml.c -DNAME=foamd_openapi_yaml
+            -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+    DEPENDS ${CMAKE_SOURCE_DIR}/api/openapi.yaml ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+    COMMENT "Embedding api/openapi.yaml")
+  target_sources(foamd PRIVATE ${CMAKE_BINARY_DIR}/openapi_yaml.c)
   # the dashboard (ui/) compiled in as C arrays, regenerated when a file of it changes
   file(GLOB FOAM_UI_FILES CONFIGURE_DEPENDS ui/*.html ui/*.js ui/*.css)
   add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/ui_assets.c
@@ -93,6 +118,14 @@ target_link_options(test_alloc_fail PRIVATE
   "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign,--wrap=free")
 
 # API tests: real HTTP against a real daemon started on a free port.
+set(FOAM_CONTRACT_LOG ${CMAKE_BINARY_DIR}/contract.log)
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE AND EXISTS ${CMAKE_SOURCE_DIR}/node_modules/ajv/package.json)
+  set(FOAM_CONTRACT ON)
+else()
+  set(FOAM_CONTRACT OFF)
+  message(WARNING "node or node_modules missing (run npm ci): the contract test is left out")
+endif()
 file(GLOB FOAM_API_TESTS CONFIGURE_DEPENDS tests/api/test_*.c)
 foreach(src ${FOAM_API_TESTS})
   get_filename_component(name ${src} NAME_WE)
@@ -102,15 +135,32 @@ foreach(src ${FOAM_API_TESTS})
   target_compile_definitions(${name} PRIVATE
     FOAMD_PATH="$<TARGET_FILE:foamd>"
     FOAMCTL_PATH="${CMAKE_BINARY_DIR}/foamctl"
-    OPENAPI_PATH="${CMAKE_SOURCE_DIR}/api/openapi.yaml")
+    OPENAPI_PATH="${CMAKE_SOURCE_DIR}/api/openapi.yaml"
+    FOAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(${name} foamd)
   if(TARGET foamctl)
     add_dependencies(${name} foamctl)
   endif()
   add_test(NAME api/${name} COMMAND ${name})
-  set_tests_properties(api/${name} PROPERTIES LABELS api TIMEOUT 600)
+  set_tests_properties(api/${name} PROPERTIES LABELS api TIMEOUT 600
+    ENVIRONMENT FOAMD_CONTRACT_LOG=${FOAM_CONTRACT_LOG}
+    FIXTURES_REQUIRED contract_clean FIXTURES_SETUP contract_log)
 endforeach()
 
+# The contract test: the API tests above log every exchange (tests/api/daemon.c) and
+# tests/contract/validate.js checks each against api/openapi.yaml. Needs node and `npm ci`.
+if(FOAM_CONTRACT)
+  add_test(NAME contract/clean COMMAND ${CMAKE_COMMAND} -E remove -f ${FOAM_CONTRACT_LOG})
+  set_tests_properties(contract/clean PROPERTIES FIXTURES_SETUP contract_clean LABELS contract)
+  # the models' own diagnostics field lists, compared with the description's schemas
+  add_executable(diag_fields tests/contract/diag_fields.c)
+  target_link_libraries(diag_fields PRIVATE foamcore)
+  add_test(NAME contract/validate
+    COMMAND ${NODE_EXECUTABLE} tests/contract/validate.js ${FOAM_CONTRACT_LOG} api/openapi.yaml
+            $<TARGET_FILE:diag_fields>
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(contract/validate PROPERTIES FIXTURES_REQUIRED contract_log LABELS contract)
+endif()
 # The daemon's ensemble results against foam-ensemble's, when it is built.
 if(TARGET foam-ensemble AND TARGET test_ensembles)
   target_compile_definitions(test_ensembles PRIVATE
@@ -139,3 +189,23 @@ else()
 endif()
 set_tests_properties(ui/dashboard PROPERTIES LABELS ui TIMEOUT 600 SKIP_RETURN_CODE 77
   ENVIRONMENT "FOAMD=$<TARGET_FILE:foamd>;ARTIFACTS=${CMAKE_BINARY_DIR}/ui-artifacts")
+
+# The durability test reads and damages the store itself, and reseals checkpoints.
+if(TARGET test_durable)
+  target_link_libraries(test_durable PRIVATE foamcore PkgConfig::SQLITE)
+endif()
+
+# libFuzzer harnesses: one per file, with the server's JSON layer (no main, no HTTP daemon).
+if(FOAM_FUZZ)
+  file(GLOB FOAM_FUZZ_SRC CONFIGURE_DEPENDS tests/fuzz/fuzz_*.c)
+  set(FOAM_FUZZ_SERVER ${FOAM_SERVER_SRC})
+  list(FILTER FOAM_FUZZ_SERVER EXCLUDE REGEX "/main\\.c$")
+  foreach(src ${FOAM_FUZZ_SRC})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src} ${FOAM_FUZZ_SERVER})
+    target_include_directories(${name} PRIVATE server)
+    target_link_libraries(${name} PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON
+                          PkgConfig::SQLITE Threads::Threads)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()

@@ -1,4 +1,6 @@
 /* h_sessions.c -- handlers for the session collection and items: create, list, get, delete. */
+#define _GNU_SOURCE /* POLLRDHUP */
+#include <poll.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -6,8 +8,10 @@
 
 #include "http.h"
 #include "jsonmodel.h"
+#include "provenance.h"
 #include "series.h"
 #include "rng.h"
+#include "store.h"
 
 static const char *const common_fields[] = {"model", "preset", "cells", "seed", "record", NULL};
 
@@ -26,6 +30,7 @@ typedef struct create_job {
     jm_params_buf pb;
     json_t *body;
     uint64_t seed, limit;
+    bool implied; /* no cells requested: the preset implies them */
     size_t bytes;
     model *m;
     model_error me;
@@ -44,6 +49,16 @@ static void *create_thread(void *arg)
     return NULL;
 }
 
+/* True if the client of r has closed its connection (checked before a create is kept). */
+static bool client_gone(http_req *r)
+{
+    const union MHD_ConnectionInfo *ci =
+        MHD_get_connection_info(r->conn, MHD_CONNECTION_INFO_CONNECTION_FD);
+    if (!ci) return false;
+    struct pollfd p = {.fd = ci->connect_fd, .events = POLLIN | POLLRDHUP};
+    return poll(&p, 1, 0) == 1 && (p.revents & (POLLRDHUP | POLLHUP | POLLERR));
+}
+
 /* Answer a create once its model is built (or failed): limits, insertion, 201. */
 static enum MHD_Result create_answer(http_req *r)
 {
@@ -60,30 +75,47 @@ static enum MHD_Result create_answer(http_req *r)
         else
             res = http_problem(r, 422, j->rc == MODEL_ELIMIT ? "limit-exceeded" : "invalid-field",
                                "%s", j->me.msg);
-    } else if (model_get_summary(j->m, &sum), sum.initial_cells > j->limit) {
-        /* presets that imply their own size (custom) */
+    } else if (client_gone(r)) {
+        /* nobody can learn the new session's id: do not keep it */
+        model_free(j->m);
+        sess_table_unreserve(sv->table, r->user, j->bytes);
+        res = MHD_NO;
+    } else if (j->implied && (model_get_summary(j->m, &sum), sum.initial_cells > j->limit)) {
+        /* presets that imply their own size (custom); a requested size was checked before
+         * building, and the cells built (a lattice rounds) are reported as initial_cells */
         model_free(j->m);
         sess_table_unreserve(sv->table, r->user, j->bytes);
         res = http_problem(
             r, 422, "limit-exceeded", "cells = %llu exceeds the limit max-cells-%s = %llu",
             (unsigned long long)sum.initial_cells, cls->name, (unsigned long long)j->limit);
     } else {
-        json_t *opts = json_deep_copy(j->body);
+        json_t *opts = json_deep_copy(j->body), *prov = prov_make(cls, j->body, j->seed);
         for (size_t i = 0; opts && common_fields[i]; i++)
             json_object_del(opts, common_fields[i]);
         session *s = NULL;
-        if (opts) {
+        if (opts && prov) {
             s = sess_table_insert(sv->table, r->user, cls, j->m, j->pb.p.preset, j->seed, opts,
-                                  j->bytes);
+                                  prov, j->bytes);
         } else {
+            json_decref(opts);
+            json_decref(prov);
             model_free(j->m);
             sess_table_unreserve(sv->table, r->user, j->bytes);
         }
         struct sess_series *ser = j->series;
         j->series = NULL; /* attach takes it over */
+        char serr[300];
+        store_status ss = STORE_OK;
         if (s && ser && h_series_attach(r, s, ser, j->series_bytes, &res)) {
             sess_table_remove(sv->table, sess_id(s), NULL); /* refused: nothing is created */
             sess_release(sv->table, s);
+        } else if (s && sv->store &&
+                   (ss = store_create(sv->store, sess_id(s), r->user, j->body, j->seed, serr,
+                                      sizeof serr))) { /* answered only once stored */
+            sess_table_remove(sv->table, sess_id(s), NULL);
+            sess_release(sv->table, s);
+            res = http_problem(r, 503, ss == STORE_EFULL ? "storage-full" : "storage-failed",
+                               "the session could not be stored, nothing was created: %s", serr);
         } else if (s) {
             res = http_json(r, 201, jm_session(s));
             sess_release(sv->table, s);
@@ -199,6 +231,7 @@ static enum MHD_Result create_from(http_req *r, json_t *body)
     j->body = json_incref(body);
     j->seed = seed;
     j->limit = limit;
+    j->implied = cells == 0;
     j->bytes = bytes;
     r->wjob = j;
     pthread_mutex_init(&r->wlock, NULL);
@@ -258,6 +291,17 @@ enum MHD_Result h_session_get(http_req *r)
 
 enum MHD_Result h_session_delete(http_req *r)
 {
+    if (r->server->store) { /* answered only once the delete is stored */
+        enum MHD_Result sent;
+        session *s = h_lookup(r, &sent);
+        if (!s) return sent;
+        sess_release(r->server->table, s);
+        char serr[300];
+        store_status ss = store_delete(r->server->store, r->args[0], serr, sizeof serr);
+        if (ss)
+            return http_problem(r, 503, ss == STORE_EFULL ? "storage-full" : "storage-failed",
+                                "the delete could not be stored, the session is kept: %s", serr);
+    }
     if (sess_table_remove(r->server->table, r->args[0], r->server->tokens ? r->user : NULL) !=
         SESS_OK)
         return http_problem(r, 404, "unknown-session", "no session '%s'", r->args[0]);

@@ -37,9 +37,10 @@ typedef struct sess_view {
     const model_class *cls;
     char preset[32];
     uint64_t seed;
-    model_summary sum; /* the last snapshot (between chunks while a step runs) */
-    size_t mem;        /* model_get_mem_usage at the snapshot */
-    bool busy;         /* a step owns the model */
+    model_summary sum;  /* the last snapshot (between chunks while a step runs) */
+    size_t mem;         /* model_get_mem_usage at the snapshot */
+    bool busy;          /* a step owns the model */
+    json_t *provenance; /* provenance.c's object, set at creation */
     sess_op op;
     json_t *options; /* the model options as given at creation */
     json_t *diag;    /* the model's diagnostics at the snapshot (an object) */
@@ -69,18 +70,30 @@ typedef enum {
 } sess_status;
 
 /* Reserve room for a session of estimated size bytes owned by user: checks the session
- * limits and the memory budget before anything is allocated. On SESS_OK the caller must
+ * limits and the memory budget before anything is allocated. The per-user limit applies to
+ * named users (--tokens); without tokens every client is the one user "", held only to
+ * max_sessions. On SESS_OK the caller must
  * either sess_table_insert or sess_table_unreserve. */
 sess_status sess_table_reserve(sess_table *t, const char *user, size_t bytes);
 void sess_table_unreserve(sess_table *t, const char *user, size_t bytes);
+/* Reserve (or return) bytes of the memory budget held by no session (a picture being sent).
+ * SESS_OK or SESS_EMEMORY. */
+sess_status sess_table_reserve_bytes(sess_table *t, size_t bytes);
+void sess_table_unreserve_bytes(sess_table *t, size_t bytes);
 /* Return bytes of a reservation that stays held (its session slot is kept): an ensemble
  * whose run has ended keeps only its result. */
 void sess_table_shrink(sess_table *t, size_t bytes);
-/* Wrap a created model into a session (takes ownership of m and options) and insert it.
- * Returns the session with one handle held by the caller (release with sess_release), or
- * NULL on allocation failure (m and options are then freed, the reservation returned). */
+/* Wrap a created model into a session (takes ownership of m, options and provenance) and
+ * insert it. Returns the session with one handle held by the caller (release with
+ * sess_release), or NULL on allocation failure (m, options and provenance are then freed, the
+ * reservation returned). */
 session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
-                           const char *preset, uint64_t seed, json_t *options, size_t bytes);
+                           const char *preset, uint64_t seed, json_t *options, json_t *provenance,
+                           size_t bytes);
+/* sess_table_insert for a session restored from the store: it keeps its id. */
+session *sess_table_restore(sess_table *t, const char *id, const char *user, const model_class *cls,
+                            model *m, const char *preset, uint64_t seed, json_t *options,
+                            json_t *provenance, size_t bytes);
 /* Look up id for user; returns a handle (release with sess_release) or NULL. */
 session *sess_table_get(sess_table *t, const char *id, const char *user);
 /* Remove id from the table (a running operation is cancelled; the session is freed when
@@ -128,11 +141,13 @@ size_t sess_table_memory(sess_table *t);
 /* Operations running now. */
 uint64_t sess_table_running(sess_table *t);
 
-/* Called by the operation's thread once the step has ended and the session is idle. */
-typedef void (*sess_done_fn)(void *ctx);
+/* Called by the operation's thread once the step has ended and the session is idle, with
+ * the state it ended at (NULL if no copy could be made); end is valid for the call only. */
+typedef void (*sess_done_fn)(void *ctx, const sess_view *end);
 
 /* Start a step on s in a thread of its own (HTTP workers never run steps). done (may be
- * NULL) is called from that thread when it ends. SESS_EBUSY if an operation runs,
+ * NULL) is called from that thread when it ends. SESS_ENOTFOUND if s was removed meanwhile,
+ * SESS_EBUSY if an operation runs (checked first: a conflict whatever the load),
  * SESS_EOPS over max_operations or while stopping, SESS_ENOMEM if no thread could start. */
 sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess_done_fn done,
                       void *ctx);
@@ -145,7 +160,7 @@ void sess_table_wait_idle(sess_table *t);
 /* Ask a running operation to stop; the model sees it within MODEL_CANCEL_POLL_MS of work.
  * Returns false if none runs. */
 bool sess_cancel(session *s);
-/* Have done(ctx) called once s has no running step: from the step's thread as it ends.
+/* Have done(ctx, end) called once s's running step ends, from the step's thread.
  * Returns false, and never calls done, if s is idle already or no room was left for the
  * waiter (the caller then answers at once). */
 bool sess_when_idle(session *s, sess_done_fn done, void *ctx);
@@ -154,5 +169,13 @@ bool sess_when_idle(session *s, sess_done_fn done, void *ctx);
 typedef void (*sess_step_hook)(void *ctx, const char *model, uint64_t ruptures, double seconds,
                                bool final);
 void sess_table_set_hook(sess_table *t, sess_step_hook hook, void *ctx);
+
+/* Called by a step's thread once the step of session id has ended (performed ruptures in
+ * seconds), before the session turns idle and before anyone is answered: the store commits
+ * the step here. It owns *m for the call and may replace it (freeing the old one). Nonzero
+ * fails the operation with the message in err. */
+typedef int (*sess_persist_fn)(void *ctx, const char *id, model **m, const model_step_req *req,
+                               uint64_t performed, double seconds, char *err, size_t errlen);
+void sess_table_set_persist(sess_table *t, sess_persist_fn fn, void *ctx);
 
 #endif

@@ -232,7 +232,10 @@ static void check_mpi(const char *json_body)
     CHECK(fd >= 0 && write(fd, spec_mf, strlen(spec_mf)) == (ssize_t)strlen(spec_mf));
     close(fd);
     char cmd[1024];
-    snprintf(cmd, sizeof cmd, "%s --allow-run-as-root --oversubscribe -np 2 %s --threads 2 %s",
+    /* Open MPI's own allocations are never freed: no leak check of the MPI processes */
+    snprintf(cmd, sizeof cmd,
+             "ASAN_OPTIONS=\"$ASAN_OPTIONS:detect_leaks=0\" %s --allow-run-as-root --oversubscribe "
+             "-np 2 %s --threads 2 %s",
              MPIEXEC_PATH, FOAM_ENSEMBLE_PATH, spec);
     FILE *p = popen(cmd, "r");
     CHECK(p != NULL);
@@ -302,14 +305,15 @@ static void test_results(void)
                    422);
 }
 
-static const char *const big =
-    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":3000000,\"replicas\":8,\"seed\":1,"
-    "\"times\":{\"from\":0,\"to\":0.9,\"every\":0.1}}";
+/* Runs for minutes unless cancelled (splits of 10^5 ruptures: cancelled promptly). */
+static const char *const endless =
+    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000,\"replicas\":1000,"
+    "\"seed\":1,\"times\":{\"from\":0,\"to\":0.9,\"every\":0.01}}";
 
 static void test_cancel_delete(void)
 {
     char id[64], path[128];
-    CHECK(create(big, id) == 202);
+    CHECK(create(endless, id) == 202);
     sleep_ms(100);
     snprintf(path, sizeof path, "/v1/ensembles/%s/cancel", id);
     test_resp r = call("POST", path, "{}");
@@ -320,7 +324,7 @@ static void test_cancel_delete(void)
     expect_problem("GET", path, NULL, 409);
 
     /* delete a running one: gone at once, and the next one runs */
-    CHECK(create(big, id) == 202);
+    CHECK(create(endless, id) == 202);
     sleep_ms(100);
     snprintf(path, sizeof path, "/v1/ensembles/%s", id);
     test_resp d = call("DELETE", path, NULL);
@@ -391,7 +395,18 @@ static void test_limits(void)
 {
     test_daemon keep = D;
     char id[64];
-    const char *a1[] = {"--max-ensemble-replicas",
+    /* a named user (the anonymous one is held to --max-sessions only) */
+    char tokens[] = "/tmp/foamd-ens-limits-XXXXXX";
+    int fd = mkstemp(tokens);
+    const char *text = "tok-carol carol\n";
+    CHECK(fd >= 0 && write(fd, text, strlen(text)) == (ssize_t)strlen(text));
+    close(fd);
+    chmod(tokens, 0600);
+    const char *carol[] = {"Authorization: Bearer tok-carol", NULL};
+    AUTH = carol;
+    const char *a1[] = {"--tokens",
+                        tokens,
+                        "--max-ensemble-replicas",
                         "10",
                         "--max-ensemble-times",
                         "20",
@@ -431,6 +446,8 @@ static void test_limits(void)
     expect_problem("POST", "/v1/sessions",
                    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}", 429);
     CHECK(daemon_stop(&D) == 0);
+    AUTH = NULL;
+    unlink(tokens);
 
     const char *a2[] = {"--max-sessions", "1", NULL};
     CHECK(daemon_start(&D, a2, NULL) == 0);
@@ -448,7 +465,7 @@ static void test_limits(void)
     json_t *st = state(id);
     wbytes = st ? (long long)json_integer_value(json_object_get(st, "memory_bytes")) : 0;
     json_decref(st);
-    CHECK(create(big, id) == 202);
+    CHECK(create(endless, id) == 202);
     st = state(id);
     bbytes = st ? (long long)json_integer_value(json_object_get(st, "memory_bytes")) : 0;
     json_decref(st);
@@ -462,8 +479,8 @@ static void test_limits(void)
     const char *a3[] = {"--memory-budget", budget, NULL};
     CHECK(daemon_start(&D, a3, NULL) == 0);
     char id2[64], path[128];
-    CHECK(create(big, id2) == 202);
-    CHECK(create(wide, id) == 202); /* queued behind big */
+    CHECK(create(endless, id2) == 202);
+    CHECK(create(wide, id) == 202); /* queued behind endless */
     expect_problem("POST", "/v1/ensembles", wide, 503);
     snprintf(path, sizeof path, "/v1/ensembles/%s", id);
     test_resp d = call("DELETE", path, NULL);

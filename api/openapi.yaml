@@ -91,6 +91,50 @@ paths:
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+  /:
+    get:
+      operationId: getDashboard
+      tags: [server]
+      summary: The dashboard page (built into the binary; it uses this API and nothing else).
+      description: >-
+        Sent as Cache-Control no-cache with an ETag; its scripts and styles are named by content
+        hash under /ui/. No token is needed: the page asks for one.
+      security: []
+      responses:
+        "200":
+          description: The page.
+          content:
+            text/html:
+              schema: {type: string}
+        "304": {description: "If-None-Match matched the page's ETag."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+  /ui/{asset}:
+    parameters:
+      - name: asset
+        in: path
+        required: true
+        description: NAME.HASH.EXT as the page names it (HASH, 12 hex digits of its SHA-256).
+        schema: {type: string}
+    get:
+      operationId: getDashboardAsset
+      tags: [server]
+      summary: A script or style of the dashboard, cacheable forever (immutable).
+      security: []
+      responses:
+        "200":
+          description: The asset.
+          content:
+            text/javascript:
+              schema: {type: string}
+            text/css:
+              schema: {type: string}
+        "304": {description: "If-None-Match matched the asset's ETag."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
   /v1/models:
     get:
       operationId: listModels

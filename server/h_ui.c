@@ -46,6 +46,6 @@ enum MHD_Result h_ui_asset(http_req *r)
     for (size_t i = 1; i < ui_nassets; i++)
         if (strcmp(ui_assets[i].name, r->args[0]) == 0)
             return serve(r, &ui_assets[i], "public, max-age=31536000, immutable", false);
-    return http_problem(r, 404, "not-found", "no dashboard asset '%s' (the page names its assets)",
-                        r->args[0]);
+    return http_problem(r, 404, "unknown-asset",
+                        "no dashboard asset '%s' (the page names its assets)", r->args[0]);
 }

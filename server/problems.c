@@ -28,6 +28,10 @@ static const problem_type types[] = {
      "No ensemble with this id belongs to you: it never existed, was deleted, or another user "
      "owns it.",
      "List your ensembles with GET /v1/ensembles, or start one with POST /v1/ensembles."},
+    {"unknown-asset", 404, "Unknown dashboard asset",
+     "No script or style of the dashboard has this name: asset names carry a content hash, so a "
+     "name from another build of foamd is unknown here.",
+     "Reload the page (GET /): it names this build's assets."},
     {"no-series", 404, "No series",
      "The session records no time series: it was created without \"record\" and none was "
      "asked for since.",

@@ -88,11 +88,15 @@ static void test_page_and_assets(void)
     CHECK(http_call(D.url, "HEAD", "/", NULL, NULL, &r) == 0);
     CHECK(r.status == 200 && r.len == 0);
     test_resp_free(&r);
+    /* a stale or unhashed asset name is an unknown asset; other paths are not routed */
     const char *bad[] = {"/ui/app.000000000000.js", "/ui/app.js", "/ui/", "/index.html"};
+    const char *slug[] = {"unknown-asset", "unknown-asset", "not-found", "not-found"};
     for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
         CHECK(http_call(D.url, "GET", bad[i], NULL, NULL, &r) == 0);
         CHECKF(r.status == 404 && strcmp(r.ctype, "application/problem+json") == 0,
                "GET %s: %ld %s", bad[i], r.status, r.ctype);
+        const char *type = r.json ? json_string_value(json_object_get(r.json, "type")) : NULL;
+        CHECKF(type && strstr(type, slug[i]), "GET %s: type %s", bad[i], type ? type : "-");
         test_resp_free(&r);
     }
     CHECK(http_call(D.url, "POST", "/", "{}", NULL, &r) == 0);

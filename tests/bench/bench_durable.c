@@ -261,6 +261,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "usage: bench_durable FOAMD [SECONDS [CLIENTS [SESSIONS [CELLS]]]]\n");
         return 2;
     }
+    setvbuf(stdout, NULL, _IOLBF, 0); /* figures as they come */
     foamd = argv[1];
     double seconds = argc > 2 ? atof(argv[2]) : 3;
     int clients = argc > 3 ? atoi(argv[3]) : 16;

@@ -3,7 +3,7 @@
  * an acknowledged step, and the time to restore many sessions at start (from checkpoints
  * after an orderly stop, by replay after SIGKILL).
  * Usage: bench_durable FOAMD [SECONDS [CLIENTS [SESSIONS [CELLS]]]]
- *        (default 3 s, 16 clients, 100 network sessions of 10000 cells for the restore) */
+ *        (default 3 s, 8 clients (below max-operations), 100 network sessions of 10000 cells for the restore) */
 #define _GNU_SOURCE /* strcasestr */
 #include <arpa/inet.h>
 #include <netinet/in.h>
@@ -90,8 +90,9 @@ static int request(int fd, const char *method, const char *path, const char *bod
 {
     char req[1024];
     int n = snprintf(req, sizeof req,
-                     "%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: %zu\r\n\r\n%s", method,
-                     path, body ? strlen(body) : 0, body ? body : "");
+                     "%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+                     "Content-Length: %zu\r\n\r\n%s",
+                     method, path, body ? strlen(body) : 0, body ? body : "");
     if (write(fd, req, (size_t)n) != n) return -1;
     static __thread char buf[1 << 16];
     size_t have = 0;
@@ -234,14 +235,14 @@ static void restore(const char *dir, const char *model, int sessions, long cells
     }
     double built = now() - t0;
     close(fd);
-    stop(pid, SIGTERM);
-    double orderly = timed_start(dir, &pid);
-    stop(pid, SIGKILL);
+    stop(pid, SIGKILL); /* no shutdown checkpoints: the restart replays */
     double killed = timed_start(dir, &pid);
+    stop(pid, SIGTERM); /* checkpoints where the model has them */
+    double orderly = timed_start(dir, &pid);
     stop(pid, SIGTERM);
     printf("restore    %d %s sessions x %ld cells, 10 steps of %ld ruptures each (built in %.2f "
-           "s): start after SIGTERM %.2f s, after SIGKILL %.2f s\n",
-           sessions, model, cells, ruptures, built, orderly, killed);
+           "s): start after SIGKILL (replay) %.2f s, then after SIGTERM (checkpoints) %.2f s\n",
+           sessions, model, cells, ruptures, built, killed, orderly);
 }
 
 static void remove_store(const char *dir)
@@ -264,7 +265,7 @@ int main(int argc, char **argv)
     setvbuf(stdout, NULL, _IOLBF, 0); /* figures as they come */
     foamd = argv[1];
     double seconds = argc > 2 ? atof(argv[2]) : 3;
-    int clients = argc > 3 ? atoi(argv[3]) : 16;
+    int clients = argc > 3 ? atoi(argv[3]) : 8;
     int sessions = argc > 4 ? atoi(argv[4]) : 100;
     long cells = argc > 5 ? atol(argv[5]) : 10000;
     char dir[] = "/tmp/bench-durable-XXXXXX";

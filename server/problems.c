@@ -64,6 +64,14 @@ static const problem_type types[] = {
     {"out-of-memory", 503, "Out of memory",
      "The daemon could not allocate memory for this request; nothing was changed.",
      "Retry later, or ask for a smaller session."},
+    {"storage-full", 503, "Storage full",
+     "The daemon runs with --data-dir and its store is full (--data-max-bytes or the disk): the "
+     "create, step or delete could not be recorded, so nothing was changed (a step is undone).",
+     "Delete sessions you no longer need, or ask the operator for room; then retry."},
+    {"storage-failed", 503, "Storage failed",
+     "The daemon runs with --data-dir and could not record the request in its store: nothing "
+     "was changed (a step is undone). The detail names the store's error.",
+     "Retry later; if it persists, the operator checks the store (foamd --check-data)."},
     {"step-failed", 503, "Step failed",
      "The model could not perform the step; the session keeps its last consistent state.",
      "Read the session's diagnostics and operation.error; a smaller step or other solver "

@@ -38,6 +38,11 @@ typedef struct srv_config {
     uint64_t data_max_bytes;     /* largest store (0: the disk's room) */
     bool insecure_bind;
     bool quiet;
+    /* ensembles (ensemble_run.h) */
+    uint64_t ensemble_threads;      /* replica threads of the (one) running ensemble */
+    uint64_t max_ensemble_replicas; /* replicas of one ensemble (413 above) */
+    uint64_t max_ensemble_times;    /* recording times of one ensemble or series (413) */
+    uint64_t max_ensemble_points;   /* replicas x times of one ensemble (413 above) */
 } srv_config;
 
 /* Defaults for every setting. This function can't fail. */

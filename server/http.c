@@ -1,5 +1,7 @@
-/* http.c -- libmicrohttpd glue: body accumulation with a size limit, authentication, CORS,
- * routing to handlers, JSON/problem responses, the request log and request metrics. */
+/* http.c -- libmicrohttpd glue: checks on a request's head (NUL bytes, Host, body size and
+ * type, before any body is read), body accumulation with a size limit and a deadline,
+ * authentication, CORS, routing to handlers, JSON/problem responses (details always valid
+ * UTF-8), waiting requests, the request log and request metrics. */
 #include "http.h"
 
 #include <arpa/inet.h>
@@ -44,6 +46,11 @@ static enum MHD_Result queue(http_req *r, unsigned status, struct MHD_Response *
     enum MHD_Result rc = MHD_queue_response(r->conn, status, resp);
     MHD_destroy_response(resp);
     return rc;
+}
+
+enum MHD_Result http_queue(http_req *r, unsigned status, struct MHD_Response *resp)
+{
+    return queue(r, status, resp);
 }
 
 enum MHD_Result http_raw(http_req *r, unsigned status, const char *ctype, char *data, size_t len)
@@ -291,6 +298,16 @@ static const route routes[] = {
     {"/v1/sessions/*/gel", "GET", h_session_gel, false},
     {"/v1/sessions/*/snapshot.svg", "GET", h_session_snapshot, false},
     {"/v1/sessions/*/statistics", "GET", h_session_statistics, false},
+    {"/v1/sessions/*/record", "POST", h_session_record, false},
+    {"/v1/sessions/*/series", "GET", h_session_series, false},
+    {"/v1/ensembles", "GET", h_ensembles_list, false},
+    {"/v1/ensembles", "POST", h_ensembles_create, false},
+    {"/v1/ensembles/*", "GET", h_ensemble_get, false},
+    {"/v1/ensembles/*", "DELETE", h_ensemble_delete, false},
+    {"/v1/ensembles/*/result", "GET", h_ensemble_result, false},
+    {"/v1/ensembles/*/cancel", "POST", h_ensemble_cancel, false},
+    {"/", "GET", h_ui_page, true},
+    {"/ui/*", "GET", h_ui_asset, true},
 };
 #define NROUTES (sizeof routes / sizeof routes[0])
 
@@ -453,10 +470,11 @@ static bool refuse_head(http_req *r, enum MHD_Result *sent)
     const srv_config *c = &r->server->cfg;
     bool nul = false;
     const char *host = header(r, MHD_HTTP_HEADER_HOST, &nul);
-    const char *auth = header(r, MHD_HTTP_HEADER_AUTHORIZATION, &nul);
+    /* a token holding a NUL is refused where the library keeps the byte (0.9.75 ends the
+     * header value there: the token is read up to the NUL) */
+    header(r, MHD_HTTP_HEADER_AUTHORIZATION, &nul);
     const char *clen = header(r, MHD_HTTP_HEADER_CONTENT_LENGTH, NULL);
     const char *chunked = header(r, MHD_HTTP_HEADER_TRANSFER_ENCODING, NULL);
-    (void)auth;
     if (strstr(r->url, "%00") || nul) {
         *sent = http_problem(r, 400, "bad-request", "a NUL byte in the path or a header");
         return true;

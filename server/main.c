@@ -5,6 +5,7 @@
 #include <string.h>
 
 #include "auth.h"
+#include "ensemble_run.h"
 #include "http.h"
 #include "store.h"
 
@@ -49,7 +50,8 @@ int main(int argc, char **argv)
 
     s.metrics = metrics_new();
     s.table = sess_table_new(&s.cfg);
-    if (!s.metrics || !s.table) {
+    s.ensembles = s.table ? ens_table_new(&s.cfg, s.table) : NULL;
+    if (!s.metrics || !s.table || !s.ensembles) {
         fprintf(stderr, "foamd: out of memory\n");
         return 1;
     }
@@ -58,6 +60,7 @@ int main(int argc, char **argv)
     if (s.cfg.data_dir[0] && (!(s.store = store_open(s.cfg.data_dir, &s.cfg, err, sizeof err)) ||
                               store_restore(s.store, s.table, stderr, err, sizeof err))) {
         fprintf(stderr, "foamd: refusing to start: %s\n", err);
+        ens_table_free(s.ensembles);
         sess_table_free(s.table);
         store_close(s.store);
         metrics_free(s.metrics);
@@ -67,6 +70,7 @@ int main(int argc, char **argv)
     if (s.store) sess_table_set_persist(s.table, store_persist_step, s.store);
     if (http_start(&s, err, sizeof err)) {
         fprintf(stderr, "foamd: %s\n", err);
+        ens_table_free(s.ensembles);
         sess_table_free(s.table);
         store_close(s.store);
         metrics_free(s.metrics);
@@ -88,6 +92,7 @@ int main(int argc, char **argv)
     http_drain(&s, s.cfg.shutdown_grace_ms); /* which answer */
     http_stop(&s);
     if (s.store) store_checkpoint_all(s.store, s.table); /* a quick restore next time */
+    ens_table_free(s.ensembles); /* cancels and waits for the running ensemble */
     sess_table_free(s.table); /* waits for background steps, frees every session */
     store_close(s.store);     /* after the last step is stored */
     metrics_free(s.metrics);

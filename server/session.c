@@ -17,6 +17,8 @@
 #include <unistd.h>
 #include <time.h>
 
+#include "series.h"
+
 #define MAX_DIAG 64    /* diagnostics fields a session reports */
 #define RENDER_SLOTS 2 /* kinds of cached renders a session keeps */
 
@@ -64,6 +66,10 @@ struct session {
     uint64_t snap_ver; /* bumped by every snapshot refresh */
     render_slot renders[RENDER_SLOTS];
     int refs; /* table reference + handles held by requests/operations */
+    /* the time series (series.h), stepped by the running operation; set only while idle,
+     * with series_bytes (its reservation) under the table lock too */
+    sess_series *series;
+    size_t series_bytes;
 };
 
 typedef struct user_count {
@@ -187,8 +193,16 @@ void sess_table_unreserve(sess_table *t, const char *user, size_t bytes)
     pthread_mutex_unlock(&t->lock);
 }
 
+void sess_table_shrink(sess_table *t, size_t bytes)
+{
+    pthread_mutex_lock(&t->lock);
+    t->reserved_bytes -= bytes < t->reserved_bytes ? bytes : t->reserved_bytes;
+    pthread_mutex_unlock(&t->lock);
+}
+
 static void session_destroy(session *s)
 {
+    series_free(s->series);
     model_free(s->m);
     json_decref(s->options);
     json_decref(s->provenance);
@@ -360,10 +374,12 @@ static int view_locked(session *s, sess_view *v)
     v->mem = s->snap_mem;
     v->busy = s->busy;
     v->op = s->op;
-    v->options = json_copy(s->options); /* the values are never changed: share them */
+    /* copies, never shared references: a view lives in other threads, and a refcount one
+     * thread changes while another reads it is a data race (jansson tests it unlocked) */
+    v->options = json_deep_copy(s->options);
     v->diag = s->snap_diag ? json_deep_copy(s->snap_diag) : json_object();
-    v->provenance = json_incref(s->provenance); /* immutable: shared (atomic refcount) */
-    if (!v->options || !v->diag) {
+    v->provenance = s->provenance ? json_deep_copy(s->provenance) : NULL;
+    if (!v->options || !v->diag || (s->provenance && !v->provenance)) {
         sess_view_free(v);
         return -1;
     }
@@ -429,6 +445,41 @@ char *sess_render_cached(session *s, sess_render_fn fn, size_t *len)
     return text;
 }
 
+sess_status sess_set_series(sess_table *t, session *s, sess_series *ser, size_t bytes,
+                            model_error *err)
+{
+    pthread_mutex_lock(&t->lock);
+    pthread_mutex_lock(&s->lock);
+    sess_status st = SESS_OK;
+    size_t others = t->reserved_bytes - s->series_bytes;
+    if (s->busy)
+        st = SESS_EBUSY;
+    else if (bytes > t->cfg->memory_budget || others > t->cfg->memory_budget - bytes)
+        st = SESS_EMEMORY;
+    else if (series_catch_up(ser, s->m, err))
+        st = SESS_ENOMEM;
+    sess_series *old = NULL;
+    if (st == SESS_OK) {
+        old = s->series;
+        s->series = ser;
+        t->reserved_bytes = others + bytes;
+        s->series_bytes = bytes;
+    }
+    pthread_mutex_unlock(&s->lock);
+    pthread_mutex_unlock(&t->lock);
+    series_free(st == SESS_OK ? old : ser);
+    return st;
+}
+
+char *sess_series_text(session *s, bool csv, size_t *len, bool *none)
+{
+    pthread_mutex_lock(&s->lock);
+    *none = !s->series;
+    char *text = s->series ? series_render(s->series, s->cls, csv, len) : NULL;
+    pthread_mutex_unlock(&s->lock);
+    return text;
+}
+
 sess_status sess_with_model(session *s, sess_model_fn fn, void *ctx, int *rc)
 {
     pthread_mutex_lock(&s->lock);
@@ -444,7 +495,7 @@ void sess_release(sess_table *t, session *s)
     bool last = --s->refs == 0;
     pthread_mutex_unlock(&s->lock);
     if (last) {
-        sess_table_unreserve(t, s->owner, s->reserved);
+        sess_table_unreserve(t, s->owner, s->reserved + s->series_bytes);
         session_destroy(s);
     }
 }
@@ -574,7 +625,8 @@ static void op_run(op_job *j)
         model_step_result res;
         model_error err = {0};
         double c0 = sess_now();
-        int rc = model_step(s->m, &q, &res, &err);
+        int rc = s->series ? series_step(s->series, s->m, &q, &res, &err)
+                           : model_step(s->m, &q, &res, &err);
         double c1 = sess_now();
         remaining -= res.performed;
         bool finished = rc || res.stop != MODEL_STOP_DONE || remaining == 0;

@@ -3,10 +3,10 @@
  * sets it during a long step, and the instance stays valid: stepping on after a cancel gives
  * what an uncancelled run gives (bit for bit for the one-step methods, whose trajectory a
  * cancelled step never touches). */
+#include <pthread.h>
 #include <stdatomic.h>
 #include <stdint.h>
 #include <string.h>
-#include <threads.h>
 #include <time.h>
 
 #include <gsl/gsl_errno.h>
@@ -74,31 +74,32 @@ typedef struct {
     double delay, set_at;
 } canceller;
 
-static int cancel_later(void *arg)
+/* pthreads, not C11 threads: ThreadSanitizer does not see glibc's thrd_create */
+static void *cancel_later(void *arg)
 {
     canceller *c = arg;
-    thrd_sleep(&(struct timespec){.tv_sec = (time_t)c->delay,
-                                  .tv_nsec = (long)((c->delay - floor(c->delay)) * 1e9)},
-               NULL);
+    nanosleep(&(struct timespec){.tv_sec = (time_t)c->delay,
+                                 .tv_nsec = (long)((c->delay - floor(c->delay)) * 1e9)},
+              NULL);
     c->set_at = now();
     atomic_store(c->flag, true);
-    return 0;
+    return NULL;
 }
 
 /* A step of minutes (n_max 65536 past gelation) stops soon after another thread sets the
  * flag, at a consistent, sane state from which it can step on. */
-static void check_cancel_long(void)
+static void check_cancel_long(const char *stepper)
 {
-    model *m = mk(&(spec){.nmax = 65536, .rtol = 1e-8, .atol = 1e-12});
+    model *m = mk(&(spec){.stepper = stepper, .nmax = 65536, .rtol = 1e-8, .atol = 1e-12});
     if (!m) return;
     atomic_bool flag = false;
     canceller c = {.flag = &flag, .delay = 0.3};
-    thrd_t th;
-    CHECK(thrd_create(&th, cancel_later, &c) == thrd_success);
+    pthread_t th;
+    CHECK(pthread_create(&th, NULL, cancel_later, &c) == 0);
     uint64_t done = 0;
     model_stop st = step_flag(m, 0.9, &flag, &done);
     double returned = now();
-    thrd_join(th, NULL);
+    pthread_join(th, NULL);
     CHECK(st == MODEL_STOP_CANCELLED);
     /* one right-hand side at this size takes milliseconds; 2 s is a sanity bound only */
     CHECKF(returned - c.set_at < 2.0, "returned %.3f s after the flag", returned - c.set_at);
@@ -126,17 +127,17 @@ static void check_cancel_anywhere(const char *stepper, int64_t nmax, double dela
     if (!a || !b) return;
     atomic_bool flag = false;
     canceller c = {.flag = &flag, .delay = delay};
-    thrd_t th;
-    CHECK(thrd_create(&th, cancel_later, &c) == thrd_success);
+    pthread_t th;
+    CHECK(pthread_create(&th, NULL, cancel_later, &c) == 0);
     model_stop st = step_flag(a, 0.6, &flag, NULL);
-    thrd_join(th, NULL);
+    pthread_join(th, NULL);
     CHECK(st == MODEL_STOP_CANCELLED || st == MODEL_STOP_TIME);
     check_ruptures_follow_time(a);
     check_sane(a);
     atomic_store(&flag, false);
     CHECK(step_flag(a, 0.6, &flag, NULL) == MODEL_STOP_TIME);
     CHECK(go(b, 0.6) == MODEL_STOP_TIME);
-    if (strcmp(stepper, "msbdf") == 0) {
+    if (strcmp(stepper, "msbdf") == 0 || strcmp(stepper, "cvode") == 0) {
         /* a multistep history restarts after a cancel inside a step: equal to the tolerance */
         double worst = 0;
         for (int n = 3; n <= 30; n++)
@@ -156,9 +157,12 @@ int main(void)
     check_cancel_before("rk8pd");
     check_cancel_before("msadams");
     check_cancel_before("msbdf");
-    check_cancel_long();
+    check_cancel_before("cvode");
+    check_cancel_long("rk8pd");
+    check_cancel_long("cvode");
     for (int i = 0; i < 4; i++)
         check_cancel_anywhere("rk8pd", 4096, 0.002 + 0.01 * i);
     check_cancel_anywhere("msbdf", 256, 0.005);
+    check_cancel_anywhere("cvode", 4096, 0.01);
     return TEST_DONE();
 }

@@ -203,7 +203,10 @@ if(FOAM_FUZZ)
   list(FILTER FOAM_FUZZ_SERVER EXCLUDE REGEX "/main\\.c$")
   foreach(src ${FOAM_FUZZ_SRC})
     get_filename_component(name ${src} NAME_WE)
-    add_executable(${name} ${src} ${FOAM_FUZZ_SERVER})
+    # the server's sources with the files generated for foamd (the embedded description and
+    # dashboard), which the routes table refers to
+    add_executable(${name} ${src} ${FOAM_FUZZ_SERVER} ${CMAKE_BINARY_DIR}/openapi_yaml.c
+                   ${CMAKE_BINARY_DIR}/ui_assets.c)
     target_include_directories(${name} PRIVATE server)
     target_link_libraries(${name} PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON
                           PkgConfig::SQLITE Threads::Threads)

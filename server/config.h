@@ -25,6 +25,7 @@ typedef struct srv_config {
     uint64_t max_operations; /* concurrently running background steps (503 above) */
     uint64_t max_connections;
     uint64_t connection_timeout;          /* seconds */
+    uint64_t header_deadline;             /* seconds from accept to a complete request head */
     uint64_t request_deadline;            /* seconds from a request's head to its whole body */
     uint64_t max_connections_per_address; /* open connections from one client address */
     uint64_t max_renders;                 /* snapshot pictures being built or sent at once */

@@ -1,7 +1,8 @@
 /* http.c -- libmicrohttpd glue: checks on a request's head (NUL bytes, Host, body size and
- * type, before any body is read), body accumulation with a size limit and a deadline,
- * authentication, CORS, routing to handlers, JSON/problem responses (details always valid
- * UTF-8), waiting requests, the request log and request metrics. */
+ * type, before any body is read), body accumulation with a size limit and a deadline (the
+ * head's own deadline is headwatch.c's), authentication, CORS, routing to handlers,
+ * JSON/problem responses (details always valid UTF-8), waiting requests, the request log and
+ * request metrics. */
 #include "http.h"
 
 #include <arpa/inet.h>
@@ -17,6 +18,7 @@
 #include <time.h>
 
 #include "auth.h"
+#include "headwatch.h"
 #include "jsonmodel.h"
 #include "openapi.h"
 #include "problems.h"
@@ -519,6 +521,9 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
         r->user = "";
         r->route = "unknown";
         *con_cls = r;
+        const union MHD_ConnectionInfo *ci =
+            MHD_get_connection_info(conn, MHD_CONNECTION_INFO_SOCKET_CONTEXT);
+        if (ci) hw_head_done(s->heads, ci->socket_context);
         enum MHD_Result sent;
         return refuse_head(r, &sent) ? sent : MHD_YES;
     }
@@ -562,6 +567,21 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **con_cls,
     *con_cls = NULL;
 }
 
+/* Connections opened and closed: the header deadline's watch (headwatch.c). */
+static void on_connection(void *cls, struct MHD_Connection *conn, void **socket_context,
+                          enum MHD_ConnectionNotificationCode toe)
+{
+    srv *s = cls;
+    if (toe == MHD_CONNECTION_NOTIFY_STARTED) {
+        const union MHD_ConnectionInfo *ci =
+            MHD_get_connection_info(conn, MHD_CONNECTION_INFO_CONNECTION_FD);
+        *socket_context = ci ? hw_opened(s->heads, ci->connect_fd) : NULL;
+    } else if (toe == MHD_CONNECTION_NOTIFY_CLOSED) {
+        hw_closed(s->heads, *socket_context);
+        *socket_context = NULL;
+    }
+}
+
 int http_start(srv *s, char *err, size_t errlen)
 {
     struct sockaddr_storage ss;
@@ -581,14 +601,22 @@ int http_start(srv *s, char *err, size_t errlen)
         snprintf(err, errlen, "--bind: '%s' is not an IPv4 or IPv6 address", s->cfg.bind);
         return -1;
     }
+    s->heads = hw_start((double)s->cfg.header_deadline);
+    if (!s->heads) {
+        snprintf(err, errlen, "cannot start the header-deadline thread");
+        return -1;
+    }
     s->mhd = MHD_start_daemon(
         flags, (uint16_t)s->cfg.port, NULL, NULL, on_request, s, MHD_OPTION_SOCK_ADDR, &ss,
         MHD_OPTION_THREAD_POOL_SIZE, (unsigned)s->cfg.threads, MHD_OPTION_CONNECTION_LIMIT,
         (unsigned)s->cfg.max_connections, MHD_OPTION_CONNECTION_TIMEOUT,
         (unsigned)s->cfg.connection_timeout, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
         (unsigned)s->cfg.max_connections_per_address, MHD_OPTION_UNESCAPE_CALLBACK, unescape, NULL,
-        MHD_OPTION_NOTIFY_COMPLETED, on_completed, s, MHD_OPTION_END);
+        MHD_OPTION_NOTIFY_COMPLETED, on_completed, s, MHD_OPTION_NOTIFY_CONNECTION, on_connection,
+        s, MHD_OPTION_END);
     if (!s->mhd) {
+        hw_stop(s->heads);
+        s->heads = NULL;
         snprintf(err, errlen, "cannot listen on %s port %llu (in use, or not permitted)",
                  s->cfg.bind, (unsigned long long)s->cfg.port);
         return -1;
@@ -619,6 +647,8 @@ void http_stop(srv *s)
 {
     if (s->mhd) MHD_stop_daemon(s->mhd);
     s->mhd = NULL;
+    hw_stop(s->heads); /* after MHD: no connection callbacks any more */
+    s->heads = NULL;
     if (s->listen_fd >= 0) close(s->listen_fd);
     s->listen_fd = -1;
 }

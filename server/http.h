@@ -47,7 +47,8 @@ struct srv {
     metrics *metrics;
     struct tokens *tokens;
     struct ens_table *ensembles;
-    struct store *store; /* with --data-dir, else NULL */
+    struct store *store;     /* with --data-dir, else NULL */
+    struct headwatch *heads; /* --header-deadline (headwatch.c), from http_start */
     struct MHD_Daemon *mhd;
     int listen_fd;       /* after http_quiesce: the listen socket, closed by http_stop; else -1 */
     atomic_uint waiting; /* requests suspended by http_wait and not yet completed */

@@ -62,7 +62,8 @@ static const problem_type types[] = {
     {"body-too-large", 413, "Body too large", "The request body exceeds --max-body-bytes.",
      "Send a smaller body, or start the daemon with a larger --max-body-bytes."},
     {"request-timeout", 408, "Request timeout",
-     "The request's headers and body took longer than --request-deadline seconds to arrive "
+     "The request's headers took longer than --header-deadline seconds, or its body longer "
+     "than --request-deadline seconds, to arrive "
      "(a slow or stalled client holds a connection this long at most).",
      "Send the whole request at once; for very large bodies on a slow link, start the daemon "
      "with a larger --request-deadline."},

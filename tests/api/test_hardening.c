@@ -4,6 +4,7 @@
 #include <arpa/inet.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <pthread.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -481,6 +482,81 @@ static void test_slow_clients(void)
     CHECK(daemon_stop(&d) == 0);
 }
 
+/* Slow headers (slowloris): connections that send a partial head and then one header line
+ * every 0.5 s fill --max-connections; --header-deadline closes them (MHD's idle timeout
+ * restarts with every line, so without the deadline they stay open) and a health request,
+ * made while they trickle and waiting for a free slot meanwhile, is answered. */
+typedef struct health_call {
+    const char *url;
+    long status;
+    double took; /* seconds */
+} health_call;
+
+static void *call_health(void *arg)
+{
+    health_call *h = arg;
+    double t0 = now_s();
+    test_resp r;
+    h->status = http_call(h->url, "GET", "/v1/health", NULL, NULL, &r) == 0 ? r.status : 0;
+    test_resp_free(&r);
+    h->took = now_s() - t0;
+    return NULL;
+}
+
+static void test_slow_headers(void)
+{
+    enum { N = 8 };
+    test_daemon d;
+    const char *args[] = {"--header-deadline",
+                          "1",
+                          "--max-connections",
+                          "8",
+                          "--threads",
+                          "1",
+                          "--connection-timeout",
+                          "300",
+                          NULL};
+    CHECK(daemon_start(&d, args, NULL) == 0);
+    int fd[N];
+    bool gone[N] = {false};
+    const char *head = "GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\n";
+    for (int i = 0; i < N; i++) {
+        fd[i] = connect_to(d.port);
+        CHECK(fd[i] >= 0 && send(fd[i], head, strlen(head), MSG_NOSIGNAL) == (ssize_t)strlen(head));
+    }
+    sleep_ms(100);
+    health_call h = {.url = d.url};
+    pthread_t th;
+    CHECK(pthread_create(&th, NULL, call_health, &h) == 0);
+    /* trickle until every connection is closed by the server (EOF or reset), at most 8 s */
+    double t0 = now_s(), last = 0;
+    int closed = 0;
+    while (closed < N && now_s() - t0 < 8) {
+        bool tick = now_s() - last >= 0.5;
+        for (int i = 0; i < N; i++) {
+            struct pollfd q = {.fd = fd[i], .events = POLLIN};
+            char buf[256];
+            if (gone[i]) continue;
+            if ((poll(&q, 1, 0) == 1 && recv(fd[i], buf, sizeof buf, 0) <= 0) ||
+                (tick && send(fd[i], "X-Slow: 1\r\n", 11, MSG_NOSIGNAL) != 11)) {
+                gone[i] = true;
+                closed++;
+            }
+        }
+        if (tick) last = now_s();
+        sleep_ms(20);
+    }
+    double took = now_s() - t0;
+    CHECKF(closed == N, "%d of %d trickling connections closed in %.1f s", closed, N, took);
+    for (int i = 0; i < N; i++) /* frees the slots (so health ends) even when that failed */
+        if (fd[i] >= 0) close(fd[i]);
+    pthread_join(th, NULL);
+    printf("%d trickling heads closed within %.1f s (deadline 1 s); health waited %.1f s: %ld\n",
+           closed, took, h.took, h.status);
+    CHECK(h.status == 200);
+    CHECK(daemon_stop(&d) == 0);
+}
+
 int main(void)
 {
     if (daemon_start(&D, NULL, NULL)) {
@@ -500,5 +576,6 @@ int main(void)
     test_network_cell_limit();
     test_snapshot_budget();
     test_slow_clients();
+    test_slow_headers();
     return TEST_DONE();
 }

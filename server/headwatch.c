@@ -10,7 +10,8 @@
  * end-of-file and closes the connection itself; no reply is sent.
  *
  * Locking and lifetime: one mutex guards the list and every entry's fields. An entry is
- * created in NOTIFY_STARTED and freed in NOTIFY_CLOSED, both under the lock; MHD calls
+ * linked in at NOTIFY_STARTED and unlinked, under the lock, when the head is complete or at
+ * NOTIFY_CLOSED, which frees it; MHD calls
  * NOTIFY_CLOSED before it closes the socket, so the sweeper, holding the lock, only ever
  * shuts down an fd that still belongs to the entry's connection (never one closed and
  * reused). Only the first request of a connection is watched: a keep-alive connection

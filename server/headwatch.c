@@ -13,8 +13,9 @@
  * linked in at NOTIFY_STARTED and unlinked, under the lock, when the head is complete or at
  * NOTIFY_CLOSED, which frees it. MHD calls NOTIFY_CLOSED before it closes the socket, so
  * the sweeper, holding the lock, only ever shuts down an fd that still belongs to the
- * entry's connection (never one closed and reused). Only the first request of a connection is watched: a keep-alive connection
- * waiting for its next request is left to --connection-timeout. */
+ * entry's connection (never one closed and reused). Only the first request of a connection
+ * is watched: a keep-alive connection waiting for its next request is left to
+ * --connection-timeout. */
 #include "headwatch.h"
 
 #include <errno.h>

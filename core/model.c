@@ -71,8 +71,32 @@ static const char *type_name(model_opt_type t)
         return "a string";
     case MODEL_OPT_HISTOGRAM:
         return "an object of side counts";
+    case MODEL_OPT_FOAM:
+        return "a foam (vertices and cells)";
     }
     return "?";
+}
+
+/* A FOAM value's shape against its bounds (model.h): counts and loop lengths. */
+static int check_foam(const model_option_spec *s, const model_foam *f, model_error *err)
+{
+    if ((double)f->ncells < s->min || (double)f->ncells > s->max)
+        return model_error_set(err, MODEL_EINVAL,
+                               "option '%s': %zu cells is outside [%.17g, %.17g]", s->name,
+                               f->ncells, s->min, s->max);
+    double vmax = s->max * MODEL_FOAM_VERTICES_PER_CELL;
+    if ((double)f->nv > vmax)
+        return model_error_set(err, MODEL_EINVAL,
+                               "option '%s': %zu vertices is more than %.17g (%d per cell)",
+                               s->name, f->nv, vmax, MODEL_FOAM_VERTICES_PER_CELL);
+    for (size_t c = 0; c < f->ncells; c++) {
+        size_t len = f->start[c + 1] - f->start[c];
+        if (f->start[c + 1] < f->start[c] || len > MODEL_FOAM_LOOP_MAX)
+            return model_error_set(err, MODEL_EINVAL,
+                                   "option '%s': cell %zu has more than %d vertices", s->name, c,
+                                   MODEL_FOAM_LOOP_MAX);
+    }
+    return MODEL_OK;
 }
 
 /* Check one value against its spec. */
@@ -121,6 +145,8 @@ static int check_value(const model_option_spec *s, const model_option_value *v, 
                                        s->name);
         }
         break;
+    case MODEL_OPT_FOAM:
+        return check_foam(s, &v->u.f, err);
     }
     return MODEL_OK;
 }

@@ -41,17 +41,24 @@ int model_error_set(model_error *err, int code, const char *fmt, ...)
 
 /* ---- options: a class declares them, the server fills them from JSON ---- */
 typedef enum {
-    MODEL_OPT_INT,      /* integer in [min, max] */
-    MODEL_OPT_REAL,     /* finite real in [min, max] */
-    MODEL_OPT_BOOL,     /* true/false */
-    MODEL_OPT_STRING,   /* one of choices (NULL-terminated) */
-    MODEL_OPT_HISTOGRAM /* object side number -> nonnegative value */
+    MODEL_OPT_INT,       /* integer in [min, max] */
+    MODEL_OPT_REAL,      /* finite real in [min, max] */
+    MODEL_OPT_BOOL,      /* true/false */
+    MODEL_OPT_STRING,    /* one of choices (NULL-terminated) */
+    MODEL_OPT_HISTOGRAM, /* object side number -> nonnegative value */
+    MODEL_OPT_FOAM       /* a foam's polygons: vertex coordinates and cells as vertex loops */
 } model_opt_type;
+
+/* Bounds of a FOAM value besides its spec's [min, max] on the number of cells: at most
+ * MODEL_FOAM_VERTICES_PER_CELL vertices per cell max allows, and loops of at most
+ * MODEL_FOAM_LOOP_MAX vertices. */
+#define MODEL_FOAM_VERTICES_PER_CELL 4
+#define MODEL_FOAM_LOOP_MAX 1024
 
 typedef struct model_option_spec {
     const char *name;
     model_opt_type type;
-    double min, max;            /* INT/REAL: inclusive bounds; HISTOGRAM: bounds on sides */
+    double min, max; /* INT/REAL: inclusive bounds; HISTOGRAM: on sides; FOAM: on cells */
     const char *const *choices; /* STRING: allowed values, NULL-terminated */
     const char *def;            /* default, as text, for documentation */
     const char *doc;            /* one line */
@@ -61,6 +68,18 @@ typedef struct model_hist_entry {
     int64_t sides;
     double count;
 } model_hist_entry;
+
+/* A FOAM value: nv vertices (x, y) and ncells cells, cell c being the loop of vertex indices
+ * loops[start[c]] .. loops[start[c + 1] - 1] (start has ncells + 1 entries). Only the shape
+ * is checked by model_params_check (counts and loop lengths within the bounds); what the
+ * polygons mean (indices in range, a tiling, ...) is the model's to validate. */
+typedef struct model_foam {
+    const double *x, *y;
+    size_t nv;
+    const uint32_t *loops;
+    const size_t *start;
+    size_t ncells;
+} model_foam;
 
 typedef struct model_option_value {
     const char *name;
@@ -74,6 +93,7 @@ typedef struct model_option_value {
             const model_hist_entry *v; /* sorted by sides, sides distinct */
             size_t n;
         } h;
+        model_foam f;
     } u;
 } model_option_value;
 

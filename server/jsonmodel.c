@@ -41,6 +41,8 @@ static const char *opt_type_name(model_opt_type t)
         return "string";
     case MODEL_OPT_HISTOGRAM:
         return "histogram";
+    case MODEL_OPT_FOAM:
+        return "foam";
     }
     return "?";
 }
@@ -96,6 +98,113 @@ static int parse_hist(json_t *obj, const char *name, model_hist_entry **out, siz
     return 0;
 }
 
+/* The vertices [[x, y], ...] of a foam object into x and y (n entries). */
+static int parse_vertices(json_t *arr, const char *name, double *x, double *y, char *err,
+                          size_t errlen)
+{
+    size_t i;
+    json_t *p;
+    json_array_foreach(arr, i, p)
+    {
+        json_t *a = json_array_get(p, 0), *b = json_array_get(p, 1);
+        if (!json_is_array(p) || json_array_size(p) != 2 || !json_is_number(a) ||
+            !json_is_number(b)) {
+            snprintf(err, errlen, "'%s': vertex %zu must be a pair of numbers [x, y]", name, i);
+            return -1;
+        }
+        x[i] = json_number_value(a);
+        y[i] = json_number_value(b);
+    }
+    return 0;
+}
+
+/* The cells [[i, j, k, ...], ...] of a foam object into loops and start (ncells + 1). The
+ * loop lengths were bounded by the caller; indices are checked against the vertices by the
+ * model, which names the cell. */
+static int parse_loops(json_t *arr, const char *name, uint32_t *loops, size_t *start, char *err,
+                       size_t errlen)
+{
+    size_t c, k = 0;
+    json_t *cell;
+    json_array_foreach(arr, c, cell)
+    {
+        start[c] = k;
+        size_t j;
+        json_t *iv;
+        json_array_foreach(cell, j, iv)
+        {
+            json_int_t v = json_is_integer(iv) ? json_integer_value(iv) : -1;
+            if (v < 0 || v > (json_int_t)UINT32_MAX - 2) {
+                snprintf(err, errlen, "'%s': cell %zu: entry %zu is not a vertex index", name, c,
+                         j);
+                return -1;
+            }
+            loops[k++] = (uint32_t)v;
+        }
+    }
+    start[json_array_size(arr)] = k;
+    return 0;
+}
+
+/* A foam object {"vertices": [[x, y], ...], "cells": [[i, j, k, ...], ...]} into f, its
+ * arrays appended to b->arrays. The counts are held to the spec's bounds (model.h) before
+ * anything is allocated, so the arrays are bounded whatever the request holds. */
+static int parse_foam(json_t *obj, const model_option_spec *s, jm_params_buf *b, model_foam *f,
+                      char *err, size_t errlen)
+{
+    const char *key;
+    json_t *val, *jv = json_object_get(obj, "vertices"), *jc = json_object_get(obj, "cells");
+    json_object_foreach(obj, key, val)
+    {
+        if (strcmp(key, "vertices") == 0 || strcmp(key, "cells") == 0) continue;
+        snprintf(err, errlen, "'%s': unknown field '%s' (a foam has vertices and cells)", s->name,
+                 key);
+        return -1;
+    }
+    if (!json_is_array(jv) || !json_is_array(jc)) {
+        snprintf(err, errlen,
+                 "'%s' needs arrays 'vertices' ([x, y] pairs) and 'cells' (vertex "
+                 "loops)",
+                 s->name);
+        return -1;
+    }
+    size_t nv = json_array_size(jv), nc = json_array_size(jc), total = 0;
+    if ((double)nc < s->min || (double)nc > s->max ||
+        (double)nv > s->max * MODEL_FOAM_VERTICES_PER_CELL) {
+        snprintf(err, errlen,
+                 "'%s': %zu cells and %zu vertices; at most %.17g cells and %d "
+                 "vertices per cell",
+                 s->name, nc, nv, s->max, MODEL_FOAM_VERTICES_PER_CELL);
+        return -1;
+    }
+    size_t c;
+    json_t *cell;
+    json_array_foreach(jc, c, cell)
+    {
+        if (!json_is_array(cell) || json_array_size(cell) > MODEL_FOAM_LOOP_MAX) {
+            snprintf(err, errlen, "'%s': cell %zu must be an array of at most %d vertex indices",
+                     s->name, c, MODEL_FOAM_LOOP_MAX);
+            return -1;
+        }
+        total += json_array_size(cell);
+    }
+    double *x = malloc((nv ? 2 * nv : 1) * sizeof *x);
+    uint32_t *loops = malloc((total ? total : 1) * sizeof *loops);
+    size_t *start = malloc((nc + 1) * sizeof *start);
+    b->arrays[b->narrays++] = x;
+    b->arrays[b->narrays++] = loops;
+    b->arrays[b->narrays++] = start;
+    if (!x || !loops || !start) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    if (parse_vertices(jv, s->name, x, x + nv, err, errlen) ||
+        parse_loops(jc, s->name, loops, start, err, errlen))
+        return -1;
+    *f = (model_foam){.x = x, .y = x + nv, .nv = nv, .loops = loops, .start = start, .ncells = nc};
+    return 0;
+}
+
 int jm_params(const model_class *cls, json_t *body, const char *const *common, jm_params_buf *b,
               char *err, size_t errlen)
 {
@@ -103,7 +212,8 @@ int jm_params(const model_class *cls, json_t *body, const char *const *common, j
     size_t n = json_object_size(body);
     b->opts = calloc(n ? n : 1, sizeof *b->opts);
     b->hists = calloc(n ? n : 1, sizeof *b->hists);
-    if (!b->opts || !b->hists) {
+    b->arrays = calloc(n ? 3 * n : 1, sizeof *b->arrays);
+    if (!b->opts || !b->hists || !b->arrays) {
         snprintf(err, errlen, "out of memory");
         return -1;
     }
@@ -159,6 +269,10 @@ int jm_params(const model_class *cls, json_t *body, const char *const *common, j
                 o->u.h.n = k;
             }
             break;
+        case MODEL_OPT_FOAM:
+            ok = json_is_object(val);
+            if (ok && parse_foam(val, s, b, &o->u.f, err, errlen)) return -1;
+            break;
         }
         if (!ok) {
             snprintf(err, errlen, "'%s' must be a %s", key, opt_type_name(s->type));
@@ -175,6 +289,9 @@ void jm_params_free(jm_params_buf *b)
     for (size_t i = 0; i < b->nhists; i++)
         free(b->hists[i]);
     free(b->hists);
+    for (size_t i = 0; i < b->narrays; i++)
+        free(b->arrays[i]);
+    free(b->arrays);
     free(b->opts);
     memset(b, 0, sizeof *b);
 }
@@ -419,7 +536,7 @@ json_t *jm_class(const model_class *c)
         json_object_set_new(o, "type", json_string(opt_type_name(s->type)));
         if (s->def) json_object_set_new(o, "default", json_string(s->def));
         if (s->type == MODEL_OPT_INT || s->type == MODEL_OPT_REAL ||
-            s->type == MODEL_OPT_HISTOGRAM) {
+            s->type == MODEL_OPT_HISTOGRAM || s->type == MODEL_OPT_FOAM) {
             json_object_set_new(o, "min", json_real(s->min));
             json_object_set_new(o, "max", json_real(s->max));
         }

@@ -13,6 +13,8 @@ typedef struct jm_params_buf {
     model_option_value *opts;
     model_hist_entry **hists;
     size_t nhists;
+    void **arrays; /* the arrays of FOAM values, three per value */
+    size_t narrays;
 } jm_params_buf;
 
 /* Fill b->p's options from every field of body not named in common (NULL-terminated), by

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "geom.h"
+#include "import.h"
 #include "lloyd.h"
 #include "netstats.h"
 #include "rng.h"
@@ -33,7 +34,8 @@ typedef struct network {
     char title[96];
 } network;
 
-static const char *const net_presets[] = {"voronoi", "hex", "4.8.8", "4.6.12", "3.12.12", NULL};
+static const char *const net_presets[] = {"voronoi", "hex",    "4.8.8", "4.6.12",
+                                          "3.12.12", "import", NULL};
 static const char *const net_domains[] = {"square", "torus", NULL};
 static const char *const net_selections[] = {"uniform", "length", NULL};
 
@@ -52,6 +54,9 @@ static const model_option_spec net_options[] = {
      "with geometry: relax the vertex positions after every this many ruptures (0: never)"},
     {"relax_sweeps", MODEL_OPT_INT, 1, NET_RELAX_SWEEPS_MAX, NULL, "3",
      "with relax_every: spring (Tutte) sweeps per relaxation, O(cells) each"},
+    {"foam", MODEL_OPT_FOAM, 1, IMPORT_CELLS_MAX, NULL, NULL,
+     "import preset (square domain): a measured foam, {\"vertices\": [[x, y], ...], \"cells\": "
+     "[[i, j, k, ...], ...]}; the vertices' bounding box is the square, its sides the walls"},
 };
 
 /* Bytes per cell of the steady state, and of the generation peak (Voronoi triangulation
@@ -63,9 +68,17 @@ static size_t per_cell(bool geometry, bool torus)
     return b;
 }
 
+/* The cells of an imported foam, else the request's. */
+static uint64_t requested_cells(const model_params *p)
+{
+    const model_option_value *f = model_params_get(p, "foam");
+    return strcmp(p->preset, "import") == 0 && f ? f->u.f.ncells : p->cells;
+}
+
 static size_t net_mem_estimate(const model_params *p)
 {
-    if (p->cells == 0 || p->cells > NET_CELLS_MAX) return 0;
+    uint64_t cells = requested_cells(p);
+    if (cells == 0 || cells > NET_CELLS_MAX) return 0;
     bool geometry = model_params_bool(p, "geometry", false);
     bool torus = strcmp(model_params_string(p, "domain", "square"), "torus") == 0;
     /* Lloyd iterations build with geometry (centroids) and hold the sites (8 B) */
@@ -73,9 +86,10 @@ static size_t net_mem_estimate(const model_params *p)
     size_t steady = per_cell(geometry, torus),
            peak = VOR_PEAK_BYTES_PER_SITE + (geometry || lloyd ? 32 : 0) + (lloyd ? 8 : 0);
     if (strchr(p->preset, '.')) peak = TILING_PEAK_BYTES_PER_CELL; /* an Archimedean tiling */
-    size_t b = sizeof(network) + 4096 + (size_t)p->cells * (steady > peak ? steady : peak);
+    if (strcmp(p->preset, "import") == 0) peak = steady + IMPORT_PEAK_BYTES_PER_CELL;
+    size_t b = sizeof(network) + 4096 + (size_t)cells * (steady > peak ? steady : peak);
     if (strcmp(model_params_string(p, "selection", "uniform"), "length") == 0)
-        b += sumtree_bytes((uint32_t)(4 * p->cells)); /* over 3N + walls edge slots */
+        b += sumtree_bytes((uint32_t)(4 * cells)); /* over 3N + walls edge slots */
     return b;
 }
 
@@ -127,14 +141,48 @@ static int geometry_options(const model_params *p, bool geometry, uint64_t *ever
     return MODEL_OK;
 }
 
+/* The start the preset names, into *d (rc and msg as the builders give them). */
+static int build_start(const model_params *p, rng *r, dcel_domain dom, bool geometry, dcel **d,
+                       char *msg, size_t msglen)
+{
+    uint32_t lloyd = (uint32_t)model_params_int(p, "lloyd", 0);
+    const model_option_value *foam = model_params_get(p, "foam");
+    bool import = strcmp(p->preset, "import") == 0;
+    if (!import && foam)
+        return snprintf(msg, msglen, "'foam' applies to the import preset only"), MODEL_EINVAL;
+    if (strcmp(p->preset, "voronoi") && model_params_get(p, "lloyd"))
+        return snprintf(msg, msglen, "'lloyd' applies to the voronoi preset only"), MODEL_EINVAL;
+    if (import) {
+        if (!foam)
+            return snprintf(msg, msglen, "the import preset needs 'foam' (vertices and cells)"),
+                   MODEL_EINVAL;
+        if (dom != DCEL_SQUARE)
+            return snprintf(msg, msglen,
+                            "an imported foam lives in its bounding square: "
+                            "domain must be square"),
+                   MODEL_EINVAL;
+        if (p->cells && p->cells != foam->u.f.ncells)
+            return snprintf(msg, msglen, "'cells' = %llu but the foam has %zu cells",
+                            (unsigned long long)p->cells, foam->u.f.ncells),
+                   MODEL_EINVAL;
+        return import_build(&foam->u.f, geometry, d, msg, msglen);
+    }
+    if (p->cells == 0) return snprintf(msg, msglen, "'cells' is required (>= 1)"), MODEL_EINVAL;
+    if (p->cells > NET_CELLS_MAX)
+        return snprintf(msg, msglen, "network: at most %u cells", NET_CELLS_MAX), MODEL_ELIMIT;
+    /* voronoi: one stream, the sites are drawn first, then the ruptures */
+    if (strcmp(p->preset, "voronoi") == 0)
+        return lloyd_generate((uint32_t)p->cells, r, dom, lloyd, geometry, d, msg, msglen);
+    if (strchr(p->preset, '.'))
+        return tiling_build(p->preset, (uint32_t)p->cells, dom, geometry, d, msg, msglen);
+    return lat_hex((uint32_t)p->cells, dom, geometry, d, msg, msglen);
+}
+
 static int net_create(const model_params *p, model **out, model_error *err)
 {
     *out = NULL;
     if (p->seed > RNG_SEED_MAX)
         return model_error_set(err, MODEL_EINVAL, "seed must be in [0, %llu]", RNG_SEED_MAX);
-    if (p->cells == 0) return model_error_set(err, MODEL_EINVAL, "'cells' is required (>= 1)");
-    if (p->cells > NET_CELLS_MAX)
-        return model_error_set(err, MODEL_ELIMIT, "network: at most %u cells", NET_CELLS_MAX);
     bool geometry = model_params_bool(p, "geometry", false);
     uint64_t relax_every;
     uint32_t relax_sweeps;
@@ -145,19 +193,8 @@ static int net_create(const model_params *p, model **out, model_error *err)
     rng *r = rng_alloc(p->seed);
     if (!r) return model_error_set(err, MODEL_ENOMEM, "out of memory for the rng");
     dcel *d = NULL;
-    char msg[200] = "";
-    uint32_t lloyd = (uint32_t)model_params_int(p, "lloyd", 0);
-    if (strcmp(p->preset, "voronoi") == 0) {
-        /* one stream: the sites are drawn first, then the ruptures */
-        rc = lloyd_generate((uint32_t)p->cells, r, dom, lloyd, geometry, &d, msg, sizeof msg);
-    } else if (model_params_get(p, "lloyd")) {
-        rng_free(r);
-        return model_error_set(err, MODEL_EINVAL, "'lloyd' applies to the voronoi preset only");
-    } else if (strchr(p->preset, '.')) {
-        rc = tiling_build(p->preset, (uint32_t)p->cells, dom, geometry, &d, msg, sizeof msg);
-    } else {
-        rc = lat_hex((uint32_t)p->cells, dom, geometry, &d, msg, sizeof msg);
-    }
+    char msg[256] = "";
+    rc = build_start(p, r, dom, geometry, &d, msg, sizeof msg);
     if (rc) {
         rng_free(r);
         return model_error_set(err, rc, "%s", msg);

@@ -177,6 +177,10 @@ foreach(src ${FOAM_BENCH})
   target_link_libraries(${name} PRIVATE foamcore Threads::Threads)
 endforeach()
 
+# The program that wrote the import preset's example foam, tests/data/foam-photo.json.
+add_executable(make_foam_photo tests/data/make_foam_photo.c)
+target_link_libraries(make_foam_photo PRIVATE foamcore)
+
 # The dashboard in a real browser (tests/ui): node, playwright-core (npm ci in tests/ui) and
 # Debian's chromium. Exit 77 is a skip, with its reason printed; FOAM_REQUIRE_BROWSER=1 (CI)
 # makes a missing browser a failure.

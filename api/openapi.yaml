@@ -553,8 +553,9 @@ components:
       properties:
         model: {type: string, description: "meanfield, network or kinetic (see /v1/models)"}
         preset: {type: string}
-        cells: {type: integer, minimum: 1, description: "N; limited by --max-cells-MODEL; implied by the histogram for preset custom"}
+        cells: {type: integer, minimum: 1, description: "N; limited by --max-cells-MODEL; implied by the histogram for preset custom and by the foam for preset import (then, if sent, it must equal the foam's cells)"}
         seed: {type: integer, minimum: 0, maximum: 4294967294, description: chosen by the daemon and reported when absent}
+        foam: {$ref: "#/components/schemas/ImportedFoam"}
       additionalProperties:
         description: model options as listed by /v1/models (e.g. histogram, domain, geometry, equations); unknown fields are refused (422)
     StepRequest:
@@ -723,13 +724,31 @@ components:
         t_gel_uncertainty: {type: number}
         t_loss_onset: {type: number}
         fft_floor: {type: number}
+    ImportedFoam:
+      type: object
+      description: >-
+        The value of an option of type foam (the network's "foam", preset import): vertex
+        coordinates and cells as loops of vertex indices. Its bounding box must be a square (the
+        walls); at most 4 vertices per cell the option's max allows and 1024 vertices per loop.
+        A foam that is not a valid tiling is refused (422) naming the first offending cell or
+        vertex.
+      required: [vertices, cells]
+      additionalProperties: false
+      properties:
+        vertices:
+          type: array
+          items: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+        cells:
+          type: array
+          minItems: 1
+          items: {type: array, items: {type: integer, minimum: 0}, maxItems: 1024}
     ModelOption:
       type: object
       required: [name, type, doc]
       additionalProperties: false
       properties:
         name: {type: string}
-        type: {type: string, enum: [integer, number, boolean, string, histogram]}
+        type: {type: string, enum: [integer, number, boolean, string, histogram, foam], description: "foam: an object {vertices: [[x, y], ...], cells: [[i, j, k, ...], ...]}; min and max bound its cells (see ImportedFoam)"}
         default: {type: string, description: "the default, written as text"}
         min: {type: number}
         max: {type: number}

@@ -18,7 +18,8 @@
     "  --NAME VALUE          a model option, typed from the server's list: e.g.\n"                 \
     "                        --domain torus, --geometry (or --no-geometry),\n"                     \
     "                        --histogram 5:10,6:80, --equations gel\n"                             \
-    "  --set NAME=JSON       send an option verbatim (JSON value, else a string)\n"
+    "  --set NAME=JSON       send an option verbatim (JSON value, else a string)\n"                \
+    "  --set NAME=@FILE      send the JSON document in FILE (e.g. a foam to import)\n"
 
 /* cmd_ensemble.c: ensembles and a session's series */
 int cmd_ensemble(cmd_ctx *c, int argc, char **argv);

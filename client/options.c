@@ -70,6 +70,16 @@ static json_t *opt_parse_any(const char *s)
     return v ? v : json_string(s);
 }
 
+/* A --set NAME=@FILE value: the JSON document in FILE (a foam to import, say). NULL +
+ * message if it cannot be read or parsed. */
+static json_t *opt_load_file(const char *cmd, const char *path)
+{
+    json_error_t e;
+    json_t *v = json_load_file(path, JSON_DECODE_ANY, &e);
+    if (!v) cli_usage(cmd, "--set: cannot read JSON from '%s': %s (line %d)", path, e.text, e.line);
+    return v;
+}
+
 /* A yes/no option: --NAME, --NAME=yes|no|true|false|on|off|1|0, or --no-NAME. */
 static json_t *opt_convert_bool(const char *cmd, const opt_model *o)
 {
@@ -277,7 +287,9 @@ static int opt_fixed(const char *cmd, int argc, char **argv, int *i, opt_spec *s
         }
         char key[128];
         snprintf(key, sizeof key, "%.*s", (int)(eq - v), v);
-        json_object_set_new(s->body, key, opt_parse_any(eq + 1));
+        json_t *val = eq[1] == '@' ? opt_load_file(cmd, eq + 2) : opt_parse_any(eq + 1);
+        if (!val) return -1;
+        json_object_set_new(s->body, key, val);
     }
     return r;
 }

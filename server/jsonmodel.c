@@ -169,12 +169,14 @@ static int parse_foam(json_t *obj, const model_option_spec *s, jm_params_buf *b,
         return -1;
     }
     size_t nv = json_array_size(jv), nc = json_array_size(jc), total = 0;
-    if ((double)nc < s->min || (double)nc > s->max ||
-        (double)nv > s->max * MODEL_FOAM_VERTICES_PER_CELL) {
-        snprintf(err, errlen,
-                 "'%s': %zu cells and %zu vertices; at most %.17g cells and %d "
-                 "vertices per cell",
-                 s->name, nc, nv, s->max, MODEL_FOAM_VERTICES_PER_CELL);
+    if ((double)nc < s->min || (double)nc > s->max) {
+        snprintf(err, errlen, "'%s': %zu cells is outside [%.17g, %.17g]", s->name, nc, s->min,
+                 s->max);
+        return -1;
+    }
+    if ((double)nv > s->max * MODEL_FOAM_VERTICES_PER_CELL) {
+        snprintf(err, errlen, "'%s': %zu vertices is more than %.17g (%d per cell)", s->name, nv,
+                 s->max * MODEL_FOAM_VERTICES_PER_CELL, MODEL_FOAM_VERTICES_PER_CELL);
         return -1;
     }
     size_t c;
@@ -273,6 +275,13 @@ int jm_params(const model_class *cls, json_t *body, const char *const *common, j
             ok = json_is_object(val);
             if (ok && parse_foam(val, s, b, &o->u.f, err, errlen)) return -1;
             break;
+        }
+        if (!ok && s->type == MODEL_OPT_FOAM) {
+            snprintf(err, errlen,
+                     "'%s' must be an object {\"vertices\": [[x, y], ...], "
+                     "\"cells\": [[i, j, k, ...], ...]}",
+                     key);
+            return -1;
         }
         if (!ok) {
             snprintf(err, errlen, "'%s' must be a %s", key, opt_type_name(s->type));

@@ -1,0 +1,144 @@
+/* test_foam_import.c -- the import preset over HTTP: GET /v1/models lists the "foam" option
+ * with its type and bounds; the example foam (tests/data/foam-photo.json) creates a session
+ * of its 120 cells that steps and has statistics; a bad foam is a 422 whose detail names
+ * the offending cell or vertex, from the JSON layer (shape) and from the model (meaning);
+ * and foamctl sends the file with --set foam=@FILE. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+
+#include "daemon.h"
+#include "test.h"
+
+#define FOAM_FILE FOAM_SOURCE_DIR "/tests/data/foam-photo.json"
+
+static test_daemon D;
+
+static test_resp call(const char *method, const char *path, const char *body)
+{
+    test_resp r;
+    CHECKF(http_call(D.url, method, path, body, NULL, &r) == 0, "%s %s: transport error", method,
+           path);
+    return r;
+}
+
+static void test_listed(void)
+{
+    test_resp r = call("GET", "/v1/models", NULL);
+    json_t *m, *o, *found = NULL;
+    size_t i, k;
+    json_array_foreach(json_object_get(r.json, "models"), i, m)
+    {
+        if (strcmp(json_string_value(json_object_get(m, "name")), "network")) continue;
+        json_array_foreach(json_object_get(m, "options"), k, o)
+        {
+            if (strcmp(json_string_value(json_object_get(o, "name")), "foam") == 0) found = o;
+        }
+    }
+    CHECK(found != NULL);
+    if (found) {
+        CHECK(strcmp(json_string_value(json_object_get(found, "type")), "foam") == 0);
+        CHECK(json_number_value(json_object_get(found, "min")) == 1);
+        CHECK(json_number_value(json_object_get(found, "max")) == 1000000);
+    }
+    test_resp_free(&r);
+}
+
+/* Create from the example file, step, statistics; then a cell count that disagrees. */
+static void test_example(void)
+{
+    json_error_t e;
+    json_t *foam = json_load_file(FOAM_FILE, 0, &e);
+    CHECKF(foam != NULL, "%s: %s", FOAM_FILE, e.text);
+    if (!foam) return;
+    json_t *body = json_pack("{s:s,s:s,s:i,s:b,s:o}", "model", "network", "preset", "import",
+                             "seed", 3, "geometry", 1, "foam", foam);
+    char *text = json_dumps(body, JSON_COMPACT);
+    test_resp r = call("POST", "/v1/sessions", text);
+    CHECKF(r.status == 201, "create: %ld %s", r.status, r.body);
+    CHECK(json_integer_value(json_object_get(r.json, "initial_cells")) == 120);
+    char spath[128] = "", path[192];
+    const char *id = json_string_value(json_object_get(r.json, "id"));
+    if (id) snprintf(spath, sizeof spath, "/v1/sessions/%s", id);
+    test_resp_free(&r);
+    if (*spath) {
+        snprintf(path, sizeof path, "%s/step", spath);
+        r = call("POST", path, "{\"ruptures\":40}");
+        CHECKF(r.status == 200 && json_integer_value(json_object_get(r.json, "performed")) == 40,
+               "step: %ld %s", r.status, r.body);
+        test_resp_free(&r);
+        snprintf(path, sizeof path, "%s/statistics", spath);
+        r = call("GET", path, NULL);
+        CHECKF(r.status == 200, "statistics: %ld %s", r.status, r.body);
+        test_resp_free(&r);
+        r = call("DELETE", spath, NULL);
+        test_resp_free(&r);
+    }
+    /* cells, when sent, must agree with the foam */
+    json_object_set_new(body, "cells", json_integer(121));
+    free(text);
+    text = json_dumps(body, JSON_COMPACT);
+    r = call("POST", "/v1/sessions", text);
+    CHECKF(r.status == 422 && strstr(r.body, "the foam has 120 cells"), "cells: %ld %s", r.status,
+           r.body);
+    test_resp_free(&r);
+    free(text);
+    json_decref(body);
+}
+
+static void expect_422(const char *foam, const char *needle)
+{
+    char body[1024];
+    snprintf(body, sizeof body, "{\"model\":\"network\",\"preset\":\"import\",\"foam\":%s}", foam);
+    test_resp r = call("POST", "/v1/sessions", body);
+    CHECKF(r.status == 422 && strstr(r.body, needle) && r.ctype[0] &&
+               strstr(r.ctype, "problem+json"),
+           "%s: %ld %s", foam, r.status, r.body);
+    test_resp_free(&r);
+}
+
+static void test_bad(void)
+{
+    const char *sq = "[[0,0],[1,0],[1,1],[0,1]]";
+    char f[512];
+    expect_422("[1]", "must be an object");
+    expect_422("{\"vertices\":[],\"cells\":[],\"walls\":[]}", "unknown field 'walls'");
+    expect_422("{\"vertices\":[],\"cells\":[]}", "0 cells is outside [1, 1000000]");
+    expect_422("{\"vertices\":[[0,0],[1,\"a\"]],\"cells\":[[0]]}", "vertex 1 must be a pair");
+    snprintf(f, sizeof f, "{\"vertices\":%s,\"cells\":[[0,1,-2]]}", sq);
+    expect_422(f, "cell 0: entry 2 is not a vertex index");
+    snprintf(f, sizeof f, "{\"vertices\":%s,\"cells\":[[0,1,2,3,9]]}", sq);
+    expect_422(f, "cell 0: vertex index 9 is out of range");
+    snprintf(f, sizeof f, "{\"vertices\":%s,\"cells\":[[0,1,2],[0,2,3,1]]}", sq);
+    expect_422(f, "cell 1");
+}
+
+/* foamctl create network import --set foam=@FILE */
+static void test_foamctl(void)
+{
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd,
+             "%s --server %s --json create network import --set foam=@%s > /dev/null", FOAMCTL_PATH,
+             D.url, FOAM_FILE);
+    CHECKF(system(cmd) == 0, "%s", cmd);
+    snprintf(cmd, sizeof cmd,
+             "%s --server %s create network import --set foam=@/nonexistent.json 2> /dev/null",
+             FOAMCTL_PATH, D.url);
+    int st = system(cmd);
+    CHECKF(st != -1 && WEXITSTATUS(st) == 2, "missing file: exit %d", st);
+}
+
+int main(void)
+{
+    if (daemon_start(&D, NULL, NULL)) {
+        fprintf(stderr, "daemon did not start\n");
+        return 1;
+    }
+    test_listed();
+    test_example();
+    test_bad();
+    test_foamctl();
+    daemon_stop(&D);
+    return TEST_DONE();
+}

@@ -16,6 +16,10 @@
  * covers the buckets it is filed in; foam sides cover one to four). */
 #define IMPORT_GRID_PER_SIDE 64
 #define IMPORT_GRID_MAX 1024 /* buckets per side of the grid */
+/* Pair tests the planarity check may make per side on average: a foam whose sides crowd a
+ * few buckets (sizes far apart) needs more, and past this it is refused rather than checked
+ * in quadratic time. */
+#define IMPORT_TESTS_PER_SIDE 512
 
 enum { W_LEFT = 1, W_RIGHT = 2, W_BOTTOM = 4, W_TOP = 8 };
 
@@ -356,12 +360,21 @@ static int check_planar(imp *m)
 {
     grid gr = {0};
     int rc = grid_fill(m, &gr);
+    uint64_t tests = 0, budget = (uint64_t)IMPORT_TESTS_PER_SIDE * (m->nh / 2 + 1);
     for (uint32_t e = 0; !rc && e < m->nh / 2; e++) {
         uint32_t s = m->edge_s[e], a = side_from(m, s), b = side_to(m, s), r[4];
         edge_box(m, &gr, e, r);
         for (uint32_t j = r[2]; !rc && j <= r[3]; j++)
             for (uint32_t i = r[0]; !rc && i <= r[1]; i++) {
                 size_t bk = (size_t)j * gr.g + i;
+                tests += gr.first[bk + 1] - gr.first[bk];
+                if (tests > budget) {
+                    rc = bad(m,
+                             "cell %u: too many sides crowd one part of the box for the "
+                             "planarity check (more than %d tests per side)",
+                             side_cell(m, s), IMPORT_TESTS_PER_SIDE);
+                    break;
+                }
                 for (size_t q = gr.first[bk]; !rc && q < gr.first[bk + 1]; q++) {
                     uint32_t o = gr.item[q], t = m->edge_s[o];
                     uint32_t c = side_from(m, t), d = side_to(m, t);

@@ -18,7 +18,9 @@
  *     a wall vertex has exactly two wall sides (a missing corner fails rule 4: the sides
  *     around it join two walls);
  *  6. no two sides cross or touch away from a shared vertex (planarity), by a bucket grid
- *     over the box: expected O(E) when sides are short beside the box, as in a foam;
+ *     over the box: O(E) when sides are short beside the box and spread over it, as in a
+ *     foam; a foam too crowded or too long-sided for the grid (import.c's named bounds on
+ *     bucket entries and pair tests per side) is refused, never checked in O(E^2);
  *  7. the cells' areas sum to the box's within IMPORT_AREA_TOL (relative): they tile it;
  * and finally the built store passes dcel_validate (connected, one wall cycle, Euler). */
 #ifndef FOAM_IMPORT_H

@@ -178,6 +178,40 @@ static void test_bad(void)
     expect_bad(&b, "no cells", "1 to", NULL);
 }
 
+/* A valid foam the planarity grid refuses rather than check in quadratic time: 2000 strips
+ * of width 1e-6 along the left wall (every film from the bottom wall to the top in the same
+ * column of buckets) and one wide cell. */
+static void test_crowded(void)
+{
+    enum { N = 2000 };
+    double *x = malloc((2 * N + 4) * sizeof *x), *y = malloc((2 * N + 4) * sizeof *y);
+    uint32_t *l = malloc(4 * (N + 1) * sizeof *l);
+    size_t *st = malloc((N + 2) * sizeof *st);
+    for (uint32_t i = 0; i <= N; i++) /* bottom 2i, top 2i + 1 */
+        x[2 * i] = x[2 * i + 1] = i * 1e-6, y[2 * i] = 0, y[2 * i + 1] = 1;
+    x[2 * N + 2] = 1, y[2 * N + 2] = 0, x[2 * N + 3] = 1, y[2 * N + 3] = 1;
+    for (uint32_t c = 0; c <= N; c++) {
+        uint32_t b = 2 * c, nb = c < N ? 2 * c + 2 : 2 * N + 2;
+        st[c] = 4 * c;
+        l[4 * c] = b, l[4 * c + 1] = nb, l[4 * c + 2] = nb + 1, l[4 * c + 3] = b + 1;
+    }
+    st[N + 1] = 4 * (N + 1);
+    model_foam f = {.x = x, .y = y, .nv = 2 * N + 4, .loops = l, .start = st, .ncells = N + 1};
+    char msg[256] = "";
+    dcel *d = NULL;
+    CHECK(import_build(&f, false, &d, msg, sizeof msg) == MODEL_EINVAL && d == NULL);
+    CHECKF(strstr(msg, "too many sides crowd") != NULL, "%s", msg);
+    /* the same comb with 50 strips is checked, and valid */
+    f.nv = 2 * 50 + 4, f.ncells = 51;
+    for (uint32_t i = 0; i < 4; i++)
+        x[2 * 50 + 2 + i / 2] = 1, y[2 * 50 + 2 + i / 2] = i / 2;
+    l[4 * 50 + 1] = 2 * 50 + 2, l[4 * 50 + 2] = 2 * 50 + 3;
+    CHECKF(import_build(&f, false, &d, msg, sizeof msg) == MODEL_OK, "%s", msg);
+    if (d) CHECK(d->live_f == 51);
+    dcel_free(d);
+    free(x), free(y), free(l), free(st);
+}
+
 /* The round trip: a Lloyd-relaxed Voronoi foam, exported, moved into photograph
  * coordinates (640 px, y down), imported: same sides, histogram, statistics; then steps. */
 static void test_round_trip(void)
@@ -289,6 +323,7 @@ int main(void)
 {
     test_good();
     test_bad();
+    test_crowded();
     test_round_trip();
     test_options();
     return TEST_DONE();

@@ -85,7 +85,8 @@ static size_t net_mem_estimate(const model_params *p)
     bool lloyd = model_params_int(p, "lloyd", 0) > 0;
     size_t steady = per_cell(geometry, torus),
            peak = VOR_PEAK_BYTES_PER_SITE + (geometry || lloyd ? 32 : 0) + (lloyd ? 8 : 0);
-    if (strchr(p->preset, '.')) peak = TILING_PEAK_BYTES_PER_CELL; /* an Archimedean tiling */
+    if (strchr(p->preset, '.')) /* an Archimedean tiling */
+        peak = torus ? TILING_PEAK_BYTES_PER_CELL : TILING_SQUARE_PEAK_BYTES_PER_CELL;
     if (strcmp(p->preset, "import") == 0) peak = steady + IMPORT_PEAK_BYTES_PER_CELL;
     size_t b = sizeof(network) + 4096 + (size_t)cells * (steady > peak ? steady : peak);
     if (strcmp(model_params_string(p, "selection", "uniform"), "length") == 0)

@@ -1,7 +1,9 @@
 /* tiling.c -- Archimedean tilings (see tiling.h), in two steps: lay out the polygons of one
- * lattice as point sets in lattice units, then build the DCEL on the unit torus from them
+ * lattice as point sets in lattice units, then build the DCEL from them: on the unit torus
  * (vertices identified by their wrapped coordinates, half-edges paired through a hash of
- * their endpoints, each half-edge's lattice shift read off the unwrapped polygon). */
+ * their endpoints, each half-edge's lattice shift read off the unwrapped polygon), or on the
+ * square (polygons clipped to the box, points numbered through the same hash, and the foam
+ * imported, which pairs, checks and builds it). */
 #include "tiling.h"
 
 #include <math.h>
@@ -9,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "import.h"
 #include "model.h"
 
 #define KEY_BITS 30 /* wrapped coordinates identified on a 2^-30 grid */
@@ -293,6 +296,123 @@ done:
     return rc;
 }
 
+/* ---- the square: polygons clipped to the box, then imported ---- */
+
+/* The point where side p-q crosses the line coordinate axis (0: x, 1: y) = c, computed from
+ * the endpoints in a fixed order so the two polygons that share the side get the same bits. */
+static void cut(double px, double py, double qx, double qy, int axis, double c, double *ox,
+                double *oy)
+{
+    if (px > qx || (px == qx && py > qy)) {
+        double t = px;
+        px = qx, qx = t, t = py, py = qy, qy = t;
+    }
+    double a = axis ? py : px, b = axis ? qy : qx, t = (c - a) / (b - a);
+    *ox = axis ? px + t * (qx - px) : c;
+    *oy = axis ? c : py + t * (qy - py);
+}
+
+/* Clip convex polygon (n points in x, y) to the half-plane side * (coord - c) <= 0 of axis,
+ * into ox, oy; returns the new point count (at most n + 1). */
+static uint32_t clip_half(const double *x, const double *y, uint32_t n, int axis, double c,
+                          double side, double *ox, double *oy)
+{
+    uint32_t k = 0;
+    for (uint32_t i = 0; i < n; i++) {
+        uint32_t j = (i + 1) % n;
+        double vi = side * ((axis ? y[i] : x[i]) - c), vj = side * ((axis ? y[j] : x[j]) - c);
+        if (vi <= 0) ox[k] = x[i], oy[k] = y[i], k++;
+        if ((vi < 0 && vj > 0) || (vi > 0 && vj < 0)) {
+            cut(x[i], y[i], x[j], y[j], axis, c, &ox[k], &oy[k]);
+            k++;
+        }
+    }
+    return k;
+}
+
+/* Clip every polygon of p to [0, L]^2 and number the points that remain as vertices (shared
+ * between polygons through a hash of their coordinates on a 2^-30 grid of the box), into a
+ * foam f whose arrays are malloc'd (freed by the caller: x, loops, start). */
+static int clip_to_box(const polys *p, double L, model_foam *f)
+{
+    size_t cap = (size_t)p->np + 4 * (size_t)p->nf + 16;
+    double *x = malloc(2 * cap * sizeof *x), *y = x ? x + cap : NULL;
+    uint32_t *loops = malloc(cap * sizeof *loops);
+    size_t *start = malloc(((size_t)p->nf + 1) * sizeof *start);
+    hmap vm = {0};
+    if (!x || !loops || !start || hmap_init(&vm, cap)) {
+        free(x), free(loops), free(start), hmap_free(&vm);
+        return MODEL_ENOMEM;
+    }
+    size_t nv = 0, k = 0, nc = 0;
+    for (uint32_t c = 0; c < p->nf; c++) {
+        double ax[24], ay[24], bx[24], by[24];
+        uint32_t n = p->start[c + 1] - p->start[c];
+        memcpy(ax, p->x + p->start[c], n * sizeof *ax);
+        memcpy(ay, p->y + p->start[c], n * sizeof *ay);
+        n = clip_half(ax, ay, n, 0, 0, -1, bx, by);
+        n = clip_half(bx, by, n, 0, L, 1, ax, ay);
+        n = clip_half(ax, ay, n, 1, 0, -1, bx, by);
+        n = clip_half(bx, by, n, 1, L, 1, ax, ay);
+        double area = 0;
+        for (uint32_t i = 0; i < n; i++)
+            area += ax[i] * ay[(i + 1) % n] - ax[(i + 1) % n] * ay[i];
+        if (n < 3 || !(area > 0)) continue; /* outside the box, or touching it only */
+        start[nc++] = k;
+        for (uint32_t i = 0; i < n; i++) {
+            uint64_t key = grid_key(ax[i] / (2 * L), ay[i] / (2 * L)); /* [0, L] in [0, 1/2] */
+            uint32_t s = hmap_slot(&vm, key);
+            if (vm.k[s] == UINT64_MAX)
+                vm.k[s] = key, vm.v[s] = (uint32_t)nv, x[nv] = ax[i], y[nv] = ay[i], nv++;
+            uint32_t v = vm.v[s];
+            if (k == start[nc - 1] || loops[k - 1] != v) loops[k++] = v; /* no repeated points */
+        }
+        if (k - start[nc - 1] > 1 && loops[k - 1] == loops[start[nc - 1]]) k--;
+    }
+    start[nc] = k;
+    hmap_free(&vm);
+    *f = (model_foam){.x = x, .y = y, .nv = nv, .loops = loops, .start = start, .ncells = nc};
+    return MODEL_OK;
+}
+
+/* The tiling laid out over [0, L]^2 (lattice units, L from the requested count and the
+ * tiling's cells per unit area) with a margin, shifted by an irrational offset so that no
+ * tiling vertex or film falls on a wall, clipped to the box and imported. */
+static int build_square(bool sq, bool t6, uint32_t n, bool geometry, dcel **out, char *msg,
+                        size_t msglen)
+{
+    const double ox = 0.3183098861837907, oy = 0.2360679774997897; /* 1/pi, sqrt(5) - 2 */
+    double per = sq ? 2 : (t6 ? 6 : 3) / (sqrt(3.0) / 2);          /* cells per unit area */
+    double L = sqrt(n / per);
+    if (L < 1) L = 1;
+    polys p = {0};
+    int rc;
+    if (sq) {
+        uint32_t k = (uint32_t)ceil(L) + 2;
+        rc = lay_488(&p, k);
+        for (uint32_t i = 0; i < p.np; i++)
+            p.x[i] -= 1 - ox, p.y[i] -= 1 - oy;
+    } else { /* rows shift right by half a unit each: lay more columns and move left */
+        uint32_t R = 2 * (uint32_t)ceil((L / (sqrt(3.0) / 2) + 6) / 2);
+        uint32_t C = (uint32_t)ceil(L) + R / 2 + 3;
+        rc = lay_tri(&p, R, C, t6);
+        for (uint32_t i = 0; i < p.np; i++)
+            p.x[i] -= R / 2.0 + 1 - ox, p.y[i] -= sqrt(3.0) - oy;
+    }
+    model_foam f = {0};
+    if (!rc) rc = clip_to_box(&p, L, &f) ? -1 : 0;
+    polys_free(&p);
+    if (rc) {
+        snprintf(msg, msglen, "out of memory laying out the tiling");
+        return MODEL_ENOMEM;
+    }
+    rc = import_build(&f, geometry, out, msg, msglen);
+    free((void *)f.x);
+    free((void *)f.loops);
+    free((void *)f.start);
+    return rc;
+}
+
 int tiling_build(const char *name, uint32_t n, dcel_domain dom, bool geometry, dcel **out,
                  char *msg, size_t msglen)
 {
@@ -303,9 +423,7 @@ int tiling_build(const char *name, uint32_t n, dcel_domain dom, bool geometry, d
     if (n == 0) return snprintf(msg, msglen, "'cells' is required (>= 1)"), MODEL_EINVAL;
     if (n > TILING_CELLS_MAX)
         return snprintf(msg, msglen, "tilings: at most %u cells", TILING_CELLS_MAX), MODEL_ELIMIT;
-    if (dom != DCEL_TORUS)
-        return snprintf(msg, msglen, "the %s tiling is built on the torus only", name),
-               MODEL_EINVAL;
+    if (dom == DCEL_SQUARE) return build_square(sq, t6, n, geometry, out, msg, msglen);
     polys p = {0};
     int rc;
     double wx, wy;

@@ -255,11 +255,44 @@ static void test_tilings(void)
         model_stats_free(&s);
         model_free(m);
     }
-    model_error err;
-    model_params p = {.preset = "4.8.8", .cells = 100, .seed = 1};
-    model *m = NULL;
-    CHECK(model_create(&network_class, &p, &m, &err) == MODEL_EINVAL && !m &&
-          strstr(err.msg, "torus"));
+    /* on the square, clipped to the box: every cell away from the walls is one of the
+     * tiling's polygons, the cut ones add about 4 sqrt(N) cells, areas sum to 1, and the foam
+     * stays valid to absorption */
+    for (size_t k = 0; k < 3; k++) {
+        model *m = make(&network_class, t[k].name, 2000, "square", true, 1);
+        CHECK(m != NULL);
+        if (!m) continue;
+        const dcel *d = net_dcel(m);
+        CHECKF(d->live_f >= 2000 && d->live_f <= 2000 + 8 * sqrt(2000.0), "%s: %u cells", t[k].name,
+               d->live_f);
+        uint32_t inner = 0;
+        for (uint32_t f = 0; f < d->nf; f++) {
+            uint32_t h = d->fhalf[f], h0 = h;
+            bool walls = false;
+            do {
+                walls = walls || d->vwall[d->he[h].origin];
+                h = d->he[h].next;
+            } while (h != h0);
+            if (walls) continue;
+            inner++;
+            CHECKF(d->sides[f] == (uint32_t)t[k].n[0] || d->sides[f] == (uint32_t)t[k].n[1] ||
+                       d->sides[f] == (uint32_t)t[k].n[2],
+                   "%s: inner cell %u has %u sides", t[k].name, f, d->sides[f]);
+        }
+        CHECK(inner > d->live_f / 2);
+        model_stats s;
+        model_error err;
+        CHECK(model_get_statistics(m, &s, &err) == MODEL_OK);
+        CHECK_NEAR(real(&s, "area_total"), 1.0, 1e-11);
+        model_stats_free(&s);
+        model_step_result res;
+        CHECK(model_step(m, &(model_step_req){.ruptures = UINT64_MAX, .until_time = -1}, &res,
+                         &err) == MODEL_OK);
+        char msg[256];
+        CHECK(res.stop == MODEL_STOP_ABSORBED && res.performed > 0);
+        CHECKF(dcel_validate(net_dcel(m), msg, sizeof msg) == 0, "%s: %s", t[k].name, msg);
+        model_free(m);
+    }
 }
 
 int main(void)

@@ -325,7 +325,8 @@ int dcel_validate(const dcel *d, char *msg, size_t msglen)
     if (!seen || !stack) {
         free(seen);
         free(stack);
-        return fail(msg, msglen, "out of memory while validating");
+        fail(msg, msglen, "out of memory while validating");
+        return -2;
     }
     int rc = 0;
     if (d->domain == DCEL_SQUARE) rc = check_walls(d, outer_h, live_v, seen, msg, msglen);

@@ -64,7 +64,8 @@ size_t dcel_bytes(const dcel *d);
 /* Check every invariant: twin/next/prev/face consistency, loops and side counts, vertex
  * degrees (3, or 2 at the square's four corners), walls, simple graph (no loops, no multi-
  * edges), every cell >= 3 sides, Euler relations for the domain, live counts. Returns 0 if
- * valid, else -1 with a description in msg (msglen bytes). O(V + E). */
+ * valid, else -1 with a description in msg (msglen bytes), or -2 if it ran out of memory
+ * for its scratch (msg says so). O(V + E). */
 int dcel_validate(const dcel *d, char *msg, size_t msglen);
 
 #endif

@@ -443,9 +443,10 @@ static int build(imp *m, bool geometry, uint32_t *outer_from, dcel **out)
     }
     d->live_v = (uint32_t)f->nv, d->live_e = m->nh / 2, d->live_f = (uint32_t)f->ncells;
     char why[200];
-    if (dcel_validate(d, why, sizeof why)) {
+    int v = dcel_validate(d, why, sizeof why);
+    if (v) {
         dcel_free(d);
-        return bad(m, "the cells do not form one foam: %s", why);
+        return v == -2 ? MODEL_ENOMEM : bad(m, "the cells do not form one foam: %s", why);
     }
     *out = d;
     return MODEL_OK;

@@ -282,7 +282,8 @@ static int build_torus(const polys *p, double wx, double wy, bool geometry, dcel
         memcpy(d->y, vy, nv * sizeof *vy);
     }
     d->live_v = nv, d->live_e = nh / 2, d->live_f = p->nf;
-    rc = dcel_validate(d, msg, msglen) ? MODEL_EINVAL : MODEL_OK;
+    int v = dcel_validate(d, msg, msglen);
+    rc = v == -2 ? MODEL_ENOMEM : v ? MODEL_EINVAL : MODEL_OK;
 done:
     if (rc == MODEL_ENOMEM) snprintf(msg, msglen, "out of memory building the tiling");
     if (rc) dcel_free(d);

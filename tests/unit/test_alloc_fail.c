@@ -264,6 +264,13 @@ int main(void)
     const model_step_req all = {.ruptures = UINT64_MAX, .until_time = 0.95};
     static const model_hist_entry custom[] = {
         {.sides = 5, .count = 40}, {.sides = 7, .count = 40}, {.sides = 200, .count = 1}};
+    /* the box [0, 2]^2 cut into four cells (test_import.c draws it) */
+    static const double fx[] = {0, 2, 2, 0, 1, 1, 0, 2, 0.8, 1.2},
+                        fy[] = {0, 0, 2, 2, 0, 2, 1, 1, 1, 1};
+    static const uint32_t loops[] = {0, 4, 8, 6, 4, 1, 7, 9, 8, 9, 7, 2, 5, 6, 8, 9, 5, 3};
+    static const size_t starts[] = {0, 4, 9, 13, 18};
+    const model_foam foam = {
+        .x = fx, .y = fy, .nv = 10, .loops = loops, .start = starts, .ncells = 4};
     scene scenes[] = {
         {"meanfield hex", &meanfield_class, "hex", 5000, {{0}}, 0, all},
         {"meanfield voronoi", &meanfield_class, "voronoi", 3000, {{0}}, 0, all},
@@ -284,6 +291,20 @@ int main(void)
          all},
         {"network hex square+geom", &network_class, "hex", 1500, {B("geometry", true)}, 1, all},
         {"network hex torus", &network_class, "hex", 1500, {S("domain", "torus")}, 1, all},
+        {"network 4.6.12 square+geom",
+         &network_class,
+         "4.6.12",
+         300,
+         {B("geometry", true)},
+         1,
+         all},
+        {"network import",
+         &network_class,
+         "import",
+         0,
+         {{.name = "foam", .type = MODEL_OPT_FOAM, .u.f = foam}, B("geometry", true)},
+         2,
+         all},
         {"kinetic hex (n_max grows)",
          &kinetic_class,
          "hex",

@@ -9,6 +9,8 @@
 #include "commands.h"
 #include "table.h"
 
+#define FMT_VALUE_LINE 80 /* longest object or array shown whole */
+
 void fmt_value(char *buf, size_t n, const json_t *v)
 {
     if (!v || json_is_null(v)) {
@@ -26,8 +28,14 @@ void fmt_value(char *buf, size_t n, const json_t *v)
     } else if (json_is_string(v)) {
         snprintf(buf, n, "%s", json_string_value(v));
     } else {
+        /* an object or array; a long one (an imported foam) is cut to a line */
         char *s = json_dumps(v, JSON_COMPACT | JSON_SORT_KEYS);
-        snprintf(buf, n, "%s", s ? s : "?");
+        size_t len = s ? strlen(s) : 0;
+        if (len > FMT_VALUE_LINE)
+            snprintf(buf, n, "%.*s... (%zu bytes of JSON; --json prints it)", FMT_VALUE_LINE - 24,
+                     s, len);
+        else
+            snprintf(buf, n, "%s", s ? s : "?");
         free(s);
     }
 }

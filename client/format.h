@@ -8,7 +8,8 @@
 #include <jansson.h>
 
 /* Format a JSON scalar for people: integers as is, reals with 6 significant digits, null as
- * "-", booleans as yes/no, objects and arrays as compact JSON. Output is cut to n bytes. */
+ * "-", booleans as yes/no, objects and arrays as compact JSON (one longer than 80 bytes cut
+ * to a line that says how long it is). Output is cut to n bytes. */
 void fmt_value(char *buf, size_t n, const json_t *v);
 /* v's value if it is a number, else def. */
 double fmt_num(const json_t *v, double def);

@@ -34,17 +34,18 @@ typedef struct imp {
     const model_foam *f;
     char *msg;
     size_t msglen;
-    double *u, *v;    /* per vertex: unit-square coordinates */
-    uint8_t *wall;    /* per vertex: the W_ bits of the walls it lies on */
-    bool reversed;    /* loops run clockwise: read every one backwards */
-    uint32_t *len;    /* per cell: loop length (an explicit closing repeat dropped) */
-    uint32_t *off;    /* per cell + 1: first side */
-    uint32_t nsides;  /* sides in all loops */
-    uint32_t *he;     /* per side: its half-edge (sides of one edge are twins) */
-    uint32_t *twin;   /* per side: the side running the other way, or DCEL_NONE (a wall) */
-    uint32_t nh;      /* half-edges: two per edge */
-    uint32_t *edge_s; /* per edge: the side that created it */
-    double area;      /* sum of the cells' areas (unit square) */
+    double *u, *v;       /* per vertex: unit-square coordinates */
+    uint8_t *wall;       /* per vertex: the W_ bits of the walls it lies on */
+    bool reversed;       /* loops run clockwise: read every one backwards */
+    uint32_t *len;       /* per cell: loop length (an explicit closing repeat dropped) */
+    uint32_t *off;       /* per cell + 1: first side */
+    uint32_t nsides;     /* sides in all loops */
+    uint32_t *from, *to; /* per side: its endpoints, in the built orientation */
+    uint32_t *he;        /* per side: its half-edge (sides of one edge are twins) */
+    uint32_t *twin;      /* per side: the side running the other way, or DCEL_NONE (a wall) */
+    uint32_t nh;         /* half-edges: two per edge */
+    uint32_t *edge_s;    /* per edge: the side that created it */
+    double area;         /* sum of the cells' areas (unit square) */
 } imp;
 
 __attribute__((format(printf, 2, 3))) static int bad(imp *m, const char *fmt, ...)
@@ -81,13 +82,19 @@ static uint32_t side_cell(const imp *m, uint32_t s)
 
 static uint32_t side_from(const imp *m, uint32_t s)
 {
-    uint32_t c = side_cell(m, s);
-    return vat(m, c, s - m->off[c]);
+    return m->from[s];
 }
 static uint32_t side_to(const imp *m, uint32_t s)
 {
-    uint32_t c = side_cell(m, s);
-    return vat(m, c, s - m->off[c] + 1);
+    return m->to[s];
+}
+
+/* Fill from/to once the loops are known (after check_loops and check_orientation). */
+static void list_sides(imp *m)
+{
+    for (uint32_t c = 0, s = 0; c < m->f->ncells; c++)
+        for (uint32_t i = 0; i < m->len[c]; i++, s++)
+            m->from[s] = vat(m, c, i), m->to[s] = vat(m, c, i + 1);
 }
 
 /* ---- 1. coordinates and the box ---- */
@@ -197,9 +204,9 @@ static uint32_t find_key(const side_key *k, uint32_t n, uint64_t key)
 static int pair_sides(imp *m, side_key *k)
 {
     uint32_t S = m->nsides;
-    for (uint32_t c = 0, s = 0; c < m->f->ncells; c++)
-        for (uint32_t i = 0; i < m->len[c]; i++, s++)
-            k[s] = (side_key){(uint64_t)vat(m, c, i) << 32 | vat(m, c, i + 1), s};
+    list_sides(m);
+    for (uint32_t s = 0; s < S; s++)
+        k[s] = (side_key){(uint64_t)m->from[s] << 32 | m->to[s], s};
     qsort(k, S, sizeof *k, cmp_key);
     uint32_t dup = DCEL_NONE, orig = DCEL_NONE; /* the lowest-numbered repeat, its first */
     for (uint32_t i = 1; i < S; i++)
@@ -456,12 +463,13 @@ int import_build(const model_foam *f, bool geometry, dcel **out, char *msg, size
 {
     *out = NULL;
     imp m = {.f = f, .msg = msg, .msglen = msglen};
-    if (f->ncells == 0 || f->ncells > IMPORT_CELLS_MAX)
-        return bad(&m, "an imported foam has 1 to %u cells, not %zu", IMPORT_CELLS_MAX, f->ncells);
-    if (f->nv > (size_t)MODEL_FOAM_VERTICES_PER_CELL * IMPORT_CELLS_MAX ||
-        f->start[f->ncells] > (size_t)MODEL_FOAM_LOOP_MAX * IMPORT_CELLS_MAX)
-        return bad(&m, "an imported foam has at most %d vertices per cell",
-                   MODEL_FOAM_VERTICES_PER_CELL);
+    if (f->ncells == 0 || f->ncells > IMPORT_BUILD_CELLS_MAX)
+        return bad(&m, "an imported foam has 1 to %u cells, not %zu", IMPORT_BUILD_CELLS_MAX,
+                   f->ncells);
+    if (f->nv > (size_t)MODEL_FOAM_VERTICES_PER_CELL * f->ncells ||
+        f->start[f->ncells] > (size_t)IMPORT_BUILD_SIDES_PER_CELL * f->ncells)
+        return bad(&m, "an imported foam has at most %d vertices and %d sides per cell",
+                   MODEL_FOAM_VERTICES_PER_CELL, IMPORT_BUILD_SIDES_PER_CELL);
     size_t nv = f->nv ? f->nv : 1, S = f->start[f->ncells] ? f->start[f->ncells] : 1;
     m.u = malloc(nv * sizeof *m.u);
     m.v = malloc(nv * sizeof *m.v);
@@ -471,11 +479,13 @@ int import_build(const model_foam *f, bool geometry, dcel **out, char *msg, size
     m.he = malloc(S * sizeof *m.he);
     m.twin = malloc(S * sizeof *m.twin);
     m.edge_s = malloc(S * sizeof *m.edge_s);
+    m.from = malloc(S * sizeof *m.from);
+    m.to = malloc(S * sizeof *m.to);
     uint32_t *va = malloc(nv * sizeof *va), *vb = malloc(nv * sizeof *vb);
     side_key *keys = malloc(S * sizeof *keys);
     int rc = MODEL_ENOMEM;
-    if (!m.u || !m.v || !m.wall || !m.len || !m.off || !m.he || !m.twin || !m.edge_s || !va ||
-        !vb || !keys)
+    if (!m.u || !m.v || !m.wall || !m.len || !m.off || !m.he || !m.twin || !m.edge_s || !m.from ||
+        !m.to || !va || !vb || !keys)
         goto end;
     memset(va, 0xff, nv * sizeof *va);
     rc = check_coords(&m);
@@ -496,6 +506,8 @@ end:
     free(m.he);
     free(m.twin);
     free(m.edge_s);
+    free(m.from);
+    free(m.to);
     free(va);
     free(vb);
     free(keys);

@@ -33,8 +33,12 @@
 #include "model.h"
 
 #define IMPORT_CELLS_MAX 1000000u /* the "foam" option's bound on cells */
-#define IMPORT_WALL_TOL 1e-9      /* relative to the box's side: a vertex this near is on it */
-#define IMPORT_AREA_TOL 1e-9      /* relative: the cells' areas sum to the box's within it */
+/* What import_build itself takes (the square tilings build through it): half-edge ids fit
+ * 32 bits with room to spare, as for the network's NET_CELLS_MAX. */
+#define IMPORT_BUILD_CELLS_MAX (1u << 28)
+#define IMPORT_BUILD_SIDES_PER_CELL 8 /* sides in all loops, per cell (a foam has 6) */
+#define IMPORT_WALL_TOL 1e-9          /* relative to the box's side: a vertex this near is on it */
+#define IMPORT_AREA_TOL 1e-9          /* relative: the cells' areas sum to the box's within it */
 /* Bound on the scratch bytes per cell of an import beside the result: about 6 sides per
  * cell at 28 bytes (half-edge, twin, edge, sort key), 2 vertices at 25, the grid's 48. */
 #define IMPORT_PEAK_BYTES_PER_CELL 320

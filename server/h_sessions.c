@@ -13,7 +13,6 @@
 #include "rng.h"
 #include "store.h"
 
-static const char *const common_fields[] = {"model", "preset", "cells", "seed", "record", NULL};
 
 static uint64_t pick_seed(void)
 {
@@ -90,8 +89,8 @@ static enum MHD_Result create_answer(http_req *r)
             (unsigned long long)sum.initial_cells, cls->name, (unsigned long long)j->limit);
     } else {
         json_t *opts = json_deep_copy(j->body), *prov = prov_make(cls, j->body, j->seed);
-        for (size_t i = 0; opts && common_fields[i]; i++)
-            json_object_del(opts, common_fields[i]);
+        for (size_t i = 0; opts && jm_create_common[i]; i++)
+            json_object_del(opts, jm_create_common[i]);
         session *s = NULL;
         if (opts && prov) {
             s = sess_table_insert(sv->table, r->user, cls, j->m, j->pb.p.preset, j->seed, opts,
@@ -170,7 +169,7 @@ static enum MHD_Result create_from(http_req *r, json_t *body)
 
     char err[256];
     jm_params_buf pb;
-    if (jm_params(cls, body, common_fields, &pb, err, sizeof err)) {
+    if (jm_params(cls, body, jm_create_common, &pb, err, sizeof err)) {
         jm_params_free(&pb);
         return http_problem(r, 422, "invalid-field", "%s", err);
     }

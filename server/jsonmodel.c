@@ -207,6 +207,8 @@ static int parse_foam(json_t *obj, const model_option_spec *s, jm_params_buf *b,
     return 0;
 }
 
+const char *const jm_create_common[] = {"model", "preset", "cells", "seed", "record", NULL};
+
 int jm_params(const model_class *cls, json_t *body, const char *const *common, jm_params_buf *b,
               char *err, size_t errlen)
 {

@@ -20,6 +20,10 @@ typedef struct jm_params_buf {
 /* Fill b->p's options from every field of body not named in common (NULL-terminated), by
  * cls's option table. Returns 0, or -1 with a message (unknown field, wrong type). The
  * caller sets b->p.preset/cells/seed and always calls jm_params_free. */
+/* The fields of a create request that are not model options (NULL-terminated): the create
+ * handler and the store's restore read a request the same way. */
+extern const char *const jm_create_common[];
+
 int jm_params(const model_class *cls, json_t *body, const char *const *common, jm_params_buf *b,
               char *err, size_t errlen);
 void jm_params_free(jm_params_buf *b);

@@ -512,7 +512,6 @@ void store_close(store *st)
 
 /* ---- rebuilding a session ---- */
 
-static const char *const spec_common[] = {"model", "preset", "cells", "seed", NULL};
 
 /* A model from a stored create request and its seed (as create_from builds it). */
 static int spec_build(json_t *spec, uint64_t seed, model **out, char *err, size_t errlen)
@@ -531,7 +530,7 @@ static int spec_build(json_t *spec, uint64_t seed, model **out, char *err, size_
     jm_params_buf pb;
     char perr[256];
     model_error me = {0};
-    int rc = jm_params(cls, spec, spec_common, &pb, perr, sizeof perr);
+    int rc = jm_params(cls, spec, jm_create_common, &pb, perr, sizeof perr);
     if (rc) {
         snprintf(err, errlen, "its create request: %s", perr);
     } else {
@@ -738,8 +737,8 @@ static int insert_restored(sess_table *t, const char *id, const char *owner, jso
         return -1;
     }
     json_t *opts = json_deep_copy(spec), *prov = prov_make(m->cls, spec, seed);
-    for (size_t i = 0; opts && spec_common[i]; i++)
-        json_object_del(opts, spec_common[i]);
+    for (size_t i = 0; opts && jm_create_common[i]; i++)
+        json_object_del(opts, jm_create_common[i]);
     const char *preset = json_string_value(json_object_get(spec, "preset"));
     session *s = opts && prov
                      ? sess_table_restore(t, id, owner, m->cls, m, preset, seed, opts, prov, bytes)

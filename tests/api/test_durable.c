@@ -162,7 +162,9 @@ static const char *const specs[NSPEC] = {
     "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{\"3\":5,\"6\":900,"
     "\"80\":3,\"400\":1},\"seed\":12}",
     "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":800,\"seed\":13}",
-    "{\"model\":\"meanfield\",\"preset\":\"voronoi\",\"cells\":3000,\"seed\":14}",
+    /* a recorded series is not a model option: the restore must read the request as create did */
+    "{\"model\":\"meanfield\",\"preset\":\"voronoi\",\"cells\":3000,\"seed\":14,"
+    "\"record\":{\"every\":0.05}}",
 };
 
 /* Sessions of every kind, stepped by ruptures and by time; one deleted. Then a restart

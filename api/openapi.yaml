@@ -377,6 +377,42 @@ paths:
         "409": {$ref: "#/components/responses/Conflict"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+  /v1/sessions/{id}/events:
+    parameters:
+      - {$ref: "#/components/parameters/SessionId"}
+    get:
+      operationId: getSessionEvents
+      tags: [sessions]
+      summary: Live progress of the session as Server-Sent Events.
+      description: >-
+        An open-ended text/event-stream. Every event has an id (1, 2, ... per session) and a
+        JSON data line. "progress" after every chunk of a running step (state, done, target,
+        ruptures, time, cells, gel_fraction); "point" for each recorded series point as it is
+        taken (index, time, and the columns of GET .../series); "end" when a step ends (as
+        progress, with stop); "closed" when the session is deleted, after which the stream ends.
+        A stream starts with the events after it opened; with Last-Event-ID it resumes after
+        that event. The session keeps its last --event-ring events: a client further behind
+        gets a "reset" event (data missed_after) and should refetch the session and its series.
+        A comment line is sent on an idle stream every --event-heartbeat-ms.
+      security: [{bearer: []}]
+      parameters:
+        - name: Last-Event-ID
+          in: header
+          required: false
+          description: The id of the last event received; the stream resumes after it.
+          schema: {type: string}
+      responses:
+        "200":
+          description: The event stream (until the session is deleted or the daemon stops).
+          content:
+            text/event-stream:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
 components:
   securitySchemes:
     bearer:

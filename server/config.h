@@ -28,10 +28,13 @@ typedef struct srv_config {
     uint64_t request_deadline;            /* seconds from a request's head to its whole body */
     uint64_t max_connections_per_address; /* open connections from one client address */
     uint64_t max_renders;                 /* snapshot pictures being built or sent at once */
+    uint64_t max_event_streams;           /* event streams open at once (503 above) */
+    uint64_t event_ring;                  /* recent events a session keeps for resumes */
+    uint64_t event_heartbeat_ms;          /* comment on idle streams this often */
     char allow_host[1024];                /* Host names accepted besides loopback ones */
-    uint64_t shutdown_grace_ms; /* at shutdown, how long answers to waiting steps may take */
-    char tokens[4096];          /* path of the token file, "" = no authentication */
-    char cors_origin[256];      /* "" = no CORS headers */
+    uint64_t shutdown_grace_ms;  /* at shutdown, how long answers to waiting steps may take */
+    char tokens[4096];           /* path of the token file, "" = no authentication */
+    char cors_origin[256];       /* "" = no CORS headers */
     char data_dir[4096];         /* "" = in memory only; else the store (store.c) */
     char check_data[4096];       /* verify this store and exit */
     uint64_t checkpoint_seconds; /* checkpoint once a session's replay would take longer */

@@ -298,6 +298,7 @@ static const route routes[] = {
     {"/v1/sessions/*/statistics", "GET", h_session_statistics, false},
     {"/v1/sessions/*/record", "POST", h_session_record, false},
     {"/v1/sessions/*/series", "GET", h_session_series, false},
+    {"/v1/sessions/*/events", "GET", h_session_events, false},
     {"/v1/ensembles", "GET", h_ensembles_list, false},
     {"/v1/ensembles", "POST", h_ensembles_create, false},
     {"/v1/ensembles/*", "GET", h_ensemble_get, false},

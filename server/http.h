@@ -47,7 +47,8 @@ struct srv {
     metrics *metrics;
     struct tokens *tokens;
     struct ens_table *ensembles;
-    struct store *store; /* with --data-dir, else NULL */
+    struct store *store;   /* with --data-dir, else NULL */
+    struct ev_hub *events; /* open event streams (events.h) */
     struct MHD_Daemon *mhd;
     int listen_fd;       /* after http_quiesce: the listen socket, closed by http_stop; else -1 */
     atomic_uint waiting; /* requests suspended by http_wait and not yet completed */
@@ -117,6 +118,7 @@ enum MHD_Result h_session_gel(http_req *r);
 enum MHD_Result h_session_snapshot(http_req *r);
 enum MHD_Result h_session_record(http_req *r);
 enum MHD_Result h_session_series(http_req *r);
+enum MHD_Result h_session_events(http_req *r);
 enum MHD_Result h_ensembles_create(http_req *r);
 enum MHD_Result h_ensembles_list(http_req *r);
 enum MHD_Result h_ensemble_get(http_req *r);

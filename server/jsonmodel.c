@@ -258,7 +258,7 @@ static json_t *num(double x, bool integral)
     return json_real(x);
 }
 
-static const char *op_state_name(op_state s)
+const char *jm_op_state_name(op_state s)
 {
     switch (s) {
     case OP_NONE:
@@ -316,7 +316,7 @@ static json_t *op_json(const sess_view *v)
         }
     }
     json_t *o = json_object();
-    json_object_set_new(o, "state", json_string(op_state_name(op->state)));
+    json_object_set_new(o, "state", json_string(jm_op_state_name(op->state)));
     json_object_set_new(o, "ruptures_done", json_integer((json_int_t)op->done));
     json_object_set_new(o, "target_ruptures",
                         op->target == UINT64_MAX ? json_null()

@@ -38,6 +38,8 @@ json_t *jm_gel(session *s);
 char *jm_histogram_text(session *s, size_t *len);
 /* A class's description: name, presets, options. */
 json_t *jm_class(const model_class *c);
+/* An operation state as reported in "state" ("none", "running", "done", ...). */
+const char *jm_op_state_name(op_state s);
 /* The stop reason of a finished operation, as reported in "stop". */
 const char *jm_stop_name(const sess_op *op);
 

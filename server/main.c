@@ -6,6 +6,7 @@
 
 #include "auth.h"
 #include "ensemble_run.h"
+#include "events.h"
 #include "http.h"
 #include "store.h"
 
@@ -51,7 +52,8 @@ int main(int argc, char **argv)
     s.metrics = metrics_new();
     s.table = sess_table_new(&s.cfg);
     s.ensembles = s.table ? ens_table_new(&s.cfg, s.table) : NULL;
-    if (!s.metrics || !s.table || !s.ensembles) {
+    s.events = ev_hub_new(&s.cfg);
+    if (!s.metrics || !s.table || !s.ensembles || !s.events) {
         fprintf(stderr, "foamd: out of memory\n");
         return 1;
     }
@@ -60,6 +62,7 @@ int main(int argc, char **argv)
     if (s.cfg.data_dir[0] && (!(s.store = store_open(s.cfg.data_dir, &s.cfg, err, sizeof err)) ||
                               store_restore(s.store, s.table, stderr, err, sizeof err))) {
         fprintf(stderr, "foamd: refusing to start: %s\n", err);
+        ev_hub_free(s.events);
         ens_table_free(s.ensembles);
         sess_table_free(s.table);
         store_close(s.store);
@@ -70,6 +73,7 @@ int main(int argc, char **argv)
     if (s.store) sess_table_set_persist(s.table, store_persist_step, s.store);
     if (http_start(&s, err, sizeof err)) {
         fprintf(stderr, "foamd: %s\n", err);
+        ev_hub_free(s.events);
         ens_table_free(s.ensembles);
         sess_table_free(s.table);
         store_close(s.store);
@@ -87,14 +91,16 @@ int main(int argc, char **argv)
     sigwait(&set, &sig);
     if (!s.cfg.quiet) fprintf(stderr, "foamd: signal %d, shutting down\n", sig);
     http_quiesce(&s);                        /* no new connections */
+    ev_hub_shutdown(s.events);               /* event streams end now */
     sess_table_cancel_all(s.table);          /* running steps stop at a consistent state */
     sess_table_wait_idle(s.table);           /* ... and wake the requests waiting for them */
     http_drain(&s, s.cfg.shutdown_grace_ms); /* which answer */
     http_stop(&s);
+    ev_hub_free(s.events); /* every stream is gone with the HTTP daemon */
     if (s.store) store_checkpoint_all(s.store, s.table); /* a quick restore next time */
     ens_table_free(s.ensembles); /* cancels and waits for the running ensemble */
-    sess_table_free(s.table); /* waits for background steps, frees every session */
-    store_close(s.store);     /* after the last step is stored */
+    sess_table_free(s.table);    /* waits for background steps, frees every session */
+    store_close(s.store);        /* after the last step is stored */
     metrics_free(s.metrics);
     auth_free(s.tokens);
     if (!s.cfg.quiet) fprintf(stderr, "foamd: stopped\n");

@@ -36,8 +36,7 @@ static const problem_type types[] = {
      "A query parameter of the URL has a value the route does not accept (format must be json "
      "or csv).",
      "Fix the parameter the detail names, or send Accept: text/csv instead of ?format=csv."},
-    {"not-done", 409, "Not done",
-     "The ensemble has not finished, so it has no result yet.",
+    {"not-done", 409, "Not done", "The ensemble has not finished, so it has no result yet.",
      "Poll GET /v1/ensembles/ID until its state is done (or follow its events), then ask again."},
     {"storage-full", 503, "Storage full",
      "The daemon's --data-dir has no room left, so the request could not be made durable; "
@@ -85,8 +84,8 @@ static const problem_type types[] = {
      "Choose a preset listed for the model by GET /v1/models."},
     {"limit-exceeded", 503, "Limit exceeded",
      "A limit of the daemon is reached: the session's size (--max-cells-MODEL, 422), your "
-     "sessions (--max-sessions-per-user, 429), or all sessions, the memory budget or the steps "
-     "running at once (503).",
+     "sessions (--max-sessions-per-user, 429), or all sessions, the memory budget, the steps "
+     "running at once or the event streams open at once (503).",
      "Delete sessions you no longer need, ask for less, or wait for running steps to end; the "
      "detail names the limit."},
     {"out-of-memory", 503, "Out of memory",

@@ -190,3 +190,34 @@ char *series_render(sess_series *s, const model_class *cls, bool csv, size_t *le
     free(pts);
     return text;
 }
+
+size_t series_count(sess_series *s)
+{
+    pthread_mutex_lock(&s->lock);
+    size_t n = s->count;
+    pthread_mutex_unlock(&s->lock);
+    return n;
+}
+
+json_t *series_point_json(sess_series *s, const model_class *cls, size_t i)
+{
+    size_t w = rec_width(s->kmax);
+    double p[w];
+    pthread_mutex_lock(&s->lock);
+    bool have = i < s->count;
+    if (have) memcpy(p, s->pts + i * w, w * sizeof *p);
+    pthread_mutex_unlock(&s->lock);
+    json_t *o = have ? json_object() : NULL;
+    if (!o) return NULL;
+    bool err_col = cls->deterministic;
+    json_object_set_new(o, "index", json_integer((json_int_t)i));
+    json_object_set_new(o, "time", json_real(rec_times(s->rec)[i]));
+    char name[16];
+    for (size_t c = 0; c < ncols(s, err_col); c++) {
+        size_t src;
+        col_name(s, err_col, c, name, sizeof name, &src);
+        double x = value(p, src);
+        json_object_set_new(o, name, isfinite(x) ? json_real(x) : json_null());
+    }
+    return o;
+}

@@ -7,6 +7,7 @@
 #ifndef FOAMD_SERIES_H
 #define FOAMD_SERIES_H
 
+#include <jansson.h>
 #include <stdbool.h>
 #include <stddef.h>
 
@@ -30,5 +31,11 @@ int series_step(sess_series *s, model *m, const model_step_req *req, model_step_
 /* The points so far as JSON ({"K", "times", "points", "t": [...], "cells": [...], ...}) or
  * CSV (header row, one row per point), ending in a newline; malloc'd, NULL on ENOMEM. */
 char *series_render(sess_series *s, const model_class *cls, bool csv, size_t *len);
+
+/* Points taken so far. */
+size_t series_count(sess_series *s);
+/* Point i as one object with the columns of series_render's JSON ("index", "time", "t",
+ * "cells", "gel_fraction", ...): a live event. NULL if i is not taken yet or on ENOMEM. */
+json_t *series_point_json(sess_series *s, const model_class *cls, size_t i);
 
 #endif

@@ -17,6 +17,8 @@
 #include <unistd.h>
 #include <time.h>
 
+#include "events.h"
+#include "jsonmodel.h"
 #include "series.h"
 
 #define MAX_DIAG 64    /* diagnostics fields a session reports */
@@ -70,6 +72,9 @@ struct session {
      * with series_bytes (its reservation) under the table lock too */
     sess_series *series;
     size_t series_bytes;
+    /* live progress (events.h): made by the first stream that asks, closed on removal; the
+     * pointer is set once under lock and then fixed until the session is freed */
+    ev_ring *events;
 };
 
 typedef struct user_count {
@@ -202,6 +207,8 @@ void sess_table_shrink(sess_table *t, size_t bytes)
 
 static void session_destroy(session *s)
 {
+    ev_ring_close(s->events, "deleted");
+    ev_ring_release(s->events);
     series_free(s->series);
     model_free(s->m);
     json_decref(s->options);
@@ -515,7 +522,10 @@ sess_status sess_table_remove(sess_table *t, const char *id, const char *user)
     pthread_mutex_lock(&s->lock);
     s->removed = true;
     atomic_store(&s->cancel, true); /* a running step stops within a cancel poll */
+    ev_ring *ev = s->events;
     pthread_mutex_unlock(&s->lock);
+    /* streams end at once; a running step's last events are dropped by the closed ring */
+    ev_ring_close(ev, "deleted");
     sess_release(t, s);
     return SESS_OK;
 }
@@ -598,6 +608,46 @@ static void persist_step(sess_table *t, session *s, const model_step_req *req)
     pthread_mutex_unlock(&s->lock);
 }
 
+/* ---- live progress (events.h) ---- */
+
+/* The progress of s's step (the snapshot and the operation's state). Caller holds s->lock. */
+static json_t *progress_json(session *s)
+{
+    json_t *o = json_object();
+    if (!o) return NULL;
+    json_object_set_new(o, "state", json_string(jm_op_state_name(s->op.state)));
+    json_object_set_new(o, "done", json_integer((json_int_t)s->op.done));
+    if (s->op.target != UINT64_MAX)
+        json_object_set_new(o, "target", json_integer((json_int_t)s->op.target));
+    if (s->op.state != OP_RUNNING)
+        json_object_set_new(o, "stop", json_string(jm_stop_name(&s->op)));
+    json_object_set_new(o, "ruptures", json_integer((json_int_t)s->snap.ruptures));
+    json_object_set_new(o, "time", json_real(s->snap.time));
+    json_object_set_new(o, "cells", json_real(s->snap.cells));
+    json_object_set_new(o, "gel_fraction", json_real(s->snap.gel_fraction));
+    return o;
+}
+
+/* After a chunk: each point it recorded (in order), then its progress (stolen). Called by
+ * the step's thread without s->lock; *points counts the points announced. */
+static void announce_chunk(session *s, ev_ring *ev, json_t *progress, size_t *points)
+{
+    size_t n = s->series ? series_count(s->series) : 0;
+    for (; *points < n; ++*points)
+        ev_ring_push(ev, "point", series_point_json(s->series, s->cls, *points));
+    ev_ring_push(ev, "progress", progress);
+}
+
+ev_ring *sess_events(sess_table *t, session *s)
+{
+    pthread_mutex_lock(&s->lock);
+    if (!s->events && !s->removed) s->events = ev_ring_new((size_t)t->cfg->event_ring);
+    ev_ring *ev = s->removed ? NULL : s->events;
+    if (ev) ev_ring_retain(ev);
+    pthread_mutex_unlock(&s->lock);
+    return ev;
+}
+
 /* Step s->m in chunks until the request is met, the model stops, or cancel is set. */
 static void op_run(op_job *j)
 {
@@ -610,6 +660,7 @@ static void op_run(op_job *j)
     uint64_t chunk = t->cfg->chunk_ruptures;
     if (sum.initial_cells / 256 > chunk) chunk = sum.initial_cells / 256;
     uint64_t remaining = j->req.ruptures;
+    size_t points = s->series ? series_count(s->series) : 0; /* those announced already */
     for (;;) {
         if (atomic_load(&s->cancel)) {
             pthread_mutex_lock(&s->lock);
@@ -639,7 +690,10 @@ static void op_run(op_job *j)
             s->op.stop = res.stop;
         }
         if (rc || finished) s->op.t_end = sess_now(); /* readers see an ended op with its end */
+        ev_ring *ev = s->events;
+        json_t *progress = ev ? progress_json(s) : NULL;
         pthread_mutex_unlock(&s->lock);
+        if (ev) announce_chunk(s, ev, progress, &points);
         if (t->hook) t->hook(t->hook_ctx, s->cls->name, res.performed, c1 - c0, false);
         if (finished) break;
     }
@@ -651,7 +705,10 @@ static void op_run(op_job *j)
     s->waiters = NULL;
     j->end_ok = view_locked(s, &j->end) == 0; /* the state the step ended at, for answers */
     double dur = s->op.t_end - s->op.t_start;
+    ev_ring *ev = s->events;
+    json_t *end = ev ? progress_json(s) : NULL;
     pthread_mutex_unlock(&s->lock);
+    ev_ring_push(ev, "end", end);
     if (t->hook) t->hook(t->hook_ctx, s->cls->name, 0, dur, true);
 }
 

@@ -135,6 +135,10 @@ sess_status sess_set_series(sess_table *t, session *s, struct sess_series *ser, 
 /* The recorded series as JSON or CSV text (series_render); NULL with *none set when s
  * records nothing, NULL alone on allocation failure. */
 char *sess_series_text(session *s, bool csv, size_t *len, bool *none);
+/* s's ring of live events (events.h), made on first use, with a reference the caller
+ * releases (ev_ring_release); NULL once s is removed or on allocation failure. */
+struct ev_ring;
+struct ev_ring *sess_events(sess_table *t, session *s);
 /* Totals for metrics: sessions per class name and bytes in use. */
 size_t sess_table_count(sess_table *t, const char *model_name);
 size_t sess_table_memory(sess_table *t);

@@ -98,6 +98,11 @@ static size_t on_header(char *ptr, size_t size, size_t nmemb, void *ud)
             j--;
         snprintf(r->ctype, sizeof r->ctype, "%.*s", (int)(j - i), ptr + i);
     }
+    /* the head of an event stream has ended: stop there (the stream itself never ends) */
+    if (k == 2 && ptr[0] == '\r' && strncmp(r->ctype, "text/event-stream", 17) == 0) {
+        r->stream = true;
+        return 0;
+    }
     return k;
 }
 
@@ -195,6 +200,7 @@ int http_call(const char *base, const char *method, const char *path, const char
     curl_easy_setopt(c, CURLOPT_NOSIGNAL, 1L);
     curl_easy_setopt(c, CURLOPT_PATH_AS_IS, 1L); /* send "../" as written: tests probe it */
     CURLcode rc = curl_easy_perform(c);
+    if (rc == CURLE_WRITE_ERROR && out->stream) rc = CURLE_OK; /* on_header stopped it */
     curl_easy_getinfo(c, CURLINFO_RESPONSE_CODE, &out->status);
     curl_slist_free_all(h);
     curl_easy_cleanup(c);

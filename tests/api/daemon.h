@@ -26,6 +26,7 @@ typedef struct test_resp {
     json_t *json;       /* parsed body if JSON, else NULL */
     char ctype[128];    /* Content-Type */
     char headers[4096]; /* all response headers */
+    bool stream;        /* a text/event-stream answer: only its head is read (body empty) */
 } test_resp;
 
 /* One request: method, url + path, optional body (NULL = none) and extra header lines

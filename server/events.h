@@ -1,0 +1,48 @@
+/* events.h -- live progress as Server-Sent Events: a bounded ring of recent events per
+ * session, and the streams (GET .../events) that follow one.
+ *
+ * A step's thread only appends to its session's ring and wakes the streams suspended on it;
+ * it never waits for a reader. Each stream is an MHD callback response that pulls from the
+ * ring at its own pace, one event at a time (its only buffer), and suspends its connection
+ * when it has caught up. A reader that falls more than the ring behind (or reconnects with an
+ * older Last-Event-ID) gets a "reset" event: what it missed is gone, refetch the state and
+ * the series. Every event carries an id (1, 2, ... per ring). */
+#ifndef FOAMD_EVENTS_H
+#define FOAMD_EVENTS_H
+
+#include <jansson.h>
+#include <microhttpd.h>
+#include <stdbool.h>
+#include <stddef.h>
+
+#include "config.h"
+
+typedef struct ev_ring ev_ring;
+typedef struct ev_hub ev_hub;
+
+/* A ring keeping the last cap events, with one reference held by the caller. NULL on ENOMEM. */
+ev_ring *ev_ring_new(size_t cap);
+void ev_ring_retain(ev_ring *r);
+void ev_ring_release(ev_ring *r); /* NULL is a no-op */
+/* Append an event of type with data (stolen; an object) and wake its streams. An event that
+ * cannot be formatted (ENOMEM) is dropped as if the ring had overrun. No-op once closed. */
+void ev_ring_push(ev_ring *r, const char *type, json_t *data);
+/* Append a last "closed" event saying why (the session was deleted); streams end once they
+ * have sent it, and no event is added after. */
+void ev_ring_close(ev_ring *r, const char *why);
+
+/* Every open stream: their count (at most cfg->max_event_streams) and a heartbeat thread
+ * writing a comment on idle streams every cfg->event_heartbeat_ms. NULL on failure. */
+ev_hub *ev_hub_new(const srv_config *cfg);
+/* End every open stream now (shutdown): each ends its answer at once. */
+void ev_hub_shutdown(ev_hub *h);
+/* After the HTTP daemon stopped (every stream freed). NULL is a no-op. */
+void ev_hub_free(ev_hub *h);
+
+typedef enum { EV_OK = 0, EV_FULL, EV_NOMEM } ev_status;
+/* A response streaming r's events after last_id (NULL or unparsable: only new events) to
+ * conn, which it suspends and resumes. EV_FULL at the stream limit. */
+ev_status ev_stream_open(ev_hub *h, ev_ring *r, struct MHD_Connection *conn, const char *last_id,
+                         struct MHD_Response **out);
+
+#endif

@@ -126,3 +126,17 @@ char *api_subpath(const char *path, const char *suffix)
     if (p) snprintf(p, n, "%s%s", path, suffix);
     return p;
 }
+
+int api_stream(cmd_ctx *c, const char *path, net_chunk_fn chunk, void *arg)
+{
+    net_response r;
+    int rc = net_stream(c->http, path, chunk, arg, api_tick_sigint, NULL, &r);
+    if (rc != NET_OK) return api_transport(c, rc);
+    int st = CMD_OK;
+    if (r.status < 200 || r.status > 299) {
+        api_problem(&r);
+        st = CMD_ESERVER;
+    }
+    net_response_free(&r);
+    return st;
+}

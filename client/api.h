@@ -16,6 +16,9 @@
  * CMD_* status returned. */
 int api_call(cmd_ctx *c, const char *method, const char *path, const json_t *body, net_tick_fn tick,
              void *arg, net_response *resp, json_t **js);
+/* Follow the event stream at path: chunk gets its body as it arrives until the server ends
+ * it or chunk returns nonzero (CMD_OK); Ctrl-C gives CMD_EINTR. Errors are printed. */
+int api_stream(cmd_ctx *c, const char *path, net_chunk_fn chunk, void *arg);
 /* GET a JSON document; *js on success (caller decrefs). With raw, the body is also printed
  * unchanged (for --json). */
 int api_get(cmd_ctx *c, const char *path, bool raw, json_t **js);

@@ -23,6 +23,8 @@
 /* cmd_ensemble.c: ensembles and a session's series */
 int cmd_ensemble(cmd_ctx *c, int argc, char **argv);
 int cmd_series(cmd_ctx *c, int argc, char **argv);
+/* cmd_watch.c: live progress */
+int cmd_watch(cmd_ctx *c, int argc, char **argv);
 
 static const cmd_def cmd_defs[] = {
     {"health", "", "check that the server answers", "Prints the server's status and version.\n",
@@ -83,6 +85,11 @@ static const cmd_def cmd_defs[] = {
      "POST /v1/sessions/ID/record): time, t, cells, gel fraction, p_3..p_K.\n"
      "  --csv                 the server's CSV\n",
      cmd_series},
+    {"watch", "ID", "follow a session's live progress until its step ends",
+     "Prints a line per progress event of the running (or next) step and per recorded series\n"
+     "point, until the step ends or the session is deleted; Ctrl-C stops watching (exit 130,\n"
+     "the step goes on). With --json: one {\"event\", \"data\"} object per line.\n",
+     cmd_watch},
     {NULL, NULL, NULL, NULL, NULL},
 };
 

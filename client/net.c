@@ -237,8 +237,34 @@ static int net_answer(CURL *e, buf *body, net_response *out)
     return NET_OK;
 }
 
-int net_request(net_client *c, const char *method, const char *path, const char *json_body,
-                long timeout_s, net_tick_fn tick, void *arg, net_response *out)
+/* A streamed answer's sink: the body goes to fn while the status is a success, else into
+ * body (a problem to report). */
+typedef struct net_sink {
+    CURL *e;
+    buf *body;
+    net_chunk_fn fn;
+    void *arg;
+    int stopped; /* fn asked to stop */
+} net_sink;
+
+static size_t net_stream_cb(char *ptr, size_t size, size_t nmemb, void *userdata)
+{
+    net_sink *k = userdata;
+    size_t n = size * nmemb;
+    long status = 0;
+    curl_easy_getinfo(k->e, CURLINFO_RESPONSE_CODE, &status);
+    if (status >= 400) return buf_append(k->body, ptr, n) ? 0 : n;
+    if (k->fn(k->arg, ptr, n)) {
+        k->stopped = 1;
+        return 0;
+    }
+    return n;
+}
+
+/* net_request, or with chunk set net_stream. */
+static int net_run(net_client *c, const char *method, const char *path, const char *json_body,
+                   long timeout_s, net_tick_fn tick, void *arg, net_chunk_fn chunk, void *carg,
+                   net_response *out)
 {
     memset(out, 0, sizeof *out);
     c->error[0] = '\0';
@@ -252,6 +278,11 @@ int net_request(net_client *c, const char *method, const char *path, const char 
     if (!url || !e || !m || !net_headers(c, json_body, &hdr)) goto done;
     snprintf(url, ulen, "%s%s", c->base, path);
     net_setup(e, url, method, json_body, timeout_s, hdr, &body);
+    net_sink sink = {e, &body, chunk, carg, 0};
+    if (chunk) {
+        curl_easy_setopt(e, CURLOPT_WRITEFUNCTION, net_stream_cb);
+        curl_easy_setopt(e, CURLOPT_WRITEDATA, &sink);
+    }
     if (curl_multi_add_handle(m, e) != CURLM_OK) goto done;
     CURLcode rc = CURLE_OK;
     int finished = 0;
@@ -260,6 +291,8 @@ int net_request(net_client *c, const char *method, const char *path, const char 
     if (aborted) {
         snprintf(c->error, sizeof c->error, "interrupted");
         ret = NET_EABORTED;
+    } else if (finished && rc == CURLE_WRITE_ERROR && sink.stopped) {
+        ret = net_answer(e, &body, out); /* the caller's chunk function ended it */
     } else if (finished && rc == CURLE_WRITE_ERROR) {
         ret = NET_ENOMEM; /* net_write_cb ran out of memory */
     } else if (!finished || rc != CURLE_OK) {
@@ -275,4 +308,16 @@ done:
     if (e) curl_easy_cleanup(e);
     free(url);
     return ret;
+}
+
+int net_request(net_client *c, const char *method, const char *path, const char *json_body,
+                long timeout_s, net_tick_fn tick, void *arg, net_response *out)
+{
+    return net_run(c, method, path, json_body, timeout_s, tick, arg, NULL, NULL, out);
+}
+
+int net_stream(net_client *c, const char *path, net_chunk_fn chunk, void *carg, net_tick_fn tick,
+               void *arg, net_response *out)
+{
+    return net_run(c, "GET", path, NULL, 0, tick, arg, chunk, carg, out);
 }

@@ -47,6 +47,13 @@ void net_client_free(net_client *c);
  * net_response_free); otherwise *out is empty and c->error says what went wrong. */
 int net_request(net_client *c, const char *method, const char *path, const char *json_body,
                 long timeout_s, net_tick_fn tick, void *arg, net_response *out);
+/* Called with each piece of a streamed answer's body as it arrives; nonzero ends it. */
+typedef int (*net_chunk_fn)(void *arg, const char *data, size_t len);
+/* GET path and hand its body to chunk as it arrives (an event stream), with no time bound,
+ * until the server ends it, chunk returns nonzero (then NET_OK too) or tick aborts. An error
+ * status's body is kept in *out instead. Outcomes as net_request. */
+int net_stream(net_client *c, const char *path, net_chunk_fn chunk, void *carg, net_tick_fn tick,
+               void *arg, net_response *out);
 /* Free r's buffers and empty it (an empty response is a no-op). */
 void net_response_free(net_response *r);
 

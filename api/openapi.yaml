@@ -413,6 +413,42 @@ paths:
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+  /v1/ensembles/{id}/events:
+    parameters:
+      - name: id
+        in: path
+        required: true
+        description: The id POST /v1/ensembles answered.
+        schema: {type: string, minLength: 1}
+    get:
+      operationId: getEnsembleEvents
+      tags: [ensembles]
+      summary: Live progress of the ensemble as Server-Sent Events.
+      description: >-
+        A text/event-stream with an id on every event and a JSON data line: "progress" after
+        each replica (the ensemble's state, as GET /v1/ensembles/{id}: replicas_done,
+        eta_seconds, ...), "end" with the final state, then "closed", and the stream ends. A
+        stream opened without Last-Event-ID starts from the oldest event kept (--event-ring);
+        with it, after that event; a client further behind gets a "reset" event.
+      security: [{bearer: []}]
+      parameters:
+        - name: Last-Event-ID
+          in: header
+          required: false
+          description: The id of the last event received; the stream resumes after it.
+          schema: {type: string}
+      responses:
+        "200":
+          description: The event stream (until the run has ended, it is deleted or the daemon stops).
+          content:
+            text/event-stream:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
 components:
   securitySchemes:
     bearer:

@@ -1,6 +1,7 @@
 /* cmd_watch.c -- foamctl watch: follow a session's live progress (GET .../events, Server-Sent
  * Events) and print a line per progress event and per recorded series point, until the step
- * ends (or the session is deleted). The stream is parsed here line by line; only the event
+ * ends (or the session is deleted); for an ensemble (ids starting with 'e') a line per
+ * replica done, until the run ends. The stream is parsed here line by line; only the event
  * types and JSON fields of the API are known (api/openapi.yaml). */
 #include <jansson.h>
 #include <stdio.h>
@@ -33,6 +34,13 @@ static void watch_print(watch *w)
     json_t *o = w->data ? json_loads(w->data, 0, NULL) : NULL;
     if (w->c->json) {
         if (w->data) printf("{\"event\":\"%s\",\"data\":%s}\n", w->type, w->data);
+    } else if (json_object_get(o, "replicas")) { /* an ensemble's state */
+        const char *state = json_string_value(json_object_get(o, "state"));
+        printf("%-8s %s  replicas %.0f/%.0f", w->type, state ? state : "?", num(o, "replicas_done"),
+               num(o, "replicas"));
+        if (json_is_number(json_object_get(o, "eta_seconds")))
+            printf("  eta %.1fs", num(o, "eta_seconds"));
+        putchar('\n');
     } else if (strcmp(w->type, "progress") == 0 || strcmp(w->type, "end") == 0) {
         printf("%-8s ruptures %.0f  t %.6g  cells %.0f  gel %.6g", w->type, num(o, "ruptures"),
                num(o, "time"), num(o, "cells"), num(o, "gel_fraction"));
@@ -89,6 +97,18 @@ static int watch_chunk(void *arg, const char *data, size_t len)
     return w->done; /* stop once the step has ended */
 }
 
+/* "/v1/ensembles/<escaped id>/events", or NULL (no memory). */
+static char *ensemble_path(const char *id)
+{
+    char *esc = net_escape(id);
+    if (!esc) return NULL;
+    size_t n = strlen("/v1/ensembles//events") + strlen(esc) + 1;
+    char *p = malloc(n);
+    if (p) snprintf(p, n, "/v1/ensembles/%s/events", esc);
+    free(esc);
+    return p;
+}
+
 int cmd_watch(cmd_ctx *c, int argc, char **argv)
 {
     const char *id = NULL;
@@ -105,7 +125,7 @@ int cmd_watch(cmd_ctx *c, int argc, char **argv)
                 argv[0]);
         return CMD_EUSAGE;
     }
-    char *path = api_session_path(id, "/events");
+    char *path = id[0] == 'e' ? ensemble_path(id) : api_session_path(id, "/events");
     watch *w = calloc(1, sizeof *w);
     if (!path || !w) {
         free(path);

@@ -85,10 +85,12 @@ static const cmd_def cmd_defs[] = {
      "POST /v1/sessions/ID/record): time, t, cells, gel fraction, p_3..p_K.\n"
      "  --csv                 the server's CSV\n",
      cmd_series},
-    {"watch", "ID", "follow a session's live progress until its step ends",
+    {"watch", "ID", "follow a session's (or ensemble's) live progress until it ends",
      "Prints a line per progress event of the running (or next) step and per recorded series\n"
-     "point, until the step ends or the session is deleted; Ctrl-C stops watching (exit 130,\n"
-     "the step goes on). With --json: one {\"event\", \"data\"} object per line.\n",
+     "point, until the step ends or the session is deleted. For an ensemble (an ID starting\n"
+     "with 'e'): a line per replica done (with the ETA), until the run ends. Ctrl-C stops\n"
+     "watching (exit 130, the work goes on). With --json: one {\"event\", \"data\"} object\n"
+     "per line.\n",
      cmd_watch},
     {NULL, NULL, NULL, NULL, NULL},
 };

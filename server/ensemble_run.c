@@ -17,6 +17,8 @@
 #include <string.h>
 #include <sys/random.h>
 
+#include "events.h"
+
 typedef enum { ENS_QUEUED, ENS_RUNNING, ENS_DONE, ENS_CANCELLED, ENS_FAILED } ens_state;
 
 static const char *const state_names[] = {"queued", "running", "done", "cancelled", "failed"};
@@ -37,6 +39,12 @@ struct ens_entry {
     char error[256];
     ens_entry *next;       /* creation order */
     ens_entry *queue_next; /* while queued */
+    /* live progress (events.h): the state after each replica, then "end"; made at creation,
+     * closed when the run ends or the entry is removed. progress_lock keeps the replica
+     * threads' events in order. */
+    ev_ring *events;
+    ens_table *table;
+    pthread_mutex_t progress_lock;
 };
 
 struct ens_table {
@@ -55,6 +63,9 @@ struct ens_table {
 
 static void entry_free(ens_table *t, ens_entry *e)
 {
+    ev_ring_close(e->events, "deleted");
+    ev_ring_release(e->events);
+    pthread_mutex_destroy(&e->progress_lock);
     sess_table_unreserve(t->sessions, e->user, e->reserved);
     ensj_spec_free(&e->spec);
     free(e->json);
@@ -90,7 +101,11 @@ static void on_replica(void *ctx, uint64_t r, const double *rows)
 {
     (void)r;
     (void)rows;
-    atomic_fetch_add(&((ens_entry *)ctx)->replicas_done, 1);
+    ens_entry *e = ctx;
+    pthread_mutex_lock(&e->progress_lock);
+    atomic_fetch_add(&e->replicas_done, 1);
+    ev_ring_push(e->events, "progress", ens_entry_state(e->table, e));
+    pthread_mutex_unlock(&e->progress_lock);
 }
 
 /* Run e (no lock held) and return its outcome: the rendered texts or an error. */
@@ -158,6 +173,11 @@ static void *runner(void *arg)
         snprintf(e->error, sizeof e->error, "%s", error);
         sess_table_shrink(t->sessions, e->running_bytes);
         e->reserved -= e->running_bytes;
+        pthread_mutex_unlock(&t->lock);
+        /* while the runner's handle still holds e: the end, then the stream ends */
+        ev_ring_push(e->events, "end", ens_entry_state(t, e));
+        ev_ring_close(e->events, "ended");
+        pthread_mutex_lock(&t->lock);
         bool last = unref_locked(e);
         if (last) {
             pthread_mutex_unlock(&t->lock);
@@ -249,6 +269,9 @@ ens_entry *ens_table_add(ens_table *t, const char *user, ensj_spec *spec, sess_s
     atomic_init(&e->cancel, false);
     atomic_init(&e->points_done, 0);
     atomic_init(&e->replicas_done, 0);
+    e->events = ev_ring_new((size_t)t->cfg->event_ring); /* NULL: no events, no stream */
+    e->table = t;
+    pthread_mutex_init(&e->progress_lock, NULL);
     e->refs = 2; /* the table's and the caller's */
     e->in_table = true;
     pthread_mutex_lock(&t->lock);
@@ -340,6 +363,7 @@ sess_status ens_table_remove(ens_table *t, const char *id, const char *user)
         last = unref_locked(e);
     }
     pthread_mutex_unlock(&t->lock);
+    if (e && !last) ev_ring_close(e->events, "deleted"); /* its streams end now */
     if (last) entry_free(t, e);
     return e ? SESS_OK : SESS_ENOTFOUND;
 }
@@ -406,4 +430,10 @@ ens_result_status ens_entry_result(ens_table *t, ens_entry *e, bool csv, char **
     }
     pthread_mutex_unlock(&t->lock);
     return rc;
+}
+
+struct ev_ring *ens_entry_events(ens_entry *e)
+{
+    if (e->events) ev_ring_retain(e->events);
+    return e->events;
 }

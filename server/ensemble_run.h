@@ -42,6 +42,11 @@ bool ens_entry_cancel(ens_table *t, ens_entry *e);
 /* The state object of e (id, state, progress, ETA, spec echo). NULL on ENOMEM. */
 json_t *ens_entry_state(ens_table *t, ens_entry *e);
 
+/* e's ring of live events (events.h) with a reference the caller releases, or NULL (no
+ * memory for it at creation). "progress" carries ens_entry_state after each replica. */
+struct ev_ring;
+struct ev_ring *ens_entry_events(ens_entry *e);
+
 typedef enum { ENS_RESULT_OK = 0, ENS_RESULT_NOT_DONE, ENS_RESULT_NOMEM } ens_result_status;
 /* The result text of a finished ensemble (malloc'd copy, JSON or CSV), or why not. On
  * ENS_RESULT_NOT_DONE *state names the state ("queued", "running", "cancelled", "failed"). */

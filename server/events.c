@@ -259,8 +259,9 @@ static void stream_free(void *cls)
 }
 
 /* The cursor a stream starts at: after Last-Event-ID if it parses and is not ahead of the
- * ring, else after the newest event (only new ones). Caller holds the ring lock. */
-static uint64_t start_cursor(const ev_ring *r, const char *last_id)
+ * ring, else before the oldest kept (from_start) or after the newest event. Caller holds the
+ * ring lock. */
+static uint64_t start_cursor(const ev_ring *r, const char *last_id, bool from_start)
 {
     if (last_id && *last_id >= '0' && *last_id <= '9') {
         char *end;
@@ -268,11 +269,12 @@ static uint64_t start_cursor(const ev_ring *r, const char *last_id)
         unsigned long long v = strtoull(last_id, &end, 10);
         if (!errno && *end == '\0' && v < r->next) return v;
     }
+    if (from_start) return r->next > r->cap ? r->next - r->cap - 1 : 0;
     return r->next - 1;
 }
 
 ev_status ev_stream_open(ev_hub *h, ev_ring *r, struct MHD_Connection *conn, const char *last_id,
-                         struct MHD_Response **out)
+                         bool from_start, struct MHD_Response **out)
 {
     *out = NULL;
     ev_stream *st = calloc(1, sizeof *st);
@@ -299,7 +301,7 @@ ev_status ev_stream_open(ev_hub *h, ev_ring *r, struct MHD_Connection *conn, con
     h->all = st;
     h->count++;
     pthread_mutex_lock(&r->lock);
-    st->cursor = start_cursor(r, last_id);
+    st->cursor = start_cursor(r, last_id, from_start);
     st->rnext = r->subs;
     if (r->subs) r->subs->rprev = st;
     r->subs = st;

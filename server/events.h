@@ -40,9 +40,10 @@ void ev_hub_shutdown(ev_hub *h);
 void ev_hub_free(ev_hub *h);
 
 typedef enum { EV_OK = 0, EV_FULL, EV_NOMEM } ev_status;
-/* A response streaming r's events after last_id (NULL or unparsable: only new events) to
- * conn, which it suspends and resumes. EV_FULL at the stream limit. */
+/* A response streaming r's events after last_id to conn, which it suspends and resumes.
+ * Without a usable last_id: from the oldest event kept if from_start (a finished run's whole
+ * story), else only new events. EV_FULL at the stream limit. */
 ev_status ev_stream_open(ev_hub *h, ev_ring *r, struct MHD_Connection *conn, const char *last_id,
-                         struct MHD_Response **out);
+                         bool from_start, struct MHD_Response **out);
 
 #endif

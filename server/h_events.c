@@ -1,21 +1,21 @@
-/* h_events.c -- GET /v1/sessions/{id}/events: the session's live progress as Server-Sent
- * Events (events.h): a "progress" event after every chunk of a running step, a "point"
- * event for each recorded series point as it is taken, an "end" event when a step ends, and
- * "closed" when the session is deleted. Last-Event-ID resumes after the event it names. */
+/* h_events.c -- the live progress routes, as Server-Sent Events (events.h).
+ *
+ * GET /v1/sessions/{id}/events: "progress" after every chunk of a running step, "point" for
+ * each recorded series point as it is taken, "end" when a step ends, "closed" when the
+ * session is deleted. GET /v1/ensembles/{id}/events: "progress" (the ensemble's state) after
+ * each replica, "end" with the final state, then "closed" and the stream ends; a stream
+ * opened without Last-Event-ID starts from the oldest event kept. Last-Event-ID resumes
+ * after the event it names. */
+#include "ensemble_run.h"
 #include "events.h"
 #include "http.h"
 
-enum MHD_Result h_session_events(http_req *r)
+/* Answer with a stream of ring (its reference is taken over), or a 503 at the limit. */
+static enum MHD_Result stream_answer(http_req *r, struct ev_ring *ring, bool from_start)
 {
-    enum MHD_Result sent;
-    session *s = h_lookup(r, &sent);
-    if (!s) return sent;
-    struct ev_ring *ring = sess_events(r->server->table, s);
-    sess_release(r->server->table, s);
-    if (!ring) return http_problem(r, 404, "unknown-session", "no session '%s'", r->args[0]);
     const char *last = MHD_lookup_connection_value(r->conn, MHD_HEADER_KIND, "Last-Event-ID");
     struct MHD_Response *resp;
-    ev_status st = ev_stream_open(r->server->events, ring, r->conn, last, &resp);
+    ev_status st = ev_stream_open(r->server->events, ring, r->conn, last, from_start, &resp);
     ev_ring_release(ring);
     if (st == EV_FULL) {
         r->retry_after = 5;
@@ -27,4 +27,25 @@ enum MHD_Result h_session_events(http_req *r)
     MHD_add_response_header(resp, "Content-Type", "text/event-stream");
     MHD_add_response_header(resp, "Cache-Control", "no-cache");
     return http_queue(r, 200, resp);
+}
+
+enum MHD_Result h_session_events(http_req *r)
+{
+    enum MHD_Result sent;
+    session *s = h_lookup(r, &sent);
+    if (!s) return sent;
+    struct ev_ring *ring = sess_events(r->server->table, s);
+    sess_release(r->server->table, s);
+    if (!ring) return http_problem(r, 404, "unknown-session", "no session '%s'", r->args[0]);
+    return stream_answer(r, ring, false);
+}
+
+enum MHD_Result h_ensemble_events(http_req *r)
+{
+    ens_entry *e = ens_table_get(r->server->ensembles, r->args[0], r->user);
+    if (!e) return http_problem(r, 404, "unknown-ensemble", "no ensemble '%s'", r->args[0]);
+    struct ev_ring *ring = ens_entry_events(e);
+    ens_entry_release(r->server->ensembles, e);
+    if (!ring) return http_problem(r, 503, "out-of-memory", "the ensemble has no event ring");
+    return stream_answer(r, ring, true); /* a run is short: its whole story */
 }

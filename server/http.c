@@ -305,6 +305,7 @@ static const route routes[] = {
     {"/v1/ensembles/*", "DELETE", h_ensemble_delete, false},
     {"/v1/ensembles/*/result", "GET", h_ensemble_result, false},
     {"/v1/ensembles/*/cancel", "POST", h_ensemble_cancel, false},
+    {"/v1/ensembles/*/events", "GET", h_ensemble_events, false},
     {"/", "GET", h_ui_page, true},
     {"/ui/*", "GET", h_ui_asset, true},
 };

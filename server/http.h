@@ -125,6 +125,7 @@ enum MHD_Result h_ensemble_get(http_req *r);
 enum MHD_Result h_ensemble_result(http_req *r);
 enum MHD_Result h_ensemble_cancel(http_req *r);
 enum MHD_Result h_ensemble_delete(http_req *r);
+enum MHD_Result h_ensemble_events(http_req *r);
 enum MHD_Result h_ui_page(http_req *r);
 enum MHD_Result h_ui_asset(http_req *r);
 

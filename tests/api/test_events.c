@@ -308,6 +308,36 @@ static void test_delete_ends_stream(void)
     test_resp_free(&r);
 }
 
+/* An ensemble's stream tells its whole story: the state after each replica (replicas_done
+ * 1..R in order), the end with the final state, then closed and the end of the stream. */
+static void test_ensemble_events(void)
+{
+    test_resp r = call("POST", "/v1/ensembles",
+                       "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":2000,"
+                       "\"replicas\":6,\"seed\":9,\"times\":[0,0.3,0.6]}");
+    CHECKF(r.status == 202, "%ld %s", r.status, r.body);
+    char p[128];
+    snprintf(p, sizeof p, "/v1/ensembles/%s/events", str(r.json, "id"));
+    test_resp_free(&r);
+    sse s;
+    CHECK(sse_open(&s, D.port, p, NULL, NULL) == 0 && s.status == 200);
+    static sse_event v[64];
+    int n = sse_until(&s, "end", v, 64);
+    CHECKF(n == 7, "%d events", n);
+    int order = 0;
+    for (int i = 0; i + 1 < n; i++)
+        order += strcmp(v[i].type, "progress") == 0 &&
+                 json_integer_value(json_object_get(v[i].json, "replicas_done")) == i + 1;
+    CHECKF(order == 6, "%d progress events in order", order);
+    if (n == 7) CHECK(strcmp(str(v[6].json, "state"), "done") == 0);
+    free_events(v, n > 0 ? n : 0);
+    sse_event e;
+    CHECK(sse_next(&s, &e) == 0 && strcmp(e.type, "closed") == 0);
+    json_decref(e.json);
+    CHECK(sse_next(&s, &e) == 1);
+    sse_close(&s);
+}
+
 /* A reader further behind than the ring (--event-ring 4) gets a reset, then what is kept. */
 static void test_ring_overrun(void)
 {
@@ -371,6 +401,16 @@ static void test_tokens_limit_shutdown(void)
     CHECK(http_call(d.url, "GET", p, NULL, NULL, &r) == 0);
     CHECK(r.status == 401);
     test_resp_free(&r);
+    CHECK(http_call(d.url, "POST", "/v1/ensembles",
+                    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000,"
+                    "\"replicas\":1,\"times\":[0]}",
+                    ha, &r) == 0);
+    char ep[128];
+    snprintf(ep, sizeof ep, "/v1/ensembles/%s/events", str(r.json, "id"));
+    test_resp_free(&r);
+    CHECK(http_call(d.url, "GET", ep, NULL, hb, &r) == 0);
+    CHECKF(r.status == 404, "bob's view of alice's ensemble stream: %ld", r.status);
+    test_resp_free(&r);
     sse s1, s2;
     CHECK(sse_open(&s1, d.port, p, "tok-a", NULL) == 0 && s1.status == 200);
     CHECK(sse_open(&s2, d.port, p, "tok-a", NULL) == 0 && s2.status == 200);
@@ -400,6 +440,7 @@ int main(void)
     test_points_match_series();
     test_resume();
     test_delete_ends_stream();
+    test_ensemble_events();
     CHECK(daemon_stop(&D) == 0);
     test_ring_overrun();
     test_tokens_limit_shutdown();

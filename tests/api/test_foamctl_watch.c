@@ -1,5 +1,6 @@
 /* test_foamctl_watch.c -- foamctl watch against a real foamd: it follows a session's event
- * stream, prints progress and recorded points, exits 0 at the step's end; Ctrl-C exits 130;
+ * stream, prints progress and recorded points, exits 0 at the step's end; an ensemble's
+ * replicas and end; Ctrl-C exits 130;
  * an unknown session exits 1, an unreachable server 3. */
 #include <fcntl.h>
 #include <signal.h>
@@ -125,6 +126,28 @@ static void test_watch_errors(void)
     free(out);
 }
 
+/* An ensemble: a line per replica, then the end (the stream replays a finished run). */
+static void test_watch_ensemble(void)
+{
+    test_resp r;
+    CHECK(http_call(D.url, "POST", "/v1/ensembles",
+                    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000,"
+                    "\"replicas\":3,\"times\":[0,0.5]}",
+                    NULL, &r) == 0 &&
+          r.status == 202);
+    const char *id = json_string_value(json_object_get(r.json, "id"));
+    const char *args[] = {"watch", id ? id : "e", NULL};
+    child w = ctl_start(D.url, args);
+    char *out = NULL;
+    CHECK(ctl_wait(&w, false, &out) == 0);
+    CHECKF(strstr(out, "progress running  replicas 1/3") ||
+               strstr(out, "progress done  replicas 1/3"),
+           "no first replica in:\n%s", out);
+    CHECKF(strstr(out, "end      done  replicas 3/3") != NULL, "no end in:\n%s", out);
+    free(out);
+    test_resp_free(&r);
+}
+
 /* Ctrl-C while watching an idle session: exit 130. */
 static void test_watch_sigint(void)
 {
@@ -149,6 +172,7 @@ int main(void)
     }
     test_watch_step();
     test_watch_errors();
+    test_watch_ensemble();
     test_watch_sigint();
     CHECK(daemon_stop(&D) == 0);
     return TEST_DONE();

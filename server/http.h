@@ -49,6 +49,7 @@ struct srv {
     struct ens_table *ensembles;
     struct store *store;     /* with --data-dir, else NULL */
     struct headwatch *heads; /* --header-deadline (headwatch.c), from http_start */
+    struct ev_hub *events;   /* open event streams (events.h) */
     struct MHD_Daemon *mhd;
     int listen_fd;       /* after http_quiesce: the listen socket, closed by http_stop; else -1 */
     atomic_uint waiting; /* requests suspended by http_wait and not yet completed */
@@ -118,12 +119,14 @@ enum MHD_Result h_session_gel(http_req *r);
 enum MHD_Result h_session_snapshot(http_req *r);
 enum MHD_Result h_session_record(http_req *r);
 enum MHD_Result h_session_series(http_req *r);
+enum MHD_Result h_session_events(http_req *r);
 enum MHD_Result h_ensembles_create(http_req *r);
 enum MHD_Result h_ensembles_list(http_req *r);
 enum MHD_Result h_ensemble_get(http_req *r);
 enum MHD_Result h_ensemble_result(http_req *r);
 enum MHD_Result h_ensemble_cancel(http_req *r);
 enum MHD_Result h_ensemble_delete(http_req *r);
+enum MHD_Result h_ensemble_events(http_req *r);
 enum MHD_Result h_ui_page(http_req *r);
 enum MHD_Result h_ui_asset(http_req *r);
 

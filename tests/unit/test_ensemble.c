@@ -247,6 +247,18 @@ static void test_cancel_and_bad_specs(void)
     CHECK(ens_run(&s, 0, 4, rows, &cancelled, &err) == MODEL_OK && cancelled);
     free(rows);
 
+    /* the recorder reads the flag before every split */
+    model *m = NULL;
+    recorder *rec = NULL;
+    CHECK(model_create(&meanfield_class, &s.params, &m, &err) == MODEL_OK);
+    CHECK(rec_new(times10, NT, 12, &rec, &err) == MODEL_OK);
+    model_step_req req = {.ruptures = 100000, .until_time = -1, .cancel = &stop};
+    model_step_result sr;
+    CHECK(rec_step(rec, m, &req, &sr, &err) == MODEL_OK);
+    CHECK(sr.stop == MODEL_STOP_CANCELLED && sr.performed == 0 && rec_count(rec) == 1);
+    rec_free(rec);
+    model_free(m);
+
     double bad[] = {0.1, 0.1};
     s.times = bad;
     s.ntimes = 2;
@@ -269,6 +281,13 @@ static void test_cancel_and_bad_specs(void)
     CHECK(ens_check(&s, &err) == MODEL_EINVAL);
     s.params.preset = "hex";
     CHECK(ens_check(&s, &err) == MODEL_OK);
+    /* a replica over max_cells fails with the model limit */
+    s.max_cells = 1000;
+    rows = malloc(3 * ens_row_len(&s) * sizeof *rows);
+    CHECK(ens_run(&s, 0, 3, rows, &cancelled, &err) == MODEL_ELIMIT && !cancelled);
+    CHECK(strstr(err.msg, "exceeds the limit 1000") != NULL);
+    free(rows);
+    s.max_cells = 0;
     /* the estimate counts one model per worker and the rows */
     size_t one = meanfield_class.mem_estimate(&s.params);
     CHECK(ens_mem_estimate(&s) >= 2 * one + 3 * ens_row_len(&s) * sizeof(double));

@@ -92,7 +92,7 @@ if(MPI_C_FOUND)
   # jsonmodel.c's session renders pull in session.c (and its series.c); only the spec
   # parsing and result rendering are used
   add_executable(foam-ensemble mpi/foam-ensemble.c server/jsonensemble.c server/jsonmodel.c
-    server/session.c server/series.c)
+    server/session.c server/series.c server/provenance.c server/sha256.c)
   target_include_directories(foam-ensemble PRIVATE server)
   target_link_libraries(foam-ensemble PRIVATE foamcore MPI::MPI_C PkgConfig::JANSSON
     Threads::Threads)

@@ -36,6 +36,12 @@ tags:
     description: Health, models, metrics and this description.
   - name: sessions
     description: Creating, stepping, reading and deleting sessions.
+  - name: series
+    description: A session's time series, recorded inside its steps.
+  - name: ensembles
+    description: Replicas of one spec run in the background, reduced to mean and standard error.
+  - name: dashboard
+    description: The browser dashboard served by foamd itself.
   - name: problems
     description: The pages behind each problem type.
 paths:
@@ -377,6 +383,242 @@ paths:
         "409": {$ref: "#/components/responses/Conflict"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+  /v1/sessions/{id}/record:
+    parameters:
+      - {$ref: "#/components/parameters/SessionId"}
+    post:
+      operationId: recordSeries
+      tags: [series]
+      summary: Start (or replace) the session's time series; answers the series so far.
+      description: |
+        The session records t, cells, gel_fraction (and, for kinetic, error_estimate) and
+        p_3..p_K at each recording time its steps pass, at exact rupture counts whatever the
+        steps' sizes. Times already passed are taken from the current state. A create request
+        may carry the same object as `"record"`.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/RecordRequest"}
+      responses:
+        "200":
+          description: The series so far.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Series"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "408": {$ref: "#/components/responses/RequestTimeout"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+  /v1/sessions/{id}/series:
+    parameters:
+      - {$ref: "#/components/parameters/SessionId"}
+      - {$ref: "#/components/parameters/Format"}
+    get:
+      operationId: getSeries
+      tags: [series]
+      summary: The session's recorded points, as JSON columns or CSV (`?format=csv` or `Accept text/csv`).
+      responses:
+        "200":
+          description: The points recorded so far (JSON carries the session's provenance; CSV has a header row and one row per point).
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Series"}
+            text/csv:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+  /v1/ensembles:
+    get:
+      operationId: listEnsembles
+      tags: [ensembles]
+      summary: The caller's ensembles, in creation order.
+      responses:
+        "200":
+          description: The ensembles.
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [ensembles]
+                additionalProperties: false
+                properties:
+                  ensembles:
+                    type: array
+                    items: {$ref: "#/components/schemas/Ensemble"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+    post:
+      operationId: createEnsemble
+      tags: [ensembles]
+      summary: Queue an ensemble of replicas; answers 202 at once, poll the ensemble.
+      description: |
+        Ensembles run one at a time, first come first run, on --ensemble-threads threads; each
+        counts against the same session limits and memory budget as a session. Replica r runs
+        with seed ens_replica_seed(seed, r); the result is the mean and standard error over the
+        replicas at each time.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: "#/components/schemas/CreateEnsemble"}
+      responses:
+        "202":
+          description: Queued.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Ensemble"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "408": {$ref: "#/components/responses/RequestTimeout"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "429": {$ref: "#/components/responses/TooManyRequests"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+  /v1/ensembles/{id}:
+    parameters:
+      - {$ref: "#/components/parameters/EnsembleId"}
+    get:
+      operationId: getEnsemble
+      tags: [ensembles]
+      summary: One ensemble's state and progress.
+      responses:
+        "200":
+          description: The ensemble.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Ensemble"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    delete:
+      operationId: deleteEnsemble
+      tags: [ensembles]
+      summary: Delete an ensemble (a queued or running one is cancelled).
+      responses:
+        "204": {description: Deleted.}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+  /v1/ensembles/{id}/result:
+    parameters:
+      - {$ref: "#/components/parameters/EnsembleId"}
+      - {$ref: "#/components/parameters/Format"}
+    get:
+      operationId: getEnsembleResult
+      tags: [ensembles]
+      summary: The result of a done ensemble, as JSON or CSV (`?format=csv` or `Accept text/csv`).
+      responses:
+        "200":
+          description: "JSON: mean and se columns (and every replica's with paths), with provenance. CSV: time, then QUANTITY_mean,QUANTITY_se per quantity, one row per time."
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/EnsembleResult"}
+            text/csv:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+  /v1/ensembles/{id}/cancel:
+    parameters:
+      - {$ref: "#/components/parameters/EnsembleId"}
+    post:
+      operationId: cancelEnsemble
+      tags: [ensembles]
+      summary: Cancel a queued or running ensemble (no effect once it ended); answers its state.
+      requestBody:
+        required: false
+        content:
+          application/json:
+            schema: {type: object, maxProperties: 0}
+      responses:
+        "202":
+          description: The ensemble; a running one becomes cancelled at its replicas' next recording time.
+          content:
+            application/json:
+              schema: {$ref: "#/components/schemas/Ensemble"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "408": {$ref: "#/components/responses/RequestTimeout"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+  /:
+    get:
+      operationId: getDashboard
+      tags: [dashboard]
+      summary: The dashboard page (no token needed; its API calls carry the token entered).
+      security: []
+      parameters:
+        - {$ref: "#/components/parameters/IfNoneMatch"}
+      responses:
+        "200":
+          description: The page, no-cache with an ETag.
+          headers:
+            ETag: {$ref: "#/components/headers/ETag"}
+          content:
+            text/html:
+              schema: {type: string}
+        "304": {description: The page is unchanged (If-None-Match matched its ETag).}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+  /ui/{asset}:
+    parameters:
+      - name: asset
+        in: path
+        required: true
+        description: NAME.HASH.EXT as the page names it.
+        schema: {type: string, minLength: 1}
+    get:
+      operationId: getDashboardAsset
+      tags: [dashboard]
+      summary: A script or style of the dashboard, immutable under its hashed name.
+      security: []
+      parameters:
+        - {$ref: "#/components/parameters/IfNoneMatch"}
+      responses:
+        "200":
+          description: The asset, cached for a year.
+          headers:
+            ETag: {$ref: "#/components/headers/ETag"}
+          content:
+            text/javascript:
+              schema: {type: string}
+            text/css:
+              schema: {type: string}
+        "304": {description: The asset is unchanged (If-None-Match matched its ETag).}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
 components:
   securitySchemes:
     bearer:
@@ -390,9 +632,31 @@ components:
       required: true
       description: The id a create answered.
       schema: {type: string, minLength: 1}
+    EnsembleId:
+      name: id
+      in: path
+      required: true
+      description: The id an ensemble create answered.
+      schema: {type: string, minLength: 1}
+    Format:
+      name: format
+      in: query
+      required: false
+      description: "json (the default) or csv; without it, an Accept header naming text/csv asks for CSV (400 invalid-parameter for anything else)."
+      schema: {type: string, enum: [json, csv]}
+    IfNoneMatch:
+      name: If-None-Match
+      in: header
+      required: false
+      description: An ETag from an earlier answer; 304 if it still matches.
+      schema: {type: string}
+  headers:
+    ETag:
+      description: The content's hash, quoted.
+      schema: {type: string}
   responses:
     BadRequest:
-      description: Malformed JSON, a NUL in the path, or a bad Host header.
+      description: Malformed JSON, a NUL in the path or a header, or a query parameter out of its choices (invalid-parameter).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -406,7 +670,7 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     NotFound:
-      description: No such session for this user, or no such route or problem page.
+      description: No such session or ensemble for this user, no series recorded (no-series), or no such route, problem page or dashboard asset.
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -420,7 +684,7 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     Conflict:
-      description: The session is busy with another step, or has no picture.
+      description: The session is busy with another step (or recording cannot start mid-step), or the ensemble is not done (not-done).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -430,7 +694,7 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     ContentTooLarge:
-      description: The body exceeds --max-body-bytes.
+      description: The body exceeds --max-body-bytes, or an ensemble's replicas, times or replicas x times exceed --max-ensemble-replicas, -times or -points (limit-exceeded).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -450,7 +714,7 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     TooManyRequests:
-      description: The per-user session limit (--max-sessions-per-user) is reached.
+      description: The per-user limit (--max-sessions-per-user, sessions and ensembles together) is reached.
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -460,7 +724,7 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     ServiceUnavailable:
-      description: A server-wide limit (sessions, memory budget, operations) is reached, memory ran out, or a step failed.
+      description: A server-wide limit (sessions, memory budget, operations) is reached, memory ran out, a step failed, or (--data-dir) a create, step or delete could not be stored (storage-full, storage-failed; nothing changed).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -475,6 +739,12 @@ components:
         - unknown-model
         - unknown-preset
         - unknown-session
+        - unknown-ensemble
+        - no-series
+        - invalid-parameter
+        - not-done
+        - storage-full
+        - storage-failed
         - not-found
         - method-not-allowed
         - unauthorized
@@ -555,6 +825,7 @@ components:
         preset: {type: string}
         cells: {type: integer, minimum: 1, description: "N; limited by --max-cells-MODEL; implied by the histogram for preset custom"}
         seed: {type: integer, minimum: 0, maximum: 4294967294, description: chosen by the daemon and reported when absent}
+        record: {$ref: "#/components/schemas/RecordRequest"}
       additionalProperties:
         description: model options as listed by /v1/models (e.g. histogram, domain, geometry, equations); unknown fields are refused (422)
     StepRequest:
@@ -604,7 +875,7 @@ components:
         error: {type: string}
     Provenance:
       type: object
-      description: What reproduces this result - create a session from spec on the same foamd and model versions, then step it the same way.
+      description: "What reproduces this result on the same foamd and model versions: a session - create one from spec with seed set to the seed reported, then step it the same way; an ensemble - create one from spec with that seed."
       required: [foamd_version, model, model_version, seed, spec, spec_sha256]
       additionalProperties: false
       properties:
@@ -614,7 +885,7 @@ components:
         seed: {type: integer, minimum: 0}
         spec:
           type: object
-          description: The create request as received, with the seed the daemon chose when it had none.
+          description: "The create request (session or ensemble) exactly as received; the seed used is beside it (chosen by the daemon when the spec has none)."
         spec_sha256:
           type: string
           pattern: "^[0-9a-f]{64}$"
@@ -687,11 +958,11 @@ components:
     KineticDiagnostics:
       type: object
       description: core/kinetic.c diagnostics (the ODE solver's state and the moments of the density).
-      required: [equations, stepper, convolution, status, stop_reason, t, m0, m1, m2, gel, gel_fraction, cells_lost, m0_defect, side_defect, p3, s_tilde, tail_mass, n_max, n_max_cap, rtol, atol, err_estimate, err_last_step, steps, failed_steps, rhs_evals, jac_evals, end_legs, end_legs_implicit, t_gel_estimate, t_gel_uncertainty, t_loss_onset, fft_floor]
+      required: [equations, stepper, convolution, status, stop_reason, t, m0, m1, m2, gel, gel_fraction, cells_lost, m0_defect, side_defect, p3, s_tilde, tail_mass, n_max, n_max_cap, rtol, atol, err_estimate, err_last_step, steps, failed_steps, rhs_evals, jac_evals, end_legs, end_legs_implicit, t_gel_estimate, t_gel_uncertainty, t_gel, t_gel_error, t_loss_onset, fft_floor]
       additionalProperties: false
       properties:
         equations: {type: string, enum: [gel, paper]}
-        stepper: {type: string, enum: [rk8pd, rkf45, rkck, msadams, msbdf, bsimp]}
+        stepper: {type: string, enum: [rk8pd, rkf45, rkck, msadams, msbdf, bsimp, cvode]}
         convolution: {type: string, enum: [direct, fft]}
         status: {type: string}
         stop_reason: {type: string}
@@ -721,6 +992,8 @@ components:
         end_legs_implicit: {type: integer, minimum: 0, description: end legs that fell back to the implicit stepper}
         t_gel_estimate: {type: number, description: "-1 until estimated"}
         t_gel_uncertainty: {type: number}
+        t_gel: {type: number, description: "the m2 equation's gel time, -1 until its root is passed"}
+        t_gel_error: {type: number, description: "its error bound, -1 until known"}
         t_loss_onset: {type: number}
         fft_floor: {type: number}
     ModelOption:
@@ -745,3 +1018,148 @@ components:
         options:
           type: array
           items: {$ref: "#/components/schemas/ModelOption"}
+    Times:
+      description: "Ascending times, as a list or as {from, to, every}: from, from + every, ... up to to."
+      oneOf:
+        - type: array
+          items: {type: number, minimum: 0}
+        - type: object
+          required: [from, to, every]
+          additionalProperties: false
+          properties:
+            from: {type: number, minimum: 0}
+            to: {type: number, minimum: 0}
+            every: {type: number, exclusiveMinimum: 0}
+    RecordRequest:
+      description: "Recording times and the largest side number K (3..1000, default 12) of p_3..p_K: a list of times; {times, K}; or {every, from (default 0), to (default: the last of --max-ensemble-times times), K}."
+      oneOf:
+        - type: array
+          items: {type: number, minimum: 0}
+        - type: object
+          required: [times]
+          additionalProperties: false
+          properties:
+            times:
+              type: array
+              items: {type: number, minimum: 0}
+            K: {type: integer, minimum: 3, maximum: 1000}
+        - type: object
+          required: [every]
+          additionalProperties: false
+          properties:
+            every: {type: number, exclusiveMinimum: 0}
+            from: {type: number, minimum: 0}
+            to: {type: number, minimum: 0}
+            K: {type: integer, minimum: 3, maximum: 1000}
+    Series:
+      type: object
+      description: "A session's recorded points as columns, one entry per point recorded so far (points of them): t, cells, gel_fraction, error_estimate (deterministic models only) and p3..pK (the fraction of cells with n sides; null where undefined)."
+      required: [K, times, points, t, cells, gel_fraction, provenance]
+      additionalProperties: false
+      properties:
+        K: {type: integer, minimum: 3, maximum: 1000}
+        times:
+          type: array
+          description: every recording time asked for
+          items: {type: number, minimum: 0}
+        points: {type: integer, minimum: 0}
+        t: {$ref: "#/components/schemas/Column"}
+        cells: {$ref: "#/components/schemas/Column"}
+        gel_fraction: {$ref: "#/components/schemas/Column"}
+        error_estimate: {$ref: "#/components/schemas/Column"}
+        provenance: {$ref: "#/components/schemas/Provenance"}
+      patternProperties:
+        "^p[0-9]+$": {$ref: "#/components/schemas/Column"}
+    Column:
+      type: array
+      description: one value per time; null where the quantity has no value
+      items: {type: [number, "null"]}
+    Columns:
+      type: object
+      description: "Quantity -> values at each time: t, cells, gel_fraction, error_estimate (deterministic models only), p3..pK (fractions of cells with n sides) and u3..uK (cells with n sides per initial cell)."
+      required: [t, cells, gel_fraction]
+      additionalProperties: false
+      properties:
+        t: {$ref: "#/components/schemas/Column"}
+        cells: {$ref: "#/components/schemas/Column"}
+        gel_fraction: {$ref: "#/components/schemas/Column"}
+        error_estimate: {$ref: "#/components/schemas/Column"}
+      patternProperties:
+        "^[pu][0-9]+$": {$ref: "#/components/schemas/Column"}
+    CreateEnsemble:
+      type: object
+      description: A session create request (model, preset, cells, model options) plus the ensemble's fields.
+      required: [model, preset, times]
+      properties:
+        model: {type: string, description: "meanfield, network or kinetic (see /v1/models)"}
+        preset: {type: string}
+        cells: {type: integer, minimum: 1, description: "N per replica; limited by --max-cells-MODEL"}
+        seed: {type: integer, minimum: 0, maximum: 4294967294, description: "base seed (chosen by the daemon when absent); replica r runs with ens_replica_seed(seed, r)"}
+        replicas: {type: integer, minimum: 1, default: 1, description: "limited by --max-ensemble-replicas; 1 for a deterministic model"}
+        times: {$ref: "#/components/schemas/Times"}
+        K: {type: integer, minimum: 3, maximum: 1000, default: 12, description: largest side number reported}
+        paths: {type: boolean, default: false, description: "true: the JSON result also holds every replica's values"}
+      additionalProperties:
+        description: model options as listed by /v1/models; unknown fields are refused (422)
+    EnsembleState:
+      type: string
+      description: "queued (waiting for the runner), running, done (GET .../result), cancelled, failed (error says why)."
+      enum: [queued, running, done, cancelled, failed]
+    Ensemble:
+      type: object
+      required: [id, state, model, preset, seed, cells, replicas, K, paths, times, replicas_done, points_done, elapsed_seconds, eta_seconds, result, memory_bytes, provenance]
+      additionalProperties: false
+      properties:
+        id: {type: string}
+        state: {$ref: "#/components/schemas/EnsembleState"}
+        model: {type: string, enum: [meanfield, network, kinetic]}
+        preset: {type: string}
+        seed: {type: integer, minimum: 0, description: "the base seed (given, or chosen by the daemon)"}
+        cells: {type: integer, minimum: 0, description: "as requested; 0 when the preset implies its size"}
+        replicas: {type: integer, minimum: 1}
+        K: {type: integer, minimum: 3, maximum: 1000}
+        paths: {type: boolean}
+        times: {type: integer, minimum: 0, description: how many times each replica reports}
+        replicas_done: {type: integer, minimum: 0}
+        points_done: {type: integer, minimum: 0, description: "(replica, time) points computed, out of replicas x times"}
+        elapsed_seconds: {type: number, minimum: 0}
+        eta_seconds: {type: [number, "null"], minimum: 0}
+        result: {type: string, description: the result's path (there once state is done)}
+        memory_bytes: {type: integer, minimum: 0, description: the memory reserved for the ensemble now}
+        error: {type: string, description: why it failed}
+        provenance: {$ref: "#/components/schemas/Provenance"}
+    EnsembleResult:
+      type: object
+      required: [model, preset, initial_cells, replicas, seed, K, times, mean, se, provenance]
+      additionalProperties: false
+      properties:
+        model: {type: string, enum: [meanfield, network, kinetic]}
+        preset: {type: string}
+        initial_cells: {type: integer, minimum: 1}
+        replicas: {type: integer, minimum: 1}
+        seed: {type: integer, minimum: 0}
+        K: {type: integer, minimum: 3, maximum: 1000}
+        times:
+          type: array
+          items: {type: number, minimum: 0}
+        mean: {$ref: "#/components/schemas/Columns"}
+        se:
+          $ref: "#/components/schemas/Columns"
+          description: standard errors of the means (null for one replica)
+        paths:
+          type: array
+          description: every replica's values (paths true)
+          items:
+            type: object
+            required: [replica, seed, t, cells, gel_fraction]
+            additionalProperties: false
+            properties:
+              replica: {type: integer, minimum: 0}
+              seed: {type: integer, minimum: 0}
+              t: {$ref: "#/components/schemas/Column"}
+              cells: {$ref: "#/components/schemas/Column"}
+              gel_fraction: {$ref: "#/components/schemas/Column"}
+              error_estimate: {$ref: "#/components/schemas/Column"}
+            patternProperties:
+              "^[pu][0-9]+$": {$ref: "#/components/schemas/Column"}
+        provenance: {$ref: "#/components/schemas/Provenance"}

@@ -35,6 +35,7 @@ struct ens_entry {
     char *json, *csv; /* the result, rendered once when it is done */
     size_t json_len, csv_len;
     char error[256];
+    json_t *prov;          /* ensj_provenance, made at creation; answers carry copies */
     ens_entry *next;       /* creation order */
     ens_entry *queue_next; /* while queued */
 };
@@ -57,6 +58,7 @@ static void entry_free(ens_table *t, ens_entry *e)
 {
     sess_table_unreserve(t->sessions, e->user, e->reserved);
     ensj_spec_free(&e->spec);
+    json_decref(e->prov);
     free(e->json);
     free(e->csv);
     free(e);
@@ -232,7 +234,9 @@ ens_entry *ens_table_add(ens_table *t, const char *user, ensj_spec *spec, sess_s
         return NULL;
     }
     ens_entry *e = calloc(1, sizeof *e);
-    if (!e || strlen(user) >= sizeof e->user) {
+    json_t *prov = e ? ensj_provenance(spec) : NULL;
+    if (!prov || strlen(user) >= sizeof e->user) {
+        json_decref(prov);
         free(e);
         sess_table_unreserve(t->sessions, user, total);
         ensj_spec_free(spec);
@@ -242,6 +246,7 @@ ens_entry *ens_table_add(ens_table *t, const char *user, ensj_spec *spec, sess_s
     new_id(e->id, sizeof e->id);
     snprintf(e->user, sizeof e->user, "%s", user);
     e->spec = *spec;
+    e->prov = prov;
     memset(spec, 0, sizeof *spec);
     e->reserved = total;
     e->running_bytes = running;
@@ -384,6 +389,7 @@ json_t *ens_entry_state(ens_table *t, ens_entry *e)
     if (o) json_object_set_new(o, "state", json_string(state_names[st]));
     if (o) json_object_set_new(o, "memory_bytes", json_integer((json_int_t)reserved));
     if (o && st == ENS_FAILED) json_object_set_new(o, "error", json_string(error));
+    if (o) json_object_set_new(o, "provenance", json_deep_copy(e->prov));
     return o;
 }
 

@@ -39,7 +39,7 @@ void ens_entry_release(ens_table *t, ens_entry *e);
  * had ended already. */
 bool ens_entry_cancel(ens_table *t, ens_entry *e);
 
-/* The state object of e (id, state, progress, ETA, spec echo). NULL on ENOMEM. */
+/* The state object of e (id, state, progress, ETA, spec echo, provenance). NULL on ENOMEM. */
 json_t *ens_entry_state(ens_table *t, ens_entry *e);
 
 typedef enum { ENS_RESULT_OK = 0, ENS_RESULT_NOT_DONE, ENS_RESULT_NOMEM } ens_result_status;

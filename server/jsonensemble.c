@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "provenance.h"
 #include "rng.h"
 
 static const char *const ensj_fields[] = {"model", "preset", "cells", "seed", "replicas",
@@ -284,6 +285,14 @@ void ensj_spec_free(ensj_spec *s)
 
 /* ---- rendering ---- */
 
+json_t *ensj_provenance(const ensj_spec *s)
+{
+    json_t *body = json_deep_copy(s->body); /* reads only: the spec may be read elsewhere */
+    json_t *p = body ? prov_make(s->spec.cls, body, s->spec.params.seed) : NULL;
+    json_decref(body);
+    return p;
+}
+
 /* The name of quantity q (buf holds at least 16 bytes). */
 static const char *q_name(unsigned K, size_t q, char *buf)
 {
@@ -346,6 +355,12 @@ static char *render_json(const ensj_spec *s, const ens_result *r, size_t *len)
         }
         json_object_set_new(o, "paths", paths);
     }
+    json_t *prov = ensj_provenance(s);
+    if (!prov) {
+        json_decref(o);
+        return NULL;
+    }
+    json_object_set_new(o, "provenance", prov);
     char *text = jm_dumps(o, len);
     json_decref(o);
     char *nl = text ? realloc(text, *len + 2) : NULL; /* a text file: ends with a newline */

@@ -57,9 +57,13 @@ void ensj_spec_free(ensj_spec *s);
 int ensj_record(json_t *v, const ensj_limits *lim, double **times, size_t *n, unsigned *kmax,
                 ensj_error *e);
 
+/* The provenance of a spec whose seed is set (provenance.h): the body as received, with its
+ * own copy of it, so the object shares nothing with the spec. NULL on allocation failure. */
+json_t *ensj_provenance(const ensj_spec *s);
+
 /* The result of a parsed spec as text (malloc'd, NUL-terminated, *len bytes, ending in a
- * newline): JSON, or CSV with one header row and one row per time (no paths). NULL on allocation
- * failure. */
+ * newline): JSON with the spec's provenance, or CSV with one header row and one row per time
+ * (no paths, no provenance). NULL on allocation failure. */
 char *ensj_render(const ensj_spec *s, const ens_result *r, bool csv, size_t *len);
 
 #endif

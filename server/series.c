@@ -111,7 +111,8 @@ static double value(const double *p, size_t src)
     return p[REC_CELLS] > 0 ? p[src] / p[REC_CELLS] : 0;
 }
 
-static char *render_json(sess_series *s, const double *pts, size_t count, bool err_col, size_t *len)
+static char *render_json(sess_series *s, const double *pts, size_t count, bool err_col,
+                         const json_t *prov, size_t *len)
 {
     size_t w = rec_width(s->kmax);
     json_t *o = json_object(), *times = json_array();
@@ -132,6 +133,8 @@ static char *render_json(sess_series *s, const double *pts, size_t count, bool e
         }
         json_object_set_new(o, name, a);
     }
+    /* a copy: the session's object is read by other threads, and refcounts are writes */
+    if (prov) json_object_set_new(o, "provenance", json_deep_copy(prov));
     char *text = jm_dumps(o, len);
     json_decref(o);
     char *nl = text ? realloc(text, *len + 2) : NULL;
@@ -175,7 +178,8 @@ static char *render_csv(sess_series *s, const double *pts, size_t count, bool er
     return b.data;
 }
 
-char *series_render(sess_series *s, const model_class *cls, bool csv, size_t *len)
+char *series_render(sess_series *s, const model_class *cls, const json_t *prov, bool csv,
+                    size_t *len)
 {
     size_t w = rec_width(s->kmax);
     pthread_mutex_lock(&s->lock); /* copy, then render without the lock */
@@ -185,8 +189,8 @@ char *series_render(sess_series *s, const model_class *cls, bool csv, size_t *le
     pthread_mutex_unlock(&s->lock);
     if (!pts) return NULL;
     bool err_col = cls->deterministic; /* the chains have no error estimate */
-    char *text =
-        csv ? render_csv(s, pts, count, err_col, len) : render_json(s, pts, count, err_col, len);
+    char *text = csv ? render_csv(s, pts, count, err_col, len)
+                     : render_json(s, pts, count, err_col, prov, len);
     free(pts);
     return text;
 }

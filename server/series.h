@@ -10,6 +10,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include <jansson.h>
+
 #include "record.h"
 
 typedef struct sess_series sess_series;
@@ -27,8 +29,10 @@ int series_catch_up(sess_series *s, const model *m, model_error *err);
 int series_step(sess_series *s, model *m, const model_step_req *req, model_step_result *res,
                 model_error *err);
 
-/* The points so far as JSON ({"K", "times", "points", "t": [...], "cells": [...], ...}) or
- * CSV (header row, one row per point), ending in a newline; malloc'd, NULL on ENOMEM. */
-char *series_render(sess_series *s, const model_class *cls, bool csv, size_t *len);
+/* The points so far as JSON ({"K", "times", "points", "t": [...], "cells": [...], ...,
+ * "provenance": a copy of prov, the session's, when not NULL}) or CSV (header row, one row per
+ * point), ending in a newline; malloc'd, NULL on ENOMEM. */
+char *series_render(sess_series *s, const model_class *cls, const json_t *prov, bool csv,
+                    size_t *len);
 
 #endif

@@ -475,7 +475,7 @@ char *sess_series_text(session *s, bool csv, size_t *len, bool *none)
 {
     pthread_mutex_lock(&s->lock);
     *none = !s->series;
-    char *text = s->series ? series_render(s->series, s->cls, csv, len) : NULL;
+    char *text = s->series ? series_render(s->series, s->cls, s->provenance, csv, len) : NULL;
     pthread_mutex_unlock(&s->lock);
     return text;
 }

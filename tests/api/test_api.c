@@ -367,6 +367,20 @@ static void test_models_and_metrics(void)
 
 /* Every path of api/openapi.yaml is served: no 404 from the router (session paths get a
  * real session id; 404 "unknown-session" would mean the route exists, so we use one). */
+/* The first dashboard asset the page names ("" if none), for the /ui/{asset} route. */
+static void first_asset(char *name, size_t cap)
+{
+    name[0] = '\0';
+    test_resp r = call("GET", "/", NULL);
+    const char *p = r.body ? strstr(r.body, "\"ui/") : NULL; /* relative: "ui/NAME" */
+    if (p) {
+        p += 4;
+        size_t n = strcspn(p, "\"' >");
+        snprintf(name, cap, "%.*s", (int)n, p);
+    }
+    test_resp_free(&r);
+}
+
 static void test_openapi_paths(void)
 {
     FILE *f = fopen(OPENAPI_PATH, "r");
@@ -395,6 +409,13 @@ static void test_openapi_paths(void)
             if (strcmp(method, "parameters") == 0) continue;
             char *slug = strstr(method_path, "{slug}"); /* a problem page */
             if (slug) memmove(slug, "not-found", 10);
+            char *asset = strstr(method_path, "{asset}"); /* a dashboard asset */
+            if (asset) {
+                char name[128];
+                first_asset(name, sizeof name);
+                CHECKF(name[0], "%s", "the dashboard page names no asset");
+                snprintf(asset, sizeof method_path - (size_t)(asset - method_path), "%s", name);
+            }
             char path[600], *brace = strstr(method_path, "{id}");
             if (brace)
                 snprintf(path, sizeof path, "%.*s%s%s", (int)(brace - method_path), method_path, id,

@@ -74,6 +74,20 @@ static char *server_result(const char *spec, const char *format)
     return text;
 }
 
+/* True if the JSON texts a and b are the same result apart from their provenance (whose spec is
+ * the request as each client wrote it: foamctl's "times" object is not the test's text). */
+static bool same_result(const char *a, const char *b)
+{
+    json_t *ja = json_loads(a, 0, NULL), *jb = json_loads(b, 0, NULL);
+    bool had = json_object_get(ja, "provenance") && json_object_get(jb, "provenance");
+    json_object_del(ja, "provenance");
+    json_object_del(jb, "provenance");
+    bool same = had && ja && json_equal(ja, jb);
+    json_decref(ja);
+    json_decref(jb);
+    return same;
+}
+
 static size_t count(void)
 {
     test_resp r = call("GET", "/v1/ensembles", NULL);
@@ -100,7 +114,7 @@ int main(void)
     const char *js[] = {"--json",  "ensemble",   "meanfield", "hex",    "--cells",
                         "5000",    "--replicas", "4",         "--seed", "9",
                         "--times", "0:0.9:0.3",  NULL};
-    CHECK(ctl(&out, js) == 0 && strcmp(out, want_json) == 0);
+    CHECK(ctl(&out, js) == 0 && same_result(out, want_json));
     free(out);
     const char *table[] = {"ensemble",   "meanfield", "hex",    "--cells", "5000",
                            "--replicas", "4",         "--seed", "9",       "--times",

@@ -109,7 +109,13 @@ int main(void)
     step(b, "{\"until_time\":0.9}");
     test_resp sa = series(a, ""), sb = series(b, "");
     CHECK(sa.status == 200 && sb.status == 200 && strcmp(sa.ctype, "application/json") == 0);
-    CHECKF(strcmp(sa.body, sb.body) == 0, "chunked and one-step series differ:\n%s\n%s", sa.body,
+    /* the same points; the provenances differ (b's spec has no "record") */
+    json_t *pa = json_object_get(sa.json, "provenance"),
+           *pb = json_object_get(sb.json, "provenance");
+    CHECK(json_is_object(pa) && json_is_object(pb) && !json_equal(pa, pb));
+    json_object_del(sa.json, "provenance");
+    json_object_del(sb.json, "provenance");
+    CHECKF(json_equal(sa.json, sb.json), "chunked and one-step series differ:\n%s\n%s", sa.body,
            sb.body);
     CHECK(json_integer_value(json_object_get(sa.json, "points")) == 10);
     /* the same points as a one-replica ensemble with the seed (replica 0 is the seed) */

@@ -204,7 +204,7 @@ for (const [tpl, item] of Object.entries(doc.paths))
 if (undescribed.length) console.log(`not exercised by the API tests: ${undescribed.join(', ')}`);
 if (failures.length) {
   console.error(`${failures.length} breaks of the contract:`);
-  const shown = failures.slice(0, 50);
+  const shown = failures.slice(0, Number(process.env.CONTRACT_SHOW) || 50);
   for (const f of shown) console.error('  ' + f);
   if (failures.length > shown.length) console.error(`  ... and ${failures.length - shown.length} more`);
   process.exit(1);

@@ -97,50 +97,6 @@ paths:
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
-  /:
-    get:
-      operationId: getDashboard
-      tags: [server]
-      summary: The dashboard page (built into the binary; it uses this API and nothing else).
-      description: >-
-        Sent as Cache-Control no-cache with an ETag; its scripts and styles are named by content
-        hash under /ui/. No token is needed: the page asks for one.
-      security: []
-      responses:
-        "200":
-          description: The page.
-          content:
-            text/html:
-              schema: {type: string}
-        "304": {description: "If-None-Match matched the page's ETag."}
-        "400": {$ref: "#/components/responses/BadRequest"}
-        "405": {$ref: "#/components/responses/MethodNotAllowed"}
-        "421": {$ref: "#/components/responses/MisdirectedRequest"}
-  /ui/{asset}:
-    parameters:
-      - name: asset
-        in: path
-        required: true
-        description: NAME.HASH.EXT as the page names it (HASH, 12 hex digits of its SHA-256).
-        schema: {type: string}
-    get:
-      operationId: getDashboardAsset
-      tags: [server]
-      summary: A script or style of the dashboard, cacheable forever (immutable).
-      security: []
-      responses:
-        "200":
-          description: The asset.
-          content:
-            text/javascript:
-              schema: {type: string}
-            text/css:
-              schema: {type: string}
-        "304": {description: "If-None-Match matched the asset's ETag."}
-        "400": {$ref: "#/components/responses/BadRequest"}
-        "404": {$ref: "#/components/responses/NotFound"}
-        "405": {$ref: "#/components/responses/MethodNotAllowed"}
-        "421": {$ref: "#/components/responses/MisdirectedRequest"}
   /v1/models:
     get:
       operationId: listModels
@@ -618,7 +574,11 @@ paths:
     get:
       operationId: getDashboard
       tags: [dashboard]
-      summary: The dashboard page (no token needed; its API calls carry the token entered).
+      summary: The dashboard page (built into the binary; it uses this API and nothing else).
+      description: >-
+        Sent as Cache-Control no-cache with an ETag; its scripts and styles are named by content
+        hash under /ui/. No token is needed: the page holds no data, and its API calls carry the
+        token the user enters.
       security: []
       parameters:
         - {$ref: "#/components/parameters/IfNoneMatch"}
@@ -639,7 +599,7 @@ paths:
       - name: asset
         in: path
         required: true
-        description: NAME.HASH.EXT as the page names it.
+        description: NAME.HASH.EXT as the page names it (HASH, 12 hex digits of its SHA-256).
         schema: {type: string, minLength: 1}
     get:
       operationId: getDashboardAsset
@@ -714,7 +674,7 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     NotFound:
-      description: No such session or ensemble for this user, no series recorded (no-series), or no such route, problem page or dashboard asset.
+      description: No such session or ensemble for this user, no series recorded (no-series), or no such dashboard asset (unknown-asset), route or problem page.
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -784,6 +744,7 @@ components:
         - unknown-preset
         - unknown-session
         - unknown-ensemble
+        - unknown-asset
         - no-series
         - invalid-parameter
         - not-done

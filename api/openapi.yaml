@@ -369,9 +369,12 @@ paths:
             application/json:
               schema:
                 type: object
+                required: [id, cells]
                 properties:
                   id: {type: string}
-                  mu2: {type: number}
+                  cells: {type: number, minimum: 0}
+                  mean_sides: {type: number, minimum: 0, description: absent without cells}
+                  mu2: {type: number, minimum: 0, description: absent without cells}
                 additionalProperties:
                   oneOf:
                     - {type: [number, integer, boolean, string, "null"]}

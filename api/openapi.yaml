@@ -211,6 +211,7 @@ paths:
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/step:
     parameters:
       - {$ref: "#/components/parameters/SessionId"}

@@ -85,6 +85,23 @@ static char *wait_end(const char *id)
     return st;
 }
 
+/* Poll until the state is no longer queued (the runner has taken it; at most ~20 s); returns
+ * the state then. Under load the runner thread may start a moment after the 202. */
+static char *wait_started(const char *id)
+{
+    static char st[32];
+    snprintf(st, sizeof st, "gone");
+    for (int i = 0; i < 2000; i++) {
+        json_t *j = state(id);
+        if (!j) break;
+        snprintf(st, sizeof st, "%s", jstr(j, "state"));
+        json_decref(j);
+        if (strcmp(st, "queued")) break;
+        sleep_ms(10);
+    }
+    return st;
+}
+
 static test_resp result(const char *id, const char *query, const char *const *headers)
 {
     char path[160];
@@ -487,9 +504,8 @@ static void test_limits(void)
     CHECK(d.status == 204);
     test_resp_free(&d);
     CHECK(create(wide, id) == 202);
-    st = state(id2);
-    CHECK(st && strcmp(jstr(st, "state"), "running") == 0); /* the order the test relies on */
-    json_decref(st);
+    /* the order the test relies on: endless was taken first and still runs */
+    CHECK(strcmp(wait_started(id2), "running") == 0);
     CHECK(daemon_stop(&D) == 0); /* stops promptly with an ensemble running */
     D = keep;
 }

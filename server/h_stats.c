@@ -9,7 +9,6 @@
 
 #include "http.h"
 
-
 static json_t *number(double v)
 {
     if (!isfinite(v)) return json_null();

@@ -40,8 +40,7 @@ static const problem_type types[] = {
      "A query parameter of the URL has a value the route does not accept (format must be json "
      "or csv).",
      "Fix the parameter the detail names, or send Accept: text/csv instead of ?format=csv."},
-    {"not-done", 409, "Not done",
-     "The ensemble has not finished, so it has no result yet.",
+    {"not-done", 409, "Not done", "The ensemble has not finished, so it has no result yet.",
      "Poll GET /v1/ensembles/ID until its state is done (or follow its events), then ask again."},
     {"storage-full", 503, "Storage full",
      "The daemon's --data-dir has no room left, so the request could not be made durable; "

@@ -13,7 +13,6 @@
 #include "rng.h"
 #include "store.h"
 
-
 static uint64_t pick_seed(void)
 {
     uint64_t x = 0;

@@ -512,7 +512,6 @@ void store_close(store *st)
 
 /* ---- rebuilding a session ---- */
 
-
 /* A model from a stored create request and its seed (as create_from builds it). */
 static int spec_build(json_t *spec, uint64_t seed, model **out, char *err, size_t errlen)
 {

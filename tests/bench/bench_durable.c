@@ -3,7 +3,8 @@
  * an acknowledged step, and the time to restore many sessions at start (from checkpoints
  * after an orderly stop, by replay after SIGKILL).
  * Usage: bench_durable FOAMD [SECONDS [CLIENTS [SESSIONS [CELLS]]]]
- *        (default 3 s, 8 clients (below max-operations), 100 network sessions of 10000 cells for the restore) */
+ *        (default 3 s, 8 clients (below max-operations), 100 network sessions of 10000 cells for
+ * the restore) */
 #define _GNU_SOURCE /* strcasestr */
 #include <arpa/inet.h>
 #include <netinet/in.h>

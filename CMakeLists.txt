@@ -173,7 +173,7 @@ endif()
 file(GLOB FOAM_BENCH CONFIGURE_DEPENDS tests/bench/bench_*.c)
 foreach(src ${FOAM_BENCH})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
+  add_executable(${name} ${src} tests/bench/wire.c) # wire.c: the raw HTTP client some use
   target_include_directories(${name} PRIVATE tests)
   target_link_libraries(${name} PRIVATE foamcore Threads::Threads)
 endforeach()

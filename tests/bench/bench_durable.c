@@ -20,15 +20,10 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "bench/wire.h"
+
 static const char *foamd;
 static int port;
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* ---- a daemon ---- */
 
@@ -71,62 +66,11 @@ static void stop(pid_t pid, int sig)
 
 /* ---- HTTP/1.1 keep-alive requests (as bench_http.c) ---- */
 
-static int connect_to(void)
-{
-    int fd = socket(AF_INET, SOCK_STREAM, 0);
-    struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
-    inet_pton(AF_INET, "127.0.0.1", &a.sin_addr);
-    if (connect(fd, (struct sockaddr *)&a, sizeof a) != 0) {
-        close(fd);
-        return -1;
-    }
-    int one = 1;
-    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-    return fd;
-}
-
-/* One request on fd; the status (or -1), the body in out (cap bytes) if not NULL. */
-static int request(int fd, const char *method, const char *path, const char *body, char *out,
-                   size_t cap)
-{
-    char req[1024];
-    int n = snprintf(req, sizeof req,
-                     "%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
-                     "Content-Length: %zu\r\n\r\n%s",
-                     method, path, body ? strlen(body) : 0, body ? body : "");
-    if (write(fd, req, (size_t)n) != n) return -1;
-    static __thread char buf[1 << 16];
-    size_t have = 0;
-    char *hdr_end = NULL;
-    while (!hdr_end) {
-        ssize_t k = read(fd, buf + have, sizeof buf - 1 - have);
-        if (k <= 0) return -1;
-        have += (size_t)k;
-        buf[have] = '\0';
-        hdr_end = strstr(buf, "\r\n\r\n");
-    }
-    int status = atoi(buf + 9);
-    const char *cl = strcasestr(buf, "Content-Length:");
-    size_t len = cl ? (size_t)atol(cl + 15) : 0;
-    size_t hdr = (size_t)(hdr_end + 4 - buf);
-    while (have < hdr + len) {
-        ssize_t k = read(fd, buf + have, sizeof buf - 1 - have);
-        if (k <= 0) return -1;
-        have += (size_t)k;
-    }
-    if (out) {
-        size_t m = len < cap - 1 ? len : cap - 1;
-        memcpy(out, buf + hdr, m);
-        out[m] = '\0';
-    }
-    return status;
-}
-
 /* Create a session from body; its id in id[32]. */
 static int create(int fd, const char *body, char id[32])
 {
     char out[4096];
-    if (request(fd, "POST", "/v1/sessions", body, out, sizeof out) != 201) return -1;
+    if (wire_request(fd, "POST", "/v1/sessions", body, out, sizeof out) != 201) return -1;
     const char *p = strstr(out, "\"id\":\"");
     if (!p) return -1;
     snprintf(id, 32, "%.*s", (int)strcspn(p + 6, "\""), p + 6);
@@ -145,15 +89,15 @@ typedef struct client {
 static void *client_run(void *arg)
 {
     client *c = arg;
-    int fd = connect_to();
+    int fd = wire_connect("127.0.0.1", port);
     char path[96];
     snprintf(path, sizeof path, c->steps ? "/v1/sessions/%s/step" : "/v1/sessions/%s/histogram",
              c->id);
-    while (fd >= 0 && now() < c->until) {
-        double t0 = now();
-        int st = c->steps ? request(fd, "POST", path, "{\"ruptures\":100}", NULL, 0)
-                          : request(fd, "GET", path, NULL, NULL, 0);
-        c->busy += now() - t0;
+    while (fd >= 0 && wire_now() < c->until) {
+        double t0 = wire_now();
+        int st = c->steps ? wire_request(fd, "POST", path, "{\"ruptures\":100}", NULL, 0)
+                          : wire_request(fd, "GET", path, NULL, NULL, 0);
+        c->busy += wire_now() - t0;
         if (st == 200)
             c->n++;
         else
@@ -173,12 +117,12 @@ static void throughput(const char *label, const char *dir, double seconds, int c
     }
     client *c = calloc((size_t)clients, sizeof *c);
     pthread_t *th = calloc((size_t)clients, sizeof *th);
-    int fd = connect_to();
+    int fd = wire_connect("127.0.0.1", port);
     for (int i = 0; i < clients; i++)
         create(fd, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000}", c[i].id);
     close(fd);
     for (int pass = 0; pass < 2; pass++) {
-        double t0 = now();
+        double t0 = wire_now();
         for (int i = 0; i < clients; i++) {
             c[i].steps = pass == 1;
             c[i].until = t0 + seconds;
@@ -194,7 +138,7 @@ static void throughput(const char *label, const char *dir, double seconds, int c
             errors += c[i].errors;
             busy += c[i].busy;
         }
-        double el = now() - t0;
+        double el = wire_now() - t0;
         printf("%-10s %-22s %9.0f /s  mean %.3f ms  (%d clients, %ld errors)\n", label,
                pass ? "steps of 100 ruptures" : "histogram queries", (double)n / el,
                n ? 1e3 * busy / (double)n : 0, clients, errors);
@@ -209,21 +153,21 @@ static void throughput(const char *label, const char *dir, double seconds, int c
 static double timed_start(const char *dir, pid_t *pid)
 {
     const char *args[] = {"--data-dir", dir, NULL};
-    double t0 = now();
+    double t0 = wire_now();
     *pid = start(args);
-    return now() - t0;
+    return wire_now() - t0;
 }
 
 static void restore(const char *dir, const char *model, int sessions, long cells, long ruptures)
 {
     pid_t pid;
     timed_start(dir, &pid);
-    int fd = connect_to();
+    int fd = wire_connect("127.0.0.1", port);
     char body[256], path[96], step[64];
     snprintf(body, sizeof body, "{\"model\":\"%s\",\"preset\":\"%s\",\"cells\":%ld}", model,
              strcmp(model, "network") == 0 ? "voronoi" : "hex", cells);
     snprintf(step, sizeof step, "{\"ruptures\":%ld}", ruptures);
-    double t0 = now();
+    double t0 = wire_now();
     for (int i = 0; i < sessions; i++) {
         char id[32];
         if (create(fd, body, id)) {
@@ -232,9 +176,9 @@ static void restore(const char *dir, const char *model, int sessions, long cells
         }
         snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
         for (int k = 0; k < 10; k++)
-            request(fd, "POST", path, step, NULL, 0);
+            wire_request(fd, "POST", path, step, NULL, 0);
     }
-    double built = now() - t0;
+    double built = wire_now() - t0;
     close(fd);
     stop(pid, SIGKILL); /* no shutdown checkpoints: the restart replays */
     double killed = timed_start(dir, &pid);

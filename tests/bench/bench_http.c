@@ -13,65 +13,10 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "bench/wire.h"
+
 static const char *host = "127.0.0.1";
 static int port = 8080;
-
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int connect_to(void)
-{
-    int fd = socket(AF_INET, SOCK_STREAM, 0);
-    struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
-    inet_pton(AF_INET, host, &a.sin_addr);
-    if (connect(fd, (struct sockaddr *)&a, sizeof a) != 0) {
-        close(fd);
-        return -1;
-    }
-    int one = 1;
-    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-    return fd;
-}
-
-/* Send one request on fd and read the whole response; returns the status or -1. The body
- * goes to out (if not NULL, up to cap bytes). */
-static int request(int fd, const char *method, const char *path, const char *body, char *out,
-                   size_t cap)
-{
-    char req[1024];
-    int n = snprintf(req, sizeof req, "%s %s HTTP/1.1\r\nHost: %s\r\nContent-Length: %zu\r\n\r\n%s",
-                     method, path, host, body ? strlen(body) : 0, body ? body : "");
-    if (write(fd, req, (size_t)n) != n) return -1;
-    static __thread char buf[1 << 16];
-    size_t have = 0;
-    char *hdr_end = NULL;
-    while (!hdr_end) {
-        ssize_t k = read(fd, buf + have, sizeof buf - 1 - have);
-        if (k <= 0) return -1;
-        have += (size_t)k;
-        buf[have] = '\0';
-        hdr_end = strstr(buf, "\r\n\r\n");
-    }
-    int status = atoi(buf + 9);
-    const char *cl = strcasestr(buf, "Content-Length:");
-    size_t len = cl ? (size_t)atol(cl + 15) : 0;
-    size_t hdr = (size_t)(hdr_end + 4 - buf);
-    while (have < hdr + len) {
-        ssize_t k = read(fd, buf + have, sizeof buf - 1 - have);
-        if (k <= 0) return -1;
-        have += (size_t)k;
-    }
-    if (out) {
-        size_t m = len < cap - 1 ? len : cap - 1;
-        memcpy(out, buf + hdr, m);
-        out[m] = '\0';
-    }
-    return status;
-}
 
 typedef struct worker {
     const char *path;
@@ -84,19 +29,19 @@ typedef struct worker {
 static void *run(void *arg)
 {
     worker *w = arg;
-    int fd = connect_to();
+    int fd = wire_connect(host, port);
     if (fd < 0) {
         w->errors++;
         return NULL;
     }
-    while (now() < w->until) {
-        double t0 = now();
-        int st = request(fd, "GET", w->path, NULL, NULL, 0);
-        double dt = now() - t0;
+    while (wire_now() < w->until) {
+        double t0 = wire_now();
+        int st = wire_request(fd, "GET", w->path, NULL, NULL, 0);
+        double dt = wire_now() - t0;
         if (st != 200) {
             w->errors++;
             close(fd);
-            fd = connect_to();
+            fd = wire_connect(host, port);
             if (fd < 0) break;
             continue;
         }
@@ -120,7 +65,7 @@ static void measure(const char *label, const char *path, double seconds, int con
 {
     worker *w = calloc((size_t)conns, sizeof *w);
     pthread_t *th = calloc((size_t)conns, sizeof *th);
-    double t0 = now();
+    double t0 = wire_now();
     for (int i = 0; i < conns; i++) {
         w[i].path = path;
         w[i].until = t0 + seconds;
@@ -133,7 +78,7 @@ static void measure(const char *label, const char *path, double seconds, int con
         total += w[i].n;
         errors += w[i].errors;
     }
-    double el = now() - t0;
+    double el = wire_now() - t0;
     double *all = malloc((total ? total : 1) * sizeof *all);
     size_t k = 0;
     for (int i = 0; i < conns; i++) {
@@ -154,10 +99,10 @@ static void measure(const char *label, const char *path, double seconds, int con
 /* Create a session from body; its id goes to id. */
 static int create(const char *body, char *id, size_t idlen)
 {
-    int fd = connect_to();
+    int fd = wire_connect(host, port);
     if (fd < 0) return -1;
     char out[4096];
-    int st = request(fd, "POST", "/v1/sessions", body, out, sizeof out);
+    int st = wire_request(fd, "POST", "/v1/sessions", body, out, sizeof out);
     close(fd);
     const char *p = strstr(out, "\"id\":\"");
     if (st != 201 || !p) return -1;
@@ -169,9 +114,9 @@ static int create(const char *body, char *id, size_t idlen)
 
 static int post(const char *path, const char *body)
 {
-    int fd = connect_to();
+    int fd = wire_connect(host, port);
     if (fd < 0) return -1;
-    int st = request(fd, "POST", path, body, NULL, 0);
+    int st = wire_request(fd, "POST", path, body, NULL, 0);
     close(fd);
     return st;
 }

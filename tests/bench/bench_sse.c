@@ -19,76 +19,19 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "bench/wire.h"
+
 #define PHASE_SECONDS 20.0 /* bound on the queries of one phase */
 #define PACE_US 2000       /* between two queries, so they span the step */
 
 static int port;
 
-static double now(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static int connect_to(void)
-{
-    int fd = socket(AF_INET, SOCK_STREAM, 0);
-    struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    if (fd < 0 || connect(fd, (struct sockaddr *)&a, sizeof a) != 0) {
-        if (fd >= 0) close(fd);
-        return -1;
-    }
-    int one = 1;
-    setsockopt(fd, IPPROTO_TCP, TCP_NODELAY, &one, sizeof one);
-    return fd;
-}
-
-/* Send one HTTP/1.1 request on fd and read the whole response; returns the status or -1. The
- * body goes to out (if not NULL, up to cap bytes). */
-static int request(int fd, const char *method, const char *path, const char *body, char *out,
-                   size_t cap)
-{
-    char req[1024];
-    int n = snprintf(req, sizeof req,
-                     "%s %s HTTP/1.1\r\nHost: 127.0.0.1\r\n%sContent-Length: %zu\r\n\r\n%s", method,
-                     path, body ? "Content-Type: application/json\r\n" : "",
-                     body ? strlen(body) : 0, body ? body : "");
-    if (write(fd, req, (size_t)n) != n) return -1;
-    static __thread char buf[1 << 16];
-    size_t have = 0;
-    char *hdr_end = NULL;
-    while (!hdr_end) {
-        ssize_t k = read(fd, buf + have, sizeof buf - 1 - have);
-        if (k <= 0) return -1;
-        have += (size_t)k;
-        buf[have] = '\0';
-        hdr_end = strstr(buf, "\r\n\r\n");
-    }
-    int status = atoi(buf + 9);
-    const char *cl = strcasestr(buf, "Content-Length:");
-    size_t len = cl ? (size_t)atol(cl + 15) : 0;
-    size_t hdr = (size_t)(hdr_end + 4 - buf);
-    while (have < hdr + len) {
-        ssize_t k = read(fd, buf + have, sizeof buf - 1 - have);
-        if (k <= 0) return -1;
-        have += (size_t)k;
-    }
-    if (out) {
-        size_t m = len < cap - 1 ? len : cap - 1;
-        memcpy(out, buf + hdr, m);
-        out[m] = '\0';
-    }
-    return status;
-}
-
 /* One request on a fresh connection. */
 static int call(const char *method, const char *path, const char *body, char *out, size_t cap)
 {
-    int fd = connect_to();
+    int fd = wire_connect("127.0.0.1", port);
     if (fd < 0) return -1;
-    int st = request(fd, method, path, body, out, cap);
+    int st = wire_request(fd, method, path, body, out, cap);
     close(fd);
     return st;
 }
@@ -195,28 +138,28 @@ static int phase(int S, int Q, figures *f)
     for (int i = 0; i < S; i++) {
         char req[256];
         int n = snprintf(req, sizeof req, "GET %s HTTP/1.0\r\nHost: 127.0.0.1\r\n\r\n", path);
-        sb.fd[i] = connect_to();
+        sb.fd[i] = wire_connect("127.0.0.1", port);
         if (sb.fd[i] < 0 || write(sb.fd[i], req, (size_t)n) != n) return -1;
     }
     pthread_t dt, st;
     if (S > 0) pthread_create(&dt, NULL, drain, &sb);
-    for (double t0 = now(); S > 0 && sb.ok < S && now() - t0 < 10;)
+    for (double t0 = wire_now(); S > 0 && sb.ok < S && wire_now() - t0 < 10;)
         usleep(10000);
     if (sb.ok < S) fprintf(stderr, "bench_sse: only %d of %d streams opened\n", sb.ok, S);
     stepper sp = {.id = id};
     pthread_create(&st, NULL, run_steps, &sp);
     usleep(200000); /* the step under way */
     snprintf(path, sizeof path, "/v1/sessions/%s/gel", id);
-    double *lat = malloc((size_t)Q * sizeof *lat), until = now() + PHASE_SECONDS;
-    int fd = connect_to();
-    while (f->done < Q && now() < until && fd >= 0) {
-        double t0 = now();
-        int code = request(fd, "GET", path, NULL, NULL, 0);
-        double dt1 = now() - t0;
+    double *lat = malloc((size_t)Q * sizeof *lat), until = wire_now() + PHASE_SECONDS;
+    int fd = wire_connect("127.0.0.1", port);
+    while (f->done < Q && wire_now() < until && fd >= 0) {
+        double t0 = wire_now();
+        int code = wire_request(fd, "GET", path, NULL, NULL, 0);
+        double dt1 = wire_now() - t0;
         if (code != 200) {
             f->errors++;
             close(fd);
-            fd = connect_to();
+            fd = wire_connect("127.0.0.1", port);
             continue;
         }
         lat[f->done++] = dt1;

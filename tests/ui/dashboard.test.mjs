@@ -279,7 +279,9 @@ async function testMain(browser, A) {
   await page.waitForFunction(() => { const i = document.getElementById('snap-img'); return !i.hidden && i.complete && i.naturalWidth > 0; });
   await page.click('#mode-ruptures');
   await page.fill('#target', '150');
-  if (await page.isVisible('#points')) await page.fill('#points', '5');
+  /* the pieces field is read at run time and shown only for a session without a series; the
+     page may hide it while this runs, so set it without waiting for it to be visible */
+  await page.$eval('#points', el => { el.value = '5'; });
   await page.click('#run-btn');
   await page.waitForFunction(() => !document.getElementById('run-btn').disabled);
   await page.click('#snap-btn');
@@ -375,7 +377,9 @@ async function testCors(browser, A, tokensFile) {
   await page.waitForFunction(u => document.getElementById('conn-state').textContent.includes(u), C.url);
   const id = await createSession(page, { model: 'kinetic', preset: 'hex', cells: 5000 });
   await page.fill('#target', '0.5');
-  if (await page.isVisible('#points')) await page.fill('#points', '5');
+  /* the pieces field is read at run time and shown only for a session without a series; the
+     page may hide it while this runs, so set it without waiting for it to be visible */
+  await page.$eval('#points', el => { el.value = '5'; });
   await page.click('#run-btn');
   await page.waitForFunction(() => !document.getElementById('run-btn').disabled);
   const r = await fetch(`${C.url}/v1/sessions/${id}`, { headers: { Authorization: 'Bearer tok-ui-test' } });

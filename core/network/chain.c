@@ -483,6 +483,16 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx)
     }
     return 0;
 }
+/* One step's common end, whatever the draw law: every draw made ahead moves its prefetch one
+ * ring on, then e ruptures. A failed rupture voids the draws made ahead (they assumed it). */
+static inline int advance_and_rupture(chain *c, uint32_t e)
+{
+    for (uint32_t i = 0; i < c->nlook; i++)
+        look_advance(c, &c->look[(c->lhead + i) % AHEAD]);
+    int rc = rupture(c, e, NULL);
+    if (rc) c->nlook = 0;
+    return rc;
+}
 
 int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed)
 {
@@ -509,13 +519,8 @@ int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed)
             s->j = rng_below(r, s->m);
             s->level = s->n = 0;
         }
-        for (uint32_t i = 0; i < c->nlook; i++)
-            look_advance(c, &c->look[(c->lhead + i) % AHEAD]);
-        rc = rupture(c, e, NULL);
-        if (rc) {
-            c->nlook = 0;
-            break;
-        }
+        rc = advance_and_rupture(c, e);
+        if (rc) break;
         done++;
     }
     if (performed) *performed = done;
@@ -590,13 +595,8 @@ int chain_step_length(chain *c, rng *r, uint64_t k, uint64_t *performed)
         }
         for (; c->nlook < AHEAD; c->nlook++)
             look_length(c, &c->look[(c->lhead + c->nlook) % AHEAD], r);
-        for (uint32_t i = 0; i < c->nlook; i++)
-            look_advance(c, &c->look[(c->lhead + i) % AHEAD]);
-        rc = rupture(c, e, NULL);
-        if (rc) {
-            c->nlook = 0;
-            break;
-        }
+        rc = advance_and_rupture(c, e);
+        if (rc) break;
         done++;
     }
     if (performed) *performed = done;

@@ -483,6 +483,7 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx)
     }
     return 0;
 }
+
 /* One step's common end, whatever the draw law: every draw made ahead moves its prefetch one
  * ring on, then e ruptures. A failed rupture voids the draws made ahead (they assumed it). */
 static inline int advance_and_rupture(chain *c, uint32_t e)

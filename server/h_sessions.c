@@ -50,6 +50,7 @@ static void *create_thread(void *arg)
 /* True if the client of r has closed its connection (checked before a create is kept). */
 static bool client_gone(http_req *r)
 {
+    if (r->abandoned) return true;
     const union MHD_ConnectionInfo *ci =
         MHD_get_connection_info(r->conn, MHD_CONNECTION_INFO_CONNECTION_FD);
     if (!ci) return false;

@@ -43,6 +43,10 @@ static void add_common_headers(http_req *r, struct MHD_Response *resp)
 static enum MHD_Result queue(http_req *r, unsigned status, struct MHD_Response *resp)
 {
     if (!resp) return MHD_NO;
+    if (r->abandoned) { /* nobody to answer (see on_completed) */
+        MHD_destroy_response(resp);
+        return MHD_NO;
+    }
     add_common_headers(r, resp);
     r->status = status;
     enum MHD_Result rc = MHD_queue_response(r->conn, status, resp);
@@ -562,6 +566,20 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **con_cls,
     if (!s->cfg.quiet)
         fprintf(stderr, "%s %s %u %.3fms user=%s\n", r->method, r->url, r->status, dt * 1e3,
                 r->user[0] ? r->user : "-");
+    bool woken = false;
+    if (r->resume) {
+        pthread_mutex_lock(&r->wlock);
+        woken = r->wdone;
+        pthread_mutex_unlock(&r->wlock);
+    }
+    if (woken) {
+        /* woken, but the connection closed before MHD called back (poll() sees the client's
+         * hang-up first): resume still owns the work (a built foam, a step's end state) */
+        enum MHD_Result (*fn)(http_req *) = r->resume;
+        r->resume = NULL;
+        r->abandoned = true;
+        fn(r);
+    }
     if (r->wcounted) atomic_fetch_sub(&s->waiting, 1);
     if (r->wlock_init) pthread_mutex_destroy(&r->wlock);
     model_buf_free(&r->body);
@@ -588,8 +606,12 @@ int http_start(srv *s, char *err, size_t errlen)
 {
     struct sockaddr_storage ss;
     memset(&ss, 0, sizeof ss);
+    /* poll(), not MHD_USE_AUTO's epoll: libmicrohttpd 0.9.75 (Debian 12) can abort the process
+     * in MHD_quiesce_daemon on an epoll thread pool ("Failed to remove listen FD from epoll
+     * set": the worker and the quiescing thread race to remove the listen socket, unlocked).
+     * With poll() quiescing goes through each worker's inter-thread channel, which is safe. */
     unsigned flags =
-        MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_AUTO | MHD_USE_ITC | MHD_ALLOW_SUSPEND_RESUME;
+        MHD_USE_INTERNAL_POLLING_THREAD | MHD_USE_POLL | MHD_USE_ITC | MHD_ALLOW_SUSPEND_RESUME;
     struct sockaddr_in *a4 = (struct sockaddr_in *)&ss;
     struct sockaddr_in6 *a6 = (struct sockaddr_in6 *)&ss;
     if (inet_pton(AF_INET, s->cfg.bind, &a4->sin_addr) == 1) {
@@ -631,8 +653,8 @@ int http_start(srv *s, char *err, size_t errlen)
 void http_quiesce(srv *s)
 {
     if (!s->mhd || s->listen_fd >= 0) return;
-    /* MHD's workers drop the socket from their epoll sets asynchronously: closing it before
-     * MHD_stop_daemon makes that fail fatally, so it is closed in http_stop */
+    /* MHD's workers drop the socket from their poll sets asynchronously: closing it before
+     * MHD_stop_daemon would let them poll a closed descriptor, so it is closed in http_stop */
     MHD_socket fd = MHD_quiesce_daemon(s->mhd);
     if (fd != MHD_INVALID_SOCKET) s->listen_fd = fd;
 }

@@ -37,7 +37,9 @@ typedef struct http_req {
     pthread_mutex_t wlock;
     bool wlock_init, wdone, wsuspended, wcounted;
     enum MHD_Result (*resume)(struct http_req *r);
-    void *wjob; /* a handler's pending work (a create being built, a step's end) */
+    void *wjob;     /* a handler's pending work (a create being built, a step's end) */
+    bool abandoned; /* the client left after the wake, before resume answered: resume runs
+                     * from the completion callback to release the work, its answer dropped */
 } http_req;
 
 /* The server: configuration, session table, tokens, metrics. Owned by main. */

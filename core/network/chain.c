@@ -18,15 +18,13 @@
  * save (measured: 15-25% slower at 10^4..5x10^4 cells, 1.7x faster at 10^5) */
 #define LOOK_MIN_EDGES (1u << 17)
 #define LOOK_MAX (1u << (LOOK_LEVELS - 1)) /* frontier half-edges of the last ring */
+#define SLACK 256 /* a uniform draw ahead ranges over |R| + SLACK (see chain_step) */
 
-/* A step drawn ahead: its index j ~ U[0, m) into the set, and the prefetch frontier of
- * the edge set[j] (half-edges pointing away from it whose blocks were prefetched last). */
-typedef struct look {
-    uint64_t j, m; /* uniform law: the index and its range; length law: unused */
-    double u;      /* length law: the uniform that picks the edge at use */
-    uint32_t level, n;
-    uint32_t h[LOOK_MAX];
-} look;
+/* A step drawn ahead (chain_look in chain.h): uniform law, its index j ~ U[0, m) into the
+ * set; length law, the uniform u that picks the edge at use; and the prefetch frontier of
+ * that edge (half-edges pointing away from it whose blocks were prefetched last). */
+typedef chain_look look;
+_Static_assert(AHEAD == CHAIN_AHEAD && LOOK_MAX == CHAIN_LOOK_MAX, "chain.h's look sizes");
 
 struct chain {
     dcel *d;
@@ -516,7 +514,7 @@ int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed)
         uint32_t e = c->set[j];
         for (; c->nlook < AHEAD; c->nlook++) {
             look *s = &c->look[(c->lhead + c->nlook) % AHEAD];
-            s->m = (uint64_t)c->nset + 256; /* many ruptures' worth of additions */
+            s->m = (uint64_t)c->nset + SLACK; /* many ruptures' worth of additions */
             s->j = rng_below(r, s->m);
             s->level = s->n = 0;
         }
@@ -707,4 +705,153 @@ int chain_check(const chain *c, char *msg, size_t msglen)
         rc = -1;
     }
     return rc;
+}
+
+/* ---- checkpoints ---- */
+
+void chain_export(const chain *c, chain_saved *out)
+{
+    memset(out, 0, sizeof *out);
+    out->set = c->set;
+    out->nset = c->nset;
+    out->hcap = c->hcap;
+    out->doubled_peak = c->doubled_peak;
+    out->doubled_events = c->doubled_events;
+    out->ruptures = c->ruptures;
+    memcpy(out->by_type, c->by_type, sizeof out->by_type);
+    out->relabel = c->relabel;
+    memcpy(out->look, c->look, sizeof out->look);
+    out->lhead = c->lhead;
+    out->nlook = c->nlook;
+    out->lengths = c->len != NULL;
+}
+
+/* Put the saved order of the set in place: it must be a permutation of the recomputed set.
+ * The high bit of pos marks an edge already placed (positions are below 2^31). */
+static int import_set(chain *c, const chain_saved *s, char *msg, size_t msglen)
+{
+    const uint32_t placed = 1u << 31;
+    if (s->nset != c->nset)
+        return snprintf(msg, msglen, "rupturable set of %u edges, the foam has %u", s->nset,
+                        c->nset),
+               -1;
+    for (uint32_t i = 0; i < s->nset; i++) {
+        uint32_t e = s->set[i];
+        if (e >= c->ne || c->pos[e] >= DOUBLED || (c->pos[e] & placed)) {
+            for (uint32_t k = 0; k < i; k++) /* undo the marks */
+                c->pos[s->set[k]] &= ~placed;
+            return snprintf(msg, msglen, "rupturable set entry %u: edge %u is %s", i, e,
+                            e >= c->ne             ? "out of range"
+                            : c->pos[e] >= DOUBLED ? "not rupturable"
+                                                   : "listed twice"),
+                   -1;
+        }
+        c->pos[e] |= placed;
+    }
+    for (uint32_t i = 0; i < s->nset; i++) {
+        c->set[i] = s->set[i];
+        c->pos[s->set[i]] = i;
+    }
+    return 0;
+}
+
+/* Counters: each within what the state and the others allow. */
+static int import_counters(chain *c, const chain_saved *s, char *msg, size_t msglen)
+{
+    uint64_t types = s->by_type[0] + s->by_type[1] + s->by_type[2];
+    if (s->by_type[0] > s->ruptures || s->by_type[1] > s->ruptures || types != s->ruptures)
+        return snprintf(msg, msglen, "reactions by type %llu + %llu + %llu, ruptures %llu",
+                        (unsigned long long)s->by_type[0], (unsigned long long)s->by_type[1],
+                        (unsigned long long)s->by_type[2], (unsigned long long)s->ruptures),
+               -1;
+    if (s->doubled_peak < c->doubled_now || s->doubled_events < c->doubled_now)
+        return snprintf(msg, msglen,
+                        "doubled-edge peak %u / exclusions %llu below the %u excluded now",
+                        s->doubled_peak, (unsigned long long)s->doubled_events, c->doubled_now),
+               -1;
+    /* cells only grow by relabelling: a rupture relabels fewer than the half-edges there are */
+    if (s->ruptures && s->relabel / s->ruptures > c->d->nh)
+        return snprintf(msg, msglen, "%llu half-edges relabelled in %llu ruptures",
+                        (unsigned long long)s->relabel, (unsigned long long)s->ruptures),
+               -1;
+    uint64_t hmax = (uint64_t)c->d->nh + 1 > HIST0 ? (uint64_t)c->d->nh + 1 : HIST0;
+    if (s->hcap < c->hcap || s->hcap > hmax)
+        return snprintf(msg, msglen, "histogram capacity %u (the foam needs %u, at most %llu)",
+                        s->hcap, c->hcap, (unsigned long long)hmax),
+               -1;
+    if (s->hcap > c->hcap) {
+        uint32_t *h = realloc(c->hist, (size_t)s->hcap * sizeof *h);
+        if (!h) return CHAIN_ENOMEM;
+        memset(h + c->hcap, 0, (size_t)(s->hcap - c->hcap) * sizeof *h);
+        c->hist = h;
+        c->hcap = s->hcap;
+    }
+    c->doubled_peak = s->doubled_peak;
+    c->doubled_events = s->doubled_events;
+    c->ruptures = s->ruptures;
+    memcpy(c->by_type, s->by_type, sizeof c->by_type);
+    c->relabel = s->relabel;
+    return 0;
+}
+
+/* The draws made ahead: the live ones within their law, every frontier inside the foam and
+ * no longer than its ring allows (look_advance reads and widens it). */
+static int import_looks(chain *c, const chain_saved *s, char *msg, size_t msglen)
+{
+    if (s->lhead >= AHEAD || s->nlook > AHEAD)
+        return snprintf(msg, msglen, "draws ahead: head %u, count %u (at most %u)", s->lhead,
+                        s->nlook, AHEAD),
+               -1;
+    for (uint32_t i = 0; i < AHEAD; i++) {
+        const look *l = &s->look[i];
+        uint32_t cap = l->level <= 1             ? 0
+                       : l->level <= LOOK_LEVELS ? 1u << (l->level - 1)
+                                                 : LOOK_MAX;
+        if (l->level > LOOK_LEVELS + AHEAD || l->n > cap)
+            return snprintf(msg, msglen, "draw ahead %u: ring %u with %u frontier half-edges", i,
+                            l->level, l->n),
+                   -1;
+        for (uint32_t k = 0; k < l->n; k++)
+            if (l->h[k] >= c->d->nh)
+                return snprintf(msg, msglen, "draw ahead %u: frontier half-edge %u out of range", i,
+                                l->h[k]),
+                       -1;
+        bool live = (i + AHEAD - s->lhead) % AHEAD < s->nlook;
+        if (!live) continue;
+        bool ok = s->lengths ? l->u >= 0 && l->u < 1
+                             : l->m >= SLACK && l->m <= (uint64_t)c->ne + SLACK && l->j < l->m;
+        if (!ok)
+            return snprintf(msg, msglen, "draw ahead %u: index %llu of %llu, uniform %.17g", i,
+                            (unsigned long long)l->j, (unsigned long long)l->m, l->u),
+                   -1;
+    }
+    memcpy(c->look, s->look, sizeof c->look);
+    for (uint32_t i = 0; i < AHEAD; i++) /* what lies past a frontier is never read: zero */
+        memset(c->look[i].h + c->look[i].n, 0, (LOOK_MAX - c->look[i].n) * sizeof(uint32_t));
+    c->lhead = s->lhead;
+    c->nlook = s->nlook;
+    return 0;
+}
+
+int chain_import(dcel *d, const chain_saved *s, chain **out, char *msg, size_t msglen)
+{
+    *out = NULL;
+    chain *c = chain_new(d);
+    if (!c) return snprintf(msg, msglen, "out of memory for the chain"), CHAIN_ENOMEM;
+    int rc = import_set(c, s, msg, msglen);
+    if (!rc) rc = import_counters(c, s, msg, msglen);
+    if (rc == CHAIN_ENOMEM) snprintf(msg, msglen, "out of memory for the histogram");
+    if (!rc) rc = import_looks(c, s, msg, msglen);
+    if (rc == -1) rc = CHAIN_ENOTRUP;
+    if (!rc && s->lengths) {
+        rc = chain_use_lengths(c);
+        if (rc == CHAIN_ENOGEOM) snprintf(msg, msglen, "length selection without geometry");
+        if (rc == CHAIN_ENOMEM) snprintf(msg, msglen, "out of memory for the length tree");
+    }
+    if (rc) {
+        chain_free(c);
+        return rc;
+    }
+    *out = c;
+    return 0;
 }

@@ -125,4 +125,42 @@ size_t chain_bytes_estimate(uint64_t ne, uint64_t max_sides);
  * with a description in msg. */
 int chain_check(const chain *c, char *msg, size_t msglen);
 
+/* ---- checkpoints (netsave.c writes the bytes) ----
+ * What a chain holds beyond what its dcel determines: the order of the rupturable set (a
+ * uniform draw indexes it), the counters, the draws made ahead with their prefetch frontiers,
+ * the histogram's capacity and whether it keeps the length tree. Everything else (positions,
+ * statuses, the doubled count, the histogram, the totals, the tree's sums, which are a
+ * function of its leaves) is recomputed from the dcel by chain_import. */
+#define CHAIN_AHEAD 6     /* steps drawn ahead */
+#define CHAIN_LOOK_MAX 16 /* frontier half-edges of a draw made ahead */
+
+/* A step drawn ahead: the uniform law's index j ~ U[0, m), or the length law's uniform u;
+ * and the prefetch ring it reached (level) with its frontier h[0..n). */
+typedef struct chain_look {
+    uint64_t j, m;
+    double u;
+    uint32_t level, n;
+    uint32_t h[CHAIN_LOOK_MAX];
+} chain_look;
+
+typedef struct chain_saved {
+    const uint32_t *set; /* the rupturable edges in the set's order (borrowed), nset of them */
+    uint32_t nset;
+    uint32_t hcap; /* histogram capacity (memory reported), > the largest side count */
+    uint32_t doubled_peak;
+    uint64_t doubled_events, ruptures, by_type[3], relabel;
+    chain_look look[CHAIN_AHEAD]; /* a ring: the live draws are look[(lhead + i) % AHEAD] */
+    uint32_t lhead, nlook;        /* for i < nlook */
+    bool lengths;                 /* length-weighted selection (the tree is rebuilt) */
+} chain_saved;
+
+/* The state of c to save (out->set borrows c's array). This function can't fail. */
+void chain_export(const chain *c, chain_saved *out);
+/* A chain over d (valid by dcel_validate, borrowed as chain_new does) holding s: every field
+ * is checked against what d implies (the set must be exactly R(G), each counter within what
+ * the others allow, each draw ahead within its law and the frontier inside d). Returns 0 with
+ * *out, CHAIN_ENOTRUP with the first field that does not validate in msg, CHAIN_ENOMEM,
+ * CHAIN_ENOGEOM (lengths without geometry). */
+int chain_import(dcel *d, const chain_saved *s, chain **out, char *msg, size_t msglen);
+
 #endif

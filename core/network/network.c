@@ -13,6 +13,7 @@
 #include "geom.h"
 #include "import.h"
 #include "lloyd.h"
+#include "netsave.h"
 #include "netstats.h"
 #include "rng.h"
 #include "sumtree.h"
@@ -31,7 +32,7 @@ typedef struct network {
     uint32_t relax_sweeps; /* sweeps per relaxation */
     uint64_t relaxations;  /* relaxations done */
     bool by_length;        /* selection "length": rupture probability proportional to length */
-    char title[96];
+    char title[NET_TITLE_MAX];
 } network;
 
 static const char *const net_presets[] = {"voronoi", "hex",    "4.8.8", "4.6.12",
@@ -402,6 +403,49 @@ static int net_statistics(const model *m, model_stats *out, model_error *err)
     return netstats_add(((const network *)m)->d, out, err);
 }
 
+/* Checkpoints: the payload is netsave.c's; every field a step reads is in net_state. */
+static int net_save(const model *m, model_buf *out, model_error *err)
+{
+    const network *s = (const network *)m;
+    net_state st = {.d = s->d,
+                    .c = s->c,
+                    .r = s->r,
+                    .N = s->N,
+                    .relax_every = s->relax_every,
+                    .relax_sweeps = s->relax_sweeps,
+                    .relaxations = s->relaxations,
+                    .by_length = s->by_length};
+    memcpy(st.title, s->title, sizeof st.title);
+    return netsave_put(&st, out, err);
+}
+
+static int net_load(const void *data, size_t len, model **out, model_error *err)
+{
+    *out = NULL;
+    net_state st;
+    int rc = netsave_get(data, len, &st, err);
+    if (rc) return rc;
+    network *s = calloc(1, sizeof *s);
+    if (!s) {
+        chain_free(st.c);
+        dcel_free(st.d);
+        rng_free(st.r);
+        return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    }
+    s->base.cls = &network_class;
+    s->d = st.d;
+    s->c = st.c;
+    s->r = st.r;
+    s->N = st.N;
+    s->relax_every = st.relax_every;
+    s->relax_sweeps = st.relax_sweeps;
+    s->relaxations = st.relaxations;
+    s->by_length = st.by_length;
+    memcpy(s->title, st.title, sizeof s->title);
+    *out = &s->base;
+    return MODEL_OK;
+}
+
 const dcel *net_dcel(const model *m)
 {
     return ((const network *)m)->d;
@@ -428,4 +472,6 @@ const model_class network_class = {
     .mem_usage = net_mem_usage,
     .svg = net_svg,
     .statistics = net_statistics,
+    .save = net_save,
+    .load = net_load,
 };

@@ -3,7 +3,10 @@
  * version, fields that do not validate) is refused with a message, never loaded. */
 #include <string.h>
 
+#include "import.h"
+#include "lloyd.h"
 #include "meanfield.h"
+#include "network.h"
 #include "test.h"
 
 /* The presets tried per class (custom needs a histogram: large sides exercise the slots). */
@@ -171,6 +174,222 @@ static void check_damage(void)
     model_buf_free(&b);
 }
 
+/* ---- network: every preset, domain, selection, geometry and relaxation ---- */
+
+typedef struct net_variant {
+    const char *preset, *domain, *selection;
+    uint64_t cells, relax_every, lloyd;
+    bool geometry;
+} net_variant;
+
+static const net_variant net_variants[] = {
+    {"hex", "square", "uniform", 1500, 0, 0, false},
+    {"hex", "torus", "uniform", 1500, 0, 0, false},
+    {"voronoi", "square", "uniform", 1500, 0, 0, false},
+    {"voronoi", "torus", "uniform", 1500, 0, 0, true},
+    {"voronoi", "square", "length", 1500, 0, 0, true},
+    {"voronoi", "torus", "length", 1500, 100, 0, true},
+    {"voronoi", "square", "uniform", 1500, 0, 2, true},
+    {"4.8.8", "square", "uniform", 1500, 0, 0, false},
+    {"4.6.12", "torus", "length", 1500, 0, 0, true},
+    {"3.12.12", "square", "uniform", 1500, 50, 0, true},
+    {"3.12.12", "torus", "uniform", 1500, 0, 0, false},
+    {"import", "square", "uniform", 0, 0, 0, false},
+    {"import", "square", "length", 0, 30, 0, true},
+    /* over the chain's threshold for prefetching every ring of the draws ahead */
+    {"hex", "torus", "uniform", 50000, 0, 0, false},
+    {"voronoi", "square", "length", 50000, 0, 0, true},
+};
+
+/* The foam the import variants read: a Lloyd-relaxed Voronoi foam's polygons. */
+static model_foam import_foam;
+
+static model *make_net(const net_variant *v, uint64_t seed)
+{
+    model_option_value o[6];
+    size_t n = 0;
+    o[n++] = (model_option_value){.name = "domain", .type = MODEL_OPT_STRING, .u.s = v->domain};
+    o[n++] =
+        (model_option_value){.name = "selection", .type = MODEL_OPT_STRING, .u.s = v->selection};
+    o[n++] = (model_option_value){.name = "geometry", .type = MODEL_OPT_BOOL, .u.b = v->geometry};
+    if (v->relax_every)
+        o[n++] = (model_option_value){
+            .name = "relax_every", .type = MODEL_OPT_INT, .u.i = (int64_t)v->relax_every};
+    if (v->lloyd)
+        o[n++] =
+            (model_option_value){.name = "lloyd", .type = MODEL_OPT_INT, .u.i = (int64_t)v->lloyd};
+    if (strcmp(v->preset, "import") == 0)
+        o[n++] = (model_option_value){.name = "foam", .type = MODEL_OPT_FOAM, .u.f = import_foam};
+    model_params p = {.preset = v->preset, .cells = v->cells, .seed = seed, .opts = o, .nopts = n};
+    model *m = NULL;
+    model_error err = {0};
+    CHECKF(model_create(&network_class, &p, &m, &err) == MODEL_OK, "%s/%s/%s: %s", v->preset,
+           v->domain, v->selection, err.msg);
+    return m;
+}
+
+/* Diagnostics equal field by field, reals bit for bit. */
+static bool same_diagnostics(const model *a, const model *b)
+{
+    model_field fa[64], fb[64];
+    size_t na = model_get_diagnostics(a, fa, 64), nb = model_get_diagnostics(b, fb, 64);
+    if (na != nb || na > 64) return false;
+    for (size_t i = 0; i < na; i++) {
+        if (strcmp(fa[i].name, fb[i].name) || fa[i].type != fb[i].type) return false;
+        bool eq = fa[i].type == MODEL_FIELD_STR    ? strcmp(fa[i].u.s, fb[i].u.s) == 0
+                  : fa[i].type == MODEL_FIELD_REAL ? memcmp(&fa[i].u.r, &fb[i].u.r, 8) == 0
+                  : fa[i].type == MODEL_FIELD_INT  ? fa[i].u.i == fb[i].u.i
+                                                   : fa[i].u.b == fb[i].u.b;
+        if (!eq) return false;
+    }
+    return true;
+}
+
+/* The loaded instance's derived structures equal a recomputation (set index, statuses,
+ * length weights bit for bit, histogram), and its foam validates. */
+static void check_consistent(const model *m, const char *label)
+{
+    char msg[256];
+    CHECKF(dcel_validate(net_dcel(m), msg, sizeof msg) == 0, "%s: %s", label, msg);
+    CHECKF(chain_check(net_chain(m), msg, sizeof msg) == 0, "%s: %s", label, msg);
+}
+
+/* Step k1, checkpoint, load; then k2 in two calls on the original and one on the copy: the
+ * whole states (their checkpoints) are equal byte for byte, and so are the histograms, the
+ * diagnostics and the length totals. */
+static void net_roundtrip(const net_variant *v, uint64_t k1, uint64_t k2)
+{
+    char label[128];
+    snprintf(label, sizeof label, "network %s/%s/%s geometry %d relax %llu k1 %llu", v->preset,
+             v->domain, v->selection, v->geometry, (unsigned long long)v->relax_every,
+             (unsigned long long)k1);
+    model *a = make_net(v, 5 + k1);
+    if (!a) return;
+    step(a, k1);
+    model_buf b0 = save(a);
+    model *b = NULL;
+    model_error err = {0};
+    CHECKF(model_load(b0.data, b0.len, &b, &err) == MODEL_OK, "%s: %s", label, err.msg);
+    if (b) {
+        check_consistent(b, label);
+        model_buf b1 = save(b);
+        CHECKF(same(&b0, &b1), "%s: save(load(c)) != c", label);
+        CHECKF(same_diagnostics(a, b), "%s: diagnostics differ after load", label);
+        step(a, k2 / 3);
+        step(a, k2 - k2 / 3);
+        step(b, k2);
+        model_buf sa = save(a), sb = save(b);
+        CHECKF(same(&sa, &sb), "%s k2 %llu: loaded state stepped differently", label,
+               (unsigned long long)k2);
+        CHECKF(same_diagnostics(a, b), "%s: diagnostics differ after stepping", label);
+        model_hist ha = {0}, hb = {0};
+        CHECK(model_get_histogram(a, &ha, NULL) == MODEL_OK);
+        CHECK(model_get_histogram(b, &hb, NULL) == MODEL_OK);
+        CHECK(ha.n == hb.n && ha.n > 0 && memcmp(ha.v, hb.v, ha.n * sizeof *ha.v) == 0);
+        model_summary xa;
+        model_get_summary(a, &xa);
+        CHECKF(xa.ruptures == k1 + k2 || (xa.absorbed && xa.ruptures < k1 + k2),
+               "%s: %llu ruptures", label, (unsigned long long)xa.ruptures);
+        check_consistent(b, label);
+        model_hist_free(&ha);
+        model_hist_free(&hb);
+        model_buf_free(&b1);
+        model_buf_free(&sa);
+        model_buf_free(&sb);
+        model_free(b);
+    }
+    model_buf_free(&b0);
+    model_free(a);
+}
+
+/* Where the payload of a network checkpoint starts (after "network"'s header). */
+#define NET_PAYLOAD (8 + 4 + 4 + 7 + 8)
+
+/* Every byte of a small network's payload flipped and the checkpoint resealed (so only the
+ * loader's own checks stand in the way): each is refused, or it loads a state whose foam and
+ * chain validate and which steps. Then refusals that name the field. */
+static void net_damage(void)
+{
+    net_variant v = {"voronoi", "torus", "length", 40, 7, 0, true};
+    model *a = make_net(&v, 3);
+    if (!a) return;
+    step(a, 10);
+    model_buf b = save(a);
+    model_free(a);
+    size_t refusedn = 0, loadedn = 0, crashed = 0;
+    for (size_t i = NET_PAYLOAD; i + 8 < b.len; i++) {
+        for (int bit = 0; bit < 8; bit += 3) {
+            b.data[i] ^= (char)(1 << bit);
+            reseal(&b);
+            model *m = NULL;
+            model_error err = {0};
+            int rc = model_load(b.data, b.len, &m, &err);
+            if (rc == MODEL_EINVAL && !m && err.msg[0]) {
+                refusedn++;
+            } else if (rc == MODEL_OK && m) {
+                loadedn++;
+                char msg[256];
+                if (dcel_validate(net_dcel(m), msg, sizeof msg) ||
+                    chain_check(net_chain(m), msg, sizeof msg))
+                    crashed++;
+                model_step_req q = {.ruptures = 20, .until_time = -1};
+                model_step_result res;
+                model_step(m, &q, &res, &err);
+            } else {
+                crashed++;
+            }
+            model_free(m);
+            b.data[i] ^= (char)(1 << bit);
+        }
+    }
+    reseal(&b);
+    CHECKF(crashed == 0, "%zu damaged payloads loaded into an invalid state", crashed);
+    /* both happen: a flip in a coordinate's low bits, a deleted slot or a stale draw ahead
+     * is a state that validates; one in the structure is refused */
+    CHECKF(refusedn > 0 && loadedn > 0, "%zu refused, %zu loaded", refusedn, loadedn);
+
+    model_buf d = {0};
+    model_buf_append(&d, b.data, b.len);
+    put64(d.data + NET_PAYLOAD, 9);
+    reseal(&d);
+    refused(&d, "payload version 9", "network payload version");
+    memcpy(d.data, b.data, b.len);
+    put64(d.data + NET_PAYLOAD + 8 + 12, 41); /* OPTS: N */
+    reseal(&d);
+    refused(&d, "ruptures of N = 41", "network N");
+    memcpy(d.data, b.data, b.len);
+    memcpy(d.data + NET_PAYLOAD + 8, "OPTZ", 4);
+    reseal(&d);
+    refused(&d, "section OPTS expected", "network section tag");
+    model_buf_free(&d);
+    model_buf_free(&b);
+}
+
+static void check_network(void)
+{
+    rng *r = rng_alloc(11);
+    dcel *g = NULL;
+    char msg[256];
+    CHECK(lloyd_generate(300, r, DCEL_SQUARE, 2, true, &g, msg, sizeof msg) == MODEL_OK);
+    rng_free(r);
+    if (!g || import_export(g, &import_foam) != MODEL_OK) {
+        CHECK(0);
+        dcel_free(g);
+        return;
+    }
+    dcel_free(g);
+    for (size_t i = 0; i < sizeof net_variants / sizeof net_variants[0]; i++) {
+        const net_variant *v = &net_variants[i];
+        bool big = v->cells > 10000;
+        net_roundtrip(v, 0, 900);
+        net_roundtrip(v, 1, 1);
+        net_roundtrip(v, big ? 20000 : 700, big ? 5000 : 250);
+        if (!big) net_roundtrip(v, 333, 1000); /* down to a small foam: 1500 -> 167 cells */
+    }
+    import_export_free(&import_foam);
+    net_damage();
+}
+
 int main(void)
 {
     const model_class *const *v = model_classes();
@@ -178,6 +397,7 @@ int main(void)
     for (size_t i = 0; v[i]; i++) {
         if (!v[i]->save) continue;
         classes++;
+        if (v[i] == &network_class) continue; /* its options and presets: check_network */
         for (size_t p = 0; v[i]->presets[p]; p++) {
             check_roundtrip(v[i], v[i]->presets[p], 0, 1000);
             check_roundtrip(v[i], v[i]->presets[p], 1, 1);
@@ -186,5 +406,6 @@ int main(void)
     }
     CHECK(classes >= 1); /* meanfield at least */
     check_damage();
+    check_network();
     return TEST_DONE();
 }

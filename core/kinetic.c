@@ -978,6 +978,256 @@ double kin_u(const model *m, int64_t n)
     return n >= 3 && (uint64_t)n <= s->nmax ? s->y[n - 1] : 0;
 }
 
+/* ---- checkpoints ----
+ * The trajectory's integrator is continued from (tc, yc) and its step size, and an end leg
+ * restarts at every request: for the one-step steppers (rk8pd, rkf45, rkck: no multistep
+ * history, no linearisation kept) that is all there is, and a loaded instance steps bit for
+ * bit as the saved one. The multistep and implicit steppers (msadams, msbdf, bsimp) and cvode
+ * (the default) carry a history inside GSL or SUNDIALS that cannot be read out and put back,
+ * and their trajectory is never restarted after its first step: save refuses them
+ * (MODEL_ENOTSUP) and such sessions are restored by replaying their steps.
+ *
+ * Payload v1 (u64 little-endian; reals as IEEE-754 bits): version; the integers of
+ * kin_ints (options, counters, gel-fit and status flags); the reals of kin_reals (tolerances,
+ * N, t, tc, error estimate, initial moments, gel-fit samples and estimates, the m2 equation's
+ * state); for the trajectory's and the end leg's integrators the ode_stats (steps, failed,
+ * rhs_evals, jac_evals, h, err_last, err_abs, err_run); whether the trajectory's next step
+ * starts from the derivative its last one ended with (then recomputed on load, exactly the
+ * same: it is f(tc, yc)); the reported state y and the
+ * trajectory's yc (n_max reals each); status and reason (u64 length, bytes). The workspace
+ * (right-hand side, scratch) is rebuilt for n_max. */
+
+#define KIN_CKPT_VERSION 1
+#define KIN_NINTS 17
+#define KIN_NREALS 26
+
+/* The integers of s in payload order, as u64. */
+static void kin_ints(const kinetic *s, uint64_t *v)
+{
+    uint64_t w[KIN_NINTS] = {s->sys,         s->method,        s->convm,          s->nmax,
+                             s->nmax_cap,    s->nmax_auto,     s->max_steps,      s->ruptures,
+                             s->legs,        s->legs_implicit, (uint64_t)s->ng,   s->m2eq.done,
+                             s->m2eq.failed, s->fit_frozen,    (uint64_t)s->sing, s->nstall,
+                             s->dead};
+    memcpy(v, w, sizeof w);
+}
+
+/* The reals of s in payload order (pointers, for save and load alike). */
+static void kin_reals(kinetic *s, double **v)
+{
+    double *w[KIN_NREALS] = {&s->rtol,      &s->atol,         &s->cells,        &s->t,
+                             &s->tc,        &s->err_report,   &s->m0_init,      &s->s_init,
+                             &s->t_valid,   &s->gt[0],        &s->gt[1],        &s->gt[2],
+                             &s->gy[0],     &s->gy[1],        &s->gy[2],        &s->tgel,
+                             &s->tgel_err,  &s->t_onset,      &s->m2eq.x[0],    &s->m2eq.x[1],
+                             &s->m2eq.x[2], &s->m2eq.root[0], &s->m2eq.root[1], &s->m2eq.root[2],
+                             &s->m2eq.t,    &s->gt_u3};
+    memcpy(v, w, sizeof w);
+}
+
+static int put_real(model_buf *b, double x)
+{
+    uint64_t v;
+    memcpy(&v, &x, sizeof v);
+    return model_buf_put_u64(b, v);
+}
+
+static int put_text(model_buf *b, const char *t)
+{
+    size_t n = strlen(t);
+    int rc = model_buf_put_u64(b, n);
+    return rc ? rc : model_buf_append(b, t, n);
+}
+
+static int put_stats(model_buf *b, const ode_stats *st)
+{
+    uint64_t v[] = {st->steps, st->failed, st->rhs_evals, st->jac_evals};
+    double r[] = {st->h, st->err_last, st->err_abs, st->err_run};
+    int rc = MODEL_OK;
+    for (size_t i = 0; i < 4 && !rc; i++)
+        rc = model_buf_put_u64(b, v[i]);
+    for (size_t i = 0; i < 4 && !rc; i++)
+        rc = put_real(b, r[i]);
+    return rc;
+}
+
+static int kin_save(const model *m, model_buf *b, model_error *err)
+{
+    const kinetic *s = (const kinetic *)m;
+    if (!ode_method_one_step(s->method))
+        return model_error_set(err, MODEL_ENOTSUP,
+                               "stepper '%s' keeps a solver history a checkpoint cannot carry",
+                               ode_method_name(s->method));
+    uint64_t iv[KIN_NINTS];
+    double *rv[KIN_NREALS];
+    kin_ints(s, iv);
+    kin_reals((kinetic *)s, rv);
+    int rc = model_buf_put_u64(b, KIN_CKPT_VERSION);
+    for (size_t i = 0; i < KIN_NINTS && !rc; i++)
+        rc = model_buf_put_u64(b, iv[i]);
+    rc = rc ? rc : put_real(b, s->gt_du3);
+    for (size_t i = 0; i < KIN_NREALS && !rc; i++)
+        rc = put_real(b, *rv[i]);
+    rc = rc ? rc : put_stats(b, ode_get_stats(s->o));
+    rc = rc ? rc : put_stats(b, ode_get_stats(s->leg));
+    rc = rc ? rc : model_buf_put_u64(b, ode_carries_derivative(s->o));
+    for (size_t i = 0; i < s->nmax && !rc; i++)
+        rc = put_real(b, s->y[i]);
+    for (size_t i = 0; i < s->nmax && !rc; i++)
+        rc = put_real(b, s->yc[i]);
+    rc = rc ? rc : put_text(b, s->status);
+    return rc ? rc : put_text(b, s->reason);
+}
+
+/* n finite reals into v; a message naming field otherwise. */
+static int get_reals(model_reader *r, double *v, size_t n, const char *field, model_error *err)
+{
+    for (size_t i = 0; i < n; i++) {
+        uint64_t u;
+        if (model_get_u64(r, &u))
+            return model_error_set(err, MODEL_EINVAL, "truncated in %s", field);
+        memcpy(&v[i], &u, sizeof u);
+        if (!isfinite(v[i]))
+            return model_error_set(err, MODEL_EINVAL, "%s: entry %zu is not finite", field, i);
+    }
+    return MODEL_OK;
+}
+
+static int get_text(model_reader *r, char *t, size_t cap, const char *field, model_error *err)
+{
+    uint64_t n;
+    if (model_get_u64(r, &n) || n >= cap || model_get_bytes(r, t, (size_t)n))
+        return model_error_set(err, MODEL_EINVAL, "%s truncated or over %zu bytes", field, cap - 1);
+    t[n] = '\0';
+    if (strlen(t) != n) return model_error_set(err, MODEL_EINVAL, "%s holds a NUL byte", field);
+    return MODEL_OK;
+}
+
+static int get_stats(model_reader *r, ode_stats *st, const char *field, model_error *err)
+{
+    uint64_t v[4];
+    double x[4];
+    for (size_t i = 0; i < 4; i++)
+        if (model_get_u64(r, &v[i]))
+            return model_error_set(err, MODEL_EINVAL, "truncated in %s", field);
+    if (get_reals(r, x, 4, field, err)) return MODEL_EINVAL;
+    if (!(x[0] > 0))
+        return model_error_set(err, MODEL_EINVAL, "%s: step size %g (must be > 0)", field, x[0]);
+    *st = (ode_stats){v[0], v[1], v[2], v[3], x[0], x[1], x[2], x[3]};
+    return MODEL_OK;
+}
+
+/* The options and counters, checked against the class's bounds. */
+static int load_ints(kinetic *s, const uint64_t *v, model_error *err)
+{
+    if (v[0] > KIN_SYS_PAPER || v[1] >= ODE_NMETHODS || !ode_method_one_step((ode_method)v[1]) ||
+        v[2] > CONV_FFT || v[3] < 6 || v[3] > KIN_NMAX_MAX || v[4] < v[3] || v[4] > KIN_NMAX_MAX ||
+        v[5] > 1 || v[6] < 1 || v[6] > 1000000000 || v[10] > 3 || v[11] > 1 || v[12] > 1 ||
+        v[13] > 1 || v[14] > KIN_SING_FFT || v[16] > 1)
+        return model_error_set(
+            err, MODEL_EINVAL,
+            "options out of range: equations %llu, stepper %llu (one-step only), "
+            "convolution %llu, n_max %llu, n_max_cap %llu, max_steps %llu, "
+            "gel samples %llu, singularity %llu",
+            (unsigned long long)v[0], (unsigned long long)v[1], (unsigned long long)v[2],
+            (unsigned long long)v[3], (unsigned long long)v[4], (unsigned long long)v[6],
+            (unsigned long long)v[10], (unsigned long long)v[14]);
+    s->sys = (kin_system)v[0];
+    s->method = (ode_method)v[1];
+    s->convm = (conv_method)v[2];
+    s->nmax = v[3];
+    s->nmax_cap = v[4];
+    s->nmax_auto = v[5];
+    s->max_steps = v[6];
+    s->ruptures = v[7];
+    s->legs = v[8];
+    s->legs_implicit = v[9];
+    s->ng = (int)v[10];
+    s->m2eq.done = v[11];
+    s->m2eq.failed = v[12];
+    s->fit_frozen = v[13];
+    s->sing = (int)v[14];
+    s->nstall = v[15];
+    s->dead = v[16];
+    return MODEL_OK;
+}
+
+/* The reals, checked where a step divides by them or compares times. */
+static int load_reals(kinetic *s, model_reader *r, model_error *err)
+{
+    double x[KIN_NREALS + 1];
+    double *rv[KIN_NREALS];
+    if (get_reals(r, x, KIN_NREALS + 1, "scalars", err)) return MODEL_EINVAL;
+    s->gt_du3 = x[0];
+    kin_reals(s, rv);
+    for (size_t i = 0; i < KIN_NREALS; i++)
+        *rv[i] = x[i + 1];
+    if (s->rtol < 1e-14 || s->rtol > 0.1 || s->atol < 1e-16 || s->atol > 1 || s->cells < 1 ||
+        s->cells > (double)kinetic_class.max_cells_ceiling || s->t < 0 || s->tc < 0 || s->tc > s->t)
+        return model_error_set(err, MODEL_EINVAL,
+                               "rtol %g, atol %g, N %g, t %g, trajectory at %g (tolerances within "
+                               "the options' bounds, 0 <= trajectory <= t)",
+                               s->rtol, s->atol, s->cells, s->t, s->tc);
+    return MODEL_OK;
+}
+
+static int load_state(kinetic *s, model_reader *r, model_error *err)
+{
+    uint64_t v[KIN_NINTS + 1];
+    for (size_t i = 0; i < KIN_NINTS + 1; i++)
+        if (model_get_u64(r, &v[i]))
+            return model_error_set(err, MODEL_EINVAL, "truncated in the header");
+    if (v[0] != KIN_CKPT_VERSION)
+        return model_error_set(err, MODEL_EINVAL, "payload version %llu unknown (reads %d)",
+                               (unsigned long long)v[0], KIN_CKPT_VERSION);
+    if (load_ints(s, v + 1, err) || load_reals(s, r, err)) return MODEL_EINVAL;
+    ode_stats so, sl;
+    if (get_stats(r, &so, "trajectory integrator", err) ||
+        get_stats(r, &sl, "end-leg integrator", err))
+        return MODEL_EINVAL;
+    uint64_t carried;
+    if (model_get_u64(r, &carried) || carried > 1)
+        return model_error_set(err, MODEL_EINVAL, "derivative flag truncated or not 0/1");
+    size_t N = s->nmax;
+    if (r->left / 16 < N) return model_error_set(err, MODEL_EINVAL, "truncated in the densities");
+    s->y = calloc(N, sizeof *s->y);
+    s->yc = calloc(N, sizeof *s->yc);
+    s->yl = calloc(N, sizeof *s->yl);
+    if (!s->y || !s->yc || !s->yl || work_alloc(s, N))
+        return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    if (get_reals(r, s->y, N, "reported densities", err) ||
+        get_reals(r, s->yc, N, "trajectory densities", err) ||
+        get_text(r, s->status, sizeof s->status, "status", err) ||
+        get_text(r, s->reason, sizeof s->reason, "stop reason", err))
+        return MODEL_EINVAL;
+    if (r->left)
+        return model_error_set(err, MODEL_EINVAL, "%zu bytes after the stop reason", r->left);
+    s->o = integrator(s, s->method, N, false, &s->lin_traj);
+    s->leg = integrator(s, leg_method(s->method), N, false, &s->lin_leg);
+    if (!s->o || !s->leg) return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    /* the end leg restarts at every request: only its counters continue */
+    if (ode_resume(s->leg, &sl, false, 0, NULL) || ode_resume(s->o, &so, carried, s->tc, s->yc))
+        return model_error_set(err, MODEL_EINVAL, "the trajectory's state at t = %g is singular",
+                               s->tc);
+    return MODEL_OK;
+}
+
+static int kin_load(const void *data, size_t len, model **out, model_error *err)
+{
+    *out = NULL;
+    kinetic *s = calloc(1, sizeof *s);
+    if (!s) return model_error_set(err, MODEL_ENOMEM, "out of memory");
+    s->base.cls = &kinetic_class;
+    model_reader r = {data, len};
+    int rc = load_state(s, &r, err);
+    if (rc) {
+        kin_free(&s->base);
+        return rc;
+    }
+    *out = &s->base;
+    return MODEL_OK;
+}
+
 const model_class kinetic_class = {
     .name = "kinetic",
     .presets = kin_presets,
@@ -995,4 +1245,6 @@ const model_class kinetic_class = {
     .diagnostics = kin_diagnostics,
     .mem_usage = kin_mem_usage,
     .svg = NULL,
+    .save = kin_save,
+    .load = kin_load,
 };

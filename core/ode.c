@@ -212,6 +212,32 @@ const ode_stats *ode_get_stats(const ode *o)
 {
     return &o->st;
 }
+
+bool ode_method_one_step(ode_method m)
+{
+    return m == ODE_RK8PD || m == ODE_RKF45 || m == ODE_RKCK;
+}
+
+bool ode_carries_derivative(const ode *o)
+{
+    return o->drv && o->drv->e->count > 0;
+}
+
+int ode_resume(ode *o, const ode_stats *st, bool carried, double t, const double *y)
+{
+    assert(st->h > 0 && isfinite(st->h) && ode_method_one_step(o->method));
+    o->st = *st;
+    if (!carried) return ODE_OK;
+    /* GSL evaluates dydt_in afresh only on the first apply after a reset (count 0), then
+     * carries each step's exact dydt_out over */
+    gsl_odeiv2_evolve *e = o->drv->e;
+    o->aborted = false;
+    int rc = o->rhs(t, y, e->dydt_out, o->ctx);
+    if (rc) return rc == ODE_CALL_ABORT ? ODE_ECANCELLED : ODE_EFUNC;
+    memcpy(e->dydt_in, e->dydt_out, o->dim * sizeof *y);
+    e->count = 1;
+    return ODE_OK;
+}
 size_t ode_dim(const ode *o)
 {
     return o->dim;

@@ -109,6 +109,19 @@ void ode_restart(ode *o, double h0);
 
 /* Statistics so far. This function can't fail. */
 const ode_stats *ode_get_stats(const ode *o);
+/* True for the one-step methods (rk8pd, rkf45, rkck): what an ode_step does depends on t, y
+ * and the statistics' step size h alone, so an integrator is continued exactly by a new one
+ * given those (ode_resume). This function can't fail. */
+bool ode_method_one_step(ode_method m);
+/* Checkpoints of a one-step integrator. ode_carries_derivative: whether the next step starts
+ * from the derivative the last one ended with (GSL keeps it from step to step; it evaluates
+ * afresh after allocation, resize or restart). ode_resume: take the statistics st (its h, the
+ * next trial step, > 0 and finite) and, if carried, the derivative at (t, y), recomputed here
+ * (not counted: the saved integrator counted it). Then it steps bit for bit, its counters
+ * included, as the saved one. ODE_OK, or the right-hand side's refusal (ODE_EFUNC,
+ * ODE_ECANCELLED). These need a one-step method. */
+bool ode_carries_derivative(const ode *o);
+int ode_resume(ode *o, const ode_stats *st, bool carried, double t, const double *y);
 /* Dimension. This function can't fail. */
 size_t ode_dim(const ode *o);
 

@@ -4,30 +4,39 @@
 #include <string.h>
 
 #include "import.h"
+#include "kinetic.h"
 #include "lloyd.h"
 #include "meanfield.h"
 #include "network.h"
 #include "test.h"
 
 /* The presets tried per class (custom needs a histogram: large sides exercise the slots). */
-static model *make(const model_class *cls, const char *preset, uint64_t seed)
+static model *make_with(const model_class *cls, const char *preset, uint64_t seed,
+                        const char *stepper)
 {
     static const model_hist_entry hist[] = {{3, 40}, {5, 300}, {6, 900}, {7, 300},
                                             {90, 4}, {300, 2}, {1000, 1}};
-    model_option_value o = {.name = "histogram",
-                            .type = MODEL_OPT_HISTOGRAM,
-                            .u.h = {hist, sizeof hist / sizeof hist[0]}};
+    model_option_value o[2];
+    size_t n = 0;
     bool custom = strcmp(preset, "custom") == 0;
-    model_params p = {.preset = preset,
-                      .cells = custom ? 0 : 3000,
-                      .seed = seed,
-                      .opts = custom ? &o : NULL,
-                      .nopts = custom ? 1 : 0};
+    if (custom)
+        o[n++] = (model_option_value){.name = "histogram",
+                                      .type = MODEL_OPT_HISTOGRAM,
+                                      .u.h = {hist, sizeof hist / sizeof hist[0]}};
+    if (stepper)
+        o[n++] = (model_option_value){.name = "stepper", .type = MODEL_OPT_STRING, .u.s = stepper};
+    model_params p = {
+        .preset = preset, .cells = custom ? 0 : 3000, .seed = seed, .opts = o, .nopts = n};
     model *m = NULL;
     model_error err = {0};
     int rc = model_create(cls, &p, &m, &err);
     CHECKF(rc == MODEL_OK, "%s/%s: %s", cls->name, preset, err.msg);
     return m;
+}
+
+static model *make(const model_class *cls, const char *preset, uint64_t seed)
+{
+    return make_with(cls, preset, seed, NULL);
 }
 
 static void step(model *m, uint64_t k)
@@ -52,11 +61,14 @@ static bool same(const model_buf *a, const model_buf *b)
     return a->len == b->len && a->len && memcmp(a->data, b->data, a->len) == 0;
 }
 
+static bool same_diagnostics(const model *a, const model *b);
+
 /* Step k1, checkpoint, load; then k2 on both: the states are equal byte for byte, and so
  * are their histograms. */
-static void check_roundtrip(const model_class *cls, const char *preset, uint64_t k1, uint64_t k2)
+static void check_roundtrip_with(const model_class *cls, const char *preset, const char *stepper,
+                                 uint64_t k1, uint64_t k2)
 {
-    model *a = make(cls, preset, 7 + k1);
+    model *a = make_with(cls, preset, 7 + k1, stepper);
     if (!a) return;
     step(a, k1);
     model_buf b0 = save(a);
@@ -81,6 +93,7 @@ static void check_roundtrip(const model_class *cls, const char *preset, uint64_t
         model_get_summary(b, &xb);
         CHECK(xa.ruptures == xb.ruptures && xa.cells == xb.cells);
         CHECK(xa.absorbed || xa.ruptures == k1 + k2);
+        CHECKF(same_diagnostics(a, b), "%s/%s: diagnostics differ", cls->name, preset);
         model_hist_free(&ha);
         model_hist_free(&hb);
         model_buf_free(&b1);
@@ -90,6 +103,38 @@ static void check_roundtrip(const model_class *cls, const char *preset, uint64_t
     }
     model_buf_free(&b0);
     model_free(a);
+}
+
+static void check_roundtrip(const model_class *cls, const char *preset, uint64_t k1, uint64_t k2)
+{
+    check_roundtrip_with(cls, preset, NULL, k1, k2);
+}
+
+/* The kinetic model saves with the one-step steppers, for every preset, at the start,
+ * mid-trajectory and after one rupture; the steppers whose solver
+ * history cannot be carried refuse (their sessions are replayed). */
+static void check_kinetic(void)
+{
+    static const char *const one_step[] = {"rk8pd", "rkf45", "rkck"};
+    static const char *const history[] = {"cvode", "msadams", "msbdf", "bsimp"};
+    for (size_t p = 0; kinetic_class.presets[p]; p++)
+        for (size_t i = 0; i < 3; i++) {
+            const char *preset = kinetic_class.presets[p];
+            check_roundtrip_with(&kinetic_class, preset, one_step[i], 0, 300);
+            check_roundtrip_with(&kinetic_class, preset, one_step[i], 1, 1);
+            check_roundtrip_with(&kinetic_class, preset, one_step[i], 700, 300);
+        }
+    for (size_t i = 0; i < 4; i++) {
+        model *m = make_with(&kinetic_class, "hex", 1, history[i]);
+        if (!m) continue;
+        step(m, 100);
+        model_buf b = {0};
+        model_error err = {0};
+        CHECKF(model_save(m, &b, &err) == MODEL_ENOTSUP && strstr(err.msg, history[i]), "%s: '%s'",
+               history[i], err.msg);
+        model_buf_free(&b);
+        model_free(m);
+    }
 }
 
 /* Write the checksum of b[0..len-8) into its last 8 bytes (a blob damaged "consistently"). */
@@ -397,7 +442,8 @@ int main(void)
     for (size_t i = 0; v[i]; i++) {
         if (!v[i]->save) continue;
         classes++;
-        if (v[i] == &network_class) continue; /* its options and presets: check_network */
+        /* their options: check_network, check_kinetic */
+        if (v[i] == &network_class || v[i] == &kinetic_class) continue;
         for (size_t p = 0; v[i]->presets[p]; p++) {
             check_roundtrip(v[i], v[i]->presets[p], 0, 1000);
             check_roundtrip(v[i], v[i]->presets[p], 1, 1);
@@ -407,5 +453,6 @@ int main(void)
     CHECK(classes >= 1); /* meanfield at least */
     check_damage();
     check_network();
+    check_kinetic();
     return TEST_DONE();
 }

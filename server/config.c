@@ -88,6 +88,9 @@ static const setting settings[] = {
     U64("checkpoint-seconds", checkpoint_seconds, 0, 86400, "10",
         "checkpoint a session after a step once replaying its steps since the last "
         "checkpoint would take longer (0: every step); and at orderly shutdown"),
+    U64("restore-seconds", restore_seconds, 0, 86400, "10",
+        "checkpoint the session just stepped once replaying every session's steps since its "
+        "last checkpoint would take longer in total (bounds the replay part of a restart)"),
     U64("data-max-bytes", data_max_bytes, 0, 1ULL << 50, "0",
         "largest store file; writes beyond it are refused (503 storage-full); 0: the disk"),
     BOOL("insecure-bind", insecure_bind, "allow a non-loopback bind without --tokens"),

@@ -39,6 +39,7 @@ typedef struct srv_config {
     char data_dir[4096];         /* "" = in memory only; else the store (store.c) */
     char check_data[4096];       /* verify this store and exit */
     uint64_t checkpoint_seconds; /* checkpoint once a session's replay would take longer */
+    uint64_t restore_seconds;    /* ... or once the replay of all sessions would take longer */
     uint64_t data_max_bytes;     /* largest store (0: the disk's room) */
     bool insecure_bind;
     bool quiet;

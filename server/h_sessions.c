@@ -129,58 +129,26 @@ static enum MHD_Result create_answer(http_req *r)
     return res;
 }
 
+/* The --max-cells-NAME limit, for jm_create_parse. */
+static uint64_t class_cells(const model_class *cls, const void *cfg)
+{
+    return cfg_max_cells(cfg, cls);
+}
+
 static enum MHD_Result create_from(http_req *r, json_t *body)
 {
     srv *sv = r->server;
-    json_t *jm = json_object_get(body, "model"), *jp = json_object_get(body, "preset");
-    if (!json_is_string(jm))
-        return http_problem(r, 422, "invalid-field",
-                            "'model' is required and must be a string (one of /v1/models)");
-    const model_class *cls = model_find(json_string_value(jm));
-    if (!cls)
-        return http_problem(r, 422, "unknown-model", "unknown model '%s'", json_string_value(jm));
-    if (!json_is_string(jp))
-        return http_problem(r, 422, "invalid-field", "'preset' is required and must be a string");
-    if (!model_has_preset(cls, json_string_value(jp)))
-        return http_problem(r, 422, "unknown-preset", "model '%s' has no preset '%s'", cls->name,
-                            json_string_value(jp));
-    uint64_t limit = cfg_max_cells(&sv->cfg, cls), cells = 0, seed;
-    json_t *jc = json_object_get(body, "cells");
-    if (jc) {
-        int rc = jm_get_uint(jc, UINT64_MAX >> 1, &cells);
-        if (rc == -2) return http_problem(r, 422, "invalid-field", "'cells' must be an integer");
-        if (rc || cells < 1)
-            return http_problem(r, 422, "out-of-range", "'cells' must be an integer >= 1");
-        if (cells > limit)
-            return http_problem(r, 422, "limit-exceeded",
-                                "cells = %llu exceeds the limit max-cells-%s = %llu",
-                                (unsigned long long)cells, cls->name, (unsigned long long)limit);
+    jm_create c;
+    jm_problem pr;
+    if (jm_create_parse(body, class_cells, &sv->cfg, &c, &pr)) {
+        jm_create_free(&c);
+        return http_problem(r, pr.status, pr.slug, "%s", pr.detail);
     }
-    json_t *js = json_object_get(body, "seed");
-    if (js) {
-        int rc = jm_get_uint(js, RNG_SEED_MAX, &seed);
-        if (rc == -2) return http_problem(r, 422, "invalid-field", "'seed' must be an integer");
-        if (rc)
-            return http_problem(r, 422, "out-of-range", "'seed' must be an integer in [0, %llu]",
-                                (unsigned long long)RNG_SEED_MAX);
-    } else {
-        seed = pick_seed();
-    }
-
-    char err[256];
-    jm_params_buf pb;
-    if (jm_params(cls, body, jm_create_common, &pb, err, sizeof err)) {
-        jm_params_free(&pb);
-        return http_problem(r, 422, "invalid-field", "%s", err);
-    }
-    pb.p.preset = json_string_value(jp);
-    pb.p.cells = cells;
+    const model_class *cls = c.cls;
+    jm_params_buf pb = c.pb; /* owned from here on, freed as before */
+    uint64_t limit = cfg_max_cells(&sv->cfg, cls), cells = pb.p.cells;
+    uint64_t seed = c.seeded ? pb.p.seed : pick_seed();
     pb.p.seed = seed;
-    model_error me = {0};
-    if (model_params_check(cls, &pb.p, &me)) {
-        jm_params_free(&pb);
-        return http_problem(r, 422, "invalid-field", "%s", me.msg);
-    }
     size_t bytes = model_mem_estimate(cls, &pb.p);
     if (bytes == 0) bytes = 1024;
     switch (sess_table_reserve(sv->table, r->user, bytes)) {

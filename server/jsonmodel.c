@@ -3,6 +3,7 @@
 #include "jsonmodel.h"
 
 #include <ctype.h>
+#include <stdarg.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -208,6 +209,91 @@ static int parse_foam(json_t *obj, const model_option_spec *s, jm_params_buf *b,
 }
 
 const char *const jm_create_common[] = {"model", "preset", "cells", "seed", "record", NULL};
+
+__attribute__((format(printf, 4, 5))) static int refuse(jm_problem *pr, int status,
+                                                        const char *slug, const char *fmt, ...)
+{
+    pr->status = status;
+    pr->slug = slug;
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(pr->detail, sizeof pr->detail, fmt, ap);
+    va_end(ap);
+    return -1;
+}
+
+/* The model and its preset. */
+static int create_class(json_t *body, jm_create *c, jm_problem *pr)
+{
+    json_t *jm = json_object_get(body, "model"), *jp = json_object_get(body, "preset");
+    if (!json_is_string(jm))
+        return refuse(pr, 422, "invalid-field",
+                      "'model' is required and must be a string (one of /v1/models)");
+    c->cls = model_find(json_string_value(jm));
+    if (!c->cls)
+        return refuse(pr, 422, "unknown-model", "unknown model '%s'", json_string_value(jm));
+    if (!json_is_string(jp))
+        return refuse(pr, 422, "invalid-field", "'preset' is required and must be a string");
+    if (!model_has_preset(c->cls, json_string_value(jp)))
+        return refuse(pr, 422, "unknown-preset", "model '%s' has no preset '%s'", c->cls->name,
+                      json_string_value(jp));
+    return 0;
+}
+
+/* cells (within the limit) and seed. */
+static int create_sizes(json_t *body, uint64_t limit, jm_create *c, uint64_t *cells_out,
+                        uint64_t *seed_out, jm_problem *pr)
+{
+    json_t *jc = json_object_get(body, "cells"), *js = json_object_get(body, "seed");
+    uint64_t cells = 0, seed = 0;
+    if (jc) {
+        int rc = jm_get_uint(jc, UINT64_MAX >> 1, &cells);
+        if (rc == -2) return refuse(pr, 422, "invalid-field", "'cells' must be an integer");
+        if (rc || cells < 1)
+            return refuse(pr, 422, "out-of-range", "'cells' must be an integer >= 1");
+        if (cells > limit)
+            return refuse(pr, 422, "limit-exceeded",
+                          "cells = %llu exceeds the limit max-cells-%s = %llu",
+                          (unsigned long long)cells, c->cls->name, (unsigned long long)limit);
+    }
+    if (js) {
+        int rc = jm_get_uint(js, RNG_SEED_MAX, &seed);
+        if (rc == -2) return refuse(pr, 422, "invalid-field", "'seed' must be an integer");
+        if (rc)
+            return refuse(pr, 422, "out-of-range", "'seed' must be an integer in [0, %llu]",
+                          (unsigned long long)RNG_SEED_MAX);
+    }
+    c->seeded = js != NULL;
+    *cells_out = cells;
+    *seed_out = seed;
+    return 0;
+}
+
+int jm_create_parse(json_t *body, uint64_t (*max_cells)(const model_class *cls, const void *ctx),
+                    const void *ctx, jm_create *c, jm_problem *pr)
+{
+    memset(c, 0, sizeof *c);
+    uint64_t cells = 0, seed = 0;
+    if (create_class(body, c, pr) ||
+        create_sizes(body, max_cells ? max_cells(c->cls, ctx) : UINT64_MAX >> 1, c, &cells, &seed,
+                     pr))
+        return -1;
+    char err[256];
+    if (jm_params(c->cls, body, jm_create_common, &c->pb, err, sizeof err))
+        return refuse(pr, 422, "invalid-field", "%s", err);
+    c->pb.p.preset = json_string_value(json_object_get(body, "preset"));
+    c->pb.p.cells = cells;
+    c->pb.p.seed = seed;
+    model_error me = {0};
+    if (model_params_check(c->cls, &c->pb.p, &me))
+        return refuse(pr, 422, "invalid-field", "%s", me.msg);
+    return 0;
+}
+
+void jm_create_free(jm_create *c)
+{
+    jm_params_free(&c->pb);
+}
 
 int jm_params(const model_class *cls, json_t *body, const char *const *common, jm_params_buf *b,
               char *err, size_t errlen)

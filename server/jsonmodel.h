@@ -28,6 +28,27 @@ int jm_params(const model_class *cls, json_t *body, const char *const *common, j
               char *err, size_t errlen);
 void jm_params_free(jm_params_buf *b);
 
+/* A create request read and checked (model, preset, cells, seed, the class's options): the
+ * create handler and the store's restore share it, so a stored request is rebuilt exactly as
+ * it was accepted. */
+typedef struct jm_create {
+    const model_class *cls;
+    bool seeded;      /* the request named its seed (in pb.p.seed); else the caller sets it */
+    jm_params_buf pb; /* pb.p: preset, cells (0: the preset's), seed, options */
+} jm_create;
+/* Why a request is refused: an HTTP status, a problem slug (problems.c) and the detail. */
+typedef struct jm_problem {
+    int status;
+    const char *slug;
+    char detail[1024]; /* the handler cuts it to what a problem holds */
+} jm_problem;
+
+/* Read body into c; max_cells(cls, ctx) is the cell limit (NULL: none, as at a restore, which
+ * keeps what was accepted). 0, or -1 with *pr. Either way the caller calls jm_create_free. */
+int jm_create_parse(json_t *body, uint64_t (*max_cells)(const model_class *cls, const void *ctx),
+                    const void *ctx, jm_create *c, jm_problem *pr);
+void jm_create_free(jm_create *c);
+
 /* A nonnegative integer (or an integral real) <= max: 0; -1 out of range; -2 not a number. */
 int jm_get_uint(json_t *v, uint64_t max, uint64_t *out);
 

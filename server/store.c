@@ -35,9 +35,11 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "jsonensemble.h"
 #include "jsonmodel.h"
 #include "provenance.h"
 #include "rng.h"
+#include "series.h"
 
 #define STORE_BUSY_MS 5000                  /* wait for a lock held by a reader this long */
 #define STORE_PROGRESS_RUPTURES 10000000ULL /* a restore line for sessions replaying more */
@@ -50,6 +52,7 @@ typedef struct mark {
     uint64_t ckpt_seq; /* step of its latest checkpoint (0: none) */
     double replay_s;   /* seconds of stepping since that checkpoint */
     bool diverged;     /* a step could not be stored nor undone: refuse further steps */
+    bool unsaved;      /* its model refused a checkpoint: replayed in full, outside the bound */
 } mark;
 
 /* One write waiting for the writer. Lives on the caller's stack until done. */
@@ -512,35 +515,29 @@ void store_close(store *st)
 
 /* ---- rebuilding a session ---- */
 
-/* A model from a stored create request and its seed (as create_from builds it). */
+/* A model from a stored create request and its seed, read as the create handler read it
+ * (jm_create_parse) without the cell limit: what was accepted stays. */
 static int spec_build(json_t *spec, uint64_t seed, model **out, char *err, size_t errlen)
 {
-    const model_class *cls = model_find(json_string_value(json_object_get(spec, "model")));
-    const char *preset = json_string_value(json_object_get(spec, "preset"));
-    json_t *jc = json_object_get(spec, "cells");
-    uint64_t cells = 0;
-    if (!cls || !model_has_preset(cls, preset) ||
-        (jc && jm_get_uint(jc, UINT64_MAX >> 1, &cells)) || seed > RNG_SEED_MAX) {
-        snprintf(err, errlen,
-                 "its create request lacks a known model, preset or cells, or its "
-                 "seed is out of range");
-        return -1;
-    }
-    jm_params_buf pb;
-    char perr[256];
-    model_error me = {0};
-    int rc = jm_params(cls, spec, jm_create_common, &pb, perr, sizeof perr);
+    jm_create c;
+    jm_problem pr;
+    int rc = jm_create_parse(spec, NULL, NULL, &c, &pr);
     if (rc) {
-        snprintf(err, errlen, "its create request: %s", perr);
+        snprintf(err, errlen, "its create request: %.200s", pr.detail);
+    } else if (seed > RNG_SEED_MAX || (c.seeded && c.pb.p.seed != seed)) {
+        snprintf(err, errlen, "its seed %llu is out of range or not the request's",
+                 (unsigned long long)seed);
+        rc = -1;
     } else {
-        pb.p.preset = preset;
-        pb.p.cells = cells;
-        pb.p.seed = seed;
-        rc = model_create(cls, &pb.p, out, &me);
-        if (rc) snprintf(err, errlen, "its create request fails: %s", me.msg);
+        model_error me = {0};
+        c.pb.p.seed = seed;
+        if (model_create(c.cls, &c.pb.p, out, &me)) {
+            snprintf(err, errlen, "its create request fails: %s", me.msg);
+            rc = -1;
+        }
     }
-    jm_params_free(&pb);
-    return rc ? -1 : 0;
+    jm_create_free(&c);
+    return rc;
 }
 
 typedef struct rebuilt {
@@ -597,8 +594,11 @@ static int load_checkpoint(sqlite3 *db, const char *id, const model_class *cls, 
     return rc;
 }
 
-/* Replay the steps of id after seq on m, each performing what it recorded. */
-static int replay(sqlite3 *db, const char *id, model *m, rebuilt *rb, char *err, size_t errlen)
+/* Replay the steps of id after seq on m, each performing what it recorded; through the
+ * session's series recorder ser when it has one (the points are taken again, at the same
+ * exact rupture counts: record.h). */
+static int replay(sqlite3 *db, const char *id, model *m, sess_series *ser, rebuilt *rb, char *err,
+                  size_t errlen)
 {
     sqlite3_stmt *q;
     if (sqlite3_prepare_v2(db,
@@ -627,7 +627,7 @@ static int replay(sqlite3 *db, const char *id, model *m, rebuilt *rb, char *err,
         model_step_result res = {0};
         model_error me = {0};
         model_summary sum;
-        if (model_step(m, &req, &res, &me)) {
+        if (ser ? series_step(ser, m, &req, &res, &me) : model_step(m, &req, &res, &me)) {
             snprintf(err, errlen, "step %llu: replay failed: %s", (unsigned long long)seq, me.msg);
             rc = -1;
         } else if (model_get_summary(m, &sum),
@@ -649,9 +649,11 @@ static int replay(sqlite3 *db, const char *id, model *m, rebuilt *rb, char *err,
     return rc;
 }
 
-/* Session id at its stored state: checkpoint (or spec), then the steps after it. */
-static int rebuild(sqlite3 *db, const char *id, json_t *spec, uint64_t seed, model **out,
-                   rebuilt *rb, FILE *log, char *err, size_t errlen)
+/* Session id at its stored state: checkpoint (or spec), then the steps after it. With a
+ * series ser (its create request's "record"), from the spec: a checkpoint holds the model,
+ * not the points taken before it, so every step is replayed through the recorder. */
+static int rebuild(sqlite3 *db, const char *id, json_t *spec, uint64_t seed, sess_series *ser,
+                   model **out, rebuilt *rb, FILE *log, char *err, size_t errlen)
 {
     memset(rb, 0, sizeof *rb);
     *out = NULL;
@@ -661,8 +663,14 @@ static int rebuild(sqlite3 *db, const char *id, json_t *spec, uint64_t seed, mod
         snprintf(err, errlen, "its create request names no known model");
         return -1;
     }
-    if (load_checkpoint(db, id, cls, &m, &rb->ckpt_seq, err, errlen)) return -1;
+    if (!ser && load_checkpoint(db, id, cls, &m, &rb->ckpt_seq, err, errlen)) return -1;
     if (!m && spec_build(spec, seed, &m, err, errlen)) return -1;
+    model_error me = {0};
+    if (ser && series_catch_up(ser, m, &me)) {
+        snprintf(err, errlen, "its series: %s", me.msg);
+        model_free(m);
+        return -1;
+    }
     if (log) {
         sqlite3_stmt *q;
         sqlite3_int64 todo = 0;
@@ -681,11 +689,40 @@ static int rebuild(sqlite3 *db, const char *id, json_t *spec, uint64_t seed, mod
             fflush(log);
         }
     }
-    if (replay(db, id, m, rb, err, errlen)) {
+    if (replay(db, id, m, ser, rb, err, errlen)) {
         model_free(m);
         return -1;
     }
     *out = m;
+    return 0;
+}
+
+/* The series a stored create request records ("record"), read as the create handler reads
+ * it: 0 with *out NULL when it records none, -1 with a message. */
+static int spec_series(const store *st, json_t *spec, sess_series **out, size_t *bytes, char *err,
+                       size_t errlen)
+{
+    *out = NULL;
+    *bytes = 0;
+    json_t *jr = json_object_get(spec, "record");
+    if (!jr) return 0;
+    ensj_limits lim = {1, st->cfg->max_ensemble_times, st->cfg->max_ensemble_times};
+    double *times;
+    size_t n;
+    unsigned K;
+    ensj_error e;
+    if (ensj_record(jr, &lim, &times, &n, &K, &e)) {
+        snprintf(err, errlen, "its \"record\": %s", e.msg);
+        return -1;
+    }
+    model_error me = {0};
+    *out = series_new(times, n, K, &me);
+    free(times);
+    if (!*out) {
+        snprintf(err, errlen, "its \"record\": %s", me.msg);
+        return -1;
+    }
+    *bytes = series_mem_estimate(n, K);
     return 0;
 }
 
@@ -709,7 +746,7 @@ static int rebuild_id(store *st, const char *id, model **out, char *err, size_t 
     if (!spec)
         snprintf(err, errlen, "session %s is not in the store", id);
     else
-        rc = rebuild(st->r, id, spec, seed, out, &rb, NULL, err, errlen);
+        rc = rebuild(st->r, id, spec, seed, NULL, out, &rb, NULL, err, errlen);
     json_decref(spec);
     pthread_mutex_unlock(&st->rlock);
     return rc;
@@ -719,13 +756,15 @@ static int rebuild_id(store *st, const char *id, model **out, char *err, size_t 
 
 /* Put a rebuilt session into t with its id, owner and options. */
 static int insert_restored(sess_table *t, const char *id, const char *owner, json_t *spec,
-                           uint64_t seed, model *m, char *err, size_t errlen)
+                           uint64_t seed, model *m, sess_series *ser, size_t ser_bytes, char *err,
+                           size_t errlen)
 {
     size_t bytes = model_get_mem_usage(m);
     if (bytes == 0) bytes = 1024;
     sess_status ss = sess_table_reserve(t, owner, bytes);
     if (ss != SESS_OK) {
         model_free(m);
+        series_free(ser);
         snprintf(err, errlen,
                  "does not fit this server's limits (%s): raise max-sessions, "
                  "max-sessions-per-user or memory-budget",
@@ -749,10 +788,20 @@ static int insert_restored(sess_table *t, const char *id, const char *owner, jso
         sess_table_unreserve(t, owner, bytes);
     }
     if (!s) {
+        series_free(ser);
         snprintf(err, errlen, "out of memory");
         return -1;
     }
+    model_error me = {0};
+    sess_status ss2 = ser ? sess_set_series(t, s, ser, ser_bytes, &me) : SESS_OK;
     sess_release(t, s);
+    if (ss2 != SESS_OK) {
+        snprintf(err, errlen, "its series does not fit (%s)",
+                 ss2 == SESS_EMEMORY ? "memory-budget"
+                 : me.msg[0]         ? me.msg
+                                     : "out of memory");
+        return -1;
+    }
     return 0;
 }
 
@@ -778,16 +827,21 @@ int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen)
         json_error_t je;
         json_t *spec = text ? json_loads(text, 0, &je) : NULL;
         model *m = NULL;
+        sess_series *ser = NULL;
+        size_t ser_bytes = 0;
         rebuilt rb;
         if (!id || strlen(id) >= sizeof st->marks[0].id || !owner)
             snprintf(why, sizeof why, "a session row without a valid id or owner");
         else if (!json_is_object(spec))
             snprintf(why, sizeof why, "its create request is not a JSON object (%s)",
                      spec ? "not an object" : je.text);
-        else if (rebuild(st->r, id, spec, seed, &m, &rb, log, why, sizeof why) == 0 && t) {
-            insert_restored(t, id, owner, spec, seed, m, why, sizeof why);
+        else if (spec_series(st, spec, &ser, &ser_bytes, why, sizeof why) == 0 &&
+                 rebuild(st->r, id, spec, seed, ser, &m, &rb, log, why, sizeof why) == 0 && t) {
+            insert_restored(t, id, owner, spec, seed, m, ser, ser_bytes, why, sizeof why);
             m = NULL; /* the table's now, or freed */
+            ser = NULL;
         }
+        series_free(ser);
         if (!why[0]) {
             mark *k = mark_add(st, id);
             if (k) {
@@ -861,6 +915,26 @@ store_status store_delete(store *st, const char *id, char *err, size_t errlen)
     return ss;
 }
 
+/* The checkpoint policy, after a step that took seconds and leaves its session replay_s of
+ * replay: checkpoint when that session's replay would exceed checkpoint-seconds, or when the
+ * replay of all n sessions that checkpoint would exceed restore-seconds R in total and this
+ * one holds at least R / 2n of it. Sessions below R / 2n hold at most R / 2 together, and a
+ * larger share only grows by its own steps, each of which checkpoints it once the total is
+ * over R: so the total stays within 1.5 R (plus one step), and only sessions with a real share
+ * pay for a checkpoint. Sessions whose model cannot save are replayed in full, outside it. */
+static bool checkpoint_due(store *st, double replay_s, double seconds)
+{
+    if (replay_s >= (double)st->cfg->checkpoint_seconds) return true;
+    pthread_mutex_lock(&st->lock);
+    double total = seconds;
+    size_t n = 1;
+    for (size_t i = 0; i < st->nmarks; i++)
+        if (!st->marks[i].unsaved) total += st->marks[i].replay_s, n++;
+    pthread_mutex_unlock(&st->lock);
+    double bound = (double)st->cfg->restore_seconds;
+    return total >= bound && replay_s >= bound / (2.0 * (double)n);
+}
+
 int store_persist_step(void *ctx, const char *id, model **m, const model_step_req *req,
                        uint64_t performed, double seconds, char *err, size_t errlen)
 {
@@ -881,8 +955,8 @@ int store_persist_step(void *ctx, const char *id, model **m, const model_step_re
     model_get_summary(*m, &sum);
     double replay_s = now.replay_s + seconds;
     model_buf blob = {0};
-    bool ckpt = model_can_save(*m) && replay_s >= (double)st->cfg->checkpoint_seconds &&
-                model_save(*m, &blob, NULL) == MODEL_OK;
+    bool tried = checkpoint_due(st, replay_s, seconds) && model_can_save(*m);
+    bool ckpt = tried && model_save(*m, &blob, NULL) == MODEL_OK;
     wop o = {.kind = W_STEP,
              .id = id,
              .seq = now.next_seq,
@@ -902,6 +976,7 @@ int store_persist_step(void *ctx, const char *id, model **m, const model_step_re
         k->next_seq = now.next_seq + 1;
         k->replay_s = ckpt ? 0 : replay_s;
         if (ckpt) k->ckpt_seq = now.next_seq;
+        if (tried) k->unsaved = !ckpt;
     }
     pthread_mutex_unlock(&st->lock);
     if (!ss || !k) return 0;

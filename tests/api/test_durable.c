@@ -60,7 +60,7 @@ static void create(const char *base, const char *body, char id[32])
 
 static long step(const char *base, const char *id, const char *body)
 {
-    char path[192];
+    char path[256];
     snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
     return call(base, "POST", path, body, NULL);
 }
@@ -156,7 +156,8 @@ static void sigkill(test_daemon *d)
 
 /* ---- restart ---- */
 
-#define NSPEC 4
+#define NSPEC 6
+#define SPEC_RECORDED 3 /* specs[3] records a series */
 static const char *const specs[NSPEC] = {
     "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":5000,\"seed\":11}",
     "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":{\"3\":5,\"6\":900,"
@@ -165,7 +166,27 @@ static const char *const specs[NSPEC] = {
     /* a recorded series is not a model option: the restore must read the request as create did */
     "{\"model\":\"meanfield\",\"preset\":\"voronoi\",\"cells\":3000,\"seed\":14,"
     "\"record\":{\"every\":0.05}}",
+    /* every network option a checkpoint carries: torus, geometry, length law, relaxation */
+    "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":900,\"seed\":15,"
+    "\"domain\":\"torus\",\"geometry\":true,\"selection\":\"length\",\"relax_every\":40}",
+    "{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":4000,\"stepper\":\"rk8pd\"}",
 };
+
+/* The session's recorded series as text (malloc'd; "" if none). */
+static char *series_text(const char *base, const char *id)
+{
+    char path[192];
+    snprintf(path, sizeof path, "/v1/sessions/%s/series", id);
+    test_resp r;
+    char *text = NULL;
+    if (call(base, "GET", path, NULL, &r) == 200 && r.json)
+        text = json_dumps(r.json, JSON_SORT_KEYS | JSON_COMPACT);
+    test_resp_free(&r);
+    return text ? text : strdup("");
+}
+
+/* Rows a query on the store of dir counts. */
+static long long count_rows(const char *dir, const char *query);
 
 /* Sessions of every kind, stepped by ruptures and by time; one deleted. Then a restart
  * (orderly, then SIGKILL) keeps each with its counts, and each equals its replay. */
@@ -193,10 +214,17 @@ static void test_restart(const char *extra, bool orderly)
         before[i] = counts(d.url, id[i], NULL);
         prov[i] = provenance(d.url, id[i]);
     }
+    char *series = series_text(d.url, id[SPEC_RECORDED]);
+    CHECKF(strstr(series, "\"points\"") != NULL, "no series before the restart: %s", series);
     if (orderly)
         CHECK(daemon_stop(&d) == 0);
     else
         sigkill(&d);
+    /* with checkpoints due at every step, every model that saves has one: meanfield, network
+     * (both), kinetic with rk8pd */
+    if (extra && strstr(extra, "--checkpoint-seconds 0"))
+        CHECKF(count_rows(dir, "SELECT count(*) FROM checkpoints") == NSPEC, "%lld checkpoints",
+               count_rows(dir, "SELECT count(*) FROM checkpoints"));
     for (int round = 0; round < 2; round++) { /* and once more: restored, then restored again */
         CHECK(start(&d, dir, extra) == 0);
         for (int i = 0; i < NSPEC; i++) {
@@ -208,6 +236,11 @@ static void test_restart(const char *extra, bool orderly)
             free(p);
             check_replay(d.url, id[i], specs[i]);
         }
+        /* the series is back, every point as it was taken before the restart */
+        char *again = series_text(d.url, id[SPEC_RECORDED]);
+        CHECKF(strcmp(again, series) == 0, "series after a restart:\n%s\nbefore:\n%s", again,
+               series);
+        free(again);
         CHECK(call(d.url, "GET", path, NULL, NULL) == 404);
         test_resp r;
         CHECK(call(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
@@ -225,6 +258,7 @@ static void test_restart(const char *extra, bool orderly)
         free(before[i]);
         free(prov[i]);
     }
+    free(series);
     remove_dir(dir);
 }
 
@@ -237,6 +271,19 @@ static sqlite3 *db_of(const char *dir)
     sqlite3 *db = NULL;
     CHECK(sqlite3_open(p, &db) == SQLITE_OK);
     return db;
+}
+
+static long long count_rows(const char *dir, const char *query)
+{
+    sqlite3 *db = db_of(dir);
+    sqlite3_stmt *q;
+    long long n = -1;
+    if (sqlite3_prepare_v2(db, query, -1, &q, NULL) == SQLITE_OK) {
+        if (sqlite3_step(q) == SQLITE_ROW) n = sqlite3_column_int64(q, 0);
+        sqlite3_finalize(q);
+    }
+    sqlite3_close(db);
+    return n;
 }
 
 static void sql(const char *dir, const char *text)

@@ -33,6 +33,7 @@ typedef struct create_job {
     model *m;
     model_error me;
     int rc;
+    double build_s;             /* seconds model_create took */
     struct sess_series *series; /* "record", attached once the session exists */
     size_t series_bytes;
 } create_job;
@@ -41,7 +42,9 @@ static void *create_thread(void *arg)
 {
     create_job *j = arg;
     sess_table *t = j->r->server->table;
+    double t0 = sess_now();
     j->rc = model_create(j->cls, &j->pb.p, &j->m, &j->me);
+    j->build_s = sess_now() - t0;
     http_wake(j->r); /* from here on j and its request may be gone */
     sess_table_job_end(t);
     return NULL;
@@ -109,8 +112,8 @@ static enum MHD_Result create_answer(http_req *r)
             sess_table_remove(sv->table, sess_id(s), NULL); /* refused: nothing is created */
             sess_release(sv->table, s);
         } else if (s && sv->store &&
-                   (ss = store_create(sv->store, sess_id(s), r->user, j->body, j->seed, serr,
-                                      sizeof serr))) { /* answered only once stored */
+                   (ss = store_create(sv->store, sess_id(s), r->user, j->body, j->seed, j->build_s,
+                                      serr, sizeof serr))) { /* answered only once stored */
             sess_table_remove(sv->table, sess_id(s), NULL);
             sess_release(sv->table, s);
             res = http_problem(r, 503, ss == STORE_EFULL ? "storage-full" : "storage-failed",

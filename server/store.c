@@ -664,7 +664,9 @@ static int rebuild(sqlite3 *db, const char *id, json_t *spec, uint64_t seed, ses
         return -1;
     }
     if (!ser && load_checkpoint(db, id, cls, &m, &rb->ckpt_seq, err, errlen)) return -1;
+    double t0 = sess_now();
     if (!m && spec_build(spec, seed, &m, err, errlen)) return -1;
+    if (!rb->ckpt_seq) rb->replay_s += sess_now() - t0; /* a replay builds it again */
     model_error me = {0};
     if (ser && series_catch_up(ser, m, &me)) {
         snprintf(err, errlen, "its series: %s", me.msg);
@@ -876,7 +878,7 @@ int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen)
 /* ---- writes ---- */
 
 store_status store_create(store *st, const char *id, const char *owner, const json_t *body,
-                          uint64_t seed, char *err, size_t errlen)
+                          uint64_t seed, double build_seconds, char *err, size_t errlen)
 {
     size_t len;
     char *text = jm_dumps(body, &len);
@@ -886,6 +888,7 @@ store_status store_create(store *st, const char *id, const char *owner, const js
     }
     pthread_mutex_lock(&st->lock);
     mark *k = mark_get(st, id) ? NULL : mark_add(st, id);
+    if (k) k->replay_s = build_seconds; /* a replay from the request builds it again */
     pthread_mutex_unlock(&st->lock);
     if (!k) {
         free(text);

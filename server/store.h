@@ -32,9 +32,10 @@ void store_close(store *st);
  * to log. 0, or -1 with what and where in err (the daemon then refuses to start). */
 int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen);
 
-/* Commit a new session: its create request body, the seed it got, and owner. */
+/* Commit a new session: its create request body, the seed it got, and owner. build_seconds
+ * (what building its start took) counts in its replay until its first checkpoint. */
 store_status store_create(store *st, const char *id, const char *owner, const json_t *body,
-                          uint64_t seed, char *err, size_t errlen);
+                          uint64_t seed, double build_seconds, char *err, size_t errlen);
 /* Commit the removal of a session with its steps and checkpoints. */
 store_status store_delete(store *st, const char *id, char *err, size_t errlen);
 /* The sess_persist_fn of the session table (ctx is the store): commits a step, with a

@@ -60,6 +60,7 @@ static pid_t start(const char *const *args)
 
 static void stop(pid_t pid, int sig)
 {
+    if (pid <= 0) return; /* never kill(-1, ...): a daemon that did not start has no pid */
     kill(pid, sig);
     waitpid(pid, NULL, 0);
 }
@@ -155,6 +156,10 @@ static double timed_start(const char *dir, pid_t *pid)
     const char *args[] = {"--data-dir", dir, NULL};
     double t0 = wire_now();
     *pid = start(args);
+    if (*pid < 0) {
+        fprintf(stderr, "bench_durable: %s did not start on %s\n", foamd, dir);
+        exit(1);
+    }
     return wire_now() - t0;
 }
 

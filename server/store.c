@@ -43,6 +43,10 @@
 
 #define STORE_BUSY_MS 5000                  /* wait for a lock held by a reader this long */
 #define STORE_PROGRESS_RUPTURES 10000000ULL /* a restore line for sessions replaying more */
+/* Reads map the file (SQLite clamps this to its build's limit, 2 GB by default): a network
+ * checkpoint of 10^5 cells spans 3500 pages, copied from the map instead of one pread each
+ * (a quarter of a restore's time when read). Writes still go through the journal. */
+#define STORE_MMAP_BYTES "1099511627776"
 
 /* ---- the per-session marks: where the next step goes, what a replay would cost ---- */
 
@@ -353,6 +357,7 @@ static int db_open(store *st, const char *file, sqlite3 **db, char *err, size_t 
     if (!rc) sqlite3_busy_timeout(*db, STORE_BUSY_MS);
     if (!rc) rc = exec(*db, "PRAGMA journal_mode=WAL");
     if (!rc) rc = exec(*db, "PRAGMA synchronous=FULL");
+    if (!rc) rc = exec(*db, "PRAGMA mmap_size=" STORE_MMAP_BYTES);
     if (rc) {
         snprintf(err, errlen, "%s: %s", file, *db ? sqlite3_errmsg(*db) : sqlite3_errstr(rc));
         return -1;

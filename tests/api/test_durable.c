@@ -368,8 +368,11 @@ static void invalid_checkpoint(const char *dir)
 {
     sqlite3 *db = db_of(dir);
     sqlite3_stmt *q;
-    CHECK(sqlite3_prepare_v2(db, "SELECT session, seq, blob FROM checkpoints", -1, &q, NULL) ==
-          SQLITE_OK);
+    /* the mean-field session's (the network's checkpoint is there too, in id order) */
+    CHECK(sqlite3_prepare_v2(db,
+                             "SELECT c.session, c.seq, c.blob FROM checkpoints c JOIN sessions s "
+                             "ON s.id = c.session WHERE s.spec LIKE '%\"meanfield\"%'",
+                             -1, &q, NULL) == SQLITE_OK);
     CHECK(sqlite3_step(q) == SQLITE_ROW);
     char sess[32];
     snprintf(sess, sizeof sess, "%s", (const char *)sqlite3_column_text(q, 0));

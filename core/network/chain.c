@@ -1,4 +1,7 @@
-/* chain.c -- rupturable-set maintenance and edge rupture (paper Defs. typdef-rupdef2). */
+/* chain.c -- rupturable-set maintenance and edge rupture (the paper's definitions of a
+ * typical and a rupturable edge, and of rupture), under typical or relaxed rules (chain.h).
+ * The relaxed rules have their own status test and rupture (the section "relaxed rules"),
+ * so the typical path is the paper's, untouched. */
 #include "chain.h"
 
 #include "geom.h"
@@ -39,7 +42,8 @@ struct chain {
     uint32_t max_sides;
     uint64_t total_sides;
     uint32_t doubled_now, doubled_peak;
-    uint64_t doubled_events, ruptures, by_type[3], relabel;
+    uint64_t doubled_events, ruptures, by_type[CHAIN_KINDS], relabel;
+    bool relaxed; /* relaxed rules (chain.h); fixed at chain_new_rules */
     /* draws made ahead for the next steps (see chain_step), oldest at look[lhead] */
     look look[AHEAD];
     uint32_t lhead, nlook;
@@ -49,6 +53,25 @@ struct chain {
 };
 
 /* ---- edge status ---- */
+
+/* The doubled-edge rule, for the edge with loop neighbours a = prev(h), b = next(h),
+ * c = prev(t), dd = next(t): the new edges {u1,u2}, {v1,v2} must not exist already nor
+ * coincide. u1's other neighbours are the vertex before it on f3 and the one after it on
+ * the far side of a (likewise for v1), so no rotation loop is needed. (They coincide as
+ * u1 = v1, u2 = v2 only when both of the edge's loops are triangles, which typical rules
+ * exclude by sides; a cell with holes can have a triangle loop and more sides.) */
+static inline bool doubles_edge(const dcel *d, uint32_t a, uint32_t b, uint32_t c, uint32_t dd)
+{
+    uint32_t u1 = d->he[a].origin, u2 = dcel_dest(d, dd), v1 = dcel_dest(d, b),
+             v2 = d->he[c].origin;
+    if (u1 == v2 && u2 == v1) return true;
+    if (u1 == v1 && u2 == v2) return true;
+    if (d->he[d->he[a].prev].origin == u2 || dcel_dest(d, d->he[dcel_twin(a)].next) == u2)
+        return true;
+    if (dcel_dest(d, d->he[b].next) == v2 || d->he[d->he[dcel_twin(b)].prev].origin == v2)
+        return true;
+    return false;
+}
 
 chain_status chain_edge_status(const dcel *d, uint32_t e)
 {
@@ -64,17 +87,7 @@ chain_status chain_edge_status(const dcel *d, uint32_t e)
     if (f2 != DCEL_OUTER && (f2 == f3 || f2 == f4 || f2 == f1 || d->sides[f2] < 4))
         return CHAIN_NOT;
     if (d->sides[f3] < 4 && d->sides[f4] < 4) return CHAIN_NOT;
-    /* doubled-edge rule: the new edges {u1,u2}, {v1,v2} must not exist already nor
-     * coincide. u1's other neighbours are the vertex before it on f3 and the one after it
-     * on the far side of a (likewise for v1), so no rotation loop is needed. */
-    uint32_t u1 = d->he[a].origin, u2 = dcel_dest(d, dd), v1 = dcel_dest(d, b),
-             v2 = d->he[c].origin;
-    if (u1 == v2 && u2 == v1) return CHAIN_DOUBLED;
-    if (d->he[d->he[a].prev].origin == u2 || dcel_dest(d, d->he[dcel_twin(a)].next) == u2)
-        return CHAIN_DOUBLED;
-    if (dcel_dest(d, d->he[b].next) == v2 || d->he[d->he[dcel_twin(b)].prev].origin == v2)
-        return CHAIN_DOUBLED;
-    return CHAIN_RUPTURABLE;
+    return doubles_edge(d, a, b, c, dd) ? CHAIN_DOUBLED : CHAIN_RUPTURABLE;
 }
 
 static int clamp8(int v)
@@ -147,10 +160,16 @@ static void reweigh(chain *c, uint32_t e)
     if (w != sumtree_get(c->len, e)) sumtree_set(c->len, e, w);
 }
 
+/* e's status under the chain's rules, from scratch: the one place the rules are chosen. */
+static chain_status edge_status(const chain *c, uint32_t e)
+{
+    return c->relaxed ? chain_edge_status_relaxed(c->d, e) : chain_edge_status(c->d, e);
+}
+
 /* Recompute e's status (and its weight if that changed it). */
 static void recheck(chain *c, uint32_t e)
 {
-    chain_status old = status_of(c, e), s = chain_edge_status(c->d, e);
+    chain_status old = status_of(c, e), s = edge_status(c, e);
     set_status(c, e, s);
     if (c->len && s != old) reweigh(c, e);
 }
@@ -261,9 +280,21 @@ size_t chain_bytes_estimate(uint64_t ne, uint64_t max_sides)
 
 chain *chain_new(dcel *d)
 {
+    return chain_new_rules(d, CHAIN_TYPICAL);
+}
+
+chain_rules chain_get_rules(const chain *c)
+{
+    return c->relaxed ? CHAIN_RELAXED : CHAIN_TYPICAL;
+}
+
+chain *chain_new_rules(dcel *d, chain_rules rules)
+{
+    if (rules == CHAIN_RELAXED && d->domain == DCEL_SQUARE && dcel_holes_enable(d)) return NULL;
     chain *c = calloc(1, sizeof *c);
     if (!c) return NULL;
     c->d = d;
+    c->relaxed = rules == CHAIN_RELAXED;
     c->ne = d->nh / 2;
     size_t n = c->ne ? c->ne : 1;
     uint32_t maxs = 0;
@@ -350,6 +381,7 @@ static void look_advance(const chain *c, look *s)
 }
 
 static int rupture(chain *c, uint32_t e, chain_reaction *rx);
+static int rupture_relaxed(chain *c, uint32_t e, chain_reaction *rx);
 
 int chain_rupture(chain *c, uint32_t e, chain_reaction *rx)
 {
@@ -361,6 +393,7 @@ int chain_rupture(chain *c, uint32_t e, chain_reaction *rx)
 /* Rupture e. */
 static int rupture(chain *c, uint32_t e, chain_reaction *rx)
 {
+    if (c->relaxed) return rupture_relaxed(c, e, rx);
     dcel *d = c->d;
     uint32_t h = 2 * e, t = h + 1;
     uint32_t a = d->he[h].prev, b = d->he[h].next, cc = d->he[t].prev, dd = d->he[t].next;
@@ -480,6 +513,293 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx)
         rx->f1 = f1, rx->f2 = f2, rx->f3 = f3, rx->f4 = f4;
         rx->s1 = s1, rx->s2 = s2, rx->s3 = s3, rx->s4 = s4;
         rx->merged = keep;
+        rx->merged_sides = snew;
+    }
+    return 0;
+}
+
+/* ---- relaxed rules ---- */
+
+/* A cell of at least this many sides never keeps an edge from rupturing under relaxed
+ * rules (at most 4 + 2 sides come off one cell, and 3 must remain): a side count matters
+ * to statuses only below it. */
+#define RELAXED_SIDES_FREE 9
+
+/* Who an edge's rupture touches and the side counts it leaves (chain.h): n34 of the
+ * merged cell F, n1 and n2 of the vertex neighbours that are cells outside F (3 where
+ * there is none, or where f2 = f1 and n1 counts both). */
+typedef struct relaxed_nbhd {
+    uint32_t f1, f2, f3, f4;
+    uint32_t s1, s2, s3, s4; /* before; 0 for the outer face */
+    int64_t n34, n1, n2;
+    bool bridge, in1, in2; /* f3 = f4; f1 (f2) is f3 or f4 */
+} relaxed_nbhd;
+
+static void relaxed_after(const dcel *d, uint32_t h, relaxed_nbhd *x)
+{
+    uint32_t t = dcel_twin(h);
+    x->f3 = d->he[h].face, x->f4 = d->he[t].face;
+    x->f1 = d->he[dcel_twin(d->he[h].prev)].face, x->f2 = d->he[dcel_twin(d->he[h].next)].face;
+    x->s3 = d->sides[x->f3], x->s4 = d->sides[x->f4];
+    x->s1 = x->f1 == DCEL_OUTER ? 0 : d->sides[x->f1];
+    x->s2 = x->f2 == DCEL_OUTER ? 0 : d->sides[x->f2];
+    x->bridge = x->f3 == x->f4;
+    x->in1 = x->f1 == x->f3 || x->f1 == x->f4;
+    x->in2 = x->f2 == x->f3 || x->f2 == x->f4;
+    x->n34 = (int64_t)x->s3 + (x->bridge ? 0 : x->s4) - 4 - x->in1 - x->in2;
+    x->n1 = x->f1 != DCEL_OUTER && !x->in1 ? (int64_t)x->s1 - 1 - (x->f2 == x->f1) : 3;
+    x->n2 = x->f2 != DCEL_OUTER && !x->in2 && x->f2 != x->f1 ? (int64_t)x->s2 - 1 : 3;
+}
+
+chain_status chain_edge_status_relaxed(const dcel *d, uint32_t e)
+{
+    uint32_t h = 2 * e, t = h + 1;
+    if (d->he[h].origin == DCEL_NONE) return CHAIN_NOT;
+    uint32_t f3 = d->he[h].face, f4 = d->he[t].face;
+    if (f3 == DCEL_OUTER || f4 == DCEL_OUTER) return CHAIN_NOT; /* wall */
+    if (f3 == f4 && d->domain == DCEL_TORUS) return CHAIN_NOT;  /* maybe non-separating */
+    relaxed_nbhd x;
+    relaxed_after(d, h, &x);
+    if (x.n34 < 3 || x.n1 < 3 || x.n2 < 3) return CHAIN_NOT;
+    return doubles_edge(d, d->he[h].prev, d->he[h].next, d->he[t].prev, d->he[t].next)
+               ? CHAIN_DOUBLED
+               : CHAIN_RUPTURABLE;
+}
+
+static chain_type relaxed_kind(const relaxed_nbhd *x)
+{
+    int walls = (x->f1 == DCEL_OUTER) + (x->f2 == DCEL_OUTER);
+    if (x->bridge) return walls ? CHAIN_ISTHMUS_WALL : CHAIN_ISTHMUS;
+    if (x->in1 && x->in2) return CHAIN_ISTHMUS_NEIGHBOURS;
+    if (x->in1 || x->in2) return walls ? CHAIN_ISTHMUS_NEIGHBOUR_WALL : CHAIN_ISTHMUS_NEIGHBOUR;
+    if (x->f1 == x->f2 && x->f1 != DCEL_OUTER) return CHAIN_HALO;
+    return (chain_type)walls;
+}
+
+/* A loop named by half-edge x (fhalf or a hole record), which the rupture deletes, is named
+ * by the survivor `to` on the same loop from now on. */
+static void rename_loop(dcel *d, uint32_t x, uint32_t to)
+{
+    uint32_t f = d->he[x].face;
+    if (f != DCEL_OUTER && d->fhalf[f] == x) d->fhalf[f] = to;
+    if (d->fhole && d->hhole[x] != DCEL_NONE) {
+        uint32_t r = d->hhole[x];
+        d->hhole[x] = DCEL_NONE;
+        d->hole[r].half = to;
+        d->hhole[to] = r;
+    }
+}
+
+/* Give the whole loop through x the face f; returns its length. */
+static uint64_t relabel_loop(dcel *d, uint32_t x, uint32_t f)
+{
+    uint64_t n = 0;
+    uint32_t g = x;
+    do {
+        d->he[g].face = f;
+        n++;
+        g = d->he[g].next;
+    } while (g != x);
+    return n;
+}
+
+/* f3 != f4 merged into keep: gone's part of the joined loop (from .. last) takes keep's id
+ * and gone's name for that loop goes; every other loop of gone becomes a hole of keep (its
+ * records are put first in keep's list, *moved of them). Returns the half-edges relabelled:
+ * all of gone's, O(|gone|). */
+static uint64_t merge_faces(dcel *d, uint32_t keep, uint32_t gone, uint32_t from, uint32_t last,
+                            uint32_t *moved)
+{
+    uint64_t n = 0;
+    bool primary_joined = false;
+    for (uint32_t g = from;; g = d->he[g].next) {
+        d->he[g].face = keep;
+        n++;
+        if (d->fhalf[gone] == g) primary_joined = true;
+        if (d->fhole && d->hhole[g] != DCEL_NONE) dcel_hole_del(d, d->hhole[g]);
+        if (g == last) break;
+    }
+    *moved = 0;
+    if (!primary_joined) { /* only with holes: the joined loop was a hole of gone */
+        n += relabel_loop(d, d->fhalf[gone], keep);
+        dcel_hole_add(d, keep, d->fhalf[gone]);
+        ++*moved;
+    }
+    while (d->fhole && d->fhole[gone] != DCEL_NONE) {
+        uint32_t r = d->fhole[gone], x = d->hole[r].half;
+        dcel_hole_del(d, r);
+        n += relabel_loop(d, x, keep);
+        dcel_hole_add(d, keep, x);
+        ++*moved;
+    }
+    d->fhalf[gone] = DCEL_NONE;
+    return n;
+}
+
+static bool names_loop(const dcel *d, uint32_t f, uint32_t g)
+{
+    return d->fhalf[f] == g || d->hhole[g] != DCEL_NONE;
+}
+
+/* An isthmus of f ruptured: f's loop split into the loops through x and through y, one of
+ * which carries f's name for the old loop; the other becomes a new hole of f. Which is found
+ * by walking both in step until the shorter closes: O(the island's boundary). Returns the
+ * half-edges walked. */
+static uint64_t split_loop(dcel *d, uint32_t f, uint32_t x, uint32_t y)
+{
+    uint32_t gx = x, gy = y, shorter;
+    bool named_x = false, named_y = false, named;
+    uint64_t n = 0;
+    for (;; n++) {
+        named_x = named_x || names_loop(d, f, gx);
+        gx = d->he[gx].next;
+        if (gx == x) {
+            shorter = x, named = named_x;
+            break;
+        }
+        named_y = named_y || names_loop(d, f, gy);
+        gy = d->he[gy].next;
+        if (gy == y) {
+            shorter = y, named = named_y;
+            break;
+        }
+    }
+    assert(d->hole_free != DCEL_NONE); /* islands <= cells / 3 (dcel.h) */
+    dcel_hole_add(d, f, named ? (shorter == x ? y : x) : shorter);
+    return n;
+}
+
+/* Recheck every edge on the loop through x or at one of its vertices (skip those in done). */
+static void recheck_whole_loop(chain *c, const pending *done, uint32_t x)
+{
+    const dcel *d = c->d;
+    recheck_loop(c, done, d->he[x].next, x);
+    if (!pending_has(done, x / 2)) recheck(c, x / 2);
+    uint32_t o = d->he[dcel_twin(x)].next / 2;
+    if (!pending_has(done, o)) recheck(c, o);
+}
+
+/* Recheck every edge on a loop of cell f or at one of its vertices (skip those in done). */
+static void recheck_cell(chain *c, const pending *done, uint32_t f)
+{
+    const dcel *d = c->d;
+    recheck_whole_loop(c, done, d->fhalf[f]);
+    for (uint32_t r = d->fhole ? d->fhole[f] : DCEL_NONE; r != DCEL_NONE; r = d->hole[r].next)
+        recheck_whole_loop(c, done, d->hole[r].half);
+}
+
+/* Side counts: cell f goes from `from` to `to` sides (the histogram follows). */
+static void set_sides(chain *c, uint32_t f, uint32_t from, uint32_t to)
+{
+    c->d->sides[f] = to;
+    hist_move(c, from, to);
+}
+
+/* Rupture e under relaxed rules: the same edge removal and vertex smoothing as the typical
+ * rupture, written as three general splices (remove e; at u0, a absorbs dd; at v0, cc absorbs
+ * b), so that any coincidence of the cells around e is handled; then the faces (merge, or
+ * split of the loop of an isthmus into an island) and the statuses: the typical ones, and
+ * every edge around a cell whose side count changed below RELAXED_SIDES_FREE. */
+static int rupture_relaxed(chain *c, uint32_t e, chain_reaction *rx)
+{
+    dcel *d = c->d;
+    uint32_t h = 2 * e, t = h + 1;
+    uint32_t a = d->he[h].prev, b = d->he[h].next, cc = d->he[t].prev, dd = d->he[t].next;
+    uint32_t ta = dcel_twin(a), tb = dcel_twin(b), tc = dcel_twin(cc), td = dcel_twin(dd);
+    uint32_t u0 = d->he[h].origin, v0 = d->he[t].origin;
+    uint32_t u1 = d->he[a].origin, u2 = d->he[td].origin, v1 = d->he[tb].origin,
+             v2 = d->he[cc].origin;
+    relaxed_nbhd x;
+    relaxed_after(d, h, &x);
+    chain_type kind = relaxed_kind(&x);
+    if (hist_reserve(c, (uint32_t)x.n34)) return CHAIN_ENOMEM;
+
+    /* names of loops on half-edges about to go move to survivors on the same loops */
+    rename_loop(d, h, a), rename_loop(d, b, a), rename_loop(d, t, cc), rename_loop(d, dd, cc);
+    rename_loop(d, td, ta), rename_loop(d, tb, tc);
+    /* remove e */
+    d->he[a].next = dd, d->he[dd].prev = a;
+    d->he[cc].next = b, d->he[b].prev = cc;
+    /* smooth u0: a (u1->u0) absorbs dd (u0->u2), ta absorbs td */
+    uint32_t n = d->he[dd].next, p = d->he[td].prev;
+    d->he[a].next = n, d->he[n].prev = a;
+    d->he[ta].prev = p, d->he[p].next = ta, d->he[ta].origin = u2;
+    /* smooth v0: cc (v2->v0) absorbs b (v0->v1), tc absorbs tb */
+    n = d->he[b].next, p = d->he[tb].prev;
+    d->he[cc].next = n, d->he[n].prev = cc;
+    d->he[tc].prev = p, d->he[p].next = tc, d->he[tc].origin = v1;
+    d->he[h].origin = d->he[t].origin = DCEL_NONE;
+    d->he[b].origin = d->he[tb].origin = d->he[dd].origin = d->he[td].origin = DCEL_NONE;
+    d->vhalf[u0] = d->vhalf[v0] = DCEL_NONE;
+    if (x.f1 == DCEL_OUTER) d->vwall[u0] = 0;
+    if (x.f2 == DCEL_OUTER) d->vwall[v0] = 0;
+    d->vhalf[u1] = a, d->vhalf[u2] = ta, d->vhalf[v1] = tc, d->vhalf[v2] = cc;
+
+    /* faces */
+    uint32_t F = x.f3, gone = DCEL_NONE, from = 0, last = 0, moved = 0;
+    uint64_t walked = 0;
+    if (x.bridge) {
+        walked = split_loop(d, F, a, cc);
+    } else {
+        F = x.s3 >= x.s4 ? x.f3 : x.f4, gone = F == x.f3 ? x.f4 : x.f3;
+        /* the joined loop runs a, f4's part, cc, f3's part */
+        from = gone == x.f4 ? d->he[a].next : d->he[cc].next;
+        last = gone == x.f4 ? cc : a;
+        walked = merge_faces(d, F, gone, from, last, &moved);
+        c->hist[d->sides[gone]]--;
+        d->sides[gone] = 0;
+        d->live_f--;
+    }
+    uint32_t oldF = d->sides[F];
+    set_sides(c, F, oldF, (uint32_t)x.n34);
+    bool cell1 = x.f1 != DCEL_OUTER && !x.in1, cell2 = x.f2 != DCEL_OUTER && !x.in2 && x.f2 != x.f1;
+    if (cell1) set_sides(c, x.f1, x.s1, (uint32_t)x.n1);
+    if (cell2) set_sides(c, x.f2, x.s2, (uint32_t)x.n2);
+    d->live_v -= 2;
+    d->live_e -= 3;
+    int walls = (x.f1 == DCEL_OUTER) + (x.f2 == DCEL_OUTER);
+    c->total_sides -= 6u - (unsigned)walls;
+    if (x.n34 > c->max_sides) c->max_sides = (uint32_t)x.n34;
+    while (c->max_sides > 0 && c->hist[c->max_sides] == 0) /* at most 6 down: O(1) */
+        c->max_sides--;
+
+    /* statuses */
+    drop(c, e);
+    drop(c, b / 2);
+    drop(c, dd / 2);
+    pending pd;
+    pd.n = 0;
+    pending_new_edge(&pd, d, a);
+    pending_new_edge(&pd, d, cc);
+    for (uint32_t i = 0; i < pd.n; i++)
+        recheck(c, pd.e[i]);
+    if (gone != DCEL_NONE) { /* gone's identity became F's: its part of the joined loop and
+                              * the loops moved (first in F's hole list) */
+        recheck_loop(c, &pd, from, d->he[last].next);
+        uint32_t r = d->fhole ? d->fhole[F] : DCEL_NONE;
+        for (uint32_t i = 0; i < moved; i++, r = d->hole[r].next)
+            recheck_whole_loop(c, &pd, d->hole[r].half);
+    }
+    /* (gone's edges were just rechecked; F's own matter if its count was or is small) */
+    if (oldF < RELAXED_SIDES_FREE || x.n34 < RELAXED_SIDES_FREE) recheck_cell(c, &pd, F);
+    if (cell1 && x.n1 < RELAXED_SIDES_FREE) recheck_cell(c, &pd, x.f1);
+    if (cell2 && x.n2 < RELAXED_SIDES_FREE) recheck_cell(c, &pd, x.f2);
+    if (c->len) {
+        reweigh(c, a / 2);
+        reweigh(c, cc / 2);
+    }
+
+    c->ruptures++;
+    c->by_type[kind]++;
+    c->relabel += walked;
+    if (c->doubled_now > c->doubled_peak) c->doubled_peak = c->doubled_now;
+    if (rx) {
+        rx->type = kind;
+        rx->edge = e;
+        rx->f1 = x.f1, rx->f2 = x.f2, rx->f3 = x.f3, rx->f4 = x.f4;
+        rx->s1 = x.s1, rx->s2 = x.s2, rx->s3 = x.s3, rx->s4 = x.s4;
+        rx->merged = F;
+        rx->merged_sides = (uint32_t)x.n34;
     }
     return 0;
 }
@@ -648,7 +968,7 @@ int chain_check(const chain *c, char *msg, size_t msglen)
     const dcel *d = c->d;
     uint32_t ndoubled = 0, nrup = 0;
     for (uint32_t e = 0; e < c->ne; e++) {
-        chain_status s = chain_edge_status(d, e);
+        chain_status s = edge_status(c, e);
         if (s != status_of(c, e)) {
             snprintf(msg, msglen, "edge %u: maintained status %d, recomputed %d", e,
                      (int)status_of(c, e), (int)s);

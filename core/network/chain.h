@@ -31,8 +31,45 @@ typedef enum {
     CHAIN_DOUBLED,    /* rupturable by Def. rupdef, excluded only by the doubled-edge rule */
 } chain_status;
 
-/* Reaction types (Lemma reacttypes). */
-typedef enum { CHAIN_INTERIOR = 0, CHAIN_ONE_WALL = 1, CHAIN_TWO_WALL = 2 } chain_type;
+/* Which edges may rupture.
+ *  - CHAIN_TYPICAL (the paper's Def. of a rupturable edge): typical, every vertex neighbour
+ *    that exists has >= 4 sides, max(|f3|, |f4|) >= 4, and the doubled-edge rule.
+ *  - CHAIN_RELAXED (the paper's appendix, atypical reactions allowed): any edge that is not a
+ *    wall such that every cell the rupture leaves has >= 3 sides, and the doubled-edge rule.
+ *    With f3, f4 the edge neighbours, f1, f2 the vertex neighbours (absent at a wall), F the
+ *    merged cell (f3 = f4 when the edge is an isthmus), the rupture takes 4 sides from F (the
+ *    edge's two half-edges and one at each smoothed endpoint) and one from f1 and one from f2
+ *    wherever they are: |F'| = |f3| + |f4| - 4 (|f3| - 4 for an isthmus, which counted twice)
+ *    minus one for each of f1, f2 that is f3 or f4; |f1'| = |f1| - 1, or |f1| - 2 when
+ *    f1 = f2 (a halo). Rupturable iff each of these is >= 3. On the torus an edge with the
+ *    same cell on both sides may be non-separating (its rupture would leave an annular
+ *    cell, and which it is cannot be told in O(1)), so there such edges never rupture.
+ *  For a typical edge the two rules agree. Rupturing an isthmus leaves its smaller side as
+ *  an island: the cell around it gets a second boundary loop (a hole, dcel.h). */
+typedef enum { CHAIN_TYPICAL = 0, CHAIN_RELAXED = 1 } chain_rules;
+
+/* Reaction types: the typical ones (Lemma reacttypes) by the walls at the edge, then the
+ * atypical ones (relaxed rules; the paper's appendix), named by the coincidence of cells
+ * that makes the edge atypical, the first that applies in this order:
+ *  - ISTHMUS(_WALL): f3 = f4, the edge is an isthmus (one endpoint on a wall); F keeps its
+ *    id, loses 4 sides (more if f1 or f2 is F too) and gets the island as a hole;
+ *  - ISTHMUS_NEIGHBOURS: both vertex neighbours are edge neighbours (an incident edge at
+ *    each end is an isthmus): F' = |f3| + |f4| - 6, the paper's C_i + C_j -> C_(i+j-6);
+ *  - ISTHMUS_NEIGHBOUR(_WALL): one vertex neighbour is an edge neighbour: F' = ... - 5, the
+ *    other vertex neighbour (if not a wall) loses one;
+ *  - HALO: f1 = f2 is one cell distinct from f3, f4: F' = |f3| + |f4| - 4, f1 loses two. */
+typedef enum {
+    CHAIN_INTERIOR = 0,
+    CHAIN_ONE_WALL = 1,
+    CHAIN_TWO_WALL = 2,
+    CHAIN_HALO = 3,
+    CHAIN_ISTHMUS_NEIGHBOUR = 4,
+    CHAIN_ISTHMUS_NEIGHBOUR_WALL = 5,
+    CHAIN_ISTHMUS_NEIGHBOURS = 6,
+    CHAIN_ISTHMUS = 7,
+    CHAIN_ISTHMUS_WALL = 8,
+} chain_type;
+#define CHAIN_KINDS 9
 
 /* Error codes (negative). */
 enum { CHAIN_ENOTRUP = -1, CHAIN_ENOMEM = -2, CHAIN_ENOGEOM = -3 };
@@ -45,27 +82,34 @@ typedef struct chain_reaction {
     uint32_t f1, f2;         /* vertex neighbours at origin(2e), origin(2e+1) before */
     uint32_t s1, s2, s3, s4; /* their side counts before */
     uint32_t merged;         /* id of the merged cell (the larger of f3, f4; f3 on ties) */
+    uint32_t merged_sides;   /* its side count after */
 } chain_reaction;
 
 typedef struct chain_stats {
     uint64_t ruptures;
-    uint64_t by_type[3];     /* indexed by chain_type */
-    uint32_t rupturable;     /* |R(G)| now */
-    uint32_t doubled_now;    /* edges excluded only by the doubled-edge rule now */
-    uint32_t doubled_peak;   /* max of doubled_now seen after any step */
-    uint64_t doubled_events; /* times an edge entered the doubled-excluded state */
-    uint64_t relabel_halves; /* half-edges relabelled by merges, summed */
-    uint64_t total_sides;    /* sum of |f| over cells */
-    uint32_t max_sides;      /* largest |f| present (0 without cells) */
+    uint64_t by_type[CHAIN_KINDS]; /* indexed by chain_type */
+    uint32_t rupturable;           /* |R(G)| now */
+    uint32_t doubled_now;          /* edges excluded only by the doubled-edge rule now */
+    uint32_t doubled_peak;         /* max of doubled_now seen after any step */
+    uint64_t doubled_events;       /* times an edge entered the doubled-excluded state */
+    uint64_t relabel_halves;       /* half-edges relabelled by merges, summed */
+    uint64_t total_sides;          /* sum of |f| over cells */
+    uint32_t max_sides;            /* largest |f| present (0 without cells) */
 } chain_stats;
 
-/* Status of edge e of d computed from scratch in O(1) (e < nh/2). This function can't fail. */
+/* Status of edge e of d under typical (resp. relaxed) rules computed from scratch in O(1)
+ * (e < nh/2). These functions can't fail. */
 chain_status chain_edge_status(const dcel *d, uint32_t e);
+chain_status chain_edge_status_relaxed(const dcel *d, uint32_t e);
 
-/* New chain over d (borrowed, must be valid and outlive the chain; the chain mutates it).
- * O(E). Returns NULL on allocation failure. Free with chain_free. */
+/* New chain over d (borrowed, must be valid and outlive the chain; the chain mutates it)
+ * under typical rules. O(E). Returns NULL on allocation failure. Free with chain_free.
+ * chain_new_rules: under the given rules; relaxed rules on a square enable d's holes
+ * (dcel_holes_enable). */
 chain *chain_new(dcel *d);
-void chain_free(chain *c); /* NULL is a no-op */
+chain *chain_new_rules(dcel *d, chain_rules rules);
+chain_rules chain_get_rules(const chain *c); /* can't fail */
+void chain_free(chain *c);                   /* NULL is a no-op */
 
 /* Rupture edge e (Def. rupdef2) and update everything. Returns 0, CHAIN_ENOTRUP if e is not
  * in R(G), CHAIN_ENOMEM if the side histogram could not grow (nothing changed). rx may be

@@ -63,7 +63,7 @@ static uint64_t typical_trajectory(int voronoi, dcel_domain dom, uint32_t n, uin
     chain_stats st;
     chain_get_stats(c, &st);
     h = fnv(h, &st.ruptures, sizeof st.ruptures);
-    h = fnv(h, st.by_type, sizeof st.by_type);
+    h = fnv(h, st.by_type, 3 * sizeof st.by_type[0]); /* the typical kinds */
     chain_free(c);
     rng_free(r);
     dcel_free(d);
@@ -92,8 +92,69 @@ static void test_typical_unchanged(void)
     }
 }
 
+/* ---- relaxed rules: every state valid ---- */
+
+/* Relaxed chain to absorption, one rupture at a time, validating the store and the chain
+ * after each; the reaction counts by kind are added to kinds. Returns the ruptures. */
+static uint64_t relaxed_run(dcel *d, uint64_t seed, uint64_t *kinds, bool *ok)
+{
+    chain *c = chain_new_rules(d, CHAIN_RELAXED);
+    rng *r = rng_alloc(seed);
+    uint64_t got = 1, n = 0;
+    *ok = c && r;
+    while (*ok && got) {
+        chain_step(c, r, 1, &got);
+        n += got;
+        if (dcel_validate(d, msg, sizeof msg)) {
+            fprintf(stderr, "rupture %llu: invalid store: %s\n", (unsigned long long)n, msg);
+            *ok = false;
+        } else if (chain_check(c, msg, sizeof msg)) {
+            fprintf(stderr, "rupture %llu: chain: %s\n", (unsigned long long)n, msg);
+            *ok = false;
+        }
+    }
+    chain_stats st;
+    chain_get_stats(c, &st);
+    for (int k = 0; k < CHAIN_KINDS; k++)
+        kinds[k] += st.by_type[k];
+    /* an absorbed state: nothing rupturable, by recomputation too */
+    for (uint32_t e = 0; *ok && e < d->nh / 2; e++)
+        if (chain_edge_status_relaxed(d, e) == CHAIN_RUPTURABLE) *ok = false;
+    chain_free(c);
+    rng_free(r);
+    return n;
+}
+
+static void test_relaxed_valid(void)
+{
+    uint64_t kinds[CHAIN_KINDS] = {0}, total = 0;
+    for (int voronoi = 0; voronoi <= 1; voronoi++)
+        for (int dom = 0; dom <= 1; dom++)
+            for (uint64_t seed = 1; seed <= 4; seed++) {
+                dcel *d = start(voronoi, (dcel_domain)dom, voronoi ? 300 : 200, seed);
+                CHECK(d != NULL);
+                if (!d) continue;
+                uint32_t cells = d->live_f;
+                bool ok;
+                uint64_t n = relaxed_run(d, 77 + seed, kinds, &ok);
+                CHECKF(ok, "%s %s seed %llu", voronoi ? "voronoi" : "hex", dom ? "torus" : "square",
+                       (unsigned long long)seed);
+                /* each rupture removes a cell unless it was an isthmus */
+                CHECK(cells - d->live_f + d->live_holes == n);
+                total += n;
+                dcel_free(d);
+            }
+    printf("relaxed runs: %llu ruptures; by kind:", (unsigned long long)total);
+    for (int k = 0; k < CHAIN_KINDS; k++)
+        printf(" %llu", (unsigned long long)kinds[k]);
+    printf("\n");
+    /* the runs reach the atypical reactions (else the test above proves little) */
+    CHECK(kinds[CHAIN_HALO] > 0 && kinds[CHAIN_ISTHMUS_NEIGHBOUR] > 0 && kinds[CHAIN_ISTHMUS] > 0);
+}
+
 int main(void)
 {
     test_typical_unchanged();
+    test_relaxed_valid();
     return TEST_DONE();
 }

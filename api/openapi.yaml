@@ -908,6 +908,11 @@ components:
         seed: {type: integer, minimum: 0, maximum: 4294967294, description: chosen by the daemon and reported when absent}
         foam: {$ref: "#/components/schemas/ImportedFoam"}
         record: {$ref: "#/components/schemas/RecordRequest"}
+        rules:
+          type: string
+          enum: [typical, relaxed]
+          default: typical
+          description: "network only: which edges may rupture. typical: the paper's rupturable edges. relaxed: any edge that is not a wall whose rupture leaves every cell >= 3 sides and doubles no edge, i.e. the appendix's atypical reactions too (isthmus, halo, isthmus neighbours, with a wall endpoint); the far side of a ruptured isthmus stays as an island inside its cell. On the torus an edge with the same cell on both sides does not rupture. relaxed with geometry true is refused (422); on another model the option is unknown (422)."
       additionalProperties:
         description: model options as listed by /v1/models (e.g. histogram, domain, geometry, equations); unknown fields are refused (422)
     StepRequest:
@@ -1019,7 +1024,7 @@ components:
     NetworkDiagnostics:
       type: object
       description: core/network/network.c net_diagnostics.
-      required: [domain, geometry, rupturable_edges, doubled_edge_excluded, doubled_edge_excluded_peak, doubled_edge_exclusions, reactions_interior, reactions_one_wall, reactions_two_wall, vertices, edges, relabel_per_rupture, selection, rupturable_length, relaxations]
+      required: [domain, geometry, rupturable_edges, doubled_edge_excluded, doubled_edge_excluded_peak, doubled_edge_exclusions, reactions_interior, reactions_one_wall, reactions_two_wall, vertices, edges, relabel_per_rupture, selection, rupturable_length, relaxations, rules, reactions_halo, reactions_isthmus_neighbour, reactions_isthmus_neighbour_wall, reactions_isthmus_neighbours, reactions_isthmus, reactions_isthmus_wall, islands]
       additionalProperties: false
       properties:
         domain: {type: string, enum: [square, torus]}
@@ -1028,15 +1033,23 @@ components:
         doubled_edge_excluded: {type: integer, minimum: 0, description: edges excluded now because rupturing them would double an edge}
         doubled_edge_excluded_peak: {type: integer, minimum: 0}
         doubled_edge_exclusions: {type: integer, minimum: 0, description: exclusion events so far}
-        reactions_interior: {type: integer, minimum: 0}
-        reactions_one_wall: {type: integer, minimum: 0}
-        reactions_two_wall: {type: integer, minimum: 0}
+        reactions_interior: {type: integer, minimum: 0, description: "typical reactions C_i + C_j -> C_(i+j-4), C_k -> C_(k-1), C_l -> C_(l-1) of an edge with no endpoint on a wall"}
+        reactions_one_wall: {type: integer, minimum: 0, description: typical reactions of an edge with one endpoint on a wall}
+        reactions_two_wall: {type: integer, minimum: 0, description: typical reactions of an edge with both endpoints on walls}
         vertices: {type: integer, minimum: 0}
         edges: {type: integer, minimum: 0}
         relabel_per_rupture: {type: number, minimum: 0, description: "half-edges relabelled per rupture, on average"}
         selection: {type: string, enum: [uniform, length], description: how the ruptured edge is drawn}
         rupturable_length: {type: number, minimum: 0, description: "total length of the rupturable edges (0 without geometry)"}
         relaxations: {type: integer, minimum: 0, description: geometry relaxations run so far (relax_every)}
+        rules: {type: string, enum: [typical, relaxed], description: "which edges may rupture (option rules): typical, or relaxed (the atypical reactions below allowed too)"}
+        reactions_halo: {type: integer, minimum: 0, description: "relaxed rules: ruptures whose two vertex neighbours are one cell (a halo); it loses two sides"}
+        reactions_isthmus_neighbour: {type: integer, minimum: 0, description: "relaxed rules: ruptures with one vertex neighbour equal to an edge neighbour (an incident edge is an isthmus): the merged cell has |f3| + |f4| - 5 sides"}
+        reactions_isthmus_neighbour_wall: {type: integer, minimum: 0, description: "relaxed rules: as reactions_isthmus_neighbour, the other endpoint on a wall"}
+        reactions_isthmus_neighbours: {type: integer, minimum: 0, description: "relaxed rules: both vertex neighbours are edge neighbours: C_i + C_j -> C_(i+j-6)"}
+        reactions_isthmus: {type: integer, minimum: 0, description: "relaxed rules: the edge was an isthmus (the same cell on both sides, counted twice in its sides): the cell loses 4 sides (more if it is a vertex neighbour too) and the far side becomes an island inside it"}
+        reactions_isthmus_wall: {type: integer, minimum: 0, description: "relaxed rules: as reactions_isthmus, one endpoint on a wall"}
+        islands: {type: integer, minimum: 0, description: "components of the foam without the walls, each inside one cell (a second boundary loop of that cell); 0 under typical rules"}
     KineticDiagnostics:
       type: object
       description: core/kinetic.c diagnostics (the ODE solver's state and the moments of the density).

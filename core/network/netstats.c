@@ -48,16 +48,21 @@ static int aboav_weaire(const dcel *d, uint32_t nmax, model_stats *out)
         uint32_t n = d->sides[f];
         if (!n) continue;
         cnt[n]++, cells++, s1 += n, sq += (uint64_t)n * n;
-        uint32_t h0 = d->fhalf[f], h = h0;
-        do {
-            uint32_t g = d->he[h ^ 1u].face;
-            if (g != DCEL_OUTER) {
-                uint64_t k = d->sides[g];
-                nsum[n] += k, ncnt[n]++;
-                pairs++, sa += n, saa += (uint64_t)n * n, sab += n * k;
-            }
-            h = d->he[h].next;
-        } while (h != h0);
+        /* every loop of f: fhalf's, then its holes' (relaxed rules, dcel.h) */
+        uint32_t r = d->fhole ? d->fhole[f] : DCEL_NONE;
+        for (uint32_t h0 = d->fhalf[f];; h0 = d->hole[r].half, r = d->hole[r].next) {
+            uint32_t h = h0;
+            do {
+                uint32_t g = d->he[h ^ 1u].face;
+                if (g != DCEL_OUTER) {
+                    uint64_t k = d->sides[g];
+                    nsum[n] += k, ncnt[n]++;
+                    pairs++, sa += n, saa += (uint64_t)n * n, sab += n * k;
+                }
+                h = d->he[h].next;
+            } while (h != h0);
+            if (r == DCEL_NONE) break;
+        }
     }
     size_t rows = 0;
     for (uint32_t n = 0; n <= nmax; n++)

@@ -38,6 +38,7 @@ static const char *const net_presets[] = {"voronoi", "hex",    "4.8.8", "4.6.12"
                                           "3.12.12", "import", NULL};
 static const char *const net_domains[] = {"square", "torus", NULL};
 static const char *const net_selections[] = {"uniform", "length", NULL};
+static const char *const net_rules[] = {"typical", "relaxed", NULL};
 
 static const model_option_spec net_options[] = {
     {"domain", MODEL_OPT_STRING, 0, 0, net_domains, "square",
@@ -50,6 +51,10 @@ static const model_option_spec net_options[] = {
     {"selection", MODEL_OPT_STRING, 0, 0, net_selections, "uniform",
      "which rupturable edge breaks: uniform, or length (probability proportional to the "
      "edge's current length; needs geometry)"},
+    {"rules", MODEL_OPT_STRING, 0, 0, net_rules, "typical",
+     "which edges may rupture: typical (the paper's rupturable edges) or relaxed (also the "
+     "atypical reactions of its appendix: isthmus, halo, isthmus neighbours, at walls too; "
+     "islands stay inside their cell; without geometry)"},
     {"relax_every", MODEL_OPT_INT, 0, NET_RELAX_EVERY_MAX, NULL, "0",
      "with geometry: relax the vertex positions after every this many ruptures (0: never)"},
     {"relax_sweeps", MODEL_OPT_INT, 1, NET_RELAX_SWEEPS_MAX, NULL, "3",
@@ -58,6 +63,15 @@ static const model_option_spec net_options[] = {
      "import preset (square domain): a measured foam, {\"vertices\": [[x, y], ...], \"cells\": "
      "[[i, j, k, ...], ...]}; the vertices' bounding box is the square, its sides the walls"},
 };
+
+/* Relaxed rules on a square keep hole lists (dcel.h): 4 B per face, 4 B per half-edge (~6
+ * per cell), a 16-byte record per 3 faces. */
+#define NET_HOLE_BYTES_PER_CELL (4 + 6 * 4 + 16 / 3 + 1)
+
+static bool relaxed_rules(const model_params *p)
+{
+    return strcmp(model_params_string(p, "rules", "typical"), "relaxed") == 0;
+}
 
 /* Bytes per cell of the steady state, and of the generation peak (Voronoi triangulation
  * plus the dcel, as documented in voronoi.h). */
@@ -91,6 +105,7 @@ static size_t net_mem_estimate(const model_params *p)
     size_t b = sizeof(network) + 4096 + (size_t)cells * (steady > peak ? steady : peak);
     if (strcmp(model_params_string(p, "selection", "uniform"), "length") == 0)
         b += sumtree_bytes((uint32_t)(4 * cells)); /* over 3N + walls edge slots */
+    if (relaxed_rules(p)) b += (size_t)cells * NET_HOLE_BYTES_PER_CELL;
     return b;
 }
 
@@ -104,11 +119,13 @@ static void net_free(model *m)
     free(s);
 }
 
-/* Wrap d (owned) and r (owned) into an instance; frees both on failure. */
-static int wrap(dcel *d, rng *r, const char *title, model **out, model_error *err)
+/* Wrap d (owned) and r (owned) into an instance under the given rules; frees both on
+ * failure. */
+static int wrap(dcel *d, rng *r, chain_rules rules, const char *title, model **out,
+                model_error *err)
 {
     network *s = calloc(1, sizeof *s);
-    chain *c = s ? chain_new(d) : NULL;
+    chain *c = s ? chain_new_rules(d, rules) : NULL;
     if (!s || !c) {
         free(s);
         dcel_free(d);
@@ -139,6 +156,11 @@ static int geometry_options(const model_params *p, bool geometry, uint64_t *ever
         return model_error_set(err, MODEL_EINVAL,
                                "selection \"length\" needs \"geometry\": true (lengths come "
                                "from the coordinates)");
+    if (relaxed_rules(p) && geometry)
+        return model_error_set(err, MODEL_EINVAL,
+                               "rules \"relaxed\" cannot be combined with \"geometry\": true "
+                               "(a cell holding an island has no single boundary polygon for "
+                               "areas, pictures and relaxation)");
     return MODEL_OK;
 }
 
@@ -203,7 +225,7 @@ static int net_create(const model_params *p, model **out, model_error *err)
     char title[96];
     snprintf(title, sizeof title, "network %s, %s, %llu cells, seed %llu", p->preset, dom_s,
              (unsigned long long)d->live_f, (unsigned long long)p->seed);
-    rc = wrap(d, r, title, out, err);
+    rc = wrap(d, r, relaxed_rules(p) ? CHAIN_RELAXED : CHAIN_TYPICAL, title, out, err);
     if (rc) return rc;
     network *s = (network *)*out;
     s->relax_every = relax_every;
@@ -232,7 +254,7 @@ int net_create_from(dcel *d, uint64_t seed, model **out, model_error *err)
         dcel_free(d);
         return model_error_set(err, MODEL_ENOMEM, "out of memory for the rng");
     }
-    return wrap(d, r, "network", out, err);
+    return wrap(d, r, CHAIN_TYPICAL, "network", out, err);
 }
 
 #define NET_CANCEL_EVERY 1024 /* ruptures between two polls of req->cancel */
@@ -368,6 +390,26 @@ static size_t net_diagnostics(const model *m, model_field *out, size_t cap)
         {.name = "selection", .type = MODEL_FIELD_STR, .u.s = s->by_length ? "length" : "uniform"},
         {.name = "rupturable_length", .type = MODEL_FIELD_REAL, .u.r = chain_length_total(s->c)},
         {.name = "relaxations", .type = MODEL_FIELD_INT, .u.i = (int64_t)s->relaxations},
+        {.name = "rules",
+         .type = MODEL_FIELD_STR,
+         .u.s = chain_get_rules(s->c) == CHAIN_RELAXED ? "relaxed" : "typical"},
+        {.name = "reactions_halo", .type = MODEL_FIELD_INT, .u.i = (int64_t)st.by_type[CHAIN_HALO]},
+        {.name = "reactions_isthmus_neighbour",
+         .type = MODEL_FIELD_INT,
+         .u.i = (int64_t)st.by_type[CHAIN_ISTHMUS_NEIGHBOUR]},
+        {.name = "reactions_isthmus_neighbour_wall",
+         .type = MODEL_FIELD_INT,
+         .u.i = (int64_t)st.by_type[CHAIN_ISTHMUS_NEIGHBOUR_WALL]},
+        {.name = "reactions_isthmus_neighbours",
+         .type = MODEL_FIELD_INT,
+         .u.i = (int64_t)st.by_type[CHAIN_ISTHMUS_NEIGHBOURS]},
+        {.name = "reactions_isthmus",
+         .type = MODEL_FIELD_INT,
+         .u.i = (int64_t)st.by_type[CHAIN_ISTHMUS]},
+        {.name = "reactions_isthmus_wall",
+         .type = MODEL_FIELD_INT,
+         .u.i = (int64_t)st.by_type[CHAIN_ISTHMUS_WALL]},
+        {.name = "islands", .type = MODEL_FIELD_INT, .u.i = s->d->live_holes},
     };
     size_t n = sizeof f / sizeof f[0];
     for (size_t i = 0; i < n && i < cap; i++)

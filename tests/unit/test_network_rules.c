@@ -152,6 +152,16 @@ static void test_relaxed_valid(void)
                 total += n;
                 dcel_free(d);
             }
+    /* and two larger squares, where the giant cell collects islands */
+    for (int voronoi = 0; voronoi <= 1; voronoi++) {
+        dcel *d = start(voronoi, DCEL_SQUARE, 1500, 11);
+        CHECK(d != NULL);
+        if (!d) continue;
+        bool ok;
+        total += relaxed_run(d, 5, kinds, &ok);
+        CHECKF(ok, "%s square 1500 cells", voronoi ? "voronoi" : "hex");
+        dcel_free(d);
+    }
     printf("relaxed runs: %llu ruptures; by kind:", (unsigned long long)total);
     for (int k = 0; k < CHAIN_KINDS; k++)
         printf(" %llu", (unsigned long long)kinds[k]);

@@ -42,14 +42,17 @@ struct chain {
     uint32_t max_sides;
     uint64_t total_sides;
     uint32_t doubled_now, doubled_peak;
-    uint64_t doubled_events, ruptures, by_type[CHAIN_KINDS], relabel;
-    bool relaxed; /* relaxed rules (chain.h); fixed at chain_new_rules */
+    uint64_t doubled_events, ruptures, by_type[3], relabel; /* typical kinds */
     /* draws made ahead for the next steps (see chain_step), oldest at look[lhead] */
     look look[AHEAD];
     uint32_t lhead, nlook;
     /* length-weighted selection only (chain_use_lengths): leaf e = length of e if e is
      * rupturable, else 0; updated wherever a status or a length changes */
     sumtree *len;
+    /* relaxed rules (chain.h), fixed at chain_new_rules, and the atypical reactions by kind
+     * (chain_type - CHAIN_HALO); last, so that the typical chain's fields keep their lines */
+    bool relaxed;
+    uint64_t atypical[CHAIN_KINDS - CHAIN_HALO];
 };
 
 /* ---- edge status ---- */
@@ -790,7 +793,10 @@ static int rupture_relaxed(chain *c, uint32_t e, chain_reaction *rx)
     }
 
     c->ruptures++;
-    c->by_type[kind]++;
+    if (kind < CHAIN_HALO)
+        c->by_type[kind]++;
+    else
+        c->atypical[kind - CHAIN_HALO]++;
     c->relabel += walked;
     if (c->doubled_now > c->doubled_peak) c->doubled_peak = c->doubled_now;
     if (rx) {
@@ -947,7 +953,8 @@ uint32_t chain_sides_count(const chain *c, uint32_t n)
 void chain_get_stats(const chain *c, chain_stats *out)
 {
     out->ruptures = c->ruptures;
-    memcpy(out->by_type, c->by_type, sizeof out->by_type);
+    memcpy(out->by_type, c->by_type, sizeof c->by_type);
+    memcpy(out->by_type + CHAIN_HALO, c->atypical, sizeof c->atypical);
     out->rupturable = c->nset;
     out->doubled_now = c->doubled_now;
     out->doubled_peak = c->doubled_peak;

@@ -43,9 +43,15 @@ const FoamApi = (() => {
     else store.removeItem('foamd.token');
   }
 
+  /* The headers every call carries: the token, when there is one. */
+  function authHeaders(more) {
+    const h = Object.assign({}, more);
+    if (token()) h.Authorization = 'Bearer ' + token();
+    return h;
+  }
+
   async function request(method, path, body) {
-    const headers = {};
-    if (token()) headers.Authorization = 'Bearer ' + token();
+    const headers = authHeaders();
     if (body !== undefined) headers['Content-Type'] = 'application/json';
     let resp;
     try {
@@ -71,5 +77,5 @@ const FoamApi = (() => {
     return resp.text();
   }
 
-  return { ApiError, base, setServer, token, setToken, request };
+  return { ApiError, base, setServer, token, setToken, authHeaders, request };
 })();

@@ -2,12 +2,15 @@
 // playwright-core, against real foamd daemons on free ports (--port 0).
 //
 // Checks: the page loads with no console error and no failed request; a mean-field session is
-// created from the form, stepped, and its fractions plot gains points while the step runs; the
-// exports (CSV, SVG, PNG) hold the data; bad input shows the server's own problem detail next to
-// the control; a network snapshot shows; a kinetic overlay is drawn; a --tokens server refuses
-// without the token and works with it; another foamd works through --cors-origin (and one
-// without it is reported as unreachable). Screenshots go to $ARTIFACTS and are checked to be
-// non-blank.
+// created from the form, stepped, and its fractions plot gains points while the step runs, from
+// the session's event stream (no series polling while it runs); the exports (CSV, SVG, PNG) hold
+// the data; bad input to create and to step shows the server's own problem detail next to the
+// control; a network snapshot shows; a kinetic overlay is drawn, and its kinetic session is
+// deleted when it is switched off, when another session is shown and when the page is left; an
+// ensemble shows its SE bands (fractions and distribution), follows its stream and is
+// cancelled from the page; a --tokens server refuses without the token and works with it
+// (event streams included); another foamd works through --cors-origin (and one without it is
+// reported as unreachable). Screenshots go to $ARTIFACTS and are checked to be non-blank.
 //
 // Environment: FOAMD (the binary), ARTIFACTS (a directory), CHROMIUM (default /usr/bin/chromium),
 // FOAM_REQUIRE_BROWSER=1 turns "no browser" from a skip (exit 77) into a failure.
@@ -77,7 +80,12 @@ function watch(page) {
   const seen = [];
   page.on('console', m => { if (m.type() === 'error') seen.push('console: ' + m.text()); });
   page.on('pageerror', e => seen.push('page error: ' + e.message));
-  page.on('requestfailed', r => seen.push(`request failed: ${r.method()} ${r.url()} ${r.failure() && r.failure().errorText}`));
+  page.on('requestfailed', r => {
+    const why = r.failure() && r.failure().errorText;
+    /* an event stream the page closes on purpose (another session shown) ends as aborted */
+    if (/\/events$/.test(new URL(r.url()).pathname) && why === 'net::ERR_ABORTED') return;
+    seen.push(`request failed: ${r.method()} ${r.url()} ${why}`);
+  });
   page.on('response', r => { if (r.status() >= 400) seen.push(`HTTP ${r.status()} ${r.url()}`); });
   return seen;
 }
@@ -139,6 +147,30 @@ async function download(page, button) {
   return readFileSync(path);
 }
 
+/* The ids of the kinetic sessions on the server at url (the overlays: the main test creates
+ * no other kinetic session there). */
+async function kineticSessions(url) {
+  const l = await (await fetch(url + '/v1/sessions')).json();
+  return l.sessions.filter(s => s.model === 'kinetic').map(s => s.id);
+}
+
+/* Wait until the server at url has no kinetic session (the page deletes overlays without
+ * waiting for the answer); false if one is still there after `ms`. */
+async function noKinetic(url, ms = 20000) {
+  for (const t0 = Date.now(); Date.now() - t0 < ms;) {
+    if (!(await kineticSessions(url)).length) return true;
+    await new Promise(r => setTimeout(r, 100));
+  }
+  return false;
+}
+
+/* Every request the page makes, with whether a step was running (the run button disabled). */
+function logRequests(page) {
+  const log = [];
+  page.on('request', r => log.push({ method: r.method(), path: new URL(r.url()).pathname, at: Date.now() }));
+  return log;
+}
+
 /* ---- the tests ---- */
 
 /* Sessions with a server-side series (record every 0.01): the same run as the fallback's in one
@@ -160,16 +192,26 @@ async function testSeries(page, fallbackF3) {
   check(/series \(recorded by the server\)/.test(await page.textContent('#plot-note')), 'the plot says its points are the server\'s series');
 
   /* a long step: the plot grows while it runs; cancel stops it */
+  const sent = logRequests(page);
   const big = await createSession(page, { model: 'meanfield', preset: 'hex', cells: 1000000000, seed: 1 });
   console.log(`long session ${big}, series session ${sid}`);
   await page.fill('#target', '0.9');
+  const atRun = sent.length;
   await page.click('#run-btn');
   await page.waitForFunction(() => Number(document.getElementById('plot-fractions').dataset.points) >= 6 * 3, null, { timeout: 300000 });
   const n1 = Number(await page.getAttribute('#plot-fractions', 'data-points'));
-  await page.waitForFunction(n => Number(document.getElementById('plot-fractions').dataset.points) > n, n1, { timeout: 300000 });
+  await page.waitForFunction(n => Number(document.getElementById('plot-fractions').dataset.points) >= n + 6 * 3, n1, { timeout: 300000 });
+  const n2 = Number(await page.getAttribute('#plot-fractions', 'data-points'));
   const running = await page.isDisabled('#run-btn');
   const bar = Number(await page.getAttribute('#progress', 'value'));
-  check(running && bar > 0 && bar < 1, `the series plot gains points while the step runs (${n1} -> more, progress ${bar.toFixed(3)})`);
+  check(running && bar > 0 && bar < 1, `the series plot gains points while the step runs (${n1} -> ${n2}, progress ${bar.toFixed(3)})`);
+  const seriesReads = sent.slice(atRun).filter(r => r.path === `/v1/sessions/${big}/series`).length;
+  const polls = sent.slice(atRun).filter(r => r.path === `/v1/sessions/${big}` && r.method === 'GET').length;
+  const streams = sent.filter(r => r.path === `/v1/sessions/${big}/events`).length;
+  check(streams >= 1 && seriesReads === 0 && polls <= 1,
+        `the points come from the event stream: ${streams} stream, ${seriesReads} series reads and ${polls} session reads while ${(n2 - n1) / 6} points arrived`);
+  check(/running, \d+ ruptures done/.test(await page.textContent('#s-state')) && !/polled/.test(await page.textContent('#s-state')),
+        `the step's progress comes from the stream ("${await page.textContent('#s-state')}")`);
   await page.click('#cancel-btn');
   await page.waitForFunction(() => !document.getElementById('run-btn').disabled, null, { timeout: 60000 });
   const s = await (await fetch(`${page.url().replace(/\/$/, '')}/v1/sessions/${big}`)).json();
@@ -188,12 +230,33 @@ async function testSeries(page, fallbackF3) {
   await page.waitForFunction(() => /mean of 20 replicas/.test(document.getElementById('plot-note').textContent), null, { timeout: 300000 });
   const bands = await page.$$eval('#plot-fractions path[fill-opacity]', ps => ps.length);
   check(bands === 6, `an ensemble's fractions plot has 6 SE bands (${bands})`);
+  const dbands = await page.$$eval('#plot-distribution path[fill-opacity]', ps => ps.length);
+  const dcurves = await page.$$eval('#plot-distribution path:not([fill-opacity])', ps => ps.length);
+  check(dbands === 4 && dcurves === 4, `its distribution over n: 4 chosen times, each with its SE band (${dcurves} curves, ${dbands} bands)`);
+  const dcsv = (await download(page, '#distribution-csv')).toString().trim().split('\n');
+  check(/^n(,t=[0-9.]+,t=[0-9.]+_se){4}$/.test(dcsv[0]), `the ensemble's distribution CSV has the SE (${dcsv[0]})`);
   await page.check('#show-paths');
   const faint = await page.$$eval('#plot-fractions path[stroke-opacity="0.18"]', ps => ps.map(p => (p.getAttribute('d').match(/M/g) || []).length));
   check(faint.length === 6 && faint.every(n => n === 20), `the single paths: 6 curves of 20 replicas (${faint.join(' ')})`);
   const ecsv = (await download(page, '#fractions-csv')).toString().trim().split('\n');
   check(ecsv[0].startsWith('t,') && ecsv[0].includes('p3,p3_se') && ecsv.length === 92, `the ensemble CSV: mean and SE at 91 times (${ecsv.length - 1} rows)`);
   await screenshot(page, 'ensemble-plot.png', await page.$('#plot-fractions'));
+
+  /* a long ensemble: its progress from its stream, then cancelled from the page */
+  await page.fill('#f-cells', '1000000000');
+  await page.fill('#e-replicas', '4');
+  const esent = logRequests(page);
+  await page.click('#ens-btn');
+  await page.waitForFunction(() => /^e\S*: ensemble of 4 /.test(document.getElementById('s-title').textContent));
+  const eid = (await page.textContent('#s-title')).split(':')[0];
+  await page.waitForFunction(() => /running \d+%/.test(document.getElementById('s-state').textContent), null, { timeout: 120000 });
+  check(esent.some(r => r.path === `/v1/ensembles/${eid}/events`), `the ensemble ${eid} is followed by its event stream`);
+  await page.click('#ens-cancel-btn');
+  await page.waitForFunction(() => /; cancelled/.test(document.getElementById('s-state').textContent), null, { timeout: 60000 });
+  const ens = await (await fetch(`${page.url().replace(/\/$/, '')}/v1/ensembles/${eid}`)).json();
+  check(ens.state === 'cancelled' && ens.replicas_done < 4, `the cancel button cancelled the ensemble (state ${ens.state}, ${ens.replicas_done} of 4 replicas)`);
+  check(await page.isDisabled('#ens-cancel-btn'), 'cancel is disabled once the ensemble has ended');
+  await page.fill('#f-cells', '2000');
   await page.click('#ens-box summary');
   await page.click(`#sessions tr[data-id="${sid}"] button`);
   await page.waitForFunction(i => document.getElementById('s-title').textContent.startsWith(i), sid);
@@ -264,7 +327,7 @@ async function testMain(browser, A) {
   await page.waitForFunction(() => document.querySelectorAll('#plot-fractions path[stroke-dasharray]').length >= 6,
                              null, { timeout: 300000 });
   check(true, 'the kinetic overlay draws its 6 dashed curves');
-  await page.waitForFunction(() => !document.getElementById('overlay-btn').disabled, null, { timeout: 300000 });
+  await page.waitForSelector('#overlay-btn[data-state="on"]', { timeout: 300000 });
   const ov = (await download(page, '#fractions-csv')).toString().trim().split('\n');
   const oh = ov[0].split(','), ol = ov[ov.length - 1].split(',').map(Number);
   const kf3 = ol[oh.indexOf('kinetic_f3')], f3 = ol[oh.indexOf('f3')];
@@ -273,9 +336,19 @@ async function testMain(browser, A) {
   const kgel = Number(og[og.length - 1].split(',')[3]);
   check(og[0].endsWith(',kinetic_gel_fraction') && kgel > 0.2, `kinetic gel fraction at t = 0.9 in the gel CSV (${kgel})`);
   await screenshot(page, 'fractions-plot.png', await page.$('#plot-fractions'));
+  const kin = await kineticSessions(A.url);
+  check(kin.length === 1, `the overlay is one kinetic session on the server (${kin.join(' ')})`);
+  await page.click('#overlay-btn');
+  await page.waitForSelector('#overlay-btn[data-state="off"]');
+  check(await noKinetic(A.url), 'switching the overlay off deletes its kinetic session');
+  check(await page.$$eval('#plot-fractions path[stroke-dasharray]', ps => ps.length) === 0, 'and removes its dashed curves');
+  await page.click('#overlay-btn'); /* on again: showing another session must delete it */
+  await page.waitForSelector('#overlay-btn[data-state="on"]', { timeout: 300000 });
+  check((await kineticSessions(A.url)).length === 1, 'the overlay switched on again');
 
   /* a network session with geometry shows its snapshot */
   await createSession(page, { model: 'network', preset: 'voronoi', cells: 400, seed: 3, geometry: true });
+  check(await noKinetic(A.url), 'showing another session deletes the overlay\'s kinetic session');
   await page.waitForFunction(() => { const i = document.getElementById('snap-img'); return !i.hidden && i.complete && i.naturalWidth > 0; });
   await page.click('#mode-ruptures');
   await page.fill('#target', '150');
@@ -304,6 +377,16 @@ async function testMain(browser, A) {
   const msg = await page.textContent('.err[data-for="cells"]');
   check(msg.includes(problem.detail) && msg.includes('422'), `bad cells: "${msg}" next to the cells field`);
   check(await page.getAttribute('#f-cells', 'aria-invalid') === 'true', 'the cells field is marked invalid');
+  /* and for a step: a negative time, next to the target field */
+  await page.click('#mode-time');
+  await page.fill('#target', '-1');
+  await page.click('#run-btn');
+  await page.waitForSelector('.err[data-for="until_time"]:not([hidden])');
+  const smsg = await page.textContent('.err[data-for="until_time"]');
+  check(smsg.includes("'until_time' must be in") && smsg.includes('422'), `bad step target: "${smsg}" next to the target field`);
+  check(await page.getAttribute('#target', 'aria-invalid') === 'true', 'the target field is marked invalid');
+  await page.fill('#target', '0.9');
+
   await page.fill('#f-cells', '1000');
   await page.fill('#f-histogram', '2:5');
   await page.selectOption('#f-preset', 'custom');
@@ -311,6 +394,7 @@ async function testMain(browser, A) {
   await page.waitForSelector('.err[data-for="histogram"]:not([hidden])');
   check((await page.textContent('.err[data-for="histogram"]')).includes('side number 2 is outside'),
         'a bad histogram option is reported next to its field');
+  const afterBadInput = seen.length; /* the 422s above were asked for */
 
   /* a server without ensembles says so when the panel is opened (and asks only then) */
   if (!ensembleApi) {
@@ -327,6 +411,8 @@ async function testMain(browser, A) {
   await page.waitForFunction(i => document.getElementById('s-title').textContent.startsWith(i), sid);
   await page.fill('#dist-times', '');
   await page.dispatchEvent('#dist-times', 'change');
+  await page.click('#overlay-btn');
+  await page.waitForSelector('#overlay-btn[data-state="on"]', { timeout: 300000 });
   await page.evaluate(() => { document.activeElement.blur(); document.querySelector('.scroll').scrollLeft = 0; });
   await screenshot(page, 'dashboard.png');
   await page.setViewportSize({ width: 390, height: 844 });
@@ -342,6 +428,11 @@ async function testMain(browser, A) {
     reached = await page.evaluate(() => document.activeElement && document.activeElement.id === 'run-btn');
   }
   check(reached, 'the run button is reachable with Tab');
+  check((await kineticSessions(A.url)).length === 1, 'the overlay is on before the page is left');
+  const late = seen.slice(afterBadInput);
+  check(late.length === 0, `no console error or failed request after the bad input either (${late.join('; ') || 'none'})`);
+  await page.goto('about:blank'); /* its keepalive DELETE is reported as aborted: the page is gone */
+  check(await noKinetic(A.url), 'leaving the page deletes the overlay\'s kinetic session');
   await page.close();
 }
 
@@ -358,7 +449,9 @@ async function testTokens(browser, tokensFile) {
   check(true, 'a wrong token is refused');
   await connect(page, '', 'tok-ui-test');
   await page.waitForSelector('#work', { state: 'visible' });
+  const stream = page.waitForResponse(r => /\/v1\/sessions\/[^/]+\/events$/.test(r.url()));
   const id = await createSession(page, { model: 'meanfield', preset: 'hex', cells: 1000 });
+  check((await stream).status() === 200, 'the session\'s event stream opens with the token (sent as an Authorization header)');
   const r = await fetch(`${T.url}/v1/sessions/${id}`, { headers: { Authorization: 'Bearer tok-ui-test' } });
   check(r.status === 200, `with the token the page creates a session (${id})`);
   const stored = await page.evaluate(() => [sessionStorage.getItem('foamd.token'), localStorage.length]);

@@ -1,4 +1,4 @@
-/* ensemble.js -- an ensemble's result as the dashboard's plots: the mean of every curve with a
+/* ensemble-plots.js -- an ensemble's result as the dashboard's plots: the mean of every curve with a
  * band of +-1 standard error and, on request, each replica's path drawn faint.
  *
  * The result is the JSON of an ensemble (server/jsonensemble.c, branch "ensemble"):
@@ -47,6 +47,22 @@ const FoamEnsemble = (() => {
     };
   }
 
+  /* The mean (and SE) of every p_n at each time, as the points the distribution plot takes:
+   * [{ t, fractions: {n: mean}, se: {n: se} }]. */
+  function points(result) {
+    const t = result.mean.t || result.times, se = result.se || {};
+    const keys = Object.keys(result.mean).filter(k => /^p\d+$/.test(k));
+    return t.map((ti, i) => {
+      const fractions = {}, err = {};
+      for (const k of keys) {
+        const m = num(result.mean[k][i]), e = num((se[k] || [])[i]);
+        if (isFinite(m)) fractions[k.slice(1)] = m;
+        if (isFinite(m) && isFinite(e)) err[k.slice(1)] = e;
+      }
+      return { t: num(ti), fractions, se: err };
+    });
+  }
+
   /* The mean and SE of every quantity by time, as CSV. */
   function csv(result) {
     const head = ['t'], cols = [result.mean.t || result.times];
@@ -58,5 +74,5 @@ const FoamEnsemble = (() => {
     return FoamPlot.csv(head, cols[0].map((_, i) => cols.map(c => c[i])));
   }
 
-  return { fractionsSpec, gelSpec, csv };
+  return { fractionsSpec, gelSpec, points, csv };
 })();

@@ -436,6 +436,35 @@ async function testMain(browser, A) {
   await page.close();
 }
 
+/* Event streams refused (every .../events request aborted): the page polls, its plot still
+ * grows while a step runs, and once streams are let through again it reconnects. */
+async function testPolling(browser, A) {
+  const page = await browser.newPage({ viewport: { width: 1280, height: 900 } });
+  let blocked = true;
+  await page.route(/\/events$/, route => blocked ? route.abort('connectionrefused') : route.continue());
+  await page.goto(A.url + '/');
+  await page.waitForSelector('#work', { state: 'visible' });
+  const id = await createSession(page, { model: 'meanfield', preset: 'hex', cells: 1000000000, seed: 2 });
+  const sent = logRequests(page);
+  await page.fill('#target', '0.9');
+  await page.click('#run-btn');
+  await page.waitForFunction(() => Number(document.getElementById('plot-fractions').dataset.points) >= 6 * 3, null, { timeout: 300000 });
+  const n1 = Number(await page.getAttribute('#plot-fractions', 'data-points'));
+  await page.waitForFunction(n => Number(document.getElementById('plot-fractions').dataset.points) >= n + 6 * 2, n1, { timeout: 300000 });
+  const reads = sent.filter(r => r.path === `/v1/sessions/${id}/series`).length;
+  check(/polled: no event stream/.test(await page.textContent('#s-state')) && reads >= 2,
+        `without event streams the page polls (${reads} series reads) and the plot still grows from ${n1 / 6} points`);
+  blocked = false;
+  const back = await page.waitForResponse(r => r.url().endsWith(`/v1/sessions/${id}/events`) && r.status() === 200, { timeout: 30000 });
+  check(!!back, 'once streams are let through the page reconnects');
+  await page.waitForFunction(() => !/polled/.test(document.getElementById('s-state').textContent), null, { timeout: 30000 });
+  check(true, 'and its progress comes from the stream again');
+  await page.click('#cancel-btn');
+  await page.waitForFunction(() => !document.getElementById('run-btn').disabled, null, { timeout: 60000 });
+  await fetch(`${A.url}/v1/sessions/${id}`, { method: 'DELETE' });
+  await page.close();
+}
+
 async function testTokens(browser, tokensFile) {
   const T = await startDaemon(['--tokens', tokensFile]);
   const page = await browser.newPage();
@@ -499,6 +528,7 @@ try {
   const A = await startDaemon([]);
   browser = await chromium.launch({ executablePath: CHROMIUM, args: ['--no-sandbox', '--disable-dev-shm-usage'] });
   await testMain(browser, A);
+  if (ensembleApi) await testPolling(browser, A);
   await testTokens(browser, tokensFile);
   await testCors(browser, A, tokensFile);
 } catch (e) {

@@ -4,7 +4,13 @@
 # index.html is served as NAME.HASH.EXT (HASH: the first 12 hex digits of its SHA-256), and
 # index.html's references "ui/NAME.EXT" are rewritten to those names: the assets can then be
 # cached forever (a changed file gets a new name), while the page itself is revalidated.
-file(GLOB files RELATIVE "${UI_DIR}" "${UI_DIR}/*.js" "${UI_DIR}/*.css")
+#
+# The scripts are kept one subject per file in ui/, but served as one: index.html's
+# <script defer src="ui/NAME.js"> tags, in their order, become a single dashboard.HASH.js (their
+# concatenation), because a cold page load over HTTP/1.1 pays for every request (six at a
+# time) and the first paint waited on all of them. A ui/*.js that index.html does not name is
+# not served.
+file(GLOB files RELATIVE "${UI_DIR}" "${UI_DIR}/*.css")
 list(SORT files)
 
 function(c_array var path_or_text is_text out)
@@ -37,6 +43,25 @@ file(READ "${UI_DIR}/index.html" page)
 set(arrays "")
 set(table "")
 set(i 1)
+
+# the scripts, in the page's order, as one asset
+string(REGEX MATCHALL "<script defer src=\"ui/[A-Za-z0-9_-]+\\.js\"></script>\n?" tags "${page}")
+if(NOT tags)
+  message(FATAL_ERROR "embed.cmake: index.html names no <script defer src=\"ui/NAME.js\">")
+endif()
+set(js "")
+foreach(tag ${tags})
+  string(REGEX REPLACE "^.*src=\"ui/([^\"]+)\".*$" "\\1" name "${tag}")
+  file(READ "${UI_DIR}/${name}" text)
+  string(APPEND js "${text}")
+  string(REPLACE "${tag}" "" page "${page}")
+endforeach()
+string(SHA256 h "${js}")
+string(SUBSTRING "${h}" 0 12 h)
+string(REPLACE "</body>" "<script defer src=\"ui/dashboard.${h}.js\"></script>\n</body>" page "${page}")
+c_array(s0 "${js}" TRUE arr)
+string(APPEND arrays "${arr}")
+string(APPEND table "    {\"dashboard.${h}.js\", \"text/javascript; charset=utf-8\", \"\\\"${h}\\\"\", s0, sizeof s0},\n")
 foreach(f ${files})
   file(SHA256 "${UI_DIR}/${f}" h)
   string(SUBSTRING "${h}" 0 12 h)

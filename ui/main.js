@@ -3,7 +3,8 @@
  * dom.js, state.js, live.js (an event stream), follow.js (a session followed live),
  * connect.js, sessions.js (the list), create.js (the form), step.js (the session shown and its
  * steps), overlay.js (the kinetic overlay), snapshot.js, plot.js (drawing), ensemble-plots.js,
- * plots.js (the session's plots), ensembles.js (the panel), export.js (CSV, SVG, PNG). */
+ * plots.js (the session's plots), ensembles.js (the panel), export.js (CSV, SVG, PNG).
+ * ui/embed.cmake serves them concatenated, as one script. */
 'use strict';
 
 FoamConnect.init();
@@ -15,4 +16,5 @@ FoamEnsembles.init();
 FoamExport.init();
 for (const f of ['connect', 'create', 'ens-form']) FoamDom.clearOnInput(document.getElementById(f));
 FoamCreate.init();
-FoamConnect.connect();
+/* after the first frame: the page paints before its first API calls and their work */
+requestAnimationFrame(() => setTimeout(FoamConnect.connect, 0));

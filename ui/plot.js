@@ -45,16 +45,19 @@ const FoamPlot = (() => {
     return String(+v.toPrecision(4));
   }
 
-  function extent(series, pick, ok) {
+  /* The range of coordinate k (0: x, 1: y) over every point, line and band of series that ok
+   * accepts (plain loops: 10^4+ points are redrawn per update). */
+  function extent(series, k, ok) {
     let lo = Infinity, hi = -Infinity;
+    const take = v => { if (ok(v)) { if (v < lo) lo = v; if (v > hi) hi = v; } };
     for (const s of series) {
-      for (const line of [s.points, ...(s.lines || [])])
-        for (const p of line) { const v = pick(p); if (ok(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); } }
-      if (s.band) for (const b of s.band) for (const v of pick === X ? [b[0]] : [b[1], b[2]]) if (ok(v)) { lo = Math.min(lo, v); hi = Math.max(hi, v); }
+      const lines = s.lines || [s.points];
+      if (s.lines) for (let i = 0; i < s.points.length; i++) take(s.points[i][k]);
+      for (let j = 0; j < lines.length; j++) { const l = lines[j]; for (let i = 0; i < l.length; i++) take(l[i][k]); }
+      if (s.band) for (const b of s.band) { if (k === 0) take(b[0]); else { take(b[1]); take(b[2]); } }
     }
     return [lo, hi];
   }
-  const X = p => p[0], Y = p => p[1];
 
   function draw(svg, spec) {
     const t0 = performance.now();
@@ -64,8 +67,8 @@ const FoamPlot = (() => {
     svg.replaceChildren();
     const series = spec.series.filter(s => s.points.length || (s.band && s.band.length) || (s.lines && s.lines.length));
     const yok = spec.yLog ? v => v > 0 && isFinite(v) : v => isFinite(v);
-    let [x0, x1] = extent(series, X, v => isFinite(v));
-    let [y0, y1] = extent(series, Y, yok);
+    let [x0, x1] = extent(series, 0, v => isFinite(v));
+    let [y0, y1] = extent(series, 1, yok);
     el('rect', { x: 0, y: 0, width: W, height: H, fill: '#fff' }, svg);
     if (!isFinite(x0)) {
       const t = el('text', { x: W / 2, y: H / 2, 'text-anchor': 'middle', fill: '#555', 'font-size': 14 }, svg);
@@ -119,19 +122,25 @@ const FoamPlot = (() => {
       d += 'L' + b.reverse().map(p => sx(p[0]).toFixed(1) + ',' + sy(p[1]).toFixed(1)).join('L') + 'Z';
       el('path', { d, fill: s.color, 'fill-opacity': 0.2, stroke: 'none' }, plot);
     }
-    /* coordinates to 0.1 px by integer rounding (toFixed is twice as slow on 10^4+ points) */
+    /* coordinates to 0.1 px by integer rounding (toFixed is twice as slow on 10^4+ points);
+     * every line of a series in one path string, points that cannot be drawn skipped */
     const r1 = v => ((v * 10 + 0.5) | 0) / 10;
-    const polyline = pts => {
-      let d = '';
-      for (let i = 0; i < pts.length; i++) d += (i ? 'L' : 'M') + r1(sx(pts[i][0])) + ',' + r1(sy(pts[i][1]));
-      return d;
-    };
     for (const s of series) {
-      const lines = (s.lines || [s.points]).map(l => l.filter(p => yok(p[1]) && isFinite(p[0]))).filter(l => l.length);
-      if (!lines.length) continue;
-      const pts = lines[0];
-      for (const l of lines) drawn += l.length;
-      const d = lines.map(polyline).join('');
+      const lines = s.lines || [s.points];
+      let d = '', pts = null;
+      for (let j = 0; j < lines.length; j++) {
+        const l = lines[j];
+        let first = true;
+        for (let i = 0; i < l.length; i++) {
+          const p = l[i];
+          if (!yok(p[1]) || !isFinite(p[0])) continue;
+          d += (first ? 'M' : 'L') + r1(sx(p[0])) + ',' + r1(sy(p[1]));
+          first = false;
+          drawn++;
+        }
+        if (!first && !pts) pts = l.filter(p => yok(p[1]) && isFinite(p[0]));
+      }
+      if (!pts) continue;
       const a = { d, fill: 'none', stroke: s.color, 'stroke-width': s.width || 2,
                   'stroke-linejoin': 'round', 'stroke-opacity': s.opacity || 1 };
       if (s.dash) a['stroke-dasharray'] = s.dash;

@@ -56,7 +56,7 @@ static void test_page_and_assets(void)
 
     char names[16][96];
     int n = page_assets(r.body, names, 16);
-    CHECKF(n >= 4, "the page names %d assets", n);
+    CHECKF(n == 2, "the page names %d assets (its stylesheet and its one script)", n);
     size_t total = r.len;
     for (int i = 0; i < n; i++) {
         /* NAME.HASH.EXT with a 12-digit hash: the build rewrote the reference */

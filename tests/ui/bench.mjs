@@ -2,6 +2,10 @@
 // from a local foamd, and the redraw time of the fractions plot of a 50-replica ensemble
 // (91 times, 6 curves, SE bands, with and without the 300 faint single paths).
 //
+// "to the next frame" waits for the browser's next 60 Hz frame, so it is about 16.7 ms whenever
+// the redraw fits in one frame; "frames missed" counts the redraws after which the next frame
+// came more than 1.5 frames later.
+//
 // Run: node tests/ui/bench.mjs   (FOAMD, CHROMIUM as for dashboard.test.mjs)
 import { spawn } from 'node:child_process';
 import { join, dirname } from 'node:path';
@@ -18,12 +22,13 @@ const url = await new Promise(res => {
   daemon.stdout.on('data', d => { out += d; const m = /listening on (http:\/\/\S+)/.exec(out); if (m) res(m[1]); });
 });
 const browser = await chromium.launch({ executablePath: CHROMIUM, args: ['--no-sandbox', '--disable-dev-shm-usage'] });
+const LOADS = 13; /* cold loads; the first only warms the browser */
 const median = a => { const s = [...a].sort((x, y) => x - y); return s[Math.floor(s.length / 2)]; };
 
 /* page size and first paint, each load in a fresh context (empty cache) */
 const fcp = [], ready = [];
 let bytes = 0, files = 0;
-for (let i = 0; i < 7; i++) {
+for (let i = 0; i < LOADS; i++) {
   const ctx = await browser.newContext();
   const page = await ctx.newPage();
   await page.goto(url + '/');
@@ -83,13 +88,14 @@ const r = await page.evaluate(async () => {
       js.push(performance.now() - t0);
     }
     ms.sort((a, b) => a - b); js.sort((a, b) => a - b);
-    out[withPaths ? 'paths' : 'mean'] = { frame: ms[30], frameMax: ms[59], js: js[30], jsMax: js[59], points: svg.dataset.points };
+    out[withPaths ? 'paths' : 'mean'] = { frame: ms[30], frameMax: ms[59], js: js[30], jsMax: js[59], points: svg.dataset.points,
+                                           missed: ms.filter(x => x > 1.5 * 1000 / 60).length };
   }
   return out;
 });
 for (const [k, v] of Object.entries(r))
   console.log(`redraw, 50 replicas x 91 times x 6 curves, ${k === 'paths' ? 'mean + SE band + 300 single paths' : 'mean + SE band'} ` +
               `(${v.points} points): draw + layout median ${v.js.toFixed(2)} ms (max ${v.jsMax.toFixed(2)}), ` +
-              `to the next frame median ${v.frame.toFixed(2)} ms (max ${v.frameMax.toFixed(2)})`);
+              `to the next frame median ${v.frame.toFixed(2)} ms (max ${v.frameMax.toFixed(2)}), frames missed ${v.missed} of 60`);
 await browser.close();
 daemon.kill('SIGTERM');

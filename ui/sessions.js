@@ -57,6 +57,11 @@ const FoamSessions = (() => {
 
   async function remove(id) {
     clearErrors($('list-box'));
+    const chain = [...state.records].find(([, r]) => r.overlay === id);
+    if (chain) { /* an overlay's own row: the overlay goes with it */
+      await FoamOverlay.drop(chain[0]);
+      return refresh().catch(e => showError($('list-box'), e, 'list-err'));
+    }
     try {
       const job = state.jobs.get(id);
       if (job) job.cancelled = true;

@@ -108,6 +108,7 @@ const FoamStep = (() => {
     $('snap-note').hidden = !net || (s.options && s.options.geometry);
     $('snap-btn').disabled = !(s.options && s.options.geometry);
     $('overlay-btn').disabled = s.model === 'kinetic' || state.jobs.has(s.id);
+    FoamOverlay.button(s.id);
     $('cancel-btn').disabled = !(state.jobs.has(s.id) || s.busy);
     $('run-btn').disabled = state.jobs.has(s.id);
   }

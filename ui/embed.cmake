@@ -6,7 +6,7 @@
 # cached forever (a changed file gets a new name), while the page itself is revalidated.
 #
 # The scripts are kept one subject per file in ui/, but served as one: index.html's
-# <script defer src="ui/NAME.js"> tags, in their order, become a single dashboard.HASH.js (their
+# <script src="ui/NAME.js"> tags, in their order, become a single dashboard.HASH.js (their
 # concatenation), because a cold page load over HTTP/1.1 pays for every request (six at a
 # time) and the first paint waited on all of them. A ui/*.js that index.html does not name is
 # not served.
@@ -45,9 +45,9 @@ set(table "")
 set(i 1)
 
 # the scripts, in the page's order, as one asset
-string(REGEX MATCHALL "<script defer src=\"ui/[A-Za-z0-9_-]+\\.js\"></script>\n?" tags "${page}")
+string(REGEX MATCHALL "<script src=\"ui/[A-Za-z0-9_-]+\\.js\"></script>\n?" tags "${page}")
 if(NOT tags)
-  message(FATAL_ERROR "embed.cmake: index.html names no <script defer src=\"ui/NAME.js\">")
+  message(FATAL_ERROR "embed.cmake: index.html names no <script src=\"ui/NAME.js\">")
 endif()
 set(js "")
 foreach(tag ${tags})
@@ -58,7 +58,7 @@ foreach(tag ${tags})
 endforeach()
 string(SHA256 h "${js}")
 string(SUBSTRING "${h}" 0 12 h)
-string(REPLACE "</body>" "<script defer src=\"ui/dashboard.${h}.js\"></script>\n</body>" page "${page}")
+string(REPLACE "</body>" "<script src=\"ui/dashboard.${h}.js\"></script>\n</body>" page "${page}")
 c_array(s0 "${js}" TRUE arr)
 string(APPEND arrays "${arr}")
 string(APPEND table "    {\"dashboard.${h}.js\", \"text/javascript; charset=utf-8\", \"\\\"${h}\\\"\", s0, sizeof s0},\n")

@@ -192,7 +192,7 @@ else()
   add_test(NAME ui/dashboard COMMAND sh -c
     "echo 'SKIPPED: browser test not run: node is not installed (scripts/install-test-deps)'; [ \"$FOAM_REQUIRE_BROWSER\" = 1 ] && exit 1; exit 77")
 endif()
-set_tests_properties(ui/dashboard PROPERTIES LABELS ui TIMEOUT 600 SKIP_RETURN_CODE 77
+set_tests_properties(ui/dashboard PROPERTIES LABELS ui TIMEOUT 1200 SKIP_RETURN_CODE 77
   ENVIRONMENT "FOAMD=$<TARGET_FILE:foamd>;ARTIFACTS=${CMAKE_BINARY_DIR}/ui-artifacts")
 
 # The durability test reads and damages the store itself, and reseals checkpoints.

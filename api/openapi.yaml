@@ -1040,7 +1040,7 @@ components:
     KineticDiagnostics:
       type: object
       description: core/kinetic.c diagnostics (the ODE solver's state and the moments of the density).
-      required: [equations, stepper, convolution, status, stop_reason, t, m0, m1, m2, gel, gel_fraction, cells_lost, m0_defect, side_defect, p3, s_tilde, tail_mass, n_max, n_max_cap, rtol, atol, err_estimate, err_last_step, steps, failed_steps, rhs_evals, jac_evals, end_legs, end_legs_implicit, t_gel_estimate, t_gel_uncertainty, t_gel, t_gel_error, t_loss_onset, fft_floor]
+      required: [equations, stepper, convolution, status, stop_reason, t, m0, m1, m2, gel, gel_fraction, cells_lost, m0_defect, side_defect, p3, s_tilde, tail_mass, n_max, n_max_cap, rtol, atol, err_estimate, err_last_step, steps, failed_steps, rhs_evals, jac_evals, jv_evals, psolves, end_legs, end_legs_implicit, t_gel_estimate, t_gel_uncertainty, t_gel, t_gel_error, t_loss_onset, fft_floor]
       additionalProperties: false
       properties:
         equations: {type: string, enum: [gel, paper]}
@@ -1070,6 +1070,8 @@ components:
         failed_steps: {type: integer, minimum: 0}
         rhs_evals: {type: integer, minimum: 0}
         jac_evals: {type: integer, minimum: 0}
+        jv_evals: {type: integer, minimum: 0, description: "cvode: Jacobian-vector products (one FFT cross convolution each), trajectory and end legs"}
+        psolves: {type: integer, minimum: 0, description: "cvode: preconditioner solves, trajectory and end legs"}
         end_legs: {type: integer, minimum: 0, description: "integrations from the trajectory's last point to a request's end"}
         end_legs_implicit: {type: integer, minimum: 0, description: end legs that fell back to the implicit stepper}
         t_gel_estimate: {type: number, description: "-1 until estimated"}

@@ -1,24 +1,59 @@
-/* conv.c -- self-convolution by the direct sum or a zero-padded radix-2 real FFT (GSL). */
+/* conv.c -- self- and cross-convolution by the direct sum or a zero-padded real FFT (FFTW).
+ *
+ * FFTW replaced GSL's radix-2 FFT here: a forward and inverse pair of length 8192 (n_max 4096)
+ * takes 25 us against GSL's 265 us, 10 to 20x less from 8192 to 131072 (README, bench_kinetic's
+ * convolution table). Plans are made with FFTW_ESTIMATE, which picks the algorithm from the
+ * size alone (never by timing), so a plan computes the same bits every time and in every
+ * instance: the kinetic model's chunk invariance rests on that. FFTW's planner is not
+ * thread-safe (its execute is), so plan creation and destruction hold plan_lock. */
 #include "conv.h"
 
 #include <assert.h>
 #include <float.h>
 #include <math.h>
+#include <pthread.h>
+#include <stdbool.h>
+#include <stdint.h>
 #include <stdlib.h>
+#include <string.h>
 
-#include <gsl/gsl_errno.h>
-#include <gsl/gsl_fft_halfcomplex.h>
-#include <gsl/gsl_fft_real.h>
+#include <fftw3.h>
+
+static pthread_mutex_t plan_lock = PTHREAD_MUTEX_INITIALIZER;
 
 struct conv {
     size_t n, m;
     conv_method method;
-    size_t ne;    /* inputs used: a_i with i >= m cannot reach an output below m */
-    size_t L;     /* FFT length: a power of two >= 2 ne - 1 and >= m, so no output is aliased */
-    double *buf;  /* FFT work: L entries */
-    double *buf2; /* the second operand of conv_cross: L entries, allocated by its first call */
+    size_t ne;        /* inputs used: a_i with i >= m cannot reach an output below m */
+    size_t L;         /* FFT length: a power of two >= 2 ne - 1 and >= m, so no output is aliased */
+    size_t h;         /* complex spectrum entries: L/2 + 1 */
+    double *buf;      /* real signal: L entries */
+    fftw_complex *za; /* spectrum of the last conv_self input (kept for conv_cross_last) */
+    fftw_complex *zb; /* spectrum of a cross operand */
+    fftw_complex *zp; /* the product spectrum (the inverse transform destroys it) */
+    fftw_plan fa, fb; /* buf -> za, buf -> zb */
+    fftw_plan inv;    /* zp -> buf (unnormalised: L times the convolution) */
+    bool have_a;      /* za holds the spectrum of the last conv_self input */
     double floor;
 };
+
+/* The FFT buffers and plans (all or nothing). */
+static int fft_alloc(conv *c)
+{
+    c->h = c->L / 2 + 1;
+    c->buf = fftw_malloc(c->L * sizeof *c->buf);
+    c->za = fftw_malloc(c->h * sizeof *c->za);
+    c->zb = fftw_malloc(c->h * sizeof *c->zb);
+    c->zp = fftw_malloc(c->h * sizeof *c->zp);
+    if (!c->buf || !c->za || !c->zb || !c->zp) return -1;
+    int L = (int)c->L;
+    pthread_mutex_lock(&plan_lock);
+    c->fa = fftw_plan_dft_r2c_1d(L, c->buf, c->za, FFTW_ESTIMATE);
+    c->fb = fftw_plan_dft_r2c_1d(L, c->buf, c->zb, FFTW_ESTIMATE);
+    c->inv = fftw_plan_dft_c2r_1d(L, c->zp, c->buf, FFTW_ESTIMATE);
+    pthread_mutex_unlock(&plan_lock);
+    return c->fa && c->fb && c->inv ? 0 : -1;
+}
 
 conv *conv_alloc(size_t n, size_t m, conv_method method)
 {
@@ -34,9 +69,8 @@ conv *conv_alloc(size_t n, size_t m, conv_method method)
         c->L = 2;
         while (c->L < 2 * c->ne - 1 || c->L < m)
             c->L *= 2;
-        c->buf = malloc(c->L * sizeof *c->buf);
-        if (!c->buf) {
-            free(c);
+        if (c->L > (size_t)INT32_MAX || fft_alloc(c)) {
+            conv_free(c);
             return NULL;
         }
     }
@@ -46,8 +80,15 @@ conv *conv_alloc(size_t n, size_t m, conv_method method)
 void conv_free(conv *c)
 {
     if (!c) return;
-    free(c->buf);
-    free(c->buf2);
+    pthread_mutex_lock(&plan_lock);
+    if (c->fa) fftw_destroy_plan(c->fa);
+    if (c->fb) fftw_destroy_plan(c->fb);
+    if (c->inv) fftw_destroy_plan(c->inv);
+    pthread_mutex_unlock(&plan_lock);
+    fftw_free(c->buf);
+    fftw_free(c->za);
+    fftw_free(c->zb);
+    fftw_free(c->zp);
     free(c);
 }
 
@@ -60,7 +101,9 @@ conv_method conv_used(const conv *c)
     return c->method;
 }
 
-static void direct(const conv *c, const double *a, double *out)
+/* ---- direct sums ---- */
+
+static void direct_self(const conv *c, const double *a, double *out)
 {
     for (size_t k = 0; k < c->m; k++) {
         /* pairs (i, k - i) with both indices < n; symmetric, so sum i < k - i twice */
@@ -75,85 +118,103 @@ static void direct(const conv *c, const double *a, double *out)
     }
 }
 
-static int fft(conv *c, const double *a, double *out)
+static void direct_cross(const conv *c, const double *a, const double *b, double *out)
 {
-    double *b = c->buf, ss = 0;
+    for (size_t k = 0; k < c->m; k++) {
+        size_t lo = k >= c->ne ? k - (c->ne - 1) : 0;
+        double s = 0;
+        for (size_t i = lo; i <= k && i < c->ne; i++)
+            s += a[i] * b[k - i];
+        out[k] = s;
+    }
+}
+
+/* ---- FFT ---- */
+
+/* buf = a zero-padded to L; returns sum a_i^2 over the inputs used. */
+static double load(conv *c, const double *a)
+{
+    double ss = 0;
     for (size_t i = 0; i < c->ne; i++) {
-        b[i] = a[i];
+        c->buf[i] = a[i];
         ss += a[i] * a[i];
     }
-    for (size_t i = c->ne; i < c->L; i++)
-        b[i] = 0;
-    if (gsl_fft_real_radix2_transform(b, 1, c->L) != GSL_SUCCESS) return -1;
-    /* square in halfcomplex layout: b[0] and b[L/2] real, (b[k], b[L-k]) = re, im */
-    size_t h = c->L / 2;
-    b[0] *= b[0];
-    b[h] *= b[h];
-    for (size_t k = 1; k < h; k++) {
-        double re = b[k], im = b[c->L - k];
-        b[k] = re * re - im * im;
-        b[c->L - k] = 2 * re * im;
-    }
-    if (gsl_fft_halfcomplex_radix2_inverse(b, 1, c->L) != GSL_SUCCESS) return -1;
-    c->floor = 8 * DBL_EPSILON * log2((double)c->L) * ss;
-    for (size_t k = 0; k < c->m; k++)
-        out[k] = b[k] <= c->floor ? 0 : b[k];
-    return 0;
+    memset(c->buf + c->ne, 0, (c->L - c->ne) * sizeof *c->buf);
+    return ss;
 }
 
-/* b = a zero-padded to L, transformed (halfcomplex). */
-static int forward(const conv *c, const double *a, double *b)
+/* zp = x y (complex, entrywise). */
+static void product(conv *c, fftw_complex *x, fftw_complex *y)
 {
-    for (size_t i = 0; i < c->ne; i++)
-        b[i] = a[i];
-    for (size_t i = c->ne; i < c->L; i++)
-        b[i] = 0;
-    return gsl_fft_real_radix2_transform(b, 1, c->L) == GSL_SUCCESS ? 0 : -1;
-}
-
-int conv_reserve_cross(conv *c)
-{
-    if (c->method == CONV_DIRECT || c->buf2) return 0;
-    c->buf2 = malloc(c->L * sizeof *c->buf2);
-    return c->buf2 ? 0 : -1;
-}
-
-int conv_cross(conv *c, const double *a, const double *b, double *out)
-{
-    if (c->method == CONV_DIRECT) {
-        for (size_t k = 0; k < c->m; k++) {
-            size_t lo = k >= c->ne ? k - (c->ne - 1) : 0;
-            double s = 0;
-            for (size_t i = lo; i <= k && i < c->ne; i++)
-                s += a[i] * b[k - i];
-            out[k] = s;
-        }
-        return 0;
+    for (size_t k = 0; k < c->h; k++) {
+        double ar = x[k][0], ai = x[k][1], br = y[k][0], bi = y[k][1];
+        c->zp[k][0] = ar * br - ai * bi;
+        c->zp[k][1] = ar * bi + ai * br;
     }
-    if (conv_reserve_cross(c)) return -1;
-    double *x = c->buf, *y = c->buf2;
-    if (forward(c, a, x) || forward(c, b, y)) return -1;
-    size_t h = c->L / 2;
-    x[0] *= y[0];
-    x[h] *= y[h];
-    for (size_t k = 1; k < h; k++) {
-        double ar = x[k], ai = x[c->L - k], br = y[k], bi = y[c->L - k];
-        x[k] = ar * br - ai * bi;
-        x[c->L - k] = ar * bi + ai * br;
-    }
-    if (gsl_fft_halfcomplex_radix2_inverse(x, 1, c->L) != GSL_SUCCESS) return -1;
-    for (size_t k = 0; k < c->m; k++)
-        out[k] = x[k];
-    return 0;
 }
 
 int conv_self(conv *c, const double *a, double *out)
 {
     if (c->method == CONV_DIRECT) {
         c->floor = 0;
-        direct(c, a, out);
+        direct_self(c, a, out);
         return 0;
     }
     assert(c->method == CONV_FFT);
-    return fft(c, a, out);
+    double ss = load(c, a);
+    fftw_execute(c->fa);
+    c->have_a = true;
+    product(c, c->za, c->za);
+    fftw_execute(c->inv);
+    const double scale = 1 / (double)c->L;
+    c->floor = 8 * DBL_EPSILON * log2((double)c->L) * ss;
+    for (size_t k = 0; k < c->m; k++) {
+        double v = c->buf[k] * scale;
+        out[k] = v <= c->floor ? 0 : v;
+    }
+    return 0;
+}
+
+/* out = the inverse of zp, normalised, unclipped. */
+static void unload(conv *c, double *out)
+{
+    fftw_execute(c->inv);
+    const double scale = 1 / (double)c->L;
+    for (size_t k = 0; k < c->m; k++)
+        out[k] = c->buf[k] * scale;
+}
+
+int conv_cross(conv *c, const double *a, const double *b, double *out)
+{
+    if (c->method == CONV_DIRECT) {
+        direct_cross(c, a, b, out);
+        return 0;
+    }
+    /* za is the cached spectrum: keep it, use zp for a and zb for b */
+    load(c, a);
+    fftw_execute(c->fb);
+    memcpy(c->zp, c->zb, c->h * sizeof *c->zp);
+    load(c, b);
+    fftw_execute(c->fb);
+    for (size_t k = 0; k < c->h; k++) {
+        double ar = c->zp[k][0], ai = c->zp[k][1], br = c->zb[k][0], bi = c->zb[k][1];
+        c->zp[k][0] = ar * br - ai * bi;
+        c->zp[k][1] = ar * bi + ai * br;
+    }
+    unload(c, out);
+    return 0;
+}
+
+int conv_cross_last(conv *c, const double *a, const double *b, double *out)
+{
+    if (c->method == CONV_DIRECT) {
+        direct_cross(c, a, b, out);
+        return 0;
+    }
+    if (!c->have_a) return -1;
+    load(c, b);
+    fftw_execute(c->fb);
+    product(c, c->zb, c->za);
+    unload(c, out);
+    return 0;
 }

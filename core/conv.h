@@ -1,5 +1,5 @@
 /* conv.h -- self-convolution c_k = sum_{i+j=k} a_i a_j of a real sequence, and the cross
- * convolution of two, direct or by FFT. */
+ * convolution of two, direct or by FFT (FFTW; deterministic plans, see conv.c). */
 #ifndef FOAM_CONV_H
 #define FOAM_CONV_H
 
@@ -9,7 +9,7 @@ typedef enum { CONV_AUTO, CONV_DIRECT, CONV_FFT } conv_method;
 
 /* AUTO uses the direct sum for inputs shorter than this and the FFT from here on (measured
  * by bench_kinetic's convolution table: the FFT's O(L log L) wins from about this length). */
-#define CONV_CROSSOVER 192
+#define CONV_CROSSOVER 128
 
 typedef struct conv conv;
 
@@ -21,16 +21,17 @@ void conv_free(conv *c); /* NULL is a no-op */
 /* out[k] = sum_{i+j=k} a_i a_j for k < m (a has n entries, out m). The direct sum is exact up
  * to rounding for any input. The FFT path is for nonnegative inputs: it has an absolute error
  * floor (conv_floor), and outputs below it (noise, or negative) are set to 0, so it never
- * reports a negative value. Returns 0, or -1 if GSL's FFT failed (out is then unspecified). */
+ * reports a negative value. Returns 0 (the FFT cannot fail once planned). */
 int conv_self(conv *c, const double *a, double *out);
 
 /* out[k] = sum_{i+j=k} a_i b_j for k < m (a, b of n entries each), any signs: nothing is
- * clipped (the FFT's error is about eps log2(L) |a| |b|). Returns 0, or -1 if GSL's FFT
- * failed. Does not change conv_floor. */
+ * clipped (the FFT's error is about eps log2(L) |a| |b|). Three transforms. Returns 0. Does
+ * not change conv_floor, nor what conv_cross_last reuses. */
 int conv_cross(conv *c, const double *a, const double *b, double *out);
-/* Allocate conv_cross's buffer now (so that conv_cross cannot fail for want of memory).
- * Returns 0, or -1 on allocation failure. */
-int conv_reserve_cross(conv *c);
+/* The same for a = the input of the last conv_self on c, unchanged since (the caller's
+ * promise): the FFT reuses that input's spectrum, so this costs two transforms. Returns 0, or
+ * -1 when no conv_self was made on c yet. */
+int conv_cross_last(conv *c, const double *a, const double *b, double *out);
 
 /* Absolute error bound of the last conv_self: 0 for the direct sum (rounding only), else
  * 8 eps log2(L) sum a_i^2 for the FFT of length L. This function can't fail. */

@@ -24,6 +24,8 @@
 #define KIN_GEL_DISP 1.8      /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
 #define KIN_STALL_H 1e-7      /* a step shorter than this (relative to 1 + t) is "stalled" ... */
 #define KIN_STALL_STEPS 1000  /* ... and this many in a row end the integration */
+#define KIN_NEAR_SING 1e-3    /* S~/(S+G) below this is next to the singular set S~ = 0 ... */
+#define KIN_NEAR_STEPS 20     /* ... where this many stalled steps in a row end it */
 #define KIN_LEG_EXPLICIT 64   /* explicit steps to a request's end before an implicit retry */
 #define KIN_LEG_MAX 10000     /* steps a leg to a request's end may take at most */
 #define KIN_FIT_TAIL 1e-2     /* ... and stops once n > n_max/2 holds this share of m2 */
@@ -110,7 +112,7 @@ static const model_option_spec kin_options[] = {
     {"histogram", MODEL_OPT_HISTOGRAM, 3, KIN_NMAX_MAX, NULL, NULL,
      "preset custom: initial side number -> density (normalised to sum 1)"},
     {"stepper", MODEL_OPT_STRING, 0, 0, kin_steppers, KIN_STEPPER_DEFAULT,
-     "GSL odeiv2 stepper (msbdf and bsimp: dense analytic Jacobian, n_max <= 2048), or cvode: "
+     "GSL odeiv2 stepper (msbdf and bsimp: dense analytic Jacobian, n_max <= 1024), or cvode: "
      "SUNDIALS BDF, Newton-Krylov with the Jacobian-vector product by FFT (any n_max)"},
     {"rtol", MODEL_OPT_REAL, 1e-14, 0.1, NULL, "1e-8", "relative tolerance per step"},
     /* atol >= 1e-16: near the FFT's absolute floor (~1e-16 S^2) the step control stalls
@@ -119,9 +121,9 @@ static const model_option_spec kin_options[] = {
     {"n_max", MODEL_OPT_INT, 0, KIN_NMAX_MAX, NULL, "0",
      "truncation; 0 = automatic: doubled while the side mass above n_max/2 exceeds the tolerance"},
     {"n_max_cap", MODEL_OPT_INT, 16, KIN_NMAX_MAX, NULL, KIN_STR(KIN_NMAX_CAP_DEFAULT),
-     "largest automatic n_max (2048 for implicit steppers)"},
+     "largest automatic n_max (at most 1024 for implicit steppers)"},
     {"convolution", MODEL_OPT_STRING, 0, 0, kin_convs, "auto",
-     "creation term: direct sum, FFT, or auto (FFT from n_max = 194)"},
+     "creation term: direct sum, FFT, or auto (FFT from n_max = 130)"},
     {"max_steps", MODEL_OPT_INT, 1, 1e9, NULL, "20000",
      "solver steps allowed per step request (then it stops, resumable)"},
 };
@@ -394,16 +396,16 @@ static void geltime_follow(kinetic *s)
 
 /* Bytes an instance with n_max N holds, its integrators included: measured (malloc
  * statistics after create and a step) at n_max 16..4096 (cvode: ..65536) and rounded up.
- * Doubles per N: rk8pd 50, rkf45/rkck 36, msadams 68 (each with its end-leg integrator);
- * cvode 117 (two CVODE integrators with 21 Krylov vectors each, two linearisations) plus
- * about 70 KB of SUNDIALS structures; msbdf and bsimp hold dense matrices, 4.1 N^2 doubles
- * with their fallback integrator. */
+ * Doubles per N: rk8pd 60, rkf45/rkck 46, msadams 78 (each with its end-leg integrator and an
+ * FFT plan of 8 N doubles); cvode 140 (two CVODE integrators with 21 Krylov vectors each, two
+ * linearisations with their own FFT plans) plus about 70 KB of SUNDIALS structures; msbdf and
+ * bsimp hold dense matrices, 4.1 N^2 doubles with their fallback integrator. */
 static size_t kin_bytes(size_t N, ode_method m)
 {
-    size_t per = m == ODE_RKF45 || m == ODE_RKCK ? 40
-                 : m == ODE_MSADAMS              ? 76
-                 : m == ODE_CVODE                ? 128
-                                                 : 56;
+    size_t per = m == ODE_RKF45 || m == ODE_RKCK ? 48
+                 : m == ODE_MSADAMS              ? 80
+                 : m == ODE_CVODE                ? 144
+                                                 : 64;
     size_t b = sizeof(kinetic) + 16384 + N * sizeof(double) * per;
     if (m == ODE_CVODE) b += 98304;
     if (ode_method_implicit(m)) b += (5 * N * N + 100 * N) * sizeof(double);
@@ -680,6 +682,38 @@ static void budget_used(kinetic *s, double t, model_step_result *res)
              (unsigned long long)s->max_steps, t);
 }
 
+/* After a trajectory step from t_prev: true (the instance stops, status set) when the steps
+ * have stalled. Near the singular set S~ -> 0 (every sol cell a 3-gon, the hex start near
+ * t = 0.933) the edge merging of the last 4-gons at rate ~1/S~ makes the system so stiff that
+ * the steps shrink without end while S~ stays just above the singular threshold: there a few
+ * stalled steps suffice to say so (at n_max 4096 the 1000 of the general rule took seconds,
+ * tests/fuzz/findings/kinetic-step-past-all-cells.json). Elsewhere KIN_STALL_STEPS. */
+static bool stalled(kinetic *s, double t_prev, model_step_result *res)
+{
+    s->nstall = s->tc - t_prev < KIN_STALL_H * (1 + s->tc) ? s->nstall + 1 : 0;
+    if (s->nstall < KIN_NEAR_STEPS) return false;
+    kin_moments mo;
+    moments_of(s, s->yc, &mo);
+    double G = s->sys == KIN_SYS_GEL ? fmax(mo.G, 0) : 0;
+    double near = (mo.m1 - 3 * s->yc[2]) / (mo.m1 + G), p3 = 3 * s->yc[2] / (mo.m1 + G);
+    if (near < KIN_NEAR_SING)
+        snprintf(s->status, sizeof s->status,
+                 "singular at t = %.17g: %s (reached S~/(S+G) = %.3g, %d steps in a row shorter "
+                 "than %g)",
+                 s->tc, kin_sing_text(KIN_SING_STILDE), near, (int)s->nstall, KIN_STALL_H);
+    else if (s->nstall >= KIN_STALL_STEPS)
+        snprintf(s->status, sizeof s->status,
+                 "stalled at t = %.17g: %d steps shorter than %g (stiff, nearly singular: "
+                 "S~/(S+G) = %.3g, p3 = %.6f)",
+                 s->tc, KIN_STALL_STEPS, KIN_STALL_H, near, p3);
+    else
+        return false;
+    s->dead = true;
+    res->stop = MODEL_STOP_NUMERIC;
+    snprintf(s->reason, sizeof s->reason, "%s", s->status);
+    return true;
+}
+
 /* Extend the trajectory by whole steps that end by target. Returns false when the request
  * must stop here (budget, failure, stall; res, status and *rc say why). */
 static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, model_step_result *res,
@@ -708,23 +742,7 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
             solver_failed(s, orc, s->tc, res, err, rc);
             return false;
         }
-        /* stiff near-singular states (e.g. S~ hovering just above the threshold while
-         * every 4-gon is edge-merged at rate ~1/S~) stall explicit steppers: stop there */
-        s->nstall = s->tc - t_prev < KIN_STALL_H * (1 + s->tc) ? s->nstall + 1 : 0;
-        if (s->nstall >= KIN_STALL_STEPS) {
-            kin_moments mo;
-            moments_of(s, s->yc, &mo);
-            s->dead = true;
-            res->stop = MODEL_STOP_NUMERIC;
-            snprintf(s->status, sizeof s->status,
-                     "stalled at t = %.17g: %d steps shorter than %g (stiff, nearly singular: "
-                     "S~/(S+G) = %.3g, p3 = %.6f)",
-                     s->tc, KIN_STALL_STEPS, KIN_STALL_H,
-                     (mo.m1 - 3 * s->yc[2]) / (mo.m1 + fmax(mo.G, 0)),
-                     3 * s->yc[2] / (mo.m1 + (s->sys == KIN_SYS_GEL ? fmax(mo.G, 0) : 0)));
-            snprintf(s->reason, sizeof s->reason, "%s", s->status);
-            return false;
-        }
+        if (stalled(s, t_prev, res)) return false;
         if ((*rc = after_step(s)) != MODEL_OK) {
             model_error_set(err, *rc, "out of memory growing n_max at t = %.17g", s->tc);
             res->stop = MODEL_STOP_NUMERIC;
@@ -942,6 +960,8 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
         I("failed_steps", st->failed + sd->failed + si.failed),
         I("rhs_evals", st->rhs_evals + sd->rhs_evals + si.rhs_evals),
         I("jac_evals", st->jac_evals + sd->jac_evals + si.jac_evals),
+        I("jv_evals", st->jv_evals + sd->jv_evals),
+        I("psolves", st->psolves + sd->psolves),
         I("end_legs", s->legs),
         I("end_legs_implicit", s->legs_implicit),
         R("t_gel_estimate", s->tgel),

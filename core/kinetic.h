@@ -20,8 +20,10 @@
 #include "kinetic_rhs.h"
 #include "model.h"
 
-#define KIN_NMAX_MAX 1048576      /* largest n_max accepted */
-#define KIN_IMPLICIT_NMAX 2048    /* largest n_max for the dense-Jacobian steppers */
+#define KIN_NMAX_MAX 1048576 /* largest n_max accepted */
+/* largest n_max for the dense-Jacobian steppers (msbdf, bsimp): their LU cannot poll the
+ * cancel flag, and GSL's LU takes 0.19 s at 1024 against 2.1 s at 2048 (measured) */
+#define KIN_IMPLICIT_NMAX 1024
 #define KIN_CELLS_DEFAULT 1000000 /* time scale when the request gives cells = 0 */
 
 extern const model_class kinetic_class;

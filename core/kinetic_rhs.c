@@ -144,6 +144,8 @@ struct kin_rhs {
     double S, m2, T, Tc;
     bool lin;       /* the fields above (and w, cb, sw, sj) describe a regular state */
     double *x, *xc; /* kin_rhs_jv: x_m = m v_m and the convolution (x*w) */
+    double *ra;     /* kin_rhs_jv/psolve: row_aggregates of rows 3..nmax, 3 per row ... */
+    bool ra_ok;     /* ... computed for the last regular evaluation */
 };
 
 kin_rhs *kin_rhs_alloc(kin_system sys, size_t nmax, conv_method cm)
@@ -169,7 +171,8 @@ int kin_rhs_want_jv(kin_rhs *r)
 {
     if (!r->x) r->x = calloc(r->nmax, sizeof *r->x);
     if (!r->xc) r->xc = calloc(r->nmax, sizeof *r->xc);
-    return r->x && r->xc && conv_reserve_cross(r->cv) == 0 ? 0 : -1;
+    if (!r->ra) r->ra = calloc(3 * r->nmax, sizeof *r->ra);
+    return r->x && r->xc && r->ra ? 0 : -1;
 }
 
 void kin_rhs_free(kin_rhs *r)
@@ -181,6 +184,7 @@ void kin_rhs_free(kin_rhs *r)
     free(r->sj);
     free(r->x);
     free(r->xc);
+    free(r->ra);
     conv_free(r->cv);
     free(r);
 }
@@ -206,6 +210,7 @@ int kin_rhs_eval(kin_rhs *s, const double *y, double *f, double *jac)
     const double w3 = w[3], G = s->sys == KIN_SYS_GEL ? y[0] : 0;
     kin_coef k;
     s->lin = false;
+    s->ra_ok = false;
     int rc = coefficients(s->sys, S, w3, G, &k);
     if (rc) return rc;
     if (conv_self(s->cv, s->w, s->cb)) return KIN_SING_FFT;
@@ -311,15 +316,22 @@ int kin_rhs_du3(kin_system sys, const double *y, size_t nmax, double *du3)
 
 /* ---- Jacobian-vector product and preconditioner at the last evaluation ---- */
 
-/* The aggregate derivatives of row n's structured terms: R[a] = d(du_n)/dA_a, A = (S, w3, G). */
-static void row_aggregates(const kin_rhs *s, size_t n, double R[3])
+/* The aggregate derivatives of row n's structured terms, R[a] = d(du_n)/dA_a with
+ * A = (S, w3, G), for every row at the last evaluation: computed once per linearisation (every
+ * Krylov iteration reads them all). Returns the table, 3 per row from row 3. */
+static const double *row_aggregates(kin_rhs *s)
 {
+    if (s->ra_ok) return s->ra;
     const size_t N = s->nmax;
     const double *w = s->w - 3, *C = s->cb - 2;
-    double edge = (n < N ? w[n + 1] : 0) - (n >= 4 ? w[n] : 0);
-    for (int a = 0; a < 3; a++)
-        R[a] = s->k.cC.d[a] * C[n] - s->k.cF.d[a] * w[n] + s->k.ce.d[a] * edge +
-               (n == 3 ? s->k.c3.d[a] : 0);
+    for (size_t n = 3; n <= N; n++) {
+        double edge = (n < N ? w[n + 1] : 0) - (n >= 4 ? w[n] : 0), *R = s->ra + 3 * (n - 3);
+        for (int a = 0; a < 3; a++)
+            R[a] = s->k.cC.d[a] * C[n] - s->k.cF.d[a] * w[n] + s->k.ce.d[a] * edge +
+                   (n == 3 ? s->k.c3.d[a] : 0);
+    }
+    s->ra_ok = true;
+    return s->ra;
 }
 
 /* The same rows of the dense Jacobian kin_rhs_eval builds, applied to v without forming it:
@@ -345,11 +357,11 @@ int kin_rhs_jv(kin_rhs *s, const double *v, double *out)
         }
     }
     const double dA[3] = {sigma, 3 * vu[3], s->sys == KIN_SYS_GEL ? v[0] : 0};
-    if (conv_cross(s->cv, s->x, s->w, s->xc)) return KIN_SING_FFT;
+    if (conv_cross_last(s->cv, s->w, s->x, s->xc)) return KIN_SING_FFT;
     const double *X = s->xc - 2; /* X[n] = (x*w)_{n+4} */
+    const double *ra = row_aggregates(s);
     for (size_t n = 3; n <= N; n++) {
-        double R[3];
-        row_aggregates(s, n, R);
+        const double *R = ra + 3 * (n - 3);
         double loss = (k->cF.v + (n >= 4 ? k->ce.v : 0)) * (double)n;
         ou[n] = R[0] * dA[0] + R[1] * dA[1] + R[2] * dA[2] + 2 * k->cC.v * X[n] - loss * vu[n] +
                 (n < N ? k->ce.v * (double)(n + 1) * vu[n + 1] : 0);
@@ -376,9 +388,9 @@ int kin_rhs_psolve(kin_rhs *s, const double *r, double *z, double gamma)
     double *zu = z + 2 - 3;
     const kin_coef *k = &s->k;
     double znext = 0;
+    const double *ra = row_aggregates(s);
     for (size_t n = N; n >= 3; n--) {
-        double R[3], dn = (double)n;
-        row_aggregates(s, n, R);
+        const double *R = ra + 3 * (n - 3), dn = (double)n;
         double D = dn * R[0] + (n == 3 ? 3 * R[1] : 0) + 2 * k->cC.v * dn * w[4] -
                    (k->cF.v + (n >= 4 ? k->ce.v : 0)) * dn;
         double U = n < N ? (dn + 1) * (R[0] + 2 * k->cC.v * w[3] + k->ce.v) : 0;

@@ -60,6 +60,8 @@ typedef struct ode_stats {
     uint64_t failed;    /* rejected trial steps */
     uint64_t rhs_evals; /* calls of the right-hand side */
     uint64_t jac_evals; /* calls of the Jacobian (ODE_CVODE: linearisations) */
+    uint64_t jv_evals;  /* ODE_CVODE: Jacobian-vector products (Krylov iterations) */
+    uint64_t psolves;   /* ODE_CVODE: preconditioner solves */
     double h;           /* step size the next step will try */
     double err_last;    /* last accepted step: max_i |yerr_i| / (atol + rtol |y_i|) (<= ~1) */
     double err_abs;     /* sum over accepted steps of max_i |yerr_i|: a crude global bound */

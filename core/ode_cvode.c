@@ -73,6 +73,7 @@ static int cb_jtimes(N_Vector v, N_Vector jv, sunrealtype t, N_Vector y, N_Vecto
     (void)t, (void)y, (void)fy, (void)tmp;
     cvb *c = ud;
     if (c->aborted) return -1;
+    c->st->jv_evals++;
     return status_of(c, c->k.jv(N_VGetArrayPointer(v), N_VGetArrayPointer(jv), c->ctx));
 }
 
@@ -92,6 +93,7 @@ static int cb_psolve(sunrealtype t, N_Vector y, N_Vector fy, N_Vector r, N_Vecto
     (void)t, (void)y, (void)fy, (void)delta, (void)lr;
     cvb *c = ud;
     if (c->aborted) return -1;
+    c->st->psolves++;
     return status_of(c, c->k.psolve(N_VGetArrayPointer(r), N_VGetArrayPointer(z), gamma, c->ctx));
 }
 

@@ -13,6 +13,8 @@
 #include <time.h>
 
 #include <gsl/gsl_errno.h>
+#include <gsl/gsl_fft_halfcomplex.h>
+#include <gsl/gsl_fft_real.h>
 
 #include "conv.h"
 #include "kinetic.h"
@@ -39,15 +41,20 @@ static double field(const model *m, const char *name)
 static model *kinetic(const char *eq, const char *stepper, int64_t nmax, int64_t cap, double rtol,
                       double atol)
 {
-    model_option_value o[6] = {
+    model_option_value o[7] = {
         {.name = "equations", .type = MODEL_OPT_STRING, .u.s = eq},
         {.name = "stepper", .type = MODEL_OPT_STRING, .u.s = stepper},
         {.name = "n_max", .type = MODEL_OPT_INT, .u.i = nmax},
         {.name = "rtol", .type = MODEL_OPT_REAL, .u.r = rtol},
         {.name = "atol", .type = MODEL_OPT_REAL, .u.r = atol},
         {.name = "n_max_cap", .type = MODEL_OPT_INT, .u.i = cap},
+        {.name = "convolution", .type = MODEL_OPT_STRING, .u.s = getenv("KIN_CONV")},
     };
     model_params p = {.preset = "hex", .cells = 1000000, .opts = o, .nopts = cap ? 6 : 5};
+    if (getenv("KIN_CONV")) { /* KIN_CONV=direct|fft: the convolution option */
+        if (!cap) o[5] = o[6];
+        p.nopts = cap ? 7 : 6;
+    }
     model *m = NULL;
     model_error e;
     if (model_create(&kinetic_class, &p, &m, &e)) {
@@ -66,11 +73,40 @@ static model_stop to(model *m, double t)
     return r.stop;
 }
 
+/* Microseconds per self-convolution of a (n entries, n+1 outputs) the way conv.c did it before
+ * FFTW: GSL's radix-2 real transform of the zero-padded input, squared, transformed back. */
+static double gsl_self_us(const double *a, size_t n)
+{
+    size_t L = 2;
+    while (L < 2 * n - 1 || L < n + 1)
+        L *= 2;
+    double *b = malloc(L * sizeof *b);
+    int reps = 0;
+    double t0 = cpu(), t1;
+    do {
+        for (size_t i = 0; i < L; i++)
+            b[i] = i < n ? a[i] : 0;
+        gsl_fft_real_radix2_transform(b, 1, L);
+        b[0] *= b[0];
+        b[L / 2] *= b[L / 2];
+        for (size_t k = 1; k < L / 2; k++) {
+            double re = b[k], im = b[L - k];
+            b[k] = re * re - im * im;
+            b[L - k] = 2 * re * im;
+        }
+        gsl_fft_halfcomplex_radix2_inverse(b, 1, L);
+        reps++;
+        t1 = cpu();
+    } while (t1 - t0 < 0.05);
+    free(b);
+    return 1e6 * (t1 - t0) / reps;
+}
+
 static void conv_table(void)
 {
     printf("## Convolution: microseconds per self-convolution (n inputs, n+1 outputs)\n");
-    printf("%8s %12s %12s\n", "n", "direct", "fft");
-    size_t ns[] = {16, 32, 64, 96, 128, 160, 192, 256, 512, 1024, 4096, 16384};
+    printf("%8s %12s %12s %12s %8s\n", "n", "direct", "fft (FFTW)", "GSL radix-2", "GSL/FFTW");
+    size_t ns[] = {16, 32, 64, 96, 128, 160, 192, 256, 512, 1024, 4096, 16384, 65536};
     for (size_t k = 0; k < sizeof ns / sizeof ns[0]; k++) {
         size_t n = ns[k];
         double *a = malloc(n * sizeof *a), *out = malloc((n + 1) * sizeof *out);
@@ -90,7 +126,8 @@ static void conv_table(void)
             us[mth] = 1e6 * (t1 - t0) / reps;
             conv_free(c);
         }
-        printf("%8zu %12.2f %12.2f\n", n, us[0], us[1]);
+        double ug = gsl_self_us(a, n);
+        printf("%8zu %12.2f %12.2f %12.2f %8.2f\n", n, us[0], us[1], ug, ug / us[1]);
         free(a);
         free(out);
     }
@@ -226,8 +263,10 @@ static void gel_table(int64_t N)
     }
     model_free(r);
     static const char *const st[] = {"rk8pd", "rkf45", "rkck", "msadams", "msbdf", "cvode"};
+    const char *only = getenv("KIN_STEPPERS"); /* e.g. "cvode,rk8pd": only these */
     for (int k = 0; k < 6; k++) {
         if (N > KIN_IMPLICIT_NMAX && k == 4) continue;
+        if (only && !strstr(only, st[k])) continue;
         model *m = kinetic("gel", st[k], N, 0, 1e-8, 1e-12);
         double err[3], c0 = cpu();
         for (int i = 0; i < 3; i++) {
@@ -236,8 +275,9 @@ static void gel_table(int64_t N)
             for (int n = 3; n <= NU; n++)
                 err[i] = fmax(err[i], fabs(kin_u(m, n) - ref[i][n]));
         }
-        printf("| %s | %lld | %.2g | %.2g | %.2g | %.3g | %.0f |\n", st[k], (long long)N, err[0],
-               err[1], err[2], cpu() - c0, field(m, "rhs_evals"));
+        printf("| %s | %lld | %.2g | %.2g | %.2g | %.3g | %.0f | %.0f | %.0f |\n", st[k],
+               (long long)N, err[0], err[1], err[2], cpu() - c0, field(m, "rhs_evals"),
+               field(m, "jv_evals"), field(m, "steps"));
         fflush(stdout);
         model_free(m);
     }
@@ -251,6 +291,11 @@ int main(int argc, char **argv)
         double c0 = cpu();
         to(m, 0.9);
         printf("%.6f %.17g", cpu() - c0, field(m, "gel"));
+        if (getenv("KIN_STATS"))
+            fprintf(stderr, "steps %g failed %g rhs %g jac %g jv %g psolve %g legs %g n_max %g\n",
+                    field(m, "steps"), field(m, "failed_steps"), field(m, "rhs_evals"),
+                    field(m, "jac_evals"), field(m, "jv_evals"), field(m, "psolves"),
+                    field(m, "end_legs"), field(m, "n_max"));
         for (int n = 3; n <= NU; n++)
             printf(" %.17g", kin_u(m, n));
         printf("\n");
@@ -262,6 +307,10 @@ int main(int argc, char **argv)
                "evaluations |\n|---|---|---|---|---|---|---|\n");
         for (int i = 2; i < argc; i++)
             gel_table(atoll(argv[i]));
+        return 0;
+    }
+    if (argc == 2 && strcmp(argv[1], "conv") == 0) {
+        conv_table();
         return 0;
     }
     bool quick = argc > 1 && strcmp(argv[1], "quick") == 0;

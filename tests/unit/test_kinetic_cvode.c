@@ -152,6 +152,44 @@ static void check_stiff(void)
     }
 }
 
+/* tests/fuzz/findings/kinetic-step-past-all-cells.json: a 40-cell hex session stepped by 50
+ * ruptures (past all cells: t = 1.25 > 1) ran into the singular state near t = 0.933 and took
+ * 15 s (cvode) to 120 s (rk8pd) before stopping "stalled" after 1000 stalled steps. It must stop
+ * promptly with a clear status: here by work count, the steps from t = 0.925 to the stop (the
+ * old rule took 1973 (cvode) and 1949 (rk8pd) there at n_max_cap 1024, the approach itself
+ * about 950 and 540). Default tolerances, automatic n_max up to 1024. */
+static void check_past_all_cells(const char *stepper, double max_steps)
+{
+    model_option_value o[2] = {
+        {.name = "stepper", .type = MODEL_OPT_STRING, .u.s = stepper},
+        {.name = "n_max_cap", .type = MODEL_OPT_INT, .u.i = 1024},
+    };
+    model_params p = {.preset = "hex", .cells = 40, .opts = o, .nopts = 2};
+    model *m = NULL;
+    model_error e = {0};
+    CHECKF(model_create(&kinetic_class, &p, &m, &e) == MODEL_OK, "create: %s", e.msg);
+    if (!m) return;
+    model_step_req rq = {.ruptures = 37, .until_time = -1};
+    model_step_result r;
+    CHECK(model_step(m, &rq, &r, NULL) == MODEL_OK && r.stop == MODEL_STOP_DONE);
+    CHECK(dg(m, "t") == 0.925);
+    double s0 = dg(m, "steps");
+    rq.ruptures = 13; /* the rest of the finding's 50 */
+    CHECK(model_step(m, &rq, &r, NULL) == MODEL_OK && r.stop == MODEL_STOP_NUMERIC);
+    double used = dg(m, "steps") - s0;
+    CHECKF(used < max_steps, "%s: %.0f steps from t = 0.925 to the stop", stepper, used);
+    CHECKF(strstr(ds(m, "status"), "singular at t = 0.93") != NULL, "%s: status %s", stepper,
+           ds(m, "status"));
+    CHECK(strcmp(ds(m, "stop_reason"), ds(m, "status")) == 0);
+    CHECK(dg(m, "t") > 0.93 && dg(m, "t") < 0.934 && r.performed == 0);
+    check_sane(m);
+    /* dead: a further step says why at once, without work */
+    double w = dg(m, "rhs_evals");
+    CHECK(model_step(m, &rq, &r, NULL) == MODEL_OK && r.stop == MODEL_STOP_NUMERIC);
+    CHECK(dg(m, "rhs_evals") == w && strstr(ds(m, "stop_reason"), "no step: singular"));
+    model_free(m);
+}
+
 /* A set flag stops at once; stepping on afterwards agrees with an uncancelled run. */
 static void check_cancel(void)
 {
@@ -179,5 +217,7 @@ int main(void)
     check_agree();
     check_stiff();
     check_cancel();
+    check_past_all_cells("cvode", 1300);
+    check_past_all_cells("rk8pd", 1300);
     return TEST_DONE();
 }

@@ -1,11 +1,11 @@
 /* conv.c -- self- and cross-convolution by the direct sum or a zero-padded real FFT (FFTW).
  *
- * FFTW replaced GSL's radix-2 FFT here: a forward and inverse pair of length 8192 (n_max 4096)
- * takes 25 us against GSL's 265 us, 10 to 20x less from 8192 to 131072 (README, bench_kinetic's
- * convolution table). Plans are made with FFTW_ESTIMATE, which picks the algorithm from the
- * size alone (never by timing), so a plan computes the same bits every time and in every
- * instance: the kinetic model's chunk invariance rests on that. FFTW's planner is not
- * thread-safe (its execute is), so plan creation and destruction hold plan_lock. */
+ * FFTW replaced GSL's radix-2 FFT here: a self-convolution of n = 4096 inputs takes 39 us
+ * against GSL's 287 us, 10x less at 16384 and 65536 (bench_kinetic conv). Plans are made with
+ * FFTW_ESTIMATE, which picks the algorithm from the size alone (never by timing), so a plan
+ * computes the same bits every time and in every instance: the kinetic model's chunk
+ * invariance rests on that. FFTW's planner is not thread-safe (its execute is), so plan
+ * creation and destruction hold plan_lock. */
 #include "conv.h"
 
 #include <assert.h>

@@ -3,7 +3,11 @@
  * error against the kinetic solution as a function of N. Usage: bench_kinetic [quick], or
  * bench_kinetic gel N... for the work-precision table past gelation at the given n_max (each
  * stepper at rtol 1e-8 against cvode at rtol 1e-12 with the same n_max), or bench_kinetic
- * time N STEPPER (CPU seconds to t = 0.9 and G, u_3..u_20 there: for scipy_kinetic.py). */
+ * time N STEPPER (CPU seconds to t = 0.9 and G, u_3..u_20 there: for scipy_kinetic.py; N = 0
+ * for the automatic n_max), or bench_kinetic conv (the convolution table alone: direct, FFTW,
+ * and GSL's radix-2 FFT that conv.c used before). Environment: KIN_STATS=1 prints the work
+ * counters of `time` on stderr, KIN_CONV=direct|fft sets the convolution option,
+ * KIN_STEPPERS=cvode,rk8pd limits `gel` to the steppers named. */
 #include <math.h>
 #include <stdbool.h>
 #include <stdint.h>
@@ -304,7 +308,7 @@ int main(int argc, char **argv)
     }
     if (argc > 1 && strcmp(argv[1], "gel") == 0) {
         printf("| stepper | n_max | error t = 0.7 | error t = 0.8 | error t = 0.9 | CPU s | RHS "
-               "evaluations |\n|---|---|---|---|---|---|---|\n");
+               "evaluations | Jv products | steps |\n|---|---|---|---|---|---|---|---|---|\n");
         for (int i = 2; i < argc; i++)
             gel_table(atoll(argv[i]));
         return 0;

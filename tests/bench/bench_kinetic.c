@@ -7,7 +7,8 @@
  * for the automatic n_max), or bench_kinetic conv (the convolution table alone: direct, FFTW,
  * and GSL's radix-2 FFT that conv.c used before). Environment: KIN_STATS=1 prints the work
  * counters of `time` on stderr, KIN_CONV=direct|fft sets the convolution option,
- * KIN_STEPPERS=cvode,rk8pd limits `gel` to the steppers named. */
+ * KIN_STEPPERS=cvode,rk8pd limits `gel` to the steppers named. bench_kinetic pseudogel [E]:
+ * the mean-field chain's pseudo-gel time at 10^6..10^E cells (default 7) against T_gel. */
 #include <math.h>
 #include <stdbool.h>
 #include <stdint.h>
@@ -252,6 +253,56 @@ static void chain_error(bool quick)
     }
 }
 
+/* The mean-field chain's pseudo-gel time against T_gel (finite-size scaling): for N cells
+ * (hex start, one seed each) the time at which the reduced second moment of the side numbers,
+ * chi = sum' n^2 L_n / sum' n L_n without the largest cell, peaks (sampled every 0.0005 from
+ * t = 0.74 to 0.84), for N = 10^6 .. 10^emax, and the exponent of |t_pg - T_gel| ~ N^-s
+ * between successive N. T_gel from the kinetic model's closed m2 equation (n_max 1024). */
+static void pseudo_gel(int emax)
+{
+    model *k = kinetic("gel", "cvode", 1024, 0, 1e-10, 1e-14);
+    to(k, 0.8);
+    double tgel = field(k, "t_gel"), tgel_err = field(k, "t_gel_error");
+    model_free(k);
+    printf("## Mean-field chain: pseudo-gel time (peak of chi) against T_gel = %.6f +- %.1g\n",
+           tgel, tgel_err);
+    printf("%12s %10s %12s %8s %9s\n", "N", "t_pg", "t_pg - T_gel", "slope s", "cpu s");
+    double prev = NAN;
+    for (int e = 6; e <= emax; e++) {
+        uint64_t N = 1;
+        for (int i = 0; i < e; i++)
+            N *= 10;
+        model_params p = {.preset = "hex", .cells = N, .seed = 42};
+        model *m;
+        model_error er;
+        if (model_create(&meanfield_class, &p, &m, &er)) continue;
+        double c0 = cpu(), best = -1, tbest = NAN;
+        for (double t = 0.74; t <= 0.84 + 1e-12; t += 0.0005) {
+            if (to(m, t) != MODEL_STOP_TIME) break;
+            model_hist h = {0};
+            if (model_get_histogram(m, &h, NULL) != MODEL_OK || h.n == 0) break;
+            double s1 = 0, s2 = 0;
+            for (size_t i = 0; i < h.n; i++) {
+                double n = (double)h.v[i].sides, c = h.v[i].count - (i + 1 == h.n ? 1 : 0);
+                s1 += n * c;
+                s2 += n * n * c;
+            }
+            model_hist_free(&h);
+            if (s1 > 0 && s2 / s1 > best) {
+                best = s2 / s1;
+                tbest = t;
+            }
+        }
+        double d = tbest - tgel;
+        double slope = isnan(prev) ? NAN : -log10(fabs(d) / fabs(prev));
+        printf("%12llu %10.4f %12.4f %8.2f %9.2f\n", (unsigned long long)N, tbest, d, slope,
+               cpu() - c0);
+        fflush(stdout);
+        prev = d;
+        model_free(m);
+    }
+}
+
 /* Past gelation, hex start, fixed n_max N: CPU seconds to t = 0.9 and the error at t = 0.7,
  * 0.8, 0.9 (max over n <= 20 of |u_n - ref| and |G - ref|) of every stepper that takes N. */
 static void gel_table(int64_t N)
@@ -311,6 +362,10 @@ int main(int argc, char **argv)
                "evaluations | Jv products | steps |\n|---|---|---|---|---|---|---|---|---|\n");
         for (int i = 2; i < argc; i++)
             gel_table(atoll(argv[i]));
+        return 0;
+    }
+    if (argc >= 2 && strcmp(argv[1], "pseudogel") == 0) {
+        pseudo_gel(argc > 2 ? atoi(argv[2]) : 7);
         return 0;
     }
     if (argc == 2 && strcmp(argv[1], "conv") == 0) {

@@ -18,12 +18,14 @@
  * save (measured: 15-25% slower at 10^4..5x10^4 cells, 1.7x faster at 10^5) */
 #define LOOK_MIN_EDGES (1u << 17)
 #define LOOK_MAX (1u << (LOOK_LEVELS - 1)) /* frontier half-edges of the last ring */
+#define UNFIXED_MAX 64 /* weights changed in a rupture before the tree's sums are redone */
 
 /* A step drawn ahead: its index j ~ U[0, m) into the set, and the prefetch frontier of
  * the edge set[j] (half-edges pointing away from it whose blocks were prefetched last). */
 typedef struct look {
-    uint64_t j, m; /* uniform law: the index and its range; length law: unused */
-    double u;      /* length law: the uniform that picks the edge at use */
+    uint64_t j, m;                /* uniform law: the index and its range; length law: unused */
+    double u[SUMTREE_LEVELS_MAX]; /* length law: the uniforms that pick the edge at use */
+    uint32_t tlevel, tnode;       /* length law: the draw's descent so far (node at tree level) */
     uint32_t level, n;
     uint32_t h[LOOK_MAX];
 } look;
@@ -46,6 +48,9 @@ struct chain {
     /* length-weighted selection only (chain_use_lengths): leaf e = length of e if e is
      * rupturable, else 0; updated wherever a status or a length changes */
     sumtree *len;
+    /* leaves put during the current rupture whose sums are not yet recomputed (weights_fix) */
+    uint32_t unfixed[UNFIXED_MAX];
+    uint32_t nunfixed;
 };
 
 /* ---- edge status ---- */
@@ -126,6 +131,7 @@ static void prefetch_status(const chain *c, uint32_t e)
     const dcel *d = c->d;
     uint32_t h = 2 * e, a = d->he[h].prev, b = d->he[h].next;
     __builtin_prefetch(&c->pos[e]);
+    if (c->len) sumtree_prefetch(c->len, e);
     __builtin_prefetch(&d->he[d->he[h + 1].prev]);
     __builtin_prefetch(&d->he[d->he[h + 1].next]);
     __builtin_prefetch(&d->he[d->he[a].prev]);
@@ -140,11 +146,27 @@ static double weight_of(const chain *c, uint32_t e)
     return c->pos[e] < DOUBLED ? geom_edge_length(c->d, e) : 0.0;
 }
 
+/* Recompute the tree's sums above the leaves changed since the last call: once per
+ * rupture, so that the ancestors its changes share are summed once. */
+static void weights_fix(chain *c)
+{
+    sumtree_fix(c->len, c->unfixed, c->nunfixed);
+    c->nunfixed = 0;
+}
+
+/* Give e the weight w (its sums follow at weights_fix). */
+static void weight_put(chain *c, uint32_t e, double w)
+{
+    if (w == sumtree_get(c->len, e)) return;
+    if (c->nunfixed == UNFIXED_MAX) weights_fix(c);
+    sumtree_put(c->len, e, w);
+    c->unfixed[c->nunfixed++] = e;
+}
+
 /* Give e its current weight (after its status or its length changed). */
 static void reweigh(chain *c, uint32_t e)
 {
-    double w = weight_of(c, e);
-    if (w != sumtree_get(c->len, e)) sumtree_set(c->len, e, w);
+    weight_put(c, e, weight_of(c, e));
 }
 
 /* Recompute e's status (and its weight if that changed it). */
@@ -159,7 +181,7 @@ static void recheck(chain *c, uint32_t e)
 static void drop(chain *c, uint32_t e)
 {
     set_status(c, e, CHAIN_NOT);
-    if (c->len && sumtree_get(c->len, e) != 0) sumtree_set(c->len, e, 0);
+    if (c->len) weight_put(c, e, 0);
 }
 
 /* The distinct edges to recheck near a rupture (each status is computed once). */
@@ -308,9 +330,15 @@ void chain_free(chain *c)
  * next(g) and twin(prev(twin(g))), both read off g's block. Each level reads only what
  * the previous one fetched a step earlier, so no read here waits on memory for long.
  * The edge may change before it is used: then the prefetch is wasted, never wrong. */
+static void look_descend(const chain *c, look *s);
+
 static void look_advance(const chain *c, look *s)
 {
     const dcel *d = c->d;
+    if (s->tlevel) {
+        look_descend(c, s);
+        return;
+    }
     if (s->level == 0) {
         if (s->j < c->nset) __builtin_prefetch(&c->set[s->j]);
     } else if (s->level == 1) {
@@ -341,6 +369,10 @@ static void look_advance(const chain *c, look *s)
             if (g->face < d->nf) __builtin_prefetch(&d->sides[g->face]);
             __builtin_prefetch(&c->pos[x / 2]);
             __builtin_prefetch(&c->pos[y / 2]);
+            if (c->len && s->level == 2) { /* the edges whose weights the rupture resets */
+                sumtree_prefetch(c->len, x / 2);
+                sumtree_prefetch(c->len, y / 2);
+            }
             out[m++] = x, out[m++] = y;
         }
         memcpy(s->h, out, m * sizeof *out);
@@ -468,6 +500,7 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx)
     if (c->len) { /* the two joined films have new lengths */
         reweigh(c, U / 2);
         reweigh(c, V / 2);
+        weights_fix(c);
     }
 
     c->ruptures++;
@@ -518,7 +551,7 @@ int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed)
             look *s = &c->look[(c->lhead + c->nlook) % AHEAD];
             s->m = (uint64_t)c->nset + 256; /* many ruptures' worth of additions */
             s->j = rng_below(r, s->m);
-            s->level = s->n = 0;
+            s->level = s->n = s->tlevel = 0;
         }
         rc = advance_and_rupture(c, e);
         if (rc) break;
@@ -554,17 +587,53 @@ double chain_length_total(const chain *c)
     return c->len ? sumtree_total(c->len) : 0.0;
 }
 
-uint32_t chain_length_draw(const chain *c, rng *r)
+/* The uniforms of one length-law draw, one per level of the tree, top first. */
+static void draw_uniforms(const chain *c, rng *r, double *u)
 {
-    return sumtree_draw(c->len, rng_uniform(r));
+    for (uint32_t j = 0, n = sumtree_depth(c->len); j < n; j++)
+        u[j] = rng_uniform(r);
 }
 
-/* A length-law step drawn ahead: u now, and the edge it would pick in the tree as it is now,
- * whose block is prefetched (look_advance takes the rings further out from level 2). */
+uint32_t chain_length_draw(const chain *c, rng *r)
+{
+    double u[SUMTREE_LEVELS_MAX];
+    draw_uniforms(c, r, u);
+    return sumtree_draw(c->len, u);
+}
+
+/* Tree levels a length-law draw made ahead descends one per step, the line each next one
+ * reads prefetched by the step before: the bottom levels, too large to stay cached (the
+ * leaves are 8 bytes per edge slot). The steps drawn ahead have two steps to spare beyond the
+ * rings (look_advance prefetches LOOK_LEVELS - 2 rings from level 2 in AHEAD steps). */
+#define LOOK_TREE_LEVELS 2
+
+/* A length-law step drawn ahead: its uniforms now, and the edge they would pick in the tree
+ * as it is now, found over the next steps (look_descend) and then prefetched like a uniform
+ * step's from level 2. The tree's per-level draw makes that edge the one used in most
+ * steps. */
 static void look_length(chain *c, look *s, rng *r)
 {
-    s->u = rng_uniform(r);
-    uint32_t e = sumtree_draw(c->len, s->u);
+    uint32_t depth = sumtree_depth(c->len),
+             stop = depth < LOOK_TREE_LEVELS ? depth : LOOK_TREE_LEVELS;
+    draw_uniforms(c, r, s->u);
+    uint32_t node = 0;
+    for (uint32_t j = depth; j > stop; j--) /* the small top levels, cached */
+        node = sumtree_descend(c->len, j, node, s->u[depth - j]);
+    sumtree_prefetch_children(c->len, stop, node);
+    s->tlevel = stop, s->tnode = node;
+    s->level = s->n = 0;
+}
+
+/* One more level of a length-law draw made ahead; at the leaf, the edge's block. */
+static void look_descend(const chain *c, look *s)
+{
+    uint32_t depth = sumtree_depth(c->len);
+    s->tnode = sumtree_descend(c->len, s->tlevel, s->tnode, s->u[depth - s->tlevel]);
+    if (--s->tlevel) {
+        sumtree_prefetch_children(c->len, s->tlevel, s->tnode);
+        return;
+    }
+    uint32_t e = s->tnode;
     __builtin_prefetch(&c->d->he[2 * e]);
     __builtin_prefetch(&c->pos[e]);
     s->h[0] = 2 * e, s->h[1] = 2 * e + 1, s->n = 2;
@@ -573,20 +642,20 @@ static void look_length(chain *c, look *s, rng *r)
 
 int chain_step_length(chain *c, rng *r, uint64_t k, uint64_t *performed)
 {
-    /* As chain_step: each step's uniform u is drawn AHEAD steps ahead and its edge's
+    /* As chain_step: each step's uniforms are drawn AHEAD steps ahead and its edge's
      * neighbourhood prefetched, but the edge is picked at use, from the tree as it is then
-     * (u is independent of everything the state depends on, so the law is exact; a
-     * prefetch of an edge the intermediate ruptures moved is wasted, never wrong). */
+     * (the uniforms are independent of everything the state depends on, so the law is
+     * exact; a prefetch of an edge the intermediate ruptures moved is wasted, never wrong). */
     uint64_t done = 0;
     int rc = 0;
     while (done < k && c->nset > 0 && sumtree_total(c->len) > 0) {
-        double u;
+        double u[SUMTREE_LEVELS_MAX];
         if (c->nlook) {
-            u = c->look[c->lhead].u;
+            memcpy(u, c->look[c->lhead].u, sizeof u);
             c->lhead = (c->lhead + 1) % AHEAD;
             c->nlook--;
         } else {
-            u = rng_uniform(r);
+            draw_uniforms(c, r, u);
         }
         uint32_t e = sumtree_draw(c->len, u);
         if (c->pos[e] >= DOUBLED) { /* impossible while the weights are kept (chain_check) */

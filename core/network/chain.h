@@ -98,7 +98,7 @@ int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed);
  * returns CHAIN_ENOTRUP if the tree ever gave an edge outside R(G) (a broken invariant;
  * nothing is ruptured then). chain_length_total: the
  * sum of the weights (0 without the tree). chain_length_draw: an edge drawn by the length-weighted
- * law with one rng_uniform (the tree must exist and its total be > 0); it leaves the draws
+ * law with one rng_uniform per level of the tree (the tree must exist and its total be > 0); it leaves the draws
  * chain_step_length made ahead alone. */
 int chain_use_lengths(chain *c);
 void chain_lengths_changed(chain *c);

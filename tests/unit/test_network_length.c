@@ -21,11 +21,45 @@
 
 static char msg[512];
 
-/* Hand-built tree: weights 0, 1, 2, 0, 3, 4 (total 10); u picks the leaf whose prefix
- * interval [P_i, P_i + w_i) holds 10u; zero-weight leaves are never returned. */
+/* The leaf the per-level law picks, from the leaves alone: at each level the node's 8
+ * children's sums are summed directly over the leaves they cover, and child c taken where
+ * u_j x (node's sum) falls among their running sums. *near is set when some level's point
+ * lies within tol of a boundary (then rounding may legitimately decide the other way). */
+static uint32_t reference_draw(const double *v, uint32_t n, uint32_t depth, const double *u,
+                               double tol, bool *near)
+{
+    uint64_t span = 1; /* leaves under one child at the current level */
+    for (uint32_t j = 1; j < depth; j++)
+        span *= 8;
+    uint64_t lo = 0; /* first leaf of the current node */
+    for (uint32_t j = 0; j < depth; j++, span /= 8) {
+        double g[8], sum = 0;
+        for (int c = 0; c < 8; c++) {
+            g[c] = 0;
+            for (uint64_t i = lo + c * span; i < lo + (c + 1) * span && i < n; i++)
+                g[c] += v[i];
+            sum += g[c];
+        }
+        double x = u[j] * sum, acc = 0;
+        int c = 0;
+        while (c < 7 && (g[c] == 0 || acc + g[c] <= x)) {
+            acc += g[c];
+            if (fabs(acc - x) < tol) *near = true;
+            c++;
+        }
+        if (fabs(acc + g[c] - x) < tol) *near = true;
+        lo += c * span;
+    }
+    return (uint32_t)lo;
+}
+
+/* Hand-built tree: weights 0, 1, 2, 0, 3, 4 (total 10), one level above the leaves; u picks
+ * the leaf whose prefix interval [P_i, P_i + w_i) holds 10u; zero-weight leaves are never
+ * returned. */
 static void test_sumtree(void)
 {
     sumtree *t = sumtree_new(6);
+    CHECK(sumtree_depth(t) == 1);
     double w[6] = {0, 1, 2, 0, 3, 4};
     for (uint32_t i = 0; i < 6; i++)
         sumtree_set(t, i, w[i]);
@@ -36,10 +70,10 @@ static void test_sumtree(void)
     } cases[] = {{0.0, 1}, {0.0999, 1}, {0.1, 2}, {0.2999, 2},
                  {0.3, 4}, {0.5999, 4}, {0.6, 5}, {0.99999, 5}};
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++)
-        CHECKF(sumtree_draw(t, cases[k].u) == cases[k].leaf, "u=%g gives %u", cases[k].u,
-               sumtree_draw(t, cases[k].u));
+        CHECKF(sumtree_draw(t, &cases[k].u) == cases[k].leaf, "u=%g gives %u", cases[k].u,
+               sumtree_draw(t, &cases[k].u));
     sumtree_set(t, 5, 0); /* the last leaf gone: u near 1 must not land on it */
-    CHECK(sumtree_total(t) == 6 && sumtree_draw(t, 0.9999999) == 4);
+    CHECK(sumtree_total(t) == 6 && sumtree_draw(t, &(double){0.9999999}) == 4);
     /* bulk fill gives the same sums as updates, bit for bit */
     sumtree *b = sumtree_new(6);
     for (uint32_t i = 0; i < 6; i++)
@@ -48,31 +82,54 @@ static void test_sumtree(void)
     CHECK(sumtree_total(b) == sumtree_total(t));
     sumtree_free(b);
     sumtree_free(t);
-    /* three levels of 8-ary nodes: every draw is the leaf a linear prefix scan finds */
+    /* four levels of 8-ary nodes: every draw is the leaf the per-level law picks from the
+     * leaves themselves; sumtree_fix after puts equals sumtree_set, bit for bit */
     const uint32_t n = 1000;
     t = sumtree_new(n);
+    b = sumtree_new(n);
+    CHECK(sumtree_depth(t) == 4);
     double *v = malloc(n * sizeof *v), total = 0;
     rng *r = rng_alloc(3);
     for (uint32_t i = 0; i < n; i++) {
         v[i] = i % 7 == 3 ? 0 : rng_uniform(r);
         sumtree_set(t, i, v[i]);
+        sumtree_put(b, i, v[i]);
     }
+    sumtree_rebuild(b);
     for (uint32_t i = 0; i < n; i++)
         total += v[i];
     CHECK_NEAR(sumtree_total(t), total, 1e-12 * total);
-    uint32_t wrong = 0;
+    uint32_t wrong = 0, far = 0;
     for (int k = 0; k < 20000; k++) {
-        double u = rng_uniform(r), x = u * sumtree_total(t), acc = 0;
-        uint32_t i = 0;
-        while (i < n - 1 && (v[i] == 0 || acc + v[i] <= x)) /* may differ by rounding only */
-            acc += v[i++];
-        uint32_t got = sumtree_draw(t, u);
-        wrong += got != i && !(fabs(acc - x) < 1e-9 || fabs(acc + v[i] - x) < 1e-9);
-        wrong += v[got] == 0;
+        double u[4];
+        for (int j = 0; j < 4; j++)
+            u[j] = rng_uniform(r);
+        bool near = false;
+        uint32_t want = reference_draw(v, n, 4, u, 1e-9, &near), got = sumtree_draw(t, u);
+        wrong += (got != want && !near) || v[got] == 0;
+        far += !near;
     }
-    CHECK(wrong == 0);
+    CHECK(wrong == 0 && far > 19900);
+    /* a batch of changes, some leaves repeated, some in one group, one far off */
+    uint32_t list[] = {5, 6, 7, 5, 999, 64, 0, 6}, nl = sizeof list / sizeof list[0];
+    for (uint32_t k = 0; k < nl; k++) {
+        double w = (double)(k + 1) / 3;
+        sumtree_set(t, list[k], w);
+        sumtree_put(b, list[k], w);
+    }
+    sumtree_fix(b, list, nl);
+    bool same = true;
+    for (uint32_t i = 0; i < n; i++)
+        same = same && sumtree_get(b, i) == sumtree_get(t, i);
+    CHECK(same && sumtree_total(b) == sumtree_total(t));
+    for (int k = 0; k < 1000; k++) {
+        double u[4] = {rng_uniform(r), rng_uniform(r), rng_uniform(r), rng_uniform(r)};
+        same = same && sumtree_draw(b, u) == sumtree_draw(t, u);
+    }
+    CHECK(same);
     rng_free(r);
     free(v);
+    sumtree_free(b);
     sumtree_free(t);
 }
 

@@ -1130,8 +1130,23 @@ components:
             from: {type: number, minimum: 0}
             to: {type: number, minimum: 0}
             every: {type: number, exclusiveMinimum: 0}
+    RecordedStatistics:
+      type: array
+      maxItems: 16
+      uniqueItems: true
+      description: >-
+        Scalar statistics (as GET /v1/sessions/{id}/statistics reports them) recorded at every
+        time too, each as a column of its name: mean_sides and mu2 for every model; network
+        sessions also aboav_a, aboav_mu2, weaire_mean_n_m, m_uncorrelated,
+        neighbour_side_correlation and, with geometry, lewis_slope, lewis_intercept, area_total,
+        area_gini, cells_nonpositive_area, perimeter_mean. A value undefined at a time (a fit
+        over one side number, areas without geometry) is null there. A name the model cannot
+        record, a repeat or more than 16 names is refused (422 naming the entry).
+      items:
+        type: string
+        enum: [mean_sides, mu2, aboav_a, aboav_mu2, weaire_mean_n_m, m_uncorrelated, neighbour_side_correlation, lewis_slope, lewis_intercept, area_total, area_gini, cells_nonpositive_area, perimeter_mean]
     RecordRequest:
-      description: "Recording times and the largest side number K (3..1000, default 12) of p_3..p_K: a list of times; {times, K}; or {every, from (default 0), to (default: the last of --max-ensemble-times times), K}."
+      description: "Recording times and the largest side number K (3..1000, default 12) of p_3..p_K: a list of times; {times, K, statistics}; or {every, from (default 0), to (default: the last of --max-ensemble-times times), K, statistics}."
       oneOf:
         - type: array
           items: {type: number, minimum: 0}
@@ -1143,6 +1158,7 @@ components:
               type: array
               items: {type: number, minimum: 0}
             K: {type: integer, minimum: 3, maximum: 1000}
+            statistics: {$ref: "#/components/schemas/RecordedStatistics"}
         - type: object
           required: [every]
           additionalProperties: false
@@ -1151,13 +1167,17 @@ components:
             from: {type: number, minimum: 0}
             to: {type: number, minimum: 0}
             K: {type: integer, minimum: 3, maximum: 1000}
+            statistics: {$ref: "#/components/schemas/RecordedStatistics"}
     Series:
       type: object
-      description: "A session's recorded points as columns, one entry per point recorded so far (points of them): t, cells, gel_fraction, error_estimate (deterministic models only) and p3..pK (the fraction of cells with n sides; null where undefined)."
+      description: "A session's recorded points as columns, one entry per point recorded so far (points of them): t, cells, gel_fraction, error_estimate (deterministic models only), p3..pK (the fraction of cells with n sides; null where undefined) and one column per recorded statistic."
       required: [K, times, points, t, cells, gel_fraction, provenance]
       additionalProperties: false
       properties:
         K: {type: integer, minimum: 3, maximum: 1000}
+        statistics:
+          $ref: "#/components/schemas/RecordedStatistics"
+          description: the statistics recorded (present when any is)
         times:
           type: array
           description: every recording time asked for
@@ -1170,13 +1190,14 @@ components:
         provenance: {$ref: "#/components/schemas/Provenance"}
       patternProperties:
         "^p[0-9]+$": {$ref: "#/components/schemas/Column"}
+        "^(mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$": {$ref: "#/components/schemas/Column"}
     Column:
       type: array
       description: one value per time; null where the quantity has no value
       items: {type: [number, "null"]}
     Columns:
       type: object
-      description: "Quantity -> values at each time: t, cells, gel_fraction, error_estimate (deterministic models only), p3..pK (fractions of cells with n sides) and u3..uK (cells with n sides per initial cell)."
+      description: "Quantity -> values at each time: t, cells, gel_fraction, error_estimate (deterministic models only), p3..pK (fractions of cells with n sides), u3..uK (cells with n sides per initial cell) and the recorded statistics (null at a time where any replica has no value)."
       required: [t, cells, gel_fraction]
       additionalProperties: false
       properties:
@@ -1186,6 +1207,7 @@ components:
         error_estimate: {$ref: "#/components/schemas/Column"}
       patternProperties:
         "^[pu][0-9]+$": {$ref: "#/components/schemas/Column"}
+        "^(mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$": {$ref: "#/components/schemas/Column"}
     CreateEnsemble:
       type: object
       description: A session create request (model, preset, cells, model options) plus the ensemble's fields.
@@ -1199,6 +1221,7 @@ components:
         times: {$ref: "#/components/schemas/Times"}
         K: {type: integer, minimum: 3, maximum: 1000, default: 12, description: largest side number reported}
         paths: {type: boolean, default: false, description: "true: the JSON result also holds every replica's values"}
+        statistics: {$ref: "#/components/schemas/RecordedStatistics"}
       additionalProperties:
         description: model options as listed by /v1/models; unknown fields are refused (422)
     EnsembleState:
@@ -1262,4 +1285,5 @@ components:
               error_estimate: {$ref: "#/components/schemas/Column"}
             patternProperties:
               "^[pu][0-9]+$": {$ref: "#/components/schemas/Column"}
+              "^(mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$": {$ref: "#/components/schemas/Column"}
         provenance: {$ref: "#/components/schemas/Provenance"}

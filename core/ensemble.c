@@ -49,12 +49,20 @@ int ens_check(const ens_spec *s, model_error *err)
         return model_error_set(err, MODEL_EINVAL, "K = %u is outside [3, %d]", s->kmax,
                                REC_KMAX_MAX);
     if (s->threads < 1) return model_error_set(err, MODEL_EINVAL, "threads must be >= 1");
+    if (s->nstats > REC_STATS_MAX)
+        return model_error_set(err, MODEL_EINVAL, "at most %d statistics can be recorded, not %zu",
+                               REC_STATS_MAX, s->nstats);
+    for (size_t j = 0; j < s->nstats; j++)
+        if (!s->stats[j] || model_stat_name(s->cls, s->stats[j]) != s->stats[j])
+            return model_error_set(err, MODEL_EINVAL,
+                                   "statistic %zu is not one the '%s' model can record", j,
+                                   s->cls->name);
     return MODEL_OK;
 }
 
 size_t ens_row_len(const ens_spec *s)
 {
-    return ENS_ROW_POINTS + s->ntimes * rec_width(s->kmax);
+    return ENS_ROW_POINTS + s->ntimes * (rec_width(s->kmax) + s->nstats);
 }
 
 size_t ens_mem_estimate(const ens_spec *s)
@@ -63,7 +71,7 @@ size_t ens_mem_estimate(const ens_spec *s)
     if (model_bytes == 0) return 0;
     uint64_t workers = s->threads < s->replicas ? s->threads : s->replicas;
     double rows = (double)s->replicas * (double)ens_row_len(s) * sizeof(double);
-    double result = 2.0 * (double)s->ntimes * (double)ens_nq(s->kmax) * sizeof(double);
+    double result = 2.0 * (double)s->ntimes * (double)ens_spec_nq(s) * sizeof(double);
     double total = (double)workers * (double)(model_bytes + rec_mem_estimate(s->ntimes, s->kmax)) +
                    rows + result;
     return total >= (double)SIZE_MAX ? SIZE_MAX : (size_t)total;
@@ -126,7 +134,7 @@ static int record_all(const ens_spec *s, recorder *rec, model *m, bool *cancelle
 static int run_replica(const ens_spec *s, uint64_t r, double *row, bool *cancelled,
                        model_error *err)
 {
-    size_t w = rec_width(s->kmax);
+    size_t w = rec_width(s->kmax) + s->nstats;
     for (size_t i = 0; i < ens_row_len(s); i++)
         row[i] = NAN;
     model_params p = s->params;
@@ -136,6 +144,7 @@ static int run_replica(const ens_spec *s, uint64_t r, double *row, bool *cancell
     int rc = model_create(s->cls, &p, &m, err);
     if (rc) return rc;
     rc = rec_new(s->times, s->ntimes, s->kmax, &rec, err);
+    if (!rc) rc = rec_set_stats(rec, s->stats, s->nstats, err);
     if (rc) goto done;
     if (s->points_done) rec_set_notify(rec, count_point, s->points_done);
     model_summary sum;
@@ -219,7 +228,8 @@ int ens_run(const ens_spec *s, uint64_t r0, uint64_t r1, double *rows, bool *can
 static void derive(const ens_spec *s, const double *row, size_t i, double *q)
 {
     unsigned K = s->kmax;
-    const double *p = row + ENS_ROW_POINTS + i * rec_width(K);
+    size_t w = rec_width(K);
+    const double *p = row + ENS_ROW_POINTS + i * (w + s->nstats);
     double N = row[0];
     q[ENS_Q_T] = p[REC_T];
     q[ENS_Q_CELLS] = p[REC_CELLS];
@@ -230,6 +240,8 @@ static void derive(const ens_spec *s, const double *row, size_t i, double *q)
         q[ens_q_p(K, n)] = p[REC_CELLS] > 0 ? L / p[REC_CELLS] : (isnan(L) ? NAN : 0);
         q[ens_q_u(K, n)] = L / N;
     }
+    for (size_t j = 0; j < s->nstats; j++)
+        q[ens_nq(K) + j] = p[w + j];
 }
 
 int ens_reduce(const ens_spec *s, const double *rows, bool keep_values, ens_result *out,
@@ -237,7 +249,7 @@ int ens_reduce(const ens_spec *s, const double *rows, bool keep_values, ens_resu
 {
     memset(out, 0, sizeof *out);
     uint64_t R = s->replicas;
-    size_t T = s->ntimes, nq = ens_nq(s->kmax), len = ens_row_len(s);
+    size_t T = s->ntimes, nq = ens_spec_nq(s), len = ens_row_len(s);
     double *q = malloc(nq * sizeof *q);
     out->mean = calloc(T * nq, sizeof *out->mean);
     out->se = calloc(T * nq, sizeof *out->se);

@@ -34,7 +34,11 @@ typedef struct ens_spec {
     uint64_t replicas;   /* R >= 1 (exactly 1 for a deterministic model: kinetic) */
     const double *times; /* ntimes recording times (rec_check_times) */
     size_t ntimes;
-    unsigned kmax;    /* L_3..L_kmax */
+    unsigned kmax; /* L_3..L_kmax */
+    /* Scalar statistics recorded at every time too (model_stat_name's static names), reduced
+     * like the other quantities; nstats <= REC_STATS_MAX. */
+    const char *stats[REC_STATS_MAX];
+    size_t nstats;
     unsigned threads; /* worker threads, >= 1; never changes a result */
     /* A replica with more initial cells fails with MODEL_ELIMIT (presets that imply their
      * size, custom histograms); 0: no limit. */
@@ -43,7 +47,8 @@ typedef struct ens_spec {
     /* Optional progress: incremented once per recorded point of any replica. */
     atomic_uint_fast64_t *points_done;
     /* Optional: called (from a worker thread) when replica r has all its points, row =
-     * ntimes x rec_width(kmax) doubles. Calls for distinct replicas may run concurrently. */
+     * ntimes x (rec_width(kmax) + nstats) doubles. Calls for distinct replicas may run
+     * concurrently. */
     void (*on_replica)(void *ctx, uint64_t r, const double *rows);
     void *ctx;
 } ens_spec;
@@ -57,7 +62,7 @@ int ens_check(const ens_spec *s, model_error *err);
 size_t ens_mem_estimate(const ens_spec *s);
 
 /* Raw doubles per replica: the replica's initial cells N, then ntimes points of
- * rec_width(kmax) (ENS_ROW_POINTS on). */
+ * rec_width(kmax) + nstats (ENS_ROW_POINTS on). */
 #define ENS_ROW_POINTS 1
 size_t ens_row_len(const ens_spec *s);
 
@@ -75,10 +80,15 @@ enum {
     ENS_Q_GEL,   /* gel fraction */
     ENS_Q_ERR,   /* solver error estimate (NaN for the chains) */
     ENS_Q_P3     /* p_n = L_n / cells for n = 3..K, then u_n = L_n / N for n = 3..K */
+    /* then the spec's statistics, from ens_nq(kmax) on (ens_spec_nq in all) */
 };
 static inline size_t ens_nq(unsigned kmax)
 {
     return ENS_Q_P3 + 2 * ((size_t)kmax - 2);
+}
+static inline size_t ens_spec_nq(const ens_spec *s)
+{
+    return ens_nq(s->kmax) + s->nstats;
 }
 static inline size_t ens_q_p(unsigned kmax, unsigned n)
 {

@@ -323,6 +323,27 @@ static int side_moments(const model *m, model_stats *out, model_error *err)
     return MODEL_OK;
 }
 
+const char *model_stat_name(const model_class *cls, const char *name)
+{
+    static const char *const common[] = {"mean_sides", "mu2", NULL};
+    for (const char *const *n = common; *n; n++)
+        if (strcmp(*n, name) == 0) return *n;
+    for (const char *const *n = cls->statistic_names; n && *n; n++)
+        if (strcmp(*n, name) == 0) return *n;
+    return NULL;
+}
+
+double model_stats_value(const model_stats *s, const char *name)
+{
+    for (size_t i = 0; i < s->nfields; i++) {
+        const model_field *f = &s->field[i];
+        if (strcmp(f->name, name)) continue;
+        if (f->type == MODEL_FIELD_REAL) return f->u.r;
+        if (f->type == MODEL_FIELD_INT) return (double)f->u.i;
+    }
+    return NAN;
+}
+
 int model_get_statistics(const model *m, model_stats *out, model_error *err)
 {
     *out = (model_stats){0};

@@ -230,6 +230,9 @@ typedef struct model_class {
     /* Add the class's own statistics to out, which holds the side-distribution moments
      * already (model_get_statistics). O(cells log cells) at most. May be NULL. */
     int (*statistics)(const model *m, model_stats *out, model_error *err);
+    /* The scalar statistics that method may add (NULL-terminated; NULL: none), which a
+     * series or an ensemble may record at each time (model_stat_name). */
+    const char *const *statistic_names;
     /* Checkpoints (model_save.c frames them): save appends the instance's whole state, RNG
      * included, to out; load rebuilds an instance from those bytes, checking every field
      * (MODEL_EINVAL naming the first that does not validate). Then load(save(m)) steps
@@ -278,6 +281,13 @@ int model_get_svg(const model *m, model_buf *out, model_error *err);
 /* Statistics: from the histogram, "cells", "mean_sides" and "mu2" (the variance of the side
  * number, sum p_n (n - <n>)^2), then the class's own. On failure out is freed, err says why. */
 int model_get_statistics(const model *m, model_stats *out, model_error *err);
+/* The recordable scalar statistic of cls called name: "mean_sides", "mu2" (every model) or
+ * one of cls->statistic_names; the class's static copy of the name, NULL if there is none
+ * ("cells" is not one: series and ensembles record it already). This can't fail. */
+const char *model_stat_name(const model_class *cls, const char *name);
+/* The value of the scalar statistic name in s (integers as reals), or NaN when s lacks it
+ * (undefined in that state, e.g. a fit with one point). This can't fail. */
+double model_stats_value(const model_stats *s, const char *name);
 /* Helpers for statistics methods: add a field (ignored once MODEL_STATS_FIELDS are
  * there: a class stays well below), add a table of nrows x ncols zeros and return its
  * values (NULL: MODEL_ENOMEM, or MODEL_STATS_TABLES reached). free: NULL-safe, zeroes. */

@@ -17,7 +17,9 @@ struct recorder {
     double *times;  /* n recording times, strictly ascending */
     size_t n, next; /* points taken: 0..next-1 */
     unsigned kmax;
-    double *points; /* n rows of rec_width(kmax) */
+    const char *stats[REC_STATS_MAX]; /* statistics recorded after L_kmax (static names) */
+    size_t nstats;
+    double *points; /* n rows of rec_stride: rec_width(kmax) + nstats */
     model_hist scratch;
     rec_notify notify;
     void *notify_ctx;
@@ -41,7 +43,7 @@ int rec_check_times(const double *times, size_t n, model_error *err)
 
 size_t rec_mem_estimate(size_t n, unsigned kmax)
 {
-    return sizeof(recorder) + n * sizeof(double) * (1 + rec_width(kmax)) +
+    return sizeof(recorder) + n * sizeof(double) * (1 + rec_width(kmax) + REC_STATS_MAX) +
            64 * sizeof(model_hist_entry);
 }
 
@@ -76,6 +78,47 @@ void rec_free(recorder *r)
     free(r);
 }
 
+size_t rec_stride(const recorder *r)
+{
+    return rec_width(r->kmax) + r->nstats;
+}
+
+size_t rec_nstats(const recorder *r)
+{
+    return r->nstats;
+}
+
+const char *rec_stat_name(const recorder *r, size_t j)
+{
+    return r->stats[j];
+}
+
+int rec_set_stats(recorder *r, const char *const *names, size_t n, model_error *err)
+{
+    if (r->next) return model_error_set(err, MODEL_EINVAL, "points were taken already");
+    if (n > REC_STATS_MAX)
+        return model_error_set(err, MODEL_EINVAL, "at most %d statistics can be recorded, not %zu",
+                               REC_STATS_MAX, n);
+    double *p = realloc(r->points, r->n * (rec_width(r->kmax) + n) * sizeof *p);
+    if (!p) return model_error_set(err, MODEL_ENOMEM, "out of memory for the statistics");
+    r->points = p;
+    memcpy(r->stats, names, n * sizeof *names);
+    r->nstats = n;
+    return MODEL_OK;
+}
+
+/* The chosen statistics of m into q[0..nstats). */
+static int take_stats(const recorder *r, const model *m, double *q, model_error *err)
+{
+    model_stats st;
+    int rc = model_get_statistics(m, &st, err);
+    if (rc) return rc;
+    for (size_t j = 0; j < r->nstats; j++)
+        q[j] = model_stats_value(&st, r->stats[j]);
+    model_stats_free(&st);
+    return MODEL_OK;
+}
+
 void rec_set_notify(recorder *r, rec_notify fn, void *ctx)
 {
     r->notify = fn;
@@ -98,7 +141,8 @@ static int take_point(recorder *r, const model *m, const model_summary *s, model
 {
     int rc = model_get_histogram(m, &r->scratch, err);
     if (rc) return rc;
-    double *p = r->points + r->next * rec_width(r->kmax);
+    double *p = r->points + r->next * rec_stride(r);
+    if (r->nstats && (rc = take_stats(r, m, p + rec_width(r->kmax), err))) return rc;
     p[REC_T] = s->time;
     p[REC_CELLS] = s->cells;
     p[REC_GEL] = s->gel_fraction;
@@ -186,5 +230,5 @@ const double *rec_times(const recorder *r)
 
 const double *rec_point(const recorder *r, size_t i)
 {
-    return r->points + i * rec_width(r->kmax);
+    return r->points + i * rec_stride(r);
 }

@@ -7,10 +7,11 @@
  * time: how a caller chunks its steps (rupture counts, time targets, cancellation) never
  * changes what is recorded, because model.h guarantees k1 then k2 ruptures equal k1 + k2.
  *
- * A point is a row of rec_width(kmax) doubles, indexed by the REC_* columns below; L_n for
- * n > kmax is not kept. The recorder owns room for all its points from rec_new on, so taking
- * a point never allocates except for the histogram scratch (reused across points).
- * A recorder is used by one thread at a time (the one stepping its model). */
+ * A point is a row of rec_stride(r) doubles: rec_width(kmax) indexed by the REC_* columns
+ * below (L_n for n > kmax is not kept), then the chosen statistics (rec_set_stats), NaN
+ * where the state leaves one undefined. The recorder owns room for all its points from rec_new on,
+ * so taking a point never allocates except for the histogram scratch (reused across points). A
+ * recorder is used by one thread at a time (the one stepping its model). */
 #ifndef FOAM_RECORD_H
 #define FOAM_RECORD_H
 
@@ -48,7 +49,18 @@ void rec_free(recorder *r); /* NULL is a no-op */
 /* Bytes a recorder for n times and kmax holds (for memory budgets). This can't fail. */
 size_t rec_mem_estimate(size_t n, unsigned kmax);
 
-/* Called after each point is taken (index i, row of rec_width doubles), from the stepping
+/* Record also the scalar statistics names[0..n) (model_stat_name's static names, borrowed;
+ * at most REC_STATS_MAX) at every point, from model_get_statistics, as columns
+ * rec_width(kmax) + j. Only before the first point; MODEL_EINVAL (too many, or points taken
+ * already), MODEL_ENOMEM (r unchanged then). */
+#define REC_STATS_MAX 16
+int rec_set_stats(recorder *r, const char *const *names, size_t n, model_error *err);
+/* Doubles per point; the statistics recorded and the name of statistic j. These can't fail. */
+size_t rec_stride(const recorder *r);
+size_t rec_nstats(const recorder *r);
+const char *rec_stat_name(const recorder *r, size_t j);
+
+/* Called after each point is taken (index i, row of rec_stride doubles), from the stepping
  * thread. May be NULL. */
 typedef void (*rec_notify)(void *ctx, size_t i, const double *point);
 void rec_set_notify(recorder *r, rec_notify fn, void *ctx);

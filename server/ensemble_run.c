@@ -236,9 +236,9 @@ void ens_table_bytes(const ens_table *t, const ensj_spec *spec, size_t *total, s
     /* the result texts: about 26 bytes a number, mean and SE (and every replica for paths)
      * in JSON, mean and SE in CSV */
     double numbers =
-        (double)s.ntimes * (double)ens_nq(s.kmax) * (4.0 + (spec->paths ? (double)s.replicas : 0));
+        (double)s.ntimes * (double)ens_spec_nq(&s) * (4.0 + (spec->paths ? (double)s.replicas : 0));
     double text = 26.0 * numbers + 4096;
-    double reduced = 2.0 * (double)s.ntimes * (double)ens_nq(s.kmax) * sizeof(double);
+    double reduced = 2.0 * (double)s.ntimes * (double)ens_spec_nq(&s) * sizeof(double);
     *running = all > reduced ? all - (size_t)reduced : all;
     double sum = (double)all + text;
     *total = all == 0 || sum >= (double)SIZE_MAX ? SIZE_MAX : (size_t)sum;

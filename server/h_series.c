@@ -28,21 +28,22 @@ static enum MHD_Result series_refused(http_req *r, session *s, sess_status st, s
     }
 }
 
-int h_series_build(http_req *r, json_t *record, struct sess_series **out, size_t *bytes,
-                   enum MHD_Result *sent)
+int h_series_build(http_req *r, const model_class *cls, json_t *record, struct sess_series **out,
+                   size_t *bytes, enum MHD_Result *sent)
 {
     const srv_config *c = &r->server->cfg;
     ensj_limits lim = {1, c->max_ensemble_times, c->max_ensemble_times};
     double *times;
-    size_t n;
+    size_t n, nstats;
     unsigned K;
+    const char *stats[REC_STATS_MAX];
     ensj_error e;
-    if (ensj_record(record, &lim, &times, &n, &K, &e)) {
+    if (ensj_record(record, &lim, cls, &times, &n, &K, stats, &nstats, &e)) {
         *sent = http_problem(r, (unsigned)e.status, e.type, "%s", e.msg);
         return -1;
     }
     model_error me = {0};
-    *out = series_new(times, n, K, &me);
+    *out = series_new(times, n, K, stats, nstats, &me);
     free(times);
     if (!*out) {
         bool nomem = me.code == MODEL_ENOMEM;
@@ -68,14 +69,17 @@ enum MHD_Result h_session_record(http_req *r)
     enum MHD_Result sent;
     json_t *body = http_body_object(r, false, &sent);
     if (!body) return sent;
+    session *s = h_lookup(r, &sent); /* its model says which statistics exist */
+    if (!s) {
+        json_decref(body);
+        return sent;
+    }
     struct sess_series *ser;
     size_t bytes;
-    int rc = h_series_build(r, body, &ser, &bytes, &sent);
+    int rc = h_series_build(r, sess_class(s), body, &ser, &bytes, &sent);
     json_decref(body);
-    if (rc) return sent;
-    session *s = h_lookup(r, &sent);
-    if (!s) {
-        series_free(ser);
+    if (rc) {
+        sess_release(r->server->table, s);
         return sent;
     }
     if (h_series_attach(r, s, ser, bytes, &sent) == 0) { /* answer with the series so far */

@@ -210,7 +210,7 @@ static enum MHD_Result create_from(http_req *r, json_t *body)
     size_t ser_bytes = 0;
     json_t *jr = json_object_get(body, "record");
     enum MHD_Result sent;
-    if (jr && h_series_build(r, jr, &ser, &ser_bytes, &sent)) {
+    if (jr && h_series_build(r, cls, jr, &ser, &ser_bytes, &sent)) {
         jm_params_free(&pb);
         sess_table_unreserve(sv->table, r->user, bytes);
         return sent;

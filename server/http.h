@@ -97,12 +97,12 @@ session *h_lookup(http_req *r, enum MHD_Result *sent);
 /* 1 when a tabular answer should be CSV (?format=csv, or Accept: text/csv), 0 for JSON
  * (?format=json or neither), -1 for another ?format. */
 int h_wants_csv(http_req *r);
-/* A session's "record" value into a new series (h_series.c): 0, or -1 with a problem
- * queued (*sent). Then attach it to the session: 0, or -1 with a problem queued and the
- * series freed. */
+/* A session's "record" value into a new series of a cls session (h_series.c): 0, or -1 with
+ * a problem queued (*sent). Then attach it to the session: 0, or -1 with a problem queued and
+ * the series freed. */
 struct sess_series;
-int h_series_build(http_req *r, json_t *record, struct sess_series **out, size_t *bytes,
-                   enum MHD_Result *sent);
+int h_series_build(http_req *r, const model_class *cls, json_t *record, struct sess_series **out,
+                   size_t *bytes, enum MHD_Result *sent);
 int h_series_attach(http_req *r, session *s, struct sess_series *ser, size_t bytes,
                     enum MHD_Result *sent);
 

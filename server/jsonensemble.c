@@ -14,8 +14,8 @@
 #include "provenance.h"
 #include "rng.h"
 
-static const char *const ensj_fields[] = {"model", "preset", "cells", "seed", "replicas",
-                                          "times", "K",      "paths", NULL};
+static const char *const ensj_fields[] = {"model", "preset", "cells", "seed",       "replicas",
+                                          "times", "K",      "paths", "statistics", NULL};
 
 static int fail(ensj_error *e, int status, const char *type, const char *fmt, const char *a)
 {
@@ -52,7 +52,14 @@ static int get_uint(json_t *body, const char *name, uint64_t max, uint64_t def, 
  * span is a whole number of steps, within 1e-9 of a step). open: "from" defaults to 0 and
  * "to" to the last of max_times times, and fields other than extra (may be NULL) are refused
  * by the caller instead. */
-static int times_range(json_t *o, const ensj_limits *lim, bool open, const char *extra,
+static bool listed(const char *const *names, const char *key)
+{
+    for (; names && *names; names++)
+        if (strcmp(*names, key) == 0) return true;
+    return false;
+}
+
+static int times_range(json_t *o, const ensj_limits *lim, bool open, const char *const *extra,
                        double **out, size_t *n, ensj_error *e)
 {
     double v[3];
@@ -61,8 +68,7 @@ static int times_range(json_t *o, const ensj_limits *lim, bool open, const char 
     json_t *val;
     json_object_foreach(o, key, val)
     {
-        if (strcmp(key, "from") && strcmp(key, "to") && strcmp(key, "every") &&
-            (!extra || strcmp(key, extra)))
+        if (strcmp(key, "from") && strcmp(key, "to") && strcmp(key, "every") && !listed(extra, key))
             return fail(e, 422, "invalid-field", "'times' has no field '%s' (from, to, every)",
                         key);
     }
@@ -160,7 +166,56 @@ static int parse_model(json_t *body, ensj_spec *s, ensj_error *e)
     return 0;
 }
 
-/* The ensemble part: replicas, seed, times, K, paths. */
+/* "statistics": a list of distinct names of scalar statistics cls can record
+ * (model_stat_name), at most REC_STATS_MAX; absent: none. */
+static int parse_stats(json_t *v, const model_class *cls, const char *field, const char **names,
+                       size_t *n, ensj_error *e)
+{
+    *n = 0;
+    if (!v) return 0;
+    if (!json_is_array(v))
+        return fail(e, 422, "invalid-field", "'%s' must be a list of statistic names", field);
+    if (json_array_size(v) > REC_STATS_MAX) {
+        e->status = 422;
+        e->type = "out-of-range";
+        snprintf(e->msg, sizeof e->msg, "'%s' lists %zu statistics; at most %d can be recorded",
+                 field, json_array_size(v), REC_STATS_MAX);
+        return -1;
+    }
+    size_t i;
+    json_t *x;
+    json_array_foreach(v, i, x)
+    {
+        const char *nm = json_is_string(x) ? model_stat_name(cls, json_string_value(x)) : NULL;
+        e->status = 422;
+        e->type = "invalid-field";
+        if (!json_is_string(x)) {
+            snprintf(e->msg, sizeof e->msg, "'%s'[%zu] must be a statistic's name", field, i);
+            return -1;
+        }
+        if (!nm) {
+            int k = snprintf(e->msg, sizeof e->msg,
+                             "'%s'[%zu]: the %s model records no statistic '%.40s' (it has "
+                             "mean_sides, mu2",
+                             field, i, cls->name, json_string_value(x));
+            for (const char *const *c = cls->statistic_names; c && *c && k > 0; c++)
+                if ((size_t)k < sizeof e->msg)
+                    k += snprintf(e->msg + k, sizeof e->msg - (size_t)k, ", %s", *c);
+            if (k > 0 && (size_t)k < sizeof e->msg)
+                snprintf(e->msg + k, sizeof e->msg - (size_t)k, ")");
+            return -1;
+        }
+        for (size_t j = 0; j < *n; j++)
+            if (names[j] == nm) {
+                snprintf(e->msg, sizeof e->msg, "'%s'[%zu]: '%s' is listed twice", field, i, nm);
+                return -1;
+            }
+        names[(*n)++] = nm;
+    }
+    return 0;
+}
+
+/* The ensemble part: replicas, seed, times, K, paths, statistics. */
 static int parse_ensemble(json_t *body, const ensj_limits *lim, ensj_spec *s, ensj_error *e)
 {
     uint64_t R, seed, K;
@@ -204,25 +259,31 @@ static int parse_ensemble(json_t *body, const ensj_limits *lim, ensj_spec *s, en
     s->spec.kmax = (unsigned)K;
     s->spec.threads = 1;
     s->paths = json_is_true(jpaths);
-    return 0;
+    return parse_stats(json_object_get(body, "statistics"), s->spec.cls, "statistics",
+                       s->spec.stats, &s->spec.nstats, e);
 }
 
-int ensj_record(json_t *v, const ensj_limits *lim, double **times, size_t *n, unsigned *kmax,
-                ensj_error *e)
+int ensj_record(json_t *v, const ensj_limits *lim, const model_class *cls, double **times,
+                size_t *n, unsigned *kmax, const char **stats, size_t *nstats, ensj_error *e)
 {
+    static const char *const extra[] = {"K", "statistics", NULL};
     *times = NULL;
     *n = 0;
     *kmax = ENSJ_K_DEFAULT;
+    *nstats = 0;
     int rc;
     json_t *list = json_is_object(v) ? json_object_get(v, "times") : NULL;
+    if (json_is_object(v) &&
+        parse_stats(json_object_get(v, "statistics"), cls, "record.statistics", stats, nstats, e))
+        return -1;
     if (json_is_array(v)) {
         rc = times_list(v, lim, times, n, e);
-    } else if (list) { /* {"times": [...], "K": k} */
+    } else if (list) { /* {"times": [...], "K": k, "statistics": [...]} */
         const char *key;
         json_t *val;
         json_object_foreach(v, key, val)
         {
-            if (strcmp(key, "times") && strcmp(key, "K"))
+            if (strcmp(key, "times") && !listed(extra, key))
                 return fail(e, 422, "invalid-field", "'record' has no field '%s'", key);
         }
         uint64_t K;
@@ -235,10 +296,11 @@ int ensj_record(json_t *v, const ensj_limits *lim, double **times, size_t *n, un
         uint64_t K;
         if (get_uint(v, "K", REC_KMAX_MAX, ENSJ_K_DEFAULT, &K, e)) return -1;
         *kmax = (unsigned)K;
-        rc = times_range(v, lim, true, "K", times, n, e);
+        rc = times_range(v, lim, true, extra, times, n, e);
     } else {
         return fail(e, 422, "invalid-field", "%s",
-                    "'record' must be a list of times or {\"every\", \"from\", \"to\", \"K\"}");
+                    "'record' must be a list of times or {\"every\", \"from\", \"to\", \"K\", "
+                    "\"statistics\"}");
     }
     if (rc) return -1;
     model_error me;
@@ -294,10 +356,12 @@ json_t *ensj_provenance(const ensj_spec *s)
 }
 
 /* The name of quantity q (buf holds at least 16 bytes). */
-static const char *q_name(unsigned K, size_t q, char *buf)
+static const char *q_name(const ens_spec *s, size_t q, char *buf)
 {
     static const char *const fixed[] = {"t", "cells", "gel_fraction", "error_estimate"};
+    unsigned K = s->kmax;
     if (q < ENS_Q_P3) return fixed[q];
+    if (q >= ens_nq(K)) return s->stats[q - ens_nq(K)];
     size_t k = q - ENS_Q_P3;
     snprintf(buf, 16, "%c%zu", k < K - 2 ? 'p' : 'u', 3 + k % (K - 2));
     return buf;
@@ -324,7 +388,7 @@ static json_t *columns(const ensj_spec *s, const double *v, size_t stride)
         json_t *a = json_array();
         for (size_t i = 0; i < s->spec.ntimes; i++)
             json_array_append_new(a, jnum(v[i * stride + q]));
-        json_object_set_new(o, q_name(s->spec.kmax, q, buf), a);
+        json_object_set_new(o, q_name(&s->spec, q, buf), a);
     }
     return o;
 }
@@ -385,7 +449,7 @@ static char *render_csv(const ensj_spec *s, const ens_result *r, size_t *len)
     int rc = model_buf_append(&b, "time", 4);
     for (size_t q = 0; q < r->nq && !rc; q++) {
         if (!q_shown(s, q)) continue;
-        const char *nm = q_name(s->spec.kmax, q, buf);
+        const char *nm = q_name(&s->spec, q, buf);
         rc = model_buf_printf(&b, ",%s_mean,%s_se", nm, nm);
     }
     if (!rc) rc = model_buf_append(&b, "\n", 1);

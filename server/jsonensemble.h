@@ -52,10 +52,12 @@ int ensj_parse(json_t *body, const ensj_limits *lim, ensj_spec *out, ensj_error 
 void ensj_spec_free(ensj_spec *s);
 
 /* A session's "record": a list of times, {"times": [...], "K": k}, or {"every": dt,
- * "from": 0, "to": (the last of max_times times), "K": ENSJ_K_DEFAULT}. Returns 0 with *times
- * malloc'd (the caller frees), or -1 with e set. */
-int ensj_record(json_t *v, const ensj_limits *lim, double **times, size_t *n, unsigned *kmax,
-                ensj_error *e);
+ * "from": 0, "to": (the last of max_times times), "K": ENSJ_K_DEFAULT}; either object may add
+ * "statistics": names of scalar statistics of cls to record at each time (into
+ * stats[0..REC_STATS_MAX), static names). Returns 0 with *times malloc'd (the caller frees),
+ * or -1 with e set. */
+int ensj_record(json_t *v, const ensj_limits *lim, const model_class *cls, double **times,
+                size_t *n, unsigned *kmax, const char **stats, size_t *nstats, ensj_error *e);
 
 /* The provenance of a spec whose seed is set (provenance.h): the body as received, with its
  * own copy of it, so the object shares nothing with the spec. NULL on allocation failure. */

@@ -17,11 +17,14 @@
 
 typedef struct sess_series sess_series;
 
-/* A series recording at times[0..n) (copied) with p_3..p_kmax. NULL with err set on failure. */
-sess_series *series_new(const double *times, size_t n, unsigned kmax, model_error *err);
+/* A series recording at times[0..n) (copied) with p_3..p_kmax and the scalar statistics
+ * stats[0..nstats) (model_stat_name's static names; rec_set_stats). NULL with err set on
+ * failure. */
+sess_series *series_new(const double *times, size_t n, unsigned kmax, const char *const *stats,
+                        size_t nstats, model_error *err);
 void series_free(sess_series *s); /* NULL is a no-op */
 
-/* Bytes a series of n times holds (for the memory budget). This can't fail. */
+/* Bytes a series of n times holds at most (for the memory budget). This can't fail. */
 size_t series_mem_estimate(size_t n, unsigned kmax);
 
 /* Take the points m has reached already (when recording starts). */
@@ -30,7 +33,8 @@ int series_catch_up(sess_series *s, const model *m, model_error *err);
 int series_step(sess_series *s, model *m, const model_step_req *req, model_step_result *res,
                 model_error *err);
 
-/* The points so far as JSON ({"K", "times", "points", "t": [...], "cells": [...], ...,
+/* The points so far as JSON ({"K", "times", "points", ["statistics": the names,] "t": [...],
+ * "cells": [...], ..., one list per statistic,
  * "provenance": a copy of prov, the session's, when not NULL}) or CSV (header row, one row per
  * point), ending in a newline; malloc'd, NULL on ENOMEM. */
 char *series_render(sess_series *s, const model_class *cls, const json_t *prov, bool csv,

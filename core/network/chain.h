@@ -85,11 +85,14 @@ int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed);
 /* Length-weighted selection (Chae and Tabor; Forel et al.): each step ruptures edge e of
  * R(G) with probability len(e) / (sum of the lengths over R(G)), exactly, by a sum tree over
  * the edges (sumtree.h) that the chain keeps up to date wherever a status or a length
- * changes: O(log E) per draw and per changed edge, one rng_uniform per step. As with
- * chain_step, each step's uniform is drawn six steps ahead (its edge's neighbourhood is
- * prefetched), the edge is picked from the tree as it is at use, and the draws made ahead
- * are chain state: the result does not depend on how steps are split into calls. Lengths come
- * from the coordinates (geom.h). Memory: about 9.2 bytes per edge slot more.
+ * changes: O(log E) per draw and per changed edge, one rng_uniform per level of the tree
+ * per step (sumtree.h: that keeps a draw made ahead on the same edge). As with chain_step,
+ * each step's uniforms are drawn six steps ahead (the tree's two bottom levels are descended
+ * one per step, then the edge's neighbourhood is prefetched), the edge is picked from the
+ * tree as it is at use, and the draws made ahead are chain state: the result does not depend
+ * on how steps are split into calls. A rupture's weight changes are summed into the tree
+ * once at its end. Lengths come from the coordinates (geom.h). Memory: about 9.2 bytes per
+ * edge slot more.
  *
  * chain_use_lengths: build the tree (O(E)); CHAIN_ENOGEOM if d has no geometry,
  * CHAIN_ENOMEM. chain_lengths_changed: after vertices moved (relaxation), O(E).
@@ -98,8 +101,8 @@ int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed);
  * returns CHAIN_ENOTRUP if the tree ever gave an edge outside R(G) (a broken invariant;
  * nothing is ruptured then). chain_length_total: the
  * sum of the weights (0 without the tree). chain_length_draw: an edge drawn by the length-weighted
- * law with one rng_uniform per level of the tree (the tree must exist and its total be > 0); it leaves the draws
- * chain_step_length made ahead alone. */
+ * law with one rng_uniform per level of the tree, as a step draws it (the tree must exist and
+ * its total be > 0); it leaves the draws chain_step_length made ahead alone. */
 int chain_use_lengths(chain *c);
 void chain_lengths_changed(chain *c);
 int chain_step_length(chain *c, rng *r, uint64_t k, uint64_t *performed);

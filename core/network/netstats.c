@@ -195,3 +195,16 @@ int netstats_add(const dcel *d, model_stats *out, model_error *err)
     if (rc) return model_error_set(err, rc, "out of memory for the statistics");
     return MODEL_OK;
 }
+
+const char *const netstats_scalars[] = {"aboav_a",
+                                        "aboav_mu2",
+                                        "weaire_mean_n_m",
+                                        "m_uncorrelated",
+                                        "neighbour_side_correlation",
+                                        "lewis_slope",
+                                        "lewis_intercept",
+                                        "area_total",
+                                        "area_gini",
+                                        "cells_nonpositive_area",
+                                        "perimeter_mean",
+                                        NULL};

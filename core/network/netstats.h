@@ -27,5 +27,7 @@
  * O(E + F log F) time, 8 bytes per cell of transient memory (the sorted areas).
  * Returns MODEL_OK or MODEL_ENOMEM (err set). */
 int netstats_add(const dcel *d, model_stats *out, model_error *err);
+/* The scalar fields above (NULL-terminated): what a series or an ensemble may record. */
+extern const char *const netstats_scalars[];
 
 #endif

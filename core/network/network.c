@@ -428,4 +428,5 @@ const model_class network_class = {
     .mem_usage = net_mem_usage,
     .svg = net_svg,
     .statistics = net_statistics,
+    .statistic_names = netstats_scalars,
 };

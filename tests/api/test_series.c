@@ -1,7 +1,9 @@
 /* test_series.c -- session time series against a real foamd: "record" at create and POST
  * .../record give the same points; any chunking of the steps records the same bytes; the
  * points equal a one-replica ensemble with the same seed; CSV parses back to the JSON
- * numbers; bad input creates nothing. */
+ * numbers; bad input creates nothing; recorded statistics (Weaire's identity on the torus at
+ * every time, the same values in an ensemble of one replica, each bad list refused). */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -82,6 +84,123 @@ static void check_csv(json_t *js, const char *csv)
     CHECK(rows == 10);
     CHECKF(bad == 0, "%d CSV fields differ from the JSON", bad);
     free(text);
+}
+
+/* An ensemble's result, waiting for it. */
+static test_resp ensemble_result(const char *spec, const char *query)
+{
+    test_resp e = call("POST", "/v1/ensembles", spec);
+    CHECKF(e.status == 202, "ensemble %s: %ld %s", spec, e.status, e.body);
+    char ep[200];
+    snprintf(ep, sizeof ep, "/v1/ensembles/%s/result%s",
+             e.json ? json_string_value(json_object_get(e.json, "id")) : "", query);
+    test_resp_free(&e);
+    test_resp er = {0};
+    for (int i = 0; i < 1000; i++) {
+        er = call("GET", ep, NULL);
+        if (er.status == 200) break;
+        test_resp_free(&er);
+        struct timespec ts = {0, 10000000};
+        nanosleep(&ts, NULL);
+    }
+    CHECK(er.status == 200);
+    return er;
+}
+
+/* "statistics" in "record" and in an ensemble: columns named after them, known answers. */
+static void test_statistics(void)
+{
+    char id[64], p[128];
+    create("{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":2000,\"seed\":5,"
+           "\"domain\":\"torus\",\"record\":{\"every\":0.1,\"to\":0.9,\"K\":8,"
+           "\"statistics\":[\"mu2\",\"weaire_mean_n_m\",\"aboav_a\",\"area_gini\"]}}",
+           id);
+    step(id, "{\"until_time\":0.9}");
+    test_resp r = series(id, "");
+    CHECK(r.status == 200);
+    json_t *names = json_object_get(r.json, "statistics");
+    CHECK(json_array_size(names) == 4 &&
+          strcmp(json_string_value(json_array_get(names, 3)), "area_gini") == 0);
+    int bad = 0;
+    for (size_t i = 0; i < 10; i++) {
+        double mu2 = col(r.json, "mu2", i), w = col(r.json, "weaire_mean_n_m", i);
+        bad += !(fabs(w - (36 + mu2)) <= 1e-9 * w); /* Weaire's identity on the torus */
+        bad += isnan(col(r.json, "aboav_a", i)); /* a fit over many n: a value throughout */
+        bad += !isnan(col(r.json, "area_gini", i)); /* no geometry: null, not a number */
+    }
+    CHECKF(bad == 0, "%d recorded statistics wrong:\n%s", bad, r.body);
+    CHECK(col(r.json, "mu2", 9) > col(r.json, "mu2", 0));
+    /* the same values as a one-replica ensemble of the seed, which reduces them too */
+    test_resp er = ensemble_result(
+        "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":2000,\"seed\":5,"
+        "\"domain\":\"torus\",\"replicas\":1,\"K\":8,\"times\":{\"from\":0,\"to\":0.9,"
+        "\"every\":0.1},\"statistics\":[\"weaire_mean_n_m\",\"mu2\"]}",
+        "");
+    json_t *mean = json_object_get(er.json, "mean"), *se = json_object_get(er.json, "se");
+    CHECK(col(r.json, "aboav_a", 0) > 0.5); /* Voronoi: a about 0.65 */
+    for (size_t i = 0; i < 10; i++) {
+        bad += col(mean, "mu2", i) != col(r.json, "mu2", i);
+        bad += col(mean, "weaire_mean_n_m", i) != col(r.json, "weaire_mean_n_m", i);
+        bad += !isnan(col(se, "mu2", i)); /* one replica: no error bar */
+    }
+    CHECKF(bad == 0, "%d ensemble statistics differ from the series':\n%s", bad, er.body);
+    CHECK(!json_object_get(mean, "aboav_a"));
+    test_resp_free(&er);
+    /* two replicas: standard errors; CSV columns mu2_mean, mu2_se */
+    er = ensemble_result("{\"model\":\"meanfield\",\"preset\":\"voronoi\",\"cells\":3000,"
+                         "\"seed\":2,\"replicas\":3,\"K\":8,\"times\":[0,0.5],"
+                         "\"statistics\":[\"mu2\"]}",
+                         "?format=csv");
+    CHECK(strstr(er.body, ",mu2_mean,mu2_se\n") != NULL);
+    test_resp_free(&er);
+    test_resp csv = series(id, "?format=csv");
+    CHECK(csv.status == 200 && strstr(csv.body, ",p8,mu2,weaire_mean_n_m,aboav_a,area_gini\n"));
+    test_resp_free(&csv);
+    test_resp_free(&r);
+    /* refused, each with a detail naming the entry; nothing created */
+    size_t before = count_sessions();
+    struct {
+        const char *model, *stats, *detail;
+    } cases[] = {
+        {"network", "[\"gini\"]", "no statistic 'gini'"},
+        {"network", "[\"mu2\",\"mu2\"]", "'mu2' is listed twice"},
+        {"network", "\"mu2\"", "must be a list"},
+        {"network", "[3]", "[0] must be a statistic's name"},
+        {"network", "[\"cells\"]", "no statistic 'cells'"},
+        {"meanfield", "[\"area_gini\"]", "the meanfield model records no statistic"},
+        {"network",
+         "[\"mu2\",\"mean_sides\",\"aboav_a\",\"aboav_mu2\",\"weaire_mean_n_m\","
+         "\"m_uncorrelated\",\"neighbour_side_correlation\",\"lewis_slope\","
+         "\"lewis_intercept\",\"area_total\",\"area_gini\",\"cells_nonpositive_area\","
+         "\"perimeter_mean\",\"mu2\",\"mu2\",\"mu2\",\"mu2\"]",
+         "at most 16"},
+    };
+    char body[1024];
+    for (size_t i = 0; i < sizeof cases / sizeof *cases; i++) {
+        snprintf(body, sizeof body,
+                 "{\"model\":\"%s\",\"preset\":\"hex\",\"cells\":100,\"record\":"
+                 "{\"every\":0.5,\"statistics\":%s}}",
+                 cases[i].model, cases[i].stats);
+        test_resp b = call("POST", "/v1/sessions", body);
+        const char *detail = json_string_value(json_object_get(b.json, "detail"));
+        CHECKF(b.status == 422 && detail && strstr(detail, cases[i].detail), "%s: %ld %s", body,
+               b.status, b.body);
+        test_resp_free(&b);
+        snprintf(body, sizeof body,
+                 "{\"model\":\"%s\",\"preset\":\"hex\",\"cells\":100,\"times\":[0,0.5],"
+                 "\"statistics\":%s}",
+                 cases[i].model, cases[i].stats);
+        b = call("POST", "/v1/ensembles", body);
+        detail = json_string_value(json_object_get(b.json, "detail"));
+        CHECKF(b.status == 422 && detail && strstr(detail, cases[i].detail), "%s: %ld %s", body,
+               b.status, b.body);
+        test_resp_free(&b);
+    }
+    snprintf(p, sizeof p, "/v1/sessions/%s/record", id);
+    r = call("POST", p, "{\"times\":[1],\"statistics\":[\"nope\"]}");
+    CHECK(r.status == 422);
+    test_resp_free(&r);
+    CHECK(count_sessions() == before);
 }
 
 int main(void)
@@ -197,6 +316,7 @@ int main(void)
     test_resp fmt = series(a, "?format=xml");
     CHECK(fmt.status == 400);
     test_resp_free(&fmt);
+    test_statistics();
     CHECK(daemon_stop(&D) == 0);
     return TEST_DONE();
 }

@@ -1082,10 +1082,15 @@ components:
       type: object
       description: >-
         The value of an option of type foam (the network's "foam", preset import): vertex
-        coordinates and cells as loops of vertex indices. Its bounding box must be a square (the
-        walls); at most 4 vertices per cell the option's max allows and 1024 vertices per loop.
-        A foam that is not a valid tiling is refused (422) naming the first offending cell or
-        vertex.
+        coordinates and cells as loops of vertex indices, and optionally the wall vertices. The
+        domain is the vertices' bounding box, a square or a rectangle at most 16 times as long
+        as it is wide (scaled to area 1: a w x h box becomes sqrt(w/h) x sqrt(h/w)). Without
+        walls, the vertices within 1e-9 of the box (relative to its longer side) are its walls;
+        with walls, exactly the listed vertices are, each moved onto its nearest side (a vertex
+        in one cell only: its nearest corner) from within 1% of the box's longer side. At most 4
+        vertices per cell the option's max allows and 1024 vertices per loop. A foam that is
+        not a valid tiling is refused (422) naming the first offending cell or vertex (or walls
+        entry).
       required: [vertices, cells]
       additionalProperties: false
       properties:
@@ -1096,6 +1101,11 @@ components:
           type: array
           minItems: 1
           items: {type: array, items: {type: integer, minimum: 0}, maxItems: 1024}
+        walls:
+          type: array
+          minItems: 1
+          description: the vertices on the walls (indices, each once; at most one per vertex)
+          items: {type: integer, minimum: 0}
     ModelOption:
       type: object
       required: [name, type, doc]

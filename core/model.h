@@ -79,6 +79,11 @@ typedef struct model_foam {
     const uint32_t *loops;
     const size_t *start;
     size_t ncells;
+    /* Wall vertices marked explicitly (walls_marked; at most nv of them), else inferred by
+     * the model (import.h says how). */
+    bool walls_marked;
+    const uint32_t *walls;
+    size_t nwalls;
 } model_foam;
 
 typedef struct model_option_value {

@@ -146,19 +146,27 @@ static int parse_loops(json_t *arr, const char *name, uint32_t *loops, size_t *s
     return 0;
 }
 
-/* A foam object {"vertices": [[x, y], ...], "cells": [[i, j, k, ...], ...]} into f, its
- * arrays appended to b->arrays. The counts are held to the spec's bounds (model.h) before
- * anything is allocated, so the arrays are bounded whatever the request holds. */
+/* A foam object {"vertices": [[x, y], ...], "cells": [[i, j, k, ...], ...], optionally
+ * "walls": [i, ...]} into f, its arrays appended to b->arrays (the walls after the loops). The
+ * counts are held to the spec's bounds (model.h) before anything is allocated, so the arrays are
+ * bounded whatever the request holds. */
 static int parse_foam(json_t *obj, const model_option_spec *s, jm_params_buf *b, model_foam *f,
                       char *err, size_t errlen)
 {
     const char *key;
-    json_t *val, *jv = json_object_get(obj, "vertices"), *jc = json_object_get(obj, "cells");
+    json_t *val, *jv = json_object_get(obj, "vertices"), *jc = json_object_get(obj, "cells"),
+                 *jw = json_object_get(obj, "walls");
     json_object_foreach(obj, key, val)
     {
-        if (strcmp(key, "vertices") == 0 || strcmp(key, "cells") == 0) continue;
-        snprintf(err, errlen, "'%s': unknown field '%s' (a foam has vertices and cells)", s->name,
-                 key);
+        if (strcmp(key, "vertices") == 0 || strcmp(key, "cells") == 0 || strcmp(key, "walls") == 0)
+            continue;
+        snprintf(err, errlen, "'%s': unknown field '%s' (a foam has vertices, cells and walls)",
+                 s->name, key);
+        return -1;
+    }
+    if (jw && (!json_is_array(jw) || json_array_size(jw) > json_array_size(jv))) {
+        snprintf(err, errlen, "'%s': 'walls' must be a list of at most one index per vertex",
+                 s->name);
         return -1;
     }
     if (!json_is_array(jv) || !json_is_array(jc)) {
@@ -190,8 +198,9 @@ static int parse_foam(json_t *obj, const model_option_spec *s, jm_params_buf *b,
         }
         total += json_array_size(cell);
     }
+    size_t nw = jw ? json_array_size(jw) : 0;
     double *x = malloc((nv ? 2 * nv : 1) * sizeof *x);
-    uint32_t *loops = malloc((total ? total : 1) * sizeof *loops);
+    uint32_t *loops = malloc((total + nw ? total + nw : 1) * sizeof *loops);
     size_t *start = malloc((nc + 1) * sizeof *start);
     b->arrays[b->narrays++] = x;
     b->arrays[b->narrays++] = loops;
@@ -203,7 +212,26 @@ static int parse_foam(json_t *obj, const model_option_spec *s, jm_params_buf *b,
     if (parse_vertices(jv, s->name, x, x + nv, err, errlen) ||
         parse_loops(jc, s->name, loops, start, err, errlen))
         return -1;
-    *f = (model_foam){.x = x, .y = x + nv, .nv = nv, .loops = loops, .start = start, .ncells = nc};
+    size_t i;
+    json_t *iv;
+    json_array_foreach(jw, i, iv)
+    {
+        json_int_t v = json_is_integer(iv) ? json_integer_value(iv) : -1;
+        if (v < 0 || v > (json_int_t)UINT32_MAX - 2) {
+            snprintf(err, errlen, "'%s': walls entry %zu is not a vertex index", s->name, i);
+            return -1;
+        }
+        loops[total + i] = (uint32_t)v;
+    }
+    *f = (model_foam){.x = x,
+                      .y = x + nv,
+                      .nv = nv,
+                      .loops = loops,
+                      .start = start,
+                      .ncells = nc,
+                      .walls_marked = jw != NULL,
+                      .walls = loops + total,
+                      .nwalls = nw};
     return 0;
 }
 

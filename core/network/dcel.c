@@ -12,6 +12,7 @@ dcel *dcel_alloc(uint32_t nv, uint32_t ne, uint32_t nf, bool geometry, bool toru
     if (ne > UINT32_MAX / 2 - 1 || nv >= DCEL_OUTER || nf >= DCEL_OUTER) return NULL;
     dcel *d = calloc(1, sizeof *d);
     if (!d) return NULL;
+    d->width = d->height = 1;
     uint32_t nh = 2 * ne;
     d->nv = nv;
     d->nh = nh;
@@ -209,8 +210,8 @@ static int check_vertices(const dcel *d, uint64_t live_h, uint64_t *live_v, uint
             if (!d->vwall[v] && nouter != 0)
                 return fail(msg, msglen, "interior vertex %u touches a wall edge", v);
             if (d->x && d->vwall[v]) {
-                double x = d->x[v], y = d->y[v], e = 1e-9;
-                if (!(fabs(x) < e || fabs(x - 1) < e || fabs(y) < e || fabs(y - 1) < e))
+                double x = d->x[v], y = d->y[v], e = 1e-9, w = d->width, t = d->height;
+                if (!(fabs(x) < e || fabs(x - w) < e || fabs(y) < e || fabs(y - t) < e))
                     return fail(msg, msglen, "wall vertex %u at (%g, %g) is off the square", v, x,
                                 y);
             }

@@ -42,6 +42,9 @@ typedef struct dcel {
     /* torus pictures only: per half-edge, the lattice shift (in periods, -1..1) of its
      * destination relative to its origin; NULL otherwise */
     int8_t *shift_x, *shift_y;
+    /* the square domain's extent with geometry: [0, width] x [0, height], of area 1 (1 x 1
+     * but for an imported rectangle); the torus is always 1 x 1 */
+    double width, height;
 } dcel;
 
 static inline uint32_t dcel_twin(uint32_t h)

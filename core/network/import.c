@@ -21,7 +21,7 @@
  * in quadratic time. */
 #define IMPORT_TESTS_PER_SIDE 512
 
-enum { W_LEFT = 1, W_RIGHT = 2, W_BOTTOM = 4, W_TOP = 8 };
+enum { W_LEFT = 1, W_RIGHT = 2, W_BOTTOM = 4, W_TOP = 8, W_LISTED = 16 };
 
 typedef struct side_key { /* a directed side a -> b and its index in side order */
     uint64_t key;
@@ -34,7 +34,8 @@ typedef struct imp {
     const model_foam *f;
     char *msg;
     size_t msglen;
-    double *u, *v;       /* per vertex: unit-square coordinates */
+    double *u, *v;       /* per vertex: coordinates in the domain [0, W] x [0, H] */
+    double W, H;         /* the domain: the box scaled to area 1 (1 x 1 for a square) */
     uint8_t *wall;       /* per vertex: the W_ bits of the walls it lies on */
     bool reversed;       /* loops run clockwise: read every one backwards */
     uint32_t *len;       /* per cell: loop length (an explicit closing repeat dropped) */
@@ -109,21 +110,108 @@ static int check_coords(imp *m)
         y0 = fmin(y0, f->y[i]), y1 = fmax(y1, f->y[i]);
     }
     double w = x1 - x0, h = y1 - y0, side = fmax(w, h);
-    if (!(side > 0) || !isfinite(side) || fabs(w - h) > IMPORT_WALL_TOL * side)
+    if (!(fmin(w, h) > 0) || !isfinite(side))
         return bad(m,
-                   "the vertices' bounding box is %.17g x %.17g, not a square (the domain is "
-                   "the square the vertices span)",
+                   "the vertices' bounding box is %.17g x %.17g; the domain needs a positive "
+                   "width and height",
                    w, h);
+    if (side > IMPORT_ASPECT_MAX * fmin(w, h))
+        return bad(m,
+                   "the vertices' bounding box is %.17g x %.17g, longer than %d times its "
+                   "width (the domain is the box the vertices span)",
+                   w, h, IMPORT_ASPECT_MAX);
+    /* a square within the tolerance is the unit square; a rectangle is scaled to area 1 */
+    double scale = fabs(w - h) <= IMPORT_WALL_TOL * side ? side : sqrt(w) * sqrt(h);
+    m->W = fabs(w - h) <= IMPORT_WALL_TOL * side ? 1 : w / scale;
+    m->H = fabs(w - h) <= IMPORT_WALL_TOL * side ? 1 : h / scale;
     for (size_t i = 0; i < f->nv; i++) {
-        double u = (f->x[i] - x0) / side, v = (f->y[i] - y0) / side;
-        uint8_t b = 0;
-        if (u <= IMPORT_WALL_TOL) b |= W_LEFT, u = 0;
-        if (u >= 1 - IMPORT_WALL_TOL) b |= W_RIGHT, u = 1;
-        if (v <= IMPORT_WALL_TOL) b |= W_BOTTOM, v = 0;
-        if (v >= 1 - IMPORT_WALL_TOL) b |= W_TOP, v = 1;
-        m->u[i] = u, m->v[i] = v, m->wall[i] = b;
+        m->u[i] = (f->x[i] - x0) / scale, m->v[i] = (f->y[i] - y0) / scale;
+        m->wall[i] = 0;
     }
     return MODEL_OK;
+}
+
+/* ---- 1b. walls: inferred from the box, or marked ---- */
+
+/* Put vertex i on the walls of bits b (W_ bits), exactly. */
+static void put_on_walls(imp *m, size_t i, uint8_t b)
+{
+    if (b & W_LEFT) m->u[i] = 0;
+    if (b & W_RIGHT) m->u[i] = m->W;
+    if (b & W_BOTTOM) m->v[i] = 0;
+    if (b & W_TOP) m->v[i] = m->H;
+    m->wall[i] = (uint8_t)(m->wall[i] | b);
+}
+
+/* Unmarked: a vertex within IMPORT_WALL_TOL of a side lies on it. */
+static void infer_walls(imp *m)
+{
+    double tol = IMPORT_WALL_TOL * fmax(m->W, m->H);
+    for (size_t i = 0; i < m->f->nv; i++) {
+        uint8_t b = 0;
+        if (m->u[i] <= tol) b |= W_LEFT;
+        if (m->u[i] >= m->W - tol) b |= W_RIGHT;
+        if (m->v[i] <= tol) b |= W_BOTTOM;
+        if (m->v[i] >= m->H - tol) b |= W_TOP;
+        put_on_walls(m, i, b);
+    }
+}
+
+/* Marked: each listed vertex goes onto its nearest side, or, in one cell only (a corner),
+ * onto its nearest corner, within IMPORT_WALL_SNAP; incells[i] = cells vertex i is in. */
+static int mark_walls(imp *m, const uint32_t *incells)
+{
+    const model_foam *f = m->f;
+    double snap = IMPORT_WALL_SNAP * fmax(m->W, m->H);
+    if (f->nwalls == 0)
+        return bad(m, "'walls' lists no vertex (leave it out to infer the walls from the box)");
+    for (size_t k = 0; k < f->nwalls; k++) {
+        uint32_t i = f->walls[k];
+        if (i >= f->nv)
+            return bad(m, "walls entry %zu: vertex index %u is out of range (%zu vertices)", k, i,
+                       f->nv);
+        if (m->wall[i] & W_LISTED)
+            return bad(m, "walls entry %zu: vertex %u is listed twice", k, i);
+        m->wall[i] |= W_LISTED;
+        double u = m->u[i], v = m->v[i];
+        double dx = fmin(u, m->W - u), dy = fmin(v, m->H - v);
+        uint8_t bx = u <= m->W - u ? W_LEFT : W_RIGHT, by = v <= m->H - v ? W_BOTTOM : W_TOP;
+        if (incells[i] == 1) { /* a corner */
+            if (dx > snap || dy > snap)
+                return bad(m,
+                           "wall vertex %u at (%g, %g) is in one cell only (a corner) but not "
+                           "within %g%% of a corner of the box",
+                           i, f->x[i], f->y[i], 100 * IMPORT_WALL_SNAP);
+            put_on_walls(m, i, (uint8_t)(bx | by));
+        } else {
+            if (fmin(dx, dy) > snap)
+                return bad(m,
+                           "wall vertex %u at (%g, %g) is not within %g%% of a side of the box "
+                           "(the walls run along the box the vertices span)",
+                           i, f->x[i], f->y[i], 100 * IMPORT_WALL_SNAP);
+            put_on_walls(m, i, dx <= dy ? bx : by);
+        }
+    }
+    for (size_t i = 0; i < f->nv; i++)
+        m->wall[i] &= (uint8_t)~W_LISTED;
+    return MODEL_OK;
+}
+
+static int check_walls(imp *m, uint32_t *incells)
+{
+    const model_foam *f = m->f;
+    if (!f->walls_marked) {
+        infer_walls(m);
+        return MODEL_OK;
+    }
+    memset(incells, 0, f->nv * sizeof *incells);
+    for (size_t k = 0; k < f->start[f->ncells]; k++)
+        if (f->loops[k] < f->nv) incells[f->loops[k]]++;
+    for (uint32_t c = 0; c < f->ncells; c++) { /* an explicit closing repeat counted once */
+        size_t a = f->start[c], b = f->start[c + 1];
+        if (b - a > 1 && f->loops[b - 1] == f->loops[a]) incells[f->loops[a]]--;
+    }
+    return mark_walls(m, incells);
 }
 
 /* ---- 2. loops: long enough, indices in range, simple ---- */
@@ -318,8 +406,11 @@ static uint32_t cell_of(double t, uint32_t g)
 static void edge_box(const imp *m, const grid *gr, uint32_t e, uint32_t r[4])
 {
     uint32_t s = m->edge_s[e], a = side_from(m, s), b = side_to(m, s);
-    r[0] = cell_of(fmin(m->u[a], m->u[b]), gr->g), r[1] = cell_of(fmax(m->u[a], m->u[b]), gr->g);
-    r[2] = cell_of(fmin(m->v[a], m->v[b]), gr->g), r[3] = cell_of(fmax(m->v[a], m->v[b]), gr->g);
+    double W = m->W, H = m->H; /* buckets span the domain */
+    r[0] = cell_of(fmin(m->u[a], m->u[b]) / W, gr->g);
+    r[1] = cell_of(fmax(m->u[a], m->u[b]) / W, gr->g);
+    r[2] = cell_of(fmin(m->v[a], m->v[b]) / H, gr->g);
+    r[3] = cell_of(fmax(m->v[a], m->v[b]) / H, gr->g);
 }
 
 /* File every edge in the buckets its bounding box covers (two passes: count, then place). */
@@ -401,11 +492,12 @@ static int check_planar(imp *m)
 /* ---- 7. the cells tile the box ---- */
 static int check_area(imp *m)
 {
-    if (fabs(m->area - 1) > IMPORT_AREA_TOL)
+    double box = m->W * m->H; /* 1 up to rounding */
+    if (fabs(m->area / box - 1) > IMPORT_AREA_TOL)
         return bad(m,
                    "the cells' areas sum to %.17g of the box's area, not 1 (cells overlap or "
                    "leave gaps)",
-                   m->area);
+                   m->area / box);
     return MODEL_OK;
 }
 
@@ -416,6 +508,7 @@ static int build(imp *m, bool geometry, uint32_t *outer_from, dcel **out)
     dcel *d = dcel_alloc((uint32_t)f->nv, m->nh / 2, (uint32_t)f->ncells, geometry, false);
     if (!d) return MODEL_ENOMEM;
     d->domain = DCEL_SQUARE;
+    d->width = m->W, d->height = m->H;
     memset(outer_from, 0xff, f->nv * sizeof *outer_from);
     for (uint32_t c = 0; c < f->ncells; c++) {
         uint32_t n = m->len[c], s0 = m->off[c];
@@ -490,6 +583,7 @@ int import_build(const model_foam *f, bool geometry, dcel **out, char *msg, size
     memset(va, 0xff, nv * sizeof *va);
     rc = check_coords(&m);
     if (!rc) rc = check_loops(&m, va);
+    if (!rc) rc = check_walls(&m, vb);
     if (!rc) rc = check_orientation(&m);
     if (!rc) rc = pair_sides(&m, keys);
     if (!rc) rc = check_degrees(&m, va, vb);
@@ -520,7 +614,8 @@ int import_export(const dcel *d, model_foam *f)
     if (!d->x || d->domain != DCEL_SQUARE) return MODEL_ENOTSUP;
     uint32_t *id = malloc((d->nv ? d->nv : 1) * sizeof *id);
     double *x = malloc((d->live_v + 1) * sizeof *x), *y = malloc((d->live_v + 1) * sizeof *y);
-    uint32_t *loops = malloc((2 * (size_t)d->live_e + 1) * sizeof *loops);
+    /* the loops, then the wall vertices (marked: the import puts them back exactly) */
+    uint32_t *loops = malloc((2 * (size_t)d->live_e + d->live_v + 1) * sizeof *loops);
     size_t *start = malloc(((size_t)d->live_f + 1) * sizeof *start);
     if (!id || !x || !y || !loops || !start) {
         free(id), free(x), free(y), free(loops), free(start);
@@ -540,8 +635,19 @@ int import_export(const dcel *d, model_foam *f)
         } while (h != d->fhalf[fc]);
     }
     start[c] = k;
+    size_t nw = 0;
+    for (uint32_t v = 0; v < d->nv; v++)
+        if (d->vhalf[v] != DCEL_NONE && d->vwall[v]) loops[k + nw++] = id[v];
     free(id);
-    *f = (model_foam){.x = x, .y = y, .nv = n, .loops = loops, .start = start, .ncells = c};
+    *f = (model_foam){.x = x,
+                      .y = y,
+                      .nv = n,
+                      .loops = loops,
+                      .start = start,
+                      .ncells = c,
+                      .walls_marked = true,
+                      .walls = loops + k,
+                      .nwalls = nw};
     return MODEL_OK;
 }
 

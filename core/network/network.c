@@ -56,7 +56,9 @@ static const model_option_spec net_options[] = {
      "with relax_every: spring (Tutte) sweeps per relaxation, O(cells) each"},
     {"foam", MODEL_OPT_FOAM, 1, IMPORT_CELLS_MAX, NULL, NULL,
      "import preset (square domain): a measured foam, {\"vertices\": [[x, y], ...], \"cells\": "
-     "[[i, j, k, ...], ...]}; the vertices' bounding box is the square, its sides the walls"},
+     "[[i, j, k, ...], ...], \"walls\": [i, ...] (optional)}; the vertices' bounding box (a "
+     "square or a rectangle) is the domain, its sides the walls (the listed vertices, or those "
+     "on the box)"},
 };
 
 /* Bytes per cell of the steady state, and of the generation peak (Voronoi triangulation

@@ -1,4 +1,6 @@
-/* svg.c -- SVG snapshot of a foam with geometry (cells coloured by side number). */
+/* svg.c -- SVG snapshot of a foam with geometry (cells coloured by side number). The domain
+ * (the unit square or torus, or an imported rectangle: dcel width x height) is drawn with
+ * its longer side SVG_UNITS long. */
 #include "svg.h"
 
 #include <math.h>
@@ -16,6 +18,7 @@ static const char *const palette[NCLASS] = {
 /* Buffered writer into a model_buf; the first failure sticks. */
 typedef struct emitter {
     model_buf *b;
+    double k, height; /* SVG units per model unit; the domain's height (y is flipped) */
     int err;
     size_t n;
     char tmp[4096];
@@ -52,13 +55,13 @@ static int class_of(uint32_t sides)
     return sides >= 12 ? NCLASS - 1 : (int)sides - 3;
 }
 
-static long ux(double x)
+static long ux(const emitter *e, double x)
 {
-    return lround(x * SVG_UNITS);
+    return lround(x * e->k);
 }
-static long uy(double y)
+static long uy(const emitter *e, double y)
 {
-    return lround((1.0 - y) * SVG_UNITS);
+    return lround((e->height - y) * e->k);
 } /* y up in the model */
 
 /* Unwrapped integer position of the destination of h given the origin's (torus shifts). */
@@ -76,7 +79,7 @@ static void emit_loop(emitter *e, const dcel *d, uint32_t f, int ox, int oy)
     uint32_t h0 = d->fhalf[f], h = h0;
     double ax = ox, ay = oy;
     uint32_t v = d->he[h].origin;
-    long px = ux(d->x[v] + ax), py = uy(d->y[v] + ay);
+    long px = ux(e, d->x[v] + ax), py = uy(e, d->y[v] + ay);
     em_str(e, "M");
     em_int(e, px, false);
     em_int(e, py, true);
@@ -87,7 +90,7 @@ static void emit_loop(emitter *e, const dcel *d, uint32_t f, int ox, int oy)
         h = d->he[h].next;
         if (h == h0) break;
         v = d->he[h].origin;
-        long qx = ux(d->x[v] + ax), qy = uy(d->y[v] + ay);
+        long qx = ux(e, d->x[v] + ax), qy = uy(e, d->y[v] + ay);
         em_int(e, qx - px, !first);
         em_int(e, qy - py, true);
         first = false;
@@ -134,7 +137,9 @@ int svg_draw(const dcel *d, const char *title, model_buf *out)
 {
     if (!d->x || (d->domain == DCEL_TORUS && !d->shift_x)) return MODEL_ENOTSUP;
     static const int legend_w = 3000;
-    emitter *e = &(emitter){.b = out};
+    emitter *e = &(emitter){.b = out, .height = d->height};
+    e->k = SVG_UNITS / fmax(d->width, d->height);
+    long bw = ux(e, d->width), bh = lround(d->height * e->k); /* the domain's box */
     uint64_t count[NCLASS] = {0};
     for (uint32_t f = 0; f < d->nf; f++)
         if (d->sides[f]) count[class_of(d->sides[f])]++;
@@ -148,8 +153,11 @@ int svg_draw(const dcel *d, const char *title, model_buf *out)
     em_str(e, s);
     em_str(e, "<style>path{stroke:#000;stroke-width:5;stroke-linejoin:round}"
               "text{font-family:sans-serif;font-size:280px}</style>\n");
-    em_str(e, "<defs><clipPath id=\"sq\"><rect width=\"10000\" height=\"10000\"/></clipPath>"
-              "</defs>\n");
+    snprintf(s, sizeof s,
+             "<defs><clipPath id=\"sq\"><rect width=\"%ld\" height=\"%ld\"/></clipPath>"
+             "</defs>\n",
+             bw, bh);
+    em_str(e, s);
     if (title) {
         em_str(e, "<text x=\"0\" y=\"-250\">");
         for (const char *c = title; *c; c++) { /* escape the few XML specials */
@@ -169,9 +177,9 @@ int svg_draw(const dcel *d, const char *title, model_buf *out)
     }
     em_str(e, "</g>\n");
     snprintf(s, sizeof s,
-             "<rect width=\"%d\" height=\"%d\" fill=\"none\" stroke=\"#000\" "
+             "<rect width=\"%ld\" height=\"%ld\" fill=\"none\" stroke=\"#000\" "
              "stroke-width=\"%d\"/>\n",
-             SVG_UNITS, SVG_UNITS, d->domain == DCEL_SQUARE ? 40 : 10);
+             bw, bh, d->domain == DCEL_SQUARE ? 40 : 10);
     em_str(e, s);
     int row = 0;
     for (int k = 0; k < NCLASS; k++) {

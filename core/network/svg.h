@@ -5,7 +5,8 @@
 #include "dcel.h"
 #include "model.h"
 
-#define SVG_UNITS 10000 /* the unit square is drawn as [0, SVG_UNITS]^2 user units */
+#define SVG_UNITS                                                                                  \
+    10000 /* the domain's longer side, in user units (the unit square: [0, SVG_UNITS]^2) */
 
 /* Append to out an SVG document drawing d with its initial vertex positions and straight
  * edges: one <path> per side class (3..11, 12+) holding every such cell as a subpath,

@@ -103,7 +103,19 @@ static void test_bad(void)
     const char *sq = "[[0,0],[1,0],[1,1],[0,1]]";
     char f[512];
     expect_422("[1]", "must be an object");
-    expect_422("{\"vertices\":[],\"cells\":[],\"walls\":[]}", "unknown field 'walls'");
+    expect_422("{\"vertices\":[],\"cells\":[],\"edges\":[]}", "unknown field 'edges'");
+    snprintf(f, sizeof f, "{\"vertices\":%s,\"cells\":[[0,1,2,3]],\"walls\":3}", sq);
+    expect_422(f, "'walls' must be a list");
+    snprintf(f, sizeof f, "{\"vertices\":%s,\"cells\":[[0,1,2,3]],\"walls\":[0,1,2,3,0]}", sq);
+    expect_422(f, "'walls' must be a list of at most one index per vertex");
+    snprintf(f, sizeof f, "{\"vertices\":%s,\"cells\":[[0,1,2,3]],\"walls\":[0,\"a\"]}", sq);
+    expect_422(f, "walls entry 1 is not a vertex index");
+    snprintf(f, sizeof f, "{\"vertices\":%s,\"cells\":[[0,1,2,3]],\"walls\":[0,1,2,7]}", sq);
+    expect_422(f, "walls entry 3: vertex index 7 is out of range");
+    snprintf(f, sizeof f, "{\"vertices\":%s,\"cells\":[[0,1,2,3]],\"walls\":[0,1,2,2]}", sq);
+    expect_422(f, "walls entry 3: vertex 2 is listed twice");
+    expect_422("{\"vertices\":[[0,0],[20,0],[20,1],[0,1]],\"cells\":[[0,1,2,3]]}",
+               "longer than 16 times");
     expect_422("{\"vertices\":[],\"cells\":[]}", "0 cells is outside [1, 1000000]");
     expect_422("{\"vertices\":[[0,0],[1,\"a\"]],\"cells\":[[0]]}", "vertex 1 must be a pair");
     snprintf(f, sizeof f, "{\"vertices\":%s,\"cells\":[[0,1,-2]]}", sq);
@@ -112,6 +124,18 @@ static void test_bad(void)
     expect_422(f, "cell 0: vertex index 9 is out of range");
     snprintf(f, sizeof f, "{\"vertices\":%s,\"cells\":[[0,1,2],[0,2,3,1]]}", sq);
     expect_422(f, "cell 1");
+}
+
+/* A rectangular box with its walls marked: created, with geometry. */
+static void test_rectangle_walls(void)
+{
+    test_resp r = call("POST", "/v1/sessions",
+                       "{\"model\":\"network\",\"preset\":\"import\",\"geometry\":true,"
+                       "\"foam\":{\"vertices\":[[0,0],[2,0],[2,1],[0,1],[1,0.004],[1,1]],"
+                       "\"cells\":[[0,4,5,3],[4,1,2,5]],\"walls\":[0,1,2,3,4,5]}}");
+    CHECKF(r.status == 201 && json_integer_value(json_object_get(r.json, "initial_cells")) == 2,
+           "%ld %s", r.status, r.body);
+    test_resp_free(&r);
 }
 
 /* foamctl create network import --set foam=@FILE */
@@ -138,6 +162,7 @@ int main(void)
     test_listed();
     test_example();
     test_bad();
+    test_rectangle_walls();
     test_foamctl();
     daemon_stop(&D);
     return TEST_DONE();

@@ -2,7 +2,8 @@
  * clockwise (image) form and explicit loop closing accepted, one bad case per rule with the
  * cell or vertex its error must name, and the round trip (export a Lloyd-relaxed Voronoi
  * foam, import it in photograph coordinates, same histogram and statistics, and stepping
- * gives a valid foam). */
+ * gives a valid foam); a rectangular box (the domain scaled to area 1, areas summing to it
+ * through ruptures); walls marked explicitly (snapped onto the box, each bad list refused). */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -10,6 +11,7 @@
 #include <string.h>
 
 #include "dcel.h"
+#include "geom.h"
 #include "import.h"
 #include "lloyd.h"
 #include "model.h"
@@ -122,8 +124,13 @@ static void test_bad(void)
 
     base(&b);
     for (int v = 0; v < 10; v++)
-        b.y[v] *= 1.5;
-    expect_bad(&b, "rectangle", "not a square", NULL);
+        b.y[v] *= 17;
+    expect_bad(&b, "long box", "longer than 16 times", NULL);
+
+    base(&b);
+    for (int v = 0; v < 10; v++)
+        b.y[v] = 1;
+    expect_bad(&b, "flat box", "positive width and height", NULL);
 
     base(&b);
     set_loop(&b, 1, (uint32_t[]){4, 1}, 2);
@@ -279,6 +286,122 @@ out:
     import_export_free(&f);
 }
 
+static double area_sum(const dcel *d)
+{
+    double a = 0;
+    for (uint32_t f = 0; f < d->nf; f++)
+        if (d->sides[f]) a += geom_cell_area(d, f);
+    return a;
+}
+
+/* A 2 x 3 box: the domain is sqrt(2/3) x sqrt(3/2) (area 1), the corners exactly on it; a
+ * Lloyd foam stretched to 3 x 1 in photograph coordinates imports, keeps its areas summing
+ * to 1 through ruptures and relaxations, and stays valid; its snapshot has the box's shape. */
+static void test_rectangle(void)
+{
+    foam_buf b;
+    base(&b);
+    for (int v = 0; v < 10; v++)
+        b.y[v] *= 1.5;
+    char msg[256];
+    dcel *d = NULL;
+    CHECKF(import_build(&b.f, true, &d, msg, sizeof msg) == MODEL_OK, "%s", msg);
+    if (!d) return;
+    double W = sqrt(2.0 / 3.0), H = sqrt(1.5);
+    CHECKF(fabs(d->width - W) < 1e-15 && fabs(d->height - H) < 1e-15, "%.17g x %.17g", d->width,
+           d->height);
+    CHECK(d->x[2] == d->width && d->y[2] == d->height && d->x[0] == 0 && d->y[0] == 0);
+    CHECKF(fabs(area_sum(d) - 1) < 1e-14, "areas sum to %.17g", area_sum(d));
+    CHECK(dcel_validate(d, msg, sizeof msg) == 0);
+    dcel_free(d);
+
+    rng *r = rng_alloc(12);
+    dcel *g = NULL;
+    CHECK(lloyd_generate(300, r, DCEL_SQUARE, 1, true, &g, msg, sizeof msg) == MODEL_OK);
+    rng_free(r);
+    if (!g) return;
+    model_foam f;
+    CHECK(import_export(g, &f) == MODEL_OK);
+    double *px = malloc(f.nv * sizeof *px), *py = malloc(f.nv * sizeof *py);
+    for (size_t v = 0; v < f.nv; v++)
+        px[v] = 1200 * f.x[v], py[v] = 400 * (1 - f.y[v]); /* 1200 x 400 px, y down */
+    model_foam photo = f;
+    photo.x = px, photo.y = py;
+    photo.walls_marked = false; /* inferred from the box */
+    model_option_value opts[] = {
+        {.name = "foam", .type = MODEL_OPT_FOAM, .u.f = photo},
+        {.name = "geometry", .type = MODEL_OPT_BOOL, .u.b = true},
+        {.name = "relax_every", .type = MODEL_OPT_INT, .u.i = 25},
+    };
+    model_params p = {.preset = "import", .seed = 3, .opts = opts, .nopts = 3};
+    model *m = NULL;
+    model_error err = {0};
+    CHECKF(model_create(&network_class, &p, &m, &err) == MODEL_OK, "%s", err.msg);
+    if (m) {
+        const dcel *md = net_dcel(m);
+        CHECK(fabs(md->width - sqrt(3.0)) < 1e-12 && fabs(md->height - 1 / sqrt(3.0)) < 1e-12);
+        int bad = 0;
+        for (int k = 0; k < 8; k++) {
+            model_step_result res;
+            CHECK(model_step(m, &(model_step_req){.ruptures = 25, .until_time = -1}, &res, &err) ==
+                  MODEL_OK);
+            bad += !(fabs(area_sum(md) - 1) < 1e-9);
+            bad += dcel_validate(md, msg, sizeof msg) != 0;
+        }
+        CHECKF(bad == 0, "areas or validity lost through ruptures: %s", msg);
+        model_buf svg = {0};
+        CHECK(model_get_svg(m, &svg, &err) == MODEL_OK);
+        CHECK(svg.data && strstr(svg.data, "<rect width=\"10000\" height=\"3333\""));
+        model_buf_free(&svg);
+    }
+    model_free(m);
+    free(px);
+    free(py);
+    import_export_free(&f);
+    dcel_free(g);
+}
+
+/* Walls marked: exactly the listed vertices, each snapped onto its side of the box (or its
+ * corner) from within 1% of the box; the same foam with the walls inferred is refused; each
+ * bad list with its own error. */
+static void test_walls_marked(void)
+{
+    foam_buf b;
+    base(&b);
+    uint32_t walls[16] = {0, 1, 2, 3, 4, 5, 6, 7};
+    b.f.walls_marked = true, b.f.walls = walls, b.f.nwalls = 8;
+    b.x[6] = 0.015, b.y[4] = 0.018, b.y[5] = 1.985, b.x[7] = 1.99; /* a photograph's wobble */
+    char msg[256];
+    dcel *d = NULL;
+    CHECKF(import_build(&b.f, true, &d, msg, sizeof msg) == MODEL_OK, "%s", msg);
+    if (d) {
+        CHECK(d->x[6] == 0 && d->y[6] == 0.5 && d->y[4] == 0 && d->y[5] == 1 && d->x[7] == 1);
+        CHECK(d->vwall[6] && d->vwall[7] && !d->vwall[8]);
+        CHECKF(fabs(area_sum(d) - 1) < 1e-14, "areas sum to %.17g", area_sum(d));
+        dcel_free(d);
+    }
+    b.f.walls_marked = false; /* inferred: vertex 6 is off the wall, its sides border nothing */
+    expect_bad(&b, "wobble inferred", "borders no other cell", NULL);
+
+    base(&b);
+    b.f.walls_marked = true, b.f.walls = walls, b.f.nwalls = 8;
+    walls[7] = 10;
+    expect_bad(&b, "wall index", "walls entry 7: vertex index 10 is out of range", NULL);
+    walls[7] = 3;
+    expect_bad(&b, "wall twice", "walls entry 7: vertex 3 is listed twice", NULL);
+    walls[7] = 8;
+    expect_bad(&b, "inner wall", "wall vertex 8 at (0.8, 1) is not within 1% of a side", NULL);
+    b.f.nwalls = 0;
+    expect_bad(&b, "no walls", "'walls' lists no vertex", NULL);
+    b.f.nwalls = 8, walls[7] = 7;
+    b.x[3] = 0.1; /* a corner (in cell D only) 5% off */
+    expect_bad(&b, "corner off", "wall vertex 3 at (0.1, 2) is in one cell only", "corner");
+    base(&b); /* vertex 5 (on the top wall) not listed: its wall sides border nothing */
+    b.f.walls_marked = true, b.f.walls = walls, b.f.nwalls = 7;
+    walls[5] = 7;
+    expect_bad(&b, "wall missing", "cell 2: side 2 -> 5 borders no other cell", NULL);
+}
+
 /* What the network class refuses around the preset. */
 static void test_options(void)
 {
@@ -325,6 +448,8 @@ int main(void)
     test_bad();
     test_crowded();
     test_round_trip();
+    test_rectangle();
+    test_walls_marked();
     test_options();
     return TEST_DONE();
 }

@@ -23,9 +23,8 @@
 /* A step drawn ahead: its index j ~ U[0, m) into the set, and the prefetch frontier of
  * the edge set[j] (half-edges pointing away from it whose blocks were prefetched last). */
 typedef struct look {
-    uint64_t j, m;                /* uniform law: the index and its range; length law: unused */
-    double u[SUMTREE_LEVELS_MAX]; /* length law: the uniforms that pick the edge at use */
-    uint32_t tlevel, tnode;       /* length law: the draw's descent so far (node at tree level) */
+    uint64_t j, m;          /* uniform law: the index and its range; length law: unused */
+    uint32_t tlevel, tnode; /* length law: the draw's descent so far (node at tree level) */
     uint32_t level, n;
     uint32_t h[LOOK_MAX];
 } look;
@@ -45,6 +44,9 @@ struct chain {
     /* draws made ahead for the next steps (see chain_step), oldest at look[lhead] */
     look look[AHEAD];
     uint32_t lhead, nlook;
+    /* length law: the uniforms of look[k], which pick its edge at use (kept apart so that a
+     * uniform step's look stays two cache lines) */
+    double lu[AHEAD][SUMTREE_LEVELS_MAX];
     /* length-weighted selection only (chain_use_lengths): leaf e = length of e if e is
      * rupturable, else 0; updated wherever a status or a length changes */
     sumtree *len;
@@ -615,10 +617,11 @@ static void look_length(chain *c, look *s, rng *r)
 {
     uint32_t depth = sumtree_depth(c->len),
              stop = depth < LOOK_TREE_LEVELS ? depth : LOOK_TREE_LEVELS;
-    draw_uniforms(c, r, s->u);
+    const double *u = c->lu[s - c->look];
+    draw_uniforms(c, r, c->lu[s - c->look]);
     uint32_t node = 0;
     for (uint32_t j = depth; j > stop; j--) /* the small top levels, cached */
-        node = sumtree_descend(c->len, j, node, s->u[depth - j]);
+        node = sumtree_descend(c->len, j, node, u[depth - j]);
     sumtree_prefetch_children(c->len, stop, node);
     s->tlevel = stop, s->tnode = node;
     s->level = s->n = 0;
@@ -628,7 +631,8 @@ static void look_length(chain *c, look *s, rng *r)
 static void look_descend(const chain *c, look *s)
 {
     uint32_t depth = sumtree_depth(c->len);
-    s->tnode = sumtree_descend(c->len, s->tlevel, s->tnode, s->u[depth - s->tlevel]);
+    const double *u = c->lu[s - c->look];
+    s->tnode = sumtree_descend(c->len, s->tlevel, s->tnode, u[depth - s->tlevel]);
     if (--s->tlevel) {
         sumtree_prefetch_children(c->len, s->tlevel, s->tnode);
         return;
@@ -651,7 +655,7 @@ int chain_step_length(chain *c, rng *r, uint64_t k, uint64_t *performed)
     while (done < k && c->nset > 0 && sumtree_total(c->len) > 0) {
         double u[SUMTREE_LEVELS_MAX];
         if (c->nlook) {
-            memcpy(u, c->look[c->lhead].u, sizeof u);
+            memcpy(u, c->lu[c->lhead], sizeof u);
             c->lhead = (c->lhead + 1) % AHEAD;
             c->nlook--;
         } else {

@@ -50,6 +50,7 @@ struct chain {
     /* length-weighted selection only (chain_use_lengths): leaf e = length of e if e is
      * rupturable, else 0; updated wherever a status or a length changes */
     sumtree *len;
+    const double *leaves; /* len's leaves (sumtree_leaves), NULL without the tree */
     /* leaves put during the current rupture whose sums are not yet recomputed (weights_fix) */
     uint32_t unfixed[UNFIXED_MAX];
     uint32_t nunfixed;
@@ -133,7 +134,7 @@ static void prefetch_status(const chain *c, uint32_t e)
     const dcel *d = c->d;
     uint32_t h = 2 * e, a = d->he[h].prev, b = d->he[h].next;
     __builtin_prefetch(&c->pos[e]);
-    if (c->len) sumtree_prefetch(c->len, e);
+    if (c->leaves) __builtin_prefetch(&c->leaves[e]);
     __builtin_prefetch(&d->he[d->he[h + 1].prev]);
     __builtin_prefetch(&d->he[d->he[h + 1].next]);
     __builtin_prefetch(&d->he[d->he[a].prev]);
@@ -156,8 +157,9 @@ static void weights_fix(chain *c)
     c->nunfixed = 0;
 }
 
-/* Give e the weight w (its sums follow at weights_fix). */
-static void weight_put(chain *c, uint32_t e, double w)
+/* Give e the weight w (its sums follow at weights_fix). Out of line: the uniform law's
+ * callers stay small enough to inline. */
+__attribute__((noinline)) static void weight_put(chain *c, uint32_t e, double w)
 {
     if (w == sumtree_get(c->len, e)) return;
     if (c->nunfixed == UNFIXED_MAX) weights_fix(c);
@@ -571,6 +573,7 @@ int chain_use_lengths(chain *c)
     if (!c->len) {
         c->len = sumtree_new(c->ne ? c->ne : 1);
         if (!c->len) return CHAIN_ENOMEM;
+        c->leaves = sumtree_leaves(c->len);
     }
     chain_lengths_changed(c);
     return 0;

@@ -120,6 +120,11 @@ void sumtree_prefetch(const sumtree *t, uint32_t i)
     __builtin_prefetch(&t->lv[1][i / FAN]);
 }
 
+const double *sumtree_leaves(const sumtree *t)
+{
+    return t->lv[0];
+}
+
 double sumtree_get(const sumtree *t, uint32_t i)
 {
     return t->lv[0][i];

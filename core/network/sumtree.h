@@ -31,6 +31,8 @@ void sumtree_set(sumtree *t, uint32_t i, double w);
 double sumtree_get(const sumtree *t, uint32_t i);
 /* Start fetching what reading or setting leaf i touches first (its leaf and parent lines). */
 void sumtree_prefetch(const sumtree *t, uint32_t i);
+/* The leaves, n of them (for a caller's own prefetches; valid while t lives). */
+const double *sumtree_leaves(const sumtree *t);
 /* Bulk fill: put leaves without updating the sums, then rebuild every sum in O(n). */
 void sumtree_put(sumtree *t, uint32_t i, double w);
 void sumtree_rebuild(sumtree *t);

@@ -1097,10 +1097,15 @@ components:
       type: object
       description: >-
         The value of an option of type foam (the network's "foam", preset import): vertex
-        coordinates and cells as loops of vertex indices. Its bounding box must be a square (the
-        walls); at most 4 vertices per cell the option's max allows and 1024 vertices per loop.
-        A foam that is not a valid tiling is refused (422) naming the first offending cell or
-        vertex.
+        coordinates and cells as loops of vertex indices, and optionally the wall vertices. The
+        domain is the vertices' bounding box, a square or a rectangle at most 16 times as long
+        as it is wide (scaled to area 1: a w x h box becomes sqrt(w/h) x sqrt(h/w)). Without
+        walls, the vertices within 1e-9 of the box (relative to its longer side) are its walls;
+        with walls, exactly the listed vertices are, each moved onto its nearest side (a vertex
+        in one cell only: its nearest corner) from within 1% of the box's longer side. At most 4
+        vertices per cell the option's max allows and 1024 vertices per loop. A foam that is
+        not a valid tiling is refused (422) naming the first offending cell or vertex (or walls
+        entry).
       required: [vertices, cells]
       additionalProperties: false
       properties:
@@ -1111,6 +1116,11 @@ components:
           type: array
           minItems: 1
           items: {type: array, items: {type: integer, minimum: 0}, maxItems: 1024}
+        walls:
+          type: array
+          minItems: 1
+          description: the vertices on the walls (indices, each once; at most one per vertex)
+          items: {type: integer, minimum: 0}
     ModelOption:
       type: object
       required: [name, type, doc]
@@ -1145,8 +1155,23 @@ components:
             from: {type: number, minimum: 0}
             to: {type: number, minimum: 0}
             every: {type: number, exclusiveMinimum: 0}
+    RecordedStatistics:
+      type: array
+      maxItems: 16
+      uniqueItems: true
+      description: >-
+        Scalar statistics (as GET /v1/sessions/{id}/statistics reports them) recorded at every
+        time too, each as a column of its name: mean_sides and mu2 for every model; network
+        sessions also aboav_a, aboav_mu2, weaire_mean_n_m, m_uncorrelated,
+        neighbour_side_correlation and, with geometry, lewis_slope, lewis_intercept, area_total,
+        area_gini, cells_nonpositive_area, perimeter_mean. A value undefined at a time (a fit
+        over one side number, areas without geometry) is null there. A name the model cannot
+        record, a repeat or more than 16 names is refused (422 naming the entry).
+      items:
+        type: string
+        enum: [mean_sides, mu2, aboav_a, aboav_mu2, weaire_mean_n_m, m_uncorrelated, neighbour_side_correlation, lewis_slope, lewis_intercept, area_total, area_gini, cells_nonpositive_area, perimeter_mean]
     RecordRequest:
-      description: "Recording times and the largest side number K (3..1000, default 12) of p_3..p_K: a list of times; {times, K}; or {every, from (default 0), to (default: the last of --max-ensemble-times times), K}."
+      description: "Recording times and the largest side number K (3..1000, default 12) of p_3..p_K: a list of times; {times, K, statistics}; or {every, from (default 0), to (default: the last of --max-ensemble-times times), K, statistics}."
       oneOf:
         - type: array
           items: {type: number, minimum: 0}
@@ -1158,6 +1183,7 @@ components:
               type: array
               items: {type: number, minimum: 0}
             K: {type: integer, minimum: 3, maximum: 1000}
+            statistics: {$ref: "#/components/schemas/RecordedStatistics"}
         - type: object
           required: [every]
           additionalProperties: false
@@ -1166,13 +1192,17 @@ components:
             from: {type: number, minimum: 0}
             to: {type: number, minimum: 0}
             K: {type: integer, minimum: 3, maximum: 1000}
+            statistics: {$ref: "#/components/schemas/RecordedStatistics"}
     Series:
       type: object
-      description: "A session's recorded points as columns, one entry per point recorded so far (points of them): t, cells, gel_fraction, error_estimate (deterministic models only) and p3..pK (the fraction of cells with n sides; null where undefined)."
+      description: "A session's recorded points as columns, one entry per point recorded so far (points of them): t, cells, gel_fraction, error_estimate (deterministic models only), p3..pK (the fraction of cells with n sides; null where undefined) and one column per recorded statistic."
       required: [K, times, points, t, cells, gel_fraction, provenance]
       additionalProperties: false
       properties:
         K: {type: integer, minimum: 3, maximum: 1000}
+        statistics:
+          $ref: "#/components/schemas/RecordedStatistics"
+          description: the statistics recorded (present when any is)
         times:
           type: array
           description: every recording time asked for
@@ -1185,13 +1215,14 @@ components:
         provenance: {$ref: "#/components/schemas/Provenance"}
       patternProperties:
         "^p[0-9]+$": {$ref: "#/components/schemas/Column"}
+        "^(mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$": {$ref: "#/components/schemas/Column"}
     Column:
       type: array
       description: one value per time; null where the quantity has no value
       items: {type: [number, "null"]}
     Columns:
       type: object
-      description: "Quantity -> values at each time: t, cells, gel_fraction, error_estimate (deterministic models only), p3..pK (fractions of cells with n sides) and u3..uK (cells with n sides per initial cell)."
+      description: "Quantity -> values at each time: t, cells, gel_fraction, error_estimate (deterministic models only), p3..pK (fractions of cells with n sides), u3..uK (cells with n sides per initial cell) and the recorded statistics (null at a time where any replica has no value)."
       required: [t, cells, gel_fraction]
       additionalProperties: false
       properties:
@@ -1201,6 +1232,7 @@ components:
         error_estimate: {$ref: "#/components/schemas/Column"}
       patternProperties:
         "^[pu][0-9]+$": {$ref: "#/components/schemas/Column"}
+        "^(mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$": {$ref: "#/components/schemas/Column"}
     CreateEnsemble:
       type: object
       description: A session create request (model, preset, cells, model options) plus the ensemble's fields.
@@ -1214,6 +1246,7 @@ components:
         times: {$ref: "#/components/schemas/Times"}
         K: {type: integer, minimum: 3, maximum: 1000, default: 12, description: largest side number reported}
         paths: {type: boolean, default: false, description: "true: the JSON result also holds every replica's values"}
+        statistics: {$ref: "#/components/schemas/RecordedStatistics"}
       additionalProperties:
         description: model options as listed by /v1/models; unknown fields are refused (422)
     EnsembleState:
@@ -1277,4 +1310,5 @@ components:
               error_estimate: {$ref: "#/components/schemas/Column"}
             patternProperties:
               "^[pu][0-9]+$": {$ref: "#/components/schemas/Column"}
+              "^(mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$": {$ref: "#/components/schemas/Column"}
         provenance: {$ref: "#/components/schemas/Provenance"}

@@ -58,6 +58,9 @@ typedef struct dcel {
     uint32_t *fhole, *hhole;
     dcel_hole *hole;
     uint32_t hole_cap, hole_free, live_holes;
+    /* the square domain's extent with geometry: [0, width] x [0, height], of area 1 (1 x 1
+     * but for an imported rectangle); the torus is always 1 x 1 */
+    double width, height;
 } dcel;
 
 static inline uint32_t dcel_twin(uint32_t h)

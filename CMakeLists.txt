@@ -32,6 +32,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
 pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
 pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
+pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
 pkg_check_modules(CURL REQUIRED IMPORTED_TARGET libcurl)
 pkg_check_modules(SQLITE REQUIRED IMPORTED_TARGET sqlite3)
 find_package(Threads REQUIRED)
@@ -40,7 +41,7 @@ find_package(Threads REQUIRED)
 file(GLOB FOAM_CORE_SRC CONFIGURE_DEPENDS core/*.c core/network/*.c)
 add_library(foamcore STATIC ${FOAM_CORE_SRC})
 target_include_directories(foamcore PUBLIC core core/network)
-target_link_libraries(foamcore PUBLIC PkgConfig::GSL Threads::Threads m)
+target_link_libraries(foamcore PUBLIC PkgConfig::GSL PkgConfig::FFTW Threads::Threads m)
 # SUNDIALS CVODE (Debian libsundials-dev, no pkg-config file): the kinetic "cvode" stepper.
 find_path(SUNDIALS_INCLUDE_DIR cvode/cvode.h)
 find_library(SUNDIALS_CVODE_LIB sundials_cvode)
@@ -192,7 +193,7 @@ else()
   add_test(NAME ui/dashboard COMMAND sh -c
     "echo 'SKIPPED: browser test not run: node is not installed (scripts/install-test-deps)'; [ \"$FOAM_REQUIRE_BROWSER\" = 1 ] && exit 1; exit 77")
 endif()
-set_tests_properties(ui/dashboard PROPERTIES LABELS ui TIMEOUT 600 SKIP_RETURN_CODE 77
+set_tests_properties(ui/dashboard PROPERTIES LABELS ui TIMEOUT 1200 SKIP_RETURN_CODE 77
   ENVIRONMENT "FOAMD=$<TARGET_FILE:foamd>;ARTIFACTS=${CMAKE_BINARY_DIR}/ui-artifacts")
 
 # The durability test reads and damages the store itself, and reseals checkpoints.

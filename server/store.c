@@ -713,17 +713,23 @@ static int spec_series(const store *st, json_t *spec, sess_series **out, size_t 
     *bytes = 0;
     json_t *jr = json_object_get(spec, "record");
     if (!jr) return 0;
+    const model_class *cls = model_find(json_string_value(json_object_get(spec, "model")));
+    if (!cls) {
+        snprintf(err, errlen, "its \"model\" is not a model of this foamd");
+        return -1;
+    }
     ensj_limits lim = {1, st->cfg->max_ensemble_times, st->cfg->max_ensemble_times};
     double *times;
-    size_t n;
+    size_t n, nstats;
     unsigned K;
+    const char *stats[REC_STATS_MAX];
     ensj_error e;
-    if (ensj_record(jr, &lim, &times, &n, &K, &e)) {
+    if (ensj_record(jr, &lim, cls, &times, &n, &K, stats, &nstats, &e)) {
         snprintf(err, errlen, "its \"record\": %s", e.msg);
         return -1;
     }
     model_error me = {0};
-    *out = series_new(times, n, K, &me);
+    *out = series_new(times, n, K, stats, nstats, &me);
     free(times);
     if (!*out) {
         snprintf(err, errlen, "its \"record\": %s", me.msg);

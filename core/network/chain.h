@@ -31,8 +31,45 @@ typedef enum {
     CHAIN_DOUBLED,    /* rupturable by Def. rupdef, excluded only by the doubled-edge rule */
 } chain_status;
 
-/* Reaction types (Lemma reacttypes). */
-typedef enum { CHAIN_INTERIOR = 0, CHAIN_ONE_WALL = 1, CHAIN_TWO_WALL = 2 } chain_type;
+/* Which edges may rupture.
+ *  - CHAIN_TYPICAL (the paper's Def. of a rupturable edge): typical, every vertex neighbour
+ *    that exists has >= 4 sides, max(|f3|, |f4|) >= 4, and the doubled-edge rule.
+ *  - CHAIN_RELAXED (the paper's appendix, atypical reactions allowed): any edge that is not a
+ *    wall such that every cell the rupture leaves has >= 3 sides, and the doubled-edge rule.
+ *    With f3, f4 the edge neighbours, f1, f2 the vertex neighbours (absent at a wall), F the
+ *    merged cell (f3 = f4 when the edge is an isthmus), the rupture takes 4 sides from F (the
+ *    edge's two half-edges and one at each smoothed endpoint) and one from f1 and one from f2
+ *    wherever they are: |F'| = |f3| + |f4| - 4 (|f3| - 4 for an isthmus, which counted twice)
+ *    minus one for each of f1, f2 that is f3 or f4; |f1'| = |f1| - 1, or |f1| - 2 when
+ *    f1 = f2 (a halo). Rupturable iff each of these is >= 3. On the torus an edge with the
+ *    same cell on both sides may be non-separating (its rupture would leave an annular
+ *    cell, and which it is cannot be told in O(1)), so there such edges never rupture.
+ *  For a typical edge the two rules agree. Rupturing an isthmus leaves its smaller side as
+ *  an island: the cell around it gets a second boundary loop (a hole, dcel.h). */
+typedef enum { CHAIN_TYPICAL = 0, CHAIN_RELAXED = 1 } chain_rules;
+
+/* Reaction types: the typical ones (Lemma reacttypes) by the walls at the edge, then the
+ * atypical ones (relaxed rules; the paper's appendix), named by the coincidence of cells
+ * that makes the edge atypical, the first that applies in this order:
+ *  - ISTHMUS(_WALL): f3 = f4, the edge is an isthmus (one endpoint on a wall); F keeps its
+ *    id, loses 4 sides (more if f1 or f2 is F too) and gets the island as a hole;
+ *  - ISTHMUS_NEIGHBOURS: both vertex neighbours are edge neighbours (an incident edge at
+ *    each end is an isthmus): F' = |f3| + |f4| - 6, the paper's C_i + C_j -> C_(i+j-6);
+ *  - ISTHMUS_NEIGHBOUR(_WALL): one vertex neighbour is an edge neighbour: F' = ... - 5, the
+ *    other vertex neighbour (if not a wall) loses one;
+ *  - HALO: f1 = f2 is one cell distinct from f3, f4: F' = |f3| + |f4| - 4, f1 loses two. */
+typedef enum {
+    CHAIN_INTERIOR = 0,
+    CHAIN_ONE_WALL = 1,
+    CHAIN_TWO_WALL = 2,
+    CHAIN_HALO = 3,
+    CHAIN_ISTHMUS_NEIGHBOUR = 4,
+    CHAIN_ISTHMUS_NEIGHBOUR_WALL = 5,
+    CHAIN_ISTHMUS_NEIGHBOURS = 6,
+    CHAIN_ISTHMUS = 7,
+    CHAIN_ISTHMUS_WALL = 8,
+} chain_type;
+#define CHAIN_KINDS 9
 
 /* Error codes (negative). */
 enum { CHAIN_ENOTRUP = -1, CHAIN_ENOMEM = -2, CHAIN_ENOGEOM = -3 };
@@ -45,27 +82,34 @@ typedef struct chain_reaction {
     uint32_t f1, f2;         /* vertex neighbours at origin(2e), origin(2e+1) before */
     uint32_t s1, s2, s3, s4; /* their side counts before */
     uint32_t merged;         /* id of the merged cell (the larger of f3, f4; f3 on ties) */
+    uint32_t merged_sides;   /* its side count after */
 } chain_reaction;
 
 typedef struct chain_stats {
     uint64_t ruptures;
-    uint64_t by_type[3];     /* indexed by chain_type */
-    uint32_t rupturable;     /* |R(G)| now */
-    uint32_t doubled_now;    /* edges excluded only by the doubled-edge rule now */
-    uint32_t doubled_peak;   /* max of doubled_now seen after any step */
-    uint64_t doubled_events; /* times an edge entered the doubled-excluded state */
-    uint64_t relabel_halves; /* half-edges relabelled by merges, summed */
-    uint64_t total_sides;    /* sum of |f| over cells */
-    uint32_t max_sides;      /* largest |f| present (0 without cells) */
+    uint64_t by_type[CHAIN_KINDS]; /* indexed by chain_type */
+    uint32_t rupturable;           /* |R(G)| now */
+    uint32_t doubled_now;          /* edges excluded only by the doubled-edge rule now */
+    uint32_t doubled_peak;         /* max of doubled_now seen after any step */
+    uint64_t doubled_events;       /* times an edge entered the doubled-excluded state */
+    uint64_t relabel_halves;       /* half-edges relabelled by merges, summed */
+    uint64_t total_sides;          /* sum of |f| over cells */
+    uint32_t max_sides;            /* largest |f| present (0 without cells) */
 } chain_stats;
 
-/* Status of edge e of d computed from scratch in O(1) (e < nh/2). This function can't fail. */
+/* Status of edge e of d under typical (resp. relaxed) rules computed from scratch in O(1)
+ * (e < nh/2). These functions can't fail. */
 chain_status chain_edge_status(const dcel *d, uint32_t e);
+chain_status chain_edge_status_relaxed(const dcel *d, uint32_t e);
 
-/* New chain over d (borrowed, must be valid and outlive the chain; the chain mutates it).
- * O(E). Returns NULL on allocation failure. Free with chain_free. */
+/* New chain over d (borrowed, must be valid and outlive the chain; the chain mutates it)
+ * under typical rules. O(E). Returns NULL on allocation failure. Free with chain_free.
+ * chain_new_rules: under the given rules; relaxed rules on a square enable d's holes
+ * (dcel_holes_enable). */
 chain *chain_new(dcel *d);
-void chain_free(chain *c); /* NULL is a no-op */
+chain *chain_new_rules(dcel *d, chain_rules rules);
+chain_rules chain_get_rules(const chain *c); /* can't fail */
+void chain_free(chain *c);                   /* NULL is a no-op */
 
 /* Rupture edge e (Def. rupdef2) and update everything. Returns 0, CHAIN_ENOTRUP if e is not
  * in R(G), CHAIN_ENOMEM if the side histogram could not grow (nothing changed). rx may be
@@ -85,11 +129,14 @@ int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed);
 /* Length-weighted selection (Chae and Tabor; Forel et al.): each step ruptures edge e of
  * R(G) with probability len(e) / (sum of the lengths over R(G)), exactly, by a sum tree over
  * the edges (sumtree.h) that the chain keeps up to date wherever a status or a length
- * changes: O(log E) per draw and per changed edge, one rng_uniform per step. As with
- * chain_step, each step's uniform is drawn six steps ahead (its edge's neighbourhood is
- * prefetched), the edge is picked from the tree as it is at use, and the draws made ahead
- * are chain state: the result does not depend on how steps are split into calls. Lengths come
- * from the coordinates (geom.h). Memory: about 9.2 bytes per edge slot more.
+ * changes: O(log E) per draw and per changed edge, one rng_uniform per level of the tree
+ * per step (sumtree.h: that keeps a draw made ahead on the same edge). As with chain_step,
+ * each step's uniforms are drawn six steps ahead (the tree's two bottom levels are descended
+ * one per step, then the edge's neighbourhood is prefetched), the edge is picked from the
+ * tree as it is at use, and the draws made ahead are chain state: the result does not depend
+ * on how steps are split into calls. A rupture's weight changes are summed into the tree
+ * once at its end. Lengths come from the coordinates (geom.h). Memory: about 9.2 bytes per
+ * edge slot more.
  *
  * chain_use_lengths: build the tree (O(E)); CHAIN_ENOGEOM if d has no geometry,
  * CHAIN_ENOMEM. chain_lengths_changed: after vertices moved (relaxation), O(E).
@@ -98,8 +145,8 @@ int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed);
  * returns CHAIN_ENOTRUP if the tree ever gave an edge outside R(G) (a broken invariant;
  * nothing is ruptured then). chain_length_total: the
  * sum of the weights (0 without the tree). chain_length_draw: an edge drawn by the length-weighted
- * law with one rng_uniform (the tree must exist and its total be > 0); it leaves the draws
- * chain_step_length made ahead alone. */
+ * law with one rng_uniform per level of the tree, as a step draws it (the tree must exist and
+ * its total be > 0); it leaves the draws chain_step_length made ahead alone. */
 int chain_use_lengths(chain *c);
 void chain_lengths_changed(chain *c);
 int chain_step_length(chain *c, rng *r, uint64_t k, uint64_t *performed);
@@ -131,14 +178,15 @@ int chain_check(const chain *c, char *msg, size_t msglen);
  * the histogram's capacity and whether it keeps the length tree. Everything else (positions,
  * statuses, the doubled count, the histogram, the totals, the tree's sums, which are a
  * function of its leaves) is recomputed from the dcel by chain_import. */
-#define CHAIN_AHEAD 6     /* steps drawn ahead */
-#define CHAIN_LOOK_MAX 16 /* frontier half-edges of a draw made ahead */
+#define CHAIN_AHEAD 6            /* steps drawn ahead */
+#define CHAIN_LOOK_MAX 16        /* frontier half-edges of a draw made ahead */
+#define CHAIN_TREE_LEVELS_MAX 12 /* a length-law draw's uniforms, one per tree level */
 
-/* A step drawn ahead: the uniform law's index j ~ U[0, m), or the length law's uniform u;
- * and the prefetch ring it reached (level) with its frontier h[0..n). */
+/* A step drawn ahead: the uniform law's index j ~ U[0, m) (the length law's uniforms are
+ * chain_saved.lu); and the prefetch ring it reached (level) with its frontier h[0..n). */
 typedef struct chain_look {
-    uint64_t j, m;
-    double u;
+    uint64_t j, m;          /* uniform law: the index and its range; length law: unused */
+    uint32_t tlevel, tnode; /* length law: the prefetch's descent of the tree so far */
     uint32_t level, n;
     uint32_t h[CHAIN_LOOK_MAX];
 } chain_look;
@@ -150,8 +198,9 @@ typedef struct chain_saved {
     uint32_t doubled_peak;
     uint64_t doubled_events, ruptures, by_type[3], relabel;
     chain_look look[CHAIN_AHEAD]; /* a ring: the live draws are look[(lhead + i) % AHEAD] */
-    uint32_t lhead, nlook;        /* for i < nlook */
-    bool lengths;                 /* length-weighted selection (the tree is rebuilt) */
+    double lu[CHAIN_AHEAD][CHAIN_TREE_LEVELS_MAX]; /* length law: each draw's uniforms */
+    uint32_t lhead, nlook;                         /* for i < nlook */
+    bool lengths; /* length-weighted selection (the tree is rebuilt) */
 } chain_saved;
 
 /* The state of c to save (out->set borrows c's array). This function can't fail. */

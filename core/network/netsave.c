@@ -9,10 +9,12 @@
  *   DCEL  domain, nv, nh, nf, live_v, live_e, live_f, geometry, shifts (u64 each), then the
  *         arrays as they are, deleted slots included: he (origin, next, prev, face: 4 u32 per
  *         half-edge), sides, fhalf (u32 per face), vhalf (u32 per vertex), vwall (a byte each)
- *   GEOM  x, y (f64 per vertex); only with geometry
+ *   GEOM  the domain's width and height, then x, y (f64 per vertex); only with geometry
  *   SHFT  shift_x, shift_y (a byte per half-edge); only with torus shifts
  *   CHAN  the chain_saved of chain.h: counters, histogram capacity, the rupturable set in its
- *         order, the draws made ahead (each j, m, u, level, n, then its n frontier half-edges)
+ *         order, the draws made ahead (each j, m, level, n, tree level and node of its
+ *         length-law descent, its n frontier half-edges, then
+ *         with length selection its CHAIN_TREE_LEVELS_MAX uniforms)
  *   RNG   the stream's state (u64 length, bytes)
  * The foam is validated (with its geometry) once SHFT is read, before CHAN builds the chain.
  * The arrays are saved as they are rather than rebuilt: a uniform draw indexes the set, and
@@ -23,16 +25,18 @@
  * the set against R(G) recomputed, every counter and option against the limits. */
 #include "netsave.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "geom.h"
+#include "import.h"
 #include "network.h"
 
-#define NET_CKPT_VERSION 1
+#define NET_CKPT_VERSION 2 /* 2: the extent in GEOM, the length law's uniforms per level */
 #define TAG_LEN 4
-#define GEOM_MARGIN 1e-6 /* coordinates lie in [0, 1] up to this */
+#define GEOM_MARGIN 1e-6 /* coordinates lie in the domain up to this */
 
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
 #define HOST_LE 1
@@ -278,22 +282,46 @@ static bool saves_always(const net_state *s)
 
 static int put_geom(const net_state *s, model_buf *b)
 {
-    int rc = put_f64s(b, s->d->x, s->d->nv);
+    double extent[2] = {s->d->width, s->d->height};
+    int rc = put_f64s(b, extent, 2);
+    rc = rc ? rc : put_f64s(b, s->d->x, s->d->nv);
     return rc ? rc : put_f64s(b, s->d->y, s->d->nv);
+}
+
+/* The domain's extent: 1 x 1, or an imported rectangle of area 1 and aspect at most
+ * IMPORT_ASPECT_MAX (all import makes); the torus is
+ * always 1 x 1. */
+static int get_extent(rd *x, dcel *d)
+{
+    double e[2] = {0, 0};
+    if (get_f64s(x, e, 2, "extent")) return MODEL_EINVAL;
+    bool unit = e[0] == 1 && e[1] == 1;
+    bool rect = e[0] > 0 && e[1] > 0 && e[0] / e[1] <= IMPORT_ASPECT_MAX &&
+                e[1] / e[0] <= IMPORT_ASPECT_MAX && fabs(e[0] * e[1] - 1) <= 1e-12;
+    if (!unit && !(rect && d->domain == DCEL_SQUARE)) {
+        char msg[120];
+        snprintf(msg, sizeof msg,
+                 "domain %g x %g (1 x 1, or a square domain's rectangle of area 1)", e[0], e[1]);
+        return bad(x, "", msg);
+    }
+    d->width = e[0], d->height = e[1];
+    return MODEL_OK;
 }
 
 static int get_geom(rd *x, loading *l)
 {
     dcel *d = l->s->d;
+    if (get_extent(x, d)) return MODEL_EINVAL;
     if (get_f64s(x, d->x, d->nv, "x") || get_f64s(x, d->y, d->nv, "y")) return MODEL_EINVAL;
-    /* every foam lives in the unit square (the torus's period): a margin for rounding, and
-     * lengths (the length tree's weights) stay small and finite */
+    /* every foam lives in its domain (the torus's period is 1 x 1): a margin for rounding,
+     * and lengths (the length tree's weights) stay small and finite */
+    double w = d->width, h = d->height;
     for (uint32_t v = 0; v < d->nv; v++)
-        if (!(d->x[v] >= -GEOM_MARGIN && d->x[v] <= 1 + GEOM_MARGIN && d->y[v] >= -GEOM_MARGIN &&
-              d->y[v] <= 1 + GEOM_MARGIN)) {
-            char msg[120];
-            snprintf(msg, sizeof msg, "vertex %u at (%g, %g), outside the unit square", v, d->x[v],
-                     d->y[v]);
+        if (!(d->x[v] >= -GEOM_MARGIN && d->x[v] <= w + GEOM_MARGIN && d->y[v] >= -GEOM_MARGIN &&
+              d->y[v] <= h + GEOM_MARGIN)) {
+            char msg[140];
+            snprintf(msg, sizeof msg, "vertex %u at (%g, %g), outside the %g x %g domain", v,
+                     d->x[v], d->y[v], w, h);
             return bad(x, "", msg);
         }
     return MODEL_OK;
@@ -329,10 +357,14 @@ static int put_chan(const net_state *s, model_buf *b)
     rc = rc ? rc : put_u32s(b, cs.set, cs.nset);
     for (int i = 0; i < CHAIN_AHEAD && !rc; i++) {
         const chain_look *k = &cs.look[i];
-        uint64_t w[] = {k->j, k->m, 0, k->level, k->n};
-        memcpy(&w[2], &k->u, sizeof w[2]);
+        uint64_t w[] = {k->j, k->m, k->level, k->n, k->tlevel, k->tnode};
         rc = put_u64s(b, w, sizeof w / sizeof w[0]);
         rc = rc ? rc : put_u32s(b, k->h, k->n);
+        for (int q = 0; q < CHAIN_TREE_LEVELS_MAX && !rc && cs.lengths; q++) {
+            uint64_t bits;
+            memcpy(&bits, &cs.lu[i][q], sizeof bits);
+            rc = model_buf_put_u64(b, bits);
+        }
     }
     return rc;
 }
@@ -366,19 +398,25 @@ static int get_chan(rd *x, loading *l)
     int rc = get_u32s(x, set, cs.nset, "set");
     for (int i = 0; i < CHAIN_AHEAD && !rc; i++) {
         chain_look *k = &cs.look[i];
-        uint64_t w[5];
-        rc = get_u64s(x, w, 5, "draws ahead");
+        uint64_t w[6];
+        rc = get_u64s(x, w, 6, "draws ahead");
         if (rc) break;
-        if (w[3] > UINT32_MAX || w[4] > CHAIN_LOOK_MAX) {
+        if (w[2] > UINT32_MAX || w[3] > CHAIN_LOOK_MAX || w[4] > UINT32_MAX || w[5] > UINT32_MAX) {
             rc = bad(x, "a draw ahead with too long a frontier", "");
             break;
         }
         k->j = w[0];
         k->m = w[1];
-        memcpy(&k->u, &w[2], sizeof k->u);
-        k->level = (uint32_t)w[3];
-        k->n = (uint32_t)w[4];
+        k->level = (uint32_t)w[2];
+        k->n = (uint32_t)w[3];
+        k->tlevel = (uint32_t)w[4];
+        k->tnode = (uint32_t)w[5];
         rc = get_u32s(x, k->h, k->n, "draws ahead");
+        if (!rc && cs.lengths) {
+            uint64_t bits[CHAIN_TREE_LEVELS_MAX];
+            rc = get_u64s(x, bits, CHAIN_TREE_LEVELS_MAX, "draws ahead");
+            if (!rc) memcpy(cs.lu[i], bits, sizeof cs.lu[i]);
+        }
     }
     cs.set = set;
     if (!rc) {

@@ -225,29 +225,32 @@ typedef struct net_variant {
     const char *preset, *domain, *selection;
     uint64_t cells, relax_every, lloyd;
     bool geometry;
+    bool rect; /* import only: the foam stretched into a 2 x 1 box (an extent of area 1) */
 } net_variant;
 
 static const net_variant net_variants[] = {
-    {"hex", "square", "uniform", 1500, 0, 0, false},
-    {"hex", "torus", "uniform", 1500, 0, 0, false},
-    {"voronoi", "square", "uniform", 1500, 0, 0, false},
-    {"voronoi", "torus", "uniform", 1500, 0, 0, true},
-    {"voronoi", "square", "length", 1500, 0, 0, true},
-    {"voronoi", "torus", "length", 1500, 100, 0, true},
-    {"voronoi", "square", "uniform", 1500, 0, 2, true},
-    {"4.8.8", "square", "uniform", 1500, 0, 0, false},
-    {"4.6.12", "torus", "length", 1500, 0, 0, true},
-    {"3.12.12", "square", "uniform", 1500, 50, 0, true},
-    {"3.12.12", "torus", "uniform", 1500, 0, 0, false},
-    {"import", "square", "uniform", 0, 0, 0, false},
-    {"import", "square", "length", 0, 30, 0, true},
+    {"hex", "square", "uniform", 1500, 0, 0, false, false},
+    {"hex", "torus", "uniform", 1500, 0, 0, false, false},
+    {"voronoi", "square", "uniform", 1500, 0, 0, false, false},
+    {"voronoi", "torus", "uniform", 1500, 0, 0, true, false},
+    {"voronoi", "square", "length", 1500, 0, 0, true, false},
+    {"voronoi", "torus", "length", 1500, 100, 0, true, false},
+    {"voronoi", "square", "uniform", 1500, 0, 2, true, false},
+    {"4.8.8", "square", "uniform", 1500, 0, 0, false, false},
+    {"4.6.12", "torus", "length", 1500, 0, 0, true, false},
+    {"3.12.12", "square", "uniform", 1500, 50, 0, true, false},
+    {"3.12.12", "torus", "uniform", 1500, 0, 0, false, false},
+    {"import", "square", "uniform", 0, 0, 0, false, false},
+    {"import", "square", "length", 0, 30, 0, true, false},
+    {"import", "square", "length", 0, 0, 0, true, true},
     /* over the chain's threshold for prefetching every ring of the draws ahead */
-    {"hex", "torus", "uniform", 50000, 0, 0, false},
-    {"voronoi", "square", "length", 50000, 0, 0, true},
+    {"hex", "torus", "uniform", 50000, 0, 0, false, false},
+    {"voronoi", "square", "length", 50000, 0, 0, true, false},
 };
 
-/* The foam the import variants read: a Lloyd-relaxed Voronoi foam's polygons. */
-static model_foam import_foam;
+/* The foam the import variants read: a Lloyd-relaxed Voronoi foam's polygons, and the same
+ * stretched to twice its width. */
+static model_foam import_foam, rect_foam;
 
 static model *make_net(const net_variant *v, uint64_t seed)
 {
@@ -264,7 +267,8 @@ static model *make_net(const net_variant *v, uint64_t seed)
         o[n++] =
             (model_option_value){.name = "lloyd", .type = MODEL_OPT_INT, .u.i = (int64_t)v->lloyd};
     if (strcmp(v->preset, "import") == 0)
-        o[n++] = (model_option_value){.name = "foam", .type = MODEL_OPT_FOAM, .u.f = import_foam};
+        o[n++] = (model_option_value){
+            .name = "foam", .type = MODEL_OPT_FOAM, .u.f = v->rect ? rect_foam : import_foam};
     model_params p = {.preset = v->preset, .cells = v->cells, .seed = seed, .opts = o, .nopts = n};
     model *m = NULL;
     model_error err = {0};
@@ -355,7 +359,7 @@ static void net_roundtrip(const net_variant *v, uint64_t k1, uint64_t k2)
  * chain validate and which steps. Then refusals that name the field. */
 static void net_damage(void)
 {
-    net_variant v = {"voronoi", "torus", "length", 40, 7, 0, true};
+    net_variant v = {"voronoi", "torus", "length", 40, 7, 0, true, false};
     model *a = make_net(&v, 3);
     if (!a) return;
     step(a, 10);
@@ -410,6 +414,23 @@ static void net_damage(void)
     model_buf_free(&b);
 }
 
+/* Relaxed rules' islands are not in the format: save refuses (the store replays instead). */
+static void check_relaxed_refused(void)
+{
+    model_option_value o[] = {{.name = "rules", .type = MODEL_OPT_STRING, .u.s = "relaxed"}};
+    model_params p = {.preset = "hex", .cells = 400, .seed = 3, .opts = o, .nopts = 1};
+    model *m = NULL;
+    model_error err = {0};
+    CHECKF(model_create(&network_class, &p, &m, &err) == MODEL_OK, "relaxed: %s", err.msg);
+    if (!m) return;
+    step(m, 100);
+    model_buf b = {0};
+    CHECKF(model_save(m, &b, &err) == MODEL_ENOTSUP && strstr(err.msg, "relaxed"),
+           "a relaxed network saved: %s", err.msg);
+    model_buf_free(&b);
+    model_free(m);
+}
+
 static void check_network(void)
 {
     rng *r = rng_alloc(11);
@@ -423,6 +444,13 @@ static void check_network(void)
         return;
     }
     dcel_free(g);
+    double *wide = malloc(import_foam.nv * sizeof *wide);
+    CHECK(wide != NULL);
+    if (!wide) return;
+    for (size_t i = 0; i < import_foam.nv; i++)
+        wide[i] = 2 * import_foam.x[i];
+    rect_foam = import_foam;
+    rect_foam.x = wide;
     for (size_t i = 0; i < sizeof net_variants / sizeof net_variants[0]; i++) {
         const net_variant *v = &net_variants[i];
         bool big = v->cells > 10000;
@@ -431,8 +459,10 @@ static void check_network(void)
         net_roundtrip(v, big ? 20000 : 700, big ? 5000 : 250);
         if (!big) net_roundtrip(v, 333, 1000); /* down to a small foam: 1500 -> 167 cells */
     }
+    free(wide);
     import_export_free(&import_foam);
     net_damage();
+    check_relaxed_refused();
 }
 
 int main(void)

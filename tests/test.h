@@ -1,4 +1,5 @@
-/* test.h -- a tiny assertion harness shared by the test programs (exit status = failures). */
+/* test.h -- a tiny assertion harness shared by the test programs (exit status = failures). The
+ * tally is one per program (tests/test.c), so helpers in other files count in it too. */
 #ifndef FOAM_TEST_H
 #define FOAM_TEST_H
 
@@ -6,8 +7,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-static int test_failures_;
-static int test_checks_;
+extern int test_failures_;
+extern int test_checks_;
 
 #define CHECK(cond)                                                                                \
     do {                                                                                           \

@@ -1,4 +1,5 @@
-/* daemon.c -- start/stop a real foamd for API tests, and a small libcurl request helper. */
+/* daemon.c -- start/stop a real foamd for API tests, a small libcurl request helper, and the
+ * short calls the tests share (their checks count in test.h's tally). */
 #include "daemon.h"
 
 #include <curl/curl.h>
@@ -11,6 +12,11 @@
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
+
+#include "test.h"
+
+test_daemon D;
+const char *const *D_AUTH;
 
 int daemon_start(test_daemon *d, const char *const *extra_args, int *exit_status)
 {
@@ -217,4 +223,126 @@ void test_resp_free(test_resp *r)
     free(r->body);
     json_decref(r->json);
     memset(r, 0, sizeof *r);
+}
+
+/* ---- short calls ---- */
+
+void sleep_ms(long ms)
+{
+    struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
+    nanosleep(&ts, NULL);
+}
+
+double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+const char *jstr(const json_t *o, const char *k)
+{
+    const char *s = json_string_value(json_object_get(o, k));
+    return s ? s : "";
+}
+
+double jnum(const json_t *o, const char *k)
+{
+    return json_number_value(json_object_get(o, k));
+}
+
+long jint(const json_t *o, const char *k)
+{
+    return (long)json_integer_value(json_object_get(o, k));
+}
+
+test_resp call(const char *method, const char *path, const char *body)
+{
+    test_resp r;
+    CHECKF(http_call(D.url, method, path, body, D_AUTH, &r) == 0, "%s %s: transport error", method,
+           path);
+    return r;
+}
+
+long call_status(const char *base, const char *method, const char *path, const char *body,
+                 test_resp *out)
+{
+    test_resp r;
+    if (http_call(base, method, path, body, NULL, &r)) {
+        test_resp_free(&r);
+        if (out) *out = r; /* empty */
+        return -1;
+    }
+    long st = r.status;
+    if (out)
+        *out = r;
+    else
+        test_resp_free(&r);
+    return st;
+}
+
+void check_problem(const test_resp *r, long status, const char *what)
+{
+    CHECKF(r->status == status, "%s: got %ld, want %ld (%s)", what, r->status, status, r->body);
+    CHECKF(strcmp(r->ctype, "application/problem+json") == 0, "%s: content type '%s'", what,
+           r->ctype);
+    CHECKF(r->json && jint(r->json, "status") == status &&
+               json_is_string(json_object_get(r->json, "type")) &&
+               json_is_string(json_object_get(r->json, "title")) &&
+               json_is_string(json_object_get(r->json, "detail")),
+           "%s: body %s", what, r->body);
+}
+
+void expect_problem(const char *method, const char *path, const char *body, long status)
+{
+    char what[512];
+    snprintf(what, sizeof what, "%s %s %s", method, path, body ? body : "");
+    test_resp r = call(method, path, body);
+    check_problem(&r, status, what);
+    test_resp_free(&r);
+}
+
+void create_at(const char *base, const char *body, char *id)
+{
+    test_resp r;
+    long st = call_status(base, "POST", "/v1/sessions", body, &r);
+    CHECKF(st == 201, "create %s: %ld %s", body, st, r.body);
+    snprintf(id, 32, "%s", st == 201 && r.json ? jstr(r.json, "id") : "");
+    test_resp_free(&r);
+}
+
+void create(const char *body, char *id)
+{
+    create_at(D.url, body, id);
+}
+
+long step_at(const char *base, const char *id, const char *body)
+{
+    char path[192];
+    snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
+    return call_status(base, "POST", path, body, NULL);
+}
+
+test_resp post_step(const char *id, const char *body)
+{
+    char path[192];
+    snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
+    return call("POST", path, body);
+}
+
+void step(const char *id, const char *body)
+{
+    test_resp r = post_step(id, body);
+    CHECKF(r.status == 200, "step %s %s: %ld %s", id, body, r.status, r.body);
+    test_resp_free(&r);
+}
+
+size_t count_sessions(void)
+{
+    test_resp r;
+    size_t n = (size_t)-1;
+    if (http_call(D.url, "GET", "/v1/sessions", NULL, D_AUTH, &r) == 0 && r.status == 200)
+        n = json_array_size(json_object_get(r.json, "sessions"));
+    test_resp_free(&r);
+    return n;
 }

@@ -12,68 +12,6 @@
 #include "daemon.h"
 #include "test.h"
 
-static test_daemon D;
-
-static void sleep_ms(long ms)
-{
-    struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
-    nanosleep(&ts, NULL);
-}
-
-static test_resp call(const char *method, const char *path, const char *body)
-{
-    test_resp r;
-    CHECKF(http_call(D.url, method, path, body, NULL, &r) == 0, "%s %s: transport error", method,
-           path);
-    return r;
-}
-
-static long jint(json_t *o, const char *k)
-{
-    return (long)json_integer_value(json_object_get(o, k));
-}
-static double jnum(json_t *o, const char *k)
-{
-    return json_number_value(json_object_get(o, k));
-}
-static const char *jstr(json_t *o, const char *k)
-{
-    return json_string_value(json_object_get(o, k));
-}
-
-/* Expect a problem+json answer with status. */
-static void expect_problem(const char *method, const char *path, const char *body, long status)
-{
-    test_resp r = call(method, path, body);
-    CHECKF(r.status == status, "%s %s %s: got %ld, want %ld (%s)", method, path, body ? body : "",
-           r.status, status, r.body);
-    CHECKF(strcmp(r.ctype, "application/problem+json") == 0, "%s %s: content type '%s'", method,
-           path, r.ctype);
-    CHECK(r.json && jint(r.json, "status") == status && jstr(r.json, "type") &&
-          jstr(r.json, "title") && jstr(r.json, "detail"));
-    test_resp_free(&r);
-}
-
-/* Create a session; returns its id (static buffer rotation). */
-static const char *create(const char *body)
-{
-    static char ids[8][32];
-    static int k;
-    test_resp r = call("POST", "/v1/sessions", body);
-    CHECKF(r.status == 201, "create %s: %ld %s", body, r.status, r.body);
-    char *id = ids[k++ % 8];
-    snprintf(id, 32, "%s", r.json ? jstr(r.json, "id") : "none");
-    test_resp_free(&r);
-    return id;
-}
-
-static test_resp step(const char *id, const char *body)
-{
-    char path[128];
-    snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
-    return call("POST", path, body);
-}
-
 static json_t *get_json(const char *fmt, const char *id)
 {
     char path[128];
@@ -88,7 +26,8 @@ static json_t *get_json(const char *fmt, const char *id)
 static void test_contract(void)
 {
     test_resp r = call("GET", "/v1/health", NULL);
-    CHECK(r.status == 200 && strcmp(jstr(r.json, "status"), "ok") == 0 && jstr(r.json, "version"));
+    CHECK(r.status == 200 && strcmp(jstr(r.json, "status"), "ok") == 0 &&
+          jstr(r.json, "version")[0]);
     CHECK(strcmp(r.ctype, "application/json") == 0);
     test_resp_free(&r);
 
@@ -104,7 +43,7 @@ static void test_contract(void)
     snprintf(id, sizeof id, "%s", jstr(s, "id"));
     test_resp_free(&r);
 
-    r = step(id, "{\"ruptures\":1000}");
+    r = post_step(id, "{\"ruptures\":1000}");
     CHECK(r.status == 200 && jint(r.json, "performed") == 1000 && jint(r.json, "ruptures") == 1000);
     CHECK(jint(r.json, "cells") == 99000 && jint(r.json, "total_sides") == 600000 - 6000);
     CHECK(strcmp(jstr(r.json, "stop"), "done") == 0);
@@ -140,14 +79,14 @@ static void test_contract(void)
     json_decref(list);
 
     /* until_time and time steps */
-    r = step(id, "{\"until_time\":0.5}");
+    r = post_step(id, "{\"until_time\":0.5}");
     CHECK(r.status == 200 && jint(r.json, "ruptures") == 50000 &&
           strcmp(jstr(r.json, "stop"), "time") == 0);
     test_resp_free(&r);
-    r = step(id, "{\"time\":0.1}");
+    r = post_step(id, "{\"time\":0.1}");
     CHECK(r.status == 200 && jint(r.json, "ruptures") == 60000);
     test_resp_free(&r);
-    r = step(id, "{\"ruptures\":0}");
+    r = post_step(id, "{\"ruptures\":0}");
     CHECK(r.status == 200 && jint(r.json, "performed") == 0);
     test_resp_free(&r);
 
@@ -169,9 +108,9 @@ static void test_contract(void)
     test_resp_free(&r);
 
     /* absorption through the API: performed < k */
-    const char *tiny =
-        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"seed\":1}");
-    r = step(tiny, "{\"ruptures\":100}");
+    char tiny[32];
+    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"seed\":1}", tiny);
+    r = post_step(tiny, "{\"ruptures\":100}");
     CHECK(r.status == 200 && jint(r.json, "performed") < 100 &&
           strcmp(jstr(r.json, "stop"), "absorbed") == 0);
     CHECK(json_is_true(json_object_get(r.json, "absorbed")));
@@ -182,13 +121,13 @@ static void test_determinism(void)
 {
     const char *body = "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":50000,\"seed\":42}";
     char a[32], b[32];
-    snprintf(a, sizeof a, "%s", create(body));
-    snprintf(b, sizeof b, "%s", create(body));
-    test_resp r = step(a, "{\"ruptures\":10}");
+    create(body, a);
+    create(body, b);
+    test_resp r = post_step(a, "{\"ruptures\":10}");
     test_resp_free(&r);
-    r = step(a, "{\"ruptures\":39990}");
+    r = post_step(a, "{\"ruptures\":39990}");
     test_resp_free(&r);
-    r = step(b, "{\"ruptures\":40000}");
+    r = post_step(b, "{\"ruptures\":40000}");
     test_resp_free(&r);
     json_t *ha = get_json("/v1/sessions/%s/histogram", a),
            *hb = get_json("/v1/sessions/%s/histogram", b);
@@ -243,8 +182,8 @@ static void test_bad_input(void)
     expect_problem("POST", P, "{\"model\":\"meanfield\",\"preset\":\"custom\",\"histogram\":[6]}",
                    422);
 
-    const char *id =
-        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000,\"seed\":3}");
+    char id[32];
+    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000,\"seed\":3}", id);
     char sp[128];
     snprintf(sp, sizeof sp, "/v1/sessions/%s/step", id);
     expect_problem("POST", sp, "{\"ruptures\":-1}", 422);
@@ -277,18 +216,18 @@ static void test_bad_input(void)
 
 static void test_operations(void)
 {
-    const char *id =
-        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000000,\"seed\":5}");
+    char id[32];
+    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000000,\"seed\":5}", id);
     char sid[32];
     snprintf(sid, sizeof sid, "%s", id);
-    test_resp r = step(sid, "{\"ruptures\":60000000,\"wait\":false}");
+    test_resp r = post_step(sid, "{\"ruptures\":60000000,\"wait\":false}");
     CHECK(r.status == 202);
     json_t *op = json_object_get(r.json, "operation");
     CHECK(op && strcmp(jstr(op, "state"), "running") == 0 &&
           jint(op, "target_ruptures") == 60000000);
     test_resp_free(&r);
     /* busy: a second step conflicts; reads answer at once with a consistent snapshot */
-    r = step(sid, "{\"ruptures\":1}");
+    r = post_step(sid, "{\"ruptures\":1}");
     CHECK(r.status == 409 && strcmp(r.ctype, "application/problem+json") == 0);
     test_resp_free(&r);
     json_t *h = get_json("/v1/sessions/%s/histogram", sid);
@@ -314,12 +253,12 @@ static void test_operations(void)
     /* a background step polled to the end equals the same step done synchronously */
     const char *body = "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":200000,\"seed\":9}";
     char a[32], b[32];
-    snprintf(a, sizeof a, "%s", create(body));
-    snprintf(b, sizeof b, "%s", create(body));
-    r = step(a, "{\"ruptures\":150000,\"wait\":false}");
+    create(body, a);
+    create(body, b);
+    r = post_step(a, "{\"ruptures\":150000,\"wait\":false}");
     CHECK(r.status == 202);
     test_resp_free(&r);
-    r = step(b, "{\"ruptures\":150000}");
+    r = post_step(b, "{\"ruptures\":150000}");
     CHECK(r.status == 200);
     test_resp_free(&r);
     for (int i = 0; i < 2000; i++) {
@@ -335,7 +274,7 @@ static void test_operations(void)
     json_decref(ha);
     json_decref(hb);
     /* delete while running */
-    r = step(sid, "{\"ruptures\":30000000,\"wait\":false}");
+    r = post_step(sid, "{\"ruptures\":30000000,\"wait\":false}");
     CHECK(r.status == 202);
     test_resp_free(&r);
     char dp[128];
@@ -386,8 +325,8 @@ static void test_openapi_paths(void)
     FILE *f = fopen(OPENAPI_PATH, "r");
     CHECKF(f != NULL, "cannot open %s", OPENAPI_PATH);
     if (!f) return;
-    const char *id =
-        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000,\"seed\":3}");
+    char id[32];
+    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000,\"seed\":3}", id);
     char line[256], method_path[256] = "";
     int paths = 0;
     bool in_paths = false;
@@ -449,9 +388,10 @@ static void test_limits(void)
                           "1000",
                           NULL};
     CHECK(daemon_start(&D, args, NULL) == 0);
+    char id[32];
     /* without --tokens every client is the one anonymous user: held to max-sessions only */
     for (int i = 0; i < 3; i++)
-        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}");
+        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}", id);
     char big[400];
     memset(big, ' ', sizeof big - 1);
     big[sizeof big - 1] = '\0';
@@ -464,7 +404,7 @@ static void test_limits(void)
 
     const char *a2[] = {"--max-sessions", "1", NULL};
     CHECK(daemon_start(&D, a2, NULL) == 0);
-    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}");
+    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}", id);
     expect_problem("POST", "/v1/sessions",
                    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}", 503);
     CHECK(daemon_stop(&D) == 0);
@@ -582,9 +522,9 @@ static void test_shutdown_under_load(void)
     CHECK(daemon_start(&d2, NULL, NULL) == 0);
     test_daemon keep = D;
     D = d2;
-    const char *id =
-        create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000000,\"seed\":1}");
-    test_resp r = step(id, "{\"ruptures\":90000000,\"wait\":false}");
+    char id[32];
+    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000000,\"seed\":1}", id);
+    test_resp r = post_step(id, "{\"ruptures\":90000000,\"wait\":false}");
     CHECK(r.status == 202);
     test_resp_free(&r);
     sleep_ms(100);

@@ -20,42 +20,6 @@
 
 #define CANCEL_BOUND_S 1.0 /* a cancel must land within this (the models poll every 50 ms) */
 
-static test_daemon D;
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static void sleep_ms(long ms)
-{
-    struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
-    nanosleep(&ts, NULL);
-}
-
-static const char *jstr(json_t *o, const char *k)
-{
-    const char *s = json_string_value(json_object_get(o, k));
-    return s ? s : "";
-}
-
-static double jnum(json_t *o, const char *k)
-{
-    return json_number_value(json_object_get(o, k));
-}
-
-/* Create a session from body on base; its id in id[32] (or "none"). */
-static void create(const char *base, const char *body, char id[32])
-{
-    test_resp r;
-    CHECK(http_call(base, "POST", "/v1/sessions", body, NULL, &r) == 0);
-    CHECKF(r.status == 201, "create %s: %ld %s", body, r.status, r.body);
-    snprintf(id, 32, "%s", r.json ? jstr(r.json, "id") : "none");
-    test_resp_free(&r);
-}
-
 /* Start a step as an operation: expect 202 with Location (the session) and Retry-After. */
 static void start_async(const char *base, const char *id, const char *body,
                         const char *const *headers)
@@ -136,8 +100,7 @@ static void *run_waiting_step(void *arg)
 static void test_waiting_step_cancelled(void)
 {
     waiting_step w = {.base = D.url, .body = "{\"ruptures\":4000000000}"};
-    create(D.url, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000,\"seed\":3}",
-           w.id);
+    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000,\"seed\":3}", w.id);
     pthread_t th;
     pthread_create(&th, NULL, run_waiting_step, &w);
     sleep_ms(300);
@@ -174,7 +137,7 @@ static void test_operations_cancelled(void)
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char id[32];
-        create(D.url, cases[i].create, id);
+        create(cases[i].create, id);
         const char *const hdr[] = {cases[i].prefer, NULL};
         start_async(D.url, id, cases[i].step, hdr);
         sleep_ms(150);
@@ -205,8 +168,7 @@ static long operations_running(void)
 static void test_delete_stops_step(void)
 {
     char id[32], path[96];
-    create(D.url, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000,\"seed\":2}",
-           id);
+    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000,\"seed\":2}", id);
     start_async(D.url, id, "{\"ruptures\":4000000000,\"wait\":false}", NULL);
     sleep_ms(150);
     CHECK(operations_running() == 1);
@@ -237,12 +199,12 @@ static void test_shutdown_latency(void)
     if (!d.pid) return;
     char a[32];
     waiting_step w = {.base = d.url, .body = "{\"until_time\":0.9}"};
-    create(d.url, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000}", a);
-    create(d.url, "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":300000}", w.id);
+    create_at(d.url, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000}", a);
+    create_at(d.url, "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":300000}", w.id);
     start_async(d.url, a, "{\"ruptures\":4000000000,\"wait\":false}", NULL);
     char k[32];
-    create(d.url, "{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000,\"n_max_cap\":8192}",
-           k);
+    create_at(d.url, "{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000,\"n_max_cap\":8192}",
+              k);
     start_async(d.url, k, "{\"until_time\":0.99,\"wait\":false}", NULL);
     pthread_t th;
     pthread_create(&th, NULL, run_waiting_step, &w);

@@ -16,7 +16,6 @@
 #define CLIENTS 12
 #define STEPS 6
 
-static test_daemon D;
 static pthread_mutex_t check_lock = PTHREAD_MUTEX_INITIALIZER;
 
 /* CHECK from threads: the harness counters are not atomic */
@@ -26,17 +25,6 @@ static pthread_mutex_t check_lock = PTHREAD_MUTEX_INITIALIZER;
         CHECK(cond);                                                                               \
         pthread_mutex_unlock(&check_lock);                                                         \
     } while (0)
-
-static void sleep_ms(long ms)
-{
-    struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
-    nanosleep(&ts, NULL);
-}
-
-static const char *jstr(json_t *o, const char *k)
-{
-    return json_string_value(json_object_get(o, k));
-}
 
 typedef struct client {
     int k;

@@ -24,47 +24,6 @@
 
 /* ---- client helpers ---- */
 
-static const char *jstr(json_t *o, const char *k)
-{
-    const char *s = json_string_value(json_object_get(o, k));
-    return s ? s : "";
-}
-
-/* POST body to path; the status, and the answer in *out if not NULL. */
-static long call(const char *base, const char *method, const char *path, const char *body,
-                 test_resp *out)
-{
-    test_resp r;
-    if (http_call(base, method, path, body, NULL, &r)) {
-        test_resp_free(&r);
-        if (out) *out = r; /* empty */
-        return -1;
-    }
-    long st = r.status;
-    if (out)
-        *out = r;
-    else
-        test_resp_free(&r);
-    return st;
-}
-
-/* Create from body; its id in id[32] ("" on failure). */
-static void create(const char *base, const char *body, char id[32])
-{
-    test_resp r;
-    long st = call(base, "POST", "/v1/sessions", body, &r);
-    CHECKF(st == 201, "create %s: %ld %s", body, st, r.body);
-    snprintf(id, 32, "%s", r.json ? jstr(r.json, "id") : "");
-    test_resp_free(&r);
-}
-
-static long step(const char *base, const char *id, const char *body)
-{
-    char path[192];
-    snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
-    return call(base, "POST", path, body, NULL);
-}
-
 /* The session's histogram counts as canonical text (malloc'd; "" if it has none), and its
  * ruptures in *ruptures. */
 static char *counts(const char *base, const char *id, long long *ruptures)
@@ -72,7 +31,7 @@ static char *counts(const char *base, const char *id, long long *ruptures)
     char path[192];
     snprintf(path, sizeof path, "/v1/sessions/%s/histogram", id);
     test_resp r;
-    long st = call(base, "GET", path, NULL, &r);
+    long st = call_status(base, "GET", path, NULL, &r);
     char *text = NULL;
     if (st == 200 && r.json) {
         text = json_dumps(json_object_get(r.json, "counts"), JSON_SORT_KEYS | JSON_COMPACT);
@@ -89,7 +48,7 @@ static char *provenance(const char *base, const char *id)
     snprintf(path, sizeof path, "/v1/sessions/%s", id);
     test_resp r;
     char *text = NULL;
-    if (call(base, "GET", path, NULL, &r) == 200 && r.json)
+    if (call_status(base, "GET", path, NULL, &r) == 200 && r.json)
         text = json_dumps(json_object_get(r.json, "provenance"), JSON_SORT_KEYS | JSON_COMPACT);
     test_resp_free(&r);
     return text ? text : strdup("");
@@ -101,15 +60,15 @@ static void check_replay(const char *base, const char *id, const char *body)
     long long total = -1, t2 = -1;
     char *have = counts(base, id, &total);
     char ref[32], req[64];
-    create(base, body, ref);
+    create_at(base, body, ref);
     snprintf(req, sizeof req, "{\"ruptures\":%lld}", total);
-    if (total > 0) CHECK(step(base, ref, req) == 200);
+    if (total > 0) CHECK(step_at(base, ref, req) == 200);
     char *want = counts(base, ref, &t2);
     CHECKF(total == t2 && strcmp(have, want) == 0 && have[0], "%s (%lld ruptures) %s vs %s", id,
            total, have, want);
     char path[192];
     snprintf(path, sizeof path, "/v1/sessions/%s", ref);
-    CHECK(call(base, "DELETE", path, NULL, NULL) == 204);
+    CHECK(call_status(base, "DELETE", path, NULL, NULL) == 204);
     free(have);
     free(want);
 }
@@ -178,16 +137,16 @@ static void test_restart(const char *extra, bool orderly)
     char id[NSPEC][32], gone[32];
     char *before[NSPEC];
     for (int i = 0; i < NSPEC; i++) {
-        create(d.url, specs[i], id[i]);
-        CHECK(step(d.url, id[i], "{\"ruptures\":300}") == 200);
-        CHECK(step(d.url, id[i], "{\"until_time\":0.2}") == 200);
-        CHECK(step(d.url, id[i], "{\"ruptures\":17}") == 200);
+        create_at(d.url, specs[i], id[i]);
+        CHECK(step_at(d.url, id[i], "{\"ruptures\":300}") == 200);
+        CHECK(step_at(d.url, id[i], "{\"until_time\":0.2}") == 200);
+        CHECK(step_at(d.url, id[i], "{\"ruptures\":17}") == 200);
     }
-    create(d.url, specs[0], gone);
-    CHECK(step(d.url, gone, "{\"ruptures\":5}") == 200);
+    create_at(d.url, specs[0], gone);
+    CHECK(step_at(d.url, gone, "{\"ruptures\":5}") == 200);
     char path[192];
     snprintf(path, sizeof path, "/v1/sessions/%s", gone);
-    CHECK(call(d.url, "DELETE", path, NULL, NULL) == 204);
+    CHECK(call_status(d.url, "DELETE", path, NULL, NULL) == 204);
     char *prov[NSPEC];
     for (int i = 0; i < NSPEC; i++) {
         before[i] = counts(d.url, id[i], NULL);
@@ -208,13 +167,13 @@ static void test_restart(const char *extra, bool orderly)
             free(p);
             check_replay(d.url, id[i], specs[i]);
         }
-        CHECK(call(d.url, "GET", path, NULL, NULL) == 404);
+        CHECK(call_status(d.url, "GET", path, NULL, NULL) == 404);
         test_resp r;
-        CHECK(call(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
+        CHECK(call_status(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
         CHECK(json_array_size(json_object_get(r.json, "sessions")) == NSPEC);
         test_resp_free(&r);
         /* restored sessions step on as if never stopped */
-        CHECK(step(d.url, id[0], "{\"ruptures\":100}") == 200);
+        CHECK(step_at(d.url, id[0], "{\"ruptures\":100}") == 200);
         check_replay(d.url, id[0], specs[0]);
         free(before[0]);
         before[0] = counts(d.url, id[0], NULL);
@@ -254,11 +213,11 @@ static void make_store(const char *dir)
     test_daemon d;
     CHECK(start(&d, dir, "--checkpoint-seconds 0") == 0);
     char a[32], b[32];
-    create(d.url, specs[0], a);
-    CHECK(step(d.url, a, "{\"ruptures\":500}") == 200);
-    CHECK(step(d.url, a, "{\"ruptures\":100}") == 200);
-    create(d.url, specs[2], b);
-    CHECK(step(d.url, b, "{\"ruptures\":50}") == 200);
+    create_at(d.url, specs[0], a);
+    CHECK(step_at(d.url, a, "{\"ruptures\":500}") == 200);
+    CHECK(step_at(d.url, a, "{\"ruptures\":100}") == 200);
+    create_at(d.url, specs[2], b);
+    CHECK(step_at(d.url, b, "{\"ruptures\":50}") == 200);
     CHECK(daemon_stop(&d) == 0);
 }
 
@@ -398,7 +357,7 @@ static void test_full(void)
     int kept = 0, full = 0;
     for (int i = 0; i < 64 && !full; i++) {
         test_resp r;
-        long st = call(d.url, "POST", "/v1/sessions", body, &r);
+        long st = call_status(d.url, "POST", "/v1/sessions", body, &r);
         if (st == 201) {
             snprintf(ids[kept++], 32, "%s", jstr(r.json, "id"));
         } else {
@@ -420,7 +379,7 @@ static void test_full(void)
         test_resp r;
         char path[192];
         snprintf(path, sizeof path, "/v1/sessions/%s/step", ids[0]);
-        long st = call(d.url, "POST", path, "{\"ruptures\":3}", &r);
+        long st = call_status(d.url, "POST", path, "{\"ruptures\":3}", &r);
         if (st == 200) {
             stored += 3;
         } else {
@@ -438,7 +397,7 @@ static void test_full(void)
     sigkill(&d);
     CHECK(start(&d, dir, NULL) == 0); /* room again */
     test_resp r;
-    CHECK(call(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
+    CHECK(call_status(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
     CHECKF(json_array_size(json_object_get(r.json, "sessions")) == (size_t)kept, "%zu vs %d",
            json_array_size(json_object_get(r.json, "sessions")), kept);
     test_resp_free(&r);
@@ -522,7 +481,7 @@ static bool crash_op(client *c)
     if (nl == 0 || (r < 2 && nl < CRASH_SESSIONS && c->n < 512)) {
         uint64_t seed = c->next_seed++;
         spec_of(seed, body, sizeof body);
-        long st = call(c->url, "POST", "/v1/sessions", body, &resp);
+        long st = call_status(c->url, "POST", "/v1/sessions", body, &resp);
         if (st == 201) {
             tracked *t = &c->s[c->n++];
             memset(t, 0, sizeof *t);
@@ -536,7 +495,7 @@ static bool crash_op(client *c)
     tracked *t = &c->s[live[xorshift(&c->rng) % (uint64_t)nl]];
     if (r < 3 && nl > 1) {
         snprintf(path, sizeof path, "/v1/sessions/%s", t->id);
-        long st = call(c->url, "DELETE", path, NULL, NULL);
+        long st = call_status(c->url, "DELETE", path, NULL, NULL);
         if (st == 204) t->deleted = true;
         if (st < 0) t->delete_pending = true;
         if (st >= 0 && st != 204) crash_fail(c, "delete", st);
@@ -544,14 +503,14 @@ static bool crash_op(client *c)
     }
     if (r < 5) {
         snprintf(path, sizeof path, "/v1/sessions/%s/histogram", t->id);
-        long st = call(c->url, "GET", path, NULL, NULL);
+        long st = call_status(c->url, "GET", path, NULL, NULL);
         if (st >= 0 && st != 200) crash_fail(c, "histogram", st);
         return st == 200;
     }
     long long k = 1 + (long long)(xorshift(&c->rng) % 200);
     snprintf(path, sizeof path, "/v1/sessions/%s/step", t->id);
     snprintf(body, sizeof body, "{\"ruptures\":%lld}", k);
-    long st = call(c->url, "POST", path, body, &resp);
+    long st = call_status(c->url, "POST", path, body, &resp);
     if (st == 200)
         t->ruptures += json_integer_value(json_object_get(resp.json, "performed"));
     else if (st < 0)
@@ -624,7 +583,7 @@ static void test_crash(void)
         if (!d.pid) break;
         /* the state the last round left, checked on this start */
         test_resp r;
-        CHECK(call(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
+        CHECK(call_status(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
         json_t *list = json_object_get(r.json, "sessions");
         size_t n = json_array_size(list);
         bool *seen = calloc(n + 1, sizeof *seen);
@@ -637,7 +596,7 @@ static void test_crash(void)
             spec_of((uint64_t)json_integer_value(json_object_get(o, "seed")), spec, sizeof spec);
             check_replay(d.url, jstr(o, "id"), spec);
             snprintf(path, sizeof path, "/v1/sessions/%s", jstr(o, "id"));
-            CHECK(call(d.url, "DELETE", path, NULL, NULL) == 204);
+            CHECK(call_status(d.url, "DELETE", path, NULL, NULL) == 204);
         }
         free(seen);
         test_resp_free(&r);

@@ -12,41 +12,8 @@
 #include "daemon.h"
 #include "test.h"
 
-static test_daemon D;
-static const char *const *AUTH; /* headers of the current user (NULL: none) */
-
-static void sleep_ms(long ms)
-{
-    struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
-    nanosleep(&ts, NULL);
-}
-
-static test_resp call(const char *method, const char *path, const char *body)
-{
-    test_resp r;
-    CHECKF(http_call(D.url, method, path, body, AUTH, &r) == 0, "%s %s: transport error", method,
-           path);
-    return r;
-}
-
-static const char *jstr(json_t *o, const char *k)
-{
-    const char *s = json_string_value(json_object_get(o, k));
-    return s ? s : "";
-}
-
-static void expect_problem(const char *method, const char *path, const char *body, long status)
-{
-    test_resp r = call(method, path, body);
-    CHECKF(r.status == status, "%s %s %s: got %ld, want %ld (%s)", method, path, body ? body : "",
-           r.status, status, r.body);
-    CHECKF(strcmp(r.ctype, "application/problem+json") == 0, "%s %s: content type '%s'", method,
-           path, r.ctype);
-    test_resp_free(&r);
-}
-
 /* POST an ensemble; its id in id (64 bytes) or "" when refused. Returns the status. */
-static long create(const char *body, char *id)
+static long ensemble_create(const char *body, char *id)
 {
     test_resp r = call("POST", "/v1/ensembles", body);
     snprintf(id, 64, "%s", r.status == 202 && r.json ? jstr(r.json, "id") : "");
@@ -276,7 +243,7 @@ static void check_mpi(const char *json_body)
 static void test_results(void)
 {
     char id[64];
-    CHECK(create(spec_mf, id) == 202);
+    CHECK(ensemble_create(spec_mf, id) == 202);
     CHECK(strcmp(wait_end(id), "done") == 0);
     json_t *st = state(id);
     CHECK(st && json_integer_value(json_object_get(st, "replicas_done")) == 4 &&
@@ -296,7 +263,7 @@ static void test_results(void)
     expect_problem("GET", "/v1/ensembles/x/result?format=xml", NULL, 400);
     /* the same spec again: the same bytes */
     char id2[64];
-    CHECK(create(spec_mf, id2) == 202 && strcmp(wait_end(id2), "done") == 0);
+    CHECK(ensemble_create(spec_mf, id2) == 202 && strcmp(wait_end(id2), "done") == 0);
     test_resp r2 = result(id2, "", NULL);
     CHECK(r2.status == 200 && strcmp(r.body, r2.body) == 0);
     test_resp_free(&r2);
@@ -305,9 +272,10 @@ static void test_results(void)
     test_resp_free(&r);
 
     /* kinetic: one replica, the solver's error estimate, no error bars */
-    CHECK(create("{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000000,\"replicas\":1,"
-                 "\"times\":{\"from\":0,\"to\":0.4,\"every\":0.1}}",
-                 id) == 202);
+    CHECK(ensemble_create(
+              "{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000000,\"replicas\":1,"
+              "\"times\":{\"from\":0,\"to\":0.4,\"every\":0.1}}",
+              id) == 202);
     CHECK(strcmp(wait_end(id), "done") == 0);
     r = result(id, "", NULL);
     CHECK(r.status == 200 && json_array_size(json_object_get(r.json, "times")) == 5);
@@ -330,7 +298,7 @@ static const char *const endless =
 static void test_cancel_delete(void)
 {
     char id[64], path[128];
-    CHECK(create(endless, id) == 202);
+    CHECK(ensemble_create(endless, id) == 202);
     sleep_ms(100);
     snprintf(path, sizeof path, "/v1/ensembles/%s/cancel", id);
     test_resp r = call("POST", path, "{}");
@@ -341,7 +309,7 @@ static void test_cancel_delete(void)
     expect_problem("GET", path, NULL, 409);
 
     /* delete a running one: gone at once, and the next one runs */
-    CHECK(create(endless, id) == 202);
+    CHECK(ensemble_create(endless, id) == 202);
     sleep_ms(100);
     snprintf(path, sizeof path, "/v1/ensembles/%s", id);
     test_resp d = call("DELETE", path, NULL);
@@ -350,9 +318,10 @@ static void test_cancel_delete(void)
     expect_problem("GET", path, NULL, 404);
     expect_problem("DELETE", path, NULL, 404);
     char small[64];
-    CHECK(create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100,\"replicas\":2,"
-                 "\"times\":[0.5]}",
-                 small) == 202);
+    CHECK(
+        ensemble_create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100,\"replicas\":2,"
+                        "\"times\":[0.5]}",
+                        small) == 202);
     CHECK(strcmp(wait_end(small), "done") == 0);
 }
 
@@ -420,7 +389,7 @@ static void test_limits(void)
     close(fd);
     chmod(tokens, 0600);
     const char *carol[] = {"Authorization: Bearer tok-carol", NULL};
-    AUTH = carol;
+    D_AUTH = carol;
     const char *a1[] = {"--tokens",
                         tokens,
                         "--max-ensemble-replicas",
@@ -458,17 +427,17 @@ static void test_limits(void)
     CHECK(s.status == 201);
     test_resp_free(&s);
     const char *ok = "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10,\"times\":[0.1]}";
-    CHECK(create(ok, id) == 202);
+    CHECK(ensemble_create(ok, id) == 202);
     expect_problem("POST", "/v1/ensembles", ok, 429);
     expect_problem("POST", "/v1/sessions",
                    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10}", 429);
     CHECK(daemon_stop(&D) == 0);
-    AUTH = NULL;
+    D_AUTH = NULL;
     unlink(tokens);
 
     const char *a2[] = {"--max-sessions", "1", NULL};
     CHECK(daemon_start(&D, a2, NULL) == 0);
-    CHECK(create(ok, id) == 202);
+    CHECK(ensemble_create(ok, id) == 202);
     expect_problem("POST", "/v1/ensembles", ok, 503);
     CHECK(daemon_stop(&D) == 0);
 
@@ -478,11 +447,11 @@ static void test_limits(void)
                        "\"replicas\":200,\"times\":{\"from\":0,\"to\":0.49,\"every\":0.01}}";
     CHECK(daemon_start(&D, NULL, NULL) == 0);
     long long wbytes = 0, bbytes = 0;
-    CHECK(create(wide, id) == 202);
+    CHECK(ensemble_create(wide, id) == 202);
     json_t *st = state(id);
     wbytes = st ? (long long)json_integer_value(json_object_get(st, "memory_bytes")) : 0;
     json_decref(st);
-    CHECK(create(endless, id) == 202);
+    CHECK(ensemble_create(endless, id) == 202);
     st = state(id);
     bbytes = st ? (long long)json_integer_value(json_object_get(st, "memory_bytes")) : 0;
     json_decref(st);
@@ -496,14 +465,14 @@ static void test_limits(void)
     const char *a3[] = {"--memory-budget", budget, NULL};
     CHECK(daemon_start(&D, a3, NULL) == 0);
     char id2[64], path[128];
-    CHECK(create(endless, id2) == 202);
-    CHECK(create(wide, id) == 202); /* queued behind endless */
+    CHECK(ensemble_create(endless, id2) == 202);
+    CHECK(ensemble_create(wide, id) == 202); /* queued behind endless */
     expect_problem("POST", "/v1/ensembles", wide, 503);
     snprintf(path, sizeof path, "/v1/ensembles/%s", id);
     test_resp d = call("DELETE", path, NULL);
     CHECK(d.status == 204);
     test_resp_free(&d);
-    CHECK(create(wide, id) == 202);
+    CHECK(ensemble_create(wide, id) == 202);
     /* the order the test relies on: endless was taken first and still runs */
     CHECK(strcmp(wait_started(id2), "running") == 0);
     CHECK(daemon_stop(&D) == 0); /* stops promptly with an ensemble running */
@@ -524,23 +493,24 @@ static void test_privacy(void)
     const char *alice[] = {"Authorization: Bearer tok-alice", NULL};
     const char *bob[] = {"Authorization: Bearer tok-bob", NULL};
     char id[64], p[128];
-    AUTH = alice;
-    CHECK(create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100,\"times\":[0.5]}",
-                 id) == 202);
+    D_AUTH = alice;
+    CHECK(ensemble_create(
+              "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100,\"times\":[0.5]}", id) ==
+          202);
     CHECK(strcmp(wait_end(id), "done") == 0);
-    AUTH = bob;
+    D_AUTH = bob;
     snprintf(p, sizeof p, "/v1/ensembles/%s", id);
     expect_problem("GET", p, NULL, 404);
     expect_problem("DELETE", p, NULL, 404);
     snprintf(p, sizeof p, "/v1/ensembles/%s/result", id);
     expect_problem("GET", p, NULL, 404);
     CHECK(count_ensembles() == 0);
-    AUTH = alice;
+    D_AUTH = alice;
     CHECK(count_ensembles() == 1);
     test_resp r = call("GET", p, NULL);
     CHECK(r.status == 200);
     test_resp_free(&r);
-    AUTH = NULL;
+    D_AUTH = NULL;
     CHECK(daemon_stop(&D) == 0);
     unlink(path);
     D = keep;

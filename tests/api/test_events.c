@@ -125,40 +125,6 @@ static void free_events(sse_event *v, int n)
         json_decref(v[i].json);
 }
 
-static test_daemon D;
-
-/* o's string member key, "" if none. */
-static const char *str(json_t *o, const char *key)
-{
-    const char *v = json_string_value(json_object_get(o, key));
-    return v ? v : "";
-}
-
-static test_resp call(const char *method, const char *path, const char *body)
-{
-    test_resp r;
-    CHECKF(http_call(D.url, method, path, body, NULL, &r) == 0, "%s %s: transport error", method,
-           path);
-    return r;
-}
-
-static void create(const char *body, char *id)
-{
-    test_resp r = call("POST", "/v1/sessions", body);
-    CHECKF(r.status == 201, "create %s: %ld %s", body, r.status, r.body);
-    snprintf(id, 64, "%s", r.json ? json_string_value(json_object_get(r.json, "id")) : "");
-    test_resp_free(&r);
-}
-
-static void step(const char *id, const char *body)
-{
-    char p[128];
-    snprintf(p, sizeof p, "/v1/sessions/%s/step", id);
-    test_resp r = call("POST", p, body);
-    CHECKF(r.status == 200, "step %s: %ld %s", body, r.status, r.body);
-    test_resp_free(&r);
-}
-
 static int open_events(sse *s, const char *id, const char *token, const char *last_id)
 {
     char p[128];
@@ -185,7 +151,7 @@ static void test_progress_then_end(void)
     int progress = 0, running = 0, gaps = 0;
     for (int i = 0; i < n; i++) {
         progress += strcmp(v[i].type, "progress") == 0;
-        running += v[i].json && strcmp(str(v[i].json, "state"), "running") == 0;
+        running += v[i].json && strcmp(jstr(v[i].json, "state"), "running") == 0;
         gaps += i > 0 && v[i].id != v[i - 1].id + 1;
     }
     CHECKF(progress >= 2, "%d progress events", progress); /* 50000 ruptures, 1000 a chunk */
@@ -193,7 +159,7 @@ static void test_progress_then_end(void)
     CHECK(gaps == 0);
     if (n > 0) {
         json_t *end = v[n - 1].json;
-        CHECK(strcmp(str(end, "state"), "done") == 0);
+        CHECK(strcmp(jstr(end, "state"), "done") == 0);
         CHECK(json_integer_value(json_object_get(end, "ruptures")) == 50000);
         CHECK_NEAR(json_number_value(json_object_get(end, "time")), 0.5, 1e-12);
         CHECK_NEAR(json_number_value(json_object_get(end, "cells")), 50000, 0);
@@ -317,7 +283,7 @@ static void test_ensemble_events(void)
                        "\"replicas\":6,\"seed\":9,\"times\":[0,0.3,0.6]}");
     CHECKF(r.status == 202, "%ld %s", r.status, r.body);
     char p[128];
-    snprintf(p, sizeof p, "/v1/ensembles/%s/events", str(r.json, "id"));
+    snprintf(p, sizeof p, "/v1/ensembles/%s/events", jstr(r.json, "id"));
     test_resp_free(&r);
     sse s;
     CHECK(sse_open(&s, D.port, p, NULL, NULL) == 0 && s.status == 200);
@@ -329,7 +295,7 @@ static void test_ensemble_events(void)
         order += strcmp(v[i].type, "progress") == 0 &&
                  json_integer_value(json_object_get(v[i].json, "replicas_done")) == i + 1;
     CHECKF(order == 6, "%d progress events in order", order);
-    if (n == 7) CHECK(strcmp(str(v[6].json, "state"), "done") == 0);
+    if (n == 7) CHECK(strcmp(jstr(v[6].json, "state"), "done") == 0);
     free_events(v, n > 0 ? n : 0);
     sse_event e;
     CHECK(sse_next(&s, &e) == 0 && strcmp(e.type, "closed") == 0);
@@ -349,7 +315,7 @@ static void test_ring_overrun(void)
                     "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000}", NULL,
                     &r) == 0);
     char id[64], p[128];
-    snprintf(id, sizeof id, "%s", str(r.json, "id"));
+    snprintf(id, sizeof id, "%s", jstr(r.json, "id"));
     test_resp_free(&r);
     snprintf(p, sizeof p, "/v1/sessions/%s/events", id);
     sse s;
@@ -392,7 +358,7 @@ static void test_tokens_limit_shutdown(void)
     CHECK(http_call(d.url, "POST", "/v1/sessions",
                     "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000}", ha, &r) == 0);
     char id[64], p[128];
-    snprintf(id, sizeof id, "%s", str(r.json, "id"));
+    snprintf(id, sizeof id, "%s", jstr(r.json, "id"));
     test_resp_free(&r);
     snprintf(p, sizeof p, "/v1/sessions/%s/events", id);
     CHECK(http_call(d.url, "GET", p, NULL, hb, &r) == 0);
@@ -406,7 +372,7 @@ static void test_tokens_limit_shutdown(void)
                     "\"replicas\":1,\"times\":[0]}",
                     ha, &r) == 0);
     char ep[128];
-    snprintf(ep, sizeof ep, "/v1/ensembles/%s/events", str(r.json, "id"));
+    snprintf(ep, sizeof ep, "/v1/ensembles/%s/events", jstr(r.json, "id"));
     test_resp_free(&r);
     CHECK(http_call(d.url, "GET", ep, NULL, hb, &r) == 0);
     CHECKF(r.status == 404, "bob's view of alice's ensemble stream: %ld", r.status);

@@ -10,16 +10,6 @@
 #include "daemon.h"
 #include "test.h"
 
-static test_daemon D;
-
-static test_resp call(const char *method, const char *path, const char *body)
-{
-    test_resp r;
-    CHECKF(http_call(D.url, method, path, body, NULL, &r) == 0, "%s %s: transport error", method,
-           path);
-    return r;
-}
-
 /* GET the session until its operation has ended (at most about 10 s). */
 static void wait_idle(const char *spath)
 {

@@ -13,16 +13,6 @@
 
 #define FOAM_FILE FOAM_SOURCE_DIR "/tests/data/foam-photo.json"
 
-static test_daemon D;
-
-static test_resp call(const char *method, const char *path, const char *body)
-{
-    test_resp r;
-    CHECKF(http_call(D.url, method, path, body, NULL, &r) == 0, "%s %s: transport error", method,
-           path);
-    return r;
-}
-
 static void test_listed(void)
 {
     test_resp r = call("GET", "/v1/models", NULL);

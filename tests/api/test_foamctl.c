@@ -111,13 +111,10 @@ static bool curl_jargon(const char *s)
     return has(s, "curl") || has(s, "CURLE") || has(s, "Couldn't") || has(s, "errno");
 }
 
-static const char *jstr(const json_t *o, const char *k)
+/* o's member k as a string, NULL when absent (the checks below tell absent from empty). */
+static const char *jstr_or_null(const json_t *o, const char *k)
 {
     return json_string_value(json_object_get(o, k));
-}
-static double jnum(const json_t *o, const char *k)
-{
-    return json_number_value(json_object_get(o, k));
 }
 
 /* Create a mean-field session through foamctl (-q) and return its ID (malloc'd). */
@@ -216,14 +213,15 @@ static void test_health_presets(const char *url)
     ctl_free(&r);
     CTL(&r, "--server", url, "--json", "health");
     json_t *j = ctl_json(&r);
-    CHECK(r.status == 0 && jstr(j, "status") && strcmp(jstr(j, "status"), "ok") == 0);
-    CHECK(jstr(j, "version") != NULL);
+    CHECK(r.status == 0 && jstr_or_null(j, "status") &&
+          strcmp(jstr_or_null(j, "status"), "ok") == 0);
+    CHECK(jstr_or_null(j, "version") != NULL);
     json_decref(j);
     ctl_free(&r);
     /* global options after the command work too */
     CTL(&r, "health", "--json", "--server", url);
     j = ctl_json(&r);
-    CHECK(r.status == 0 && jstr(j, "status"));
+    CHECK(r.status == 0 && jstr_or_null(j, "status"));
     json_decref(j);
     ctl_free(&r);
     /* a trailing '/' on the URL is fine */
@@ -249,7 +247,7 @@ static void test_health_presets(const char *url)
     CHECK(json_array_size(models) >= 1);
     bool mf = false;
     for (size_t i = 0; i < json_array_size(models); i++) {
-        const char *n = jstr(json_array_get(models, i), "name");
+        const char *n = jstr_or_null(json_array_get(models, i), "name");
         mf |= n && strcmp(n, "meanfield") == 0;
     }
     CHECK(mf);
@@ -269,10 +267,11 @@ static void test_create_show_list(const char *url)
     CTL(&r, "--server", url, "--json", "create", "--cells", "1000", "--seed", "7");
     json_t *j = ctl_json(&r);
     CHECKF(r.status == 0, "%s", r.err);
-    CHECK(jstr(j, "id") && strcmp(jstr(j, "model"), "meanfield") == 0);
-    CHECK(jstr(j, "preset") && strcmp(jstr(j, "preset"), "hex") == 0); /* the first preset */
+    CHECK(jstr_or_null(j, "id") && strcmp(jstr_or_null(j, "model"), "meanfield") == 0);
+    CHECK(jstr_or_null(j, "preset") &&
+          strcmp(jstr_or_null(j, "preset"), "hex") == 0); /* the first preset */
     CHECK(jnum(j, "initial_cells") == 1000 && jnum(j, "cells") == 1000 && jnum(j, "seed") == 7);
-    char *id = strdup(jstr(j, "id"));
+    char *id = strdup(jstr_or_null(j, "id"));
     json_decref(j);
     ctl_free(&r);
 
@@ -338,7 +337,7 @@ static void test_create_show_list(const char *url)
     /* show */
     CTL(&r, "--server", url, "--json", "show", id);
     j = ctl_json(&r);
-    CHECK(r.status == 0 && jstr(j, "id") && strcmp(jstr(j, "id"), id) == 0);
+    CHECK(r.status == 0 && jstr_or_null(j, "id") && strcmp(jstr_or_null(j, "id"), id) == 0);
     CHECK(jnum(j, "ruptures") == 0 && json_is_object(json_object_get(j, "diagnostics")));
     json_decref(j);
     ctl_free(&r);
@@ -363,7 +362,7 @@ static void test_create_show_list(const char *url)
     const json_t *arr = json_object_get(j, "sessions");
     bool found = false;
     for (size_t i = 0; i < json_array_size(arr); i++)
-        found |= strcmp(jstr(json_array_get(arr, i), "id"), id) == 0;
+        found |= strcmp(jstr_or_null(json_array_get(arr, i), "id"), id) == 0;
     CHECK(r.status == 0 && found && json_array_size(arr) >= 5);
     json_decref(j);
     ctl_free(&r);
@@ -400,7 +399,7 @@ static void test_step_hist_gel(const char *url)
     json_t *j = ctl_json(&r);
     CHECKF(r.status == 0, "%s", r.err);
     CHECK(jnum(j, "performed") == 100 && jnum(j, "ruptures") == 100 && jnum(j, "cells") == 900);
-    CHECK(jstr(j, "stop") && strcmp(jstr(j, "stop"), "done") == 0);
+    CHECK(jstr_or_null(j, "stop") && strcmp(jstr_or_null(j, "stop"), "done") == 0);
     json_decref(j);
     ctl_free(&r);
     CTL(&r, "--server", url, "step", id, "--until-time", "0.25");
@@ -487,12 +486,12 @@ static void test_step_hist_gel(const char *url)
         const json_t *opts = json_object_get(m, "options");
         bool geo = false;
         for (size_t o = 0; o < json_array_size(opts); o++)
-            geo |= strcmp(jstr(json_array_get(opts, o), "name"), "geometry") == 0;
+            geo |= strcmp(jstr_or_null(json_array_get(opts, o), "name"), "geometry") == 0;
         if (!geo) continue;
         ctl_run c;
-        CTL(&c, "--server", url, "create", "-q", jstr(m, "name"), "--cells", "64", "--seed", "2",
-            "--geometry");
-        CHECKF(c.status == 0, "create %s --geometry: %s", jstr(m, "name"), c.err);
+        CTL(&c, "--server", url, "create", "-q", jstr_or_null(m, "name"), "--cells", "64", "--seed",
+            "2", "--geometry");
+        CHECKF(c.status == 0, "create %s --geometry: %s", jstr_or_null(m, "name"), c.err);
         c.out[strcspn(c.out, "\n")] = '\0';
         ctl_run s;
         CTL(&s, "--server", url, "snapshot", c.out, "-o", svg);
@@ -505,7 +504,7 @@ static void test_step_hist_gel(const char *url)
             fclose(f);
         }
         CHECKF(has(head, "<svg"), "snapshot file starts '%.60s'", head);
-        printf("snapshot checked with model %s\n", jstr(m, "name"));
+        printf("snapshot checked with model %s\n", jstr_or_null(m, "name"));
         ctl_free(&s);
         CTL(&s, "--server", url, "snapshot", c.out, "-o", "-"); /* to stdout */
         CHECK(s.status == 0 && strncmp(s.out, head, strlen(head)) == 0);
@@ -535,7 +534,7 @@ static void test_model_options(const char *url)
     json_t *j = ctl_json(&r);
     const json_t *o = json_object_get(j, "options");
     CHECKF(r.status == 0, "%s", r.err);
-    CHECK(jstr(o, "domain") && strcmp(jstr(o, "domain"), "torus") == 0);
+    CHECK(jstr_or_null(o, "domain") && strcmp(jstr_or_null(o, "domain"), "torus") == 0);
     CHECK(json_is_true(json_object_get(o, "geometry")));
     json_decref(j);
     ctl_free(&r);
@@ -582,7 +581,7 @@ static void test_async_step(void)
     json_t *j = ctl_json(&r);
     const json_t *op = json_object_get(j, "operation");
     CHECKF(r.status == 0 && jnum(j, "ruptures") == 20000, "%d %s", r.status, r.err);
-    CHECK(jstr(op, "state") && strcmp(jstr(op, "state"), "done") == 0);
+    CHECK(jstr_or_null(op, "state") && strcmp(jstr_or_null(op, "state"), "done") == 0);
     CHECK(r.err[0] == '\0'); /* stderr is not a terminal: no progress output */
     json_decref(j);
     ctl_free(&r);
@@ -599,7 +598,7 @@ static void test_async_step(void)
     for (int i = 0; i < 200; i++) { /* poll with show until done */
         CTL(&r, "--server", d.url, "--json", "show", b);
         j = ctl_json(&r);
-        const char *st = jstr(json_object_get(j, "operation"), "state");
+        const char *st = jstr_or_null(json_object_get(j, "operation"), "state");
         bool running = st && strcmp(st, "running") == 0;
         json_decref(j);
         ctl_free(&r);
@@ -710,7 +709,7 @@ static void test_run(const char *url)
     CTL(&r, "--server", url, "--json", "run", "--cells", "1000", "--times", "0.1,0.2");
     j = ctl_json(&r);
     const json_t *rows = json_object_get(j, "rows");
-    CHECK(r.status == 0 && json_array_size(rows) == 2 && jstr(j, "session"));
+    CHECK(r.status == 0 && json_array_size(rows) == 2 && jstr_or_null(j, "session"));
     CHECK(jnum(json_object_get(json_array_get(rows, 1), "histogram"), "ruptures") == 200);
     CHECK(json_is_number(
         json_object_get(json_object_get(json_array_get(rows, 0), "gel"), "gel_fraction")));
@@ -825,8 +824,8 @@ static void test_tokens(void)
     ctl_free(&r);
     CTL(&r, "--server", d.url, "--token", "secret-a", "--json", "create", "--cells", "10");
     json_t *j = ctl_json(&r);
-    CHECK(r.status == 0 && jstr(j, "id"));
-    char *id = strdup(jstr(j, "id") ? jstr(j, "id") : "");
+    CHECK(r.status == 0 && jstr_or_null(j, "id"));
+    char *id = strdup(jstr_or_null(j, "id") ? jstr_or_null(j, "id") : "");
     json_decref(j);
     ctl_free(&r);
     /* FOAMD_TOKEN from the environment; alice sees her session, bob doesn't */
@@ -864,7 +863,7 @@ static bool wait_running(const char *url, const char *path)
             size_t n = path ? 1 : json_array_size(v);
             for (size_t k = 0; k < n; k++) {
                 json_t *s = path ? resp.json : json_array_get(v, k);
-                const char *st = jstr(json_object_get(s, "operation"), "state");
+                const char *st = jstr_or_null(json_object_get(s, "operation"), "state");
                 running = running || (st && strcmp(st, "running") == 0);
             }
         }
@@ -888,7 +887,7 @@ static void test_interrupt(const char *url)
     snprintf(path, sizeof path, "/v1/sessions/%s", id);
     CHECK(wait_running(url, path)); /* it is running on the server now */
     CHECK(http_call(url, "GET", path, NULL, NULL, &resp) == 0);
-    const char *st = jstr(json_object_get(resp.json, "operation"), "state");
+    const char *st = jstr_or_null(json_object_get(resp.json, "operation"), "state");
     CHECKF(st && strcmp(st, "running") == 0, "state %s", st ? st : "null");
     test_resp_free(&resp);
     ctl_run r;
@@ -901,7 +900,7 @@ static void test_interrupt(const char *url)
     CHECKF(status == 130, "exit %d", status);
     CHECKF(has(err, "interrupted") && has(err, "cancelled"), "%s", err);
     CHECK(http_call(url, "GET", path, NULL, NULL, &resp) == 0);
-    st = jstr(json_object_get(resp.json, "operation"), "state");
+    st = jstr_or_null(json_object_get(resp.json, "operation"), "state");
     CHECKF(st && strcmp(st, "cancelled") == 0, "state after ^C: %s", st ? st : "null");
     CHECK(jnum(resp.json, "time") < 0.9 && json_is_false(json_object_get(resp.json, "busy")));
     test_resp_free(&resp);
@@ -913,7 +912,7 @@ static void test_interrupt(const char *url)
     /* a step started with --no-wait, stopped with cancel */
     CTL(&r, "--server", url, "--json", "step", id, "--no-wait", "--until-time", "0.9");
     json_t *j = ctl_json(&r);
-    st = jstr(json_object_get(j, "operation"), "state");
+    st = jstr_or_null(json_object_get(j, "operation"), "state");
     CHECKF(r.status == 0 && st && strcmp(st, "running") == 0, "%d %s", r.status, r.err);
     json_decref(j);
     ctl_free(&r);
@@ -922,7 +921,7 @@ static void test_interrupt(const char *url)
     ctl_free(&r);
     CTL(&r, "--server", url, "--json", "cancel", id);
     j = ctl_json(&r);
-    st = jstr(json_object_get(j, "operation"), "state");
+    st = jstr_or_null(json_object_get(j, "operation"), "state");
     CHECK(r.status == 0 && json_is_true(json_object_get(j, "cancelled")));
     CHECKF(st && strcmp(st, "cancelled") == 0, "state %s", st ? st : "null");
     CHECK(jnum(j, "time") < 0.9);
@@ -1018,13 +1017,6 @@ static void test_progress(const char *url)
     CTL(&r, "--server", url, "delete", id);
     ctl_free(&r);
     free(id);
-}
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + (double)ts.tv_nsec * 1e-9;
 }
 
 /* Run one test function and report its time. */

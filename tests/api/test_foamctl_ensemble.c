@@ -12,8 +12,6 @@
 #include "daemon.h"
 #include "test.h"
 
-static test_daemon D;
-
 /* Run foamctl with args; its stdout in *out (malloc'd). Returns the exit status. */
 static int ctl(char **out, const char *const *args)
 {
@@ -43,13 +41,6 @@ static int ctl(char **out, const char *const *args)
     if (len > 0 && fread(*out, 1, (size_t)len, o) != (size_t)len) **out = '\0';
     fclose(o);
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-}
-
-static test_resp call(const char *method, const char *path, const char *body)
-{
-    test_resp r;
-    CHECK(http_call(D.url, method, path, body, NULL, &r) == 0);
-    return r;
 }
 
 /* The server's result text of spec (format "" or "?format=csv"). */

@@ -14,8 +14,6 @@
 #include "daemon.h"
 #include "test.h"
 
-static test_daemon D;
-
 typedef struct child {
     pid_t pid;
     FILE *out;
@@ -59,21 +57,6 @@ static int ctl_wait(child *c, bool poll, char **out)
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
 }
 
-static void pause_ms(long ms)
-{
-    struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
-    nanosleep(&ts, NULL);
-}
-
-static void create(const char *body, char *id)
-{
-    test_resp r;
-    CHECK(http_call(D.url, "POST", "/v1/sessions", body, NULL, &r) == 0 && r.status == 201);
-    const char *v = json_string_value(json_object_get(r.json, "id"));
-    snprintf(id, 64, "%s", v ? v : "");
-    test_resp_free(&r);
-}
-
 /* Step id until watch ends (it follows the step that runs once it is connected), at most
  * 600 steps; returns watch's exit status with its output in *out. */
 static int step_until_exit(const char *id, child *w, char **out)
@@ -86,7 +69,7 @@ static int step_until_exit(const char *id, child *w, char **out)
         test_resp r;
         CHECK(http_call(D.url, "POST", p, "{\"ruptures\":2000}", NULL, &r) == 0);
         test_resp_free(&r);
-        pause_ms(50);
+        sleep_ms(50);
     }
     kill(w->pid, SIGKILL);
     return ctl_wait(w, false, out);
@@ -156,7 +139,7 @@ static void test_watch_sigint(void)
     const char *args[] = {"watch", id, NULL};
     child w = ctl_start(D.url, args);
     char *out = NULL;
-    pause_ms(300); /* connected by then in practice; 130 either way */
+    sleep_ms(300); /* connected by then in practice; 130 either way */
     kill(w.pid, SIGINT);
     CHECK(ctl_wait(&w, false, &out) == 130);
     free(out);

@@ -16,38 +16,6 @@
 #include "daemon.h"
 #include "test.h"
 
-static test_daemon D;
-
-static const char *jstr(json_t *o, const char *k)
-{
-    const char *s = json_string_value(json_object_get(o, k));
-    return s ? s : "";
-}
-
-static double now_s(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-static void sleep_ms(long ms)
-{
-    struct timespec ts = {ms / 1000, (ms % 1000) * 1000000L};
-    nanosleep(&ts, NULL);
-}
-
-/* A problem+json answer of status whose text is valid UTF-8 JSON (jansson checks it). */
-static void check_problem(const test_resp *r, long status, const char *what)
-{
-    CHECKF(r->status == status, "%s: got %ld, want %ld (%s)", what, r->status, status, r->body);
-    CHECKF(strcmp(r->ctype, "application/problem+json") == 0, "%s: content type '%s'", what,
-           r->ctype);
-    CHECKF(r->json && json_integer_value(json_object_get(r->json, "status")) == status &&
-               json_string_value(json_object_get(r->json, "detail")),
-           "%s: body %s", what, r->body);
-}
-
 static void expect(const char *method, const char *path, const char *body,
                    const char *const *headers, long status)
 {
@@ -91,25 +59,6 @@ static size_t raw_exchange(int port, const char *req, size_t len, int timeout_ms
 static long raw_status(const char *reply)
 {
     return strncmp(reply, "HTTP/1.1 ", 9) == 0 ? strtol(reply + 9, NULL, 10) : -1;
-}
-
-static size_t count_sessions(void)
-{
-    test_resp r;
-    size_t n = (size_t)-1;
-    if (http_call(D.url, "GET", "/v1/sessions", NULL, NULL, &r) == 0 && r.status == 200)
-        n = json_array_size(json_object_get(r.json, "sessions"));
-    test_resp_free(&r);
-    return n;
-}
-
-static void create(const char *body, char id[32])
-{
-    test_resp r;
-    CHECK(http_call(D.url, "POST", "/v1/sessions", body, NULL, &r) == 0);
-    CHECKF(r.status == 201, "create %s: %ld %s", body, r.status, r.body);
-    snprintf(id, 32, "%s", r.json ? jstr(r.json, "id") : "none");
-    test_resp_free(&r);
 }
 
 /* Bytes that are not UTF-8 end up in details: the reply still comes, as valid JSON. */

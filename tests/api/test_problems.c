@@ -10,8 +10,6 @@
 #include "daemon.h"
 #include "test.h"
 
-static test_daemon D;
-
 static char *slurp(const char *path, size_t *len)
 {
     FILE *f = fopen(path, "rb");

@@ -12,16 +12,6 @@
 #include "daemon.h"
 #include "test.h"
 
-static test_daemon D;
-
-static test_resp call(const char *method, const char *path, const char *body)
-{
-    test_resp r;
-    CHECKF(http_call(D.url, method, path, body, NULL, &r) == 0, "%s %s: transport error", method,
-           path);
-    return r;
-}
-
 /* SHA-256 of text by coreutils' sha256sum, independent of the server's implementation. */
 static void sha256sum(const char *text, char hex[65])
 {

@@ -10,46 +10,11 @@
 #include "daemon.h"
 #include "test.h"
 
-static test_daemon D;
-
-static test_resp call(const char *method, const char *path, const char *body)
-{
-    test_resp r;
-    CHECKF(http_call(D.url, method, path, body, NULL, &r) == 0, "%s %s: transport error", method,
-           path);
-    return r;
-}
-
-static void create(const char *body, char *id)
-{
-    test_resp r = call("POST", "/v1/sessions", body);
-    CHECKF(r.status == 201, "create %s: %ld %s", body, r.status, r.body);
-    snprintf(id, 64, "%s", r.json ? json_string_value(json_object_get(r.json, "id")) : "");
-    test_resp_free(&r);
-}
-
-static void step(const char *id, const char *body)
-{
-    char p[128];
-    snprintf(p, sizeof p, "/v1/sessions/%s/step", id);
-    test_resp r = call("POST", p, body);
-    CHECKF(r.status == 200, "step %s: %ld %s", body, r.status, r.body);
-    test_resp_free(&r);
-}
-
 static test_resp series(const char *id, const char *query)
 {
     char p[160];
     snprintf(p, sizeof p, "/v1/sessions/%s/series%s", id, query);
     return call("GET", p, NULL);
-}
-
-static size_t count_sessions(void)
-{
-    test_resp r = call("GET", "/v1/sessions", NULL);
-    size_t n = json_array_size(json_object_get(r.json, "sessions"));
-    test_resp_free(&r);
-    return n;
 }
 
 static double col(json_t *o, const char *q, size_t i)

@@ -12,8 +12,6 @@
 #include "daemon.h"
 #include "test.h"
 
-static test_daemon D;
-
 static bool has_header(const test_resp *r, const char *line)
 {
     return strstr(r->headers, line) != NULL;

@@ -89,13 +89,10 @@ enable_testing()
 # renders results with the daemon's own files, so both give the same bytes.
 find_package(MPI COMPONENTS C)
 if(MPI_C_FOUND)
-  # jsonmodel.c's session renders pull in session.c (and its series.c and events.c); only
-  # the spec parsing and result rendering are used
   add_executable(foam-ensemble mpi/foam-ensemble.c server/jsonensemble.c server/jsonmodel.c
-    server/session.c server/series.c server/events.c server/provenance.c server/sha256.c)
+    server/provenance.c server/sha256.c)
   target_include_directories(foam-ensemble PRIVATE server)
-  target_link_libraries(foam-ensemble PRIVATE foamcore MPI::MPI_C PkgConfig::JANSSON
-    PkgConfig::MHD Threads::Threads)
+  target_link_libraries(foam-ensemble PRIVATE foamcore MPI::MPI_C PkgConfig::JANSSON)
   add_test(NAME mpi/test_ranks COMMAND ${CMAKE_SOURCE_DIR}/tests/mpi/test_ranks.sh
     $<TARGET_FILE:foam-ensemble> ${MPIEXEC_EXECUTABLE})
   set_tests_properties(mpi/test_ranks PROPERTIES LABELS mpi TIMEOUT 600)

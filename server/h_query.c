@@ -4,6 +4,7 @@
 
 #include "http.h"
 #include "jsonmodel.h"
+#include "jsonsession.h"
 
 enum MHD_Result h_session_histogram(http_req *r)
 {

@@ -8,6 +8,7 @@
 
 #include "http.h"
 #include "jsonmodel.h"
+#include "jsonsession.h"
 #include "provenance.h"
 #include "series.h"
 #include "rng.h"

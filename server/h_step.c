@@ -11,6 +11,7 @@
 
 #include "http.h"
 #include "jsonmodel.h"
+#include "jsonsession.h"
 
 #define STEP_TIME_MAX 1e9  /* no model's time scale reaches this: larger is a client error */
 #define STEP_RETRY_AFTER 1 /* seconds a client polling an operation is asked to wait */

@@ -5,7 +5,6 @@
 #include <jansson.h>
 
 #include "model.h"
-#include "session.h"
 
 /* Storage behind a model_params built from JSON (strings borrow from the JSON body). */
 typedef struct jm_params_buf {
@@ -35,18 +34,7 @@ int jm_get_uint(json_t *v, uint64_t max, uint64_t *out);
  * malloc'd, NUL-terminated, *len bytes; NULL on allocation or encoding failure. */
 char *jm_dumps(const json_t *j, size_t *len);
 
-/* Response objects built from a consistent copy of a session's state. NULL on ENOMEM. */
-json_t *jm_session(session *s);
-json_t *jm_session_view(const sess_view *v);
-json_t *jm_gel(session *s);
-/* The histogram answer as JSON text (malloc'd, *len bytes, NUL-terminated), rendered once
- * per snapshot and cached in the session; NULL on allocation failure. */
-char *jm_histogram_text(session *s, size_t *len);
 /* A class's description: name, presets, options. */
 json_t *jm_class(const model_class *c);
-/* An operation state as reported in "state" ("none", "running", "done", ...). */
-const char *jm_op_state_name(op_state s);
-/* The stop reason of a finished operation, as reported in "stop". */
-const char *jm_stop_name(const sess_op *op);
 
 #endif

@@ -19,6 +19,7 @@
 
 #include "events.h"
 #include "jsonmodel.h"
+#include "jsonsession.h"
 #include "series.h"
 
 #define MAX_DIAG 64    /* diagnostics fields a session reports */

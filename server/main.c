@@ -1,13 +1,11 @@
-/* main.c -- foamd: flags, start-up checks, signal handling and orderly shutdown. */
+/* main.c -- foamd: flags, start-up checks, then the server (lifecycle.c) until a signal. */
 #include <gsl/gsl_errno.h>
 #include <signal.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "auth.h"
-#include "ensemble_run.h"
-#include "events.h"
-#include "http.h"
+#include "lifecycle.h"
 #include "store.h"
 
 static bool is_loopback(const char *addr)
@@ -49,35 +47,8 @@ int main(int argc, char **argv)
     pthread_sigmask(SIG_BLOCK, &set, NULL);
     signal(SIGPIPE, SIG_IGN);
 
-    s.metrics = metrics_new();
-    s.table = sess_table_new(&s.cfg);
-    s.ensembles = s.table ? ens_table_new(&s.cfg, s.table) : NULL;
-    s.events = ev_hub_new(&s.cfg);
-    if (!s.metrics || !s.table || !s.ensembles || !s.events) {
-        fprintf(stderr, "foamd: out of memory\n");
-        return 1;
-    }
-    sess_table_set_hook(s.table, metrics_step, s.metrics);
-    /* every stored session is back before the port opens */
-    if (s.cfg.data_dir[0] && (!(s.store = store_open(s.cfg.data_dir, &s.cfg, err, sizeof err)) ||
-                              store_restore(s.store, s.table, stderr, err, sizeof err))) {
-        fprintf(stderr, "foamd: refusing to start: %s\n", err);
-        ev_hub_free(s.events);
-        ens_table_free(s.ensembles);
-        sess_table_free(s.table);
-        store_close(s.store);
-        metrics_free(s.metrics);
-        auth_free(s.tokens);
-        return 1;
-    }
-    if (s.store) sess_table_set_persist(s.table, store_persist_step, s.store);
-    if (http_start(&s, err, sizeof err)) {
+    if (srv_open(&s, stderr, err, sizeof err)) {
         fprintf(stderr, "foamd: %s\n", err);
-        ev_hub_free(s.events);
-        ens_table_free(s.ensembles);
-        sess_table_free(s.table);
-        store_close(s.store);
-        metrics_free(s.metrics);
         auth_free(s.tokens);
         return 1;
     }
@@ -90,18 +61,7 @@ int main(int argc, char **argv)
     int sig = 0;
     sigwait(&set, &sig);
     if (!s.cfg.quiet) fprintf(stderr, "foamd: signal %d, shutting down\n", sig);
-    http_quiesce(&s);                        /* no new connections */
-    ev_hub_shutdown(s.events);               /* event streams end now */
-    sess_table_cancel_all(s.table);          /* running steps stop at a consistent state */
-    sess_table_wait_idle(s.table);           /* ... and wake the requests waiting for them */
-    http_drain(&s, s.cfg.shutdown_grace_ms); /* which answer */
-    http_stop(&s);
-    ev_hub_free(s.events); /* every stream is gone with the HTTP daemon */
-    if (s.store) store_checkpoint_all(s.store, s.table); /* a quick restore next time */
-    ens_table_free(s.ensembles); /* cancels and waits for the running ensemble */
-    sess_table_free(s.table);    /* waits for background steps, frees every session */
-    store_close(s.store);        /* after the last step is stored */
-    metrics_free(s.metrics);
+    srv_close(&s);
     auth_free(s.tokens);
     if (!s.cfg.quiet) fprintf(stderr, "foamd: stopped\n");
     return 0;

@@ -197,7 +197,8 @@ if(TARGET test_durable)
   target_link_libraries(test_durable PRIVATE foamcore PkgConfig::SQLITE)
 endif()
 
-# libFuzzer harnesses: one per file, with the server's JSON layer (no main, no HTTP daemon).
+# libFuzzer harnesses: one per file, linked with the server's sources except main.c (fuzz_http runs
+# the whole server in process, the others call its JSON layer).
 if(FOAM_FUZZ)
   file(GLOB FOAM_FUZZ_SRC CONFIGURE_DEPENDS tests/fuzz/fuzz_*.c)
   set(FOAM_FUZZ_SERVER ${FOAM_SERVER_SRC})

@@ -197,6 +197,21 @@ if(TARGET test_durable)
   target_link_libraries(test_durable PRIVATE foamcore PkgConfig::SQLITE)
 endif()
 
+# The allocation-failure sweep of the server's request paths: the server in process (its sources
+# but main.c), every allocation of the server and the core through the wrappers.
+set(FOAM_SERVER_NOMAIN_SRC ${FOAM_SERVER_SRC})
+list(FILTER FOAM_SERVER_NOMAIN_SRC EXCLUDE REGEX "/main\\.c$")
+add_executable(test_alloc_server tests/server/test_alloc_server.c tests/test.c
+               ${FOAM_SERVER_NOMAIN_SRC} ${CMAKE_BINARY_DIR}/openapi_yaml.c ${CMAKE_BINARY_DIR}/ui_assets.c)
+target_include_directories(test_alloc_server PRIVATE server tests)
+target_link_libraries(test_alloc_server PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON
+                      PkgConfig::SQLITE Threads::Threads)
+target_link_options(test_alloc_server PRIVATE
+  "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign,--wrap=free")
+add_dependencies(test_alloc_server foamd) # the generated sources above are foamd's
+add_test(NAME server/test_alloc_server COMMAND test_alloc_server)
+set_tests_properties(server/test_alloc_server PROPERTIES LABELS server TIMEOUT 600)
+
 # libFuzzer harnesses: one per file, linked with the server's sources except main.c (fuzz_http runs
 # the whole server in process, the others call its JSON layer).
 if(FOAM_FUZZ)

@@ -71,7 +71,7 @@ enum MHD_Result h_ensembles_create(http_req *r)
     if (!en) return refused(r, st, bytes);
     json_t *o = ens_entry_state(sv->ensembles, en);
     ens_entry_release(sv->ensembles, en);
-    if (!o) return http_problem(r, 503, "out-of-memory", "out of memory");
+    if (!o) return MHD_NO; /* it is queued: no answer rather than a 503 that says it is not */
     return http_json(r, 202, o);
 }
 

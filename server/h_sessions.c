@@ -102,8 +102,8 @@ static enum MHD_Result create_answer(http_req *r)
             model_free(j->m);
             sess_table_unreserve(sv->table, r->user, j->bytes);
         }
-        struct sess_series *ser = j->series;
-        j->series = NULL; /* attach takes it over */
+        struct sess_series *ser = s ? j->series : NULL;
+        if (s) j->series = NULL; /* attach takes it over (else it is freed below) */
         char serr[300];
         store_status ss = STORE_OK;
         if (s && ser && h_series_attach(r, s, ser, j->series_bytes, &res)) {
@@ -170,9 +170,11 @@ static enum MHD_Result create_from(http_req *r, json_t *body)
 
     char err[256];
     jm_params_buf pb;
-    if (jm_params(cls, body, jm_create_common, &pb, err, sizeof err)) {
+    int prc = jm_params(cls, body, jm_create_common, &pb, err, sizeof err);
+    if (prc) {
         jm_params_free(&pb);
-        return http_problem(r, 422, "invalid-field", "%s", err);
+        return prc == JM_ENOMEM ? http_problem(r, 503, "out-of-memory", "%s", err)
+                                : http_problem(r, 422, "invalid-field", "%s", err);
     }
     pb.p.preset = json_string_value(jp);
     pb.p.cells = cells;

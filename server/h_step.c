@@ -96,7 +96,9 @@ static enum MHD_Result step_answer(http_req *r)
     r->wjob = NULL;
     enum MHD_Result rc;
     if (!e->session) {
-        rc = http_problem(r, 503, "out-of-memory", "could not report the step");
+        /* the step has run (a 503 would say it has not): no answer, the connection closes,
+         * and the client reads the session's state */
+        rc = MHD_NO;
     } else if (e->op.state == OP_FAILED) {
         json_decref(e->session);
         rc = http_problem(r, 503, "step-failed",
@@ -118,7 +120,7 @@ static enum MHD_Result cancel_answer(http_req *r)
     r->wjob = NULL;
     json_t *o = e->session;
     free(e);
-    if (!o) return http_problem(r, 503, "out-of-memory", "could not report the step");
+    if (!o) return MHD_NO; /* the cancel has happened: no answer rather than a 503 */
     json_object_set_new(o, "cancelled", json_true());
     return http_json(r, 200, o);
 }

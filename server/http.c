@@ -59,9 +59,16 @@ enum MHD_Result http_queue(http_req *r, unsigned status, struct MHD_Response *re
     return queue(r, status, resp);
 }
 
+/* A response that owns data (malloc'd here): freed through this program's free, the allocator
+ * it came from (the library's own free would bypass a wrapped or replaced allocator). */
+static struct MHD_Response *owning_response(size_t len, char *data)
+{
+    return MHD_create_response_from_buffer_with_free_callback(len, data, free);
+}
+
 enum MHD_Result http_raw(http_req *r, unsigned status, const char *ctype, char *data, size_t len)
 {
-    struct MHD_Response *resp = MHD_create_response_from_buffer(len, data, MHD_RESPMEM_MUST_FREE);
+    struct MHD_Response *resp = owning_response(len, data);
     if (!resp) {
         free(data);
         return MHD_NO;
@@ -107,7 +114,11 @@ enum MHD_Result http_json(http_req *r, unsigned status, json_t *json)
     size_t len = 0;
     char *text = jm_dumps(json, &len);
     json_decref(json);
-    if (!text) return http_problem(r, 500, "internal", "could not encode the response");
+    /* a change that was made is never answered 503 (which says nothing was): no answer, the
+     * connection closes and the client reads the state */
+    bool changed = status < 300 && strcmp(r->method, "GET") != 0 && strcmp(r->method, "HEAD") != 0;
+    if (!text && changed) return MHD_NO;
+    if (!text) return http_problem(r, 503, "out-of-memory", "could not encode the response");
     char *body = realloc(text, len + 2);
     if (!body) {
         free(text);
@@ -199,8 +210,7 @@ enum MHD_Result http_problem(http_req *r, unsigned status, const char *slug, con
     char *text = j ? json_dumps(j, JSON_COMPACT) : NULL;
     json_decref(j);
     if (!text) return MHD_NO;
-    struct MHD_Response *resp =
-        MHD_create_response_from_buffer(strlen(text), text, MHD_RESPMEM_MUST_FREE);
+    struct MHD_Response *resp = owning_response(strlen(text), text);
     if (!resp) {
         free(text);
         return MHD_NO;
@@ -258,6 +268,22 @@ json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent)
     }
     json_error_t e;
     json_t *j = json_loadb(body, len, JSON_REJECT_DUPLICATES, &e);
+    /* jansson names its own allocation failures, except the first (its reader's buffer),
+     * after which the error is left as initialised: no position, no text */
+    bool nomem = json_error_code(&e) == json_error_out_of_memory || (e.line == -1 && !e.text[0]);
+    if (!j && nomem) { /* the body may be fine */
+        *sent = http_problem(r, 503, "out-of-memory", "out of memory reading the body");
+        return NULL;
+    }
+    if (!j) { /* jansson reports a failed allocation inside its lexer as a syntax error: an
+               * error is the body's only if a second reading finds it at the same place */
+        json_error_t e2;
+        j = json_loadb(body, len, JSON_REJECT_DUPLICATES, &e2);
+        if (!j && (e2.position != e.position || strcmp(e2.text, e.text) != 0)) {
+            *sent = http_problem(r, 503, "out-of-memory", "out of memory reading the body");
+            return NULL;
+        }
+    }
     if (!j && json_error_code(&e) == json_error_numeric_overflow) { /* valid JSON, huge value */
         *sent = http_problem(r, 422, "out-of-range", "number at line %d column %d: %s", e.line,
                              e.column, e.text);

@@ -148,9 +148,10 @@ static int parse_model(json_t *body, ensj_spec *s, ensj_error *e)
     if (get_uint(body, "cells", UINT64_MAX >> 1, 0, &cells, e)) return -1;
     if (json_object_get(body, "cells") && cells < 1)
         return fail(e, 422, "out-of-range", "%s", "'cells' must be an integer >= 1");
-    if (jm_params(cls, body, ensj_fields, &s->pb, e->msg, sizeof e->msg)) {
-        e->status = 422;
-        e->type = "invalid-field";
+    int rc = jm_params(cls, body, ensj_fields, &s->pb, e->msg, sizeof e->msg);
+    if (rc) {
+        e->status = rc == JM_ENOMEM ? 503 : 422;
+        e->type = rc == JM_ENOMEM ? "out-of-memory" : "invalid-field";
         return -1;
     }
     s->spec.cls = cls;

@@ -67,7 +67,7 @@ static int parse_hist(json_t *obj, const char *name, model_hist_entry **out, siz
     model_hist_entry *v = malloc(cap * sizeof *v);
     if (!v) {
         snprintf(err, errlen, "out of memory");
-        return -1;
+        return JM_ENOMEM;
     }
     size_t k = 0;
     const char *key;
@@ -200,7 +200,7 @@ static int parse_foam(json_t *obj, const model_option_spec *s, jm_params_buf *b,
     b->arrays[b->narrays++] = start;
     if (!x || !loops || !start) {
         snprintf(err, errlen, "out of memory");
-        return -1;
+        return JM_ENOMEM;
     }
     if (parse_vertices(jv, s->name, x, x + nv, err, errlen) ||
         parse_loops(jc, s->name, loops, start, err, errlen))
@@ -221,7 +221,7 @@ int jm_params(const model_class *cls, json_t *body, const char *const *common, j
     b->arrays = calloc(n ? 3 * n : 1, sizeof *b->arrays);
     if (!b->opts || !b->hists || !b->arrays) {
         snprintf(err, errlen, "out of memory");
-        return -1;
+        return JM_ENOMEM;
     }
     const char *key;
     json_t *val;
@@ -269,7 +269,8 @@ int jm_params(const model_class *cls, json_t *body, const char *const *common, j
             if (ok) {
                 model_hist_entry *v;
                 size_t k;
-                if (parse_hist(val, key, &v, &k, err, errlen)) return -1;
+                int rc = parse_hist(val, key, &v, &k, err, errlen);
+                if (rc) return rc;
                 b->hists[b->nhists++] = v;
                 o->u.h.v = v;
                 o->u.h.n = k;
@@ -277,7 +278,8 @@ int jm_params(const model_class *cls, json_t *body, const char *const *common, j
             break;
         case MODEL_OPT_FOAM:
             ok = json_is_object(val);
-            if (ok && parse_foam(val, s, b, &o->u.f, err, errlen)) return -1;
+            int rc = ok ? parse_foam(val, s, b, &o->u.f, err, errlen) : 0;
+            if (rc) return rc;
             break;
         }
         if (!ok && s->type == MODEL_OPT_FOAM) {

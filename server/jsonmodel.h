@@ -17,8 +17,10 @@ typedef struct jm_params_buf {
 } jm_params_buf;
 
 /* Fill b->p's options from every field of body not named in common (NULL-terminated), by
- * cls's option table. Returns 0, or -1 with a message (unknown field, wrong type). The
- * caller sets b->p.preset/cells/seed and always calls jm_params_free. */
+ * cls's option table. Returns 0, -1 with a message (unknown field, wrong type), or
+ * JM_ENOMEM (an allocation failed: the request may be fine). The caller sets
+ * b->p.preset/cells/seed and always calls jm_params_free. */
+#define JM_ENOMEM (-2)
 /* The fields of a create request that are not model options (NULL-terminated): the create
  * handler and the store's restore read a request the same way. */
 extern const char *const jm_create_common[];

@@ -64,6 +64,7 @@ struct session {
     /* last consistent state, refreshed between chunks for readers while busy */
     model_summary snap;
     model_hist snap_hist;
+    bool snap_hist_ok; /* snap_hist is the model's (false: its copy failed, see hist_locked) */
     json_t *snap_diag;
     size_t snap_mem;   /* model_get_mem_usage at the snapshot */
     uint64_t snap_ver; /* bumped by every snapshot refresh */
@@ -255,12 +256,29 @@ static void refresh_snapshot(session *s)
     model_get_summary(s->m, &s->snap);
     s->snap_mem = model_get_mem_usage(s->m);
     s->snap_ver++;
-    if (model_get_histogram(s->m, &s->snap_hist, NULL)) s->snap_hist.n = 0;
+    s->snap_hist_ok = model_get_histogram(s->m, &s->snap_hist, NULL) == MODEL_OK;
+    if (!s->snap_hist_ok) s->snap_hist.n = 0;
     json_t *d = diag_json(s->m);
     if (d) {
         json_decref(s->snap_diag);
         s->snap_diag = d;
     }
+}
+
+/* 0 if s->snap_hist holds the snapshot's histogram. A copy that failed (out of memory) is
+ * taken again here once the model is idle (it is then the lock holder's), and the renders
+ * cached from the empty one are dropped (snap_ver); while a step runs, -1 until its next
+ * snapshot. Caller holds s->lock. */
+static int hist_locked(session *s)
+{
+    if (s->snap_hist_ok || s->busy) return s->snap_hist_ok ? 0 : -1;
+    if (model_get_histogram(s->m, &s->snap_hist, NULL) != MODEL_OK) {
+        s->snap_hist.n = 0;
+        return -1;
+    }
+    s->snap_hist_ok = true;
+    s->snap_ver++;
+    return 0;
 }
 
 /* sess_table_insert, with the id given (a restored session) or drawn (id NULL). */
@@ -420,6 +438,10 @@ static char *dup_text(const char *text, size_t len)
 char *sess_render_cached(session *s, sess_render_fn fn, size_t *len)
 {
     pthread_mutex_lock(&s->lock);
+    if (hist_locked(s)) {
+        pthread_mutex_unlock(&s->lock);
+        return NULL;
+    }
     render_slot *slot = NULL;
     for (int i = 0; i < RENDER_SLOTS && !slot; i++)
         if (s->renders[i].fn == fn || !s->renders[i].fn) slot = &s->renders[i];

@@ -415,6 +415,8 @@ static enum MHD_Result dispatch(http_req *r)
                                   : "an 'Authorization: Bearer' token is required");
         r->user = user;
     }
+    if (r->body_nomem)
+        return http_problem(r, 503, "out-of-memory", "out of memory reading the body");
     if (r->too_large)
         return http_problem(r, 413, "body-too-large",
                             "request body over the limit max-body-bytes = %llu",
@@ -565,9 +567,13 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
         /* a body still arriving after the deadline: MHD cannot answer while it reads a
          * body, so the connection is closed */
         if (sess_now() - r->t0 > (double)s->cfg.request_deadline) return MHD_NO;
-        if (r->too_large || r->body.len + n > s->cfg.max_body_bytes ||
-            model_buf_append(&r->body, upload, n))
-            r->too_large = true; /* keep reading (and dropping) so the 413 can be sent */
+        /* past the limit, or not kept: keep reading (and dropping) so the 413 or 503 is sent */
+        if (!r->too_large && !r->body_nomem) {
+            if (r->body.len + n > s->cfg.max_body_bytes)
+                r->too_large = true;
+            else if (model_buf_append(&r->body, upload, n))
+                r->body_nomem = true;
+        }
         return MHD_YES;
     }
     if (r->resume) { /* woken after http_wait: answer now */

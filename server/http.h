@@ -23,6 +23,7 @@ typedef struct http_req {
     const char *url;
     model_buf body; /* NUL-terminated once anything (or nothing) was read */
     bool too_large;
+    bool body_nomem; /* the body could not be kept (out of memory): answered 503 */
     double t0;
     const char *user; /* authenticated user ("" without --tokens) */
     const char *route;

@@ -14,8 +14,9 @@
  * libmicrohttpd's own allocations are not seen. The test's client uses raw sockets and stack
  * buffers only, so that no allocation of its own is made while a failure is armed.
  *
- * Run time: each path is swept at up to FOAM_SWEEP_POINTS values of k (default 40), spread
- * evenly over the allocations the request makes; FOAM_SWEEP_STRIDE=1 sweeps every k. */
+ * Run time: each path is swept at k = 1..8 and then up to FOAM_SWEEP_POINTS values of k
+ * (default 40) spread evenly over the allocations the request makes; FOAM_SWEEP_STRIDE=1
+ * sweeps every k. */
 #define _GNU_SOURCE /* memmem, malloc_usable_size */
 #include <arpa/inet.h>
 #include <gsl/gsl_errno.h>
@@ -232,6 +233,7 @@ static void field(const answer *a, const char *key, char *out, size_t cap)
 
 /* ---- the sweep ---- */
 
+#define FIRST_EVERY 8 /* the first allocations of a request (its head, its body) each fail */
 static long points = 40, stride_env;
 static long current_k; /* the allocation failed in the request being checked (0: none) */
 
@@ -264,7 +266,7 @@ static long sweep(srv *s, path_case *c)
     long stride = stride_env > 0 ? stride_env : (n + points - 1) / points;
     if (stride < 1) stride = 1;
     long tried = 0;
-    for (long k = 1;; k += stride) {
+    for (long k = 1;; k += k < FIRST_EVERY ? 1 : stride) {
         if (c->prepare) c->prepare(s, c);
         arm(k);
         send_request(s, c->method, c->path, c->body, c->head_only, &A);

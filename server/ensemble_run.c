@@ -358,6 +358,7 @@ sess_status ens_table_remove(ens_table *t, const char *id, const char *user)
         p = &(*p)->next;
     }
     ens_entry *e = *p;
+    ev_ring *ev = NULL;
     bool last = false;
     if (e) {
         *p = e->next;
@@ -366,9 +367,14 @@ sess_status ens_table_remove(ens_table *t, const char *id, const char *user)
         dequeue_locked(t, e);
         atomic_store(&e->cancel, true);
         last = unref_locked(e);
+        /* the runner may free e as soon as the lock is let go: keep its ring */
+        if (!last && (ev = e->events)) ev_ring_retain(ev);
     }
     pthread_mutex_unlock(&t->lock);
-    if (e && !last) ev_ring_close(e->events, "deleted"); /* its streams end now */
+    if (ev) { /* its streams end now */
+        ev_ring_close(ev, "deleted");
+        ev_ring_release(ev);
+    }
     if (last) entry_free(t, e);
     return e ? SESS_OK : SESS_ENOTFOUND;
 }

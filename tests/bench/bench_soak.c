@@ -293,11 +293,22 @@ int main(int argc, char **argv)
         pthread_create(&th[i], NULL, client, (void *)(uintptr_t)i);
     double t0 = wire_now();
     unsigned long last[NKINDS] = {0};
+    bool gone = false;
+    int st = 0;
     long rss_second = -1, rss_end = -1;
     for (int line = 1; wire_now() - t0 < seconds; line++) {
         double until = t0 + (line * interval < seconds ? line * interval : seconds);
-        while (wire_now() < until)
-            usleep(100000);
+        while (wire_now() < until && !gone)
+            if (waitpid(pid, &st, WNOHANG) == pid)
+                gone = true; /* the daemon died: the clients stop, the run fails */
+            else
+                usleep(100000);
+        if (gone) {
+            printf("soak: foamd exited during the run (%s %d)\n",
+                   WIFEXITED(st) ? "status" : "signal",
+                   WIFEXITED(st) ? WEXITSTATUS(st) : WTERMSIG(st));
+            break;
+        }
         long rss = rss_kib(pid);
         printf("%6.0f", wire_now() - t0);
         for (int k = 0; k < NKINDS; k++) {
@@ -313,10 +324,11 @@ int main(int argc, char **argv)
     atomic_store(&stopping, true);
     for (int i = 0; i < clients; i++)
         pthread_join(th[i], NULL);
-    long held = sessions_held();
-    kill(pid, SIGTERM);
-    int st = 0;
-    waitpid(pid, &st, 0);
+    long held = gone ? -1 : sessions_held();
+    if (!gone) {
+        kill(pid, SIGTERM);
+        waitpid(pid, &st, 0);
+    }
     int code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
     unsigned long total = 0;
     for (int k = 0; k < NKINDS; k++)
@@ -324,7 +336,7 @@ int main(int argc, char **argv)
     printf("soak: %lu requests, %lu errors, %ld sessions held after the clients stopped, foamd "
            "exit %d\n",
            total, atomic_load(&errors), held, code);
-    if (rss_second > 0) {
+    if (rss_second > 0 && !gone) {
         double growth = (double)(rss_end - rss_second) / (double)rss_second;
         printf("soak: RSS %ld KiB after interval 2, %ld KiB at the end: %+.1f%% (%s)\n", rss_second,
                rss_end, 100 * growth, growth < 0.05 ? "flat" : "GROWING");

@@ -908,6 +908,11 @@ components:
         seed: {type: integer, minimum: 0, maximum: 4294967294, description: chosen by the daemon and reported when absent}
         foam: {$ref: "#/components/schemas/ImportedFoam"}
         record: {$ref: "#/components/schemas/RecordRequest"}
+        rules:
+          type: string
+          enum: [typical, relaxed]
+          default: typical
+          description: "network only: which edges may rupture. typical: the paper's rupturable edges. relaxed: any edge that is not a wall whose rupture leaves every cell >= 3 sides and doubles no edge, i.e. the appendix's atypical reactions too (isthmus, halo, isthmus neighbours, with a wall endpoint); the far side of a ruptured isthmus stays as an island inside its cell. On the torus an edge with the same cell on both sides does not rupture. relaxed with geometry true is refused (422); on another model the option is unknown (422)."
       additionalProperties:
         description: model options as listed by /v1/models (e.g. histogram, domain, geometry, equations); unknown fields are refused (422)
     StepRequest:
@@ -1019,7 +1024,7 @@ components:
     NetworkDiagnostics:
       type: object
       description: core/network/network.c net_diagnostics.
-      required: [domain, geometry, rupturable_edges, doubled_edge_excluded, doubled_edge_excluded_peak, doubled_edge_exclusions, reactions_interior, reactions_one_wall, reactions_two_wall, vertices, edges, relabel_per_rupture, selection, rupturable_length, relaxations]
+      required: [domain, geometry, rupturable_edges, doubled_edge_excluded, doubled_edge_excluded_peak, doubled_edge_exclusions, reactions_interior, reactions_one_wall, reactions_two_wall, vertices, edges, relabel_per_rupture, selection, rupturable_length, relaxations, rules, reactions_halo, reactions_isthmus_neighbour, reactions_isthmus_neighbour_wall, reactions_isthmus_neighbours, reactions_isthmus, reactions_isthmus_wall, islands]
       additionalProperties: false
       properties:
         domain: {type: string, enum: [square, torus]}
@@ -1028,19 +1033,27 @@ components:
         doubled_edge_excluded: {type: integer, minimum: 0, description: edges excluded now because rupturing them would double an edge}
         doubled_edge_excluded_peak: {type: integer, minimum: 0}
         doubled_edge_exclusions: {type: integer, minimum: 0, description: exclusion events so far}
-        reactions_interior: {type: integer, minimum: 0}
-        reactions_one_wall: {type: integer, minimum: 0}
-        reactions_two_wall: {type: integer, minimum: 0}
+        reactions_interior: {type: integer, minimum: 0, description: "typical reactions C_i + C_j -> C_(i+j-4), C_k -> C_(k-1), C_l -> C_(l-1) of an edge with no endpoint on a wall"}
+        reactions_one_wall: {type: integer, minimum: 0, description: typical reactions of an edge with one endpoint on a wall}
+        reactions_two_wall: {type: integer, minimum: 0, description: typical reactions of an edge with both endpoints on walls}
         vertices: {type: integer, minimum: 0}
         edges: {type: integer, minimum: 0}
         relabel_per_rupture: {type: number, minimum: 0, description: "half-edges relabelled per rupture, on average"}
         selection: {type: string, enum: [uniform, length], description: how the ruptured edge is drawn}
         rupturable_length: {type: number, minimum: 0, description: "total length of the rupturable edges (0 without geometry)"}
         relaxations: {type: integer, minimum: 0, description: geometry relaxations run so far (relax_every)}
+        rules: {type: string, enum: [typical, relaxed], description: "which edges may rupture (option rules): typical, or relaxed (the atypical reactions below allowed too)"}
+        reactions_halo: {type: integer, minimum: 0, description: "relaxed rules: ruptures whose two vertex neighbours are one cell (a halo); it loses two sides"}
+        reactions_isthmus_neighbour: {type: integer, minimum: 0, description: "relaxed rules: ruptures with one vertex neighbour equal to an edge neighbour (an incident edge is an isthmus): the merged cell has |f3| + |f4| - 5 sides"}
+        reactions_isthmus_neighbour_wall: {type: integer, minimum: 0, description: "relaxed rules: as reactions_isthmus_neighbour, the other endpoint on a wall"}
+        reactions_isthmus_neighbours: {type: integer, minimum: 0, description: "relaxed rules: both vertex neighbours are edge neighbours: C_i + C_j -> C_(i+j-6)"}
+        reactions_isthmus: {type: integer, minimum: 0, description: "relaxed rules: the edge was an isthmus (the same cell on both sides, counted twice in its sides): the cell loses 4 sides (more if it is a vertex neighbour too) and the far side becomes an island inside it"}
+        reactions_isthmus_wall: {type: integer, minimum: 0, description: "relaxed rules: as reactions_isthmus, one endpoint on a wall"}
+        islands: {type: integer, minimum: 0, description: "components of the foam without the walls, each inside one cell (a second boundary loop of that cell); 0 under typical rules"}
     KineticDiagnostics:
       type: object
       description: core/kinetic.c diagnostics (the ODE solver's state and the moments of the density).
-      required: [equations, stepper, convolution, status, stop_reason, t, m0, m1, m2, gel, gel_fraction, cells_lost, m0_defect, side_defect, p3, s_tilde, tail_mass, n_max, n_max_cap, rtol, atol, err_estimate, err_last_step, steps, failed_steps, rhs_evals, jac_evals, end_legs, end_legs_implicit, t_gel_estimate, t_gel_uncertainty, t_gel, t_gel_error, t_loss_onset, fft_floor]
+      required: [equations, stepper, convolution, status, stop_reason, t, m0, m1, m2, gel, gel_fraction, cells_lost, m0_defect, side_defect, p3, s_tilde, tail_mass, n_max, n_max_cap, rtol, atol, err_estimate, err_last_step, steps, failed_steps, rhs_evals, jac_evals, jv_evals, psolves, end_legs, end_legs_implicit, t_gel_estimate, t_gel_uncertainty, t_gel, t_gel_error, t_loss_onset, fft_floor]
       additionalProperties: false
       properties:
         equations: {type: string, enum: [gel, paper]}
@@ -1070,6 +1083,8 @@ components:
         failed_steps: {type: integer, minimum: 0}
         rhs_evals: {type: integer, minimum: 0}
         jac_evals: {type: integer, minimum: 0}
+        jv_evals: {type: integer, minimum: 0, description: "cvode: Jacobian-vector products (one FFT cross convolution each), trajectory and end legs"}
+        psolves: {type: integer, minimum: 0, description: "cvode: preconditioner solves, trajectory and end legs"}
         end_legs: {type: integer, minimum: 0, description: "integrations from the trajectory's last point to a request's end"}
         end_legs_implicit: {type: integer, minimum: 0, description: end legs that fell back to the implicit stepper}
         t_gel_estimate: {type: number, description: "-1 until estimated"}
@@ -1082,10 +1097,15 @@ components:
       type: object
       description: >-
         The value of an option of type foam (the network's "foam", preset import): vertex
-        coordinates and cells as loops of vertex indices. Its bounding box must be a square (the
-        walls); at most 4 vertices per cell the option's max allows and 1024 vertices per loop.
-        A foam that is not a valid tiling is refused (422) naming the first offending cell or
-        vertex.
+        coordinates and cells as loops of vertex indices, and optionally the wall vertices. The
+        domain is the vertices' bounding box, a square or a rectangle at most 16 times as long
+        as it is wide (scaled to area 1: a w x h box becomes sqrt(w/h) x sqrt(h/w)). Without
+        walls, the vertices within 1e-9 of the box (relative to its longer side) are its walls;
+        with walls, exactly the listed vertices are, each moved onto its nearest side (a vertex
+        in one cell only: its nearest corner) from within 1% of the box's longer side. At most 4
+        vertices per cell the option's max allows and 1024 vertices per loop. A foam that is
+        not a valid tiling is refused (422) naming the first offending cell or vertex (or walls
+        entry).
       required: [vertices, cells]
       additionalProperties: false
       properties:
@@ -1096,6 +1116,11 @@ components:
           type: array
           minItems: 1
           items: {type: array, items: {type: integer, minimum: 0}, maxItems: 1024}
+        walls:
+          type: array
+          minItems: 1
+          description: the vertices on the walls (indices, each once; at most one per vertex)
+          items: {type: integer, minimum: 0}
     ModelOption:
       type: object
       required: [name, type, doc]
@@ -1130,8 +1155,23 @@ components:
             from: {type: number, minimum: 0}
             to: {type: number, minimum: 0}
             every: {type: number, exclusiveMinimum: 0}
+    RecordedStatistics:
+      type: array
+      maxItems: 16
+      uniqueItems: true
+      description: >-
+        Scalar statistics (as GET /v1/sessions/{id}/statistics reports them) recorded at every
+        time too, each as a column of its name: mean_sides and mu2 for every model; network
+        sessions also aboav_a, aboav_mu2, weaire_mean_n_m, m_uncorrelated,
+        neighbour_side_correlation and, with geometry, lewis_slope, lewis_intercept, area_total,
+        area_gini, cells_nonpositive_area, perimeter_mean. A value undefined at a time (a fit
+        over one side number, areas without geometry) is null there. A name the model cannot
+        record, a repeat or more than 16 names is refused (422 naming the entry).
+      items:
+        type: string
+        enum: [mean_sides, mu2, aboav_a, aboav_mu2, weaire_mean_n_m, m_uncorrelated, neighbour_side_correlation, lewis_slope, lewis_intercept, area_total, area_gini, cells_nonpositive_area, perimeter_mean]
     RecordRequest:
-      description: "Recording times and the largest side number K (3..1000, default 12) of p_3..p_K: a list of times; {times, K}; or {every, from (default 0), to (default: the last of --max-ensemble-times times), K}."
+      description: "Recording times and the largest side number K (3..1000, default 12) of p_3..p_K: a list of times; {times, K, statistics}; or {every, from (default 0), to (default: the last of --max-ensemble-times times), K, statistics}."
       oneOf:
         - type: array
           items: {type: number, minimum: 0}
@@ -1143,6 +1183,7 @@ components:
               type: array
               items: {type: number, minimum: 0}
             K: {type: integer, minimum: 3, maximum: 1000}
+            statistics: {$ref: "#/components/schemas/RecordedStatistics"}
         - type: object
           required: [every]
           additionalProperties: false
@@ -1151,13 +1192,17 @@ components:
             from: {type: number, minimum: 0}
             to: {type: number, minimum: 0}
             K: {type: integer, minimum: 3, maximum: 1000}
+            statistics: {$ref: "#/components/schemas/RecordedStatistics"}
     Series:
       type: object
-      description: "A session's recorded points as columns, one entry per point recorded so far (points of them): t, cells, gel_fraction, error_estimate (deterministic models only) and p3..pK (the fraction of cells with n sides; null where undefined)."
+      description: "A session's recorded points as columns, one entry per point recorded so far (points of them): t, cells, gel_fraction, error_estimate (deterministic models only), p3..pK (the fraction of cells with n sides; null where undefined) and one column per recorded statistic."
       required: [K, times, points, t, cells, gel_fraction, provenance]
       additionalProperties: false
       properties:
         K: {type: integer, minimum: 3, maximum: 1000}
+        statistics:
+          $ref: "#/components/schemas/RecordedStatistics"
+          description: the statistics recorded (present when any is)
         times:
           type: array
           description: every recording time asked for
@@ -1170,13 +1215,14 @@ components:
         provenance: {$ref: "#/components/schemas/Provenance"}
       patternProperties:
         "^p[0-9]+$": {$ref: "#/components/schemas/Column"}
+        "^(mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$": {$ref: "#/components/schemas/Column"}
     Column:
       type: array
       description: one value per time; null where the quantity has no value
       items: {type: [number, "null"]}
     Columns:
       type: object
-      description: "Quantity -> values at each time: t, cells, gel_fraction, error_estimate (deterministic models only), p3..pK (fractions of cells with n sides) and u3..uK (cells with n sides per initial cell)."
+      description: "Quantity -> values at each time: t, cells, gel_fraction, error_estimate (deterministic models only), p3..pK (fractions of cells with n sides), u3..uK (cells with n sides per initial cell) and the recorded statistics (null at a time where any replica has no value)."
       required: [t, cells, gel_fraction]
       additionalProperties: false
       properties:
@@ -1186,6 +1232,7 @@ components:
         error_estimate: {$ref: "#/components/schemas/Column"}
       patternProperties:
         "^[pu][0-9]+$": {$ref: "#/components/schemas/Column"}
+        "^(mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$": {$ref: "#/components/schemas/Column"}
     CreateEnsemble:
       type: object
       description: A session create request (model, preset, cells, model options) plus the ensemble's fields.
@@ -1199,6 +1246,7 @@ components:
         times: {$ref: "#/components/schemas/Times"}
         K: {type: integer, minimum: 3, maximum: 1000, default: 12, description: largest side number reported}
         paths: {type: boolean, default: false, description: "true: the JSON result also holds every replica's values"}
+        statistics: {$ref: "#/components/schemas/RecordedStatistics"}
       additionalProperties:
         description: model options as listed by /v1/models; unknown fields are refused (422)
     EnsembleState:
@@ -1262,4 +1310,5 @@ components:
               error_estimate: {$ref: "#/components/schemas/Column"}
             patternProperties:
               "^[pu][0-9]+$": {$ref: "#/components/schemas/Column"}
+              "^(mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$": {$ref: "#/components/schemas/Column"}
         provenance: {$ref: "#/components/schemas/Provenance"}

@@ -90,13 +90,10 @@ enable_testing()
 # renders results with the daemon's own files, so both give the same bytes.
 find_package(MPI COMPONENTS C)
 if(MPI_C_FOUND)
-  # jsonmodel.c's session renders pull in session.c (and its series.c and events.c); only
-  # the spec parsing and result rendering are used
   add_executable(foam-ensemble mpi/foam-ensemble.c server/jsonensemble.c server/jsonmodel.c
-    server/session.c server/series.c server/events.c server/provenance.c server/sha256.c)
+    server/provenance.c server/sha256.c)
   target_include_directories(foam-ensemble PRIVATE server)
-  target_link_libraries(foam-ensemble PRIVATE foamcore MPI::MPI_C PkgConfig::JANSSON
-    PkgConfig::MHD Threads::Threads)
+  target_link_libraries(foam-ensemble PRIVATE foamcore MPI::MPI_C PkgConfig::JANSSON)
   add_test(NAME mpi/test_ranks COMMAND ${CMAKE_SOURCE_DIR}/tests/mpi/test_ranks.sh
     $<TARGET_FILE:foam-ensemble> ${MPIEXEC_EXECUTABLE})
   set_tests_properties(mpi/test_ranks PROPERTIES LABELS mpi TIMEOUT 600)
@@ -107,7 +104,7 @@ foreach(src ${FOAM_UNIT_TESTS})
   get_filename_component(name ${src} NAME_WE)
   get_filename_component(dir ${src} DIRECTORY)
   get_filename_component(kind ${dir} NAME)
-  add_executable(${name} ${src})
+  add_executable(${name} ${src} tests/test.c) # test.c: the tally of test.h
   target_include_directories(${name} PRIVATE tests)
   target_link_libraries(${name} PRIVATE foamcore)
   add_test(NAME ${kind}/${name} COMMAND ${name})
@@ -131,7 +128,7 @@ endif()
 file(GLOB FOAM_API_TESTS CONFIGURE_DEPENDS tests/api/test_*.c)
 foreach(src ${FOAM_API_TESTS})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src} tests/api/daemon.c)
+  add_executable(${name} ${src} tests/api/daemon.c tests/test.c)
   target_include_directories(${name} PRIVATE tests tests/api)
   target_link_libraries(${name} PRIVATE PkgConfig::CURL PkgConfig::JANSSON Threads::Threads m)
   target_compile_definitions(${name} PRIVATE
@@ -201,7 +198,23 @@ if(TARGET test_durable)
   target_link_libraries(test_durable PRIVATE foamcore PkgConfig::SQLITE)
 endif()
 
-# libFuzzer harnesses: one per file, with the server's JSON layer (no main, no HTTP daemon).
+# The allocation-failure sweep of the server's request paths: the server in process (its sources
+# but main.c), every allocation of the server and the core through the wrappers.
+set(FOAM_SERVER_NOMAIN_SRC ${FOAM_SERVER_SRC})
+list(FILTER FOAM_SERVER_NOMAIN_SRC EXCLUDE REGEX "/main\\.c$")
+add_executable(test_alloc_server tests/server/test_alloc_server.c tests/test.c
+               ${FOAM_SERVER_NOMAIN_SRC} ${CMAKE_BINARY_DIR}/openapi_yaml.c ${CMAKE_BINARY_DIR}/ui_assets.c)
+target_include_directories(test_alloc_server PRIVATE server tests)
+target_link_libraries(test_alloc_server PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON
+                      PkgConfig::SQLITE Threads::Threads)
+target_link_options(test_alloc_server PRIVATE
+  "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign,--wrap=free")
+add_dependencies(test_alloc_server foamd) # the generated sources above are foamd's
+add_test(NAME server/test_alloc_server COMMAND test_alloc_server)
+set_tests_properties(server/test_alloc_server PROPERTIES LABELS server TIMEOUT 600)
+
+# libFuzzer harnesses: one per file, linked with the server's sources except main.c (fuzz_http runs
+# the whole server in process, the others call its JSON layer).
 if(FOAM_FUZZ)
   file(GLOB FOAM_FUZZ_SRC CONFIGURE_DEPENDS tests/fuzz/fuzz_*.c)
   set(FOAM_FUZZ_SERVER ${FOAM_SERVER_SRC})

@@ -8,6 +8,7 @@
 
 #include "http.h"
 #include "jsonmodel.h"
+#include "jsonsession.h"
 #include "provenance.h"
 #include "series.h"
 #include "rng.h"
@@ -104,8 +105,8 @@ static enum MHD_Result create_answer(http_req *r)
             model_free(j->m);
             sess_table_unreserve(sv->table, r->user, j->bytes);
         }
-        struct sess_series *ser = j->series;
-        j->series = NULL; /* attach takes it over */
+        struct sess_series *ser = s ? j->series : NULL;
+        if (s) j->series = NULL; /* attach takes it over (else it is freed below) */
         char serr[300];
         store_status ss = STORE_OK;
         if (s && ser && h_series_attach(r, s, ser, j->series_bytes, &res)) {

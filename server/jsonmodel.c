@@ -1,5 +1,7 @@
 /* jsonmodel.c -- JSON <-> core conversions: create requests into model_params (driven by
- * each class's option table), sessions and histograms into response objects. */
+ * each class's option table), a class's description, and the compact JSON text of every
+ * answer. Nothing here reads a session (jsonsession.c renders those), so foam-ensemble links
+ * this file without the session table. */
 #include "jsonmodel.h"
 
 #include <ctype.h>
@@ -66,7 +68,7 @@ static int parse_hist(json_t *obj, const char *name, model_hist_entry **out, siz
     model_hist_entry *v = malloc(cap * sizeof *v);
     if (!v) {
         snprintf(err, errlen, "out of memory");
-        return -1;
+        return JM_ENOMEM;
     }
     size_t k = 0;
     const char *key;
@@ -208,7 +210,7 @@ static int parse_foam(json_t *obj, const model_option_spec *s, jm_params_buf *b,
     b->arrays[b->narrays++] = start;
     if (!x || !loops || !start) {
         snprintf(err, errlen, "out of memory");
-        return -1;
+        return JM_ENOMEM;
     }
     if (parse_vertices(jv, s->name, x, x + nv, err, errlen) ||
         parse_loops(jc, s->name, loops, start, err, errlen))
@@ -307,8 +309,10 @@ int jm_create_parse(json_t *body, uint64_t (*max_cells)(const model_class *cls, 
                      pr))
         return -1;
     char err[256];
-    if (jm_params(c->cls, body, jm_create_common, &c->pb, err, sizeof err))
-        return refuse(pr, 422, "invalid-field", "%s", err);
+    int prc = jm_params(c->cls, body, jm_create_common, &c->pb, err, sizeof err);
+    if (prc)
+        return prc == JM_ENOMEM ? refuse(pr, 503, "out-of-memory", "%s", err)
+                                : refuse(pr, 422, "invalid-field", "%s", err);
     c->pb.p.preset = json_string_value(json_object_get(body, "preset"));
     c->pb.p.cells = cells;
     c->pb.p.seed = seed;
@@ -333,7 +337,7 @@ int jm_params(const model_class *cls, json_t *body, const char *const *common, j
     b->arrays = calloc(n ? 3 * n : 1, sizeof *b->arrays);
     if (!b->opts || !b->hists || !b->arrays) {
         snprintf(err, errlen, "out of memory");
-        return -1;
+        return JM_ENOMEM;
     }
     const char *key;
     json_t *val;
@@ -381,7 +385,8 @@ int jm_params(const model_class *cls, json_t *body, const char *const *common, j
             if (ok) {
                 model_hist_entry *v;
                 size_t k;
-                if (parse_hist(val, key, &v, &k, err, errlen)) return -1;
+                int rc = parse_hist(val, key, &v, &k, err, errlen);
+                if (rc) return rc;
                 b->hists[b->nhists++] = v;
                 o->u.h.v = v;
                 o->u.h.n = k;
@@ -389,7 +394,8 @@ int jm_params(const model_class *cls, json_t *body, const char *const *common, j
             break;
         case MODEL_OPT_FOAM:
             ok = json_is_object(val);
-            if (ok && parse_foam(val, s, b, &o->u.f, err, errlen)) return -1;
+            int rc = ok ? parse_foam(val, s, b, &o->u.f, err, errlen) : 0;
+            if (rc) return rc;
             break;
         }
         if (!ok && s->type == MODEL_OPT_FOAM) {
@@ -493,164 +499,6 @@ char *jm_dumps(const json_t *j, size_t *len)
     char *out = shorten_reals(text, len);
     free(text);
     return out;
-}
-
-static json_t *num(double x, bool integral)
-{
-    if (!isfinite(x)) return json_null();
-    if (integral && fabs(x) < 9e15) return json_integer((json_int_t)x);
-    return json_real(x);
-}
-
-const char *jm_op_state_name(op_state s)
-{
-    switch (s) {
-    case OP_NONE:
-        return "none";
-    case OP_RUNNING:
-        return "running";
-    case OP_DONE:
-        return "done";
-    case OP_CANCELLED:
-        return "cancelled";
-    case OP_FAILED:
-        return "failed";
-    }
-    return "?";
-}
-
-const char *jm_stop_name(const sess_op *op)
-{
-    if (op->state == OP_CANCELLED) return "cancelled";
-    if (op->state == OP_FAILED) return "failed";
-    switch (op->stop) {
-    case MODEL_STOP_DONE:
-        return "done";
-    case MODEL_STOP_TIME:
-        return "time";
-    case MODEL_STOP_ABSORBED:
-        return "absorbed";
-    case MODEL_STOP_NUMERIC:
-        return "numeric";
-    case MODEL_STOP_CANCELLED:
-        return "cancelled";
-    }
-    return "?";
-}
-
-/* The operation object of a view. */
-static json_t *op_json(const sess_view *v)
-{
-    const sess_op *op = &v->op;
-    if (op->state == OP_NONE) return json_null();
-    double now = op->state == OP_RUNNING ? sess_now() : op->t_end;
-    double elapsed = now - op->t_start;
-    json_t *eta = json_null();
-    if (op->state == OP_RUNNING) {
-        double frac = -1;
-        if (op->target != UINT64_MAX && op->target > 0)
-            frac = (double)op->done / (double)op->target;
-        if (op->until_time >= 0 && op->until_time > op->time_start) {
-            double ft = (v->sum.time - op->time_start) / (op->until_time - op->time_start);
-            if (ft > frac) frac = ft;
-        }
-        if (frac > 0) {
-            json_decref(eta);
-            eta = json_real(elapsed * (1 - frac) / frac);
-        }
-    }
-    json_t *o = json_object();
-    json_object_set_new(o, "state", json_string(jm_op_state_name(op->state)));
-    json_object_set_new(o, "ruptures_done", json_integer((json_int_t)op->done));
-    json_object_set_new(o, "target_ruptures",
-                        op->target == UINT64_MAX ? json_null()
-                                                 : json_integer((json_int_t)op->target));
-    json_object_set_new(o, "until_time",
-                        op->until_time >= 0 ? json_real(op->until_time) : json_null());
-    json_object_set_new(o, "elapsed_seconds", json_real(elapsed));
-    json_object_set_new(o, "eta_seconds", eta);
-    if (op->state != OP_RUNNING) json_object_set_new(o, "stop", json_string(jm_stop_name(op)));
-    if (op->state == OP_FAILED) json_object_set_new(o, "error", json_string(op->error));
-    return o;
-}
-
-json_t *jm_session_view(const sess_view *v)
-{
-    const model_summary *m = &v->sum;
-    json_t *o = json_object();
-    json_object_set_new(o, "id", json_string(v->id));
-    json_object_set_new(o, "model", json_string(v->cls->name));
-    json_object_set_new(o, "preset", json_string(v->preset));
-    json_object_set_new(o, "seed", json_integer((json_int_t)v->seed));
-    json_object_set_new(o, "initial_cells", json_integer((json_int_t)m->initial_cells));
-    json_object_set_new(o, "cells", num(m->cells, m->integral));
-    json_object_set_new(o, "ruptures", json_integer((json_int_t)m->ruptures));
-    json_object_set_new(o, "time", json_real(m->time));
-    json_object_set_new(o, "absorbed", json_boolean(m->absorbed));
-    json_object_set_new(o, "total_sides", num(m->total_sides, m->integral));
-    json_object_set_new(o, "max_sides", num(m->max_sides, true));
-    json_object_set_new(o, "gel_fraction", num(m->gel_fraction, false));
-    json_object_set_new(o, "memory_bytes", json_integer((json_int_t)v->mem));
-    json_object_set_new(o, "busy", json_boolean(v->busy));
-    /* copies, not references: a view may be freed by another thread than the answer's (a
-     * step's end), and jansson's refcounts are invisible to ThreadSanitizer */
-    json_object_set_new(o, "options", json_deep_copy(v->options));
-    json_object_set_new(o, "diagnostics", json_deep_copy(v->diag));
-    json_object_set_new(o, "operation", op_json(v));
-    if (v->provenance) json_object_set_new(o, "provenance", json_deep_copy(v->provenance));
-    return o;
-}
-
-json_t *jm_session(session *s)
-{
-    sess_view v;
-    if (sess_view_get(s, &v)) return NULL;
-    json_t *o = jm_session_view(&v);
-    sess_view_free(&v);
-    return o;
-}
-
-/* Render the histogram answer from a copy of the snapshot (no lock held). */
-static char *render_histogram(const model_summary *m, const model_hist *h, size_t *len)
-{
-    json_t *counts = json_object(), *fr = json_object();
-    char key[24];
-    for (size_t i = 0; i < h->n; i++) {
-        const model_hist_entry *e = &h->v[i];
-        snprintf(key, sizeof key, "%lld", (long long)e->sides);
-        json_object_set_new(counts, key, num(e->count, m->integral));
-        json_object_set_new(fr, key, json_real(m->cells > 0 ? e->count / m->cells : 0));
-    }
-    json_t *o = json_object();
-    json_object_set_new(o, "ruptures", json_integer((json_int_t)m->ruptures));
-    json_object_set_new(o, "time", json_real(m->time));
-    json_object_set_new(o, "cells", num(m->cells, m->integral));
-    json_object_set_new(o, "initial_cells", json_integer((json_int_t)m->initial_cells));
-    json_object_set_new(o, "counts", counts);
-    json_object_set_new(o, "fractions", fr);
-    char *text = jm_dumps(o, len);
-    json_decref(o);
-    return text;
-}
-
-char *jm_histogram_text(session *s, size_t *len)
-{
-    return sess_render_cached(s, render_histogram, len);
-}
-
-json_t *jm_gel(session *s)
-{
-    sess_view v;
-    if (sess_view_get(s, &v)) return NULL;
-    const model_summary *m = &v.sum;
-    json_t *o = json_object();
-    json_object_set_new(o, "ruptures", json_integer((json_int_t)m->ruptures));
-    json_object_set_new(o, "time", json_real(m->time));
-    json_object_set_new(o, "gel_fraction", num(m->gel_fraction, false));
-    json_object_set_new(o, "max_sides", num(m->max_sides, true));
-    json_object_set_new(o, "total_sides", num(m->total_sides, m->integral));
-    sess_view_free(&v);
-    return o;
 }
 
 json_t *jm_class(const model_class *c)

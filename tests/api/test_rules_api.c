@@ -8,16 +8,6 @@
 #include "daemon.h"
 #include "test.h"
 
-static test_daemon D;
-
-static test_resp call(const char *method, const char *path, const char *body)
-{
-    test_resp r;
-    CHECKF(http_call(D.url, method, path, body, NULL, &r) == 0, "%s %s: transport error", method,
-           path);
-    return r;
-}
-
 static void test_listed(void)
 {
     test_resp m = call("GET", "/v1/models", NULL);

@@ -31,27 +31,11 @@ static enum MHD_Result series_refused(http_req *r, session *s, sess_status st, s
 int h_series_build(http_req *r, const model_class *cls, json_t *record, struct sess_series **out,
                    size_t *bytes, enum MHD_Result *sent)
 {
-    const srv_config *c = &r->server->cfg;
-    ensj_limits lim = {1, c->max_ensemble_times, c->max_ensemble_times};
-    double *times;
-    size_t n, nstats;
-    unsigned K;
-    const char *stats[REC_STATS_MAX];
     ensj_error e;
-    if (ensj_record(record, &lim, cls, &times, &n, &K, stats, &nstats, &e)) {
+    if (series_from_record(record, cls, r->server->cfg.max_ensemble_times, out, bytes, &e)) {
         *sent = http_problem(r, (unsigned)e.status, e.type, "%s", e.msg);
         return -1;
     }
-    model_error me = {0};
-    *out = series_new(times, n, K, stats, nstats, &me);
-    free(times);
-    if (!*out) {
-        bool nomem = me.code == MODEL_ENOMEM;
-        *sent = http_problem(r, nomem ? 503 : 422, nomem ? "out-of-memory" : "invalid-field", "%s",
-                             me.msg);
-        return -1;
-    }
-    *bytes = series_mem_estimate(n, K);
     return 0;
 }
 

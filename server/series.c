@@ -247,3 +247,28 @@ json_t *series_point_json(sess_series *s, const model_class *cls, size_t i)
     }
     return o;
 }
+
+int series_from_record(json_t *record, const model_class *cls, uint64_t max_times,
+                       sess_series **out, size_t *bytes, ensj_error *e)
+{
+    *out = NULL;
+    *bytes = 0;
+    ensj_limits lim = {1, max_times, max_times};
+    double *times;
+    size_t n, nstats;
+    unsigned K;
+    const char *stats[REC_STATS_MAX];
+    if (ensj_record(record, &lim, cls, &times, &n, &K, stats, &nstats, e)) return -1;
+    model_error me = {0};
+    *out = series_new(times, n, K, stats, nstats, &me);
+    free(times);
+    if (!*out) {
+        bool nomem = me.code == MODEL_ENOMEM;
+        e->status = nomem ? 503 : 422;
+        e->type = nomem ? "out-of-memory" : "invalid-field";
+        snprintf(e->msg, sizeof e->msg, "%s", me.msg);
+        return -1;
+    }
+    *bytes = series_mem_estimate(n, K);
+    return 0;
+}

@@ -13,6 +13,7 @@
 
 #include <jansson.h>
 
+#include "jsonensemble.h"
 #include "record.h"
 
 typedef struct sess_series sess_series;
@@ -26,6 +27,13 @@ void series_free(sess_series *s); /* NULL is a no-op */
 
 /* Bytes a series of n times holds at most (for the memory budget). This can't fail. */
 size_t series_mem_estimate(size_t n, unsigned kmax);
+
+/* The series a "record" request (a create's or POST .../record's body) asks of a session of
+ * cls, at most max_times times: 0 with *out and its *bytes, or -1 with e (status 422 for the
+ * request, 503 out of memory). The create handler, the record handler and the store's
+ * restore read it here alike. */
+int series_from_record(json_t *record, const model_class *cls, uint64_t max_times,
+                       sess_series **out, size_t *bytes, ensj_error *e);
 
 /* Take the points m has reached already (when recording starts). */
 int series_catch_up(sess_series *s, const model *m, model_error *err);

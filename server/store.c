@@ -718,24 +718,11 @@ static int spec_series(const store *st, json_t *spec, sess_series **out, size_t 
         snprintf(err, errlen, "its \"model\" is not a model of this foamd");
         return -1;
     }
-    ensj_limits lim = {1, st->cfg->max_ensemble_times, st->cfg->max_ensemble_times};
-    double *times;
-    size_t n, nstats;
-    unsigned K;
-    const char *stats[REC_STATS_MAX];
     ensj_error e;
-    if (ensj_record(jr, &lim, cls, &times, &n, &K, stats, &nstats, &e)) {
+    if (series_from_record(jr, cls, st->cfg->max_ensemble_times, out, bytes, &e)) {
         snprintf(err, errlen, "its \"record\": %s", e.msg);
         return -1;
     }
-    model_error me = {0};
-    *out = series_new(times, n, K, stats, nstats, &me);
-    free(times);
-    if (!*out) {
-        snprintf(err, errlen, "its \"record\": %s", me.msg);
-        return -1;
-    }
-    *bytes = series_mem_estimate(n, K);
     return 0;
 }
 

@@ -91,6 +91,9 @@ static const setting settings[] = {
     U64("restore-seconds", restore_seconds, 0, 86400, "10",
         "checkpoint the session just stepped once replaying every session's steps since its "
         "last checkpoint would take longer in total (bounds the replay part of a restart)"),
+    U64("restore-threads", restore_threads, 0, 256, "0",
+        "threads rebuilding the stored sessions at start and in --check-data, each with its own "
+        "read connection (0: the number of online CPUs)"),
     U64("data-max-bytes", data_max_bytes, 0, 1ULL << 50, "0",
         "largest store file; writes beyond it are refused (503 storage-full); 0: the disk"),
     BOOL("insecure-bind", insecure_bind, "allow a non-loopback bind without --tokens"),

@@ -40,6 +40,7 @@ typedef struct srv_config {
     char check_data[4096];       /* verify this store and exit */
     uint64_t checkpoint_seconds; /* checkpoint once a session's replay would take longer */
     uint64_t restore_seconds;    /* ... or once the replay of all sessions would take longer */
+    uint64_t restore_threads;    /* threads of a restore (0: the online CPUs) */
     uint64_t data_max_bytes;     /* largest store (0: the disk's room) */
     bool insecure_bind;
     bool quiet;

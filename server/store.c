@@ -805,64 +805,212 @@ static int insert_restored(sess_table *t, const char *id, const char *owner, jso
     return 0;
 }
 
+/* A restore runs in three steps. The session rows are read, in rowid order, on the calling
+ * thread. A pool of workers (restore-threads, each with its own read connection: SQLite lets
+ * threads use separate connections at once) then rebuilds them, each worker taking the next
+ * unclaimed row; a rebuild touches only its own row's slot. Last, the calling thread walks the
+ * slots in rowid order, inserting each session and its mark: the table, the marks and the
+ * first damaged session reported are those of a sequential restore whatever thread ran what.
+ * Once a rebuild fails, rows after it are not started (the walk stops at the first failure),
+ * rows before it still are (one of them may be the first damaged). */
+typedef struct rslot {
+    char *id, *owner, *text; /* the session row (NULL: missing in the row) */
+    uint64_t seed;
+    json_t *spec;
+    model *m;
+    sess_series *ser;
+    size_t ser_bytes;
+    rebuilt rb;
+    bool done;
+    char why[300]; /* "" once done: rebuilt */
+} rslot;
+
+typedef struct rpool {
+    store *st;
+    FILE *log;
+    rslot *v;
+    size_t n;
+    pthread_mutex_t lock; /* guards next and failed */
+    size_t next;          /* the next row to claim */
+    size_t failed;        /* the first row known damaged (n: none) */
+} rpool;
+
+static void rslot_rebuild(store *st, rslot *r, sqlite3 *db, FILE *log)
+{
+    json_error_t je;
+    r->spec = r->text ? json_loads(r->text, 0, &je) : NULL;
+    if (!r->id || strlen(r->id) >= sizeof st->marks[0].id || !r->owner)
+        snprintf(r->why, sizeof r->why, "a session row without a valid id or owner");
+    else if (!json_is_object(r->spec))
+        snprintf(r->why, sizeof r->why, "its create request is not a JSON object (%s)",
+                 r->spec ? "not an object" : je.text);
+    else if (spec_series(st, r->spec, &r->ser, &r->ser_bytes, r->why, sizeof r->why) == 0)
+        rebuild(db, r->id, r->spec, r->seed, r->ser, &r->m, &r->rb, log, r->why, sizeof r->why);
+}
+
+typedef struct rworker {
+    rpool *p;
+    sqlite3 *db;
+} rworker;
+
+static void *restore_worker(void *arg)
+{
+    rworker *w = arg;
+    rpool *p = w->p;
+    for (;;) {
+        pthread_mutex_lock(&p->lock);
+        size_t i = p->next < p->failed ? p->next++ : p->n;
+        pthread_mutex_unlock(&p->lock);
+        if (i >= p->n) break;
+        rslot *r = &p->v[i];
+        rslot_rebuild(p->st, r, w->db, p->log);
+        r->done = true;
+        if (r->why[0]) {
+            pthread_mutex_lock(&p->lock);
+            if (i < p->failed) p->failed = i;
+            pthread_mutex_unlock(&p->lock);
+        }
+    }
+    return NULL;
+}
+
+/* The session rows, in rowid order, into *out (*n of them). -1 with a message. */
+static int read_rows(store *st, rslot **out, size_t *n, char *err, size_t errlen)
+{
+    sqlite3_stmt *q;
+    *out = NULL;
+    *n = 0;
+    if (sqlite3_prepare_v2(st->r, "SELECT id, owner, spec, seed FROM sessions ORDER BY rowid", -1,
+                           &q, NULL)) {
+        snprintf(err, errlen, "%s: %s", st->file, sqlite3_errmsg(st->r));
+        return -1;
+    }
+    rslot *v = NULL;
+    size_t cap = 0;
+    int rc = 0, sr;
+    while ((sr = sqlite3_step(q)) == SQLITE_ROW) {
+        if (*n == cap) {
+            size_t nc = cap ? 2 * cap : 64;
+            rslot *nv = realloc(v, nc * sizeof *nv);
+            if (!nv) {
+                rc = -1;
+                break;
+            }
+            v = nv;
+            cap = nc;
+        }
+        rslot *r = &v[*n];
+        memset(r, 0, sizeof *r);
+        (*n)++;
+        const char *cols[3];
+        char **dst[3] = {&r->id, &r->owner, &r->text};
+        for (int c = 0; c < 3; c++) {
+            cols[c] = (const char *)sqlite3_column_text(q, c);
+            if (cols[c] && !(*dst[c] = strdup(cols[c]))) rc = -1;
+        }
+        r->seed = (uint64_t)sqlite3_column_int64(q, 3);
+        if (rc) break;
+    }
+    if (rc)
+        snprintf(err, errlen, "out of memory");
+    else if (sr != SQLITE_DONE) {
+        snprintf(err, errlen, "%s: %s", st->file, sqlite3_errmsg(st->r));
+        rc = -1;
+    }
+    sqlite3_finalize(q);
+    *out = v;
+    return rc;
+}
+
+/* Workers of a restore of n rows: restore-threads (0: the online CPUs), at most n, 1 when
+ * this SQLite is built without thread support. */
+static size_t restore_nthreads(const store *st, size_t n)
+{
+    uint64_t k = st->cfg->restore_threads;
+    if (k == 0) {
+        long c = sysconf(_SC_NPROCESSORS_ONLN);
+        k = c > 0 ? (uint64_t)c : 1;
+    }
+    if (!sqlite3_threadsafe()) k = 1;
+    if (k > n) k = n;
+    return k ? (size_t)k : 1;
+}
+
+/* Rebuild every row of p: the calling thread works on st->r, the others on their own
+ * connections (fewer threads if a connection or a thread cannot be had). */
+static void restore_run(rpool *p)
+{
+    size_t k = restore_nthreads(p->st, p->n);
+    rworker *w = calloc(k, sizeof *w);
+    pthread_t *tid = calloc(k, sizeof *tid);
+    size_t started = 0;
+    if (w && tid) {
+        for (size_t i = 1; i < k; i++) {
+            char e[64];
+            w[i].p = p;
+            if (db_open(p->st, p->st->file, &w[i].db, e, sizeof e)) break;
+            if (pthread_create(&tid[i], NULL, restore_worker, &w[i])) break;
+            started = i;
+        }
+    }
+    rworker self = {.p = p, .db = p->st->r};
+    restore_worker(&self);
+    for (size_t i = 1; i <= started; i++)
+        pthread_join(tid[i], NULL);
+    for (size_t i = 1; w && i < k; i++)
+        sqlite3_close(w[i].db); /* NULL (never opened) is a no-op */
+    free(w);
+    free(tid);
+}
+
 int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen)
 {
     double t0 = sess_now();
     uint64_t n = 0, steps = 0, ckpts = 0;
-    sqlite3_stmt *q;
+    rpool p = {.st = st, .log = log};
     pthread_mutex_lock(&st->rlock);
-    if (sqlite3_prepare_v2(st->r, "SELECT id, owner, spec, seed FROM sessions ORDER BY rowid", -1,
-                           &q, NULL)) {
-        snprintf(err, errlen, "%s: %s", st->file, sqlite3_errmsg(st->r));
-        pthread_mutex_unlock(&st->rlock);
-        return -1;
-    }
-    int rc = 0;
-    while (!rc && sqlite3_step(q) == SQLITE_ROW) {
-        const char *id = (const char *)sqlite3_column_text(q, 0);
-        const char *owner = (const char *)sqlite3_column_text(q, 1);
-        const char *text = (const char *)sqlite3_column_text(q, 2);
-        uint64_t seed = (uint64_t)sqlite3_column_int64(q, 3);
-        char why[300] = "";
-        json_error_t je;
-        json_t *spec = text ? json_loads(text, 0, &je) : NULL;
-        model *m = NULL;
-        sess_series *ser = NULL;
-        size_t ser_bytes = 0;
-        rebuilt rb;
-        if (!id || strlen(id) >= sizeof st->marks[0].id || !owner)
-            snprintf(why, sizeof why, "a session row without a valid id or owner");
-        else if (!json_is_object(spec))
-            snprintf(why, sizeof why, "its create request is not a JSON object (%s)",
-                     spec ? "not an object" : je.text);
-        else if (spec_series(st, spec, &ser, &ser_bytes, why, sizeof why) == 0 &&
-                 rebuild(st->r, id, spec, seed, ser, &m, &rb, log, why, sizeof why) == 0 && t) {
-            insert_restored(t, id, owner, spec, seed, m, ser, ser_bytes, why, sizeof why);
-            m = NULL; /* the table's now, or freed */
-            ser = NULL;
+    int rc = read_rows(st, &p.v, &p.n, err, errlen);
+    p.failed = p.n;
+    pthread_mutex_init(&p.lock, NULL);
+    if (!rc) restore_run(&p);
+    for (size_t i = 0; !rc && i < p.n; i++) {
+        rslot *r = &p.v[i];
+        if (!r->done) snprintf(r->why, sizeof r->why, "not rebuilt");
+        if (!r->why[0] && t) {
+            insert_restored(t, r->id, r->owner, r->spec, r->seed, r->m, r->ser, r->ser_bytes,
+                            r->why, sizeof r->why);
+            r->m = NULL; /* the table's now, or freed */
+            r->ser = NULL;
         }
-        series_free(ser);
-        if (!why[0]) {
-            mark *k = mark_add(st, id);
+        if (!r->why[0]) {
+            mark *k = mark_add(st, r->id);
             if (k) {
-                k->next_seq = rb.next_seq;
-                k->ckpt_seq = rb.ckpt_seq;
-                k->replay_s = rb.replay_s;
+                k->next_seq = r->rb.next_seq;
+                k->ckpt_seq = r->rb.ckpt_seq;
+                k->replay_s = r->rb.replay_s;
             } else {
-                snprintf(why, sizeof why, "out of memory");
+                snprintf(r->why, sizeof r->why, "out of memory");
             }
             n++;
-            steps += rb.steps;
-            ckpts += rb.ckpt_seq > 0;
+            steps += r->rb.steps;
+            ckpts += r->rb.ckpt_seq > 0;
         }
-        model_free(m);
-        json_decref(spec);
-        if (why[0]) {
-            snprintf(err, errlen, "%s: session %s: %s", st->file, id ? id : "?", why);
+        if (r->why[0]) {
+            snprintf(err, errlen, "%s: session %s: %s", st->file, r->id ? r->id : "?", r->why);
             rc = -1;
         }
     }
-    sqlite3_finalize(q);
+    for (size_t i = 0; i < p.n; i++) {
+        rslot *r = &p.v[i];
+        model_free(r->m);
+        series_free(r->ser);
+        json_decref(r->spec);
+        free(r->id);
+        free(r->owner);
+        free(r->text);
+    }
+    free(p.v);
+    pthread_mutex_destroy(&p.lock);
     pthread_mutex_unlock(&st->rlock);
     if (!rc && log)
         fprintf(log,

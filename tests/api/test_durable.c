@@ -385,6 +385,128 @@ static void test_damage(void)
           strstr(out, "/nonexistent/foamd-store/foamd.db"));
 }
 
+/* ---- restore threads ---- */
+
+/* Everything a client sees of session id, as text (malloc'd): its resource without the
+ * operation (elapsed times), histogram, statistics and series. */
+static char *fingerprint(const char *base, const char *id)
+{
+    static const char *const parts[] = {"", "/histogram", "/statistics", "/series"};
+    json_t *all = json_object();
+    for (size_t i = 0; i < sizeof parts / sizeof parts[0]; i++) {
+        char path[192];
+        snprintf(path, sizeof path, "/v1/sessions/%s%s", id, parts[i]);
+        test_resp r;
+        long st = call_status(base, "GET", path, NULL, &r);
+        json_t *v = st == 200 && r.json ? json_deep_copy(r.json) : json_integer(st);
+        if (i == 0) {
+            json_object_del(v, "operation");
+            CHECKF(json_object_get(v, "diagnostics") != NULL, "%s: no diagnostics", id);
+        }
+        json_object_set_new(all, parts[i][0] ? parts[i] : "session", v);
+        test_resp_free(&r);
+    }
+    char *text = json_dumps(all, JSON_SORT_KEYS | JSON_COMPACT);
+    json_decref(all);
+    return text ? text : strdup("");
+}
+
+/* The session list and every session's fingerprint after a start with extra (malloc'd). */
+static char *restored_state(const char *dir, const char *extra)
+{
+    test_daemon d;
+    CHECK(start(&d, dir, extra) == 0);
+    test_resp r;
+    CHECK(call_status(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
+    json_t *list = json_object_get(r.json, "sessions");
+    size_t len = 0, cap = 1;
+    char *out = calloc(1, 1);
+    for (size_t i = 0; i < json_array_size(list); i++) {
+        const char *id = json_string_value(json_object_get(json_array_get(list, i), "id"));
+        char *f = fingerprint(d.url, id ? id : "?");
+        size_t add = strlen(id ? id : "?") + strlen(f) + 3;
+        if (len + add + 1 > cap) {
+            cap = 2 * (len + add + 1);
+            out = realloc(out, cap);
+        }
+        len += (size_t)snprintf(out + len, cap - len, "%s: %s\n", id ? id : "?", f);
+        free(f);
+    }
+    test_resp_free(&r);
+    sigkill(&d); /* leaves the store as it was (an orderly stop may checkpoint) */
+    return out;
+}
+
+/* --check-data DIR with extra arguments: its exit status, output in out. */
+static int check_data_with(const char *dir, const char *extra, char *out, size_t len)
+{
+    char cmd[512];
+    snprintf(cmd, sizeof cmd, "%s --check-data %s %s 2>&1", FOAMD_PATH, dir, extra);
+    FILE *p = popen(cmd, "r");
+    out[0] = '\0';
+    size_t n = p ? fread(out, 1, len - 1, p) : 0;
+    out[n] = '\0';
+    int st = p ? pclose(p) : -1;
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+#define NTHREADED 14
+/* Sessions of every kind (some from checkpoints with steps after them, some replayed in full,
+ * a recorded series) restored with one thread and with several: the same sessions, ids and
+ * states. A store damaged in two sessions reports the first by rowid with any thread count. */
+static void test_restore_threads(void)
+{
+    char dir[64];
+    new_dir(dir, sizeof dir);
+    test_daemon d;
+    CHECK(start(&d, dir, "--checkpoint-seconds 0") == 0);
+    char id[NTHREADED][32];
+    for (int i = 0; i < NTHREADED; i++) {
+        char spec[256];
+        if (i < NSPEC)
+            snprintf(spec, sizeof spec, "%s", specs[i]);
+        else
+            snprintf(spec, sizeof spec,
+                     "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":%d,\"seed\":%d}",
+                     400 + 100 * i, 100 + i);
+        create_at(d.url, spec, id[i]);
+        CHECK(step_at(d.url, id[i], "{\"ruptures\":200}") == 200);
+    }
+    CHECK(daemon_stop(&d) == 0);
+    CHECK(start(&d, dir, NULL) == 0); /* no checkpoint due: these steps are replayed */
+    for (int i = 0; i < NTHREADED; i += 2)
+        CHECK(step_at(d.url, id[i], "{\"ruptures\":60}") == 200);
+    sigkill(&d);
+    char *one = restored_state(dir, "--restore-threads 1");
+    CHECKF(strstr(one, id[NTHREADED - 1]) != NULL, "not restored: %s", one);
+    const char *const many[] = {"--restore-threads 2", "--restore-threads 5",
+                                "--restore-threads 64", NULL};
+    for (int k = 0; many[k]; k++) {
+        char *other = restored_state(dir, many[k]);
+        CHECKF(strcmp(one, other) == 0, "%s:\n%s\nvs one thread:\n%s", many[k], other, one);
+        free(other);
+    }
+    free(one);
+    char out[2048];
+    CHECKF(check_data_with(dir, "--restore-threads 4", out, sizeof out) == 0 &&
+               strstr(out, "is sound") && strstr(out, "checked 14 sessions"),
+           "%s", out);
+    /* row 2 found late (its replay), row 9 at once (its request): row 2 is reported */
+    sql(dir, "DELETE FROM checkpoints WHERE session = (SELECT id FROM sessions WHERE rowid = 2);"
+             "UPDATE steps SET performed = performed + 1 WHERE seq = 1 AND session = "
+             "(SELECT id FROM sessions WHERE rowid = 2);"
+             "UPDATE sessions SET spec = '[]' WHERE rowid = 9");
+    for (int k = 1; k <= 4; k *= 2) {
+        char extra[32], want[96];
+        snprintf(extra, sizeof extra, "--restore-threads %d", k);
+        snprintf(want, sizeof want, "session %s: step 1: replay performed", id[1]);
+        int rc = check_data_with(dir, extra, out, sizeof out);
+        CHECKF(rc == 1 && strstr(out, want), "%s: %d: %s (want '%s')", extra, rc, out, want);
+        CHECKF(start(&d, dir, extra) == -1, "%s: the daemon started on a damaged store", extra);
+    }
+    remove_dir(dir);
+}
+
 /* ---- a full store ---- */
 
 /* Creates and steps until the store is full: each refused with 503 storage-full and a
@@ -686,6 +808,7 @@ int main(void)
     test_restart(NULL, true);                      /* replay only (no checkpoint is due) */
     test_restart("--checkpoint-seconds 0", false); /* from checkpoints */
     test_damage();
+    test_restore_threads();
     test_full();
     return TEST_DONE();
 }

@@ -1,7 +1,8 @@
 /* bench_durable.c -- what --data-dir costs: small queries and small steps per second with
  * and without it (concurrent clients, so the store's grouped commits show), the latency of
  * an acknowledged step, and the time to restore many sessions at start (from checkpoints
- * after an orderly stop, by replay after SIGKILL).
+ * after an orderly stop, by replay after SIGKILL; from checkpoints with one restore thread
+ * and with two).
  * Usage: bench_durable FOAMD [SECONDS [CLIENTS [SESSIONS [CELLS]]]]
  *        (default 3 s, 8 clients (below max-operations), 100 network sessions of 10000 cells for
  * the restore) */
@@ -151,9 +152,11 @@ static void throughput(const char *label, const char *dir, double seconds, int c
 
 /* ---- restore ---- */
 
-static double timed_start(const char *dir, pid_t *pid)
+/* Start on the store in dir (with --restore-threads threads unless NULL); seconds to the
+ * port opening. */
+static double timed_start(const char *dir, const char *threads, pid_t *pid)
 {
-    const char *args[] = {"--data-dir", dir, NULL};
+    const char *args[] = {"--data-dir", dir, threads ? "--restore-threads" : NULL, threads, NULL};
     double t0 = wire_now();
     *pid = start(args);
     if (*pid < 0) {
@@ -166,7 +169,7 @@ static double timed_start(const char *dir, pid_t *pid)
 static void restore(const char *dir, const char *model, int sessions, long cells, long ruptures)
 {
     pid_t pid;
-    timed_start(dir, &pid);
+    timed_start(dir, NULL, &pid);
     int fd = wire_connect("127.0.0.1", port);
     char body[256], path[96], step[64];
     snprintf(body, sizeof body, "{\"model\":\"%s\",\"preset\":\"%s\",\"cells\":%ld}", model,
@@ -186,13 +189,22 @@ static void restore(const char *dir, const char *model, int sessions, long cells
     double built = wire_now() - t0;
     close(fd);
     stop(pid, SIGKILL); /* no shutdown checkpoints: the restart replays */
-    double killed = timed_start(dir, &pid);
+    double killed = timed_start(dir, NULL, &pid);
     stop(pid, SIGTERM); /* checkpoints where the model has them */
-    double orderly = timed_start(dir, &pid);
+    double orderly = timed_start(dir, NULL, &pid);
     stop(pid, SIGTERM);
     printf("restore    %d %s sessions x %ld cells, 10 steps of %ld ruptures each (built in %.2f "
            "s): start after SIGKILL (replay) %.2f s, then after SIGTERM (checkpoints) %.2f s\n",
            sessions, model, cells, ruptures, built, killed, orderly);
+    /* the same checkpoints again, restored by one thread and by two (nothing stepped since:
+     * an orderly stop adds no checkpoint) */
+    double t1 = timed_start(dir, "1", &pid);
+    stop(pid, SIGTERM);
+    double t2 = timed_start(dir, "2", &pid);
+    stop(pid, SIGTERM);
+    printf("restore    %d %s sessions from checkpoints: --restore-threads 1 %.2f s, 2 %.2f s "
+           "(x%.2f)\n",
+           sessions, model, t1, t2, t2 > 0 ? t1 / t2 : 0);
 }
 
 static void remove_store(const char *dir)

@@ -1,6 +1,6 @@
 /* store.c -- the durable store behind --data-dir: SQLite in WAL mode with full synchronous
  * commits, one writer thread that groups the commits of concurrent requests, and the
- * restore that rebuilds every session before the port opens.
+ * restore that rebuilds every session, on several threads, before the port opens.
  *
  * What is stored (STORE_FORMAT 1):
  *   meta(key, value)               'format' = STORE_FORMAT
@@ -22,7 +22,8 @@
  * be committed is undone (the session is rebuilt from the store) and answered 503.
  *
  * Locking: lock guards the queue, stop and the per-session marks; rlock guards the read
- * connection (restore, rebuild). Neither is held while a model steps. */
+ * connection (restore, rebuild). Neither is held while a model steps. A restore's other
+ * workers read through connections of their own, opened and closed by the restore. */
 #include "store.h"
 
 #include <errno.h>

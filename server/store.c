@@ -875,6 +875,16 @@ static void *restore_worker(void *arg)
     return NULL;
 }
 
+/* A malloc'd copy of text (malloc, not strdup: the allocation-failure tests see it); NULL
+ * when out of memory. */
+static char *text_copy(const char *text)
+{
+    size_t n = strlen(text) + 1;
+    char *c = malloc(n);
+    if (c) memcpy(c, text, n);
+    return c;
+}
+
 /* The session rows, in rowid order, into *out (*n of them). -1 with a message. */
 static int read_rows(store *st, rslot **out, size_t *n, char *err, size_t errlen)
 {
@@ -907,7 +917,7 @@ static int read_rows(store *st, rslot **out, size_t *n, char *err, size_t errlen
         char **dst[3] = {&r->id, &r->owner, &r->text};
         for (int c = 0; c < 3; c++) {
             cols[c] = (const char *)sqlite3_column_text(q, c);
-            if (cols[c] && !(*dst[c] = strdup(cols[c]))) rc = -1;
+            if (cols[c] && !(*dst[c] = text_copy(cols[c]))) rc = -1;
         }
         r->seed = (uint64_t)sqlite3_column_int64(q, 3);
         if (rc) break;

@@ -140,7 +140,10 @@ static void test_operations_cancelled(void)
         create(cases[i].create, id);
         const char *const hdr[] = {cases[i].prefer, NULL};
         start_async(D.url, id, cases[i].step, hdr);
-        sleep_ms(150);
+        /* a moment for the step to get going, well short of the quickest case's whole step
+         * (the 300000-cell network reaches t = 0.9 in 0.2 s on a fast machine, whose
+         * progress is not reported until it ends: ruptures_done cannot be waited for) */
+        sleep_ms(20);
         double dt = cancel_running(D.url, id, cases[i].target);
         printf("%s: cancel landed in %.1f ms\n", cases[i].create, dt * 1e3);
         char path[96];
@@ -200,7 +203,9 @@ static void test_shutdown_latency(void)
     char a[32];
     waiting_step w = {.base = d.url, .body = "{\"until_time\":0.9}"};
     create_at(d.url, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000}", a);
-    create_at(d.url, "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":300000}", w.id);
+    /* the waiting step must still be running at the signal whatever the machine's speed: a
+     * 300000-cell network reached t = 0.9 in 0.2 s once; 10^10 mean-field cells never do */
+    create_at(d.url, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000}", w.id);
     start_async(d.url, a, "{\"ruptures\":4000000000,\"wait\":false}", NULL);
     char k[32];
     create_at(d.url, "{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000,\"n_max_cap\":8192}",

@@ -173,8 +173,11 @@ static void test_delete_stops_step(void)
     char id[32], path[96];
     create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000,\"seed\":2}", id);
     start_async(D.url, id, "{\"ruptures\":4000000000,\"wait\":false}", NULL);
-    sleep_ms(150);
-    CHECK(operations_running() == 1);
+    /* this step alone runs once an earlier test's cancelled steps have wound down */
+    long running = -1;
+    for (double w0 = now_s(); (running = operations_running()) != 1 && now_s() - w0 < 10;)
+        sleep_ms(5);
+    CHECKF(running == 1, "%ld operations running, 1 expected", running);
     snprintf(path, sizeof path, "/v1/sessions/%s", id);
     test_resp r;
     double t0 = now_s();

@@ -398,7 +398,9 @@ paths:
         The session records t, cells, gel_fraction (and, for kinetic, error_estimate) and
         p_3..p_K at each recording time its steps pass, at exact rupture counts whatever the
         steps' sizes. Times already passed are taken from the current state. A create request
-        may carry the same object as `"record"`.
+        may carry the same object as `"record"`. With `--data-dir` the answer comes once the
+        recording is stored (503 storage-full or storage-failed if it cannot be, the session
+        then recording as before); a step asked for meanwhile is 409.
       requestBody:
         required: true
         content:

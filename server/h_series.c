@@ -9,6 +9,7 @@
 #include "http.h"
 #include "jsonensemble.h"
 #include "series.h"
+#include "store.h"
 
 static enum MHD_Result series_refused(http_req *r, session *s, sess_status st, size_t bytes,
                                       const model_error *me)
@@ -28,6 +29,20 @@ static enum MHD_Result series_refused(http_req *r, session *s, sess_status st, s
     }
 }
 
+/* The store's record of a series attached to a running session (sess_commit_fn). */
+typedef struct record_commit {
+    store *st;
+    const json_t *record;
+    store_status ss;
+} record_commit;
+
+static int commit_record(void *ctx, const char *id, char *err, size_t errlen)
+{
+    record_commit *c = ctx;
+    c->ss = store_record(c->st, id, c->record, err, errlen);
+    return c->ss != STORE_OK;
+}
+
 int h_series_build(http_req *r, const model_class *cls, json_t *record, struct sess_series **out,
                    size_t *bytes, enum MHD_Result *sent)
 {
@@ -40,11 +55,19 @@ int h_series_build(http_req *r, const model_class *cls, json_t *record, struct s
 }
 
 int h_series_attach(http_req *r, session *s, struct sess_series *ser, size_t bytes,
-                    enum MHD_Result *sent)
+                    const json_t *record, enum MHD_Result *sent)
 {
     model_error me = {0};
-    sess_status st = sess_set_series(r->server->table, s, ser, bytes, &me);
-    if (st != SESS_OK) *sent = series_refused(r, s, st, bytes, &me);
+    record_commit c = {.st = r->server->store, .record = record};
+    bool stored = c.st && record;
+    sess_status st =
+        sess_set_series(r->server->table, s, ser, bytes, stored ? commit_record : NULL, &c, &me);
+    if (st == SESS_ECOMMIT)
+        *sent = http_problem(r, 503, c.ss == STORE_EFULL ? "storage-full" : "storage-failed",
+                             "the recording could not be stored, the session records as before: %s",
+                             me.msg);
+    else if (st != SESS_OK)
+        *sent = series_refused(r, s, st, bytes, &me);
     return st == SESS_OK ? 0 : -1;
 }
 
@@ -61,12 +84,14 @@ enum MHD_Result h_session_record(http_req *r)
     struct sess_series *ser;
     size_t bytes;
     int rc = h_series_build(r, sess_class(s), body, &ser, &bytes, &sent);
-    json_decref(body);
     if (rc) {
+        json_decref(body);
         sess_release(r->server->table, s);
         return sent;
     }
-    if (h_series_attach(r, s, ser, bytes, &sent) == 0) { /* answer with the series so far */
+    rc = h_series_attach(r, s, ser, bytes, body, &sent); /* answered once stored */
+    json_decref(body);
+    if (rc == 0) { /* answer with the series so far */
         size_t len = 0;
         bool none;
         char *text = sess_series_text(s, false, &len, &none);

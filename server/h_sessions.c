@@ -109,7 +109,7 @@ static enum MHD_Result create_answer(http_req *r)
         if (s) j->series = NULL; /* attach takes it over (else it is freed below) */
         char serr[300];
         store_status ss = STORE_OK;
-        if (s && ser && h_series_attach(r, s, ser, j->series_bytes, &res)) {
+        if (s && ser && h_series_attach(r, s, ser, j->series_bytes, NULL, &res)) {
             sess_table_remove(sv->table, sess_id(s), NULL); /* refused: nothing is created */
             sess_release(sv->table, s);
         } else if (s && sv->store &&

@@ -100,12 +100,13 @@ session *h_lookup(http_req *r, enum MHD_Result *sent);
 int h_wants_csv(http_req *r);
 /* A session's "record" value into a new series of a cls session (h_series.c): 0, or -1 with
  * a problem queued (*sent). Then attach it to the session: 0, or -1 with a problem queued and
- * the series freed. */
+ * the series freed. A record given to attach (POST .../record; NULL for a create, whose
+ * request is stored whole) is committed to the store, if any, before it takes effect. */
 struct sess_series;
 int h_series_build(http_req *r, const model_class *cls, json_t *record, struct sess_series **out,
                    size_t *bytes, enum MHD_Result *sent);
 int h_series_attach(http_req *r, session *s, struct sess_series *ser, size_t bytes,
-                    enum MHD_Result *sent);
+                    const json_t *record, enum MHD_Result *sent);
 
 /* Handlers (one file per resource). */
 enum MHD_Result h_health(http_req *r);

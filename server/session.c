@@ -58,6 +58,7 @@ struct session {
     pthread_mutex_t lock;
     bool busy;          /* an operation owns the model */
     bool removed;       /* out of the table: no new step starts */
+    bool attaching;     /* a series being attached is committed to the store: no step starts */
     atomic_bool cancel; /* polled by the model during a step (and by op_run between chunks) */
     sess_op op;
     idle_waiter *waiters; /* called once the running operation ends */
@@ -476,18 +477,35 @@ char *sess_render_cached(session *s, sess_render_fn fn, size_t *len)
 }
 
 sess_status sess_set_series(sess_table *t, session *s, sess_series *ser, size_t bytes,
-                            model_error *err)
+                            sess_commit_fn commit, void *ctx, model_error *err)
 {
+    /* 1. check and take the points already reached; with a commit, hold off steps and keep
+     *    the bytes reserved while it runs without the locks */
     pthread_mutex_lock(&t->lock);
     pthread_mutex_lock(&s->lock);
     sess_status st = SESS_OK;
     size_t others = t->reserved_bytes - s->series_bytes;
-    if (s->busy)
+    if (s->busy || s->attaching)
         st = SESS_EBUSY;
     else if (bytes > t->cfg->memory_budget || others > t->cfg->memory_budget - bytes)
         st = SESS_EMEMORY;
     else if (series_catch_up(ser, s->m, err))
         st = SESS_ENOMEM;
+    if (st == SESS_OK && commit) {
+        s->attaching = true;
+        t->reserved_bytes += bytes;
+        pthread_mutex_unlock(&s->lock);
+        pthread_mutex_unlock(&t->lock);
+        /* 2. the store's record, the session's step count fixed meanwhile */
+        int rc = commit(ctx, s->id, err->msg, sizeof err->msg);
+        pthread_mutex_lock(&t->lock);
+        pthread_mutex_lock(&s->lock);
+        s->attaching = false;
+        t->reserved_bytes -= bytes;
+        others = t->reserved_bytes - s->series_bytes;
+        if (rc) st = SESS_ECOMMIT;
+    }
+    /* 3. the new series replaces the old one */
     sess_series *old = NULL;
     if (st == SESS_OK) {
         old = s->series;
@@ -777,7 +795,7 @@ sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess
     pthread_mutex_lock(&s->lock);
     /* a busy session is the client's conflict (409) whatever the server's load */
     sess_status st = s->removed                                            ? SESS_ENOTFOUND
-                     : s->busy                                             ? SESS_EBUSY
+                     : s->busy || s->attaching                             ? SESS_EBUSY
                      : t->stopping || t->running >= t->cfg->max_operations ? SESS_EOPS
                                                                            : SESS_OK;
     if (st != SESS_OK) {

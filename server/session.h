@@ -67,6 +67,7 @@ typedef enum {
     SESS_EBUSY,   /* an operation is running */
     SESS_EOPS,    /* too many operations running */
     SESS_ENOMEM,
+    SESS_ECOMMIT, /* the store could not record it (sess_set_series' commit) */
 } sess_status;
 
 /* Reserve room for a session of estimated size bytes owned by user: checks the session
@@ -127,11 +128,16 @@ typedef int (*sess_model_fn)(const model *m, void *ctx);
 sess_status sess_with_model(session *s, sess_model_fn fn, void *ctx, int *rc);
 /* Record s's time series with ser (taken over in every case), replacing any it had; bytes
  * (series_mem_estimate) count against the memory budget. The points already reached are
- * taken at once. SESS_EBUSY while a step runs, SESS_EMEMORY over the budget, SESS_ENOMEM
- * (err says why); ser is freed on failure and s is unchanged. */
+ * taken at once. With commit (the store's, NULL: none), commit(ctx, id, ...) runs before
+ * the series is put in place, without the locks but with no step starting meanwhile (a
+ * step asked for then is SESS_EBUSY), so what it records follows exactly the steps so far;
+ * nonzero from it is SESS_ECOMMIT with its message in err. SESS_EBUSY while a step runs
+ * (or another series is being committed), SESS_EMEMORY over the budget, SESS_ENOMEM (err
+ * says why); ser is freed on failure and s is unchanged. */
 struct sess_series;
+typedef int (*sess_commit_fn)(void *ctx, const char *id, char *err, size_t errlen);
 sess_status sess_set_series(sess_table *t, session *s, struct sess_series *ser, size_t bytes,
-                            model_error *err);
+                            sess_commit_fn commit, void *ctx, model_error *err);
 /* The recorded series as JSON or CSV text (series_render); NULL with *none set when s
  * records nothing, NULL alone on allocation failure. */
 char *sess_series_text(session *s, bool csv, size_t *len, bool *none);

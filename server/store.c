@@ -2,13 +2,15 @@
  * commits, one writer thread that groups the commits of concurrent requests, and the
  * restore that rebuilds every session, on several threads, before the port opens.
  *
- * What is stored (STORE_FORMAT 1):
+ * What is stored (STORE_FORMAT 2; a format 1 store, which lacks records, is upgraded):
  *   meta(key, value)               'format' = STORE_FORMAT
  *   sessions(id, owner, spec, seed) the create request as received, and the seed it got
  *   steps(session, seq, ruptures, until_time, performed, total, seconds)
  *                                  every acknowledged step: its request (NULL = not given),
  *                                  the ruptures it performed and the session's total after it
  *   checkpoints(session, seq, blob) model_save after step seq (the latest only)
+ *   records(session, after_seq, body) the latest POST .../record (it replaces the series of
+ *                                  the create request), taken after step after_seq
  * A session is rebuilt from its latest checkpoint, or from its spec, then by replaying the
  * steps after it: every model steps k1 then k2 ruptures exactly as k1 + k2, so a replayed
  * step with ruptures = performed (and its time target) lands on the same state, and each
@@ -61,7 +63,7 @@ typedef struct mark {
 } mark;
 
 /* One write waiting for the writer. Lives on the caller's stack until done. */
-typedef enum { W_CREATE, W_STEP, W_CHECKPOINT, W_DELETE } wkind;
+typedef enum { W_CREATE, W_STEP, W_CHECKPOINT, W_DELETE, W_RECORD } wkind;
 typedef struct wop {
     wkind kind;
     const char *id, *owner, *spec;
@@ -125,6 +127,9 @@ static void mark_del(store *st, const char *id)
 
 /* ---- SQL ---- */
 
+#define RECORDS_TABLE                                                                              \
+    "CREATE TABLE records(session TEXT PRIMARY KEY, after_seq INTEGER NOT NULL,"                   \
+    " body TEXT NOT NULL);"
 static const char schema[] =
     "CREATE TABLE meta(key TEXT PRIMARY KEY, value INTEGER NOT NULL);"
     "CREATE TABLE sessions(id TEXT PRIMARY KEY, owner TEXT NOT NULL, spec TEXT NOT NULL,"
@@ -133,7 +138,7 @@ static const char schema[] =
     " until_time REAL, performed INTEGER NOT NULL, total INTEGER NOT NULL,"
     " seconds REAL NOT NULL, PRIMARY KEY(session, seq)) WITHOUT ROWID;"
     "CREATE TABLE checkpoints(session TEXT NOT NULL, seq INTEGER NOT NULL, blob BLOB NOT NULL,"
-    " PRIMARY KEY(session, seq)) WITHOUT ROWID;";
+    " PRIMARY KEY(session, seq)) WITHOUT ROWID;" RECORDS_TABLE;
 
 /* Run sql with up to 4 text/integer parameters: a NULL-terminated list of "t:" texts or
  * "i:" integers is overkill here, so each statement binds its own (see the callers). */
@@ -206,11 +211,22 @@ static int apply(sqlite3 *db, const wop *o)
         return o->blob ? put_checkpoint(db, o) : SQLITE_OK;
     case W_CHECKPOINT:
         return put_checkpoint(db, o);
+    case W_RECORD: /* replaces the last; dropped if the session was deleted meanwhile */
+        rc = sqlite3_prepare_v2(db,
+                                "INSERT OR REPLACE INTO records SELECT ?1, ?2, ?3 WHERE "
+                                "EXISTS (SELECT 1 FROM sessions WHERE id = ?1)",
+                                -1, &q, NULL);
+        if (rc) return rc;
+        sqlite3_bind_text(q, 1, o->id, -1, SQLITE_STATIC);
+        sqlite3_bind_int64(q, 2, (sqlite3_int64)o->seq);
+        sqlite3_bind_text(q, 3, o->spec, -1, SQLITE_STATIC);
+        return finish(q);
     case W_DELETE:
-        for (int i = 0; i < 3; i++) {
+        for (int i = 0; i < 4; i++) {
             static const char *const del[] = {"DELETE FROM sessions WHERE id = ?1",
                                               "DELETE FROM steps WHERE session = ?1",
-                                              "DELETE FROM checkpoints WHERE session = ?1"};
+                                              "DELETE FROM checkpoints WHERE session = ?1",
+                                              "DELETE FROM records WHERE session = ?1"};
             if ((rc = sqlite3_prepare_v2(db, del[i], -1, &q, NULL))) return rc;
             sqlite3_bind_text(q, 1, o->id, -1, SQLITE_STATIC);
             if ((rc = finish(q))) return rc;
@@ -417,6 +433,19 @@ static int check_db(store *st, bool fresh, char *err, size_t errlen)
                  rc == SQLITE_NOTFOUND ? "missing" : sqlite3_errmsg(db));
         return -1;
     }
+    if (format == 1) { /* before records: the same store with that table added */
+        char sql[sizeof RECORDS_TABLE + 128];
+        snprintf(sql, sizeof sql,
+                 "BEGIN; %s UPDATE meta SET value = %d WHERE key = 'format'; COMMIT;",
+                 RECORDS_TABLE, STORE_FORMAT);
+        if (exec(db, sql)) {
+            snprintf(err, errlen, "%s: cannot upgrade the store from format 1: %s", st->file,
+                     sqlite3_errmsg(db));
+            exec(db, "ROLLBACK");
+            return -1;
+        }
+        format = STORE_FORMAT;
+    }
     if (format != STORE_FORMAT) {
         snprintf(err, errlen, "%s: store format %lld is unknown (this foamd reads %d)", st->file,
                  (long long)format, STORE_FORMAT);
@@ -600,11 +629,20 @@ static int load_checkpoint(sqlite3 *db, const char *id, const model_class *cls, 
     return rc;
 }
 
+/* The series ser starts recording m where it stands. */
+static int attach(sess_series *ser, model *m, char *err, size_t errlen)
+{
+    model_error me = {0};
+    if (!series_catch_up(ser, m, &me)) return 0;
+    snprintf(err, errlen, "its series: %s", me.msg);
+    return -1;
+}
+
 /* Replay the steps of id after seq on m, each performing what it recorded; through the
- * session's series recorder ser when it has one (the points are taken again, at the same
- * exact rupture counts: record.h). */
-static int replay(sqlite3 *db, const char *id, model *m, sess_series *ser, rebuilt *rb, char *err,
-                  size_t errlen)
+ * session's series recorder ser when it has one, from step attach_seq on (the points are
+ * taken again, at the same exact rupture counts: record.h). */
+static int replay(sqlite3 *db, const char *id, model *m, sess_series *ser, uint64_t attach_seq,
+                  rebuilt *rb, char *err, size_t errlen)
 {
     sqlite3_stmt *q;
     if (sqlite3_prepare_v2(db,
@@ -618,8 +656,12 @@ static int replay(sqlite3 *db, const char *id, model *m, sess_series *ser, rebui
     sqlite3_bind_int64(q, 2, (sqlite3_int64)rb->ckpt_seq);
     int rc = 0;
     rb->next_seq = rb->ckpt_seq + 1;
+    bool attached = !ser;
+    model_error me = {0};
     while (!rc && sqlite3_step(q) == SQLITE_ROW) {
         uint64_t seq = (uint64_t)sqlite3_column_int64(q, 0);
+        if (!attached && seq > attach_seq && (rc = attach(ser, m, err, errlen))) break;
+        attached = attached || seq > attach_seq;
         double until = sqlite3_column_type(q, 1) == SQLITE_NULL ? -1 : sqlite3_column_double(q, 1);
         uint64_t performed = (uint64_t)sqlite3_column_int64(q, 2);
         uint64_t total = (uint64_t)sqlite3_column_int64(q, 3);
@@ -631,9 +673,9 @@ static int replay(sqlite3 *db, const char *id, model *m, sess_series *ser, rebui
         }
         model_step_req req = {.ruptures = performed, .until_time = until, .cancel = NULL};
         model_step_result res = {0};
-        model_error me = {0};
         model_summary sum;
-        if (ser ? series_step(ser, m, &req, &res, &me) : model_step(m, &req, &res, &me)) {
+        if (attached && ser ? series_step(ser, m, &req, &res, &me)
+                            : model_step(m, &req, &res, &me)) {
             snprintf(err, errlen, "step %llu: replay failed: %s", (unsigned long long)seq, me.msg);
             rc = -1;
         } else if (model_get_summary(m, &sum),
@@ -652,14 +694,18 @@ static int replay(sqlite3 *db, const char *id, model *m, sess_series *ser, rebui
         rb->next_seq = seq + 1;
     }
     sqlite3_finalize(q);
+    if (!rc && !attached) rc = attach(ser, m, err, errlen); /* after the last step */
     return rc;
 }
 
 /* Session id at its stored state: checkpoint (or spec), then the steps after it. With a
- * series ser (its create request's "record"), from the spec: a checkpoint holds the model,
- * not the points taken before it, so every step is replayed through the recorder. */
+ * series ser attached after step attach_seq (0: its create request's "record"), from a
+ * checkpoint no later than that or from the spec: a checkpoint holds the model, not the
+ * points taken before it, so every step from the attachment on is replayed through the
+ * recorder. */
 static int rebuild(sqlite3 *db, const char *id, json_t *spec, uint64_t seed, sess_series *ser,
-                   model **out, rebuilt *rb, FILE *log, char *err, size_t errlen)
+                   uint64_t attach_seq, model **out, rebuilt *rb, FILE *log, char *err,
+                   size_t errlen)
 {
     memset(rb, 0, sizeof *rb);
     *out = NULL;
@@ -669,16 +715,16 @@ static int rebuild(sqlite3 *db, const char *id, json_t *spec, uint64_t seed, ses
         snprintf(err, errlen, "its create request names no known model");
         return -1;
     }
-    if (!ser && load_checkpoint(db, id, cls, &m, &rb->ckpt_seq, err, errlen)) return -1;
+    if ((!ser || attach_seq) && load_checkpoint(db, id, cls, &m, &rb->ckpt_seq, err, errlen))
+        return -1;
+    if (m && ser && rb->ckpt_seq > attach_seq) { /* after the attachment: of no use */
+        model_free(m);
+        m = NULL;
+        rb->ckpt_seq = 0;
+    }
     double t0 = sess_now();
     if (!m && spec_build(spec, seed, &m, err, errlen)) return -1;
     if (!rb->ckpt_seq) rb->replay_s += sess_now() - t0; /* a replay builds it again */
-    model_error me = {0};
-    if (ser && series_catch_up(ser, m, &me)) {
-        snprintf(err, errlen, "its series: %s", me.msg);
-        model_free(m);
-        return -1;
-    }
     if (log) {
         sqlite3_stmt *q;
         sqlite3_int64 todo = 0;
@@ -697,7 +743,7 @@ static int rebuild(sqlite3 *db, const char *id, json_t *spec, uint64_t seed, ses
             fflush(log);
         }
     }
-    if (replay(db, id, m, ser, rb, err, errlen)) {
+    if (replay(db, id, m, ser, attach_seq, rb, err, errlen)) {
         model_free(m);
         return -1;
     }
@@ -727,6 +773,47 @@ static int spec_series(const store *st, json_t *spec, sess_series **out, size_t 
     return 0;
 }
 
+/* The series of a POST .../record stored for id, which replaces the create request's: 0 with
+ * *out NULL when there is none, else the step it follows in *after; -1 with a message. */
+static int stored_series(const store *st, sqlite3 *db, const char *id, json_t *spec,
+                         sess_series **out, size_t *bytes, uint64_t *after, char *err,
+                         size_t errlen)
+{
+    sqlite3_stmt *q;
+    *out = NULL;
+    *after = 0;
+    if (sqlite3_prepare_v2(db, "SELECT after_seq, body FROM records WHERE session = ?1", -1, &q,
+                           NULL)) {
+        snprintf(err, errlen, "%s", sqlite3_errmsg(db));
+        return -1;
+    }
+    sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
+    int rc = 0;
+    if (sqlite3_step(q) == SQLITE_ROW) {
+        *after = (uint64_t)sqlite3_column_int64(q, 0);
+        const char *text = (const char *)sqlite3_column_text(q, 1);
+        json_error_t je;
+        json_t *body = text ? json_loads(text, 0, &je) : NULL;
+        const model_class *cls = model_find(json_string_value(json_object_get(spec, "model")));
+        ensj_error e;
+        if (!body) {
+            snprintf(err, errlen, "its stored record after step %llu is not JSON",
+                     (unsigned long long)*after);
+            rc = -1;
+        } else if (!cls) {
+            snprintf(err, errlen, "its \"model\" is not a model of this foamd");
+            rc = -1;
+        } else if (series_from_record(body, cls, st->cfg->max_ensemble_times, out, bytes, &e)) {
+            snprintf(err, errlen, "its stored record after step %llu: %s",
+                     (unsigned long long)*after, e.msg);
+            rc = -1;
+        }
+        json_decref(body);
+    }
+    sqlite3_finalize(q);
+    return rc;
+}
+
 /* rebuild() of a session read back from the store by id (undoing an unstored step). */
 static int rebuild_id(store *st, const char *id, model **out, char *err, size_t errlen)
 {
@@ -747,7 +834,7 @@ static int rebuild_id(store *st, const char *id, model **out, char *err, size_t 
     if (!spec)
         snprintf(err, errlen, "session %s is not in the store", id);
     else
-        rc = rebuild(st->r, id, spec, seed, NULL, out, &rb, NULL, err, errlen);
+        rc = rebuild(st->r, id, spec, seed, NULL, 0, out, &rb, NULL, err, errlen);
     json_decref(spec);
     pthread_mutex_unlock(&st->rlock);
     return rc;
@@ -794,7 +881,7 @@ static int insert_restored(sess_table *t, const char *id, const char *owner, jso
         return -1;
     }
     model_error me = {0};
-    sess_status ss2 = ser ? sess_set_series(t, s, ser, ser_bytes, &me) : SESS_OK;
+    sess_status ss2 = ser ? sess_set_series(t, s, ser, ser_bytes, NULL, NULL, &me) : SESS_OK;
     sess_release(t, s);
     if (ss2 != SESS_OK) {
         snprintf(err, errlen, "its series does not fit (%s)",
@@ -821,6 +908,7 @@ typedef struct rslot {
     model *m;
     sess_series *ser;
     size_t ser_bytes;
+    uint64_t attach_seq; /* the series records from after this step (0: from creation) */
     rebuilt rb;
     bool done;
     char why[300]; /* "" once done: rebuilt */
@@ -845,8 +933,12 @@ static void rslot_rebuild(store *st, rslot *r, sqlite3 *db, FILE *log)
     else if (!json_is_object(r->spec))
         snprintf(r->why, sizeof r->why, "its create request is not a JSON object (%s)",
                  r->spec ? "not an object" : je.text);
-    else if (spec_series(st, r->spec, &r->ser, &r->ser_bytes, r->why, sizeof r->why) == 0)
-        rebuild(db, r->id, r->spec, r->seed, r->ser, &r->m, &r->rb, log, r->why, sizeof r->why);
+    else if (stored_series(st, db, r->id, r->spec, &r->ser, &r->ser_bytes, &r->attach_seq, r->why,
+                           sizeof r->why) == 0 &&
+             (r->ser ||
+              spec_series(st, r->spec, &r->ser, &r->ser_bytes, r->why, sizeof r->why) == 0))
+        rebuild(db, r->id, r->spec, r->seed, r->ser, r->attach_seq, &r->m, &r->rb, log, r->why,
+                sizeof r->why);
 }
 
 typedef struct rworker {
@@ -1060,6 +1152,29 @@ store_status store_create(store *st, const char *id, const char *owner, const js
         mark_del(st, id);
         pthread_mutex_unlock(&st->lock);
     }
+    return ss;
+}
+
+store_status store_record(store *st, const char *id, const json_t *record, char *err, size_t errlen)
+{
+    size_t len;
+    char *text = jm_dumps(record, &len);
+    if (!text) {
+        snprintf(err, errlen, "out of memory");
+        return STORE_EFAIL;
+    }
+    pthread_mutex_lock(&st->lock);
+    mark *k = mark_get(st, id);
+    uint64_t after = k ? k->next_seq - 1 : 0;
+    pthread_mutex_unlock(&st->lock);
+    store_status ss = STORE_EFAIL;
+    if (!k)
+        snprintf(err, errlen, "session %s is not in the store", id);
+    else {
+        wop o = {.kind = W_RECORD, .id = id, .spec = text, .seq = after};
+        ss = submit(st, &o, err, errlen);
+    }
+    free(text);
     return ss;
 }
 

@@ -11,7 +11,7 @@
 #include "config.h"
 #include "session.h"
 
-#define STORE_FORMAT 1          /* the store layout this build reads and writes */
+#define STORE_FORMAT 2          /* the store layout this build reads and writes */
 #define STORE_FILE "foamd.db"   /* in the data directory */
 #define STORE_LOCK "foamd.lock" /* held (flock) by the one daemon using the directory */
 
@@ -36,7 +36,12 @@ int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen)
  * (what building its start took) counts in its replay until its first checkpoint. */
 store_status store_create(store *st, const char *id, const char *owner, const json_t *body,
                           uint64_t seed, double build_seconds, char *err, size_t errlen);
-/* Commit the removal of a session with its steps and checkpoints. */
+/* Commit a series attached to session id after its last stored step (POST .../record, the
+ * request's body): the session is restored recording it from there. The caller keeps steps
+ * of id from starting until this returns (sess_set_series' commit). */
+store_status store_record(store *st, const char *id, const json_t *record, char *err,
+                          size_t errlen);
+/* Commit the removal of a session with its steps, checkpoints and record. */
 store_status store_delete(store *st, const char *id, char *err, size_t errlen);
 /* The sess_persist_fn of the session table (ctx is the store): commits a step, with a
  * checkpoint when the replay since the last one would exceed checkpoint-seconds. */

@@ -221,6 +221,110 @@ static void test_restart(const char *extra, bool orderly)
     remove_dir(dir);
 }
 
+/* ---- a series attached later (POST .../record) ---- */
+
+static long record_at(const char *base, const char *id, const char *body)
+{
+    char path[192];
+    snprintf(path, sizeof path, "/v1/sessions/%s/record", id);
+    return call_status(base, "POST", path, body, NULL);
+}
+
+/* Series attached to running sessions survive restarts with every point: one attached
+ * between steps, one replacing its create request's series, one attached after its last
+ * step; each twice restarted (SIGKILL, then orderly), with and without checkpoints, and the
+ * restored sessions keep recording as their twins that never stopped. */
+static void test_record_later(const char *extra)
+{
+    char dir[64];
+    new_dir(dir, sizeof dir);
+    test_daemon d;
+    CHECK(start(&d, dir, extra) == 0);
+    static const char *const spec[3] = {
+        "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":5000,\"seed\":21}",
+        "{\"model\":\"meanfield\",\"preset\":\"voronoi\",\"cells\":4000,\"seed\":22,"
+        "\"record\":{\"every\":0.1}}",
+        "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":600,\"seed\":23}",
+    };
+    char id[3][32], twin[3][32];
+    for (int i = 0; i < 3; i++) {
+        create_at(d.url, spec[i], id[i]);
+        create_at(d.url, spec[i], twin[i]);
+    }
+    for (int k = 0; k < 2; k++) { /* the session, then its twin, by the same requests */
+        char(*v)[32] = k ? twin : id;
+        CHECK(step_at(d.url, v[0], "{\"ruptures\":300}") == 200);
+        CHECK(record_at(d.url, v[0], "{\"every\":0.05}") == 200);
+        CHECK(step_at(d.url, v[0], "{\"until_time\":0.3}") == 200);
+        CHECK(step_at(d.url, v[0], "{\"ruptures\":50}") == 200);
+        CHECK(step_at(d.url, v[1], "{\"until_time\":0.25}") == 200);
+        CHECK(record_at(d.url, v[1], "{\"times\":[0.3,0.35,0.5],\"statistics\":[\"mu2\"]}") == 200);
+        CHECK(step_at(d.url, v[1], "{\"until_time\":0.4}") == 200);
+        CHECK(step_at(d.url, v[2], "{\"until_time\":0.2}") == 200);
+        CHECK(record_at(d.url, v[2], "{\"every\":0.1}") == 200);
+    }
+    char *before[3];
+    for (int i = 0; i < 3; i++) {
+        before[i] = series_text(d.url, id[i]);
+        CHECKF(strstr(before[i], "\"points\"") != NULL, "no series: %s", before[i]);
+    }
+    CHECKF(count_rows(dir, "SELECT count(*) FROM records") == 6, "%lld records",
+           count_rows(dir, "SELECT count(*) FROM records"));
+    sigkill(&d);
+    for (int round = 0; round < 2; round++) {
+        CHECK(start(&d, dir, extra) == 0);
+        for (int i = 0; i < 3; i++) {
+            char *after = series_text(d.url, id[i]);
+            CHECKF(strcmp(after, before[i]) == 0, "series %d after a restart:\n%s\nbefore:\n%s", i,
+                   after, before[i]);
+            free(after);
+        }
+        if (round == 0) CHECK(daemon_stop(&d) == 0);
+    }
+    /* they record on as the twins that were never restarted */
+    for (int i = 0; i < 3; i++) {
+        CHECK(step_at(d.url, id[i], "{\"until_time\":0.6}") == 200);
+        CHECK(step_at(d.url, twin[i], "{\"until_time\":0.6}") == 200);
+        char *a = series_text(d.url, id[i]), *b = series_text(d.url, twin[i]);
+        /* the same points; the provenance names each its own session */
+        char *pa = strstr(a, "\"points\""), *pb = strstr(b, "\"points\"");
+        CHECKF(pa && pb && strcmp(pa, pb) == 0, "series %d: %s vs its twin %s", i, a, b);
+        free(a);
+        free(b);
+        free(before[i]);
+    }
+    /* a deleted session takes its record along */
+    char path[192];
+    snprintf(path, sizeof path, "/v1/sessions/%s", id[0]);
+    CHECK(call_status(d.url, "DELETE", path, NULL, NULL) == 204);
+    CHECK(daemon_stop(&d) == 0);
+    CHECKF(count_rows(dir, "SELECT count(*) FROM records") == 5, "%lld records",
+           count_rows(dir, "SELECT count(*) FROM records"));
+    remove_dir(dir);
+}
+
+static void sql(const char *dir, const char *text);
+static void make_store(const char *dir);
+
+/* A format 1 store (before records) is upgraded in place and its sessions restored. */
+static void test_upgrade(void)
+{
+    char dir[64];
+    new_dir(dir, sizeof dir);
+    make_store(dir);
+    sql(dir, "DROP TABLE records; UPDATE meta SET value = 1 WHERE key = 'format'");
+    test_daemon d;
+    CHECK(start(&d, dir, NULL) == 0);
+    test_resp r;
+    CHECK(call_status(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
+    CHECK(json_array_size(json_object_get(r.json, "sessions")) == 2);
+    test_resp_free(&r);
+    CHECK(daemon_stop(&d) == 0);
+    CHECK(count_rows(dir, "SELECT value FROM meta WHERE key = 'format'") == 2);
+    CHECK(count_rows(dir, "SELECT count(*) FROM records") == 0);
+    remove_dir(dir);
+}
+
 /* ---- damaged stores ---- */
 
 static sqlite3 *db_of(const char *dir)
@@ -807,6 +911,9 @@ int main(void)
     test_crash();
     test_restart(NULL, true);                      /* replay only (no checkpoint is due) */
     test_restart("--checkpoint-seconds 0", false); /* from checkpoints */
+    test_record_later(NULL);
+    test_record_later("--checkpoint-seconds 0");
+    test_upgrade();
     test_damage();
     test_restore_threads();
     test_full();

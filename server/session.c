@@ -641,14 +641,18 @@ static void persist_step(sess_table *t, session *s, const model_step_req *req)
 {
     if (!t->persist) return;
     char err[sizeof s->op.error];
-    if (t->persist(t->persist_ctx, s->id, &s->m, req, s->op.done, sess_now() - s->op.t_start, err,
-                   sizeof err) == 0)
+    sess_series *ser = s->series; /* fixed while busy; renders read it under the lock */
+    if (t->persist(t->persist_ctx, s->id, &s->m, &ser, req, s->op.done, sess_now() - s->op.t_start,
+                   err, sizeof err) == 0)
         return;
     pthread_mutex_lock(&s->lock);
     s->op.state = OP_FAILED;
     snprintf(s->op.error, sizeof s->op.error, "%s", err);
+    sess_series *old = ser != s->series ? s->series : NULL; /* undone with the step */
+    s->series = ser;
     refresh_snapshot(s);
     pthread_mutex_unlock(&s->lock);
+    series_free(old);
 }
 
 /* ---- live progress (events.h) ---- */

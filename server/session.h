@@ -182,10 +182,13 @@ void sess_table_set_hook(sess_table *t, sess_step_hook hook, void *ctx);
 
 /* Called by a step's thread once the step of session id has ended (performed ruptures in
  * seconds), before the session turns idle and before anyone is answered: the store commits
- * the step here. It owns *m for the call and may replace it (freeing the old one). Nonzero
- * fails the operation with the message in err. */
-typedef int (*sess_persist_fn)(void *ctx, const char *id, model **m, const model_step_req *req,
-                               uint64_t performed, double seconds, char *err, size_t errlen);
+ * the step here. It owns *m for the call and may replace it (freeing the old one); *series
+ * is the session's series (NULL: none), which it may point at a new one (the session then
+ * frees the old one, never used again). Nonzero fails the operation with the message in
+ * err. */
+typedef int (*sess_persist_fn)(void *ctx, const char *id, model **m, struct sess_series **series,
+                               const model_step_req *req, uint64_t performed, double seconds,
+                               char *err, size_t errlen);
 void sess_table_set_persist(sess_table *t, sess_persist_fn fn, void *ctx);
 
 #endif

@@ -814,8 +814,10 @@ static int stored_series(const store *st, sqlite3 *db, const char *id, json_t *s
     return rc;
 }
 
-/* rebuild() of a session read back from the store by id (undoing an unstored step). */
-static int rebuild_id(store *st, const char *id, model **out, char *err, size_t errlen)
+/* rebuild() of a session read back from the store by id (undoing an unstored step); with
+ * ser, its series too (*ser NULL if the store has none). */
+static int rebuild_id(store *st, const char *id, model **out, sess_series **ser, char *err,
+                      size_t errlen)
 {
     pthread_mutex_lock(&st->rlock);
     sqlite3_stmt *q;
@@ -831,10 +833,18 @@ static int rebuild_id(store *st, const char *id, model **out, char *err, size_t 
         sqlite3_finalize(q);
     }
     rebuilt rb;
+    sess_series *s = NULL;
+    size_t bytes = 0;
+    uint64_t attach = 0;
     if (!spec)
         snprintf(err, errlen, "session %s is not in the store", id);
+    else if (!ser || (stored_series(st, st->r, id, spec, &s, &bytes, &attach, err, errlen) == 0 &&
+                      (s || spec_series(st, spec, &s, &bytes, err, errlen) == 0)))
+        rc = rebuild(st->r, id, spec, seed, s, attach, out, &rb, NULL, err, errlen);
+    if (ser && rc == 0)
+        *ser = s;
     else
-        rc = rebuild(st->r, id, spec, seed, NULL, 0, out, &rb, NULL, err, errlen);
+        series_free(s);
     json_decref(spec);
     pthread_mutex_unlock(&st->rlock);
     return rc;
@@ -1210,8 +1220,9 @@ static bool checkpoint_due(store *st, double replay_s, double seconds)
     return total >= bound && replay_s >= bound / (2.0 * (double)n);
 }
 
-int store_persist_step(void *ctx, const char *id, model **m, const model_step_req *req,
-                       uint64_t performed, double seconds, char *err, size_t errlen)
+int store_persist_step(void *ctx, const char *id, model **m, sess_series **series,
+                       const model_step_req *req, uint64_t performed, double seconds, char *err,
+                       size_t errlen)
 {
     store *st = ctx;
     pthread_mutex_lock(&st->lock);
@@ -1257,12 +1268,14 @@ int store_persist_step(void *ctx, const char *id, model **m, const model_step_re
     if (!ss || !k) return 0;
     /* not stored: put the session back where the store has it */
     model *back = NULL;
+    sess_series *ser_back = NULL;
     char rerr[200];
-    if (rebuild_id(st, id, &back, rerr, sizeof rerr) == 0) {
+    if (rebuild_id(st, id, &back, *series ? &ser_back : NULL, rerr, sizeof rerr) == 0) {
         model_summary b;
         model_get_summary(back, &b);
         model_free(*m);
         *m = back;
+        if (ser_back) *series = ser_back; /* its points back at the stored step too */
         snprintf(err, errlen,
                  "could not store the step: %s; the step is undone (the session is back at "
                  "%llu ruptures)",

@@ -44,9 +44,11 @@ store_status store_record(store *st, const char *id, const json_t *record, char 
 /* Commit the removal of a session with its steps, checkpoints and record. */
 store_status store_delete(store *st, const char *id, char *err, size_t errlen);
 /* The sess_persist_fn of the session table (ctx is the store): commits a step, with a
- * checkpoint when the replay since the last one would exceed checkpoint-seconds. */
-int store_persist_step(void *ctx, const char *id, model **m, const model_step_req *req,
-                       uint64_t performed, double seconds, char *err, size_t errlen);
+ * checkpoint when the replay since the last one would exceed checkpoint-seconds. A step
+ * that cannot be committed is undone: the model, and its series, rebuilt from the store. */
+int store_persist_step(void *ctx, const char *id, model **m, struct sess_series **series,
+                       const model_step_req *req, uint64_t performed, double seconds, char *err,
+                       size_t errlen);
 /* Checkpoint every session of t stepped since its last checkpoint (orderly shutdown). */
 void store_checkpoint_all(store *st, sess_table *t);
 

@@ -628,7 +628,8 @@ static void test_full(void)
                      "\"seed\":1,\"histogram\":{\"6\":1000");
     for (int s = 100; s < 400; s++)
         n += snprintf(body + n, sizeof body - (size_t)n, ",\"%d\":1", s);
-    snprintf(body + n, sizeof body - (size_t)n, "}}");
+    /* each records a point at every step of 3 ruptures (1000 + 300 cells: dt = 0.0023) */
+    snprintf(body + n, sizeof body - (size_t)n, "},\"record\":{\"every\":0.002}}");
     char ids[64][32];
     int kept = 0, full = 0;
     for (int i = 0; i < 64 && !full; i++) {
@@ -647,7 +648,31 @@ static void test_full(void)
         }
         test_resp_free(&r);
     }
-    CHECKF(full && kept > 0, "full %d after %d creates", full, kept);
+    CHECKF(full && kept >= 2, "full %d after %d creates", full, kept);
+    /* a recording session's refused step takes its points back with it */
+    for (int i = 0; i < 400; i++) {
+        char *ser0 = series_text(d.url, ids[1]);
+        long long r0 = -1;
+        free(counts(d.url, ids[1], &r0));
+        test_resp r;
+        char path[192];
+        snprintf(path, sizeof path, "/v1/sessions/%s/step", ids[1]);
+        long st = call_status(d.url, "POST", path, "{\"ruptures\":3}", &r);
+        test_resp_free(&r);
+        char *ser1 = series_text(d.url, ids[1]);
+        long long r1 = -1;
+        free(counts(d.url, ids[1], &r1));
+        bool done = st != 200;
+        if (done)
+            CHECKF(st == 503 && r1 == r0 && strcmp(ser0, ser1) == 0,
+                   "%ld: %lld -> %lld ruptures, series\n%s\n->\n%s", st, r0, r1, ser0, ser1);
+        else
+            CHECKF(r1 == r0 + 3 && strcmp(ser0, ser1) != 0, "stored step: %lld -> %lld", r0, r1);
+        free(ser0);
+        free(ser1);
+        if (done) break;
+        CHECKF(i < 399, "400 steps on a full store were all stored");
+    }
     /* steps on a full store: each either stored (200) or refused and undone (503) */
     long long stored = 0;
     int refused = 0;

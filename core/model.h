@@ -305,8 +305,9 @@ void model_stats_free(model_stats *s);
 /* ---- checkpoints (model_save.c) ----
  * A checkpoint is "FOAMCKPT", u32 format version (MODEL_CKPT_VERSION), u32 length of the
  * class name, the name, u64 payload length, the payload (the class's save), then the u64
- * FNV-1a checksum of every byte before it; integers little-endian. */
-#define MODEL_CKPT_VERSION 1
+ * checksum of every byte before it (model_checksum; FNV-1a in version 1, which is still
+ * read); integers little-endian. */
+#define MODEL_CKPT_VERSION 2
 /* True if m's class can save and load checkpoints. This function can't fail. */
 bool model_can_save(const model *m);
 /* Append m's checkpoint to out. MODEL_ENOTSUP without save, MODEL_ENOMEM. */
@@ -314,7 +315,9 @@ int model_save(const model *m, model_buf *out, model_error *err);
 /* A new instance from a checkpoint. MODEL_EINVAL with a message naming what is wrong and
  * where (truncated, checksum, version, class, the field that does not validate). */
 int model_load(const void *data, size_t len, model **out, model_error *err);
-/* FNV-1a 64 of n bytes (the checkpoint checksum). This function can't fail. */
+/* The checkpoint checksum of n bytes: any change within one aligned 8-byte word is always
+ * detected, other damage with probability 1 - 2^-64 (model_save.c). This function can't
+ * fail. */
 uint64_t model_checksum(const void *data, size_t n);
 
 /* Little-endian fields for save methods: put appends (MODEL_ENOMEM), get reads from a

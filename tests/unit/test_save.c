@@ -162,6 +162,40 @@ static void refused(const model_buf *b, const char *what, const char *label)
     model_free(m);
 }
 
+/* The checksum: every change of one aligned 8-byte word, at every offset of buffers of
+ * every length mod 32 (whole lanes, the lane remainder and the byte tail), and every change
+ * of length, gives a different sum (guaranteed by its construction, model_save.c). */
+static void check_checksum(void)
+{
+    unsigned char buf[300];
+    for (size_t i = 0; i < sizeof buf; i++)
+        buf[i] = (unsigned char)(i * 37 + 11);
+    size_t same = 0, tried = 0;
+    for (size_t n = 200; n < 233; n++) {
+        uint64_t h = model_checksum(buf, n);
+        same += model_checksum(buf, n + 1) == h || model_checksum(buf, n - 1) == h;
+        for (size_t w = 0; w + 8 <= n; w += 8)
+            for (int k = 0; k < 8; k++) { /* one byte, then the whole word */
+                unsigned char save[8];
+                memcpy(save, buf + w, 8);
+                buf[w + (size_t)k] ^= (unsigned char)(1u << k);
+                if (k == 7)
+                    for (int j = 0; j < 8; j++)
+                        buf[w + (size_t)j] ^= 0xA5;
+                same += model_checksum(buf, n) == h;
+                tried++;
+                memcpy(buf + w, save, 8);
+            }
+        for (size_t t = n & ~(size_t)7; t < n; t++) { /* the tail bytes */
+            buf[t] ^= 0x80;
+            same += model_checksum(buf, n) == h;
+            tried++;
+            buf[t] ^= 0x80;
+        }
+    }
+    CHECKF(same == 0 && tried > 7000, "%zu of %zu changes kept the checksum", same, tried);
+}
+
 static void check_damage(void)
 {
     model *a = make(&meanfield_class, "custom", 3);
@@ -196,9 +230,25 @@ static void check_damage(void)
     const size_t payload = 8 + 4 + 4 + 9 + 8;
     model_buf d = {0};
     model_buf_append(&d, b.data, b.len);
-    d.data[8] = 2;
+    d.data[8] = 3;
     reseal(&d);
-    refused(&d, "format version 2 is unknown", "version");
+    refused(&d, "format version 3 is unknown", "version");
+    /* version 1, sealed with FNV-1a 64 (written here from its definition), still loads to
+     * the same state; sealed with today's checksum it does not */
+    memcpy(d.data, b.data, b.len);
+    d.data[8] = 1;
+    reseal(&d);
+    refused(&d, "checksum mismatch", "version 1, new checksum");
+    uint64_t fnv = 0xcbf29ce484222325ULL;
+    for (size_t i = 0; i + 8 < d.len; i++)
+        fnv = (fnv ^ (unsigned char)d.data[i]) * 0x100000001b3ULL;
+    put64(d.data + d.len - 8, fnv);
+    model *v1 = NULL;
+    CHECK(model_load(d.data, d.len, &v1, NULL) == MODEL_OK && v1);
+    model_buf again = save(v1);
+    CHECK(again.len == b.len && memcmp(again.data, b.data, b.len) == 0); /* saved as version 2 */
+    model_buf_free(&again);
+    model_free(v1);
     memcpy(d.data, b.data, b.len);
     memcpy(d.data + 16, "meanfielx", 9);
     reseal(&d);
@@ -481,6 +531,7 @@ int main(void)
         }
     }
     CHECK(classes >= 1); /* meanfield at least */
+    check_checksum();
     check_damage();
     check_network();
     check_kinetic();

@@ -13,6 +13,11 @@ info:
     `detail`; each `type` is a page (`GET /v1/problems/{slug}`) saying what it means and what
     to do. Request bodies must be `Content-Type: application/json` (415 otherwise). Only
     loopback `Host` names are accepted unless `--allow-host` names more (421 otherwise).
+    Every operation lists these and the statuses any request can get before its handler runs
+    (400, 413 and 415 for a body on any route, 421, 503 out-of-memory, and 401 where a token
+    is needed). A request head or body slower than `--header-deadline` or `--request-deadline`
+    has its connection closed without an answer; a head too large for libmicrohttpd gets that
+    library's own text/html 414 or 431 (it has no hook for their bodies), outside this contract.
 
     With `--tokens` every route but health, this description and the problem pages needs
     `Authorization: Bearer TOKEN`; sessions are private to the user who created them.
@@ -59,7 +64,10 @@ paths:
               schema: {$ref: "#/components/schemas/Health"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/openapi.yaml:
     get:
       operationId: getOpenApi
@@ -74,7 +82,10 @@ paths:
               schema: {type: string}
         "400": {$ref: "#/components/responses/BadRequest"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/problems/{slug}:
     parameters:
       - name: slug
@@ -96,7 +107,10 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/models:
     get:
       operationId: listModels
@@ -118,7 +132,10 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /metrics:
     get:
       operationId: getMetrics
@@ -133,7 +150,10 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions:
     get:
       operationId: listSessions
@@ -155,7 +175,10 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
     post:
       operationId: createSession
       tags: [sessions]
@@ -174,7 +197,6 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
-        "408": {$ref: "#/components/responses/RequestTimeout"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
@@ -199,7 +221,10 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
     delete:
       operationId: deleteSession
       tags: [sessions]
@@ -210,6 +235,8 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/step:
@@ -258,7 +285,6 @@ paths:
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "409": {$ref: "#/components/responses/Conflict"}
-        "408": {$ref: "#/components/responses/RequestTimeout"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
@@ -287,10 +313,10 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
-        "408": {$ref: "#/components/responses/RequestTimeout"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/histogram:
     parameters:
       - {$ref: "#/components/parameters/SessionId"}
@@ -308,6 +334,8 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/gel:
@@ -327,7 +355,10 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/snapshot.svg:
     parameters:
       - {$ref: "#/components/parameters/SessionId"}
@@ -346,6 +377,8 @@ paths:
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "422": {$ref: "#/components/responses/UnprocessableContent"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
@@ -385,6 +418,8 @@ paths:
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/record:
@@ -414,7 +449,6 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
-        "408": {$ref: "#/components/responses/RequestTimeout"}
         "409": {$ref: "#/components/responses/Conflict"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
@@ -441,6 +475,8 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/events:
@@ -477,6 +513,8 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/ensembles:
@@ -500,7 +538,10 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
     post:
       operationId: createEnsemble
       tags: [ensembles]
@@ -524,7 +565,6 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
-        "408": {$ref: "#/components/responses/RequestTimeout"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
@@ -548,6 +588,8 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
     delete:
@@ -560,7 +602,10 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/ensembles/{id}/result:
     parameters:
       - {$ref: "#/components/parameters/EnsembleId"}
@@ -582,6 +627,8 @@ paths:
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/ensembles/{id}/cancel:
@@ -606,10 +653,10 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
-        "408": {$ref: "#/components/responses/RequestTimeout"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /:
     get:
       operationId: getDashboard
@@ -633,7 +680,10 @@ paths:
         "304": {description: The page is unchanged (If-None-Match matched its ETag).}
         "400": {$ref: "#/components/responses/BadRequest"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /ui/{asset}:
     parameters:
       - name: asset
@@ -662,7 +712,10 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/ensembles/{id}/events:
     parameters:
       - name: id
@@ -697,6 +750,8 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
 components:
@@ -768,18 +823,13 @@ components:
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
-    RequestTimeout:
-      description: The body took longer than --request-deadline to arrive.
-      content:
-        application/problem+json:
-          schema: {$ref: "#/components/schemas/Problem"}
     ContentTooLarge:
-      description: The body exceeds --max-body-bytes, or an ensemble's replicas, times or replicas x times exceed --max-ensemble-replicas, -times or -points (limit-exceeded).
+      description: The body (on any route) exceeds --max-body-bytes, or an ensemble's replicas, times or replicas x times exceed --max-ensemble-replicas, -times or -points (limit-exceeded).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     UnsupportedMediaType:
-      description: A body was sent with a Content-Type other than application/json.
+      description: A body was sent (on any route) with a Content-Type other than application/json.
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -804,7 +854,7 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     ServiceUnavailable:
-      description: A server-wide limit (sessions, memory budget, operations) is reached, memory ran out, a step failed, or (--data-dir) a create, step or delete could not be stored (storage-full, storage-failed; nothing changed).
+      description: A server-wide limit (sessions, memory budget, operations) is reached, memory ran out (on any route, the request's body or the answer could not be held), a step failed, or (--data-dir) a create, step or delete could not be stored (storage-full, storage-failed; nothing changed).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -832,7 +882,6 @@ components:
         - session-busy
         - no-geometry
         - body-too-large
-        - request-timeout
         - unsupported-media-type
         - bad-request
         - misdirected-request

@@ -320,15 +320,19 @@ static void first_asset(char *name, size_t cap)
     test_resp_free(&r);
 }
 
-static void test_openapi_paths(void)
+/* The operations api/openapi.yaml describes: method (upper case) and path template. */
+typedef struct described_op {
+    char method[16];
+    char path[256];
+} described_op;
+
+static int read_described_ops(described_op *ops, int cap)
 {
     FILE *f = fopen(OPENAPI_PATH, "r");
     CHECKF(f != NULL, "cannot open %s", OPENAPI_PATH);
-    if (!f) return;
-    char id[32];
-    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000,\"seed\":3}", id);
-    char line[256], method_path[256] = "";
-    int paths = 0;
+    if (!f) return 0;
+    char line[256], tpl[256] = "";
+    int n = 0;
     bool in_paths = false;
     while (fgets(line, sizeof line, f)) {
         if (strncmp(line, "paths:", 6) == 0) {
@@ -340,41 +344,106 @@ static void test_openapi_paths(void)
         if (strncmp(line, "  /", 3) == 0) {
             char *colon = strrchr(line, ':');
             if (colon) *colon = '\0';
-            snprintf(method_path, sizeof method_path, "%s", line + 2);
-            paths++;
-        } else if (method_path[0] && strncmp(line, "    ", 4) == 0 && line[4] != ' ') {
+            snprintf(tpl, sizeof tpl, "%s", line + 2);
+        } else if (tpl[0] && strncmp(line, "    ", 4) == 0 && line[4] != ' ') {
             char method[16];
             if (sscanf(line + 4, "%15[a-z]:", method) != 1) continue;
-            if (strcmp(method, "parameters") == 0) continue;
-            char *slug = strstr(method_path, "{slug}"); /* a problem page */
-            if (slug) memmove(slug, "not-found", 10);
-            char *asset = strstr(method_path, "{asset}"); /* a dashboard asset */
-            if (asset) {
-                char name[128];
-                first_asset(name, sizeof name);
-                CHECKF(name[0], "%s", "the dashboard page names no asset");
-                snprintf(asset, sizeof method_path - (size_t)(asset - method_path), "%s", name);
-            }
-            char path[600], *brace = strstr(method_path, "{id}");
-            if (brace)
-                snprintf(path, sizeof path, "%.*s%s%s", (int)(brace - method_path), method_path, id,
-                         brace + 4);
-            else
-                snprintf(path, sizeof path, "%s", method_path);
+            if (strcmp(method, "parameters") == 0 || n == cap) continue;
             for (char *c = method; *c; c++)
                 *c = (char)(*c - 'a' + 'A');
-            if (strcmp(method, "DELETE") == 0) continue; /* exercised in test_contract */
-            const char *body = strcmp(method, "POST") == 0 ? "{}" : NULL;
-            test_resp r = call(method, path, body);
-            bool routed =
-                r.status != 405 && !(r.status == 404 && r.json &&
-                                     strcmp(jstr(r.json, "type"), "/v1/problems/not-found") == 0);
-            CHECKF(routed, "openapi %s %s is not served (%ld)", method, path, r.status);
-            test_resp_free(&r);
+            snprintf(ops[n].method, sizeof ops[n].method, "%s", method);
+            snprintf(ops[n].path, sizeof ops[n].path, "%s", tpl);
+            n++;
         }
     }
     fclose(f);
-    CHECKF(paths >= 10, "only %d paths in openapi.yaml", paths);
+    return n;
+}
+
+/* tpl with "{name}" replaced by value. */
+static void fill(char *tpl, size_t cap, const char *name, const char *value)
+{
+    char *at = strstr(tpl, name);
+    if (!at) return;
+    char rest[256];
+    snprintf(rest, sizeof rest, "%s", at + strlen(name));
+    snprintf(at, cap - (size_t)(at - tpl), "%s%s", value, rest);
+}
+
+static void test_openapi_paths(void)
+{
+    described_op ops[64];
+    int n = read_described_ops(ops, 64);
+    char id[32];
+    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000,\"seed\":3}", id);
+    for (int i = 0; i < n; i++) {
+        if (strcmp(ops[i].method, "DELETE") == 0) continue; /* exercised in test_contract */
+        char path[600];
+        snprintf(path, sizeof path, "%s", ops[i].path);
+        fill(path, sizeof path, "{slug}", "not-found"); /* a problem page */
+        if (strstr(path, "{asset}")) {                  /* a dashboard asset */
+            char name[128];
+            first_asset(name, sizeof name);
+            CHECKF(name[0], "%s", "the dashboard page names no asset");
+            fill(path, sizeof path, "{asset}", name);
+        }
+        fill(path, sizeof path, "{id}", id);
+        const char *body = strcmp(ops[i].method, "POST") == 0 ? "{}" : NULL;
+        test_resp r = call(ops[i].method, path, body);
+        bool routed =
+            r.status != 405 && !(r.status == 404 && r.json &&
+                                 strcmp(jstr(r.json, "type"), "/v1/problems/not-found") == 0);
+        CHECKF(routed, "openapi %s %s is not served (%ld)", ops[i].method, path, r.status);
+        test_resp_free(&r);
+    }
+    CHECKF(n >= 20, "only %d operations in openapi.yaml", n);
+}
+
+/* What any request can get before its operation runs, on every described operation (each
+ * answer goes to the contract log, so the contract test fails where one is not listed): a
+ * body that is not application/json is 415, one over --max-body-bytes is 413, and under
+ * --tokens a request without a token is 401 exactly on the operations that need one. */
+static void test_every_operation_refusals(void)
+{
+    char tokens[] = "/tmp/foamd-tokens-XXXXXX";
+    int fd = mkstemp(tokens);
+    CHECK(fd >= 0 && write(fd, "tok-a a\n", 8) == 8);
+    if (fd >= 0) close(fd);
+    const char *args[] = {"--tokens", tokens, "--max-body-bytes", "64", NULL};
+    test_daemon d;
+    CHECK(daemon_start(&d, args, NULL) == 0);
+    described_op ops[64];
+    int n = read_described_ops(ops, 64), open_ops = 0;
+    const char *text[] = {"Content-Type: text/plain", NULL};
+    char big[128];
+    snprintf(big, sizeof big, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"pad\":\"%040d\"}", 0);
+    for (int i = 0; i < n; i++) {
+        char path[600];
+        snprintf(path, sizeof path, "%s", ops[i].path);
+        fill(path, sizeof path, "{slug}", "not-found");
+        fill(path, sizeof path, "{asset}", "none.000000000000.js");
+        fill(path, sizeof path, "{id}", "nosuchid");
+        const char *m = ops[i].method;
+        test_resp r;
+        CHECK(http_call(d.url, m, path, "x", text, &r) == 0);
+        CHECKF(r.status == 415, "%s %s with a text/plain body: %ld", m, path, r.status);
+        if (r.status == 415) check_problem(&r, 415, path);
+        test_resp_free(&r);
+        CHECK(http_call(d.url, m, path, big, NULL, &r) == 0);
+        CHECKF(r.status == 413, "%s %s with a %zu-byte body: %ld", m, path, strlen(big), r.status);
+        test_resp_free(&r);
+        /* without a token: 401 where one is needed (the server's routes table decides; the
+         * contract test checks the description says the same) */
+        CHECK(http_call(d.url, m, path, NULL, NULL, &r) == 0);
+        CHECKF(r.status != 0 && r.status != 405, "%s %s: %ld", m, path, r.status);
+        if (r.status != 401) open_ops++;
+        test_resp_free(&r);
+    }
+    /* health, the description, problem pages, the dashboard page and its assets */
+    CHECKF(open_ops == 5, "%d operations answered without a token", open_ops);
+    CHECKF(n >= 20, "only %d operations in openapi.yaml", n);
+    CHECK(daemon_stop(&d) == 0);
+    unlink(tokens);
 }
 
 static void test_limits(void)
@@ -545,6 +614,7 @@ int main(void)
     test_operations();
     test_models_and_metrics();
     test_openapi_paths();
+    test_every_operation_refusals();
     CHECK(daemon_stop(&D) == 0);
     test_limits();
     test_auth_and_cors();

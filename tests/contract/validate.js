@@ -123,6 +123,11 @@ function checkEntry(e) {
   const v = validatorAt(rparts.concat(['content', media, 'schema']));
   if (!v(body)) return fail(e, 'body: ' + ajv.errorsText(v.errors, { separator: '; ' }) + ` in ${e.body.slice(0, 300)}`);
   noteModels(body);
+  if (media === 'application/problem+json') {
+    const slug = String(body.type).replace(/^\/v1\/problems\//, '');
+    if (!SLUGS.has(slug)) return fail(e, `problem type '${body.type}' is not in ProblemSlug (so it may have no page)`);
+    if (body.status !== e.status) return fail(e, `the problem says status ${body.status}`);
+  }
   if (e.status >= 200 && e.status < 300 && e.request && op.requestBody) {
     const [rb, bparts] = deref(op.requestBody, ['paths', tpl, method, 'requestBody']);
     const schema = rb && rb.content && rb.content['application/json'];
@@ -175,6 +180,45 @@ function checkDiagnosticsFields() {
   console.log(`diagnostics schemas compared with the core's field lists: ${Object.keys(declared).join(', ')}`);
 }
 if (fieldsProgram) checkDiagnosticsFields();
+
+// The description against the server's routes table (server/http.c, { "pattern", "METHOD",
+// handler, open } rows): every route is described and every described operation is routed,
+// an open route (no token needed) is exactly one with "security: []", and every operation
+// lists the statuses any request can get before its handler runs (http.c refuse_head and
+// dispatch: 400 bad-request, 421 misdirected-request, 413 body-too-large and 415
+// unsupported-media-type for a body on any route, 503 out-of-memory when the body or the
+// answer cannot be held) and, when it needs a token, 401.
+const ALWAYS = ['400', '413', '415', '421', '503'];
+function checkRoutes(httpC) {
+  const src = fs.readFileSync(httpC, 'utf8');
+  const table = src.slice(src.indexOf('static const route routes[]'));
+  const rows = [...table.slice(0, table.indexOf('};')).matchAll(/\{"([^"]+)", "([A-Z]+)", \w+, (true|false)\}/g)];
+  if (rows.length < 10) failures.push(`only ${rows.length} routes read from ${httpC}`);
+  const routed = new Set();
+  for (const [, pattern, method, open] of rows) {
+    // the table's "*" segment is the description's {param}
+    const tpl = Object.keys(doc.paths).find((t) => t.replace(/\{[^}]+\}/g, '*') === pattern);
+    const op = tpl && doc.paths[tpl][method.toLowerCase()];
+    if (!op) {
+      failures.push(`route ${method} ${pattern} (server/http.c) is not in the description`);
+      continue;
+    }
+    routed.add(`${method} ${tpl}`);
+    const security = op.security || doc.security || [];
+    const isOpen = security.length === 0;
+    if (isOpen !== (open === 'true'))
+      failures.push(`${method} ${tpl}: the server ${open === 'true' ? 'needs no' : 'needs a'} token, the description says it ${isOpen ? 'needs none' : 'needs one'}`);
+    const listed = Object.keys(op.responses);
+    const need = isOpen ? ALWAYS : ALWAYS.concat(['401']);
+    for (const st of need) if (!listed.includes(st)) failures.push(`${method} ${tpl}: status ${st}, which any request can get, is not listed`);
+  }
+  for (const [tpl, item] of Object.entries(doc.paths))
+    for (const m of ['get', 'post', 'delete', 'put', 'patch'])
+      if (item[m] && !routed.has(`${m.toUpperCase()} ${tpl}`)) failures.push(`${m.toUpperCase()} ${tpl} is described but not in the routes table`);
+  console.log(`${rows.length} routes of ${path.relative(process.cwd(), httpC)} compared with the description`);
+}
+checkRoutes(path.join(path.dirname(specFile), '..', 'server', 'http.c'));
+const SLUGS = new Set(doc.components.schemas.ProblemSlug.enum);
 
 const lines = fs.existsSync(logFile) ? fs.readFileSync(logFile, 'utf8').split('\n').filter(Boolean) : [];
 for (const l of lines) {

@@ -42,14 +42,6 @@ static const problem_type types[] = {
      "Fix the parameter the detail names, or send Accept: text/csv instead of ?format=csv."},
     {"not-done", 409, "Not done", "The ensemble has not finished, so it has no result yet.",
      "Poll GET /v1/ensembles/ID until its state is done (or follow its events), then ask again."},
-    {"storage-full", 503, "Storage full",
-     "The daemon's --data-dir has no room left, so the request could not be made durable; "
-     "nothing was changed and everything stored before is kept.",
-     "Free space on the data directory's file system (or ask the server's operator to), then "
-     "retry."},
-    {"storage-failed", 503, "Storage failed",
-     "Writing the request to the --data-dir store failed (an I/O error); nothing was changed.",
-     "Retry; if it persists, the operator should check the daemon's log and the disk."},
     {"not-found", 404, "Not found", "No route or resource has this path.",
      "See GET /v1/openapi.yaml for the paths foamd serves."},
     {"method-not-allowed", 405, "Method not allowed",
@@ -64,12 +56,6 @@ static const problem_type types[] = {
      "Create a network session with \"geometry\": true to use snapshot.svg."},
     {"body-too-large", 413, "Body too large", "The request body exceeds --max-body-bytes.",
      "Send a smaller body, or start the daemon with a larger --max-body-bytes."},
-    {"request-timeout", 408, "Request timeout",
-     "The request's headers took longer than --header-deadline seconds, or its body longer "
-     "than --request-deadline seconds, to arrive "
-     "(a slow or stalled client holds a connection this long at most).",
-     "Send the whole request at once; for very large bodies on a slow link, start the daemon "
-     "with a larger --request-deadline."},
     {"unsupported-media-type", 415, "Unsupported media type",
      "A request body was sent with a Content-Type other than application/json (this also "
      "keeps web pages from posting to a local daemon).",
@@ -98,12 +84,16 @@ static const problem_type types[] = {
      "Retry later, or ask for a smaller session."},
     {"storage-full", 503, "Storage full",
      "The daemon runs with --data-dir and its store is full (--data-max-bytes or the disk): the "
-     "create, step or delete could not be recorded, so nothing was changed (a step is undone).",
-     "Delete sessions you no longer need, or ask the operator for room; then retry."},
+     "create or delete could not be recorded, so nothing was changed and everything stored "
+     "before is kept. (A step the store cannot record is undone and answered step-failed, its "
+     "detail saying so.)",
+     "Delete sessions you no longer need, or ask the operator for room (free space on the disk "
+     "or a larger --data-max-bytes); then retry."},
     {"storage-failed", 503, "Storage failed",
-     "The daemon runs with --data-dir and could not record the request in its store: nothing "
-     "was changed (a step is undone). The detail names the store's error.",
-     "Retry later; if it persists, the operator checks the store (foamd --check-data)."},
+     "The daemon runs with --data-dir and could not record the create or delete in its store "
+     "(an I/O error): nothing was changed. The detail names the store's error.",
+     "Retry later; if it persists, the operator checks the daemon's log and the store "
+     "(foamd --check-data DIR)."},
     {"step-failed", 503, "Step failed",
      "The model could not perform the step; the session keeps its last consistent state.",
      "Read the session's diagnostics and operation.error; a smaller step or other solver "

@@ -1,7 +1,8 @@
 /* test_problems.c -- the server's self-description against a real foamd: every problem slug
  * the server's sources send has its page at /v1/problems/<slug> (and so does every slug the
- * description lists), unknown slugs are 404, /v1/openapi.yaml is the description the binary was
- * built from, and health names the library versions. */
+ * description lists), the table in server/problems.c has each slug once and exactly the
+ * description's, unknown slugs are 404, /v1/openapi.yaml is the description the binary was
+ * built from, and health names the library versions installed. */
 #include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -49,31 +50,53 @@ static void check_page(const char *slug, const char *where)
     test_resp_free(&r);
 }
 
-/* Every "slug" right after a status in a problem(r, STATUS, "slug", ...) call of src. */
-static int scan_source(const char *file, const char *src)
+/* The slugs in the argument that starts at p (up to its comma or closing parenthesis): each
+ * string literal there, so that a choice (cond ? "a" : "b") is read whole. */
+static int check_literals(const char *file, const char *p)
 {
     int found = 0;
-    for (const char *p = src; (p = strstr(p, "problem(")); p += 8) {
-        const char *q = p + 8;
-        while (*q == ' ' || *q == '\n')
-            q++;
-        while (*q && *q != ',' && *q != ')') /* the request argument */
-            q++;
-        if (*q != ',') continue;
-        char *end;
-        long status = strtol(q + 1, &end, 10);
-        if (status < 400 || status > 599) continue; /* a declaration or a variable status */
-        while (*end == ',' || *end == ' ' || *end == '\n')
-            end++;
-        if (*end != '"') continue;
+    while (*p == ' ' || *p == '\n')
+        p++;
+    for (; *p && *p != ',' && *p != ')' && *p != ';'; p++) {
+        if (*p != '"') continue;
         char slug[64];
-        size_t n = strcspn(end + 1, "\"");
-        if (n == 0 || n >= sizeof slug) continue;
-        memcpy(slug, end + 1, n);
+        size_t n = strcspn(p + 1, "\"");
+        if (n == 0 || n >= sizeof slug) return found;
+        memcpy(slug, p + 1, n);
         slug[n] = '\0';
         check_page(slug, file);
         found++;
+        p += n + 1;
     }
+    return found;
+}
+
+/* Every slug the server's source src can send: the argument after a literal status in a call
+ * problem(r, STATUS, slug, ...) (http_problem), refuse(pr, STATUS, slug, ...) (jsonmodel.c)
+ * or fail(e, STATUS, slug, ...) (jsonensemble.c), and every "type = slug" of an error being
+ * built (jsonensemble.c). */
+static int scan_source(const char *file, const char *src)
+{
+    static const char *const calls[] = {"problem(", "refuse(", "fail("};
+    int found = 0;
+    for (size_t c = 0; c < sizeof calls / sizeof calls[0]; c++) {
+        size_t len = strlen(calls[c]);
+        for (const char *p = src; (p = strstr(p, calls[c])); p += len) {
+            const char *q = p + len;
+            while (*q == ' ' || *q == '\n')
+                q++;
+            while (*q && *q != ',' && *q != ')') /* the request (or error) argument */
+                q++;
+            if (*q != ',') continue;
+            char *end;
+            long status = strtol(q + 1, &end, 10);
+            if (status < 400 || status > 599) continue; /* a declaration or a variable status */
+            if (*end != ',') continue;
+            found += check_literals(file, end + 1);
+        }
+    }
+    for (const char *p = src; (p = strstr(p, "->type = ")); p += 9)
+        found += check_literals(file, p + 9);
     return found;
 }
 
@@ -121,6 +144,37 @@ static void test_described_slugs(void)
     free(y);
 }
 
+/* The one table (server/problems.c, a {"slug", STATUS, ... row per type) names each slug once,
+ * and exactly the slugs the description's ProblemSlug lists. */
+static void test_table(void)
+{
+    char *src = slurp(FOAM_SOURCE_DIR "/server/problems.c", NULL);
+    char *y = slurp(OPENAPI_PATH, NULL);
+    CHECK(src != NULL && y != NULL);
+    const char *enum_at = y ? strstr(y, "\n    ProblemSlug:") : NULL;
+    const char *enum_end = enum_at ? strstr(enum_at, "\n    Problem:") : NULL;
+    CHECK(enum_at && enum_end);
+    char seen[64][64];
+    int n = 0;
+    for (const char *p = src; p && (p = strstr(p, "\n    {\"")); p += 6) {
+        size_t k = strcspn(p + 7, "\"");
+        if (k == 0 || k >= sizeof seen[0] || n == 64) break;
+        char slug[64];
+        snprintf(slug, sizeof slug, "%.*s", (int)k, p + 7);
+        for (int i = 0; i < n; i++)
+            CHECKF(strcmp(seen[i], slug) != 0, "problems.c has two rows for '%s'", slug);
+        snprintf(seen[n++], sizeof seen[0], "%s", slug);
+        char item[80];
+        snprintf(item, sizeof item, "\n        - %s\n", slug);
+        const char *hit = enum_at ? strstr(enum_at, item) : NULL;
+        CHECKF(hit && hit < enum_end, "problems.c's '%s' is not in the description's ProblemSlug",
+               slug);
+    }
+    CHECKF(n >= 20, "only %d rows read from problems.c", n);
+    free(src);
+    free(y);
+}
+
 static void test_unknown_slug(void)
 {
     const char *bad[] = {"/v1/problems/no-such-problem", "/v1/problems/%3Cscript%3E",
@@ -148,6 +202,21 @@ static void test_openapi_served(void)
     free(file);
 }
 
+/* The version pkg-config gives for the installed library pc ("" if it cannot say). */
+static void installed_version(const char *pc, char *out, size_t cap)
+{
+    char cmd[96];
+    snprintf(cmd, sizeof cmd, "pkg-config --modversion %s 2>/dev/null", pc);
+    out[0] = '\0';
+    FILE *p = popen(cmd, "r");
+    if (!p) return;
+    if (!fgets(out, (int)cap, p)) out[0] = '\0';
+    out[strcspn(out, "\n")] = '\0';
+    pclose(p);
+}
+
+/* Health names each library's version, and where pkg-config knows the installed one (the one
+ * the daemon loads on this machine), it is that. */
 static void test_health_versions(void)
 {
     test_resp r;
@@ -158,6 +227,10 @@ static void test_health_versions(void)
         const char *s = json_string_value(json_object_get(v, libs[i]));
         CHECKF(s && s[0] >= '0' && s[0] <= '9' && strchr(s, '.'), "%s version '%s'", libs[i],
                s ? s : "(none)");
+        char have[64];
+        installed_version(libs[i], have, sizeof have);
+        if (s && have[0])
+            CHECKF(strcmp(s, have) == 0, "health says %s %s, pkg-config says %s", libs[i], s, have);
     }
     test_resp_free(&r);
 }
@@ -170,6 +243,7 @@ int main(void)
     }
     test_source_slugs();
     test_described_slugs();
+    test_table();
     test_unknown_slug();
     test_openapi_served();
     test_health_versions();

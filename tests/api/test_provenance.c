@@ -1,8 +1,8 @@
 /* test_provenance.c -- every session, series and ensemble answer carries its provenance (foamd
  * and model versions, seed, the create request as received, its SHA-256), and the provenance
  * reproduces the result: a session created from it and stepped the same way has the same
- * histogram, an ensemble created from it has the same result. Run on every model GET
- * /v1/models lists. */
+ * histogram, an ensemble created from it has the same result, and (the control) another seed
+ * gives the stochastic models other histograms. Run on every model GET /v1/models lists. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,7 +31,7 @@ static void sha256sum(const char *text, char hex[65])
     unlink(tmp);
 }
 
-/* Create from body, step it by {"ruptures":12}, return the session (caller decrefs) and its
+/* Create from body, step it by {"ruptures":120}, return the session (caller decrefs) and its
  * histogram counts (caller decrefs), then delete it. */
 static json_t *run(const char *body, json_t **counts)
 {
@@ -44,7 +44,7 @@ static json_t *run(const char *body, json_t **counts)
     if (!id) return s;
     char path[128];
     snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
-    r = call("POST", path, "{\"ruptures\":12}");
+    r = call("POST", path, "{\"ruptures\":120}");
     CHECKF(r.status == 200, "step: %ld %s", r.status, r.body);
     json_t *prov = json_object_get(r.json, "provenance");
     CHECKF(json_equal(prov, json_object_get(s, "provenance")), "provenance changed on a step");
@@ -186,6 +186,9 @@ static void check_series(const char *model, const char *preset)
     json_decref(prov);
 }
 
+/* Models whose histogram another seed changed (the check below can see a seed ignored). */
+static int seed_sensitive;
+
 static void check_model(const char *model, const char *preset, const char *version)
 {
     /* no seed: the daemon picks one, and the provenance must carry it */
@@ -226,6 +229,17 @@ static void check_model(const char *model, const char *preset, const char *versi
         json_string_value(json_object_get(json_object_get(s2, "provenance"), "spec_sha256"));
     CHECK(h_again && ph && strcmp(h_again, ph) != 0);
     free(text);
+    /* the control: another seed, the same steps (a stochastic model's histogram differs, so an
+     * equal histogram above says the seed was used) */
+    json_t *h3 = NULL;
+    json_object_set_new(again, "seed",
+                        json_integer((json_integer_value(json_object_get(prov, "seed")) + 1) %
+                                     4294967295)); /* seeds are 0..4294967294 */
+    text = json_dumps(again, JSON_COMPACT);
+    json_decref(run(text, &h3));
+    if (h1 && h3 && !json_equal(h1, h3)) seed_sensitive++;
+    json_decref(h3);
+    free(text);
     json_decref(again);
     json_decref(s1);
     json_decref(s2);
@@ -256,6 +270,8 @@ int main(void)
             check_series(name, preset);
         }
     }
+    /* meanfield and network are stochastic: another seed changed their histograms */
+    CHECKF(seed_sensitive >= 2, "another seed changed the histogram of %d models", seed_sensitive);
     test_resp_free(&m);
     test_resp_free(&h);
     CHECK(daemon_stop(&D) == 0);

@@ -401,18 +401,7 @@ paths:
           description: Scalars as members, tables as arrays of row objects.
           content:
             application/json:
-              schema:
-                type: object
-                required: [id, cells]
-                properties:
-                  id: {type: string}
-                  cells: {type: number, minimum: 0}
-                  mean_sides: {type: number, minimum: 0, description: absent without cells}
-                  mu2: {type: number, minimum: 0, description: absent without cells}
-                additionalProperties:
-                  oneOf:
-                    - {type: [number, integer, boolean, string, "null"]}
-                    - {type: array, items: {type: object, additionalProperties: {type: [number, "null"]}}}
+              schema: {$ref: "#/components/schemas/Statistics"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
@@ -1192,6 +1181,63 @@ components:
         options:
           type: array
           items: {$ref: "#/components/schemas/ModelOption"}
+    Statistics:
+      type: object
+      description: "A real that is not finite is null; a table is an array of row objects."
+      required: [id, cells]
+      additionalProperties: false
+      properties:
+        id: {type: string}
+        cells: {type: number, minimum: 0}
+        mean_sides: {type: [number, "null"], description: absent without cells}
+        mu2: {type: [number, "null"], description: absent without cells}
+        aboav_a: {type: [number, "null"]}
+        aboav_mu2: {type: [number, "null"]}
+        weaire_mean_n_m: {type: [number, "null"]}
+        m_uncorrelated: {type: [number, "null"]}
+        neighbour_side_correlation: {type: [number, "null"]}
+        lewis_slope: {type: [number, "null"]}
+        lewis_intercept: {type: [number, "null"]}
+        area_total: {type: [number, "null"]}
+        area_gini: {type: [number, "null"]}
+        cells_nonpositive_area: {type: integer, minimum: 0}
+        perimeter_mean: {type: [number, "null"]}
+        aboav_weaire:
+          type: array
+          description: one row per side number present
+          items:
+            type: object
+            required: [n, cells, m, n_m]
+            additionalProperties: false
+            properties:
+              n: {type: integer, minimum: 0}
+              cells: {type: number, minimum: 0}
+              m: {type: [number, "null"], description: mean side number of the neighbours of n-sided cells}
+              n_m: {type: [number, "null"], description: n times m}
+        lewis:
+          type: array
+          description: one row per side number present (geometry true)
+          items:
+            type: object
+            required: [n, cells, mean_area, area_over_mean, mean_perimeter]
+            additionalProperties: false
+            properties:
+              n: {type: integer, minimum: 0}
+              cells: {type: number, minimum: 0}
+              mean_area: {type: [number, "null"]}
+              area_over_mean: {type: [number, "null"]}
+              mean_perimeter: {type: [number, "null"]}
+        perimeter_distribution:
+          type: array
+          description: cell perimeters in bins [lo, hi) (geometry true)
+          items:
+            type: object
+            required: [lo, hi, cells]
+            additionalProperties: false
+            properties:
+              lo: {type: [number, "null"]}
+              hi: {type: [number, "null"]}
+              cells: {type: number, minimum: 0}
     Times:
       description: "Ascending times, as a list or as {from, to, every}: from, from + every, ... up to to."
       oneOf:

@@ -13,6 +13,11 @@ info:
     `detail`; each `type` is a page (`GET /v1/problems/{slug}`) saying what it means and what
     to do. Request bodies must be `Content-Type: application/json` (415 otherwise). Only
     loopback `Host` names are accepted unless `--allow-host` names more (421 otherwise).
+    Every operation lists these and the statuses any request can get before its handler runs
+    (400, 413 and 415 for a body on any route, 421, 503 out-of-memory, and 401 where a token
+    is needed). A request head or body slower than `--header-deadline` or `--request-deadline`
+    has its connection closed without an answer; a head too large for libmicrohttpd gets that
+    library's own text/html 414 or 431 (it has no hook for their bodies), outside this contract.
 
     With `--tokens` every route but health, this description and the problem pages needs
     `Authorization: Bearer TOKEN`; sessions are private to the user who created them.
@@ -59,7 +64,10 @@ paths:
               schema: {$ref: "#/components/schemas/Health"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/openapi.yaml:
     get:
       operationId: getOpenApi
@@ -74,7 +82,10 @@ paths:
               schema: {type: string}
         "400": {$ref: "#/components/responses/BadRequest"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/problems/{slug}:
     parameters:
       - name: slug
@@ -96,7 +107,10 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/models:
     get:
       operationId: listModels
@@ -118,7 +132,10 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /metrics:
     get:
       operationId: getMetrics
@@ -133,7 +150,10 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions:
     get:
       operationId: listSessions
@@ -155,7 +175,10 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
     post:
       operationId: createSession
       tags: [sessions]
@@ -174,7 +197,6 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
-        "408": {$ref: "#/components/responses/RequestTimeout"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
@@ -199,7 +221,10 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
     delete:
       operationId: deleteSession
       tags: [sessions]
@@ -210,6 +235,8 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/step:
@@ -258,7 +285,6 @@ paths:
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "409": {$ref: "#/components/responses/Conflict"}
-        "408": {$ref: "#/components/responses/RequestTimeout"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
@@ -287,10 +313,10 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
-        "408": {$ref: "#/components/responses/RequestTimeout"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/histogram:
     parameters:
       - {$ref: "#/components/parameters/SessionId"}
@@ -308,6 +334,8 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/gel:
@@ -327,7 +355,10 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/snapshot.svg:
     parameters:
       - {$ref: "#/components/parameters/SessionId"}
@@ -346,6 +377,8 @@ paths:
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "422": {$ref: "#/components/responses/UnprocessableContent"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
@@ -368,23 +401,14 @@ paths:
           description: Scalars as members, tables as arrays of row objects.
           content:
             application/json:
-              schema:
-                type: object
-                required: [id, cells]
-                properties:
-                  id: {type: string}
-                  cells: {type: number, minimum: 0}
-                  mean_sides: {type: number, minimum: 0, description: absent without cells}
-                  mu2: {type: number, minimum: 0, description: absent without cells}
-                additionalProperties:
-                  oneOf:
-                    - {type: [number, integer, boolean, string, "null"]}
-                    - {type: array, items: {type: object, additionalProperties: {type: [number, "null"]}}}
+              schema: {$ref: "#/components/schemas/Statistics"}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/record:
@@ -416,7 +440,6 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
-        "408": {$ref: "#/components/responses/RequestTimeout"}
         "409": {$ref: "#/components/responses/Conflict"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
@@ -443,6 +466,8 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/events:
@@ -479,6 +504,8 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/ensembles:
@@ -502,7 +529,10 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
     post:
       operationId: createEnsemble
       tags: [ensembles]
@@ -526,7 +556,6 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
-        "408": {$ref: "#/components/responses/RequestTimeout"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
@@ -550,6 +579,8 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
     delete:
@@ -562,7 +593,10 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/ensembles/{id}/result:
     parameters:
       - {$ref: "#/components/parameters/EnsembleId"}
@@ -584,6 +618,8 @@ paths:
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/ensembles/{id}/cancel:
@@ -608,10 +644,10 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
-        "408": {$ref: "#/components/responses/RequestTimeout"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /:
     get:
       operationId: getDashboard
@@ -635,7 +671,10 @@ paths:
         "304": {description: The page is unchanged (If-None-Match matched its ETag).}
         "400": {$ref: "#/components/responses/BadRequest"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /ui/{asset}:
     parameters:
       - name: asset
@@ -664,7 +703,10 @@ paths:
         "400": {$ref: "#/components/responses/BadRequest"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/ensembles/{id}/events:
     parameters:
       - name: id
@@ -699,6 +741,8 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
 components:
@@ -770,18 +814,13 @@ components:
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
-    RequestTimeout:
-      description: The body took longer than --request-deadline to arrive.
-      content:
-        application/problem+json:
-          schema: {$ref: "#/components/schemas/Problem"}
     ContentTooLarge:
-      description: The body exceeds --max-body-bytes, or an ensemble's replicas, times or replicas x times exceed --max-ensemble-replicas, -times or -points (limit-exceeded).
+      description: The body (on any route) exceeds --max-body-bytes, or an ensemble's replicas, times or replicas x times exceed --max-ensemble-replicas, -times or -points (limit-exceeded).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     UnsupportedMediaType:
-      description: A body was sent with a Content-Type other than application/json.
+      description: A body was sent (on any route) with a Content-Type other than application/json.
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -806,7 +845,7 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     ServiceUnavailable:
-      description: A server-wide limit (sessions, memory budget, operations) is reached, memory ran out, a step failed, or (--data-dir) a create, step or delete could not be stored (storage-full, storage-failed; nothing changed).
+      description: A server-wide limit (sessions, memory budget, operations) is reached, memory ran out (on any route, the request's body or the answer could not be held), a step failed, or (--data-dir) a create, step or delete could not be stored (storage-full, storage-failed; nothing changed).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -834,7 +873,6 @@ components:
         - session-busy
         - no-geometry
         - body-too-large
-        - request-timeout
         - unsupported-media-type
         - bad-request
         - misdirected-request
@@ -1145,6 +1183,63 @@ components:
         options:
           type: array
           items: {$ref: "#/components/schemas/ModelOption"}
+    Statistics:
+      type: object
+      description: "A real that is not finite is null; a table is an array of row objects."
+      required: [id, cells]
+      additionalProperties: false
+      properties:
+        id: {type: string}
+        cells: {type: number, minimum: 0}
+        mean_sides: {type: [number, "null"], description: absent without cells}
+        mu2: {type: [number, "null"], description: absent without cells}
+        aboav_a: {type: [number, "null"]}
+        aboav_mu2: {type: [number, "null"]}
+        weaire_mean_n_m: {type: [number, "null"]}
+        m_uncorrelated: {type: [number, "null"]}
+        neighbour_side_correlation: {type: [number, "null"]}
+        lewis_slope: {type: [number, "null"]}
+        lewis_intercept: {type: [number, "null"]}
+        area_total: {type: [number, "null"]}
+        area_gini: {type: [number, "null"]}
+        cells_nonpositive_area: {type: integer, minimum: 0}
+        perimeter_mean: {type: [number, "null"]}
+        aboav_weaire:
+          type: array
+          description: one row per side number present
+          items:
+            type: object
+            required: [n, cells, m, n_m]
+            additionalProperties: false
+            properties:
+              n: {type: integer, minimum: 0}
+              cells: {type: number, minimum: 0}
+              m: {type: [number, "null"], description: mean side number of the neighbours of n-sided cells}
+              n_m: {type: [number, "null"], description: n times m}
+        lewis:
+          type: array
+          description: one row per side number present (geometry true)
+          items:
+            type: object
+            required: [n, cells, mean_area, area_over_mean, mean_perimeter]
+            additionalProperties: false
+            properties:
+              n: {type: integer, minimum: 0}
+              cells: {type: number, minimum: 0}
+              mean_area: {type: [number, "null"]}
+              area_over_mean: {type: [number, "null"]}
+              mean_perimeter: {type: [number, "null"]}
+        perimeter_distribution:
+          type: array
+          description: cell perimeters in bins [lo, hi) (geometry true)
+          items:
+            type: object
+            required: [lo, hi, cells]
+            additionalProperties: false
+            properties:
+              lo: {type: [number, "null"]}
+              hi: {type: [number, "null"]}
+              cells: {type: number, minimum: 0}
     Times:
       description: "Ascending times, as a list or as {from, to, every}: from, from + every, ... up to to."
       oneOf:

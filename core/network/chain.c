@@ -1131,6 +1131,8 @@ void chain_export(const chain *c, chain_saved *out)
     out->lhead = c->lhead;
     out->nlook = c->nlook;
     out->lengths = c->len != NULL;
+    out->rules = chain_get_rules(c);
+    memcpy(out->atypical, c->atypical, sizeof out->atypical);
 }
 
 /* Put the saved order of the set in place: it must be a permutation of the recomputed set.
@@ -1165,11 +1167,19 @@ static int import_set(chain *c, const chain_saved *s, char *msg, size_t msglen)
 /* Counters: each within what the state and the others allow. */
 static int import_counters(chain *c, const chain_saved *s, char *msg, size_t msglen)
 {
-    uint64_t types = s->by_type[0] + s->by_type[1] + s->by_type[2];
-    if (s->by_type[0] > s->ruptures || s->by_type[1] > s->ruptures || types != s->ruptures)
-        return snprintf(msg, msglen, "reactions by type %llu + %llu + %llu, ruptures %llu",
+    uint64_t types = 0, atypical = 0;
+    bool over = false;
+    for (int k = 0; k < 3; k++)
+        over |= s->by_type[k] > s->ruptures - types, types += s->by_type[k];
+    for (int k = 0; k < CHAIN_KINDS - CHAIN_HALO; k++)
+        over |= s->atypical[k] > s->ruptures - types - atypical, atypical += s->atypical[k];
+    if (over || types + atypical != s->ruptures || (atypical && !c->relaxed))
+        return snprintf(msg, msglen,
+                        "reactions by type %llu + %llu + %llu typical, %llu atypical (%s rules), "
+                        "ruptures %llu",
                         (unsigned long long)s->by_type[0], (unsigned long long)s->by_type[1],
-                        (unsigned long long)s->by_type[2], (unsigned long long)s->ruptures),
+                        (unsigned long long)s->by_type[2], (unsigned long long)atypical,
+                        c->relaxed ? "relaxed" : "typical", (unsigned long long)s->ruptures),
                -1;
     if (s->doubled_peak < c->doubled_now || s->doubled_events < c->doubled_now)
         return snprintf(msg, msglen,
@@ -1197,6 +1207,7 @@ static int import_counters(chain *c, const chain_saved *s, char *msg, size_t msg
     c->doubled_events = s->doubled_events;
     c->ruptures = s->ruptures;
     memcpy(c->by_type, s->by_type, sizeof c->by_type);
+    memcpy(c->atypical, s->atypical, sizeof c->atypical);
     c->relabel = s->relabel;
     return 0;
 }
@@ -1265,7 +1276,17 @@ static int import_descents(chain *c, char *msg, size_t msglen)
 int chain_import(dcel *d, const chain_saved *s, chain **out, char *msg, size_t msglen)
 {
     *out = NULL;
-    chain *c = chain_new(d);
+    if (s->rules != CHAIN_TYPICAL && s->rules != CHAIN_RELAXED)
+        return snprintf(msg, msglen, "unknown rules %d", (int)s->rules), CHAIN_ENOTRUP;
+    bool holes = s->rules == CHAIN_RELAXED && d->domain == DCEL_SQUARE;
+    if (holes != (d->fhole != NULL))
+        return snprintf(msg, msglen, "hole lists %s, the rules (%s, %s) %s them",
+                        d->fhole ? "present" : "absent",
+                        s->rules == CHAIN_RELAXED ? "relaxed" : "typical",
+                        d->domain == DCEL_SQUARE ? "square" : "torus",
+                        holes ? "need" : "have none of"),
+               CHAIN_ENOTRUP;
+    chain *c = chain_new_rules(d, s->rules);
     if (!c) return snprintf(msg, msglen, "out of memory for the chain"), CHAIN_ENOMEM;
     int rc = import_set(c, s, msg, msglen);
     if (!rc) rc = import_counters(c, s, msg, msglen);

@@ -201,13 +201,17 @@ typedef struct chain_saved {
     double lu[CHAIN_AHEAD][CHAIN_TREE_LEVELS_MAX]; /* length law: each draw's uniforms */
     uint32_t lhead, nlook;                         /* for i < nlook */
     bool lengths; /* length-weighted selection (the tree is rebuilt) */
+    chain_rules rules;
+    uint64_t atypical[CHAIN_KINDS - CHAIN_HALO]; /* relaxed rules: reactions by atypical kind */
 } chain_saved;
 
 /* The state of c to save (out->set borrows c's array). This function can't fail. */
 void chain_export(const chain *c, chain_saved *out);
 /* A chain over d (valid by dcel_validate, borrowed as chain_new does) holding s: every field
- * is checked against what d implies (the set must be exactly R(G), each counter within what
- * the others allow, each draw ahead within its law and the frontier inside d). Returns 0 with
+ * is checked against what d implies (the set must be exactly R(G) under s's rules, each
+ * counter within what the others allow, each draw ahead within its law and the frontier
+ * inside d). Under relaxed rules on a square, d carries its hole lists already (loaded with
+ * it), and they are kept. Returns 0 with
  * *out, CHAIN_ENOTRUP with the first field that does not validate in msg, CHAIN_ENOMEM,
  * CHAIN_ENOGEOM (lengths without geometry). */
 int chain_import(dcel *d, const chain_saved *s, chain **out, char *msg, size_t msglen);

@@ -378,6 +378,14 @@ static int check_hole_records(const dcel *d, char *msg, size_t msglen)
         if (r != DCEL_NONE && (r >= d->hole_cap || d->hole[r].half != h))
             return fail(msg, msglen, "half-edge %u claims hole record %u", h, r);
     }
+    /* the free chain holds every other record, each once (dcel_hole_add takes its head) */
+    uint64_t free_n = 0;
+    for (uint32_t r = d->hole_free; r != DCEL_NONE; r = d->hole[r].next)
+        if (r >= d->hole_cap || d->hole[r].face != DCEL_NONE || ++free_n > d->hole_cap - used)
+            return fail(msg, msglen, "the free hole records are chained wrongly at record %u", r);
+    if (free_n != d->hole_cap - used)
+        return fail(msg, msglen, "%llu free hole records, %llu expected",
+                    (unsigned long long)free_n, (unsigned long long)(d->hole_cap - used));
     return 0;
 }
 

@@ -6,17 +6,23 @@
  * Payload: u64 NET_CKPT_VERSION, then the sections in this order, each a 4-byte tag, a u64
  * length and that many bytes (integers little-endian, reals as their IEEE-754 bits):
  *   OPTS  N, relax_every, relax_sweeps, relaxations, by_length, the title (u64 length, bytes)
- *   DCEL  domain, nv, nh, nf, live_v, live_e, live_f, geometry, shifts (u64 each), then the
- *         arrays as they are, deleted slots included: he (origin, next, prev, face: 4 u32 per
- *         half-edge), sides, fhalf (u32 per face), vhalf (u32 per vertex), vwall (a byte each)
+ *   DCEL  domain, nv, nh, nf, live_v, live_e, live_f, geometry, shifts, holes (u64 each;
+ *         holes from version 3), then the arrays as they are, deleted slots included: he
+ *         (origin, next, prev, face: 4 u32 per half-edge), sides, fhalf (u32 per face), vhalf
+ *         (u32 per vertex), vwall (a byte each)
  *   GEOM  the domain's width and height, then x, y (f64 per vertex); only with geometry
  *   SHFT  shift_x, shift_y (a byte per half-edge); only with torus shifts
- *   CHAN  the chain_saved of chain.h: counters, histogram capacity, the rupturable set in its
- *         order, the draws made ahead (each j, m, level, n, tree level and node of its
- *         length-law descent, its n frontier half-edges, then
- *         with length selection its CHAIN_TREE_LEVELS_MAX uniforms)
+ *   HOLE  hole_cap, hole_free, live_holes (u64), then fhole (u32 per face), hhole (u32 per
+ *         half-edge), the records (half, face, next, prev: 4 u32 each); only with holes
+ *         (relaxed rules on a square)
+ *   CHAN  the chain_saved of chain.h: counters, histogram capacity, (from version 3) the
+ *         rules and the atypical reactions by kind, the rupturable set in its order, the
+ *         draws made ahead (each j, m, level, n, tree level and node of its length-law
+ *         descent, its n frontier half-edges, then with length selection its
+ *         CHAIN_TREE_LEVELS_MAX uniforms)
  *   RNG   the stream's state (u64 length, bytes)
- * The foam is validated (with its geometry) once SHFT is read, before CHAN builds the chain.
+ * The foam is validated (with its geometry and holes) before CHAN builds the chain. Version 2
+ * payloads (typical rules only, no holes field) are still read.
  * The arrays are saved as they are rather than rebuilt: a uniform draw indexes the set, and
  * a rupture reuses the slots it frees, so only the same layout steps bit for bit. What the
  * state determines is recomputed on load and never trusted from the bytes: positions and
@@ -34,7 +40,10 @@
 #include "import.h"
 #include "network.h"
 
-#define NET_CKPT_VERSION 2 /* 2: the extent in GEOM, the length law's uniforms per level */
+/* 2: the extent in GEOM, the length law's uniforms per level; 3: relaxed rules (HOLE, the
+ * rules and atypical counters in CHAN) */
+#define NET_CKPT_VERSION 3
+#define NET_CKPT_OLDEST 2 /* the oldest payload version still read */
 #define TAG_LEN 4
 #define GEOM_MARGIN 1e-6 /* coordinates lie in the domain up to this */
 
@@ -153,8 +162,10 @@ static int bad(rd *x, const char *fmt, const char *detail)
 
 typedef struct loading {
     net_state *s;
-    bool geometry, shifts;
+    uint64_t version; /* the payload's */
+    bool geometry, shifts, holes;
     uint64_t ruptures; /* the chain's, for the checks across sections */
+    uint64_t isthmus;  /* of those, the isthmus ruptures (relaxed rules): they keep the cells */
 } loading;
 
 /* ---- OPTS ---- */
@@ -202,9 +213,9 @@ static int get_opts(rd *x, loading *l)
 static int put_dcel(const net_state *s, model_buf *b)
 {
     const dcel *d = s->d;
-    uint64_t v[] = {d->domain, d->nv,        d->nh,
-                    d->nf,     d->live_v,    d->live_e,
-                    d->live_f, d->x != NULL, d->shift_x != NULL};
+    uint64_t v[] = {d->domain,          d->nv,           d->nh,     d->nf,
+                    d->live_v,          d->live_e,       d->live_f, d->x != NULL,
+                    d->shift_x != NULL, d->fhole != NULL};
     int rc = put_u64s(b, v, sizeof v / sizeof v[0]);
     rc = rc ? rc : put_u32s(b, d->he, (size_t)4 * d->nh);
     rc = rc ? rc : put_u32s(b, d->sides, d->nf);
@@ -215,9 +226,17 @@ static int put_dcel(const net_state *s, model_buf *b)
 
 static int get_dcel(rd *x, loading *l)
 {
-    uint64_t v[9];
-    if (get_u64s(x, v, 9, "sizes")) return MODEL_EINVAL;
+    uint64_t v[10] = {0};
+    size_t nv = l->version >= 3 ? 10 : 9;
+    if (get_u64s(x, v, nv, "sizes")) return MODEL_EINVAL;
     char msg[240];
+    /* holes only on a square, never with geometry (relaxed rules refuse it) */
+    if (v[9] > 1 || (v[9] && (v[0] != DCEL_SQUARE || v[7]))) {
+        snprintf(msg, sizeof msg, "holes %llu (0, or 1 on a square foam without geometry)",
+                 (unsigned long long)v[9]);
+        return bad(x, "", msg);
+    }
+    l->holes = v[9];
     /* the sizes must match the section's bytes before anything is allocated */
     uint64_t need = 16 * v[2] + 8 * v[3] + 5 * v[1];
     uint64_t emax = 4 * (uint64_t)NET_CELLS_MAX + 64; /* 3N edges and the walls */
@@ -344,6 +363,68 @@ static int get_shft(rd *x, loading *l)
     return MODEL_OK;
 }
 
+/* ---- HOLE ---- */
+
+static bool has_holes(const loading *l)
+{
+    return l->holes;
+}
+static bool saves_holes(const net_state *s)
+{
+    return s->d->fhole != NULL;
+}
+
+static int put_hole(const net_state *s, model_buf *b)
+{
+    const dcel *d = s->d;
+    uint64_t v[] = {d->hole_cap, d->hole_free, d->live_holes};
+    int rc = put_u64s(b, v, 3);
+    rc = rc ? rc : put_u32s(b, d->fhole, d->nf);
+    rc = rc ? rc : put_u32s(b, d->hhole, d->nh);
+    return rc ? rc : put_u32s(b, d->hole, (size_t)4 * d->hole_cap);
+}
+
+/* The lists as saved; their meaning (every loop named once, the free chain, the counts) is
+ * checked by dcel_validate with the rest of the foam. Here only what indexing needs: every
+ * record id in range, so that the validator never reads past the records. */
+static int get_hole(rd *x, loading *l)
+{
+    dcel *d = l->s->d;
+    uint64_t v[3];
+    if (get_u64s(x, v, 3, "sizes")) return MODEL_EINVAL;
+    char msg[200];
+    /* an island is a component without the walls: fewer than the faces; the capacity is the
+     * one dcel_holes_enable gives (a rupture never grows it) */
+    uint64_t cap = d->nf / 3 + 1;
+    if (v[0] != cap || (v[1] >= v[0] && v[1] != DCEL_NONE) || v[2] > v[0] ||
+        x->r.left != 4 * ((uint64_t)d->nf + d->nh + 4 * v[0])) {
+        snprintf(msg, sizeof msg,
+                 "capacity %llu (want %llu), first free %llu, %llu in use, in %zu bytes",
+                 (unsigned long long)v[0], (unsigned long long)cap, (unsigned long long)v[1],
+                 (unsigned long long)v[2], x->r.left);
+        return bad(x, "", msg);
+    }
+    if (dcel_holes_enable(d)) return model_error_set(x->err, MODEL_ENOMEM, "out of memory");
+    d->hole_free = (uint32_t)v[1];
+    d->live_holes = (uint32_t)v[2];
+    if (get_u32s(x, d->fhole, d->nf, "face holes") || get_u32s(x, d->hhole, d->nh, "loops") ||
+        get_u32s(x, d->hole, (size_t)4 * d->hole_cap, "records"))
+        return MODEL_EINVAL;
+    uint32_t n = d->hole_cap;
+    for (uint32_t f = 0; f < d->nf; f++)
+        if (d->fhole[f] != DCEL_NONE && d->fhole[f] >= n)
+            return bad(x, "a face's first hole out of range", "");
+    for (uint32_t h = 0; h < d->nh; h++)
+        if (d->hhole[h] != DCEL_NONE && d->hhole[h] >= n)
+            return bad(x, "a half-edge's hole out of range", "");
+    for (uint32_t r = 0; r < n; r++) {
+        const dcel_hole *k = &d->hole[r];
+        if ((k->next != DCEL_NONE && k->next >= n) || (k->prev != DCEL_NONE && k->prev >= n))
+            return bad(x, "a hole record linked out of range", "");
+    }
+    return MODEL_OK;
+}
+
 /* ---- CHAN ---- */
 
 static int put_chan(const net_state *s, model_buf *b)
@@ -354,6 +435,8 @@ static int put_chan(const net_state *s, model_buf *b)
                     cs.ruptures, cs.by_type[0], cs.by_type[1],   cs.by_type[2],
                     cs.relabel,  cs.lhead,      cs.nlook,        cs.lengths};
     int rc = put_u64s(b, v, sizeof v / sizeof v[0]);
+    rc = rc ? rc : model_buf_put_u64(b, (uint64_t)cs.rules);
+    rc = rc ? rc : put_u64s(b, cs.atypical, CHAIN_KINDS - CHAIN_HALO);
     rc = rc ? rc : put_u32s(b, cs.set, cs.nset);
     for (int i = 0; i < CHAIN_AHEAD && !rc; i++) {
         const chain_look *k = &cs.look[i];
@@ -374,8 +457,8 @@ static int get_chan(rd *x, loading *l)
     net_state *s = l->s;
     char msg[240];
     if (dcel_validate(s->d, msg, sizeof msg))
-        return model_error_set(x->err, MODEL_EINVAL, "invalid foam (sections DCEL, GEOM, SHFT): %s",
-                               msg);
+        return model_error_set(x->err, MODEL_EINVAL,
+                               "invalid foam (sections DCEL, GEOM, SHFT, HOLE): %s", msg);
     uint64_t v[12];
     if (get_u64s(x, v, 12, "counters")) return MODEL_EINVAL;
     if (v[0] > s->d->nh / 2 || v[1] > UINT32_MAX || v[2] > UINT32_MAX || v[9] > UINT32_MAX ||
@@ -393,6 +476,14 @@ static int get_chan(rd *x, loading *l)
                       .lengths = v[11]};
     if (cs.lengths != s->by_length)
         return bad(x, "the length tree does not match the selection option", "");
+    if (l->version >= 3) { /* version 2 held typical rules only */
+        uint64_t rules;
+        if (get_u64s(x, &rules, 1, "rules") ||
+            get_u64s(x, cs.atypical, CHAIN_KINDS - CHAIN_HALO, "atypical reactions"))
+            return MODEL_EINVAL;
+        if (rules > CHAIN_RELAXED) return bad(x, "unknown rules", "");
+        cs.rules = (chain_rules)rules;
+    }
     uint32_t *set = malloc(((size_t)cs.nset + 1) * sizeof *set);
     if (!set) return model_error_set(x->err, MODEL_ENOMEM, "out of memory for the set");
     int rc = get_u32s(x, set, cs.nset, "set");
@@ -427,6 +518,8 @@ static int get_chan(rd *x, loading *l)
     }
     free(set);
     l->ruptures = cs.ruptures;
+    l->isthmus =
+        cs.atypical[CHAIN_ISTHMUS - CHAIN_HALO] + cs.atypical[CHAIN_ISTHMUS_WALL - CHAIN_HALO];
     return rc;
 }
 
@@ -471,6 +564,7 @@ static const section sections[] = {
     {"DCEL", saves_always, always, put_dcel, get_dcel},
     {"GEOM", saves_geometry, has_geometry, put_geom, get_geom},
     {"SHFT", saves_shifts, has_shifts, put_shft, get_shft},
+    {"HOLE", saves_holes, has_holes, put_hole, get_hole},
     {"CHAN", saves_always, always, put_chan, get_chan},
     {"RNG ", saves_always, always, put_rng, get_rng},
 };
@@ -497,10 +591,12 @@ int netsave_put(const net_state *s, model_buf *out, model_error *err)
 static int check_whole(const loading *l, model_error *err)
 {
     const net_state *s = l->s;
-    if (s->d->live_f + l->ruptures != s->N)
-        return model_error_set(
-            err, MODEL_EINVAL, "%u cells after %llu ruptures of N = %llu (a rupture removes one)",
-            s->d->live_f, (unsigned long long)l->ruptures, (unsigned long long)s->N);
+    if (s->d->live_f + l->ruptures - l->isthmus != s->N) /* isthmus <= ruptures: chain_import */
+        return model_error_set(err, MODEL_EINVAL,
+                               "%u cells after %llu ruptures (%llu of them isthmus ones) of N = "
+                               "%llu (a rupture removes one, an isthmus rupture none)",
+                               s->d->live_f, (unsigned long long)l->ruptures,
+                               (unsigned long long)l->isthmus, (unsigned long long)s->N);
     if ((s->relax_every || s->by_length) && !geom_present(s->d))
         return model_error_set(err, MODEL_EINVAL,
                                "relaxation or length selection without "
@@ -519,9 +615,10 @@ static int read_sections(model_reader *r, loading *l, model_error *err)
     uint64_t version;
     if (model_get_u64(r, &version))
         return model_error_set(err, MODEL_EINVAL, "truncated in the payload version");
-    if (version != NET_CKPT_VERSION)
-        return model_error_set(err, MODEL_EINVAL, "payload version %llu unknown (reads %d)",
-                               (unsigned long long)version, NET_CKPT_VERSION);
+    if (version < NET_CKPT_OLDEST || version > NET_CKPT_VERSION)
+        return model_error_set(err, MODEL_EINVAL, "payload version %llu unknown (reads %d to %d)",
+                               (unsigned long long)version, NET_CKPT_OLDEST, NET_CKPT_VERSION);
+    l->version = version;
     for (size_t i = 0; i < NSECTIONS; i++) {
         const section *sc = &sections[i];
         if (!sc->expected(l)) continue;

@@ -451,12 +451,6 @@ static int net_statistics(const model *m, model_stats *out, model_error *err)
 static int net_save(const model *m, model_buf *out, model_error *err)
 {
     const network *s = (const network *)m;
-    /* relaxed rules' hole lists and atypical counters are not in the format yet: such a
-     * session is restored by replaying its steps (the store falls back on MODEL_ENOTSUP) */
-    if (chain_get_rules(s->c) != CHAIN_TYPICAL)
-        return model_error_set(err, MODEL_ENOTSUP,
-                               "network checkpoints hold typical-rule sessions only (rules: "
-                               "relaxed is restored by replay)");
     net_state st = {.d = s->d,
                     .c = s->c,
                     .r = s->r,

@@ -115,7 +115,7 @@ static void sigkill(test_daemon *d)
 
 /* ---- restart ---- */
 
-#define NSPEC 6
+#define NSPEC 7
 #define SPEC_RECORDED 3 /* specs[3] records a series */
 static const char *const specs[NSPEC] = {
     "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":5000,\"seed\":11}",
@@ -129,6 +129,9 @@ static const char *const specs[NSPEC] = {
     "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":900,\"seed\":15,"
     "\"domain\":\"torus\",\"geometry\":true,\"selection\":\"length\",\"relax_every\":40}",
     "{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":4000,\"stepper\":\"rk8pd\"}",
+    /* relaxed rules: hole lists and atypical counters in the checkpoint */
+    "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":700,\"seed\":16,"
+    "\"rules\":\"relaxed\"}",
 };
 
 /* The session's recorded series as text (malloc'd; "" if none). */
@@ -180,7 +183,7 @@ static void test_restart(const char *extra, bool orderly)
     else
         sigkill(&d);
     /* with checkpoints due at every step, every model that saves has one: meanfield, network
-     * (both), kinetic with rk8pd */
+     * (all three, relaxed rules included), kinetic with rk8pd */
     if (extra && strstr(extra, "--checkpoint-seconds 0"))
         CHECKF(count_rows(dir, "SELECT count(*) FROM checkpoints") == NSPEC, "%lld checkpoints",
                count_rows(dir, "SELECT count(*) FROM checkpoints"));

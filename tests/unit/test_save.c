@@ -275,28 +275,36 @@ typedef struct net_variant {
     const char *preset, *domain, *selection;
     uint64_t cells, relax_every, lloyd;
     bool geometry;
-    bool rect; /* import only: the foam stretched into a 2 x 1 box (an extent of area 1) */
+    bool rect;    /* import only: the foam stretched into a 2 x 1 box (an extent of area 1) */
+    bool relaxed; /* rules "relaxed" (islands as holes on a square) */
 } net_variant;
 
 static const net_variant net_variants[] = {
-    {"hex", "square", "uniform", 1500, 0, 0, false, false},
-    {"hex", "torus", "uniform", 1500, 0, 0, false, false},
-    {"voronoi", "square", "uniform", 1500, 0, 0, false, false},
-    {"voronoi", "torus", "uniform", 1500, 0, 0, true, false},
-    {"voronoi", "square", "length", 1500, 0, 0, true, false},
-    {"voronoi", "torus", "length", 1500, 100, 0, true, false},
-    {"voronoi", "square", "uniform", 1500, 0, 2, true, false},
-    {"4.8.8", "square", "uniform", 1500, 0, 0, false, false},
-    {"4.6.12", "torus", "length", 1500, 0, 0, true, false},
-    {"3.12.12", "square", "uniform", 1500, 50, 0, true, false},
-    {"3.12.12", "torus", "uniform", 1500, 0, 0, false, false},
-    {"import", "square", "uniform", 0, 0, 0, false, false},
-    {"import", "square", "length", 0, 30, 0, true, false},
-    {"import", "square", "length", 0, 0, 0, true, true},
+    {"hex", "square", "uniform", 1500, 0, 0, false, false, false},
+    {"hex", "torus", "uniform", 1500, 0, 0, false, false, false},
+    {"voronoi", "square", "uniform", 1500, 0, 0, false, false, false},
+    {"voronoi", "torus", "uniform", 1500, 0, 0, true, false, false},
+    {"voronoi", "square", "length", 1500, 0, 0, true, false, false},
+    {"voronoi", "torus", "length", 1500, 100, 0, true, false, false},
+    {"voronoi", "square", "uniform", 1500, 0, 2, true, false, false},
+    {"4.8.8", "square", "uniform", 1500, 0, 0, false, false, false},
+    {"4.6.12", "torus", "length", 1500, 0, 0, true, false, false},
+    {"3.12.12", "square", "uniform", 1500, 50, 0, true, false, false},
+    {"3.12.12", "torus", "uniform", 1500, 0, 0, false, false, false},
+    {"import", "square", "uniform", 0, 0, 0, false, false, false},
+    {"import", "square", "length", 0, 30, 0, true, false, false},
+    {"import", "square", "length", 0, 0, 0, true, true, false},
     /* over the chain's threshold for prefetching every ring of the draws ahead */
-    {"hex", "torus", "uniform", 50000, 0, 0, false, false},
-    {"voronoi", "square", "length", 50000, 0, 0, true, false},
+    {"hex", "torus", "uniform", 50000, 0, 0, false, false, false},
+    {"voronoi", "square", "length", 50000, 0, 0, true, false, false},
+    /* relaxed rules (no geometry with them): holes on the square */
+    {"hex", "square", "uniform", 1500, 0, 0, false, false, true},
+    {"voronoi", "square", "uniform", 1500, 0, 0, false, false, true},
+    {"voronoi", "torus", "uniform", 1500, 0, 0, false, false, true},
+    {"import", "square", "uniform", 0, 0, 0, false, false, true},
 };
+
+static size_t holes_seen; /* loaded relaxed states that held islands */
 
 /* The foam the import variants read: a Lloyd-relaxed Voronoi foam's polygons, and the same
  * stretched to twice its width. */
@@ -304,8 +312,10 @@ static model_foam import_foam, rect_foam;
 
 static model *make_net(const net_variant *v, uint64_t seed)
 {
-    model_option_value o[6];
+    model_option_value o[7];
     size_t n = 0;
+    if (v->relaxed)
+        o[n++] = (model_option_value){.name = "rules", .type = MODEL_OPT_STRING, .u.s = "relaxed"};
     o[n++] = (model_option_value){.name = "domain", .type = MODEL_OPT_STRING, .u.s = v->domain};
     o[n++] =
         (model_option_value){.name = "selection", .type = MODEL_OPT_STRING, .u.s = v->selection};
@@ -359,9 +369,9 @@ static void check_consistent(const model *m, const char *label)
 static void net_roundtrip(const net_variant *v, uint64_t k1, uint64_t k2)
 {
     char label[128];
-    snprintf(label, sizeof label, "network %s/%s/%s geometry %d relax %llu k1 %llu", v->preset,
+    snprintf(label, sizeof label, "network %s/%s/%s geometry %d relax %llu%s k1 %llu", v->preset,
              v->domain, v->selection, v->geometry, (unsigned long long)v->relax_every,
-             (unsigned long long)k1);
+             v->relaxed ? " relaxed" : "", (unsigned long long)k1);
     model *a = make_net(v, 5 + k1);
     if (!a) return;
     step(a, k1);
@@ -371,6 +381,7 @@ static void net_roundtrip(const net_variant *v, uint64_t k1, uint64_t k2)
     CHECKF(model_load(b0.data, b0.len, &b, &err) == MODEL_OK, "%s: %s", label, err.msg);
     if (b) {
         check_consistent(b, label);
+        holes_seen += net_dcel(b)->live_holes > 0;
         model_buf b1 = save(b);
         CHECKF(same(&b0, &b1), "%s: save(load(c)) != c", label);
         CHECKF(same_diagnostics(a, b), "%s: diagnostics differ after load", label);
@@ -407,15 +418,12 @@ static void net_roundtrip(const net_variant *v, uint64_t k1, uint64_t k2)
 /* Every byte of a small network's payload flipped and the checkpoint resealed (so only the
  * loader's own checks stand in the way): each is refused, or it loads a state whose foam and
  * chain validate and which steps. Then refusals that name the field. */
-static void net_damage(void)
+/* Every payload byte of net's checkpoint flipped (three bits each) and resealed: counts of
+ * refusals, loads, and loads into an invalid state or that did not step. */
+static void flip_all(const model_buf *net, size_t *refusedn, size_t *loadedn, size_t *crashed)
 {
-    net_variant v = {"voronoi", "torus", "length", 40, 7, 0, true, false};
-    model *a = make_net(&v, 3);
-    if (!a) return;
-    step(a, 10);
-    model_buf b = save(a);
-    model_free(a);
-    size_t refusedn = 0, loadedn = 0, crashed = 0;
+    model_buf b = {0};
+    model_buf_append(&b, net->data, net->len);
     for (size_t i = NET_PAYLOAD; i + 8 < b.len; i++) {
         for (int bit = 0; bit < 8; bit += 3) {
             b.data[i] ^= (char)(1 << bit);
@@ -424,24 +432,67 @@ static void net_damage(void)
             model_error err = {0};
             int rc = model_load(b.data, b.len, &m, &err);
             if (rc == MODEL_EINVAL && !m && err.msg[0]) {
-                refusedn++;
+                ++*refusedn;
             } else if (rc == MODEL_OK && m) {
-                loadedn++;
+                ++*loadedn;
                 char msg[256];
                 if (dcel_validate(net_dcel(m), msg, sizeof msg) ||
                     chain_check(net_chain(m), msg, sizeof msg))
-                    crashed++;
+                    ++*crashed;
                 model_step_req q = {.ruptures = 20, .until_time = -1};
                 model_step_result res;
                 model_step(m, &q, &res, &err);
+                if (dcel_validate(net_dcel(m), msg, sizeof msg)) ++*crashed;
             } else {
-                crashed++;
+                ++*crashed;
             }
             model_free(m);
             b.data[i] ^= (char)(1 << bit);
         }
     }
-    reseal(&b);
+    model_buf_free(&b);
+}
+
+/* A relaxed square foam stepped until it holds an island: its checkpoint's every byte
+ * flipped is refused or loads a valid state that steps (the HOLE section included). */
+static void net_damage_relaxed(void)
+{
+    net_variant v = {"voronoi", "square", "uniform", 120, 0, 0, false, false, true};
+    model *a = NULL;
+    for (uint64_t seed = 1; seed < 40 && !a; seed++) {
+        a = make_net(&v, seed);
+        while (a && net_dcel(a)->live_holes == 0) {
+            model_summary sum;
+            model_get_summary(a, &sum);
+            if (sum.absorbed) break;
+            step(a, 1);
+        }
+        if (a && net_dcel(a)->live_holes == 0) {
+            model_free(a);
+            a = NULL;
+        }
+    }
+    CHECKF(a != NULL, "no 120-cell relaxed foam formed an island in 39 seeds");
+    if (!a) return;
+    model_buf b = save(a);
+    model_free(a);
+    size_t refusedn = 0, loadedn = 0, crashed = 0;
+    flip_all(&b, &refusedn, &loadedn, &crashed);
+    CHECKF(crashed == 0, "relaxed: %zu damaged payloads loaded into an invalid state", crashed);
+    CHECKF(refusedn > 0 && loadedn > 0, "relaxed: %zu refused, %zu loaded", refusedn, loadedn);
+    model_buf_free(&b);
+}
+
+static void net_damage(void)
+{
+    net_variant v = {"voronoi", "torus", "length", 40, 7, 0, true, false, false};
+    model *a = make_net(&v, 3);
+    if (!a) return;
+    step(a, 10);
+    model_buf b = save(a);
+    model_free(a);
+    size_t refusedn = 0, loadedn = 0, crashed = 0;
+    flip_all(&b, &refusedn, &loadedn, &crashed);
     CHECKF(crashed == 0, "%zu damaged payloads loaded into an invalid state", crashed);
     /* both happen: a flip in a coordinate's low bits, a deleted slot or a stale draw ahead
      * is a state that validates; one in the structure is refused */
@@ -455,30 +506,13 @@ static void net_damage(void)
     memcpy(d.data, b.data, b.len);
     put64(d.data + NET_PAYLOAD + 8 + 12, 41); /* OPTS: N */
     reseal(&d);
-    refused(&d, "ruptures of N = 41", "network N");
+    refused(&d, "of N = 41", "network N");
     memcpy(d.data, b.data, b.len);
     memcpy(d.data + NET_PAYLOAD + 8, "OPTZ", 4);
     reseal(&d);
     refused(&d, "section OPTS expected", "network section tag");
     model_buf_free(&d);
     model_buf_free(&b);
-}
-
-/* Relaxed rules' islands are not in the format: save refuses (the store replays instead). */
-static void check_relaxed_refused(void)
-{
-    model_option_value o[] = {{.name = "rules", .type = MODEL_OPT_STRING, .u.s = "relaxed"}};
-    model_params p = {.preset = "hex", .cells = 400, .seed = 3, .opts = o, .nopts = 1};
-    model *m = NULL;
-    model_error err = {0};
-    CHECKF(model_create(&network_class, &p, &m, &err) == MODEL_OK, "relaxed: %s", err.msg);
-    if (!m) return;
-    step(m, 100);
-    model_buf b = {0};
-    CHECKF(model_save(m, &b, &err) == MODEL_ENOTSUP && strstr(err.msg, "relaxed"),
-           "a relaxed network saved: %s", err.msg);
-    model_buf_free(&b);
-    model_free(m);
 }
 
 static void check_network(void)
@@ -511,8 +545,9 @@ static void check_network(void)
     }
     free(wide);
     import_export_free(&import_foam);
+    CHECKF(holes_seen > 0, "no relaxed checkpoint held an island");
     net_damage();
-    check_relaxed_refused();
+    net_damage_relaxed();
 }
 
 int main(void)

@@ -107,6 +107,7 @@ foreach(src ${FOAM_UNIT_TESTS})
   add_executable(${name} ${src} tests/test.c) # test.c: the tally of test.h
   target_include_directories(${name} PRIVATE tests)
   target_link_libraries(${name} PRIVATE foamcore)
+  target_compile_definitions(${name} PRIVATE FOAM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_test(NAME ${kind}/${name} COMMAND ${name})
   set_tests_properties(${kind}/${name} PROPERTIES LABELS ${kind} TIMEOUT 600)
 endforeach()

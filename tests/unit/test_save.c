@@ -515,6 +515,44 @@ static void net_damage(void)
     model_buf_free(&b);
 }
 
+/* tests/data/network-v2.ckpt: a checkpoint written before relaxed rules were saved (frame
+ * version 1 with FNV-1a, network payload version 2) of a 300-cell Voronoi square, seed 3,
+ * after 150 ruptures. It loads, and it is exactly the state this build reaches from the
+ * same start: both save to the same bytes, and step alike. */
+static void check_network_v2(void)
+{
+    FILE *f = fopen(FOAM_SOURCE_DIR "/tests/data/network-v2.ckpt", "rb");
+    CHECK(f != NULL);
+    if (!f) return;
+    static char data[1 << 16];
+    size_t n = fread(data, 1, sizeof data, f);
+    fclose(f);
+    CHECK(n > NET_PAYLOAD + 8 && n < sizeof data && data[8] == 1 && data[NET_PAYLOAD] == 2);
+    model *old = NULL;
+    model_error err = {0};
+    CHECKF(model_load(data, n, &old, &err) == MODEL_OK, "version 2: %s", err.msg);
+    if (!old) return;
+    check_consistent(old, "version 2");
+    model_params p = {.preset = "voronoi", .cells = 300, .seed = 3};
+    model *now = NULL;
+    CHECK(model_create(&network_class, &p, &now, &err) == MODEL_OK);
+    if (now) {
+        step(now, 150);
+        model_buf a = save(old), b = save(now);
+        CHECK(same(&a, &b));
+        step(old, 100);
+        step(now, 100);
+        model_buf_free(&a);
+        model_buf_free(&b);
+        a = save(old), b = save(now);
+        CHECK(same(&a, &b));
+        model_buf_free(&a);
+        model_buf_free(&b);
+    }
+    model_free(now);
+    model_free(old);
+}
+
 static void check_network(void)
 {
     rng *r = rng_alloc(11);
@@ -548,6 +586,7 @@ static void check_network(void)
     CHECKF(holes_seen > 0, "no relaxed checkpoint held an island");
     net_damage();
     net_damage_relaxed();
+    check_network_v2();
 }
 
 int main(void)

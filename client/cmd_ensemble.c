@@ -81,7 +81,7 @@ static int put_uint(json_t *spec, const char *key, const char *val)
 
 typedef struct ens_args {
     json_t *spec;
-    bool csv, keep;
+    bool csv, keep, paths;
 } ens_args;
 
 static int usage(const char *cmd, const char *why)
@@ -102,6 +102,7 @@ static int parse_ensemble(int argc, char **argv, ens_args *a)
         } else if (strcmp(o, "--keep") == 0) {
             a->keep = true;
         } else if (strcmp(o, "--paths") == 0) {
+            a->paths = true;
             json_object_set_new(a->spec, "paths", json_true());
         } else if (!v) {
             return usage(cmd, "an option lacks its value");
@@ -127,6 +128,9 @@ static int parse_ensemble(int argc, char **argv, ens_args *a)
         }
     }
     if (!json_object_get(a->spec, "times")) return usage(cmd, "--times is required");
+    if (a->csv && a->paths)
+        return usage(cmd, "the CSV has one row per time and no paths: use --paths with the "
+                          "table or --json");
     return CMD_OK;
 }
 
@@ -187,7 +191,49 @@ static void cell(json_t *res, const char *group, const char *q, size_t i, char *
         snprintf(buf, n, "-");
 }
 
-/* The table: time, then mean +- se of cells, gel fraction and p3..pK. */
+/* Whether column q is left out of the tables (the time reached and the densities u_n). */
+static bool skip_column(const char *q)
+{
+    return q[0] == 'u' || strcmp(q, "t") == 0;
+}
+
+/* With "paths": one row per replica and time, the replica's own values of the columns of the
+ * mean table ("-" for null), after a blank line. */
+static void print_paths(json_t *res)
+{
+    json_t *paths = json_object_get(res, "paths"), *times = json_object_get(res, "times");
+    json_t *mean = json_object_get(res, "mean");
+    if (!json_is_array(paths)) return;
+    printf("\n%-8s %10s %-8s", "replica", "seed", "time");
+    const char *q;
+    json_t *v;
+    json_object_foreach(mean, q, v)
+    {
+        if (!skip_column(q)) printf(" %12s", q);
+    }
+    printf("\n");
+    for (size_t r = 0; r < json_array_size(paths); r++) {
+        json_t *p = json_array_get(paths, r);
+        for (size_t i = 0; i < json_array_size(times); i++) {
+            printf("%-8lld %10lld %-8.4g",
+                   (long long)json_integer_value(json_object_get(p, "replica")),
+                   (long long)json_integer_value(json_object_get(p, "seed")),
+                   json_number_value(json_array_get(times, i)));
+            json_object_foreach(mean, q, v)
+            {
+                if (skip_column(q)) continue;
+                json_t *x = json_array_get(json_object_get(p, q), i);
+                if (json_is_number(x))
+                    printf(" %12.6g", json_number_value(x));
+                else
+                    printf(" %12s", "-");
+            }
+            printf("\n");
+        }
+    }
+}
+
+/* The table: time, then mean +- se of cells, gel fraction and p3..pK; then the paths, if any. */
 static void print_result(json_t *res)
 {
     json_t *times = json_object_get(res, "times"), *mean = json_object_get(res, "mean");
@@ -196,7 +242,7 @@ static void print_result(json_t *res)
     json_t *v;
     json_object_foreach(mean, q, v)
     {
-        if (q[0] == 'u' || strcmp(q, "t") == 0) continue;
+        if (skip_column(q)) continue;
         printf(" %24s", q);
     }
     printf("\n");
@@ -204,7 +250,7 @@ static void print_result(json_t *res)
         printf("%-8.4g", json_number_value(json_array_get(times, i)));
         json_object_foreach(mean, q, v)
         {
-            if (q[0] == 'u' || strcmp(q, "t") == 0) continue;
+            if (skip_column(q)) continue;
             char m[32], s[32], both[72];
             cell(res, "mean", q, i, m, sizeof m);
             cell(res, "se", q, i, s, sizeof s);
@@ -213,6 +259,7 @@ static void print_result(json_t *res)
         }
         printf("\n");
     }
+    print_paths(res);
 }
 
 int cmd_ensemble(cmd_ctx *c, int argc, char **argv)

@@ -77,7 +77,8 @@ static const cmd_def cmd_defs[] = {
      "  --times LIST          T1,T2,... or FROM:TO:EVERY (e.g. 0:0.9:0.01)\n"
      "  --cells N, --replicas R, --seed S, --K K   the spec's fields (K default 12)\n"
      "  --set NAME=JSON       a model option, sent verbatim (JSON value, else a string)\n"
-     "  --paths               keep every replica's values (printed with --json)\n"
+     "  --paths               also every replica's values: one row per replica and time\n"
+     "                        after the table (and in --json; not with --csv)\n"
      "  --csv                 the server's CSV (one row per time, mean and SE columns)\n"
      "  --keep                keep the ensemble on the server (default: delete it)\n",
      cmd_ensemble},

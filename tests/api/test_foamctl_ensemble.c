@@ -1,6 +1,7 @@
 /* test_foamctl_ensemble.c -- foamctl ensemble and series against a real foamd: --csv and
- * --json print the server's own result bytes, the table holds mean +- SE, the ensemble is
- * deleted afterwards (kept with --keep), bad usage exits 2. */
+ * --json print the server's own result bytes, the table holds mean +- SE, --paths adds every
+ * replica's values (the server's paths), the ensemble is deleted afterwards (kept with --keep),
+ * bad usage exits 2. */
 #include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -121,7 +122,56 @@ int main(void)
     CHECKF(strstr(out, p3) != NULL, "table lacks '%s':\n%s", p3, out);
     json_decref(res);
     free(out);
-    CHECK(count() == before + 1);                                /* --keep */
+    CHECK(count() == before + 1); /* --keep */
+    /* --paths: after the table, one row per replica and time with the replica's own values */
+    const char *spec_paths = "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":5000,"
+                             "\"replicas\":4,\"seed\":9,\"paths\":true,"
+                             "\"times\":{\"from\":0,\"to\":0.9,\"every\":0.3}}";
+    char *want_paths = server_result(spec_paths, "");
+    json_t *wp = json_loads(want_paths, 0, NULL);
+    json_t *paths = json_object_get(wp, "paths");
+    CHECK(json_array_size(paths) == 4);
+    const char *withp[] = {"ensemble",   "meanfield", "hex",    "--cells", "5000",
+                           "--replicas", "4",         "--seed", "9",       "--times",
+                           "0:0.9:0.3",  "--paths",   NULL};
+    CHECK(ctl(&out, withp) == 0);
+    char *blank = strstr(out, "\n\n");
+    CHECKF(blank && strncmp(blank + 2, "replica", 7) == 0, "no paths table:\n%s", out);
+    int rows = 0, bad = 0;
+    for (char *save = NULL, *l = blank ? strtok_r(blank + 2, "\n", &save) : NULL; l;
+         l = strtok_r(NULL, "\n", &save)) {
+        if (strncmp(l, "replica", 7) == 0) continue; /* the header */
+        long long rep, seed;
+        double t, cells, gel, p3;
+        /* replica seed time cells gel_fraction p3 ... (the mean table's column order) */
+        if (sscanf(l, "%lld %lld %lf %lf %lf %lf", &rep, &seed, &t, &cells, &gel, &p3) != 6) {
+            bad++;
+            continue;
+        }
+        json_t *pr = json_array_get(paths, (size_t)rows / 4);
+        size_t i = (size_t)rows % 4;
+        char want[96], got[96];
+        snprintf(want, sizeof want, "%lld %lld %.6g %.6g",
+                 (long long)json_integer_value(json_object_get(pr, "replica")),
+                 (long long)json_integer_value(json_object_get(pr, "seed")),
+                 json_number_value(json_array_get(json_object_get(pr, "cells"), i)),
+                 json_number_value(json_array_get(json_object_get(pr, "p3"), i)));
+        snprintf(got, sizeof got, "%lld %lld %.6g %.6g", rep, seed, cells, p3);
+        bad += strcmp(want, got) != 0;
+        rows++;
+    }
+    CHECKF(rows == 4 * 4 && bad == 0, "%d path rows, %d differ from the server's paths:\n%s", rows,
+           bad, out);
+    /* the replicas differ at t = 0.9 (else the rows would not show single paths) */
+    CHECK(json_number_value(json_array_get(json_object_get(json_array_get(paths, 0), "p3"), 3)) !=
+          json_number_value(json_array_get(json_object_get(json_array_get(paths, 1), "p3"), 3)));
+    json_decref(wp);
+    free(want_paths);
+    free(out);
+    const char *csvp[] = {"ensemble", "meanfield", "hex",     "--times",
+                          "0.1",      "--csv",     "--paths", NULL}; /* the CSV has no paths */
+    CHECK(ctl(&out, csvp) == 2);
+    free(out);
     const char *bad1[] = {"ensemble", "meanfield", "hex", NULL}; /* no --times */
     CHECK(ctl(&out, bad1) == 2);
     free(out);

@@ -1,8 +1,9 @@
 /* test_events.c -- live progress (GET /v1/sessions/{id}/events) against a real foamd: progress
  * while a step runs, then its end; recorded points in order with the values of GET .../series;
  * a resume with Last-Event-ID gets exactly the missed events; a reader further behind than
- * the ring gets a reset; another user's stream is 404; the stream limit is 503; deleting the
- * session ends its stream; the daemon exits with streams open.
+ * the ring gets a reset; a reader that reads nothing never holds a step up; another user's stream
+ * is 404; the stream limit is 503; deleting the session ends its stream; the daemon exits with
+ * streams open.
  *
  * The streams are read with a raw socket client (HTTP/1.0, so the body ends with the
  * connection, no chunking): the test helper's http_call waits for a whole answer. */
@@ -38,10 +39,13 @@ typedef struct sse_event {
 
 /* Open path's stream on port; token and last_id may be NULL. Returns 0 with the status and
  * headers read, -1 on a transport error. */
-static int sse_open(sse *s, int port, const char *path, const char *token, const char *last_id)
+static int sse_open_rcvbuf(sse *s, int port, const char *path, const char *token,
+                           const char *last_id, int rcvbuf)
 {
     memset(s, 0, sizeof *s);
     s->fd = socket(AF_INET, SOCK_STREAM, 0);
+    /* a small receive buffer (before connect: it bounds the window) for a reader that stalls */
+    if (s->fd >= 0 && rcvbuf > 0) setsockopt(s->fd, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
     struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
     a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
     if (s->fd < 0 || connect(s->fd, (struct sockaddr *)&a, sizeof a)) return -1;
@@ -67,6 +71,11 @@ static int sse_open(sse *s, int port, const char *path, const char *token, const
         if (k <= 0) return -1;
         s->n += (size_t)k;
     }
+}
+
+static int sse_open(sse *s, int port, const char *path, const char *token, const char *last_id)
+{
+    return sse_open_rcvbuf(s, port, path, token, last_id, 0);
 }
 
 static void sse_close(sse *s)
@@ -275,7 +284,8 @@ static void test_delete_ends_stream(void)
 }
 
 /* An ensemble's stream tells its whole story: the state after each replica (replicas_done
- * 1..R in order), the end with the final state, then closed and the end of the stream. */
+ * 1..R in order, with an ETA), the end with the final state, then closed and the end of the
+ * stream; a resume with Last-Event-ID gets exactly the events after it. */
 static void test_ensemble_events(void)
 {
     test_resp r = call("POST", "/v1/ensembles",
@@ -290,18 +300,43 @@ static void test_ensemble_events(void)
     static sse_event v[64];
     int n = sse_until(&s, "end", v, 64);
     CHECKF(n == 7, "%d events", n);
-    int order = 0;
-    for (int i = 0; i + 1 < n; i++)
+    int order = 0, eta = 0;
+    for (int i = 0; i + 1 < n; i++) {
+        json_t *st = v[i].json, *e = json_object_get(st, "eta_seconds");
         order += strcmp(v[i].type, "progress") == 0 &&
-                 json_integer_value(json_object_get(v[i].json, "replicas_done")) == i + 1;
+                 json_integer_value(json_object_get(st, "replicas_done")) == i + 1 &&
+                 json_integer_value(json_object_get(st, "points_done")) == 3 * (i + 1);
+        eta += json_is_number(e) && json_number_value(e) >= 0; /* known once points are in */
+    }
     CHECKF(order == 6, "%d progress events in order", order);
-    if (n == 7) CHECK(strcmp(jstr(v[6].json, "state"), "done") == 0);
-    free_events(v, n > 0 ? n : 0);
+    CHECKF(eta == 6, "%d progress events with an ETA", eta);
+    if (n == 7) {
+        CHECK(strcmp(jstr(v[6].json, "state"), "done") == 0);
+        CHECK(json_number_value(json_object_get(v[6].json, "eta_seconds")) == 0);
+    }
     sse_event e;
     CHECK(sse_next(&s, &e) == 0 && strcmp(e.type, "closed") == 0);
     json_decref(e.json);
     CHECK(sse_next(&s, &e) == 1);
     sse_close(&s);
+    /* a client that dropped after three events resumes with Last-Event-ID: the same events */
+    if (n == 7) {
+        char last[32];
+        snprintf(last, sizeof last, "%llu", v[2].id);
+        CHECK(sse_open(&s, D.port, p, NULL, last) == 0 && s.status == 200);
+        static sse_event w[64];
+        int m = sse_until(&s, "end", w, 64);
+        CHECKF(m == 4, "resumed with %d events, 4 were missed", m);
+        int diff = 0;
+        for (int i = 0; i < m && i < 4; i++)
+            diff += w[i].id != v[i + 3].id || strcmp(w[i].data, v[i + 3].data) != 0;
+        CHECKF(diff == 0, "%d resumed events differ", diff);
+        free_events(w, m > 0 ? m : 0);
+        CHECK(sse_next(&s, &e) == 0 && strcmp(e.type, "closed") == 0);
+        json_decref(e.json);
+        sse_close(&s);
+    }
+    free_events(v, n > 0 ? n : 0);
 }
 
 /* A reader further behind than the ring (--event-ring 4) gets a reset, then what is kept. */
@@ -335,6 +370,58 @@ static void test_ring_overrun(void)
         CHECK(strcmp(v[3].type, "progress") == 0);
     }
     free_events(v, n > 0 ? n : 0);
+    sse_close(&s);
+    CHECK(daemon_stop(&d) == 0);
+}
+
+/* A reader that reads nothing never holds a step up: with its socket's buffers full (about
+ * 30 MB of events against a 4 KB receive buffer and the kernel's send buffer) the step still
+ * ends with every point recorded; the reader, resuming, is told it missed events (a reset,
+ * once or more: the kernel takes bytes in bursts), then gets the end. If a step waited for its
+ * readers, the step call would not return. */
+static void test_stalled_reader(void)
+{
+    test_daemon d;
+    const char *const args[] = {"--event-ring", "16", "--max-ensemble-times", "100000", NULL};
+    CHECK(daemon_start(&d, args, NULL) == 0);
+    test_resp r;
+    /* a point at every rupture: t = k / 10^5, 90001 points of about 300 bytes each */
+    CHECK(http_call(d.url, "POST", "/v1/sessions",
+                    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000,\"seed\":8,"
+                    "\"record\":{\"every\":0.00001,\"to\":0.9}}",
+                    NULL, &r) == 0);
+    CHECKF(r.status == 201, "%ld %s", r.status, r.body);
+    char id[64], p[128];
+    snprintf(id, sizeof id, "%s", r.json ? jstr(r.json, "id") : "");
+    test_resp_free(&r);
+    snprintf(p, sizeof p, "/v1/sessions/%s/events", id);
+    sse s;
+    CHECK(sse_open_rcvbuf(&s, d.port, p, NULL, NULL, 4096) == 0 && s.status == 200);
+    snprintf(p, sizeof p, "/v1/sessions/%s/step", id);
+    CHECK(http_call(d.url, "POST", p, "{\"until_time\":0.9}", NULL, &r) == 0);
+    CHECKF(r.status == 200, "the step with a stalled reader: %ld", r.status);
+    test_resp_free(&r);
+    snprintf(p, sizeof p, "/v1/sessions/%s/series", id);
+    CHECK(http_call(d.url, "GET", p, NULL, NULL, &r) == 0 && r.status == 200);
+    CHECK(json_integer_value(json_object_get(r.json, "points")) == 90001);
+    test_resp_free(&r);
+    /* now read: what the buffers held, a reset, the last events kept, the end */
+    int resets = 0, events = 0, rc;
+    sse_event e;
+    unsigned long long end_ruptures = 0;
+    while ((rc = sse_next(&s, &e)) == 0) {
+        events++;
+        resets += strcmp(e.type, "reset") == 0;
+        bool end = strcmp(e.type, "end") == 0;
+        if (end)
+            end_ruptures =
+                (unsigned long long)json_integer_value(json_object_get(e.json, "ruptures"));
+        json_decref(e.json);
+        if (end) break;
+    }
+    CHECKF(rc == 0 && resets >= 1, "%d resets in %d events (rc %d)", resets, events, rc);
+    CHECKF(events < 90001, "%d events: the reader got everything", events);
+    CHECK(end_ruptures == 90000);
     sse_close(&s);
     CHECK(daemon_stop(&d) == 0);
 }
@@ -409,6 +496,7 @@ int main(void)
     test_ensemble_events();
     CHECK(daemon_stop(&D) == 0);
     test_ring_overrun();
+    test_stalled_reader();
     test_tokens_limit_shutdown();
     return TEST_DONE();
 }

@@ -305,7 +305,9 @@ static void test_ensemble_events(void)
         json_t *st = v[i].json, *e = json_object_get(st, "eta_seconds");
         order += strcmp(v[i].type, "progress") == 0 &&
                  json_integer_value(json_object_get(st, "replicas_done")) == i + 1 &&
-                 json_integer_value(json_object_get(st, "points_done")) == 3 * (i + 1);
+                 /* the other thread's replica may have points in already */
+                 json_integer_value(json_object_get(st, "points_done")) >= 3 * (i + 1) &&
+                 json_integer_value(json_object_get(st, "points_done")) <= 18;
         eta += json_is_number(e) && json_number_value(e) >= 0; /* known once points are in */
     }
     CHECKF(order == 6, "%d progress events in order", order);

@@ -1,7 +1,7 @@
 /* test_foamctl_ensemble.c -- foamctl ensemble and series against a real foamd: --csv and
  * --json print the server's own result bytes, the table holds mean +- SE, --paths adds every
- * replica's values (the server's paths), the ensemble is deleted afterwards (kept with --keep),
- * bad usage exits 2. */
+ * replica's values (the server's paths), progress goes to stderr, the ensemble is deleted
+ * afterwards (kept with --keep), bad usage exits 2. */
 #include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -13,8 +13,20 @@
 #include "daemon.h"
 #include "test.h"
 
-/* Run foamctl with args; its stdout in *out (malloc'd). Returns the exit status. */
-static int ctl(char **out, const char *const *args)
+/* The text of the temporary file f (malloc'd), which is closed. */
+static char *slurp(FILE *f)
+{
+    long len = ftell(f);
+    rewind(f);
+    char *s = calloc((size_t)(len > 0 ? len : 0) + 1, 1);
+    if (len > 0 && fread(s, 1, (size_t)len, f) != (size_t)len) *s = '\0';
+    fclose(f);
+    return s;
+}
+
+/* Run foamctl with args; its stdout in *out and, if err is not NULL, its stderr in *err
+ * (malloc'd). Returns the exit status. */
+static int ctl_err(char **out, char **err, const char *const *args)
 {
     const char *argv[32];
     int n = 0;
@@ -24,24 +36,26 @@ static int ctl(char **out, const char *const *args)
     for (int i = 0; args[i] && n < 31; i++)
         argv[n++] = args[i];
     argv[n] = NULL;
-    FILE *o = tmpfile();
+    FILE *o = tmpfile(), *e = err ? tmpfile() : NULL;
     pid_t pid = fork();
     if (pid == 0) {
         int null = open("/dev/null", O_RDWR);
         dup2(null, 0);
         dup2(fileno(o), 1);
-        dup2(null, 2);
+        dup2(e ? fileno(e) : null, 2);
         execv(FOAMCTL_PATH, (char *const *)argv);
         _exit(127);
     }
     int st = 0;
     waitpid(pid, &st, 0);
-    long len = ftell(o);
-    rewind(o);
-    *out = calloc((size_t)(len > 0 ? len : 0) + 1, 1);
-    if (len > 0 && fread(*out, 1, (size_t)len, o) != (size_t)len) **out = '\0';
-    fclose(o);
+    *out = slurp(o);
+    if (err) *err = slurp(e);
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+static int ctl(char **out, const char *const *args)
+{
+    return ctl_err(out, NULL, args);
 }
 
 /* The server's result text of spec (format "" or "?format=csv"). */
@@ -99,8 +113,12 @@ int main(void)
     const char *base[] = {"ensemble",   "meanfield", "hex",    "--cells", "5000",
                           "--replicas", "4",         "--seed", "9",       "--times",
                           "0:0.9:0.3",  "--csv",     NULL};
-    CHECK(ctl(&out, base) == 0);
+    char *err;
+    CHECK(ctl_err(&out, &err, base) == 0);
     CHECKF(strcmp(out, want_csv) == 0, "foamctl --csv:\n%s\nserver:\n%s", out, want_csv);
+    /* the progress line on stderr ends with every replica done (stdout holds only the CSV) */
+    CHECKF(strstr(err, "done: 4/4 replicas") != NULL, "stderr:\n%s", err);
+    free(err);
     free(out);
     CHECK(count() == before); /* deleted after printing */
     const char *js[] = {"--json",  "ensemble",   "meanfield", "hex",    "--cells",

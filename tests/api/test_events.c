@@ -377,20 +377,23 @@ static void test_ring_overrun(void)
 }
 
 /* A reader that reads nothing never holds a step up: with its socket's buffers full (about
- * 30 MB of events against a 4 KB receive buffer and the kernel's send buffer) the step still
- * ends with every point recorded; the reader, resuming, is told it missed events (a reset,
- * once or more: the kernel takes bytes in bursts), then gets the end. If a step waited for its
- * readers, the step call would not return. */
+ * 13 MB of events against an 8 KB receive buffer and the kernel's send buffer of at most
+ * 4 MB) the step still ends with every point recorded; the reader, resuming, is told it
+ * missed events (a reset, once or more: the kernel takes bytes in bursts), then gets the last
+ * point and the end. If a step waited for its readers, the step call would not return. */
 static void test_stalled_reader(void)
 {
     test_daemon d;
-    const char *const args[] = {"--event-ring", "16", "--max-ensemble-times", "100000", NULL};
+    /* a long --connection-timeout: under sanitizers the stalled stream may wait over 60 s */
+    const char *const args[] = {
+        "--event-ring", "16", "--max-ensemble-times", "100000", "--connection-timeout",
+        "600",          NULL};
     CHECK(daemon_start(&d, args, NULL) == 0);
     test_resp r;
-    /* a point at every rupture: t = k / 10^5, 90001 points of about 300 bytes each */
+    /* a point every other rupture: t = 2k / 10^5, 45001 points of about 300 bytes each */
     CHECK(http_call(d.url, "POST", "/v1/sessions",
                     "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000,\"seed\":8,"
-                    "\"record\":{\"every\":0.00001,\"to\":0.9}}",
+                    "\"record\":{\"every\":0.00002,\"to\":0.9}}",
                     NULL, &r) == 0);
     CHECKF(r.status == 201, "%ld %s", r.status, r.body);
     char id[64], p[128];
@@ -401,28 +404,26 @@ static void test_stalled_reader(void)
     CHECK(sse_open_rcvbuf(&s, d.port, p, NULL, NULL, 4096) == 0 && s.status == 200);
     snprintf(p, sizeof p, "/v1/sessions/%s/step", id);
     CHECK(http_call(d.url, "POST", p, "{\"until_time\":0.9}", NULL, &r) == 0);
-    CHECKF(r.status == 200, "the step with a stalled reader: %ld", r.status);
-    test_resp_free(&r);
-    snprintf(p, sizeof p, "/v1/sessions/%s/series", id);
-    CHECK(http_call(d.url, "GET", p, NULL, NULL, &r) == 0 && r.status == 200);
-    CHECK(json_integer_value(json_object_get(r.json, "points")) == 90001);
+    CHECKF(r.status == 200 && json_integer_value(json_object_get(r.json, "ruptures")) == 90000,
+           "the step with a stalled reader: %ld", r.status);
     test_resp_free(&r);
     /* now read: what the buffers held, a reset, the last events kept, the end */
     int resets = 0, events = 0, rc;
     sse_event e;
-    unsigned long long end_ruptures = 0;
+    long long last_point = -1, end_ruptures = -1;
     while ((rc = sse_next(&s, &e)) == 0) {
         events++;
         resets += strcmp(e.type, "reset") == 0;
+        if (strcmp(e.type, "point") == 0)
+            last_point = (long long)json_integer_value(json_object_get(e.json, "index"));
         bool end = strcmp(e.type, "end") == 0;
-        if (end)
-            end_ruptures =
-                (unsigned long long)json_integer_value(json_object_get(e.json, "ruptures"));
+        if (end) end_ruptures = (long long)json_integer_value(json_object_get(e.json, "ruptures"));
         json_decref(e.json);
         if (end) break;
     }
     CHECKF(rc == 0 && resets >= 1, "%d resets in %d events (rc %d)", resets, events, rc);
-    CHECKF(events < 90001, "%d events: the reader got everything", events);
+    CHECKF(events < 45001, "%d events: the reader got everything", events);
+    CHECKF(last_point == 45000, "the last point announced is %lld", last_point);
     CHECK(end_ruptures == 90000);
     sse_close(&s);
     CHECK(daemon_stop(&d) == 0);

@@ -283,6 +283,10 @@ static void test_results(void)
     double e = at(r.json, "mean", "error_estimate", 4);
     CHECKF(e >= 0 && e < 1e-6, "error estimate %g", e);
     CHECK(isnan(at(r.json, "se", "p3", 4)));
+    /* no "K" in the spec: K = 12, so p3..p12 and u3..u12 */
+    json_t *mean = json_object_get(r.json, "mean");
+    CHECK(json_object_get(mean, "p12") && json_object_get(mean, "u12") &&
+          !json_object_get(mean, "p13") && !json_object_get(mean, "u13"));
     test_resp_free(&r);
     expect_problem("POST", "/v1/ensembles",
                    "{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000,\"replicas\":2,"

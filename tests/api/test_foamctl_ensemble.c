@@ -1,6 +1,7 @@
 /* test_foamctl_ensemble.c -- foamctl ensemble and series against a real foamd: --csv and
- * --json print the server's own result bytes, the table holds mean +- SE, the ensemble is
- * deleted afterwards (kept with --keep), bad usage exits 2. */
+ * --json print the server's own result bytes, the table holds mean +- SE, --paths adds every
+ * replica's values (the server's paths), progress goes to stderr, the ensemble is deleted
+ * afterwards (kept with --keep), bad usage exits 2. */
 #include <fcntl.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -12,8 +13,20 @@
 #include "daemon.h"
 #include "test.h"
 
-/* Run foamctl with args; its stdout in *out (malloc'd). Returns the exit status. */
-static int ctl(char **out, const char *const *args)
+/* The text of the temporary file f (malloc'd), which is closed. */
+static char *slurp(FILE *f)
+{
+    long len = ftell(f);
+    rewind(f);
+    char *s = calloc((size_t)(len > 0 ? len : 0) + 1, 1);
+    if (len > 0 && fread(s, 1, (size_t)len, f) != (size_t)len) *s = '\0';
+    fclose(f);
+    return s;
+}
+
+/* Run foamctl with args; its stdout in *out and, if err is not NULL, its stderr in *err
+ * (malloc'd). Returns the exit status. */
+static int ctl_err(char **out, char **err, const char *const *args)
 {
     const char *argv[32];
     int n = 0;
@@ -23,24 +36,26 @@ static int ctl(char **out, const char *const *args)
     for (int i = 0; args[i] && n < 31; i++)
         argv[n++] = args[i];
     argv[n] = NULL;
-    FILE *o = tmpfile();
+    FILE *o = tmpfile(), *e = err ? tmpfile() : NULL;
     pid_t pid = fork();
     if (pid == 0) {
         int null = open("/dev/null", O_RDWR);
         dup2(null, 0);
         dup2(fileno(o), 1);
-        dup2(null, 2);
+        dup2(e ? fileno(e) : null, 2);
         execv(FOAMCTL_PATH, (char *const *)argv);
         _exit(127);
     }
     int st = 0;
     waitpid(pid, &st, 0);
-    long len = ftell(o);
-    rewind(o);
-    *out = calloc((size_t)(len > 0 ? len : 0) + 1, 1);
-    if (len > 0 && fread(*out, 1, (size_t)len, o) != (size_t)len) **out = '\0';
-    fclose(o);
+    *out = slurp(o);
+    if (err) *err = slurp(e);
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+}
+
+static int ctl(char **out, const char *const *args)
+{
+    return ctl_err(out, NULL, args);
 }
 
 /* The server's result text of spec (format "" or "?format=csv"). */
@@ -98,8 +113,12 @@ int main(void)
     const char *base[] = {"ensemble",   "meanfield", "hex",    "--cells", "5000",
                           "--replicas", "4",         "--seed", "9",       "--times",
                           "0:0.9:0.3",  "--csv",     NULL};
-    CHECK(ctl(&out, base) == 0);
+    char *err;
+    CHECK(ctl_err(&out, &err, base) == 0);
     CHECKF(strcmp(out, want_csv) == 0, "foamctl --csv:\n%s\nserver:\n%s", out, want_csv);
+    /* the progress line on stderr ends with every replica done (stdout holds only the CSV) */
+    CHECKF(strstr(err, "done: 4/4 replicas") != NULL, "stderr:\n%s", err);
+    free(err);
     free(out);
     CHECK(count() == before); /* deleted after printing */
     const char *js[] = {"--json",  "ensemble",   "meanfield", "hex",    "--cells",
@@ -121,7 +140,56 @@ int main(void)
     CHECKF(strstr(out, p3) != NULL, "table lacks '%s':\n%s", p3, out);
     json_decref(res);
     free(out);
-    CHECK(count() == before + 1);                                /* --keep */
+    CHECK(count() == before + 1); /* --keep */
+    /* --paths: after the table, one row per replica and time with the replica's own values */
+    const char *spec_paths = "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":5000,"
+                             "\"replicas\":4,\"seed\":9,\"paths\":true,"
+                             "\"times\":{\"from\":0,\"to\":0.9,\"every\":0.3}}";
+    char *want_paths = server_result(spec_paths, "");
+    json_t *wp = json_loads(want_paths, 0, NULL);
+    json_t *paths = json_object_get(wp, "paths");
+    CHECK(json_array_size(paths) == 4);
+    const char *withp[] = {"ensemble",   "meanfield", "hex",    "--cells", "5000",
+                           "--replicas", "4",         "--seed", "9",       "--times",
+                           "0:0.9:0.3",  "--paths",   NULL};
+    CHECK(ctl(&out, withp) == 0);
+    char *blank = strstr(out, "\n\n");
+    CHECKF(blank && strncmp(blank + 2, "replica", 7) == 0, "no paths table:\n%s", out);
+    int rows = 0, bad = 0;
+    for (char *save = NULL, *l = blank ? strtok_r(blank + 2, "\n", &save) : NULL; l;
+         l = strtok_r(NULL, "\n", &save)) {
+        if (strncmp(l, "replica", 7) == 0) continue; /* the header */
+        long long rep, seed;
+        double t, cells, gel, p3;
+        /* replica seed time cells gel_fraction p3 ... (the mean table's column order) */
+        if (sscanf(l, "%lld %lld %lf %lf %lf %lf", &rep, &seed, &t, &cells, &gel, &p3) != 6) {
+            bad++;
+            continue;
+        }
+        json_t *pr = json_array_get(paths, (size_t)rows / 4);
+        size_t i = (size_t)rows % 4;
+        char want[96], got[96];
+        snprintf(want, sizeof want, "%lld %lld %.6g %.6g",
+                 (long long)json_integer_value(json_object_get(pr, "replica")),
+                 (long long)json_integer_value(json_object_get(pr, "seed")),
+                 json_number_value(json_array_get(json_object_get(pr, "cells"), i)),
+                 json_number_value(json_array_get(json_object_get(pr, "p3"), i)));
+        snprintf(got, sizeof got, "%lld %lld %.6g %.6g", rep, seed, cells, p3);
+        bad += strcmp(want, got) != 0;
+        rows++;
+    }
+    CHECKF(rows == 4 * 4 && bad == 0, "%d path rows, %d differ from the server's paths:\n%s", rows,
+           bad, out);
+    /* the replicas differ at t = 0.9 (else the rows would not show single paths) */
+    CHECK(json_number_value(json_array_get(json_object_get(json_array_get(paths, 0), "p3"), 3)) !=
+          json_number_value(json_array_get(json_object_get(json_array_get(paths, 1), "p3"), 3)));
+    json_decref(wp);
+    free(want_paths);
+    free(out);
+    const char *csvp[] = {"ensemble", "meanfield", "hex",     "--times",
+                          "0.1",      "--csv",     "--paths", NULL}; /* the CSV has no paths */
+    CHECK(ctl(&out, csvp) == 2);
+    free(out);
     const char *bad1[] = {"ensemble", "meanfield", "hex", NULL}; /* no --times */
     CHECK(ctl(&out, bad1) == 2);
     free(out);

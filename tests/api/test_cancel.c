@@ -68,8 +68,11 @@ static double cancel_running(const char *base, const char *id, double target)
     CHECKF(strcmp(jstr(op, "state"), "cancelled") == 0 &&
                strcmp(jstr(op, "stop"), "cancelled") == 0,
            "%s", r.body);
+    /* stopped short of its target; on a loaded machine the cancel may even land before the
+     * step's first rupture (its thread runs at a lower priority), which is as consistent */
     double done = jnum(op, "ruptures_done");
-    CHECKF(done > 0 && done < target && jnum(j, "ruptures") == done, "done %g of %g", done, target);
+    CHECKF(done >= 0 && done < target && jnum(j, "ruptures") == done, "done %g of %g", done,
+           target);
     test_resp_free(&r);
     /* the state is consistent: another step continues from it */
     snprintf(path, sizeof path, "/v1/sessions/%s/step", id);

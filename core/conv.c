@@ -1,4 +1,5 @@
-/* conv.c -- self- and cross-convolution by the direct sum or a zero-padded real FFT (FFTW).
+/* conv.c -- self- and cross-convolution by the direct sum or a zero-padded real FFT (FFTW);
+ * the FFT self-convolution adds an exponentially tilted transform for decaying tails.
  *
  * FFTW replaced GSL's radix-2 FFT here: a self-convolution of n = 4096 inputs takes 39 us
  * against GSL's 287 us, 10x less at 16384 and 65536 (bench_kinetic conv). Plans are made with
@@ -34,7 +35,15 @@ struct conv {
     fftw_plan fa, fb; /* buf -> za, buf -> zb */
     fftw_plan inv;    /* zp -> buf (unnormalised: L times the convolution) */
     bool have_a;      /* za holds the spectrum of the last conv_self input */
-    double floor;
+    double floor;     /* absolute error bound of the plain transform (every output) */
+    /* the tilted transform of the last conv_self (see tilt_choose): outputs k >= k0 come from
+     * b_i = a_i e^{rho (i - i0)}, with the bound e^{-rho (k - 2 i0)} tfloor */
+    double rho, tfloor;
+    size_t i0, k0;
+    double lo_p[64], lo_n[64]; /* e^{rho j}, e^{-rho j}, j < 64 */
+    double *hi_p, *hi_n;       /* e^{64 rho j}, e^{-64 rho j}, j < nhi */
+    size_t nhi;
+    double *rcp; /* rcp[k] = 1/k, k = 1..ne-1 */
 };
 
 /* The FFT buffers and plans (all or nothing). */
@@ -45,7 +54,13 @@ static int fft_alloc(conv *c)
     c->za = fftw_malloc(c->h * sizeof *c->za);
     c->zb = fftw_malloc(c->h * sizeof *c->zb);
     c->zp = fftw_malloc(c->h * sizeof *c->zp);
-    if (!c->buf || !c->za || !c->zb || !c->zp) return -1;
+    c->nhi = 2 * c->L / 64 + 2; /* exponents up to 2 L > every |i - i0| and |k - 2 i0| */
+    c->hi_p = malloc(c->nhi * sizeof *c->hi_p);
+    c->hi_n = malloc(c->nhi * sizeof *c->hi_n);
+    c->rcp = malloc(c->ne * sizeof *c->rcp);
+    if (!c->buf || !c->za || !c->zb || !c->zp || !c->hi_p || !c->hi_n || !c->rcp) return -1;
+    for (size_t k = 1; k < c->ne; k++)
+        c->rcp[k] = 1 / (double)k;
     int L = (int)c->L;
     pthread_mutex_lock(&plan_lock);
     c->fa = fftw_plan_dft_r2c_1d(L, c->buf, c->za, FFTW_ESTIMATE);
@@ -63,6 +78,7 @@ conv *conv_alloc(size_t n, size_t m, conv_method method)
     c->n = n;
     c->m = m;
     c->ne = n < m ? n : m;
+    c->k0 = m; /* no tilted outputs before the first conv_self */
     if (method == CONV_AUTO) method = n < CONV_CROSSOVER ? CONV_DIRECT : CONV_FFT;
     c->method = method;
     if (method == CONV_FFT) {
@@ -89,12 +105,28 @@ void conv_free(conv *c)
     fftw_free(c->za);
     fftw_free(c->zb);
     fftw_free(c->zp);
+    free(c->hi_p);
+    free(c->hi_n);
+    free(c->rcp);
     free(c);
 }
 
 double conv_floor(const conv *c)
 {
     return c->floor;
+}
+
+/* e^{rho k} for |k| < 64 nhi from the tables of the last tilt (rho = 0: 1). */
+static double tilt_pow(const conv *c, long k)
+{
+    size_t j = (size_t)(k < 0 ? -k : k);
+    return k < 0 ? c->hi_n[j >> 6] * c->lo_n[j & 63] : c->hi_p[j >> 6] * c->lo_p[j & 63];
+}
+
+double conv_floor_at(const conv *c, size_t k)
+{
+    if (c->method == CONV_DIRECT || k < c->k0) return c->floor;
+    return tilt_pow(c, 2 * (long)c->i0 - (long)k) * c->tfloor;
 }
 conv_method conv_used(const conv *c)
 {
@@ -153,6 +185,76 @@ static void product(conv *c, fftw_complex *x, fftw_complex *y)
     }
 }
 
+/* ---- exponential tilting ----
+ *
+ * The transform's error is absolute: about eps log2(L) sum a_i^2 in every output, so outputs far
+ * below the largest ones (a decaying tail) carry no correct digit. Since
+ * sum_{i+j=k} a_i a_j = e^{-rho (k - 2 i0)} sum_{i+j=k} b_i b_j for b_i = a_i e^{rho (i - i0)},
+ * the same transform applied to b has the error e^{-rho (k - 2 i0)} eps log2(L) sum b_i^2 at
+ * output k: relative to the output, not to the head, when b does not decay. rho is the largest
+ * rate with |b_i| <= 2 max|a| for all i (i0 the index of max|a|): the steepest a tail may be
+ * flattened without any b growing past the head, so nothing overflows and sum b^2 stays
+ * bounded by 4 ne max|a|^2. It is found from the exponent bits (a bound on log2, not a
+ * logarithm per entry), capped at TILT_MAX / (2 ne) so that every factor e^{+-rho k} used is
+ * within e^{+-TILT_MAX}. */
+#define TILT_MAX 600.0
+#define LOG2_SLACK 0.0861 /* max over [1, 2) of log2(x) - (x - 1) is 0.08607 */
+#define LN2 0.69314718055994530942
+
+/* A lower bound of log2 x (x > 0, finite), within LOG2_SLACK below it for normal x. */
+static double log2_lo(double x)
+{
+    uint64_t b;
+    memcpy(&b, &x, sizeof b);
+    int e = (int)(b >> 52 & 0x7ff);
+    if (e == 0) return -1074; /* subnormal */
+    return (double)(e - 1023) + (double)(b & 0xfffffffffffffULL) * 0x1p-52;
+}
+
+/* An upper bound of log2 x (x > 0, finite). */
+static double log2_hi(double x)
+{
+    return x < DBL_MIN ? -1022 : log2_lo(x) + LOG2_SLACK;
+}
+
+/* rho and i0 for input a (0: no tilt) and the power tables for it. */
+static void tilt_choose(conv *c, const double *a)
+{
+    size_t i0 = 0;
+    double amax = 0;
+    bool finite = true;
+    for (size_t i = 0; i < c->ne; i++) {
+        double v = fabs(a[i]);
+        if (!(v <= DBL_MAX)) finite = false;
+        if (v > amax) {
+            amax = v;
+            i0 = i;
+        }
+    }
+    double rate = INFINITY; /* min over i > i0 of log2(2 max|a| / |a_i|) / (i - i0), bounded */
+    if (finite && amax > 0x1p-900) {
+        double la = log2_lo(amax) + 1;
+        for (size_t i = i0 + 1; i < c->ne; i++) {
+            double v = fabs(a[i]);
+            if (v == 0) continue;
+            double r = (la - log2_hi(v)) * c->rcp[i - i0];
+            if (r < rate) rate = r;
+        }
+    }
+    double rho = rate < INFINITY ? rate * LN2 : 0;
+    if (rho > TILT_MAX / (2 * (double)c->ne)) rho = TILT_MAX / (2 * (double)c->ne);
+    c->rho = rho;
+    c->i0 = i0;
+    for (int j = 0; j < 64; j++) {
+        c->lo_p[j] = exp(rho * j);
+        c->lo_n[j] = exp(-rho * j);
+    }
+    for (size_t j = 0; j < c->nhi; j++) {
+        c->hi_p[j] = exp(rho * 64 * (double)j);
+        c->hi_n[j] = exp(-rho * 64 * (double)j);
+    }
+}
+
 int conv_self(conv *c, const double *a, double *out)
 {
     if (c->method == CONV_DIRECT) {
@@ -166,11 +268,35 @@ int conv_self(conv *c, const double *a, double *out)
     c->have_a = true;
     product(c, c->za, c->za);
     fftw_execute(c->inv);
-    const double scale = 1 / (double)c->L;
-    c->floor = 8 * DBL_EPSILON * log2((double)c->L) * ss;
+    const double scale = 1 / (double)c->L, lg = 8 * DBL_EPSILON * log2((double)c->L);
+    c->floor = lg * ss;
     for (size_t k = 0; k < c->m; k++) {
         double v = c->buf[k] * scale;
         out[k] = v <= c->floor ? 0 : v;
+    }
+    /* the tilted transform, for the outputs where its bound is the smaller one */
+    tilt_choose(c, a);
+    c->k0 = c->m;
+    if (c->rho == 0) return 0;
+    double sb = 0;
+    for (size_t i = 0; i < c->ne; i++) {
+        c->buf[i] = a[i] * tilt_pow(c, (long)i - (long)c->i0);
+        sb += c->buf[i] * c->buf[i];
+    }
+    memset(c->buf + c->ne, 0, (c->L - c->ne) * sizeof *c->buf);
+    c->tfloor = lg * sb;
+    const long i2 = 2 * (long)c->i0;
+    size_t k0 = 0;
+    while (k0 < c->m && !(tilt_pow(c, i2 - (long)k0) * c->tfloor < c->floor))
+        k0++;
+    c->k0 = k0;
+    if (k0 == c->m) return 0;
+    fftw_execute(c->fb);
+    product(c, c->zb, c->zb);
+    fftw_execute(c->inv);
+    for (size_t k = k0; k < c->m; k++) {
+        double v = c->buf[k] * scale;
+        out[k] = v <= c->tfloor ? 0 : v * tilt_pow(c, i2 - (long)k);
     }
     return 0;
 }

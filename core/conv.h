@@ -19,9 +19,13 @@ conv *conv_alloc(size_t n, size_t m, conv_method method);
 void conv_free(conv *c); /* NULL is a no-op */
 
 /* out[k] = sum_{i+j=k} a_i a_j for k < m (a has n entries, out m). The direct sum is exact up
- * to rounding for any input. The FFT path is for nonnegative inputs: it has an absolute error
- * floor (conv_floor), and outputs below it (noise, or negative) are set to 0, so it never
- * reports a negative value. Returns 0 (the FFT cannot fail once planned). */
+ * to rounding for any input. The FFT path is for nonnegative inputs: output k has the error
+ * bound conv_floor_at(c, k), and outputs below it (noise, or negative) are set to 0, so it
+ * never reports a negative value. A plain transform has one absolute bound for every output;
+ * where the input decays (a tail), the outputs there come from a second, exponentially tilted
+ * transform whose bound falls with k as the tail does, so they keep relative accuracy (conv.c).
+ * Four transforms, two when the input does not decay. Returns 0 (the FFT cannot fail once
+ * planned). */
 int conv_self(conv *c, const double *a, double *out);
 
 /* out[k] = sum_{i+j=k} a_i b_j for k < m (a, b of n entries each), any signs: nothing is
@@ -33,9 +37,14 @@ int conv_cross(conv *c, const double *a, const double *b, double *out);
  * -1 when no conv_self was made on c yet. */
 int conv_cross_last(conv *c, const double *a, const double *b, double *out);
 
-/* Absolute error bound of the last conv_self: 0 for the direct sum (rounding only), else
- * 8 eps log2(L) sum a_i^2 for the FFT of length L. This function can't fail. */
+/* Absolute error bound of the last conv_self's plain transform: 0 for the direct sum (rounding
+ * only), else 8 eps log2(L) sum a_i^2 for the FFT of length L; the largest conv_floor_at. This
+ * function can't fail. */
 double conv_floor(const conv *c);
+/* Absolute error bound of output k of the last conv_self, beyond rounding of the output itself
+ * (a few eps relative): conv_floor, or below it where the tilted transform gave output k.
+ * k < m. This function can't fail. */
+double conv_floor_at(const conv *c, size_t k);
 /* The method the plan uses (DIRECT or FFT, never AUTO). This function can't fail. */
 conv_method conv_used(const conv *c);
 

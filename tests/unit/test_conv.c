@@ -1,8 +1,11 @@
 /* test_conv.c -- the self-convolution: direct sum against a naive double loop, FFT against the
- * direct sum within its stated floor, no negative FFT outputs, and plan validation. */
+ * direct sum within its stated floor and per-entry bound, relative accuracy of the FFT in
+ * decaying tails (the tilted transform), no negative FFT outputs, and plan validation. */
 #include <float.h>
+#include <math.h>
 #include <stdbool.h>
 #include <stdint.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include <gsl/gsl_errno.h>
@@ -49,15 +52,29 @@ static void check_sizes(size_t n, size_t m, double decay)
         ss += a[i] * a[i];
     CHECK(fl > 0 && fl <= 8 * DBL_EPSILON * 64 * ss);
     bool neg = false;
+    double worst_b = 0, worst_rel = 0;
     for (size_t k = 0; k < m; k++) {
         /* direct: each output is a sum of <= n products: rounding <= n eps |ref| */
         double e = fabs(d[k] - ref[k]);
         worst_d = fmax(worst_d, e / (ref[k] * (double)n * DBL_EPSILON + DBL_MIN));
         worst = fmax(worst, fabs(f[k] - ref[k]));
         if (f[k] < 0) neg = true;
+        /* per entry: the transform's bound, plus the tilt's rounding (the factors e^{+-rho k}
+         * to 3 eps, each product 1 eps: under 16 eps of the output for nonnegative inputs) */
+        double fk = fabs(f[k] - ref[k]), bk = conv_floor_at(cf, k);
+        CHECK(bk <= fl);
+        worst_b = fmax(worst_b, fk / (bk + 16 * DBL_EPSILON * ref[k] + DBL_MIN));
+        if (ref[k] > 1e-280) worst_rel = fmax(worst_rel, fk / ref[k]);
     }
     CHECKF(worst_d <= 1, "direct n=%zu m=%zu: error %.3g of its rounding bound", n, m, worst_d);
     CHECKF(worst <= fl, "fft n=%zu m=%zu: error %.3g above floor %.3g", n, m, worst, fl);
+    CHECKF(worst_b <= 1, "fft n=%zu m=%zu: error %.3g of its per-entry bound", n, m, worst_b);
+    /* a geometric tail: the tilted transform's relative bound is about 8 eps log2(L) sum b^2 /
+     * (b*b)_k with b flat (sum b^2 ~ n/3, (b*b)_k ~ k/4), at most ~1e-10 here; the plain
+     * transform's absolute floor (~1e-13) is above the outputs from k ~ 600 on */
+    if (decay > 0 && n >= 64)
+        CHECKF(worst_rel <= 1e-9, "fft n=%zu m=%zu decay %g: relative error %.3g", n, m, decay,
+               worst_rel);
     CHECK(!neg);
     /* the floor is a bound, not a gross overestimate: the error uses a visible share of it */
     if (n >= 64) CHECKF(worst >= 1e-4 * fl, "floor %.3g vs error %.3g", fl, worst);
@@ -69,6 +86,36 @@ static void check_sizes(size_t n, size_t m, double decay)
     free(f);
 }
 
+/* A kinetic-like input (the hex start past t ~ 0.6): a head of a few O(1) entries falling
+ * steeply, then an exponential tail with a power-law prefactor whose decay rate drifts (0.05 +-
+ * 0.02, so one tilt flattens it only to within e^{+-3}); n = 1022 and 2046 inputs (n_max 1024 and
+ * 2048). Every output lies within its per-entry bound, and the bound is within 1e-6 of the output
+ * down to 1e-280 (about 8 eps log2(L) sum b^2 / (b*b)_k, the tail's dips below the tilt costing
+ * up to e^6: measured 4e-7 at most), where the plain transform's floor (~1e-14) exceeds the
+ * outputs by up to 35 orders of magnitude. */
+static void check_kinetic_like(size_t n)
+{
+    size_t m = n + 1;
+    double *a = malloc(n * sizeof *a), *ref = malloc(m * sizeof *ref), *f = malloc(m * sizeof *f);
+    for (size_t i = 0; i < n; i++) {
+        double x = (double)i, head = exp(-x * 0.5) * (i == 3 ? 4 : 1);
+        a[i] = head + 1e-3 * pow(x + 1, -1.5) * exp(-0.05 * x + 3 * sin(x / 150));
+    }
+    naive(a, n, m, ref);
+    conv *cf = conv_alloc(n, m, CONV_FFT);
+    CHECK(cf && conv_self(cf, a, f) == 0);
+    double worst_b = 0, worst_rb = 0;
+    for (size_t k = 0; k < m; k++) {
+        double e = fabs(f[k] - ref[k]), bk = conv_floor_at(cf, k);
+        worst_b = fmax(worst_b, e / (bk + 16 * DBL_EPSILON * ref[k] + DBL_MIN));
+        if (ref[k] > 1e-280) worst_rb = fmax(worst_rb, bk / ref[k]);
+    }
+    CHECKF(worst_b <= 1, "kinetic-like n=%zu: error %.3g of its per-entry bound", n, worst_b);
+    CHECKF(worst_rb <= 1e-6, "kinetic-like n=%zu: relative bound %.3g", n, worst_rb);
+    conv_free(cf);
+    free(a), free(ref), free(f);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -78,6 +125,8 @@ int main(void)
         check_sizes(sizes[i][0], sizes[i][1], 0);
         check_sizes(sizes[i][0], sizes[i][1], 0.05); /* decaying: many outputs tiny */
     }
+    check_kinetic_like(1022);
+    check_kinetic_like(2046);
     /* exact small case: (1 + x)^2 */
     double a[2] = {1, 1}, out[3];
     conv *c = conv_alloc(2, 3, CONV_AUTO);

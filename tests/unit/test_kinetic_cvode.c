@@ -2,6 +2,8 @@
  * Jacobian-vector product against the dense Jacobian, agreement with rk8pd at n_max 512 before
  * and after gelation, the hex start's singular stop near t = 0.933, stiff and extreme cases
  * ending in an answer or a clear status (never NaN, never a hang), and cancellation. */
+#include <float.h>
+#include <math.h>
 #include <stdatomic.h>
 #include <stdint.h>
 #include <string.h>
@@ -58,6 +60,52 @@ static void check_jv(kin_system sys, const char *eq, double t)
     CHECKF(worst <= 1e-12, "%s: preconditioner residual %.3g", eq, worst);
     kin_rhs_free(r);
     free(y), free(f), free(J), free(v), free(jv), free(z);
+    model_free(m);
+}
+
+/* The creation term's convolution at the model's own states (hex start, cvode, rtol 1e-10,
+ * atol 1e-16) against the O(n^2) sum in long double, n_max 1024 and 2048, at t = 0.6 (the tail
+ * spans 40 orders of magnitude and is still growing: where noise would seed it) and 0.9: every
+ * output within its per-entry bound (conv_floor_at, plus 16 eps of the output for the tilt's
+ * rounding), and that bound within 1e-5 of the output for outputs down to 1e-20 of the largest
+ * (4 orders below the smallest atol), where the plain transform's floor (~1e-15 of the largest)
+ * is up to 10^5 times the output. The bound is 8 eps log2(L) sum b^2 / (b*b)_k for the tilted b:
+ * measured 3e-9 at most, except at n_max 2048, t = 0.6, where the solver's noise in the far tail
+ * (flat near 1e-25, below atol) limits the one tilt, and outputs near 1e-20 of the largest get
+ * 5e-6 (test_conv checks smooth tails to 1e-9). */
+static void check_conv_state(int64_t nmax, double t)
+{
+    model *m = mk(&(spec){.stepper = "cvode", .nmax = nmax, .rtol = 1e-10, .atol = 1e-16});
+    if (!m) return;
+    CHECK(go(m, t) == MODEL_STOP_TIME);
+    size_t ne = (size_t)nmax - 2, nout = ne + 1;
+    double *w = malloc(ne * sizeof *w), *f = malloc(nout * sizeof *f);
+    long double *ref = malloc(nout * sizeof *ref);
+    for (size_t i = 0; i < ne; i++) /* the transform is for nonnegative inputs */
+        w[i] = fmax(0, (double)(i + 3) * kin_u(m, (int64_t)i + 3));
+    for (size_t k = 0; k < nout; k++) {
+        long double sum = 0;
+        for (size_t i = k >= ne ? k - ne + 1 : 0; i <= k && i < ne; i++)
+            sum += (long double)w[i] * w[k - i];
+        ref[k] = sum;
+    }
+    conv *cv = conv_alloc(ne, nout, CONV_FFT);
+    CHECK(cv && conv_self(cv, w, f) == 0);
+    double worst_b = 0, worst_rb = 0, top = (double)ref[0];
+    size_t tilted = 0;
+    for (size_t k = 1; k < nout; k++)
+        top = fmax(top, (double)ref[k]);
+    for (size_t k = 0; k < nout; k++) {
+        double r = (double)ref[k], e = fabs(f[k] - r), bk = conv_floor_at(cv, k);
+        worst_b = fmax(worst_b, e / (bk + 16 * DBL_EPSILON * r + DBL_MIN));
+        if (r > 1e-20 * top) worst_rb = fmax(worst_rb, bk / r);
+        if (bk < conv_floor(cv)) tilted++;
+    }
+    CHECKF(worst_b <= 1, "n_max %lld t %g: error %.3g of the bound", (long long)nmax, t, worst_b);
+    CHECKF(worst_rb <= 1e-5, "n_max %lld t %g: relative bound %.3g", (long long)nmax, t, worst_rb);
+    CHECK(tilted > ne / 2);
+    conv_free(cv);
+    free(w), free(f), free(ref);
     model_free(m);
 }
 
@@ -215,6 +263,10 @@ int main(void)
     check_jv(KIN_SYS_GEL, "gel", 0.85);
     check_jv(KIN_SYS_PAPER, "paper", 0.6);
     check_agree();
+    check_conv_state(1024, 0.6);
+    check_conv_state(1024, 0.9);
+    check_conv_state(2048, 0.6);
+    check_conv_state(2048, 0.9);
     check_stiff();
     check_cancel();
     check_past_all_cells("cvode", 1300);

@@ -102,6 +102,192 @@ static void cb_silent(int code, const char *module, const char *fn, char *msg, v
     (void)code, (void)module, (void)fn, (void)msg, (void)ud;
 }
 
+/* ---- vector operations ----
+ *
+ * CVODE and SPGMR do all their O(dim) work through the N_Vector operations. Debian's SUNDIALS
+ * 6.4 is built without optimisation (its N_VDotProd_Serial keeps every operand on the stack:
+ * about 20 instructions per entry), so at n_max 4096 those operations were over half of
+ * cvode's time (callgrind). The state vector's operation table is set to these plain loops,
+ * compiled with the project; every vector CVODE and SPGMR clone from it inherits them. The
+ * fused operations (linear combination, scale-add and dot products of several vectors) are
+ * provided too, so CVODE makes one pass where its fallback makes several. Sums run in index
+ * order, as SUNDIALS' serial ones do. */
+
+#define NV_N(v) ((size_t)N_VGetLength(v))
+#define NV_D(v) N_VGetArrayPointer(v)
+
+static void nv_linearsum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
+{
+    const double *xd = NV_D(x), *yd = NV_D(y);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = a * xd[i] + b * yd[i];
+}
+
+static void nv_const(sunrealtype c, N_Vector z)
+{
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = c;
+}
+
+static void nv_prod(N_Vector x, N_Vector y, N_Vector z)
+{
+    const double *xd = NV_D(x), *yd = NV_D(y);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = xd[i] * yd[i];
+}
+
+static void nv_div(N_Vector x, N_Vector y, N_Vector z)
+{
+    const double *xd = NV_D(x), *yd = NV_D(y);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = xd[i] / yd[i];
+}
+
+static void nv_scale(sunrealtype c, N_Vector x, N_Vector z)
+{
+    const double *xd = NV_D(x);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = c * xd[i];
+}
+
+static void nv_abs(N_Vector x, N_Vector z)
+{
+    const double *xd = NV_D(x);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = fabs(xd[i]);
+}
+
+static void nv_inv(N_Vector x, N_Vector z)
+{
+    const double *xd = NV_D(x);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = 1 / xd[i];
+}
+
+static void nv_addconst(N_Vector x, sunrealtype b, N_Vector z)
+{
+    const double *xd = NV_D(x);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = xd[i] + b;
+}
+
+static sunrealtype nv_dotprod(N_Vector x, N_Vector y)
+{
+    const double *xd = NV_D(x), *yd = NV_D(y);
+    double s = 0;
+    for (size_t i = 0, n = NV_N(x); i < n; i++)
+        s += xd[i] * yd[i];
+    return s;
+}
+
+static sunrealtype nv_maxnorm(N_Vector x)
+{
+    const double *xd = NV_D(x);
+    double m = 0;
+    for (size_t i = 0, n = NV_N(x); i < n; i++)
+        m = fabs(xd[i]) > m ? fabs(xd[i]) : m;
+    return m;
+}
+
+static sunrealtype nv_wsqrsum(N_Vector x, N_Vector w)
+{
+    const double *xd = NV_D(x), *wd = NV_D(w);
+    double s = 0;
+    for (size_t i = 0, n = NV_N(x); i < n; i++) {
+        double p = xd[i] * wd[i];
+        s += p * p;
+    }
+    return s;
+}
+
+static sunrealtype nv_wrmsnorm(N_Vector x, N_Vector w)
+{
+    return sqrt(nv_wsqrsum(x, w) / (double)NV_N(x));
+}
+
+static sunrealtype nv_min(N_Vector x)
+{
+    const double *xd = NV_D(x);
+    double m = xd[0];
+    for (size_t i = 1, n = NV_N(x); i < n; i++)
+        m = xd[i] < m ? xd[i] : m;
+    return m;
+}
+
+static void nv_compare(sunrealtype c, N_Vector x, N_Vector z)
+{
+    const double *xd = NV_D(x);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = fabs(xd[i]) >= c ? 1 : 0;
+}
+
+/* z = sum_j c_j X_j; z may be one of the X_j (each entry reads its own index only). */
+static int nv_linearcombination(int nv, sunrealtype *c, N_Vector *X, N_Vector z)
+{
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++) {
+        double s = c[0] * NV_D(X[0])[i];
+        for (int j = 1; j < nv; j++)
+            s += c[j] * NV_D(X[j])[i];
+        zd[i] = s;
+    }
+    return 0;
+}
+
+/* Z_j = a_j x + Y_j. */
+static int nv_scaleaddmulti(int nv, sunrealtype *a, N_Vector x, N_Vector *Y, N_Vector *Z)
+{
+    const double *xd = NV_D(x);
+    for (int j = 0; j < nv; j++) {
+        const double *yd = NV_D(Y[j]);
+        double *zd = NV_D(Z[j]);
+        for (size_t i = 0, n = NV_N(x); i < n; i++)
+            zd[i] = a[j] * xd[i] + yd[i];
+    }
+    return 0;
+}
+
+static int nv_dotprodmulti(int nv, N_Vector x, N_Vector *Y, sunrealtype *d)
+{
+    for (int j = 0; j < nv; j++)
+        d[j] = nv_dotprod(x, Y[j]);
+    return 0;
+}
+
+static void fast_ops(N_Vector v)
+{
+    N_Vector_Ops o = v->ops;
+    o->nvlinearsum = nv_linearsum;
+    o->nvconst = nv_const;
+    o->nvprod = nv_prod;
+    o->nvdiv = nv_div;
+    o->nvscale = nv_scale;
+    o->nvabs = nv_abs;
+    o->nvinv = nv_inv;
+    o->nvaddconst = nv_addconst;
+    o->nvdotprod = nv_dotprod;
+    o->nvdotprodlocal = nv_dotprod;
+    o->nvmaxnorm = nv_maxnorm;
+    o->nvmaxnormlocal = nv_maxnorm;
+    o->nvwrmsnorm = nv_wrmsnorm;
+    o->nvwsqrsumlocal = nv_wsqrsum;
+    o->nvmin = nv_min;
+    o->nvminlocal = nv_min;
+    o->nvcompare = nv_compare;
+    o->nvlinearcombination = nv_linearcombination;
+    o->nvscaleaddmulti = nv_scaleaddmulti;
+    o->nvdotprodmulti = nv_dotprodmulti;
+}
+
 /* ---- life cycle ---- */
 
 static void drop_solver(cvb *c)
@@ -133,6 +319,8 @@ static int make_vectors(cvb *c, size_t dim)
         free(ys);
         return ODE_ENOMEM;
     }
+    fast_ops(y);
+    fast_ops(e);
     drop_solver(c);
     drop_vectors(c);
     c->y = y;

@@ -21,6 +21,7 @@
 #define KIN_MAXSIDE_CELLS 0.5 /* max_sides: largest n holding at least half an expected cell */
 #define KIN_ONSET_LOSS 1e-6   /* t_loss_onset: lost side mass reaches this fraction of S0 */
 #define KIN_NMAX_AUTO0 32     /* smallest automatic n_max */
+#define KIN_ATOL_SIDES 3.0    /* cvode: atol bounds n u_n / this (lin_atol_weight) */
 #define KIN_GEL_DISP 1.8      /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
 #define KIN_STALL_H 1e-7      /* a step shorter than this (relative to 1 + t) is "stalled" ... */
 #define KIN_STALL_STEPS 1000  /* ... and this many in a row end the integration */
@@ -117,7 +118,8 @@ static const model_option_spec kin_options[] = {
     {"rtol", MODEL_OPT_REAL, 1e-14, 0.1, NULL, "1e-8", "relative tolerance per step"},
     /* atol >= 1e-16: near the FFT's absolute floor (~1e-16 S^2) the step control stalls
      * (measured: atol 0 stops at t ~ 6e-8 after 5e4 steps, 1e-20 is 50x slower than 1e-16) */
-    {"atol", MODEL_OPT_REAL, 1e-16, 1, NULL, "1e-12", "absolute tolerance per step (densities)"},
+    {"atol", MODEL_OPT_REAL, 1e-16, 1, NULL, "1e-12",
+     "absolute tolerance per step (densities; cvode: on the side densities n u_n / 3)"},
     {"n_max", MODEL_OPT_INT, 0, KIN_NMAX_MAX, NULL, "0",
      "truncation; 0 = automatic: doubled while the side mass above n_max/2 exceeds the tolerance"},
     {"n_max_cap", MODEL_OPT_INT, 16, KIN_NMAX_MAX, NULL, KIN_STR(KIN_NMAX_CAP_DEFAULT),
@@ -198,7 +200,19 @@ static int lin_psolve(const double *r, double *z, double gamma, void *ctx)
     return kin_rhs_psolve(l->at, r, z, gamma) ? ODE_CALL_DOMAIN : 0;
 }
 
-static const ode_krylov_fns lin_fns = {lin_setup, lin_jv, lin_psolve};
+/* cvode's absolute tolerance on u_n is atol KIN_ATOL_SIDES / n (capped at atol): atol bounds
+ * the side density n u_n / KIN_ATOL_SIDES (G and the lost cells get atol). The gel G is fed by
+ * m2 = sum n^2 u_n and by the products of the tail: with one atol for all u_n, the tail's
+ * densities were free to err by ~atol each, far above their values, and that reached G (1.9e-6
+ * at t = 0.9, n_max 4096, rtol 1e-8; 2.6e-9 with this weight, and fewer steps: README). */
+static double lin_atol_weight(size_t i, size_t dim, void *ctx)
+{
+    (void)dim, (void)ctx;
+    double n = (double)i + 1; /* y[n - 1] = u_n */
+    return i < 2 || n <= KIN_ATOL_SIDES ? 1 : KIN_ATOL_SIDES / n;
+}
+
+static const ode_krylov_fns lin_fns = {lin_setup, lin_jv, lin_psolve, lin_atol_weight};
 
 /* ---- moments and derived quantities ---- */
 
@@ -402,10 +416,11 @@ static void geltime_follow(kinetic *s)
  * bsimp hold dense matrices, 4.1 N^2 doubles with their fallback integrator. */
 static size_t kin_bytes(size_t N, ode_method m)
 {
-    size_t per = m == ODE_RKF45 || m == ODE_RKCK ? 48
-                 : m == ODE_MSADAMS              ? 80
-                 : m == ODE_CVODE                ? 144
-                                                 : 64;
+    /* doubles per n_max; each convolution plan's tilt tables (conv.c) add about 1.2 */
+    size_t per = m == ODE_RKF45 || m == ODE_RKCK ? 50
+                 : m == ODE_MSADAMS              ? 82
+                 : m == ODE_CVODE                ? 150
+                                                 : 66;
     size_t b = sizeof(kinetic) + 16384 + N * sizeof(double) * per;
     if (m == ODE_CVODE) b += 98304;
     if (ode_method_implicit(m)) b += (5 * N * N + 100 * N) * sizeof(double);

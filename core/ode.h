@@ -53,6 +53,9 @@ typedef struct ode_krylov_fns {
     int (*jv)(const double *v, double *out, void *ctx);
     /* z = P^-1 r with P ~ I - gamma J, cheap to solve (the preconditioner). */
     int (*psolve)(const double *r, double *z, double gamma, void *ctx);
+    /* Optional (NULL: 1 for all): component i of dim gets the absolute tolerance atol times
+     * this weight, in (0, 1]. Called when the integrator (re)starts. */
+    double (*atol_weight)(size_t i, size_t dim, void *ctx);
 } ode_krylov_fns;
 
 typedef struct ode_stats {
@@ -86,9 +89,10 @@ bool ode_method_krylov(ode_method m);
  * invalid arguments. ctx is passed to rhs and jac. */
 ode *ode_alloc(ode_method m, size_t dim, double atol, double rtol, double h0, ode_rhs_fn rhs,
                ode_jac_fn jac, void *ctx);
-/* The same for ODE_CVODE: the linear algebra comes from k (copied), which must set all three
- * functions. The error test is the weighted 2-norm, sqrt(sum_i (err_i / (atol + rtol
- * |y_i|))^2) <= 1, which implies the max-norm test of the GSL methods. */
+/* The same for ODE_CVODE: the linear algebra comes from k (copied), which must set setup, jv
+ * and psolve. The error test is the weighted 2-norm, sqrt(sum_i (err_i / (atol_i + rtol
+ * |y_i|))^2) <= 1 with atol_i = atol k->atol_weight(i) (atol without it), which implies the
+ * max-norm test of the GSL methods. */
 ode *ode_alloc_krylov(size_t dim, double atol, double rtol, double h0, ode_rhs_fn rhs,
                       const ode_krylov_fns *k, void *ctx);
 void ode_free(ode *o); /* NULL is a no-op */

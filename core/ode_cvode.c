@@ -36,6 +36,7 @@ struct cvb {
     SUNContext sun;
     void *mem;       /* CVODE memory; NULL until the first step after a (re)start */
     N_Vector y, ele; /* CVODE's state and its local error estimate */
+    N_Vector atv;    /* absolute tolerances per component (k.atol_weight), else NULL */
     SUNLinearSolver ls;
     double *ysave; /* the caller's state before a step, restored on failure */
     bool aborted;  /* a call returned ODE_CALL_ABORT during the current step */
@@ -302,8 +303,9 @@ static void drop_vectors(cvb *c)
 {
     if (c->y) N_VDestroy(c->y);
     if (c->ele) N_VDestroy(c->ele);
+    if (c->atv) N_VDestroy(c->atv);
     free(c->ysave);
-    c->y = c->ele = NULL;
+    c->y = c->ele = c->atv = NULL;
     c->ysave = NULL;
 }
 
@@ -312,10 +314,12 @@ static int make_vectors(cvb *c, size_t dim)
 {
     N_Vector y = N_VNew_Serial((sunindextype)dim, c->sun);
     N_Vector e = N_VNew_Serial((sunindextype)dim, c->sun);
+    N_Vector a = c->k.atol_weight ? N_VNew_Serial((sunindextype)dim, c->sun) : NULL;
     double *ys = malloc(dim * sizeof *ys);
-    if (!y || !e || !ys) {
+    if (!y || !e || !ys || (c->k.atol_weight && !a)) {
         if (y) N_VDestroy(y);
         if (e) N_VDestroy(e);
+        if (a) N_VDestroy(a);
         free(ys);
         return ODE_ENOMEM;
     }
@@ -325,6 +329,7 @@ static int make_vectors(cvb *c, size_t dim)
     drop_vectors(c);
     c->y = y;
     c->ele = e;
+    c->atv = a;
     c->ysave = ys;
     c->dim = dim;
     return ODE_OK;
@@ -388,7 +393,14 @@ static int start(cvb *c, double t, const double *y)
     /* CVODE tests the weighted RMS norm; tolerances divided by sqrt(dim) make it the weighted
      * 2-norm, which bounds GSL's max norm: the same meaning of atol and rtol for all methods */
     double sq = sqrt((double)c->dim);
-    if (rc == CV_SUCCESS) rc = CVodeSStolerances(c->mem, c->rtol / sq, c->atol / sq);
+    if (c->atv) {
+        double *a = N_VGetArrayPointer(c->atv);
+        for (size_t i = 0; i < c->dim; i++)
+            a[i] = c->atol * c->k.atol_weight(i, c->dim, c->ctx) / sq;
+        if (rc == CV_SUCCESS) rc = CVodeSVtolerances(c->mem, c->rtol / sq, c->atv);
+    } else if (rc == CV_SUCCESS) {
+        rc = CVodeSStolerances(c->mem, c->rtol / sq, c->atol / sq);
+    }
     if (rc == CV_SUCCESS) rc = CVodeSetMaxOrd(c->mem, CVB_MAX_ORDER);
     if (rc == CV_SUCCESS) rc = CVodeSetMaxErrTestFails(c->mem, CVB_FAIL_STEPS);
     if (rc == CV_SUCCESS) rc = CVodeSetMaxConvFails(c->mem, CVB_FAIL_STEPS);
@@ -408,11 +420,11 @@ static int start(cvb *c, double t, const double *y)
 static void record_error(cvb *c, const double *y)
 {
     if (CVodeGetEstLocalErrors(c->mem, c->ele) != CV_SUCCESS) return;
-    const double *e = N_VGetArrayPointer(c->ele);
-    double rel = 0, mx = 0;
+    const double *e = N_VGetArrayPointer(c->ele), *at = c->atv ? N_VGetArrayPointer(c->atv) : NULL;
+    double rel = 0, mx = 0, sq = sqrt((double)c->dim);
     for (size_t i = 0; i < c->dim; i++) {
         double a = fabs(e[i]);
-        double r = a / (c->atol + c->rtol * fabs(y[i]));
+        double r = a / ((at ? at[i] * sq : c->atol) + c->rtol * fabs(y[i]));
         if (a > mx) mx = a;
         if (r > rel) rel = r;
     }

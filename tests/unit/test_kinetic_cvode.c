@@ -67,12 +67,11 @@ static void check_jv(kin_system sys, const char *eq, double t)
  * atol 1e-16) against the O(n^2) sum in long double, n_max 1024 and 2048, at t = 0.6 (the tail
  * spans 40 orders of magnitude and is still growing: where noise would seed it) and 0.9: every
  * output within its per-entry bound (conv_floor_at, plus 16 eps of the output for the tilt's
- * rounding), and that bound within 1e-5 of the output for outputs down to 1e-20 of the largest
- * (4 orders below the smallest atol), where the plain transform's floor (~1e-15 of the largest)
- * is up to 10^5 times the output. The bound is 8 eps log2(L) sum b^2 / (b*b)_k for the tilted b:
- * measured 3e-9 at most, except at n_max 2048, t = 0.6, where the solver's noise in the far tail
- * (flat near 1e-25, below atol) limits the one tilt, and outputs near 1e-20 of the largest get
- * 5e-6 (test_conv checks smooth tails to 1e-9). */
+ * rounding), and that bound within 1e-5 of the output for outputs down to 1e-12 of the largest
+ * (4 orders below the default atol), where the plain transform's floor (~1e-15 of the largest)
+ * is 1e-3 of the output. The bound is 8 eps log2(L) sum b^2 / (b*b)_k for the tilted b:
+ * measured 7e-7 at most (n_max 2048, t = 0.6). Further down the solver's own noise in the far
+ * tail (below atol, ~1e-28 at n_max there) limits the one tilt; test_conv checks smooth tails. */
 static void check_conv_state(int64_t nmax, double t)
 {
     model *m = mk(&(spec){.stepper = "cvode", .nmax = nmax, .rtol = 1e-10, .atol = 1e-16});
@@ -98,7 +97,7 @@ static void check_conv_state(int64_t nmax, double t)
     for (size_t k = 0; k < nout; k++) {
         double r = (double)ref[k], e = fabs(f[k] - r), bk = conv_floor_at(cv, k);
         worst_b = fmax(worst_b, e / (bk + 16 * DBL_EPSILON * r + DBL_MIN));
-        if (r > 1e-20 * top) worst_rb = fmax(worst_rb, bk / r);
+        if (r > 1e-12 * top) worst_rb = fmax(worst_rb, bk / r);
         if (bk < conv_floor(cv)) tilted++;
     }
     CHECKF(worst_b <= 1, "n_max %lld t %g: error %.3g of the bound", (long long)nmax, t, worst_b);
@@ -107,6 +106,27 @@ static void check_conv_state(int64_t nmax, double t)
     conv_free(cv);
     free(w), free(f), free(ref);
     model_free(m);
+}
+
+/* The gel at the default tolerances (rtol 1e-8, atol 1e-12), n_max 2048, against cvode at
+ * rtol 1e-12, atol 1e-16: within 1e-8 (issue 13's accuracy goal) at t = 0.8 and 0.9, where it
+ * was 6e-7 off at t = 0.9 while atol was the same for every u_n and the tail's errors, weighted
+ * by n^2 in m2, reached G (measured now: 2e-9 and 2e-10). */
+static void check_gel_accuracy(void)
+{
+    model *a = mk(&(spec){.stepper = "cvode", .nmax = 2048, .rtol = 1e-8, .atol = 1e-12});
+    model *r = mk(&(spec){.stepper = "cvode", .nmax = 2048, .rtol = 1e-12, .atol = 1e-16});
+    if (!a || !r) return;
+    const double ts[] = {0.8, 0.9};
+    for (int i = 0; i < 2; i++) {
+        CHECK(go(a, ts[i]) == MODEL_STOP_TIME && go(r, ts[i]) == MODEL_STOP_TIME);
+        double e = fabs(dg(a, "gel") - dg(r, "gel"));
+        CHECKF(e <= 1e-8, "t = %g: gel %.12g against %.12g (%.3g)", ts[i], dg(a, "gel"),
+               dg(r, "gel"), e);
+    }
+    CHECK(dg(a, "gel_fraction") > 0.3);
+    model_free(a);
+    model_free(r);
 }
 
 /* cvode against rk8pd at n_max 512, tight tolerance, before and after gelation. */
@@ -263,6 +283,7 @@ int main(void)
     check_jv(KIN_SYS_GEL, "gel", 0.85);
     check_jv(KIN_SYS_PAPER, "paper", 0.6);
     check_agree();
+    check_gel_accuracy();
     check_conv_state(1024, 0.6);
     check_conv_state(1024, 0.9);
     check_conv_state(2048, 0.6);

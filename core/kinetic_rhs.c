@@ -146,6 +146,9 @@ struct kin_rhs {
     double *x, *xc; /* kin_rhs_jv: x_m = m v_m and the convolution (x*w) */
     double *ra;     /* kin_rhs_jv/psolve: row_aggregates of rows 3..nmax, 3 per row ... */
     bool ra_ok;     /* ... computed for the last regular evaluation */
+    /* kin_rhs_psolve's factors for the last evaluation and pg: z_n = pa_n r_n + pb_n z_{n+1} */
+    double *pa, *pb, pg;
+    bool p_ok;
 };
 
 kin_rhs *kin_rhs_alloc(kin_system sys, size_t nmax, conv_method cm)
@@ -172,7 +175,9 @@ int kin_rhs_want_jv(kin_rhs *r)
     if (!r->x) r->x = calloc(r->nmax, sizeof *r->x);
     if (!r->xc) r->xc = calloc(r->nmax, sizeof *r->xc);
     if (!r->ra) r->ra = calloc(3 * r->nmax, sizeof *r->ra);
-    return r->x && r->xc && r->ra ? 0 : -1;
+    if (!r->pa) r->pa = calloc(r->nmax + 1, sizeof *r->pa);
+    if (!r->pb) r->pb = calloc(r->nmax + 1, sizeof *r->pb);
+    return r->x && r->xc && r->ra && r->pa && r->pb ? 0 : -1;
 }
 
 void kin_rhs_free(kin_rhs *r)
@@ -185,6 +190,8 @@ void kin_rhs_free(kin_rhs *r)
     free(r->x);
     free(r->xc);
     free(r->ra);
+    free(r->pa);
+    free(r->pb);
     conv_free(r->cv);
     free(r);
 }
@@ -211,6 +218,7 @@ int kin_rhs_eval(kin_rhs *s, const double *y, double *f, double *jac)
     kin_coef k;
     s->lin = false;
     s->ra_ok = false;
+    s->p_ok = false;
     int rc = coefficients(s->sys, S, w3, G, &k);
     if (rc) return rc;
     if (conv_self(s->cv, s->w, s->cb)) return KIN_SING_FFT;
@@ -382,23 +390,35 @@ int kin_rhs_jv(kin_rhs *s, const double *v, double *out)
  * sits on D, so P catches the stiffness; solved by back substitution in O(n_max). */
 int kin_rhs_psolve(kin_rhs *s, const double *r, double *z, double gamma)
 {
-    if (!s->lin) return KIN_SING_S;
+    if (!s->lin || !s->pa) return KIN_SING_S;
     const size_t N = s->nmax;
-    const double *w = s->w - 3, *ru = r + 2 - 3;
+    const double *ru = r + 2 - 3;
     double *zu = z + 2 - 3;
-    const kin_coef *k = &s->k;
+    /* the factors, once per linearisation and gamma (CVODE solves with the same gamma a few
+     * times): the back substitution is then a chain of multiply-adds, not of divisions */
+    if (!s->p_ok || s->pg != gamma) {
+        const double *w = s->w - 3;
+        const kin_coef *k = &s->k;
+        const double *ra = row_aggregates(s);
+        for (size_t n = N; n >= 3; n--) {
+            const double *R = ra + 3 * (n - 3), dn = (double)n;
+            double D = dn * R[0] + (n == 3 ? 3 * R[1] : 0) + 2 * k->cC.v * dn * w[4] -
+                       (k->cF.v + (n >= 4 ? k->ce.v : 0)) * dn;
+            double U = n < N ? (dn + 1) * (R[0] + 2 * k->cC.v * w[3] + k->ce.v) : 0;
+            double p = 1 - gamma * D;
+            if (!(fabs(p) > 1e-12)) p = 1; /* no preconditioning on a (near) singular row */
+            s->pa[n] = 1 / p;
+            s->pb[n] = gamma * U / p;
+        }
+        s->pg = gamma;
+        s->p_ok = true;
+    }
     double znext = 0;
-    const double *ra = row_aggregates(s);
     for (size_t n = N; n >= 3; n--) {
-        const double *R = ra + 3 * (n - 3), dn = (double)n;
-        double D = dn * R[0] + (n == 3 ? 3 * R[1] : 0) + 2 * k->cC.v * dn * w[4] -
-                   (k->cF.v + (n >= 4 ? k->ce.v : 0)) * dn;
-        double U = n < N ? (dn + 1) * (R[0] + 2 * k->cC.v * w[3] + k->ce.v) : 0;
-        double p = 1 - gamma * D;
-        if (!(fabs(p) > 1e-12)) p = 1; /* no preconditioning on a (near) singular row */
-        zu[n] = (ru[n] + gamma * U * znext) / p;
+        zu[n] = s->pa[n] * ru[n] + s->pb[n] * znext;
         znext = zu[n];
     }
+    const kin_coef *k = &s->k;
     double RG2 = k->dGe.d[2] + k->cG.d[2] * (s->m2 - 4 * s->S) + k->cC.d[2] * s->T;
     double p0 = 1 - gamma * (s->sys == KIN_SYS_GEL ? RG2 : 0);
     z[0] = r[0] / (fabs(p0) > 1e-12 ? p0 : 1);

@@ -234,11 +234,21 @@ static void nv_compare(sunrealtype c, N_Vector x, N_Vector z)
 /* z = sum_j c_j X_j; z may be one of the X_j (each entry reads its own index only). */
 static int nv_linearcombination(int nv, sunrealtype *c, N_Vector *X, N_Vector z)
 {
+    enum { MAXV = 16 };
+    if (nv > MAXV) { /* CVODE asks for at most q + 1 <= 6 */
+        nv_scale(c[0], X[0], z);
+        for (int j = 1; j < nv; j++)
+            nv_linearsum(c[j], X[j], 1, z, z);
+        return 0;
+    }
+    const double *xd[MAXV];
+    for (int j = 0; j < nv; j++)
+        xd[j] = NV_D(X[j]);
     double *zd = NV_D(z);
     for (size_t i = 0, n = NV_N(z); i < n; i++) {
-        double s = c[0] * NV_D(X[0])[i];
+        double s = c[0] * xd[0][i];
         for (int j = 1; j < nv; j++)
-            s += c[j] * NV_D(X[j])[i];
+            s += c[j] * xd[j][i];
         zd[i] = s;
     }
     return 0;

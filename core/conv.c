@@ -43,7 +43,8 @@ struct conv {
     double lo_p[64], lo_n[64]; /* e^{rho j}, e^{-rho j}, j < 64 */
     double *hi_p, *hi_n;       /* e^{64 rho j}, e^{-64 rho j}, j < nhi */
     size_t nhi;
-    double *rcp; /* rcp[k] = 1/k, k = 1..ne-1 */
+    double *rcp;  /* rcp[k] = 1/k, k = 1..ne-1 */
+    bool no_tilt; /* conv_set_tilt(c, false): the plain transform alone */
 };
 
 /* The FFT buffers and plans (all or nothing). */
@@ -128,6 +129,11 @@ double conv_floor_at(const conv *c, size_t k)
     if (c->method == CONV_DIRECT || k < c->k0) return c->floor;
     return tilt_pow(c, 2 * (long)c->i0 - (long)k) * c->tfloor;
 }
+void conv_set_tilt(conv *c, bool on)
+{
+    c->no_tilt = !on;
+}
+
 conv_method conv_used(const conv *c)
 {
     return c->method;
@@ -275,8 +281,9 @@ int conv_self(conv *c, const double *a, double *out)
         out[k] = v <= c->floor ? 0 : v;
     }
     /* the tilted transform, for the outputs where its bound is the smaller one */
-    tilt_choose(c, a);
     c->k0 = c->m;
+    if (c->no_tilt) return 0;
+    tilt_choose(c, a);
     if (c->rho == 0) return 0;
     double sb = 0;
     for (size_t i = 0; i < c->ne; i++) {

@@ -3,6 +3,7 @@
 #ifndef FOAM_CONV_H
 #define FOAM_CONV_H
 
+#include <stdbool.h>
 #include <stddef.h>
 
 typedef enum { CONV_AUTO, CONV_DIRECT, CONV_FFT } conv_method;
@@ -27,6 +28,11 @@ void conv_free(conv *c); /* NULL is a no-op */
  * Four transforms, two when the input does not decay. Returns 0 (the FFT cannot fail once
  * planned). */
 int conv_self(conv *c, const double *a, double *out);
+
+/* Whether conv_self adds the tilted transform (the default) or uses the plain one alone, whose
+ * outputs below its floor are 0 (what the kinetic model's explicit steppers need: conv.c).
+ * This function can't fail. */
+void conv_set_tilt(conv *c, bool on);
 
 /* out[k] = sum_{i+j=k} a_i b_j for k < m (a, b of n entries each), any signs: nothing is
  * clipped (the FFT's error is about eps log2(L) |a| |b|). Three transforms. Returns 0. Does

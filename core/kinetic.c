@@ -280,6 +280,12 @@ static void work_free(kinetic *s)
 static int work_alloc(kinetic *s, size_t N)
 {
     kin_rhs *r = kin_rhs_alloc(s->sys, N, s->convm);
+    /* the GSL steppers' right-hand side keeps the plain transform: its clip zeroes the creation
+     * of the far tail below its floor, and those densities stay 0; resolved by the tilted
+     * transform, their stiff loss rates (~n) made msadams blow up at n_max 4096 (G nonzero from
+     * t = 0.4, max_steps) and raised rk8pd's error at t = 0.7 from 4e-11 to 2e-7. cvode's
+     * workspaces (lin_alloc) tilt. */
+    if (r) kin_rhs_set_tilt(r, false);
     double *fj = calloc(N, sizeof *fj);
     kin_lin lt = {0}, ll = {0};
     bool kry = ode_method_krylov(s->method);

@@ -196,6 +196,11 @@ void kin_rhs_free(kin_rhs *r)
     free(r);
 }
 
+void kin_rhs_set_tilt(kin_rhs *r, bool on)
+{
+    conv_set_tilt(r->cv, on);
+}
+
 const conv *kin_rhs_conv(const kin_rhs *r)
 {
     return r->cv;

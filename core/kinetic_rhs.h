@@ -5,6 +5,7 @@
 #ifndef FOAM_KINETIC_RHS_H
 #define FOAM_KINETIC_RHS_H
 
+#include <stdbool.h>
 #include <stddef.h>
 
 #include "conv.h"
@@ -48,6 +49,10 @@ int kin_rhs_psolve(kin_rhs *r, const double *rv, double *z, double gamma);
 
 /* What a singularity code means, in words. This function can't fail. */
 const char *kin_sing_text(int code);
+
+/* Whether the creation term's FFT adds the tilted transform (default: yes; conv_set_tilt). This
+ * function can't fail. */
+void kin_rhs_set_tilt(kin_rhs *r, bool on);
 
 /* The convolution plan (for its method and error floor). This function can't fail. */
 const conv *kin_rhs_conv(const kin_rhs *r);

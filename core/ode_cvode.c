@@ -36,6 +36,7 @@ struct cvb {
     SUNContext sun;
     void *mem;       /* CVODE memory; NULL until the first step after a (re)start */
     N_Vector y, ele; /* CVODE's state and its local error estimate */
+    N_Vector atv;    /* absolute tolerances per component (k.atol_weight), else NULL */
     SUNLinearSolver ls;
     double *ysave; /* the caller's state before a step, restored on failure */
     bool aborted;  /* a call returned ODE_CALL_ABORT during the current step */
@@ -102,6 +103,202 @@ static void cb_silent(int code, const char *module, const char *fn, char *msg, v
     (void)code, (void)module, (void)fn, (void)msg, (void)ud;
 }
 
+/* ---- vector operations ----
+ *
+ * CVODE and SPGMR do all their O(dim) work through the N_Vector operations. Debian's SUNDIALS
+ * 6.4 is built without optimisation (its N_VDotProd_Serial keeps every operand on the stack:
+ * about 20 instructions per entry), so at n_max 4096 those operations were over half of
+ * cvode's time (callgrind). The state vector's operation table is set to these plain loops,
+ * compiled with the project; every vector CVODE and SPGMR clone from it inherits them. The
+ * fused operations (linear combination, scale-add and dot products of several vectors) are
+ * provided too, so CVODE makes one pass where its fallback makes several. Sums run in index
+ * order, as SUNDIALS' serial ones do. */
+
+#define NV_N(v) ((size_t)N_VGetLength(v))
+#define NV_D(v) N_VGetArrayPointer(v)
+
+static void nv_linearsum(sunrealtype a, N_Vector x, sunrealtype b, N_Vector y, N_Vector z)
+{
+    const double *xd = NV_D(x), *yd = NV_D(y);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = a * xd[i] + b * yd[i];
+}
+
+static void nv_const(sunrealtype c, N_Vector z)
+{
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = c;
+}
+
+static void nv_prod(N_Vector x, N_Vector y, N_Vector z)
+{
+    const double *xd = NV_D(x), *yd = NV_D(y);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = xd[i] * yd[i];
+}
+
+static void nv_div(N_Vector x, N_Vector y, N_Vector z)
+{
+    const double *xd = NV_D(x), *yd = NV_D(y);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = xd[i] / yd[i];
+}
+
+static void nv_scale(sunrealtype c, N_Vector x, N_Vector z)
+{
+    const double *xd = NV_D(x);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = c * xd[i];
+}
+
+static void nv_abs(N_Vector x, N_Vector z)
+{
+    const double *xd = NV_D(x);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = fabs(xd[i]);
+}
+
+static void nv_inv(N_Vector x, N_Vector z)
+{
+    const double *xd = NV_D(x);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = 1 / xd[i];
+}
+
+static void nv_addconst(N_Vector x, sunrealtype b, N_Vector z)
+{
+    const double *xd = NV_D(x);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = xd[i] + b;
+}
+
+static sunrealtype nv_dotprod(N_Vector x, N_Vector y)
+{
+    const double *xd = NV_D(x), *yd = NV_D(y);
+    double s = 0;
+    for (size_t i = 0, n = NV_N(x); i < n; i++)
+        s += xd[i] * yd[i];
+    return s;
+}
+
+static sunrealtype nv_maxnorm(N_Vector x)
+{
+    const double *xd = NV_D(x);
+    double m = 0;
+    for (size_t i = 0, n = NV_N(x); i < n; i++)
+        m = fabs(xd[i]) > m ? fabs(xd[i]) : m;
+    return m;
+}
+
+static sunrealtype nv_wsqrsum(N_Vector x, N_Vector w)
+{
+    const double *xd = NV_D(x), *wd = NV_D(w);
+    double s = 0;
+    for (size_t i = 0, n = NV_N(x); i < n; i++) {
+        double p = xd[i] * wd[i];
+        s += p * p;
+    }
+    return s;
+}
+
+static sunrealtype nv_wrmsnorm(N_Vector x, N_Vector w)
+{
+    return sqrt(nv_wsqrsum(x, w) / (double)NV_N(x));
+}
+
+static sunrealtype nv_min(N_Vector x)
+{
+    const double *xd = NV_D(x);
+    double m = xd[0];
+    for (size_t i = 1, n = NV_N(x); i < n; i++)
+        m = xd[i] < m ? xd[i] : m;
+    return m;
+}
+
+static void nv_compare(sunrealtype c, N_Vector x, N_Vector z)
+{
+    const double *xd = NV_D(x);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++)
+        zd[i] = fabs(xd[i]) >= c ? 1 : 0;
+}
+
+/* z = sum_j c_j X_j; z may be one of the X_j (each entry reads its own index only). */
+static int nv_linearcombination(int nv, sunrealtype *c, N_Vector *X, N_Vector z)
+{
+    enum { MAXV = 16 };
+    if (nv > MAXV) { /* CVODE asks for at most q + 1 <= 6 */
+        nv_scale(c[0], X[0], z);
+        for (int j = 1; j < nv; j++)
+            nv_linearsum(c[j], X[j], 1, z, z);
+        return 0;
+    }
+    const double *xd[MAXV];
+    for (int j = 0; j < nv; j++)
+        xd[j] = NV_D(X[j]);
+    double *zd = NV_D(z);
+    for (size_t i = 0, n = NV_N(z); i < n; i++) {
+        double s = c[0] * xd[0][i];
+        for (int j = 1; j < nv; j++)
+            s += c[j] * xd[j][i];
+        zd[i] = s;
+    }
+    return 0;
+}
+
+/* Z_j = a_j x + Y_j. */
+static int nv_scaleaddmulti(int nv, sunrealtype *a, N_Vector x, N_Vector *Y, N_Vector *Z)
+{
+    const double *xd = NV_D(x);
+    for (int j = 0; j < nv; j++) {
+        const double *yd = NV_D(Y[j]);
+        double *zd = NV_D(Z[j]);
+        for (size_t i = 0, n = NV_N(x); i < n; i++)
+            zd[i] = a[j] * xd[i] + yd[i];
+    }
+    return 0;
+}
+
+static int nv_dotprodmulti(int nv, N_Vector x, N_Vector *Y, sunrealtype *d)
+{
+    for (int j = 0; j < nv; j++)
+        d[j] = nv_dotprod(x, Y[j]);
+    return 0;
+}
+
+static void fast_ops(N_Vector v)
+{
+    N_Vector_Ops o = v->ops;
+    o->nvlinearsum = nv_linearsum;
+    o->nvconst = nv_const;
+    o->nvprod = nv_prod;
+    o->nvdiv = nv_div;
+    o->nvscale = nv_scale;
+    o->nvabs = nv_abs;
+    o->nvinv = nv_inv;
+    o->nvaddconst = nv_addconst;
+    o->nvdotprod = nv_dotprod;
+    o->nvdotprodlocal = nv_dotprod;
+    o->nvmaxnorm = nv_maxnorm;
+    o->nvmaxnormlocal = nv_maxnorm;
+    o->nvwrmsnorm = nv_wrmsnorm;
+    o->nvwsqrsumlocal = nv_wsqrsum;
+    o->nvmin = nv_min;
+    o->nvminlocal = nv_min;
+    o->nvcompare = nv_compare;
+    o->nvlinearcombination = nv_linearcombination;
+    o->nvscaleaddmulti = nv_scaleaddmulti;
+    o->nvdotprodmulti = nv_dotprodmulti;
+}
+
 /* ---- life cycle ---- */
 
 static void drop_solver(cvb *c)
@@ -116,8 +313,9 @@ static void drop_vectors(cvb *c)
 {
     if (c->y) N_VDestroy(c->y);
     if (c->ele) N_VDestroy(c->ele);
+    if (c->atv) N_VDestroy(c->atv);
     free(c->ysave);
-    c->y = c->ele = NULL;
+    c->y = c->ele = c->atv = NULL;
     c->ysave = NULL;
 }
 
@@ -126,17 +324,22 @@ static int make_vectors(cvb *c, size_t dim)
 {
     N_Vector y = N_VNew_Serial((sunindextype)dim, c->sun);
     N_Vector e = N_VNew_Serial((sunindextype)dim, c->sun);
+    N_Vector a = c->k.atol_weight ? N_VNew_Serial((sunindextype)dim, c->sun) : NULL;
     double *ys = malloc(dim * sizeof *ys);
-    if (!y || !e || !ys) {
+    if (!y || !e || !ys || (c->k.atol_weight && !a)) {
         if (y) N_VDestroy(y);
         if (e) N_VDestroy(e);
+        if (a) N_VDestroy(a);
         free(ys);
         return ODE_ENOMEM;
     }
+    fast_ops(y);
+    fast_ops(e);
     drop_solver(c);
     drop_vectors(c);
     c->y = y;
     c->ele = e;
+    c->atv = a;
     c->ysave = ys;
     c->dim = dim;
     return ODE_OK;
@@ -200,7 +403,14 @@ static int start(cvb *c, double t, const double *y)
     /* CVODE tests the weighted RMS norm; tolerances divided by sqrt(dim) make it the weighted
      * 2-norm, which bounds GSL's max norm: the same meaning of atol and rtol for all methods */
     double sq = sqrt((double)c->dim);
-    if (rc == CV_SUCCESS) rc = CVodeSStolerances(c->mem, c->rtol / sq, c->atol / sq);
+    if (c->atv) {
+        double *a = N_VGetArrayPointer(c->atv);
+        for (size_t i = 0; i < c->dim; i++)
+            a[i] = c->atol * c->k.atol_weight(i, c->dim, c->ctx) / sq;
+        if (rc == CV_SUCCESS) rc = CVodeSVtolerances(c->mem, c->rtol / sq, c->atv);
+    } else if (rc == CV_SUCCESS) {
+        rc = CVodeSStolerances(c->mem, c->rtol / sq, c->atol / sq);
+    }
     if (rc == CV_SUCCESS) rc = CVodeSetMaxOrd(c->mem, CVB_MAX_ORDER);
     if (rc == CV_SUCCESS) rc = CVodeSetMaxErrTestFails(c->mem, CVB_FAIL_STEPS);
     if (rc == CV_SUCCESS) rc = CVodeSetMaxConvFails(c->mem, CVB_FAIL_STEPS);
@@ -220,11 +430,11 @@ static int start(cvb *c, double t, const double *y)
 static void record_error(cvb *c, const double *y)
 {
     if (CVodeGetEstLocalErrors(c->mem, c->ele) != CV_SUCCESS) return;
-    const double *e = N_VGetArrayPointer(c->ele);
-    double rel = 0, mx = 0;
+    const double *e = N_VGetArrayPointer(c->ele), *at = c->atv ? N_VGetArrayPointer(c->atv) : NULL;
+    double rel = 0, mx = 0, sq = sqrt((double)c->dim);
     for (size_t i = 0; i < c->dim; i++) {
         double a = fabs(e[i]);
-        double r = a / (c->atol + c->rtol * fabs(y[i]));
+        double r = a / ((at ? at[i] * sq : c->atol) + c->rtol * fabs(y[i]));
         if (a > mx) mx = a;
         if (r > rel) rel = r;
     }

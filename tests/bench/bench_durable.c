@@ -109,7 +109,9 @@ static void *client_run(void *arg)
     return NULL;
 }
 
-static void throughput(const char *label, const char *dir, double seconds, int clients)
+/* Queries and steps per second (rate[0], rate[1]) of a daemon in memory or on dir. */
+static void throughput(const char *label, const char *dir, double seconds, int clients,
+                       double rate[2])
 {
     const char *args[] = {"--data-dir", dir, NULL};
     pid_t pid = start(dir ? args : NULL);
@@ -141,6 +143,7 @@ static void throughput(const char *label, const char *dir, double seconds, int c
             busy += c[i].busy;
         }
         double el = wire_now() - t0;
+        rate[pass] = (double)n / el;
         printf("%-10s %-22s %9.0f /s  mean %.3f ms  (%d clients, %ld errors)\n", label,
                pass ? "steps of 100 ruptures" : "histogram queries", (double)n / el,
                n ? 1e3 * busy / (double)n : 0, clients, errors);
@@ -218,6 +221,14 @@ static void remove_store(const char *dir)
     rmdir(dir);
 }
 
+#define THROUGHPUT_ROUNDS 3
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -230,15 +241,29 @@ int main(int argc, char **argv)
     int clients = argc > 3 ? atoi(argv[3]) : 8;
     int sessions = argc > 4 ? atoi(argv[4]) : 100;
     long cells = argc > 5 ? atol(argv[5]) : 10000;
-    char dir[] = "/tmp/bench-durable-XXXXXX";
-    if (!mkdtemp(dir)) return 1;
-    throughput("in memory", NULL, seconds, clients);
-    throughput("data-dir", dir, seconds, clients);
+    /* alternated rounds, each store new, so that a shared machine's load drifting between
+     * the two does not pass for the store's cost: the median of the rounds' ratios */
+    double ratio[2][THROUGHPUT_ROUNDS];
+    for (int k = 0; k < THROUGHPUT_ROUNDS; k++) {
+        char dir[] = "/tmp/bench-durable-XXXXXX";
+        if (!mkdtemp(dir)) return 1;
+        double mem[2], disk[2];
+        throughput("in memory", NULL, seconds, clients, mem);
+        throughput("data-dir", dir, seconds, clients, disk);
+        remove_store(dir);
+        for (int q = 0; q < 2; q++)
+            ratio[q][k] = mem[q] > 0 ? disk[q] / mem[q] : 0;
+    }
+    for (int q = 0; q < 2; q++) {
+        qsort(ratio[q], THROUGHPUT_ROUNDS, sizeof ratio[q][0], cmp_double);
+        printf("data-dir / in memory, %s: median %.2f (range %.2f..%.2f over %d rounds)\n",
+               q ? "steps" : "queries", ratio[q][THROUGHPUT_ROUNDS / 2], ratio[q][0],
+               ratio[q][THROUGHPUT_ROUNDS - 1], THROUGHPUT_ROUNDS);
+    }
     char d2[] = "/tmp/bench-durable-XXXXXX", d3[] = "/tmp/bench-durable-XXXXXX";
     if (!mkdtemp(d2) || !mkdtemp(d3)) return 1;
     restore(d2, "network", sessions, cells, cells / 20);
     restore(d3, "meanfield", sessions, 100 * cells, 10 * cells);
-    remove_store(dir);
     remove_store(d2);
     remove_store(d3);
     return 0;

@@ -167,35 +167,53 @@ static long operations_running(void)
     return n;
 }
 
-/* DELETE of a session whose step runs: 204, and the step stops (no operation runs). */
+/* DELETE of a session whose step runs: 204, and the step stops (no operation runs), on each
+ * model: a chain polled every few thousand ruptures, the kinetic model at every right-hand
+ * side (issue 15: a deleted kinetic session's step ran on for 50 s). */
 static void test_delete_stops_step(void)
 {
-    char id[32], path[96];
-    create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000,\"seed\":2}", id);
-    start_async(D.url, id, "{\"ruptures\":4000000000,\"wait\":false}", NULL);
-    /* this step alone runs once an earlier test's cancelled steps have wound down */
-    long running = -1;
-    for (double w0 = now_s(); (running = operations_running()) != 1 && now_s() - w0 < 10;)
-        sleep_ms(5);
-    CHECKF(running == 1, "%ld operations running, 1 expected", running);
-    snprintf(path, sizeof path, "/v1/sessions/%s", id);
-    test_resp r;
-    double t0 = now_s();
-    CHECK(http_call(D.url, "DELETE", path, NULL, NULL, &r) == 0 && r.status == 204);
-    test_resp_free(&r);
-    long n = 1;
-    while (n != 0 && now_s() - t0 < CANCEL_BOUND_S) {
-        n = operations_running();
-        if (n) sleep_ms(5);
+    static const struct {
+        const char *create, *step;
+    } cases[] = {
+        {"{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000,\"seed\":2}",
+         "{\"ruptures\":4000000000,\"wait\":false}"},
+        {"{\"model\":\"network\",\"preset\":\"hex\",\"cells\":1000000,\"seed\":2}",
+         "{\"ruptures\":900000,\"wait\":false}"},
+        {"{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000,\"n_max\":65536}",
+         "{\"until_time\":0.99,\"wait\":false}"},
+    };
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        char id[32], path[96];
+        create(cases[i].create, id);
+        start_async(D.url, id, cases[i].step, NULL);
+        /* this step alone runs once an earlier one (a test's cancelled steps) has wound down */
+        long running = -1;
+        for (double w0 = now_s(); (running = operations_running()) != 1 && now_s() - w0 < 10;)
+            sleep_ms(5);
+        CHECKF(running == 1, "%ld operations running, 1 expected", running);
+        snprintf(path, sizeof path, "/v1/sessions/%s", id);
+        json_t *j = get(D.url, id);
+        CHECKF(j && json_is_true(json_object_get(j, "busy")), "%s: not running", cases[i].create);
+        json_decref(j);
+        test_resp r;
+        double t0 = now_s();
+        CHECK(http_call(D.url, "DELETE", path, NULL, NULL, &r) == 0 && r.status == 204);
+        test_resp_free(&r);
+        long n = 1;
+        while (n != 0 && now_s() - t0 < CANCEL_BOUND_S) {
+            n = operations_running();
+            if (n) sleep_ms(5);
+        }
+        double dt = now_s() - t0;
+        CHECKF(n == 0, "%s: the deleted session's step still runs after %.3f s", cases[i].create,
+               dt);
+        CHECK(http_call(D.url, "GET", path, NULL, NULL, &r) == 0 && r.status == 404);
+        test_resp_free(&r);
+        printf("%s: delete stopped the step in %.1f ms\n", cases[i].create, dt * 1e3);
     }
-    double dt = now_s() - t0;
-    CHECKF(n == 0, "the deleted session's step still runs after %.3f s", dt);
-    CHECK(http_call(D.url, "GET", path, NULL, NULL, &r) == 0 && r.status == 404);
-    test_resp_free(&r);
-    printf("delete stopped the step in %.1f ms\n", dt * 1e3);
 }
 
-/* SIGTERM with long steps running (operations of each model and a waiting request): the
+/* SIGTERM with long steps running (an operation of each model and a waiting request): the
  * daemon answers the waiting request and exits 0 within the bound. */
 static void test_shutdown_latency(void)
 {
@@ -214,9 +232,18 @@ static void test_shutdown_latency(void)
     create_at(d.url, "{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000,\"n_max_cap\":8192}",
               k);
     start_async(d.url, k, "{\"until_time\":0.99,\"wait\":false}", NULL);
+    char n[32];
+    create_at(d.url, "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":1000000}", n);
+    start_async(d.url, n, "{\"ruptures\":900000,\"wait\":false}", NULL);
     pthread_t th;
     pthread_create(&th, NULL, run_waiting_step, &w);
     sleep_ms(300);
+    const char *ops[] = {a, k, n};
+    for (int i = 0; i < 3; i++) { /* every operation still runs at the signal */
+        json_t *j = get(d.url, ops[i]);
+        CHECKF(j && json_is_true(json_object_get(j, "busy")), "%s ended before the signal", ops[i]);
+        json_decref(j);
+    }
     double t0 = now_s();
     kill(d.pid, SIGTERM);
     int st = 0;
@@ -236,7 +263,7 @@ static void test_shutdown_latency(void)
     CHECKF(w.r.status == 200 && strcmp(jstr(w.r.json, "stop"), "cancelled") == 0, "%ld %s",
            w.r.status, w.r.body);
     test_resp_free(&w.r);
-    printf("shutdown with three running steps took %.1f ms\n", dt * 1e3);
+    printf("shutdown with four running steps took %.1f ms\n", dt * 1e3);
 }
 
 int main(void)

@@ -5,6 +5,7 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <pthread.h>
+#include <stdatomic.h>
 #include <stdbool.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -253,8 +254,21 @@ static void test_network_cell_limit(void)
                         "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":1000}"};
     for (int i = 0; i < 2; i++) {
         CHECK(http_call(d.url, "POST", "/v1/sessions", ok[i], NULL, &r) == 0);
-        CHECKF(r.status == 201 && json_integer_value(json_object_get(r.json, "initial_cells")) > 0,
-               "%s: %ld %s", ok[i], r.status, r.body);
+        long built = r.status == 201 ? jint(r.json, "initial_cells") : -1;
+        CHECKF(built >= 990 && jint(r.json, "cells") == built, "%s: %ld %s", ok[i], r.status,
+               r.body);
+        /* initial_cells is what was built (the lattice rounds): the histogram counts as many */
+        char path[96];
+        snprintf(path, sizeof path, "/v1/sessions/%s/histogram", jstr(r.json, "id"));
+        test_resp_free(&r);
+        CHECK(http_call(d.url, "GET", path, NULL, NULL, &r) == 0 && r.status == 200);
+        long counted = 0;
+        const char *k;
+        json_t *v;
+        json_object_foreach(json_object_get(r.json, "counts"), k, v) counted +=
+            (long)json_integer_value(v);
+        CHECKF(counted == built, "%s: %ld cells built, the histogram counts %ld", ok[i], built,
+               counted);
         test_resp_free(&r);
     }
     CHECK(http_call(d.url, "POST", "/v1/sessions",
@@ -506,6 +520,131 @@ static void test_slow_headers(void)
     CHECK(daemon_stop(&d) == 0);
 }
 
+/* A number from /metrics on base: the sample whose line starts with name and a space (-1 if
+ * absent). */
+static long long metric(const char *base, const char *name)
+{
+    test_resp r;
+    long long v = -1;
+    char key[128];
+    snprintf(key, sizeof key, "\n%s ", name);
+    if (http_call(base, "GET", "/metrics", NULL, NULL, &r) == 0 && r.status == 200) {
+        const char *p = strstr(r.body, key);
+        if (p) v = strtoll(p + strlen(key), NULL, 10);
+    }
+    test_resp_free(&r);
+    return v;
+}
+
+/* The kinetic memory reservation charges the implicit steppers' clamped automatic n_max: a
+ * default msbdf session reserves what one at the clamp does, and a larger n_max_cap (16384
+ * once asked for 10 GB and was refused) is accepted and reserves the same. */
+static void test_kinetic_reservation(void)
+{
+    test_daemon d;
+    CHECK(daemon_start(&d, NULL, NULL) == 0);
+    const char *bodies[] = {
+        "{\"model\":\"kinetic\",\"preset\":\"hex\",\"stepper\":\"msbdf\"}",
+        "{\"model\":\"kinetic\",\"preset\":\"hex\",\"stepper\":\"msbdf\",\"n_max_cap\":16384}",
+        "{\"model\":\"kinetic\",\"preset\":\"hex\",\"stepper\":\"msbdf\",\"n_max_cap\":1048576}",
+        "{\"model\":\"kinetic\",\"preset\":\"hex\",\"stepper\":\"msbdf\",\"n_max_cap\":1024}",
+    };
+    long long res[4];
+    for (int i = 0; i < 4; i++) {
+        long long m0 = metric(d.url, "foamd_session_memory_bytes");
+        test_resp r;
+        CHECK(http_call(d.url, "POST", "/v1/sessions", bodies[i], NULL, &r) == 0);
+        CHECKF(r.status == 201 && jint(json_object_get(r.json, "diagnostics"), "n_max_cap") == 1024,
+               "%s: %ld %.300s", bodies[i], r.status, r.body);
+        test_resp_free(&r);
+        res[i] = metric(d.url, "foamd_session_memory_bytes") - m0;
+    }
+    for (int i = 0; i < 3; i++)
+        CHECKF(res[i] == res[3], "%s reserves %lld bytes, at the clamp %lld", bodies[i], res[i],
+               res[3]);
+    CHECKF(res[3] > 0 && res[3] < 256LL << 20, "an msbdf session reserves %lld bytes", res[3]);
+    printf("msbdf session reserves %.1f MB whatever n_max_cap\n", (double)res[3] / 1e6);
+    CHECK(daemon_stop(&d) == 0);
+}
+
+typedef struct waiter {
+    const char *url;
+    char path[96];
+    const char *body;
+    long status;
+    char stop[32];
+    atomic_bool answered; /* read while the call may still wait */
+} waiter;
+
+static void *post_and_wait(void *arg)
+{
+    waiter *w = arg;
+    test_resp r;
+    w->status = http_call(w->url, "POST", w->path, w->body, NULL, &r) == 0 ? r.status : 0;
+    snprintf(w->stop, sizeof w->stop, "%s", r.json ? jstr(r.json, "stop") : "");
+    test_resp_free(&r);
+    atomic_store(&w->answered, true);
+    return NULL;
+}
+
+/* With one HTTP worker, waiting steps and cancels hold none: while three steps wait (each
+ * would run for minutes) health is answered, and six cancels at once of one step are all
+ * answered with the state it stopped at (issue 15: six cancels held the workers for 10 s). */
+static void test_waits_hold_no_worker(void)
+{
+    enum { STEPS = 3, CANCELS = 6 };
+    test_daemon d;
+    const char *args[] = {"--threads", "1", "--chunk-ruptures", "1000000000000", NULL};
+    CHECK(daemon_start(&d, args, NULL) == 0);
+    waiter steps[STEPS], cancels[CANCELS];
+    pthread_t ts[STEPS], tc[CANCELS];
+    for (int i = 0; i < STEPS; i++) {
+        char id[32];
+        create_at(d.url, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000}", id);
+        steps[i] = (waiter){.url = d.url, .body = "{\"ruptures\":4000000000}"};
+        snprintf(steps[i].path, sizeof steps[i].path, "/v1/sessions/%s/step", id);
+        CHECK(pthread_create(&ts[i], NULL, post_and_wait, &steps[i]) == 0);
+    }
+    long long running = 0;
+    for (double t0 = now_s(); running != STEPS && now_s() - t0 < 10; sleep_ms(5))
+        running = metric(d.url, "foamd_operations_running");
+    CHECKF(running == STEPS, "%lld steps running, %d expected", running, STEPS);
+    test_resp r;
+    CHECK(http_call(d.url, "GET", "/v1/health", NULL, NULL, &r) == 0 && r.status == 200);
+    test_resp_free(&r);
+    for (int i = 0; i < STEPS; i++) /* the steps still wait: health did not wait for them */
+        CHECKF(!atomic_load(&steps[i].answered), "step %d answered before its cancel", i);
+    /* six cancels of the first step at once */
+    char cpath[96];
+    snprintf(cpath, sizeof cpath, "%.*s/cancel", (int)(strlen(steps[0].path) - strlen("/step")),
+             steps[0].path);
+    for (int i = 0; i < CANCELS; i++) {
+        cancels[i] = (waiter){.url = d.url, .body = "{}"};
+        snprintf(cancels[i].path, sizeof cancels[i].path, "%s", cpath);
+        CHECK(pthread_create(&tc[i], NULL, post_and_wait, &cancels[i]) == 0);
+    }
+    CHECK(http_call(d.url, "GET", "/v1/health", NULL, NULL, &r) == 0 && r.status == 200);
+    test_resp_free(&r);
+    for (int i = 0; i < CANCELS; i++) {
+        pthread_join(tc[i], NULL);
+        CHECKF(cancels[i].status == 200, "cancel %d: %ld", i, cancels[i].status);
+    }
+    pthread_join(ts[0], NULL);
+    CHECKF(steps[0].status == 200 && strcmp(steps[0].stop, "cancelled") == 0, "step: %ld %s",
+           steps[0].status, steps[0].stop);
+    for (int i = 1; i < STEPS; i++) { /* the others: cancelled in turn, answered */
+        char p[96];
+        snprintf(p, sizeof p, "%.*s/cancel", (int)(strlen(steps[i].path) - strlen("/step")),
+                 steps[i].path);
+        CHECK(http_call(d.url, "POST", p, "{}", NULL, &r) == 0 && r.status == 200);
+        test_resp_free(&r);
+        pthread_join(ts[i], NULL);
+        CHECKF(steps[i].status == 200 && strcmp(steps[i].stop, "cancelled") == 0, "step %d: %ld", i,
+               steps[i].status);
+    }
+    CHECK(daemon_stop(&d) == 0);
+}
+
 int main(void)
 {
     if (daemon_start(&D, NULL, NULL)) {
@@ -526,5 +665,7 @@ int main(void)
     test_snapshot_budget();
     test_slow_clients();
     test_slow_headers();
+    test_kinetic_reservation();
+    test_waits_hold_no_worker();
     return TEST_DONE();
 }

@@ -64,7 +64,8 @@ static const setting settings[] = {
     U64("max-connections-per-address", max_connections_per_address, 1, 100000, "256",
         "open connections from one client address"),
     U64("header-deadline", header_deadline, 1, 86400, "10",
-        "seconds a connection's first request head may take to arrive (then closed)"),
+        "seconds a request head may take to arrive, from the connection's accept or its "
+        "previous answer (then closed)"),
     U64("request-deadline", request_deadline, 1, 86400, "30",
         "seconds a request's body may take once its head has arrived (then closed)"),
     U64("max-renders", max_renders, 1, 1024, "2",

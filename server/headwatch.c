@@ -1,4 +1,4 @@
-/* headwatch.c -- the deadline on a connection's request head (--header-deadline).
+/* headwatch.c -- the deadline on a connection's request heads (--header-deadline).
  *
  * libmicrohttpd 0.9 calls no foamd code until a request's headers are complete, and its idle
  * timeout restarts with every byte, so a client that trickles one header line every few
@@ -13,9 +13,11 @@
  * linked in at NOTIFY_STARTED and unlinked, under the lock, when the head is complete or at
  * NOTIFY_CLOSED, which frees it. MHD calls NOTIFY_CLOSED before it closes the socket, so
  * the sweeper, holding the lock, only ever shuts down an fd that still belongs to the
- * entry's connection (never one closed and reused). Only the first request of a connection
- * is watched: a keep-alive connection waiting for its next request is left to
- * --connection-timeout. */
+ * entry's connection (never one closed and reused). Every request of a connection is
+ * watched: when one has been answered (the completion callback), hw_head_again links the
+ * entry in again from that moment, so a keep-alive connection's next head is due within the
+ * deadline too (libmicrohttpd does not say when its first byte arrives: the idle wait before
+ * it counts). */
 #include "headwatch.h"
 
 #include <errno.h>
@@ -148,6 +150,21 @@ void hw_head_done(headwatch *w, void *token)
     pthread_mutex_lock(&w->lock);
     e->done = true;
     unlink_entry(w, e); /* the sweeper never needs it again; hw_closed frees it */
+    pthread_mutex_unlock(&w->lock);
+}
+
+void hw_head_again(headwatch *w, void *token)
+{
+    hw_entry *e = token;
+    if (!e) return;
+    pthread_mutex_lock(&w->lock);
+    if (e->done && !e->shut) {
+        e->done = false;
+        e->t0 = mono_now();
+        e->next = w->head;
+        if (w->head) w->head->prev = e;
+        w->head = e;
+    }
     pthread_mutex_unlock(&w->lock);
 }
 

@@ -1,6 +1,7 @@
-/* headwatch.h -- the deadline on a connection's request head (--header-deadline): a
- * connection whose first request's headers are not complete that many seconds after it was
- * accepted is shut down. See headwatch.c for how and why. */
+/* headwatch.h -- the deadline on a connection's request heads (--header-deadline): a
+ * connection whose next request's headers are not complete that many seconds after it was
+ * accepted, or after its previous request was answered, is shut down. See headwatch.c for
+ * how and why. */
 #ifndef FOAMD_HEADWATCH_H
 #define FOAMD_HEADWATCH_H
 
@@ -17,6 +18,9 @@ void hw_stop(headwatch *w);
  * call, ends the watch. hw_closed, at NOTIFY_CLOSED (before MHD closes fd), frees the token. */
 void *hw_opened(headwatch *w, int fd);
 void hw_head_done(headwatch *w, void *token);
+/* hw_head_again, at the completion of an answered request, watches the connection's next
+ * head from now (no-op unless its head was done). */
+void hw_head_again(headwatch *w, void *token);
 void hw_closed(headwatch *w, void *token);
 
 #endif

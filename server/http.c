@@ -588,11 +588,14 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
 static void on_completed(void *cls, struct MHD_Connection *conn, void **con_cls,
                          enum MHD_RequestTerminationCode toe)
 {
-    (void)conn;
-    (void)toe;
     srv *s = cls;
     http_req *r = *con_cls;
     if (!r) return;
+    if (toe == MHD_REQUEST_TERMINATED_COMPLETED_OK) { /* answered: the next head is due */
+        const union MHD_ConnectionInfo *ci =
+            MHD_get_connection_info(conn, MHD_CONNECTION_INFO_SOCKET_CONTEXT);
+        if (ci) hw_head_again(s->heads, ci->socket_context);
+    }
     double dt = sess_now() - r->t0;
     metrics_request(s->metrics, r->route, r->status, dt);
     if (!s->cfg.quiet)

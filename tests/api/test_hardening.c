@@ -520,6 +520,63 @@ static void test_slow_headers(void)
     CHECK(daemon_stop(&d) == 0);
 }
 
+/* Read one answer's head from fd (up to its blank line), at most timeout_ms per read. Its
+ * status, or -1 when the connection closed or went quiet first. */
+static long read_head(int fd, int timeout_ms)
+{
+    char out[4096];
+    size_t n = 0;
+    out[0] = '\0';
+    struct pollfd p = {.fd = fd, .events = POLLIN};
+    while (n + 1 < sizeof out && !strstr(out, "\r\n\r\n") && poll(&p, 1, timeout_ms) == 1) {
+        ssize_t k = recv(fd, out + n, sizeof out - 1 - n, 0);
+        if (k <= 0) return -1;
+        n += (size_t)k;
+        out[n] = '\0';
+    }
+    return strstr(out, "\r\n\r\n") ? raw_status(out) : -1;
+}
+
+/* --header-deadline holds every request head of a keep-alive connection, counted from the
+ * previous answer: a next request sent at once is answered on the same connection, one that
+ * trickles a header line every 0.5 s is closed (without the deadline, --connection-timeout
+ * 300 would let it trickle for as long as it likes: the idle timeout restarts with every
+ * line). */
+static void test_keepalive_heads(void)
+{
+    test_daemon d;
+    const char *args[] = {"--header-deadline", "1", "--connection-timeout", "300", NULL};
+    CHECK(daemon_start(&d, args, NULL) == 0);
+    const char *req = "GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
+    int fd = connect_to(d.port);
+    CHECK(fd >= 0);
+    for (int i = 0; i < 3; i++) { /* keep-alive works: three answers on one connection */
+        CHECK(send(fd, req, strlen(req), MSG_NOSIGNAL) == (ssize_t)strlen(req));
+        long st = read_head(fd, 5000);
+        CHECKF(st == 200, "request %d on the connection: %ld", i, st);
+        char body[256];
+        struct pollfd p = {.fd = fd, .events = POLLIN};
+        while (poll(&p, 1, 50) == 1 && recv(fd, body, sizeof body, MSG_DONTWAIT) > 0)
+            ; /* the small JSON body */
+    }
+    const char *head = "GET /v1/health HTTP/1.1\r\nHost: 127.0.0.1\r\n";
+    CHECK(send(fd, head, strlen(head), MSG_NOSIGNAL) == (ssize_t)strlen(head));
+    double t0 = now_s();
+    bool closed = false;
+    while (!closed && now_s() - t0 < 8) {
+        struct pollfd q = {.fd = fd, .events = POLLIN};
+        char c;
+        closed = (poll(&q, 1, 0) == 1 && recv(fd, &c, 1, 0) <= 0) ||
+                 send(fd, "X-Slow: 1\r\n", 11, MSG_NOSIGNAL) != 11;
+        if (!closed) sleep_ms(500);
+    }
+    double took = now_s() - t0;
+    close(fd);
+    CHECKF(closed, "a trickling second head still open after %.1f s (deadline 1 s)", took);
+    printf("keep-alive: a trickling second head closed after %.1f s (deadline 1 s)\n", took);
+    CHECK(daemon_stop(&d) == 0);
+}
+
 /* A number from /metrics on base: the sample whose line starts with name and a space (-1 if
  * absent). */
 static long long metric(const char *base, const char *name)
@@ -665,6 +722,7 @@ int main(void)
     test_snapshot_budget();
     test_slow_clients();
     test_slow_headers();
+    test_keepalive_heads();
     test_kinetic_reservation();
     test_waits_hold_no_worker();
     return TEST_DONE();

@@ -262,13 +262,22 @@ int net_create_from(dcel *d, uint64_t seed, model **out, model_error *err)
 
 #define NET_CANCEL_EVERY 1024 /* ruptures between two polls of req->cancel */
 
+static bool cancel_set(const atomic_bool *cancel)
+{
+    return cancel && atomic_load(cancel);
+}
+
 /* Up to k ruptures as chain_step does, relaxing the geometry each time the rupture count
  * reaches a multiple of relax_every: the relaxations fall at the same counts however the
- * steps are split into calls. */
-static int advance(network *s, uint64_t k, uint64_t *performed)
+ * steps are split into calls. cancel is polled after every relaxation (each costs
+ * relax_sweeps passes over the vertices, so a foam relaxed at every rupture would otherwise
+ * run NET_CANCEL_EVERY of them between two polls); *cancelled says it stopped there. */
+static int advance(network *s, uint64_t k, const atomic_bool *cancel, uint64_t *performed,
+                   bool *cancelled)
 {
     uint64_t done = 0;
     int rc = 0;
+    *cancelled = false;
     while (done < k) {
         chain_stats st;
         chain_get_stats(s->c, &st);
@@ -284,6 +293,10 @@ static int advance(network *s, uint64_t k, uint64_t *performed)
             geom_relax(s->d, s->relax_sweeps);
             chain_lengths_changed(s->c);
             s->relaxations++;
+            if (done < k && cancel_set(cancel)) {
+                *cancelled = true;
+                break;
+            }
         }
     }
     *performed = done;
@@ -305,19 +318,23 @@ static int net_step(model *m, const model_step_req *req, model_step_result *res,
         }
     }
     /* the chain runs in pieces of NET_CANCEL_EVERY ruptures with req->cancel polled between
-     * them (the chain's stream does not depend on how its steps are split) */
+     * them and after every relaxation (the chain's stream does not depend on how its steps
+     * are split, and a relaxation is never cut) */
     uint64_t done = 0;
     int rc = 0;
     while (done < k) {
-        if (req->cancel && atomic_load(req->cancel)) {
+        bool cancelled = cancel_set(req->cancel);
+        if (!cancelled) {
+            uint64_t want = k - done < NET_CANCEL_EVERY ? k - done : NET_CANCEL_EVERY, piece = 0;
+            rc = advance(s, want, req->cancel, &piece, &cancelled);
+            done += piece;
+            if (!cancelled && (rc || piece < want)) break;
+        }
+        if (cancelled) {
             res->performed = done;
             res->stop = MODEL_STOP_CANCELLED;
             return MODEL_OK;
         }
-        uint64_t want = k - done < NET_CANCEL_EVERY ? k - done : NET_CANCEL_EVERY, piece = 0;
-        rc = advance(s, want, &piece);
-        done += piece;
-        if (rc || piece < want) break;
     }
     res->performed = done;
     if (rc == CHAIN_ENOTRUP)

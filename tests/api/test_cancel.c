@@ -119,21 +119,27 @@ static void test_operations_cancelled(void)
     static const struct {
         const char *create, *step, *prefer;
         double target;
+        long settle_ms; /* before the cancel (0: 20 ms) */
     } cases[] = {
         {"{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000,\"seed\":1}",
-         "{\"ruptures\":9000000,\"wait\":false}", NULL, 9e6},
+         "{\"ruptures\":9000000,\"wait\":false}", NULL, 9e6, 0},
         {"{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000,\"seed\":1}",
-         "{\"until_time\":0.5}", "Prefer: respond-async", 5e9},
+         "{\"until_time\":0.5}", "Prefer: respond-async", 5e9, 0},
         {"{\"model\":\"network\",\"preset\":\"hex\",\"cells\":300000,\"seed\":1}",
-         "{\"until_time\":0.9,\"wait\":false}", NULL, 0.9 * 299586},
+         "{\"until_time\":0.9,\"wait\":false}", NULL, 0.9 * 299586, 0},
         {"{\"model\":\"network\",\"preset\":\"hex\",\"cells\":1000000,\"seed\":1}",
-         "{\"ruptures\":900000}", "Prefer: wait=5, respond-async", 9e5},
+         "{\"ruptures\":900000}", "Prefer: wait=5, respond-async", 9e5, 0},
+        /* relaxed after every rupture: the network polls after each relaxation too (it ran
+         * 1024 of them between two polls: two minutes at 300000 cells) */
+        {"{\"model\":\"network\",\"preset\":\"hex\",\"cells\":100000,\"seed\":1,"
+         "\"geometry\":true,\"relax_every\":1}",
+         "{\"until_time\":0.9,\"wait\":false}", NULL, 0.9 * 100300, 300},
         /* the kinetic model polls at every solver step (issue 15's cases: one chunk each) */
         {"{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000,\"n_max_cap\":8192}",
-         "{\"until_time\":0.99,\"wait\":false}", NULL, 990},
+         "{\"until_time\":0.99,\"wait\":false}", NULL, 990, 0},
         {"{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000000000000,"
          "\"n_max_cap\":8192}",
-         "{\"until_time\":0.99,\"wait\":false}", NULL, 0.99e12},
+         "{\"until_time\":0.99,\"wait\":false}", NULL, 0.99e12, 0},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         char id[32];
@@ -143,7 +149,7 @@ static void test_operations_cancelled(void)
         /* a moment for the step to get going, well short of the quickest case's whole step
          * (the 300000-cell network reaches t = 0.9 in 0.2 s on a fast machine, whose
          * progress is not reported until it ends: ruptures_done cannot be waited for) */
-        sleep_ms(20);
+        sleep_ms(cases[i].settle_ms ? cases[i].settle_ms : 20);
         double dt = cancel_running(D.url, id, cases[i].target);
         printf("%s: cancel landed in %.1f ms\n", cases[i].create, dt * 1e3);
         char path[96];

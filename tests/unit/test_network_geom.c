@@ -2,10 +2,13 @@
  * valid after every rupture, spring relaxation against known fixed points, relaxation at the
  * same rupture counts however steps are split, and the options rejected without geometry. */
 #include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "chain.h"
 #include "dcel.h"
@@ -204,6 +207,61 @@ static void test_relax_chunking(void)
     model_free(b);
 }
 
+static long long relaxations(const model *m)
+{
+    model_field f[32];
+    size_t n = model_get_diagnostics(m, f, 32);
+    for (size_t i = 0; i < n && i < 32; i++)
+        if (strcmp(f[i].name, "relaxations") == 0) return (long long)f[i].u.i;
+    return -1;
+}
+
+static void *set_later(void *arg)
+{
+    nanosleep(&(struct timespec){.tv_nsec = 5000000L}, NULL);
+    atomic_store((atomic_bool *)arg, true);
+    return NULL;
+}
+
+/* A foam relaxed at every rupture polls cancel after each relaxation: a step cancelled by
+ * another thread stops after a whole relaxation (as many as ruptures done), and stepping on
+ * to the same count gives the uncancelled foam bit for bit. */
+static void test_relax_cancel(void)
+{
+    enum { K = 3000 };
+    model *a = make("voronoi", 4000, "torus", true, 1, NULL);
+    model *b = make("voronoi", 4000, "torus", true, 1, NULL);
+    if (!a || !b) return;
+    atomic_bool flag = false;
+    pthread_t th;
+    CHECK(pthread_create(&th, NULL, set_later, &flag) == 0);
+    model_step_result res;
+    model_error err;
+    CHECK(model_step(a, &(model_step_req){.ruptures = K, .until_time = -1, .cancel = &flag}, &res,
+                     &err) == 0);
+    pthread_join(th, NULL);
+    uint64_t done = res.performed;
+    CHECKF(res.stop == MODEL_STOP_CANCELLED ? done < K : done == K, "stop %d after %llu",
+           (int)res.stop, (unsigned long long)done);
+    CHECKF(relaxations(a) == (long long)done, "%lld relaxations after %llu ruptures",
+           relaxations(a), (unsigned long long)done);
+    if (done < K)
+        CHECK(model_step(a, &(model_step_req){.ruptures = K - done, .until_time = -1}, &res,
+                         &err) == 0 &&
+              res.performed == K - done);
+    CHECK(model_step(b, &(model_step_req){.ruptures = K, .until_time = -1}, &res, &err) == 0);
+    const dcel *da = net_dcel(a), *db = net_dcel(b);
+    CHECK(da->nv == db->nv && da->nh == db->nh);
+    CHECK(memcmp(da->x, db->x, da->nv * sizeof(double)) == 0);
+    CHECK(memcmp(da->y, db->y, da->nv * sizeof(double)) == 0);
+    CHECK(memcmp(da->he, db->he, da->nh * sizeof *da->he) == 0);
+    CHECK(relaxations(a) == K && relaxations(b) == K);
+    printf("relaxed foam: cancelled after %llu of %d ruptures, then equal\n",
+           (unsigned long long)done, K);
+    model_free(a);
+    model_free(b);
+}
+
 static void test_options(void)
 {
     model_error err = {0};
@@ -235,6 +293,7 @@ int main(void)
     test_relax_energy("square");
     test_relax_energy("torus");
     test_relax_chunking();
+    test_relax_cancel();
     test_options();
     return TEST_DONE();
 }

@@ -183,8 +183,10 @@ typedef enum {
     MODEL_STOP_CANCELLED /* req->cancel was seen set; the state is consistent */
 } model_stop;
 
-/* Wall time within which a step polls req->cancel, whatever the model and its size: the
- * chains every so many ruptures, the kinetic model at every solver step. */
+/* Wall time within which a step aims to poll req->cancel, whatever the model and its size:
+ * the chains every so many ruptures (the network also after every relaxation, which is never
+ * cut), the kinetic model at every right-hand side (one of them at the largest n_max costs
+ * about this much). */
 #define MODEL_CANCEL_POLL_MS 50
 
 typedef struct model_step_req {

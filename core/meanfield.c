@@ -30,10 +30,10 @@
 struct meanfield {
     model base;
     rng *r;
-    uint64_t N;     /* initial cells */
-    uint64_t m;     /* ruptures done */
-    uint64_t cells; /* sum L_n */
-    uint64_t c4;    /* sum_{n>=4} L_n */
+    uint64_t N;        /* initial cells */
+    uint64_t ruptures; /* done */
+    uint64_t cells;    /* sum L_n */
+    uint64_t c4;       /* sum_{n>=4} L_n */
     uint64_t L3;
     uint64_t sides; /* sum n L_n */
     uint64_t wt;    /* sum_{n>=4} n L_n = wd + ws */
@@ -391,7 +391,7 @@ static int mf_rupture(meanfield *s, uint64_t *trace, bool literal)
     rc |= mf_add(s, nu2 - 1, 1);
     assert(rc == MODEL_OK);
     (void)rc;
-    s->m++;
+    s->ruptures++;
     if (trace) {
         trace[0] = nu1;
         trace[1] = nu2;
@@ -527,7 +527,7 @@ int mf_step(model *m, const model_step_req *req, model_step_result *res, model_e
     uint64_t k = req->ruptures;
     res->stop = MODEL_STOP_DONE;
     if (req->until_time >= 0) {
-        uint64_t kt = model_ruptures_until(s->N, s->m, req->until_time);
+        uint64_t kt = model_ruptures_until(s->N, s->ruptures, req->until_time);
         if (kt <= k) {
             k = kt;
             res->stop = MODEL_STOP_TIME;
@@ -576,8 +576,8 @@ static void mf_summary(const model *m, model_summary *o)
     const meanfield *s = (const meanfield *)m;
     o->initial_cells = s->N;
     o->cells = (double)s->cells;
-    o->ruptures = s->m;
-    o->time = (double)s->m / (double)s->N;
+    o->ruptures = s->ruptures;
+    o->time = (double)s->ruptures / (double)s->N;
     o->absorbed = mf_is_absorbing(s);
     o->total_sides = (double)s->sides;
     o->max_sides = (double)mf_max_sides(m);
@@ -650,7 +650,7 @@ static int mf_save(const model *m, model_buf *b, model_error *err)
 {
     (void)err;
     const meanfield *s = (const meanfield *)m;
-    uint64_t head[] = {MF_CKPT_VERSION, s->N, s->m, s->L3};
+    uint64_t head[] = {MF_CKPT_VERSION, s->N, s->ruptures, s->L3};
     int rc = MODEL_OK;
     for (size_t i = 0; i < sizeof head / sizeof head[0] && !rc; i++)
         rc = model_buf_put_u64(b, head[i]);
@@ -748,13 +748,13 @@ static int mf_load_state(meanfield *s, model_reader *r, model_error *err)
         return model_error_set(err, MODEL_EINVAL, "payload version %llu unknown (reads %d)",
                                (unsigned long long)head[0], MF_CKPT_VERSION);
     s->N = head[1];
-    s->m = head[2];
+    s->ruptures = head[2];
     s->L3 = head[3];
-    if (s->N < 1 || s->N > MF_CELLS_MAX || s->m > s->N || s->L3 > MF_CELLS_MAX)
+    if (s->N < 1 || s->N > MF_CELLS_MAX || s->ruptures > s->N || s->L3 > MF_CELLS_MAX)
         return model_error_set(err, MODEL_EINVAL,
                                "N = %llu, ruptures = %llu, L3 = %llu (N in [1, %llu], "
                                "ruptures <= N)",
-                               (unsigned long long)s->N, (unsigned long long)s->m,
+                               (unsigned long long)s->N, (unsigned long long)s->ruptures,
                                (unsigned long long)s->L3, (unsigned long long)MF_CELLS_MAX);
     uint64_t cells = s->L3;
     if (mf_get(r, s->dcnt, MF_DN, "dense counts", err)) return MODEL_EINVAL;
@@ -778,11 +778,11 @@ static int mf_load_state(meanfield *s, model_reader *r, model_error *err)
     s->wt = s->wd + s->ws;
     s->cells = cells;
     s->sides = 3 * s->L3 + s->wt;
-    if (cells + s->m != s->N)
+    if (cells + s->ruptures != s->N)
         return model_error_set(err, MODEL_EINVAL,
                                "%llu cells after %llu ruptures of N = %llu (a rupture removes "
                                "one cell)",
-                               (unsigned long long)cells, (unsigned long long)s->m,
+                               (unsigned long long)cells, (unsigned long long)s->ruptures,
                                (unsigned long long)s->N);
     uint64_t rlen;
     unsigned char st[256];

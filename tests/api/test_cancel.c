@@ -6,7 +6,10 @@
  * The daemon runs with --chunk-ruptures 10^12, so each step is one chunk to the server: only
  * the model's own polling of the cancel flag can stop it early. The bound (CANCEL_BOUND_S) is
  * generous against MODEL_CANCEL_POLL_MS = 50 ms because the machine is shared; each step asked
- * for runs for many seconds if not stopped, so landing within the bound is the model's doing. */
+ * for runs for many seconds if not stopped, so landing within the bound is the model's doing.
+ * The daemons run their steps at --step-nice 0: at the default nice 10 a step on a machine
+ * loaded by other jobs gets a small share of a core, and the time to its next poll measures
+ * the scheduler rather than the model (a sanitizer run beside two others once took 1.9 s). */
 #include <pthread.h>
 #include <signal.h>
 #include <stdio.h>
@@ -224,7 +227,7 @@ static void test_delete_stops_step(void)
 static void test_shutdown_latency(void)
 {
     test_daemon d;
-    const char *const args[] = {"--chunk-ruptures", "1000000000000", NULL};
+    const char *const args[] = {"--chunk-ruptures", "1000000000000", "--step-nice", "0", NULL};
     CHECK(daemon_start(&d, args, NULL) == 0);
     if (!d.pid) return;
     char a[32];
@@ -274,7 +277,7 @@ static void test_shutdown_latency(void)
 
 int main(void)
 {
-    const char *const args[] = {"--chunk-ruptures", "1000000000000", NULL};
+    const char *const args[] = {"--chunk-ruptures", "1000000000000", "--step-nice", "0", NULL};
     if (daemon_start(&D, args, NULL)) {
         fprintf(stderr, "could not start foamd\n");
         return 1;

@@ -13,6 +13,7 @@
 #include <pthread.h>
 #include <signal.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -236,13 +237,14 @@ static void test_shutdown_latency(void)
     /* the waiting step must still be running at the signal whatever the machine's speed: a
      * 300000-cell network reached t = 0.9 in 0.2 s once; 10^10 mean-field cells never do */
     create_at(d.url, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":10000000000}", w.id);
-    start_async(d.url, a, "{\"ruptures\":4000000000,\"wait\":false}", NULL);
-    char k[32];
-    create_at(d.url, "{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000,\"n_max_cap\":8192}",
+    /* every session is built before any step starts (a 10^6-cell network takes seconds
+     * under the sanitizers: long enough for a kinetic step to reach its singular end) */
+    char k[32], n[32];
+    create_at(d.url, "{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000,\"n_max\":65536}",
               k);
-    start_async(d.url, k, "{\"until_time\":0.99,\"wait\":false}", NULL);
-    char n[32];
     create_at(d.url, "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":1000000}", n);
+    start_async(d.url, a, "{\"ruptures\":4000000000,\"wait\":false}", NULL);
+    start_async(d.url, k, "{\"until_time\":0.99,\"wait\":false}", NULL);
     start_async(d.url, n, "{\"ruptures\":900000,\"wait\":false}", NULL);
     pthread_t th;
     pthread_create(&th, NULL, run_waiting_step, &w);
@@ -250,7 +252,10 @@ static void test_shutdown_latency(void)
     const char *ops[] = {a, k, n};
     for (int i = 0; i < 3; i++) { /* every operation still runs at the signal */
         json_t *j = get(d.url, ops[i]);
-        CHECKF(j && json_is_true(json_object_get(j, "busy")), "%s ended before the signal", ops[i]);
+        char *text = j ? json_dumps(json_object_get(j, "operation"), JSON_COMPACT) : NULL;
+        CHECKF(j && json_is_true(json_object_get(j, "busy")), "%s ended before the signal: %s",
+               ops[i], text ? text : "");
+        free(text);
         json_decref(j);
     }
     double t0 = now_s();

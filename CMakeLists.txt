@@ -40,6 +40,13 @@ find_package(Threads REQUIRED)
 # core: the models; no HTTP, no JSON.
 file(GLOB FOAM_CORE_SRC CONFIGURE_DEPENDS core/*.c core/network/*.c)
 add_library(foamcore STATIC ${FOAM_CORE_SRC})
+# CVODE's vector operations (elementwise loops over n_max entries) vectorised by GCC's
+# dynamic cost model, which checks at run time that the vectors do not overlap; each entry
+# is computed as in the scalar loop (no reassociation: the reductions stay scalar), so the
+# results are the same bit for bit.
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(core/ode_cvode.c PROPERTIES COMPILE_OPTIONS -fvect-cost-model=dynamic)
+endif()
 target_include_directories(foamcore PUBLIC core core/network)
 target_link_libraries(foamcore PUBLIC PkgConfig::GSL PkgConfig::FFTW Threads::Threads m)
 # SUNDIALS CVODE (Debian libsundials-dev, no pkg-config file): the kinetic "cvode" stepper.

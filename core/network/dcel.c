@@ -378,10 +378,14 @@ static int check_hole_records(const dcel *d, char *msg, size_t msglen)
         if (r != DCEL_NONE && (r >= d->hole_cap || d->hole[r].half != h))
             return fail(msg, msglen, "half-edge %u claims hole record %u", h, r);
     }
-    /* the free chain holds every other record, each once (dcel_hole_add takes its head) */
+    /* the free chain holds every other record, each once (dcel_hole_add takes its head),
+     * blank as dcel_hole_del leaves it: a free record naming a half-edge could be claimed by
+     * that half-edge's hhole above, and a rupture through it would free it again (from a
+     * face it is not in) */
     uint64_t free_n = 0;
     for (uint32_t r = d->hole_free; r != DCEL_NONE; r = d->hole[r].next)
-        if (r >= d->hole_cap || d->hole[r].face != DCEL_NONE || ++free_n > d->hole_cap - used)
+        if (r >= d->hole_cap || d->hole[r].face != DCEL_NONE || d->hole[r].half != DCEL_NONE ||
+            d->hole[r].prev != DCEL_NONE || ++free_n > d->hole_cap - used)
             return fail(msg, msglen, "the free hole records are chained wrongly at record %u", r);
     if (free_n != d->hole_cap - used)
         return fail(msg, msglen, "%llu free hole records, %llu expected",

@@ -453,9 +453,8 @@ static void flip_all(const model_buf *net, size_t *refusedn, size_t *loadedn, si
     model_buf_free(&b);
 }
 
-/* A relaxed square foam stepped until it holds an island: its checkpoint's every byte
- * flipped is refused or loads a valid state that steps (the HOLE section included). */
-static void net_damage_relaxed(void)
+/* A relaxed 120-cell square foam stepped until it holds an island (NULL: none formed). */
+static model *relaxed_island(void)
 {
     net_variant v = {"voronoi", "square", "uniform", 120, 0, 0, false, false, true};
     model *a = NULL;
@@ -473,6 +472,51 @@ static void net_damage_relaxed(void)
         }
     }
     CHECKF(a != NULL, "no 120-cell relaxed foam formed an island in 39 seeds");
+    return a;
+}
+
+static void set32(char *p, uint32_t v)
+{
+    for (int i = 0; i < 4; i++)
+        p[i] = (char)(v >> (8 * i));
+}
+
+/* A free hole record made to name a live half-edge that names no loop (the record's half and
+ * that half-edge's hhole pointing at each other), resealed: two consistent changes no single
+ * flip makes. A rupture through that half-edge would take the free record for a cell's
+ * (dcel_hole_del of a record without a face: a write far out of fhole), so the load refuses
+ * it. */
+static void net_damage_free_hole(void)
+{
+    model *a = relaxed_island();
+    if (!a) return;
+    const dcel *d = net_dcel(a);
+    uint32_t r = d->hole_free, h = DCEL_NONE;
+    for (uint32_t f = 0; f < d->nf && h == DCEL_NONE; f++)
+        if (d->sides[f] && d->hhole[d->fhalf[f]] == DCEL_NONE) h = d->fhalf[f];
+    CHECK(r != DCEL_NONE && h != DCEL_NONE);
+    model_buf b = save(a);
+    const char *tag = NULL;
+    for (size_t i = NET_PAYLOAD; i + 4 <= b.len && !tag; i++)
+        if (memcmp(b.data + i, "HOLE", 4) == 0) tag = b.data + i;
+    CHECK(tag != NULL);
+    if (tag && r != DCEL_NONE && h != DCEL_NONE) {
+        size_t hhole = (size_t)(tag - b.data) + 4 + 8 + 3 * 8 + 4 * (size_t)d->nf;
+        size_t rec = hhole + 4 * (size_t)d->nh;
+        set32(b.data + hhole + 4 * (size_t)h, r);
+        set32(b.data + rec + 16 * (size_t)r, h); /* its half */
+        reseal(&b);
+        refused(&b, "hole record", "a free hole record claimed by a half-edge");
+    }
+    model_buf_free(&b);
+    model_free(a);
+}
+
+/* A relaxed square foam stepped until it holds an island: its checkpoint's every byte
+ * flipped is refused or loads a valid state that steps (the HOLE section included). */
+static void net_damage_relaxed(void)
+{
+    model *a = relaxed_island();
     if (!a) return;
     model_buf b = save(a);
     model_free(a);
@@ -586,6 +630,7 @@ static void check_network(void)
     CHECKF(holes_seen > 0, "no relaxed checkpoint held an island");
     net_damage();
     net_damage_relaxed();
+    net_damage_free_hole();
     check_network_v2();
 }
 

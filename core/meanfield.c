@@ -787,9 +787,11 @@ static int mf_load_state(meanfield *s, model_reader *r, model_error *err)
     uint64_t rlen;
     unsigned char st[256];
     if (mf_get(r, &rlen, 1, "rng", err)) return MODEL_EINVAL;
-    if (rlen != rng_state_size(s->r) || model_get_bytes(r, st, rlen) || rng_load(s->r, st, rlen))
+    if (rlen != rng_state_size(s->r) || model_get_bytes(r, st, rlen))
         return model_error_set(err, MODEL_EINVAL, "rng state of %llu bytes (expected %zu)",
                                (unsigned long long)rlen, rng_state_size(s->r));
+    if (rng_load(s->r, st, rlen))
+        return model_error_set(err, MODEL_EINVAL, "rng state is none the generator reaches");
     if (r->left)
         return model_error_set(err, MODEL_EINVAL, "%zu bytes after the rng state", r->left);
     s->max_ok = false;

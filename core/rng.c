@@ -2,6 +2,7 @@
 #include "rng.h"
 
 #include <gsl/gsl_rng.h>
+#include <stdbool.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -82,9 +83,22 @@ void rng_save(const rng *r, void *buf)
     memcpy(buf, gsl_rng_state(r->g), gsl_rng_size(r->g));
 }
 
+/* taus2's state is three 32-bit components (in unsigned longs, GSL's taus_state_t), each a
+ * shift register on its top 31, 29, 28 bits: those are never all zero once seeded, and stay
+ * so (gsl_rng_set makes s1 > 1, s2 > 7, s3 > 15). A state outside that is none the stream
+ * can be in, and the all-zero one draws 0 forever (rng_below_reject would never return). */
+static bool taus2_state_ok(const void *buf, size_t len)
+{
+    unsigned long v[3];
+    if (len != sizeof v) return false;
+    memcpy(v, buf, sizeof v);
+    return v[0] > 1 && v[1] > 7 && v[2] > 15 && v[0] <= 0xffffffffUL && v[1] <= 0xffffffffUL &&
+           v[2] <= 0xffffffffUL;
+}
+
 int rng_load(rng *r, const void *buf, size_t len)
 {
-    if (len != gsl_rng_size(r->g)) return -1;
+    if (len != gsl_rng_size(r->g) || !taus2_state_ok(buf, len)) return -1;
     memcpy(gsl_rng_state(r->g), buf, len);
     return 0;
 }

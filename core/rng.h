@@ -52,7 +52,8 @@ rng_u128 rng_below128(rng *r, rng_u128 n);
 double rng_uniform(rng *r);
 
 /* Serialisation: the state is a byte string of rng_state_size() bytes. rng_save copies it
- * out; rng_load replaces the state of r with it (returns 0, or -1 if len is wrong). */
+ * out; rng_load replaces the state of r with it (returns 0, or -1 if len is wrong or the
+ * bytes are no state the generator can be in). */
 size_t rng_state_size(const rng *r);
 void rng_save(const rng *r, void *buf);
 int rng_load(rng *r, const void *buf, size_t len);

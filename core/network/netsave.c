@@ -543,9 +543,9 @@ static int get_rng(rd *x, loading *l)
     uint64_t n;
     unsigned char st[256];
     if (get_u64s(x, &n, 1, "length")) return MODEL_EINVAL;
-    if (n != rng_state_size(s->r) || model_get_bytes(&x->r, st, (size_t)n) ||
-        rng_load(s->r, st, (size_t)n))
+    if (n != rng_state_size(s->r) || model_get_bytes(&x->r, st, (size_t)n))
         return bad(x, "state of the wrong length", "");
+    if (rng_load(s->r, st, (size_t)n)) return bad(x, "rng state is none the generator reaches", "");
     return MODEL_OK;
 }
 

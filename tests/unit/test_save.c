@@ -559,6 +559,31 @@ static void net_damage(void)
     model_buf_free(&b);
 }
 
+/* A checkpoint's generator state (the last bytes of the meanfield and network payloads)
+ * zeroed, resealed: taus2 never reaches that state (each component keeps its significant
+ * bits nonzero), and from it every draw is 0, so a step's rejection loop (rng_below) would
+ * never end, uncancellable. The load refuses it. */
+static void check_rng_state(void)
+{
+    model *mf = make(&meanfield_class, meanfield_class.presets[0], 5);
+    net_variant v = {"voronoi", "torus", "uniform", 300, 0, 0, false, false, false};
+    model *net = make_net(&v, 5);
+    model *ms[] = {mf, net};
+    for (size_t i = 0; i < 2; i++) {
+        if (!ms[i]) continue;
+        step(ms[i], 50);
+        model_buf b = save(ms[i]);
+        CHECK(b.len > 8 + 24);
+        if (b.len > 8 + 24) {
+            memset(b.data + b.len - 8 - 24, 0, 24);
+            reseal(&b);
+            refused(&b, "rng", ms[i]->cls->name);
+        }
+        model_buf_free(&b);
+        model_free(ms[i]);
+    }
+}
+
 /* tests/data/network-v2.ckpt: a checkpoint written before relaxed rules were saved (frame
  * version 1 with FNV-1a, network payload version 2) of a 300-cell Voronoi square, seed 3,
  * after 150 ruptures. It loads, and it is exactly the state this build reaches from the
@@ -631,6 +656,7 @@ static void check_network(void)
     net_damage();
     net_damage_relaxed();
     net_damage_free_hole();
+    check_rng_state();
     check_network_v2();
 }
 

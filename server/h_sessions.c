@@ -120,6 +120,7 @@ static enum MHD_Result create_answer(http_req *r)
             res = http_problem(r, 503, ss == STORE_EFULL ? "storage-full" : "storage-failed",
                                "the session could not be stored, nothing was created: %s", serr);
         } else if (s) {
+            sess_table_publish(sv->table, s); /* stored (with --data-dir): others may see it */
             res = http_json(r, 201, jm_session(s));
             sess_release(sv->table, s);
         } else {

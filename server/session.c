@@ -59,6 +59,7 @@ struct session {
     bool busy;          /* an operation owns the model */
     bool removed;       /* out of the table: no new step starts */
     bool attaching;     /* a series being attached is committed to the store: no step starts */
+    bool pending;       /* inserted, not yet published (sess_table_publish): under the table lock */
     atomic_bool cancel; /* polled by the model during a step (and by op_run between chunks) */
     sess_op op;
     idle_waiter *waiters; /* called once the running operation ends */
@@ -335,9 +336,17 @@ static session *insert(sess_table *t, const char *id, const char *user, const mo
         }
         return NULL;
     }
+    s->pending = id == NULL; /* a new session is found once its create is answered */
     t->v[t->n++] = s;
     pthread_mutex_unlock(&t->lock);
     return s;
+}
+
+void sess_table_publish(sess_table *t, session *s)
+{
+    pthread_mutex_lock(&t->lock);
+    s->pending = false;
+    pthread_mutex_unlock(&t->lock);
 }
 
 session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
@@ -360,7 +369,7 @@ session *sess_table_get(sess_table *t, const char *id, const char *user)
     pthread_mutex_lock(&t->lock);
     for (size_t i = 0; i < t->n; i++) {
         session *s = t->v[i];
-        if (strcmp(s->id, id) == 0 && (!user || strcmp(s->owner, user) == 0)) {
+        if (!s->pending && strcmp(s->id, id) == 0 && (!user || strcmp(s->owner, user) == 0)) {
             pthread_mutex_lock(&s->lock);
             s->refs++;
             pthread_mutex_unlock(&s->lock);
@@ -553,7 +562,8 @@ sess_status sess_table_remove(sess_table *t, const char *id, const char *user)
     session *s = NULL;
     pthread_mutex_lock(&t->lock);
     for (size_t i = 0; i < t->n; i++) {
-        if (strcmp(t->v[i]->id, id) == 0 && (!user || strcmp(t->v[i]->owner, user) == 0)) {
+        if (strcmp(t->v[i]->id, id) == 0 &&
+            (!user || (!t->v[i]->pending && strcmp(t->v[i]->owner, user) == 0))) {
             s = t->v[i];
             memmove(&t->v[i], &t->v[i + 1], (t->n - i - 1) * sizeof *t->v);
             t->n--;
@@ -581,7 +591,7 @@ size_t sess_table_list(sess_table *t, const char *user, session ***out)
     size_t k = 0;
     for (size_t i = 0; v && i < t->n; i++) {
         session *s = t->v[i];
-        if (user && strcmp(s->owner, user) != 0) continue;
+        if (s->pending || (user && strcmp(s->owner, user) != 0)) continue;
         pthread_mutex_lock(&s->lock);
         s->refs++;
         pthread_mutex_unlock(&s->lock);

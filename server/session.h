@@ -91,6 +91,11 @@ void sess_table_shrink(sess_table *t, size_t bytes);
 session *sess_table_insert(sess_table *t, const char *user, const model_class *cls, model *m,
                            const char *preset, uint64_t seed, json_t *options, json_t *provenance,
                            size_t bytes);
+/* A session inserted by sess_table_insert is pending: sess_table_get, sess_table_list and a
+ * user's sess_table_remove do not see it (so no one else can step or delete it before its
+ * create is stored: a step then would be acknowledged and never stored) until its creator
+ * publishes it, just before answering. Restored sessions are never pending. */
+void sess_table_publish(sess_table *t, session *s);
 /* sess_table_insert for a session restored from the store: it keeps its id. */
 session *sess_table_restore(sess_table *t, const char *id, const char *user, const model_class *cls,
                             model *m, const char *preset, uint64_t seed, json_t *options,

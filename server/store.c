@@ -333,7 +333,8 @@ static unsigned be(const unsigned char *p, int n)
     return v;
 }
 
-/* The main file is as long as its header says (run after the WAL is checkpointed). */
+/* The main file is as long as its header says: before any connection to it is open (this
+ * opens and closes the file; see check_length_open). */
 static int check_length(const char *file, char *err, size_t errlen)
 {
     int fd = open(file, O_RDONLY | O_CLOEXEC);
@@ -392,6 +393,28 @@ static int int_query(sqlite3 *db, const char *sql, sqlite3_int64 *out)
     if (rc == SQLITE_ROW) *out = sqlite3_column_int64(q, 0);
     int fin = sqlite3_finalize(q);
     return rc == SQLITE_ROW ? fin : rc == SQLITE_DONE ? SQLITE_NOTFOUND : rc;
+}
+
+/* check_length once the store is open, without opening the file: closing any descriptor of
+ * it would drop the POSIX locks SQLite holds through its own (they are per process), and
+ * another process closing its connection would then take the WAL for unused and delete it
+ * under us, with every commit after that lost at a crash. The size from stat, the pages
+ * from SQLite (the header's count). */
+static int check_length_open(store *st, char *err, size_t errlen)
+{
+    struct stat sb;
+    sqlite3_int64 psz = 0, pages = 0;
+    if (stat(st->file, &sb) || int_query(st->w, "PRAGMA page_size", &psz) ||
+        int_query(st->w, "PRAGMA page_count", &pages) || psz < 512) {
+        snprintf(err, errlen, "%s: cannot read its size: %s", st->file, sqlite3_errmsg(st->w));
+        return -1;
+    }
+    if ((long long)sb.st_size < (long long)(pages * psz) || sb.st_size % psz) {
+        snprintf(err, errlen, "%s: truncated: %lld bytes, its header says %lld pages of %lld bytes",
+                 st->file, (long long)sb.st_size, (long long)pages, (long long)psz);
+        return -1;
+    }
+    return 0;
 }
 
 /* SQLite's own check, the format, or a new store's tables. */
@@ -499,7 +522,7 @@ static store *open_checked(const char *dir, const srv_config *cfg, bool fresh, c
         snprintf(err, errlen, "%s: %s", st->file, sqlite3_errmsg(st->w));
         goto fail;
     }
-    if (check_length(st->file, err, errlen) || check_db(st, fresh, err, errlen)) goto fail;
+    if (check_length_open(st, err, errlen) || check_db(st, fresh, err, errlen)) goto fail;
     if (cfg->data_max_bytes) {
         sqlite3_int64 psz = 4096;
         int_query(st->w, "PRAGMA page_size", &psz);

@@ -328,6 +328,65 @@ static void test_upgrade(void)
     remove_dir(dir);
 }
 
+/* ---- a create not yet stored is nobody's to see ---- */
+
+static sqlite3 *db_of(const char *dir);
+
+typedef struct pending_create {
+    const char *url;
+    long status;
+    char id[32];
+} pending_create;
+
+static void *run_create(void *arg)
+{
+    pending_create *c = arg;
+    test_resp r;
+    c->status = call_status(c->url, "POST", "/v1/sessions",
+                            "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000}", &r);
+    if (c->status == 201) snprintf(c->id, sizeof c->id, "%s", jstr(r.json, "id"));
+    test_resp_free(&r);
+    return NULL;
+}
+
+/* While another connection holds the store's write lock, a create waits for its commit:
+ * until then the session is neither listed nor steppable (a step then would be answered
+ * and never stored, lost at the next restart). Once the lock goes, it is created, stored. */
+static void test_pending_create(void)
+{
+    char dir[64];
+    new_dir(dir, sizeof dir);
+    test_daemon d;
+    CHECK(start(&d, dir, NULL) == 0);
+    sqlite3 *db = db_of(dir);
+    sqlite3_busy_timeout(db, 5000);
+    CHECK(sqlite3_exec(db, "BEGIN IMMEDIATE", NULL, NULL, NULL) == SQLITE_OK);
+    pending_create c = {.url = d.url};
+    pthread_t th;
+    pthread_create(&th, NULL, run_create, &c);
+    sleep_ms(500); /* the create is built and waits on the lock (the store waits 5 s) */
+    test_resp r;
+    CHECK(call_status(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
+    CHECKF(json_array_size(json_object_get(r.json, "sessions")) == 0,
+           "a session not yet stored is listed: %s", r.body);
+    test_resp_free(&r);
+    CHECK(sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL) == SQLITE_OK);
+    sqlite3_close(db);
+    pthread_join(th, NULL);
+    CHECKF(c.status == 201, "create after the lock: %ld", c.status);
+    CHECK(call_status(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
+    CHECK(json_array_size(json_object_get(r.json, "sessions")) == 1);
+    test_resp_free(&r);
+    CHECK(step_at(d.url, c.id, "{\"ruptures\":10}") == 200);
+    sigkill(&d);
+    CHECK(start(&d, dir, NULL) == 0);
+    long long have = -1;
+    free(counts(d.url, c.id, &have));
+    CHECKF(have == 10, "after a restart: %lld ruptures", have);
+    CHECK(daemon_stop(&d) == 0);
+    remove_dir(dir);
+}
+
 /* ---- damaged stores ---- */
 
 static sqlite3 *db_of(const char *dir)
@@ -942,6 +1001,7 @@ int main(void)
     test_record_later(NULL);
     test_record_later("--checkpoint-seconds 0");
     test_upgrade();
+    test_pending_create();
     test_damage();
     test_restore_threads();
     test_full();

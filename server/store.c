@@ -717,6 +717,12 @@ static int replay(sqlite3 *db, const char *id, model *m, sess_series *ser, uint6
         rb->next_seq = seq + 1;
     }
     sqlite3_finalize(q);
+    if (!rc && !attached && attach_seq >= rb->next_seq) {
+        snprintf(err, errlen,
+                 "its series is recorded from after step %llu; the last stored is %llu",
+                 (unsigned long long)attach_seq, (unsigned long long)(rb->next_seq - 1));
+        rc = -1;
+    }
     if (!rc && !attached) rc = attach(ser, m, err, errlen); /* after the last step */
     return rc;
 }

@@ -532,6 +532,12 @@ static void missing_step(const char *dir)
     sql(dir, "DELETE FROM checkpoints; DELETE FROM steps WHERE seq = 1");
 }
 
+/* a series attached after a step the store does not have */
+static void record_beyond(const char *dir)
+{
+    sql(dir, "INSERT INTO records SELECT id, 99, '{\"every\":0.1}' FROM sessions LIMIT 1");
+}
+
 static void bad_spec(const char *dir)
 {
     sql(dir, "UPDATE sessions SET spec = '{\"model\":\"meanfield\"' WHERE rowid = 1");
@@ -546,6 +552,7 @@ static void test_damage(void)
     expect_refused("replay", replay_mismatch, "the store records 501 (total 500)");
     expect_refused("missing step", missing_step, "step 1 missing");
     expect_refused("spec", bad_spec, "not a JSON object");
+    expect_refused("record", record_beyond, "recorded from after step 99; the last stored is");
     char out[1024];
     CHECK(check_data("/nonexistent/foamd-store", out, sizeof out) == 1 &&
           strstr(out, "/nonexistent/foamd-store/foamd.db"));

@@ -60,6 +60,8 @@ typedef struct mark {
     double replay_s;   /* seconds of stepping since that checkpoint */
     bool diverged;     /* a step could not be stored nor undone: refuse further steps */
     bool unsaved;      /* its model refused a checkpoint: replayed in full, outside the bound */
+    bool records;      /* it records a series: rebuilt from its attachment, so never checkpointed
+                        * (a later checkpoint would be of no use and replace an earlier one) */
 } mark;
 
 /* One write waiting for the writer. Lives on the caller's stack until done. */
@@ -1117,6 +1119,7 @@ int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen)
     if (!rc) restore_run(&p);
     for (size_t i = 0; !rc && i < p.n; i++) {
         rslot *r = &p.v[i];
+        bool records = r->ser != NULL;
         if (!r->done) snprintf(r->why, sizeof r->why, "not rebuilt");
         if (!r->why[0] && t) {
             insert_restored(t, r->id, r->owner, r->spec, r->seed, r->m, r->ser, r->ser_bytes,
@@ -1130,6 +1133,7 @@ int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen)
                 k->next_seq = r->rb.next_seq;
                 k->ckpt_seq = r->rb.ckpt_seq;
                 k->replay_s = r->rb.replay_s;
+                k->records = k->unsaved = records;
             } else {
                 snprintf(r->why, sizeof r->why, "out of memory");
             }
@@ -1177,6 +1181,7 @@ store_status store_create(store *st, const char *id, const char *owner, const js
     pthread_mutex_lock(&st->lock);
     mark *k = mark_get(st, id) ? NULL : mark_add(st, id);
     if (k) k->replay_s = build_seconds; /* a replay from the request builds it again */
+    if (k) k->records = k->unsaved = json_object_get(body, "record") != NULL;
     pthread_mutex_unlock(&st->lock);
     if (!k) {
         free(text);
@@ -1212,6 +1217,9 @@ store_status store_record(store *st, const char *id, const json_t *record, char 
     else {
         wop o = {.kind = W_RECORD, .id = id, .spec = text, .seq = after};
         ss = submit(st, &o, err, errlen);
+        pthread_mutex_lock(&st->lock);
+        if (!ss && (k = mark_get(st, id))) k->records = k->unsaved = true;
+        pthread_mutex_unlock(&st->lock);
     }
     free(text);
     return ss;
@@ -1270,7 +1278,7 @@ int store_persist_step(void *ctx, const char *id, model **m, sess_series **serie
     model_get_summary(*m, &sum);
     double replay_s = now.replay_s + seconds;
     model_buf blob = {0};
-    bool tried = checkpoint_due(st, replay_s, seconds) && model_can_save(*m);
+    bool tried = !now.records && checkpoint_due(st, replay_s, seconds) && model_can_save(*m);
     bool ckpt = tried && model_save(*m, &blob, NULL) == MODEL_OK;
     wop o = {.kind = W_STEP,
              .id = id,
@@ -1335,7 +1343,7 @@ void store_checkpoint_all(store *st, sess_table *t)
         pthread_mutex_unlock(&st->lock);
         model_buf blob = {0};
         int rc = -1;
-        if (k && !now.diverged && now.next_seq - 1 > now.ckpt_seq &&
+        if (k && !now.diverged && !now.records && now.next_seq - 1 > now.ckpt_seq &&
             sess_with_model(v[i], save_fn, &blob, &rc) == SESS_OK && rc == MODEL_OK) {
             wop o = {.kind = W_CHECKPOINT,
                      .id = id,

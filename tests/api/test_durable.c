@@ -183,10 +183,13 @@ static void test_restart(const char *extra, bool orderly)
     else
         sigkill(&d);
     /* with checkpoints due at every step, every model that saves has one: meanfield, network
-     * (all three, relaxed rules included), kinetic with rk8pd */
+     * (all three, relaxed rules included), kinetic with rk8pd; but the session that records
+     * a series, which is rebuilt from its request whatever it holds */
     if (extra && strstr(extra, "--checkpoint-seconds 0"))
-        CHECKF(count_rows(dir, "SELECT count(*) FROM checkpoints") == NSPEC, "%lld checkpoints",
-               count_rows(dir, "SELECT count(*) FROM checkpoints"));
+        CHECKF(count_rows(dir, "SELECT count(*) FROM checkpoints") == NSPEC - 1 &&
+                   count_rows(dir, "SELECT count(*) FROM checkpoints c JOIN sessions s ON s.id = "
+                                   "c.session WHERE s.spec LIKE '%\"record\"%'") == 0,
+               "%lld checkpoints", count_rows(dir, "SELECT count(*) FROM checkpoints"));
     for (int round = 0; round < 2; round++) { /* and once more: restored, then restored again */
         CHECK(start(&d, dir, extra) == 0);
         for (int i = 0; i < NSPEC; i++) {
@@ -273,6 +276,15 @@ static void test_record_later(const char *extra)
     }
     CHECKF(count_rows(dir, "SELECT count(*) FROM records") == 6, "%lld records",
            count_rows(dir, "SELECT count(*) FROM records"));
+    /* a recording session is never checkpointed once it records: with checkpoints due at
+     * every step, the sessions of spec[0] and spec[2] (and their twins) keep the one from
+     * their first step, before the attachment; spec[1]'s record from creation, none */
+    if (extra && strstr(extra, "--checkpoint-seconds 0")) {
+        CHECKF(count_rows(dir, "SELECT count(*) FROM checkpoints") == 4, "%lld checkpoints",
+               count_rows(dir, "SELECT count(*) FROM checkpoints"));
+        CHECK(count_rows(dir, "SELECT count(*) FROM checkpoints c JOIN records r ON r.session = "
+                              "c.session WHERE c.seq > r.after_seq") == 0);
+    }
     sigkill(&d);
     for (int round = 0; round < 2; round++) {
         CHECK(start(&d, dir, extra) == 0);

@@ -61,7 +61,8 @@ typedef struct mark {
     bool diverged;     /* a step could not be stored nor undone: refuse further steps */
     bool unsaved;      /* its model refused a checkpoint: replayed in full, outside the bound */
     bool records;      /* it records a series: rebuilt from its attachment, so never checkpointed
-                        * (a later checkpoint would be of no use and replace an earlier one) */
+                        * (a later checkpoint would be of no use and replace an earlier one),
+                        * replayed outside the bound like unsaved */
 } mark;
 
 /* One write waiting for the writer. Lives on the caller's stack until done. */
@@ -782,36 +783,16 @@ static int rebuild(sqlite3 *db, const char *id, json_t *spec, uint64_t seed, ses
     return 0;
 }
 
-/* The series a stored create request records ("record"), read as the create handler reads
- * it: 0 with *out NULL when it records none, -1 with a message. */
-static int spec_series(const store *st, json_t *spec, sess_series **out, size_t *bytes, char *err,
-                       size_t errlen)
-{
-    *out = NULL;
-    *bytes = 0;
-    json_t *jr = json_object_get(spec, "record");
-    if (!jr) return 0;
-    const model_class *cls = model_find(json_string_value(json_object_get(spec, "model")));
-    if (!cls) {
-        snprintf(err, errlen, "its \"model\" is not a model of this foamd");
-        return -1;
-    }
-    ensj_error e;
-    if (series_from_record(jr, cls, st->cfg->max_ensemble_times, out, bytes, &e)) {
-        snprintf(err, errlen, "its \"record\": %s", e.msg);
-        return -1;
-    }
-    return 0;
-}
-
-/* The series of a POST .../record stored for id, which replaces the create request's: 0 with
- * *out NULL when there is none, else the step it follows in *after; -1 with a message. */
-static int stored_series(const store *st, sqlite3 *db, const char *id, json_t *spec,
-                         sess_series **out, size_t *bytes, uint64_t *after, char *err,
-                         size_t errlen)
+/* The series session id records, as the handlers read it: the latest POST .../record stored
+ * for it (after step *after), which replaces its create request's "record" (*after 0). 0
+ * with *out NULL when it records none, -1 with a message. */
+static int session_series(const store *st, sqlite3 *db, const char *id, json_t *spec,
+                          sess_series **out, size_t *bytes, uint64_t *after, char *err,
+                          size_t errlen)
 {
     sqlite3_stmt *q;
     *out = NULL;
+    *bytes = 0;
     *after = 0;
     if (sqlite3_prepare_v2(db, "SELECT after_seq, body FROM records WHERE session = ?1", -1, &q,
                            NULL)) {
@@ -819,29 +800,31 @@ static int stored_series(const store *st, sqlite3 *db, const char *id, json_t *s
         return -1;
     }
     sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    int rc = 0;
-    if (sqlite3_step(q) == SQLITE_ROW) {
+    json_t *stored = NULL;
+    bool row = sqlite3_step(q) == SQLITE_ROW;
+    if (row) {
         *after = (uint64_t)sqlite3_column_int64(q, 0);
         const char *text = (const char *)sqlite3_column_text(q, 1);
-        json_error_t je;
-        json_t *body = text ? json_loads(text, 0, &je) : NULL;
-        const model_class *cls = model_find(json_string_value(json_object_get(spec, "model")));
-        ensj_error e;
-        if (!body) {
-            snprintf(err, errlen, "its stored record after step %llu is not JSON",
-                     (unsigned long long)*after);
-            rc = -1;
-        } else if (!cls) {
-            snprintf(err, errlen, "its \"model\" is not a model of this foamd");
-            rc = -1;
-        } else if (series_from_record(body, cls, st->cfg->max_ensemble_times, out, bytes, &e)) {
-            snprintf(err, errlen, "its stored record after step %llu: %s",
-                     (unsigned long long)*after, e.msg);
-            rc = -1;
-        }
-        json_decref(body);
+        stored = text ? json_loads(text, 0, NULL) : NULL;
     }
     sqlite3_finalize(q);
+    json_t *jr = row ? stored : json_object_get(spec, "record");
+    const model_class *cls = model_find(json_string_value(json_object_get(spec, "model")));
+    ensj_error e;
+    int rc = -1;
+    if (row && !stored)
+        snprintf(err, errlen, "its stored record after step %llu is not JSON",
+                 (unsigned long long)*after);
+    else if (jr && !cls)
+        snprintf(err, errlen, "its \"model\" is not a model of this foamd");
+    else if (!jr || !series_from_record(jr, cls, st->cfg->max_ensemble_times, out, bytes, &e))
+        rc = 0;
+    else if (row)
+        snprintf(err, errlen, "its stored record after step %llu: %s", (unsigned long long)*after,
+                 e.msg);
+    else
+        snprintf(err, errlen, "its \"record\": %s", e.msg);
+    json_decref(stored);
     return rc;
 }
 
@@ -869,8 +852,7 @@ static int rebuild_id(store *st, const char *id, model **out, sess_series **ser,
     uint64_t attach = 0;
     if (!spec)
         snprintf(err, errlen, "session %s is not in the store", id);
-    else if (!ser || (stored_series(st, st->r, id, spec, &s, &bytes, &attach, err, errlen) == 0 &&
-                      (s || spec_series(st, spec, &s, &bytes, err, errlen) == 0)))
+    else if (!ser || session_series(st, st->r, id, spec, &s, &bytes, &attach, err, errlen) == 0)
         rc = rebuild(st->r, id, spec, seed, s, attach, out, &rb, NULL, err, errlen);
     if (ser && rc == 0)
         *ser = s;
@@ -974,10 +956,8 @@ static void rslot_rebuild(store *st, rslot *r, sqlite3 *db, FILE *log)
     else if (!json_is_object(r->spec))
         snprintf(r->why, sizeof r->why, "its create request is not a JSON object (%s)",
                  r->spec ? "not an object" : je.text);
-    else if (stored_series(st, db, r->id, r->spec, &r->ser, &r->ser_bytes, &r->attach_seq, r->why,
-                           sizeof r->why) == 0 &&
-             (r->ser ||
-              spec_series(st, r->spec, &r->ser, &r->ser_bytes, r->why, sizeof r->why) == 0))
+    else if (session_series(st, db, r->id, r->spec, &r->ser, &r->ser_bytes, &r->attach_seq, r->why,
+                            sizeof r->why) == 0)
         rebuild(db, r->id, r->spec, r->seed, r->ser, r->attach_seq, &r->m, &r->rb, log, r->why,
                 sizeof r->why);
 }
@@ -1133,7 +1113,7 @@ int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen)
                 k->next_seq = r->rb.next_seq;
                 k->ckpt_seq = r->rb.ckpt_seq;
                 k->replay_s = r->rb.replay_s;
-                k->records = k->unsaved = records;
+                k->records = records;
             } else {
                 snprintf(r->why, sizeof r->why, "out of memory");
             }
@@ -1181,7 +1161,7 @@ store_status store_create(store *st, const char *id, const char *owner, const js
     pthread_mutex_lock(&st->lock);
     mark *k = mark_get(st, id) ? NULL : mark_add(st, id);
     if (k) k->replay_s = build_seconds; /* a replay from the request builds it again */
-    if (k) k->records = k->unsaved = json_object_get(body, "record") != NULL;
+    if (k) k->records = json_object_get(body, "record") != NULL;
     pthread_mutex_unlock(&st->lock);
     if (!k) {
         free(text);
@@ -1218,7 +1198,7 @@ store_status store_record(store *st, const char *id, const json_t *record, char 
         wop o = {.kind = W_RECORD, .id = id, .spec = text, .seq = after};
         ss = submit(st, &o, err, errlen);
         pthread_mutex_lock(&st->lock);
-        if (!ss && (k = mark_get(st, id))) k->records = k->unsaved = true;
+        if (!ss && (k = mark_get(st, id))) k->records = true;
         pthread_mutex_unlock(&st->lock);
     }
     free(text);
@@ -1243,7 +1223,8 @@ store_status store_delete(store *st, const char *id, char *err, size_t errlen)
  * one holds at least R / 2n of it. Sessions below R / 2n hold at most R / 2 together, and a
  * larger share only grows by its own steps, each of which checkpoints it once the total is
  * over R: so the total stays within 1.5 R (plus one step), and only sessions with a real share
- * pay for a checkpoint. Sessions whose model cannot save are replayed in full, outside it. */
+ * pay for a checkpoint. Sessions whose model cannot save, and those that record a series, are
+ * replayed in full, outside it. */
 static bool checkpoint_due(store *st, double replay_s, double seconds)
 {
     if (replay_s >= (double)st->cfg->checkpoint_seconds) return true;
@@ -1251,7 +1232,7 @@ static bool checkpoint_due(store *st, double replay_s, double seconds)
     double total = seconds;
     size_t n = 1;
     for (size_t i = 0; i < st->nmarks; i++)
-        if (!st->marks[i].unsaved) total += st->marks[i].replay_s, n++;
+        if (!st->marks[i].unsaved && !st->marks[i].records) total += st->marks[i].replay_s, n++;
     pthread_mutex_unlock(&st->lock);
     double bound = (double)st->cfg->restore_seconds;
     return total >= bound && replay_s >= bound / (2.0 * (double)n);

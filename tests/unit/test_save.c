@@ -512,6 +512,17 @@ static void net_damage_free_hole(void)
     model_free(a);
 }
 
+/* flip_all over net's checkpoint: no damaged payload loads into an invalid state, and both
+ * outcomes happen (a flip in a coordinate's low bits, a deleted slot or a stale draw ahead
+ * is a state that validates; one in the structure is refused). */
+static void check_flips(const model_buf *net, const char *label)
+{
+    size_t refusedn = 0, loadedn = 0, crashed = 0;
+    flip_all(net, &refusedn, &loadedn, &crashed);
+    CHECKF(crashed == 0, "%s: %zu damaged payloads loaded into an invalid state", label, crashed);
+    CHECKF(refusedn > 0 && loadedn > 0, "%s: %zu refused, %zu loaded", label, refusedn, loadedn);
+}
+
 /* A relaxed square foam stepped until it holds an island: its checkpoint's every byte
  * flipped is refused or loads a valid state that steps (the HOLE section included). */
 static void net_damage_relaxed(void)
@@ -520,10 +531,7 @@ static void net_damage_relaxed(void)
     if (!a) return;
     model_buf b = save(a);
     model_free(a);
-    size_t refusedn = 0, loadedn = 0, crashed = 0;
-    flip_all(&b, &refusedn, &loadedn, &crashed);
-    CHECKF(crashed == 0, "relaxed: %zu damaged payloads loaded into an invalid state", crashed);
-    CHECKF(refusedn > 0 && loadedn > 0, "relaxed: %zu refused, %zu loaded", refusedn, loadedn);
+    check_flips(&b, "relaxed");
     model_buf_free(&b);
 }
 
@@ -535,12 +543,7 @@ static void net_damage(void)
     step(a, 10);
     model_buf b = save(a);
     model_free(a);
-    size_t refusedn = 0, loadedn = 0, crashed = 0;
-    flip_all(&b, &refusedn, &loadedn, &crashed);
-    CHECKF(crashed == 0, "%zu damaged payloads loaded into an invalid state", crashed);
-    /* both happen: a flip in a coordinate's low bits, a deleted slot or a stale draw ahead
-     * is a state that validates; one in the structure is refused */
-    CHECKF(refusedn > 0 && loadedn > 0, "%zu refused, %zu loaded", refusedn, loadedn);
+    check_flips(&b, "voronoi torus");
 
     model_buf d = {0};
     model_buf_append(&d, b.data, b.len);

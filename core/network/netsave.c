@@ -393,9 +393,10 @@ static int get_hole(rd *x, loading *l)
     uint64_t v[3];
     if (get_u64s(x, v, 3, "sizes")) return MODEL_EINVAL;
     char msg[200];
-    /* an island is a component without the walls: fewer than the faces; the capacity is the
-     * one dcel_holes_enable gives (a rupture never grows it) */
-    uint64_t cap = d->nf / 3 + 1;
+    /* the capacity is the one dcel_holes_enable gives for these faces (a rupture never grows
+     * it): the lists are allocated by it, then checked against the saved sizes */
+    if (dcel_holes_enable(d)) return model_error_set(x->err, MODEL_ENOMEM, "out of memory");
+    uint64_t cap = d->hole_cap;
     if (v[0] != cap || (v[1] >= v[0] && v[1] != DCEL_NONE) || v[2] > v[0] ||
         x->r.left != 4 * ((uint64_t)d->nf + d->nh + 4 * v[0])) {
         snprintf(msg, sizeof msg,
@@ -404,7 +405,6 @@ static int get_hole(rd *x, loading *l)
                  (unsigned long long)v[2], x->r.left);
         return bad(x, "", msg);
     }
-    if (dcel_holes_enable(d)) return model_error_set(x->err, MODEL_ENOMEM, "out of memory");
     d->hole_free = (uint32_t)v[1];
     d->live_holes = (uint32_t)v[2];
     if (get_u32s(x, d->fhole, d->nf, "face holes") || get_u32s(x, d->hhole, d->nh, "loops") ||

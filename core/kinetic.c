@@ -22,14 +22,19 @@
 #define KIN_ONSET_LOSS 1e-6   /* t_loss_onset: lost side mass reaches this fraction of S0 */
 #define KIN_NMAX_AUTO0 32     /* smallest automatic n_max */
 #define KIN_ATOL_SIDES 3.0    /* cvode: atol bounds n u_n / this (lin_atol_weight) */
-#define KIN_GEL_DISP 1.8      /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
-#define KIN_STALL_H 1e-7      /* a step shorter than this (relative to 1 + t) is "stalled" ... */
-#define KIN_STALL_STEPS 1000  /* ... and this many in a row end the integration */
-#define KIN_NEAR_SING 1e-3    /* S~/(S+G) below this is next to the singular set S~ = 0 ... */
-#define KIN_NEAR_STEPS 20     /* ... where this many stalled steps in a row end it */
-#define KIN_LEG_EXPLICIT 64   /* explicit steps to a request's end before an implicit retry */
-#define KIN_LEG_MAX 10000     /* steps a leg to a request's end may take at most */
-#define KIN_FIT_TAIL 1e-2     /* ... and stops once n > n_max/2 holds this share of m2 */
+/* cvode at a fixed n_max integrates a window n <= n_active of it (window_follow): the window
+ * doubles once a u_n in its top half exceeds KIN_WINDOW_GROW times its absolute tolerance, and
+ * halves once every u_n above its first quarter is below KIN_WINDOW_SHRINK times it */
+#define KIN_WINDOW_GROW 1.0
+#define KIN_WINDOW_SHRINK 1e-2
+#define KIN_GEL_DISP 1.8     /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
+#define KIN_STALL_H 1e-7     /* a step shorter than this (relative to 1 + t) is "stalled" ... */
+#define KIN_STALL_STEPS 1000 /* ... and this many in a row end the integration */
+#define KIN_NEAR_SING 1e-3   /* S~/(S+G) below this is next to the singular set S~ = 0 ... */
+#define KIN_NEAR_STEPS 20    /* ... where this many stalled steps in a row end it */
+#define KIN_LEG_EXPLICIT 64  /* explicit steps to a request's end before an implicit retry */
+#define KIN_LEG_MAX 10000    /* steps a leg to a request's end may take at most */
+#define KIN_FIT_TAIL 1e-2    /* ... and stops once n > n_max/2 holds this share of m2 */
 #define KIN_NMAX_CAP_DEFAULT 4096 /* largest automatic n_max unless n_max_cap says otherwise */
 /* the default stepper: 4.5x faster than rk8pd for `foamctl run kinetic hex` (README) */
 #define KIN_STEPPER_DEFAULT "cvode"
@@ -53,8 +58,10 @@ struct kinetic {
     double cells;      /* N: t advances 1/N per rupture */
     uint64_t ruptures; /* ruptures accounted so far */
     double t;
-    size_t nmax, nmax_cap;
+    size_t nmax, nmax_cap; /* the dimension integrated now (n_active), and its largest */
     bool nmax_auto;
+    bool window;       /* cvode at a fixed n_max: nmax follows the tail (window_follow) */
+    size_t nmax_floor; /* ... never below this (the start's own size) */
     uint64_t max_steps;
     /* the running request's cancel flag (NULL outside kin_step, or never cancelled): polled
      * before every solver step and by every right-hand side and Jacobian call */
@@ -124,6 +131,9 @@ static const model_option_spec kin_options[] = {
      "truncation; 0 = automatic: doubled while the side mass above n_max/2 exceeds the tolerance"},
     {"n_max_cap", MODEL_OPT_INT, 16, KIN_NMAX_MAX, NULL, KIN_STR(KIN_NMAX_CAP_DEFAULT),
      "largest automatic n_max (at most 1024 for implicit steppers)"},
+    {"window", MODEL_OPT_BOOL, 0, 0, NULL, "true",
+     "cvode at a fixed n_max: integrate n up to where the densities fall far below their atol "
+     "(doubled and halved as the tail moves; n_active), not all n_max"},
     {"convolution", MODEL_OPT_STRING, 0, 0, kin_convs, "auto",
      "creation term: direct sum, FFT, or auto (FFT from n_max = 130)"},
     {"max_steps", MODEL_OPT_INT, 1, 1e9, NULL, "20000",
@@ -327,6 +337,54 @@ static int grow(kinetic *s)
         return MODEL_ENOMEM;
     }
     s->nmax = N2;
+    return MODEL_OK;
+}
+
+/* Halve the window: the densities above the new n_max leave the system as the truncation's
+ * loss does (their cells to the lost count y[1], their sides to y[0]), so m0 and m1 + G stay
+ * conserved; window_follow drops only densities below KIN_WINDOW_SHRINK times their atol. */
+static int shrink(kinetic *s)
+{
+    size_t N = s->nmax, N2 = N / 2;
+    double *v[3] = {s->y, s->yc, s->yl};
+    for (int k = 0; k < 3; k++) {
+        double cells = 0, sides = 0;
+        for (size_t n = N; n > N2; n--) {
+            cells += v[k][n - 1];
+            sides += (double)n * v[k][n - 1];
+            v[k][n - 1] = 0;
+        }
+        v[k][0] += sides;
+        v[k][1] += cells;
+    }
+    if (ode_resize(s->o, N2) || ode_resize(s->leg, N2) ||
+        (s->leg_impl && ode_resize(s->leg_impl, N2)) || work_alloc(s, N2)) {
+        s->dead = true; /* the state is already cut: the instance cannot go on */
+        return MODEL_ENOMEM;
+    }
+    s->nmax = N2;
+    return MODEL_OK;
+}
+
+/* The largest |u_n| / atol_n over n in (from, nmax] of the trajectory's point. */
+static double tail_over_atol(const kinetic *s, size_t from)
+{
+    double r = 0;
+    for (size_t n = s->nmax; n > from; n--)
+        r = fmax(r, fabs(s->yc[n - 1]) / (s->atol * lin_atol_weight(n - 1, s->nmax, NULL)));
+    return r;
+}
+
+/* cvode at a fixed n_max: the window n <= nmax covers every density the error test sees (above
+ * its atol) with room above, and drops what sits far below it: before gelation the tail falls
+ * off exponentially and the densities far out are zero or noise, which the tail's growth
+ * (rates ~n) would amplify and the error test then chase (n_max 65536: 4086 steps against
+ * 1067 at 4096); after it the gel eats the large cells and the window shrinks again. */
+static int window_follow(kinetic *s)
+{
+    if (s->nmax < s->nmax_cap && tail_over_atol(s, s->nmax / 2) > KIN_WINDOW_GROW) return grow(s);
+    if (s->nmax / 2 >= s->nmax_floor && tail_over_atol(s, s->nmax / 4) < KIN_WINDOW_SHRINK)
+        return shrink(s);
     return MODEL_OK;
 }
 
@@ -580,6 +638,7 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     int rc = initial(p, &smax, &u0, err);
     if (rc) return rc;
     size_t N;
+    bool window = nfix && ode_method_krylov(meth) && model_params_bool(p, "window", true);
     if (nfix) {
         N = nfix;
         if (N < smax || N < 6) {
@@ -616,6 +675,14 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     s->nmax = N;
     s->nmax_auto = nfix == 0;
     s->nmax_cap = nfix ? N : cap;
+    if (window) { /* start at the size an automatic n_max would, grow to nfix */
+        s->window = true;
+        for (s->nmax = KIN_NMAX_AUTO0; s->nmax < 2 * smax; s->nmax *= 2)
+            continue;
+        if (s->nmax > N) s->nmax = N;
+        s->nmax_floor = s->nmax;
+        N = s->nmax;
+    }
     s->max_steps = (uint64_t)model_params_int(p, "max_steps", 20000);
     s->tgel = s->tgel_err = s->t_onset = -1;
     s->y = calloc(N, sizeof *s->y);
@@ -667,7 +734,7 @@ static int after_step(kinetic *s)
     gel_fit(s, &mo);
     double tol = fmax(s->rtol, s->atol);
     if (s->nmax_auto && s->nmax < s->nmax_cap && mo.tail > tol * s->s_init) return grow(s);
-    return MODEL_OK;
+    return s->window ? window_follow(s) : MODEL_OK;
 }
 
 /* An integrator failure (orc) at time t: the instance cannot continue (or, ENOMEM, the
@@ -970,7 +1037,8 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
         R("p3", p3),
         R("s_tilde", mo.m1 - 3 * s->y[2]),
         R("tail_mass", mo.tail),
-        I("n_max", s->nmax),
+        I("n_max", s->window ? s->nmax_cap : s->nmax),
+        I("n_active", s->nmax),
         I("n_max_cap", s->nmax_cap),
         R("rtol", s->rtol),
         R("atol", s->atol),

@@ -111,8 +111,10 @@ static void cb_silent(int code, const char *module, const char *fn, char *msg, v
  * cvode's time (callgrind). The state vector's operation table is set to these plain loops,
  * compiled with the project; every vector CVODE and SPGMR clone from it inherits them. The
  * fused operations (linear combination, scale-add and dot products of several vectors) are
- * provided too, so CVODE makes one pass where its fallback makes several. Sums run in index
- * order, as SUNDIALS' serial ones do. */
+ * provided too, so CVODE makes one pass where its fallback makes several. A sum runs in
+ * NV_LANES interleaved partial sums (entry i into lane i mod NV_LANES, the lanes added in a
+ * fixed tree): one chain of dependent additions cost about 4 cycles an entry, and the order
+ * is the code's, so every build and run adds the same way. */
 
 #define NV_N(v) ((size_t)N_VGetLength(v))
 #define NV_D(v) N_VGetArrayPointer(v)
@@ -180,13 +182,24 @@ static void nv_addconst(N_Vector x, sunrealtype b, N_Vector z)
         zd[i] = xd[i] + b;
 }
 
+#define NV_LANES 4
+
+static double lanes_total(const double l[NV_LANES])
+{
+    return (l[0] + l[1]) + (l[2] + l[3]);
+}
+
 static sunrealtype nv_dotprod(N_Vector x, N_Vector y)
 {
     const double *xd = NV_D(x), *yd = NV_D(y);
-    double s = 0;
-    for (size_t i = 0, n = NV_N(x); i < n; i++)
-        s += xd[i] * yd[i];
-    return s;
+    double l[NV_LANES] = {0, 0, 0, 0};
+    size_t n = NV_N(x), i = 0;
+    for (; i + NV_LANES <= n; i += NV_LANES)
+        for (int k = 0; k < NV_LANES; k++)
+            l[k] += xd[i + k] * yd[i + k];
+    for (int k = 0; i < n; i++, k++)
+        l[k] += xd[i] * yd[i];
+    return lanes_total(l);
 }
 
 static sunrealtype nv_maxnorm(N_Vector x)
@@ -201,12 +214,18 @@ static sunrealtype nv_maxnorm(N_Vector x)
 static sunrealtype nv_wsqrsum(N_Vector x, N_Vector w)
 {
     const double *xd = NV_D(x), *wd = NV_D(w);
-    double s = 0;
-    for (size_t i = 0, n = NV_N(x); i < n; i++) {
+    double l[NV_LANES] = {0, 0, 0, 0};
+    size_t n = NV_N(x), i = 0;
+    for (; i + NV_LANES <= n; i += NV_LANES)
+        for (int k = 0; k < NV_LANES; k++) {
+            double p = xd[i + k] * wd[i + k];
+            l[k] += p * p;
+        }
+    for (int k = 0; i < n; i++, k++) {
         double p = xd[i] * wd[i];
-        s += p * p;
+        l[k] += p * p;
     }
-    return s;
+    return lanes_total(l);
 }
 
 static sunrealtype nv_wrmsnorm(N_Vector x, N_Vector w)

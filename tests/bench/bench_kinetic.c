@@ -55,7 +55,9 @@ static model *kinetic(const char *eq, const char *stepper, int64_t nmax, int64_t
         {.name = "n_max_cap", .type = MODEL_OPT_INT, .u.i = cap},
         {.name = "convolution", .type = MODEL_OPT_STRING, .u.s = getenv("KIN_CONV")},
     };
-    model_params p = {.preset = "hex", .cells = 1000000, .opts = o, .nopts = cap ? 6 : 5};
+    const char *preset = getenv("KIN_PRESET"); /* KIN_PRESET=voronoi: that start (seed 0) */
+    model_params p = {
+        .preset = preset ? preset : "hex", .cells = 1000000, .opts = o, .nopts = cap ? 6 : 5};
     if (getenv("KIN_CONV")) { /* KIN_CONV=direct|fft: the convolution option */
         if (!cap) o[5] = o[6];
         p.nopts = cap ? 7 : 6;
@@ -341,11 +343,25 @@ static void gel_table(int64_t N)
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
-    if (argc == 4 && strcmp(argv[1], "time") == 0) { /* for scipy_kinetic.py */
-        model *m = kinetic("gel", argv[3], atoll(argv[2]), 0, 1e-8, 1e-12);
+    if (argc == 4 && strcmp(argv[1], "time") == 0) {                   /* for scipy_kinetic.py */
+        const char *rt = getenv("KIN_RTOL"), *at = getenv("KIN_ATOL"); /* else 1e-8, 1e-12 */
+        model *m =
+            kinetic("gel", argv[3], atoll(argv[2]), 0, rt ? atof(rt) : 1e-8, at ? atof(at) : 1e-12);
         double c0 = cpu();
+        if (getenv("KIN_TRACE")) /* the work up to every 0.05 of model time */
+            for (int i = 1; i < 18 + 9; i++) {
+                double t = i < 18 ? 0.05 * i : 0.85 + 0.005 * (i - 17);
+                to(m, t);
+                fprintf(stderr, "t %.3f steps %g failed %g jac %g jv %g cpu %.3f\n", t,
+                        field(m, "steps"), field(m, "failed_steps"), field(m, "jac_evals"),
+                        field(m, "jv_evals"), cpu() - c0);
+                fprintf(stderr, "   n_active %g\n", field(m, "n_active"));
+            }
         to(m, 0.9);
         printf("%.6f %.17g", cpu() - c0, field(m, "gel"));
+        if (getenv("KIN_DUMP")) /* the tail at t = 0.9 */
+            for (int64_t n = 8; n <= atoll(argv[2]); n = n * 5 / 4)
+                fprintf(stderr, "u_%lld %.3e\n", (long long)n, kin_u(m, (int)n));
         if (getenv("KIN_STATS"))
             fprintf(stderr, "steps %g failed %g rhs %g jac %g jv %g psolve %g legs %g n_max %g\n",
                     field(m, "steps"), field(m, "failed_steps"), field(m, "rhs_evals"),

@@ -17,6 +17,7 @@ typedef struct {
     double rtol, atol;
     const model_hist_entry *h;
     size_t nh;
+    bool full; /* cvode at a fixed n_max: all of it from the start (option window false) */
 } spec;
 
 static inline int make(const spec *sp, model **out, model_error *err)
@@ -34,6 +35,8 @@ static inline int make(const spec *sp, model **out, model_error *err)
         .name = "rtol", .type = MODEL_OPT_REAL, .u.r = sp->rtol ? sp->rtol : 1e-10};
     o[n++] = (model_option_value){
         .name = "atol", .type = MODEL_OPT_REAL, .u.r = sp->atol ? sp->atol : 1e-14};
+    if (sp->full)
+        o[n++] = (model_option_value){.name = "window", .type = MODEL_OPT_BOOL, .u.b = false};
     if (sp->h) {
         o[n].name = "histogram";
         o[n].type = MODEL_OPT_HISTOGRAM;

@@ -215,7 +215,7 @@ static void check_stiff(void)
     m = mk(&(spec){.stepper = "cvode", .nmax = 16384, .rtol = 1e-8, .atol = 1e-12});
     if (m) {
         check_ends(m, 0.02, "n_max 16384", 1e-7);
-        CHECK(dg(m, "t") == 0.02 && strcmp(ds(m, "convolution"), "fft") == 0);
+        CHECK(dg(m, "t") == 0.02 && dg(m, "n_max") == 16384 && dg(m, "n_active") < 16384);
         model_free(m);
     }
 }
@@ -277,11 +277,82 @@ static void check_cancel(void)
     model_free(b);
 }
 
+/* cvode at a fixed n_max integrates a window n <= n_active (window_follow): it covers every
+ * density the error test sees, it answers what the whole n_max answers to the tolerance, and a
+ * window that halves keeps m0 and m1 + G conserved. */
+static void check_window(void)
+{
+    const size_t N = 1024;
+    model *a = mk(&(spec){.stepper = "cvode", .nmax = N, .rtol = 1e-8, .atol = 1e-12});
+    model *b =
+        mk(&(spec){.stepper = "cvode", .nmax = N, .rtol = 1e-8, .atol = 1e-12, .full = true});
+    if (!a || !b) goto done;
+    CHECK(dg(a, "n_max") == (double)N && dg(a, "n_active") == 32 && dg(b, "n_active") == N);
+    static const double ts[] = {0.3, 0.6, 0.8, 0.9};
+    double prev = 0;
+    for (size_t k = 0; k < sizeof ts / sizeof ts[0]; k++) {
+        CHECK(go(a, ts[k]) == MODEL_STOP_TIME && go(b, ts[k]) == MODEL_STOP_TIME);
+        double na = dg(a, "n_active");
+        CHECKF(na >= prev && na <= (double)N && dg(b, "n_active") == (double)N,
+               "t = %g: n_active %g after %g", ts[k], na, prev);
+        prev = na;
+        /* what the window leaves out is below the atol the whole system is held to */
+        const double *yb = kin_state(b);
+        double out = 0;
+        for (size_t n = (size_t)na + 1; n <= N; n++)
+            out = fmax(out, fabs(yb[n - 1]) * (double)n / 3e-12);
+        CHECKF(out <= 1, "t = %g: a density above n_active %g at %g of its atol", ts[k], na, out);
+        double d = fabs(dg(a, "gel") - dg(b, "gel"));
+        for (int n = 3; n <= 20; n++)
+            d = fmax(d, fabs(kin_u(a, n) - kin_u(b, n)));
+        double dd = fmax(fabs(dg(a, "m0_defect") - dg(b, "m0_defect")),
+                         fabs(dg(a, "side_defect") - dg(b, "side_defect")));
+        CHECKF(d <= 1e-8 && dd <= 1e-8,
+               "t = %g: window and whole n_max differ by %.3g, their defects by %.3g", ts[k], d,
+               dd); /* each is ~3e-9 from the tight reference (README) */
+    }
+    CHECK(prev > 32 && prev < (double)N * 2);
+done:
+    model_free(a);
+    model_free(b);
+    /* a loose atol: after gelation the gel eats the tail and the window halves; against a
+     * tight reference (whole n_max) it errs no more than the whole n_max at the same atol */
+    model *c = mk(&(spec){.stepper = "cvode", .nmax = 4096, .rtol = 1e-6, .atol = 1e-6});
+    model *e =
+        mk(&(spec){.stepper = "cvode", .nmax = 4096, .rtol = 1e-6, .atol = 1e-6, .full = true});
+    model *r =
+        mk(&(spec){.stepper = "cvode", .nmax = 4096, .rtol = 1e-10, .atol = 1e-14, .full = true});
+    if (c && e && r) {
+        double top = 0, low = 1e9;
+        for (int k = 1; k <= 18; k++) {
+            double t = 0.05 * k;
+            CHECK(go(c, t) == MODEL_STOP_TIME && go(e, t) == MODEL_STOP_TIME &&
+                  go(r, t) == MODEL_STOP_TIME);
+            double na = dg(c, "n_active");
+            top = fmax(top, na);
+            if (na < top) low = fmin(low, na);
+            double ec = fabs(dg(c, "gel") - dg(r, "gel")), ee = fabs(dg(e, "gel") - dg(r, "gel"));
+            for (int n = 3; n <= 20; n++) {
+                ec = fmax(ec, fabs(kin_u(c, n) - kin_u(r, n)));
+                ee = fmax(ee, fabs(kin_u(e, n) - kin_u(r, n)));
+            }
+            /* both err by a few atol before gelation, by up to 7e-4 after it (measured) */
+            CHECKF(ec <= 3 * ee + 3e-6, "t = %g: window %.3g off, whole n_max %.3g", t, ec, ee);
+            check_sane(c);
+        }
+        CHECKF(low < top, "the window never halved (largest %g)", top);
+    }
+    model_free(c);
+    model_free(e);
+    model_free(r);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
     check_jv(KIN_SYS_GEL, "gel", 0.85);
     check_jv(KIN_SYS_PAPER, "paper", 0.6);
+    check_window();
     check_agree();
     check_gel_accuracy();
     check_conv_state(1024, 0.6);

@@ -22,11 +22,11 @@
 #define KIN_ONSET_LOSS 1e-6   /* t_loss_onset: lost side mass reaches this fraction of S0 */
 #define KIN_NMAX_AUTO0 32     /* smallest automatic n_max */
 #define KIN_ATOL_SIDES 3.0    /* cvode: atol bounds n u_n / this (lin_atol_weight) */
-/* cvode at a fixed n_max integrates a window n <= n_active of it (window_follow): the window
+/* cvode integrates a window n <= n_active of n_max (or of n_max_cap) (window_follow): it
  * doubles once a u_n in its top half exceeds KIN_WINDOW_GROW times its absolute tolerance, and
  * halves once every u_n above its first quarter is below KIN_WINDOW_SHRINK times it */
 #define KIN_WINDOW_GROW 1.0
-#define KIN_WINDOW_SHRINK 1e-2
+#define KIN_WINDOW_SHRINK 0.3
 #define KIN_GEL_DISP 1.8     /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
 #define KIN_STALL_H 1e-7     /* a step shorter than this (relative to 1 + t) is "stalled" ... */
 #define KIN_STALL_STEPS 1000 /* ... and this many in a row end the integration */
@@ -60,7 +60,7 @@ struct kinetic {
     double t;
     size_t nmax, nmax_cap; /* the dimension integrated now (n_active), and its largest */
     bool nmax_auto;
-    bool window;       /* cvode at a fixed n_max: nmax follows the tail (window_follow) */
+    bool window;       /* cvode: nmax follows the tail up to nmax_cap (window_follow) */
     size_t nmax_floor; /* ... never below this (the start's own size) */
     uint64_t max_steps;
     /* the running request's cancel flag (NULL outside kin_step, or never cancelled): polled
@@ -128,12 +128,13 @@ static const model_option_spec kin_options[] = {
     {"atol", MODEL_OPT_REAL, 1e-16, 1, NULL, "1e-12",
      "absolute tolerance per step (densities; cvode: on the side densities n u_n / 3)"},
     {"n_max", MODEL_OPT_INT, 0, KIN_NMAX_MAX, NULL, "0",
-     "truncation; 0 = automatic: doubled while the side mass above n_max/2 exceeds the tolerance"},
+     "truncation; 0 = automatic: doubled while the side mass above n_max/2 exceeds the tolerance "
+     "(cvode with window: n_max_cap, integrated over the window)"},
     {"n_max_cap", MODEL_OPT_INT, 16, KIN_NMAX_MAX, NULL, KIN_STR(KIN_NMAX_CAP_DEFAULT),
      "largest automatic n_max (at most 1024 for implicit steppers)"},
     {"window", MODEL_OPT_BOOL, 0, 0, NULL, "true",
-     "cvode at a fixed n_max: integrate n up to where the densities fall far below their atol "
-     "(doubled and halved as the tail moves; n_active), not all n_max"},
+     "cvode: integrate n up to where the densities fall below their atol (doubled and halved as "
+     "the tail moves, up to n_max or n_max_cap; diagnostic n_active), not all n_max"},
     {"convolution", MODEL_OPT_STRING, 0, 0, kin_convs, "auto",
      "creation term: direct sum, FFT, or auto (FFT from n_max = 130)"},
     {"max_steps", MODEL_OPT_INT, 1, 1e9, NULL, "20000",
@@ -375,11 +376,11 @@ static double tail_over_atol(const kinetic *s, size_t from)
     return r;
 }
 
-/* cvode at a fixed n_max: the window n <= nmax covers every density the error test sees (above
- * its atol) with room above, and drops what sits far below it: before gelation the tail falls
- * off exponentially and the densities far out are zero or noise, which the tail's growth
- * (rates ~n) would amplify and the error test then chase (n_max 65536: 4086 steps against
- * 1067 at 4096); after it the gel eats the large cells and the window shrinks again. */
+/* cvode: the window n <= nmax (up to n_max, or n_max_cap when automatic) covers every density the
+ * error test sees (above its atol) with room above, and drops what sits far below it: before
+ * gelation the tail falls off exponentially and the densities far out are zero or noise, which the
+ * tail's growth (rates ~n) would amplify and the error test then chase (n_max 65536: 4086 steps
+ * against 1067 at 4096); after it the gel eats the large cells and the window shrinks again. */
 static int window_follow(kinetic *s)
 {
     if (s->nmax < s->nmax_cap && tail_over_atol(s, s->nmax / 2) > KIN_WINDOW_GROW) return grow(s);
@@ -638,7 +639,7 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     int rc = initial(p, &smax, &u0, err);
     if (rc) return rc;
     size_t N;
-    bool window = nfix && ode_method_krylov(meth) && model_params_bool(p, "window", true);
+    bool window = ode_method_krylov(meth) && model_params_bool(p, "window", true);
     if (nfix) {
         N = nfix;
         if (N < smax || N < 6) {
@@ -675,7 +676,7 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     s->nmax = N;
     s->nmax_auto = nfix == 0;
     s->nmax_cap = nfix ? N : cap;
-    if (window) { /* start at the size an automatic n_max would, grow to nfix */
+    if (window) { /* start at the size an automatic n_max would, grow up to nmax_cap */
         s->window = true;
         for (s->nmax = KIN_NMAX_AUTO0; s->nmax < 2 * smax; s->nmax *= 2)
             continue;
@@ -732,9 +733,10 @@ static int after_step(kinetic *s)
     kin_moments mo;
     moments_of(s, s->yc, &mo);
     gel_fit(s, &mo);
+    if (s->window) return window_follow(s);
     double tol = fmax(s->rtol, s->atol);
     if (s->nmax_auto && s->nmax < s->nmax_cap && mo.tail > tol * s->s_init) return grow(s);
-    return s->window ? window_follow(s) : MODEL_OK;
+    return MODEL_OK;
 }
 
 /* An integrator failure (orc) at time t: the instance cannot continue (or, ENOMEM, the

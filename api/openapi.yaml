@@ -1093,7 +1093,7 @@ components:
     KineticDiagnostics:
       type: object
       description: core/kinetic.c diagnostics (the ODE solver's state and the moments of the density).
-      required: [equations, stepper, convolution, status, stop_reason, t, m0, m1, m2, gel, gel_fraction, cells_lost, m0_defect, side_defect, p3, s_tilde, tail_mass, n_max, n_max_cap, rtol, atol, err_estimate, err_last_step, steps, failed_steps, rhs_evals, jac_evals, jv_evals, psolves, end_legs, end_legs_implicit, t_gel_estimate, t_gel_uncertainty, t_gel, t_gel_error, t_loss_onset, fft_floor]
+      required: [equations, stepper, convolution, status, stop_reason, t, m0, m1, m2, gel, gel_fraction, cells_lost, m0_defect, side_defect, p3, s_tilde, tail_mass, n_max, n_active, n_max_cap, rtol, atol, err_estimate, err_last_step, steps, failed_steps, rhs_evals, jac_evals, jv_evals, psolves, end_legs, end_legs_implicit, t_gel_estimate, t_gel_uncertainty, t_gel, t_gel_error, t_loss_onset, fft_floor]
       additionalProperties: false
       properties:
         equations: {type: string, enum: [gel, paper]}
@@ -1113,7 +1113,8 @@ components:
         p3: {type: number}
         s_tilde: {type: number}
         tail_mass: {type: number}
-        n_max: {type: integer}
+        n_max: {type: integer, description: "the truncation: the fixed n_max, or with cvode's window (option window) its n_max_cap; otherwise the automatic n_max reached"}
+        n_active: {type: integer, description: "the equations integrated now, n <= n_active: cvode's window (doubled once a density in its top half reaches its atol, halved once all above its first quarter are below 0.3 of it); n_max otherwise"}
         n_max_cap: {type: integer}
         rtol: {type: number}
         atol: {type: number}

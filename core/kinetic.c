@@ -343,7 +343,9 @@ static int grow(kinetic *s)
 
 /* Halve the window: the densities above the new n_max leave the system as the truncation's
  * loss does (their cells to the lost count y[1], their sides to y[0]), so m0 and m1 + G stay
- * conserved; window_follow drops only densities below KIN_WINDOW_SHRINK times their atol. */
+ * conserved; window_follow drops only densities below KIN_WINDOW_SHRINK times their atol. The
+ * cut state is a state of the larger window too: if memory fails, the window stays as it was
+ * (MODEL_ENOMEM; the next step tries again). */
 static int shrink(kinetic *s)
 {
     size_t N = s->nmax, N2 = N / 2;
@@ -358,9 +360,12 @@ static int shrink(kinetic *s)
         v[k][0] += sides;
         v[k][1] += cells;
     }
-    if (ode_resize(s->o, N2) || ode_resize(s->leg, N2) ||
-        (s->leg_impl && ode_resize(s->leg_impl, N2)) || work_alloc(s, N2)) {
-        s->dead = true; /* the state is already cut: the instance cannot go on */
+    if (ode_resize(s->o, N2)) return MODEL_ENOMEM;
+    if (ode_resize(s->leg, N2) || (s->leg_impl && ode_resize(s->leg_impl, N2)) ||
+        work_alloc(s, N2)) {
+        if (ode_resize(s->o, N) || ode_resize(s->leg, N) ||
+            (s->leg_impl && ode_resize(s->leg_impl, N)))
+            s->dead = true;
         return MODEL_ENOMEM;
     }
     s->nmax = N2;
@@ -834,7 +839,7 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
         }
         if (stalled(s, t_prev, res)) return false;
         if ((*rc = after_step(s)) != MODEL_OK) {
-            model_error_set(err, *rc, "out of memory growing n_max at t = %.17g", s->tc);
+            model_error_set(err, *rc, "out of memory resizing n_max at t = %.17g", s->tc);
             res->stop = MODEL_STOP_NUMERIC;
             return false;
         }

@@ -257,6 +257,10 @@ static void sweep_step(const scene *sc)
     {                                                                                              \
         .name = n, .type = MODEL_OPT_INT, .u.i = v                                                 \
     }
+#define R(n, v)                                                                                    \
+    {                                                                                              \
+        .name = n, .type = MODEL_OPT_REAL, .u.r = v                                                \
+    }
 
 int main(void)
 {
@@ -312,6 +316,13 @@ int main(void)
          {I("n_max_cap", 256)},
          1,
          {.ruptures = 850000, .until_time = -1}},
+        {"kinetic hex cvode (the window halves)",
+         &kinetic_class,
+         "hex",
+         1000000,
+         {I("n_max_cap", 512), R("atol", 1e-4), R("rtol", 1e-5)},
+         3,
+         {.ruptures = 900000, .until_time = -1}},
         {"kinetic voronoi msbdf",
          &kinetic_class,
          "voronoi",

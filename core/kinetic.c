@@ -489,7 +489,7 @@ static size_t kin_bytes(size_t N, ode_method m)
     /* doubles per n_max; each convolution plan's tilt tables (conv.c) add about 1.2 */
     size_t per = m == ODE_RKF45 || m == ODE_RKCK ? 50
                  : m == ODE_MSADAMS              ? 82
-                 : m == ODE_CVODE                ? 156
+                 : m == ODE_CVODE                ? 160
                                                  : 66;
     size_t b = sizeof(kinetic) + 16384 + N * sizeof(double) * per;
     if (m == ODE_CVODE) b += 98304;

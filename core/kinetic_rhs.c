@@ -146,7 +146,10 @@ struct kin_rhs {
     double *x, *xc; /* kin_rhs_jv: x_m = m v_m and the convolution (x*w) */
     double *ra;     /* kin_rhs_jv/psolve: row_aggregates of rows 3..nmax, 3 per row ... */
     bool ra_ok;     /* ... computed for the last regular evaluation */
-    /* kin_rhs_psolve's factors for the last evaluation and pg: z_n = pa_n r_n + pb_n z_{n+1} */
+    /* kin_rhs_psolve: the preconditioner's diagonal pd and superdiagonal pu at the last
+     * evaluation, and its factors for that and gamma pg: z_n = pa_n r_n + pb_n z_{n+1} */
+    double *pd, *pu;
+    bool du_ok;
     double *pa, *pb, pg;
     bool p_ok;
 };
@@ -177,7 +180,9 @@ int kin_rhs_want_jv(kin_rhs *r)
     if (!r->ra) r->ra = calloc(3 * r->nmax, sizeof *r->ra);
     if (!r->pa) r->pa = calloc(r->nmax + 1, sizeof *r->pa);
     if (!r->pb) r->pb = calloc(r->nmax + 1, sizeof *r->pb);
-    return r->x && r->xc && r->ra && r->pa && r->pb ? 0 : -1;
+    if (!r->pd) r->pd = calloc(r->nmax + 1, sizeof *r->pd);
+    if (!r->pu) r->pu = calloc(r->nmax + 1, sizeof *r->pu);
+    return r->x && r->xc && r->ra && r->pa && r->pb && r->pd && r->pu ? 0 : -1;
 }
 
 void kin_rhs_free(kin_rhs *r)
@@ -192,6 +197,8 @@ void kin_rhs_free(kin_rhs *r)
     free(r->ra);
     free(r->pa);
     free(r->pb);
+    free(r->pd);
+    free(r->pu);
     conv_free(r->cv);
     free(r);
 }
@@ -223,6 +230,7 @@ int kin_rhs_eval(kin_rhs *s, const double *y, double *f, double *jac)
     kin_coef k;
     s->lin = false;
     s->ra_ok = false;
+    s->du_ok = false;
     s->p_ok = false;
     int rc = coefficients(s->sys, S, w3, G, &k);
     if (rc) return rc;
@@ -392,38 +400,45 @@ int kin_rhs_jv(kin_rhs *s, const double *v, double *out)
 /* P = I - gamma (D + U): D the Jacobian's diagonal, U its superdiagonal among the u_n (the
  * edge-merge gain and the neighbouring creation and aggregate terms); the gel and lost-cell
  * rows keep only their diagonal. The loss rate that makes the system stiff grows like n and
- * sits on D, so P catches the stiffness; solved by back substitution in O(n_max). */
+ * sits on D, so P catches the stiffness; solved by back substitution in O(n_max). D and U are
+ * computed once per linearisation, the factors once per gamma (CVODE solves with the same
+ * gamma a few times), so a solve is multiply-adds, not divisions. */
 int kin_rhs_psolve(kin_rhs *s, const double *r, double *z, double gamma)
 {
     if (!s->lin || !s->pa) return KIN_SING_S;
     const size_t N = s->nmax;
-    const double *ru = r + 2 - 3;
-    double *zu = z + 2 - 3;
-    /* the factors, once per linearisation and gamma (CVODE solves with the same gamma a few
-     * times): the back substitution is then a chain of multiply-adds, not of divisions */
-    if (!s->p_ok || s->pg != gamma) {
-        const double *w = s->w - 3;
-        const kin_coef *k = &s->k;
-        const double *ra = row_aggregates(s);
-        for (size_t n = N; n >= 3; n--) {
+    const kin_coef *k = &s->k;
+    if (!s->du_ok) {
+        const double *w = s->w - 3, *ra = row_aggregates(s);
+        const double c2 = 2 * k->cC.v;
+        for (size_t n = 3; n <= N; n++) {
             const double *R = ra + 3 * (n - 3), dn = (double)n;
-            double D = dn * R[0] + (n == 3 ? 3 * R[1] : 0) + 2 * k->cC.v * dn * w[4] -
+            s->pd[n] = dn * R[0] + (n == 3 ? 3 * R[1] : 0) + c2 * dn * w[4] -
                        (k->cF.v + (n >= 4 ? k->ce.v : 0)) * dn;
-            double U = n < N ? (dn + 1) * (R[0] + 2 * k->cC.v * w[3] + k->ce.v) : 0;
-            double p = 1 - gamma * D;
+            s->pu[n] = n < N ? (dn + 1) * (R[0] + c2 * w[3] + k->ce.v) : 0;
+        }
+        s->du_ok = true;
+    }
+    if (!s->p_ok || s->pg != gamma) {
+        for (size_t n = 3; n <= N; n++) {
+            double p = 1 - gamma * s->pd[n];
             if (!(fabs(p) > 1e-12)) p = 1; /* no preconditioning on a (near) singular row */
             s->pa[n] = 1 / p;
-            s->pb[n] = gamma * U / p;
+            s->pb[n] = gamma * s->pu[n] * s->pa[n];
         }
         s->pg = gamma;
         s->p_ok = true;
     }
-    double znext = 0;
-    for (size_t n = N; n >= 3; n--) {
-        zu[n] = s->pa[n] * ru[n] + s->pb[n] * znext;
-        znext = zu[n];
+    /* z_n = a_n + b_n z_{n+1} (a_n = pa_n r_n, b_n = pb_n) two rows at a time, z_n = (a_n + b_n
+     * a_{n+1}) + b_n b_{n+1} z_{n+2}: two independent chains of multiply-adds, not one */
+    const double *ru = r + 2 - 3, *pa = s->pa, *pb = s->pb;
+    double *zu = z + 2 - 3;
+    zu[N] = pa[N] * ru[N];
+    zu[N - 1] = pa[N - 1] * ru[N - 1] + pb[N - 1] * zu[N];
+    for (size_t n = N - 2; n >= 3; n--) {
+        double an = pa[n] * ru[n], an1 = pa[n + 1] * ru[n + 1];
+        zu[n] = (an + pb[n] * an1) + (pb[n] * pb[n + 1]) * zu[n + 2];
     }
-    const kin_coef *k = &s->k;
     double RG2 = k->dGe.d[2] + k->cG.d[2] * (s->m2 - 4 * s->S) + k->cC.d[2] * s->T;
     double p0 = 1 - gamma * (s->sys == KIN_SYS_GEL ? RG2 : 0);
     z[0] = r[0] / (fabs(p0) > 1e-12 ? p0 : 1);

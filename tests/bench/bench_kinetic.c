@@ -2,12 +2,15 @@
  * every stepper, truncation convergence, gelation-time estimates, and the mean-field chain's
  * error against the kinetic solution as a function of N. Usage: bench_kinetic [quick], or
  * bench_kinetic gel N... for the work-precision table past gelation at the given n_max (each
- * stepper at rtol 1e-8 against cvode at rtol 1e-12 with the same n_max), or bench_kinetic
+ * stepper at rtol 1e-8 against cvode over the whole n_max at rtol 1e-12), or bench_kinetic
  * time N STEPPER (CPU seconds to t = 0.9 and G, u_3..u_20 there: for scipy_kinetic.py; N = 0
  * for the automatic n_max), or bench_kinetic conv (the convolution table alone: direct, FFTW,
  * and GSL's radix-2 FFT that conv.c used before). Environment: KIN_STATS=1 prints the work
  * counters of `time` on stderr, KIN_CONV=direct|fft sets the convolution option,
- * KIN_STEPPERS=cvode,rk8pd limits `gel` to the steppers named. bench_kinetic pseudogel [E]:
+ * KIN_STEPPERS=cvode,rk8pd limits `gel` to the steppers named; for `time`: KIN_PRESET=voronoi
+ * the start, KIN_RTOL and KIN_ATOL the tolerances (1e-8, 1e-12), KIN_WHOLE=1 cvode without its
+ * window, KIN_TRACE=1 the work at every 0.05 of t (0.005 from 0.85), KIN_DUMP=1 the tail at the
+ * end. bench_kinetic pseudogel [E]:
  * the mean-field chain's pseudo-gel time at 10^6..10^E cells (default 7) against T_gel. */
 #include <math.h>
 #include <stdbool.h>
@@ -43,10 +46,13 @@ static double field(const model *m, const char *name)
     return NAN;
 }
 
+/* true: cvode integrates the whole n_max (option window false), for references */
+static bool whole_nmax;
+
 static model *kinetic(const char *eq, const char *stepper, int64_t nmax, int64_t cap, double rtol,
                       double atol)
 {
-    model_option_value o[7] = {
+    model_option_value o[8] = {
         {.name = "equations", .type = MODEL_OPT_STRING, .u.s = eq},
         {.name = "stepper", .type = MODEL_OPT_STRING, .u.s = stepper},
         {.name = "n_max", .type = MODEL_OPT_INT, .u.i = nmax},
@@ -62,6 +68,8 @@ static model *kinetic(const char *eq, const char *stepper, int64_t nmax, int64_t
         if (!cap) o[5] = o[6];
         p.nopts = cap ? 7 : 6;
     }
+    if (whole_nmax || getenv("KIN_WHOLE"))
+        o[p.nopts++] = (model_option_value){.name = "window", .type = MODEL_OPT_BOOL, .u.b = false};
     model *m = NULL;
     model_error e;
     if (model_create(&kinetic_class, &p, &m, &e)) {
@@ -311,7 +319,9 @@ static void gel_table(int64_t N)
 {
     static const double ts[3] = {0.7, 0.8, 0.9};
     double ref[3][NU + 2];
+    whole_nmax = true; /* the reference: cvode over all of n_max */
     model *r = kinetic("gel", "cvode", N, 0, 1e-12, 1e-16);
+    whole_nmax = false;
     for (int i = 0; i < 3; i++) {
         to(r, ts[i]);
         for (int n = 3; n <= NU; n++)

@@ -10,7 +10,8 @@
  * KIN_STEPPERS=cvode,rk8pd limits `gel` to the steppers named; for `time`: KIN_PRESET=voronoi
  * the start, KIN_RTOL and KIN_ATOL the tolerances (1e-8, 1e-12), KIN_WHOLE=1 cvode without its
  * window, KIN_TRACE=1 the work at every 0.05 of t (0.005 from 0.85), KIN_DUMP=1 the tail at the
- * end. bench_kinetic pseudogel [E]:
+ * end. bench_kinetic spread N [STEPPER]: the time mode at rtol 1e-8 x 0.9..1.1 and the median
+ * (KIN_REF=1: with the error against a tight reference). bench_kinetic pseudogel [E]:
  * the mean-field chain's pseudo-gel time at 10^6..10^E cells (default 7) against T_gel. */
 #include <math.h>
 #include <stdbool.h>
@@ -350,6 +351,56 @@ static void gel_table(int64_t N)
     }
 }
 
+/* cvode's work depends on the tolerance in jumps (past gelation the error test follows tail
+ * densities near their atol): the same run at rtol 1e-8 x 0.9 .. 1.1, hexagonal (KIN_PRESET)
+ * start, n_max N, to t = 0.9, with the median CPU time; KIN_REF=1 adds the error (gel and
+ * u_3..u_20) against cvode over the whole n_max at rtol 1e-12, atol 1e-16. */
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static void spread(int64_t N, const char *stepper)
+{
+    double ref[NU + 2] = {0};
+    bool with_ref = getenv("KIN_REF") != NULL;
+    if (with_ref) {
+        whole_nmax = true;
+        model *r = kinetic("gel", "cvode", N, 0, 1e-12, 1e-16);
+        whole_nmax = false;
+        to(r, 0.9);
+        for (int n = 3; n <= NU; n++)
+            ref[n] = kin_u(r, n);
+        ref[NU + 1] = field(r, "gel");
+        model_free(r);
+    }
+    static const double f[5] = {0.9, 0.95, 1, 1.05, 1.1};
+    double cpus[5], steps[5], worst = 0;
+    printf("| rtol | steps | CPU s | gel at t = 0.9 | error |\n|---|---|---|---|---|\n");
+    for (int i = 0; i < 5; i++) {
+        model *m = kinetic("gel", stepper, N, 0, 1e-8 * f[i], 1e-12);
+        double c0 = cpu();
+        to(m, 0.9);
+        cpus[i] = cpu() - c0;
+        steps[i] = field(m, "steps");
+        double e = fabs(field(m, "gel") - ref[NU + 1]);
+        for (int n = 3; n <= NU; n++)
+            e = fmax(e, fabs(kin_u(m, n) - ref[n]));
+        worst = fmax(worst, e);
+        printf("| %.3g | %.0f | %.3f | %.12f | %s%.2g |\n", 1e-8 * f[i], steps[i], cpus[i],
+               field(m, "gel"), with_ref ? "" : "(no reference) ", with_ref ? e : 0.0);
+        fflush(stdout);
+        model_free(m);
+    }
+    qsort(cpus, 5, sizeof *cpus, cmp_double);
+    qsort(steps, 5, sizeof *steps, cmp_double);
+    printf("n_max %lld %s: median %.3f s CPU, %.0f steps (range %.0f..%.0f)", (long long)N, stepper,
+           cpus[2], steps[2], steps[0], steps[4]);
+    if (with_ref) printf(", largest error %.2g", worst);
+    printf("\n");
+}
+
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
@@ -381,6 +432,10 @@ int main(int argc, char **argv)
             printf(" %.17g", kin_u(m, n));
         printf("\n");
         model_free(m);
+        return 0;
+    }
+    if (argc >= 3 && strcmp(argv[1], "spread") == 0) {
+        spread(atoll(argv[2]), argc > 3 ? argv[3] : "cvode");
         return 0;
     }
     if (argc > 1 && strcmp(argv[1], "gel") == 0) {

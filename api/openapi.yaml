@@ -1093,7 +1093,7 @@ components:
     KineticDiagnostics:
       type: object
       description: core/kinetic.c diagnostics (the ODE solver's state and the moments of the density).
-      required: [equations, stepper, convolution, status, stop_reason, t, m0, m1, m2, gel, gel_fraction, cells_lost, m0_defect, side_defect, p3, s_tilde, tail_mass, n_max, n_active, n_max_cap, rtol, atol, err_estimate, err_last_step, steps, failed_steps, rhs_evals, jac_evals, jv_evals, psolves, end_legs, end_legs_implicit, t_gel_estimate, t_gel_uncertainty, t_gel, t_gel_error, t_loss_onset, fft_floor]
+      required: [equations, stepper, convolution, status, stop_reason, t, m0, m1, m2, gel, gel_fraction, cells_lost, m0_defect, side_defect, p3, s_tilde, tail_mass, n_max, n_active, n_max_cap, rtol, atol, err_estimate, err_last_step, steps, failed_steps, rhs_evals, jac_evals, jv_evals, psolves, end_legs, end_legs_implicit, end_dense, t_gel_estimate, t_gel_uncertainty, t_gel, t_gel_error, t_loss_onset, fft_floor]
       additionalProperties: false
       properties:
         equations: {type: string, enum: [gel, paper]}
@@ -1128,6 +1128,7 @@ components:
         psolves: {type: integer, minimum: 0, description: "cvode: preconditioner solves, trajectory and end legs"}
         end_legs: {type: integer, minimum: 0, description: "integrations from the trajectory's last point to a request's end"}
         end_legs_implicit: {type: integer, minimum: 0, description: end legs that fell back to the implicit stepper}
+        end_dense: {type: integer, minimum: 0, description: "cvode: request ends read off the trajectory's last step (its interpolating polynomial), so a request costs only the steps it adds; end_legs counts the request ends integrated separately"}
         t_gel_estimate: {type: number, description: "-1 until estimated"}
         t_gel_uncertainty: {type: number}
         t_gel: {type: number, description: "the m2 equation's gel time, -1 until its root is passed"}

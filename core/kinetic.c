@@ -60,8 +60,11 @@ struct kinetic {
     double t;
     size_t nmax, nmax_cap; /* the dimension integrated now (n_active), and its largest */
     bool nmax_auto;
-    bool window;       /* cvode: nmax follows the tail up to nmax_cap (window_follow) */
-    size_t nmax_floor; /* ... never below this (the start's own size) */
+    bool window;         /* cvode: nmax follows the tail up to nmax_cap (window_follow) */
+    int resize_due;      /* ... +1 grow, -1 halve: done before the trajectory's next step */
+    bool dense;          /* cvode: a request's end lies within a trajectory step (dense_end) */
+    uint64_t dense_ends; /* request ends read off the trajectory's dense output */
+    size_t nmax_floor;   /* ... never below this (the start's own size) */
     uint64_t max_steps;
     /* the running request's cancel flag (NULL outside kin_step, or never cancelled): polled
      * before every solver step and by every right-hand side and Jacobian call */
@@ -386,12 +389,21 @@ static double tail_over_atol(const kinetic *s, size_t from)
  * gelation the tail falls off exponentially and the densities far out are zero or noise, which the
  * tail's growth (rates ~n) would amplify and the error test then chase (n_max 65536: 4086 steps
  * against 1067 at 4096); after it the gel eats the large cells and the window shrinks again. */
-static int window_follow(kinetic *s)
+static void window_follow(kinetic *s)
 {
-    if (s->nmax < s->nmax_cap && tail_over_atol(s, s->nmax / 2) > KIN_WINDOW_GROW) return grow(s);
-    if (s->nmax / 2 >= s->nmax_floor && tail_over_atol(s, s->nmax / 4) < KIN_WINDOW_SHRINK)
-        return shrink(s);
-    return MODEL_OK;
+    if (s->nmax < s->nmax_cap && tail_over_atol(s, s->nmax / 2) > KIN_WINDOW_GROW)
+        s->resize_due = 1;
+    else if (s->nmax / 2 >= s->nmax_floor && tail_over_atol(s, s->nmax / 4) < KIN_WINDOW_SHRINK)
+        s->resize_due = -1;
+}
+
+/* The window's resize, due since the last step: done only when the trajectory moves on, so
+ * the last step's history (its dense output, dense_end) is kept while requests end in it. */
+static int window_resize(kinetic *s)
+{
+    int d = s->resize_due;
+    s->resize_due = 0;
+    return d > 0 ? grow(s) : d < 0 ? shrink(s) : MODEL_OK;
 }
 
 /* ---- gelation time: 1/m2 extrapolated to zero ---- */
@@ -690,6 +702,7 @@ static int kin_create(const model_params *p, model **out, model_error *err)
         N = s->nmax;
     }
     s->max_steps = (uint64_t)model_params_int(p, "max_steps", 20000);
+    s->dense = ode_method_krylov(meth);
     s->tgel = s->tgel_err = s->t_onset = -1;
     s->y = calloc(N, sizeof *s->y);
     s->yc = calloc(N, sizeof *s->yc);
@@ -738,7 +751,10 @@ static int after_step(kinetic *s)
     kin_moments mo;
     moments_of(s, s->yc, &mo);
     gel_fit(s, &mo);
-    if (s->window) return window_follow(s);
+    if (s->window) {
+        window_follow(s);
+        return MODEL_OK;
+    }
     double tol = fmax(s->rtol, s->atol);
     if (s->nmax_auto && s->nmax < s->nmax_cap && mo.tail > tol * s->s_init) return grow(s);
     return MODEL_OK;
@@ -811,13 +827,23 @@ static bool stalled(kinetic *s, double t_prev, model_step_result *res)
 
 /* Extend the trajectory by whole steps that end by target. Returns false when the request
  * must stop here (budget, failure, stall; res, status and *rc say why). */
+/* Will the trajectory's next step be taken for target? The GSL steppers: only if it ends by
+ * the target as GSL computes it (h <= target - tc, else GSL shortens it) and as the sum rounds
+ * (else ode_step clips it). cvode (dense): while the trajectory is short of the target, each
+ * step whole, as far as it goes (ode_step toward the end of validity), and the request's end is
+ * read off the last one's dense output. Either way no step depends on the target, and no split
+ * of the requests changes the trajectory. */
+static bool step_due(const kinetic *s, double target)
+{
+    if (s->dense) return s->tc < target;
+    double h = ode_get_stats(s->o)->h;
+    return h <= target - s->tc && s->tc + h <= target;
+}
+
 static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, model_step_result *res,
                                model_error *err, int *rc)
 {
-    /* a step is taken only if it ends by the target as GSL computes it (h <= target - tc,
-     * else GSL shortens it) and as the sum rounds (else ode_step clips it): so no step
-     * depends on the target, and no split of the requests changes the trajectory */
-    for (double h; (h = ode_get_stats(s->o)->h) <= target - s->tc && s->tc + h <= target;) {
+    while (step_due(s, target)) {
         if (cancelled(s)) {
             res->stop = MODEL_STOP_CANCELLED;
             return false;
@@ -826,9 +852,14 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
             budget_used(s, s->tc, res);
             return false;
         }
+        if (s->resize_due && (*rc = window_resize(s)) != MODEL_OK) {
+            model_error_set(err, *rc, "out of memory resizing n_max at t = %.17g", s->tc);
+            res->stop = MODEL_STOP_NUMERIC;
+            return false;
+        }
         s->sing = KIN_REGULAR;
         double t_prev = s->tc;
-        int orc = ode_step(s->o, &s->tc, target, s->yc);
+        int orc = ode_step(s->o, &s->tc, s->dense ? s->t_valid : target, s->yc);
         if (orc == ODE_ECANCELLED) {
             res->stop = MODEL_STOP_CANCELLED; /* the step was not taken: tc, yc unchanged */
             return false;
@@ -839,12 +870,28 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
         }
         if (stalled(s, t_prev, res)) return false;
         if ((*rc = after_step(s)) != MODEL_OK) {
-            model_error_set(err, *rc, "out of memory resizing n_max at t = %.17g", s->tc);
+            model_error_set(err, *rc, "out of memory growing n_max at t = %.17g", s->tc);
             res->stop = MODEL_STOP_NUMERIC;
             return false;
         }
     }
     return true;
+}
+
+/* cvode: the reported state at target, inside the trajectory's last step, from that step's
+ * interpolating polynomial (ode_interpolate): no end leg, so a request costs only the steps
+ * it adds to the trajectory. */
+static void dense_end(kinetic *s, double target, model_step_result *res)
+{
+    if (ode_interpolate(s->o, target, s->y) != ODE_OK) {
+        res->stop = MODEL_STOP_NUMERIC; /* not expected: the step's history is kept */
+        snprintf(s->reason, sizeof s->reason,
+                 "no dense output for t = %.17g; the state stays at t = %.17g", target, s->t);
+        return;
+    }
+    s->t = target;
+    s->err_report = ode_get_stats(s->o)->err_abs;
+    s->dense_ends++;
 }
 
 enum { LEG_OK = 0, LEG_CAP = -1 };
@@ -929,14 +976,18 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
     int rc = MODEL_OK;
     if (s->t < target) {
         bool go = advance_trajectory(s, target, &nsteps, res, err, &rc);
-        /* the reported state only moves forward: an early stop (budget, failure) can
-         * leave the trajectory behind the previous request's end */
-        if (s->tc >= s->t) {
-            memcpy(s->y, s->yc, s->nmax * sizeof *s->y);
-            s->t = s->tc;
-            s->err_report = ode_get_stats(s->o)->err_abs;
+        if (go && s->tc > target) {
+            dense_end(s, target, res);
+        } else {
+            /* the reported state only moves forward: an early stop (budget, failure) can
+             * leave the trajectory behind the previous request's end */
+            if (s->tc >= s->t) {
+                memcpy(s->y, s->yc, s->nmax * sizeof *s->y);
+                s->t = s->tc;
+                s->err_report = ode_get_stats(s->o)->err_abs;
+            }
+            if (go && s->tc < target) finish_request(s, target, res, err, &rc);
         }
-        if (go && s->tc < target) finish_request(s, target, res, err, &rc);
     }
     if (s->t >= target && res->stop == MODEL_STOP_DONE) {
         res->stop = kind;
@@ -1059,6 +1110,7 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
         I("jv_evals", st->jv_evals + sd->jv_evals),
         I("psolves", st->psolves + sd->psolves),
         I("end_legs", s->legs),
+        I("end_dense", s->dense_ends),
         I("end_legs_implicit", s->legs_implicit),
         R("t_gel_estimate", s->tgel),
         R("t_gel_uncertainty", s->tgel_err),

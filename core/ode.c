@@ -311,3 +311,8 @@ int ode_step(ode *o, double *t, double t1, double *y)
         return rc == GSL_FAILURE ? ODE_EUNDERFLOW : ODE_EFAIL;
     }
 }
+
+int ode_interpolate(ode *o, double t, double *y)
+{
+    return o->cv ? cvb_interpolate(o->cv, t, y) : ODE_EFAIL;
+}

@@ -108,6 +108,12 @@ int ode_resize(ode *o, size_t dim);
  * step had not been tried; multistep history (msadams, msbdf) and bsimp's state restart. */
 int ode_step(ode *o, double *t, double t1, double *y);
 
+/* ODE_CVODE: the state at t within the last accepted step, [t_n - h_n, t_n], by the method's
+ * own interpolating polynomial (CVODE's dense output, of the order of that step), into y: a
+ * function of the steps taken alone. ODE_OK, or ODE_EFAIL when there is no such step (another
+ * method, no step since a start, a restart, a resize or a failure; t outside it). */
+int ode_interpolate(ode *o, double t, double *y);
+
 /* Start afresh, as a new integrator would: the next ode_step is not a continuation (GSL's
  * step and evolve objects are reset, multistep history dropped) and tries h0 > 0 first.
  * Statistics are kept, except err_run, which restarts at 0. This function can't fail. */

@@ -36,6 +36,7 @@ struct cvb {
     SUNContext sun;
     void *mem;       /* CVODE memory; NULL until the first step after a (re)start */
     N_Vector y, ele; /* CVODE's state and its local error estimate */
+    bool stepped;    /* CVODE holds an accepted step (its history interpolates within it) */
     N_Vector atv;    /* absolute tolerances per component (k.atol_weight), else NULL */
     SUNLinearSolver ls;
     double *ysave; /* the caller's state before a step, restored on failure */
@@ -322,6 +323,7 @@ static void fast_ops(N_Vector v)
 
 static void drop_solver(cvb *c)
 {
+    c->stepped = false;
     if (c->mem) CVodeFree(&c->mem);
     if (c->ls) SUNLinSolFree(c->ls);
     c->mem = NULL;
@@ -442,6 +444,7 @@ static int start(cvb *c, double t, const double *y)
         return rc == CV_MEM_FAIL ? ODE_ENOMEM : ODE_EFAIL;
     }
     c->tstop = false;
+    c->stepped = false;
     return ODE_OK;
 }
 
@@ -518,6 +521,22 @@ int cvb_step(cvb *c, double *t, double t1, double *y)
     CVodeGetCurrentStep(c->mem, &h);
     c->st->h = h;
     c->st->steps++;
+    c->stepped = true;
     record_error(c, y);
+    return ODE_OK;
+}
+
+int cvb_interpolate(cvb *c, double t, double *y)
+{
+    sunrealtype tn = 0, hu = 0;
+    if (!c->mem || !c->stepped || CVodeGetCurrentTime(c->mem, &tn) != CV_SUCCESS ||
+        CVodeGetLastStep(c->mem, &hu) != CV_SUCCESS || !(t <= tn && t >= tn - hu))
+        return ODE_EFAIL;
+    /* the error estimate's vector is free between steps (record_error reads it after one) */
+    if (CVodeGetDky(c->mem, t, 0, c->ele) != CV_SUCCESS) return ODE_EFAIL;
+    const double *v = N_VGetArrayPointer(c->ele);
+    for (size_t i = 0; i < c->dim; i++)
+        if (!isfinite(v[i])) return ODE_EFAIL;
+    memcpy(y, v, c->dim * sizeof *y);
     return ODE_OK;
 }

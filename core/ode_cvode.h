@@ -21,5 +21,7 @@ void cvb_restart(cvb *c);
 int cvb_resize(cvb *c, size_t dim);
 /* One accepted step as ode_step does. */
 int cvb_step(cvb *c, double *t, double t1, double *y);
+/* As ode_interpolate. */
+int cvb_interpolate(cvb *c, double t, double *y);
 
 #endif

@@ -347,12 +347,40 @@ done:
     model_free(r);
 }
 
+/* cvode reads a request's end off the trajectory's last step (its dense output): a session
+ * stepped in 40 small requests takes exactly the trajectory steps of one request to the same
+ * end, no end leg, and ends in the same state bit for bit (the dense output of the same step). */
+static void check_dense_ends(void)
+{
+    model *a = mk(&(spec){.stepper = "cvode", .nmax = 1024, .rtol = 1e-8, .atol = 1e-12});
+    model *b = mk(&(spec){.stepper = "cvode", .nmax = 1024, .rtol = 1e-8, .atol = 1e-12});
+    if (!a || !b) goto done;
+    for (int i = 1; i <= 40; i++)
+        CHECK(go(a, 0.02 * i) == MODEL_STOP_TIME);
+    CHECK(go(b, 0.8) == MODEL_STOP_TIME);
+    CHECK(same_state(a, b));
+    CHECKF(dg(a, "steps") == dg(b, "steps") && dg(a, "rhs_evals") == dg(b, "rhs_evals"),
+           "40 requests: %g steps, %g evaluations; one: %g, %g", dg(a, "steps"), dg(a, "rhs_evals"),
+           dg(b, "steps"), dg(b, "rhs_evals"));
+    CHECK(dg(a, "end_legs") == 0 && dg(a, "end_dense") == 40 && dg(b, "end_dense") == 1);
+    /* a request ending inside the step the trajectory already took costs no step at all */
+    double steps = dg(a, "steps");
+    model_step_req rq = {.ruptures = 1, .until_time = -1};
+    model_step_result r;
+    CHECK(model_step(a, &rq, &r, NULL) == MODEL_OK && r.stop == MODEL_STOP_DONE);
+    CHECK(dg(a, "t") > 0.8 && dg(a, "steps") == steps && dg(a, "end_dense") == 41);
+done:
+    model_free(a);
+    model_free(b);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
     check_jv(KIN_SYS_GEL, "gel", 0.85);
     check_jv(KIN_SYS_PAPER, "paper", 0.6);
     check_window();
+    check_dense_ends();
     check_agree();
     check_gel_accuracy();
     check_conv_state(1024, 0.6);

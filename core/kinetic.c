@@ -74,9 +74,10 @@ struct kinetic {
      * state (t, y) at a request's end comes from a separate integration from (tc, yc) that
      * the trajectory never continues from. So where requests end cannot change the
      * trajectory, and stepping k1 then k2 gives bit for bit what k1 + k2 gives. */
-    double *y;  /* reported state, layout in kinetic.h */
-    double *yc; /* the trajectory's last point, at time tc */
-    double *yl; /* scratch: the end leg's state */
+    double *y;       /* reported state, layout in kinetic.h, of ny entries (allocated: ycap) ... */
+    size_t ny, ycap; /* ... ny is nmax when it was reported: the window may shrink since */
+    double *yc;      /* the trajectory's last point, at time tc */
+    double *yl;      /* scratch: the end leg's state */
     double tc;
     ode *leg;          /* the end leg's integrator, from (tc, yc) to a request's end: one-step */
     ode *leg_impl;     /* implicit steppers only: the trajectory's method, where leg stalls */
@@ -234,15 +235,16 @@ typedef struct {
     double m0, m1, m2, G, cl, tail, tail2;
 } kin_moments;
 
-static void moments_of(const kinetic *s, const double *y, kin_moments *o)
+/* Moments of the state y of len entries (tail: n > len / 2). */
+static void moments_of(const double *y, size_t len, kin_moments *o)
 {
     memset(o, 0, sizeof *o);
-    for (size_t n = s->nmax; n >= 3; n--) {
+    for (size_t n = len; n >= 3; n--) {
         double u = y[n - 1], dn = (double)n;
         o->m0 += u;
         o->m1 += dn * u;
         o->m2 += dn * dn * u;
-        if (2 * n > s->nmax) {
+        if (2 * n > len) {
             o->tail += dn * u;
             o->tail2 += dn * dn * u;
         }
@@ -254,7 +256,7 @@ static void moments_of(const kinetic *s, const double *y, kin_moments *o)
 /* Moments of the reported state. */
 static void moments(const kinetic *s, kin_moments *o)
 {
-    moments_of(s, s->y, o);
+    moments_of(s->y, s->ny, o);
 }
 
 /* ---- workspace for a given n_max ---- */
@@ -320,9 +322,14 @@ static int work_alloc(kinetic *s, size_t N)
 static int grow(kinetic *s)
 {
     size_t N = s->nmax, N2 = 2 * N < s->nmax_cap ? 2 * N : s->nmax_cap;
-    double *y = realloc(s->y, N2 * sizeof *y);
-    if (!y) return MODEL_ENOMEM;
-    s->y = y;
+    if (N2 > s->ycap) { /* y keeps what it reports (ny entries, up to ycap) */
+        double *y = realloc(s->y, N2 * sizeof *y);
+        if (!y) return MODEL_ENOMEM;
+        for (size_t i = s->ycap; i < N2; i++)
+            y[i] = 0;
+        s->y = y;
+        s->ycap = N2;
+    }
     double *yc = realloc(s->yc, N2 * sizeof *yc);
     if (!yc) return MODEL_ENOMEM; /* y is only longer: nothing else changed */
     s->yc = yc;
@@ -330,7 +337,7 @@ static int grow(kinetic *s)
     if (!yl) return MODEL_ENOMEM;
     s->yl = yl;
     for (size_t i = N; i < N2; i++)
-        y[i] = yc[i] = yl[i] = 0;
+        yc[i] = yl[i] = 0;
     if (ode_resize(s->o, N2)) return MODEL_ENOMEM; /* nothing changed yet */
     if (ode_resize(s->leg, N2) || (s->leg_impl && ode_resize(s->leg_impl, N2)) ||
         work_alloc(s, N2)) {
@@ -344,25 +351,14 @@ static int grow(kinetic *s)
     return MODEL_OK;
 }
 
-/* Halve the window: the densities above the new n_max leave the system as the truncation's
- * loss does (their cells to the lost count y[1], their sides to y[0]), so m0 and m1 + G stay
- * conserved; window_follow drops only densities below KIN_WINDOW_SHRINK times their atol. The
- * cut state is a state of the larger window too: if memory fails, the window stays as it was
- * (MODEL_ENOMEM; the next step tries again). */
+/* Halve the window: the densities of the trajectory's point above the new n_max leave the
+ * system as the truncation's loss does (kin_truncate: cells to the lost count y[1], sides to
+ * y[0]), so m0 and m1 + G stay conserved; window_follow drops only densities below
+ * KIN_WINDOW_SHRINK times their atol. The reported state is not touched (it keeps its ny
+ * entries until the next report). If memory fails, nothing is cut and the window stays. */
 static int shrink(kinetic *s)
 {
     size_t N = s->nmax, N2 = N / 2;
-    double *v[3] = {s->y, s->yc, s->yl};
-    for (int k = 0; k < 3; k++) {
-        double cells = 0, sides = 0;
-        for (size_t n = N; n > N2; n--) {
-            cells += v[k][n - 1];
-            sides += (double)n * v[k][n - 1];
-            v[k][n - 1] = 0;
-        }
-        v[k][0] += sides;
-        v[k][1] += cells;
-    }
     if (ode_resize(s->o, N2)) return MODEL_ENOMEM;
     if (ode_resize(s->leg, N2) || (s->leg_impl && ode_resize(s->leg_impl, N2)) ||
         work_alloc(s, N2)) {
@@ -371,6 +367,8 @@ static int shrink(kinetic *s)
             s->dead = true;
         return MODEL_ENOMEM;
     }
+    kin_truncate(s->yc, N, N2);
+    memset(s->yl + N2, 0, (N - N2) * sizeof *s->yl);
     s->nmax = N2;
     return MODEL_OK;
 }
@@ -704,6 +702,7 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     s->max_steps = (uint64_t)model_params_int(p, "max_steps", 20000);
     s->dense = ode_method_krylov(meth);
     s->tgel = s->tgel_err = s->t_onset = -1;
+    s->ny = s->ycap = N;
     s->y = calloc(N, sizeof *s->y);
     s->yc = calloc(N, sizeof *s->yc);
     s->yl = calloc(N, sizeof *s->yl);
@@ -749,7 +748,7 @@ static int after_step(kinetic *s)
 {
     geltime_follow(s);
     kin_moments mo;
-    moments_of(s, s->yc, &mo);
+    moments_of(s->yc, s->nmax, &mo);
     gel_fit(s, &mo);
     if (s->window) {
         window_follow(s);
@@ -804,7 +803,7 @@ static bool stalled(kinetic *s, double t_prev, model_step_result *res)
     s->nstall = s->tc - t_prev < KIN_STALL_H * (1 + s->tc) ? s->nstall + 1 : 0;
     if (s->nstall < KIN_NEAR_STEPS) return false;
     kin_moments mo;
-    moments_of(s, s->yc, &mo);
+    moments_of(s->yc, s->nmax, &mo);
     double G = s->sys == KIN_SYS_GEL ? fmax(mo.G, 0) : 0;
     double near = (mo.m1 - 3 * s->yc[2]) / (mo.m1 + G), p3 = 3 * s->yc[2] / (mo.m1 + G);
     if (near < KIN_NEAR_SING)
@@ -827,6 +826,14 @@ static bool stalled(kinetic *s, double t_prev, model_step_result *res)
 
 /* Extend the trajectory by whole steps that end by target. Returns false when the request
  * must stop here (budget, failure, stall; res, status and *rc say why). */
+/* The reported state becomes src (nmax entries) at time t. */
+static void report(kinetic *s, const double *src, double t)
+{
+    if (src != s->y) memcpy(s->y, src, s->nmax * sizeof *s->y);
+    s->ny = s->nmax;
+    s->t = t;
+}
+
 /* Will the trajectory's next step be taken for target? The GSL steppers: only if it ends by
  * the target as GSL computes it (h <= target - tc, else GSL shortens it) and as the sum rounds
  * (else ode_step clips it). cvode (dense): while the trajectory is short of the target, each
@@ -883,13 +890,13 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
  * it adds to the trajectory. */
 static void dense_end(kinetic *s, double target, model_step_result *res)
 {
-    if (ode_interpolate(s->o, target, s->y) != ODE_OK) {
+    if (ode_interpolate(s->o, target, s->yl) != ODE_OK) {
         res->stop = MODEL_STOP_NUMERIC; /* not expected: the step's history is kept */
         snprintf(s->reason, sizeof s->reason,
                  "no dense output for t = %.17g; the state stays at t = %.17g", target, s->t);
         return;
     }
-    s->t = target;
+    report(s, s->yl, target);
     s->err_report = ode_get_stats(s->o)->err_abs;
     s->dense_ends++;
 }
@@ -942,8 +949,7 @@ static void finish_request(kinetic *s, double target, model_step_result *res, mo
         solver_failed(s, sr, ts, res, err, rc);
     }
     if (ts > s->t) {
-        memcpy(s->y, s->yl, s->nmax * sizeof *s->y);
-        s->t = ts;
+        report(s, s->yl, ts);
         s->err_report = ode_get_stats(s->o)->err_abs + ode_get_stats(o)->err_run;
     }
 }
@@ -982,8 +988,7 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
             /* the reported state only moves forward: an early stop (budget, failure) can
              * leave the trajectory behind the previous request's end */
             if (s->tc >= s->t) {
-                memcpy(s->y, s->yc, s->nmax * sizeof *s->y);
-                s->t = s->tc;
+                report(s, s->yc, s->tc);
                 s->err_report = ode_get_stats(s->o)->err_abs;
             }
             if (go && s->tc < target) finish_request(s, target, res, err, &rc);
@@ -1022,7 +1027,7 @@ static int kin_step(model *m, const model_step_req *req, model_step_result *res,
 
 static double max_sides(const kinetic *s)
 {
-    for (size_t n = s->nmax; n >= 3; n--)
+    for (size_t n = s->ny; n >= 3; n--)
         if (s->y[n - 1] * s->cells >= KIN_MAXSIDE_CELLS) return (double)n;
     return 0;
 }
@@ -1048,7 +1053,7 @@ static void kin_summary(const model *m, model_summary *o)
 static int kin_histogram(const model *m, model_hist *h, model_error *err)
 {
     const kinetic *s = (const kinetic *)m;
-    for (size_t n = 3; n <= s->nmax; n++) {
+    for (size_t n = 3; n <= s->ny; n++) {
         double u = s->y[n - 1];
         if (u >= KIN_HIST_MIN && model_hist_push(h, (int64_t)n, s->cells * u))
             return model_error_set(err, MODEL_ENOMEM, "out of memory");
@@ -1128,12 +1133,13 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
 static size_t kin_mem_usage(const model *m)
 {
     const kinetic *s = (const kinetic *)m;
-    return kin_bytes(s->nmax, s->method);
+    /* cvode's window may grow back to its cap (and its arrays keep their largest size) */
+    return kin_bytes(s->window ? s->nmax_cap : s->nmax, s->method);
 }
 
 size_t kin_dim(const model *m)
 {
-    return ((const kinetic *)m)->nmax;
+    return ((const kinetic *)m)->ny;
 }
 const double *kin_state(const model *m)
 {
@@ -1143,7 +1149,7 @@ const double *kin_state(const model *m)
 double kin_u(const model *m, int64_t n)
 {
     const kinetic *s = (const kinetic *)m;
-    return n >= 3 && (uint64_t)n <= s->nmax ? s->y[n - 1] : 0;
+    return n >= 3 && (uint64_t)n <= s->ny ? s->y[n - 1] : 0;
 }
 
 /* ---- checkpoints ----
@@ -1240,7 +1246,7 @@ static int kin_save(const model *m, model_buf *b, model_error *err)
     rc = rc ? rc : put_stats(b, ode_get_stats(s->leg));
     rc = rc ? rc : model_buf_put_u64(b, ode_carries_derivative(s->o));
     for (size_t i = 0; i < s->nmax && !rc; i++)
-        rc = put_real(b, s->y[i]);
+        rc = put_real(b, i < s->ny ? s->y[i] : 0);
     for (size_t i = 0; i < s->nmax && !rc; i++)
         rc = put_real(b, s->yc[i]);
     rc = rc ? rc : put_text(b, s->status);
@@ -1370,6 +1376,7 @@ static int load_state(kinetic *s, model_reader *r, model_error *err)
     s->y = calloc(N, sizeof *s->y);
     s->yc = calloc(N, sizeof *s->yc);
     s->yl = calloc(N, sizeof *s->yl);
+    s->ny = s->ycap = N;
     if (!s->y || !s->yc || !s->yl || work_alloc(s, N))
         return model_error_set(err, MODEL_ENOMEM, "out of memory");
     if (get_reals(r, s->y, N, "reported densities", err) ||

@@ -321,6 +321,18 @@ const char *kin_sing_text(int code)
     return "regular";
 }
 
+void kin_truncate(double *y, size_t nmax, size_t n2)
+{
+    double cells = 0, sides = 0;
+    for (size_t n = nmax; n > n2; n--) { /* small terms first */
+        cells += y[n - 1];
+        sides += (double)n * y[n - 1];
+        y[n - 1] = 0;
+    }
+    y[0] += sides;
+    y[1] += cells;
+}
+
 int kin_rhs_du3(kin_system sys, const double *y, size_t nmax, double *du3)
 {
     double S = 0;

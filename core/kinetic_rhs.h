@@ -57,4 +57,10 @@ void kin_rhs_set_tilt(kin_rhs *r, bool on);
 /* The convolution plan (for its method and error floor). This function can't fail. */
 const conv *kin_rhs_conv(const kin_rhs *r);
 
+/* Truncate the state y (layout in kinetic.h) of nmax entries at n2 < nmax: the densities
+ * u_n, n2 < n <= nmax, leave as the truncation's loss does in the right-hand side (their cells
+ * to the lost count y[1], their sides to y[0]) and become 0, so m0 + y[1] and m1 + y[0] keep
+ * their values. This function can't fail. */
+void kin_truncate(double *y, size_t nmax, size_t n2);
+
 #endif

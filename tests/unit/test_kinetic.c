@@ -360,9 +360,12 @@ static void check_memory_estimate(void)
                                      "msbdf", "bsimp", "cvode"};
     for (int k = 0; k < 7; k++)
         for (int64_t N = 16; N <= (k < 4 || k == 6 ? 4096 : 64); N *= 4) {
-            model_option_value o[2] = {{.name = "stepper", .type = MODEL_OPT_STRING, .u.s = st[k]},
-                                       {.name = "n_max", .type = MODEL_OPT_INT, .u.i = N}};
-            model_params p = {.preset = "hex", .cells = 1000000, .opts = o, .nopts = 2};
+            /* cvode over the whole n_max: its window would stay at 32 for 200 ruptures */
+            model_option_value o[3] = {{.name = "stepper", .type = MODEL_OPT_STRING, .u.s = st[k]},
+                                       {.name = "n_max", .type = MODEL_OPT_INT, .u.i = N},
+                                       {.name = "window", .type = MODEL_OPT_BOOL, .u.b = false}};
+            model_params p = {
+                .preset = "hex", .cells = 1000000, .opts = o, .nopts = k == 6 ? 3 : 2};
             size_t u0 = heap_used();
             model *m = NULL;
             CHECK(model_create(&kinetic_class, &p, &m, NULL) == MODEL_OK);

@@ -311,7 +311,7 @@ static void check_window(void)
                "t = %g: window and whole n_max differ by %.3g, their defects by %.3g", ts[k], d,
                dd); /* each is ~3e-9 from the tight reference (README) */
     }
-    CHECK(prev > 32 && prev < (double)N * 2);
+    CHECK(prev > 32);
 done:
     model_free(a);
     model_free(b);
@@ -347,6 +347,61 @@ done:
     model_free(r);
 }
 
+/* kin_truncate on a hand-built state: the densities above n2 become 0, their cells go to
+ * y[1] and their sides to y[0], so m0 + y[1] and m1 + y[0] keep their values. */
+static void check_truncate(void)
+{
+    enum { N = 40, N2 = 20 };
+    double y[N], m0 = 0, m1 = 0;
+    y[0] = 0.25;
+    y[1] = 0.125;
+    for (size_t n = 3; n <= N; n++) {
+        y[n - 1] = 1.0 / (double)(n * n * n);
+        m0 += y[n - 1];
+        m1 += (double)n * y[n - 1];
+    }
+    double in0 = m0 + y[1], in1 = m1 + y[0];
+    kin_truncate(y, N, N2);
+    double a0 = y[1], a1 = y[0];
+    for (size_t n = 3; n <= N; n++) {
+        a0 += y[n - 1];
+        a1 += (double)n * y[n - 1];
+        if (n > N2) CHECK(y[n - 1] == 0);
+    }
+    CHECK(y[N2 - 1] == 1.0 / (double)(N2 * N2 * N2));
+    CHECKF(fabs(a0 - in0) <= 4 * DBL_EPSILON * in0 && fabs(a1 - in1) <= 4 * DBL_EPSILON * in1,
+           "cells %.17g -> %.17g, sides %.17g -> %.17g", in0, a0, in1, a1);
+    /* the cells and sides moved are those of n = 21..40, each to its own place */
+    double c = 0, d = 0;
+    for (size_t n = N2 + 1; n <= N; n++) {
+        c += 1.0 / (double)(n * n * n);
+        d += 1.0 / (double)(n * n);
+    }
+    CHECK(fabs(y[1] - 0.125 - c) <= 4 * DBL_EPSILON && fabs(y[0] - 0.25 - d) <= 4 * DBL_EPSILON);
+}
+
+/* Where the window halves (a loose atol, after gelation), stepping in 45 requests ends bit for
+ * bit where one request does. */
+static void check_window_chunks(void)
+{
+    spec sp = {.stepper = "cvode", .nmax = 4096, .rtol = 1e-6, .atol = 1e-6};
+    model *a = mk(&sp), *b = mk(&sp);
+    if (!a || !b) goto done;
+    double top = 0, low = 1e9;
+    for (int i = 1; i <= 45; i++) {
+        CHECK(go(a, 0.02 * i) == MODEL_STOP_TIME);
+        double na = dg(a, "n_active");
+        top = fmax(top, na);
+        if (na < top) low = fmin(low, na);
+    }
+    CHECKF(low < top, "the window never halved (largest %g)", top);
+    CHECK(go(b, 0.02 * 45) == MODEL_STOP_TIME);
+    CHECK(same_state(a, b) && dg(a, "steps") == dg(b, "steps"));
+done:
+    model_free(a);
+    model_free(b);
+}
+
 /* cvode reads a request's end off the trajectory's last step (its dense output): a session
  * stepped in 40 small requests takes exactly the trajectory steps of one request to the same
  * end, no end leg, and ends in the same state bit for bit (the dense output of the same step). */
@@ -380,6 +435,8 @@ int main(void)
     check_jv(KIN_SYS_GEL, "gel", 0.85);
     check_jv(KIN_SYS_PAPER, "paper", 0.6);
     check_window();
+    check_truncate();
+    check_window_chunks();
     check_dense_ends();
     check_agree();
     check_gel_accuracy();

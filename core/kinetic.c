@@ -305,7 +305,9 @@ static int work_alloc(kinetic *s, size_t N)
     double *fj = calloc(N, sizeof *fj);
     kin_lin lt = {0}, ll = {0};
     bool kry = ode_method_krylov(s->method);
-    if (!r || !fj || (kry && (lin_alloc(s, N, &lt) || lin_alloc(s, N, &ll)))) {
+    /* cvode reads request ends off its trajectory (dense_end): no end leg, no second linearisation
+     */
+    if (!r || !fj || (kry && lin_alloc(s, N, &lt))) {
         kin_rhs_free(r);
         free(fj);
         lin_free(&lt);
@@ -339,10 +341,10 @@ static int grow(kinetic *s)
     for (size_t i = N; i < N2; i++)
         yc[i] = yl[i] = 0;
     if (ode_resize(s->o, N2)) return MODEL_ENOMEM; /* nothing changed yet */
-    if (ode_resize(s->leg, N2) || (s->leg_impl && ode_resize(s->leg_impl, N2)) ||
+    if ((s->leg && ode_resize(s->leg, N2)) || (s->leg_impl && ode_resize(s->leg_impl, N2)) ||
         work_alloc(s, N2)) {
         /* shrink the integrators back, or give up on the instance */
-        if (ode_resize(s->o, N) || ode_resize(s->leg, N) ||
+        if (ode_resize(s->o, N) || (s->leg && ode_resize(s->leg, N)) ||
             (s->leg_impl && ode_resize(s->leg_impl, N)))
             s->dead = true;
         return MODEL_ENOMEM;
@@ -360,9 +362,9 @@ static int shrink(kinetic *s)
 {
     size_t N = s->nmax, N2 = N / 2;
     if (ode_resize(s->o, N2)) return MODEL_ENOMEM;
-    if (ode_resize(s->leg, N2) || (s->leg_impl && ode_resize(s->leg_impl, N2)) ||
+    if ((s->leg && ode_resize(s->leg, N2)) || (s->leg_impl && ode_resize(s->leg_impl, N2)) ||
         work_alloc(s, N2)) {
-        if (ode_resize(s->o, N) || ode_resize(s->leg, N) ||
+        if (ode_resize(s->o, N) || (s->leg && ode_resize(s->leg, N)) ||
             (s->leg_impl && ode_resize(s->leg_impl, N)))
             s->dead = true;
         return MODEL_ENOMEM;
@@ -499,7 +501,7 @@ static size_t kin_bytes(size_t N, ode_method m)
     /* doubles per n_max; each convolution plan's tilt tables (conv.c) add about 1.2 */
     size_t per = m == ODE_RKF45 || m == ODE_RKCK ? 50
                  : m == ODE_MSADAMS              ? 82
-                 : m == ODE_CVODE                ? 160
+                 : m == ODE_CVODE                ? 100
                                                  : 66;
     size_t b = sizeof(kinetic) + 16384 + N * sizeof(double) * per;
     if (m == ODE_CVODE) b += 98304;
@@ -621,7 +623,7 @@ static int initial(const model_params *p, size_t *smax_out, double **u_out, mode
  * restart at order 1 with tiny steps and a new dense Jacobian each: it first tries the
  * explicit one-step rk8pd (the explicit Runge-Kutta steppers use themselves), and an
  * implicit trajectory falls back to its own method (leg_impl) only where that stalls.
- * cvode uses itself (an explicit leg past gelation costs about n_max steps). */
+ * cvode has no leg: it reads request ends off its trajectory's last step (dense_end). */
 static ode_method leg_method(ode_method m)
 {
     return m == ODE_RKF45 || m == ODE_RKCK || m == ODE_CVODE ? m : ODE_RK8PD;
@@ -711,9 +713,9 @@ static int kin_create(const model_params *p, model **out, model_error *err)
         for (size_t n = 3; n <= smax; n++)
             s->y[n - 1] = s->yc[n - 1] = u0[n];
         s->o = integrator(s, meth, N, impl, &s->lin_traj);
-        s->leg = integrator(s, leg_method(meth), N, false, &s->lin_leg);
+        if (!s->dense) s->leg = integrator(s, leg_method(meth), N, false, &s->lin_leg);
         if (impl) s->leg_impl = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, ode_jac, s);
-        if (!s->o || !s->leg || (impl && !s->leg_impl)) rc = MODEL_ENOMEM;
+        if (!s->o || (!s->dense && !s->leg) || (impl && !s->leg_impl)) rc = MODEL_ENOMEM;
     }
     free(u0);
     if (rc) {
@@ -930,6 +932,11 @@ static void finish_request(kinetic *s, double target, model_step_result *res, mo
 {
     double ts;
     ode *o = s->leg;
+    if (!o) { /* cvode ends requests by dense_end: not reached */
+        res->stop = MODEL_STOP_NUMERIC;
+        snprintf(s->reason, sizeof s->reason, "no end leg to t = %.17g", target);
+        return;
+    }
     int sr = end_leg(s, o, target, s->leg_impl ? KIN_LEG_EXPLICIT : KIN_LEG_MAX, &ts);
     s->legs++;
     if (s->leg_impl && sr != LEG_OK && sr != ODE_ECANCELLED) {
@@ -1066,7 +1073,8 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
     const kinetic *s = (const kinetic *)m;
     kin_moments mo;
     moments(s, &mo);
-    const ode_stats *st = ode_get_stats(s->o), *sd = ode_get_stats(s->leg);
+    static const ode_stats no_leg = {0};
+    const ode_stats *st = ode_get_stats(s->o), *sd = s->leg ? ode_get_stats(s->leg) : &no_leg;
     double tg = -1, tge = -1; /* the m2 equation's T_gel, -1 until its root is passed */
     if (!gt_result(&s->m2eq, &tg, &tge)) tg = tge = -1;
     ode_stats si = {0};

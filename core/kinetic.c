@@ -69,11 +69,13 @@ struct kinetic {
     /* the running request's cancel flag (NULL outside kin_step, or never cancelled): polled
      * before every solver step and by every right-hand side and Jacobian call */
     const atomic_bool *cancel;
-    /* The trajectory is the integrator's own steps from t = 0, whole steps only, each
-     * taken once it ends by the requested time: (tc, yc) is its last point. The reported
-     * state (t, y) at a request's end comes from a separate integration from (tc, yc) that
-     * the trajectory never continues from. So where requests end cannot change the
-     * trajectory, and stepping k1 then k2 gives bit for bit what k1 + k2 gives. */
+    /* The trajectory is the integrator's own steps from t = 0, whole steps only: (tc, yc) is
+     * its last point. The reported state (t, y) at a request's end is, with cvode, the dense
+     * output of the trajectory's step that holds it (the trajectory may be one step ahead);
+     * with the GSL steppers, whose steps are taken only when they end by the requested time,
+     * a separate integration from (tc, yc) that the trajectory never continues from. So where
+     * requests end cannot change the trajectory, and stepping k1 then k2 gives bit for bit
+     * what k1 + k2 gives. */
     double *y;       /* reported state, layout in kinetic.h, of ny entries (allocated: ycap) ... */
     size_t ny, ycap; /* ... ny is nmax when it was reported: the window may shrink since */
     double *yc;      /* the trajectory's last point, at time tc */
@@ -402,8 +404,9 @@ static void window_follow(kinetic *s)
 static int window_resize(kinetic *s)
 {
     int d = s->resize_due;
-    s->resize_due = 0;
-    return d > 0 ? grow(s) : d < 0 ? shrink(s) : MODEL_OK;
+    int rc = d > 0 ? grow(s) : d < 0 ? shrink(s) : MODEL_OK;
+    if (rc == MODEL_OK) s->resize_due = 0; /* else still due: the retry resizes here too */
+    return rc;
 }
 
 /* ---- gelation time: 1/m2 extrapolated to zero ---- */
@@ -826,8 +829,6 @@ static bool stalled(kinetic *s, double t_prev, model_step_result *res)
     return true;
 }
 
-/* Extend the trajectory by whole steps that end by target. Returns false when the request
- * must stop here (budget, failure, stall; res, status and *rc say why). */
 /* The reported state becomes src (nmax entries) at time t. */
 static void report(kinetic *s, const double *src, double t)
 {
@@ -849,6 +850,8 @@ static bool step_due(const kinetic *s, double target)
     return h <= target - s->tc && s->tc + h <= target;
 }
 
+/* Extend the trajectory by the whole steps step_due asks for. Returns false when the request
+ * must stop here (budget, failure, stall; res, status and *rc say why). */
 static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, model_step_result *res,
                                model_error *err, int *rc)
 {
@@ -1148,6 +1151,10 @@ static size_t kin_mem_usage(const model *m)
 size_t kin_dim(const model *m)
 {
     return ((const kinetic *)m)->ny;
+}
+size_t kin_width(const model *m)
+{
+    return ((const kinetic *)m)->nmax;
 }
 const double *kin_state(const model *m)
 {

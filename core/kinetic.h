@@ -28,17 +28,20 @@
 
 extern const model_class kinetic_class;
 
-/* The state layout is kinetic_rhs.h's: its dimension is the current n_max. */
+/* The state layout is kinetic_rhs.h's. */
 
-/* Dimension (= current n_max) of a kinetic instance. This function can't fail. */
+/* Length of the reported state: the n_max it was reported at (cvode's window may have halved
+ * since; kin_width is what is integrated now). This function can't fail. */
 size_t kin_dim(const model *m);
-/* The current state vector (kin_dim entries, layout above). This function can't fail. */
+/* The reported state vector (kin_dim entries, layout above). This function can't fail. */
 const double *kin_state(const model *m);
+/* The n_max integrated now (n_active; cvode's window). This function can't fail. */
+size_t kin_width(const model *m);
 /* u_n (0 outside 3..n_max; may be slightly negative at the solver's error level). This
  * function can't fail. */
 double kin_u(const model *m, int64_t n);
 /* Right-hand side f (and, if jac is not NULL, the dense Jacobian jac[i * dim + j]) of the
- * instance's system at the state y of dimension kin_dim(m). Returns KIN_REGULAR or the
+ * instance's system at the state y of dimension dim = kin_width(m). Returns KIN_REGULAR or the
  * singularity code (then f and jac are unspecified). */
 int kin_eval(model *m, const double *y, double *f, double *jac);
 

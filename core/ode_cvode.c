@@ -528,11 +528,10 @@ int cvb_step(cvb *c, double *t, double t1, double *y)
 
 int cvb_interpolate(cvb *c, double t, double *y)
 {
-    sunrealtype tn = 0, hu = 0;
-    if (!c->mem || !c->stepped || CVodeGetCurrentTime(c->mem, &tn) != CV_SUCCESS ||
-        CVodeGetLastStep(c->mem, &hu) != CV_SUCCESS || !(t <= tn && t >= tn - hu))
-        return ODE_EFAIL;
-    /* the error estimate's vector is free between steps (record_error reads it after one) */
+    if (!c->mem || !c->stepped) return ODE_EFAIL;
+    /* CVODE checks t against its last step [tn - hu, tn], with its own rounding allowance (after
+     * a stop time, tn may sit a few ulps from the time cvb_step returned). The error
+     * estimate's vector is free between steps (record_error refills it after each one). */
     if (CVodeGetDky(c->mem, t, 0, c->ele) != CV_SUCCESS) return ODE_EFAIL;
     const double *v = N_VGetArrayPointer(c->ele);
     for (size_t i = 0; i < c->dim; i++)

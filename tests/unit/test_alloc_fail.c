@@ -89,6 +89,7 @@ typedef struct scene {
     model_option_value opts[4];
     size_t nopts;
     model_step_req step; /* what the step scenarios run */
+    bool retry_same;     /* a request retried after ENOMEM ends where one never failed does */
 } scene;
 
 static int create(const scene *sc, model **m)
@@ -234,6 +235,8 @@ static void sweep_step(const scene *sc)
             if (rest.until_time < 0) rest.ruptures -= res.performed;
             CHECKF(model_step(m, &rest, &res, &err) == MODEL_OK, "%s: %s", sc->name, err.msg);
             CHECKF(consistent(sc, m), "%s: inconsistent after the retry", sc->name);
+            CHECKF(!sc->retry_same || same(sc, m, refm),
+                   "%s: allocation %ld failed, and the retry ended elsewhere", sc->name, k);
         }
         model_free(m);
         CHECKF(live == base, "%s: %ld blocks leaked with allocation %ld failing", sc->name,
@@ -276,60 +279,74 @@ int main(void)
     const model_foam foam = {
         .x = fx, .y = fy, .nv = 10, .loops = loops, .start = starts, .ncells = 4};
     scene scenes[] = {
-        {"meanfield hex", &meanfield_class, "hex", 5000, {{0}}, 0, all},
-        {"meanfield voronoi", &meanfield_class, "voronoi", 3000, {{0}}, 0, all},
+        {"meanfield hex", &meanfield_class, "hex", 5000, {{0}}, 0, all, false},
+        {"meanfield voronoi", &meanfield_class, "voronoi", 3000, {{0}}, 0, all, false},
         {"meanfield custom",
          &meanfield_class,
          "custom",
          0,
          {{.name = "histogram", .type = MODEL_OPT_HISTOGRAM, .u.h = {custom, 3}}},
          1,
-         all},
-        {"network voronoi square", &network_class, "voronoi", 3000, {{0}}, 0, all},
+         all,
+         false},
+        {"network voronoi square", &network_class, "voronoi", 3000, {{0}}, 0, all, false},
         {"network voronoi torus+geom",
          &network_class,
          "voronoi",
          2000,
          {S("domain", "torus"), B("geometry", true)},
          2,
-         all},
-        {"network hex square+geom", &network_class, "hex", 1500, {B("geometry", true)}, 1, all},
-        {"network hex torus", &network_class, "hex", 1500, {S("domain", "torus")}, 1, all},
+         all,
+         false},
+        {"network hex square+geom",
+         &network_class,
+         "hex",
+         1500,
+         {B("geometry", true)},
+         1,
+         all,
+         false},
+        {"network hex torus", &network_class, "hex", 1500, {S("domain", "torus")}, 1, all, false},
         {"network 4.6.12 square+geom",
          &network_class,
          "4.6.12",
          300,
          {B("geometry", true)},
          1,
-         all},
+         all,
+         false},
         {"network import",
          &network_class,
          "import",
          0,
          {{.name = "foam", .type = MODEL_OPT_FOAM, .u.f = foam}, B("geometry", true)},
          2,
-         all},
+         all,
+         false},
         {"kinetic hex (n_max grows)",
          &kinetic_class,
          "hex",
          1000000,
          {I("n_max_cap", 256)},
          1,
-         {.ruptures = 850000, .until_time = -1}},
+         {.ruptures = 850000, .until_time = -1},
+         true},
         {"kinetic hex cvode (the window halves)",
          &kinetic_class,
          "hex",
          1000000,
          {I("n_max_cap", 512), R("atol", 1e-4), R("rtol", 1e-5)},
          3,
-         {.ruptures = 900000, .until_time = -1}},
+         {.ruptures = 900000, .until_time = -1},
+         true},
         {"kinetic voronoi msbdf",
          &kinetic_class,
          "voronoi",
          2000,
          {S("stepper", "msbdf"), I("n_max", 48)},
          2,
-         {.ruptures = 1000, .until_time = -1}},
+         {.ruptures = 1000, .until_time = -1},
+         false},
     };
     for (size_t i = 0; i < sizeof scenes / sizeof scenes[0]; i++) {
         sweep_create(&scenes[i]);

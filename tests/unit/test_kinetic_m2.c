@@ -33,7 +33,8 @@ int main(void)
         model_step_req q = {.ruptures = UINT64_MAX, .until_time = times[k]};
         model_step_result r;
         CHECK(model_step(m, &q, &r, &err) == MODEL_OK && r.stop == MODEL_STOP_TIME);
-        size_t dim = kin_dim(m);
+        size_t dim = kin_width(m);
+        CHECK(kin_dim(m) == dim); /* a request that ended where it asked reports at full width */
         const double *y = kin_state(m);
         double *f = malloc(dim * sizeof *f);
         CHECK(kin_eval(m, y, f, NULL) == KIN_REGULAR);

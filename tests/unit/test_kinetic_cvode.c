@@ -418,6 +418,22 @@ static void check_dense_ends(void)
            "40 requests: %g steps, %g evaluations; one: %g, %g", dg(a, "steps"), dg(a, "rhs_evals"),
            dg(b, "steps"), dg(b, "rhs_evals"));
     CHECK(dg(a, "end_legs") == 0 && dg(a, "end_dense") == 40 && dg(b, "end_dense") == 1);
+    /* requests of uneven sizes (1 to 40000 ruptures, many ending inside the step the trajectory
+     * already took, with window resizes due at their ends) end there too */
+    model *c = mk(&(spec){.stepper = "cvode", .nmax = 1024, .rtol = 1e-8, .atol = 1e-12});
+    if (c) {
+        uint64_t left = 800000, x = 7;
+        model_step_result rr;
+        while (left > 0) {
+            x = x * 6364136223846793005ULL + 1442695040888963407ULL;
+            uint64_t k = 1 + (x >> 33) % ((x >> 60) < 8 ? 40 : 40000);
+            model_step_req q = {.ruptures = k < left ? k : left, .until_time = -1};
+            CHECK(model_step(c, &q, &rr, NULL) == MODEL_OK && rr.stop == MODEL_STOP_DONE);
+            left -= q.ruptures;
+        }
+        CHECK(same_state(c, b) && dg(c, "steps") == dg(b, "steps") && dg(c, "end_legs") == 0);
+        model_free(c);
+    }
     /* a request ending inside the step the trajectory already took costs no step at all */
     double steps = dg(a, "steps");
     model_step_req rq = {.ruptures = 1, .until_time = -1};

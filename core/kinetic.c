@@ -61,7 +61,7 @@ struct kinetic {
     size_t nmax, nmax_cap; /* the dimension integrated now (n_active), and its largest */
     bool nmax_auto;
     bool window;         /* cvode: nmax follows the tail up to nmax_cap (window_follow) */
-    int resize_due;      /* ... +1 grow, -1 halve: done before the trajectory's next step */
+    int resize_due;      /* cvode: +1 grow, -1 halve, done before the trajectory's next step */
     bool dense;          /* cvode: a request's end lies within a trajectory step (dense_end) */
     uint64_t dense_ends; /* request ends read off the trajectory's dense output */
     size_t nmax_floor;   /* ... never below this (the start's own size) */
@@ -399,8 +399,9 @@ static void window_follow(kinetic *s)
         s->resize_due = -1;
 }
 
-/* The window's resize, due since the last step: done only when the trajectory moves on, so
- * the last step's history (its dense output, dense_end) is kept while requests end in it. */
+/* cvode's resize (the window's, or the automatic n_max's without it), due since the last step:
+ * done only when the trajectory moves on, so the last step's history (its dense output,
+ * dense_end) is kept while requests end in it. */
 static int window_resize(kinetic *s)
 {
     int d = s->resize_due;
@@ -760,7 +761,10 @@ static int after_step(kinetic *s)
         return MODEL_OK;
     }
     double tol = fmax(s->rtol, s->atol);
-    if (s->nmax_auto && s->nmax < s->nmax_cap && mo.tail > tol * s->s_init) return grow(s);
+    if (s->nmax_auto && s->nmax < s->nmax_cap && mo.tail > tol * s->s_init) {
+        if (!s->dense) return grow(s);
+        s->resize_due = 1; /* cvode without its window: as the window's (window_resize) */
+    }
     return MODEL_OK;
 }
 

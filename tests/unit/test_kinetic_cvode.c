@@ -434,6 +434,20 @@ static void check_dense_ends(void)
         CHECK(same_state(c, b) && dg(c, "steps") == dg(b, "steps") && dg(c, "end_legs") == 0);
         model_free(c);
     }
+    /* without the window the automatic n_max grows the same way (after the step's requests) */
+    model_option_value o[2] = {{.name = "stepper", .type = MODEL_OPT_STRING, .u.s = "cvode"},
+                               {.name = "window", .type = MODEL_OPT_BOOL, .u.b = false}};
+    model_params p = {.preset = "hex", .cells = 1000000, .opts = o, .nopts = 2};
+    model *d = NULL;
+    CHECK(model_create(&kinetic_class, &p, &d, NULL) == MODEL_OK);
+    for (int i = 0; d && i < 90; i++) {
+        model_step_req q = {.ruptures = 10000, .until_time = -1};
+        model_step_result rr;
+        CHECKF(model_step(d, &q, &rr, NULL) == MODEL_OK && rr.stop == MODEL_STOP_DONE,
+               "automatic n_max, request %d: %s", i, ds(d, "stop_reason"));
+    }
+    if (d) CHECK(dg(d, "end_dense") == 90 && dg(d, "n_max") > 256 && dg(d, "t") == 0.9);
+    model_free(d);
     /* a request ending inside the step the trajectory already took costs no step at all */
     double steps = dg(a, "steps");
     model_step_req rq = {.ruptures = 1, .until_time = -1};

@@ -4,9 +4,12 @@ right-hand side as the kinetic model (gel system, MODEL.md 5, hexagonal start), 
 the C model. A benchmark, never a test: it runs only where python3-scipy is installed.
 
 Usage: tests/bench/scipy_kinetic.py BUILD_DIR [N ...]   (default N = 1024 4096)
+SCIPY_METHODS=RK45 runs only RK45 (LSODA's finite-difference Jacobian costs n_max right-hand
+sides each time: hours at 4096).
 For each N it prints scipy's RK45 and LSODA seconds to t = 0.9 at rtol 1e-8, atol 1e-12, the
 C model's seconds (rk8pd and cvode, from BUILD_DIR/bench_kinetic time), the ratios, and the
 largest difference of u_3..u_20 and G between scipy's RK45 and the C model's rk8pd."""
+import os
 import subprocess
 import sys
 import time
@@ -96,16 +99,19 @@ def main():
         print(__doc__)
         sys.exit(2)
     build = sys.argv[1]
+    methods = os.environ.get("SCIPY_METHODS", "RK45,LSODA").split(",")
     for N in [int(a) for a in sys.argv[2:]] or [1024, 4096]:
         rk, sol = solve(N, "RK45")
-        ls, _ = solve(N, "LSODA")
         c8, u8 = c_model(build, N, "rk8pd")
         cv, _ = c_model(build, N, "cvode")
         y = sol.y[:, -1]
         diff = max(abs(y[0] - u8[0]), np.abs(y[2:20] - u8[1:19]).max())
-        print(f"n_max {N}: scipy RK45 {rk:.2f} s ({sol.status=}), LSODA {ls:.2f} s; C rk8pd "
-              f"{c8:.3f} s, cvode {cv:.3f} s; RK45/rk8pd {rk / c8:.0f}x, LSODA/cvode "
-              f"{ls / cv:.0f}x; max |RK45 - rk8pd| {diff:.2g}")
+        line = (f"n_max {N}: scipy RK45 {rk:.2f} s ({sol.status=}); C rk8pd {c8:.3f} s, cvode "
+                f"{cv:.3f} s; RK45/rk8pd {rk / c8:.0f}x, RK45/cvode {rk / cv:.0f}x")
+        if "LSODA" in methods:
+            ls, _ = solve(N, "LSODA")
+            line += f"; LSODA {ls:.2f} s, LSODA/cvode {ls / cv:.0f}x"
+        print(f"{line}; max |RK45 - rk8pd| {diff:.2g}", flush=True)
 
 
 if __name__ == "__main__":

@@ -25,6 +25,12 @@
 #define CVB_MAXL 20       /* Krylov subspace dimension of SPGMR */
 #define CVB_MAX_ORDER 5   /* BDF orders 1..5 */
 #define CVB_FAIL_STEPS 50 /* error test or convergence failures in one step before giving up */
+/* CVODE keeps h unless it may change by at least this factor (its default 1.5): past gelation
+ * the error test sits on tail densities near their atol, and at 1.5 a run could stay at order 5
+ * with a step that shrank after a failure and never grew back (n_max 4096: 1169..1534 steps for
+ * rtol 1e-8 x 0.9..1.1, the Voronoi start 1096..2672); at 1.1, 970..990 and 932..940, with the
+ * error at most 7.5e-10 (bench_kinetic spread) */
+#define CVB_ETA_KEEP 1.1
 
 struct cvb {
     size_t dim;
@@ -433,6 +439,7 @@ static int start(cvb *c, double t, const double *y)
         rc = CVodeSStolerances(c->mem, c->rtol / sq, c->atol / sq);
     }
     if (rc == CV_SUCCESS) rc = CVodeSetMaxOrd(c->mem, CVB_MAX_ORDER);
+    if (rc == CV_SUCCESS) rc = CVodeSetEtaFixedStepBounds(c->mem, 0, CVB_ETA_KEEP);
     if (rc == CV_SUCCESS) rc = CVodeSetMaxErrTestFails(c->mem, CVB_FAIL_STEPS);
     if (rc == CV_SUCCESS) rc = CVodeSetMaxConvFails(c->mem, CVB_FAIL_STEPS);
     if (rc == CV_SUCCESS) rc = CVodeSetInitStep(c->mem, c->st->h);

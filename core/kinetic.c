@@ -60,11 +60,10 @@ struct kinetic {
     double t;
     size_t nmax, nmax_cap; /* the dimension integrated now (n_active), and its largest */
     bool nmax_auto;
-    bool window;         /* cvode: nmax follows the tail up to nmax_cap (window_follow) */
-    int resize_due;      /* cvode: +1 grow, -1 halve, done before the trajectory's next step */
-    bool dense;          /* cvode: a request's end lies within a trajectory step (dense_end) */
-    uint64_t dense_ends; /* request ends read off the trajectory's dense output */
+    bool window;         /* cvode: nmax follows the tail up to nmax_cap (window_follow) ... */
     size_t nmax_floor;   /* ... never below this (the start's own size) */
+    int resize_due;      /* cvode: +1 grow, -1 halve, done before the trajectory's next step */
+    uint64_t dense_ends; /* cvode: request ends read off the trajectory's dense output */
     uint64_t max_steps;
     /* the running request's cancel flag (NULL outside kin_step, or never cancelled): polled
      * before every solver step and by every right-hand side and Jacobian call */
@@ -88,9 +87,8 @@ struct kinetic {
     /* workspace for nmax */
     kin_rhs *rhs;
     double *fj; /* the RHS the Jacobian call computes along (GSL wants only the matrix) */
-    /* cvode only: the linearisations of the trajectory's and the end leg's integrators, kept
-     * apart so that an end leg never changes the trajectory's Newton-Krylov solves */
-    kin_lin lin_traj, lin_leg;
+    /* cvode only: the trajectory's integrator's linearisation (cvode has no end leg) */
+    kin_lin lin_traj;
     ode *o;
     double m0_init, s_init, t_valid;
     /* gelation-time fit: samples of 1/m2, each 10% below the previous */
@@ -155,6 +153,19 @@ int kin_eval(model *m, const double *y, double *f, double *jac)
     int rc = kin_rhs_eval(s->rhs, y, f, jac);
     if (rc) s->sing = rc;
     return rc;
+}
+
+/* cvode: a request's end is read off the trajectory's step that holds it (dense_end), not
+ * reached by an end leg. */
+static bool dense(const kinetic *s)
+{
+    return ode_method_krylov(s->method);
+}
+
+/* The n_max in effect: with cvode's window its cap, else the dimension integrated. */
+static size_t truncation(const kinetic *s)
+{
+    return s->window ? s->nmax_cap : s->nmax;
 }
 
 static bool cancelled(const kinetic *s)
@@ -291,7 +302,6 @@ static void work_free(kinetic *s)
     s->rhs = NULL;
     s->fj = NULL;
     lin_free(&s->lin_traj);
-    lin_free(&s->lin_leg);
 }
 
 /* Allocate the workspace for nmax N (all or nothing). */
@@ -305,11 +315,9 @@ static int work_alloc(kinetic *s, size_t N)
      * workspaces (lin_alloc) tilt. */
     if (r) kin_rhs_set_tilt(r, false);
     double *fj = calloc(N, sizeof *fj);
-    kin_lin lt = {0}, ll = {0};
-    bool kry = ode_method_krylov(s->method);
-    /* cvode reads request ends off its trajectory (dense_end): no end leg, no second linearisation
-     */
-    if (!r || !fj || (kry && lin_alloc(s, N, &lt))) {
+    kin_lin lt = {0};
+    /* cvode reads request ends off its trajectory (dense_end): no end leg, one linearisation */
+    if (!r || !fj || (dense(s) && lin_alloc(s, N, &lt))) {
         kin_rhs_free(r);
         free(fj);
         lin_free(&lt);
@@ -319,7 +327,21 @@ static int work_alloc(kinetic *s, size_t N)
     s->rhs = r;
     s->fj = fj;
     s->lin_traj = lt;
-    s->lin_leg = ll;
+    return MODEL_OK;
+}
+
+/* The integrators and the workspace from dimension N to N2 (all or nothing): on failure the
+ * integrators go back to N, or the instance is given up (dead). */
+static int resize_solvers(kinetic *s, size_t N, size_t N2)
+{
+    if (ode_resize(s->o, N2)) return MODEL_ENOMEM; /* nothing changed yet */
+    if ((s->leg && ode_resize(s->leg, N2)) || (s->leg_impl && ode_resize(s->leg_impl, N2)) ||
+        work_alloc(s, N2)) {
+        if (ode_resize(s->o, N) || (s->leg && ode_resize(s->leg, N)) ||
+            (s->leg_impl && ode_resize(s->leg_impl, N)))
+            s->dead = true;
+        return MODEL_ENOMEM;
+    }
     return MODEL_OK;
 }
 
@@ -342,17 +364,9 @@ static int grow(kinetic *s)
     s->yl = yl;
     for (size_t i = N; i < N2; i++)
         yc[i] = yl[i] = 0;
-    if (ode_resize(s->o, N2)) return MODEL_ENOMEM; /* nothing changed yet */
-    if ((s->leg && ode_resize(s->leg, N2)) || (s->leg_impl && ode_resize(s->leg_impl, N2)) ||
-        work_alloc(s, N2)) {
-        /* shrink the integrators back, or give up on the instance */
-        if (ode_resize(s->o, N) || (s->leg && ode_resize(s->leg, N)) ||
-            (s->leg_impl && ode_resize(s->leg_impl, N)))
-            s->dead = true;
-        return MODEL_ENOMEM;
-    }
-    s->nmax = N2;
-    return MODEL_OK;
+    int rc = resize_solvers(s, N, N2);
+    if (rc == MODEL_OK) s->nmax = N2;
+    return rc;
 }
 
 /* Halve the window: the densities of the trajectory's point above the new n_max leave the
@@ -363,14 +377,8 @@ static int grow(kinetic *s)
 static int shrink(kinetic *s)
 {
     size_t N = s->nmax, N2 = N / 2;
-    if (ode_resize(s->o, N2)) return MODEL_ENOMEM;
-    if ((s->leg && ode_resize(s->leg, N2)) || (s->leg_impl && ode_resize(s->leg_impl, N2)) ||
-        work_alloc(s, N2)) {
-        if (ode_resize(s->o, N) || (s->leg && ode_resize(s->leg, N)) ||
-            (s->leg_impl && ode_resize(s->leg_impl, N)))
-            s->dead = true;
-        return MODEL_ENOMEM;
-    }
+    int rc = resize_solvers(s, N, N2);
+    if (rc) return rc;
     kin_truncate(s->yc, N, N2);
     memset(s->yl + N2, 0, (N - N2) * sizeof *s->yl);
     s->nmax = N2;
@@ -630,7 +638,7 @@ static int initial(const model_params *p, size_t *smax_out, double **u_out, mode
  * cvode has no leg: it reads request ends off its trajectory's last step (dense_end). */
 static ode_method leg_method(ode_method m)
 {
-    return m == ODE_RKF45 || m == ODE_RKCK || m == ODE_CVODE ? m : ODE_RK8PD;
+    return m == ODE_RKF45 || m == ODE_RKCK ? m : ODE_RK8PD;
 }
 
 /* The integrator of method meth for the instance (ctx: its own linearisation for cvode). */
@@ -639,6 +647,15 @@ static ode *integrator(kinetic *s, ode_method meth, size_t N, bool jac, kin_lin 
     if (ode_method_krylov(meth))
         return ode_alloc_krylov(N, s->atol, s->rtol, 1e-4, lin_rhs, &lin_fns, lin);
     return ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, jac ? ode_jac : NULL, s);
+}
+
+/* The automatic n_max a start of largest side smax begins at (before any cap). */
+static size_t auto_start(size_t smax)
+{
+    size_t N = KIN_NMAX_AUTO0;
+    while (N < 2 * smax)
+        N *= 2;
+    return N;
 }
 
 static int kin_create(const model_params *p, model **out, model_error *err)
@@ -670,9 +687,7 @@ static int kin_create(const model_params *p, model **out, model_error *err)
                                    smax);
         }
     } else {
-        N = KIN_NMAX_AUTO0;
-        while (N < 2 * smax)
-            N *= 2;
+        N = auto_start(smax);
         if (N > cap) N = cap;
         if (N < smax) {
             free(u0);
@@ -699,14 +714,12 @@ static int kin_create(const model_params *p, model **out, model_error *err)
     s->nmax_cap = nfix ? N : cap;
     if (window) { /* start at the size an automatic n_max would, grow up to nmax_cap */
         s->window = true;
-        for (s->nmax = KIN_NMAX_AUTO0; s->nmax < 2 * smax; s->nmax *= 2)
-            continue;
+        s->nmax = auto_start(smax);
         if (s->nmax > N) s->nmax = N;
         s->nmax_floor = s->nmax;
         N = s->nmax;
     }
     s->max_steps = (uint64_t)model_params_int(p, "max_steps", 20000);
-    s->dense = ode_method_krylov(meth);
     s->tgel = s->tgel_err = s->t_onset = -1;
     s->ny = s->ycap = N;
     s->y = calloc(N, sizeof *s->y);
@@ -717,9 +730,9 @@ static int kin_create(const model_params *p, model **out, model_error *err)
         for (size_t n = 3; n <= smax; n++)
             s->y[n - 1] = s->yc[n - 1] = u0[n];
         s->o = integrator(s, meth, N, impl, &s->lin_traj);
-        if (!s->dense) s->leg = integrator(s, leg_method(meth), N, false, &s->lin_leg);
+        if (!dense(s)) s->leg = integrator(s, leg_method(meth), N, false, NULL);
         if (impl) s->leg_impl = ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, ode_jac, s);
-        if (!s->o || (!s->dense && !s->leg) || (impl && !s->leg_impl)) rc = MODEL_ENOMEM;
+        if (!s->o || (!dense(s) && !s->leg) || (impl && !s->leg_impl)) rc = MODEL_ENOMEM;
     }
     free(u0);
     if (rc) {
@@ -762,7 +775,7 @@ static int after_step(kinetic *s)
     }
     double tol = fmax(s->rtol, s->atol);
     if (s->nmax_auto && s->nmax < s->nmax_cap && mo.tail > tol * s->s_init) {
-        if (!s->dense) return grow(s);
+        if (!dense(s)) return grow(s);
         s->resize_due = 1; /* cvode without its window: as the window's (window_resize) */
     }
     return MODEL_OK;
@@ -849,7 +862,7 @@ static void report(kinetic *s, const double *src, double t)
  * of the requests changes the trajectory. */
 static bool step_due(const kinetic *s, double target)
 {
-    if (s->dense) return s->tc < target;
+    if (dense(s)) return s->tc < target;
     double h = ode_get_stats(s->o)->h;
     return h <= target - s->tc && s->tc + h <= target;
 }
@@ -875,7 +888,7 @@ static bool advance_trajectory(kinetic *s, double target, uint64_t *nsteps, mode
         }
         s->sing = KIN_REGULAR;
         double t_prev = s->tc;
-        int orc = ode_step(s->o, &s->tc, s->dense ? s->t_valid : target, s->yc);
+        int orc = ode_step(s->o, &s->tc, dense(s) ? s->t_valid : target, s->yc);
         if (orc == ODE_ECANCELLED) {
             res->stop = MODEL_STOP_CANCELLED; /* the step was not taken: tc, yc unchanged */
             return false;
@@ -1115,7 +1128,7 @@ static size_t kin_diagnostics(const model *m, model_field *out, size_t cap)
         R("p3", p3),
         R("s_tilde", mo.m1 - 3 * s->y[2]),
         R("tail_mass", mo.tail),
-        I("n_max", s->window ? s->nmax_cap : s->nmax),
+        I("n_max", truncation(s)),
         I("n_active", s->nmax),
         I("n_max_cap", s->nmax_cap),
         R("rtol", s->rtol),
@@ -1149,7 +1162,7 @@ static size_t kin_mem_usage(const model *m)
 {
     const kinetic *s = (const kinetic *)m;
     /* cvode's window may grow back to its cap (and its arrays keep their largest size) */
-    return kin_bytes(s->window ? s->nmax_cap : s->nmax, s->method);
+    return kin_bytes(truncation(s), s->method);
 }
 
 size_t kin_dim(const model *m)
@@ -1406,7 +1419,7 @@ static int load_state(kinetic *s, model_reader *r, model_error *err)
     if (r->left)
         return model_error_set(err, MODEL_EINVAL, "%zu bytes after the stop reason", r->left);
     s->o = integrator(s, s->method, N, false, &s->lin_traj);
-    s->leg = integrator(s, leg_method(s->method), N, false, &s->lin_leg);
+    s->leg = integrator(s, leg_method(s->method), N, false, NULL);
     if (!s->o || !s->leg) return model_error_set(err, MODEL_ENOMEM, "out of memory");
     /* the end leg restarts at every request: only its counters continue */
     if (ode_resume(s->leg, &sl, false, 0, NULL) || ode_resume(s->o, &so, carried, s->tc, s->yc))

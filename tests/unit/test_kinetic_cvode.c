@@ -435,11 +435,7 @@ static void check_dense_ends(void)
         model_free(c);
     }
     /* without the window the automatic n_max grows the same way (after the step's requests) */
-    model_option_value o[2] = {{.name = "stepper", .type = MODEL_OPT_STRING, .u.s = "cvode"},
-                               {.name = "window", .type = MODEL_OPT_BOOL, .u.b = false}};
-    model_params p = {.preset = "hex", .cells = 1000000, .opts = o, .nopts = 2};
-    model *d = NULL;
-    CHECK(model_create(&kinetic_class, &p, &d, NULL) == MODEL_OK);
+    model *d = mk(&(spec){.stepper = "cvode", .rtol = 1e-8, .atol = 1e-12, .full = true});
     for (int i = 0; d && i < 90; i++) {
         model_step_req q = {.ruptures = 10000, .until_time = -1};
         model_step_result rr;

@@ -5,8 +5,13 @@
  * against GSL's 287 us, 10x less at 16384 and 65536 (bench_kinetic conv). Plans are made with
  * FFTW_ESTIMATE, which picks the algorithm from the size alone (never by timing), so a plan
  * computes the same bits every time and in every instance: the kinetic model's chunk
- * invariance rests on that. FFTW's planner is not thread-safe (its execute is), so plan
- * creation and destruction hold plan_lock. */
+ * invariance rests on that. The transforms are in place (a spectrum overwrites its signal in one
+ * padded buffer of L + 2 doubles): for these sizes FFTW_ESTIMATE plans an in-place real
+ * transform that is faster than its out-of-place one (L = 2^17: forward 0.23 against 0.34 ms,
+ * inverse 0.25 against 0.29 ms on the 2-core EPYC of the README), about what a timed
+ * FFTW_MEASURE plan reaches. One plan per direction serves every buffer (FFTW's new-array
+ * execute). FFTW's planner is not thread-safe (its execute is), so plan creation and destruction
+ * hold plan_lock. */
 #include "conv.h"
 
 #include <assert.h>
@@ -25,17 +30,17 @@ static pthread_mutex_t plan_lock = PTHREAD_MUTEX_INITIALIZER;
 struct conv {
     size_t n, m;
     conv_method method;
-    size_t ne;        /* inputs used: a_i with i >= m cannot reach an output below m */
-    size_t L;         /* FFT length: a power of two >= 2 ne - 1 and >= m, so no output is aliased */
-    size_t h;         /* complex spectrum entries: L/2 + 1 */
-    double *buf;      /* real signal: L entries */
-    fftw_complex *za; /* spectrum of the last conv_self input (kept for conv_cross_last) */
-    fftw_complex *zb; /* spectrum of a cross operand */
-    fftw_complex *zp; /* the product spectrum (the inverse transform destroys it) */
-    fftw_plan fa, fb; /* buf -> za, buf -> zb */
-    fftw_plan inv;    /* zp -> buf (unnormalised: L times the convolution) */
-    bool have_a;      /* za holds the spectrum of the last conv_self input */
-    double floor;     /* absolute error bound of the plain transform (every output) */
+    size_t ne; /* inputs used: a_i with i >= m cannot reach an output below m */
+    size_t L;  /* FFT length: a power of two >= 2 ne - 1 and >= m, so no output is aliased */
+    size_t h;  /* complex spectrum entries: L/2 + 1 */
+    /* transform buffers of 2 h doubles, each a real signal (L entries) or its spectrum: */
+    double *ra;    /* the last conv_self input, then its spectrum (kept for conv_cross_last) */
+    double *rb;    /* a cross operand or the tilted input, then its product spectrum */
+    double *rp;    /* the product spectrum of conv_self (conv_cross: the first operand) */
+    fftw_plan fwd; /* in place, signal -> spectrum */
+    fftw_plan inv; /* in place, spectrum -> signal (unnormalised: L times the convolution) */
+    bool have_a;   /* ra holds the spectrum of the last conv_self input */
+    double floor;  /* absolute error bound of the plain transform (every output) */
     /* the tilted transform of the last conv_self (see tilt_choose): outputs k >= k0 come from
      * b_i = a_i e^{rho (i - i0)}, with the bound e^{-rho (k - 2 i0)} tfloor */
     double rho, tfloor;
@@ -47,28 +52,32 @@ struct conv {
     bool no_tilt; /* conv_set_tilt(c, false): the plain transform alone */
 };
 
+/* A transform buffer seen as the spectrum it holds after the forward transform. */
+static fftw_complex *spectrum(double *r)
+{
+    return (fftw_complex *)r;
+}
+
 /* The FFT buffers and plans (all or nothing). */
 static int fft_alloc(conv *c)
 {
     c->h = c->L / 2 + 1;
-    c->buf = fftw_malloc(c->L * sizeof *c->buf);
-    c->za = fftw_malloc(c->h * sizeof *c->za);
-    c->zb = fftw_malloc(c->h * sizeof *c->zb);
-    c->zp = fftw_malloc(c->h * sizeof *c->zp);
+    c->ra = fftw_malloc(2 * c->h * sizeof *c->ra);
+    c->rb = fftw_malloc(2 * c->h * sizeof *c->rb);
+    c->rp = fftw_malloc(2 * c->h * sizeof *c->rp);
     c->nhi = 2 * c->L / 64 + 2; /* exponents up to 2 L > every |i - i0| and |k - 2 i0| */
     c->hi_p = malloc(c->nhi * sizeof *c->hi_p);
     c->hi_n = malloc(c->nhi * sizeof *c->hi_n);
     c->rcp = malloc(c->ne * sizeof *c->rcp);
-    if (!c->buf || !c->za || !c->zb || !c->zp || !c->hi_p || !c->hi_n || !c->rcp) return -1;
+    if (!c->ra || !c->rb || !c->rp || !c->hi_p || !c->hi_n || !c->rcp) return -1;
     for (size_t k = 1; k < c->ne; k++)
         c->rcp[k] = 1 / (double)k;
     int L = (int)c->L;
     pthread_mutex_lock(&plan_lock);
-    c->fa = fftw_plan_dft_r2c_1d(L, c->buf, c->za, FFTW_ESTIMATE);
-    c->fb = fftw_plan_dft_r2c_1d(L, c->buf, c->zb, FFTW_ESTIMATE);
-    c->inv = fftw_plan_dft_c2r_1d(L, c->zp, c->buf, FFTW_ESTIMATE);
+    c->fwd = fftw_plan_dft_r2c_1d(L, c->ra, spectrum(c->ra), FFTW_ESTIMATE);
+    c->inv = fftw_plan_dft_c2r_1d(L, spectrum(c->ra), c->ra, FFTW_ESTIMATE);
     pthread_mutex_unlock(&plan_lock);
-    return c->fa && c->fb && c->inv ? 0 : -1;
+    return c->fwd && c->inv ? 0 : -1;
 }
 
 conv *conv_alloc(size_t n, size_t m, conv_method method)
@@ -98,14 +107,12 @@ void conv_free(conv *c)
 {
     if (!c) return;
     pthread_mutex_lock(&plan_lock);
-    if (c->fa) fftw_destroy_plan(c->fa);
-    if (c->fb) fftw_destroy_plan(c->fb);
+    if (c->fwd) fftw_destroy_plan(c->fwd);
     if (c->inv) fftw_destroy_plan(c->inv);
     pthread_mutex_unlock(&plan_lock);
-    fftw_free(c->buf);
-    fftw_free(c->za);
-    fftw_free(c->zb);
-    fftw_free(c->zp);
+    fftw_free(c->ra);
+    fftw_free(c->rb);
+    fftw_free(c->rp);
     free(c->hi_p);
     free(c->hi_n);
     free(c->rcp);
@@ -169,25 +176,34 @@ static void direct_cross(const conv *c, const double *a, const double *b, double
 
 /* ---- FFT ---- */
 
-/* buf = a zero-padded to L; returns sum a_i^2 over the inputs used. */
-static double load(conv *c, const double *a)
+/* r = a zero-padded to L, then its spectrum; returns sum a_i^2 over the inputs used. */
+static double transform(conv *c, double *r, const double *a)
 {
     double ss = 0;
     for (size_t i = 0; i < c->ne; i++) {
-        c->buf[i] = a[i];
+        r[i] = a[i];
         ss += a[i] * a[i];
     }
-    memset(c->buf + c->ne, 0, (c->L - c->ne) * sizeof *c->buf);
+    memset(r + c->ne, 0, (c->L - c->ne) * sizeof *r);
+    fftw_execute_dft_r2c(c->fwd, r, spectrum(r));
     return ss;
 }
 
-/* zp = x y (complex, entrywise). */
-static void product(conv *c, fftw_complex *x, fftw_complex *y)
+/* The spectrum in r, transformed back in place: r[k] is then L times output k. */
+static void inverse(conv *c, double *r)
 {
+    fftw_execute_dft_c2r(c->inv, spectrum(r), r);
+}
+
+/* The spectrum dst = x y (complex, entrywise; dst may be x or y). */
+static void product(const conv *c, double *dst, const double *x, const double *y)
+{
+    fftw_complex *z = spectrum(dst);
+    const fftw_complex *a = (const fftw_complex *)x, *b = (const fftw_complex *)y;
     for (size_t k = 0; k < c->h; k++) {
-        double ar = x[k][0], ai = x[k][1], br = y[k][0], bi = y[k][1];
-        c->zp[k][0] = ar * br - ai * bi;
-        c->zp[k][1] = ar * bi + ai * br;
+        double ar = a[k][0], ai = a[k][1], br = b[k][0], bi = b[k][1];
+        z[k][0] = ar * br - ai * bi;
+        z[k][1] = ar * bi + ai * br;
     }
 }
 
@@ -269,15 +285,14 @@ int conv_self(conv *c, const double *a, double *out)
         return 0;
     }
     assert(c->method == CONV_FFT);
-    double ss = load(c, a);
-    fftw_execute(c->fa);
+    double ss = transform(c, c->ra, a);
     c->have_a = true;
-    product(c, c->za, c->za);
-    fftw_execute(c->inv);
+    product(c, c->rp, c->ra, c->ra);
+    inverse(c, c->rp);
     const double scale = 1 / (double)c->L, lg = 8 * DBL_EPSILON * log2((double)c->L);
     c->floor = lg * ss;
     for (size_t k = 0; k < c->m; k++) {
-        double v = c->buf[k] * scale;
+        double v = c->rp[k] * scale;
         out[k] = v <= c->floor ? 0 : v;
     }
     /* the tilted transform, for the outputs where its bound is the smaller one */
@@ -285,12 +300,11 @@ int conv_self(conv *c, const double *a, double *out)
     if (c->no_tilt) return 0;
     tilt_choose(c, a);
     if (c->rho == 0) return 0;
-    double sb = 0;
+    double sb = 0, *rb = c->rb;
     for (size_t i = 0; i < c->ne; i++) {
-        c->buf[i] = a[i] * tilt_pow(c, (long)i - (long)c->i0);
-        sb += c->buf[i] * c->buf[i];
+        rb[i] = a[i] * tilt_pow(c, (long)i - (long)c->i0);
+        sb += rb[i] * rb[i];
     }
-    memset(c->buf + c->ne, 0, (c->L - c->ne) * sizeof *c->buf);
     c->tfloor = lg * sb;
     const long i2 = 2 * (long)c->i0;
     size_t k0 = 0;
@@ -298,23 +312,24 @@ int conv_self(conv *c, const double *a, double *out)
         k0++;
     c->k0 = k0;
     if (k0 == c->m) return 0;
-    fftw_execute(c->fb);
-    product(c, c->zb, c->zb);
-    fftw_execute(c->inv);
+    memset(rb + c->ne, 0, (c->L - c->ne) * sizeof *rb);
+    fftw_execute_dft_r2c(c->fwd, rb, spectrum(rb));
+    product(c, rb, rb, rb);
+    inverse(c, rb);
     for (size_t k = k0; k < c->m; k++) {
-        double v = c->buf[k] * scale;
+        double v = rb[k] * scale;
         out[k] = v <= c->tfloor ? 0 : v * tilt_pow(c, i2 - (long)k);
     }
     return 0;
 }
 
-/* out = the inverse of zp, normalised, unclipped. */
-static void unload(conv *c, double *out)
+/* out = the product spectrum in r transformed back, normalised, unclipped. */
+static void unload(conv *c, double *r, double *out)
 {
-    fftw_execute(c->inv);
+    inverse(c, r);
     const double scale = 1 / (double)c->L;
     for (size_t k = 0; k < c->m; k++)
-        out[k] = c->buf[k] * scale;
+        out[k] = r[k] * scale;
 }
 
 int conv_cross(conv *c, const double *a, const double *b, double *out)
@@ -323,18 +338,11 @@ int conv_cross(conv *c, const double *a, const double *b, double *out)
         direct_cross(c, a, b, out);
         return 0;
     }
-    /* za is the cached spectrum: keep it, use zp for a and zb for b */
-    load(c, a);
-    fftw_execute(c->fb);
-    memcpy(c->zp, c->zb, c->h * sizeof *c->zp);
-    load(c, b);
-    fftw_execute(c->fb);
-    for (size_t k = 0; k < c->h; k++) {
-        double ar = c->zp[k][0], ai = c->zp[k][1], br = c->zb[k][0], bi = c->zb[k][1];
-        c->zp[k][0] = ar * br - ai * bi;
-        c->zp[k][1] = ar * bi + ai * br;
-    }
-    unload(c, out);
+    /* ra holds the cached spectrum: keep it, use rp for a and rb for b */
+    transform(c, c->rp, a);
+    transform(c, c->rb, b);
+    product(c, c->rb, c->rp, c->rb);
+    unload(c, c->rb, out);
     return 0;
 }
 
@@ -345,9 +353,9 @@ int conv_cross_last(conv *c, const double *a, const double *b, double *out)
         return 0;
     }
     if (!c->have_a) return -1;
-    load(c, b);
-    fftw_execute(c->fb);
-    product(c, c->zb, c->za);
-    unload(c, out);
+    (void)a; /* the caller's promise: its spectrum is in ra */
+    transform(c, c->rb, b);
+    product(c, c->rb, c->rb, c->ra);
+    unload(c, c->rb, out);
     return 0;
 }

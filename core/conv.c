@@ -271,10 +271,13 @@ static void tilt_choose(conv *c, const double *a)
         c->lo_p[j] = exp(rho * j);
         c->lo_n[j] = exp(-rho * j);
     }
-    for (size_t j = 0; j < c->nhi; j++) {
+    /* tilt_pow is taken at i - i0 (i < ne) and at 2 i0 - k (k < m): only those tables */
+    size_t up = c->ne - 1 - i0 > 2 * i0 ? c->ne - 1 - i0 : 2 * i0;
+    size_t down = c->m - 1 > 3 * i0 ? c->m - 1 - 2 * i0 : i0;
+    for (size_t j = 0; j <= up >> 6; j++)
         c->hi_p[j] = exp(rho * 64 * (double)j);
+    for (size_t j = 0; j <= down >> 6; j++)
         c->hi_n[j] = exp(-rho * 64 * (double)j);
-    }
 }
 
 int conv_self(conv *c, const double *a, double *out)

@@ -388,10 +388,16 @@ static int shrink(kinetic *s)
 /* The largest |u_n| / atol_n over n in (from, nmax] of the trajectory's point. */
 static double tail_over_atol(const kinetic *s, size_t from)
 {
-    double r = 0;
-    for (size_t n = s->nmax; n > from; n--)
-        r = fmax(r, fabs(s->yc[n - 1]) / (s->atol * lin_atol_weight(n - 1, s->nmax, NULL)));
-    return r;
+    double r = 0; /* max |u_n| n / KIN_ATOL_SIDES where that is the weight, else max |u_n| */
+    size_t n = s->nmax;
+    for (; n > from && n > KIN_ATOL_SIDES; n--) {
+        double v = fabs(s->yc[n - 1]) * (double)n;
+        r = v > r ? v : r;
+    }
+    r /= KIN_ATOL_SIDES;
+    for (; n > from; n--)
+        r = fmax(r, fabs(s->yc[n - 1]) / lin_atol_weight(n - 1, s->nmax, NULL));
+    return r / s->atol;
 }
 
 /* cvode: the window n <= nmax (up to n_max, or n_max_cap when automatic) covers every density the

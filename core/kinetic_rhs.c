@@ -220,12 +220,16 @@ int kin_rhs_eval(kin_rhs *s, const double *y, double *f, double *jac)
     const size_t N = s->nmax, dim = N;
     const double *u = y + 2 - 3; /* u[n] = u_n for n = 3..N */
     double *w = s->w - 3;        /* w[n] = n u_n */
-    double S = 0, m2 = 0;
-    for (size_t n = N; n >= 3; n--) { /* small terms first */
+    /* suffix sums sw[j] = sum_{k>=j} w_k, sj[j] = sum_{k>=j} k w_k, zero above N, small terms
+     * first: S = sw[3] and m2 = sj[3] */
+    double *sw = s->sw, *sj = s->sj;
+    sw[N + 1] = sj[N + 1] = 0;
+    for (size_t n = N; n >= 3; n--) {
         w[n] = (double)n * u[n];
-        S += w[n];
-        m2 += (double)n * w[n];
+        sw[n] = sw[n + 1] + w[n];
+        sj[n] = sj[n + 1] + (double)n * w[n];
     }
+    const double S = sw[3], m2 = sj[3];
     const double w3 = w[3], G = s->sys == KIN_SYS_GEL ? y[0] : 0;
     kin_coef k;
     s->lin = false;
@@ -236,13 +240,6 @@ int kin_rhs_eval(kin_rhs *s, const double *y, double *f, double *jac)
     if (rc) return rc;
     if (conv_self(s->cv, s->w, s->cb)) return KIN_SING_FFT;
     const double *C = s->cb - 2; /* C[n] = (w*w)_{n+4} */
-    /* suffix sums sw[j] = sum_{k>=j} w_k, sj[j] = sum_{k>=j} k w_k, zero above N */
-    double *sw = s->sw, *sj = s->sj;
-    sw[N + 1] = sj[N + 1] = 0;
-    for (size_t n = N; n >= 3; n--) {
-        sw[n] = sw[n + 1] + w[n];
-        sj[n] = sj[n + 1] + (double)n * w[n];
-    }
     /* tails: ordered pairs (i, j) with i + j - 4 > N */
     double T = 0, Tc = 0;
     for (size_t i = 5; i <= N; i++) {

@@ -24,8 +24,11 @@
 #define KIN_ATOL_SIDES 3.0    /* cvode: atol bounds n u_n / this (lin_atol_weight) */
 /* cvode integrates a window n <= n_active of n_max (or of n_max_cap) (window_follow): it
  * doubles once a u_n in its top half exceeds KIN_WINDOW_GROW times its absolute tolerance, and
- * halves once every u_n above its first quarter is below KIN_WINDOW_SHRINK times it */
-#define KIN_WINDOW_GROW 1.0
+ * halves once every u_n above its first quarter is below KIN_WINDOW_SHRINK times it. Each resize
+ * restarts CVODE at order 1; growing at 1 x atol, a run past gelation could grow within a few
+ * steps of a halving and halve back a dozen steps later, four times over (n_max 65536: 1689
+ * against 1509 steps, by the last bit of rtol); at 10 x it does not (README) */
+#define KIN_WINDOW_GROW 10.0
 #define KIN_WINDOW_SHRINK 0.3
 #define KIN_GEL_DISP 1.8     /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
 #define KIN_STALL_H 1e-7     /* a step shorter than this (relative to 1 + t) is "stalled" ... */

@@ -1,6 +1,7 @@
 /* test_conv.c -- the self-convolution: direct sum against a naive double loop, FFT against the
  * direct sum within its stated floor and per-entry bound, relative accuracy of the FFT in
- * decaying tails (the tilted transform), no negative FFT outputs, and plan validation. */
+ * decaying tails (the tilted transform), no negative FFT outputs, the cross convolutions against a
+ * naive sum and their reuse of the last input's spectrum, and plan validation. */
 #include <float.h>
 #include <math.h>
 #include <stdbool.h>
@@ -116,6 +117,60 @@ static void check_kinetic_like(size_t n)
     free(a), free(ref), free(f);
 }
 
+static void naive_cross(const double *a, const double *b, size_t n, size_t m, double *out)
+{
+    for (size_t k = 0; k < m; k++) {
+        long double s = 0;
+        for (size_t i = 0; i < n; i++)
+            if (k >= i && k - i < n) s += (long double)a[i] * b[k - i];
+        out[k] = (double)s;
+    }
+}
+
+/* The cross convolutions (the in-place transforms share three buffers): conv_cross and
+ * conv_cross_last of signed inputs against the long-double sum, within the transform's error
+ * eps log2(L) |a| |b| (times 8, as the self-convolution's floor); conv_cross_last refused before
+ * any conv_self; and conv_cross leaving what conv_cross_last reuses: the same bits with or
+ * without a conv_cross of other inputs in between. */
+static void check_cross(size_t n, size_t m)
+{
+    double *a = malloc(n * sizeof *a), *b = malloc(n * sizeof *b), *p = malloc(n * sizeof *p);
+    double *ref = malloc(m * sizeof *ref), *f = malloc(m * sizeof *f), *g = malloc(m * sizeof *g);
+    double *self = malloc(m * sizeof *self);
+    fill(a, n, 3 * n + 1, 0.01);
+    fill(b, n, 5 * n + 2, 0);
+    fill(p, n, 7 * n + 3, 0);
+    for (size_t i = 0; i < n; i++)
+        b[i] -= 0.5; /* signed: nothing may be clipped */
+    double na = 0, nb = 0;
+    for (size_t i = 0; i < n; i++)
+        na += a[i] * a[i], nb += b[i] * b[i];
+    conv *c = conv_alloc(n, m, CONV_FFT);
+    CHECK(c);
+    CHECK(conv_cross_last(c, a, b, f) == -1);
+    size_t L = 2;
+    while (L < 2 * (n < m ? n : m) - 1 || L < m)
+        L *= 2;
+    const double bound = 8 * DBL_EPSILON * log2((double)L) * sqrt(na * nb);
+    naive_cross(a, b, n, m, ref);
+    CHECK(conv_cross(c, a, b, f) == 0);
+    double worst = 0;
+    for (size_t k = 0; k < m; k++)
+        worst = fmax(worst, fabs(f[k] - ref[k]));
+    CHECKF(worst <= bound, "cross n=%zu: error %.3g above %.3g", n, worst, bound);
+    CHECK(conv_self(c, a, self) == 0);
+    CHECK(conv_cross_last(c, a, b, f) == 0);
+    worst = 0;
+    for (size_t k = 0; k < m; k++)
+        worst = fmax(worst, fabs(f[k] - ref[k]));
+    CHECKF(worst <= bound, "cross_last n=%zu: error %.3g above %.3g", n, worst, bound);
+    CHECK(conv_cross(c, p, b, g) == 0);
+    CHECK(conv_cross_last(c, a, b, g) == 0);
+    CHECK(memcmp(f, g, m * sizeof *f) == 0);
+    conv_free(c);
+    free(a), free(b), free(p), free(ref), free(f), free(g), free(self);
+}
+
 int main(void)
 {
     gsl_set_error_handler_off();
@@ -127,6 +182,10 @@ int main(void)
     }
     check_kinetic_like(1022);
     check_kinetic_like(2046);
+    check_cross(5, 9);
+    check_cross(257, 256);
+    check_cross(1000, 999);
+    check_cross(4096, 4095);
     /* exact small case: (1 + x)^2 */
     double a[2] = {1, 1}, out[3];
     conv *c = conv_alloc(2, 3, CONV_AUTO);

@@ -144,8 +144,6 @@ struct kin_rhs {
     double S, m2, T, Tc;
     bool lin;       /* the fields above (and w, cb, sw, sj) describe a regular state */
     double *x, *xc; /* kin_rhs_jv: x_m = m v_m and the convolution (x*w) */
-    double *ra;     /* kin_rhs_jv/psolve: row_aggregates of rows 3..nmax, 3 per row ... */
-    bool ra_ok;     /* ... computed for the last regular evaluation */
     /* kin_rhs_psolve: the preconditioner's diagonal pd and superdiagonal pu at the last
      * evaluation, and its factors for that and gamma pg: z_n = pa_n r_n + pb_n z_{n+1} */
     double *pd, *pu;
@@ -177,12 +175,11 @@ int kin_rhs_want_jv(kin_rhs *r)
 {
     if (!r->x) r->x = calloc(r->nmax, sizeof *r->x);
     if (!r->xc) r->xc = calloc(r->nmax, sizeof *r->xc);
-    if (!r->ra) r->ra = calloc(3 * r->nmax, sizeof *r->ra);
     if (!r->pa) r->pa = calloc(r->nmax + 1, sizeof *r->pa);
     if (!r->pb) r->pb = calloc(r->nmax + 1, sizeof *r->pb);
     if (!r->pd) r->pd = calloc(r->nmax + 1, sizeof *r->pd);
     if (!r->pu) r->pu = calloc(r->nmax + 1, sizeof *r->pu);
-    return r->x && r->xc && r->ra && r->pa && r->pb && r->pd && r->pu ? 0 : -1;
+    return r->x && r->xc && r->pa && r->pb && r->pd && r->pu ? 0 : -1;
 }
 
 void kin_rhs_free(kin_rhs *r)
@@ -194,7 +191,6 @@ void kin_rhs_free(kin_rhs *r)
     free(r->sj);
     free(r->x);
     free(r->xc);
-    free(r->ra);
     free(r->pa);
     free(r->pb);
     free(r->pd);
@@ -233,7 +229,6 @@ int kin_rhs_eval(kin_rhs *s, const double *y, double *f, double *jac)
     const double w3 = w[3], G = s->sys == KIN_SYS_GEL ? y[0] : 0;
     kin_coef k;
     s->lin = false;
-    s->ra_ok = false;
     s->du_ok = false;
     s->p_ok = false;
     int rc = coefficients(s->sys, S, w3, G, &k);
@@ -346,22 +341,30 @@ int kin_rhs_du3(kin_system sys, const double *y, size_t nmax, double *du3)
 
 /* ---- Jacobian-vector product and preconditioner at the last evaluation ---- */
 
-/* The aggregate derivatives of row n's structured terms, R[a] = d(du_n)/dA_a with
- * A = (S, w3, G), for every row at the last evaluation: computed once per linearisation (every
- * Krylov iteration reads them all). Returns the table, 3 per row from row 3. */
-static const double *row_aggregates(kin_rhs *s)
+/* The aggregate part of row n's structured terms at the last evaluation: sum_a R_a dA_a, where
+ * R_a = d(du_n)/dA_a (A = (S, w3, G)) = cC_a C_n - cF_a w_n + ce_a edge_n + c3_a [n = 3], written
+ * with the coefficients' derivatives along dA (along): three numbers per direction, so no table
+ * of R per row is kept or read. */
+static double along(const dual *c, const double *dA)
 {
-    if (s->ra_ok) return s->ra;
+    return c->d[0] * dA[0] + c->d[1] * dA[1] + c->d[2] * dA[2];
+}
+
+typedef struct {
+    double cC, cF, ce, c3;
+} row_dir;
+
+static row_dir row_direction(const kin_coef *k, const double *dA)
+{
+    return (row_dir){along(&k->cC, dA), along(&k->cF, dA), along(&k->ce, dA), along(&k->c3, dA)};
+}
+
+static double row_aggregate(const kin_rhs *s, const row_dir *d, size_t n)
+{
     const size_t N = s->nmax;
     const double *w = s->w - 3, *C = s->cb - 2;
-    for (size_t n = 3; n <= N; n++) {
-        double edge = (n < N ? w[n + 1] : 0) - (n >= 4 ? w[n] : 0), *R = s->ra + 3 * (n - 3);
-        for (int a = 0; a < 3; a++)
-            R[a] = s->k.cC.d[a] * C[n] - s->k.cF.d[a] * w[n] + s->k.ce.d[a] * edge +
-                   (n == 3 ? s->k.c3.d[a] : 0);
-    }
-    s->ra_ok = true;
-    return s->ra;
+    double edge = (n < N ? w[n + 1] : 0) - (n >= 4 ? w[n] : 0);
+    return d->cC * C[n] - d->cF * w[n] + d->ce * edge + (n == 3 ? d->c3 : 0);
 }
 
 /* The same rows of the dense Jacobian kin_rhs_eval builds, applied to v without forming it:
@@ -389,13 +392,14 @@ int kin_rhs_jv(kin_rhs *s, const double *v, double *out)
     const double dA[3] = {sigma, 3 * vu[3], s->sys == KIN_SYS_GEL ? v[0] : 0};
     if (conv_cross_last(s->cv, s->w, s->x, s->xc)) return KIN_SING_FFT;
     const double *X = s->xc - 2; /* X[n] = (x*w)_{n+4} */
-    const double *ra = row_aggregates(s);
-    for (size_t n = 3; n <= N; n++) {
-        const double *R = ra + 3 * (n - 3);
-        double loss = (k->cF.v + (n >= 4 ? k->ce.v : 0)) * (double)n;
-        ou[n] = R[0] * dA[0] + R[1] * dA[1] + R[2] * dA[2] + 2 * k->cC.v * X[n] - loss * vu[n] +
-                (n < N ? k->ce.v * (double)(n + 1) * vu[n + 1] : 0);
+    const row_dir d = row_direction(k, dA);
+    const double *w = s->w - 3, *C = s->cb - 2, c2 = 2 * k->cC.v, lf = k->cF.v + k->ce.v;
+    ou[3] = row_aggregate(s, &d, 3) + c2 * X[3] - k->cF.v * 3 * vu[3] + k->ce.v * 4 * vu[4];
+    for (size_t n = 4; n < N; n++) { /* row_aggregate's terms, without its branches */
+        double dn = (double)n, agg = d.cC * C[n] - d.cF * w[n] + d.ce * (w[n + 1] - w[n]);
+        ou[n] = agg + c2 * X[n] - lf * dn * vu[n] + k->ce.v * (dn + 1) * vu[n + 1];
     }
+    ou[N] = row_aggregate(s, &d, N) + c2 * X[N] - lf * (double)N * vu[N];
     double RG[3], RC[3];
     for (int a = 0; a < 3; a++) {
         RG[a] = k->dGe.d[a] + k->cG.d[a] * (s->m2 - 4 * s->S) + k->cC.d[a] * s->T;
@@ -418,13 +422,14 @@ int kin_rhs_psolve(kin_rhs *s, const double *r, double *z, double gamma)
     const size_t N = s->nmax;
     const kin_coef *k = &s->k;
     if (!s->du_ok) {
-        const double *w = s->w - 3, *ra = row_aggregates(s);
-        const double c2 = 2 * k->cC.v;
+        const double *w = s->w - 3;
+        const double c2 = 2 * k->cC.v, eS[3] = {1, 0, 0}, e3[3] = {0, 1, 0};
+        const row_dir dS = row_direction(k, eS), d3 = row_direction(k, e3);
         for (size_t n = 3; n <= N; n++) {
-            const double *R = ra + 3 * (n - 3), dn = (double)n;
-            s->pd[n] = dn * R[0] + (n == 3 ? 3 * R[1] : 0) + c2 * dn * w[4] -
+            const double dn = (double)n, R0 = row_aggregate(s, &dS, n);
+            s->pd[n] = dn * R0 + (n == 3 ? 3 * row_aggregate(s, &d3, 3) : 0) + c2 * dn * w[4] -
                        (k->cF.v + (n >= 4 ? k->ce.v : 0)) * dn;
-            s->pu[n] = n < N ? (dn + 1) * (R[0] + c2 * w[3] + k->ce.v) : 0;
+            s->pu[n] = n < N ? (dn + 1) * (R0 + c2 * w[3] + k->ce.v) : 0;
         }
         s->du_ok = true;
     }

@@ -35,7 +35,8 @@ struct conv {
     size_t h;  /* complex spectrum entries: L/2 + 1 */
     /* transform buffers of 2 h doubles, each a real signal (L entries) or its spectrum: */
     double *ra;    /* the last conv_self input, then its spectrum (kept for conv_cross_last) */
-    double *rb;    /* a cross operand or the tilted input, then its product spectrum */
+    double *rb;    /* a cross operand or the tilted input, then its product spectrum (at least n
+                    * doubles: conv_cross_last_operand) */
     double *rp;    /* the product spectrum of conv_self (conv_cross: the first operand) */
     fftw_plan fwd; /* in place, signal -> spectrum */
     fftw_plan inv; /* in place, spectrum -> signal (unnormalised: L times the convolution) */
@@ -48,8 +49,9 @@ struct conv {
     double lo_p[64], lo_n[64]; /* e^{rho j}, e^{-rho j}, j < 64 */
     double *hi_p, *hi_n;       /* e^{64 rho j}, e^{-64 rho j}, j < nhi */
     size_t nhi;
-    double *rcp;  /* rcp[k] = 1/k, k = 1..ne-1 */
-    bool no_tilt; /* conv_set_tilt(c, false): the plain transform alone */
+    double *rcp;       /* rcp[k] = 1/k, k = 1..ne-1 */
+    bool no_tilt;      /* conv_set_tilt(c, false): the plain transform alone */
+    double *db, *dout; /* the direct sum: conv_cross_last's operand (n) and outputs (m) */
 };
 
 /* A transform buffer seen as the spectrum it holds after the forward transform. */
@@ -63,7 +65,7 @@ static int fft_alloc(conv *c)
 {
     c->h = c->L / 2 + 1;
     c->ra = fftw_malloc(2 * c->h * sizeof *c->ra);
-    c->rb = fftw_malloc(2 * c->h * sizeof *c->rb);
+    c->rb = fftw_malloc((2 * c->h > c->n ? 2 * c->h : c->n) * sizeof *c->rb);
     c->rp = fftw_malloc(2 * c->h * sizeof *c->rp);
     c->nhi = 2 * c->L / 64 + 2; /* exponents up to 2 L > every |i - i0| and |k - 2 i0| */
     c->hi_p = malloc(c->nhi * sizeof *c->hi_p);
@@ -99,6 +101,13 @@ conv *conv_alloc(size_t n, size_t m, conv_method method)
             conv_free(c);
             return NULL;
         }
+    } else {
+        c->db = calloc(n, sizeof *c->db);
+        c->dout = calloc(m, sizeof *c->dout);
+        if (!c->db || !c->dout) {
+            conv_free(c);
+            return NULL;
+        }
     }
     return c;
 }
@@ -116,6 +125,8 @@ void conv_free(conv *c)
     free(c->hi_p);
     free(c->hi_n);
     free(c->rcp);
+    free(c->db);
+    free(c->dout);
     free(c);
 }
 
@@ -349,16 +360,36 @@ int conv_cross(conv *c, const double *a, const double *b, double *out)
     return 0;
 }
 
-int conv_cross_last(conv *c, const double *a, const double *b, double *out)
+double *conv_cross_last_operand(conv *c)
+{
+    return c->method == CONV_DIRECT ? c->db : c->rb;
+}
+
+const double *conv_cross_last_run(conv *c, const double *a, double *scale)
 {
     if (c->method == CONV_DIRECT) {
-        direct_cross(c, a, b, out);
-        return 0;
+        direct_cross(c, a, c->db, c->dout);
+        *scale = 1;
+        return c->dout;
     }
-    if (!c->have_a) return -1;
-    (void)a; /* the caller's promise: its spectrum is in ra */
-    transform(c, c->rb, b);
-    product(c, c->rb, c->rb, c->ra);
-    unload(c, c->rb, out);
+    if (!c->have_a) return NULL;
+    /* the caller's promise: ra holds the spectrum of a */
+    double *rb = c->rb;
+    memset(rb + c->ne, 0, (c->L - c->ne) * sizeof *rb);
+    fftw_execute_dft_r2c(c->fwd, rb, spectrum(rb));
+    product(c, rb, rb, c->ra);
+    inverse(c, rb);
+    *scale = 1 / (double)c->L;
+    return rb;
+}
+
+int conv_cross_last(conv *c, const double *a, const double *b, double *out)
+{
+    memcpy(conv_cross_last_operand(c), b, c->n * sizeof *b);
+    double scale;
+    const double *raw = conv_cross_last_run(c, a, &scale);
+    if (!raw) return -1;
+    for (size_t k = 0; k < c->m; k++)
+        out[k] = raw[k] * scale;
     return 0;
 }

@@ -42,6 +42,13 @@ int conv_cross(conv *c, const double *a, const double *b, double *out);
  * promise): the FFT reuses that input's spectrum, so this costs two transforms. Returns 0, or
  * -1 when no conv_self was made on c yet. */
 int conv_cross_last(conv *c, const double *a, const double *b, double *out);
+/* conv_cross_last in two halves, for a caller that fills b and reads the outputs in passes of
+ * its own: conv_cross_last_operand is where to write b's n entries (the buffer is c's, valid until
+ * the next call on c); conv_cross_last_run then returns the m outputs, each to be multiplied by
+ * *scale (the transform's unnormalised sums; 1 for the direct sum), in c's buffer until the next
+ * call on c, or NULL when the FFT has no conv_self to reuse yet. Neither can fail otherwise. */
+double *conv_cross_last_operand(conv *c);
+const double *conv_cross_last_run(conv *c, const double *a, double *scale);
 
 /* Absolute error bound of the last conv_self's plain transform: 0 for the direct sum (rounding
  * only), else 8 eps log2(L) sum a_i^2 for the FFT of length L; the largest conv_floor_at. This

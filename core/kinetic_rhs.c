@@ -142,8 +142,7 @@ struct kin_rhs {
     /* the last regular evaluation, for kin_rhs_jv and kin_rhs_psolve */
     kin_coef k;
     double S, m2, T, Tc;
-    bool lin;       /* the fields above (and w, cb, sw, sj) describe a regular state */
-    double *x, *xc; /* kin_rhs_jv: x_m = m v_m and the convolution (x*w) */
+    bool lin; /* the fields above (and w, cb, sw, sj) describe a regular state */
     /* kin_rhs_psolve: the preconditioner's diagonal pd and superdiagonal pu at the last
      * evaluation, and its factors for that and gamma pg: z_n = pa_n r_n + pb_n z_{n+1} */
     double *pd, *pu;
@@ -173,13 +172,11 @@ kin_rhs *kin_rhs_alloc(kin_system sys, size_t nmax, conv_method cm)
 
 int kin_rhs_want_jv(kin_rhs *r)
 {
-    if (!r->x) r->x = calloc(r->nmax, sizeof *r->x);
-    if (!r->xc) r->xc = calloc(r->nmax, sizeof *r->xc);
     if (!r->pa) r->pa = calloc(r->nmax + 1, sizeof *r->pa);
     if (!r->pb) r->pb = calloc(r->nmax + 1, sizeof *r->pb);
     if (!r->pd) r->pd = calloc(r->nmax + 1, sizeof *r->pd);
     if (!r->pu) r->pu = calloc(r->nmax + 1, sizeof *r->pu);
-    return r->x && r->xc && r->pa && r->pb && r->pd && r->pu ? 0 : -1;
+    return r->pa && r->pb && r->pd && r->pu ? 0 : -1;
 }
 
 void kin_rhs_free(kin_rhs *r)
@@ -189,8 +186,6 @@ void kin_rhs_free(kin_rhs *r)
     free(r->cb);
     free(r->sw);
     free(r->sj);
-    free(r->x);
-    free(r->xc);
     free(r->pa);
     free(r->pb);
     free(r->pd);
@@ -371,10 +366,12 @@ static double row_aggregate(const kin_rhs *s, const row_dir *d, size_t n)
  * J v = (aggregate part) + 2 cC (x*w)_{n+4} - loss n v_n + ce (n+1) v_{n+1}, x_m = m v_m. */
 int kin_rhs_jv(kin_rhs *s, const double *v, double *out)
 {
-    if (!s->lin || !s->x) return KIN_SING_S;
+    if (!s->lin || !s->pa) return KIN_SING_S;
     const size_t N = s->nmax;
     const double *vu = v + 2 - 3, *sw = s->sw, *sj = s->sj;
-    double *x = s->x - 3, *ou = out + 2 - 3;
+    /* x is written straight into the convolution's operand, and its product read straight from
+     * the convolution's outputs (conv_cross_last in halves): two passes fewer */
+    double *x = conv_cross_last_operand(s->cv) - 3, *ou = out + 2 - 3;
     const kin_coef *k = &s->k;
     double sigma = 0; /* dS along v */
     double gsum = 0, gtail = 0, ctail = 0;
@@ -390,16 +387,18 @@ int kin_rhs_jv(kin_rhs *s, const double *v, double *out)
         }
     }
     const double dA[3] = {sigma, 3 * vu[3], s->sys == KIN_SYS_GEL ? v[0] : 0};
-    if (conv_cross_last(s->cv, s->w, s->x, s->xc)) return KIN_SING_FFT;
-    const double *X = s->xc - 2; /* X[n] = (x*w)_{n+4} */
+    double sc;
+    const double *X = conv_cross_last_run(s->cv, s->w, &sc);
+    if (!X) return KIN_SING_FFT;
+    X -= 2; /* X[n] sc = (x*w)_{n+4} */
     const row_dir d = row_direction(k, dA);
     const double *w = s->w - 3, *C = s->cb - 2, c2 = 2 * k->cC.v, lf = k->cF.v + k->ce.v;
-    ou[3] = row_aggregate(s, &d, 3) + c2 * X[3] - k->cF.v * 3 * vu[3] + k->ce.v * 4 * vu[4];
+    ou[3] = row_aggregate(s, &d, 3) + c2 * (X[3] * sc) - k->cF.v * 3 * vu[3] + k->ce.v * 4 * vu[4];
     for (size_t n = 4; n < N; n++) { /* row_aggregate's terms, without its branches */
         double dn = (double)n, agg = d.cC * C[n] - d.cF * w[n] + d.ce * (w[n + 1] - w[n]);
-        ou[n] = agg + c2 * X[n] - lf * dn * vu[n] + k->ce.v * (dn + 1) * vu[n + 1];
+        ou[n] = agg + c2 * (X[n] * sc) - lf * dn * vu[n] + k->ce.v * (dn + 1) * vu[n + 1];
     }
-    ou[N] = row_aggregate(s, &d, N) + c2 * X[N] - lf * (double)N * vu[N];
+    ou[N] = row_aggregate(s, &d, N) + c2 * (X[N] * sc) - lf * (double)N * vu[N];
     double RG[3], RC[3];
     for (int a = 0; a < 3; a++) {
         RG[a] = k->dGe.d[a] + k->cG.d[a] * (s->m2 - 4 * s->S) + k->cC.d[a] * s->T;

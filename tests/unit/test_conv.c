@@ -168,6 +168,22 @@ static void check_cross(size_t n, size_t m)
     CHECK(conv_cross_last(c, a, b, g) == 0);
     CHECK(memcmp(f, g, m * sizeof *f) == 0);
     conv_free(c);
+    /* the direct sum's halves (no conv_self needed): within n eps of the absolute sum */
+    c = conv_alloc(n, m, CONV_DIRECT);
+    CHECK(c);
+    memcpy(conv_cross_last_operand(c), b, n * sizeof *b);
+    double scale = 0;
+    const double *raw = conv_cross_last_run(c, a, &scale);
+    CHECK(raw && scale == 1);
+    worst = 0;
+    for (size_t k = 0; raw && k < m; k++) {
+        double abs_sum = 0;
+        for (size_t i = 0; i < n; i++)
+            if (k >= i && k - i < n) abs_sum += fabs(a[i] * b[k - i]);
+        worst = fmax(worst, fabs(raw[k] - ref[k]) / ((double)n * DBL_EPSILON * abs_sum + DBL_MIN));
+    }
+    CHECKF(worst <= 1, "direct cross_last n=%zu: error %.3g of its rounding bound", n, worst);
+    conv_free(c);
     free(a), free(b), free(p), free(ref), free(f), free(g), free(self);
 }
 

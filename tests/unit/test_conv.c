@@ -63,7 +63,7 @@ static void check_sizes(size_t n, size_t m, double decay)
         /* per entry: the transform's bound, plus the tilt's rounding (the factors e^{+-rho k}
          * to 3 eps, each product 1 eps: under 16 eps of the output for nonnegative inputs) */
         double fk = fabs(f[k] - ref[k]), bk = conv_floor_at(cf, k);
-        CHECK(bk <= fl);
+        CHECK(bk > 0 && bk <= fl); /* every table entry the bound reads was filled */
         worst_b = fmax(worst_b, fk / (bk + 16 * DBL_EPSILON * ref[k] + DBL_MIN));
         if (ref[k] > 1e-280) worst_rel = fmax(worst_rel, fk / ref[k]);
     }
@@ -199,6 +199,7 @@ int main(void)
     check_kinetic_like(1022);
     check_kinetic_like(2046);
     check_cross(5, 9);
+    check_cross(1000, 10); /* fewer outputs than inputs: an operand longer than the transform */
     check_cross(257, 256);
     check_cross(1000, 999);
     check_cross(4096, 4095);

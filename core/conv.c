@@ -187,6 +187,13 @@ static void direct_cross(const conv *c, const double *a, const double *b, double
 
 /* ---- FFT ---- */
 
+/* The signal r[0..ne) zero-padded to L, then its spectrum, in place. */
+static void forward(conv *c, double *r)
+{
+    memset(r + c->ne, 0, (c->L - c->ne) * sizeof *r);
+    fftw_execute_dft_r2c(c->fwd, r, spectrum(r));
+}
+
 /* r = a zero-padded to L, then its spectrum; returns sum a_i^2 over the inputs used. */
 static double transform(conv *c, double *r, const double *a)
 {
@@ -195,8 +202,7 @@ static double transform(conv *c, double *r, const double *a)
         r[i] = a[i];
         ss += a[i] * a[i];
     }
-    memset(r + c->ne, 0, (c->L - c->ne) * sizeof *r);
-    fftw_execute_dft_r2c(c->fwd, r, spectrum(r));
+    forward(c, r);
     return ss;
 }
 
@@ -326,8 +332,7 @@ int conv_self(conv *c, const double *a, double *out)
         k0++;
     c->k0 = k0;
     if (k0 == c->m) return 0;
-    memset(rb + c->ne, 0, (c->L - c->ne) * sizeof *rb);
-    fftw_execute_dft_r2c(c->fwd, rb, spectrum(rb));
+    forward(c, rb);
     product(c, rb, rb, rb);
     inverse(c, rb);
     for (size_t k = k0; k < c->m; k++) {
@@ -375,8 +380,7 @@ const double *conv_cross_last_run(conv *c, const double *a, double *scale)
     if (!c->have_a) return NULL;
     /* the caller's promise: ra holds the spectrum of a */
     double *rb = c->rb;
-    memset(rb + c->ne, 0, (c->L - c->ne) * sizeof *rb);
-    fftw_execute_dft_r2c(c->fwd, rb, spectrum(rb));
+    forward(c, rb);
     product(c, rb, rb, c->ra);
     inverse(c, rb);
     *scale = 1 / (double)c->L;

@@ -388,11 +388,11 @@ static int shrink(kinetic *s)
     return MODEL_OK;
 }
 
-/* The largest |u_n| / atol_n over n in (from, nmax] of the trajectory's point. */
-static double tail_over_atol(const kinetic *s, size_t from)
+/* The largest |u_n| / atol_n over n in (from, to] of the trajectory's point. */
+static double tail_over_atol(const kinetic *s, size_t from, size_t to)
 {
     double r = 0; /* max |u_n| n / KIN_ATOL_SIDES where that is the weight, else max |u_n| */
-    size_t n = s->nmax;
+    size_t n = to;
     for (; n > from && n > KIN_ATOL_SIDES; n--) {
         double v = fabs(s->yc[n - 1]) * (double)n;
         r = v > r ? v : r;
@@ -410,9 +410,12 @@ static double tail_over_atol(const kinetic *s, size_t from)
  * against 1067 at 4096); after it the gel eats the large cells and the window shrinks again. */
 static void window_follow(kinetic *s)
 {
-    if (s->nmax < s->nmax_cap && tail_over_atol(s, s->nmax / 2) > KIN_WINDOW_GROW)
+    const size_t N = s->nmax;
+    double top = tail_over_atol(s, N / 2, N); /* the second quarter only if the top stays */
+    if (N < s->nmax_cap && top > KIN_WINDOW_GROW)
         s->resize_due = 1;
-    else if (s->nmax / 2 >= s->nmax_floor && tail_over_atol(s, s->nmax / 4) < KIN_WINDOW_SHRINK)
+    else if (N / 2 >= s->nmax_floor &&
+             fmax(top, tail_over_atol(s, N / 4, N / 2)) < KIN_WINDOW_SHRINK)
         s->resize_due = -1;
 }
 

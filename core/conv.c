@@ -6,12 +6,12 @@
  * FFTW_ESTIMATE, which picks the algorithm from the size alone (never by timing), so a plan
  * computes the same bits every time and in every instance: the kinetic model's chunk
  * invariance rests on that. The transforms are in place (a spectrum overwrites its signal in one
- * padded buffer of L + 2 doubles): for these sizes FFTW_ESTIMATE plans an in-place real
- * transform that is faster than its out-of-place one (L = 2^17: forward 0.23 against 0.34 ms,
- * inverse 0.25 against 0.29 ms on the 2-core EPYC of the README), about what a timed
- * FFTW_MEASURE plan reaches. One plan per direction serves every buffer (FFTW's new-array
- * execute). FFTW's planner is not thread-safe (its execute is), so plan creation and destruction
- * hold plan_lock. */
+ * padded buffer of L + 2 doubles): from L = 2^17 on FFTW_ESTIMATE plans an in-place real
+ * transform faster than its out-of-place one (2^17: forward 236 against 342 us, inverse 252
+ * against 314; below, within 10% either way: bench_kinetic fftw), and three buffers of L + 2
+ * doubles replace one of L and three spectra. One plan per direction serves every buffer (FFTW's
+ * new-array execute). FFTW's planner is not thread-safe (its execute is), so plan creation and
+ * destruction hold plan_lock. */
 #include "conv.h"
 
 #include <assert.h>

@@ -5,7 +5,8 @@
  * stepper at rtol 1e-8 against cvode over the whole n_max at rtol 1e-12), or bench_kinetic
  * time N STEPPER (CPU seconds to t = 0.9 and G, u_3..u_20 there: for scipy_kinetic.py; N = 0
  * for the automatic n_max), or bench_kinetic conv (the convolution table alone: direct, FFTW,
- * and GSL's radix-2 FFT that conv.c used before). Environment: KIN_STATS=1 prints the work
+ * and GSL's radix-2 FFT that conv.c used before), or bench_kinetic fftw (FFTW's real transforms in
+ * place and out of place, what conv.c's buffers rest on). Environment: KIN_STATS=1 prints the work
  * counters of `time` on stderr, KIN_CONV=direct|fft sets the convolution option,
  * KIN_STEPPERS=cvode,rk8pd limits `gel` to the steppers named; for `time`: KIN_PRESET=voronoi
  * the start, KIN_RTOL and KIN_ATOL the tolerances (1e-8, 1e-12), KIN_WHOLE=1 cvode without its
@@ -21,6 +22,7 @@
 #include <string.h>
 #include <time.h>
 
+#include <fftw3.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_fft_halfcomplex.h>
 #include <gsl/gsl_fft_real.h>
@@ -147,6 +149,42 @@ static void conv_table(void)
         free(a);
         free(out);
     }
+}
+
+/* Microseconds per FFTW_ESTIMATE real transform of length L, in place or not (what conv.c's
+ * choice of in-place transforms rests on). */
+static double fftw_us(int L, bool in_place, bool inverse)
+{
+    double *r = fftw_malloc((size_t)(L + 2) * sizeof *r);
+    fftw_complex *z = in_place ? (fftw_complex *)r : fftw_malloc((size_t)(L / 2 + 1) * sizeof *z);
+    for (int i = 0; i < L + 2; i++)
+        r[i] = i < L / 2 ? 1.0 / (i + 1) : 0;
+    if (!in_place)
+        for (int i = 0; i <= L / 2; i++)
+            z[i][0] = z[i][1] = 0;
+    fftw_plan p = inverse ? fftw_plan_dft_c2r_1d(L, z, r, FFTW_ESTIMATE)
+                          : fftw_plan_dft_r2c_1d(L, r, z, FFTW_ESTIMATE);
+    int reps = 0;
+    double t0 = cpu(), t1;
+    do {
+        for (int k = 0; k < 8; k++)
+            fftw_execute(p);
+        reps += 8;
+        t1 = cpu();
+    } while (t1 - t0 < 0.1);
+    fftw_destroy_plan(p);
+    if (!in_place) fftw_free(z);
+    fftw_free(r);
+    return 1e6 * (t1 - t0) / reps;
+}
+
+static void fftw_table(void)
+{
+    printf("## FFTW_ESTIMATE real transforms: microseconds each\n");
+    printf("%8s %14s %14s %14s %14s\n", "L", "fwd in place", "fwd out", "inv in place", "inv out");
+    for (int L = 1 << 13; L <= 1 << 18; L *= 2)
+        printf("%8d %14.1f %14.1f %14.1f %14.1f\n", L, fftw_us(L, true, false),
+               fftw_us(L, false, false), fftw_us(L, true, true), fftw_us(L, false, true));
 }
 
 #define NIMPL 128 /* n_max of the implicit steppers' runs (dense Jacobian, LU per step) */
@@ -451,6 +489,10 @@ int main(int argc, char **argv)
     }
     if (argc == 2 && strcmp(argv[1], "conv") == 0) {
         conv_table();
+        return 0;
+    }
+    if (argc == 2 && strcmp(argv[1], "fftw") == 0) {
+        fftw_table();
         return 0;
     }
     bool quick = argc > 1 && strcmp(argv[1], "quick") == 0;

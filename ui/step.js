@@ -102,7 +102,7 @@ const FoamStep = (() => {
   function show(s) {
     say('s-title', `${s.id}: ${s.model} ${s.preset}, ${s.initial_cells} cells, seed ${s.seed}`);
     if (!(s.busy && FoamFollow.streaming(s.id))) /* a stream's progress is newer than the list */
-      say('s-state', `${stateText(s)}; ${FoamSessions.progressText(s)}`);
+      say('s-state', `${stateText(s)}; ${FoamSessions.progressText(s)}` + (s.busy ? pollNote(s.id) : ''));
     const net = s.model === 'network';
     $('snap-box').hidden = !net;
     $('snap-note').hidden = !net || (s.options && s.options.geometry);
@@ -126,8 +126,12 @@ const FoamStep = (() => {
     $('cancel-btn').disabled = p.state !== 'running' && !job;
     say('s-state', `${stateText(p)}; ` + (p.state === 'running'
       ? `running, ${p.done} ruptures done` + (job && job.pieces > 1 ? ` (piece ${job.piece}/${job.pieces})` : '')
-      : p.state + (p.stop ? ` (${p.stop})` : '')) +
-      (FoamFollow.streaming(id) ? '' : ' (polled: no event stream)'));
+      : p.state + (p.stop ? ` (${p.stop})` : '')) + pollNote(id));
+  }
+
+  /* What the state line says of a step followed by polling rather than its event stream. */
+  function pollNote(id) {
+    return FoamFollow.streaming(id) ? '' : ' (polled: no event stream)';
   }
 
   /* ---- stepping ---- */

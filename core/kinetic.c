@@ -15,6 +15,7 @@
 #include "geltime.h"
 #include "kinetic_rhs.h"
 #include "ode.h"
+#include "pvlaw.h"
 #include "voronoi.h"
 
 #define KIN_HIST_MIN 1e-15    /* histogram: densities below this are not listed */
@@ -146,6 +147,10 @@ static const model_option_spec kin_options[] = {
      "creation term: direct sum, FFT, or auto (FFT from n_max = 130)"},
     {"max_steps", MODEL_OPT_INT, 1, 1e9, NULL, "20000",
      "solver steps allowed per step request (then it stops, resumable)"},
+    {"sites", MODEL_OPT_INT, 0, VOR_CELLS_MAX, NULL, "0",
+     "voronoi preset: 0 = the Poisson-Voronoi n-gon law of the infinite plane (Monte Carlo over "
+     "2e9 torus cells, standard error <= 1.1e-5); N = the n-gon frequencies of one diagram of N "
+     "sites drawn from the seed and clipped to the square, as meanfield's voronoi start"},
 };
 
 /* ---- right-hand side for the integrators ---- */
@@ -556,10 +561,8 @@ static size_t kin_mem_estimate(const model_params *p)
     if (N == 0 || N > KIN_NMAX_MAX) return 0;
     size_t b = kin_bytes(N, meth);
     if (p->preset && strcmp(p->preset, "voronoi") == 0) {
-        uint64_t n = p->cells ? p->cells : KIN_CELLS_DEFAULT;
-        if (n > VOR_CELLS_MAX) return 0;
         /* transient: the diagram is freed after counting */
-        b += (size_t)n * VOR_PEAK_BYTES_PER_SITE;
+        b += (size_t)model_params_int(p, "sites", 0) * VOR_PEAK_BYTES_PER_SITE;
     }
     return b;
 }
@@ -578,26 +581,32 @@ static void kin_free(model *m)
     free(s);
 }
 
-/* u[n] = n-gon frequency of a clipped Voronoi diagram of `cells` sites (seeded by the session
- * seed), for n < KIN_VOR_SIDES (u has that many entries). */
-static int voronoi_start(const model_params *p, double *u, size_t len, model_error *err)
+/* u[n] = n-gon frequency of a Voronoi diagram of `sites` sites (drawn from the session seed)
+ * clipped to the square, for n < KIN_VOR_SIDES (u has that many entries). */
+static int voronoi_sample(const model_params *p, uint32_t sites, double *u, size_t len,
+                          model_error *err)
 {
-    uint64_t n = p->cells ? p->cells : KIN_CELLS_DEFAULT;
-    if (n > VOR_CELLS_MAX)
-        return model_error_set(err, MODEL_ELIMIT, "preset 'voronoi' takes at most %u cells",
-                               VOR_CELLS_MAX);
     uint64_t *counts = calloc(len + 1, sizeof *counts), over = 0;
     if (!counts) return model_error_set(err, MODEL_ENOMEM, "out of memory");
     char msg[200];
-    int rc = vor_histogram((uint32_t)n, p->seed, counts, len + 1, &over, msg, sizeof msg);
+    int rc = vor_histogram(sites, p->seed, counts, len + 1, &over, msg, sizeof msg);
     if (!rc && over)
         rc = model_error_set(err, MODEL_ELIMIT, "voronoi: a cell with >= %zu sides", len + 1);
     else if (rc)
         model_error_set(err, rc, "voronoi: %s", msg);
     for (size_t k = 3; k <= len && !rc; k++)
-        u[k] = (double)counts[k] / (double)n;
+        u[k] = (double)counts[k] / (double)sites;
     free(counts);
     return rc;
+}
+
+/* The voronoi preset: the infinite-plane law (option sites 0) or one diagram's frequencies. */
+static int voronoi_start(const model_params *p, double *u, size_t len, model_error *err)
+{
+    uint32_t sites = (uint32_t)model_params_int(p, "sites", 0);
+    if (sites) return voronoi_sample(p, sites, u, len, err);
+    pv_law(u, len + 1);
+    return MODEL_OK;
 }
 
 /* Initial densities from the preset into a fresh array (caller frees) of smax + 1 entries. */
@@ -609,6 +618,8 @@ static int initial(const model_params *p, size_t *smax_out, double **u_out, mode
         return model_error_set(err, MODEL_EINVAL, "preset 'custom' needs a 'histogram'");
     if (!custom && hist)
         return model_error_set(err, MODEL_EINVAL, "'histogram' is only for preset 'custom'");
+    if (strcmp(p->preset, "voronoi") != 0 && model_params_get(p, "sites"))
+        return model_error_set(err, MODEL_EINVAL, "'sites' is only for preset 'voronoi'");
     size_t smax = strcmp(p->preset, "voronoi") == 0 ? KIN_VOR_SIDES - 1 : 6;
     double total = 0;
     if (custom) {

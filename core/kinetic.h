@@ -1,7 +1,8 @@
 /* kinetic.h -- the kinetic (mean-field hydrodynamic limit) model: class and test accessors.
  *
- * Presets: hex (u_6(0) = 1), voronoi (n-gon frequencies of a clipped Voronoi diagram of
- * `cells` sites drawn from the seed), custom (option histogram, normalised to sum 1).
+ * Presets: hex (u_6(0) = 1), voronoi (the Poisson-Voronoi n-gon law of the infinite plane,
+ * pvlaw.h; with option sites = N, the n-gon frequencies of a Voronoi diagram of N sites drawn
+ * from the seed and clipped to the square), custom (option histogram, normalised to sum 1).
  * `cells` (default KIN_CELLS_DEFAULT) is the time scale only: k ruptures advance t by k/cells.
  * Reported: summary.cells = cells m0, histogram counts = cells u_n for u_n >= 1e-15,
  * max_sides = largest n with cells u_n >= 0.5 (gel system: or the gel's cells G sides if

@@ -11,9 +11,9 @@
  * KIN_STEPPERS=cvode,rk8pd limits `gel` to the steppers named; for `time`: KIN_PRESET=voronoi
  * the start, KIN_RTOL and KIN_ATOL the tolerances (1e-8, 1e-12), KIN_WHOLE=1 cvode without its
  * window, KIN_TRACE=1 the work at every 0.05 of t (0.005 from 0.85), KIN_DUMP=1 the tail at the
- * end. bench_kinetic spread N [STEPPER]: the time mode at rtol 1e-8 x 0.9..1.1 and the median
- * (KIN_REF=1: with the error against a tight reference). bench_kinetic pseudogel [E]:
- * the mean-field chain's pseudo-gel time at 10^6..10^E cells (default 7) against T_gel. */
+ * end. bench_kinetic spread N [STEPPER]: the time mode at rtol 1e-8 (KIN_RTOL) x 0.9..1.1 and the
+ * median (KIN_REF=1: with the error against a tight reference). bench_kinetic pseudogel [E]: the
+ * mean-field chain's pseudo-gel time at 10^6..10^E cells (default 7) against T_gel. */
 #include <math.h>
 #include <stdbool.h>
 #include <stdint.h>
@@ -390,7 +390,8 @@ static void gel_table(int64_t N)
 }
 
 /* cvode's work depends on the tolerance in jumps (past gelation the error test follows tail
- * densities near their atol): the same run at rtol 1e-8 x 0.9 .. 1.1, hexagonal (KIN_PRESET)
+ * densities near their atol): the same run at rtol 1e-8 x 0.9 .. 1.1 (KIN_RTOL and KIN_ATOL
+ * set the rtol scaled and the atol, 1e-12), hexagonal (KIN_PRESET)
  * start, n_max N, to t = 0.9, with the median CPU time; KIN_REF=1 adds the error (gel and
  * u_3..u_20) against cvode over the whole n_max at rtol 1e-12, atol 1e-16. */
 static int cmp_double(const void *a, const void *b)
@@ -414,10 +415,12 @@ static void spread(int64_t N, const char *stepper)
         model_free(r);
     }
     static const double f[5] = {0.9, 0.95, 1, 1.05, 1.1};
+    const char *rt = getenv("KIN_RTOL"), *at = getenv("KIN_ATOL");
+    double rtol = rt ? atof(rt) : 1e-8, atol = at ? atof(at) : 1e-12;
     double cpus[5], steps[5], worst = 0;
     printf("| rtol | steps | CPU s | gel at t = 0.9 | error |\n|---|---|---|---|---|\n");
     for (int i = 0; i < 5; i++) {
-        model *m = kinetic("gel", stepper, N, 0, 1e-8 * f[i], 1e-12);
+        model *m = kinetic("gel", stepper, N, 0, rtol * f[i], atol);
         double c0 = cpu();
         to(m, 0.9);
         cpus[i] = cpu() - c0;
@@ -426,7 +429,7 @@ static void spread(int64_t N, const char *stepper)
         for (int n = 3; n <= NU; n++)
             e = fmax(e, fabs(kin_u(m, n) - ref[n]));
         worst = fmax(worst, e);
-        printf("| %.3g | %.0f | %.3f | %.12f | %s%.2g |\n", 1e-8 * f[i], steps[i], cpus[i],
+        printf("| %.3g | %.0f | %.3f | %.12f | %s%.2g |\n", rtol * f[i], steps[i], cpus[i],
                field(m, "gel"), with_ref ? "" : "(no reference) ", with_ref ? e : 0.0);
         fflush(stdout);
         model_free(m);

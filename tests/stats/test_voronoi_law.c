@@ -5,13 +5,16 @@
  * Tolerance: a frequency from F cells has standard deviation sqrt(p(1-p)/F) (measured over
  * 30 seeds at 1e5 torus sites, the spread is 0.9-1.2 times this binomial value), so we
  * allow 4 of those, times 1.3 for the cell correlations, plus 0.0005 because the reference
- * values are rounded to three decimals. */
+ * values are rounded to three decimals. The kinetic model's table of the law (pvlaw.c, 2x10^9
+ * torus cells) is held against those decimals within 0.0005 plus 4 of its standard errors,
+ * and against the torus diagrams here with the same binomial allowance plus 4 of them. */
 #include "test.h"
 
 #include <stdint.h>
 
 #include "dcel.h"
 #include "model.h"
+#include "pvlaw.h"
 #include "voronoi.h"
 
 static const double pv[11] = {0, 0, 0, .011, .107, .259, .295, .199, .090, .030, .007};
@@ -36,14 +39,43 @@ static uint64_t tally(const dcel *g, bool interior, uint64_t c[16])
     return F;
 }
 
+/* 4 binomial standard deviations of a frequency p from F cells, times 1.3 (see above) */
+static double spread(double p, uint64_t F)
+{
+    return 4 * 1.3 * sqrt(p * (1 - p) / (double)F);
+}
+
 static void compare(const uint64_t c[16], uint64_t F, const char *what)
 {
     printf("%s: %llu cells\n", what, (unsigned long long)F);
     for (int k = 3; k <= 10; k++) {
         double p = (double)c[k] / (double)F, q = pv[k];
-        double tol = 4 * 1.3 * sqrt(q * (1 - q) / (double)F) + 0.0005;
+        double tol = spread(q, F) + 0.0005;
         printf("  p%-2d %.5f  law %.3f  tol %.5f\n", k, p, q, tol);
         CHECKF(fabs(p - q) <= tol, "%s: p%d = %.5f vs %.3f (tol %.5f)", what, k, p, q, tol);
+    }
+}
+
+/* pvlaw.c's table: against the three decimals, and against the torus counts c of F cells. */
+static void check_table(const uint64_t c[16], uint64_t F)
+{
+    double law[32], sum = 0;
+    pv_law(law, 32);
+    CHECK(pv_law_max() >= 15 && pv_law_max() < 32);
+    for (size_t k = 3; k <= pv_law_max(); k++) {
+        CHECKF(law[k] > 0 && pv_law_se(k) > 0 && pv_law_se(k) < 2e-5, "p%zu %g se %g", k, law[k],
+               pv_law_se(k));
+        sum += law[k];
+    }
+    CHECK_NEAR(sum, 1, 1e-14);
+    for (int k = 3; k <= 10; k++) {
+        double se = pv_law_se((size_t)k), p = (double)c[k] / (double)F;
+        printf("  table p%-2d %.7f (se %.1e)  decimals %.3f  torus %.5f\n", k, law[k], se, pv[k],
+               p);
+        CHECKF(fabs(law[k] - pv[k]) <= 0.0005 + 4 * se, "table p%d = %.7f vs %.3f", k, law[k],
+               pv[k]);
+        CHECKF(fabs(law[k] - p) <= spread(law[k], F) + 4 * se, "table p%d = %.7f vs torus %.5f", k,
+               law[k], p);
     }
 }
 
@@ -64,6 +96,7 @@ int main(void)
     CHECK(sides == 6 * F); /* mean exactly 6 on the torus */
     CHECK(c[0] + c[1] + c[2] == 0);
     compare(c, F, "torus, 2 x 1e5 sites");
+    check_table(c, F);
 
     uint64_t ci[16] = {0}, ca[16] = {0};
     dcel *g;

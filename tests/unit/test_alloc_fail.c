@@ -343,8 +343,8 @@ int main(void)
          &kinetic_class,
          "voronoi",
          2000,
-         {S("stepper", "msbdf"), I("n_max", 48)},
-         2,
+         {S("stepper", "msbdf"), I("n_max", 48), I("sites", 2000)},
+         3,
          {.ruptures = 1000, .until_time = -1},
          false},
     };

@@ -10,6 +10,7 @@
 #include "kinetic.h"
 #include "kinetic_test.h"
 #include "model.h"
+#include "pvlaw.h"
 #include "test.h"
 
 /* Jacobian against central differences, and the moment identities of f. */
@@ -272,11 +273,13 @@ static void check_requests(void)
     model_free(m);
 }
 
-/* Voronoi start: frequencies of a clipped diagram, near the Poisson-Voronoi law. */
+/* Voronoi start from one diagram (option sites): frequencies of a clipped diagram, near the
+ * Poisson-Voronoi law; the seed draws the diagram. */
 static void check_voronoi(void)
 {
-    model_option_value o[1] = {{.name = "n_max", .type = MODEL_OPT_INT, .u.i = 64}};
-    model_params p = {.preset = "voronoi", .cells = 20000, .seed = 3, .opts = o, .nopts = 1};
+    model_option_value o[2] = {{.name = "n_max", .type = MODEL_OPT_INT, .u.i = 64},
+                               {.name = "sites", .type = MODEL_OPT_INT, .u.i = 20000}};
+    model_params p = {.preset = "voronoi", .cells = 20000, .seed = 3, .opts = o, .nopts = 2};
     model *m = NULL;
     model_error e;
     CHECKF(model_create(&kinetic_class, &p, &m, &e) == MODEL_OK, "%s", e.msg);
@@ -292,7 +295,51 @@ static void check_voronoi(void)
     CHECK(go(m, 0.5) == MODEL_STOP_TIME);
     CHECK(fabs(dg(m, "side_defect")) < 1e-8);
     check_sane(m);
+    /* another seed draws another diagram */
+    p.seed = 4;
+    model *m4 = NULL;
+    CHECKF(model_create(&kinetic_class, &p, &m4, &e) == MODEL_OK, "%s", e.msg);
+    if (m4) {
+        double d = 0;
+        for (int n = 3; n <= 20; n++)
+            d += fabs(kin_u(m4, n) - kin_u(m, n));
+        CHECKF(d > 1e-4, "seeds 3 and 4 gave starts %.3g apart", d);
+        model_free(m4);
+    }
     model_free(m);
+}
+
+/* The default Voronoi start is the infinite-plane law of pvlaw.h, whatever the seed and cells;
+ * 'sites' is refused for the other presets. */
+static void check_voronoi_law(void)
+{
+    model_option_value o[1] = {{.name = "n_max", .type = MODEL_OPT_INT, .u.i = 64}};
+    double law[64] = {0};
+    pv_law(law, 64);
+    for (uint64_t seed = 1; seed <= 2; seed++) {
+        model_params p = {
+            .preset = "voronoi", .cells = seed * 1000, .seed = seed, .opts = o, .nopts = 1};
+        model *m = NULL;
+        model_error e;
+        CHECKF(model_create(&kinetic_class, &p, &m, &e) == MODEL_OK, "%s", e.msg);
+        if (!m) return;
+        double sum = 0, mu2 = 0;
+        for (int n = 3; n < 64; n++) {
+            CHECKF(kin_u(m, n) == law[n], "u_%d %.17g, law %.17g", n, kin_u(m, n), law[n]);
+            sum += kin_u(m, n);
+            mu2 += (n - 6) * (n - 6) * kin_u(m, n);
+        }
+        CHECK_NEAR(sum, 1, 1e-14);
+        CHECK_NEAR(mu2, 1.78, 0.01); /* MODEL.md: about 1.78 */
+        model_free(m);
+    }
+    model_option_value h[2] = {{.name = "n_max", .type = MODEL_OPT_INT, .u.i = 64},
+                               {.name = "sites", .type = MODEL_OPT_INT, .u.i = 100}};
+    model_params p = {.preset = "hex", .cells = 100, .seed = 1, .opts = h, .nopts = 2};
+    model *m = NULL;
+    model_error e;
+    CHECK(model_create(&kinetic_class, &p, &m, &e) == MODEL_EINVAL && !m);
+    CHECKF(strstr(e.msg, "sites") != NULL, "message: %s", e.msg);
 }
 
 /* Chunked requests give bit for bit what one request gives, for every stepper, through
@@ -529,6 +576,7 @@ int main(void)
     check_nmax();
     check_requests();
     check_voronoi();
+    check_voronoi_law();
     check_chunks_exact();
     check_chunks_stiff();
     check_memory_estimate();

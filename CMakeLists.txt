@@ -1,6 +1,6 @@
 # foamd: a simulation server for two-dimensional foams coarsening by edge rupture.
 cmake_minimum_required(VERSION 3.16)
-project(foamd VERSION 0.1.0 LANGUAGES C)
+project(foamd VERSION 0.2.0 LANGUAGES C)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)

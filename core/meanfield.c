@@ -187,6 +187,14 @@ static void fen_rebuild(meanfield *s)
     }
 }
 
+/* The largest slot capacity a chain with `used` slots can hold: the capacity doubles only once
+ * used is within 2 of it (a new slot, or a step's 3, with under 3 free), so it never passes
+ * 2 (used + 2). A checkpoint claiming more is refused (it would size the arrays, not its data). */
+static uint64_t slots_cap_max(uint64_t used)
+{
+    return 2 * (used + 2) > MF_SLOTS0 ? 2 * (used + 2) : MF_SLOTS0;
+}
+
 static int slots_grow(meanfield *s)
 {
     if (s->cap >= (1u << 30)) return MODEL_ENOMEM;
@@ -688,11 +696,14 @@ static int mf_load_slots(meanfield *s, model_reader *r, uint64_t *cells, model_e
 {
     uint64_t cu[2], nfree;
     if (mf_get(r, cu, 2, "slot sizes", err)) return MODEL_EINVAL;
-    if (cu[0] < MF_SLOTS0 || cu[0] > (1u << 30) || (cu[0] & (cu[0] - 1)) || cu[1] > cu[0])
+    if (cu[0] < MF_SLOTS0 || cu[0] > (1u << 30) || (cu[0] & (cu[0] - 1)) || cu[1] > cu[0] ||
+        cu[0] > slots_cap_max(cu[1]) || cu[1] > r->left / 16)
         return model_error_set(err, MODEL_EINVAL,
                                "slot capacity %llu / used %llu (capacity a power of two in "
-                               "[%u, 2^30], used at most that)",
-                               (unsigned long long)cu[0], (unsigned long long)cu[1], MF_SLOTS0);
+                               "[%u, 2^30] and at most 2 (used + 2); used at most that, each "
+                               "slot 16 bytes of the %zu left)",
+                               (unsigned long long)cu[0], (unsigned long long)cu[1], MF_SLOTS0,
+                               r->left);
     while (s->cap < cu[0])
         if (slots_grow(s)) return model_error_set(err, MODEL_ENOMEM, "out of memory");
     s->used = (uint32_t)cu[1];

@@ -8,6 +8,7 @@
  * decimals of MODEL.md 4 and against fresh diagrams. */
 #include "pvlaw.h"
 
+#include <assert.h>
 #include <stdint.h>
 
 #define PV_LAW_CELLS 2000000000ull /* cells counted */
@@ -27,6 +28,7 @@ static const double pv_se[PV_LAW_TOP - PV_LAW_MIN + 1] = {
 
 void pv_law(double *u, size_t len)
 {
+    assert(len > PV_LAW_TOP);
     for (size_t n = 0; n < PV_LAW_MIN && n < len; n++)
         u[n] = 0;
     for (size_t n = PV_LAW_MIN; n <= PV_LAW_TOP && n < len; n++)
@@ -41,4 +43,17 @@ size_t pv_law_max(void)
 double pv_law_se(size_t n)
 {
     return n >= PV_LAW_MIN && n <= PV_LAW_TOP ? pv_se[n - PV_LAW_MIN] : 0;
+}
+
+uint64_t pv_law_cells(void)
+{
+    return PV_LAW_CELLS;
+}
+
+uint64_t pv_law_sides(void)
+{
+    uint64_t sides = 0;
+    for (size_t n = PV_LAW_MIN; n <= PV_LAW_TOP; n++)
+        sides += n * pv_count[n - PV_LAW_MIN];
+    return sides;
 }

@@ -6,8 +6,9 @@
  * 30 seeds at 1e5 torus sites, the spread is 0.9-1.2 times this binomial value), so we
  * allow 4 of those, times 1.3 for the cell correlations, plus 0.0005 because the reference
  * values are rounded to three decimals. The kinetic model's table of the law (pvlaw.c, 2x10^9
- * torus cells) is held against those decimals within 0.0005 plus 4 of its standard errors,
- * and against the torus diagrams here with the same binomial allowance plus 4 of them. */
+ * torus cells) is held exactly to the torus's mean of 6 sides, its standard errors to within
+ * 0.7-1.3 of the binomial value, its p_n to those decimals within 0.0005 plus 4 of its
+ * standard errors, and to the torus diagrams here with the binomial allowance plus 4 of them. */
 #include "test.h"
 
 #include <stdint.h>
@@ -68,6 +69,16 @@ static void check_table(const uint64_t c[16], uint64_t F)
         sum += law[k];
     }
     CHECK_NEAR(sum, 1, 1e-14);
+    /* the table's cells are torus cells: their mean side number is 6 exactly (Euler), an exact
+     * check of the counts (a cell moved from one side number to another breaks it) */
+    CHECKF(pv_law_sides() == 6 * pv_law_cells(), "sides %llu, cells %llu",
+           (unsigned long long)pv_law_sides(), (unsigned long long)pv_law_cells());
+    for (int k = 3; k <= 10; k++) {
+        /* one diagram's frequencies spread about as binomial ones (0.9-1.2 times, above), so
+         * the standard error over the table's cells is near the binomial value */
+        double se = pv_law_se((size_t)k), bin = sqrt(law[k] * (1 - law[k]) / pv_law_cells());
+        CHECKF(se > 0.7 * bin && se < 1.3 * bin, "p%d: se %.3g, binomial %.3g", k, se, bin);
+    }
     for (int k = 3; k <= 10; k++) {
         double se = pv_law_se((size_t)k), p = (double)c[k] / (double)F;
         printf("  table p%-2d %.7f (se %.1e)  decimals %.3f  torus %.5f\n", k, law[k], se, pv[k],

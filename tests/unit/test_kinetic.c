@@ -12,6 +12,7 @@
 #include "model.h"
 #include "pvlaw.h"
 #include "test.h"
+#include "voronoi.h"
 
 /* Jacobian against central differences, and the moment identities of f. */
 static void check_jacobian(const char *eq, double t)
@@ -333,6 +334,14 @@ static void check_voronoi_law(void)
         CHECK_NEAR(mu2, 1.78, 0.01); /* MODEL.md: about 1.78 */
         model_free(m);
     }
+    /* the memory estimate counts a diagram only when 'sites' asks for one */
+    model_option_value os[2] = {{.name = "n_max", .type = MODEL_OPT_INT, .u.i = 64},
+                                {.name = "sites", .type = MODEL_OPT_INT, .u.i = 20000}};
+    model_params law_p = {.preset = "voronoi", .cells = 1000, .seed = 1, .opts = os, .nopts = 1},
+                 site_p = {.preset = "voronoi", .cells = 1000, .seed = 1, .opts = os, .nopts = 2};
+    size_t b_law = kinetic_class.mem_estimate(&law_p), b_site = kinetic_class.mem_estimate(&site_p);
+    CHECKF(b_law > 0 && b_site == b_law + 20000 * (size_t)VOR_PEAK_BYTES_PER_SITE,
+           "estimates %zu (law), %zu (20000 sites)", b_law, b_site);
     model_option_value h[2] = {{.name = "n_max", .type = MODEL_OPT_INT, .u.i = 64},
                                {.name = "sites", .type = MODEL_OPT_INT, .u.i = 100}};
     model_params p = {.preset = "hex", .cells = 100, .seed = 1, .opts = h, .nopts = 2};

@@ -265,6 +265,18 @@ static void check_damage(void)
     put64(d.data + payload + 32 + 8 * 64, 100); /* slot capacity not a power of two */
     reseal(&d);
     refused(&d, "slot capacity 100", "capacity");
+    /* a capacity of 2^30 slots (20 GB of arrays) for a chain of a few: refused before any
+     * array is sized, so a small blob cannot make the loader allocate more than its size says
+     * (the fuzzer's out-of-memory input); so is a used count the blob cannot hold */
+    memcpy(d.data, b.data, b.len);
+    put64(d.data + payload + 32 + 8 * 64, 1u << 30);
+    reseal(&d);
+    refused(&d, "slot capacity 1073741824", "capacity for the data");
+    memcpy(d.data, b.data, b.len);
+    put64(d.data + payload + 32 + 8 * 64, 1u << 20);
+    put64(d.data + payload + 32 + 8 * 65, 1u << 19);
+    reseal(&d);
+    refused(&d, "slot capacity 1048576 / used 524288", "used slots beyond the data");
     model_buf_free(&d);
     model_buf_free(&b);
 }

@@ -613,14 +613,14 @@ static int voronoi_start(const model_params *p, double *u, size_t len, model_err
 static int initial(const model_params *p, size_t *smax_out, double **u_out, model_error *err)
 {
     const model_option_value *hist = model_params_get(p, "histogram");
-    bool custom = strcmp(p->preset, "custom") == 0;
+    bool custom = strcmp(p->preset, "custom") == 0, voronoi = strcmp(p->preset, "voronoi") == 0;
     if (custom && !hist)
         return model_error_set(err, MODEL_EINVAL, "preset 'custom' needs a 'histogram'");
     if (!custom && hist)
         return model_error_set(err, MODEL_EINVAL, "'histogram' is only for preset 'custom'");
-    if (strcmp(p->preset, "voronoi") != 0 && model_params_get(p, "sites"))
+    if (!voronoi && model_params_get(p, "sites"))
         return model_error_set(err, MODEL_EINVAL, "'sites' is only for preset 'voronoi'");
-    size_t smax = strcmp(p->preset, "voronoi") == 0 ? KIN_VOR_SIDES - 1 : 6;
+    size_t smax = voronoi ? KIN_VOR_SIDES - 1 : 6;
     double total = 0;
     if (custom) {
         smax = 0;
@@ -638,7 +638,7 @@ static int initial(const model_params *p, size_t *smax_out, double **u_out, mode
     if (custom) {
         for (size_t i = 0; i < hist->u.h.n; i++)
             if (hist->u.h.v[i].count > 0) u[hist->u.h.v[i].sides] = hist->u.h.v[i].count / total;
-    } else if (strcmp(p->preset, "voronoi") == 0) {
+    } else if (voronoi) {
         int rc = voronoi_start(p, u, smax, err);
         if (rc) {
             free(u);

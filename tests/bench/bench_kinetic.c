@@ -389,6 +389,14 @@ static void gel_table(int64_t N)
     }
 }
 
+/* The tolerances of `time` and `spread`: KIN_RTOL and KIN_ATOL, else rtol 1e-8, atol 1e-12. */
+static void env_tolerances(double *rtol, double *atol)
+{
+    const char *rt = getenv("KIN_RTOL"), *at = getenv("KIN_ATOL");
+    *rtol = rt ? atof(rt) : 1e-8;
+    *atol = at ? atof(at) : 1e-12;
+}
+
 /* cvode's work depends on the tolerance in jumps (past gelation the error test follows tail
  * densities near their atol): the same run at rtol 1e-8 x 0.9 .. 1.1 (KIN_RTOL and KIN_ATOL
  * set the rtol scaled and the atol, 1e-12), hexagonal (KIN_PRESET)
@@ -415,8 +423,8 @@ static void spread(int64_t N, const char *stepper)
         model_free(r);
     }
     static const double f[5] = {0.9, 0.95, 1, 1.05, 1.1};
-    const char *rt = getenv("KIN_RTOL"), *at = getenv("KIN_ATOL");
-    double rtol = rt ? atof(rt) : 1e-8, atol = at ? atof(at) : 1e-12;
+    double rtol, atol;
+    env_tolerances(&rtol, &atol);
     double cpus[5], steps[5], worst = 0;
     printf("| rtol | steps | CPU s | gel at t = 0.9 | error |\n|---|---|---|---|---|\n");
     for (int i = 0; i < 5; i++) {
@@ -445,10 +453,10 @@ static void spread(int64_t N, const char *stepper)
 int main(int argc, char **argv)
 {
     gsl_set_error_handler_off();
-    if (argc == 4 && strcmp(argv[1], "time") == 0) {                   /* for scipy_kinetic.py */
-        const char *rt = getenv("KIN_RTOL"), *at = getenv("KIN_ATOL"); /* else 1e-8, 1e-12 */
-        model *m =
-            kinetic("gel", argv[3], atoll(argv[2]), 0, rt ? atof(rt) : 1e-8, at ? atof(at) : 1e-12);
+    if (argc == 4 && strcmp(argv[1], "time") == 0) { /* for scipy_kinetic.py */
+        double rtol, atol;
+        env_tolerances(&rtol, &atol);
+        model *m = kinetic("gel", argv[3], atoll(argv[2]), 0, rtol, atol);
         double c0 = cpu();
         if (getenv("KIN_TRACE")) /* the work up to every 0.05 of model time */
             for (int i = 1; i < 18 + 9; i++) {

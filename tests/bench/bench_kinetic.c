@@ -13,7 +13,11 @@
  * window, KIN_TRACE=1 the work at every 0.05 of t (0.005 from 0.85), KIN_DUMP=1 the tail at the
  * end. bench_kinetic spread N [STEPPER]: the time mode at rtol 1e-8 (KIN_RTOL) x 0.9..1.1 and the
  * median (KIN_REF=1: with the error against a tight reference). bench_kinetic pseudogel [E]: the
- * mean-field chain's pseudo-gel time at 10^6..10^E cells (default 7) against T_gel. */
+ * mean-field chain's pseudo-gel time at 10^6..10^E cells (default 7) against T_gel.
+ * bench_kinetic tgel: the README's T_gel table (rk8pd at atol = rtol x 1e-4, and cvode's bound
+ * beside it). bench_kinetic tgel-diagrams R SEED: T_gel and the gel at t = 0.9 from the n-gon
+ * frequencies of R torus diagrams of 10^6 sites (seeds SEED..), their mean and spread, and
+ * the spread over sqrt(2000): what the law's table (2000 such diagrams) leaves in them. */
 #include <math.h>
 #include <stdbool.h>
 #include <stdint.h>
@@ -28,9 +32,11 @@
 #include <gsl/gsl_fft_real.h>
 
 #include "conv.h"
+#include "dcel.h"
 #include "kinetic.h"
 #include "meanfield.h"
 #include "model.h"
+#include "voronoi.h"
 
 #define NU 20 /* compare u_3..u_20 */
 
@@ -389,6 +395,99 @@ static void gel_table(int64_t N)
     }
 }
 
+/* T_gel, its bound and the gel at t_end for a start (preset, with sites or a histogram). */
+static void tgel_run(const char *preset, int64_t sites, const model_hist_entry *h, size_t nh,
+                     const char *stepper, int64_t nmax, double rtol, double t_end, double *tg,
+                     double *tg_err, double *gel)
+{
+    model_option_value o[5] = {{.name = "stepper", .type = MODEL_OPT_STRING, .u.s = stepper},
+                               {.name = "n_max", .type = MODEL_OPT_INT, .u.i = nmax},
+                               {.name = "rtol", .type = MODEL_OPT_REAL, .u.r = rtol},
+                               {.name = "atol", .type = MODEL_OPT_REAL, .u.r = rtol * 1e-4}};
+    size_t no = 4;
+    if (sites) o[no++] = (model_option_value){.name = "sites", .type = MODEL_OPT_INT, .u.i = sites};
+    if (h)
+        o[no++] = (model_option_value){
+            .name = "histogram", .type = MODEL_OPT_HISTOGRAM, .u.h = {.v = h, .n = nh}};
+    model_params p = {.preset = preset, .cells = 1000000, .seed = 0, .opts = o, .nopts = no};
+    model *m = NULL;
+    model_error e;
+    if (model_create(&kinetic_class, &p, &m, &e)) {
+        fprintf(stderr, "create: %s\n", e.msg);
+        exit(1);
+    }
+    to(m, t_end);
+    *tg = field(m, "t_gel");
+    *tg_err = field(m, "t_gel_error");
+    *gel = field(m, "gel");
+    model_free(m);
+}
+
+static void tgel_table(void)
+{
+    static const struct {
+        const char *preset, *label;
+        int64_t sites, nmax;
+        double rtol;
+    } rows[] = {
+        {"hex", "hex", 0, 256, 1e-8},
+        {"hex", "hex", 0, 1024, 1e-8},
+        {"hex", "hex", 0, 1024, 1e-12},
+        {"hex", "hex", 0, 4096, 1e-10},
+        {"voronoi", "voronoi (the Poisson-Voronoi law)", 0, 256, 1e-8},
+        {"voronoi", "voronoi (the Poisson-Voronoi law)", 0, 1024, 1e-10},
+        {"voronoi", "voronoi (the Poisson-Voronoi law)", 0, 4096, 1e-10},
+        {"voronoi", "voronoi (`sites` 10^6, seed 0)", 1000000, 256, 1e-8},
+        {"voronoi", "voronoi (`sites` 10^6, seed 0)", 1000000, 1024, 1e-10},
+    };
+    printf("| start | n_max | rtol | t_gel | t_gel_error | cvode's t_gel_error |\n"
+           "|---|---|---|---|---|---|\n");
+    for (size_t i = 0; i < sizeof rows / sizeof rows[0]; i++) {
+        double t, err, g, tc, errc;
+        tgel_run(rows[i].preset, rows[i].sites, NULL, 0, "rk8pd", rows[i].nmax, rows[i].rtol, 0.8,
+                 &t, &err, &g);
+        tgel_run(rows[i].preset, rows[i].sites, NULL, 0, "cvode", rows[i].nmax, rows[i].rtol, 0.8,
+                 &tc, &errc, &g);
+        printf("| %s | %lld | %.0e | %.8f | %.2g | %.2g (t_gel %.8f) |\n", rows[i].label,
+               (long long)rows[i].nmax, rows[i].rtol, t, err, errc, tc);
+        fflush(stdout);
+    }
+}
+
+/* T_gel and gel(0.9) over R torus diagrams of 10^6 sites (cvode, n_max 256, rtol 1e-8). */
+static void tgel_diagrams(int R, uint64_t seed0)
+{
+    double st = 0, st2 = 0, sg = 0, sg2 = 0, tl, el, gl;
+    tgel_run("voronoi", 0, NULL, 0, "cvode", 256, 1e-8, 0.9, &tl, &el, &gl);
+    for (int d = 0; d < R; d++) {
+        dcel *g;
+        char msg[200];
+        if (vor_generate(1000000, seed0 + (uint64_t)d, DCEL_TORUS, false, &g, msg, sizeof msg)) {
+            fprintf(stderr, "diagram: %s\n", msg);
+            exit(1);
+        }
+        uint64_t c[40] = {0};
+        for (uint32_t f = 0; f < g->nf; f++)
+            c[g->sides[f] < 40 ? g->sides[f] : 39]++;
+        dcel_free(g);
+        model_hist_entry h[40];
+        size_t nh = 0;
+        for (int k = 3; k < 40; k++)
+            if (c[k]) h[nh++] = (model_hist_entry){.sides = k, .count = (double)c[k]};
+        double t, e, gel;
+        tgel_run("custom", 0, h, nh, "cvode", 256, 1e-8, 0.9, &t, &e, &gel);
+        printf("seed %llu: t_gel %.8f, gel(0.9) %.8f\n", (unsigned long long)(seed0 + d), t, gel);
+        st += t, st2 += t * t, sg += gel, sg2 += gel * gel;
+    }
+    double mt = st / R, sdt = sqrt((st2 - R * mt * mt) / (R - 1));
+    double mg = sg / R, sdg = sqrt((sg2 - R * mg * mg) / (R - 1));
+    printf("%d diagrams: t_gel %.8f +- %.2g (spread %.3g), gel(0.9) %.8f +- %.2g (spread %.3g)\n",
+           R, mt, sdt / sqrt(R), sdt, mg, sdg / sqrt(R), sdg);
+    printf("the law: t_gel %.8f, gel(0.9) %.8f; over 2000 diagrams the spread leaves %.2g and "
+           "%.2g\n",
+           tl, gl, sdt / sqrt(2000.0), sdg / sqrt(2000.0));
+}
+
 /* The tolerances of `time` and `spread`: KIN_RTOL and KIN_ATOL, else rtol 1e-8, atol 1e-12. */
 static void env_tolerances(double *rtol, double *atol)
 {
@@ -492,6 +591,14 @@ int main(int argc, char **argv)
                "evaluations | Jv products | steps |\n|---|---|---|---|---|---|---|---|---|\n");
         for (int i = 2; i < argc; i++)
             gel_table(atoll(argv[i]));
+        return 0;
+    }
+    if (argc == 2 && strcmp(argv[1], "tgel") == 0) {
+        tgel_table();
+        return 0;
+    }
+    if (argc == 4 && strcmp(argv[1], "tgel-diagrams") == 0 && atoi(argv[2]) >= 2) {
+        tgel_diagrams(atoi(argv[2]), strtoull(argv[3], NULL, 10));
         return 0;
     }
     if (argc >= 2 && strcmp(argv[1], "pseudogel") == 0) {

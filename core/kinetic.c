@@ -30,6 +30,14 @@
  * steps of a halving and halve back a dozen steps later, four times over (n_max 65536: 1689
  * against 1509 steps, by the last bit of rtol); at 10 x it does not (README) */
 #define KIN_WINDOW_GROW 10.0
+/* cvode with the window: Newton's convergence coefficient (CVODE's default 0.1). Past
+ * gelation the iteration approaches from one side, so what it leaves adds up over the steps,
+ * and a step that carries it fails the error test more often: at n_max 65536, rtol 1e-8 x
+ * 0.9..1.1 (bench_kinetic spread) 0.1 gave 1499..1670 steps and a G error of 1.5e-8..2.0e-8 at
+ * t = 0.9, 0.005 gives 1092..1117 steps and 3.7e-10..7.2e-10. Over the whole n_max the far
+ * tail's noise makes 0.005 stall instead (65536, rtol 1e-10: 15799 steps against 7245), so that
+ * keeps CVODE's default. */
+#define KIN_NEWTON_COEF 0.005
 #define KIN_WINDOW_SHRINK 0.3
 #define KIN_GEL_DISP 1.8     /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
 #define KIN_STALL_H 1e-7     /* a step shorter than this (relative to 1 + t) is "stalled" ... */
@@ -248,7 +256,7 @@ static double lin_atol_weight(size_t i, size_t dim, void *ctx)
     return i < 2 || n <= KIN_ATOL_SIDES ? 1 : KIN_ATOL_SIDES / n;
 }
 
-static const ode_krylov_fns lin_fns = {lin_setup, lin_jv, lin_psolve, lin_atol_weight};
+static const ode_krylov_fns lin_fns = {lin_setup, lin_jv, lin_psolve, lin_atol_weight, 0};
 
 /* ---- moments and derived quantities ---- */
 
@@ -667,8 +675,11 @@ static ode_method leg_method(ode_method m)
 /* The integrator of method meth for the instance (ctx: its own linearisation for cvode). */
 static ode *integrator(kinetic *s, ode_method meth, size_t N, bool jac, kin_lin *lin)
 {
-    if (ode_method_krylov(meth))
-        return ode_alloc_krylov(N, s->atol, s->rtol, 1e-4, lin_rhs, &lin_fns, lin);
+    if (ode_method_krylov(meth)) {
+        ode_krylov_fns k = lin_fns;
+        k.newton_coef = s->window ? KIN_NEWTON_COEF : 0;
+        return ode_alloc_krylov(N, s->atol, s->rtol, 1e-4, lin_rhs, &k, lin);
+    }
     return ode_alloc(meth, N, s->atol, s->rtol, 1e-4, ode_rhs, jac ? ode_jac : NULL, s);
 }
 

@@ -56,6 +56,10 @@ typedef struct ode_krylov_fns {
     /* Optional (NULL: 1 for all): component i of dim gets the absolute tolerance atol times
      * this weight, in (0, 1]. Called when the integrator (re)starts. */
     double (*atol_weight)(size_t i, size_t dim, void *ctx);
+    /* Newton's convergence coefficient: the iteration stops once its error estimate is below
+     * this fraction of the local error test. 0 for CVODE's default, 0.1. Raised to keep coef x
+     * rtol at or above the rounding floor (ode_cvode.c). */
+    double newton_coef;
 } ode_krylov_fns;
 
 typedef struct ode_stats {

@@ -32,22 +32,18 @@
  * error at most 7.5e-10 (bench_kinetic spread) */
 #define CVB_ETA_KEEP 1.1
 
-/* CVODE's Newton iteration stops once its error estimate is below this fraction of the local
- * error test: CVODE's default is 0.1. Past gelation that default left most of the global error
- * in G. The iteration approaches from one side, so what it leaves adds up over the steps, and a
- * step that carries it fails the error test more often. At n_max 65536, rtol 1e-8 x 0.9..1.1
- * (bench_kinetic spread), 0.1 gave 1499..1670 steps and a G error of 1.5e-8..2.0e-8 at t = 0.9;
- * 0.005 gives 1092..1117 steps and 3.7e-10..7.2e-10. Only down to the transform's rounding:
- * the iteration's target coef x rtol stays at or above CVB_NEWTON_FLOOR, since below it the
- * corrections stall on noise and each stall cuts h (whole n_max 65536, rtol 1e-12, atol 1e-16:
- * 0.005 spent 20000 steps before t = 0.9, 0.02 took 19558, 0.1 takes 12200). */
-#define CVB_NEWTON_COEF 0.005
-#define CVB_NEWTON_COEF_MAX 0.1 /* CVODE's own */
+/* Newton's convergence coefficient (ode_krylov_fns.newton_coef): CVODE's default, and the
+ * floor of coef x rtol (never raising a coefficient past the default). Below the floor the
+ * corrections stall on the transform's rounding and each stall cuts h: over the whole n_max 65536
+ * at rtol 1e-12, atol 1e-16 a coefficient of 0.005 spent 20000 steps before t = 0.9 and 0.02 took
+ * 19558, where 0.1 takes 12200. */
+#define CVB_NEWTON_COEF_DEFAULT 0.1
 #define CVB_NEWTON_FLOOR 1e-13
 
-static double newton_coef(double rtol)
+static double newton_coef(double coef, double rtol)
 {
-    return fmin(CVB_NEWTON_COEF_MAX, fmax(CVB_NEWTON_COEF, CVB_NEWTON_FLOOR / rtol));
+    double c = coef > 0 ? coef : CVB_NEWTON_COEF_DEFAULT;
+    return fmax(c, fmin(CVB_NEWTON_COEF_DEFAULT, CVB_NEWTON_FLOOR / rtol));
 }
 
 struct cvb {
@@ -464,7 +460,8 @@ static int start(cvb *c, double t, const double *y)
     if (rc == CV_SUCCESS) rc = CVodeSetLinearSolver(c->mem, c->ls, NULL);
     if (rc == CV_SUCCESS) rc = CVodeSetJacTimes(c->mem, cb_jtsetup, cb_jtimes);
     if (rc == CV_SUCCESS) rc = CVodeSetPreconditioner(c->mem, cb_psetup, cb_psolve);
-    if (rc == CV_SUCCESS) rc = CVodeSetNonlinConvCoef(c->mem, newton_coef(c->rtol));
+    if (rc == CV_SUCCESS)
+        rc = CVodeSetNonlinConvCoef(c->mem, newton_coef(c->k.newton_coef, c->rtol));
     if (rc != CV_SUCCESS) {
         drop_solver(c);
         return rc == CV_MEM_FAIL ? ODE_ENOMEM : ODE_EFAIL;

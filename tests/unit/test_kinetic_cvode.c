@@ -336,14 +336,8 @@ done:
                 ec = fmax(ec, fabs(kin_u(c, n) - kin_u(r, n)));
                 ee = fmax(ee, fabs(kin_u(e, n) - kin_u(r, n)));
             }
-            /* both err by a few atol before gelation and by up to 1.2e-4 after it. Within
-             * 0.05 of T_gel (0.7856) the window errs by up to 2.1e-3 (measured, t = 0.8): it
-             * leaves out tail densities up to 10 atol each, side mass the gel then takes too
-             * early. The whole n_max errs 3e-4..5e-4 there (with CVODE's own Newton coefficient
-             * 0.1 it erred 4e-3..8e-3: ode_cvode.c), so near T_gel the bound is the window's. */
-            bool near_gel = fabs(t - 0.7856) < 0.05;
-            CHECKF(near_gel ? ec <= 3e-3 : ec <= 3 * ee + 3e-6,
-                   "t = %g: window %.3g off, whole n_max %.3g", t, ec, ee);
+            /* both err by a few atol before gelation, by up to 7e-4 after it (measured) */
+            CHECKF(ec <= 3 * ee + 3e-6, "t = %g: window %.3g off, whole n_max %.3g", t, ec, ee);
             check_sane(c);
         }
         CHECKF(low < top, "the window never halved (largest %g)", top);

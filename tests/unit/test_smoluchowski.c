@@ -164,7 +164,7 @@ static void run(kernel ker, size_t K, conv_method cm, ode_method om, const doubl
     s.cx = malloc(K * sizeof *s.cx);
     double *y = calloc(K, sizeof *y);
     y[0] = 1;
-    const ode_krylov_fns kf = {kry_setup, kry_jv, kry_psolve, NULL};
+    const ode_krylov_fns kf = {kry_setup, kry_jv, kry_psolve, NULL, 0};
     ode *o = ode_method_krylov(om)
                  ? ode_alloc_krylov(K, atol, rtol, 1e-6, rhs, &kf, &s)
                  : ode_alloc(om, K, atol, rtol, 1e-6, rhs, ker == K_CONST ? jac_const : NULL, &s);

@@ -30,15 +30,12 @@
  * steps of a halving and halve back a dozen steps later, four times over (n_max 65536: 1689
  * against 1509 steps, by the last bit of rtol); at 10 x it does not (README) */
 #define KIN_WINDOW_GROW 10.0
-/* cvode with the window: Newton's convergence coefficient (CVODE's default 0.1). Past
- * gelation the iteration approaches from one side, so what it leaves adds up over the steps,
- * and a step that carries it fails the error test more often: at n_max 65536, rtol 1e-8 x
- * 0.9..1.1 (bench_kinetic spread) 0.1 gave 1499..1670 steps and a G error of 1.5e-8..2.0e-8 at
- * t = 0.9, 0.005 gives 1092..1117 steps and 3.7e-10..7.2e-10. Over the whole n_max the far
- * tail's noise makes 0.005 stall instead (65536, rtol 1e-10: 15799 steps against 7245), so that
- * keeps CVODE's default. */
-#define KIN_NEWTON_COEF 0.005
 #define KIN_WINDOW_SHRINK 0.3
+/* cvode with the window: Newton's convergence coefficient, against CVODE's default 0.1, at
+ * which most of the G error at n_max 65536 was the iteration's (README, Benchmarks: Newton's
+ * convergence coefficient). Over the whole n_max the far tail's noise makes 0.005 cost more
+ * than it gains, so there it stays 0.1. */
+#define KIN_NEWTON_COEF 0.005
 #define KIN_GEL_DISP 1.8     /* gel-time fit starts once m2 m0 / m1^2 exceeds this */
 #define KIN_STALL_H 1e-7     /* a step shorter than this (relative to 1 + t) is "stalled" ... */
 #define KIN_STALL_STEPS 1000 /* ... and this many in a row end the integration */
@@ -150,7 +147,8 @@ static const model_option_spec kin_options[] = {
      "largest automatic n_max (at most 1024 for implicit steppers)"},
     {"window", MODEL_OPT_BOOL, 0, 0, NULL, "true",
      "cvode: integrate n up to where the densities fall below their atol (doubled and halved as "
-     "the tail moves, up to n_max or n_max_cap; diagnostic n_active), not all n_max"},
+     "the tail moves, up to n_max or n_max_cap; diagnostic n_active), not all n_max; false also "
+     "keeps CVODE's Newton coefficient 0.1 (the window's is 0.005)"},
     {"convolution", MODEL_OPT_STRING, 0, 0, kin_convs, "auto",
      "creation term: direct sum, FFT, or auto (FFT from n_max = 130)"},
     {"max_steps", MODEL_OPT_INT, 1, 1e9, NULL, "20000",

@@ -57,8 +57,8 @@ typedef struct ode_krylov_fns {
      * this weight, in (0, 1]. Called when the integrator (re)starts. */
     double (*atol_weight)(size_t i, size_t dim, void *ctx);
     /* Newton's convergence coefficient: the iteration stops once its error estimate is below
-     * this fraction of the local error test. 0 for CVODE's default, 0.1. Raised to keep coef x
-     * rtol at or above the rounding floor (ode_cvode.c). */
+     * this fraction of the local error test. 0 for CVODE's default, 0.1. Raised, never past
+     * 0.1, where coef x rtol would fall below 1e-13 (ode_cvode.c). */
     double newton_coef;
 } ode_krylov_fns;
 

@@ -33,11 +33,10 @@
 #define CVB_ETA_KEEP 1.1
 
 /* Newton's convergence coefficient (ode_krylov_fns.newton_coef): CVODE's default, and the
- * floor of coef x rtol (never raising a coefficient past the default). Near the floor the
- * iteration works against the transform's rounding: the kinetic window at n_max 65536, rtol
- * 1e-12, atol 1e-16 took 1.38x the CPU at 0.005 that it takes at 0.1 (23.3 against 16.9 s, 1.5x
- * the Krylov iterations) for the same G to 3e-12, and over the whole n_max 0.005 spent 20000
- * steps before t = 0.9 where 0.1 takes 12200. */
+ * floor of coef x rtol. The floor raises a coefficient (at most to the default) where the
+ * iteration would have to converge near rounding: the kinetic window at n_max 65536, rtol
+ * 1e-12, atol 1e-16 took 1.38x the CPU at 0.005 that it takes at 0.1, for the same G to 3e-12
+ * (README, Benchmarks). */
 #define CVB_NEWTON_COEF_DEFAULT 0.1
 #define CVB_NEWTON_FLOOR 1e-13
 

@@ -309,7 +309,7 @@ static void check_window(void)
                          fabs(dg(a, "side_defect") - dg(b, "side_defect")));
         CHECKF(d <= 1e-8 && dd <= 1e-8,
                "t = %g: window and whole n_max differ by %.3g, their defects by %.3g", ts[k], d,
-               dd); /* each is ~3e-9 from the tight reference (README) */
+               dd); /* the window within 8.3e-10 of the tight reference (README: the gel table) */
     }
     CHECK(prev > 32);
 done:
@@ -336,7 +336,8 @@ done:
                 ec = fmax(ec, fabs(kin_u(c, n) - kin_u(r, n)));
                 ee = fmax(ee, fabs(kin_u(e, n) - kin_u(r, n)));
             }
-            /* both err by a few atol before gelation, by up to 7e-4 after it (measured) */
+            /* both err by a few atol before gelation; after it the window by up to 2.1e-3 and
+             * the whole n_max by up to 7.6e-3 (measured, t = 0.8) */
             CHECKF(ec <= 3 * ee + 3e-6, "t = %g: window %.3g off, whole n_max %.3g", t, ec, ee);
             check_sane(c);
         }

@@ -147,6 +147,30 @@ static double exact(kernel ker, size_t k, double t)
     return 0;
 }
 
+static void smol_init(smol *s, kernel ker, size_t K, conv_method cm)
+{
+    *s = (smol){.ker = ker, .K = K};
+    s->cv = conv_alloc(K, K - 1, cm);
+    s->a = malloc(K * sizeof *s->a);
+    s->cc = malloc(K * sizeof *s->cc);
+    s->ylin = malloc(K * sizeof *s->ylin);
+    s->al = malloc(K * sizeof *s->al);
+    s->b = malloc(K * sizeof *s->b);
+    s->cx = malloc(K * sizeof *s->cx);
+    CHECK(s->a && s->cc && s->ylin && s->al && s->b && s->cx);
+}
+
+static void smol_free(smol *s)
+{
+    conv_free(s->cv);
+    free(s->a);
+    free(s->cc);
+    free(s->ylin);
+    free(s->al);
+    free(s->b);
+    free(s->cx);
+}
+
 /* Integrate to each time in ts and compare c_k with the exact law where c_k > 1e9 atol (values
  * near atol are only controlled absolutely) and > 1e10 times the FFT floor. With the FFT, atol may
  * not go far below its error floor (~1e-16 here): the noisy right-hand side then stalls the
@@ -154,21 +178,15 @@ static double exact(kernel ker, size_t k, double t)
 static void run(kernel ker, size_t K, conv_method cm, ode_method om, const double *ts, int nts,
                 double atol, double rtol, double tol)
 {
-    smol s = {.ker = ker, .K = K};
-    s.cv = conv_alloc(K, K - 1, cm);
-    s.a = malloc(K * sizeof *s.a);
-    s.cc = malloc(K * sizeof *s.cc);
-    s.ylin = malloc(K * sizeof *s.ylin);
-    s.al = malloc(K * sizeof *s.al);
-    s.b = malloc(K * sizeof *s.b);
-    s.cx = malloc(K * sizeof *s.cx);
+    smol s;
+    smol_init(&s, ker, K, cm);
     double *y = calloc(K, sizeof *y);
     y[0] = 1;
     const ode_krylov_fns kf = {kry_setup, kry_jv, kry_psolve, NULL, 0};
     ode *o = ode_method_krylov(om)
                  ? ode_alloc_krylov(K, atol, rtol, 1e-6, rhs, &kf, &s)
                  : ode_alloc(om, K, atol, rtol, 1e-6, rhs, ker == K_CONST ? jac_const : NULL, &s);
-    CHECK(o && s.cv);
+    CHECK(o && s.cv && y);
     double t = 0;
     for (int i = 0; i < nts; i++) {
         int rc = ODE_OK;
@@ -197,14 +215,52 @@ static void run(kernel ker, size_t K, conv_method cm, ode_method om, const doubl
     CHECK(st->steps > 0 && st->rhs_evals >= st->steps);
     if (ode_method_implicit(om) || ode_method_krylov(om)) CHECK(st->jac_evals > 0);
     ode_free(o);
-    conv_free(s.cv);
-    free(s.a);
-    free(s.cc);
-    free(s.ylin);
-    free(s.al);
-    free(s.b);
-    free(s.cx);
+    smol_free(&s);
     free(y);
+}
+
+/* Newton's convergence coefficient reaches CVODE (ode_krylov_fns.newton_coef), floored at
+ * coefficient x rtol >= 1e-13 (ode_cvode.c): the constant kernel, K = 128, to t = 2 with cvode
+ * at 0 (CVODE's 0.1) and at 0.005. At rtol 1e-8 the tighter iteration takes more right-hand
+ * sides per step, and both stay within 1e-6 of the exact law; at rtol 1e-12 the floor makes
+ * both 0.1, so the two runs are the same bit for bit. */
+static void cvode_run(double rtol, double coef, ode_stats *st, double *y)
+{
+    const size_t K = 128;
+    smol s;
+    smol_init(&s, K_CONST, K, CONV_DIRECT);
+    memset(y, 0, K * sizeof *y);
+    y[0] = 1;
+    const ode_krylov_fns kf = {kry_setup, kry_jv, kry_psolve, NULL, coef};
+    ode *o = ode_alloc_krylov(K, 1e-22, rtol, 1e-6, rhs, &kf, &s);
+    CHECK(o && s.cv);
+    double t = 0;
+    int rc = ODE_OK;
+    while (o && t < 2 && rc == ODE_OK)
+        rc = ode_step(o, &t, 2, y);
+    CHECKF(rc == ODE_OK && t == 2, "rtol %g coefficient %g: rc %d at t %g", rtol, coef, rc, t);
+    if (o) *st = *ode_get_stats(o);
+    ode_free(o);
+    smol_free(&s);
+}
+
+static void check_newton_coef(void)
+{
+    double y0[128], y1[128], worst = 0;
+    ode_stats a = {0}, b = {0};
+    cvode_run(1e-8, 0, &a, y0);
+    cvode_run(1e-8, 0.005, &b, y1);
+    for (size_t k = 1; k <= 10; k++) {
+        double ex = exact(K_CONST, k, 2);
+        worst = fmax(worst, fmax(fabs(y0[k - 1] - ex), fabs(y1[k - 1] - ex)) / ex);
+    }
+    CHECKF(worst <= 1e-6, "rtol 1e-8: rel err %.3g", worst);
+    double ra = (double)a.rhs_evals / (double)a.steps, rb = (double)b.rhs_evals / (double)b.steps;
+    CHECKF(a.steps > 0 && rb > ra, "right-hand sides per step: %.3f at 0.1, %.3f at 0.005", ra, rb);
+    cvode_run(1e-12, 0, &a, y0);
+    cvode_run(1e-12, 0.005, &b, y1);
+    CHECK(a.steps == b.steps && a.rhs_evals == b.rhs_evals && a.jv_evals == b.jv_evals &&
+          memcmp(y0, y1, sizeof y0) == 0);
 }
 
 int main(int argc, char **argv)
@@ -230,5 +286,6 @@ int main(int argc, char **argv)
     run(K_CONST, 128, CONV_FFT, ODE_CVODE, tc, 3, 1e-18, 1e-13, 1e-9);
     run(K_ADD, 256, CONV_FFT, ODE_CVODE, ta, 3, 1e-18, 1e-13, 1e-9);
     run(K_PROD, 1024, CONV_FFT, ODE_CVODE, tp, 2, 1e-18, 1e-13, 1e-9);
+    if (only < 0) check_newton_coef();
     return TEST_DONE();
 }

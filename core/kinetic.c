@@ -595,7 +595,7 @@ static int voronoi_sample(const model_params *p, uint32_t sites, double *u, size
     uint64_t *counts = calloc(len + 1, sizeof *counts), over = 0;
     if (!counts) return model_error_set(err, MODEL_ENOMEM, "out of memory");
     char msg[200];
-    int rc = vor_histogram(sites, p->seed, counts, len + 1, &over, msg, sizeof msg);
+    int rc = vor_histogram(sites, p->seed, DCEL_SQUARE, counts, len + 1, &over, msg, sizeof msg);
     if (!rc && over)
         rc = model_error_set(err, MODEL_ELIMIT, "voronoi: a cell with >= %zu sides", len + 1);
     else if (rc)

@@ -204,14 +204,14 @@ int vor_generate(uint32_t n, uint64_t seed, dcel_domain dom, bool geometry, dcel
     return ret;
 }
 
-int vor_histogram(uint32_t n, uint64_t seed, uint64_t *counts, size_t maxsides, uint64_t *over,
-                  char *msg, size_t msglen)
+int vor_histogram(uint32_t n, uint64_t seed, dcel_domain dom, uint64_t *counts, size_t maxsides,
+                  uint64_t *over, char *msg, size_t msglen)
 {
     for (size_t k = 0; k < maxsides; k++)
         counts[k] = 0;
     if (over) *over = 0;
     dcel *g;
-    int r = vor_generate(n, seed, DCEL_SQUARE, false, &g, msg, msglen);
+    int r = vor_generate(n, seed, dom, false, &g, msg, msglen);
     if (r) return r;
     for (uint32_t f = 0; f < g->nf; f++) {
         uint32_t k = g->sides[f];

@@ -68,12 +68,12 @@ int vor_generate(uint32_t n, uint64_t seed, dcel_domain dom, bool geometry, dcel
 int vor_from_sites(const int32_t *x, const int32_t *y, uint32_t n, dcel_domain dom, bool geometry,
                    dcel **out, char *msg, size_t msglen);
 
-/* n-gon counts of the square Voronoi diagram of n random sites drawn from seed (as
- * vor_generate with DCEL_SQUARE): counts[k] = number of k-sided cells for k < maxsides,
+/* n-gon counts of the Voronoi diagram of n random sites drawn from seed on domain dom (as
+ * vor_generate): counts[k] = number of k-sided cells for k < maxsides,
  * *over (may be NULL) = number of cells with >= maxsides sides. The diagram is freed
  * before returning; peak memory VOR_PEAK_BYTES_PER_SITE.
  * Returns the codes of vor_generate; counts are zeroed first and undefined on failure. */
-int vor_histogram(uint32_t n, uint64_t seed, uint64_t *counts, size_t maxsides, uint64_t *over,
-                  char *msg, size_t msglen);
+int vor_histogram(uint32_t n, uint64_t seed, dcel_domain dom, uint64_t *counts, size_t maxsides,
+                  uint64_t *over, char *msg, size_t msglen);
 
 #endif

@@ -32,7 +32,6 @@
 #include <gsl/gsl_fft_real.h>
 
 #include "conv.h"
-#include "dcel.h"
 #include "kinetic.h"
 #include "meanfield.h"
 #include "model.h"
@@ -58,6 +57,18 @@ static double field(const model *m, const char *name)
 /* true: cvode integrates the whole n_max (option window false), for references */
 static bool whole_nmax;
 
+/* A kinetic instance, or the process exits saying why. */
+static model *create(const model_params *p)
+{
+    model *m = NULL;
+    model_error e;
+    if (model_create(&kinetic_class, p, &m, &e)) {
+        fprintf(stderr, "create: %s\n", e.msg);
+        exit(1);
+    }
+    return m;
+}
+
 static model *kinetic(const char *eq, const char *stepper, int64_t nmax, int64_t cap, double rtol,
                       double atol)
 {
@@ -79,13 +90,7 @@ static model *kinetic(const char *eq, const char *stepper, int64_t nmax, int64_t
     }
     if (whole_nmax || getenv("KIN_WHOLE"))
         o[p.nopts++] = (model_option_value){.name = "window", .type = MODEL_OPT_BOOL, .u.b = false};
-    model *m = NULL;
-    model_error e;
-    if (model_create(&kinetic_class, &p, &m, &e)) {
-        fprintf(stderr, "create: %s\n", e.msg);
-        exit(1);
-    }
-    return m;
+    return create(&p);
 }
 
 static model_stop to(model *m, double t)
@@ -410,12 +415,7 @@ static void tgel_run(const char *preset, int64_t sites, const model_hist_entry *
         o[no++] = (model_option_value){
             .name = "histogram", .type = MODEL_OPT_HISTOGRAM, .u.h = {.v = h, .n = nh}};
     model_params p = {.preset = preset, .cells = 1000000, .seed = 0, .opts = o, .nopts = no};
-    model *m = NULL;
-    model_error e;
-    if (model_create(&kinetic_class, &p, &m, &e)) {
-        fprintf(stderr, "create: %s\n", e.msg);
-        exit(1);
-    }
+    model *m = create(&p);
     to(m, t_end);
     *tg = field(m, "t_gel");
     *tg_err = field(m, "t_gel_error");
@@ -460,16 +460,14 @@ static void tgel_diagrams(int R, uint64_t seed0)
     double st = 0, st2 = 0, sg = 0, sg2 = 0, tl, el, gl;
     tgel_run("voronoi", 0, NULL, 0, "cvode", 256, 1e-8, 0.9, &tl, &el, &gl);
     for (int d = 0; d < R; d++) {
-        dcel *g;
         char msg[200];
-        if (vor_generate(1000000, seed0 + (uint64_t)d, DCEL_TORUS, false, &g, msg, sizeof msg)) {
-            fprintf(stderr, "diagram: %s\n", msg);
+        uint64_t c[40], over;
+        if (vor_histogram(1000000, seed0 + (uint64_t)d, DCEL_TORUS, c, 40, &over, msg,
+                          sizeof msg) ||
+            over) {
+            fprintf(stderr, "diagram: %s\n", over ? "a cell with 40 or more sides" : msg);
             exit(1);
         }
-        uint64_t c[40] = {0};
-        for (uint32_t f = 0; f < g->nf; f++)
-            c[g->sides[f] < 40 ? g->sides[f] : 39]++;
-        dcel_free(g);
         model_hist_entry h[40];
         size_t nh = 0;
         for (int k = 3; k < 40; k++)

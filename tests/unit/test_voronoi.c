@@ -272,7 +272,7 @@ static void test_histogram(void)
 {
     char msg[256];
     uint64_t counts[16], over;
-    CHECK(vor_histogram(3000, 11, counts, 16, &over, msg, sizeof msg) == MODEL_OK);
+    CHECK(vor_histogram(3000, 11, DCEL_SQUARE, counts, 16, &over, msg, sizeof msg) == MODEL_OK);
     dcel *g;
     CHECK(vor_generate(3000, 11, DCEL_SQUARE, false, &g, msg, sizeof msg) == MODEL_OK);
     uint64_t want[16] = {0}, wover = 0, tot = over;
@@ -289,9 +289,22 @@ static void test_histogram(void)
     CHECK(over == wover && tot == 3000 && counts[0] + counts[1] + counts[2] == 0);
     dcel_free(g);
     /* a small maxsides puts the rest in over */
-    CHECK(vor_histogram(3000, 11, counts, 6, &over, msg, sizeof msg) == MODEL_OK);
+    CHECK(vor_histogram(3000, 11, DCEL_SQUARE, counts, 6, &over, msg, sizeof msg) == MODEL_OK);
     CHECK(over == 3000 - counts[3] - counts[4] - counts[5]);
-    CHECK(vor_histogram(0, 11, counts, 6, &over, msg, sizeof msg) == MODEL_EINVAL);
+    CHECK(vor_histogram(0, 11, DCEL_SQUARE, counts, 6, &over, msg, sizeof msg) == MODEL_EINVAL);
+    /* the torus: no walls, so the mean side number is 6 exactly (Euler), which the square's
+     * clipped cells break */
+    uint64_t sides = 0, cells = 0;
+    CHECK(vor_histogram(3000, 11, DCEL_TORUS, counts, 16, &over, msg, sizeof msg) == MODEL_OK);
+    for (uint64_t k = 0; k < 16; k++)
+        sides += k * counts[k], cells += counts[k];
+    CHECKF(over == 0 && cells == 3000 && sides == 6 * cells, "torus: %llu cells, %llu sides",
+           (unsigned long long)cells, (unsigned long long)sides);
+    CHECK(vor_histogram(3000, 11, DCEL_SQUARE, counts, 16, &over, msg, sizeof msg) == MODEL_OK);
+    sides = 0;
+    for (uint64_t k = 0; k < 16; k++)
+        sides += k * counts[k];
+    CHECK(over == 0 && sides < 6 * 3000);
 }
 
 /* Coarse grids: coincident sites (redrawn), cocircular quadruples, vertices on walls and

@@ -224,9 +224,11 @@ static void run(kernel ker, size_t K, conv_method cm, ode_method om, const doubl
  * at 0 (CVODE's 0.1) and at 0.005. At rtol 1e-8 the tighter iteration takes more right-hand
  * sides per step, and both stay within 1e-6 of the exact law; at rtol 1e-12 the floor makes
  * both 0.1, so the two runs are the same bit for bit. */
+#define NEWTON_K 128 /* sizes of check_newton_coef's runs */
+
 static void cvode_run(double rtol, double coef, ode_stats *st, double *y)
 {
-    const size_t K = 128;
+    const size_t K = NEWTON_K;
     smol s;
     smol_init(&s, K_CONST, K, CONV_DIRECT);
     memset(y, 0, K * sizeof *y);
@@ -246,7 +248,7 @@ static void cvode_run(double rtol, double coef, ode_stats *st, double *y)
 
 static void check_newton_coef(void)
 {
-    double y0[128], y1[128], worst = 0;
+    double y0[NEWTON_K], y1[NEWTON_K], worst = 0;
     ode_stats a = {0}, b = {0};
     cvode_run(1e-8, 0, &a, y0);
     cvode_run(1e-8, 0.005, &b, y1);

@@ -989,7 +989,9 @@ static void test_progress(const char *url)
     int slave = open(ptsname(master), O_RDWR | O_NOCTTY);
     CHECK(slave >= 0);
     FILE *o = tmpfile();
-    const char *const args[] = {"--server", url, "step", id, "--until-time", "0.06", NULL};
+    /* 3x10^7 ruptures: long enough (over a second) that several 100 ms ticks poll the session
+     * while its operation runs, however fast the chain is (0.06 finished inside one tick) */
+    const char *const args[] = {"--server", url, "step", id, "--until-time", "0.3", NULL};
     /* no delay before the bar: the test must not depend on how fast the step runs */
     const char *const env[] = {"TERM=xterm", "FOAMCTL_PROGRESS_DELAY=0", NULL};
     pid_t pid = ctl_spawn(args, env, fileno(o), slave);
@@ -1011,7 +1013,7 @@ static void test_progress(const char *url)
     CHECKF(status == 0, "exit %d", status);
     CHECKF(has(buf, "%") && has(buf, "ruptures") && has(buf, "\r") && has(buf, "["),
            "terminal got: %.200s", buf);
-    CHECK(has(out, "6000000 ruptures") && !has(out, "%") && !has(out, "\r"));
+    CHECK(has(out, "30000000 ruptures") && !has(out, "%") && !has(out, "\r"));
     free(out);
     ctl_run r;
     CTL(&r, "--server", url, "delete", id);

@@ -38,7 +38,7 @@ pkg_check_modules(SQLITE REQUIRED IMPORTED_TARGET sqlite3)
 find_package(Threads REQUIRED)
 
 # core: the models; no HTTP, no JSON.
-file(GLOB FOAM_CORE_SRC CONFIGURE_DEPENDS core/*.c core/network/*.c)
+file(GLOB FOAM_CORE_SRC CONFIGURE_DEPENDS core/*.c core/base/*.c core/foam/*.c core/network/*.c)
 add_library(foamcore STATIC ${FOAM_CORE_SRC})
 # CVODE's vector operations (elementwise loops over n_max entries) vectorised by GCC's
 # dynamic cost model, which checks at run time that the vectors do not overlap; each entry
@@ -47,7 +47,7 @@ add_library(foamcore STATIC ${FOAM_CORE_SRC})
 if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
   set_source_files_properties(core/ode_cvode.c PROPERTIES COMPILE_OPTIONS -fvect-cost-model=dynamic)
 endif()
-target_include_directories(foamcore PUBLIC core core/network)
+target_include_directories(foamcore PUBLIC core core/base core/foam core/network)
 target_link_libraries(foamcore PUBLIC PkgConfig::GSL PkgConfig::FFTW Threads::Threads m)
 # SUNDIALS CVODE (Debian libsundials-dev, no pkg-config file): the kinetic "cvode" stepper.
 find_path(SUNDIALS_INCLUDE_DIR cvode/cvode.h)
@@ -60,29 +60,37 @@ endif()
 target_include_directories(foamcore PUBLIC ${SUNDIALS_INCLUDE_DIR})
 target_link_libraries(foamcore PUBLIC ${SUNDIALS_CVODE_LIB} ${SUNDIALS_SPGMR_LIB} ${SUNDIALS_NVEC_LIB})
 
-# server: the daemon.
+# codec: the JSON codec of model requests, ensemble specs, results and provenance, shared by
+# the daemon and foam-ensemble so that both read and write the same bytes.
+file(GLOB FOAM_CODEC_SRC CONFIGURE_DEPENDS codec/*.c)
+add_library(foamcodec STATIC ${FOAM_CODEC_SRC})
+target_include_directories(foamcodec PUBLIC codec)
+target_link_libraries(foamcodec PUBLIC foamcore PkgConfig::JANSSON)
+
+# server: the daemon, as a library (everything but main.c) that foamd, the in-process tests and
+# the fuzzers link.
+# GET /v1/openapi.yaml serves the description as it was at build time.
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/openapi_yaml.c
+  COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/api/openapi.yaml
+          -DOUT=${CMAKE_BINARY_DIR}/openapi_yaml.c -DNAME=foamd_openapi_yaml
+          -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  DEPENDS ${CMAKE_SOURCE_DIR}/api/openapi.yaml ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
+  COMMENT "Embedding api/openapi.yaml")
+# the dashboard (ui/) compiled in as C arrays, regenerated when a file of it changes
+file(GLOB FOAM_UI_FILES CONFIGURE_DEPENDS ui/*.html ui/*.js ui/*.css)
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/ui_assets.c
+  COMMAND ${CMAKE_COMMAND} -DUI_DIR=${CMAKE_SOURCE_DIR}/ui -DOUT=${CMAKE_BINARY_DIR}/ui_assets.c
+          -P ${CMAKE_SOURCE_DIR}/ui/embed.cmake
+  DEPENDS ${FOAM_UI_FILES} ${CMAKE_SOURCE_DIR}/ui/embed.cmake VERBATIM)
 file(GLOB FOAM_SERVER_SRC CONFIGURE_DEPENDS server/*.c)
-if(FOAM_SERVER_SRC)
-  add_executable(foamd ${FOAM_SERVER_SRC})
-  target_link_libraries(foamd PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON PkgConfig::SQLITE
-                        Threads::Threads)
-  # GET /v1/openapi.yaml serves the description as it was at build time.
-  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/openapi_yaml.c
-    COMMAND ${CMAKE_COMMAND} -DIN=${CMAKE_SOURCE_DIR}/api/openapi.yaml
-            -DOUT=${CMAKE_BINARY_DIR}/openapi_yaml.c -DNAME=foamd_openapi_yaml
-            -P ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
-    DEPENDS ${CMAKE_SOURCE_DIR}/api/openapi.yaml ${CMAKE_SOURCE_DIR}/cmake/embed.cmake
-    COMMENT "Embedding api/openapi.yaml")
-  target_sources(foamd PRIVATE ${CMAKE_BINARY_DIR}/openapi_yaml.c)
-  # the dashboard (ui/) compiled in as C arrays, regenerated when a file of it changes
-  file(GLOB FOAM_UI_FILES CONFIGURE_DEPENDS ui/*.html ui/*.js ui/*.css)
-  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/ui_assets.c
-    COMMAND ${CMAKE_COMMAND} -DUI_DIR=${CMAKE_SOURCE_DIR}/ui -DOUT=${CMAKE_BINARY_DIR}/ui_assets.c
-            -P ${CMAKE_SOURCE_DIR}/ui/embed.cmake
-    DEPENDS ${FOAM_UI_FILES} ${CMAKE_SOURCE_DIR}/ui/embed.cmake VERBATIM)
-  target_sources(foamd PRIVATE ${CMAKE_BINARY_DIR}/ui_assets.c)
-  target_include_directories(foamd PRIVATE server)
-endif()
+list(FILTER FOAM_SERVER_SRC EXCLUDE REGEX "/main\\.c$")
+add_library(foamserver STATIC ${FOAM_SERVER_SRC} ${CMAKE_BINARY_DIR}/openapi_yaml.c
+            ${CMAKE_BINARY_DIR}/ui_assets.c)
+target_include_directories(foamserver PUBLIC server)
+target_link_libraries(foamserver PUBLIC foamcodec foamcore PkgConfig::MHD PkgConfig::JANSSON
+                      PkgConfig::SQLITE Threads::Threads)
+add_executable(foamd server/main.c)
+target_link_libraries(foamd PRIVATE foamserver)
 
 # client: the CLI.
 file(GLOB FOAM_CLIENT_SRC CONFIGURE_DEPENDS client/*.c)
@@ -94,17 +102,18 @@ endif()
 enable_testing()
 
 # mpi: foam-ensemble, ensembles under MPI (built only when MPI is found). It parses specs and
-# renders results with the daemon's own files, so both give the same bytes.
+# renders results with the daemon's codec, so both give the same bytes.
 find_package(MPI COMPONENTS C)
 if(MPI_C_FOUND)
-  add_executable(foam-ensemble mpi/foam-ensemble.c server/jsonensemble.c server/jsonmodel.c
-    server/provenance.c server/sha256.c)
-  target_include_directories(foam-ensemble PRIVATE server)
-  target_link_libraries(foam-ensemble PRIVATE foamcore MPI::MPI_C PkgConfig::JANSSON)
+  add_executable(foam-ensemble mpi/foam-ensemble.c)
+  target_link_libraries(foam-ensemble PRIVATE foamcodec MPI::MPI_C)
   add_test(NAME mpi/test_ranks COMMAND ${CMAKE_SOURCE_DIR}/tests/mpi/test_ranks.sh
     $<TARGET_FILE:foam-ensemble> ${MPIEXEC_EXECUTABLE})
   set_tests_properties(mpi/test_ranks PROPERTIES LABELS mpi TIMEOUT 600)
 endif()
+# The folders' layering: every #include between them points one way (tests/layout).
+add_test(NAME layout/layers COMMAND ${CMAKE_SOURCE_DIR}/tests/layout/check_layers.sh ${CMAKE_SOURCE_DIR})
+set_tests_properties(layout/layers PROPERTIES LABELS layout)
 # Unit and statistics tests: one program per file, linked against the core.
 file(GLOB FOAM_UNIT_TESTS CONFIGURE_DEPENDS tests/unit/test_*.c tests/stats/test_*.c)
 foreach(src ${FOAM_UNIT_TESTS})
@@ -206,36 +215,24 @@ if(TARGET test_durable)
   target_link_libraries(test_durable PRIVATE foamcore PkgConfig::SQLITE)
 endif()
 
-# The allocation-failure sweep of the server's request paths: the server in process (its sources
-# but main.c), every allocation of the server and the core through the wrappers.
-set(FOAM_SERVER_NOMAIN_SRC ${FOAM_SERVER_SRC})
-list(FILTER FOAM_SERVER_NOMAIN_SRC EXCLUDE REGEX "/main\\.c$")
-add_executable(test_alloc_server tests/server/test_alloc_server.c tests/test.c
-               ${FOAM_SERVER_NOMAIN_SRC} ${CMAKE_BINARY_DIR}/openapi_yaml.c ${CMAKE_BINARY_DIR}/ui_assets.c)
-target_include_directories(test_alloc_server PRIVATE server tests)
-target_link_libraries(test_alloc_server PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON
-                      PkgConfig::SQLITE Threads::Threads)
+# The allocation-failure sweep of the server's request paths: the server in process, every
+# allocation of the server and the core through the wrappers.
+add_executable(test_alloc_server tests/server/test_alloc_server.c tests/test.c)
+target_include_directories(test_alloc_server PRIVATE tests)
+target_link_libraries(test_alloc_server PRIVATE foamserver)
 target_link_options(test_alloc_server PRIVATE
   "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign,--wrap=free")
-add_dependencies(test_alloc_server foamd) # the generated sources above are foamd's
 add_test(NAME server/test_alloc_server COMMAND test_alloc_server)
 set_tests_properties(server/test_alloc_server PROPERTIES LABELS server TIMEOUT 600)
 
-# libFuzzer harnesses: one per file, linked with the server's sources except main.c (fuzz_http runs
-# the whole server in process, the others call its JSON layer).
+# libFuzzer harnesses: one per file, linked with the server library (fuzz_http runs the whole
+# server in process, the others call its JSON codec).
 if(FOAM_FUZZ)
   file(GLOB FOAM_FUZZ_SRC CONFIGURE_DEPENDS tests/fuzz/fuzz_*.c)
-  set(FOAM_FUZZ_SERVER ${FOAM_SERVER_SRC})
-  list(FILTER FOAM_FUZZ_SERVER EXCLUDE REGEX "/main\\.c$")
   foreach(src ${FOAM_FUZZ_SRC})
     get_filename_component(name ${src} NAME_WE)
-    # the server's sources with the files generated for foamd (the embedded description and
-    # dashboard), which the routes table refers to
-    add_executable(${name} ${src} ${FOAM_FUZZ_SERVER} ${CMAKE_BINARY_DIR}/openapi_yaml.c
-                   ${CMAKE_BINARY_DIR}/ui_assets.c)
-    target_include_directories(${name} PRIVATE server)
-    target_link_libraries(${name} PRIVATE foamcore PkgConfig::MHD PkgConfig::JANSSON
-                          PkgConfig::SQLITE Threads::Threads)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE foamserver)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()

@@ -18,18 +18,6 @@ static const model_class *const registry[] = {
     NULL,
 };
 
-int model_error_set(model_error *err, int code, const char *fmt, ...)
-{
-    if (err) {
-        va_list ap;
-        va_start(ap, fmt);
-        err->code = code;
-        vsnprintf(err->msg, sizeof err->msg, fmt, ap);
-        va_end(ap);
-    }
-    return code;
-}
-
 const model_class *const *model_classes(void)
 {
     return registry;

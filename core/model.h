@@ -20,24 +20,8 @@
 #include <stddef.h>
 #include <stdint.h>
 
-/* ---- status codes ---- */
-enum {
-    MODEL_OK = 0,
-    MODEL_EINVAL = 1,   /* an option or request value is invalid (client error) */
-    MODEL_ENOMEM = 2,   /* allocation failed; the instance (if any) is unchanged */
-    MODEL_ELIMIT = 3,   /* over a model limit (e.g. cells for this preset) */
-    MODEL_ENOTSUP = 4,  /* the model or instance lacks this feature (e.g. SVG) */
-    MODEL_ENUMERIC = 5, /* numerical failure; the instance keeps its last good state */
-};
-
-typedef struct model_error {
-    int code;
-    char msg[256];
-} model_error;
-
-/* Set err (which may be NULL) to code and a printf-style message; returns code. */
-int model_error_set(model_error *err, int code, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
+#include "polygons.h"
+#include "status.h"
 
 /* ---- options: a class declares them, the server fills them from JSON ---- */
 typedef enum {
@@ -48,12 +32,6 @@ typedef enum {
     MODEL_OPT_HISTOGRAM, /* object side number -> nonnegative value */
     MODEL_OPT_FOAM       /* a foam's polygons: vertex coordinates and cells as vertex loops */
 } model_opt_type;
-
-/* Bounds of a FOAM value besides its spec's [min, max] on the number of cells: at most
- * MODEL_FOAM_VERTICES_PER_CELL vertices per cell max allows, and loops of at most
- * MODEL_FOAM_LOOP_MAX vertices. */
-#define MODEL_FOAM_VERTICES_PER_CELL 4
-#define MODEL_FOAM_LOOP_MAX 1024
 
 typedef struct model_option_spec {
     const char *name;
@@ -68,23 +46,6 @@ typedef struct model_hist_entry {
     int64_t sides;
     double count;
 } model_hist_entry;
-
-/* A FOAM value: nv vertices (x, y) and ncells cells, cell c being the loop of vertex indices
- * loops[start[c]] .. loops[start[c + 1] - 1] (start has ncells + 1 entries). Only the shape
- * is checked by model_params_check (counts and loop lengths within the bounds); what the
- * polygons mean (indices in range, a tiling, ...) is the model's to validate. */
-typedef struct model_foam {
-    const double *x, *y;
-    size_t nv;
-    const uint32_t *loops;
-    const size_t *start;
-    size_t ncells;
-    /* Wall vertices marked explicitly (walls_marked; at most nv of them), else inferred by
-     * the model (import.h says how). */
-    bool walls_marked;
-    const uint32_t *walls;
-    size_t nwalls;
-} model_foam;
 
 typedef struct model_option_value {
     const char *name;

@@ -12,7 +12,8 @@
 #include <string.h>
 
 #include "import.h"
-#include "model.h"
+#include "polygons.h"
+#include "status.h"
 
 #define KEY_BITS 30 /* wrapped coordinates identified on a 2^-30 grid */
 

@@ -15,7 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "model.h"
+#include "status.h"
 #include "vor_build.h"
 #include "voronoi.h"
 

@@ -16,7 +16,7 @@
 
 #include "delaunay.h"
 #include "hilbert.h"
-#include "model.h"
+#include "status.h"
 #include "voronoi.h"
 
 void lat_hex_shape(uint32_t n, dcel_domain dom, uint32_t *rows, uint32_t *cols)

@@ -6,7 +6,7 @@
 #include <stdlib.h>
 
 #include "geom.h"
-#include "model.h"
+#include "status.h"
 #include "voronoi.h"
 
 /* Centroid of live cell f (unwrapped from its first vertex on the torus, then wrapped). */

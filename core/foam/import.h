@@ -39,7 +39,8 @@
 #include <stddef.h>
 
 #include "dcel.h"
-#include "model.h"
+#include "polygons.h"
+#include "status.h"
 
 #define IMPORT_CELLS_MAX 1000000u /* the "foam" option's bound on cells */
 /* What import_build itself takes (the square tilings build through it): half-edge ids fit

@@ -17,7 +17,7 @@
 #include <string.h>
 
 #include "hilbert.h"
-#include "model.h"
+#include "status.h"
 #include "vor_build.h"
 
 #define RETRY_MAX 8 /* full redraws of a degenerate diagram before MODEL_ENUMERIC */

@@ -1,8 +1,15 @@
-/* config.c -- the table of named settings: defaults, documentation and flag parsing.
+/* config.c -- the table of named settings: defaults, documentation, the flags, the
+ * configuration file (--config) and the report of what is in force (--print-config).
  *
  * Most settings are rows of settings[]. The cell limits are one per model class, generated
  * from model_classes() (--max-cells-NAME, default and ceiling from the class), so a new
- * model needs no edit here. */
+ * model needs no edit here. A setting is named by its key: a row's index, or NSETTINGS plus
+ * the class's index for a cell limit; c->origin[key] says where its value came from.
+ *
+ * The file holds "name = value" lines with the flags' names; '#' at the start of a line or
+ * after white space begins a comment; a boolean takes on/off (true/false, yes/no, 1/0).
+ * The flags are read after the file, so the command line overrides it. --print-config
+ * writes the same format, so its output can be read back as a file. */
 #include "config.h"
 
 #include <errno.h>
@@ -20,23 +27,38 @@ typedef struct setting {
     uint64_t min, max;
     const char *def; /* default, as text */
     const char *doc;
+    bool cli_only; /* a flag only: not in a file, not in --print-config */
 } setting;
 
 #define U64(flag, field, lo, hi, def, doc)                                                         \
     {                                                                                              \
-        flag, SET_U64, offsetof(srv_config, field), 0, lo, hi, def, doc                            \
+        flag, SET_U64, offsetof(srv_config, field), 0, lo, hi, def, doc, false                     \
     }
 #define STR(flag, field, def, doc)                                                                 \
     {                                                                                              \
         flag, SET_STR, offsetof(srv_config, field), sizeof(((srv_config *)0)->field), 0, 0, def,   \
-            doc                                                                                    \
+            doc, false                                                                             \
     }
 #define BOOL(flag, field, doc)                                                                     \
     {                                                                                              \
-        flag, SET_BOOL, offsetof(srv_config, field), 0, 0, 1, "off", doc                           \
+        flag, SET_BOOL, offsetof(srv_config, field), 0, 0, 1, "off", doc, false                    \
+    }
+/* rows that are command-line flags only */
+#define CLI_STR(flag, field, doc)                                                                  \
+    {                                                                                              \
+        flag, SET_STR, offsetof(srv_config, field), sizeof(((srv_config *)0)->field), 0, 0, "",    \
+            doc, true                                                                              \
+    }
+#define CLI_BOOL(flag, field, doc)                                                                 \
+    {                                                                                              \
+        flag, SET_BOOL, offsetof(srv_config, field), 0, 0, 1, "off", doc, true                     \
     }
 
 static const setting settings[] = {
+    CLI_STR("config", config,
+            "read settings from FILE ('name = value' lines, the flags' names; flags override it)"),
+    CLI_BOOL("print-config", print_config,
+             "print the settings in force, each with where it came from, then exit"),
     STR("bind", bind, "127.0.0.1", "address to listen on"),
     U64("port", port, 0, 65535, "8080", "TCP port (0: any free port)"),
     U64("threads", threads, 1, 256, "4", "HTTP worker threads"),
@@ -85,7 +107,7 @@ static const setting settings[] = {
     STR("data-dir", data_dir, "",
         "keep sessions in DIR (SQLite): every answered create, step and delete survives a "
         "restart or crash; off if empty"),
-    STR("check-data", check_data, "", "verify the store in DIR offline, then exit (1: damaged)"),
+    CLI_STR("check-data", check_data, "verify the store in DIR offline, then exit (1: damaged)"),
     U64("checkpoint-seconds", checkpoint_seconds, 0, 86400, "10",
         "checkpoint a session after a step once replaying its steps since the last "
         "checkpoint would take longer (0: every step); and at orderly shutdown"),
@@ -101,9 +123,61 @@ static const setting settings[] = {
     BOOL("quiet", quiet, "no request log on stderr"),
 };
 #define NSETTINGS (sizeof settings / sizeof settings[0])
+_Static_assert(NSETTINGS + CFG_MAX_CLASSES <= CFG_MAX_KEYS, "srv_config.origin is too small");
 
-/* Parse val as an integer in [min, max] into *out; -1 with a message naming --flag. */
-static int parse_u64(const char *flag, const char *val, uint64_t min, uint64_t max, uint64_t *out,
+/* ---- keys: a row of settings[], or a class's cell limit ---- */
+
+#define CELLS_PREFIX "max-cells-"
+
+static size_t nclasses(void)
+{
+    const model_class *const *v = model_classes();
+    size_t n = 0;
+    while (v[n] && n < CFG_MAX_CLASSES)
+        n++;
+    return n;
+}
+
+/* The key of the setting called name (len bytes), or -1. */
+static int find_key(const char *name, size_t len)
+{
+    for (size_t k = 0; k < NSETTINGS; k++)
+        if (strlen(settings[k].flag) == len && strncmp(settings[k].flag, name, len) == 0)
+            return (int)k;
+    size_t plen = strlen(CELLS_PREFIX);
+    if (len <= plen || strncmp(name, CELLS_PREFIX, plen) != 0) return -1;
+    const model_class *const *v = model_classes();
+    for (size_t i = 0; i < nclasses(); i++)
+        if (strlen(v[i]->name) == len - plen && strncmp(v[i]->name, name + plen, len - plen) == 0)
+            return (int)(NSETTINGS + i);
+    return -1;
+}
+
+static bool is_bool(int key)
+{
+    return (size_t)key < NSETTINGS && settings[key].type == SET_BOOL;
+}
+
+/* The key's name (its flag without "--") into buf. */
+static const char *key_name(int key, char *buf, size_t len)
+{
+    if ((size_t)key < NSETTINGS) return settings[key].flag;
+    snprintf(buf, len, "%s%s", CELLS_PREFIX, model_classes()[key - (int)NSETTINGS]->name);
+    return buf;
+}
+
+uint64_t cfg_max_cells(const srv_config *c, const model_class *cls)
+{
+    const model_class *const *v = model_classes();
+    for (size_t i = 0; i < nclasses(); i++)
+        if (v[i] == cls) return c->max_cells[i];
+    return 0;
+}
+
+/* ---- values ---- */
+
+/* Parse val as an integer in [min, max] into *out; -1 with a message after "what: ". */
+static int parse_u64(const char *what, const char *val, uint64_t min, uint64_t max, uint64_t *out,
                      char *err, size_t errlen)
 {
     char *end;
@@ -114,51 +188,59 @@ static int parse_u64(const char *flag, const char *val, uint64_t min, uint64_t m
     *out = v;
     return 0;
 bad:
-    snprintf(err, errlen, "--%s: '%s' is not an integer in [%llu, %llu]", flag, val,
+    snprintf(err, errlen, "%s: '%s' is not an integer in [%llu, %llu]", what, val,
              (unsigned long long)min, (unsigned long long)max);
     return -1;
 }
 
-/* ---- the per-class cell limits ---- */
-
-#define CELLS_PREFIX "max-cells-"
-
-/* The index of the class whose --max-cells-NAME is flag (len bytes), or -1. */
-static int cells_flag(const char *flag, size_t len)
+static int parse_bool(const char *what, const char *val, bool *out, char *err, size_t errlen)
 {
-    size_t plen = strlen(CELLS_PREFIX);
-    if (len <= plen || strncmp(flag, CELLS_PREFIX, plen) != 0) return -1;
-    const model_class *const *v = model_classes();
-    for (int i = 0; v[i] && i < CFG_MAX_CLASSES; i++)
-        if (strlen(v[i]->name) == len - plen && strncmp(v[i]->name, flag + plen, len - plen) == 0)
-            return i;
+    static const char *const yes[] = {"on", "true", "yes", "1"}, *const no[] = {"off", "false",
+                                                                                "no", "0"};
+    for (size_t i = 0; i < 4; i++) {
+        if (strcmp(val, yes[i]) == 0) return *out = true, 0;
+        if (strcmp(val, no[i]) == 0) return *out = false, 0;
+    }
+    snprintf(err, errlen, "%s: '%s' is not on or off", what, val);
     return -1;
 }
 
-uint64_t cfg_max_cells(const srv_config *c, const model_class *cls)
+/* Set key to val (text); what names it in a message ("--port", "FILE:LINE: port"). */
+static int set_value(srv_config *c, int key, const char *val, const char *what, char *err,
+                     size_t errlen)
 {
-    const model_class *const *v = model_classes();
-    for (int i = 0; v[i] && i < CFG_MAX_CLASSES; i++)
-        if (v[i] == cls) return c->max_cells[i];
-    return 0;
-}
-
-static int set_value(srv_config *c, const setting *s, const char *val, char *err, size_t errlen)
-{
+    if ((size_t)key >= NSETTINGS) {
+        size_t i = (size_t)key - NSETTINGS;
+        return parse_u64(what, val, 1, model_classes()[i]->max_cells_ceiling, &c->max_cells[i], err,
+                         errlen);
+    }
+    const setting *s = &settings[key];
     char *base = (char *)c + s->off;
     if (s->type == SET_STR) {
         if (strlen(val) >= s->size) {
-            snprintf(err, errlen, "--%s: value too long (at most %zu bytes)", s->flag, s->size - 1);
+            snprintf(err, errlen, "%s: value too long (at most %zu bytes)", what, s->size - 1);
             return -1;
         }
         strcpy(base, val);
         return 0;
     }
-    if (s->type == SET_BOOL) {
-        *(bool *)base = true;
-        return 0;
+    if (s->type == SET_BOOL) return parse_bool(what, val, (bool *)base, err, errlen);
+    return parse_u64(what, val, s->min, s->max, (uint64_t *)base, err, errlen);
+}
+
+/* The key's value as text into buf. */
+static const char *value_text(const srv_config *c, int key, char *buf, size_t len)
+{
+    if ((size_t)key >= NSETTINGS) {
+        snprintf(buf, len, "%llu", (unsigned long long)c->max_cells[key - (int)NSETTINGS]);
+        return buf;
     }
-    return parse_u64(s->flag, val, s->min, s->max, (uint64_t *)base, err, errlen);
+    const setting *s = &settings[key];
+    const char *base = (const char *)c + s->off;
+    if (s->type == SET_STR) return base;
+    if (s->type == SET_BOOL) return *(const bool *)base ? "on" : "off";
+    snprintf(buf, len, "%llu", (unsigned long long)*(const uint64_t *)base);
+    return buf;
 }
 
 void cfg_defaults(srv_config *c)
@@ -166,12 +248,13 @@ void cfg_defaults(srv_config *c)
     memset(c, 0, sizeof *c);
     char err[128];
     for (size_t i = 0; i < NSETTINGS; i++)
-        if (settings[i].type != SET_BOOL)
-            set_value(c, &settings[i], settings[i].def, err, sizeof err);
+        set_value(c, (int)i, settings[i].def, "", err, sizeof err);
     const model_class *const *v = model_classes();
-    for (int i = 0; v[i] && i < CFG_MAX_CLASSES; i++)
+    for (size_t i = 0; i < nclasses(); i++)
         c->max_cells[i] = v[i]->max_cells_default;
 }
+
+/* ---- the usage text ---- */
 
 void cfg_usage(const char *prog)
 {
@@ -186,7 +269,7 @@ void cfg_usage(const char *prog)
         printf("  %-28s %s (default: %s)\n", head, s->doc, *s->def ? s->def : "none");
     }
     const model_class *const *v = model_classes();
-    for (int i = 0; v[i] && i < CFG_MAX_CLASSES; i++) {
+    for (size_t i = 0; i < nclasses(); i++) {
         char head[64];
         snprintf(head, sizeof head, "--%s%s V", CELLS_PREFIX, v[i]->name);
         printf("  %-28s largest %s session, in cells (422; at most %llu) (default: %llu)\n", head,
@@ -196,58 +279,167 @@ void cfg_usage(const char *prog)
     printf("  %-28s this text\n", "--help");
 }
 
-int cfg_parse(srv_config *c, int argc, char **argv, char *err, size_t errlen)
+/* ---- the configuration file ---- */
+
+/* Cut a line at its comment and trim it; returns its first non-blank byte. */
+static char *strip_line(char *line)
 {
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            cfg_usage(argv[0]);
-            return 1;
+    for (char *p = line; *p; p++)
+        if (*p == '#' && (p == line || p[-1] == ' ' || p[-1] == '\t')) {
+            *p = '\0';
+            break;
         }
-        if (strncmp(a, "--", 2) != 0) {
-            snprintf(err, errlen, "unexpected argument '%s' (see --help)", a);
+    char *b = line;
+    while (*b == ' ' || *b == '\t')
+        b++;
+    size_t n = strlen(b);
+    while (n && (b[n - 1] == ' ' || b[n - 1] == '\t' || b[n - 1] == '\n' || b[n - 1] == '\r'))
+        b[--n] = '\0';
+    return b;
+}
+
+/* One "name = value" line (stripped) of path, line number no, into c. */
+static int file_line(srv_config *c, const char *path, int no, char *b, char *err, size_t errlen)
+{
+    char *eq = strchr(b, '=');
+    if (!eq) {
+        snprintf(err, errlen, "%s:%d: expected 'name = value'", path, no);
+        return -1;
+    }
+    char *ne = eq;
+    while (ne > b && (ne[-1] == ' ' || ne[-1] == '\t'))
+        ne--;
+    char *val = eq + 1;
+    while (*val == ' ' || *val == '\t')
+        val++;
+    int key = find_key(b, (size_t)(ne - b));
+    if (key < 0 || ((size_t)key < NSETTINGS && settings[key].cli_only)) {
+        snprintf(err, errlen, "%s:%d: %s setting '%.*s' (see foamd --help)", path, no,
+                 key < 0 ? "unknown" : "command-line only", (int)(ne - b), b);
+        return -1;
+    }
+    char what[4200], nb[64];
+    if (c->origin[key] > 0) {
+        snprintf(err, errlen, "%s:%d: %s is set twice (first on line %d)", path, no,
+                 key_name(key, nb, sizeof nb), (int)c->origin[key]);
+        return -1;
+    }
+    snprintf(what, sizeof what, "%s:%d: %s", path, no, key_name(key, nb, sizeof nb));
+    if (set_value(c, key, val, what, err, errlen)) return -1;
+    c->origin[key] = no;
+    return 0;
+}
+
+/* Read the configuration file path into c. */
+static int read_file(srv_config *c, const char *path, char *err, size_t errlen)
+{
+    FILE *f = fopen(path, "r");
+    if (!f) {
+        snprintf(err, errlen, "--config: cannot read '%s': %s", path, strerror(errno));
+        return -1;
+    }
+    char *line = NULL;
+    size_t cap = 0;
+    int no = 0, rc = 0;
+    while (rc == 0 && getline(&line, &cap, f) >= 0) {
+        no++;
+        char *b = strip_line(line);
+        if (*b) rc = file_line(c, path, no, b, err, errlen);
+    }
+    if (rc == 0 && ferror(f)) {
+        snprintf(err, errlen, "--config: error reading '%s'", path);
+        rc = -1;
+    }
+    free(line);
+    fclose(f);
+    return rc;
+}
+
+/* ---- the command line ---- */
+
+/* The flag at argv[*i] (advanced past its value): its key and value. Returns 0, 1 for
+ * --help, or -1 with a message. */
+static int next_flag(int argc, char **argv, int *i, int *key, const char **val, char *err,
+                     size_t errlen)
+{
+    const char *a = argv[*i];
+    if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) return 1;
+    if (strncmp(a, "--", 2) != 0) {
+        snprintf(err, errlen, "unexpected argument '%s' (see --help)", a);
+        return -1;
+    }
+    a += 2;
+    const char *eq = strchr(a, '=');
+    size_t len = eq ? (size_t)(eq - a) : strlen(a);
+    if ((*key = find_key(a, len)) < 0) {
+        snprintf(err, errlen, "unknown option '%s' (see --help)", argv[*i]);
+        return -1;
+    }
+    *val = eq ? eq + 1 : NULL;
+    if (is_bool(*key)) {
+        if (*val) {
+            snprintf(err, errlen, "--%.*s takes no value", (int)len, a);
             return -1;
         }
-        a += 2;
-        const char *eq = strchr(a, '=');
-        size_t len = eq ? (size_t)(eq - a) : strlen(a);
-        const setting *s = NULL;
-        for (size_t k = 0; k < NSETTINGS; k++)
-            if (strlen(settings[k].flag) == len && strncmp(settings[k].flag, a, len) == 0)
-                s = &settings[k];
-        int cls = s ? -1 : cells_flag(a, len);
-        if (!s && cls < 0) {
-            snprintf(err, errlen, "unknown option '%s' (see --help)", argv[i]);
+        *val = "on";
+    } else if (!*val) {
+        if (*i + 1 >= argc) {
+            snprintf(err, errlen, "--%.*s needs a value", (int)len, a);
             return -1;
         }
-        const char *val = eq ? eq + 1 : NULL;
-        if (cls >= 0) {
-            if (!val && i + 1 >= argc) {
-                snprintf(err, errlen, "--%.*s needs a value", (int)len, a);
-                return -1;
-            }
-            if (!val) val = argv[++i];
-            char flag[64];
-            snprintf(flag, sizeof flag, "%.*s", (int)len, a);
-            if (parse_u64(flag, val, 1, model_classes()[cls]->max_cells_ceiling, &c->max_cells[cls],
-                          err, errlen))
-                return -1;
-            continue;
-        }
-        if (s->type == SET_BOOL) {
-            if (val) {
-                snprintf(err, errlen, "--%s takes no value", s->flag);
-                return -1;
-            }
-            val = "1";
-        } else if (!val) {
-            if (i + 1 >= argc) {
-                snprintf(err, errlen, "--%s needs a value", s->flag);
-                return -1;
-            }
-            val = argv[++i];
-        }
-        if (set_value(c, s, val, err, errlen)) return -1;
+        *val = argv[++*i];
     }
     return 0;
+}
+
+int cfg_parse(srv_config *c, int argc, char **argv, char *err, size_t errlen)
+{
+    /* the file first (wherever --config stands), then every flag over it */
+    for (int pass = 0; pass < 2; pass++) {
+        for (int i = 1; i < argc; i++) {
+            int key;
+            const char *val;
+            int rc = next_flag(argc, argv, &i, &key, &val, err, errlen);
+            if (rc > 0) {
+                cfg_usage(argv[0]);
+                return 1;
+            }
+            if (rc < 0) return -1;
+            bool is_config =
+                (size_t)key < NSETTINGS && settings[key].off == offsetof(srv_config, config);
+            if (pass == 0 && !is_config) continue;
+            if (pass == 0 && c->config[0]) {
+                snprintf(err, errlen, "--config is given twice");
+                return -1;
+            }
+            char what[80], nb[64];
+            snprintf(what, sizeof what, "--%s", key_name(key, nb, sizeof nb));
+            if (set_value(c, key, val, what, err, errlen)) return -1;
+            c->origin[key] = CFG_FROM_ARGV;
+            if (pass == 0 && read_file(c, c->config, err, errlen)) return -1;
+        }
+    }
+    if (c->print_config) {
+        cfg_print(c, stdout);
+        return 1;
+    }
+    return 0;
+}
+
+void cfg_print(const srv_config *c, FILE *out)
+{
+    fprintf(out, "# foamd %s: the settings in force, each with where it came from\n", FOAM_VERSION);
+    if (c->config[0]) fprintf(out, "# config file: %s\n", c->config);
+    for (size_t key = 0; key < NSETTINGS + nclasses(); key++) {
+        if (key < NSETTINGS && settings[key].cli_only) continue;
+        char nb[64], vb[32], line[4200], from[4120];
+        snprintf(line, sizeof line, "%s = %s", key_name((int)key, nb, sizeof nb),
+                 value_text(c, (int)key, vb, sizeof vb));
+        int o = c->origin[key];
+        if (o > 0) snprintf(from, sizeof from, "%s:%d", c->config, o);
+        fprintf(out, "%-40s # %s\n", line,
+                o == CFG_FROM_DEFAULT ? "default"
+                : o == CFG_FROM_ARGV  ? "command line"
+                                      : from);
+    }
 }

@@ -5,12 +5,20 @@
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <stdio.h>
 
 #include "model.h"
 
 #define CFG_MAX_CLASSES 16 /* model classes a configuration has cell limits for */
+#define CFG_MAX_KEYS 96    /* settings in all, cell limits included */
+/* where a setting's value came from (srv_config.origin): a positive value is the line of the
+ * --config file */
+#define CFG_FROM_DEFAULT 0
+#define CFG_FROM_ARGV (-1)
 
 typedef struct srv_config {
+    char config[4096]; /* --config file ("" none) */
+    bool print_config;
     char bind[64];
     uint64_t port;
     uint64_t threads;           /* HTTP worker threads */
@@ -49,13 +57,17 @@ typedef struct srv_config {
     uint64_t max_ensemble_replicas; /* replicas of one ensemble (413 above) */
     uint64_t max_ensemble_times;    /* recording times of one ensemble or series (413) */
     uint64_t max_ensemble_points;   /* replicas x times of one ensemble (413 above) */
+    int origin[CFG_MAX_KEYS];       /* each setting's CFG_FROM_ or line (config.c's keys) */
 } srv_config;
 
 /* Defaults for every setting. This function can't fail. */
 void cfg_defaults(srv_config *c);
-/* Parse argv into c. Returns 0 on success, 1 if --help was printed (exit 0), -1 on a usage
- * error (message written to err, errlen bytes). */
+/* Parse argv into c: the --config file first, then the flags over it. Returns 0 on success,
+ * 1 if --help or --print-config was printed (exit 0), -1 on a usage error or a bad file
+ * (message written to err, errlen bytes; a file's errors name it and the line). */
 int cfg_parse(srv_config *c, int argc, char **argv, char *err, size_t errlen);
+/* Print the settings in force as a configuration file, each with its origin in a comment. */
+void cfg_print(const srv_config *c, FILE *out);
 /* Print the usage text with every setting, its default and meaning. */
 void cfg_usage(const char *prog);
 /* The configured cell limit (--max-cells-NAME) of a class (0 if it is not registered). */

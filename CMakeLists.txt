@@ -129,9 +129,15 @@ foreach(src ${FOAM_UNIT_TESTS})
 endforeach()
 
 target_link_libraries(test_kinetic_cancel PRIVATE Threads::Threads)
-# The allocation-failure test sees every allocation the core makes through wrappers.
-target_link_options(test_alloc_fail PRIVATE
-  "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign,--wrap=free")
+# foam_alloc_fail(TARGET): link the allocation-failure wrappers (tests/alloc_fail.h) into TARGET,
+# every allocation of what it links going through them.
+function(foam_alloc_fail target)
+  target_sources(${target} PRIVATE ${CMAKE_SOURCE_DIR}/tests/alloc_fail.c)
+  target_link_options(${target} PRIVATE
+    "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign,--wrap=free")
+endfunction()
+# The allocation-failure test sees every allocation the core makes through the wrappers.
+foam_alloc_fail(test_alloc_fail)
 
 # API tests: real HTTP against a real daemon started on a free port.
 set(FOAM_CONTRACT_LOG ${CMAKE_BINARY_DIR}/contract.log)
@@ -145,7 +151,7 @@ endif()
 file(GLOB FOAM_API_TESTS CONFIGURE_DEPENDS tests/api/test_*.c)
 foreach(src ${FOAM_API_TESTS})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src} tests/api/daemon.c tests/test.c)
+  add_executable(${name} ${src} tests/api/daemon.c tests/spawn.c tests/test.c)
   target_include_directories(${name} PRIVATE tests tests/api)
   target_link_libraries(${name} PRIVATE PkgConfig::CURL PkgConfig::JANSSON Threads::Threads m)
   target_compile_definitions(${name} PRIVATE
@@ -183,12 +189,20 @@ if(TARGET foam-ensemble AND TARGET test_ensembles)
     FOAM_ENSEMBLE_PATH="$<TARGET_FILE:foam-ensemble>" MPIEXEC_PATH="${MPIEXEC_EXECUTABLE}")
   add_dependencies(test_ensembles foam-ensemble)
 endif()
+# the same, run as "test_ensembles mpi": a skip (77) when foam-ensemble is not built
+if(TARGET test_ensembles)
+  add_test(NAME api/test_ensembles_mpi COMMAND test_ensembles mpi)
+  set_tests_properties(api/test_ensembles_mpi PROPERTIES LABELS "api;mpi" TIMEOUT 600
+    SKIP_RETURN_CODE 77 ENVIRONMENT FOAMD_CONTRACT_LOG=${FOAM_CONTRACT_LOG}
+    FIXTURES_REQUIRED contract_clean FIXTURES_SETUP contract_log)
+endif()
 
 # Benchmarks: programs that print figures (not run by ctest).
 file(GLOB FOAM_BENCH CONFIGURE_DEPENDS tests/bench/bench_*.c)
 foreach(src ${FOAM_BENCH})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src} tests/bench/wire.c) # wire.c: the raw HTTP client some use
+  # wire.c: the raw HTTP client some use; spawn.c: how those start their daemon
+  add_executable(${name} ${src} tests/bench/wire.c tests/spawn.c)
   target_include_directories(${name} PRIVATE tests)
   target_link_libraries(${name} PRIVATE foamcore Threads::Threads)
 endforeach()
@@ -220,8 +234,7 @@ endif()
 add_executable(test_alloc_server tests/server/test_alloc_server.c tests/test.c)
 target_include_directories(test_alloc_server PRIVATE tests)
 target_link_libraries(test_alloc_server PRIVATE foamserver)
-target_link_options(test_alloc_server PRIVATE
-  "LINKER:--wrap=malloc,--wrap=calloc,--wrap=realloc,--wrap=aligned_alloc,--wrap=posix_memalign,--wrap=free")
+foam_alloc_fail(test_alloc_server)
 add_test(NAME server/test_alloc_server COMMAND test_alloc_server)
 set_tests_properties(server/test_alloc_server PROPERTIES LABELS server TIMEOUT 600)
 

@@ -1,6 +1,7 @@
 /* daemon.c -- start/stop a real foamd for API tests, a small libcurl request helper, and the
  * short calls the tests share (their checks count in test.h's tally). */
 #include "daemon.h"
+#include "spawn.h"
 
 #include <curl/curl.h>
 #include <fcntl.h>
@@ -21,40 +22,9 @@ const char *const *D_AUTH;
 int daemon_start(test_daemon *d, const char *const *extra_args, int *exit_status)
 {
     memset(d, 0, sizeof *d);
-    int fds[2];
-    if (pipe(fds)) return -1;
-    const char *argv[64];
-    int n = 0;
-    argv[n++] = FOAMD_PATH;
-    argv[n++] = "--port";
-    argv[n++] = "0";
-    argv[n++] = "--quiet";
-    for (int i = 0; extra_args && extra_args[i] && n < 62; i++)
-        argv[n++] = extra_args[i];
-    argv[n] = NULL;
-    pid_t pid = fork();
+    pid_t pid = foamd_spawn(FOAMD_PATH, extra_args, &d->port, exit_status);
     if (pid < 0) return -1;
-    if (pid == 0) {
-        dup2(fds[1], 1);
-        close(fds[0]);
-        close(fds[1]);
-        execv(FOAMD_PATH, (char *const *)argv);
-        _exit(127);
-    }
-    close(fds[1]);
-    FILE *f = fdopen(fds[0], "r");
-    char line[256] = "";
-    bool ok = f && fgets(line, sizeof line, f) != NULL;
-    if (f) fclose(f);
-    const char *p = ok ? strstr(line, "http://127.0.0.1:") : NULL;
-    if (!p) {
-        int st = 0;
-        waitpid(pid, &st, 0);
-        if (exit_status) *exit_status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-        return -1;
-    }
     d->pid = pid;
-    d->port = atoi(p + strlen("http://127.0.0.1:"));
     snprintf(d->url, sizeof d->url, "http://127.0.0.1:%d", d->port);
     return 0;
 }
@@ -62,11 +32,9 @@ int daemon_start(test_daemon *d, const char *const *extra_args, int *exit_status
 int daemon_stop(test_daemon *d)
 {
     if (!d->pid) return -1;
-    kill(d->pid, SIGTERM);
-    int st = 0;
-    if (waitpid(d->pid, &st, 0) < 0) return -1;
+    int rc = foamd_stop(d->pid, SIGTERM);
     d->pid = 0;
-    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    return rc;
 }
 
 typedef struct sink {

@@ -193,9 +193,10 @@ static void check_csv(json_t *res, const char *csv)
                 char q[32];
                 snprintf(q, sizeof q, "%s", names[c]);
                 char *us = strrchr(q, '_');
+                CHECKF(us, "CSV column '%s' names no _mean or _se", q);
                 bool is_se = us && strcmp(us, "_se") == 0;
-                *us = '\0';
-                want = at(res, is_se ? "se" : "mean", q, (size_t)rows);
+                if (us) *us = '\0';
+                want = us ? at(res, is_se ? "se" : "mean", q, (size_t)rows) : NAN;
             }
             bad += !(v == want || (isnan(v) && isnan(want)));
             p = end ? end + 1 : p + strlen(p);
@@ -207,10 +208,10 @@ static void check_csv(json_t *res, const char *csv)
     free(text);
 }
 
+#ifdef FOAM_ENSEMBLE_PATH
 /* foam-ensemble with 2 ranks prints the daemon's result bytes for the same spec. */
 static void check_mpi(const char *json_body)
 {
-#ifdef FOAM_ENSEMBLE_PATH
     char spec[] = "/tmp/foam-ens-spec-XXXXXX";
     int fd = mkstemp(spec);
     CHECK(fd >= 0 && write(fd, spec_mf, strlen(spec_mf)) == (ssize_t)strlen(spec_mf));
@@ -234,11 +235,8 @@ static void check_mpi(const char *json_body)
            strlen(json_body));
     free(out);
     unlink(spec);
-#else
-    (void)json_body;
-    printf("foam-ensemble not built (no MPI): daemon/MPI comparison skipped\n");
-#endif
 }
+#endif
 
 static void test_results(void)
 {
@@ -259,7 +257,6 @@ static void test_results(void)
     CHECK(c1.status == 200 && strncmp(c1.ctype, "text/csv", 8) == 0);
     CHECK(c2.status == 200 && strcmp(c1.body, c2.body) == 0);
     check_csv(r.json, c1.body);
-    check_mpi(r.body);
     expect_problem("GET", "/v1/ensembles/x/result?format=xml", NULL, 400);
     /* the same spec again: the same bytes */
     char id2[64];
@@ -520,13 +517,34 @@ static void test_privacy(void)
     D = keep;
 }
 
-int main(void)
+/* test_ensembles mpi: the daemon's result of spec_mf against foam-ensemble's under mpirun
+ * (ctest api/test_ensembles_mpi), a skip (77) when foam-ensemble is not built. */
+static int test_mpi(void)
+{
+#ifndef FOAM_ENSEMBLE_PATH
+    printf("SKIPPED: foam-ensemble is not built (CMake found no MPI): no daemon/MPI comparison\n");
+    return 77;
+#else
+    char id[64];
+    CHECK(ensemble_create(spec_mf, id) == 202);
+    CHECK(strcmp(wait_end(id), "done") == 0);
+    test_resp r = result(id, "", NULL);
+    CHECK(r.status == 200);
+    if (r.body) check_mpi(r.body);
+    test_resp_free(&r);
+    CHECK(daemon_stop(&D) == 0);
+    return TEST_DONE();
+#endif
+}
+
+int main(int argc, char **argv)
 {
     const char *args[] = {"--ensemble-threads", "2", NULL};
     if (daemon_start(&D, args, NULL)) {
         fprintf(stderr, "could not start foamd\n");
         return 1;
     }
+    if (argc > 1 && strcmp(argv[1], "mpi") == 0) return test_mpi();
     test_results();
     test_cancel_delete();
     CHECK(daemon_stop(&D) == 0);

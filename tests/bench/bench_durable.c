@@ -22,6 +22,7 @@
 #include <unistd.h>
 
 #include "bench/wire.h"
+#include "spawn.h"
 
 static const char *foamd;
 static int port;
@@ -31,39 +32,12 @@ static int port;
 /* Start foamd with args (NULL-terminated) on a free port; its pid, or -1. */
 static pid_t start(const char *const *args)
 {
-    int fds[2];
-    if (pipe(fds)) return -1;
-    const char *argv[16] = {foamd, "--port", "0", "--quiet"};
-    int n = 4;
-    for (int i = 0; args && args[i] && n < 15; i++)
-        argv[n++] = args[i];
-    argv[n] = NULL;
-    pid_t pid = fork();
-    if (pid == 0) {
-        dup2(fds[1], 1);
-        close(fds[0]);
-        close(fds[1]);
-        execv(foamd, (char *const *)argv);
-        _exit(127);
-    }
-    close(fds[1]);
-    FILE *f = fdopen(fds[0], "r");
-    char line[256] = "";
-    const char *p = f && fgets(line, sizeof line, f) ? strstr(line, "127.0.0.1:") : NULL;
-    if (f) fclose(f);
-    if (!p) {
-        waitpid(pid, NULL, 0);
-        return -1;
-    }
-    port = atoi(p + strlen("127.0.0.1:"));
-    return pid;
+    return foamd_spawn(foamd, args, &port, NULL);
 }
 
 static void stop(pid_t pid, int sig)
 {
-    if (pid <= 0) return; /* never kill(-1, ...): a daemon that did not start has no pid */
-    kill(pid, sig);
-    waitpid(pid, NULL, 0);
+    foamd_stop(pid, sig);
 }
 
 /* ---- HTTP/1.1 keep-alive requests (as bench_http.c) ---- */

@@ -23,6 +23,7 @@
 #include <unistd.h>
 
 #include "bench/wire.h"
+#include "spawn.h"
 
 #define MAX_CLIENTS 64
 #define MAX_INTERVALS 10000
@@ -215,27 +216,7 @@ static void *client(void *arg)
 
 static pid_t start_foamd(const char *foamd)
 {
-    int fds[2];
-    if (pipe(fds)) return -1;
-    pid_t pid = fork();
-    if (pid == 0) {
-        dup2(fds[1], 1);
-        close(fds[0]);
-        close(fds[1]);
-        execl(foamd, foamd, "--port", "0", "--quiet", (char *)NULL);
-        _exit(127);
-    }
-    close(fds[1]);
-    FILE *f = fdopen(fds[0], "r");
-    char line[256] = "";
-    const char *p = f && fgets(line, sizeof line, f) ? strstr(line, "127.0.0.1:") : NULL;
-    if (f) fclose(f);
-    if (!p) {
-        waitpid(pid, NULL, 0);
-        return -1;
-    }
-    port = atoi(p + strlen("127.0.0.1:"));
-    return pid;
+    return foamd_spawn(foamd, NULL, &port, NULL);
 }
 
 /* The daemon's resident set in KiB, from /proc/PID/status (-1 if unreadable). */

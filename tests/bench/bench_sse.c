@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 #include "bench/wire.h"
+#include "spawn.h"
 
 #define PHASE_SECONDS 20.0 /* bound on the queries of one phase */
 #define PACE_US 2000       /* between two queries, so they span the step */
@@ -192,32 +193,17 @@ static int phase(int S, int Q, figures *f)
     return f->done > 0 ? 0 : -1;
 }
 
-/* Start foamd on a free port; its pid, or -1. */
+/* Start foamd on a free port with room for the subscribers; its pid, or -1. */
 static pid_t start(const char *foamd)
 {
-    int fds[2];
-    if (pipe(fds)) return -1;
-    pid_t pid = fork();
-    if (pid < 0) return -1;
-    if (pid == 0) {
-        dup2(fds[1], 1);
-        close(fds[0]);
-        close(fds[1]);
-        execl(foamd, foamd, "--port", "0", "--quiet", "--max-event-streams", "512",
-              "--max-connections", "2048", "--max-connections-per-address", "1024", (char *)NULL);
-        _exit(127);
-    }
-    close(fds[1]);
-    FILE *f = fdopen(fds[0], "r");
-    char line[256] = "";
-    const char *p = f && fgets(line, sizeof line, f) ? strstr(line, "http://127.0.0.1:") : NULL;
-    if (f) fclose(f);
-    if (!p) {
-        waitpid(pid, NULL, 0);
-        return -1;
-    }
-    port = atoi(p + strlen("http://127.0.0.1:"));
-    return pid;
+    const char *const args[] = {"--max-event-streams",
+                                "512",
+                                "--max-connections",
+                                "2048",
+                                "--max-connections-per-address",
+                                "1024",
+                                NULL};
+    return foamd_spawn(foamd, args, &port, NULL);
 }
 
 int main(int argc, char **argv)

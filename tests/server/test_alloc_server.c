@@ -10,7 +10,7 @@
  *
  * The program is linked with -Wl,--wrap for malloc, calloc, realloc, aligned_alloc,
  * posix_memalign and free (CMakeLists.txt), so the server's and the core's allocations go
- * through the wrappers below; jansson's and SQLite's allocators are pointed at them too.
+ * through the wrappers of alloc_fail.h; jansson's and SQLite's allocators are pointed at them too.
  * libmicrohttpd's own allocations are not seen. The test's client uses raw sockets and stack
  * buffers only, so that no allocation of its own is made while a failure is armed.
  *
@@ -35,77 +35,9 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "alloc_fail.h"
 #include "lifecycle.h"
 #include "test.h"
-
-/* ---- the allocator wrappers ---- */
-
-void *__real_malloc(size_t n);
-void *__real_calloc(size_t k, size_t n);
-void *__real_realloc(void *p, size_t n);
-void *__real_aligned_alloc(size_t a, size_t n);
-int __real_posix_memalign(void **p, size_t a, size_t n);
-void __real_free(void *p);
-
-static atomic_long countdown = -1; /* allocations left before one fails; < 0: none fails */
-static atomic_long injected;       /* failures injected so far */
-static atomic_long live;           /* blocks allocated through the wrappers and not freed */
-static atomic_long seen;           /* allocations since the last count_from_now */
-
-static bool fail_now(void)
-{
-    atomic_fetch_add(&seen, 1);
-    long c = atomic_load(&countdown);
-    while (c >= 0 && !atomic_compare_exchange_weak(&countdown, &c, c - 1))
-        ;
-    if (c != 0) return false; /* c < 0: disarmed; c > 0: not yet */
-    atomic_fetch_add(&injected, 1);
-    return true;
-}
-
-static void *counted(void *p)
-{
-    if (p) atomic_fetch_add(&live, 1);
-    return p;
-}
-
-void *__wrap_malloc(size_t n)
-{
-    return fail_now() ? NULL : counted(__real_malloc(n));
-}
-
-void *__wrap_calloc(size_t k, size_t n)
-{
-    return fail_now() ? NULL : counted(__real_calloc(k, n));
-}
-
-void *__wrap_realloc(void *p, size_t n)
-{
-    if (fail_now()) return NULL;
-    void *q = __real_realloc(p, n);
-    if (!p && q) atomic_fetch_add(&live, 1);
-    if (p && !q && n == 0) atomic_fetch_sub(&live, 1);
-    return q;
-}
-
-void *__wrap_aligned_alloc(size_t a, size_t n)
-{
-    return fail_now() ? NULL : counted(__real_aligned_alloc(a, n));
-}
-
-int __wrap_posix_memalign(void **p, size_t a, size_t n)
-{
-    if (fail_now()) return 12; /* ENOMEM */
-    int rc = __real_posix_memalign(p, a, n);
-    if (rc == 0) atomic_fetch_add(&live, 1);
-    return rc;
-}
-
-void __wrap_free(void *p)
-{
-    if (p) atomic_fetch_sub(&live, 1);
-    __real_free(p);
-}
 
 /* jansson's and SQLite's allocators: the same wrappers (calls from this file are wrapped). */
 static void *lib_malloc(size_t n)
@@ -144,14 +76,12 @@ static void sq_shutdown(void *ctx)
 
 static void arm(long k) /* the k-th allocation from now fails (k >= 1) */
 {
-    atomic_store(&injected, 0);
-    atomic_store(&seen, 0);
-    atomic_store(&countdown, k - 1);
+    alloc_fail_arm(k - 1);
 }
 
 static void disarm(void)
 {
-    atomic_store(&countdown, -1);
+    alloc_fail_disarm();
 }
 
 /* ---- the client: raw HTTP on stack buffers ---- */
@@ -258,9 +188,9 @@ static long sweep(srv *s, path_case *c)
 {
     /* how many allocations the request makes: the spread of the ks */
     if (c->prepare) c->prepare(s, c);
-    atomic_store(&seen, 0);
+    alloc_fail_count_from_now();
     send_request(s, c->method, c->path, c->body, c->head_only, &A);
-    long n = atomic_load(&seen);
+    long n = alloc_fail_seen();
     CHECKF(A.status == c->ok_status, "%s: %d without a failure: %.300s", c->name, A.status, A.body);
     if (c->check) c->check(s, c, &A);
     long stride = stride_env > 0 ? stride_env : (n + points - 1) / points;
@@ -272,7 +202,7 @@ static long sweep(srv *s, path_case *c)
         send_request(s, c->method, c->path, c->body, c->head_only, &A);
         disarm();
         current_k = k;
-        bool hit = atomic_load(&injected) > 0;
+        bool hit = alloc_fail_injected() > 0;
         tried++;
         if (!hit) { /* the request made fewer than k allocations: swept */
             CHECKF(A.status == c->ok_status, "%s: %d with no failure injected", c->name, A.status);
@@ -729,7 +659,7 @@ int main(void)
     printf("allocation-failure sweep, up to %ld points a path%s\n", points,
            stride_env > 0 ? " (fixed stride)" : "");
     fflush(stdout);
-    long live0 = atomic_load(&live);
+    long live0 = alloc_fail_live();
 
     start(&S, NULL);
     char mf[64], net[64];
@@ -744,7 +674,7 @@ int main(void)
 
     persistence();
     sqlite3_shutdown();
-    long left = atomic_load(&live) - live0;
+    long left = alloc_fail_live() - live0;
     CHECKF(left == 0, "%ld blocks still allocated after the servers stopped", left);
     return TEST_DONE();
 }

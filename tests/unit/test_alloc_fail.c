@@ -3,8 +3,8 @@
  * instance it was given consistent and able to go on.
  *
  * The program is linked with -Wl,--wrap for malloc, calloc, realloc, aligned_alloc,
- * posix_memalign and free (see CMakeLists.txt): the wrappers below count live blocks and
- * make the k-th allocation from now fail. Allocations inside GSL are not seen. */
+ * posix_memalign and free (see CMakeLists.txt): the wrappers of alloc_fail.h count live
+ * blocks and make the k-th allocation from now fail. Allocations inside GSL are not seen. */
 #include <gsl/gsl_errno.h>
 #include <stdbool.h>
 #include <stdint.h>
@@ -14,70 +14,8 @@
 #include "meanfield.h"
 #include "model.h"
 #include "network.h"
+#include "alloc_fail.h"
 #include "test.h"
-
-void *__real_malloc(size_t n);
-void *__real_calloc(size_t k, size_t n);
-void *__real_realloc(void *p, size_t n);
-void *__real_aligned_alloc(size_t a, size_t n);
-int __real_posix_memalign(void **p, size_t a, size_t n);
-void __real_free(void *p);
-
-static long countdown = -1; /* allocations left before one fails; < 0: none fails */
-static long injected;       /* failures injected so far */
-static long live;           /* blocks allocated through the wrappers and not freed */
-
-static bool fail_now(void)
-{
-    if (countdown < 0) return false;
-    if (countdown-- > 0) return false;
-    injected++;
-    return true;
-}
-
-/* A block handed out: count it. */
-static void *counted(void *p)
-{
-    live += p != NULL;
-    return p;
-}
-
-void *__wrap_malloc(size_t n)
-{
-    return fail_now() ? NULL : counted(__real_malloc(n));
-}
-
-void *__wrap_calloc(size_t k, size_t n)
-{
-    return fail_now() ? NULL : counted(__real_calloc(k, n));
-}
-
-void *__wrap_realloc(void *p, size_t n)
-{
-    if (fail_now()) return NULL;
-    void *q = __real_realloc(p, n);
-    live += !p && q;
-    return q;
-}
-
-void *__wrap_aligned_alloc(size_t a, size_t n)
-{
-    return fail_now() ? NULL : counted(__real_aligned_alloc(a, n));
-}
-
-int __wrap_posix_memalign(void **p, size_t a, size_t n)
-{
-    if (fail_now()) return 12; /* ENOMEM */
-    int rc = __real_posix_memalign(p, a, n);
-    live += rc == 0;
-    return rc;
-}
-
-void __wrap_free(void *p)
-{
-    live -= p != NULL;
-    __real_free(p);
-}
 
 /* ---- scenarios: each returns a MODEL_* code and frees everything it allocated ---- */
 
@@ -119,8 +57,7 @@ static bool consistent(const scene *sc, const model *m)
     }
     model_summary s;
     model_get_summary(m, &s);
-    long saved = countdown;
-    countdown = -1;
+    long saved = alloc_fail_disarm();
     model_hist h = {0};
     bool ok = model_get_histogram(m, &h, NULL) == MODEL_OK && isfinite(s.cells) && isfinite(s.time);
     double cells = 0;
@@ -128,7 +65,7 @@ static bool consistent(const scene *sc, const model *m)
         cells += h.v[i].count;
     if (s.integral) ok = ok && cells == s.cells;
     model_hist_free(&h);
-    countdown = saved;
+    alloc_fail_rearm(saved);
     return ok;
 }
 
@@ -141,15 +78,14 @@ static bool same(const scene *sc, const model *a, const model *b)
     model_get_summary(b, &y);
     bool ok = x.cells == y.cells && x.ruptures == y.ruptures && x.time == y.time &&
               x.total_sides == y.total_sides && x.max_sides == y.max_sides;
-    long saved = countdown;
-    countdown = -1;
+    long saved = alloc_fail_disarm();
     model_hist ha = {0}, hb = {0};
     ok = ok && model_get_histogram(a, &ha, NULL) == MODEL_OK &&
          model_get_histogram(b, &hb, NULL) == MODEL_OK && ha.n == hb.n &&
          memcmp(ha.v, hb.v, ha.n * sizeof *ha.v) == 0;
     model_hist_free(&ha);
     model_hist_free(&hb);
-    countdown = saved;
+    alloc_fail_rearm(saved);
     if (ok && sc->cls == &network_class) {
         const dcel *da = net_dcel(a), *db = net_dcel(b);
         ok = da->nh == db->nh && memcmp(da->he, db->he, da->nh * sizeof *da->he) == 0;
@@ -163,21 +99,20 @@ static bool same(const scene *sc, const model *a, const model *b)
 /* Fail the k-th allocation of create (k = 0, 1, ...) until create needs fewer. */
 static void sweep_create(const scene *sc)
 {
-    long base = live, k = 0;
+    long base = alloc_fail_live(), k = 0;
     for (;; k++) {
-        countdown = k;
-        injected = 0;
+        alloc_fail_arm(k);
         model *m;
         int rc = create(sc, &m);
-        bool hit = injected > 0;
-        countdown = -1;
+        bool hit = alloc_fail_injected() > 0;
+        alloc_fail_disarm();
         if (m) {
             CHECKF(consistent(sc, m), "%s", sc->name);
             model_free(m);
         }
-        CHECKF(live == base, "%s: %ld blocks leaked with allocation %ld failing", sc->name,
-               live - base, k);
-        live = base;
+        CHECKF(alloc_fail_live() == base, "%s: %ld blocks leaked with allocation %ld failing",
+               sc->name, alloc_fail_live() - base, k);
+        base = alloc_fail_live();
         if (!hit) {
             CHECKF(rc == MODEL_OK, "%s: create failed without an injected failure", sc->name);
             break;
@@ -199,11 +134,10 @@ static void sweep_step(const scene *sc)
     if (create(sc, &refm) != MODEL_OK) return;
     model_step_result ref;
     CHECK(model_step(refm, &sc->step, &ref, NULL) == MODEL_OK);
-    long base = live;
+    long base = alloc_fail_live();
     for (;; k++) {
         if (create(sc, &m) != MODEL_OK) break;
-        countdown = k;
-        injected = 0;
+        alloc_fail_arm(k);
         model_step_result res;
         model_error err = {0};
         int rc = model_step(m, &sc->step, &res, &err);
@@ -213,8 +147,8 @@ static void sweep_step(const scene *sc)
         model_buf b = {0};
         int rs = model_get_svg(m, &b, NULL);
         model_buf_free(&b);
-        bool hit = injected > 0;
-        countdown = -1;
+        bool hit = alloc_fail_injected() > 0;
+        alloc_fail_disarm();
         CHECKF(rc == MODEL_OK || rc == MODEL_ENOMEM, "%s: step gave %d (%s)", sc->name, rc,
                err.msg);
         CHECKF(rh == MODEL_OK || rh == MODEL_ENOMEM, "%s: histogram gave %d", sc->name, rh);
@@ -239,9 +173,9 @@ static void sweep_step(const scene *sc)
                    "%s: allocation %ld failed, and the retry ended elsewhere", sc->name, k);
         }
         model_free(m);
-        CHECKF(live == base, "%s: %ld blocks leaked with allocation %ld failing", sc->name,
-               live - base, k);
-        live = base;
+        CHECKF(alloc_fail_live() == base, "%s: %ld blocks leaked with allocation %ld failing",
+               sc->name, alloc_fail_live() - base, k);
+        base = alloc_fail_live();
         if (!hit) break;
     }
     model_free(refm);

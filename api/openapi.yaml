@@ -390,6 +390,8 @@ paths:
       tags: [sessions]
       summary: Statistics of the current state, as the model computes them.
       description: >-
+        Computed off the HTTP workers (once for the readers that ask at the same time, bounded by
+        --max-renders and counted against --memory-budget: 503 limit-exceeded otherwise).
         Every model: cells, mean_sides, mu2 (variance of the side number). Network sessions add
         aboav_weaire (rows n, cells, m, n_m), aboav_a, aboav_mu2, weaire_mean_n_m, m_uncorrelated,
         neighbour_side_correlation and, with geometry, lewis (rows n, cells, mean_area,
@@ -454,6 +456,11 @@ paths:
       operationId: getSeries
       tags: [series]
       summary: The session's recorded points, as JSON columns or CSV (`?format=csv` or `Accept text/csv`).
+      description: >-
+        Built off the HTTP workers, once for the readers that ask for the same points at the same
+        time, and counted against --memory-budget until the last of them has been sent it (503
+        limit-exceeded when it does not fit, or when --max-renders answers are being built). 409
+        session-busy if the session starts another recording while its answer is being built.
       responses:
         "200":
           description: The points recorded so far (JSON carries the session's provenance; CSV has a header row and one row per point).
@@ -466,6 +473,7 @@ paths:
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
@@ -810,7 +818,7 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     Conflict:
-      description: The session is busy with another step (or recording cannot start mid-step), or the ensemble is not done (not-done).
+      description: The session is busy with another step (or recording cannot start mid-step, or it started another recording while its series was being built), or the ensemble is not done (not-done).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}

@@ -374,68 +374,80 @@ static bool q_shown(const ensj_spec *s, size_t q)
     return q != ENS_Q_ERR || s->spec.cls->deterministic;
 }
 
-static json_t *jnum(double x)
+/* "name":[...],... of v[i * stride + q] over the times (the members of a columns object). */
+static int columns(model_buf *b, const ensj_spec *s, const double *v, size_t stride)
 {
-    return isfinite(x) ? json_real(x) : json_null();
+    char buf[16];
+    bool first = true;
+    int rc = MODEL_OK;
+    for (size_t q = 0; q < stride && !rc; q++) {
+        if (!q_shown(s, q)) continue;
+        if (!first) rc = model_buf_append(b, ",", 1);
+        first = false;
+        if (!rc) rc = jm_buf_str(b, q_name(&s->spec, q, buf));
+        if (!rc) rc = model_buf_append(b, ":[", 2);
+        for (size_t i = 0; i < s->spec.ntimes && !rc; i++) {
+            if (i) rc = model_buf_append(b, ",", 1);
+            if (!rc) rc = jm_buf_real(b, v[i * stride + q]);
+        }
+        if (!rc) rc = model_buf_append(b, "]", 1);
+    }
+    return rc;
 }
 
-/* {"t": [...], "cells": [...], ...} from v[i * stride + q] over the times. */
-static json_t *columns(const ensj_spec *s, const double *v, size_t stride)
+/* The result written straight into text (a jansson tree of a paths result would take about
+ * ten times its text): the members in the order and form jm_dumps gives them. */
+static int write_json(model_buf *b, const ensj_spec *s, const ens_result *r, const json_t *prov)
 {
-    json_t *o = json_object();
-    char buf[16];
-    for (size_t q = 0; q < stride; q++) {
-        if (!q_shown(s, q)) continue;
-        json_t *a = json_array();
-        for (size_t i = 0; i < s->spec.ntimes; i++)
-            json_array_append_new(a, jnum(v[i * stride + q]));
-        json_object_set_new(o, q_name(&s->spec, q, buf), a);
+    int rc = model_buf_append(b, "{\"model\":", 9);
+    if (!rc) rc = jm_buf_str(b, s->spec.cls->name);
+    if (!rc) rc = model_buf_append(b, ",\"preset\":", 10);
+    if (!rc) rc = jm_buf_str(b, s->spec.params.preset);
+    if (!rc)
+        rc = model_buf_printf(b,
+                              ",\"initial_cells\":%lld,\"replicas\":%lld,\"seed\":%lld,\"K\":%lld",
+                              (long long)r->initial_cells, (long long)r->replicas,
+                              (long long)s->spec.params.seed, (long long)s->spec.kmax);
+    if (!rc) rc = model_buf_append(b, ",\"times\":[", 10);
+    for (size_t i = 0; i < s->spec.ntimes && !rc; i++) {
+        if (i) rc = model_buf_append(b, ",", 1);
+        if (!rc) rc = jm_buf_real(b, s->spec.times[i]);
     }
-    return o;
+    if (!rc) rc = model_buf_append(b, "],\"mean\":{", 10);
+    if (!rc) rc = columns(b, s, r->mean, r->nq);
+    if (!rc) rc = model_buf_append(b, "},\"se\":{", 8);
+    if (!rc) rc = columns(b, s, r->se, r->nq);
+    if (!rc) rc = model_buf_append(b, "}", 1);
+    if (r->values && !rc) {
+        rc = model_buf_append(b, ",\"paths\":[", 10);
+        for (uint64_t k = 0; k < r->replicas && !rc; k++) {
+            rc = model_buf_append(b, k ? ",{" : "{", k ? 2 : 1);
+            if (!rc) rc = columns(b, s, r->values + k * r->ntimes * r->nq, r->nq);
+            if (!rc)
+                rc = model_buf_printf(b, ",\"replica\":%lld,\"seed\":%lld}", (long long)k,
+                                      (long long)ens_replica_seed(s->spec.params.seed, k));
+        }
+        if (!rc) rc = model_buf_append(b, "]", 1);
+    }
+    if (!rc) rc = model_buf_append(b, ",\"provenance\":", 14);
+    if (!rc) rc = jm_buf_json(b, prov);
+    if (!rc) rc = model_buf_append(b, "}\n", 2); /* a text file: ends with a newline */
+    return rc;
 }
 
 static char *render_json(const ensj_spec *s, const ens_result *r, size_t *len)
 {
-    json_t *times = json_array();
-    for (size_t i = 0; i < s->spec.ntimes; i++)
-        json_array_append_new(times, json_real(s->spec.times[i]));
-    json_t *o = json_object();
-    json_object_set_new(o, "model", json_string(s->spec.cls->name));
-    json_object_set_new(o, "preset", json_string(s->spec.params.preset));
-    json_object_set_new(o, "initial_cells", json_integer((json_int_t)r->initial_cells));
-    json_object_set_new(o, "replicas", json_integer((json_int_t)r->replicas));
-    json_object_set_new(o, "seed", json_integer((json_int_t)s->spec.params.seed));
-    json_object_set_new(o, "K", json_integer(s->spec.kmax));
-    json_object_set_new(o, "times", times);
-    json_object_set_new(o, "mean", columns(s, r->mean, r->nq));
-    json_object_set_new(o, "se", columns(s, r->se, r->nq));
-    if (r->values) {
-        json_t *paths = json_array();
-        for (uint64_t k = 0; k < r->replicas; k++) {
-            json_t *p = columns(s, r->values + k * r->ntimes * r->nq, r->nq);
-            json_object_set_new(p, "replica", json_integer((json_int_t)k));
-            json_object_set_new(p, "seed",
-                                json_integer((json_int_t)ens_replica_seed(s->spec.params.seed, k)));
-            json_array_append_new(paths, p);
-        }
-        json_object_set_new(o, "paths", paths);
-    }
     json_t *prov = ensj_provenance(s);
-    if (!prov) {
-        json_decref(o);
+    if (!prov) return NULL;
+    model_buf b = {0};
+    int rc = write_json(&b, s, r, prov);
+    json_decref(prov);
+    if (rc) {
+        model_buf_free(&b);
         return NULL;
     }
-    json_object_set_new(o, "provenance", prov);
-    char *text = jm_dumps(o, len);
-    json_decref(o);
-    char *nl = text ? realloc(text, *len + 2) : NULL; /* a text file: ends with a newline */
-    if (!nl) {
-        free(text);
-        return NULL;
-    }
-    nl[(*len)++] = '\n';
-    nl[*len] = '\0';
-    return nl;
+    *len = b.len;
+    return b.data;
 }
 
 static int csv_num(model_buf *b, double x)

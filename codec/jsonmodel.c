@@ -492,6 +492,38 @@ static char *shorten_reals(const char *text, size_t *len)
     return b.data;
 }
 
+int jm_buf_real(model_buf *b, double x)
+{
+    if (!isfinite(x)) return model_buf_append(b, "null", 4);
+    char num[40];
+    int k = shortest_real(x, num, sizeof num);
+    return model_buf_append(b, num, (size_t)k);
+}
+
+int jm_buf_int(model_buf *b, long long v)
+{
+    return model_buf_printf(b, "%lld", v);
+}
+
+int jm_buf_str(model_buf *b, const char *s)
+{
+    json_t *j = json_string(s);
+    char *text = j ? json_dumps(j, JSON_ENCODE_ANY | JSON_COMPACT) : NULL;
+    json_decref(j);
+    int rc = text ? model_buf_append(b, text, strlen(text)) : MODEL_ENOMEM;
+    free(text);
+    return rc;
+}
+
+int jm_buf_json(model_buf *b, const json_t *j)
+{
+    size_t len = 0;
+    char *text = jm_dumps(j, &len);
+    int rc = text ? model_buf_append(b, text, len) : MODEL_ENOMEM;
+    free(text);
+    return rc;
+}
+
 char *jm_dumps(const json_t *j, size_t *len)
 {
     char *text = j ? json_dumps(j, JSON_COMPACT | JSON_REAL_PRECISION(17)) : NULL;

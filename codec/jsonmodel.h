@@ -57,6 +57,15 @@ int jm_get_uint(json_t *v, uint64_t max, uint64_t *out);
  * malloc'd, NUL-terminated, *len bytes; NULL on allocation or encoding failure. */
 char *jm_dumps(const json_t *j, size_t *len);
 
+/* Streaming JSON, for answers too large to build as a jansson tree first (a tree takes about
+ * ten times its text): append to b a real as jm_dumps writes it (shortest round-trip form;
+ * null if not finite), an integer, a string (quoted and escaped as jansson does) or j's
+ * jm_dumps text. 0, or MODEL_ENOMEM. */
+int jm_buf_real(model_buf *b, double x);
+int jm_buf_int(model_buf *b, long long v);
+int jm_buf_str(model_buf *b, const char *s);
+int jm_buf_json(model_buf *b, const json_t *j);
+
 /* A class's description: name, presets, options. */
 json_t *jm_class(const model_class *c);
 

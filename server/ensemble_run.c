@@ -423,22 +423,17 @@ json_t *ens_entry_state(ens_table *t, ens_entry *e)
     return o;
 }
 
-ens_result_status ens_entry_result(ens_table *t, ens_entry *e, bool csv, char **text, size_t *len,
-                                   const char **state)
+ens_result_status ens_entry_result(ens_table *t, ens_entry *e, bool csv, const char **text,
+                                   size_t *len, const char **state)
 {
     pthread_mutex_lock(&t->lock);
     ens_result_status rc = ENS_RESULT_OK;
     *state = state_names[e->state];
     if (e->state != ENS_DONE) {
         rc = ENS_RESULT_NOT_DONE;
-    } else {
-        const char *src = csv ? e->csv : e->json;
+    } else { /* set once when it ended, freed with e: the caller's handle keeps it */
+        *text = csv ? e->csv : e->json;
         *len = csv ? e->csv_len : e->json_len;
-        *text = malloc(*len + 1);
-        if (*text)
-            memcpy(*text, src, *len + 1);
-        else
-            rc = ENS_RESULT_NOMEM;
     }
     pthread_mutex_unlock(&t->lock);
     return rc;

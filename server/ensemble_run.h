@@ -47,10 +47,12 @@ json_t *ens_entry_state(ens_table *t, ens_entry *e);
 struct ev_ring;
 struct ev_ring *ens_entry_events(ens_entry *e);
 
-typedef enum { ENS_RESULT_OK = 0, ENS_RESULT_NOT_DONE, ENS_RESULT_NOMEM } ens_result_status;
-/* The result text of a finished ensemble (malloc'd copy, JSON or CSV), or why not. On
+typedef enum { ENS_RESULT_OK = 0, ENS_RESULT_NOT_DONE } ens_result_status;
+/* The result text of a finished ensemble (JSON or CSV, *len bytes), or why not. The text is
+ * e's own, rendered once when it ended and counted in its reservation: it stays valid while
+ * the caller holds its handle on e (readers share it; nothing is copied). On
  * ENS_RESULT_NOT_DONE *state names the state ("queued", "running", "cancelled", "failed"). */
-ens_result_status ens_entry_result(ens_table *t, ens_entry *e, bool csv, char **text, size_t *len,
-                                   const char **state);
+ens_result_status ens_entry_result(ens_table *t, ens_entry *e, bool csv, const char **text,
+                                   size_t *len, const char **state);
 
 #endif

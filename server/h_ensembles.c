@@ -116,6 +116,19 @@ int h_wants_csv(http_req *r)
     return accept && strstr(accept, "text/csv") ? 1 : 0;
 }
 
+/* A result being sent: the entry's handle, released once MHD frees the response. */
+typedef struct result_hold {
+    ens_table *t;
+    ens_entry *e;
+} result_hold;
+
+static void result_sent(void *arg)
+{
+    result_hold *h = arg;
+    ens_entry_release(h->t, h->e);
+    free(h);
+}
+
 enum MHD_Result h_ensemble_result(http_req *r)
 {
     int csv = h_wants_csv(r);
@@ -124,17 +137,29 @@ enum MHD_Result h_ensemble_result(http_req *r)
     enum MHD_Result sent;
     ens_entry *e = lookup(r, &sent);
     if (!e) return sent;
-    char *text = NULL;
+    ens_table *t = r->server->ensembles;
+    const char *text = NULL, *state;
     size_t len = 0;
-    const char *state;
-    ens_result_status rc = ens_entry_result(r->server->ensembles, e, csv, &text, &len, &state);
-    ens_entry_release(r->server->ensembles, e);
-    if (rc == ENS_RESULT_NOT_DONE)
+    if (ens_entry_result(t, e, csv, &text, &len, &state) == ENS_RESULT_NOT_DONE) {
+        ens_entry_release(t, e);
         return http_problem(r, 409, "not-done",
                             "ensemble '%s' is %s: a result exists only once it is done", r->args[0],
                             state);
-    if (rc) return http_problem(r, 503, "out-of-memory", "out of memory");
-    return http_raw(r, 200, csv ? "text/csv; charset=utf-8" : "application/json", text, len);
+    }
+    /* every reader is sent the entry's one text: a stalled reader holds a handle, no copy */
+    result_hold *h = malloc(sizeof *h);
+    struct MHD_Response *resp = h ? MHD_create_response_from_buffer_with_free_callback_cls(
+                                        len, (void *)text, result_sent, h)
+                                  : NULL;
+    if (!resp) {
+        free(h);
+        ens_entry_release(t, e);
+        return http_problem(r, 503, "out-of-memory", "out of memory");
+    }
+    *h = (result_hold){t, e};
+    MHD_add_response_header(resp, "Content-Type",
+                            csv ? "text/csv; charset=utf-8" : "application/json");
+    return http_queue(r, 200, resp);
 }
 
 enum MHD_Result h_ensemble_cancel(http_req *r)

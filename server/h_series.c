@@ -7,6 +7,8 @@
 #include <string.h>
 
 #include "http.h"
+#include "jsonmodel.h"
+#include "render.h"
 #include "jsonensemble.h"
 #include "series.h"
 #include "store.h"
@@ -102,6 +104,45 @@ enum MHD_Result h_session_record(http_req *r)
     return sent;
 }
 
+/* A series answer being built (render.h): the session (a handle) and the points it shows. */
+typedef struct series_job {
+    srv *sv;
+    session *s;
+    uint64_t serial;
+    size_t count;
+    bool csv;
+} series_job;
+
+static void series_job_free(void *arg)
+{
+    series_job *j = arg;
+    sess_release(j->sv->table, j->s);
+    free(j);
+}
+
+static int render_series(void *arg, char **text, size_t *len, render_error *err)
+{
+    series_job *j = arg;
+    bool gone = false;
+    series_copy *c = sess_series_copy(j->s, j->serial, j->count, &gone);
+    if (gone) { /* replaced (POST .../record) since it was asked for */
+        err->status = 409;
+        err->type = "session-busy";
+        snprintf(err->msg, sizeof err->msg,
+                 "session '%s' started another recording while this answer was being built; ask "
+                 "again",
+                 sess_id(j->s));
+        return -1;
+    }
+    size_t plen = 0;
+    char *prov = c && !j->csv ? jm_dumps(sess_provenance(j->s), &plen) : NULL;
+    if (c && (j->csv || prov))
+        *text = series_copy_render(c, sess_class(j->s), prov, plen, j->csv, len);
+    free(prov);
+    series_copy_free(c);
+    return *text ? 0 : -1;
+}
+
 enum MHD_Result h_session_series(http_req *r)
 {
     int csv = h_wants_csv(r);
@@ -110,15 +151,27 @@ enum MHD_Result h_session_series(http_req *r)
     enum MHD_Result sent;
     session *s = h_lookup(r, &sent);
     if (!s) return sent;
-    size_t len = 0;
-    bool none = false;
-    char *text = sess_series_text(s, csv, &len, &none);
-    char id[24];
-    snprintf(id, sizeof id, "%s", sess_id(s));
-    sess_release(r->server->table, s);
-    if (none)
+    series_job *j = calloc(1, sizeof *j);
+    if (!j) {
+        sess_release(r->server->table, s);
+        return http_problem(r, 503, "out-of-memory", "out of memory");
+    }
+    *j = (series_job){.sv = r->server, .s = s, .csv = csv};
+    size_t bound;
+    if (!sess_series_info(s, csv, &j->serial, &j->count, &bound)) {
+        char id[24];
+        snprintf(id, sizeof id, "%s", sess_id(s));
+        series_job_free(j);
         return http_problem(r, 404, "no-series",
                             "session '%s' records no series (POST /v1/sessions/%s/record)", id, id);
-    if (!text) return http_problem(r, 503, "out-of-memory", "out of memory");
-    return http_raw(r, 200, csv ? "text/csv; charset=utf-8" : "application/json", text, len);
+    }
+    render_req q = {.version = j->count,
+                    .bound = bound,
+                    .ctype = csv ? "text/csv; charset=utf-8" : "application/json",
+                    .fn = render_series,
+                    .ctx = j,
+                    .ctx_free = series_job_free};
+    snprintf(q.key, sizeof q.key, "series/%s/%llu/%s", sess_id(s), (unsigned long long)j->serial,
+             csv ? "csv" : "json");
+    return render_answer(r, &q);
 }

@@ -56,7 +56,8 @@ struct srv {
     struct MHD_Daemon *mhd;
     int listen_fd;       /* after http_quiesce: the listen socket, closed by http_stop; else -1 */
     atomic_uint waiting; /* requests suspended by http_wait and not yet completed */
-    atomic_uint renders; /* snapshot pictures being built or sent (at most max_renders) */
+    atomic_uint renders; /* heavy answers being built and pictures being sent (max_renders) */
+    struct render_hub *renders_hub; /* heavy answers shared by their readers (render.h) */
 };
 
 /* Start serving (MHD thread pool). Returns 0, or -1 with a message in err. */

@@ -6,12 +6,15 @@
 
 #include "ensemble_run.h"
 #include "events.h"
+#include "render.h"
 #include "store.h"
 
 /* Free what srv_open built (each part may be NULL). */
 static void free_parts(srv *s)
 {
-    ev_hub_free(s->events);       /* every stream is gone with the HTTP daemon */
+    ev_hub_free(s->events);          /* every stream is gone with the HTTP daemon */
+    render_hub_free(s->renders_hub); /* every response and render thread is gone too */
+    s->renders_hub = NULL;
     ens_table_free(s->ensembles); /* cancels and waits for the running ensemble */
     sess_table_free(s->table);    /* waits for background steps, frees every session */
     store_close(s->store);        /* after the last step is stored */
@@ -30,7 +33,8 @@ int srv_open(srv *s, FILE *log, char *err, size_t errlen)
     s->table = sess_table_new(&s->cfg);
     s->ensembles = s->table ? ens_table_new(&s->cfg, s->table) : NULL;
     s->events = ev_hub_new(&s->cfg);
-    if (!s->metrics || !s->table || !s->ensembles || !s->events) {
+    s->renders_hub = render_hub_new();
+    if (!s->metrics || !s->table || !s->ensembles || !s->events || !s->renders_hub) {
         snprintf(err, errlen, "out of memory");
         free_parts(s);
         return -1;

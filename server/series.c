@@ -8,6 +8,8 @@
 #include <jansson.h>
 #include <math.h>
 #include <pthread.h>
+#include <stdatomic.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -20,8 +22,11 @@ struct sess_series {
     double *pts;          /* rec_ntimes rows of rec_stride (rec_width(kmax), statistics) */
     size_t count;
     unsigned kmax;
-    size_t w; /* doubles per point: rec_stride */
+    size_t w;        /* doubles per point: rec_stride */
+    uint64_t serial; /* series_serial */
 };
+
+static atomic_uint_fast64_t next_serial = 1;
 
 static void on_point(void *ctx, size_t i, const double *point)
 {
@@ -52,6 +57,7 @@ sess_series *series_new(const double *times, size_t n, unsigned kmax, const char
     }
     s->kmax = kmax;
     s->w = rec_stride(s->rec);
+    s->serial = atomic_fetch_add(&next_serial, 1);
     s->pts = malloc(n * s->w * sizeof *s->pts);
     if (!s->pts) {
         rec_free(s->rec);
@@ -92,14 +98,25 @@ int series_step(sess_series *s, model *m, const model_step_req *req, model_step_
 
 /* ---- rendering ---- */
 
+/* What a rendering reads, copied out of the series (under its lock) so that it renders
+ * with no lock held and whatever happens to the series meanwhile. */
+struct series_copy {
+    unsigned kmax;
+    size_t w, count, nstats;
+    const char *stats[REC_STATS_MAX]; /* model_stat_name's static names */
+    double *times;                    /* every recording time (rec_ntimes) */
+    size_t ntimes;
+    double *pts; /* count points of w doubles */
+};
+
 /* Column c of a point: t, cells, gel_fraction, [error_estimate], p3..pK, the statistics. */
-static size_t ncols(const sess_series *s, bool err_col)
+static size_t ncols(const series_copy *s, bool err_col)
 {
-    return 3 + (err_col ? 1 : 0) + (s->kmax - 2) + rec_nstats(s->rec);
+    return 3 + (err_col ? 1 : 0) + (s->kmax - 2) + s->nstats;
 }
 
 /* Column c's name (a static string or buf) and its source column in a point. */
-static const char *col_name(const sess_series *s, bool err_col, size_t c, char *buf, size_t cap,
+static const char *col_name(const series_copy *s, bool err_col, size_t c, char *buf, size_t cap,
                             size_t *src)
 {
     static const char *const fixed[] = {"t", "cells", "gel_fraction", "error_estimate"};
@@ -114,84 +131,125 @@ static const char *col_name(const sess_series *s, bool err_col, size_t c, char *
         return buf;
     }
     *src = rec_width(s->kmax) + c - nf - np;
-    return rec_stat_name(s->rec, c - nf - np);
+    return s->stats[c - nf - np];
 }
 
 /* Value of column src of point p (p_n = L_n / cells; the statistics as recorded). */
-static double value(const sess_series *s, const double *p, size_t src)
+static double value(unsigned kmax, const double *p, size_t src)
 {
-    if (src < REC_L3 || src >= rec_width(s->kmax)) return p[src];
+    if (src < REC_L3 || src >= rec_width(kmax)) return p[src];
     return p[REC_CELLS] > 0 ? p[src] / p[REC_CELLS] : 0;
 }
 
-/* The statistics recorded, as a list of names. */
-static json_t *stats_list(const sess_series *s)
+/* The JSON written straight into b (as jm_dumps would give the object of series.h). */
+static int write_json(model_buf *b, const series_copy *s, bool err_col, const char *prov,
+                      size_t plen)
 {
-    json_t *a = json_array();
-    for (size_t j = 0; j < rec_nstats(s->rec); j++)
-        json_array_append_new(a, json_string(rec_stat_name(s->rec, j)));
-    return a;
-}
-
-static char *render_json(sess_series *s, const double *pts, size_t count, bool err_col,
-                         const json_t *prov, size_t *len)
-{
-    size_t w = s->w;
-    json_t *o = json_object(), *times = json_array();
-    const double *tv = rec_times(s->rec);
-    for (size_t i = 0; i < rec_ntimes(s->rec); i++)
-        json_array_append_new(times, json_real(tv[i]));
-    json_object_set_new(o, "K", json_integer(s->kmax));
-    json_object_set_new(o, "times", times);
-    json_object_set_new(o, "points", json_integer((json_int_t)count));
-    if (rec_nstats(s->rec)) json_object_set_new(o, "statistics", stats_list(s));
-    char buf[16];
-    for (size_t c = 0; c < ncols(s, err_col); c++) {
-        size_t src;
-        const char *name = col_name(s, err_col, c, buf, sizeof buf, &src);
-        json_t *a = json_array();
-        for (size_t i = 0; i < count; i++) {
-            double x = value(s, pts + i * w, src);
-            json_array_append_new(a, isfinite(x) ? json_real(x) : json_null());
+    int rc = model_buf_printf(b, "{\"K\":%u,\"times\":[", s->kmax);
+    for (size_t i = 0; i < s->ntimes && !rc; i++) {
+        if (i) rc = model_buf_append(b, ",", 1);
+        if (!rc) rc = jm_buf_real(b, s->times[i]);
+    }
+    if (!rc) rc = model_buf_printf(b, "],\"points\":%zu", s->count);
+    if (s->nstats && !rc) {
+        rc = model_buf_append(b, ",\"statistics\":[", 15);
+        for (size_t j = 0; j < s->nstats && !rc; j++) {
+            if (j) rc = model_buf_append(b, ",", 1);
+            if (!rc) rc = jm_buf_str(b, s->stats[j]);
         }
-        json_object_set_new(o, name, a);
+        if (!rc) rc = model_buf_append(b, "]", 1);
     }
-    /* a copy: the session's object is read by other threads, and refcounts are writes */
-    if (prov) json_object_set_new(o, "provenance", json_deep_copy(prov));
-    char *text = jm_dumps(o, len);
-    json_decref(o);
-    char *nl = text ? realloc(text, *len + 2) : NULL;
-    if (!nl) {
-        free(text);
-        return NULL;
-    }
-    nl[(*len)++] = '\n';
-    nl[*len] = '\0';
-    return nl;
-}
-
-static char *render_csv(sess_series *s, const double *pts, size_t count, bool err_col, size_t *len)
-{
-    size_t w = s->w;
-    model_buf b = {0};
     char buf[16];
-    int rc = model_buf_append(&b, "time", 4);
     for (size_t c = 0; c < ncols(s, err_col) && !rc; c++) {
         size_t src;
-        rc = model_buf_printf(&b, ",%s", col_name(s, err_col, c, buf, sizeof buf, &src));
+        const char *name = col_name(s, err_col, c, buf, sizeof buf, &src);
+        rc = model_buf_append(b, ",", 1);
+        if (!rc) rc = jm_buf_str(b, name);
+        if (!rc) rc = model_buf_append(b, ":[", 2);
+        for (size_t i = 0; i < s->count && !rc; i++) {
+            if (i) rc = model_buf_append(b, ",", 1);
+            if (!rc) rc = jm_buf_real(b, value(s->kmax, s->pts + i * s->w, src));
+        }
+        if (!rc) rc = model_buf_append(b, "]", 1);
     }
-    if (!rc) rc = model_buf_append(&b, "\n", 1);
-    const double *tv = rec_times(s->rec);
-    for (size_t i = 0; i < count && !rc; i++) {
-        rc = model_buf_printf(&b, "%.17g", tv[i]);
+    if (prov && !rc) rc = model_buf_append(b, ",\"provenance\":", 14);
+    if (prov && !rc) rc = model_buf_append(b, prov, plen);
+    if (!rc) rc = model_buf_append(b, "}\n", 2);
+    return rc;
+}
+
+static int write_csv(model_buf *b, const series_copy *s, bool err_col)
+{
+    char buf[16];
+    int rc = model_buf_append(b, "time", 4);
+    for (size_t c = 0; c < ncols(s, err_col) && !rc; c++) {
+        size_t src;
+        rc = model_buf_printf(b, ",%s", col_name(s, err_col, c, buf, sizeof buf, &src));
+    }
+    if (!rc) rc = model_buf_append(b, "\n", 1);
+    for (size_t i = 0; i < s->count && !rc; i++) {
+        rc = model_buf_printf(b, "%.17g", s->times[i]);
         for (size_t c = 0; c < ncols(s, err_col) && !rc; c++) {
             size_t src;
             col_name(s, err_col, c, buf, sizeof buf, &src);
-            double x = value(s, pts + i * w, src);
-            rc = isfinite(x) ? model_buf_printf(&b, ",%.17g", x) : model_buf_append(&b, ",", 1);
+            double x = value(s->kmax, s->pts + i * s->w, src);
+            rc = isfinite(x) ? model_buf_printf(b, ",%.17g", x) : model_buf_append(b, ",", 1);
         }
-        if (!rc) rc = model_buf_append(&b, "\n", 1);
+        if (!rc) rc = model_buf_append(b, "\n", 1);
     }
+    return rc;
+}
+
+size_t series_text_bound(sess_series *s, size_t count, bool csv)
+{
+    /* a number is at most 24 characters and its separator; a point is also copied */
+    size_t cols = 4 + (s->kmax - 2) + rec_nstats(s->rec) + 1;
+    double numbers = (double)count * (double)cols + (double)rec_ntimes(s->rec);
+    double copy = (double)(count * s->w + rec_ntimes(s->rec)) * sizeof(double);
+    double text = 25.0 * numbers + 64.0 * (double)cols + 4096;
+    (void)csv; /* CSV writes the same numbers at most as long (%.17g) */
+    double all = copy + text + sizeof(series_copy);
+    return all >= (double)SIZE_MAX ? SIZE_MAX : (size_t)all;
+}
+
+series_copy *series_copy_take(sess_series *s, size_t count)
+{
+    series_copy *c = calloc(1, sizeof *c);
+    if (!c) return NULL;
+    c->kmax = s->kmax;
+    c->w = s->w;
+    c->nstats = rec_nstats(s->rec);
+    for (size_t j = 0; j < c->nstats; j++)
+        c->stats[j] = rec_stat_name(s->rec, j);
+    c->ntimes = rec_ntimes(s->rec);
+    c->times = malloc((c->ntimes ? c->ntimes : 1) * sizeof *c->times);
+    pthread_mutex_lock(&s->lock);
+    c->count = count < s->count ? count : s->count;
+    c->pts = malloc((c->count ? c->count : 1) * c->w * sizeof *c->pts);
+    if (c->pts) memcpy(c->pts, s->pts, c->count * c->w * sizeof *c->pts);
+    pthread_mutex_unlock(&s->lock);
+    if (!c->times || !c->pts) {
+        series_copy_free(c);
+        return NULL;
+    }
+    memcpy(c->times, rec_times(s->rec), c->ntimes * sizeof *c->times);
+    return c;
+}
+
+void series_copy_free(series_copy *c)
+{
+    if (!c) return;
+    free(c->times);
+    free(c->pts);
+    free(c);
+}
+
+char *series_copy_render(const series_copy *c, const model_class *cls, const char *prov,
+                         size_t plen, bool csv, size_t *len)
+{
+    bool err_col = cls->deterministic; /* the chains have no error estimate */
+    model_buf b = {0};
+    int rc = csv ? write_csv(&b, c, err_col) : write_json(&b, c, err_col, prov, plen);
     if (rc) {
         model_buf_free(&b);
         return NULL;
@@ -203,18 +261,18 @@ static char *render_csv(sess_series *s, const double *pts, size_t count, bool er
 char *series_render(sess_series *s, const model_class *cls, const json_t *prov, bool csv,
                     size_t *len)
 {
-    size_t w = s->w;
-    pthread_mutex_lock(&s->lock); /* copy, then render without the lock */
-    size_t count = s->count;
-    double *pts = malloc((count ? count : 1) * w * sizeof *pts);
-    if (pts) memcpy(pts, s->pts, count * w * sizeof *pts);
-    pthread_mutex_unlock(&s->lock);
-    if (!pts) return NULL;
-    bool err_col = cls->deterministic; /* the chains have no error estimate */
-    char *text = csv ? render_csv(s, pts, count, err_col, len)
-                     : render_json(s, pts, count, err_col, prov, len);
-    free(pts);
+    size_t plen = 0;
+    char *ptext = prov && !csv ? jm_dumps(prov, &plen) : NULL;
+    series_copy *c = prov && !csv && !ptext ? NULL : series_copy_take(s, SIZE_MAX);
+    char *text = c ? series_copy_render(c, cls, ptext, plen, csv, len) : NULL;
+    series_copy_free(c);
+    free(ptext);
     return text;
+}
+
+uint64_t series_serial(const sess_series *s)
+{
+    return s->serial;
 }
 
 size_t series_count(sess_series *s)
@@ -229,6 +287,9 @@ json_t *series_point_json(sess_series *s, const model_class *cls, size_t i)
 {
     size_t w = s->w;
     double p[w];
+    series_copy shape = {.kmax = s->kmax, .w = w, .nstats = rec_nstats(s->rec)};
+    for (size_t j = 0; j < shape.nstats; j++)
+        shape.stats[j] = rec_stat_name(s->rec, j);
     pthread_mutex_lock(&s->lock);
     bool have = i < s->count;
     if (have) memcpy(p, s->pts + i * w, w * sizeof *p);
@@ -239,10 +300,10 @@ json_t *series_point_json(sess_series *s, const model_class *cls, size_t i)
     json_object_set_new(o, "index", json_integer((json_int_t)i));
     json_object_set_new(o, "time", json_real(rec_times(s->rec)[i]));
     char buf[16];
-    for (size_t c = 0; c < ncols(s, err_col); c++) {
+    for (size_t c = 0; c < ncols(&shape, err_col); c++) {
         size_t src;
-        const char *name = col_name(s, err_col, c, buf, sizeof buf, &src);
-        double x = value(s, p, src);
+        const char *name = col_name(&shape, err_col, c, buf, sizeof buf, &src);
+        double x = value(s->kmax, p, src);
         json_object_set_new(o, name, isfinite(x) ? json_real(x) : json_null());
     }
     return o;

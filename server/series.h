@@ -48,6 +48,18 @@ int series_step(sess_series *s, model *m, const model_step_req *req, model_step_
 char *series_render(sess_series *s, const model_class *cls, const json_t *prov, bool csv,
                     size_t *len);
 
+/* The same in two parts, for a rendering with no lock held: a copy of the first count points
+ * (at most those taken) and what names them, then its text; prov is the provenance's
+ * jm_dumps text (plen bytes; NULL: none; JSON only). series_text_bound is what a copy of
+ * count points and its text hold at most, in bytes. */
+typedef struct series_copy series_copy;
+series_copy *series_copy_take(sess_series *s, size_t count); /* NULL on ENOMEM */
+char *series_copy_render(const series_copy *c, const model_class *cls, const char *prov,
+                         size_t plen, bool csv, size_t *len);
+void series_copy_free(series_copy *c);
+size_t series_text_bound(sess_series *s, size_t count, bool csv);
+/* A number no other series of this process has (what a rendering of it is keyed by). */
+uint64_t series_serial(const sess_series *s);
 /* Points taken so far. */
 size_t series_count(sess_series *s);
 /* Point i as one object with the columns of series_render's JSON ("index", "time", "t",

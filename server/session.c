@@ -530,11 +530,53 @@ sess_status sess_set_series(sess_table *t, session *s, sess_series *ser, size_t 
 
 char *sess_series_text(session *s, bool csv, size_t *len, bool *none)
 {
-    pthread_mutex_lock(&s->lock);
-    *none = !s->series;
-    char *text = s->series ? series_render(s->series, s->cls, s->provenance, csv, len) : NULL;
-    pthread_mutex_unlock(&s->lock);
+    uint64_t serial;
+    size_t count, bound;
+    *none = !sess_series_info(s, csv, &serial, &count, &bound);
+    if (*none) return NULL;
+    bool gone = false;
+    series_copy *c = sess_series_copy(s, serial, count, &gone);
+    size_t plen = 0;
+    char *prov = c && !csv ? jm_dumps(s->provenance, &plen) : NULL;
+    char *text = c && (csv || prov) ? series_copy_render(c, s->cls, prov, plen, csv, len) : NULL;
+    free(prov);
+    series_copy_free(c);
     return text;
+}
+
+bool sess_series_info(session *s, bool csv, uint64_t *serial, size_t *count, size_t *bound)
+{
+    pthread_mutex_lock(&s->lock);
+    bool has = s->series != NULL;
+    if (has) {
+        *serial = series_serial(s->series);
+        *count = series_count(s->series);
+        *bound = series_text_bound(s->series, *count, csv);
+    }
+    pthread_mutex_unlock(&s->lock);
+    return has;
+}
+
+series_copy *sess_series_copy(session *s, uint64_t serial, size_t count, bool *gone)
+{
+    pthread_mutex_lock(&s->lock);
+    *gone = !s->series || series_serial(s->series) != serial;
+    series_copy *c = *gone ? NULL : series_copy_take(s->series, count);
+    pthread_mutex_unlock(&s->lock);
+    return c;
+}
+
+uint64_t sess_version(session *s)
+{
+    pthread_mutex_lock(&s->lock);
+    uint64_t v = s->snap_ver;
+    pthread_mutex_unlock(&s->lock);
+    return v;
+}
+
+const json_t *sess_provenance(const session *s)
+{
+    return s->provenance;
 }
 
 sess_status sess_with_model(session *s, sess_model_fn fn, void *ctx, int *rc)

@@ -146,6 +146,18 @@ sess_status sess_set_series(sess_table *t, session *s, struct sess_series *ser, 
 /* The recorded series as JSON or CSV text (series_render); NULL with *none set when s
  * records nothing, NULL alone on allocation failure. */
 char *sess_series_text(session *s, bool csv, size_t *len, bool *none);
+/* For a rendering of s's series that no lock is held for: what it is keyed by (the series'
+ * serial, its points so far) and series_text_bound of them; false if s records nothing.
+ * Then a copy of those points (series_copy_take) if s still records that series: NULL with
+ * *gone set if it records another or none, NULL alone on ENOMEM. */
+struct series_copy;
+bool sess_series_info(session *s, bool csv, uint64_t *serial, size_t *count, size_t *bound);
+struct series_copy *sess_series_copy(session *s, uint64_t serial, size_t count, bool *gone);
+/* A number that changes whenever s's model may have (every snapshot): what a rendering of
+ * the model is keyed by. */
+uint64_t sess_version(session *s);
+/* The provenance object, fixed at creation: readable (never changed) through any handle. */
+const json_t *sess_provenance(const session *s);
 /* s's ring of live events (events.h), made on first use, with a reference the caller
  * releases (ev_ring_release); NULL once s is removed or on allocation failure. */
 struct ev_ring;

@@ -96,8 +96,17 @@ static int times_range(json_t *o, const ensj_limits *lim, bool open, const char 
     if (q + 1 > (double)lim->max_times) {
         e->status = 413;
         e->type = "limit-exceeded";
-        snprintf(e->msg, sizeof e->msg, "'times' gives %.0f times; the limit is %llu",
-                 floor(q + 1e-9) + 1, (unsigned long long)lim->max_times);
+        /* a count beyond 2^53 is not exact anyway: its magnitude, not 300 digits */
+        double count = floor(q + 1e-9) + 1;
+        char c[32];
+        if (!isfinite(count))
+            snprintf(c, sizeof c, "more than 1e308");
+        else if (count < 9007199254740992.0)
+            snprintf(c, sizeof c, "%.0f", count);
+        else
+            snprintf(c, sizeof c, "about %.3g", count);
+        snprintf(e->msg, sizeof e->msg, "'times' gives %s times; the limit is %llu", c,
+                 (unsigned long long)lim->max_times);
         return -1;
     }
     size_t k = (size_t)floor(q + 1e-9);

@@ -72,11 +72,12 @@ static enum MHD_Result send_snapshot(http_req *r, session *s, bool *held)
         return http_problem(r, 503, "out-of-memory", "%s", d.err.msg);
     }
     if (sess_table_reserve_bytes(sv->table, d.b.len) != SESS_OK) {
+        size_t len = d.b.len; /* read before the buffer is freed (which zeroes it) */
         model_buf_free(&d.b);
         return http_problem(r, 503, "limit-exceeded",
                             "the picture (%zu bytes) with what is held exceeds memory-budget = "
                             "%llu",
-                            d.b.len, (unsigned long long)sv->cfg.memory_budget);
+                            len, (unsigned long long)sv->cfg.memory_budget);
     }
     render_hold *h = malloc(sizeof *h);
     if (!h) {

@@ -248,8 +248,62 @@ static void test_render_limits(void)
     CHECK(daemon_stop(&d) == 0);
 }
 
+/* A picture over the budget: the 503 names its size (it was read after the buffer was
+ * freed: "0 bytes"). */
+static void test_snapshot_over_budget(void)
+{
+    const char *body = "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":20000,"
+                       "\"seed\":9,\"geometry\":true}";
+    test_daemon d;
+    CHECK(daemon_start(&d, NULL, NULL) == 0);
+    char id[32], path[96];
+    create_at(d.url, body, id);
+    long long held = reserved_bytes(d.url);
+    snprintf(path, sizeof path, "/v1/sessions/%s/snapshot.svg", id);
+    test_resp r;
+    CHECK(http_call(d.url, "GET", path, NULL, NULL, &r) == 0 && r.status == 200);
+    size_t svg = r.len;
+    test_resp_free(&r);
+    CHECK(daemon_stop(&d) == 0);
+    char budget[32], want[64];
+    snprintf(budget, sizeof budget, "%lld", held + (long long)svg / 2);
+    const char *args[] = {"--memory-budget", budget, NULL};
+    CHECK(daemon_start(&d, args, NULL) == 0);
+    create_at(d.url, body, id);
+    snprintf(path, sizeof path, "/v1/sessions/%s/snapshot.svg", id);
+    CHECK(http_call(d.url, "GET", path, NULL, NULL, &r) == 0);
+    check_problem(&r, 503, "picture over the budget");
+    snprintf(want, sizeof want, "the picture (%zu bytes)", svg);
+    CHECKF(r.json && strstr(jstr(r.json, "detail"), want), "detail: %.200s",
+           r.json ? jstr(r.json, "detail") : "");
+    test_resp_free(&r);
+    CHECK(daemon_stop(&d) == 0);
+}
+
+/* A count of times too large to list is given as its magnitude. */
+static void test_huge_time_count(void)
+{
+    CHECK(daemon_start(&D, NULL, NULL) == 0);
+    test_resp r = call("POST", "/v1/ensembles",
+                       "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100,"
+                       "\"replicas\":1,\"times\":{\"from\":0,\"to\":1,\"every\":1e-300}}");
+    check_problem(&r, 413, "every 1e-300");
+    const char *detail = r.json ? jstr(r.json, "detail") : "";
+    CHECKF(strlen(detail) < 80 && strstr(detail, "about 1e+300 times"), "detail: %.400s", detail);
+    test_resp_free(&r);
+    r = call("POST", "/v1/ensembles",
+             "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100,\"replicas\":1,"
+             "\"times\":{\"from\":0,\"to\":1e300,\"every\":1e-300}}");
+    check_problem(&r, 413, "an infinite count");
+    CHECK(r.json && strstr(jstr(r.json, "detail"), "more than 1e308 times"));
+    test_resp_free(&r);
+    CHECK(daemon_stop(&D) == 0);
+}
+
 int main(void)
 {
+    test_huge_time_count();
+    test_snapshot_over_budget();
     test_result_readers();
     test_series_off_worker();
     test_render_limits();

@@ -7,7 +7,7 @@
 
 #include "net.h"
 
-/* Exit statuses (issue 6). */
+/* Exit statuses: what each kind of failure exits with (foamctl help lists them). */
 enum {
     CMD_OK = 0,       /* success */
     CMD_ESERVER = 1,  /* the server answered an error (its problem printed on stderr) */

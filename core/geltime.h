@@ -3,7 +3,7 @@
  *
  * Near gelation m2 -> infinity, but x = 1/m2 crosses zero at T_gel with a finite slope, so
  * the scalar equation for x is integrated instead, step by step of the trajectory that feeds
- * its inputs (for the foam: u_3, MODEL.md 4), with the inputs interpolated between the
+ * its inputs (for the foam: u_3, docs/models.md §4), with the inputs interpolated between the
  * trajectory's points by cubic Hermite from their values and derivatives. Three integrations
  * run side by side: RK4 with 8 and 16 substeps per trajectory step (Hermite inputs) and 16
  * substeps with linear inputs; the reported root is the finest one, its error bound the spread

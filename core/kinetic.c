@@ -28,11 +28,11 @@
  * halves once every u_n above its first quarter is below KIN_WINDOW_SHRINK times it. Each resize
  * restarts CVODE at order 1; growing at 1 x atol, a run past gelation could grow within a few
  * steps of a halving and halve back a dozen steps later, four times over (n_max 65536: 1689
- * against 1509 steps, by the last bit of rtol); at 10 x it does not (README) */
+ * against 1509 steps, by the last bit of rtol); at 10 x it does not (docs/benchmarks.md) */
 #define KIN_WINDOW_GROW 10.0
 #define KIN_WINDOW_SHRINK 0.3
 /* cvode with the window: Newton's convergence coefficient, against CVODE's default 0.1, at
- * which most of the G error at n_max 65536 was the iteration's (README, Benchmarks: Newton's
+ * which most of the G error at n_max 65536 was the iteration's (docs/benchmarks.md: Newton's
  * convergence coefficient). Over the whole n_max the far tail's noise makes 0.005 cost more
  * than it gains, so there it stays 0.1. */
 #define KIN_NEWTON_COEF 0.005
@@ -45,7 +45,7 @@
 #define KIN_LEG_MAX 10000    /* steps a leg to a request's end may take at most */
 #define KIN_FIT_TAIL 1e-2    /* ... and stops once n > n_max/2 holds this share of m2 */
 #define KIN_NMAX_CAP_DEFAULT 4096 /* largest automatic n_max unless n_max_cap says otherwise */
-/* the default stepper: 4.5x faster than rk8pd for `foamctl run kinetic hex` (README) */
+/* the default stepper: 4.5x faster than rk8pd for `foamctl run kinetic hex` (docs/benchmarks.md) */
 #define KIN_STEPPER_DEFAULT "cvode"
 
 typedef struct kinetic kinetic;
@@ -129,7 +129,7 @@ static const char *const kin_convs[] = {"auto", "direct", "fft", NULL};
 
 static const model_option_spec kin_options[] = {
     {"equations", MODEL_OPT_STRING, 0, 0, kin_eqs, "gel",
-     "gel: MODEL.md 5, the gel is one cell in the draws; paper: Sec. 4, mass above n_max lost"},
+     "gel: docs/models.md §5, the gel is one cell in the draws; paper: Sec. 4, mass above n_max lost"},
     {"histogram", MODEL_OPT_HISTOGRAM, 3, KIN_NMAX_MAX, NULL, NULL,
      "preset custom: initial side number -> density (normalised to sum 1)"},
     {"stepper", MODEL_OPT_STRING, 0, 0, kin_steppers, KIN_STEPPER_DEFAULT,
@@ -246,7 +246,7 @@ static int lin_psolve(const double *r, double *z, double gamma, void *ctx)
  * the side density n u_n / KIN_ATOL_SIDES (G and the lost cells get atol). The gel G is fed by
  * m2 = sum n^2 u_n and by the products of the tail: with one atol for all u_n, the tail's
  * densities were free to err by ~atol each, far above their values, and that reached G (1.9e-6
- * at t = 0.9, n_max 4096, rtol 1e-8; 2.6e-9 with this weight, and fewer steps: README). */
+ * at t = 0.9, n_max 4096, rtol 1e-8; 2.6e-9 with this weight, and fewer steps: docs/benchmarks.md). */
 static double lin_atol_weight(size_t i, size_t dim, void *ctx)
 {
     (void)dim, (void)ctx;
@@ -489,7 +489,7 @@ static void gel_fit(kinetic *s, const kin_moments *mo)
     s->tgel_err = err;
 }
 
-/* ---- gelation time: the closed equation of m2 (MODEL.md 4, paper eq. foam2nd with +126) ----
+/* ---- gelation time: the closed equation of m2 (docs/models.md §4: the paper's equation with +126 u_3^2) ----
  * In x = 1/m2, with m1 = m1(0) - 6 t (exact before gelation) and p3 = 3 u_3 / m1:
  *   x' = -(2 - 16 m1 x + (16 m1^2 + 126 u3^2) x^2) / (m1^2 (1 - p3^2))
  *        + (4 x - (2 m1 + 30 u3) x^2) / (m1 - 3 u3). */

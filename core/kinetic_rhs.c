@@ -1,5 +1,5 @@
 /* kinetic_rhs.c -- the right-hand side of the truncated kinetic equations (paper Sec. 4,
- * MODEL.md 3 and 5) and its analytic Jacobian, for the gel and the paper systems.
+ * docs/models.md §3 and §5) and its analytic Jacobian, for the gel and the paper systems.
  *
  * Both systems share one right-hand side: the coefficients of every term depend on the state
  * only through the aggregates S = sum n u_n, w3 = 3 u_3 and G, so they are computed once per

@@ -13,7 +13,7 @@
 #define KIN_SING_EPS 1e-6 /* relative size of S~ (or S) at which the system is singular */
 
 typedef enum {
-    KIN_SYS_GEL,  /* MODEL.md 5: the gel is one cell in the draws, valid past gelation */
+    KIN_SYS_GEL,  /* docs/models.md §5: the gel is one cell in the draws, valid past gelation */
     KIN_SYS_PAPER /* paper Sec. 4: side mass above n_max is lost */
 } kin_system;
 

@@ -1,4 +1,4 @@
-/* meanfield.c -- the mean-field Markov chain on n-gon counts (paper Sec. 3, MODEL.md 2).
+/* meanfield.c -- the mean-field Markov chain on n-gon counts (paper Sec. 3, docs/models.md §2).
  *
  * State: L3 kept apart; side counts 4..67 (nearly all cells) in a fixed dense store of
  * weights n*L_n with block sums (a draw scans at most 8 blocks and 8 entries, an update is
@@ -344,7 +344,7 @@ static uint64_t draw_remove_q(meanfield *s)
     return mf_remove(s, draw4(s, u - 3 * s->L3));
 }
 
-/* One rupture (MODEL.md 2); the reactants go to trace[0..3] = (nu1, nu2, s1, s2) if trace is
+/* One rupture (docs/models.md §2); the reactants go to trace[0..3] = (nu1, nu2, s1, s2) if trace is
  * not NULL. The face pair comes from the paper's rejection loop while 3-gons hold under half
  * the sides (at most 4/3 rounds expected, two 32-bit draws a round), else from the exact
  * conditional law (one wide draw, bounded as p3 -> 1); literal forces the loop (the tests'

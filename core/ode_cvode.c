@@ -36,7 +36,7 @@
  * floor of coef x rtol. The floor raises a coefficient (at most to the default) where the
  * iteration would have to converge near rounding: the kinetic window at n_max 65536, rtol
  * 1e-12, atol 1e-16 took 1.38x the CPU at 0.005 that it takes at 0.1, for the same G to 3e-12
- * (README, Benchmarks). */
+ * (docs/benchmarks.md). */
 #define CVB_NEWTON_COEF_DEFAULT 0.1
 #define CVB_NEWTON_FLOOR 1e-13
 

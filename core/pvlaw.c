@@ -5,7 +5,7 @@
  * The standard errors come from the spread between the diagrams: the spread of one diagram's
  * p_6 is 4.5e-4, the binomial value at 10^6 cells, so the cells of a diagram are close to
  * independent draws. tests/stats/test_voronoi_law.c holds the table against the three
- * decimals of MODEL.md 4 and against fresh diagrams. */
+ * decimals of docs/models.md §4 and against fresh diagrams. */
 #include "pvlaw.h"
 
 #include <assert.h>

@@ -12,7 +12,7 @@
  *   mpirun -np 2 foam-ensemble [--threads N] [--csv] [--timing] SPEC.json  (SPEC "-": stdin)
  *
  * --timing prints to stderr the wall time of the run and gather, replicas per second, and
- * the CPU seconds of every rank (the figures the README's scaling notes use).
+ * the CPU seconds of every rank (the figures the scaling notes of docs/benchmarks.md use).
  *
  * Exit status: 0 done, 1 failure (a message on stderr), 2 bad usage or spec, 3 interrupted
  * (SIGINT/SIGTERM stop every replica within the models' cancel poll). */

@@ -1,7 +1,8 @@
 /* chain.h -- the edge-rupture Markov chain on a dcel: rupturable set, rupture, uniform steps.
  *
  * A chain borrows a valid dcel and keeps, exactly and incrementally, the set R(G) of
- * rupturable edges (MODEL.md 1, paper Defs. typdef, rupdef, plus the doubled-edge rule) in
+ * rupturable edges (docs/models.md §1: typical and rupturable edges as the paper defines them, plus the
+ * doubled-edge rule) in
  * an indexable array with a position index, so a uniform draw is one rng_below. After a
  * rupture only these edges can change status, and exactly these are recomputed:
  *  - edges at u1, u2, v1, v2 (their rotations changed), and at common neighbours of u1
@@ -28,7 +29,7 @@ typedef struct chain chain;
 typedef enum {
     CHAIN_NOT = 0,    /* deleted, wall, atypical, or a neighbour too small */
     CHAIN_RUPTURABLE, /* in R(G) */
-    CHAIN_DOUBLED,    /* rupturable by Def. rupdef, excluded only by the doubled-edge rule */
+    CHAIN_DOUBLED,    /* rupturable by the paper's rule, excluded only by the doubled-edge rule */
 } chain_status;
 
 /* Which edges may rupture.
@@ -48,7 +49,7 @@ typedef enum {
  *  an island: the cell around it gets a second boundary loop (a hole, dcel.h). */
 typedef enum { CHAIN_TYPICAL = 0, CHAIN_RELAXED = 1 } chain_rules;
 
-/* Reaction types: the typical ones (Lemma reacttypes) by the walls at the edge, then the
+/* Reaction types: the typical ones (the paper's lemma of reaction types) by the walls at the edge, then the
  * atypical ones (relaxed rules; the paper's appendix), named by the coincidence of cells
  * that makes the edge atypical, the first that applies in this order:
  *  - ISTHMUS(_WALL): f3 = f4, the edge is an isthmus (one endpoint on a wall); F keeps its
@@ -111,7 +112,7 @@ chain *chain_new_rules(dcel *d, chain_rules rules);
 chain_rules chain_get_rules(const chain *c); /* can't fail */
 void chain_free(chain *c);                   /* NULL is a no-op */
 
-/* Rupture edge e (Def. rupdef2) and update everything. Returns 0, CHAIN_ENOTRUP if e is not
+/* Rupture edge e (docs/models.md §1, a rupture) and update everything. Returns 0, CHAIN_ENOTRUP if e is not
  * in R(G), CHAIN_ENOMEM if the side histogram could not grow (nothing changed). rx may be
  * NULL. */
 int chain_rupture(chain *c, uint32_t e, chain_reaction *rx);

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """scipy_kinetic.py -- the peer a Python user would pick: scipy's solve_ivp on the same
-right-hand side as the kinetic model (gel system, MODEL.md 5, hexagonal start), timed beside
+right-hand side as the kinetic model (gel system, docs/models.md §5, hexagonal start), timed beside
 the C model. A benchmark, never a test: it runs only where python3-scipy is installed.
 
 Usage: tests/bench/scipy_kinetic.py BUILD_DIR [N ...]   (default N = 1024 4096)

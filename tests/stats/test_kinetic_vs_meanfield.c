@@ -1,6 +1,6 @@
 /* test_kinetic_vs_meanfield.c -- the kinetic equations against the mean-field chain they are
  * the limit of (hex start): n-gon densities before gelation for both systems, and the 3-gon
- * and gel fractions past gelation for the gel system (MODEL.md 5), within the chain's
+ * and gel fractions past gelation for the gel system (docs/models.md §5), within the chain's
  * statistical error (measured over seeds) plus the kinetic truncation error (n_max halved). */
 #include <stdint.h>
 #include <string.h>

@@ -39,7 +39,7 @@ int main(void)
         CHECK(s.gel_fraction > 0.1);
         model_free(m);
     }
-    /* N = 10^6: the values MODEL.md quotes for the chain and the gel kinetic system at
+    /* N = 10^6: the values docs/models.md §5 quotes for the chain and the gel kinetic system at
      * t = 0.85 (3-gons 0.597, gel 0.231) and 0.9 (0.806, 0.376). The 3-gon fraction of
      * ~10^5 remaining cells fluctuates by ~0.002; the gel, one cell, by ~0.01. */
     double t[2] = {0.85, 0.9}, p3[2] = {0.597, 0.806}, gel[2] = {0.231, 0.376};

@@ -1,5 +1,5 @@
 /* test_voronoi_law.c -- n-gon frequencies of the initial Voronoi diagrams against the
- * Poisson-Voronoi law (MODEL.md 4), on the torus (no boundary) and, excluding the cells
+ * Poisson-Voronoi law (docs/models.md §4), on the torus (no boundary) and, excluding the cells
  * that touch a wall, in the square. Fixed seeds.
  *
  * Tolerance: a frequency from F cells has standard deviation sqrt(p(1-p)/F) (measured over

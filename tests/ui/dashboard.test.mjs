@@ -404,7 +404,7 @@ async function testMain(browser, A) {
     await page.click('#ens-box summary');
   }
 
-  /* the whole page, for the README, and at phone width */
+  /* the whole page (docs/dashboard.png), and at phone width */
   await page.fill('#f-histogram', '');
   await page.selectOption('#f-preset', 'hex');
   await page.click(`#sessions tr[data-id="${sid}"] button`);

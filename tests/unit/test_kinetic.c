@@ -289,7 +289,7 @@ static void check_voronoi(void)
     for (int n = 3; n <= 64; n++)
         sum += kin_u(m, n);
     CHECK_NEAR(sum, 1, 1e-12);
-    /* Poisson-Voronoi p5 .259, p6 .295, p7 .199 (MODEL.md 4); walls shift them a little */
+    /* Poisson-Voronoi p5 .259, p6 .295, p7 .199 (docs/models.md §4); walls shift them a little */
     CHECK_NEAR(kin_u(m, 5), 0.259, 0.03);
     CHECK_NEAR(kin_u(m, 6), 0.295, 0.03);
     CHECK_NEAR(kin_u(m, 7), 0.199, 0.03);
@@ -331,7 +331,7 @@ static void check_voronoi_law(void)
             mu2 += (n - 6) * (n - 6) * kin_u(m, n);
         }
         CHECK_NEAR(sum, 1, 1e-14);
-        CHECK_NEAR(mu2, 1.78, 0.01); /* MODEL.md: about 1.78 */
+        CHECK_NEAR(mu2, 1.78, 0.01); /* docs/models.md §4: about 1.78 */
         model_free(m);
     }
     /* the memory estimate counts a diagram only when 'sites' asks for one */

@@ -1,5 +1,5 @@
 /* test_smoluchowski.c -- the shared integrator (ode.c) and convolution (conv.c) on Smoluchowski
- * coagulation with exact solutions (MODEL.md 4): constant, additive and product kernels from
+ * coagulation with exact solutions (docs/models.md §4): constant, additive and product kernels from
  * c_k(0) = delta_k1, to 1e-9 relative where the solution is smooth, with both convolutions,
  * explicit and implicit (analytic Jacobian) steppers, and CVODE's Newton-Krylov BDF with the
  * Jacobian-vector product by a cross convolution. */

@@ -1008,6 +1008,10 @@ components:
         eta_seconds: {type: [number, "null"]}
         stop: {$ref: "#/components/schemas/StopReason"}
         error: {type: string}
+        problem:
+          type: string
+          enum: [step-failed, storage-full, storage-failed]
+          description: "When failed: the problem type a waiting step is answered with (503). A step whose end the store could not record is undone: the session shows the stored state."
     Provenance:
       type: object
       description: "What reproduces this result on the same foamd and model versions: a session - create one from spec with seed set to the seed reported, then step it the same way; an ensemble - create one from spec with that seed."

@@ -101,7 +101,7 @@ static enum MHD_Result step_answer(http_req *r)
         rc = MHD_NO;
     } else if (e->op.state == OP_FAILED) {
         json_decref(e->session);
-        rc = http_problem(r, 503, "step-failed",
+        rc = http_problem(r, 503, e->op.problem[0] ? e->op.problem : "step-failed",
                           "the step stopped after %llu ruptures: %s (the session holds that state)",
                           (unsigned long long)e->op.done, e->op.error);
     } else {

@@ -86,6 +86,8 @@ static json_t *op_json(const sess_view *v)
     json_object_set_new(o, "eta_seconds", eta);
     if (op->state != OP_RUNNING) json_object_set_new(o, "stop", json_string(jm_stop_name(op)));
     if (op->state == OP_FAILED) json_object_set_new(o, "error", json_string(op->error));
+    if (op->state == OP_FAILED && op->problem[0])
+        json_object_set_new(o, "problem", json_string(op->problem));
     return o;
 }
 

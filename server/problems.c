@@ -84,14 +84,14 @@ static const problem_type types[] = {
      "Retry later, or ask for a smaller session."},
     {"storage-full", 503, "Storage full",
      "The daemon runs with --data-dir and its store is full (--data-max-bytes or the disk): the "
-     "create or delete could not be recorded, so nothing was changed and everything stored "
-     "before is kept. (A step the store cannot record is undone and answered step-failed, its "
-     "detail saying so.)",
+     "create, step or record could not be recorded, so nothing was changed and everything "
+     "stored before is kept (a step the store cannot record is undone, its detail saying so).",
      "Delete sessions you no longer need, or ask the operator for room (free space on the disk "
      "or a larger --data-max-bytes); then retry."},
     {"storage-failed", 503, "Storage failed",
-     "The daemon runs with --data-dir and could not record the create or delete in its store "
-     "(an I/O error): nothing was changed. The detail names the store's error.",
+     "The daemon runs with --data-dir and could not record the create, step, record or delete "
+     "in its store (an I/O error, or its files were removed or replaced under it): nothing was "
+     "changed. The detail names the store's error.",
      "Retry later; if it persists, the operator checks the daemon's log and the store "
      "(foamd --check-data DIR)."},
     {"step-failed", 503, "Step failed",

@@ -2,7 +2,9 @@
  *
  * Two copies of the points: the recorder's, written by the stepping thread alone, and
  * pts[], appended under lock by the recorder's notify callback and read by renders. Both
- * are sized for every recording time up front, so taking a point never allocates. */
+ * are sized for every recording time up front, so taking a point never allocates. Readers
+ * see the first `shown` points only: those of the state the session has published
+ * (series_publish), so a step's last points appear with its commit, not before. */
 #include "series.h"
 
 #include <jansson.h>
@@ -18,9 +20,10 @@
 
 struct sess_series {
     recorder *rec;        /* the stepping thread's */
-    pthread_mutex_t lock; /* guards pts and count */
+    pthread_mutex_t lock; /* guards pts, count and shown */
     double *pts;          /* rec_ntimes rows of rec_stride (rec_width(kmax), statistics) */
-    size_t count;
+    size_t count;         /* points taken */
+    size_t shown;         /* points readers see (<= count) */
     unsigned kmax;
     size_t w;        /* doubles per point: rec_stride */
     uint64_t serial; /* series_serial */
@@ -87,7 +90,16 @@ size_t series_mem_estimate(size_t n, unsigned kmax)
 
 int series_catch_up(sess_series *s, const model *m, model_error *err)
 {
-    return rec_catch_up(s->rec, m, err);
+    int rc = rec_catch_up(s->rec, m, err);
+    if (!rc) series_publish(s);
+    return rc;
+}
+
+void series_publish(sess_series *s)
+{
+    pthread_mutex_lock(&s->lock);
+    s->shown = s->count;
+    pthread_mutex_unlock(&s->lock);
 }
 
 int series_step(sess_series *s, model *m, const model_step_req *req, model_step_result *res,
@@ -224,7 +236,7 @@ series_copy *series_copy_take(sess_series *s, size_t count)
     c->ntimes = rec_ntimes(s->rec);
     c->times = malloc((c->ntimes ? c->ntimes : 1) * sizeof *c->times);
     pthread_mutex_lock(&s->lock);
-    c->count = count < s->count ? count : s->count;
+    c->count = count < s->shown ? count : s->shown;
     c->pts = malloc((c->count ? c->count : 1) * c->w * sizeof *c->pts);
     if (c->pts) memcpy(c->pts, s->pts, c->count * c->w * sizeof *c->pts);
     pthread_mutex_unlock(&s->lock);
@@ -278,7 +290,7 @@ uint64_t series_serial(const sess_series *s)
 size_t series_count(sess_series *s)
 {
     pthread_mutex_lock(&s->lock);
-    size_t n = s->count;
+    size_t n = s->shown;
     pthread_mutex_unlock(&s->lock);
     return n;
 }
@@ -291,7 +303,7 @@ json_t *series_point_json(sess_series *s, const model_class *cls, size_t i)
     for (size_t j = 0; j < shape.nstats; j++)
         shape.stats[j] = rec_stat_name(s->rec, j);
     pthread_mutex_lock(&s->lock);
-    bool have = i < s->count;
+    bool have = i < s->shown;
     if (have) memcpy(p, s->pts + i * w, w * sizeof *p);
     pthread_mutex_unlock(&s->lock);
     json_t *o = have ? json_object() : NULL;

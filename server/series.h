@@ -35,8 +35,12 @@ size_t series_mem_estimate(size_t n, unsigned kmax);
 int series_from_record(json_t *record, const model_class *cls, uint64_t max_times,
                        sess_series **out, size_t *bytes, ensj_error *e);
 
-/* Take the points m has reached already (when recording starts). */
+/* Take the points m has reached already (when recording starts), and publish them. */
 int series_catch_up(sess_series *s, const model *m, model_error *err);
+/* Readers (renders, series_count, series_point_json) see every point taken so far: called
+ * under the session's lock as it publishes a state (between chunks, and once a step's end is
+ * committed). Points taken since the last call stay unseen. */
+void series_publish(sess_series *s);
 /* model_step for a recorded session: as rec_step. Called by the one stepping thread. */
 int series_step(sess_series *s, model *m, const model_step_req *req, model_step_result *res,
                 model_error *err);
@@ -49,7 +53,7 @@ char *series_render(sess_series *s, const model_class *cls, const json_t *prov, 
                     size_t *len);
 
 /* The same in two parts, for a rendering with no lock held: a copy of the first count points
- * (at most those taken) and what names them, then its text; prov is the provenance's
+ * (at most those published) and what names them, then its text; prov is the provenance's
  * jm_dumps text (plen bytes; NULL: none; JSON only). series_text_bound is what a copy of
  * count points and its text hold at most, in bytes. */
 typedef struct series_copy series_copy;
@@ -60,7 +64,7 @@ void series_copy_free(series_copy *c);
 size_t series_text_bound(sess_series *s, size_t count, bool csv);
 /* A number no other series of this process has (what a rendering of it is keyed by). */
 uint64_t series_serial(const sess_series *s);
-/* Points taken so far. */
+/* Points published so far. */
 size_t series_count(sess_series *s);
 /* Point i as one object with the columns of series_render's JSON ("index", "time", "t",
  * "cells", "gel_fraction", ...): a live event. NULL if i is not taken yet or on ENOMEM. */

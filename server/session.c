@@ -686,25 +686,22 @@ typedef struct op_job {
     bool end_ok;
 } op_job;
 
-/* Have the store commit the ended step before the session turns idle and anyone is
- * answered; if it cannot, the operation fails with its message (and the store may have put
- * the model back at its stored state). The step's thread owns the model here. */
-static void persist_step(sess_table *t, session *s, const model_step_req *req)
+/* Have the store commit the ended step (performed ruptures in all) before anything of its
+ * end is published. 0 if stored (or no store); else -1 with the operation's error and
+ * problem type in op, the model put back at its stored state by the store when it could,
+ * and *ser the series to keep (the store's copy of the stored one, or s->series). The
+ * step's thread owns the model here and s->lock is not held. */
+static int persist_step(sess_table *t, session *s, const model_step_req *req, uint64_t performed,
+                        sess_series **ser, sess_op *op)
 {
-    if (!t->persist) return;
-    char err[sizeof s->op.error];
-    sess_series *ser = s->series; /* fixed while busy; renders read it under the lock */
-    if (t->persist(t->persist_ctx, s->id, &s->m, &ser, req, s->op.done, sess_now() - s->op.t_start,
-                   err, sizeof err) == 0)
-        return;
-    pthread_mutex_lock(&s->lock);
-    s->op.state = OP_FAILED;
-    snprintf(s->op.error, sizeof s->op.error, "%s", err);
-    sess_series *old = ser != s->series ? s->series : NULL; /* undone with the step */
-    s->series = ser;
-    refresh_snapshot(s);
-    pthread_mutex_unlock(&s->lock);
-    series_free(old);
+    *ser = s->series; /* fixed while busy; renders read it under the lock */
+    if (!t->persist) return 0;
+    int rc = t->persist(t->persist_ctx, s->id, &s->m, ser, req, performed,
+                        sess_now() - s->op.t_start, op->error, sizeof op->error);
+    if (!rc) return 0;
+    snprintf(op->problem, sizeof op->problem, "%s",
+             rc == SESS_PERSIST_FULL ? "storage-full" : "storage-failed");
+    return -1;
 }
 
 /* ---- live progress (events.h) ---- */
@@ -747,8 +744,31 @@ ev_ring *sess_events(sess_table *t, session *s)
     return ev;
 }
 
-/* Step s->m in chunks until the request is met, the model stops, or cancel is set. */
-static void op_run(op_job *j)
+/* How a step ended, held by its thread until the end is committed and published. */
+typedef struct op_end {
+    op_state state;
+    model_stop stop;
+    uint64_t done; /* ruptures performed in all */
+    char error[sizeof(((sess_op *)0)->error)];
+} op_end;
+
+/* Publish a chunk that did not end the step: its snapshot and points, then its progress
+ * event. Called by the step's thread without s->lock. */
+static void publish_chunk(session *s, uint64_t performed, size_t *points)
+{
+    pthread_mutex_lock(&s->lock);
+    s->op.done += performed;
+    if (s->series) series_publish(s->series);
+    refresh_snapshot(s);
+    ev_ring *ev = s->events;
+    json_t *progress = ev ? progress_json(s) : NULL;
+    pthread_mutex_unlock(&s->lock);
+    if (ev) announce_chunk(s, ev, progress, points);
+}
+
+/* Step s->m in chunks until the request is met, the model stops, or cancel is set; the
+ * ending is left in *end, unpublished (readers still see the last chunk before it). */
+static void op_chunks(op_job *j, op_end *end, size_t *points)
 {
     sess_table *t = j->t;
     session *s = j->s;
@@ -759,13 +779,11 @@ static void op_run(op_job *j)
     uint64_t chunk = t->cfg->chunk_ruptures;
     if (sum.initial_cells / 256 > chunk) chunk = sum.initial_cells / 256;
     uint64_t remaining = j->req.ruptures;
-    size_t points = s->series ? series_count(s->series) : 0; /* those announced already */
+    end->done = 0;
     for (;;) {
         if (atomic_load(&s->cancel)) {
-            pthread_mutex_lock(&s->lock);
-            s->op.state = OP_CANCELLED;
-            pthread_mutex_unlock(&s->lock);
-            break;
+            end->state = OP_CANCELLED;
+            return;
         }
         model_step_req q = {.ruptures = remaining < chunk ? remaining : chunk,
                             .until_time = j->req.until_time,
@@ -777,27 +795,53 @@ static void op_run(op_job *j)
                            : model_step(s->m, &q, &res, &err);
         double c1 = sess_now();
         remaining -= res.performed;
-        bool finished = rc || res.stop != MODEL_STOP_DONE || remaining == 0;
-        pthread_mutex_lock(&s->lock);
-        s->op.done += res.performed;
-        refresh_snapshot(s);
-        if (rc) {
-            s->op.state = OP_FAILED;
-            snprintf(s->op.error, sizeof s->op.error, "%s", err.msg);
-        } else if (finished) {
-            s->op.state = res.stop == MODEL_STOP_CANCELLED ? OP_CANCELLED : OP_DONE;
-            s->op.stop = res.stop;
-        }
-        if (rc || finished) s->op.t_end = sess_now(); /* readers see an ended op with its end */
-        ev_ring *ev = s->events;
-        json_t *progress = ev ? progress_json(s) : NULL;
-        pthread_mutex_unlock(&s->lock);
-        if (ev) announce_chunk(s, ev, progress, &points);
+        end->done += res.performed;
         if (t->hook) t->hook(t->hook_ctx, s->cls->name, res.performed, c1 - c0, false);
-        if (finished) break;
+        if (rc) {
+            end->state = OP_FAILED;
+            snprintf(end->error, sizeof end->error, "%s", err.msg);
+            return;
+        }
+        if (res.stop != MODEL_STOP_DONE || remaining == 0) {
+            end->state = res.stop == MODEL_STOP_CANCELLED ? OP_CANCELLED : OP_DONE;
+            end->stop = res.stop;
+            return;
+        }
+        publish_chunk(s, res.performed, points);
     }
-    persist_step(t, s, &j->req);
+}
+
+/* Run the step, commit it, then publish its end: the operation's state, the snapshot, the
+ * series' last points and the events all show the end only once the store has it. If the
+ * commit fails, they show the state the store holds (the step undone) and the operation
+ * fails with the store's problem. */
+static void op_run(op_job *j)
+{
+    sess_table *t = j->t;
+    session *s = j->s;
+    size_t points = s->series ? series_count(s->series) : 0; /* those announced already */
+    op_end end = {0};
+    op_chunks(j, &end, &points);
+    sess_series *ser;
+    sess_op fail = {0};
+    int stored = persist_step(t, s, &j->req, end.done, &ser, &fail);
     pthread_mutex_lock(&s->lock);
+    sess_series *old = ser != s->series ? s->series : NULL; /* undone with the step */
+    s->series = ser;
+    s->op.done = end.done;
+    s->op.state = end.state;
+    s->op.stop = end.stop;
+    if (end.state == OP_FAILED) {
+        snprintf(s->op.error, sizeof s->op.error, "%s", end.error);
+        snprintf(s->op.problem, sizeof s->op.problem, "step-failed");
+    }
+    if (stored) {
+        s->op.state = OP_FAILED;
+        memcpy(s->op.error, fail.error, sizeof s->op.error);
+        memcpy(s->op.problem, fail.problem, sizeof s->op.problem);
+    }
+    if (s->series) series_publish(s->series);
+    refresh_snapshot(s);
     s->op.t_end = sess_now();
     s->busy = false;
     j->waiters = s->waiters;
@@ -805,9 +849,12 @@ static void op_run(op_job *j)
     j->end_ok = view_locked(s, &j->end) == 0; /* the state the step ended at, for answers */
     double dur = s->op.t_end - s->op.t_start;
     ev_ring *ev = s->events;
-    json_t *end = ev ? progress_json(s) : NULL;
+    json_t *progress = ev ? progress_json(s) : NULL;
+    json_t *fin = ev ? progress_json(s) : NULL;
     pthread_mutex_unlock(&s->lock);
-    ev_ring_push(ev, "end", end);
+    series_free(old);
+    if (ev) announce_chunk(s, ev, progress, &points);
+    ev_ring_push(ev, "end", fin);
     if (t->hook) t->hook(t->hook_ctx, s->cls->name, 0, dur, true);
 }
 

@@ -23,6 +23,7 @@ typedef struct sess_op {
     double time_start;     /* model time when it started */
     model_stop stop;
     char error[256];
+    char problem[24]; /* when failed: the problem type (step-failed, storage-full, ...) */
 } sess_op;
 
 /* A session: one model instance with its identity, owner, snapshot and running step. Its
@@ -202,7 +203,8 @@ void sess_table_set_hook(sess_table *t, sess_step_hook hook, void *ctx);
  * the step here. It owns *m for the call and may replace it (freeing the old one); *series
  * is the session's series (NULL: none), which it may point at a new one (the session then
  * frees the old one, never used again). Nonzero fails the operation with the message in
- * err. */
+ * err: SESS_PERSIST_FULL when the store is full, SESS_PERSIST_FAILED otherwise. */
+enum { SESS_PERSIST_FAILED = 1, SESS_PERSIST_FULL = 2 };
 typedef int (*sess_persist_fn)(void *ctx, const char *id, model **m, struct sess_series **series,
                                const model_step_req *req, uint64_t performed, double seconds,
                                char *err, size_t errlen);

@@ -1253,7 +1253,7 @@ int store_persist_step(void *ctx, const char *id, model **m, sess_series **serie
                  "session %s is no longer in step with the store (an earlier step could not be "
                  "stored nor undone): delete it",
                  id);
-        return -1;
+        return SESS_PERSIST_FAILED;
     }
     model_summary sum;
     model_get_summary(*m, &sum);
@@ -1304,7 +1304,7 @@ int store_persist_step(void *ctx, const char *id, model **m, sess_series **serie
         pthread_mutex_unlock(&st->lock);
         snprintf(err, errlen, "could not store the step: %s; nor undo it: %s", why, rerr);
     }
-    return -1;
+    return ss == STORE_EFULL ? SESS_PERSIST_FULL : SESS_PERSIST_FAILED;
 }
 
 static int save_fn(const model *m, void *ctx)

@@ -694,6 +694,8 @@ static void test_restore_threads(void)
 
 /* ---- a full store ---- */
 
+static void poll_until_ended(const char *base, const char *id, test_resp *out);
+
 /* Creates and steps until the store is full: each refused with 503 storage-full and a
  * detail; what was answered before survives a restart with room, nothing refused is there. */
 static void test_full(void)
@@ -773,6 +775,29 @@ static void test_full(void)
         test_resp_free(&r);
     }
     CHECKF(refused, "400 steps on a full store were all stored");
+    /* a background step on the full store is never shown done: its operation fails with
+     * storage-full and the session stays where the store has it */
+    refused = 0;
+    for (int i = 0; i < 50 && !refused; i++) {
+        test_resp r;
+        char path[192];
+        snprintf(path, sizeof path, "/v1/sessions/%s/step", ids[0]);
+        CHECK(call_status(d.url, "POST", path, "{\"ruptures\":3,\"wait\":false}", NULL) == 202);
+        poll_until_ended(d.url, ids[0], &r);
+        json_t *op = json_object_get(r.json, "operation");
+        long long at = json_integer_value(json_object_get(r.json, "ruptures"));
+        if (strcmp(jstr(op, "state"), "done") == 0) {
+            stored += 3;
+            CHECKF(at == stored, "%lld vs %lld", at, stored);
+        } else {
+            CHECKF(strcmp(jstr(op, "state"), "failed") == 0 &&
+                       strcmp(jstr(op, "problem"), "storage-full") == 0 && at == stored,
+                   "%s", r.body);
+            refused = 1;
+        }
+        test_resp_free(&r);
+    }
+    CHECKF(refused, "50 background steps on a full store were all stored");
     long long have = -1;
     char *c0 = counts(d.url, ids[0], &have);
     CHECKF(have == stored, "after a refused step: %lld ruptures, %lld stored", have, stored);
@@ -1011,9 +1036,97 @@ static void test_crash(void)
     remove_dir(dir);
 }
 
+/* ---- a background step is seen done only once stored ---- */
+
+#define ASYNC_ROUNDS 20
+static const char *const async_specs[] = {
+    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":200000,\"seed\":21}",
+    "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":20000,\"seed\":22}",
+    "{\"model\":\"meanfield\",\"preset\":\"voronoi\",\"cells\":50000,\"seed\":23,"
+    "\"record\":{\"every\":0.002}}",
+};
+static const char *const async_steps[] = {
+    "{\"ruptures\":60000,\"wait\":false}",
+    "{\"ruptures\":4000,\"wait\":false}",
+    "{\"ruptures\":20000,\"wait\":false}",
+};
+
+/* GET session id until its operation is no longer running; the last answer's body in *out
+ * (the caller frees it). */
+static void poll_until_ended(const char *base, const char *id, test_resp *out)
+{
+    char path[192];
+    snprintf(path, sizeof path, "/v1/sessions/%s", id);
+    for (int i = 0; i < 200000; i++) {
+        long st = call_status(base, "GET", path, NULL, out);
+        const char *state = st == 200 ? jstr(json_object_get(out->json, "operation"), "state") : "";
+        if (st != 200 || strcmp(state, "running") != 0) return;
+        test_resp_free(out);
+    }
+    CHECKF(0, "session %s: the step never ended", id);
+    memset(out, 0, sizeof *out);
+}
+
+/* A step run in the background (wait: false) and polled until its operation is done, then a
+ * SIGKILL at once: the restart has the session at the ruptures that were shown done (and its
+ * series with the points shown), every round. */
+static void test_async_crash(void)
+{
+    char dir[64];
+    new_dir(dir, sizeof dir);
+    char id[32] = "";
+    long long seen = -1;
+    char *series = NULL;
+    for (int round = 0; round <= ASYNC_ROUNDS; round++) {
+        test_daemon d;
+        CHECK(start(&d, dir, round % 2 ? "--checkpoint-seconds 0" : NULL) == 0);
+        if (!d.pid) break;
+        if (id[0]) { /* the last round's session, as it was shown done */
+            long long have = -1;
+            free(counts(d.url, id, &have));
+            CHECKF(have == seen,
+                   "round %d: session %s restored at %lld ruptures, shown done at %lld", round, id,
+                   have, seen);
+            if (series) {
+                char *now = series_text(d.url, id);
+                CHECKF(strcmp(now, series) == 0, "round %d: series differs after the restart",
+                       round);
+                free(now);
+            }
+            char path[192];
+            snprintf(path, sizeof path, "/v1/sessions/%s", id);
+            CHECK(call_status(d.url, "DELETE", path, NULL, NULL) == 204);
+        }
+        free(series);
+        series = NULL;
+        if (round == ASYNC_ROUNDS) {
+            CHECK(daemon_stop(&d) == 0);
+            break;
+        }
+        int k = round % 3;
+        create_at(d.url, async_specs[k], id);
+        CHECK(step_at(d.url, id, "{\"ruptures\":10}") == 200); /* a step stored before */
+        test_resp r;
+        char path[192];
+        snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
+        CHECK(call_status(d.url, "POST", path, async_steps[k], NULL) == 202);
+        poll_until_ended(d.url, id, &r);
+        json_t *op = json_object_get(r.json, "operation");
+        CHECKF(strcmp(jstr(op, "state"), "done") == 0, "round %d: %s", round, r.body);
+        seen = json_integer_value(json_object_get(r.json, "ruptures"));
+        CHECKF(seen > 10 && json_is_false(json_object_get(r.json, "busy")), "round %d: %s", round,
+               r.body);
+        test_resp_free(&r);
+        if (k == 2) series = series_text(d.url, id); /* the points shown with it */
+        sigkill(&d); /* at once: the done state was shown, so it is stored */
+    }
+    remove_dir(dir);
+}
+
 int main(void)
 {
     curl_global_init(CURL_GLOBAL_ALL);
+    test_async_crash();
     test_crash();
     test_restart(NULL, true);                      /* replay only (no checkpoint is due) */
     test_restart("--checkpoint-seconds 0", false); /* from checkpoints */

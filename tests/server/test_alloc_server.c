@@ -174,8 +174,9 @@ typedef struct path_case {
     const char *name, *method;
     char path[160];
     const char *body;
-    int ok_status;       /* the answer without a failure */
-    const char *partial; /* a 503 slug also allowed (a step stopped part way), or NULL */
+    int ok_status;        /* the answer without a failure */
+    const char *partial;  /* a 503 slug also allowed (a step stopped part way), or NULL */
+    const char *partial2; /* another (a step the store could not record, undone), or NULL */
     bool head_only;
     void (*prepare)(srv *s, struct path_case *c);
     void (*check)(srv *s, struct path_case *c, const answer *a);
@@ -211,7 +212,8 @@ static long sweep(srv *s, path_case *c)
         }
         bool answered_ok = A.status == c->ok_status;
         CHECKF(answered_ok || is_problem(&A, "out-of-memory") ||
-                   (c->partial && is_problem(&A, c->partial)) || A.status == -1,
+                   (c->partial && is_problem(&A, c->partial)) ||
+                   (c->partial2 && is_problem(&A, c->partial2)) || A.status == -1,
                "%s: allocation %ld failed: answered %d: %.300s", c->name, k, A.status, A.body);
         if (c->check) c->check(s, c, &A);
         /* the server is still up */
@@ -332,11 +334,14 @@ static void step_check(srv *s, path_case *c, const answer *a)
     if (a->status == 200)
         CHECKF(strcmp(h, sc->after) == 0,
                "%s: allocation %ld: 200 but not the stepped state: %.300s", c->name, current_k, h);
-    else if (is_problem(a, "step-failed")) /* the state it names: undone, or stopped part way */
+    /* a step that failed or that the store could not record: the state it names (undone, or
+     * stopped part way) */
+    bool failed = is_problem(a, "step-failed") || is_problem(a, "storage-failed");
+    if (failed)
         CHECKF((at && sscanf(at, "back at %llu", &held) == 1) ||
                    (after && sscanf(after, "stopped after %llu", &held) == 1),
                "%s: %s", c->name, a->body);
-    if (is_problem(a, "step-failed")) {
+    if (failed) {
         char want[48];
         snprintf(want, sizeof want, "\"ruptures\":%llu,", held);
         CHECKF(strstr(h, want) != NULL, "%s: %s but %.200s", c->name, a->body, h);
@@ -354,18 +359,21 @@ static void step_cases(srv *s, const char *tag)
         {.c = {.method = "POST",
                .body = "{\"ruptures\":300}",
                .ok_status = 200,
-               .partial = "step-failed"},
+               .partial = "step-failed",
+               .partial2 = "storage-failed"},
          .create = "{\"model\":\"meanfield\",\"preset\":\"voronoi\",\"cells\":2000,\"seed\":7,"
                    "\"record\":{\"every\":0.05,\"to\":0.9,\"K\":8}}"},
         {.c = {.method = "POST",
                .body = "{\"ruptures\":40}",
                .ok_status = 200,
-               .partial = "step-failed"},
+               .partial = "step-failed",
+               .partial2 = "storage-failed"},
          .create = "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":120,\"seed\":7}"},
         {.c = {.method = "POST",
                .body = "{\"until_time\":0.2}",
                .ok_status = 200,
-               .partial = "step-failed"},
+               .partial = "step-failed",
+               .partial2 = "storage-failed"},
          .create = "{\"model\":\"kinetic\",\"preset\":\"hex\",\"cells\":1000,\"seed\":7}"},
     };
     static const char *const names[] = {"meanfield", "network", "kinetic"};

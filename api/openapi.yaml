@@ -905,8 +905,19 @@ components:
       required: [status, version, versions]
       additionalProperties: false
       properties:
-        status: {type: string, const: ok}
+        status:
+          type: string
+          enum: [ok, degraded]
+          description: "degraded: serving, but the store no longer acknowledges writes (see store)."
         version: {type: string, description: foamd's version}
+        store:
+          type: object
+          description: "With --data-dir: failed once the store's files were removed or replaced under the daemon (every write is then answered 503 storage-failed until a restart)."
+          required: [state]
+          additionalProperties: false
+          properties:
+            state: {type: string, enum: [ok, failed]}
+            detail: {type: string}
         versions:
           type: object
           description: The libraries foamd runs with (as loaded, not as built).

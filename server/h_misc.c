@@ -5,14 +5,23 @@
 
 #include "http.h"
 #include "jsonmodel.h"
+#include "store.h"
 
 enum MHD_Result h_health(http_req *r)
 {
     /* the libraries as loaded at run time, which may differ from the headers built against */
-    return http_json(r, 200,
-                     json_pack("{s:s,s:s,s:{s:s,s:s,s:s}}", "status", "ok", "version", FOAM_VERSION,
-                               "versions", "gsl", gsl_version, "libmicrohttpd", MHD_get_version(),
-                               "jansson", jansson_version_str()));
+    json_t *o = json_pack("{s:s,s:s,s:{s:s,s:s,s:s}}", "status", "ok", "version", FOAM_VERSION,
+                          "versions", "gsl", gsl_version, "libmicrohttpd", MHD_get_version(),
+                          "jansson", jansson_version_str());
+    char why[512];
+    if (o && r->server->store) { /* with --data-dir: whether writes are still acknowledged */
+        bool failed = store_failed(r->server->store, why, sizeof why);
+        json_t *st = failed ? json_pack("{s:s,s:s}", "state", "failed", "detail", why)
+                            : json_pack("{s:s}", "state", "ok");
+        json_object_set_new(o, "store", st);
+        if (failed) json_object_set_new(o, "status", json_string("degraded"));
+    }
+    return http_json(r, 200, o);
 }
 
 enum MHD_Result h_models(http_req *r)

@@ -36,6 +36,7 @@
 #include <string.h>
 #include <sys/file.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "jsonensemble.h"
@@ -44,7 +45,8 @@
 #include "rng.h"
 #include "series.h"
 
-#define STORE_BUSY_MS 5000                  /* wait for a lock held by a reader this long */
+#define STORE_BUSY_MS 5000  /* wait for a lock held by a reader this long */
+#define STORE_HEARTBEAT_S 1 /* an idle writer checks the store's files this often (seconds) */
 #define STORE_PROGRESS_RUPTURES 10000000ULL /* a restore line for sessions replaying more */
 /* Reads map the file (SQLite clamps this to its build's limit, 2 GB by default): a network
  * checkpoint of 10^5 cells spans 3500 pages, copied from the map instead of one pread each
@@ -76,7 +78,7 @@ typedef struct wop {
     const void *blob; /* a checkpoint after this step (W_STEP, W_CHECKPOINT); NULL: none */
     size_t blen;
     int rc; /* SQLite result */
-    char err[200];
+    char err[400];
     bool done;
     struct wop *next;
 } wop;
@@ -96,6 +98,11 @@ struct store {
     pthread_t writer;
     mark *marks;
     size_t nmarks, capmarks;
+    /* the files opened, to notice them removed or replaced under the daemon (files_moved) */
+    struct stat main_id, wal_id;
+    char broken[400]; /* under lock: why no write is acknowledged any more ("" while sound) */
+    char warn[600];   /* said once the store is restored or checked (to its log) */
+    FILE *log;        /* store_restore's (under lock) */
 };
 
 static mark *mark_get(store *st, const char *id)
@@ -273,18 +280,90 @@ static void commit_batch(sqlite3 *db, wop *batch)
         commit_one(db, o);
 }
 
+/* The store's files are those opened: the main file and its WAL still have the device and
+ * inode they had (a removed one is gone from its path, a replaced one has another). A commit
+ * into a file no longer in the directory is lost at the next start. 0, or 1 (the WAL) or 2
+ * (the main file) with why. */
+static int files_moved(const store *st, char *why, size_t len)
+{
+    char wal[4300];
+    snprintf(wal, sizeof wal, "%s-wal", st->file);
+    const char *paths[2] = {st->file, wal};
+    const struct stat *ids[2] = {&st->main_id, &st->wal_id};
+    for (int i = 0; i < 2; i++) {
+        struct stat sb;
+        bool there = stat(paths[i], &sb) == 0 && sb.st_nlink > 0;
+        if (there && sb.st_dev == ids[i]->st_dev && sb.st_ino == ids[i]->st_ino) continue;
+        snprintf(why, len, "%s was %s under foamd", paths[i], there ? "replaced" : "removed");
+        return 2 - i;
+    }
+    return 0;
+}
+
+/* Mark the store broken (once; said to its log) unless its files are still those opened.
+ * With the main file in place, what the WAL held is copied into it first (the writer's
+ * connection still has the removed WAL open): every write acknowledged so far is kept.
+ * Called by the writer thread (it uses st->w). */
+static bool check_files(store *st)
+{
+    char what[4400], why[sizeof st->broken];
+    pthread_mutex_lock(&st->lock);
+    bool broken = st->broken[0] != 0;
+    pthread_mutex_unlock(&st->lock);
+    if (broken) return true;
+    int moved = files_moved(st, what, sizeof what);
+    if (!moved) return false;
+    bool kept = moved == 1 && exec(st->w, "PRAGMA wal_checkpoint(TRUNCATE)") == SQLITE_OK;
+    snprintf(why, sizeof why, "%.200s: nothing is stored from now on (restart foamd; %s)", what,
+             kept ? "every write acknowledged before was copied into foamd.db"
+                  : "writes acknowledged since the last checkpoint may be lost");
+    pthread_mutex_lock(&st->lock);
+    snprintf(st->broken, sizeof st->broken, "%s", why);
+    FILE *log = st->log ? st->log : stderr;
+    pthread_mutex_unlock(&st->lock);
+    fprintf(log, "foamd: the store failed: %s\n", why);
+    fflush(log);
+    return true;
+}
+
+/* Every write of batch failed with why. */
+static void fail_batch(store *st, wop *batch)
+{
+    pthread_mutex_lock(&st->lock);
+    for (wop *o = batch; o; o = o->next) {
+        o->rc = SQLITE_IOERR;
+        snprintf(o->err, sizeof o->err, "%s", st->broken);
+    }
+    pthread_mutex_unlock(&st->lock);
+}
+
 static void *writer_thread(void *arg)
 {
     store *st = arg;
     pthread_mutex_lock(&st->lock);
     for (;;) {
-        while (!st->head && !st->stop)
-            pthread_cond_wait(&st->work, &st->lock);
+        while (!st->head && !st->stop) {
+            /* the heartbeat: files removed while nothing is written are noticed too */
+            struct timespec ts;
+            clock_gettime(CLOCK_REALTIME, &ts);
+            ts.tv_sec += STORE_HEARTBEAT_S;
+            if (pthread_cond_timedwait(&st->work, &st->lock, &ts) == ETIMEDOUT && !st->broken[0]) {
+                pthread_mutex_unlock(&st->lock);
+                check_files(st);
+                pthread_mutex_lock(&st->lock);
+            }
+        }
         if (!st->head) break;
         wop *batch = st->head;
         st->head = st->tail = NULL;
         pthread_mutex_unlock(&st->lock);
-        commit_batch(st->w, batch);
+        /* before the commit, and after it: one that went into a removed file is not stored */
+        if (check_files(st)) {
+            fail_batch(st, batch);
+        } else {
+            commit_batch(st->w, batch);
+            if (check_files(st)) fail_batch(st, batch);
+        }
         pthread_mutex_lock(&st->lock);
         for (wop *o = batch, *next; o; o = next) {
             next = o->next; /* o may be gone once done is seen */
@@ -302,9 +381,9 @@ static store_status submit(store *st, wop *o, char *err, size_t errlen)
     o->done = false;
     o->next = NULL;
     pthread_mutex_lock(&st->lock);
-    if (st->stop || !st->started) {
+    if (st->stop || !st->started || st->broken[0]) {
+        snprintf(err, errlen, "%s", st->broken[0] ? st->broken : "the store is closed");
         pthread_mutex_unlock(&st->lock);
-        snprintf(err, errlen, "the store is closed");
         return STORE_EFAIL;
     }
     if (st->tail)
@@ -337,7 +416,8 @@ static unsigned be(const unsigned char *p, int n)
 }
 
 /* The main file is as long as its header says: before any connection to it is open (this
- * opens and closes the file; see check_length_open). */
+ * opens and closes the file; see check_length_open). An empty file is damage: foamd makes a
+ * new store whole under another name before it is ever foamd.db (create_store). */
 static int check_length(const char *file, char *err, size_t errlen)
 {
     int fd = open(file, O_RDONLY | O_CLOEXEC);
@@ -350,7 +430,14 @@ static int check_length(const char *file, char *err, size_t errlen)
     }
     ssize_t n = sb.st_size ? read(fd, h, sizeof h) : 0;
     close(fd);
-    if (sb.st_size == 0) return 0; /* a new store */
+    if (sb.st_size == 0) {
+        snprintf(err, errlen,
+                 "%s: empty (0 bytes): the store is lost, not new (foamd never leaves an empty "
+                 "one). To start afresh, move foamd.db, foamd.db-wal and foamd.db-shm out of "
+                 "the directory (or give another --data-dir)",
+                 file);
+        return -1;
+    }
     if (n != (ssize_t)sizeof h) {
         snprintf(err, errlen, "%s: truncated: %lld bytes, less than its 100-byte header", file,
                  (long long)sb.st_size);
@@ -420,8 +507,8 @@ static int check_length_open(store *st, char *err, size_t errlen)
     return 0;
 }
 
-/* SQLite's own check, the format, or a new store's tables. */
-static int check_db(store *st, bool fresh, char *err, size_t errlen)
+/* SQLite's own check and the format (a format 1 store is upgraded). */
+static int check_db(store *st, char *err, size_t errlen)
 {
     sqlite3 *db = st->w;
     sqlite3_stmt *q;
@@ -438,21 +525,7 @@ static int check_db(store *st, bool fresh, char *err, size_t errlen)
         snprintf(err, errlen, "%s: damaged: %s", st->file, sqlite3_errmsg(db));
         return -1;
     }
-    sqlite3_int64 tables = 0, format = 0;
-    if (int_query(db, "SELECT count(*) FROM sqlite_schema", &tables)) {
-        snprintf(err, errlen, "%s: %s", st->file, sqlite3_errmsg(db));
-        return -1;
-    }
-    if (tables == 0 && fresh) {
-        char sql[sizeof schema + 128];
-        snprintf(sql, sizeof sql, "BEGIN; %s INSERT INTO meta VALUES('format', %d); COMMIT;",
-                 schema, STORE_FORMAT);
-        if (exec(db, sql)) {
-            snprintf(err, errlen, "%s: cannot create the store: %s", st->file, sqlite3_errmsg(db));
-            return -1;
-        }
-        return 0;
-    }
+    sqlite3_int64 format = 0;
     rc = int_query(db, "SELECT value FROM meta WHERE key = 'format'", &format);
     if (rc) {
         snprintf(err, errlen, "%s: not a foamd store (no format in table meta: %s)", st->file,
@@ -480,6 +553,77 @@ static int check_db(store *st, bool fresh, char *err, size_t errlen)
     return 0;
 }
 
+/* A new store: made under a temporary name, owner-only (SQLite gives its -wal and -shm the
+ * main file's mode), with its tables, synced, then renamed into place: a foamd.db that
+ * exists was whole once. */
+static int create_store(store *st, char *err, size_t errlen)
+{
+    char tmp[4300];
+    snprintf(tmp, sizeof tmp, "%s-new", st->file);
+    unlink(tmp);
+    char journal[4320];
+    snprintf(journal, sizeof journal, "%s-journal", tmp);
+    unlink(journal);
+    int fd = open(tmp, O_RDWR | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+    if (fd < 0) {
+        snprintf(err, errlen, "%s: %s", tmp, strerror(errno));
+        return -1;
+    }
+    close(fd);
+    sqlite3 *db = NULL;
+    char sql[sizeof schema + 160];
+    snprintf(sql, sizeof sql,
+             "PRAGMA synchronous=FULL; BEGIN; %s INSERT INTO meta VALUES('format', %d); COMMIT;",
+             schema, STORE_FORMAT);
+    int rc = sqlite3_open_v2(tmp, &db, SQLITE_OPEN_READWRITE, NULL);
+    if (!rc) rc = exec(db, sql);
+    if (rc) snprintf(err, errlen, "%s: cannot create the store: %s", tmp, sqlite3_errmsg(db));
+    sqlite3_close(db);
+    if (!rc && (fd = open(tmp, O_RDONLY | O_CLOEXEC)) >= 0) { /* whole on disk, then named */
+        rc = fsync(fd);
+        close(fd);
+    }
+    if (!rc && rename(tmp, st->file)) rc = -1;
+    if (!rc && (fd = open(st->dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC)) >= 0) {
+        fsync(fd); /* the name too */
+        close(fd);
+    }
+    if (rc && !err[0])
+        snprintf(err, errlen, "%s: cannot create the store: %s", tmp, strerror(errno));
+    if (rc) unlink(tmp);
+    return rc ? -1 : 0;
+}
+
+/* Who else may read the store: a loud line in st->warn (said at restore) for a directory or
+ * main file others can read or write. */
+static void check_modes(store *st)
+{
+    struct stat d, f;
+    size_t n = 0;
+    if (stat(st->dir, &d) == 0 && (d.st_mode & 077))
+        n += (size_t)snprintf(st->warn + n, sizeof st->warn - n,
+                              "foamd: WARNING: --data-dir %.200s is open to others (mode %03o): "
+                              "chmod 700 it, sessions and tokens' owners are in it\n",
+                              st->dir, (unsigned)(d.st_mode & 0777));
+    if (n < sizeof st->warn && stat(st->file, &f) == 0 && (f.st_mode & 077))
+        snprintf(st->warn + n, sizeof st->warn - n,
+                 "foamd: WARNING: %.300s is open to others (mode %03o): chmod 600 it and its "
+                 "-wal and -shm\n",
+                 st->file, (unsigned)(f.st_mode & 0777));
+}
+
+/* The files just opened, to tell them later from others put in their place. */
+static int note_files(store *st, char *err, size_t errlen)
+{
+    char wal[4300];
+    snprintf(wal, sizeof wal, "%s-wal", st->file);
+    if (stat(st->file, &st->main_id) || stat(wal, &st->wal_id)) {
+        snprintf(err, errlen, "%s: %s", errno == ENOENT ? wal : st->file, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
 /* Open and check; with fresh a missing store is created. No writer thread yet. */
 static store *open_checked(const char *dir, const srv_config *cfg, bool fresh, char *err,
                            size_t errlen)
@@ -489,6 +633,7 @@ static store *open_checked(const char *dir, const srv_config *cfg, bool fresh, c
         snprintf(err, errlen, "out of memory");
         return NULL;
     }
+    err[0] = '\0';
     st->cfg = cfg;
     st->lockfd = -1;
     pthread_mutex_init(&st->lock, NULL);
@@ -514,6 +659,14 @@ static store *open_checked(const char *dir, const srv_config *cfg, bool fresh, c
         snprintf(err, errlen, "--data-dir %s: in use by another foamd (%s is locked)", dir, lock);
         goto fail;
     }
+    bool exists = stat(st->file, &sb) == 0;
+    if (!exists && errno == ENOENT && fresh && create_store(st, err, errlen)) goto fail;
+    if (exists && fresh && access(st->file, R_OK | W_OK)) {
+        snprintf(err, errlen, "%s: %s: foamd writes every acknowledged request into it", st->file,
+                 strerror(errno));
+        goto fail;
+    }
+    check_modes(st);
     /* the main file alone holds the store unless a crash left a WAL: check its length now,
      * or once SQLite has moved the WAL's committed pages into it */
     char wal[4300];
@@ -521,11 +674,17 @@ static store *open_checked(const char *dir, const srv_config *cfg, bool fresh, c
     bool walled = stat(wal, &sb) == 0 && sb.st_size > 0;
     if (stat(st->file, &sb) == 0 && !walled && check_length(st->file, err, errlen)) goto fail;
     if (db_open(st, st->file, &st->w, err, errlen)) goto fail;
+    if (fresh && sqlite3_db_readonly(st->w, "main")) {
+        snprintf(err, errlen,
+                 "%s: opened read-only: foamd writes every acknowledged request into it", st->file);
+        goto fail;
+    }
     if (exec(st->w, "PRAGMA wal_checkpoint(TRUNCATE)")) {
         snprintf(err, errlen, "%s: %s", st->file, sqlite3_errmsg(st->w));
         goto fail;
     }
-    if (check_length_open(st, err, errlen) || check_db(st, fresh, err, errlen)) goto fail;
+    if (check_length_open(st, err, errlen) || check_db(st, err, errlen)) goto fail;
+    if (fresh && note_files(st, err, errlen)) goto fail;
     if (cfg->data_max_bytes) {
         sqlite3_int64 psz = 4096;
         int_query(st->w, "PRAGMA page_size", &psz);
@@ -632,13 +791,13 @@ static int load_checkpoint(sqlite3 *db, const char *id, const model_class *cls, 
         bool has_total = sqlite3_column_type(q, 2) != SQLITE_NULL;
         uint64_t total = (uint64_t)sqlite3_column_int64(q, 2);
         model_error me = {0};
-        model_summary sum;
+        model_summary sum = {0};
         if (model_load(blob, len, m, &me)) {
             snprintf(err, errlen, "checkpoint after step %llu: %s", (unsigned long long)*seq,
                      me.msg);
             rc = -1;
-        } else if ((*m)->cls != cls || !has_total ||
-                   (model_get_summary(*m, &sum), sum.ruptures != total)) {
+        } else if (model_get_summary(*m, &sum),
+                   (*m)->cls != cls || !has_total || sum.ruptures != total) {
             snprintf(err, errlen,
                      "checkpoint after step %llu does not match the session (model %s, "
                      "%llu ruptures; the step records %s%llu)",
@@ -1092,6 +1251,13 @@ int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen)
     double t0 = sess_now();
     uint64_t n = 0, steps = 0, ckpts = 0;
     rpool p = {.st = st, .log = log};
+    pthread_mutex_lock(&st->lock);
+    st->log = log; /* the writer's messages go there too */
+    pthread_mutex_unlock(&st->lock);
+    if (log && st->warn[0]) {
+        fputs(st->warn, log);
+        fflush(log);
+    }
     pthread_mutex_lock(&st->rlock);
     int rc = read_rows(st, &p.v, &p.n, err, errlen);
     p.failed = p.n;
@@ -1305,6 +1471,15 @@ int store_persist_step(void *ctx, const char *id, model **m, sess_series **serie
         snprintf(err, errlen, "could not store the step: %s; nor undo it: %s", why, rerr);
     }
     return ss == STORE_EFULL ? SESS_PERSIST_FULL : SESS_PERSIST_FAILED;
+}
+
+bool store_failed(store *st, char *why, size_t len)
+{
+    pthread_mutex_lock(&st->lock);
+    bool broken = st->broken[0] != 0;
+    snprintf(why, len, "%s", st->broken);
+    pthread_mutex_unlock(&st->lock);
+    return broken;
 }
 
 static int save_fn(const model *m, void *ctx)

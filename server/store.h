@@ -20,9 +20,9 @@ typedef struct store store;
 /* Why a store call failed: the store is full (data-max-bytes or the disk), or another error. */
 typedef enum { STORE_OK = 0, STORE_EFULL, STORE_EFAIL } store_status;
 
-/* Open (creating if absent) the store in dir and check it: the file is whole, SQLite's
- * quick_check passes, the format is known. Starts the writer thread. NULL with a message
- * naming what and where in err. */
+/* Open (creating if absent, owner-only) the store in dir and check it: the file is whole and
+ * not empty, writable, SQLite's quick_check passes, the format is known. Starts the writer
+ * thread. NULL with a message naming what and where in err. */
 store *store_open(const char *dir, const srv_config *cfg, char *err, size_t errlen);
 /* Stop the writer (after what is queued is committed) and close. NULL is a no-op. */
 void store_close(store *st);
@@ -49,6 +49,9 @@ store_status store_delete(store *st, const char *id, char *err, size_t errlen);
 int store_persist_step(void *ctx, const char *id, model **m, struct sess_series **series,
                        const model_step_req *req, uint64_t performed, double seconds, char *err,
                        size_t errlen);
+/* True once the store has stopped acknowledging writes (its files were removed or replaced
+ * under the daemon), with why; checked at every commit and every second while idle. */
+bool store_failed(store *st, char *why, size_t len);
 /* Checkpoint every session of t stepped since its last checkpoint (orderly shutdown). */
 void store_checkpoint_all(store *st, sess_table *t);
 

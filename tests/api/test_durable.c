@@ -147,6 +147,17 @@ static char *series_text(const char *base, const char *id)
     return text ? text : strdup("");
 }
 
+/* Sessions listed by base. */
+static size_t count_sessions_at(const char *base)
+{
+    test_resp r;
+    size_t n = (size_t)-1;
+    if (call_status(base, "GET", "/v1/sessions", NULL, &r) == 200)
+        n = json_array_size(json_object_get(r.json, "sessions"));
+    test_resp_free(&r);
+    return n;
+}
+
 /* Rows a query on the store of dir counts. */
 static long long count_rows(const char *dir, const char *query);
 
@@ -555,8 +566,26 @@ static void bad_spec(const char *dir)
     sql(dir, "UPDATE sessions SET spec = '{\"model\":\"meanfield\"' WHERE rowid = 1");
 }
 
+static void empty_file(const char *dir)
+{
+    char p[256];
+    snprintf(p, sizeof p, "%s/foamd.db", dir);
+    CHECK(truncate(p, 0) == 0);
+}
+
+/* the network session's checkpoint put in the mean-field session's place */
+static void foreign_checkpoint(const char *dir)
+{
+    sql(dir, "UPDATE checkpoints SET blob = (SELECT c.blob FROM checkpoints c JOIN sessions s ON "
+             "s.id = c.session WHERE s.spec LIKE '%\"network\"%') WHERE session = (SELECT id "
+             "FROM sessions WHERE spec LIKE '%\"meanfield\"%')");
+}
+
 static void test_damage(void)
 {
+    expect_refused("empty", empty_file, "empty (0 bytes): the store is lost, not new");
+    expect_refused("foreign checkpoint", foreign_checkpoint,
+                   "(model network, 50 ruptures; the step records 600)");
     expect_refused("truncated", truncate_file, "truncated");
     expect_refused("checksum", flip_checkpoint, "checksum mismatch");
     expect_refused("format", bad_format, "store format 99 is unknown");
@@ -568,6 +597,127 @@ static void test_damage(void)
     char out[1024];
     CHECK(check_data("/nonexistent/foamd-store", out, sizeof out) == 1 &&
           strstr(out, "/nonexistent/foamd-store/foamd.db"));
+}
+
+/* ---- the store's files and modes ---- */
+
+static int mode_of(const char *dir, const char *name)
+{
+    char p[256];
+    snprintf(p, sizeof p, "%s/%s", dir, name);
+    struct stat sb;
+    return stat(p, &sb) ? -1 : (int)(sb.st_mode & 0777);
+}
+
+/* GET /v1/health until its store is failed (at most 5 s: the writer looks every second); its
+ * detail, malloc'd ("" if it never failed). */
+static char *health_failed(const char *base)
+{
+    for (int i = 0; i < 100; i++) {
+        test_resp r;
+        CHECK(call_status(base, "GET", "/v1/health", NULL, &r) == 200);
+        json_t *st = json_object_get(r.json, "store");
+        CHECK(st != NULL);
+        if (strcmp(jstr(st, "state"), "failed") == 0) {
+            CHECK(strcmp(jstr(r.json, "status"), "degraded") == 0);
+            char *d = strdup(jstr(st, "detail"));
+            test_resp_free(&r);
+            return d;
+        }
+        CHECK(strcmp(jstr(st, "state"), "ok") == 0 && strcmp(jstr(r.json, "status"), "ok") == 0);
+        test_resp_free(&r);
+        sleep_ms(50);
+    }
+    return strdup("");
+}
+
+/* A write after a file was removed or replaced is refused 503 storage-failed. */
+static void expect_storage_failed(const char *base, const char *id)
+{
+    test_resp r;
+    CHECK(call_status(base, "POST", "/v1/sessions", specs[0], &r) == 503);
+    CHECKF(strstr(jstr(r.json, "type"), "storage-failed") &&
+               strstr(jstr(r.json, "detail"), "under foamd"),
+           "%s", r.body);
+    test_resp_free(&r);
+    char path[192];
+    snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
+    CHECK(call_status(base, "POST", path, "{\"ruptures\":5}", &r) == 503);
+    CHECKF(strstr(jstr(r.json, "type"), "storage-failed"), "%s", r.body);
+    test_resp_free(&r);
+    snprintf(path, sizeof path, "/v1/sessions/%s", id);
+    CHECK(call_status(base, "DELETE", path, NULL, &r) == 503);
+    test_resp_free(&r);
+}
+
+/* The WAL removed under a running daemon: noticed (health, the next write), nothing more is
+ * acknowledged, and what was acknowledged before survives a SIGKILL. The main file replaced
+ * by a copy: noticed by the idle writer's heartbeat. A new store is owner-only; a directory
+ * others can read is warned about; an empty main file is damage. */
+static void test_files(void)
+{
+    char dir[64], p[256];
+    new_dir(dir, sizeof dir);
+    test_daemon d;
+    CHECK(start(&d, dir, NULL) == 0);
+    CHECKF(mode_of(dir, "foamd.db") == 0600 && mode_of(dir, "foamd.db-wal") == 0600 &&
+               mode_of(dir, "foamd.db-shm") == 0600,
+           "modes %o %o %o", mode_of(dir, "foamd.db"), mode_of(dir, "foamd.db-wal"),
+           mode_of(dir, "foamd.db-shm"));
+    char a[32], b[32];
+    create_at(d.url, specs[0], a);
+    CHECK(step_at(d.url, a, "{\"ruptures\":40}") == 200);
+    create_at(d.url, specs[2], b);
+    long long ra = -1;
+    char *ca = counts(d.url, a, &ra);
+    snprintf(p, sizeof p, "%s/foamd.db-wal", dir);
+    CHECK(unlink(p) == 0);
+    char *why = health_failed(d.url);
+    CHECKF(strstr(why, "foamd.db-wal was removed under foamd") &&
+               strstr(why, "every write acknowledged before was copied"),
+           "health: '%s'", why);
+    free(why);
+    expect_storage_failed(d.url, a);
+    long long ra2 = -1;
+    free(counts(d.url, a, &ra2));
+    CHECK(ra2 == ra); /* the refused step is undone */
+    sigkill(&d);
+    CHECK(start(&d, dir, NULL) == 0);
+    char *ca2 = counts(d.url, a, &ra2);
+    CHECKF(ra2 == ra && strcmp(ca, ca2) == 0, "after the restart: %lld vs %lld ruptures", ra2, ra);
+    free(ca2);
+    free(ca);
+    CHECK(count_sessions_at(d.url) == 2);
+    /* the main file replaced by a copy of itself */
+    char copy[256];
+    snprintf(p, sizeof p, "%s/foamd.db", dir);
+    snprintf(copy, sizeof copy, "%s/copy", dir);
+    char cmd[1200];
+    snprintf(cmd, sizeof cmd, "cp -p %s %s && mv %s %s", p, copy, copy, p);
+    CHECK(system(cmd) == 0);
+    why = health_failed(d.url);
+    CHECKF(strstr(why, "foamd.db was replaced under foamd"), "health: '%s'", why);
+    free(why);
+    expect_storage_failed(d.url, b);
+    CHECK(daemon_stop(&d) == 0);
+    /* others may read the directory: said loudly */
+    CHECK(chmod(dir, 0755) == 0);
+    char out[2048];
+    CHECKF(check_data(dir, out, sizeof out) == 0 && strstr(out, "WARNING: --data-dir") &&
+               strstr(out, "open to others (mode 755)"),
+           "%s", out);
+    CHECK(chmod(dir, 0700) == 0);
+    /* a read-only main file is refused at start (root writes it anyway: not checked then) */
+    if (geteuid() != 0) {
+        CHECK(chmod(p, 0400) == 0);
+        int rc = start(&d, dir, NULL);
+        CHECKF(rc == -1, "started on a read-only store (%d)", rc);
+        if (rc == 0) daemon_stop(&d);
+        CHECK(chmod(p, 0600) == 0);
+    } else {
+        printf("files: running as root, the read-only store is not checked\n");
+    }
+    remove_dir(dir);
 }
 
 /* ---- restore threads ---- */
@@ -1135,6 +1285,7 @@ int main(void)
     test_upgrade();
     test_pending_create();
     test_damage();
+    test_files();
     test_restore_threads();
     test_full();
     return TEST_DONE();

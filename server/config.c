@@ -120,6 +120,9 @@ static const setting settings[] = {
         "read connection (0: the number of online CPUs)"),
     U64("data-max-bytes", data_max_bytes, 0, 1ULL << 50, "0",
         "largest store file; writes beyond it are refused (503 storage-full); 0: the disk"),
+    U64("data-reserve-bytes", data_reserve_bytes, 0, 1ULL << 40, "4194304",
+        "disk space the store holds back (DIR/foamd.reserve) and gives up when the disk is "
+        "full, so deletes are still recorded; 0: none"),
     BOOL("insecure-bind", insecure_bind, "allow a non-loopback bind without --tokens"),
     BOOL("quiet", quiet, "no request log on stderr"),
 };

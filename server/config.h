@@ -50,6 +50,7 @@ typedef struct srv_config {
     uint64_t restore_seconds;    /* ... or once the replay of all sessions would take longer */
     uint64_t restore_threads;    /* threads of a restore (0: the online CPUs) */
     uint64_t data_max_bytes;     /* largest store (0: the disk's room) */
+    uint64_t data_reserve_bytes; /* space held back for deletes on a full disk (0: none) */
     bool insecure_bind;
     bool quiet;
     /* ensembles (ensemble_run.h) */

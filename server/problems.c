@@ -85,7 +85,8 @@ static const problem_type types[] = {
     {"storage-full", 503, "Storage full",
      "The daemon runs with --data-dir and its store is full (--data-max-bytes or the disk): the "
      "create, step or record could not be recorded, so nothing was changed and everything "
-     "stored before is kept (a step the store cannot record is undone, its detail saying so).",
+     "stored before is kept (a step the store cannot record is undone, its detail saying so). "
+     "A delete is still recorded: the store holds room back for it (data-reserve-bytes).",
      "Delete sessions you no longer need, or ask the operator for room (free space on the disk "
      "or a larger --data-max-bytes); then retry."},
     {"storage-failed", 503, "Storage failed",

@@ -326,6 +326,47 @@ static bool check_files(store *st)
     return true;
 }
 
+/* DIR/foamd.reserve: data-reserve-bytes held back on the disk (0: none wanted). A failure
+ * to make it is said in st->warn; the store works without it. */
+static void make_reserve(store *st)
+{
+    if (!st->cfg->data_reserve_bytes) return;
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s", st->dir, STORE_RESERVE);
+    int fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+    int rc = fd < 0 ? errno : posix_fallocate(fd, 0, (off_t)st->cfg->data_reserve_bytes);
+    if (fd >= 0) close(fd);
+    if (rc) unlink(path); /* none rather than less than asked */
+    size_t n = strlen(st->warn);
+    if (rc)
+        snprintf(st->warn + n, sizeof st->warn - n,
+                 "foamd: WARNING: %.300s: %s: no room is held back for deletes on a full disk\n",
+                 path, strerror(rc));
+}
+
+/* A delete refused because the disk is full is retried with room made: the WAL moved into
+ * the main file and cut (it holds every page written since the last checkpoint), then the
+ * reserve given up (said to the log; a restart with room makes it again). A delete must
+ * always be possible: it is how room is made through the API. Writer thread only. */
+static void retry_delete(store *st, wop *o)
+{
+    exec(st->w, "PRAGMA wal_checkpoint(TRUNCATE)");
+    commit_one(st->w, o);
+    char path[4200];
+    snprintf(path, sizeof path, "%s/%s", st->dir, STORE_RESERVE);
+    if (o->rc != SQLITE_FULL || unlink(path)) return;
+    pthread_mutex_lock(&st->lock);
+    FILE *log = st->log ? st->log : stderr;
+    pthread_mutex_unlock(&st->lock);
+    fprintf(log,
+            "foamd: the disk of %s is full: its reserve (%s, %llu bytes) is given up so that "
+            "deletes are recorded; free space and restart foamd to hold it back again\n",
+            st->file, path, (unsigned long long)st->cfg->data_reserve_bytes);
+    fflush(log);
+    exec(st->w, "PRAGMA wal_checkpoint(TRUNCATE)"); /* the room lets the main file grow */
+    commit_one(st->w, o);
+}
+
 /* Every write of batch failed with why. */
 static void fail_batch(store *st, wop *batch)
 {
@@ -362,6 +403,8 @@ static void *writer_thread(void *arg)
             fail_batch(st, batch);
         } else {
             commit_batch(st->w, batch);
+            for (wop *o = batch; o; o = o->next)
+                if (o->kind == W_DELETE && o->rc == SQLITE_FULL) retry_delete(st, o);
             if (check_files(st)) fail_batch(st, batch);
         }
         pthread_mutex_lock(&st->lock);
@@ -685,6 +728,7 @@ static store *open_checked(const char *dir, const srv_config *cfg, bool fresh, c
     }
     if (check_length_open(st, err, errlen) || check_db(st, err, errlen)) goto fail;
     if (fresh && note_files(st, err, errlen)) goto fail;
+    if (fresh) make_reserve(st);
     if (cfg->data_max_bytes) {
         sqlite3_int64 psz = 4096;
         int_query(st->w, "PRAGMA page_size", &psz);

@@ -6,6 +6,7 @@
  * "Equals its replay" is checked against a session built from scratch in the same daemon
  * (same spec and seed) and stepped the same total ruptures: every model promises that
  * stepping k1 then k2 gives the state k1 + k2 gives, so histograms must agree exactly. */
+#define _GNU_SOURCE /* unshare (the full-disk test's own mount namespace) */
 #include <curl/curl.h>
 #include <pthread.h>
 #include <stdatomic.h>
@@ -14,6 +15,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sched.h>
+#include <sys/mount.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -967,6 +970,92 @@ static void test_full(void)
     remove_dir(dir);
 }
 
+/* ---- a full disk ---- */
+
+/* The body of a create whose request is large (a custom histogram of 300 side numbers). */
+static void bulky_body(char *body, size_t len)
+{
+    int n = snprintf(body, len,
+                     "{\"model\":\"meanfield\",\"preset\":\"custom\",\"seed\":1,"
+                     "\"histogram\":{\"6\":1000");
+    for (int s = 100; s < 400; s++)
+        n += snprintf(body + n, len - (size_t)n, ",\"%d\":1", s);
+    snprintf(body + n, len - (size_t)n, "}}");
+}
+
+/* In a mount namespace of its own (gone with the process), a tmpfs of 6 MB for the store:
+ * creates until the disk is full (503 storage-full), then every delete is still recorded
+ * (the reserve is given up), and a SIGKILL loses none of them. Exits 0 (passed), 1, or 77
+ * (no mount namespace here). */
+static int disk_full_child(const char *dir)
+{
+    if (unshare(CLONE_NEWNS) || mount("none", "/", NULL, MS_REC | MS_PRIVATE, NULL)) return 77;
+    if (mount("tmpfs", dir, "tmpfs", 0, "size=6m,mode=0700")) return 77;
+    char data[96];
+    snprintf(data, sizeof data, "%s/store", dir);
+    test_daemon d;
+    CHECK(start(&d, data, "--data-reserve-bytes 1048576") == 0);
+    char body[8192];
+    bulky_body(body, sizeof body);
+    int made = 0, full = 0;
+    for (int i = 0; i < 2000 && !full; i++) {
+        test_resp r;
+        long st = call_status(d.url, "POST", "/v1/sessions", body, &r);
+        if (st == 201)
+            made++;
+        else
+            CHECKF(st == 503 && strstr(jstr(r.json, "type"), "storage-full"), "%ld %s", st, r.body);
+        full = st != 201;
+        test_resp_free(&r);
+    }
+    CHECKF(full && made > 10, "%d creates, full %d", made, full);
+    test_resp r;
+    CHECK(call_status(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
+    json_t *list = json_object_get(r.json, "sessions");
+    int deleted = 0;
+    for (size_t k = 0; k < json_array_size(list); k++) {
+        char path[192];
+        snprintf(path, sizeof path, "/v1/sessions/%s", jstr(json_array_get(list, k), "id"));
+        test_resp a;
+        long st = call_status(d.url, "DELETE", path, NULL, &a);
+        CHECKF(st == 204, "delete %zu of %d on a full disk: %ld %s", k, made, st, a.body);
+        deleted += st == 204;
+        test_resp_free(&a);
+    }
+    test_resp_free(&r);
+    char id[32];
+    create_at(d.url, body, id); /* and there is room again */
+    sigkill(&d);
+    CHECK(start(&d, data, "--data-reserve-bytes 1048576") == 0);
+    CHECKF(count_sessions_at(d.url) == 1, "%zu sessions after %d creates, %d deletes",
+           count_sessions_at(d.url), made + 1, deleted);
+    CHECK(daemon_stop(&d) == 0);
+    printf("full disk: %d creates until full, %d deletes recorded\n", made, deleted);
+    int rc = TEST_DONE();
+    fflush(stdout);
+    return rc;
+}
+
+static void test_disk_full(void)
+{
+    if (geteuid() != 0) {
+        printf("full disk: not root, no tmpfs of our own: not checked\n");
+        return;
+    }
+    char dir[64];
+    new_dir(dir, sizeof dir); /* the child mounts its tmpfs here, seen by it alone */
+    fflush(stdout);
+    pid_t pid = fork();
+    if (pid == 0) _exit(disk_full_child(dir));
+    int st = 0;
+    CHECK(pid > 0 && waitpid(pid, &st, 0) == pid && WIFEXITED(st));
+    if (WEXITSTATUS(st) == 77)
+        printf("full disk: no mount namespace here: not checked\n");
+    else
+        CHECKF(WEXITSTATUS(st) == 0, "the full-disk child failed (%d)", WEXITSTATUS(st));
+    rmdir(dir);
+}
+
 /* ---- crash rounds ----
  * Client threads run a seeded mixed workload (create, step, query, delete) against a daemon
  * with --data-dir; the main thread SIGKILLs it at a seeded moment, restarts it and checks
@@ -1288,5 +1377,6 @@ int main(void)
     test_files();
     test_restore_threads();
     test_full();
+    test_disk_full();
     return TEST_DONE();
 }

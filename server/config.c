@@ -262,10 +262,12 @@ void cfg_defaults(srv_config *c)
 
 void cfg_usage(const char *prog)
 {
-    printf("usage: %s [--SETTING VALUE | --SETTING=VALUE]...\n\n"
+    printf("usage: %s [--SETTING VALUE | --SETTING=VALUE]...\n"
+           "       %s [--config FILE | --tokens FILE] token add USER | list | revoke USER | "
+           "convert\n\n"
            "foamd serves foam-rupture simulations (meanfield, network, kinetic) as JSON over "
            "HTTP.\n\n",
-           prog);
+           prog, prog);
     for (size_t i = 0; i < NSETTINGS; i++) {
         const setting *s = &settings[i];
         char head[64];
@@ -362,12 +364,13 @@ static int read_file(srv_config *c, const char *path, char *err, size_t errlen)
 /* ---- the command line ---- */
 
 /* The flag at argv[*i] (advanced past its value): its key and value. Returns 0, 1 for
- * --help, or -1 with a message. */
+ * --help, 2 for a command word, or -1 with a message. */
 static int next_flag(int argc, char **argv, int *i, int *key, const char **val, char *err,
                      size_t errlen)
 {
     const char *a = argv[*i];
     if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) return 1;
+    if (strcmp(a, "token") == 0) return 2; /* a command: the rest of argv is its own */
     if (strncmp(a, "--", 2) != 0) {
         snprintf(err, errlen, "unexpected argument '%s' (see --help)", a);
         return -1;
@@ -404,6 +407,10 @@ int cfg_parse(srv_config *c, int argc, char **argv, char *err, size_t errlen)
             int key;
             const char *val;
             int rc = next_flag(argc, argv, &i, &key, &val, err, errlen);
+            if (rc == 2) {
+                c->command = i;
+                break;
+            }
             if (rc > 0) {
                 cfg_usage(argv[0]);
                 return 1;
@@ -423,7 +430,7 @@ int cfg_parse(srv_config *c, int argc, char **argv, char *err, size_t errlen)
             if (pass == 0 && read_file(c, c->config, err, errlen)) return -1;
         }
     }
-    if (c->print_config) {
+    if (c->print_config && !c->command) {
         cfg_print(c, stdout);
         return 1;
     }

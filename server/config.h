@@ -19,6 +19,7 @@
 typedef struct srv_config {
     char config[4096]; /* --config file ("" none) */
     bool print_config;
+    int command; /* argv index of a command word (foamd ... token ...), 0 if none */
     char bind[64];
     uint64_t port;
     uint64_t threads;           /* HTTP worker threads */

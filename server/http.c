@@ -302,6 +302,8 @@ json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent)
     return j;
 }
 
+_Static_assert(sizeof(((http_req *)0)->userbuf) == AUTH_USER_MAX, "http_req.userbuf's size");
+
 /* ---- routing ---- */
 
 typedef enum MHD_Result (*handler)(http_req *r);
@@ -408,12 +410,11 @@ static enum MHD_Result dispatch(http_req *r)
     }
     if (r->server->tokens && !hit->open) {
         const char *h = MHD_lookup_connection_value(r->conn, MHD_HEADER_KIND, "Authorization");
-        const char *user = auth_user(r->server->tokens, h);
-        if (!user)
+        if (!auth_user(r->server->tokens, h, r->userbuf))
             return http_problem(r, 401, "unauthorized",
                                 h ? "the bearer token is not valid"
                                   : "an 'Authorization: Bearer' token is required");
-        r->user = user;
+        r->user = r->userbuf;
     }
     if (r->body_nomem)
         return http_problem(r, 503, "out-of-memory", "out of memory reading the body");

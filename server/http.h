@@ -25,7 +25,8 @@ typedef struct http_req {
     bool too_large;
     bool body_nomem; /* the body could not be kept (out of memory): answered 503 */
     double t0;
-    const char *user; /* authenticated user ("" without --tokens) */
+    const char *user; /* authenticated user ("" without --tokens): userbuf or "" */
+    char userbuf[64]; /* the user a token names (AUTH_USER_MAX) */
     const char *route;
     char allow[64]; /* methods of the path, for the Allow header of a 405 */
     unsigned status;

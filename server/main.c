@@ -1,4 +1,5 @@
-/* main.c -- foamd: flags, start-up checks, then the server (lifecycle.c) until a signal. */
+/* main.c -- foamd: flags (and --config), the token commands, start-up checks, then the
+ * server (lifecycle.c) until SIGTERM or SIGINT; SIGHUP re-reads the token file. */
 #include <gsl/gsl_errno.h>
 #include <signal.h>
 #include <stdio.h>
@@ -7,10 +8,27 @@
 #include "auth.h"
 #include "lifecycle.h"
 #include "store.h"
+#include "token_cmd.h"
 
 static bool is_loopback(const char *addr)
 {
     return strncmp(addr, "127.", 4) == 0 || strcmp(addr, "::1") == 0;
+}
+
+/* SIGHUP: the token file again (sessions and streams carry on; a bad file keeps the old
+ * tokens in force). */
+static void reload(srv *s)
+{
+    char err[512];
+    if (!s->tokens) {
+        fprintf(stderr, "foamd: SIGHUP: nothing to reload (no --tokens)\n");
+        return;
+    }
+    int n = auth_reload(s->tokens, stderr, err, sizeof err);
+    if (n < 0)
+        fprintf(stderr, "foamd: SIGHUP: %s; the tokens read before stay in force\n", err);
+    else
+        fprintf(stderr, "foamd: SIGHUP: %d token(s) read from '%s'\n", n, s->cfg.tokens);
 }
 
 int main(int argc, char **argv)
@@ -26,6 +44,8 @@ int main(int argc, char **argv)
         fprintf(stderr, "foamd: %s\n", err);
         return 2;
     }
+    if (s.cfg.command)
+        return token_command(s.cfg.tokens, argc - s.cfg.command, argv + s.cfg.command);
     if (!s.cfg.tokens[0] && !is_loopback(s.cfg.bind) && !s.cfg.insecure_bind) {
         fprintf(stderr,
                 "foamd: refusing to bind %s without --tokens (use --insecure-bind to override)\n",
@@ -44,6 +64,7 @@ int main(int argc, char **argv)
     sigemptyset(&set);
     sigaddset(&set, SIGTERM);
     sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGHUP);
     pthread_sigmask(SIG_BLOCK, &set, NULL);
     signal(SIGPIPE, SIG_IGN);
 
@@ -59,7 +80,8 @@ int main(int argc, char **argv)
     fflush(stdout);
 
     int sig = 0;
-    sigwait(&set, &sig);
+    while (sigwait(&set, &sig) == 0 && sig == SIGHUP)
+        reload(&s);
     if (!s.cfg.quiet) fprintf(stderr, "foamd: signal %d, shutting down\n", sig);
     srv_close(&s);
     auth_free(s.tokens);

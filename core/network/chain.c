@@ -24,6 +24,16 @@
 #define UNFIXED_MAX 64 /* weights changed in a rupture before the tree's sums are redone */
 #define SLACK 256      /* a uniform draw ahead ranges over |R| + SLACK (see chain_step) */
 
+/* The hot path (a uniform step: its prefetch, the typical rupture, the status updates) is
+ * written once and compiled twice. Each of its functions takes `plain`: true in the copy that
+ * serves a plain chain -- typical rules and no length tree, what nearly every session runs --
+ * where it is a constant, so every test of an option and the code behind it drop out at
+ * compile time and that chain pays nothing for the options it does not use; false in the
+ * general copy, which reads the options from the chain. Both copies do the same to a plain
+ * chain, bit for bit (test_chain's test_plain_path steps a plain chain and one that keeps the
+ * tree, so goes the general way, and compares them). */
+#define HOT static inline __attribute__((always_inline))
+
 /* A step drawn ahead (chain_look in chain.h): uniform law, its index j ~ U[0, m) into the
  * set; length law, its uniforms are c->lu[k] (they pick the edge at use) and tlevel, tnode
  * the descent of the tree made so far to prefetch it; and the prefetch frontier of that edge
@@ -53,7 +63,6 @@ struct chain {
     /* length-weighted selection only (chain_use_lengths): leaf e = length of e if e is
      * rupturable, else 0; updated wherever a status or a length changes */
     sumtree *len;
-    const double *leaves; /* len's leaves (sumtree_leaves), NULL without the tree */
     /* leaves put during the current rupture whose sums are not yet recomputed (weights_fix) */
     uint32_t unfixed[UNFIXED_MAX];
     uint32_t nunfixed;
@@ -71,12 +80,12 @@ struct chain {
  * the far side of a (likewise for v1), so no rotation loop is needed. (They coincide as
  * u1 = v1, u2 = v2 only when both of the edge's loops are triangles, which typical rules
  * exclude by sides; a cell with holes can have a triangle loop and more sides.) */
-static inline bool doubles_edge(const dcel *d, uint32_t a, uint32_t b, uint32_t c, uint32_t dd)
+HOT bool doubles_edge(const dcel *d, uint32_t a, uint32_t b, uint32_t c, uint32_t dd, bool plain)
 {
     uint32_t u1 = d->he[a].origin, u2 = dcel_dest(d, dd), v1 = dcel_dest(d, b),
              v2 = d->he[c].origin;
     if (u1 == v2 && u2 == v1) return true;
-    if (u1 == v1 && u2 == v2) return true;
+    if (!plain && u1 == v1 && u2 == v2) return true; /* both loops triangles: not typical */
     if (d->he[d->he[a].prev].origin == u2 || dcel_dest(d, d->he[dcel_twin(a)].next) == u2)
         return true;
     if (dcel_dest(d, d->he[b].next) == v2 || d->he[d->he[dcel_twin(b)].prev].origin == v2)
@@ -84,7 +93,9 @@ static inline bool doubles_edge(const dcel *d, uint32_t a, uint32_t b, uint32_t 
     return false;
 }
 
-chain_status chain_edge_status(const dcel *d, uint32_t e)
+/* The typical status (chain_edge_status); plain: of a chain's edge under typical rules, whose
+ * cells have one loop each (no holes), so a triangle loop is a triangle cell. */
+HOT chain_status typical_status(const dcel *d, uint32_t e, bool plain)
 {
     uint32_t h = 2 * e, t = h + 1;
     if (d->he[h].origin == DCEL_NONE) return CHAIN_NOT;
@@ -98,7 +109,18 @@ chain_status chain_edge_status(const dcel *d, uint32_t e)
     if (f2 != DCEL_OUTER && (f2 == f3 || f2 == f4 || f2 == f1 || d->sides[f2] < 4))
         return CHAIN_NOT;
     if (d->sides[f3] < 4 && d->sides[f4] < 4) return CHAIN_NOT;
-    return doubles_edge(d, a, b, c, dd) ? CHAIN_DOUBLED : CHAIN_RUPTURABLE;
+    return doubles_edge(d, a, b, c, dd, plain) ? CHAIN_DOUBLED : CHAIN_RUPTURABLE;
+}
+
+chain_status chain_edge_status(const dcel *d, uint32_t e)
+{
+    return typical_status(d, e, false);
+}
+
+/* Whether the hot path must keep the length tree (never in the plain copy). */
+HOT bool keeps_tree(const chain *c, bool plain)
+{
+    return !plain && c->len;
 }
 
 static int clamp8(int v)
@@ -141,24 +163,6 @@ static void set_status(chain *c, uint32_t e, chain_status s)
     }
 }
 
-/* Prefetch what chain_edge_status(e) and the set update read beyond e's own line: the
- * lines of e's loop neighbours, and the second ring the doubled-edge test reads. Run over
- * a batch of edges before checking them, so the misses overlap instead of queueing behind
- * each check's branches. */
-static void prefetch_status(const chain *c, uint32_t e)
-{
-    const dcel *d = c->d;
-    uint32_t h = 2 * e, a = d->he[h].prev, b = d->he[h].next;
-    __builtin_prefetch(&c->pos[e]);
-    if (c->leaves) __builtin_prefetch(&c->leaves[e]);
-    __builtin_prefetch(&d->he[d->he[h + 1].prev]);
-    __builtin_prefetch(&d->he[d->he[h + 1].next]);
-    __builtin_prefetch(&d->he[d->he[a].prev]);
-    __builtin_prefetch(&d->he[d->he[dcel_twin(a)].next]);
-    __builtin_prefetch(&d->he[d->he[b].next]);
-    __builtin_prefetch(&d->he[d->he[dcel_twin(b)].prev]);
-}
-
 /* e's weight for length-weighted selection. */
 static double weight_of(const chain *c, uint32_t e)
 {
@@ -190,24 +194,35 @@ static void reweigh(chain *c, uint32_t e)
 }
 
 /* e's status under the chain's rules, from scratch: the one place the rules are chosen. */
-static chain_status edge_status(const chain *c, uint32_t e)
+HOT chain_status edge_status_of(const chain *c, uint32_t e, bool plain)
 {
+    if (plain) return typical_status(c->d, e, true);
     return c->relaxed ? chain_edge_status_relaxed(c->d, e) : chain_edge_status(c->d, e);
 }
 
+static chain_status edge_status(const chain *c, uint32_t e)
+{
+    return edge_status_of(c, e, false);
+}
+
 /* Recompute e's status (and its weight if that changed it). */
+HOT void recheck_p(chain *c, uint32_t e, bool plain)
+{
+    chain_status old = status_of(c, e), s = edge_status_of(c, e, plain);
+    set_status(c, e, s);
+    if (keeps_tree(c, plain) && s != old) reweigh(c, e);
+}
+
 static void recheck(chain *c, uint32_t e)
 {
-    chain_status old = status_of(c, e), s = edge_status(c, e);
-    set_status(c, e, s);
-    if (c->len && s != old) reweigh(c, e);
+    recheck_p(c, e, false);
 }
 
 /* A deleted edge leaves the set without recomputation. */
-static void drop(chain *c, uint32_t e)
+HOT void drop(chain *c, uint32_t e, bool plain)
 {
     set_status(c, e, CHAIN_NOT);
-    if (c->len) weight_put(c, e, 0);
+    if (keeps_tree(c, plain)) weight_put(c, e, 0);
 }
 
 /* The distinct edges to recheck near a rupture (each status is computed once). */
@@ -262,20 +277,37 @@ static void pending_new_edge(pending *pd, const dcel *d, uint32_t n)
 }
 
 /* Recheck every edge whose neighbourhood contains the loop from h0 up to (excluding)
- * stop: the loop's edges and the third edge at each loop vertex; skip those in done. */
-static void recheck_loop(chain *c, const pending *done, uint32_t h0, uint32_t stop)
+ * stop: the loop's edges and the third edge at each loop vertex; skip those in done.
+ * (The rechecked edges' neighbourhoods are not prefetched: a batched prefetch_status that
+ * stood here from 93f40f9 on never ran, as GCC took the function, loads and prefetches only,
+ * for pure and deleted its calls; kept alive it cost 600 instructions a rupture, +15%, for
+ * no gain measured at 10^5 or 10^6 cells.) */
+HOT void recheck_loop_p(chain *c, const pending *done, uint32_t h0, uint32_t stop, bool plain)
 {
     const dcel *d = c->d;
-    /* a first walk only prefetches (the loop's own lines are cached by now) */
-    for (uint32_t g = h0; g != stop; g = d->he[g].next) {
-        prefetch_status(c, g / 2);
-        prefetch_status(c, d->he[dcel_twin(g)].next / 2);
-    }
     for (uint32_t g = h0; g != stop; g = d->he[g].next) {
         uint32_t e1 = g / 2, e2 = d->he[dcel_twin(g)].next / 2;
-        if (!pending_has(done, e1)) recheck(c, e1);
-        if (!pending_has(done, e2)) recheck(c, e2);
+        if (!pending_has(done, e1)) recheck_p(c, e1, plain);
+        if (!pending_has(done, e2)) recheck_p(c, e2, plain);
     }
+}
+
+static void recheck_loop(chain *c, const pending *done, uint32_t h0, uint32_t stop)
+{
+    recheck_loop_p(c, done, h0, stop, false);
+}
+
+static void recheck_loop_plain(chain *c, const pending *done, uint32_t h0, uint32_t stop)
+{
+    recheck_loop_p(c, done, h0, stop, true);
+}
+
+HOT void recheck_loop_of(chain *c, const pending *done, uint32_t h0, uint32_t stop, bool plain)
+{
+    if (plain)
+        recheck_loop_plain(c, done, h0, stop);
+    else
+        recheck_loop(c, done, h0, stop);
 }
 
 static void hist_move(chain *c, uint32_t from, uint32_t to)
@@ -370,10 +402,10 @@ void chain_free(chain *c)
  * The edge may change before it is used: then the prefetch is wasted, never wrong. */
 static void look_descend(const chain *c, look *s);
 
-static void look_advance(const chain *c, look *s)
+HOT void look_advance(const chain *c, look *s, bool plain)
 {
     const dcel *d = c->d;
-    if (s->tlevel) {
+    if (!plain && s->tlevel) { /* (a plain chain draws no length-law steps) */
         look_descend(c, s);
         return;
     }
@@ -398,7 +430,7 @@ static void look_advance(const chain *c, look *s)
             __builtin_prefetch(&d->he[y]);
             /* length law: the films the rupture joins end at the destinations of the
              * second ring, whose coordinates give the new lengths */
-            if (c->len && s->level == 3) {
+            if (keeps_tree(c, plain) && s->level == 3) {
                 uint32_t v = tg->origin;
                 __builtin_prefetch(&d->x[v]);
                 __builtin_prefetch(&d->y[v]);
@@ -407,7 +439,8 @@ static void look_advance(const chain *c, look *s)
             if (g->face < d->nf) __builtin_prefetch(&d->sides[g->face]);
             __builtin_prefetch(&c->pos[x / 2]);
             __builtin_prefetch(&c->pos[y / 2]);
-            if (c->len && s->level == 2) { /* the edges whose weights the rupture resets */
+            /* length law: the edges whose weights the rupture resets */
+            if (keeps_tree(c, plain) && s->level == 2) {
                 sumtree_prefetch(c->len, x / 2);
                 sumtree_prefetch(c->len, y / 2);
             }
@@ -421,6 +454,7 @@ static void look_advance(const chain *c, look *s)
 
 static int rupture(chain *c, uint32_t e, chain_reaction *rx);
 static int rupture_relaxed(chain *c, uint32_t e, chain_reaction *rx);
+HOT int rupture_typical(chain *c, uint32_t e, chain_reaction *rx, bool plain);
 
 int chain_rupture(chain *c, uint32_t e, chain_reaction *rx)
 {
@@ -433,6 +467,12 @@ int chain_rupture(chain *c, uint32_t e, chain_reaction *rx)
 static int rupture(chain *c, uint32_t e, chain_reaction *rx)
 {
     if (c->relaxed) return rupture_relaxed(c, e, rx);
+    return rupture_typical(c, e, rx, false);
+}
+
+/* Rupture e under typical rules. */
+HOT int rupture_typical(chain *c, uint32_t e, chain_reaction *rx, bool plain)
+{
     dcel *d = c->d;
     uint32_t h = 2 * e, t = h + 1;
     uint32_t a = d->he[h].prev, b = d->he[h].next, cc = d->he[t].prev, dd = d->he[t].next;
@@ -520,24 +560,22 @@ static int rupture(chain *c, uint32_t e, chain_reaction *rx)
         c->max_sides--;
 
     /* statuses: deleted edges, the local neighbourhood, then the far edges */
-    drop(c, e);
-    drop(c, b / 2);
-    drop(c, dd / 2);
+    drop(c, e, plain);
+    drop(c, b / 2, plain);
+    drop(c, dd / 2, plain);
     pending p;
     p.n = 0;
     pending_new_edge(&p, d, U); /* u1, u2 and their common neighbours */
     pending_new_edge(&p, d, V); /* v2, v1 and theirs */
     for (uint32_t i = 0; i < p.n; i++)
-        prefetch_status(c, p.e[i]);
-    for (uint32_t i = 0; i < p.n; i++)
-        recheck(c, p.e[i]);
-    recheck_loop(c, &p, g0, gstop);
+        recheck_p(c, p.e[i], plain);
+    recheck_loop_of(c, &p, g0, gstop, plain);
     /* a cell that dropped to 3 sides: every edge around it (U, Up, V, Vp and their
      * endpoints' edges are queued already) */
-    if (snew == 3) recheck_loop(c, &p, d->he[U].next, U);
-    if (f1 != DCEL_OUTER && s1 == 4) recheck_loop(c, &p, d->he[Up].next, Up);
-    if (f2 != DCEL_OUTER && s2 == 4) recheck_loop(c, &p, d->he[Vp].next, Vp);
-    if (c->len) { /* the two joined films have new lengths */
+    if (snew == 3) recheck_loop_of(c, &p, d->he[U].next, U, plain);
+    if (f1 != DCEL_OUTER && s1 == 4) recheck_loop_of(c, &p, d->he[Up].next, Up, plain);
+    if (f2 != DCEL_OUTER && s2 == 4) recheck_loop_of(c, &p, d->he[Vp].next, Vp, plain);
+    if (keeps_tree(c, plain)) { /* the two joined films have new lengths */
         reweigh(c, U / 2);
         reweigh(c, V / 2);
         weights_fix(c);
@@ -601,7 +639,7 @@ chain_status chain_edge_status_relaxed(const dcel *d, uint32_t e)
     relaxed_nbhd x;
     relaxed_after(d, h, &x);
     if (x.n34 < 3 || x.n1 < 3 || x.n2 < 3) return CHAIN_NOT;
-    return doubles_edge(d, d->he[h].prev, d->he[h].next, d->he[t].prev, d->he[t].next)
+    return doubles_edge(d, d->he[h].prev, d->he[h].next, d->he[t].prev, d->he[t].next, false)
                ? CHAIN_DOUBLED
                : CHAIN_RUPTURABLE;
 }
@@ -804,9 +842,9 @@ static int rupture_relaxed(chain *c, uint32_t e, chain_reaction *rx)
         c->max_sides--;
 
     /* statuses */
-    drop(c, e);
-    drop(c, b / 2);
-    drop(c, dd / 2);
+    drop(c, e, false);
+    drop(c, b / 2, false);
+    drop(c, dd / 2, false);
     pending pd;
     pd.n = 0;
     pending_new_edge(&pd, d, a);
@@ -850,16 +888,16 @@ static int rupture_relaxed(chain *c, uint32_t e, chain_reaction *rx)
 
 /* One step's common end, whatever the draw law: every draw made ahead moves its prefetch one
  * ring on, then e ruptures. A failed rupture voids the draws made ahead (they assumed it). */
-static inline int advance_and_rupture(chain *c, uint32_t e)
+HOT int advance_and_rupture(chain *c, uint32_t e, bool plain)
 {
     for (uint32_t i = 0; i < c->nlook; i++)
-        look_advance(c, &c->look[(c->lhead + i) % AHEAD]);
-    int rc = rupture(c, e, NULL);
+        look_advance(c, &c->look[(c->lhead + i) % AHEAD], plain);
+    int rc = plain ? rupture_typical(c, e, NULL, true) : rupture(c, e, NULL);
     if (rc) c->nlook = 0;
     return rc;
 }
 
-int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed)
+HOT int step_uniform(chain *c, rng *r, uint64_t k, uint64_t *performed, bool plain)
 {
     /* Each step's index is drawn AHEAD steps ahead (so its neighbourhood can be prefetched
      * level by level) as j ~ U[0, M) with M = |R| + slack at that time. At use, j is kept
@@ -884,12 +922,28 @@ int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed)
             s->j = rng_below(r, s->m);
             s->level = s->n = s->tlevel = 0;
         }
-        rc = advance_and_rupture(c, e);
+        rc = advance_and_rupture(c, e, plain);
         if (rc) break;
         done++;
     }
     if (performed) *performed = done;
     return rc;
+}
+
+static int step_uniform_plain(chain *c, rng *r, uint64_t k, uint64_t *performed)
+{
+    return step_uniform(c, r, k, performed, true);
+}
+
+static int step_uniform_general(chain *c, rng *r, uint64_t k, uint64_t *performed)
+{
+    return step_uniform(c, r, k, performed, false);
+}
+
+int chain_step(chain *c, rng *r, uint64_t k, uint64_t *performed)
+{
+    if (!c->relaxed && !c->len) return step_uniform_plain(c, r, k, performed);
+    return step_uniform_general(c, r, k, performed);
 }
 
 /* ---- length-weighted selection ---- */
@@ -900,7 +954,6 @@ int chain_use_lengths(chain *c)
     if (!c->len) {
         c->len = sumtree_new(c->ne ? c->ne : 1);
         if (!c->len) return CHAIN_ENOMEM;
-        c->leaves = sumtree_leaves(c->len);
     }
     chain_lengths_changed(c);
     return 0;
@@ -999,7 +1052,7 @@ int chain_step_length(chain *c, rng *r, uint64_t k, uint64_t *performed)
         }
         for (; c->nlook < AHEAD; c->nlook++)
             look_length(c, &c->look[(c->lhead + c->nlook) % AHEAD], r);
-        rc = advance_and_rupture(c, e);
+        rc = advance_and_rupture(c, e, false);
         if (rc) break;
         done++;
     }

@@ -8,6 +8,7 @@
 #include "dcel.h"
 #include "rng.h"
 #include "test.h"
+#include "voronoi.h"
 
 /* ---- a small geometric foam builder: vertices with coordinates and edges (with torus
  * shifts); the embedding comes from sorting directions at each vertex ---- */
@@ -571,6 +572,56 @@ static void test_chunking(void)
     }
 }
 
+/* chain_step has two copies of its hot path (chain.c): the plain one for a chain under
+ * typical rules without the length tree, and the general one, which a chain takes as soon
+ * as it keeps the tree, even when stepped by the uniform law. The same foam and seed stepped
+ * both ways must give the same foam, set order, counters and stream, bit for bit, in
+ * uneven chunks, at a size where the prefetch rings run (above 2^17 edge slots). */
+static void test_plain_path(void)
+{
+    for (int dom = 0; dom < 2; dom++) {
+        dcel *d1 = NULL, *d2 = NULL;
+        CHECK(vor_generate(50000, 11, (dcel_domain)dom, true, &d1, msg, sizeof msg) == 0);
+        CHECK(vor_generate(50000, 11, (dcel_domain)dom, true, &d2, msg, sizeof msg) == 0);
+        if (!d1 || !d2) return;
+        CHECK(d1->nh / 2 >= (1u << 17));
+        chain *plain = chain_new(d1), *general = chain_new(d2);
+        CHECK(chain_use_lengths(general) == 0); /* the tree: the general copy from now on */
+        rng *r1 = rng_alloc(2026), *r2 = rng_alloc(2026);
+        const uint64_t chunks[] = {1, 5, 994, 9000, 20000};
+        uint64_t total = 0;
+        for (size_t i = 0; i < sizeof chunks / sizeof *chunks; i++) {
+            uint64_t p1 = 0, p2 = 0;
+            CHECK(chain_step(plain, r1, chunks[i], &p1) == 0);
+            CHECK(chain_step(general, r2, chunks[i], &p2) == 0);
+            CHECK(p1 == chunks[i] && p2 == chunks[i]);
+            total += p1;
+        }
+        CHECK(memcmp(d1->he, d2->he, d1->nh * sizeof *d1->he) == 0);
+        CHECK(memcmp(d1->sides, d2->sides, d1->nf * sizeof *d1->sides) == 0);
+        CHECK(memcmp(d1->fhalf, d2->fhalf, d1->nf * sizeof *d1->fhalf) == 0);
+        CHECK(memcmp(d1->vhalf, d2->vhalf, d1->nv * sizeof *d1->vhalf) == 0);
+        CHECK(chain_count(plain) == chain_count(general));
+        bool same_order = true;
+        for (uint32_t i = 0; i < chain_count(plain) && same_order; i++)
+            same_order = chain_edge_at(plain, i) == chain_edge_at(general, i);
+        CHECK(same_order);
+        chain_stats s1, s2;
+        chain_get_stats(plain, &s1);
+        chain_get_stats(general, &s2);
+        CHECK(s1.ruptures == total && s2.ruptures == total);
+        CHECK(memcmp(s1.by_type, s2.by_type, sizeof s1.by_type) == 0);
+        CHECK(s1.doubled_now == s2.doubled_now && s1.doubled_peak == s2.doubled_peak &&
+              s1.doubled_events == s2.doubled_events && s1.relabel_halves == s2.relabel_halves);
+        CHECK(s1.total_sides == s2.total_sides && s1.max_sides == s2.max_sides);
+        CHECK(rng_u32(r1) == rng_u32(r2));
+        CHECKF(chain_check(plain, msg, sizeof msg) == 0, "plain: %s", msg);
+        CHECKF(chain_check(general, msg, sizeof msg) == 0, "general: %s", msg);
+        chain_free(plain), chain_free(general), dcel_free(d1), dcel_free(d2);
+        rng_free(r1), rng_free(r2);
+    }
+}
+
 int main(void)
 {
     test_one_wall();
@@ -581,5 +632,6 @@ int main(void)
     test_random();
     test_chunking();
     test_uniform();
+    test_plain_path();
     return TEST_DONE();
 }

@@ -8,7 +8,7 @@
 
 #include "api.h"
 #include "cli.h"
-#include "cmds.h"
+#include "cmd_entries.h"
 #include "format.h"
 #include "table.h"
 

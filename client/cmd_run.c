@@ -11,7 +11,7 @@
 #include "api.h"
 #include "buf.h"
 #include "cli.h"
-#include "cmds.h"
+#include "cmd_entries.h"
 #include "format.h"
 #include "options.h"
 #include "table.h"

@@ -9,7 +9,7 @@
 
 #include "api.h"
 #include "cli.h"
-#include "cmds.h"
+#include "cmd_entries.h"
 #include "format.h"
 #include "options.h"
 #include "wait.h"

@@ -10,7 +10,7 @@
 
 #include "api.h"
 #include "cli.h"
-#include "cmds.h"
+#include "cmd_entries.h"
 
 #define WATCH_LINE 65536 /* longest event line kept; longer ones are cut */
 

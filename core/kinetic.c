@@ -129,7 +129,8 @@ static const char *const kin_convs[] = {"auto", "direct", "fft", NULL};
 
 static const model_option_spec kin_options[] = {
     {"equations", MODEL_OPT_STRING, 0, 0, kin_eqs, "gel",
-     "gel: docs/models.md §5, the gel is one cell in the draws; paper: Sec. 4, mass above n_max lost"},
+     "gel: docs/models.md §5, the gel is one cell in the draws; paper: Sec. 4, mass above n_max "
+     "lost"},
     {"histogram", MODEL_OPT_HISTOGRAM, 3, KIN_NMAX_MAX, NULL, NULL,
      "preset custom: initial side number -> density (normalised to sum 1)"},
     {"stepper", MODEL_OPT_STRING, 0, 0, kin_steppers, KIN_STEPPER_DEFAULT,
@@ -246,7 +247,8 @@ static int lin_psolve(const double *r, double *z, double gamma, void *ctx)
  * the side density n u_n / KIN_ATOL_SIDES (G and the lost cells get atol). The gel G is fed by
  * m2 = sum n^2 u_n and by the products of the tail: with one atol for all u_n, the tail's
  * densities were free to err by ~atol each, far above their values, and that reached G (1.9e-6
- * at t = 0.9, n_max 4096, rtol 1e-8; 2.6e-9 with this weight, and fewer steps: docs/benchmarks.md). */
+ * at t = 0.9, n_max 4096, rtol 1e-8; 2.6e-9 with this weight, and fewer steps: docs/benchmarks.md).
+ */
 static double lin_atol_weight(size_t i, size_t dim, void *ctx)
 {
     (void)dim, (void)ctx;
@@ -489,9 +491,9 @@ static void gel_fit(kinetic *s, const kin_moments *mo)
     s->tgel_err = err;
 }
 
-/* ---- gelation time: the closed equation of m2 (docs/models.md §4: the paper's equation with +126 u_3^2) ----
- * In x = 1/m2, with m1 = m1(0) - 6 t (exact before gelation) and p3 = 3 u_3 / m1:
- *   x' = -(2 - 16 m1 x + (16 m1^2 + 126 u3^2) x^2) / (m1^2 (1 - p3^2))
+/* ---- gelation time: the closed equation of m2 (docs/models.md §4: the paper's equation with +126
+ * u_3^2) ---- In x = 1/m2, with m1 = m1(0) - 6 t (exact before gelation) and p3 = 3 u_3 / m1: x' =
+ * -(2 - 16 m1 x + (16 m1^2 + 126 u3^2) x^2) / (m1^2 (1 - p3^2))
  *        + (4 x - (2 m1 + 30 u3) x^2) / (m1 - 3 u3). */
 static double m2_rate(double t, double x, const double *in, void *ctx)
 {

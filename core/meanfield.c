@@ -20,12 +20,12 @@
 #include "rng.h"
 #include "voronoi.h"
 
-#define MF_DENSE 256 /* side counts below this are indexed directly, above by hash */
-#define MF_SLOTS0 64 /* initial slot capacity (power of two) */
+#define MF_SLOT_DIRECT 256 /* side counts below this are indexed directly, above by hash */
+#define MF_SLOTS0 64       /* initial slot capacity (power of two) */
 #define MF_NO_SLOT UINT32_MAX
-#define MF_DN 64            /* side counts 4 .. 4+MF_DN-1 live in the dense store */
-#define MF_DMAX (4 + MF_DN) /* first side count of the sparse (slot) store */
-#define MF_DBLK 8           /* dense entries per block sum */
+#define MF_DENSE_SIDES 64 /* side counts 4 .. 4+MF_DENSE_SIDES-1 live in the dense store */
+#define MF_DMAX (4 + MF_DENSE_SIDES) /* first side count of the sparse (slot) store */
+#define MF_DBLK 8                    /* dense entries per block sum */
 
 struct meanfield {
     model base;
@@ -40,10 +40,10 @@ struct meanfield {
     uint64_t wd;    /* dense store's total weight */
     uint64_t ws;    /* sparse store's (the Fenwick tree's) total weight */
     /* dense store: index i holds side count 4 + i */
-    uint64_t dcnt[MF_DN];
-    uint64_t dw[MF_DN];             /* weights (4 + i) * dcnt[i] */
-    uint64_t dblk[MF_DN / MF_DBLK]; /* block sums of dw */
-    uint32_t dlive;                 /* dense entries with a nonzero count */
+    uint64_t dcnt[MF_DENSE_SIDES];
+    uint64_t dw[MF_DENSE_SIDES];             /* weights (4 + i) * dcnt[i] */
+    uint64_t dblk[MF_DENSE_SIDES / MF_DBLK]; /* block sums of dw */
+    uint32_t dlive;                          /* dense entries with a nonzero count */
     /* slots */
     uint32_t cap, used; /* capacity (power of two), high-water mark */
     uint64_t *side;     /* slot -> n (0 when free) */
@@ -53,7 +53,7 @@ struct meanfield {
     uint32_t nfree;
     uint32_t nlive; /* slots with L_n > 0 */
     /* index side -> slot */
-    uint32_t dense[MF_DENSE];
+    uint32_t dense[MF_SLOT_DIRECT];
     uint64_t *hkey; /* open addressing, key 0 = empty */
     uint32_t *hval;
     uint32_t hcap, hn;
@@ -81,7 +81,7 @@ static uint64_t hash64(uint64_t x)
 
 static uint32_t index_get(const meanfield *s, uint64_t n)
 {
-    if (n < MF_DENSE) return s->dense[n];
+    if (n < MF_SLOT_DIRECT) return s->dense[n];
     if (!s->hcap) return MF_NO_SLOT;
     for (uint32_t i = (uint32_t)hash64(n) & (s->hcap - 1);; i = (i + 1) & (s->hcap - 1)) {
         if (s->hkey[i] == n) return s->hval[i];
@@ -117,7 +117,7 @@ static int hash_grow(meanfield *s)
 
 static int index_put(meanfield *s, uint64_t n, uint32_t slot)
 {
-    if (n < MF_DENSE) {
+    if (n < MF_SLOT_DIRECT) {
         s->dense[n] = slot;
         return MODEL_OK;
     }
@@ -133,7 +133,7 @@ static int index_put(meanfield *s, uint64_t n, uint32_t slot)
 
 static void index_del(meanfield *s, uint64_t n)
 {
-    if (n < MF_DENSE) {
+    if (n < MF_SLOT_DIRECT) {
         s->dense[n] = MF_NO_SLOT;
         return;
     }
@@ -318,7 +318,7 @@ static uint64_t draw4(const meanfield *s, uint64_t u)
     uint32_t i = b * MF_DBLK;
     while (u >= s->dw[i])
         u -= s->dw[i++];
-    assert(i < MF_DN && s->dcnt[i] > 0);
+    assert(i < MF_DENSE_SIDES && s->dcnt[i] > 0);
     return 4 + i;
 }
 
@@ -485,7 +485,7 @@ static int mf_create(const model_params *p, model **out, model_error *err)
     meanfield *s = calloc(1, sizeof *s);
     if (!s) return model_error_set(err, MODEL_ENOMEM, "out of memory");
     s->base.cls = &meanfield_class;
-    for (int i = 0; i < MF_DENSE; i++)
+    for (int i = 0; i < MF_SLOT_DIRECT; i++)
         s->dense[i] = MF_NO_SLOT;
     s->max_ok = true;
     s->N = N;
@@ -569,7 +569,7 @@ uint64_t mf_max_sides(const model *m)
     meanfield *s = (meanfield *)m; /* the cache is refreshed lazily: O(slots) once per miss */
     if (!s->max_ok) {
         uint64_t mx = s->L3 ? 3 : 0;
-        for (uint32_t i = 0; i < MF_DN; i++)
+        for (uint32_t i = 0; i < MF_DENSE_SIDES; i++)
             if (s->dcnt[i]) mx = 4 + i;
         for (uint32_t i = 0; i < s->used; i++)
             if (s->count[i] && s->side[i] > mx) mx = s->side[i];
@@ -603,7 +603,7 @@ static int mf_histogram(const model *m, model_hist *h, model_error *err)
 {
     const meanfield *s = (const meanfield *)m;
     int rc = s->L3 ? model_hist_push(h, 3, (double)s->L3) : MODEL_OK;
-    for (uint32_t i = 0; i < MF_DN && !rc; i++)
+    for (uint32_t i = 0; i < MF_DENSE_SIDES && !rc; i++)
         if (s->dcnt[i]) rc = model_hist_push(h, 4 + i, (double)s->dcnt[i]);
     for (uint32_t i = 0; i < s->used && !rc; i++)
         if (s->count[i]) rc = model_hist_push(h, (int64_t)s->side[i], (double)s->count[i]);
@@ -662,7 +662,7 @@ static int mf_save(const model *m, model_buf *b, model_error *err)
     int rc = MODEL_OK;
     for (size_t i = 0; i < sizeof head / sizeof head[0] && !rc; i++)
         rc = model_buf_put_u64(b, head[i]);
-    for (uint32_t i = 0; i < MF_DN && !rc; i++)
+    for (uint32_t i = 0; i < MF_DENSE_SIDES && !rc; i++)
         rc = model_buf_put_u64(b, s->dcnt[i]);
     rc = rc ? rc : model_buf_put_u64(b, s->cap);
     rc = rc ? rc : model_buf_put_u64(b, s->used);
@@ -721,7 +721,7 @@ static int mf_load_slots(meanfield *s, model_reader *r, uint64_t *cells, model_e
                                    i, (unsigned long long)sc[1], (unsigned long long)sc[0], MF_DMAX,
                                    (unsigned long long)MF_SIDES_MAX,
                                    (unsigned long long)MF_CELLS_MAX);
-        if (sc[0] >= MF_DENSE && 2 * (s->hn + 1) > s->hcap && hash_grow(s))
+        if (sc[0] >= MF_SLOT_DIRECT && 2 * (s->hn + 1) > s->hcap && hash_grow(s))
             return model_error_set(err, MODEL_ENOMEM, "out of memory");
         index_put(s, sc[0], i);
         s->nlive++;
@@ -768,8 +768,8 @@ static int mf_load_state(meanfield *s, model_reader *r, model_error *err)
                                (unsigned long long)s->N, (unsigned long long)s->ruptures,
                                (unsigned long long)s->L3, (unsigned long long)MF_CELLS_MAX);
     uint64_t cells = s->L3;
-    if (mf_get(r, s->dcnt, MF_DN, "dense counts", err)) return MODEL_EINVAL;
-    for (uint32_t i = 0; i < MF_DN; i++) {
+    if (mf_get(r, s->dcnt, MF_DENSE_SIDES, "dense counts", err)) return MODEL_EINVAL;
+    for (uint32_t i = 0; i < MF_DENSE_SIDES; i++) {
         uint64_t c = s->dcnt[i], n = 4 + i;
         if (c > MF_CELLS_MAX)
             return model_error_set(err, MODEL_EINVAL, "count of %llu-gons is %llu (over %llu)",
@@ -815,7 +815,7 @@ static int mf_load(const void *data, size_t len, model **out, model_error *err)
     meanfield *s = calloc(1, sizeof *s);
     if (!s) return model_error_set(err, MODEL_ENOMEM, "out of memory");
     s->base.cls = &meanfield_class;
-    for (int i = 0; i < MF_DENSE; i++)
+    for (int i = 0; i < MF_SLOT_DIRECT; i++)
         s->dense[i] = MF_NO_SLOT;
     s->r = rng_alloc(0);
     model_reader r = {data, len};

@@ -238,10 +238,6 @@ int ode_resume(ode *o, const ode_stats *st, bool carried, double t, const double
     e->count = 1;
     return ODE_OK;
 }
-size_t ode_dim(const ode *o)
-{
-    return o->dim;
-}
 
 /* Error summary of the step just accepted. */
 static void record_error(ode *o, const double *y)

@@ -138,7 +138,5 @@ bool ode_method_one_step(ode_method m);
  * ODE_ECANCELLED). These need a one-step method. */
 bool ode_carries_derivative(const ode *o);
 int ode_resume(ode *o, const ode_stats *st, bool carried, double t, const double *y);
-/* Dimension. This function can't fail. */
-size_t ode_dim(const ode *o);
 
 #endif

@@ -218,11 +218,6 @@ size_t rec_ntimes(const recorder *r)
     return r->n;
 }
 
-unsigned rec_kmax(const recorder *r)
-{
-    return r->kmax;
-}
-
 const double *rec_times(const recorder *r)
 {
     return r->times;

@@ -80,7 +80,6 @@ int rec_catch_up(recorder *r, const model *m, model_error *err);
 /* Points taken so far, and all recording times. Valid until the next rec_step/rec_free. */
 size_t rec_count(const recorder *r);
 size_t rec_ntimes(const recorder *r);
-unsigned rec_kmax(const recorder *r);
 const double *rec_times(const recorder *r);
 const double *rec_point(const recorder *r, size_t i);
 

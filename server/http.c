@@ -315,7 +315,6 @@ typedef struct route {
     bool open; /* no authentication needed */
 } route;
 
-enum MHD_Result h_session_statistics(http_req *r); /* h_stats.c */
 static const route routes[] = {
     {"/v1/health", "GET", h_health, true},
     {"/v1/openapi.yaml", "GET", h_openapi, true},

@@ -123,6 +123,7 @@ enum MHD_Result h_session_cancel(http_req *r);
 enum MHD_Result h_session_histogram(http_req *r);
 enum MHD_Result h_session_gel(http_req *r);
 enum MHD_Result h_session_snapshot(http_req *r);
+enum MHD_Result h_session_statistics(http_req *r);
 enum MHD_Result h_session_record(http_req *r);
 enum MHD_Result h_session_series(http_req *r);
 enum MHD_Result h_session_events(http_req *r);

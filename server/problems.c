@@ -104,11 +104,6 @@ static const problem_type types[] = {
     {NULL, 0, NULL, NULL, NULL},
 };
 
-const problem_type *problem_types(void)
-{
-    return types;
-}
-
 const problem_type *problem_find(const char *slug)
 {
     for (const problem_type *t = types; t->slug; t++)

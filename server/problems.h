@@ -16,8 +16,6 @@ typedef struct problem_type {
 
 /* The problem type called slug, or NULL. This function can't fail. */
 const problem_type *problem_find(const char *slug);
-/* The NULL-slug-terminated table, for tests and listings. This function can't fail. */
-const problem_type *problem_types(void);
 
 /* GET /v1/problems/<slug>: the type's page as text/html, or 404 not-found. */
 enum MHD_Result h_problem_page(http_req *r);

@@ -11,7 +11,7 @@ const FoamConnect = (() => {
     const form = $('connect');
     clearErrors(form);
     FoamStep.close(); /* its stream and overlay are the old server's */
-    FoamEnsembles.leave();
+    FoamEnsemblePanel.leave();
     const before = FoamApi.base();
     FoamApi.setServer($('server').value);
     if (FoamApi.base() !== before) state.records.clear();

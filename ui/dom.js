@@ -53,7 +53,6 @@ const FoamDom = (() => {
     return Number.isInteger(v) ? String(v) : String(+v.toPrecision(5));
   }
 
-  const sleep = ms => new Promise(r => setTimeout(r, ms));
 
-  return { $, say, clearErrors, showError, clearOnInput, button, fmtNum, sleep };
+  return { $, say, clearErrors, showError, clearOnInput, button, fmtNum };
 })();

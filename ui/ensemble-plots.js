@@ -1,14 +1,14 @@
 /* ensemble-plots.js -- an ensemble's result as the dashboard's plots: the mean of every curve with a
  * band of +-1 standard error and, on request, each replica's path drawn faint.
  *
- * The result is the JSON of an ensemble (server/jsonensemble.c, branch "ensemble"):
+ * The result is the JSON of an ensemble (codec/jsonensemble.c, branch "ensemble"):
  *   { times: [...], replicas, mean: { t: [...], gel_fraction: [...], p3: [...], ... },
  *     se: { same keys }, paths: [{ replica, seed, t: [...], p3: [...], ... }] }
  * where p_n is the fraction of cells with n sides; null marks a value that does not exist
  * (one replica's SE, a time a replica never reached). */
 'use strict';
 
-const FoamEnsemble = (() => {
+const FoamEnsemblePlots = (() => {
   const num = v => (typeof v === 'number' && isFinite(v)) ? v : NaN;
 
   /* One quantity (key) as mean points, SE band and faint paths. */
@@ -71,7 +71,7 @@ const FoamEnsemble = (() => {
       head.push(k, k + '_se');
       cols.push(result.mean[k], (result.se || {})[k] || []);
     }
-    return FoamPlot.csv(head, cols[0].map((_, i) => cols.map(c => c[i])));
+    return FoamChart.csv(head, cols[0].map((_, i) => cols.map(c => c[i])));
   }
 
   return { fractionsSpec, gelSpec, points, csv };

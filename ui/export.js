@@ -9,10 +9,10 @@ const FoamExport = (() => {
   function ensembleCsv(which) {
     const r = state.ensemble.result;
     if (!r) return '';
-    if (which !== 'distribution') return FoamEnsemble.csv(r);
-    const pts = FoamPlots.chosenPoints(FoamEnsemble.points(r));
+    if (which !== 'distribution') return FoamEnsemblePlots.csv(r);
+    const pts = FoamPlots.chosenPoints(FoamEnsemblePlots.points(r));
     const ns = [...new Set(pts.flatMap(p => Object.keys(p.fractions).map(Number)))].sort((a, b) => a - b);
-    return FoamPlot.csv(['n', ...pts.flatMap(p => ['t=' + p.t, 't=' + p.t + '_se'])],
+    return FoamChart.csv(['n', ...pts.flatMap(p => ['t=' + p.t, 't=' + p.t + '_se'])],
                         ns.map(n => [n, ...pts.flatMap(p => [p.fractions[n], p.se[n]])]));
   }
 
@@ -23,14 +23,14 @@ const FoamExport = (() => {
     const kat = t => sp.kpts.find(k => Math.abs(k.t - t) <= 1e-9 * Math.max(1, t));
     const kin = sp.kpts.length > 0;
     if (which === 'fractions')
-      return FoamPlot.csv(['t', 'ruptures', 'cells', ...NS.map(n => 'f' + n), ...(kin ? NS.map(n => 'kinetic_f' + n) : [])],
+      return FoamChart.csv(['t', 'ruptures', 'cells', ...NS.map(n => 'f' + n), ...(kin ? NS.map(n => 'kinetic_f' + n) : [])],
         sp.pts.map(p => { const k = kat(p.t); return [p.t, p.ruptures, p.cells, ...NS.map(n => p.fractions[n] || 0),
                          ...(kin ? NS.map(n => k ? (k.fractions[n] || 0) : '') : [])]; }));
     if (which === 'gel')
-      return FoamPlot.csv(['t', 'ruptures', 'gel_fraction', ...(kin ? ['kinetic_gel_fraction'] : [])],
+      return FoamChart.csv(['t', 'ruptures', 'gel_fraction', ...(kin ? ['kinetic_gel_fraction'] : [])],
         sp.pts.map(p => { const k = kat(p.t); return [p.t, p.ruptures, p.gel, ...(kin ? [k ? k.gel : ''] : [])]; }));
     const ns = [...new Set(sp.chosen.flatMap(p => Object.keys(p.fractions).map(Number)))].sort((a, b) => a - b);
-    return FoamPlot.csv(['n', ...sp.chosen.map(p => 't=' + p.t)], ns.map(n => [n, ...sp.chosen.map(p => p.fractions[n] || 0)]));
+    return FoamChart.csv(['n', ...sp.chosen.map(p => 't=' + p.t)], ns.map(n => [n, ...sp.chosen.map(p => p.fractions[n] || 0)]));
   }
 
   function init() {
@@ -38,16 +38,16 @@ const FoamExport = (() => {
       const svg = $('plot-' + which);
       const name = () => `${state.view === 'ensemble' ? state.ensemble.id : state.selected}-${which}`;
       $(`${which}-csv`).addEventListener('click', () =>
-        FoamPlot.download(name() + '.csv', new Blob([csvOf(which)], { type: 'text/csv' })));
+        FoamChart.download(name() + '.csv', new Blob([csvOf(which)], { type: 'text/csv' })));
       $(`${which}-svg`).addEventListener('click', () =>
-        FoamPlot.download(name() + '.svg', new Blob([FoamPlot.source(svg)], { type: 'image/svg+xml' })));
+        FoamChart.download(name() + '.svg', new Blob([FoamChart.source(svg)], { type: 'image/svg+xml' })));
       $(`${which}-png`).addEventListener('click', async () => {
-        try { FoamPlot.download(name() + '.png', await FoamPlot.png(svg)); }
+        try { FoamChart.download(name() + '.png', await FoamChart.png(svg)); }
         catch (e) { say('plot-note', e.message); }
       });
     }
     $('snap-dl').addEventListener('click', () =>
-      FoamPlot.download(`${state.selected}-snapshot.svg`, new Blob([state.snapSvg], { type: 'image/svg+xml' })));
+      FoamChart.download(`${state.selected}-snapshot.svg`, new Blob([state.snapSvg], { type: 'image/svg+xml' })));
   }
 
   return { init };

@@ -2,8 +2,8 @@
  * The parts (loaded before this, in index.html's order): api.js (the server and the token),
  * dom.js, state.js, live.js (an event stream), follow.js (a session followed live),
  * connect.js, sessions.js (the list), create.js (the form), step.js (the session shown and its
- * steps), overlay.js (the kinetic overlay), snapshot.js, plot.js (drawing), ensemble-plots.js,
- * plots.js (the session's plots), ensembles.js (the panel), export.js (CSV, SVG, PNG).
+ * steps), overlay.js (the kinetic overlay), snapshot.js, chart.js (drawing), ensemble-plots.js,
+ * plots.js (the session's plots), ensemble-panel.js (the panel), export.js (CSV, SVG, PNG).
  * ui/embed.cmake serves them concatenated, as one script. */
 'use strict';
 
@@ -12,7 +12,7 @@ FoamStep.init();
 FoamOverlay.init();
 FoamSnapshot.init();
 FoamPlots.init();
-FoamEnsembles.init();
+FoamEnsemblePanel.init();
 FoamExport.init();
 for (const f of ['connect', 'create', 'ens-form']) FoamDom.clearOnInput(document.getElementById(f));
 FoamCreate.init();

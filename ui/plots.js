@@ -1,6 +1,6 @@
 /* plots.js -- what the three plots show: for a session, its record's curves (fractions of
  * n = 3..8 and gel fraction against time, the distribution over n at chosen times) with the
- * kinetic overlay dashed; for an ensemble, its result (FoamEnsemble). Drawing is FoamPlot's.
+ * kinetic overlay dashed; for an ensemble, its result (FoamEnsemblePlots). Drawing is FoamChart's.
  * later() coalesces the redraws asked for by a burst of stream events into one per frame. */
 'use strict';
 
@@ -66,8 +66,8 @@ const FoamPlots = (() => {
   function redrawSession() {
     if (!state.selected) return;
     const sp = sessionSpecs();
-    const ms = FoamPlot.draw($('plot-fractions'), sp.fractions) + FoamPlot.draw($('plot-gel'), sp.gel) +
-               FoamPlot.draw($('plot-distribution'), sp.distribution);
+    const ms = FoamChart.draw($('plot-fractions'), sp.fractions) + FoamChart.draw($('plot-gel'), sp.gel) +
+               FoamChart.draw($('plot-distribution'), sp.distribution);
     say('plot-note', (record(state.selected).series
       ? `${sp.pts.length} points of the session's series (recorded by the server)`
       : `${sp.pts.length} points recorded by this page (stepped in pieces: no series on the server)`) +
@@ -78,14 +78,14 @@ const FoamPlots = (() => {
     const r = state.ensemble.result;
     if (!r) {
       const empty = { xLabel: 't', yLabel: '', series: [], empty: 'waiting for the ensemble to finish' };
-      for (const w of ['fractions', 'gel', 'distribution']) FoamPlot.draw($('plot-' + w), empty);
+      for (const w of ['fractions', 'gel', 'distribution']) FoamChart.draw($('plot-' + w), empty);
       return;
     }
     const paths = $('show-paths').checked;
-    const chosen = chosenPoints(FoamEnsemble.points(r));
-    const ms = FoamPlot.draw($('plot-fractions'), FoamEnsemble.fractionsSpec(r, NS, COLORS, paths)) +
-      FoamPlot.draw($('plot-gel'), FoamEnsemble.gelSpec(r, paths)) +
-      FoamPlot.draw($('plot-distribution'), distributionSpec(chosen, `mean fraction of cells (${r.replicas} replicas, +-1 SE)`));
+    const chosen = chosenPoints(FoamEnsemblePlots.points(r));
+    const ms = FoamChart.draw($('plot-fractions'), FoamEnsemblePlots.fractionsSpec(r, NS, COLORS, paths)) +
+      FoamChart.draw($('plot-gel'), FoamEnsemblePlots.gelSpec(r, paths)) +
+      FoamChart.draw($('plot-distribution'), distributionSpec(chosen, `mean fraction of cells (${r.replicas} replicas, +-1 SE)`));
     say('plot-note', `mean of ${r.replicas} replicas at ${(r.mean.t || r.times).length} times, ` +
         `band +-1 standard error; plots drawn in ${ms.toFixed(1)} ms`);
   }

@@ -46,7 +46,7 @@ const FoamSessions = (() => {
       if (cur) FoamStep.show(cur);
       else if (state.selected) FoamStep.close();
     }
-    if (state.ensembles && state.ensembles.length) await FoamEnsembles.refresh();
+    if (state.ensembles && state.ensembles.length) await FoamEnsemblePanel.refresh();
   }
 
   function start() {

@@ -62,7 +62,7 @@ const FoamStep = (() => {
 
   function open(id) {
     if (shown && shown.id !== id) FoamOverlay.drop(shown.id);
-    FoamEnsembles.leave();
+    FoamEnsemblePanel.leave();
     state.selected = id;
     state.view = 'session';
     $('step').hidden = false;

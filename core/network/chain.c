@@ -333,12 +333,6 @@ static int hist_reserve(chain *c, uint32_t n)
 
 /* ---- public ---- */
 
-size_t chain_bytes_estimate(uint64_t ne, uint64_t max_sides)
-{
-    uint64_t hcap = max_sides + 1 > HIST0 ? max_sides + 1 : HIST0;
-    return sizeof(chain) + (size_t)ne * 2 * sizeof(uint32_t) + (size_t)hcap * 4;
-}
-
 chain *chain_new(dcel *d)
 {
     return chain_new_rules(d, CHAIN_TYPICAL);

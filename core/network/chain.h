@@ -1,10 +1,9 @@
 /* chain.h -- the edge-rupture Markov chain on a dcel: rupturable set, rupture, uniform steps.
  *
  * A chain borrows a valid dcel and keeps, exactly and incrementally, the set R(G) of
- * rupturable edges (docs/models.md §1: typical and rupturable edges as the paper defines them, plus the
- * doubled-edge rule) in
- * an indexable array with a position index, so a uniform draw is one rng_below. After a
- * rupture only these edges can change status, and exactly these are recomputed:
+ * rupturable edges (docs/models.md §1: typical and rupturable edges as the paper defines them, plus
+ * the doubled-edge rule) in an indexable array with a position index, so a uniform draw is one
+ * rng_below. After a rupture only these edges can change status, and exactly these are recomputed:
  *  - edges at u1, u2, v1, v2 (their rotations changed), and at common neighbours of u1
  *    and u2 (resp. v1, v2), whose doubled-edge test reads the new adjacency;
  *  - edges on or at a vertex of the smaller of f3, f4, whose identity disappears into the
@@ -49,8 +48,8 @@ typedef enum {
  *  an island: the cell around it gets a second boundary loop (a hole, dcel.h). */
 typedef enum { CHAIN_TYPICAL = 0, CHAIN_RELAXED = 1 } chain_rules;
 
-/* Reaction types: the typical ones (the paper's lemma of reaction types) by the walls at the edge, then the
- * atypical ones (relaxed rules; the paper's appendix), named by the coincidence of cells
+/* Reaction types: the typical ones (the paper's lemma of reaction types) by the walls at the edge,
+ * then the atypical ones (relaxed rules; the paper's appendix), named by the coincidence of cells
  * that makes the edge atypical, the first that applies in this order:
  *  - ISTHMUS(_WALL): f3 = f4, the edge is an isthmus (one endpoint on a wall); F keeps its
  *    id, loses 4 sides (more if f1 or f2 is F too) and gets the island as a hole;
@@ -112,8 +111,8 @@ chain *chain_new_rules(dcel *d, chain_rules rules);
 chain_rules chain_get_rules(const chain *c); /* can't fail */
 void chain_free(chain *c);                   /* NULL is a no-op */
 
-/* Rupture edge e (docs/models.md §1, a rupture) and update everything. Returns 0, CHAIN_ENOTRUP if e is not
- * in R(G), CHAIN_ENOMEM if the side histogram could not grow (nothing changed). rx may be
+/* Rupture edge e (docs/models.md §1, a rupture) and update everything. Returns 0, CHAIN_ENOTRUP if
+ * e is not in R(G), CHAIN_ENOMEM if the side histogram could not grow (nothing changed). rx may be
  * NULL. */
 int chain_rupture(chain *c, uint32_t e, chain_reaction *rx);
 
@@ -165,8 +164,6 @@ uint32_t chain_sides_count(const chain *c, uint32_t n);
 void chain_get_stats(const chain *c, chain_stats *out);
 /* Bytes held by the chain (not the dcel). This function can't fail. */
 size_t chain_bytes(const chain *c);
-/* Bytes chain_new would allocate for a store of ne edges and the given max side count. */
-size_t chain_bytes_estimate(uint64_t ne, uint64_t max_sides);
 
 /* Full recomputation check: every edge's maintained status, the set and its index, the
  * length weights if kept (bit for bit), the side histogram, the totals. O(E + F). Returns 0, or -1

@@ -90,7 +90,7 @@ static void test_statistics(void)
     for (size_t i = 0; i < 10; i++) {
         double mu2 = col(r.json, "mu2", i), w = col(r.json, "weaire_mean_n_m", i);
         bad += !(fabs(w - (36 + mu2)) <= 1e-9 * w); /* Weaire's identity on the torus */
-        bad += isnan(col(r.json, "aboav_a", i)); /* a fit over many n: a value throughout */
+        bad += isnan(col(r.json, "aboav_a", i));    /* a fit over many n: a value throughout */
         bad += !isnan(col(r.json, "area_gini", i)); /* no geometry: null, not a number */
     }
     CHECKF(bad == 0, "%d recorded statistics wrong:\n%s", bad, r.body);

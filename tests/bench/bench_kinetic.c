@@ -14,10 +14,10 @@
  * end. bench_kinetic spread N [STEPPER]: the time mode at rtol 1e-8 (KIN_RTOL) x 0.9..1.1 and the
  * median (KIN_REF=1: with the error against a tight reference). bench_kinetic pseudogel [E]: the
  * mean-field chain's pseudo-gel time at 10^6..10^E cells (default 7) against T_gel.
- * bench_kinetic tgel: the T_gel table of docs/benchmarks.md (rk8pd at atol = rtol x 1e-4, and cvode's bound
- * beside it). bench_kinetic tgel-diagrams R SEED: T_gel and the gel at t = 0.9 from the n-gon
- * frequencies of R torus diagrams of 10^6 sites (seeds SEED..), their mean and spread, and
- * the spread over sqrt(2000): what the law's table (2000 such diagrams) leaves in them. */
+ * bench_kinetic tgel: the T_gel table of docs/benchmarks.md (rk8pd at atol = rtol x 1e-4, and
+ * cvode's bound beside it). bench_kinetic tgel-diagrams R SEED: T_gel and the gel at t = 0.9 from
+ * the n-gon frequencies of R torus diagrams of 10^6 sites (seeds SEED..), their mean and spread,
+ * and the spread over sqrt(2000): what the law's table (2000 such diagrams) leaves in them. */
 #include <math.h>
 #include <stdbool.h>
 #include <stdint.h>

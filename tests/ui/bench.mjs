@@ -75,7 +75,7 @@ const r = await page.evaluate(async () => {
     const ms = [];
     for (let i = 0; i < 60; i++) {
       const t0 = performance.now();
-      FoamPlot.draw(svg, FoamEnsemble.fractionsSpec(result, NS, COLORS, withPaths));
+      FoamChart.draw(svg, FoamEnsemblePlots.fractionsSpec(result, NS, COLORS, withPaths));
       svg.getBoundingClientRect(); /* style and layout included */
       await new Promise(res => requestAnimationFrame(() => res()));
       ms.push(performance.now() - t0);
@@ -83,7 +83,7 @@ const r = await page.evaluate(async () => {
     const js = [];
     for (let i = 0; i < 60; i++) {
       const t0 = performance.now();
-      FoamPlot.draw(svg, FoamEnsemble.fractionsSpec(result, NS, COLORS, withPaths));
+      FoamChart.draw(svg, FoamEnsemblePlots.fractionsSpec(result, NS, COLORS, withPaths));
       svg.getBoundingClientRect();
       js.push(performance.now() - t0);
     }

@@ -309,7 +309,8 @@ static void check_window(void)
                          fabs(dg(a, "side_defect") - dg(b, "side_defect")));
         CHECKF(d <= 1e-8 && dd <= 1e-8,
                "t = %g: window and whole n_max differ by %.3g, their defects by %.3g", ts[k], d,
-               dd); /* the window within 8.3e-10 of the tight reference (docs/benchmarks.md: the gel table) */
+               dd); /* the window within 8.3e-10 of the tight reference (docs/benchmarks.md: the gel
+                       table) */
     }
     CHECK(prev > 32);
 done:

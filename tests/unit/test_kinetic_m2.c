@@ -1,7 +1,6 @@
 /* test_kinetic_m2.c -- the second-moment identity of the kinetic equations: sum n^2 du_n/dt
- * from the right-hand side against the paper's closed equation of the second moment m2 (docs/models.md §4),
- * whose u3^2 term
- * must be +126 u3^2 (the paper prints -126). */
+ * from the right-hand side against the paper's closed equation of the second moment m2
+ * (docs/models.md §4), whose u3^2 term must be +126 u3^2 (the paper prints -126). */
 #include <gsl/gsl_errno.h>
 #include <stdlib.h>
 

@@ -147,7 +147,8 @@ static void run_checked(const char *preset, uint64_t cells, uint64_t seed, const
 static void test_random(void)
 {
     for (uint64_t seed = 1; seed <= 40; seed++) {
-        run_checked("voronoi", 2 + seed % 12, seed, "square", 1); /* the smallest diagrams, 2..13 sites */
+        run_checked("voronoi", 2 + seed % 12, seed, "square",
+                    1); /* the smallest diagrams, 2..13 sites */
         run_checked("voronoi", VOR_TORUS_MIN + seed % 40, seed, "torus", 1);
         run_checked("voronoi", 50 + 7 * seed, seed, "square", 1);
     }

@@ -1,11 +1,11 @@
-/* ensembles.js -- the ensembles panel: R runs of the create form's model, reduced by the
+/* ensemble-panel.js -- the ensembles panel: R runs of the create form's model, reduced by the
  * server (POST /v1/ensembles) to the mean and standard error at the given times. The list,
  * run, cancel and delete; the ensemble shown follows its event stream (GET .../events:
  * "progress" after each replica, "end", then the stream ends), polling only while the stream
  * is down, and its result is read and plotted once it is done. */
 'use strict';
 
-const FoamEnsembles = (() => {
+const FoamEnsemblePanel = (() => {
   const { $, say, button, clearErrors, showError } = FoamDom;
   const { state } = FoamState;
   const POLL_MS = 1000;

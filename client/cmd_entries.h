@@ -1,7 +1,7 @@
-/* cmds.h -- the entry points of foamctl's commands, listed by the table in commands.c. Each
+/* cmd_entries.h -- the entry points of foamctl's commands, listed by the table in commands.c. Each
  * takes its name in argv[0] and returns a CMD_* status with its messages already printed. */
-#ifndef FOAMCTL_CMDS_H
-#define FOAMCTL_CMDS_H
+#ifndef FOAMCTL_CMD_ENTRIES_H
+#define FOAMCTL_CMD_ENTRIES_H
 
 #include "commands.h"
 

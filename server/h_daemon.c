@@ -1,4 +1,4 @@
-/* h_misc.c -- handlers for /v1/health, /v1/models and /metrics. */
+/* h_daemon.c -- handlers for /v1/health, /v1/models and /metrics. */
 #include <stdlib.h>
 
 #include <gsl/gsl_version.h>

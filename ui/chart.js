@@ -1,11 +1,11 @@
-/* plot.js -- the dashboard's plots: hand-written SVG line charts and their exports.
+/* chart.js -- the dashboard's plots: hand-written SVG line charts and their exports.
  *
  * Why SVG by hand and not a library: the page needs lines, a shaded band, faint single paths, a
  * linear or log axis and a legend -- about 200 lines. uPlot (the candidate) is ~50 KB minified
  * and draws on a canvas, so "save as SVG" would still need code like this. An SVG is its own
  * export (serialised as it is shown), and a PNG is that SVG drawn on a canvas.
  *
- * FoamPlot.draw(svg, spec) redraws svg from scratch; spec:
+ * FoamChart.draw(svg, spec) redraws svg from scratch; spec:
  *   { xLabel, yLabel, yLog, xInteger, empty (the text shown without data),
  *     series: [{ name, color, points: [[x, y], ...], lines: [points, ...] (several polylines
  *                drawn as one path: many faint paths cost one element), dash, width, opacity,
@@ -16,7 +16,7 @@
  * svg.dataset.points (the browser test reads it). */
 'use strict';
 
-const FoamPlot = (() => {
+const FoamChart = (() => {
   const NS = 'http://www.w3.org/2000/svg';
   const W = 640, H = 360, M = { l: 58, r: 110, t: 12, b: 42 };
 

@@ -1,6 +1,11 @@
 # foamd: a simulation server for two-dimensional foams coarsening by edge rupture.
 cmake_minimum_required(VERSION 3.16)
 project(foamd VERSION 0.2.0 LANGUAGES C)
+# The version has one source, the line above: api/openapi.yaml's info.version must equal it.
+file(STRINGS ${CMAKE_SOURCE_DIR}/api/openapi.yaml FOAM_API_VERSION REGEX "^  version: " LIMIT_COUNT 1)
+if(NOT FOAM_API_VERSION STREQUAL "  version: ${PROJECT_VERSION}")
+  message(FATAL_ERROR "api/openapi.yaml has '${FOAM_API_VERSION}' in info: make it ${PROJECT_VERSION}")
+endif()
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)

@@ -1,7 +1,7 @@
 openapi: 3.1.0
 info:
   title: foamd
-  version: 0.1.0
+  version: 0.2.0
   summary: Simulations of two-dimensional foams coarsening by edge rupture, over HTTP.
   description: |
     foamd holds simulation sessions of three models (meanfield, network, kinetic; see
@@ -19,8 +19,13 @@ info:
     has its connection closed without an answer; a head too large for libmicrohttpd gets that
     library's own text/html 414 or 431 (it has no hook for their bodies), outside this contract.
 
-    With `--tokens` every route but health, this description and the problem pages needs
-    `Authorization: Bearer TOKEN`; sessions are private to the user who created them.
+    With `--tokens` every route but health, this description, the problem pages and the
+    dashboard's files needs `Authorization: Bearer TOKEN`; sessions are private to the user who
+    created them. Without `--tokens` no route needs one (the `{}` alternative of `security`).
+
+    Every GET operation also answers HEAD: the same status and headers, without the body.
+    Numbers are written in their shortest round-trip form, in JSON and in CSV alike (0.1, not
+    0.10000000000000001).
 
     This file is the contract the API tests are checked against (tests/contract): every
     answer they receive has a status listed here for its operation and a body valid against
@@ -34,8 +39,10 @@ info:
 servers:
   - url: http://127.0.0.1:8080
     description: the default loopback address
+# Without --tokens no token is needed: the empty alternative ({}) says so.
 security:
   - bearer: []
+  - {}
 tags:
   - name: server
     description: Health, models, metrics and this description.
@@ -92,6 +99,7 @@ paths:
         in: path
         required: true
         description: The last part of a problem's `type`.
+        example: not-found
         schema: {$ref: "#/components/schemas/ProblemSlug"}
     get:
       operationId: getProblemPage
@@ -300,6 +308,7 @@ paths:
       summary: Cancel the running step; answers once the session holds the consistent state reached.
       requestBody:
         required: false
+        description: None, or an empty object; malformed JSON is 400, a field 422 (nothing is cancelled then).
         content:
           application/json:
             schema: {type: object, maxProperties: 0}
@@ -316,6 +325,7 @@ paths:
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/histogram:
     parameters:
@@ -424,7 +434,9 @@ paths:
         The session records t, cells, gel_fraction (and, for kinetic, error_estimate) and
         p_3..p_K at each recording time its steps pass, at exact rupture counts whatever the
         steps' sizes. Times already passed are taken from the current state. A create request
-        may carry the same object as `"record"`. With `--data-dir` the answer comes once the
+        may carry the same value as `"record"`. A grid {every, from, to} gives the decimal times it
+        names (from + i x every: 0.3, not 0.30000000000000004), each point taken at the rupture
+        count of its time (the first whose time ruptures / initial_cells reaches it). With `--data-dir` the answer comes once the
         recording is stored (503 storage-full or storage-failed if it cannot be, the session
         then recording as before); a step asked for meanwhile is 409.
       requestBody:
@@ -495,7 +507,7 @@ paths:
         that event. The session keeps its last --event-ring events: a client further behind
         gets a "reset" event (data missed_after) and should refetch the session and its series.
         A comment line is sent on an idle stream every --event-heartbeat-ms.
-      security: [{bearer: []}]
+      security: [{bearer: []}, {}]
       parameters:
         - name: Last-Event-ID
           in: header
@@ -639,6 +651,7 @@ paths:
       summary: Cancel a queued or running ensemble (no effect once it ended); answers its state.
       requestBody:
         required: false
+        description: None, or an empty object; malformed JSON is 400, a field 422 (nothing is cancelled then).
         content:
           application/json:
             schema: {type: object, maxProperties: 0}
@@ -655,6 +668,7 @@ paths:
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /:
     get:
@@ -689,6 +703,7 @@ paths:
         in: path
         required: true
         description: NAME.HASH.EXT as the page names it (HASH, 12 hex digits of its SHA-256).
+        example: app.0123456789ab.css
         schema: {type: string, minLength: 1}
     get:
       operationId: getDashboardAsset
@@ -721,6 +736,7 @@ paths:
         in: path
         required: true
         description: The id POST /v1/ensembles answered.
+        example: e0123456789abcdef
         schema: {type: string, minLength: 1}
     get:
       operationId: getEnsembleEvents
@@ -732,7 +748,7 @@ paths:
         eta_seconds, ...), "end" with the final state, then "closed", and the stream ends. A
         stream opened without Last-Event-ID starts from the oldest event kept (--event-ring);
         with it, after that event; a client further behind gets a "reset" event.
-      security: [{bearer: []}]
+      security: [{bearer: []}, {}]
       parameters:
         - name: Last-Event-ID
           in: header
@@ -765,17 +781,20 @@ components:
       in: path
       required: true
       description: The id a create answered.
+      example: s0123456789ab
       schema: {type: string, minLength: 1}
     EnsembleId:
       name: id
       in: path
       required: true
       description: The id an ensemble create answered.
+      example: e0123456789abcdef
       schema: {type: string, minLength: 1}
     Format:
       name: format
       in: query
       required: false
+      example: csv
       description: "json (the default) or csv; without it, an Accept header naming text/csv asks for CSV (400 invalid-parameter for anything else)."
       schema: {type: string, enum: [json, csv]}
     IfNoneMatch:

@@ -1,11 +1,12 @@
 /* jsonensemble.c -- ensemble specs from JSON and results into JSON or CSV (jsonensemble.h).
  *
- * JSON reals are in their shortest round-trip form (jm_dumps) and CSV fields in 17
- * significant digits, so a CSV field parses back to the double of the JSON value; a quantity
+ * JSON reals and CSV fields are both in their shortest round-trip form (jm_dumps, jm_real),
+ * so a CSV field is the JSON value's text and parses back to its double; a quantity
  * without a value (the SE of one replica, a point a replica never reached) is null in JSON and an
  * empty CSV field. */
 #include "jsonensemble.h"
 
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -57,6 +58,32 @@ static bool listed(const char *const *names, const char *key)
     for (; names && *names; names++)
         if (strcmp(*names, key) == 0) return true;
     return false;
+}
+
+/* Grid point i, from + i * every, as the time it stands for: the shortest decimal (fewest
+ * significant digits, %.*g) within 4 ulps of the computed value, so {"every": 0.1} gives
+ * 0.3 and not 0.30000000000000004, whose rupture count (model_ruptures_until) is one more
+ * than 0.3's. A grid too fine for that (every within 16 ulps of the point) is left as
+ * computed. Fewer digits are never closer than more, so the count of digits is bisected. */
+static double grid_point(double from, double every, size_t i)
+{
+    double raw = from + (double)i * every, tol = 4 * DBL_EPSILON * raw;
+    if (!(tol < every / 4)) return raw;
+    char buf[40];
+    int lo = 1, hi = 17; /* 17 digits always read back as raw */
+    double best = raw;
+    while (lo <= hi) {
+        int p = (lo + hi) / 2;
+        snprintf(buf, sizeof buf, "%.*g", p, raw);
+        double x = strtod(buf, NULL);
+        if (fabs(x - raw) <= tol) {
+            best = x;
+            hi = p - 1;
+        } else {
+            lo = p + 1;
+        }
+    }
+    return best;
 }
 
 static int times_range(json_t *o, const ensj_limits *lim, bool open, const char *const *extra,
@@ -113,7 +140,7 @@ static int times_range(json_t *o, const ensj_limits *lim, bool open, const char 
     double *t = malloc((k + 1) * sizeof *t);
     if (!t) return fail(e, 503, "out-of-memory", "%s", "out of memory");
     for (size_t i = 0; i <= k; i++)
-        t[i] = v[0] + (double)i * v[2];
+        t[i] = grid_point(v[0], v[2], i);
     if (fabs(q - (double)k) < 1e-9 || t[k] > v[1]) t[k] = v[1];
     *out = t;
     *n = k + 1;
@@ -461,7 +488,9 @@ static char *render_json(const ensj_spec *s, const ens_result *r, size_t *len)
 
 static int csv_num(model_buf *b, double x)
 {
-    return isfinite(x) ? model_buf_printf(b, ",%.17g", x) : model_buf_append(b, ",", 1);
+    char num[40];
+    return isfinite(x) ? model_buf_printf(b, ",%.*s", jm_real(x, num, sizeof num), num)
+                       : model_buf_append(b, ",", 1);
 }
 
 static char *render_csv(const ensj_spec *s, const ens_result *r, size_t *len)
@@ -476,7 +505,8 @@ static char *render_csv(const ensj_spec *s, const ens_result *r, size_t *len)
     }
     if (!rc) rc = model_buf_append(&b, "\n", 1);
     for (size_t i = 0; i < r->ntimes && !rc; i++) {
-        rc = model_buf_printf(&b, "%.17g", s->spec.times[i]);
+        char num[40];
+        rc = model_buf_append(&b, num, (size_t)jm_real(s->spec.times[i], num, sizeof num));
         for (size_t q = 0; q < r->nq && !rc; q++) {
             if (!q_shown(s, q)) continue;
             rc = csv_num(&b, r->mean[i * r->nq + q]);

@@ -427,9 +427,7 @@ void jm_params_free(jm_params_buf *b)
     memset(b, 0, sizeof *b);
 }
 
-/* Write x in the fewest significant digits that read back as exactly x (shortest
- * round-trip), keeping it a JSON real (a '.' or an exponent). Returns the length. */
-static int shortest_real(double x, char *out, size_t cap)
+int jm_real(double x, char *out, size_t cap)
 {
     /* %g drops trailing zeros, so if some form of at most 15 digits reads back as x, %.15g
      * is that form (a double carries more than 15 significant digits); else 16 or 17 */
@@ -438,6 +436,13 @@ static int shortest_real(double x, char *out, size_t cap)
         n = snprintf(out, cap, "%.*g", prec, x);
         if (strtod(out, NULL) == x) break;
     }
+    return n;
+}
+
+/* jm_real's form kept a JSON real (a '.' or an exponent). Returns the length. */
+static int shortest_real(double x, char *out, size_t cap)
+{
+    int n = jm_real(x, out, cap);
     if (!strpbrk(out, ".eEn") && (size_t)n + 2 < cap) { /* 1.0 stays a real: "1.0" */
         memcpy(out + n, ".0", 3);
         n += 2;

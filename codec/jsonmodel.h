@@ -53,6 +53,11 @@ void jm_create_free(jm_create *c);
 /* A nonnegative integer (or an integral real) <= max: 0; -1 out of range; -2 not a number. */
 int jm_get_uint(json_t *v, uint64_t max, uint64_t *out);
 
+/* x in the fewest significant digits that read back as exactly x (shortest round-trip;
+ * 1 is "1"), as JSON and CSV answers print reals; out holds >= 32 bytes. Returns the length.
+ * This function can't fail. */
+int jm_real(double x, char *out, size_t cap);
+
 /* j as compact JSON text, every real in its shortest round-trip form ("time":0.8):
  * malloc'd, NUL-terminated, *len bytes; NULL on allocation or encoding failure. */
 char *jm_dumps(const json_t *j, size_t *len);

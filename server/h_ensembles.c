@@ -165,6 +165,7 @@ enum MHD_Result h_ensemble_result(http_req *r)
 enum MHD_Result h_ensemble_cancel(http_req *r)
 {
     enum MHD_Result sent;
+    if (!http_body_no_fields(r, &sent)) return sent;
     ens_entry *e = lookup(r, &sent);
     if (!e) return sent;
     ens_entry_cancel(r->server->ensembles, e);

@@ -76,7 +76,7 @@ int h_series_attach(http_req *r, session *s, struct sess_series *ser, size_t byt
 enum MHD_Result h_session_record(http_req *r)
 {
     enum MHD_Result sent;
-    json_t *body = http_body_object(r, false, &sent);
+    json_t *body = http_body_json(r, false, &sent); /* a list of times, or an object */
     if (!body) return sent;
     session *s = h_lookup(r, &sent); /* its model says which statistics exist */
     if (!s) {

@@ -219,6 +219,7 @@ enum MHD_Result h_session_step(http_req *r)
 enum MHD_Result h_session_cancel(http_req *r)
 {
     enum MHD_Result sent;
+    if (!http_body_no_fields(r, &sent)) return sent;
     session *s = h_lookup(r, &sent);
     if (!s) return sent;
     if (!sess_cancel(s)) {

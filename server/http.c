@@ -255,7 +255,7 @@ void http_wake(void *arg)
     if (suspended) MHD_resume_connection(conn);
 }
 
-json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent)
+json_t *http_body_json(http_req *r, bool allow_empty, enum MHD_Result *sent)
 {
     const char *body = r->body.data;
     size_t len = r->body.len, i = 0;
@@ -267,7 +267,7 @@ json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent)
         return NULL;
     }
     json_error_t e;
-    json_t *j = json_loadb(body, len, JSON_REJECT_DUPLICATES, &e);
+    json_t *j = json_loadb(body, len, JSON_REJECT_DUPLICATES | JSON_DECODE_ANY, &e);
     /* jansson names its own allocation failures, except the first (its reader's buffer),
      * after which the error is left as initialised: no position, no text */
     bool nomem = json_error_code(&e) == json_error_out_of_memory || (e.line == -1 && !e.text[0]);
@@ -278,7 +278,7 @@ json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent)
     if (!j) { /* jansson reports a failed allocation inside its lexer as a syntax error: an
                * error is the body's only if a second reading finds it at the same place */
         json_error_t e2;
-        j = json_loadb(body, len, JSON_REJECT_DUPLICATES, &e2);
+        j = json_loadb(body, len, JSON_REJECT_DUPLICATES | JSON_DECODE_ANY, &e2);
         if (!j && (e2.position != e.position || strcmp(e2.text, e.text) != 0)) {
             *sent = http_problem(r, 503, "out-of-memory", "out of memory reading the body");
             return NULL;
@@ -294,12 +294,33 @@ json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent)
                              e.line, e.column, e.text);
         return NULL;
     }
-    if (!json_is_object(j)) {
+    return j;
+}
+
+json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent)
+{
+    json_t *j = http_body_json(r, allow_empty, sent);
+    if (j && !json_is_object(j)) {
         json_decref(j);
         *sent = http_problem(r, 400, "malformed-json", "the body must be a JSON object");
         return NULL;
     }
     return j;
+}
+
+bool http_body_no_fields(http_req *r, enum MHD_Result *sent)
+{
+    json_t *j = http_body_object(r, true, sent);
+    if (!j) return false;
+    const char *key = NULL;
+    json_t *v;
+    json_object_foreach(j, key, v) break;
+    if (key)
+        *sent = http_problem(
+            r, 422, "invalid-field",
+            "unknown field '%s': this request takes no fields (send {} or no body)", key);
+    json_decref(j);
+    return !key;
 }
 
 _Static_assert(sizeof(((http_req *)0)->userbuf) == AUTH_USER_MAX, "http_req.userbuf's size");

@@ -93,6 +93,11 @@ void http_wake(void *r);
 /* Parse the body as a JSON object; on failure queues a 400 problem and returns NULL
  * (*sent set to the MHD result). An empty body gives an empty object if allow_empty. */
 json_t *http_body_object(http_req *r, bool allow_empty, enum MHD_Result *sent);
+/* The same for a body that may be any JSON value (e.g. a list of recording times). */
+json_t *http_body_json(http_req *r, bool allow_empty, enum MHD_Result *sent);
+/* For a request that takes no fields (a cancel): true when the body is absent or {}; else
+ * false after queueing the problem (400 malformed-json, 422 invalid-field naming a field). */
+bool http_body_no_fields(http_req *r, enum MHD_Result *sent);
 
 /* The session named in the path (visible to this user), holding a handle the caller
  * releases; or NULL after queueing a 404 (*sent set). */

@@ -200,12 +200,14 @@ static int write_csv(model_buf *b, const series_copy *s, bool err_col)
     }
     if (!rc) rc = model_buf_append(b, "\n", 1);
     for (size_t i = 0; i < s->count && !rc; i++) {
-        rc = model_buf_printf(b, "%.17g", s->times[i]);
+        char num[40]; /* numbers as in JSON: shortest round-trip */
+        rc = model_buf_append(b, num, (size_t)jm_real(s->times[i], num, sizeof num));
         for (size_t c = 0; c < ncols(s, err_col) && !rc; c++) {
             size_t src;
             col_name(s, err_col, c, buf, sizeof buf, &src);
             double x = value(s->kmax, s->pts + i * s->w, src);
-            rc = isfinite(x) ? model_buf_printf(b, ",%.17g", x) : model_buf_append(b, ",", 1);
+            rc = isfinite(x) ? model_buf_printf(b, ",%.*s", jm_real(x, num, sizeof num), num)
+                             : model_buf_append(b, ",", 1);
         }
         if (!rc) rc = model_buf_append(b, "\n", 1);
     }
@@ -219,7 +221,7 @@ size_t series_text_bound(sess_series *s, size_t count, bool csv)
     double numbers = (double)count * (double)cols + (double)rec_ntimes(s->rec);
     double copy = (double)(count * s->w + rec_ntimes(s->rec)) * sizeof(double);
     double text = 25.0 * numbers + 64.0 * (double)cols + 4096;
-    (void)csv; /* CSV writes the same numbers at most as long (%.17g) */
+    (void)csv; /* CSV writes the same numbers (shortest round-trip, at most 24 characters) */
     double all = copy + text + sizeof(series_copy);
     return all >= (double)SIZE_MAX ? SIZE_MAX : (size_t)all;
 }

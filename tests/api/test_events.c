@@ -195,7 +195,8 @@ static void test_points_match_series(void)
     test_resp r = call("GET", p, NULL);
     CHECK(r.status == 200 && r.json);
     size_t points = (size_t)json_integer_value(json_object_get(r.json, "points"));
-    CHECKF(points == 7, "%zu points", points); /* 0, 0.05, ..., 0.3 */
+    /* 0, 0.05, ..., 0.35: the grid's times are the decimals it names, so 0.35 is reached */
+    CHECKF(points == 8, "%zu points", points);
     size_t next = 1, bad = 0; /* point 0 was taken at creation, before the stream */
     for (int i = 0; i < n; i++) {
         if (strcmp(v[i].type, "point") != 0) continue;

@@ -97,7 +97,7 @@ function checkEntry(e) {
   const item = doc.paths[tpl];
   const op = item[method];
   if (!op) {
-    if (e.status === 405 && isProblem(e, 'method-not-allowed')) return;
+    if (e.status === 405 && (e.method === 'HEAD' || isProblem(e, 'method-not-allowed'))) return; // HEAD: no body
     if (e.method === 'OPTIONS' && e.status === 204) return; // CORS preflight, answered by the HTTP layer
     return fail(e, `${method.toUpperCase()} is not described for ${tpl}`);
   }
@@ -123,6 +123,9 @@ function checkEntry(e) {
   const v = validatorAt(rparts.concat(['content', media, 'schema']));
   if (!v(body)) return fail(e, 'body: ' + ajv.errorsText(v.errors, { separator: '; ' }) + ` in ${e.body.slice(0, 300)}`);
   noteModels(body);
+  // one version: the daemon's (CMake's project version) is the description's
+  if (tpl === '/v1/health' && e.status === 200 && body.version !== doc.info.version)
+    return fail(e, `the daemon is version ${body.version}, the description's info.version ${doc.info.version}`);
   if (media === 'application/problem+json') {
     const slug = String(body.type).replace(/^\/v1\/problems\//, '');
     if (!SLUGS.has(slug)) return fail(e, `problem type '${body.type}' is not in ProblemSlug (so it may have no page)`);

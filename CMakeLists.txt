@@ -187,6 +187,19 @@ if(FOAM_CONTRACT)
             $<TARGET_FILE:diag_fields>
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(contract/validate PROPERTIES FIXTURES_REQUIRED contract_log LABELS contract)
+  # the per-model schemas of the description are those the model classes' option tables give
+  # (GET /v1/models of a daemon the script starts; --write regenerates them)
+  add_test(NAME contract/model_schemas
+    COMMAND ${NODE_EXECUTABLE} tests/contract/model_schemas.js $<TARGET_FILE:foamd> api/openapi.yaml
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(contract/model_schemas PROPERTIES LABELS contract)
+  # a typed client: TypeScript types generated from the description (openapi-typescript), a
+  # strict client program (openapi-fetch) compiled with tsc and run against a real daemon, and
+  # a file of wrong uses each of which must be a type error (tests/client-ts)
+  add_test(NAME client-ts/tour
+    COMMAND ${NODE_EXECUTABLE} tests/client-ts/run.js $<TARGET_FILE:foamd> ${CMAKE_BINARY_DIR}/client-ts
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(client-ts/tour PROPERTIES LABELS contract TIMEOUT 300)
 endif()
 # The daemon's ensemble results against foam-ensemble's, when it is built.
 if(TARGET foam-ensemble AND TARGET test_ensembles)

@@ -976,55 +976,40 @@ components:
         gel_fraction: {type: number, minimum: 0, maximum: 1}
         max_sides: {type: number, minimum: 0}
         total_sides: {type: number, minimum: 0}
-    CreateSession:
-      type: object
-      required: [model, preset]
-      properties:
-        model: {type: string, description: "meanfield, network or kinetic (see /v1/models)"}
-        preset: {type: string}
-        cells: {type: integer, minimum: 1, description: "N; limited by --max-cells-MODEL; implied by the histogram for preset custom and by the foam for preset import (then, if sent, it must equal the foam's cells)"}
-        seed: {type: integer, minimum: 0, maximum: 4294967294, description: chosen by the daemon and reported when absent}
-        foam: {$ref: "#/components/schemas/ImportedFoam"}
-        record: {$ref: "#/components/schemas/RecordRequest"}
-        rules:
-          type: string
-          enum: [typical, relaxed]
-          default: typical
-          description: "network only: which edges may rupture. typical: the paper's rupturable edges. relaxed: any edge that is not a wall whose rupture leaves every cell >= 3 sides and doubles no edge, i.e. the appendix's atypical reactions too (isthmus, halo, isthmus neighbours, with a wall endpoint); the far side of a ruptured isthmus stays as an island inside its cell. On the torus an edge with the same cell on both sides does not rupture. relaxed with geometry true is refused (422); on another model the option is unknown (422)."
-      additionalProperties:
-        description: model options as listed by /v1/models (e.g. histogram, domain, geometry, equations); unknown fields are refused (422)
     StepRequest:
-      type: object
-      description: Exactly one of ruptures, until_time, time.
-      additionalProperties: false
-      properties:
-        ruptures: {type: integer, minimum: 0, maximum: 9223372036854775807}
-        until_time: {type: number, minimum: 0, maximum: 1.0e9}
-        time: {type: number, minimum: 0, maximum: 1.0e9, description: advance t by this much}
-        wait: {type: boolean, default: true, description: false answers 202 at once}
+      description: "Exactly one of ruptures, until_time, time (each branch forbids the other two), and wait."
       oneOf:
-        - required: [ruptures]
-        - required: [until_time]
-        - required: [time]
+        - type: object
+          required: [ruptures]
+          additionalProperties: false
+          properties:
+            ruptures: {type: integer, minimum: 0, maximum: 9223372036854775807, description: at most this many ruptures}
+            until_time: false
+            time: false
+            wait: {$ref: "#/components/schemas/StepWait"}
+        - type: object
+          required: [until_time]
+          additionalProperties: false
+          properties:
+            ruptures: false
+            until_time: {type: number, minimum: 0, maximum: 1.0e9, description: advance until t reaches this}
+            time: false
+            wait: {$ref: "#/components/schemas/StepWait"}
+        - type: object
+          required: [time]
+          additionalProperties: false
+          properties:
+            ruptures: false
+            until_time: false
+            time: {type: number, minimum: 0, maximum: 1.0e9, description: advance t by this much}
+            wait: {$ref: "#/components/schemas/StepWait"}
+    StepWait:
+      type: boolean
+      description: "false answers 202 at once (default true: the answer comes when the step ends)"
     StopReason:
       type: string
       description: "done: all ruptures performed; time: the time target reached; absorbed: no rupture possible; numeric: the model cannot continue (see diagnostics); cancelled; failed (operation.error says why)."
       enum: [done, time, absorbed, numeric, cancelled, failed]
-    StepResult:
-      allOf:
-        - $ref: "#/components/schemas/Session"
-        - type: object
-          required: [performed, stop]
-          properties:
-            performed: {type: integer, minimum: 0, description: ruptures done by this call (fewer than asked only if the chain absorbed or a time target was reached)}
-            stop: {$ref: "#/components/schemas/StopReason"}
-    CancelResult:
-      allOf:
-        - $ref: "#/components/schemas/Session"
-        - type: object
-          required: [cancelled]
-          properties:
-            cancelled: {type: boolean}
     Operation:
       type: object
       required: [state, ruptures_done, target_ruptures, until_time, elapsed_seconds, eta_seconds]
@@ -1054,18 +1039,18 @@ components:
         seed: {type: integer, minimum: 0}
         spec:
           type: object
-          description: "The create request (session or ensemble) exactly as received; the seed used is beside it (chosen by the daemon when the spec has none)."
+          additionalProperties: true
+          description: "Free-form: the create request (session or ensemble) exactly as received; the seed used is beside it (chosen by the daemon when the spec has none)."
         spec_sha256:
           type: string
           pattern: "^[0-9a-f]{64}$"
           description: SHA-256 of the spec's canonical JSON (sorted keys, compact).
-    Session:
+    SessionBase:
+      description: "What every session has; a model's session (MeanfieldSession, ...) adds model, options and diagnostics."
       type: object
-      required: [id, model, preset, seed, initial_cells, cells, ruptures, time, absorbed, total_sides, max_sides, gel_fraction, memory_bytes, busy, options, diagnostics, operation, provenance]
-      additionalProperties: false
+      required: [id, preset, seed, initial_cells, cells, ruptures, time, absorbed, total_sides, max_sides, gel_fraction, memory_bytes, busy, operation, provenance]
       properties:
         id: {type: string}
-        model: {type: string, enum: [meanfield, network, kinetic]}
         preset: {type: string}
         seed: {type: integer, minimum: 0}
         initial_cells: {type: integer, minimum: 1}
@@ -1078,8 +1063,6 @@ components:
         gel_fraction: {type: number, minimum: 0, maximum: 1}
         memory_bytes: {type: integer, minimum: 0}
         busy: {type: boolean}
-        options: {type: object, description: the model options the session was created with}
-        diagnostics: {type: object, description: "the model's own figures; their fields per model below"}
         operation:
           oneOf:
             - type: "null"
@@ -1088,13 +1071,276 @@ components:
         performed: {type: integer, minimum: 0}
         stop: {$ref: "#/components/schemas/StopReason"}
         cancelled: {type: boolean}
+    Cells:
+      type: integer
+      minimum: 1
+      description: "N (per replica in an ensemble); limited by --max-cells-MODEL; implied by the histogram for preset custom and by the foam for preset import (then, if sent, it must equal the foam's cells)"
+    Seed:
+      type: integer
+      minimum: 0
+      maximum: 4294967294
+      description: "chosen by the daemon and reported when absent; in an ensemble the base seed, replica r running with ens_replica_seed(seed, r)"
+    Replicas:
+      type: integer
+      minimum: 1
+      description: "default 1; limited by --max-ensemble-replicas; 1 for a deterministic model"
+    SidesK:
+      type: integer
+      minimum: 3
+      maximum: 1000
+      description: "the largest side number reported (default 12)"
+    Paths:
+      type: boolean
+      description: "true: the JSON result also holds every replica's values (default false)"
+    StepDone:
+      type: object
+      description: What a step call did, beside the session.
+      required: [performed, stop]
+      properties:
+        performed: {type: integer, minimum: 0, description: ruptures done by this call (fewer than asked only if the chain absorbed or a time target was reached)}
+        stop: {$ref: "#/components/schemas/StopReason"}
+    CancelDone:
+      type: object
+      description: What a cancel did, beside the session.
+      required: [cancelled]
+      properties:
+        cancelled: {type: boolean, description: whether a step was running}
+    # ---- generated by tests/contract/model_schemas.js from GET /v1/models: do not edit ----
+    ModelName:
+      type: string
+      description: "The models (GET /v1/models)."
+      enum: [meanfield, kinetic, network]
+    MeanfieldOptions:
+      type: object
+      description: "The options a meanfield session was created with (as sent; an option absent takes its default)."
+      additionalProperties: false
+      properties:
+        histogram: {type: object, minProperties: 1, propertyNames: {pattern: "^[0-9]+$"}, additionalProperties: {type: number, minimum: 0}, description: "preset custom: initial counts, side number -> integer count (side numbers 3..100000000000000)"}
+    MeanfieldCreateSession:
+      type: object
+      description: "A meanfield session: its preset, size, seed, a recording, and its options."
+      required: [model, preset]
+      additionalProperties: false
+      properties:
+        model: {type: string, const: meanfield}
+        preset: {type: string, enum: [hex, voronoi, custom]}
+        cells: {$ref: "#/components/schemas/Cells"}
+        seed: {$ref: "#/components/schemas/Seed"}
+        record: {$ref: "#/components/schemas/RecordRequest"}
+        histogram: {type: object, minProperties: 1, propertyNames: {pattern: "^[0-9]+$"}, additionalProperties: {type: number, minimum: 0}, description: "preset custom: initial counts, side number -> integer count (side numbers 3..100000000000000)"}
+    MeanfieldCreateEnsemble:
+      type: object
+      description: "An ensemble of meanfield replicas: a session's model part plus the ensemble's fields."
+      required: [model, preset, times]
+      additionalProperties: false
+      properties:
+        model: {type: string, const: meanfield}
+        preset: {type: string, enum: [hex, voronoi, custom]}
+        cells: {$ref: "#/components/schemas/Cells"}
+        seed: {$ref: "#/components/schemas/Seed"}
+        replicas: {$ref: "#/components/schemas/Replicas"}
+        times: {$ref: "#/components/schemas/Times"}
+        K: {$ref: "#/components/schemas/SidesK"}
+        paths: {$ref: "#/components/schemas/Paths"}
+        statistics: {$ref: "#/components/schemas/RecordedStatistics"}
+        histogram: {type: object, minProperties: 1, propertyNames: {pattern: "^[0-9]+$"}, additionalProperties: {type: number, minimum: 0}, description: "preset custom: initial counts, side number -> integer count (side numbers 3..100000000000000)"}
+    MeanfieldSession:
+      description: "A meanfield session."
       allOf:
-        - if: {properties: {model: {const: meanfield}}}
-          then: {properties: {diagnostics: {$ref: "#/components/schemas/MeanfieldDiagnostics"}}}
-        - if: {properties: {model: {const: network}}}
-          then: {properties: {diagnostics: {$ref: "#/components/schemas/NetworkDiagnostics"}}}
-        - if: {properties: {model: {const: kinetic}}}
-          then: {properties: {diagnostics: {$ref: "#/components/schemas/KineticDiagnostics"}}}
+        - {$ref: "#/components/schemas/SessionBase"}
+        - {type: object, required: [model, options, diagnostics], properties: {model: {type: string, const: meanfield}, options: {$ref: "#/components/schemas/MeanfieldOptions"}, diagnostics: {$ref: "#/components/schemas/MeanfieldDiagnostics"}}}
+      unevaluatedProperties: false
+    MeanfieldStepResult:
+      allOf:
+        - {$ref: "#/components/schemas/MeanfieldSession"}
+        - {$ref: "#/components/schemas/StepDone"}
+    MeanfieldCancelResult:
+      allOf:
+        - {$ref: "#/components/schemas/MeanfieldSession"}
+        - {$ref: "#/components/schemas/CancelDone"}
+    KineticOptions:
+      type: object
+      description: "The options a kinetic session was created with (as sent; an option absent takes its default)."
+      additionalProperties: false
+      properties:
+        equations: {type: string, enum: [gel, paper], description: "gel: docs/models.md §5, the gel is one cell in the draws; paper: Sec. 4, mass above n_max lost (default gel)"}
+        histogram: {type: object, minProperties: 1, propertyNames: {pattern: "^[0-9]+$"}, additionalProperties: {type: number, minimum: 0}, description: "preset custom: initial side number -> density (normalised to sum 1) (side numbers 3..1048576)"}
+        stepper: {type: string, enum: [rk8pd, rkf45, rkck, msadams, msbdf, bsimp, cvode], description: "GSL odeiv2 stepper (msbdf and bsimp: dense analytic Jacobian, n_max <= 1024), or cvode: SUNDIALS BDF, Newton-Krylov with the Jacobian-vector product by FFT (any n_max) (default cvode)"}
+        rtol: {type: number, minimum: 1e-14, maximum: 0.1, description: "relative tolerance per step (default 1e-8)"}
+        atol: {type: number, minimum: 1e-16, maximum: 1, description: "absolute tolerance per step (densities; cvode: on the side densities n u_n / 3) (default 1e-12)"}
+        n_max: {type: integer, minimum: 0, maximum: 1048576, description: "truncation; 0 = automatic: doubled while the side mass above n_max/2 exceeds the tolerance (cvode with window: n_max_cap, integrated over the window) (default 0)"}
+        n_max_cap: {type: integer, minimum: 16, maximum: 1048576, description: "largest automatic n_max (at most 1024 for implicit steppers) (default 4096)"}
+        window: {type: boolean, description: "cvode: integrate n up to where the densities fall below their atol (doubled and halved as the tail moves, up to n_max or n_max_cap; diagnostic n_active), not all n_max; false also keeps CVODE's Newton coefficient 0.1 (the window's is 0.005) (default true)"}
+        convolution: {type: string, enum: [auto, direct, fft], description: "creation term: direct sum, FFT, or auto (FFT from n_max = 130) (default auto)"}
+        max_steps: {type: integer, minimum: 1, maximum: 1000000000, description: "solver steps allowed per step request (then it stops, resumable) (default 20000)"}
+        sites: {type: integer, minimum: 0, maximum: 100000000, description: "voronoi preset: 0 = the Poisson-Voronoi n-gon law of the infinite plane (Monte Carlo over 2e9 torus cells, standard error <= 1.1e-5); N = the n-gon frequencies of one diagram of N sites drawn from the seed and clipped to the square, as meanfield's voronoi start (default 0)"}
+    KineticCreateSession:
+      type: object
+      description: "A kinetic session: its preset, size, seed, a recording, and its options."
+      required: [model, preset]
+      additionalProperties: false
+      properties:
+        model: {type: string, const: kinetic}
+        preset: {type: string, enum: [hex, voronoi, custom]}
+        cells: {$ref: "#/components/schemas/Cells"}
+        seed: {$ref: "#/components/schemas/Seed"}
+        record: {$ref: "#/components/schemas/RecordRequest"}
+        equations: {type: string, enum: [gel, paper], description: "gel: docs/models.md §5, the gel is one cell in the draws; paper: Sec. 4, mass above n_max lost (default gel)"}
+        histogram: {type: object, minProperties: 1, propertyNames: {pattern: "^[0-9]+$"}, additionalProperties: {type: number, minimum: 0}, description: "preset custom: initial side number -> density (normalised to sum 1) (side numbers 3..1048576)"}
+        stepper: {type: string, enum: [rk8pd, rkf45, rkck, msadams, msbdf, bsimp, cvode], description: "GSL odeiv2 stepper (msbdf and bsimp: dense analytic Jacobian, n_max <= 1024), or cvode: SUNDIALS BDF, Newton-Krylov with the Jacobian-vector product by FFT (any n_max) (default cvode)"}
+        rtol: {type: number, minimum: 1e-14, maximum: 0.1, description: "relative tolerance per step (default 1e-8)"}
+        atol: {type: number, minimum: 1e-16, maximum: 1, description: "absolute tolerance per step (densities; cvode: on the side densities n u_n / 3) (default 1e-12)"}
+        n_max: {type: integer, minimum: 0, maximum: 1048576, description: "truncation; 0 = automatic: doubled while the side mass above n_max/2 exceeds the tolerance (cvode with window: n_max_cap, integrated over the window) (default 0)"}
+        n_max_cap: {type: integer, minimum: 16, maximum: 1048576, description: "largest automatic n_max (at most 1024 for implicit steppers) (default 4096)"}
+        window: {type: boolean, description: "cvode: integrate n up to where the densities fall below their atol (doubled and halved as the tail moves, up to n_max or n_max_cap; diagnostic n_active), not all n_max; false also keeps CVODE's Newton coefficient 0.1 (the window's is 0.005) (default true)"}
+        convolution: {type: string, enum: [auto, direct, fft], description: "creation term: direct sum, FFT, or auto (FFT from n_max = 130) (default auto)"}
+        max_steps: {type: integer, minimum: 1, maximum: 1000000000, description: "solver steps allowed per step request (then it stops, resumable) (default 20000)"}
+        sites: {type: integer, minimum: 0, maximum: 100000000, description: "voronoi preset: 0 = the Poisson-Voronoi n-gon law of the infinite plane (Monte Carlo over 2e9 torus cells, standard error <= 1.1e-5); N = the n-gon frequencies of one diagram of N sites drawn from the seed and clipped to the square, as meanfield's voronoi start (default 0)"}
+    KineticCreateEnsemble:
+      type: object
+      description: "An ensemble of kinetic replicas: a session's model part plus the ensemble's fields."
+      required: [model, preset, times]
+      additionalProperties: false
+      properties:
+        model: {type: string, const: kinetic}
+        preset: {type: string, enum: [hex, voronoi, custom]}
+        cells: {$ref: "#/components/schemas/Cells"}
+        seed: {$ref: "#/components/schemas/Seed"}
+        replicas: {$ref: "#/components/schemas/Replicas"}
+        times: {$ref: "#/components/schemas/Times"}
+        K: {$ref: "#/components/schemas/SidesK"}
+        paths: {$ref: "#/components/schemas/Paths"}
+        statistics: {$ref: "#/components/schemas/RecordedStatistics"}
+        equations: {type: string, enum: [gel, paper], description: "gel: docs/models.md §5, the gel is one cell in the draws; paper: Sec. 4, mass above n_max lost (default gel)"}
+        histogram: {type: object, minProperties: 1, propertyNames: {pattern: "^[0-9]+$"}, additionalProperties: {type: number, minimum: 0}, description: "preset custom: initial side number -> density (normalised to sum 1) (side numbers 3..1048576)"}
+        stepper: {type: string, enum: [rk8pd, rkf45, rkck, msadams, msbdf, bsimp, cvode], description: "GSL odeiv2 stepper (msbdf and bsimp: dense analytic Jacobian, n_max <= 1024), or cvode: SUNDIALS BDF, Newton-Krylov with the Jacobian-vector product by FFT (any n_max) (default cvode)"}
+        rtol: {type: number, minimum: 1e-14, maximum: 0.1, description: "relative tolerance per step (default 1e-8)"}
+        atol: {type: number, minimum: 1e-16, maximum: 1, description: "absolute tolerance per step (densities; cvode: on the side densities n u_n / 3) (default 1e-12)"}
+        n_max: {type: integer, minimum: 0, maximum: 1048576, description: "truncation; 0 = automatic: doubled while the side mass above n_max/2 exceeds the tolerance (cvode with window: n_max_cap, integrated over the window) (default 0)"}
+        n_max_cap: {type: integer, minimum: 16, maximum: 1048576, description: "largest automatic n_max (at most 1024 for implicit steppers) (default 4096)"}
+        window: {type: boolean, description: "cvode: integrate n up to where the densities fall below their atol (doubled and halved as the tail moves, up to n_max or n_max_cap; diagnostic n_active), not all n_max; false also keeps CVODE's Newton coefficient 0.1 (the window's is 0.005) (default true)"}
+        convolution: {type: string, enum: [auto, direct, fft], description: "creation term: direct sum, FFT, or auto (FFT from n_max = 130) (default auto)"}
+        max_steps: {type: integer, minimum: 1, maximum: 1000000000, description: "solver steps allowed per step request (then it stops, resumable) (default 20000)"}
+        sites: {type: integer, minimum: 0, maximum: 100000000, description: "voronoi preset: 0 = the Poisson-Voronoi n-gon law of the infinite plane (Monte Carlo over 2e9 torus cells, standard error <= 1.1e-5); N = the n-gon frequencies of one diagram of N sites drawn from the seed and clipped to the square, as meanfield's voronoi start (default 0)"}
+    KineticSession:
+      description: "A kinetic session."
+      allOf:
+        - {$ref: "#/components/schemas/SessionBase"}
+        - {type: object, required: [model, options, diagnostics], properties: {model: {type: string, const: kinetic}, options: {$ref: "#/components/schemas/KineticOptions"}, diagnostics: {$ref: "#/components/schemas/KineticDiagnostics"}}}
+      unevaluatedProperties: false
+    KineticStepResult:
+      allOf:
+        - {$ref: "#/components/schemas/KineticSession"}
+        - {$ref: "#/components/schemas/StepDone"}
+    KineticCancelResult:
+      allOf:
+        - {$ref: "#/components/schemas/KineticSession"}
+        - {$ref: "#/components/schemas/CancelDone"}
+    NetworkOptions:
+      type: object
+      description: "The options a network session was created with (as sent; an option absent takes its default)."
+      additionalProperties: false
+      properties:
+        domain: {type: string, enum: [square, torus], description: "square (walls never rupture) or torus (periodic) (default square)"}
+        geometry: {type: boolean, description: "keep vertex coordinates through ruptures (snapshot.svg, lengths, areas) (default false)"}
+        lloyd: {type: integer, minimum: 0, maximum: 100, description: "voronoi preset: Lloyd iterations (sites to their cells' centroids; mu2 falls from 1.78 toward 0), each costing one more diagram (default 0)"}
+        selection: {type: string, enum: [uniform, length], description: "which rupturable edge breaks: uniform, or length (probability proportional to the edge's current length; needs geometry) (default uniform)"}
+        rules: {type: string, enum: [typical, relaxed], description: "which edges may rupture: typical (the paper's rupturable edges) or relaxed (also the atypical reactions of its appendix: isthmus, halo, isthmus neighbours, at walls too; islands stay inside their cell; without geometry) (default typical)"}
+        relax_every: {type: integer, minimum: 0, maximum: 1099511627776, description: "with geometry: relax the vertex positions after every this many ruptures (0: never) (default 0)"}
+        relax_sweeps: {type: integer, minimum: 1, maximum: 1000, description: "with relax_every: spring (Tutte) sweeps per relaxation, O(cells) each (default 3)"}
+        foam: {$ref: "#/components/schemas/ImportedFoam", description: "import preset (square domain): a measured foam, {\"vertices\": [[x, y], ...], \"cells\": [[i, j, k, ...], ...], \"walls\": [i, ...] (optional)}; the vertices' bounding box (a square or a rectangle) is the domain, its sides the walls (the listed vertices, or those on the box) (1..1000000 cells)"}
+    NetworkCreateSession:
+      type: object
+      description: "A network session: its preset, size, seed, a recording, and its options."
+      required: [model, preset]
+      additionalProperties: false
+      properties:
+        model: {type: string, const: network}
+        preset: {type: string, enum: [voronoi, hex, "4.8.8", "4.6.12", "3.12.12", import]}
+        cells: {$ref: "#/components/schemas/Cells"}
+        seed: {$ref: "#/components/schemas/Seed"}
+        record: {$ref: "#/components/schemas/RecordRequest"}
+        domain: {type: string, enum: [square, torus], description: "square (walls never rupture) or torus (periodic) (default square)"}
+        geometry: {type: boolean, description: "keep vertex coordinates through ruptures (snapshot.svg, lengths, areas) (default false)"}
+        lloyd: {type: integer, minimum: 0, maximum: 100, description: "voronoi preset: Lloyd iterations (sites to their cells' centroids; mu2 falls from 1.78 toward 0), each costing one more diagram (default 0)"}
+        selection: {type: string, enum: [uniform, length], description: "which rupturable edge breaks: uniform, or length (probability proportional to the edge's current length; needs geometry) (default uniform)"}
+        rules: {type: string, enum: [typical, relaxed], description: "which edges may rupture: typical (the paper's rupturable edges) or relaxed (also the atypical reactions of its appendix: isthmus, halo, isthmus neighbours, at walls too; islands stay inside their cell; without geometry) (default typical)"}
+        relax_every: {type: integer, minimum: 0, maximum: 1099511627776, description: "with geometry: relax the vertex positions after every this many ruptures (0: never) (default 0)"}
+        relax_sweeps: {type: integer, minimum: 1, maximum: 1000, description: "with relax_every: spring (Tutte) sweeps per relaxation, O(cells) each (default 3)"}
+        foam: {$ref: "#/components/schemas/ImportedFoam", description: "import preset (square domain): a measured foam, {\"vertices\": [[x, y], ...], \"cells\": [[i, j, k, ...], ...], \"walls\": [i, ...] (optional)}; the vertices' bounding box (a square or a rectangle) is the domain, its sides the walls (the listed vertices, or those on the box) (1..1000000 cells)"}
+    NetworkCreateEnsemble:
+      type: object
+      description: "An ensemble of network replicas: a session's model part plus the ensemble's fields."
+      required: [model, preset, times]
+      additionalProperties: false
+      properties:
+        model: {type: string, const: network}
+        preset: {type: string, enum: [voronoi, hex, "4.8.8", "4.6.12", "3.12.12", import]}
+        cells: {$ref: "#/components/schemas/Cells"}
+        seed: {$ref: "#/components/schemas/Seed"}
+        replicas: {$ref: "#/components/schemas/Replicas"}
+        times: {$ref: "#/components/schemas/Times"}
+        K: {$ref: "#/components/schemas/SidesK"}
+        paths: {$ref: "#/components/schemas/Paths"}
+        statistics: {$ref: "#/components/schemas/RecordedStatistics"}
+        domain: {type: string, enum: [square, torus], description: "square (walls never rupture) or torus (periodic) (default square)"}
+        geometry: {type: boolean, description: "keep vertex coordinates through ruptures (snapshot.svg, lengths, areas) (default false)"}
+        lloyd: {type: integer, minimum: 0, maximum: 100, description: "voronoi preset: Lloyd iterations (sites to their cells' centroids; mu2 falls from 1.78 toward 0), each costing one more diagram (default 0)"}
+        selection: {type: string, enum: [uniform, length], description: "which rupturable edge breaks: uniform, or length (probability proportional to the edge's current length; needs geometry) (default uniform)"}
+        rules: {type: string, enum: [typical, relaxed], description: "which edges may rupture: typical (the paper's rupturable edges) or relaxed (also the atypical reactions of its appendix: isthmus, halo, isthmus neighbours, at walls too; islands stay inside their cell; without geometry) (default typical)"}
+        relax_every: {type: integer, minimum: 0, maximum: 1099511627776, description: "with geometry: relax the vertex positions after every this many ruptures (0: never) (default 0)"}
+        relax_sweeps: {type: integer, minimum: 1, maximum: 1000, description: "with relax_every: spring (Tutte) sweeps per relaxation, O(cells) each (default 3)"}
+        foam: {$ref: "#/components/schemas/ImportedFoam", description: "import preset (square domain): a measured foam, {\"vertices\": [[x, y], ...], \"cells\": [[i, j, k, ...], ...], \"walls\": [i, ...] (optional)}; the vertices' bounding box (a square or a rectangle) is the domain, its sides the walls (the listed vertices, or those on the box) (1..1000000 cells)"}
+    NetworkSession:
+      description: "A network session."
+      allOf:
+        - {$ref: "#/components/schemas/SessionBase"}
+        - {type: object, required: [model, options, diagnostics], properties: {model: {type: string, const: network}, options: {$ref: "#/components/schemas/NetworkOptions"}, diagnostics: {$ref: "#/components/schemas/NetworkDiagnostics"}}}
+      unevaluatedProperties: false
+    NetworkStepResult:
+      allOf:
+        - {$ref: "#/components/schemas/NetworkSession"}
+        - {$ref: "#/components/schemas/StepDone"}
+    NetworkCancelResult:
+      allOf:
+        - {$ref: "#/components/schemas/NetworkSession"}
+        - {$ref: "#/components/schemas/CancelDone"}
+    CreateSession:
+      description: "A create request: its model (see GET /v1/models) says which fields it may have."
+      oneOf:
+        - {$ref: "#/components/schemas/MeanfieldCreateSession"}
+        - {$ref: "#/components/schemas/KineticCreateSession"}
+        - {$ref: "#/components/schemas/NetworkCreateSession"}
+      discriminator: {propertyName: model, mapping: {meanfield: "#/components/schemas/MeanfieldCreateSession", kinetic: "#/components/schemas/KineticCreateSession", network: "#/components/schemas/NetworkCreateSession"}}
+    CreateEnsemble:
+      description: "An ensemble request: its model says which options it may have."
+      oneOf:
+        - {$ref: "#/components/schemas/MeanfieldCreateEnsemble"}
+        - {$ref: "#/components/schemas/KineticCreateEnsemble"}
+        - {$ref: "#/components/schemas/NetworkCreateEnsemble"}
+      discriminator: {propertyName: model, mapping: {meanfield: "#/components/schemas/MeanfieldCreateEnsemble", kinetic: "#/components/schemas/KineticCreateEnsemble", network: "#/components/schemas/NetworkCreateEnsemble"}}
+    Session:
+      description: "A session; its model says what its options and diagnostics are."
+      oneOf:
+        - {$ref: "#/components/schemas/MeanfieldSession"}
+        - {$ref: "#/components/schemas/KineticSession"}
+        - {$ref: "#/components/schemas/NetworkSession"}
+      discriminator: {propertyName: model, mapping: {meanfield: "#/components/schemas/MeanfieldSession", kinetic: "#/components/schemas/KineticSession", network: "#/components/schemas/NetworkSession"}}
+    StepResult:
+      description: "The session after a step, with what this call did."
+      oneOf:
+        - {$ref: "#/components/schemas/MeanfieldStepResult"}
+        - {$ref: "#/components/schemas/KineticStepResult"}
+        - {$ref: "#/components/schemas/NetworkStepResult"}
+      discriminator: {propertyName: model, mapping: {meanfield: "#/components/schemas/MeanfieldStepResult", kinetic: "#/components/schemas/KineticStepResult", network: "#/components/schemas/NetworkStepResult"}}
+    CancelResult:
+      description: "The session after a cancel, with whether a step was running."
+      oneOf:
+        - {$ref: "#/components/schemas/MeanfieldCancelResult"}
+        - {$ref: "#/components/schemas/KineticCancelResult"}
+        - {$ref: "#/components/schemas/NetworkCancelResult"}
+      discriminator: {propertyName: model, mapping: {meanfield: "#/components/schemas/MeanfieldCancelResult", kinetic: "#/components/schemas/KineticCancelResult", network: "#/components/schemas/NetworkCancelResult"}}
+    # ---- end of the generated schemas ----
     MeanfieldDiagnostics:
       type: object
       description: core/meanfield.c mf_diagnostics.
@@ -1336,9 +1582,8 @@ components:
             statistics: {$ref: "#/components/schemas/RecordedStatistics"}
     Series:
       type: object
-      description: "A session's recorded points as columns, one entry per point recorded so far (points of them): t, cells, gel_fraction, error_estimate (deterministic models only), p3..pK (the fraction of cells with n sides; null where undefined) and one column per recorded statistic."
+      description: "A session's recorded points as columns, one entry per point recorded so far (points of them): t, cells, gel_fraction, error_estimate (deterministic models only), p3..pK (the fraction of cells with n sides; null where undefined) and one column per recorded statistic. Every member not named here is a column (propertyNames says which names occur)."
       required: [K, times, points, t, cells, gel_fraction, provenance]
-      additionalProperties: false
       properties:
         K: {type: integer, minimum: 3, maximum: 1000}
         statistics:
@@ -1354,9 +1599,9 @@ components:
         gel_fraction: {$ref: "#/components/schemas/Column"}
         error_estimate: {$ref: "#/components/schemas/Column"}
         provenance: {$ref: "#/components/schemas/Provenance"}
-      patternProperties:
-        "^p[0-9]+$": {$ref: "#/components/schemas/Column"}
-        "^(mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$": {$ref: "#/components/schemas/Column"}
+      propertyNames:
+        pattern: "^(K|statistics|times|points|t|cells|gel_fraction|error_estimate|provenance|p[0-9]+|mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$"
+      additionalProperties: {$ref: "#/components/schemas/Column"}
     Column:
       type: array
       description: one value per time; null where the quantity has no value
@@ -1365,31 +1610,14 @@ components:
       type: object
       description: "Quantity -> values at each time: t, cells, gel_fraction, error_estimate (deterministic models only), p3..pK (fractions of cells with n sides), u3..uK (cells with n sides per initial cell) and the recorded statistics (null at a time where any replica has no value)."
       required: [t, cells, gel_fraction]
-      additionalProperties: false
       properties:
         t: {$ref: "#/components/schemas/Column"}
         cells: {$ref: "#/components/schemas/Column"}
         gel_fraction: {$ref: "#/components/schemas/Column"}
         error_estimate: {$ref: "#/components/schemas/Column"}
-      patternProperties:
-        "^[pu][0-9]+$": {$ref: "#/components/schemas/Column"}
-        "^(mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$": {$ref: "#/components/schemas/Column"}
-    CreateEnsemble:
-      type: object
-      description: A session create request (model, preset, cells, model options) plus the ensemble's fields.
-      required: [model, preset, times]
-      properties:
-        model: {type: string, description: "meanfield, network or kinetic (see /v1/models)"}
-        preset: {type: string}
-        cells: {type: integer, minimum: 1, description: "N per replica; limited by --max-cells-MODEL"}
-        seed: {type: integer, minimum: 0, maximum: 4294967294, description: "base seed (chosen by the daemon when absent); replica r runs with ens_replica_seed(seed, r)"}
-        replicas: {type: integer, minimum: 1, default: 1, description: "limited by --max-ensemble-replicas; 1 for a deterministic model"}
-        times: {$ref: "#/components/schemas/Times"}
-        K: {type: integer, minimum: 3, maximum: 1000, default: 12, description: largest side number reported}
-        paths: {type: boolean, default: false, description: "true: the JSON result also holds every replica's values"}
-        statistics: {$ref: "#/components/schemas/RecordedStatistics"}
-      additionalProperties:
-        description: model options as listed by /v1/models; unknown fields are refused (422)
+      propertyNames:
+        pattern: "^(t|cells|gel_fraction|error_estimate|[pu][0-9]+|mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$"
+      additionalProperties: {$ref: "#/components/schemas/Column"}
     EnsembleState:
       type: string
       description: "queued (waiting for the runner), running, done (GET .../result), cancelled, failed (error says why)."
@@ -1401,7 +1629,7 @@ components:
       properties:
         id: {type: string}
         state: {$ref: "#/components/schemas/EnsembleState"}
-        model: {type: string, enum: [meanfield, network, kinetic]}
+        model: {$ref: "#/components/schemas/ModelName"}
         preset: {type: string}
         seed: {type: integer, minimum: 0, description: "the base seed (given, or chosen by the daemon)"}
         cells: {type: integer, minimum: 0, description: "as requested; 0 when the preset implies its size"}
@@ -1422,7 +1650,7 @@ components:
       required: [model, preset, initial_cells, replicas, seed, K, times, mean, se, provenance]
       additionalProperties: false
       properties:
-        model: {type: string, enum: [meanfield, network, kinetic]}
+        model: {$ref: "#/components/schemas/ModelName"}
         preset: {type: string}
         initial_cells: {type: integer, minimum: 1}
         replicas: {type: integer, minimum: 1}
@@ -1441,7 +1669,6 @@ components:
           items:
             type: object
             required: [replica, seed, t, cells, gel_fraction]
-            additionalProperties: false
             properties:
               replica: {type: integer, minimum: 0}
               seed: {type: integer, minimum: 0}
@@ -1449,7 +1676,7 @@ components:
               cells: {$ref: "#/components/schemas/Column"}
               gel_fraction: {$ref: "#/components/schemas/Column"}
               error_estimate: {$ref: "#/components/schemas/Column"}
-            patternProperties:
-              "^[pu][0-9]+$": {$ref: "#/components/schemas/Column"}
-              "^(mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$": {$ref: "#/components/schemas/Column"}
+            propertyNames:
+              pattern: "^(replica|seed|t|cells|gel_fraction|error_estimate|[pu][0-9]+|mean_sides|mu2|aboav_a|aboav_mu2|weaire_mean_n_m|m_uncorrelated|neighbour_side_correlation|lewis_slope|lewis_intercept|area_total|area_gini|cells_nonpositive_area|perimeter_mean)$"
+            additionalProperties: {$ref: "#/components/schemas/Column"}
         provenance: {$ref: "#/components/schemas/Provenance"}

@@ -154,11 +154,17 @@ else()
   message(WARNING "node or node_modules missing (run npm ci): the contract test is left out")
 endif()
 file(GLOB FOAM_API_TESTS CONFIGURE_DEPENDS tests/api/test_*.c)
+# zlib (Debian zlib1g-dev, scripts/install-test-deps) reads back the PNGs the plot tests render
+pkg_check_modules(ZLIB QUIET IMPORTED_TARGET zlib)
 foreach(src ${FOAM_API_TESTS})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src} tests/api/daemon.c tests/spawn.c tests/test.c)
+  add_executable(${name} ${src} tests/api/daemon.c tests/api/svgcheck.c tests/spawn.c tests/test.c)
   target_include_directories(${name} PRIVATE tests tests/api)
   target_link_libraries(${name} PRIVATE PkgConfig::CURL PkgConfig::JANSSON Threads::Threads m)
+  if(ZLIB_FOUND)
+    target_link_libraries(${name} PRIVATE PkgConfig::ZLIB)
+    target_compile_definitions(${name} PRIVATE FOAM_HAVE_ZLIB=1)
+  endif()
   target_compile_definitions(${name} PRIVATE
     FOAMD_PATH="$<TARGET_FILE:foamd>"
     FOAMCTL_PATH="${CMAKE_BINARY_DIR}/foamctl"

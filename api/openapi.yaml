@@ -392,6 +392,144 @@ paths:
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "422": {$ref: "#/components/responses/UnprocessableContent"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+  /v1/sessions/{id}/plot.svg:
+    parameters:
+      - {$ref: "#/components/parameters/SessionId"}
+      - {$ref: "#/components/parameters/PlotQuantity"}
+      - {$ref: "#/components/parameters/PlotAgainst"}
+      - {$ref: "#/components/parameters/PlotSides"}
+      - {$ref: "#/components/parameters/PlotTimes"}
+      - {$ref: "#/components/parameters/PlotPaths"}
+    get:
+      operationId: getSessionPlotSVG
+      tags: [sessions]
+      summary: A plot of the session's recorded series (SVG)
+      description: >-
+        Drawn off the HTTP workers; it holds one of max-renders slots until sent and its bytes
+        count against memory-budget. 422 invalid-plot names what the numbers do not hold (an
+        unknown parameter or quantity, n outside 3..K, a time not recorded).
+      responses:
+        "200":
+          description: "The plot: one 640 x 360 chart; every line carries the numbers it draws (data-x, data-y, data-se) and the plot area its scale (data-x0, data-x1, data-y0, data-y1, data-left, data-top, data-width, data-height)."
+          content:
+            image/svg+xml:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+  /v1/sessions/{id}/plot.csv:
+    parameters:
+      - {$ref: "#/components/parameters/SessionId"}
+      - {$ref: "#/components/parameters/PlotQuantity"}
+      - {$ref: "#/components/parameters/PlotAgainst"}
+      - {$ref: "#/components/parameters/PlotSides"}
+      - {$ref: "#/components/parameters/PlotTimes"}
+      - {$ref: "#/components/parameters/PlotPaths"}
+    get:
+      operationId: getSessionPlotCSV
+      tags: [sessions]
+      summary: A plot of the session's recorded series (CSV of the plotted numbers)
+      description: >-
+        Drawn off the HTTP workers; it holds one of max-renders slots until sent and its bytes
+        count against memory-budget. 422 invalid-plot names what the numbers do not hold (an
+        unknown parameter or quantity, n outside 3..K, a time not recorded).
+      responses:
+        "200":
+          description: "The numbers the plot draws: group,key,role,replica,x,y,se, one row per point (role mean, path or value; replica for a path; se for a mean with a band)."
+          content:
+            text/csv:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+  /v1/sessions/{id}/snapshots.svg:
+    parameters:
+      - {$ref: "#/components/parameters/SessionId"}
+      - name: ruptures
+        in: query
+        required: true
+        description: "Ascending rupture counts, from the session's own count on, at most max-snapshots of them: 0,250,500."
+        schema: {type: string}
+      - name: columns
+        in: query
+        required: false
+        description: States per row, 1..16 (default 3).
+        schema: {type: string}
+    get:
+      operationId: getSessionSnapshotsSVG
+      tags: [sessions]
+      summary: Several states of one sample path G(m) (a copy of the session stepped; the session is unchanged).
+      description: >-
+        The session's model is copied (a checkpoint), and a thread of its own steps the copy to
+        each count and draws it (network sessions with geometry). 422 invalid-plot for counts it
+        cannot reach, no-geometry without a picture; 409 while a step runs.
+      responses:
+        "200":
+          description: "The states side by side, each a nested snapshot picture in a <g class=\"snapshot\"> carrying data-ruptures, data-cells, data-t and data-gel."
+          content:
+            image/svg+xml:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+  /v1/sessions/{id}/snapshots.csv:
+    parameters:
+      - {$ref: "#/components/parameters/SessionId"}
+      - name: ruptures
+        in: query
+        required: true
+        description: "Ascending rupture counts, from the session's own count on, at most max-snapshots of them: 0,250,500."
+        schema: {type: string}
+      - name: columns
+        in: query
+        required: false
+        description: States per row, 1..16 (default 3).
+        schema: {type: string}
+    get:
+      operationId: getSessionSnapshotsCSV
+      tags: [sessions]
+      summary: Several states of one sample path G(m) (a copy of the session stepped; the session is unchanged).
+      description: >-
+        The session's model is copied (a checkpoint), and a thread of its own steps the copy to
+        each count and draws it (network sessions with geometry). 422 invalid-plot for counts it
+        cannot reach, no-geometry without a picture; 409 while a step runs.
+      responses:
+        "200":
+          description: "ruptures,cells,sides,count: the side-number histogram of each state."
+          content:
+            text/csv:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/statistics:
     parameters:
       - {$ref: "#/components/parameters/SessionId"}
@@ -642,6 +780,72 @@ paths:
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+  /v1/ensembles/{id}/plot.svg:
+    parameters:
+      - {$ref: "#/components/parameters/EnsembleId"}
+      - {$ref: "#/components/parameters/PlotQuantity"}
+      - {$ref: "#/components/parameters/PlotAgainst"}
+      - {$ref: "#/components/parameters/PlotSides"}
+      - {$ref: "#/components/parameters/PlotTimes"}
+      - {$ref: "#/components/parameters/PlotPaths"}
+      - {$ref: "#/components/parameters/PlotWith"}
+    get:
+      operationId: getEnsemblePlotSVG
+      tags: [ensembles]
+      summary: A plot of a done ensemble's result (SVG)
+      description: >-
+        Drawn off the HTTP workers; it holds one of max-renders slots until sent and its bytes
+        count against memory-budget. 422 invalid-plot names what the numbers do not hold (an
+        unknown parameter or quantity, n outside 3..K, a time not recorded).
+      responses:
+        "200":
+          description: "The plot: one 640 x 360 chart; every line carries the numbers it draws (data-x, data-y, data-se) and the plot area its scale (data-x0, data-x1, data-y0, data-y1, data-left, data-top, data-width, data-height)."
+          content:
+            image/svg+xml:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+  /v1/ensembles/{id}/plot.csv:
+    parameters:
+      - {$ref: "#/components/parameters/EnsembleId"}
+      - {$ref: "#/components/parameters/PlotQuantity"}
+      - {$ref: "#/components/parameters/PlotAgainst"}
+      - {$ref: "#/components/parameters/PlotSides"}
+      - {$ref: "#/components/parameters/PlotTimes"}
+      - {$ref: "#/components/parameters/PlotPaths"}
+      - {$ref: "#/components/parameters/PlotWith"}
+    get:
+      operationId: getEnsemblePlotCSV
+      tags: [ensembles]
+      summary: A plot of a done ensemble's result (CSV of the plotted numbers)
+      description: >-
+        Drawn off the HTTP workers; it holds one of max-renders slots until sent and its bytes
+        count against memory-budget. 422 invalid-plot names what the numbers do not hold (an
+        unknown parameter or quantity, n outside 3..K, a time not recorded).
+      responses:
+        "200":
+          description: "The numbers the plot draws: group,key,role,replica,x,y,se, one row per point (role mean, path or value; replica for a path; se for a mean with a band)."
+          content:
+            text/csv:
+              schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/ensembles/{id}/cancel:
     parameters:
       - {$ref: "#/components/parameters/EnsembleId"}
@@ -797,6 +1001,42 @@ components:
       example: csv
       description: "json (the default) or csv; without it, an Accept header naming text/csv asks for CSV (400 invalid-parameter for anything else)."
       schema: {type: string, enum: [json, csv]}
+    PlotQuantity:
+      name: quantity
+      in: query
+      required: false
+      description: "p (fraction of cells with n sides, the default), u (n-gons per initial cell), gel_fraction or cells."
+      schema: {type: string}
+    PlotAgainst:
+      name: against
+      in: query
+      required: false
+      description: "t (the default: each quantity against time) or n (p or u over side numbers, one line per time)."
+      schema: {type: string}
+    PlotSides:
+      name: n
+      in: query
+      required: false
+      description: "Side numbers drawn, within the recorded 3..K: 3-8, 3,4,6 (default 3..min(8, K))."
+      schema: {type: string}
+    PlotTimes:
+      name: times
+      in: query
+      required: false
+      description: "For against=n: recorded times, comma-separated (default eight spread over the recording)."
+      schema: {type: string}
+    PlotPaths:
+      name: paths
+      in: query
+      required: false
+      description: "true (the default): single replicas drawn faint where the ensemble recorded them; false: means only."
+      schema: {type: string}
+    PlotWith:
+      name: with
+      in: query
+      required: false
+      description: Another done ensemble of yours, drawn dashed over this one (the paper's network against mean-field).
+      schema: {type: string}
     IfNoneMatch:
       name: If-None-Match
       in: header
@@ -857,7 +1097,7 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     UnprocessableContent:
-      description: Valid JSON with a field that is unknown, of the wrong type or out of range.
+      description: Valid JSON with a field that is unknown, of the wrong type or out of range; or a plot asking for what the numbers do not hold (invalid-plot).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -883,6 +1123,7 @@ components:
       enum:
         - malformed-json
         - invalid-field
+        - invalid-plot
         - out-of-range
         - unknown-model
         - unknown-preset

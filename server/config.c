@@ -91,8 +91,10 @@ static const setting settings[] = {
     U64("request-deadline", request_deadline, 1, 86400, "30",
         "seconds a request's body may take once its head has arrived (then closed)"),
     U64("max-renders", max_renders, 1, 1024, "2",
-        "heavy answers (series, statistics) being built and snapshot pictures being built or "
-        "sent, at once (503 above)"),
+        "heavy answers (series, statistics) being built and pictures (snapshots, plots, "
+        "snapshot grids) being built or sent, at once (503 above)"),
+    U64("max-snapshots", max_snapshots, 1, 1024, "16",
+        "states of a foam one snapshots.svg draws (422 above)"),
     U64("max-event-streams", max_event_streams, 1, 100000, "256",
         "event streams (GET .../events) open at once (503 above)"),
     U64("event-ring", event_ring, 1, 1000000, "256",

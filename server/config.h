@@ -38,6 +38,7 @@ typedef struct srv_config {
     uint64_t request_deadline;            /* seconds from a request's head to its whole body */
     uint64_t max_connections_per_address; /* open connections from one client address */
     uint64_t max_renders;                 /* snapshot pictures being built or sent at once */
+    uint64_t max_snapshots;               /* states one snapshots.svg draws */
     uint64_t max_event_streams;           /* event streams open at once (503 above) */
     uint64_t event_ring;                  /* recent events a session keeps for resumes */
     uint64_t event_heartbeat_ms;          /* comment on idle streams this often */

@@ -51,29 +51,34 @@ static void render_done(void *arg)
 {
     render_hold *h = arg;
     if (h->bytes) sess_table_unreserve_bytes(h->sv->table, h->bytes);
-    atomic_fetch_sub(&h->sv->renders, 1);
+    h_render_end(h->sv);
     free(h);
 }
 
-/* Draw s and send it, the picture counted as above. *held says whether the render slot
- * passed to the response (released by render_done); else the caller releases it. */
-static enum MHD_Result send_snapshot(http_req *r, session *s, bool *held)
+bool h_render_begin(http_req *r, enum MHD_Result *sent)
 {
     srv *sv = r->server;
-    drawing d = {0};
-    int rc = MODEL_OK;
-    /* drawing reads the model itself: only when no step owns it */
-    if (sess_with_model(s, draw, &d, &rc) == SESS_EBUSY)
-        return http_problem(r, 409, "session-busy",
-                            "session '%s' is running a step; draw it when it is done", sess_id(s));
-    if (rc == MODEL_ENOTSUP) return http_problem(r, 422, "no-geometry", "%s", d.err.msg);
-    if (rc) {
-        model_buf_free(&d.b);
-        return http_problem(r, 503, "out-of-memory", "%s", d.err.msg);
-    }
-    if (sess_table_reserve_bytes(sv->table, d.b.len) != SESS_OK) {
-        size_t len = d.b.len; /* read before the buffer is freed (which zeroes it) */
-        model_buf_free(&d.b);
+    if (atomic_fetch_add(&sv->renders, 1) < sv->cfg.max_renders) return true;
+    atomic_fetch_sub(&sv->renders, 1);
+    r->retry_after = 1;
+    *sent = http_problem(r, 503, "limit-exceeded",
+                         "max-renders = %llu pictures are being drawn or sent; retry",
+                         (unsigned long long)sv->cfg.max_renders);
+    return false;
+}
+
+void h_render_end(srv *sv)
+{
+    atomic_fetch_sub(&sv->renders, 1);
+}
+
+enum MHD_Result h_send_picture(http_req *r, const char *ctype, model_buf *b)
+{
+    srv *sv = r->server;
+    if (sess_table_reserve_bytes(sv->table, b->len) != SESS_OK) {
+        size_t len = b->len;
+        model_buf_free(b);
+        h_render_end(sv);
         return http_problem(r, 503, "limit-exceeded",
                             "the picture (%zu bytes) with what is held exceeds memory-budget = "
                             "%llu",
@@ -81,34 +86,49 @@ static enum MHD_Result send_snapshot(http_req *r, session *s, bool *held)
     }
     render_hold *h = malloc(sizeof *h);
     if (!h) {
-        sess_table_unreserve_bytes(sv->table, d.b.len);
-        model_buf_free(&d.b);
+        sess_table_unreserve_bytes(sv->table, b->len);
+        model_buf_free(b);
+        h_render_end(sv);
         return http_problem(r, 503, "out-of-memory", "out of memory");
     }
-    *h = (render_hold){sv, d.b.len};
-    *held = true;
-    return http_raw_then(r, 200, "image/svg+xml", d.b.data, d.b.len, render_done, h);
+    *h = (render_hold){sv, b->len};
+    char *data = b->data;
+    size_t len = b->len;
+    *b = (model_buf){0};
+    return http_raw_then(r, 200, ctype, data, len, render_done, h);
+}
+
+/* Draw s and send it, the picture counted as above; the render slot passes to the answer. */
+static enum MHD_Result send_snapshot(http_req *r, session *s)
+{
+    drawing d = {0};
+    int rc = MODEL_OK;
+    enum MHD_Result res;
+    /* drawing reads the model itself: only when no step owns it */
+    if (sess_with_model(s, draw, &d, &rc) == SESS_EBUSY)
+        res = http_problem(r, 409, "session-busy",
+                           "session '%s' is running a step; draw it when it is done", sess_id(s));
+    else if (rc == MODEL_ENOTSUP)
+        res = http_problem(r, 422, "no-geometry", "%s", d.err.msg);
+    else if (rc)
+        res = http_problem(r, 503, "out-of-memory", "%s", d.err.msg);
+    else
+        return h_send_picture(r, "image/svg+xml", &d.b);
+    model_buf_free(&d.b);
+    h_render_end(r->server);
+    return res;
 }
 
 enum MHD_Result h_session_snapshot(http_req *r)
 {
-    srv *sv = r->server;
-    if (atomic_fetch_add(&sv->renders, 1) >= sv->cfg.max_renders) {
-        atomic_fetch_sub(&sv->renders, 1);
-        r->retry_after = 1;
-        return http_problem(r, 503, "limit-exceeded",
-                            "max-renders = %llu pictures are being drawn or sent; retry",
-                            (unsigned long long)sv->cfg.max_renders);
-    }
     enum MHD_Result sent;
+    if (!h_render_begin(r, &sent)) return sent;
     session *s = h_lookup(r, &sent);
     if (!s) {
-        atomic_fetch_sub(&sv->renders, 1);
+        h_render_end(r->server);
         return sent;
     }
-    bool held = false;
-    enum MHD_Result res = send_snapshot(r, s, &held);
-    if (!held) atomic_fetch_sub(&sv->renders, 1);
-    sess_release(sv->table, s);
+    enum MHD_Result res = send_snapshot(r, s);
+    sess_release(r->server->table, s);
     return res;
 }

@@ -115,6 +115,20 @@ int h_series_build(http_req *r, const model_class *cls, json_t *record, struct s
 int h_series_attach(http_req *r, session *s, struct sess_series *ser, size_t bytes,
                     const json_t *record, enum MHD_Result *sent);
 
+/* Pictures (h_query.c): a render slot of max-renders, taken before drawing (false: a 503
+ * is queued in *sent); h_send_picture sends b (taken over) counted against the memory
+ * budget and hands the slot to the answer, which returns it once sent (or on failure). */
+bool h_render_begin(http_req *r, enum MHD_Result *sent);
+void h_render_end(srv *sv);
+enum MHD_Result h_send_picture(http_req *r, const char *ctype, model_buf *b);
+/* Run fn(job) in a thread of its own (the HTTP worker is free meanwhile; fn calls
+ * http_wake(r) when done and then sess_table_job_end); answer(r) answers (h_plot.c). */
+enum MHD_Result h_render_async(http_req *r, void *(*fn)(void *), void *job,
+                               enum MHD_Result (*answer)(http_req *r));
+/* 0 if every query parameter of r is in the NULL-terminated known, else -1 with the first
+ * unknown one's name in name[cap] (h_plot.c). */
+int h_args_known(http_req *r, const char *const *known, char *name, size_t cap);
+
 /* Handlers (one file per resource). */
 enum MHD_Result h_health(http_req *r);
 enum MHD_Result h_models(http_req *r);
@@ -129,6 +143,12 @@ enum MHD_Result h_session_histogram(http_req *r);
 enum MHD_Result h_session_gel(http_req *r);
 enum MHD_Result h_session_snapshot(http_req *r);
 enum MHD_Result h_session_statistics(http_req *r);
+enum MHD_Result h_session_snapshots_svg(http_req *r);
+enum MHD_Result h_session_snapshots_csv(http_req *r);
+enum MHD_Result h_session_plot_svg(http_req *r);
+enum MHD_Result h_session_plot_csv(http_req *r);
+enum MHD_Result h_ensemble_plot_svg(http_req *r);
+enum MHD_Result h_ensemble_plot_csv(http_req *r);
 enum MHD_Result h_session_record(http_req *r);
 enum MHD_Result h_session_series(http_req *r);
 enum MHD_Result h_session_events(http_req *r);

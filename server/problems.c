@@ -40,6 +40,11 @@ static const problem_type types[] = {
      "A query parameter of the URL has a value the route does not accept (format must be json "
      "or csv).",
      "Fix the parameter the detail names, or send Accept: text/csv instead of ?format=csv."},
+    {"invalid-plot", 422, "Invalid plot",
+     "The plot or snapshot grid asks for something the recorded numbers do not hold: an "
+     "unknown parameter or quantity, a side number outside the recorded 3..K, a time that was "
+     "not recorded, or rupture counts the session cannot reach.",
+     "Fix what the detail names: GET the series or result (JSON) to see what was recorded."},
     {"not-done", 409, "Not done", "The ensemble has not finished, so it has no result yet.",
      "Poll GET /v1/ensembles/ID until its state is done (or follow its events), then ask again."},
     {"not-found", 404, "Not found", "No route or resource has this path.",

@@ -11,6 +11,9 @@
 #include <time.h>
 
 #include "commands.h"
+#include "format.h"
+#include "progress.h"
+#include "table.h"
 
 /* Seconds between polls of a running ensemble, and the longest one request may take. */
 #define ENS_POLL_MS 200
@@ -82,6 +85,7 @@ static int put_uint(json_t *spec, const char *key, const char *val)
 typedef struct ens_args {
     json_t *spec;
     bool csv, keep, paths;
+    unsigned kshow; /* --K: the table shows p3..pK (0: p3..p8) */
 } ens_args;
 
 static int usage(const char *cmd, const char *why)
@@ -110,6 +114,8 @@ static int parse_ensemble(int argc, char **argv, ens_args *a)
                    strcmp(o, "--seed") == 0 || strcmp(o, "--K") == 0) {
             if (put_uint(a->spec, strcmp(o, "--K") == 0 ? "K" : o + 2, v))
                 return usage(cmd, "--cells, --replicas, --seed and --K take an integer >= 0");
+            if (strcmp(o, "--K") == 0)
+                a->kshow = (unsigned)json_integer_value(json_object_get(a->spec, "K"));
             i++;
         } else if (strcmp(o, "--times") == 0) {
             json_t *t = parse_times(v);
@@ -158,9 +164,11 @@ static int wait_done(cmd_ctx *c, const char *path)
         long long done = (long long)json_integer_value(json_object_get(s, "replicas_done"));
         long long all = (long long)json_integer_value(json_object_get(s, "replicas"));
         json_t *eta = json_object_get(s, "eta_seconds");
-        fprintf(stderr, "\r%s: %lld/%lld replicas%s", st ? st : "?", done, all,
-                json_is_number(eta) ? "" : "          ");
-        if (json_is_number(eta)) fprintf(stderr, ", %.1f s left   ", json_number_value(eta));
+        if (prog_enabled()) { /* a progress line on a terminal only, never in a pipe or file */
+            fprintf(stderr, "\r%s: %lld/%lld replicas%s", st ? st : "?", done, all,
+                    json_is_number(eta) ? "" : "          ");
+            if (json_is_number(eta)) fprintf(stderr, ", %.1f s left   ", json_number_value(eta));
+        }
         bool running = st && (strcmp(st, "queued") == 0 || strcmp(st, "running") == 0);
         bool ok = st && strcmp(st, "done") == 0;
         char why[300];
@@ -170,7 +178,7 @@ static int wait_done(cmd_ctx *c, const char *path)
                      : "");
         json_decref(s);
         if (!running) {
-            fputc('\n', stderr);
+            if (prog_enabled()) fputc('\n', stderr);
             if (ok) return CMD_OK;
             fprintf(stderr, "foamctl: the ensemble ended %s%s%s\n", st ? st : "?",
                     why[0] ? ": " : "", why);
@@ -179,16 +187,6 @@ static int wait_done(cmd_ctx *c, const char *path)
         struct timespec ts = {0, ENS_POLL_MS * 1000000L};
         nanosleep(&ts, NULL);
     }
-}
-
-/* One column's value at row i of group (mean or se) as text; "-" for null. */
-static void cell(json_t *res, const char *group, const char *q, size_t i, char *buf, size_t n)
-{
-    json_t *v = json_array_get(json_object_get(json_object_get(res, group), q), i);
-    if (json_is_number(v))
-        snprintf(buf, n, "%.6g", json_number_value(v));
-    else
-        snprintf(buf, n, "-");
 }
 
 /* Whether column q is left out of the tables (the time reached and the densities u_n). */
@@ -233,32 +231,88 @@ static void print_paths(json_t *res)
     }
 }
 
-/* The table: time, then mean +- se of cells, gel fraction and p3..pK; then the paths, if any. */
-static void print_result(json_t *res)
+/* The table's width limit: a terminal of 120 columns. */
+#define ENS_TABLE_COLUMNS 120
+
+/* The table's columns: t, cells, gel, p3..p(kshow). */
+typedef struct ens_table {
+    size_t ncols, nrows;
+    char (*cell)[48]; /* (nrows + 1) x ncols, the header first */
+} ens_table;
+
+/* Fill the table of res: percent scales gel and p_n by 100; compact drops the spaces around
+ * "+-". Returns the width it prints at (two spaces between columns). */
+static size_t fill_table(json_t *res, bool percent, bool compact, ens_table *t)
 {
-    json_t *times = json_object_get(res, "times"), *mean = json_object_get(res, "mean");
-    printf("%-8s", "time");
-    const char *q;
-    json_t *v;
-    json_object_foreach(mean, q, v)
-    {
-        if (skip_column(q)) continue;
-        printf(" %24s", q);
-    }
-    printf("\n");
-    for (size_t i = 0; i < json_array_size(times); i++) {
-        printf("%-8.4g", json_number_value(json_array_get(times, i)));
-        json_object_foreach(mean, q, v)
-        {
-            if (skip_column(q)) continue;
-            char m[32], s[32], both[72];
-            cell(res, "mean", q, i, m, sizeof m);
-            cell(res, "se", q, i, s, sizeof s);
-            snprintf(both, sizeof both, "%s +- %s", m, s);
-            printf(" %24s", both);
+    json_t *times = json_object_get(res, "times");
+    json_t *mean = json_object_get(res, "mean"), *se = json_object_get(res, "se");
+    size_t width = 0;
+    for (size_t c = 0; c < t->ncols; c++) {
+        char key[24];
+        const char *head;
+        if (c == 0)
+            head = "t";
+        else if (c == 1)
+            head = "cells";
+        else if (c == 2)
+            head = "gel";
+        else
+            snprintf(key, sizeof key, "p%zu", c), head = key;
+        bool frac = c >= 2;
+        snprintf(t->cell[c], sizeof t->cell[c], "%s%s", head, frac && percent ? "%" : "");
+        size_t w = strlen(t->cell[c]);
+        const char *q = c == 1 ? "cells" : c == 2 ? "gel_fraction" : head;
+        for (size_t i = 0; i < t->nrows; i++) {
+            char *cell = t->cell[(i + 1) * t->ncols + c];
+            if (c == 0) {
+                snprintf(cell, 48, "%.4g", json_number_value(json_array_get(times, i)));
+            } else {
+                json_t *m = json_array_get(json_object_get(mean, q), i);
+                json_t *e = json_array_get(json_object_get(se, q), i);
+                double k = frac && percent ? 100 : 1;
+                fmt_uncertain(cell, 48, json_is_number(m) ? k * json_number_value(m) : NAN,
+                              json_is_number(e) ? k * json_number_value(e) : NAN, compact);
+            }
+            if (strlen(cell) > w) w = strlen(cell);
         }
-        printf("\n");
+        width += w + (c ? 2 : 0);
     }
+    return width;
+}
+
+/* The table: t, then mean +- se of cells, gel fraction and p3..p(kshow) (each se to two
+ * significant digits, the mean to the same place), fitted to ENS_TABLE_COLUMNS if it can be:
+ * fractions in percent, then "+-" without spaces; then the paths, if any. */
+static void print_result(json_t *res, unsigned kshow)
+{
+    unsigned K = (unsigned)json_integer_value(json_object_get(res, "K"));
+    if (!kshow) kshow = K < 8 ? K : 8;
+    if (kshow > K) kshow = K;
+    ens_table t = {.ncols = 3 + (kshow >= 3 ? kshow - 2 : 0),
+                   .nrows = json_array_size(json_object_get(res, "times"))};
+    t.cell = calloc((t.nrows + 1) * t.ncols, sizeof *t.cell);
+    if (!t.cell) {
+        fprintf(stderr, "foamctl: out of memory\n");
+        return;
+    }
+    bool percent = false, compact = false;
+    if (fill_table(res, percent, compact, &t) > ENS_TABLE_COLUMNS) {
+        percent = true;
+        if (fill_table(res, percent, compact, &t) > ENS_TABLE_COLUMNS) {
+            compact = true;
+            fill_table(res, percent, compact, &t);
+        }
+    }
+    tbl out;
+    if (tbl_init(&out, t.ncols) == 0) {
+        for (size_t c = 0; c < t.ncols; c++)
+            tbl_right(&out, c);
+        for (size_t i = 0; i < (t.nrows + 1) * t.ncols; i++)
+            tbl_cell(&out, "%s", t.cell[i]);
+        if (tbl_print(&out, stdout, false)) fprintf(stderr, "foamctl: writing the table failed\n");
+        tbl_free(&out);
+    }
+    free(t.cell);
     print_paths(res);
 }
 
@@ -295,7 +349,7 @@ int cmd_ensemble(cmd_ctx *c, int argc, char **argv)
             fwrite(r.body, 1, r.len, stdout);
         } else if (rc == CMD_OK) {
             json_t *res = json_loads(r.body, 0, NULL);
-            print_result(res);
+            print_result(res, a.kshow);
             json_decref(res);
         }
         if (rc == CMD_OK) net_response_free(&r);

@@ -141,3 +141,34 @@ int fmt_print_session(const json_t *s)
     tbl_free(&t);
     return rc ? CMD_ESERVER : CMD_OK;
 }
+
+void fmt_uncertain(char *buf, size_t n, double v, double se, bool compact)
+{
+    const char *pm = compact ? "+-" : " +- ";
+    if (!isfinite(v)) {
+        snprintf(buf, n, "-");
+        return;
+    }
+    if (!isfinite(se) || se < 0) { /* one replica: no error bar */
+        snprintf(buf, n, "%.6g", v);
+        return;
+    }
+    if (se == 0) {
+        snprintf(buf, n, "%.6g%s0", v, pm);
+        return;
+    }
+    /* two significant digits of se: its last one is at 10^(e - 1) */
+    int e = (int)floor(log10(se));
+    double unit = pow(10, e - 1), r = round(se / unit);
+    if (r >= 100) { /* 0.0996 rounds to 0.10: one place fewer */
+        e++;
+        unit *= 10;
+        r = round(se / unit);
+    }
+    int decimals = 1 - e;
+    double vr = round(v / unit) * unit, sr = r * unit;
+    if (decimals > 0)
+        snprintf(buf, n, "%.*f%s%.*f", decimals, vr, pm, decimals, sr);
+    else
+        snprintf(buf, n, "%.0f%s%.0f", vr, pm, sr);
+}

@@ -3,6 +3,7 @@
 #ifndef FOAMCTL_FORMAT_H
 #define FOAMCTL_FORMAT_H
 
+#include <stdbool.h>
 #include <stddef.h>
 
 #include <jansson.h>
@@ -17,6 +18,10 @@ double fmt_num(const json_t *v, double def);
 void fmt_bytes(char *buf, size_t n, const json_t *v);
 /* Describe an operation object in one line ("none" when null). */
 void fmt_operation(char *buf, size_t n, const json_t *op);
+/* v +- se for people: se rounded to two significant digits and v to the same decimal place
+ * ("0.08362 +- 0.00031", "2700 +- 41", "27100 +- 410"); v alone (%.6g) when se is not a number
+ * (one replica), "-" when v is not. compact: "+-" without the spaces. Cut to n bytes. */
+void fmt_uncertain(char *buf, size_t n, double v, double se, bool compact);
 /* Print the main fields of a session object on stdout; CMD_OK or CMD_ESERVER (no memory or
  * write failure). */
 int fmt_print_session(const json_t *s);

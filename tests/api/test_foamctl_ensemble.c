@@ -1,8 +1,11 @@
 /* test_foamctl_ensemble.c -- foamctl ensemble and series against a real foamd: --csv and
  * --json print the server's own result bytes, the table holds mean +- SE, --paths adds every
- * replica's values (the server's paths), progress goes to stderr, the ensemble is deleted
+ * replica's values (the server's paths), no progress line when stderr is not a terminal,
+ * the table's cells are v +- se at the error's two significant digits, the ensemble is deleted
  * afterwards (kept with --keep), bad usage exits 2. */
 #include <fcntl.h>
+#include <pty.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -102,6 +105,96 @@ static size_t count(void)
     return n;
 }
 
+/* Run foamctl with args, its stderr (and stdin) a terminal, its stdout a file: what it wrote
+ * on the terminal (malloc'd). */
+static char *on_terminal(const char *const *args)
+{
+    const char *argv[32];
+    int n = 0;
+    argv[n++] = FOAMCTL_PATH;
+    argv[n++] = "--server";
+    argv[n++] = D.url;
+    for (int i = 0; args[i] && n < 31; i++)
+        argv[n++] = args[i];
+    argv[n] = NULL;
+    FILE *o = tmpfile();
+    int master;
+    pid_t pid = forkpty(&master, NULL, NULL, NULL);
+    if (pid == 0) {
+        dup2(fileno(o), 1);
+        setenv("TERM", "xterm", 1);
+        execv(FOAMCTL_PATH, (char *const *)argv);
+        _exit(127);
+    }
+    size_t len = 0, cap = 65536;
+    char *buf = calloc(cap, 1);
+    for (ssize_t k; pid > 0 && len + 1 < cap && (k = read(master, buf + len, cap - 1 - len)) > 0;)
+        len += (size_t)k; /* EIO once the child has closed the terminal */
+    if (pid > 0) waitpid(pid, NULL, 0);
+    if (pid > 0) close(master);
+    fclose(o);
+    return buf;
+}
+
+/* The default table: a header t cells gel p3..p8, one row per time, each cell of the means
+ * "v +- se" with se rounded to two significant digits and v to the same place, at most 120
+ * columns wide (fractions in percent, then "+-" without spaces, when needed to fit). */
+static void check_table(const char *out, const char *result)
+{
+    json_t *res = json_loads(result, 0, NULL);
+    json_t *mean = json_object_get(res, "mean"), *se = json_object_get(res, "se");
+    char *text = strdup(out), *save = NULL;
+    char *line = strtok_r(text, "\n", &save);
+    char h[9][16];
+    CHECKF(line &&
+               sscanf(line, "%15s %15s %15s %15s %15s %15s %15s %15s %15s", h[0], h[1], h[2], h[3],
+                      h[4], h[5], h[6], h[7], h[8]) == 9 &&
+               strcmp(h[0], "t") == 0 && strcmp(h[1], "cells") == 0 &&
+               strncmp(h[2], "gel", 3) == 0 && strncmp(h[3], "p3", 2) == 0 &&
+               strncmp(h[8], "p8", 2) == 0,
+           "header: %s", line ? line : "(none)");
+    CHECK(strlen(line) <= 120);
+    bool percent = strcmp(h[3], "p3%") == 0; /* fractions in percent, to fit 120 columns */
+    int rows = 0, bad = 0;
+    static const char *const q[] = {"cells", "gel_fraction", "p3", "p4", "p5", "p6", "p7", "p8"};
+    while ((line = strtok_r(NULL, "\n", &save)) && rows < 4) {
+        bad += strlen(line) > 120;
+        char *p = line, *end;
+        strtod(p, &end); /* t */
+        p = end;
+        for (int c = 0; c < 8; c++) {
+            double v = strtod(p, &end);
+            while (*end == ' ')
+                end++;
+            if (strncmp(end, "+-", 2) != 0) {
+                bad++;
+                break;
+            }
+            char *es = end + 2;
+            double e = strtod(es, &end);
+            double k = percent && c >= 1 ? 100 : 1; /* gel and p_n scaled alike */
+            double m =
+                k * json_number_value(json_array_get(json_object_get(mean, q[c]), (size_t)rows));
+            double s =
+                k * json_number_value(json_array_get(json_object_get(se, q[c]), (size_t)rows));
+            if (s == 0) {
+                bad += e != 0 || fabs(v - m) > 1e-6 * fabs(m);
+            } else {
+                /* se to two significant digits, the mean to the same place */
+                double unit = pow(10, floor(log10(s)) - 1);
+                if (round(s / unit) >= 100) unit *= 10;
+                bad += fabs(e - round(s / unit) * unit) > 1e-6 * unit ||
+                       fabs(v - round(m / unit) * unit) > 1e-6 * unit;
+            }
+            p = end;
+        }
+        rows++;
+    }
+    CHECKF(rows == 4 && bad == 0, "%d rows, %d bad cells:\n%s", rows, bad, out);
+    free(text);
+    json_decref(res);
+}
+
 int main(void)
 {
     if (daemon_start(&D, NULL, NULL)) return 1;
@@ -116,11 +209,15 @@ int main(void)
     char *err;
     CHECK(ctl_err(&out, &err, base) == 0);
     CHECKF(strcmp(out, want_csv) == 0, "foamctl --csv:\n%s\nserver:\n%s", out, want_csv);
-    /* the progress line on stderr ends with every replica done (stdout holds only the CSV) */
-    CHECKF(strstr(err, "done: 4/4 replicas") != NULL, "stderr:\n%s", err);
+    /* stderr is a file, not a terminal: no progress line in it */
+    CHECKF(err[0] == '\0', "stderr:\n%s", err);
     free(err);
     free(out);
     CHECK(count() == before); /* deleted after printing */
+    /* stderr a terminal: the progress line is drawn there (stdout still only the CSV) */
+    char *tty_err = on_terminal(base);
+    CHECKF(strstr(tty_err, "done: 4/4 replicas") != NULL, "terminal:\n%s", tty_err);
+    free(tty_err);
     const char *js[] = {"--json",  "ensemble",   "meanfield", "hex",    "--cells",
                         "5000",    "--replicas", "4",         "--seed", "9",
                         "--times", "0:0.9:0.3",  NULL};
@@ -130,15 +227,7 @@ int main(void)
                            "--replicas", "4",         "--seed", "9",       "--times",
                            "0:0.9:0.3",  "--keep",    NULL};
     CHECK(ctl(&out, table) == 0);
-    CHECK(strstr(out, "p3") && strstr(out, " +- ") && strncmp(out, "time", 4) == 0);
-    /* the p3 mean at 0.9 as the server computed it, to 6 digits */
-    json_t *res = json_loads(want_json, 0, NULL);
-    char p3[32];
-    snprintf(
-        p3, sizeof p3, "%.6g +- ",
-        json_number_value(json_array_get(json_object_get(json_object_get(res, "mean"), "p3"), 3)));
-    CHECKF(strstr(out, p3) != NULL, "table lacks '%s':\n%s", p3, out);
-    json_decref(res);
+    check_table(out, want_json);
     free(out);
     CHECK(count() == before + 1); /* --keep */
     /* --paths: after the table, one row per replica and time with the replica's own values */

@@ -24,6 +24,8 @@
 /* cmd_ensemble.c: ensembles and a session's series */
 int cmd_ensemble(cmd_ctx *c, int argc, char **argv);
 int cmd_series(cmd_ctx *c, int argc, char **argv);
+/* cmd_figure.c: the paper's figures */
+int cmd_figure(cmd_ctx *c, int argc, char **argv);
 /* cmd_watch.c: live progress */
 int cmd_watch(cmd_ctx *c, int argc, char **argv);
 
@@ -72,8 +74,10 @@ static const cmd_def cmd_defs[] = {
      cmd_run},
     {"ensemble", "MODEL PRESET --times LIST [--cells N] [--replicas R] [--seed S] [OPTIONS]",
      "run an ensemble and print mean +- standard error per time",
-     "Runs R replicas on the server (Ctrl-C cancels) and prints, per time, mean +- SE of\n"
-     "cells, gel fraction and p_3..p_K.\n"
+     "Runs R replicas on the server (Ctrl-C cancels) and prints, per time t, mean +- SE of\n"
+     "cells, gel fraction and p_3..p_8 (p_3..p_K with --K), the SE rounded to two significant\n"
+     "digits and the mean to the same place, in at most 120 columns when it fits (fractions\n"
+     "then in percent). A progress line is drawn on stderr only when it is a terminal.\n"
      "  --times LIST          T1,T2,... or FROM:TO:EVERY (e.g. 0:0.9:0.01)\n"
      "  --cells N, --replicas R, --seed S, --K K   the spec's fields (K default 12)\n"
      "  --set NAME=JSON       a model option, sent verbatim (JSON value, else a string)\n"
@@ -87,6 +91,21 @@ static const cmd_def cmd_defs[] = {
      "POST /v1/sessions/ID/record): time, t, cells, gel fraction, p_3..p_K.\n"
      "  --csv                 the server's CSV\n",
      cmd_series},
+    {"figure", "(NAME | --all) --out DIR [--cells N] [--replicas R] [--seed S]",
+     "regenerate the paper's figures as SVG + CSV",
+     "Creates what the figure needs on the server (ensembles, a session), writes DIR/NAME.svg\n"
+     "and DIR/NAME.csv (the numbers it draws) and deletes what it created. NAME is one of\n"
+     "  snapshots-voronoi, snapshots-hex   G(0), G(N/10), ..., G(8N/10) of one foam\n"
+     "  fractions-voronoi, fractions-hex   u_n against t, network (solid) vs mean-field\n"
+     "  topologies-voronoi, topologies-hex u_n and p_n over n at t = 0.06k, both models\n"
+     "  gel                                gel fractions, both models, both starts\n"
+     "  --all                 all seven (the four ensembles shared)\n"
+     "  --cells N             cells of every foam created (default: the paper's 2500 for\n"
+     "                        the snapshots, 30000 network, 100000 mean-field)\n"
+     "  --replicas R          replicas per ensemble (default 50)\n"
+     "  --seed S              base seed of every ensemble and session (default 1)\n"
+     "Ensembles record t = 0..0.9 every 0.02 with sample paths. Prints the files written.\n",
+     cmd_figure},
     {"watch", "ID", "follow a session's (or ensemble's) live progress until it ends",
      "Prints a line per progress event of the running (or next) step and per recorded series\n"
      "point, until the step ends or the session is deleted. For an ensemble (an ID starting\n"

@@ -302,10 +302,8 @@ static int fractions(fig_state *f, const char *name, int start)
 {
     panel_spec p = {start, MODEL_NETWORK, "quantity=u&n=3-8", MODEL_MEANFIELD, "fractions"};
     char cap[200];
-    snprintf(cap, sizeof cap,
-             "Number densities u_n of n-gons, n = 3..8, %s start: network (solid) and mean-field "
-             "(dashed) means, single replicas faint",
-             start == START_VORONOI ? "Voronoi (disordered)" : "hexagonal (ordered)");
+    snprintf(cap, sizeof cap, "n-gon densities u_n, %s start: network solid, mean-field dashed",
+             start == START_VORONOI ? "Voronoi" : "hexagonal");
     return plot_figure(f, name, cap, &p, 1);
 }
 static int fig_fractions_voronoi(fig_state *f, const char *name)

@@ -59,7 +59,7 @@ const FoamApi = (() => {
         method, headers, body: body === undefined ? undefined : JSON.stringify(body),
         cache: 'no-store',
       });
-    } catch (e) {
+    } catch {
       throw new ApiError(0, {
         title: 'unreachable',
         detail: `cannot reach ${base()} (is it running? a foamd on another origin needs ` +

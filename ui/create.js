@@ -87,7 +87,7 @@ const FoamCreate = (() => {
    * text, so the server's own message explains what is wrong with it. */
   function parseHistogram(text) {
     text = text.trim();
-    if (text.startsWith('{')) { try { return JSON.parse(text); } catch (e) { return text; } }
+    if (text.startsWith('{')) { try { return JSON.parse(text); } catch { return text; } }
     const out = {};
     for (const part of text.split(/[\s,;]+/).filter(Boolean)) {
       const m = /^(-?\d+)\s*[:=]\s*(-?[\d.eE+-]+)$/.exec(part);

@@ -42,7 +42,7 @@ const FoamLive = (() => {
           if (data !== '') {
             const t = type || 'message';
             let d = null;
-            try { d = JSON.parse(data); } catch (e) { d = data; }
+            try { d = JSON.parse(data); } catch { d = data; }
             if (t === 'closed') closed = true;
             try { h.event(t, d); } catch (e) { console.error(e); } /* a page bug, not the stream's */
           }

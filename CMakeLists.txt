@@ -119,6 +119,12 @@ endif()
 # The folders' layering: every #include between them points one way (tests/layout).
 add_test(NAME layout/layers COMMAND ${CMAKE_SOURCE_DIR}/tests/layout/check_layers.sh ${CMAKE_SOURCE_DIR})
 set_tests_properties(layout/layers PROPERTIES LABELS layout)
+# The docs name only flags and commands the binaries have (tests/layout/check_docs.sh).
+if(TARGET foamctl)
+  add_test(NAME layout/docs COMMAND ${CMAKE_SOURCE_DIR}/tests/layout/check_docs.sh
+    $<TARGET_FILE:foamd> $<TARGET_FILE:foamctl>)
+  set_tests_properties(layout/docs PROPERTIES LABELS layout)
+endif()
 # Unit and statistics tests: one program per file, linked against the core.
 file(GLOB FOAM_UNIT_TESTS CONFIGURE_DEPENDS tests/unit/test_*.c tests/stats/test_*.c)
 foreach(src ${FOAM_UNIT_TESTS})

@@ -74,7 +74,7 @@ static double grid_point(double from, double every, size_t i)
     double best = raw;
     while (lo <= hi) {
         int p = (lo + hi) / 2;
-        snprintf(buf, sizeof buf, "%.*g", p, raw);
+        if (snprintf(buf, sizeof buf, "%.*g", p, raw) >= (int)sizeof buf) break; /* never: %g */
         double x = strtod(buf, NULL);
         if (fabs(x - raw) <= tol) {
             best = x;

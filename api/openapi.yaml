@@ -23,7 +23,7 @@ info:
     dashboard's files needs `Authorization: Bearer TOKEN`; sessions are private to the user who
     created them. Without `--tokens` no route needs one (the `{}` alternative of `security`).
 
-    Every GET operation also answers HEAD: the same status and headers, without the body.
+    Every GET operation has its HEAD twin: the same status and headers, without the body.
     Numbers are written in their shortest round-trip form, in JSON and in CSV alike (0.1, not
     0.10000000000000001).
 
@@ -75,6 +75,19 @@ paths:
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetHealth
+      tags: [server]
+      summary: The GET's status and headers, without the body.
+      security: []
+      responses:
+        "200": {description: "As GET's 200, without the body."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/openapi.yaml:
     get:
       operationId: getOpenApi
@@ -87,6 +100,19 @@ paths:
           content:
             application/yaml:
               schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetOpenApi
+      tags: [server]
+      summary: The GET's status and headers, without the body.
+      security: []
+      responses:
+        "200": {description: "As GET's 200, without the body."}
         "400": {$ref: "#/components/responses/BadRequest"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
         "413": {$ref: "#/components/responses/ContentTooLarge"}
@@ -119,6 +145,20 @@ paths:
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetProblemPage
+      tags: [problems]
+      summary: The GET's status and headers, without the body.
+      security: []
+      responses:
+        "200": {description: "As GET's 200, without the body."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/models:
     get:
       operationId: listModels
@@ -144,6 +184,19 @@ paths:
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headListModels
+      tags: [server]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /metrics:
     get:
       operationId: getMetrics
@@ -155,6 +208,19 @@ paths:
           content:
             text/plain:
               schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetMetrics
+      tags: [server]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
@@ -180,6 +246,19 @@ paths:
                   sessions:
                     type: array
                     items: {$ref: "#/components/schemas/Session"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headListSessions
+      tags: [sessions]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
@@ -225,6 +304,20 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/Session"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetSession
+      tags: [sessions]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
@@ -348,6 +441,20 @@ paths:
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetHistogram
+      tags: [sessions]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/gel:
     parameters:
       - {$ref: "#/components/parameters/SessionId"}
@@ -369,6 +476,20 @@ paths:
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetGel
+      tags: [sessions]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/snapshot.svg:
     parameters:
       - {$ref: "#/components/parameters/SessionId"}
@@ -382,6 +503,22 @@ paths:
           content:
             image/svg+xml:
               schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetSnapshot
+      tags: [sessions]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
@@ -424,6 +561,22 @@ paths:
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "422": {$ref: "#/components/responses/UnprocessableContent"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetSessionPlotSVG
+      tags: [sessions]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/plot.csv:
     parameters:
       - {$ref: "#/components/parameters/SessionId"}
@@ -446,6 +599,22 @@ paths:
           content:
             text/csv:
               schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetSessionPlotCSV
+      tags: [sessions]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
@@ -493,6 +662,22 @@ paths:
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "422": {$ref: "#/components/responses/UnprocessableContent"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetSessionSnapshotsSVG
+      tags: [sessions]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/snapshots.csv:
     parameters:
       - {$ref: "#/components/parameters/SessionId"}
@@ -530,6 +715,22 @@ paths:
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "422": {$ref: "#/components/responses/UnprocessableContent"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetSessionSnapshotsCSV
+      tags: [sessions]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/statistics:
     parameters:
       - {$ref: "#/components/parameters/SessionId"}
@@ -552,6 +753,21 @@ paths:
           content:
             application/json:
               schema: {$ref: "#/components/schemas/Statistics"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetSessionStatistics
+      tags: [sessions]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
@@ -628,6 +844,21 @@ paths:
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetSeries
+      tags: [series]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/sessions/{id}/events:
     parameters:
       - {$ref: "#/components/parameters/SessionId"}
@@ -666,6 +897,27 @@ paths:
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetSessionEvents
+      tags: [sessions]
+      summary: The GET's status and headers, without the body.
+      security: [{bearer: []}, {}]
+      parameters:
+        - name: Last-Event-ID
+          in: header
+          required: false
+          description: The id of the last event received; the stream resumes after it.
+          schema: {type: string}
+      responses:
+        "200": {description: "As GET's 200, without the body."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/ensembles:
     get:
       operationId: listEnsembles
@@ -684,6 +936,19 @@ paths:
                   ensembles:
                     type: array
                     items: {$ref: "#/components/schemas/Ensemble"}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headListEnsembles
+      tags: [ensembles]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
@@ -741,6 +1006,20 @@ paths:
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetEnsemble
+      tags: [ensembles]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
     delete:
       operationId: deleteEnsemble
       tags: [ensembles]
@@ -771,6 +1050,21 @@ paths:
               schema: {$ref: "#/components/schemas/EnsembleResult"}
             text/csv:
               schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetEnsembleResult
+      tags: [ensembles]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
@@ -813,6 +1107,22 @@ paths:
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "422": {$ref: "#/components/responses/UnprocessableContent"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetEnsemblePlotSVG
+      tags: [ensembles]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/ensembles/{id}/plot.csv:
     parameters:
       - {$ref: "#/components/parameters/EnsembleId"}
@@ -836,6 +1146,22 @@ paths:
           content:
             text/csv:
               schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "409": {$ref: "#/components/responses/Conflict"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "422": {$ref: "#/components/responses/UnprocessableContent"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetEnsemblePlotCSV
+      tags: [ensembles]
+      summary: The GET's status and headers, without the body.
+      responses:
+        "200": {description: "As GET's 200, without the body."}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}
@@ -901,6 +1227,22 @@ paths:
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetDashboard
+      tags: [dashboard]
+      summary: The GET's status and headers, without the body.
+      security: []
+      parameters:
+        - {$ref: "#/components/parameters/IfNoneMatch"}
+      responses:
+        "200": {description: "As GET's 200, without the body."}
+        "304": {description: "As GET's 304, without the body."}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /ui/{asset}:
     parameters:
       - name: asset
@@ -927,6 +1269,23 @@ paths:
             text/css:
               schema: {type: string}
         "304": {description: The asset is unchanged (If-None-Match matched its ETag).}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetDashboardAsset
+      tags: [dashboard]
+      summary: The GET's status and headers, without the body.
+      security: []
+      parameters:
+        - {$ref: "#/components/parameters/IfNoneMatch"}
+      responses:
+        "200": {description: "As GET's 200, without the body."}
+        "304": {description: "As GET's 304, without the body."}
         "400": {$ref: "#/components/responses/BadRequest"}
         "404": {$ref: "#/components/responses/NotFound"}
         "405": {$ref: "#/components/responses/MethodNotAllowed"}
@@ -965,6 +1324,27 @@ paths:
           content:
             text/event-stream:
               schema: {type: string}
+        "400": {$ref: "#/components/responses/BadRequest"}
+        "401": {$ref: "#/components/responses/Unauthorized"}
+        "404": {$ref: "#/components/responses/NotFound"}
+        "405": {$ref: "#/components/responses/MethodNotAllowed"}
+        "413": {$ref: "#/components/responses/ContentTooLarge"}
+        "415": {$ref: "#/components/responses/UnsupportedMediaType"}
+        "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "503": {$ref: "#/components/responses/ServiceUnavailable"}
+    head:
+      operationId: headGetEnsembleEvents
+      tags: [ensembles]
+      summary: The GET's status and headers, without the body.
+      security: [{bearer: []}, {}]
+      parameters:
+        - name: Last-Event-ID
+          in: header
+          required: false
+          description: The id of the last event received; the stream resumes after it.
+          schema: {type: string}
+      responses:
+        "200": {description: "As GET's 200, without the body."}
         "400": {$ref: "#/components/responses/BadRequest"}
         "401": {$ref: "#/components/responses/Unauthorized"}
         "404": {$ref: "#/components/responses/NotFound"}

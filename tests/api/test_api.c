@@ -424,6 +424,7 @@ static void test_every_operation_refusals(void)
         fill(path, sizeof path, "{asset}", "none.000000000000.js");
         fill(path, sizeof path, "{id}", "nosuchid");
         const char *m = ops[i].method;
+        if (strcmp(m, "HEAD") == 0) continue; /* GET's twin: the same refusals, no body */
         test_resp r;
         CHECK(http_call(d.url, m, path, "x", text, &r) == 0);
         CHECKF(r.status == 415, "%s %s with a text/plain body: %ld", m, path, r.status);

@@ -11,11 +11,13 @@ const { spawn, execFileSync } = require('child_process');
 
 const here = __dirname;
 const root = path.join(here, '..', '..');
-const [foamd, out, spec = path.join(root, 'api', 'openapi.yaml')] = process.argv.slice(2);
-if (!foamd || !out) {
+const [foamdArg, outArg, specArg = path.join(root, 'api', 'openapi.yaml')] = process.argv.slice(2);
+if (!foamdArg || !outArg) {
   console.error('usage: run.js FOAMD OUTDIR [openapi.yaml]');
   process.exit(2);
 }
+// the tools run in OUTDIR: every path absolute
+const [foamd, out, spec] = [foamdArg, outArg, specArg].map((p) => path.resolve(p));
 const modules = path.join(root, 'node_modules');
 fs.mkdirSync(out, { recursive: true });
 for (const f of ['tour.ts', 'wrong.ts', 'tsconfig.json', 'tsconfig.wrong.json']) fs.copyFileSync(path.join(here, f), path.join(out, f));

@@ -86,7 +86,7 @@ function noteModels(body) {
 
 function checkEntry(e) {
   if (e.unloggable) return fail({ method: '?', path: '?', status: '?' }, 'an answer was not UTF-8');
-  const method = (e.method === 'HEAD' ? 'GET' : e.method).toLowerCase();
+  const method = e.method.toLowerCase(); // HEAD has operations of its own
   const tpl = findPath(e.path);
   if (!tpl) {
     // probing unknown routes is expected; answering them is not
@@ -193,7 +193,8 @@ if (fieldsProgram) checkDiagnosticsFields();
 // lists the statuses any request can get before its handler runs (http.c refuse_head and
 // dispatch: 400 bad-request, 421 misdirected-request, 413 body-too-large and 415
 // unsupported-media-type for a body on any route, 503 out-of-memory when the body or the
-// answer cannot be held) and, when it needs a token, 401.
+// answer cannot be held) and, when it needs a token, 401. The server answers HEAD on every GET
+// route (http.c routes HEAD as GET): each GET has a head operation with the same statuses.
 const ALWAYS = ['400', '413', '415', '421', '503'];
 function checkRoutes(httpC) {
   const src = fs.readFileSync(httpC, 'utf8');
@@ -210,6 +211,17 @@ function checkRoutes(httpC) {
       continue;
     }
     routed.add(`${method} ${tpl}`);
+    if (method === 'GET') {
+      const head = doc.paths[tpl].head;
+      if (!head) failures.push(`HEAD ${tpl} is answered (as GET) but not described`);
+      else {
+        routed.add(`HEAD ${tpl}`);
+        const a = Object.keys(op.responses).join(' '),
+          b = Object.keys(head.responses).join(' ');
+        if (a !== b) failures.push(`HEAD ${tpl} lists ${b}, its GET ${a}`);
+        if (JSON.stringify(head.security) !== JSON.stringify(op.security)) failures.push(`HEAD ${tpl}: security differs from its GET's`);
+      }
+    }
     const security = op.security || doc.security || [];
     const isOpen = security.length === 0;
     if (isOpen !== (open === 'true'))
@@ -219,7 +231,7 @@ function checkRoutes(httpC) {
     for (const st of need) if (!listed.includes(st)) failures.push(`${method} ${tpl}: status ${st}, which any request can get, is not listed`);
   }
   for (const [tpl, item] of Object.entries(doc.paths))
-    for (const m of ['get', 'post', 'delete', 'put', 'patch'])
+    for (const m of ['get', 'head', 'post', 'delete', 'put', 'patch'])
       if (item[m] && !routed.has(`${m.toUpperCase()} ${tpl}`)) failures.push(`${m.toUpperCase()} ${tpl} is described but not in the routes table`);
   console.log(`${rows.length} routes of ${path.relative(process.cwd(), httpC)} compared with the description`);
 }
@@ -249,7 +261,7 @@ console.log(`${lines.length} exchanges, ${checked} answers checked against ${pat
 for (const k of ops) console.log(`  ${k}: ${[...seen.get(k)].sort().join(' ')}`);
 const undescribed = [];
 for (const [tpl, item] of Object.entries(doc.paths))
-  for (const m of ['get', 'post', 'delete', 'put', 'patch'])
+  for (const m of ['get', 'head', 'post', 'delete', 'put', 'patch'])
     if (item[m] && !seen.has(`${m.toUpperCase()} ${tpl}`)) undescribed.push(`${m.toUpperCase()} ${tpl}`);
 if (undescribed.length) console.log(`not exercised by the API tests: ${undescribed.join(', ')}`);
 if (failures.length) {

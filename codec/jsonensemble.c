@@ -116,9 +116,11 @@ static int times_range(json_t *o, const ensj_limits *lim, bool open, const char 
                         names[i]);
         v[i] = json_number_value(x);
     }
-    if (!(v[0] >= 0) || !(v[1] >= v[0]) || !isfinite(v[1]) || !(v[2] > 0) || !isfinite(v[2]))
-        return fail(e, 422, "out-of-range", "%s",
-                    "'times' needs 0 <= from <= to (finite) and every > 0");
+    if (open && !json_object_get(o, "to") && v[1] > JM_TIME_MAX && v[0] <= JM_TIME_MAX)
+        v[1] = JM_TIME_MAX; /* "every" alone: as many as the limits allow */
+    if (!(v[0] >= 0) || !(v[1] >= v[0]) || !(v[1] <= JM_TIME_MAX) || !(v[2] > 0) || !isfinite(v[2]))
+        return fail(e, 422, "out-of-range", "'times' needs 0 <= from <= to <= %s and every > 0",
+                    JM_TIME_MAX_TEXT);
     double q = (v[1] - v[0]) / v[2];
     if (q + 1 > (double)lim->max_times) {
         e->status = 413;
@@ -166,6 +168,11 @@ static int times_list(json_t *a, const ensj_limits *lim, double **out, size_t *n
             return fail(e, 422, "invalid-field", "%s", "'times' entries must be numbers");
         }
         t[i] = json_number_value(x);
+        if (!(t[i] >= 0 && t[i] <= JM_TIME_MAX)) {
+            free(t);
+            return fail(e, 422, "out-of-range", "'times' entries must be in [0, %s]",
+                        JM_TIME_MAX_TEXT);
+        }
     }
     *out = t;
     *n = k;
@@ -200,6 +207,10 @@ static int parse_model(json_t *body, ensj_spec *s, ensj_error *e)
     s->spec.params = s->pb.p;
     s->spec.params.preset = json_string_value(jp);
     s->spec.params.cells = cells;
+    /* checked as a create checks it, before anything runs */
+    model_error me = {0};
+    if (model_params_check(cls, &s->spec.params, &me))
+        return fail(e, 422, "invalid-field", "%s", me.msg);
     return 0;
 }
 

@@ -6,6 +6,14 @@
 
 #include "model.h"
 
+/* The largest model time a request may name (a step's until_time or time, an ensemble's or
+ * series' recording times): no model's time scale reaches it, so larger is a client error
+ * (422), and rupture counts derived from it stay far from UINT64_MAX. */
+#define JM_TIME_MAX 1e9
+#define JM_STR_(x) #x
+#define JM_STR(x) JM_STR_(x)
+#define JM_TIME_MAX_TEXT JM_STR(JM_TIME_MAX) /* "1e9", for messages */
+
 /* Storage behind a model_params built from JSON (strings borrow from the JSON body). */
 typedef struct jm_params_buf {
     model_params p;

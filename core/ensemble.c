@@ -109,8 +109,9 @@ static int record_all(const ens_spec *s, recorder *rec, model *m, bool *cancelle
         }
         model_summary before;
         model_get_summary(m, &before);
+        uint64_t until = model_ruptures_until(before.initial_cells, before.ruptures, last);
         model_step_req req = {
-            .ruptures = model_ruptures_until(before.initial_cells, before.ruptures, last) + 1,
+            .ruptures = until == UINT64_MAX ? until : until + 1, /* saturated, never wrapped */
             .until_time = last,
             .cancel = s->cancel,
         };

@@ -442,7 +442,9 @@ static int add_voronoi(meanfield *s, uint64_t N, model_error *err)
     return rc ? model_error_set(err, MODEL_ENOMEM, "out of memory") : MODEL_OK;
 }
 
-static int mf_create(const model_params *p, model **out, model_error *err)
+/* The checks of params create makes before it allocates (a request gets 422 for them), and
+ * the cells N they give. */
+static int mf_size(const model_params *p, uint64_t *cells, model_error *err)
 {
     const char *preset = p->preset;
     const model_option_value *hist = model_params_get(p, "histogram");
@@ -477,10 +479,26 @@ static int mf_create(const model_params *p, model **out, model_error *err)
     if (N < 1 || N > MF_CELLS_MAX)
         return model_error_set(err, MODEL_EINVAL, "cells must be in [1, %llu]",
                                (unsigned long long)MF_CELLS_MAX);
-    bool voronoi = strcmp(preset, "voronoi") == 0;
-    if (voronoi && N > VOR_CELLS_MAX)
+    if (strcmp(preset, "voronoi") == 0 && N > VOR_CELLS_MAX)
         return model_error_set(err, MODEL_ELIMIT, "preset 'voronoi' takes at most %u cells",
                                VOR_CELLS_MAX);
+    *cells = N;
+    return MODEL_OK;
+}
+
+static int mf_check(const model_params *p, model_error *err)
+{
+    uint64_t N;
+    return mf_size(p, &N, err);
+}
+
+static int mf_create(const model_params *p, model **out, model_error *err)
+{
+    const model_option_value *hist = model_params_get(p, "histogram");
+    bool voronoi = strcmp(p->preset, "voronoi") == 0;
+    uint64_t N;
+    int src = mf_size(p, &N, err);
+    if (src) return src;
 
     meanfield *s = calloc(1, sizeof *s);
     if (!s) return model_error_set(err, MODEL_ENOMEM, "out of memory");
@@ -836,6 +854,7 @@ const model_class meanfield_class = {
     .max_cells_default = 10000000000ULL,
     .max_cells_ceiling = 1000000000000ULL,
     .mem_estimate = mf_mem_estimate,
+    .check = mf_check,
     .create = mf_create,
     .free = mf_free,
     .step = mf_step,

@@ -156,7 +156,7 @@ int model_params_check(const model_class *cls, const model_params *p, model_erro
         int rc = check_value(s, &p->opts[i], err);
         if (rc) return rc;
     }
-    return MODEL_OK;
+    return cls->check ? cls->check(p, err) : MODEL_OK;
 }
 
 const model_option_value *model_params_get(const model_params *p, const char *name)

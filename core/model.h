@@ -183,6 +183,9 @@ typedef struct model_class {
     bool deterministic;
     /* Upper bound of the bytes create would allocate; 0 if params are unusable. */
     size_t (*mem_estimate)(const model_params *p);
+    /* The checks create makes of params before building anything (what a request is refused
+     * for at once, 422): called by model_params_check. May be NULL. */
+    int (*check)(const model_params *p, model_error *err);
     /* Create an instance (params already checked by model_params_check). */
     int (*create)(const model_params *p, model **out, model_error *err);
     void (*free)(model *m);

@@ -13,7 +13,6 @@
 #include "jsonmodel.h"
 #include "jsonsession.h"
 
-#define STEP_TIME_MAX 1e9  /* no model's time scale reaches this: larger is a client error */
 #define STEP_RETRY_AFTER 1 /* seconds a client polling an operation is asked to wait */
 
 /* Parse {"ruptures":k} | {"until_time":T} | {"time":dt}, "wait". Returns 0 or queues 422. */
@@ -42,9 +41,9 @@ static int parse_step(http_req *r, json_t *body, double now, model_step_req *q, 
                 return -1;
             }
             double t = json_number_value(v);
-            if (!isfinite(t) || t < 0 || t > STEP_TIME_MAX) {
+            if (!isfinite(t) || t < 0 || t > JM_TIME_MAX) {
                 *sent = http_problem(r, 422, "out-of-range", "'%s' must be in [0, %g]", key,
-                                     STEP_TIME_MAX);
+                                     JM_TIME_MAX);
                 return -1;
             }
             q->until_time = key[0] == 'u' ? t : now + t;

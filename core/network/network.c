@@ -167,11 +167,10 @@ static int geometry_options(const model_params *p, bool geometry, uint64_t *ever
     return MODEL_OK;
 }
 
-/* The start the preset names, into *d (rc and msg as the builders give them). */
-static int build_start(const model_params *p, rng *r, dcel_domain dom, bool geometry, dcel **d,
-                       char *msg, size_t msglen)
+/* What the preset and its options must agree on before anything is built (the checks a
+ * request gets 422 for): 0, or rc with msg. */
+static int start_check(const model_params *p, dcel_domain dom, char *msg, size_t msglen)
 {
-    uint32_t lloyd = (uint32_t)model_params_int(p, "lloyd", 0);
     const model_option_value *foam = model_params_get(p, "foam");
     bool import = strcmp(p->preset, "import") == 0;
     if (!import && foam)
@@ -191,17 +190,47 @@ static int build_start(const model_params *p, rng *r, dcel_domain dom, bool geom
             return snprintf(msg, msglen, "'cells' = %llu but the foam has %zu cells",
                             (unsigned long long)p->cells, foam->u.f.ncells),
                    MODEL_EINVAL;
-        return import_build(&foam->u.f, geometry, d, msg, msglen);
+        return MODEL_OK;
     }
     if (p->cells == 0) return snprintf(msg, msglen, "'cells' is required (>= 1)"), MODEL_EINVAL;
     if (p->cells > NET_CELLS_MAX)
         return snprintf(msg, msglen, "network: at most %u cells", NET_CELLS_MAX), MODEL_ELIMIT;
+    return MODEL_OK;
+}
+
+/* The start the preset names, into *d (rc and msg as the builders give them). */
+static int build_start(const model_params *p, rng *r, dcel_domain dom, bool geometry, dcel **d,
+                       char *msg, size_t msglen)
+{
+    int rc = start_check(p, dom, msg, msglen);
+    if (rc) return rc;
+    uint32_t lloyd = (uint32_t)model_params_int(p, "lloyd", 0);
+    if (strcmp(p->preset, "import") == 0)
+        return import_build(&model_params_get(p, "foam")->u.f, geometry, d, msg, msglen);
     /* voronoi: one stream, the sites are drawn first, then the ruptures */
     if (strcmp(p->preset, "voronoi") == 0)
         return lloyd_generate((uint32_t)p->cells, r, dom, lloyd, geometry, d, msg, msglen);
     if (strchr(p->preset, '.'))
         return tiling_build(p->preset, (uint32_t)p->cells, dom, geometry, d, msg, msglen);
     return lat_hex((uint32_t)p->cells, dom, geometry, d, msg, msglen);
+}
+
+static dcel_domain domain_of(const model_params *p)
+{
+    return strcmp(model_params_string(p, "domain", "square"), "torus") == 0 ? DCEL_TORUS
+                                                                            : DCEL_SQUARE;
+}
+
+/* model_class.check: the start's checks and the geometry options', nothing built. */
+static int net_check(const model_params *p, model_error *err)
+{
+    char msg[256] = "";
+    int rc = start_check(p, domain_of(p), msg, sizeof msg);
+    if (rc) return model_error_set(err, rc, "%s", msg);
+    uint64_t relax_every;
+    uint32_t relax_sweeps;
+    return geometry_options(p, model_params_bool(p, "geometry", false), &relax_every, &relax_sweeps,
+                            err);
 }
 
 static int net_create(const model_params *p, model **out, model_error *err)
@@ -215,7 +244,7 @@ static int net_create(const model_params *p, model **out, model_error *err)
     int rc = geometry_options(p, geometry, &relax_every, &relax_sweeps, err);
     if (rc) return rc;
     const char *dom_s = model_params_string(p, "domain", "square");
-    dcel_domain dom = strcmp(dom_s, "torus") == 0 ? DCEL_TORUS : DCEL_SQUARE;
+    dcel_domain dom = domain_of(p);
     rng *r = rng_alloc(p->seed);
     if (!r) return model_error_set(err, MODEL_ENOMEM, "out of memory for the rng");
     dcel *d = NULL;
@@ -524,6 +553,7 @@ const model_class network_class = {
     .max_cells_default = 20000000,
     .max_cells_ceiling = 268435456,
     .mem_estimate = net_mem_estimate,
+    .check = net_check,
     .create = net_create,
     .free = net_free,
     .step = net_step,

@@ -356,6 +356,16 @@ static void test_bad_input(void)
         "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100,\"times\":[0.1],"
         "\"colour\":\"red\"}",
         "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":0,\"times\":[0.1]}",
+        /* recording times are bounded as step times are (the last one wrapped a count) */
+        "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100,\"times\":[0.5,1e300]}",
+        "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":100,\"times\":[0.5,2e9]}",
+        "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100,"
+        "\"times\":{\"from\":0,\"to\":1e300,\"every\":1e299}}",
+        /* checked as a create is, before anything runs */
+        "{\"model\":\"network\",\"preset\":\"import\",\"times\":[0.1]}",
+        "{\"model\":\"meanfield\",\"preset\":\"custom\",\"cells\":50,"
+        "\"histogram\":{\"6\":100},\"times\":[0.1]}",
+        "{\"model\":\"network\",\"preset\":\"hex\",\"cells\":100,\"lloyd\":2,\"times\":[0.1]}",
     };
     for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
         test_resp r = call("POST", "/v1/ensembles", bad[i]);

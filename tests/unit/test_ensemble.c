@@ -293,8 +293,24 @@ static void test_cancel_and_bad_specs(void)
     CHECK(ens_mem_estimate(&s) >= 2 * one + 3 * ens_row_len(&s) * sizeof(double));
 }
 
+/* A last recording time far beyond any foam's life (1e300: model_ruptures_until saturates at
+ * UINT64_MAX - m): the replica still steps to its end, and the points it reaches are taken,
+ * the first at exactly t = 0.5 (the step count wrapped to 0 and no point was taken). */
+static void test_huge_last_time(void)
+{
+    static const double times[] = {0.5, 1e300};
+    ens_spec s = spec_for(&meanfield_class, "hex", 2000, 1, 1, 12, 1);
+    s.times = times;
+    s.ntimes = 2;
+    double *rows = run_rows(&s, 0, 1);
+    CHECKF(rows[ENS_ROW_POINTS + REC_T] == 0.5, "first point at t = %g",
+           rows[ENS_ROW_POINTS + REC_T]);
+    free(rows);
+}
+
 int main(void)
 {
+    test_huge_last_time();
     test_seed_rule();
     test_chunking(&meanfield_class, "hex", 5000);
     test_chunking(&network_class, "voronoi", 2000);

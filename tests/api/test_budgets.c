@@ -293,7 +293,7 @@ static void test_huge_time_count(void)
     test_resp_free(&r);
     r = call("POST", "/v1/ensembles",
              "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100,\"replicas\":1,"
-             "\"times\":{\"from\":0,\"to\":1e300,\"every\":1e-300}}");
+             "\"times\":{\"from\":0,\"to\":1e9,\"every\":1e-300}}"); /* 1e9: the largest time */
     check_problem(&r, 413, "an infinite count");
     CHECK(r.json && strstr(jstr(r.json, "detail"), "more than 1e308 times"));
     test_resp_free(&r);

@@ -644,7 +644,11 @@ paths:
         A stream starts with the events after it opened; with Last-Event-ID it resumes after
         that event. The session keeps its last --event-ring events: a client further behind
         gets a "reset" event (data missed_after) and should refetch the session and its series.
-        A comment line is sent on an idle stream every --event-heartbeat-ms.
+        A comment line is sent on an idle stream every --event-heartbeat-ms. Streams are
+        limited in all (--max-event-streams, 503), per user (--max-event-streams-per-user, 429)
+        and per client address (--max-event-streams-per-address, always below
+        --max-connections-per-address, 503); a stream whose client has gone frees its slot
+        within a fraction of a second.
       security: [{bearer: []}, {}]
       parameters:
         - name: Last-Event-ID
@@ -665,6 +669,7 @@ paths:
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "429": {$ref: "#/components/responses/TooManyRequests"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
   /v1/ensembles:
     get:
@@ -948,8 +953,9 @@ paths:
       summary: Live progress of the ensemble as Server-Sent Events.
       description: >-
         A text/event-stream with an id on every event and a JSON data line: "progress" after
-        each replica (the ensemble's state, as GET /v1/ensembles/{id}: replicas_done,
-        eta_seconds, ...), "end" with the final state, then "closed", and the stream ends. A
+        each replica (the ensemble's state, as GET /v1/ensembles/{id} but without provenance:
+        replicas_done, eta_seconds, ...), "end" with the final state (with provenance), then
+        "closed", and the stream ends. A
         stream opened without Last-Event-ID starts from the oldest event kept (--event-ring);
         with it, after that event; a client further behind gets a "reset" event.
       security: [{bearer: []}, {}]
@@ -972,6 +978,7 @@ paths:
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "429": {$ref: "#/components/responses/TooManyRequests"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
 components:
   securitySchemes:
@@ -1102,7 +1109,7 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     TooManyRequests:
-      description: The per-user limit (--max-sessions-per-user, sessions and ensembles together) is reached.
+      description: A per-user limit is reached (--max-sessions-per-user, sessions and ensembles together; --max-event-streams-per-user on the event routes).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}

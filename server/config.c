@@ -97,6 +97,11 @@ static const setting settings[] = {
         "states of a foam one snapshots.svg draws (422 above)"),
     U64("max-event-streams", max_event_streams, 1, 100000, "256",
         "event streams (GET .../events) open at once (503 above)"),
+    U64("max-event-streams-per-user", max_event_streams_user, 1, 100000, "32",
+        "event streams one user (--tokens) may have open at once (429 above)"),
+    U64("max-event-streams-per-address", max_event_streams_address, 1, 100000, "64",
+        "event streams open from one client address (503 above); always at most "
+        "--max-connections-per-address minus one, so that its other requests have room"),
     U64("event-ring", event_ring, 1, 1000000, "256",
         "recent events a session keeps for streams that reconnect (Last-Event-ID)"),
     U64("event-heartbeat-ms", event_heartbeat_ms, 10, 3600000, "15000",

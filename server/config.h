@@ -40,6 +40,8 @@ typedef struct srv_config {
     uint64_t max_renders;                 /* snapshot pictures being built or sent at once */
     uint64_t max_snapshots;               /* states one snapshots.svg draws */
     uint64_t max_event_streams;           /* event streams open at once (503 above) */
+    uint64_t max_event_streams_user;      /* ... of one named user (429 above) */
+    uint64_t max_event_streams_address;   /* ... from one address (ev_address_limit) */
     uint64_t event_ring;                  /* recent events a session keeps for resumes */
     uint64_t event_heartbeat_ms;          /* comment on idle streams this often */
     char allow_host[1024];                /* Host names accepted besides loopback ones */

@@ -7,8 +7,12 @@
  * An entry is freed when its last handle goes: the table's (until removed), the runner's
  * (while it runs) and each request's.
  *
- * One ensemble runs at a time on --ensemble-threads replica threads, so the replica threads
- * of the daemon are bounded by that setting whatever is queued. */
+ * One slice of one ensemble runs at a time on --ensemble-threads replica threads, so the
+ * replica threads of the daemon are bounded by that setting whatever is queued. Slices are
+ * given round-robin over the users with work (each user's ensembles first come first run), a
+ * slice being the replicas that take about SLICE_SECONDS: a small ensemble of one user starts
+ * within about that while another's huge one runs. Each replica's rows depend on the spec and
+ * its index alone, so the result is the same whatever the slices. */
 #include "ensemble_run.h"
 
 #include <math.h>
@@ -39,7 +43,11 @@ struct ens_entry {
     char error[256];
     json_t *prov;          /* ensj_provenance, made at creation; answers carry copies */
     ens_entry *next;       /* creation order */
-    ens_entry *queue_next; /* while queued */
+    ens_entry *queue_next; /* while queued or between slices */
+    /* the runner's, between slices: the replicas' rows (made at the first slice), the next
+     * replica to run and the replicas a slice of about SLICE_SECONDS runs */
+    double *rows;
+    uint64_t next_replica, slice;
     /* live progress (events.h): the state after each replica, then "end"; made at creation,
      * closed when the run ends or the entry is removed. progress_lock keeps the replica
      * threads' events in order. */
@@ -48,16 +56,25 @@ struct ens_entry {
     pthread_mutex_t progress_lock;
 };
 
+/* When a user was last given a slice (the queue is round-robin over users). */
+typedef struct user_turn {
+    char user[64];
+    uint64_t served;
+} user_turn;
+
 struct ens_table {
     const srv_config *cfg;
     sess_table *sessions;
     pthread_mutex_t lock;
     pthread_cond_t wake;
     ens_entry *head, *tail;   /* every entry in the table */
-    ens_entry *qhead, *qtail; /* queued, first come first run */
-    ens_entry *current;       /* the one running */
+    ens_entry *qhead, *qtail; /* queued or between slices, in creation order */
+    ens_entry *current;       /* the one running a slice */
     bool stopping;
     pthread_t runner;
+    user_turn *turns; /* users given a slice, and when (turn counts) */
+    size_t nturns;
+    uint64_t turn;
 };
 
 /* ---- entries ---- */
@@ -99,6 +116,9 @@ static void new_id(char *id, size_t cap)
 
 /* ---- the runner ---- */
 
+/* e's state (ens_entry_state), with its provenance or without. */
+static json_t *state_json(ens_table *t, ens_entry *e, bool provenance);
+
 static void on_replica(void *ctx, uint64_t r, const double *rows)
 {
     (void)r;
@@ -106,41 +126,176 @@ static void on_replica(void *ctx, uint64_t r, const double *rows)
     ens_entry *e = ctx;
     pthread_mutex_lock(&e->progress_lock);
     atomic_fetch_add(&e->replicas_done, 1);
-    ev_ring_push(e->events, "progress", ens_entry_state(e->table, e));
+    /* without the provenance (the spec, a whole imported foam perhaps): a ring keeps
+     * --event-ring of these; GET the ensemble for it */
+    ev_ring_push(e->events, "progress", state_json(e->table, e, false));
     pthread_mutex_unlock(&e->progress_lock);
 }
 
-/* Run e (no lock held) and return its outcome: the rendered texts or an error. */
-static ens_state run_entry(ens_table *t, ens_entry *e, char **json, size_t *jlen, char **csv,
-                           size_t *clen, char *error, size_t errlen)
+#define SLICE_SECONDS 1.0 /* about how long a slice of an ensemble runs */
+
+/* Reduce and render a finished run (no lock held): the texts, or ENS_FAILED with error. */
+static ens_state render_entry(ens_entry *e, char **json, size_t *jlen, char **csv, size_t *clen,
+                              model_error *err)
 {
     ens_spec *s = &e->spec.spec;
-    s->threads = (unsigned)t->cfg->ensemble_threads;
-    s->cancel = &e->cancel;
-    s->points_done = &e->points_done;
-    s->on_replica = on_replica;
-    s->ctx = e;
-    double *rows = malloc((size_t)s->replicas * ens_row_len(s) * sizeof *rows);
-    model_error err = {0};
-    bool cancelled = false;
-    int rc = rows ? ens_run(s, 0, s->replicas, rows, &cancelled, &err) : MODEL_ENOMEM;
-    if (!rows) snprintf(err.msg, sizeof err.msg, "out of memory for the replicas' points");
-    ens_state st = rc ? ENS_FAILED : cancelled ? ENS_CANCELLED : ENS_DONE;
-    if (st == ENS_DONE) {
-        ens_result res;
-        if (ens_reduce(s, rows, e->spec.paths, &res, &err) == MODEL_OK) {
-            *json = ensj_render(&e->spec, &res, false, jlen);
-            *csv = ensj_render(&e->spec, &res, true, clen);
-            ens_result_free(&res);
-        }
-        if (!*json || !*csv) {
-            st = ENS_FAILED;
-            snprintf(err.msg, sizeof err.msg, "out of memory rendering the result");
+    ens_result res;
+    if (ens_reduce(s, e->rows, e->spec.paths, &res, err) == MODEL_OK) {
+        *json = ensj_render(&e->spec, &res, false, jlen);
+        *csv = ensj_render(&e->spec, &res, true, clen);
+        ens_result_free(&res);
+    }
+    if (*json && *csv) return ENS_DONE;
+    free(*json);
+    free(*csv);
+    *json = *csv = NULL;
+    snprintf(err->msg, sizeof err->msg, "out of memory rendering the result");
+    return ENS_FAILED;
+}
+
+/* Run replicas [r0, r1) of e into its rows (no lock held): MODEL_OK with *cancelled, or the
+ * error. */
+static int run_slice(ens_table *t, ens_entry *e, uint64_t r0, uint64_t r1, bool *cancelled,
+                     model_error *err)
+{
+    ens_spec *s = &e->spec.spec;
+    if (!e->rows) { /* the first slice */
+        s->threads = (unsigned)t->cfg->ensemble_threads;
+        s->cancel = &e->cancel;
+        s->points_done = &e->points_done;
+        s->on_replica = on_replica;
+        s->ctx = e;
+        e->rows = malloc((size_t)s->replicas * ens_row_len(s) * sizeof *e->rows);
+    }
+    if (!e->rows) {
+        snprintf(err->msg, sizeof err->msg, "out of memory for the replicas' points");
+        return MODEL_ENOMEM;
+    }
+    return ens_run(s, r0, r1, e->rows + r0 * ens_row_len(s), cancelled, err);
+}
+
+/* The turn count user was last given a slice at (0: never); caller holds t->lock. */
+static uint64_t *turn_of_locked(ens_table *t, const char *user)
+{
+    for (size_t i = 0; i < t->nturns; i++)
+        if (strcmp(t->turns[i].user, user) == 0) return &t->turns[i].served;
+    user_turn *v = realloc(t->turns, (t->nturns + 1) * sizeof *v);
+    if (!v) return NULL; /* that user is then served as one never served */
+    t->turns = v;
+    snprintf(v[t->nturns].user, sizeof v[t->nturns].user, "%s", user);
+    v[t->nturns].served = 0;
+    return &v[t->nturns++].served;
+}
+
+/* The entry to give the next slice to; caller holds t->lock and the queue is not empty. A
+ * cancelled one first (it only ends); else the first entry of the user served longest
+ * ago. */
+static ens_entry *pick_locked(ens_table *t)
+{
+    ens_entry *best = NULL;
+    uint64_t best_turn = UINT64_MAX;
+    for (ens_entry *e = t->qhead; e; e = e->queue_next) {
+        if (atomic_load(&e->cancel)) return e;
+        uint64_t *u = turn_of_locked(t, e->user);
+        uint64_t turn = u ? *u : 0;
+        if (turn < best_turn) {
+            best = e;
+            best_turn = turn;
         }
     }
-    if (st == ENS_FAILED) snprintf(error, errlen, "%s", err.msg);
+    uint64_t *u = turn_of_locked(t, best->user);
+    if (u) *u = ++t->turn;
+    return best;
+}
+
+/* Take e off the queue; caller holds t->lock. */
+static void unqueue_locked(ens_table *t, ens_entry *e)
+{
+    ens_entry **p = &t->qhead, *prev = NULL;
+    while (*p && *p != e) {
+        prev = *p;
+        p = &(*p)->queue_next;
+    }
+    if (!*p) return;
+    *p = e->queue_next;
+    if (t->qtail == e) t->qtail = prev;
+    e->queue_next = NULL;
+}
+
+/* The replicas of e's next slice, from the speed of its last one (w seconds for n). */
+static uint64_t next_slice(const ens_table *t, uint64_t n, double w)
+{
+    uint64_t th = t->cfg->ensemble_threads;
+    double want = w > 0 ? SLICE_SECONDS * (double)n / w : (double)(4 * n);
+    if (want > (double)(4 * n)) want = (double)(4 * n); /* grow gradually */
+    uint64_t k = want < (double)th ? th : (uint64_t)want;
+    return (k + th - 1) / th * th;
+}
+
+/* End e's run with state st (the texts when done): store it, send "end", close its ring,
+ * drop the runner's handle. Called with t->lock held; returns with it held. */
+static void finish_locked(ens_table *t, ens_entry *e, ens_state st, char *json, size_t jlen,
+                          char *csv, size_t clen, const char *error)
+{
+    unqueue_locked(t, e);
+    e->state = st;
+    e->t_end = sess_now();
+    e->json = json;
+    e->json_len = jlen;
+    e->csv = csv;
+    e->csv_len = clen;
+    snprintf(e->error, sizeof e->error, "%s", error);
+    sess_table_shrink(t->sessions, e->running_bytes);
+    e->reserved -= e->running_bytes;
+    double *rows = e->rows;
+    e->rows = NULL;
+    pthread_mutex_unlock(&t->lock);
     free(rows);
-    return st;
+    /* while the runner's handle still holds e: the end, then the stream ends */
+    ev_ring_push(e->events, "end", ens_entry_state(t, e));
+    ev_ring_close(e->events, "ended");
+    pthread_mutex_lock(&t->lock);
+    if (unref_locked(e)) {
+        pthread_mutex_unlock(&t->lock);
+        entry_free(t, e);
+        pthread_mutex_lock(&t->lock);
+    }
+}
+
+/* Give one slice to the entry pick_locked names. Called with t->lock held (released while
+ * the slice runs); returns with it held. */
+static void serve_locked(ens_table *t)
+{
+    ens_entry *e = pick_locked(t);
+    if (e->state == ENS_QUEUED) { /* its first slice: the runner's handle until it ends */
+        e->state = ENS_RUNNING;
+        e->t_start = sess_now();
+        e->refs++;
+        e->slice = t->cfg->ensemble_threads;
+    }
+    const ens_spec *s = &e->spec.spec;
+    uint64_t r0 = e->next_replica, r1 = s->replicas - r0 < e->slice ? s->replicas : r0 + e->slice;
+    bool cancelled = atomic_load(&e->cancel);
+    t->current = e;
+    pthread_mutex_unlock(&t->lock);
+
+    model_error err = {0};
+    int rc = MODEL_OK;
+    double t0 = sess_now();
+    if (!cancelled) rc = run_slice(t, e, r0, r1, &cancelled, &err);
+    double w = sess_now() - t0;
+    ens_state st = rc ? ENS_FAILED : cancelled ? ENS_CANCELLED : ENS_RUNNING;
+    char *json = NULL, *csv = NULL;
+    size_t jlen = 0, clen = 0;
+    if (st == ENS_RUNNING && r1 == s->replicas)
+        st = render_entry(e, &json, &jlen, &csv, &clen, &err);
+
+    pthread_mutex_lock(&t->lock);
+    t->current = NULL;
+    e->next_replica = r1;
+    e->slice = next_slice(t, r1 - r0, w);
+    if (st != ENS_RUNNING)
+        finish_locked(t, e, st, json, jlen, csv, clen, st == ENS_FAILED ? err.msg : "");
 }
 
 static void *runner(void *arg)
@@ -151,37 +306,17 @@ static void *runner(void *arg)
         while (!t->stopping && !t->qhead)
             pthread_cond_wait(&t->wake, &t->lock);
         if (t->stopping) break;
-        ens_entry *e = t->qhead;
-        t->qhead = e->queue_next;
-        if (!t->qhead) t->qtail = NULL;
-        e->state = ENS_RUNNING;
-        e->t_start = sess_now();
-        e->refs++;
-        t->current = e;
-        pthread_mutex_unlock(&t->lock);
-
-        char *json = NULL, *csv = NULL, error[256] = "";
-        size_t jlen = 0, clen = 0;
-        ens_state st = run_entry(t, e, &json, &jlen, &csv, &clen, error, sizeof error);
-
-        pthread_mutex_lock(&t->lock);
-        t->current = NULL;
-        e->state = st;
-        e->t_end = sess_now();
-        e->json = json;
-        e->json_len = jlen;
-        e->csv = csv;
-        e->csv_len = clen;
-        snprintf(e->error, sizeof e->error, "%s", error);
-        sess_table_shrink(t->sessions, e->running_bytes);
-        e->reserved -= e->running_bytes;
-        pthread_mutex_unlock(&t->lock);
-        /* while the runner's handle still holds e: the end, then the stream ends */
-        ev_ring_push(e->events, "end", ens_entry_state(t, e));
-        ev_ring_close(e->events, "ended");
-        pthread_mutex_lock(&t->lock);
-        bool last = unref_locked(e);
-        if (last) {
+        serve_locked(t);
+    }
+    /* stopping: the runs between slices end here (their rows freed, the runner's handles
+     * dropped); ens_table_free frees what is left */
+    for (ens_entry *e = t->qhead, *next; e; e = next) {
+        next = e->queue_next;
+        if (e->state != ENS_RUNNING) continue;
+        unqueue_locked(t, e);
+        free(e->rows);
+        e->rows = NULL;
+        if (unref_locked(e)) {
             pthread_mutex_unlock(&t->lock);
             entry_free(t, e);
             pthread_mutex_lock(&t->lock);
@@ -223,6 +358,7 @@ void ens_table_free(ens_table *t)
         next = e->next;
         entry_free(t, e); /* requests are over by now: the table's handle is the last */
     }
+    free(t->turns);
     pthread_cond_destroy(&t->wake);
     pthread_mutex_destroy(&t->lock);
     free(t);
@@ -330,19 +466,12 @@ size_t ens_table_list(ens_table *t, const char *user, ens_entry ***out)
     return k;
 }
 
-/* Take e off the queue if it is queued, ending it as cancelled; caller holds t->lock. */
+/* Take e off the queue if it has not started, ending it as cancelled; caller holds t->lock.
+ * (One between slices stays queued with its cancel set: the runner ends it next.) */
 static void dequeue_locked(ens_table *t, ens_entry *e)
 {
     if (e->state != ENS_QUEUED) return;
-    ens_entry **p = &t->qhead, *prev = NULL;
-    while (*p && *p != e) {
-        prev = *p;
-        p = &(*p)->queue_next;
-    }
-    if (*p) {
-        *p = e->queue_next;
-        if (t->qtail == e) t->qtail = prev;
-    }
+    unqueue_locked(t, e);
     e->state = ENS_CANCELLED;
     e->t_start = e->t_end = sess_now();
     sess_table_shrink(t->sessions, e->running_bytes);
@@ -391,6 +520,11 @@ bool ens_entry_cancel(ens_table *t, ens_entry *e)
 
 json_t *ens_entry_state(ens_table *t, ens_entry *e)
 {
+    return state_json(t, e, true);
+}
+
+static json_t *state_json(ens_table *t, ens_entry *e, bool provenance)
+{
     pthread_mutex_lock(&t->lock);
     ens_state st = e->state;
     double now = sess_now(), t0 = e->t_start, t1 = st <= ENS_RUNNING ? now : e->t_end;
@@ -419,7 +553,7 @@ json_t *ens_entry_state(ens_table *t, ens_entry *e)
     if (o) json_object_set_new(o, "state", json_string(state_names[st]));
     if (o) json_object_set_new(o, "memory_bytes", json_integer((json_int_t)reserved));
     if (o && st == ENS_FAILED) json_object_set_new(o, "error", json_string(error));
-    if (o) json_object_set_new(o, "provenance", json_deep_copy(e->prov));
+    if (o && provenance) json_object_set_new(o, "provenance", json_deep_copy(e->prov));
     return o;
 }
 

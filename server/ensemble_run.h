@@ -1,5 +1,6 @@
-/* ensemble_run.h -- the daemon's ensembles: a table of them, owned by users, run one at a time
- * on a bounded pool of replica threads (--ensemble-threads), with pollable progress.
+/* ensemble_run.h -- the daemon's ensembles: a table of them, owned by users, run in slices
+ * of replicas on a bounded pool of replica threads (--ensemble-threads), round-robin over the
+ * users with work, with pollable progress.
  *
  * An ensemble counts against the session limits and the memory budget: its bytes are
  * reserved in the session table (sess_table_reserve) before it is accepted, so sessions and

@@ -5,9 +5,13 @@
  * event being sent). Lock order: hub, then ring, then MHD's own (suspend/resume). A stream
  * holds a reference on its ring, never on the session, so a session deleted while streams
  * follow it only closes the ring; the stream and its ring go when MHD frees the response. */
+#define _GNU_SOURCE /* POLLRDHUP */
 #include "events.h"
 
+#include <arpa/inet.h>
 #include <errno.h>
+#include <netinet/in.h>
+#include <poll.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdint.h>
@@ -18,7 +22,8 @@
 
 #include "jsonmodel.h"
 
-#define STREAM_BLOCK 4096 /* bytes MHD asks a stream for at a time */
+#define STREAM_BLOCK 4096  /* bytes MHD asks a stream for at a time */
+#define HANGUP_POLL_MS 100 /* how often parked streams are checked for a client gone */
 
 typedef struct ev_item {
     char *text; /* "id: N\nevent: T\ndata: {...}\n\n" */
@@ -49,6 +54,9 @@ struct ev_stream {
     size_t plen, poff;
     ev_stream *rnext, *rprev; /* in ring->subs */
     ev_stream *hnext, *hprev; /* in hub->all */
+    char user[64];            /* whose stream ("" without --tokens) */
+    char addr[64];            /* the client's address */
+    int fd;                   /* the connection's socket (-1: unknown), watched for hang-ups */
 };
 
 struct ev_hub {
@@ -273,17 +281,57 @@ static uint64_t start_cursor(const ev_ring *r, const char *last_id, bool from_st
     return r->next - 1;
 }
 
-ev_status ev_stream_open(ev_hub *h, ev_ring *r, struct MHD_Connection *conn, const char *last_id,
-                         bool from_start, struct MHD_Response **out)
+/* The client address of conn as text ("" if unknown). */
+static void client_address(struct MHD_Connection *conn, char *out, size_t cap)
+{
+    out[0] = '\0';
+    const union MHD_ConnectionInfo *ci =
+        MHD_get_connection_info(conn, MHD_CONNECTION_INFO_CLIENT_ADDRESS);
+    const struct sockaddr *sa = ci ? ci->client_addr : NULL;
+    if (sa && sa->sa_family == AF_INET)
+        inet_ntop(AF_INET, &((const struct sockaddr_in *)sa)->sin_addr, out, (socklen_t)cap);
+    else if (sa && sa->sa_family == AF_INET6)
+        inet_ntop(AF_INET6, &((const struct sockaddr_in6 *)sa)->sin6_addr, out, (socklen_t)cap);
+}
+
+uint64_t ev_address_limit(const srv_config *c)
+{
+    uint64_t room = c->max_connections_per_address > 1 ? c->max_connections_per_address - 1 : 1;
+    return c->max_event_streams_address < room ? c->max_event_streams_address : room;
+}
+
+/* Which limit a new stream of user from addr would exceed (EV_OK: none). Caller holds the
+ * hub lock. */
+static ev_status over_limit_locked(const ev_hub *h, const char *user, const char *addr)
+{
+    if (h->stopping || h->count >= h->cfg->max_event_streams) return EV_FULL;
+    uint64_t mine = 0, here = 0;
+    for (const ev_stream *st = h->all; st; st = st->hnext) {
+        mine += strcmp(st->user, user) == 0;
+        here += strcmp(st->addr, addr) == 0;
+    }
+    if (user[0] && mine >= h->cfg->max_event_streams_user) return EV_FULL_USER;
+    if (addr[0] && here >= ev_address_limit(h->cfg)) return EV_FULL_ADDRESS;
+    return EV_OK;
+}
+
+ev_status ev_stream_open(ev_hub *h, ev_ring *r, struct MHD_Connection *conn, const char *user,
+                         const char *last_id, bool from_start, struct MHD_Response **out)
 {
     *out = NULL;
     ev_stream *st = calloc(1, sizeof *st);
     if (!st) return EV_NOMEM;
+    snprintf(st->user, sizeof st->user, "%s", user);
+    client_address(conn, st->addr, sizeof st->addr);
+    const union MHD_ConnectionInfo *ci =
+        MHD_get_connection_info(conn, MHD_CONNECTION_INFO_CONNECTION_FD);
+    st->fd = ci ? ci->connect_fd : -1;
     pthread_mutex_lock(&h->lock);
-    if (h->stopping || h->count >= h->cfg->max_event_streams) {
+    ev_status full = over_limit_locked(h, st->user, st->addr);
+    if (full) {
         pthread_mutex_unlock(&h->lock);
         free(st);
-        return EV_FULL;
+        return full;
     }
     struct MHD_Response *resp = MHD_create_response_from_callback(MHD_SIZE_UNKNOWN, STREAM_BLOCK,
                                                                   stream_read, st, stream_free);
@@ -313,17 +361,38 @@ ev_status ev_stream_open(ev_hub *h, ev_ring *r, struct MHD_Connection *conn, con
 
 /* ---- the hub ---- */
 
-/* Every heartbeat interval, wake each idle stream to send a comment (proxies keep it). */
+/* End the parked streams whose client has gone (a parked connection is not polled by MHD,
+ * which would see the hang-up only at the next heartbeat): resumed with ended set, each ends
+ * its answer and MHD frees it, and its slot. Caller holds the hub lock. */
+static void end_hung_up_locked(ev_hub *h)
+{
+    for (ev_stream *st = h->all; st; st = st->hnext) {
+        if (st->fd < 0) continue;
+        pthread_mutex_lock(&st->ring->lock);
+        if (st->suspended) {
+            struct pollfd p = {.fd = st->fd, .events = POLLRDHUP};
+            if (poll(&p, 1, 0) == 1 && (p.revents & (POLLRDHUP | POLLHUP | POLLERR))) {
+                st->ended = true;
+                wake_locked(st);
+            }
+        }
+        pthread_mutex_unlock(&st->ring->lock);
+    }
+}
+
+/* Every HANGUP_POLL_MS, end the streams whose clients have gone; every heartbeat interval,
+ * wake each idle stream to send a comment (proxies keep it). */
 static void *beat_thread(void *arg)
 {
     ev_hub *h = arg;
     pthread_mutex_lock(&h->lock);
+    uint64_t ms = h->cfg->event_heartbeat_ms, since = 0;
     while (!h->stopping) {
+        uint64_t tick = ms < HANGUP_POLL_MS ? ms : HANGUP_POLL_MS;
         struct timespec ts;
         clock_gettime(CLOCK_REALTIME, &ts);
-        uint64_t ms = h->cfg->event_heartbeat_ms;
-        ts.tv_sec += (time_t)(ms / 1000);
-        ts.tv_nsec += (long)(ms % 1000) * 1000000L;
+        ts.tv_sec += (time_t)(tick / 1000);
+        ts.tv_nsec += (long)(tick % 1000) * 1000000L;
         if (ts.tv_nsec >= 1000000000L) {
             ts.tv_sec++;
             ts.tv_nsec -= 1000000000L;
@@ -332,6 +401,10 @@ static void *beat_thread(void *arg)
         while (!h->stopping && rc != ETIMEDOUT)
             rc = pthread_cond_timedwait(&h->wake, &h->lock, &ts);
         if (h->stopping) break;
+        end_hung_up_locked(h);
+        since += tick;
+        if (since < ms) continue;
+        since = 0;
         for (ev_stream *st = h->all; st; st = st->hnext) {
             pthread_mutex_lock(&st->ring->lock);
             st->heartbeat = true;

@@ -14,6 +14,7 @@
 #include <microhttpd.h>
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdint.h>
 
 #include "config.h"
 
@@ -39,11 +40,17 @@ void ev_hub_shutdown(ev_hub *h);
 /* After the HTTP daemon stopped (every stream freed). NULL is a no-op. */
 void ev_hub_free(ev_hub *h);
 
-typedef enum { EV_OK = 0, EV_FULL, EV_NOMEM } ev_status;
-/* A response streaming r's events after last_id to conn, which it suspends and resumes.
- * Without a usable last_id: from the oldest event kept if from_start (a finished run's whole
- * story), else only new events. EV_FULL at the stream limit. */
-ev_status ev_stream_open(ev_hub *h, ev_ring *r, struct MHD_Connection *conn, const char *last_id,
-                         bool from_start, struct MHD_Response **out);
+typedef enum { EV_OK = 0, EV_FULL, EV_FULL_USER, EV_FULL_ADDRESS, EV_NOMEM } ev_status;
+/* A response streaming r's events after last_id to conn (user's: "" without --tokens), which
+ * it suspends and resumes. Without a usable last_id: from the oldest event kept if
+ * from_start (a finished run's whole story), else only new events. EV_FULL at
+ * max_event_streams, EV_FULL_USER at max_event_streams_user (named users only),
+ * EV_FULL_ADDRESS at ev_address_limit streams from the client's address. A stream whose
+ * client goes is ended within HANGUP_POLL_MS (events.c), its slot free. */
+ev_status ev_stream_open(ev_hub *h, ev_ring *r, struct MHD_Connection *conn, const char *user,
+                         const char *last_id, bool from_start, struct MHD_Response **out);
+/* Streams one client address may have open: max_event_streams_address, and always fewer
+ * than max_connections_per_address so that its ordinary requests have room. */
+uint64_t ev_address_limit(const srv_config *c);
 
 #endif

@@ -15,13 +15,28 @@ static enum MHD_Result stream_answer(http_req *r, struct ev_ring *ring, bool fro
 {
     const char *last = MHD_lookup_connection_value(r->conn, MHD_HEADER_KIND, "Last-Event-ID");
     struct MHD_Response *resp;
-    ev_status st = ev_stream_open(r->server->events, ring, r->conn, last, from_start, &resp);
+    const srv_config *c = &r->server->cfg;
+    ev_status st =
+        ev_stream_open(r->server->events, ring, r->conn, r->user, last, from_start, &resp);
     ev_ring_release(ring);
-    if (st == EV_FULL) {
+    if (st == EV_FULL || st == EV_FULL_ADDRESS) {
         r->retry_after = 5;
+        if (st == EV_FULL_ADDRESS)
+            return http_problem(r, 503, "limit-exceeded",
+                                "%llu event streams are open from your address already "
+                                "(max-event-streams-per-address, below "
+                                "max-connections-per-address = %llu)",
+                                (unsigned long long)ev_address_limit(c),
+                                (unsigned long long)c->max_connections_per_address);
         return http_problem(r, 503, "limit-exceeded",
                             "max-event-streams = %llu event streams are open already",
-                            (unsigned long long)r->server->cfg.max_event_streams);
+                            (unsigned long long)c->max_event_streams);
+    }
+    if (st == EV_FULL_USER) {
+        r->retry_after = 5;
+        return http_problem(r, 429, "limit-exceeded",
+                            "you have max-event-streams-per-user = %llu event streams open",
+                            (unsigned long long)c->max_event_streams_user);
     }
     if (st) return http_problem(r, 503, "out-of-memory", "no memory for an event stream");
     MHD_add_response_header(resp, "Content-Type", "text/event-stream");

@@ -517,6 +517,72 @@ static void test_privacy(void)
     D = keep;
 }
 
+/* The replica threads are shared between users: bob's one small replica starts and ends
+ * while alice's huge ensemble runs (first come first run would keep it queued for the whole
+ * run); alice's result is the same bytes whether another user's ran between its slices or
+ * not. */
+static void test_fair_queue(void)
+{
+    test_daemon keep = D;
+    char path[] = "/tmp/foamd-ens-fair-XXXXXX";
+    int fd = mkstemp(path);
+    const char *text = "tok-alice alice\ntok-bob bob\n";
+    CHECK(fd >= 0 && write(fd, text, strlen(text)) == (ssize_t)strlen(text));
+    close(fd);
+    chmod(path, 0600);
+    const char *args[] = {"--tokens", path, "--ensemble-threads", "1", NULL};
+    CHECK(daemon_start(&D, args, NULL) == 0);
+    const char *alice[] = {"Authorization: Bearer tok-alice", NULL};
+    const char *bob[] = {"Authorization: Bearer tok-bob", NULL};
+    char huge[64], small[64], p[128];
+    D_AUTH = alice;
+    CHECK(ensemble_create(endless, huge) == 202);
+    CHECK(strcmp(wait_started(huge), "running") == 0);
+    D_AUTH = bob;
+    CHECK(ensemble_create(
+              "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100,\"times\":[0.5]}",
+              small) == 202);
+    CHECK(strcmp(wait_end(small), "done") == 0);
+    D_AUTH = alice;
+    json_t *j = state(huge);
+    CHECKF(j && strcmp(jstr(j, "state"), "running") == 0, "alice's ensemble is %s",
+           j ? jstr(j, "state") : "gone");
+    json_decref(j);
+    snprintf(p, sizeof p, "/v1/ensembles/%s", huge);
+    test_resp r = call("DELETE", p, NULL);
+    CHECK(r.status == 204);
+    test_resp_free(&r);
+
+    /* the same spec alone, then with bob's ensembles between its slices */
+    const char *spec = "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":20000,"
+                       "\"replicas\":40,\"seed\":4,\"K\":8,\"paths\":true,"
+                       "\"times\":{\"from\":0,\"to\":0.8,\"every\":0.1}}";
+    char a1[64], a2[64], b[3][64];
+    CHECK(ensemble_create(spec, a1) == 202);
+    CHECK(strcmp(wait_end(a1), "done") == 0);
+    test_resp alone = result(a1, "", alice);
+    CHECK(ensemble_create(spec, a2) == 202);
+    D_AUTH = bob;
+    for (int i = 0; i < 3; i++)
+        CHECK(ensemble_create("{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":5000,"
+                              "\"replicas\":4,\"times\":[0.5]}",
+                              b[i]) == 202);
+    for (int i = 0; i < 3; i++)
+        CHECK(strcmp(wait_end(b[i]), "done") == 0);
+    D_AUTH = alice;
+    CHECK(strcmp(wait_end(a2), "done") == 0);
+    test_resp shared = result(a2, "", alice);
+    CHECK(alone.status == 200 && shared.status == 200);
+    CHECKF(alone.len == shared.len && memcmp(alone.body, shared.body, alone.len) == 0,
+           "results of one spec differ: %zu and %zu bytes", alone.len, shared.len);
+    test_resp_free(&alone);
+    test_resp_free(&shared);
+    D_AUTH = NULL;
+    CHECK(daemon_stop(&D) == 0);
+    unlink(path);
+    D = keep;
+}
+
 /* test_ensembles mpi: the daemon's result of spec_mf against foam-ensemble's under mpirun
  * (ctest api/test_ensembles_mpi), a skip (77) when foam-ensemble is not built. */
 static int test_mpi(void)
@@ -550,5 +616,6 @@ int main(int argc, char **argv)
     CHECK(daemon_stop(&D) == 0);
     test_limits();
     test_privacy();
+    test_fair_queue();
     return TEST_DONE();
 }

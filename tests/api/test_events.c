@@ -308,13 +308,16 @@ static void test_ensemble_events(void)
                  json_integer_value(json_object_get(st, "replicas_done")) == i + 1 &&
                  /* the other thread's replica may have points in already */
                  json_integer_value(json_object_get(st, "points_done")) >= 3 * (i + 1) &&
-                 json_integer_value(json_object_get(st, "points_done")) <= 18;
+                 json_integer_value(json_object_get(st, "points_done")) <= 18 &&
+                 /* a ring keeps these: no spec (an imported foam, perhaps) in each */
+                 !json_object_get(st, "provenance");
         eta += json_is_number(e) && json_number_value(e) >= 0; /* known once points are in */
     }
     CHECKF(order == 6, "%d progress events in order", order);
     CHECKF(eta == 6, "%d progress events with an ETA", eta);
     if (n == 7) {
         CHECK(strcmp(jstr(v[6].json, "state"), "done") == 0);
+        CHECK(json_is_object(json_object_get(v[6].json, "provenance")));
         CHECK(json_number_value(json_object_get(v[6].json, "eta_seconds")) == 0);
     }
     sse_event e;
@@ -484,6 +487,91 @@ static void test_tokens_limit_shutdown(void)
     unlink(path);
 }
 
+/* Streams are shared fairly: one user's are capped by --max-event-streams-per-user (429)
+ * while another's still open; a stream's slot comes back when its client goes, not at the
+ * next heartbeat; streams from one address leave room for its other requests. */
+static void test_stream_fairness(void)
+{
+    char path[] = "/tmp/foamd-events-fair-XXXXXX";
+    int fd = mkstemp(path);
+    CHECK(fd >= 0);
+    const char text[] = "tok-a alice\ntok-b bob\n";
+    CHECK(write(fd, text, sizeof text - 1) == (ssize_t)(sizeof text - 1));
+    close(fd);
+    test_daemon d;
+    const char *const args[] = {"--tokens",
+                                path,
+                                "--max-event-streams",
+                                "3",
+                                "--max-event-streams-per-user",
+                                "2",
+                                "--event-heartbeat-ms",
+                                "600000",
+                                NULL};
+    CHECK(daemon_start(&d, args, NULL) == 0);
+    const char *const ha[] = {"Authorization: Bearer tok-a", NULL};
+    const char *const hb[] = {"Authorization: Bearer tok-b", NULL};
+    char pa[128], pb[128];
+    test_resp r;
+    CHECK(http_call(d.url, "POST", "/v1/sessions",
+                    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000}", ha, &r) == 0);
+    snprintf(pa, sizeof pa, "/v1/sessions/%s/events", jstr(r.json, "id"));
+    test_resp_free(&r);
+    CHECK(http_call(d.url, "POST", "/v1/sessions",
+                    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000}", hb, &r) == 0);
+    snprintf(pb, sizeof pb, "/v1/sessions/%s/events", jstr(r.json, "id"));
+    test_resp_free(&r);
+    sse a1, a2, b1;
+    CHECK(sse_open(&a1, d.port, pa, "tok-a", NULL) == 0 && a1.status == 200);
+    CHECK(sse_open(&a2, d.port, pa, "tok-a", NULL) == 0 && a2.status == 200);
+    CHECK(http_call(d.url, "GET", pa, NULL, ha, &r) == 0);
+    check_problem(&r, 429, "alice's third stream");
+    CHECK(strstr(r.body ? r.body : "", "max-event-streams-per-user = 2") != NULL);
+    test_resp_free(&r);
+    CHECK(sse_open(&b1, d.port, pb, "tok-b", NULL) == 0 && b1.status == 200);
+    /* all 3 slots taken; alice's client goes: its slot is back long before the heartbeat */
+    CHECK(http_call(d.url, "GET", pb, NULL, hb, &r) == 0 && r.status == 503);
+    test_resp_free(&r);
+    sse_close(&a1);
+    sse b2 = {.fd = -1};
+    for (int i = 0; i < 500; i++) { /* a bound on the wait (the heartbeat is 10 minutes) */
+        sleep_ms(20);
+        CHECK(sse_open(&b2, d.port, pb, "tok-b", NULL) == 0);
+        if (b2.status == 200) break;
+        sse_close(&b2);
+    }
+    CHECKF(b2.status == 200, "bob's second stream after alice's client left: %ld", b2.status);
+    sse_close(&a2);
+    sse_close(&b1);
+    sse_close(&b2);
+    CHECK(daemon_stop(&d) == 0);
+    unlink(path);
+
+    /* one address, --max-connections-per-address 6: at most 5 streams, health still answered */
+    const char *const narrow[] = {"--max-connections-per-address", "6", NULL};
+    CHECK(daemon_start(&d, narrow, NULL) == 0);
+    CHECK(http_call(d.url, "POST", "/v1/sessions",
+                    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000}", NULL, &r) == 0);
+    snprintf(pa, sizeof pa, "/v1/sessions/%s/events", jstr(r.json, "id"));
+    test_resp_free(&r);
+    sse v[5];
+    for (int i = 0; i < 5; i++)
+        CHECK(sse_open(&v[i], d.port, pa, NULL, NULL) == 0 && v[i].status == 200);
+    CHECK(http_call(d.url, "GET", pa, NULL, NULL, &r) == 0);
+    check_problem(&r, 503, "a sixth stream from one address");
+    CHECK(strstr(r.body ? r.body : "", "max-connections-per-address = 6") != NULL);
+    test_resp_free(&r);
+    long health = -1; /* once the server has seen the refused one's connection close */
+    for (int i = 0; i < 100 && health != 200; i++) {
+        health = call_status(d.url, "GET", "/v1/health", NULL, NULL);
+        if (health != 200) sleep_ms(20);
+    }
+    CHECKF(health == 200, "health beside 5 streams from one address: %ld", health);
+    for (int i = 0; i < 5; i++)
+        sse_close(&v[i]);
+    CHECK(daemon_stop(&d) == 0);
+}
+
 int main(void)
 {
     const char *const args[] = {"--chunk-ruptures", "1000", "--cors-origin", "https://example.org",
@@ -502,5 +590,6 @@ int main(void)
     test_ring_overrun();
     test_stalled_reader();
     test_tokens_limit_shutdown();
+    test_stream_fairness();
     return TEST_DONE();
 }

@@ -202,6 +202,8 @@ static pid_t start(const char *foamd)
                                 "2048",
                                 "--max-connections-per-address",
                                 "1024",
+                                "--max-event-streams-per-address",
+                                "1023",
                                 NULL};
     return foamd_spawn(foamd, args, &port, NULL);
 }

@@ -219,6 +219,12 @@ paths:
       operationId: getSession
       tags: [sessions]
       summary: One session (its last consistent state, also while a step runs).
+      parameters:
+        - name: include
+          in: query
+          required: false
+          description: "foam: options carry an imported foam itself; without it (and in lists, step answers and events) a foam option is {sha256, bytes}, the SHA-256 and length of its canonical JSON (as spec_sha256). provenance.spec always refers to it so."
+          schema: {type: string, enum: [foam]}
       responses:
         "200":
           description: The session.
@@ -1288,7 +1294,7 @@ components:
         spec:
           type: object
           additionalProperties: true
-          description: "Free-form: the create request (session or ensemble) exactly as received; the seed used is beside it (chosen by the daemon when the spec has none)."
+          description: "Free-form: the create request (session or ensemble) exactly as received, except that an option of type foam is a FoamRef to it (the foam itself is in GET /v1/sessions/{id}?include=foam, and in an ensemble's result); the seed used is beside it (chosen by the daemon when the spec has none)."
         spec_sha256:
           type: string
           pattern: "^[0-9a-f]{64}$"
@@ -1671,6 +1677,18 @@ components:
         t_gel_error: {type: number, description: "its error bound, -1 until known"}
         t_loss_onset: {type: number}
         fft_floor: {type: number}
+    FoamRef:
+      type: object
+      description: >-
+        An imported foam as answers refer to it (a session's options unless GET
+        /v1/sessions/{id}?include=foam, its provenance.spec, lists, step answers, events): the
+        SHA-256 and length of its canonical JSON (compact, keys sorted, reals to 17 digits, as
+        spec_sha256). The foam is kept once, in the session's options.
+      required: [sha256, bytes]
+      additionalProperties: false
+      properties:
+        sha256: {type: string, pattern: "^[0-9a-f]{64}$"}
+        bytes: {type: integer, minimum: 1}
     ImportedFoam:
       type: object
       description: >-

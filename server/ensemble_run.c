@@ -22,6 +22,7 @@
 #include <sys/random.h>
 
 #include "events.h"
+#include "provenance.h"
 
 typedef enum { ENS_QUEUED, ENS_RUNNING, ENS_DONE, ENS_CANCELLED, ENS_FAILED } ens_state;
 
@@ -391,6 +392,11 @@ ens_entry *ens_table_add(ens_table *t, const char *user, ensj_spec *spec, sess_s
     }
     ens_entry *e = calloc(1, sizeof *e);
     json_t *prov = e ? ensj_provenance(spec) : NULL;
+    json_t *brief = prov ? prov_brief_spec(spec->spec.cls, prov) : NULL;
+    if (brief) { /* an imported foam in answers about it: by its hash (the result has it) */
+        json_decref(prov);
+        prov = brief;
+    }
     if (!prov || strlen(user) >= sizeof e->user) {
         json_decref(prov);
         free(e);

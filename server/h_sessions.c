@@ -253,10 +253,14 @@ session *h_lookup(http_req *r, enum MHD_Result *sent)
 
 enum MHD_Result h_session_get(http_req *r)
 {
+    /* an imported foam (megabytes) is sent only when asked for: ?include=foam */
+    const char *inc = MHD_lookup_connection_value(r->conn, MHD_GET_ARGUMENT_KIND, "include");
+    if (inc && strcmp(inc, "foam") != 0)
+        return http_problem(r, 400, "invalid-parameter", "'include' must be 'foam'");
     enum MHD_Result sent;
     session *s = h_lookup(r, &sent);
     if (!s) return sent;
-    json_t *o = jm_session(s);
+    json_t *o = inc ? jm_session_full(s) : jm_session(s);
     sess_release(r->server->table, s);
     return http_json(r, 200, o);
 }

@@ -118,6 +118,15 @@ json_t *jm_session_view(const sess_view *v)
     return o;
 }
 
+json_t *jm_session_full(session *s)
+{
+    sess_view v;
+    if (sess_view_get_full(s, &v)) return NULL;
+    json_t *o = jm_session_view(&v);
+    sess_view_free(&v);
+    return o;
+}
+
 json_t *jm_session(session *s)
 {
     sess_view v;

@@ -8,6 +8,8 @@
 
 /* Response objects built from a consistent copy of a session's state. NULL on ENOMEM. */
 json_t *jm_session(session *s);
+/* The same with the large inputs themselves in options (GET ?include=foam). */
+json_t *jm_session_full(session *s);
 json_t *jm_session_view(const sess_view *v);
 json_t *jm_gel(session *s);
 /* The histogram answer as JSON text (malloc'd, *len bytes, NUL-terminated), rendered once

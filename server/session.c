@@ -20,6 +20,7 @@
 #include "events.h"
 #include "jsonmodel.h"
 #include "jsonsession.h"
+#include "provenance.h"
 #include "series.h"
 
 #define MAX_DIAG 64    /* diagnostics fields a session reports */
@@ -50,10 +51,11 @@ struct session {
     model *m;
     char preset[32];
     uint64_t seed;
-    json_t *options;    /* the model options as given at creation */
-    json_t *provenance; /* provenance.c's object, set at creation, never changed */
-    size_t reserved;    /* bytes reserved from the memory budget */
-    double created;     /* wall clock, seconds since the epoch */
+    json_t *options;       /* the model options as given at creation */
+    json_t *options_brief; /* options with large inputs as references (prov_brief), or NULL */
+    json_t *provenance;    /* provenance.c's object, set at creation, never changed */
+    size_t reserved;       /* bytes reserved from the memory budget */
+    double created;        /* wall clock, seconds since the epoch */
 
     pthread_mutex_t lock;
     bool busy;          /* an operation owns the model */
@@ -216,6 +218,7 @@ static void session_destroy(session *s)
     series_free(s->series);
     model_free(s->m);
     json_decref(s->options);
+    json_decref(s->options_brief);
     json_decref(s->provenance);
     json_decref(s->snap_diag);
     model_hist_free(&s->snap_hist);
@@ -306,7 +309,15 @@ static session *insert(sess_table *t, const char *id, const char *user, const mo
         s->cls = cls;
         s->m = m;
         s->seed = seed;
+        /* a large input (an imported foam) is kept once: in the options; answers refer to
+         * it by its hash unless asked for it (sess_view_get_full) */
+        json_t *pb = provenance ? prov_brief_spec(cls, provenance) : NULL;
+        if (pb) {
+            json_decref(provenance);
+            provenance = pb;
+        }
         s->options = options;
+        s->options_brief = prov_brief(cls, options);
         s->provenance = provenance;
         s->reserved = bytes;
         s->created = (double)time(NULL);
@@ -399,7 +410,7 @@ const model_class *sess_class(const session *s)
 }
 
 /* Fill v from s; the caller holds s->lock. */
-static int view_locked(session *s, sess_view *v)
+static int view_locked(session *s, sess_view *v, bool full)
 {
     memset(v, 0, sizeof *v);
     snprintf(v->id, sizeof v->id, "%s", s->id);
@@ -412,7 +423,7 @@ static int view_locked(session *s, sess_view *v)
     v->op = s->op;
     /* copies, never shared references: a view lives in other threads, and a refcount one
      * thread changes while another reads it is a data race (jansson tests it unlocked) */
-    v->options = json_deep_copy(s->options);
+    v->options = json_deep_copy(full || !s->options_brief ? s->options : s->options_brief);
     v->diag = s->snap_diag ? json_deep_copy(s->snap_diag) : json_object();
     v->provenance = s->provenance ? json_deep_copy(s->provenance) : NULL;
     if (!v->options || !v->diag || (s->provenance && !v->provenance)) {
@@ -425,7 +436,15 @@ static int view_locked(session *s, sess_view *v)
 int sess_view_get(session *s, sess_view *v)
 {
     pthread_mutex_lock(&s->lock);
-    int rc = view_locked(s, v);
+    int rc = view_locked(s, v, false);
+    pthread_mutex_unlock(&s->lock);
+    return rc;
+}
+
+int sess_view_get_full(session *s, sess_view *v)
+{
+    pthread_mutex_lock(&s->lock);
+    int rc = view_locked(s, v, true);
     pthread_mutex_unlock(&s->lock);
     return rc;
 }
@@ -846,7 +865,7 @@ static void op_run(op_job *j)
     s->busy = false;
     j->waiters = s->waiters;
     s->waiters = NULL;
-    j->end_ok = view_locked(s, &j->end) == 0; /* the state the step ended at, for answers */
+    j->end_ok = view_locked(s, &j->end, false) == 0; /* the state the step ended at, for answers */
     double dur = s->op.t_end - s->op.t_start;
     ev_ring *ev = s->events;
     json_t *progress = ev ? progress_json(s) : NULL;

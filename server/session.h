@@ -43,7 +43,8 @@ typedef struct sess_view {
     bool busy;          /* a step owns the model */
     json_t *provenance; /* provenance.c's object, set at creation */
     sess_op op;
-    json_t *options; /* the model options as given at creation */
+    json_t *options; /* the model options as given at creation (large inputs as references,
+                      * unless sess_view_get_full) */
     json_t *diag;    /* the model's diagnostics at the snapshot (an object) */
 } sess_view;
 
@@ -120,6 +121,9 @@ const model_class *sess_class(const session *s);
 /* Fill v with a consistent copy of s's state (one lock, one snapshot). Returns 0, or -1 on
  * allocation failure with v holding no references. */
 int sess_view_get(session *s, sess_view *v);
+/* The same, but options holds the large inputs (an imported foam) themselves rather than
+ * references to them (prov_brief): only when a client asks for them. */
+int sess_view_get_full(session *s, sess_view *v);
 void sess_view_free(sess_view *v);
 
 /* A text rendered from a snapshot (the histogram answer): malloc'd, NUL-terminated, *len

@@ -143,6 +143,74 @@ static void test_foamctl(void)
     CHECKF(st != -1 && WEXITSTATUS(st) == 2, "missing file: exit %d", st);
 }
 
+/* True if ref is a foam reference {"sha256": 64 hex digits, "bytes": > 0} (hash in hex). */
+static bool foam_ref(const json_t *ref, char *hex)
+{
+    const char *h = json_string_value(json_object_get(ref, "sha256"));
+    bool ok = json_object_size(ref) == 2 && h && strlen(h) == 64 &&
+              strspn(h, "0123456789abcdef") == 64 &&
+              json_integer_value(json_object_get(ref, "bytes")) > 0;
+    if (ok) snprintf(hex, 65, "%s", h);
+    return ok;
+}
+
+/* An imported foam appears once, and only when asked for: sessions, lists and provenance
+ * refer to it by its hash; GET ?include=foam gives it back as sent. */
+static void test_foam_once(void)
+{
+    json_error_t e;
+    json_t *foam = json_load_file(FOAM_FILE, 0, &e);
+    CHECKF(foam != NULL, "%s: %s", FOAM_FILE, e.text);
+    if (!foam) return;
+    json_t *body = json_pack("{s:s,s:s,s:i,s:O}", "model", "network", "preset", "import", "seed", 5,
+                             "foam", foam);
+    char *text = json_dumps(body, JSON_COMPACT);
+    size_t sent = strlen(text);
+    test_resp r = call("POST", "/v1/sessions", text);
+    CHECKF(r.status == 201, "create: %ld", r.status);
+    char hex[65] = "", hex2[65] = "", path[160];
+    CHECK(r.json && foam_ref(json_object_get(json_object_get(r.json, "options"), "foam"), hex));
+    CHECK(r.len < sent / 4); /* neither options nor provenance carries it */
+    snprintf(path, sizeof path, "/v1/sessions/%s", r.json ? jstr(r.json, "id") : "");
+    test_resp_free(&r);
+    r = call("GET", path, NULL);
+    json_t *prov_spec = json_object_get(json_object_get(r.json, "provenance"), "spec");
+    CHECK(foam_ref(json_object_get(json_object_get(r.json, "options"), "foam"), hex2) &&
+          strcmp(hex, hex2) == 0);
+    CHECK(foam_ref(json_object_get(prov_spec, "foam"), hex2) && strcmp(hex, hex2) == 0);
+    CHECK(r.len < sent / 4);
+    test_resp_free(&r);
+    r = call("GET", "/v1/sessions", NULL);
+    CHECK(r.status == 200 && r.len < sent / 2);
+    test_resp_free(&r);
+    char full[192];
+    snprintf(full, sizeof full, "%s?include=foam", path);
+    r = call("GET", full, NULL);
+    CHECK(r.status == 200 &&
+          json_equal(json_object_get(json_object_get(r.json, "options"), "foam"), foam));
+    prov_spec = json_object_get(json_object_get(r.json, "provenance"), "spec");
+    CHECK(foam_ref(json_object_get(prov_spec, "foam"), hex2) && strcmp(hex, hex2) == 0);
+    CHECKF(r.len > sent / 2 && r.len < sent + sent / 2, "%zu bytes, %zu sent", r.len,
+           sent); /* once */
+    test_resp_free(&r);
+    snprintf(full, sizeof full, "%s?include=everything", path);
+    expect_problem("GET", full, NULL, 400);
+    /* another foam (the same one moved) has another hash */
+    json_t *v0 = json_array_get(json_array_get(json_object_get(foam, "vertices"), 0), 0);
+    json_real_set(v0, json_number_value(v0) + 1e-9);
+    json_object_set(body, "foam", foam);
+    free(text);
+    text = json_dumps(body, JSON_COMPACT);
+    r = call("POST", "/v1/sessions", text);
+    CHECK(r.status == 201 &&
+          foam_ref(json_object_get(json_object_get(r.json, "options"), "foam"), hex2) &&
+          strcmp(hex, hex2) != 0);
+    test_resp_free(&r);
+    free(text);
+    json_decref(body);
+    json_decref(foam);
+}
+
 int main(void)
 {
     if (daemon_start(&D, NULL, NULL)) {
@@ -151,6 +219,7 @@ int main(void)
     }
     test_listed();
     test_example();
+    test_foam_once();
     test_bad();
     test_rectangle_walls();
     test_foamctl();

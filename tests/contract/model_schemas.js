@@ -113,13 +113,20 @@ function generate(classes) {
     const M = cap(c.name);
     const opts = {};
     for (const o of c.options) opts[o.name] = optionSchema(o);
+    // in answers a foam is referred to by its hash unless asked for (GET ?include=foam)
+    const answerOpts = {};
+    for (const o of c.options)
+      answerOpts[o.name] =
+        o.type === 'foam'
+          ? { oneOf: [REF('ImportedFoam'), REF('FoamRef')], description: opts[o.name].description }
+          : opts[o.name];
     const model = { type: 'string', const: c.name };
     const preset = { type: 'string', enum: c.presets };
     out[`${M}Options`] = {
       type: 'object',
       description: `The options a ${c.name} session was created with (as sent; an option absent takes its default).`,
       additionalProperties: false,
-      properties: opts,
+      properties: answerOpts,
     };
     out[`${M}CreateSession`] = {
       type: 'object',

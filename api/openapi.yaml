@@ -223,7 +223,10 @@ paths:
         - name: include
           in: query
           required: false
-          description: "foam: options carry an imported foam itself; without it (and in lists, step answers and events) a foam option is {sha256, bytes}, the SHA-256 and length of its canonical JSON (as spec_sha256). provenance.spec always refers to it so."
+          description: >-
+            foam: options carry an imported foam itself; without it (and in lists, step answers
+            and events) a foam option is {sha256, bytes}, the SHA-256 and length of its
+            canonical JSON (as spec_sha256). provenance.spec always refers to it so.
           schema: {type: string, enum: [foam]}
       responses:
         "200":

@@ -416,7 +416,9 @@ ens_entry *ens_table_add(ens_table *t, const char *user, ensj_spec *spec, sess_s
     atomic_init(&e->cancel, false);
     atomic_init(&e->points_done, 0);
     atomic_init(&e->replicas_done, 0);
-    e->events = ev_ring_new((size_t)t->cfg->event_ring); /* NULL: no events, no stream */
+    ev_budget b;
+    sess_table_event_budget(t->sessions, &b);
+    e->events = ev_ring_new((size_t)t->cfg->event_ring, &b); /* NULL: no events, no stream */
     e->table = t;
     pthread_mutex_init(&e->progress_lock, NULL);
     e->refs = 2; /* the table's and the caller's */

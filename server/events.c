@@ -24,6 +24,7 @@
 
 #define STREAM_BLOCK 4096  /* bytes MHD asks a stream for at a time */
 #define HANGUP_POLL_MS 100 /* how often parked streams are checked for a client gone */
+#define WAKE_TICK_MS 5     /* how late a parked stream may be resumed after an event */
 
 typedef struct ev_item {
     char *text; /* "id: N\nevent: T\ndata: {...}\n\n" */
@@ -35,6 +36,8 @@ typedef struct ev_stream ev_stream;
 struct ev_ring {
     atomic_int refs;
     pthread_mutex_t lock;
+    ev_budget budget; /* what the kept texts are counted against (held bytes of them) */
+    size_t held;
     size_t cap;
     ev_item *v;      /* event id i is at v[i % cap] while next - i <= cap */
     uint64_t next;   /* id of the next event (the first is 1) */
@@ -50,6 +53,7 @@ struct ev_stream {
     bool suspended;  /* the connection waits for an event or a heartbeat */
     bool heartbeat;  /* a heartbeat is due */
     bool ended;      /* shutdown: end now */
+    bool wake_due;   /* an event came while parked: the heartbeat thread resumes it */
     char *pend;      /* the event being sent (own copy) and how much of it went */
     size_t plen, poff;
     ev_stream *rnext, *rprev; /* in ring->subs */
@@ -65,6 +69,7 @@ struct ev_hub {
     pthread_cond_t wake;
     ev_stream *all;
     uint64_t count;
+    atomic_bool pending; /* some parked stream has wake_due set */
     bool stopping;
     pthread_t beat;
     bool beat_started;
@@ -72,10 +77,11 @@ struct ev_hub {
 
 /* ---- rings ---- */
 
-ev_ring *ev_ring_new(size_t cap)
+ev_ring *ev_ring_new(size_t cap, const ev_budget *budget)
 {
     ev_ring *r = calloc(1, sizeof *r);
     if (!r) return NULL;
+    if (budget) r->budget = *budget;
     r->v = calloc(cap ? cap : 1, sizeof *r->v);
     if (!r->v) {
         free(r);
@@ -98,6 +104,7 @@ void ev_ring_release(ev_ring *r)
     if (!r || atomic_fetch_sub(&r->refs, 1) != 1) return;
     for (size_t i = 0; i < r->cap; i++)
         free(r->v[i].text);
+    if (r->held && r->budget.release) r->budget.release(r->budget.ctx, r->held);
     free(r->v);
     pthread_mutex_destroy(&r->lock);
     free(r);
@@ -106,6 +113,7 @@ void ev_ring_release(ev_ring *r)
 /* Resume a suspended stream's connection. Caller holds its ring's lock. */
 static void wake_locked(ev_stream *st)
 {
+    st->wake_due = false;
     if (!st->suspended) return;
     st->suspended = false;
     MHD_resume_connection(st->conn);
@@ -128,17 +136,36 @@ static char *format_event(uint64_t id, const char *type, json_t *data, size_t *l
     return text;
 }
 
+/* Mark r's parked streams for the heartbeat thread to resume: at most one resume per stream
+ * per WAKE_TICK_MS however many events come (a resume is a system call and a poll cycle of
+ * MHD's; one per event cost a reader at every rupture most of the step's time). */
+static void wake_soon_locked(ev_ring *r)
+{
+    for (ev_stream *st = r->subs; st; st = st->rnext)
+        if (st->suspended && !st->wake_due) {
+            st->wake_due = true;
+            atomic_store(&st->hub->pending, true);
+        }
+}
+
 static void push_locked(ev_ring *r, const char *type, json_t *data)
 {
     size_t len = 0;
     char *text = format_event(r->next, type, data, &len);
+    /* the kept texts count against the budget: an event that does not fit is a hole */
+    if (text && r->budget.reserve && r->budget.reserve(r->budget.ctx, len)) {
+        free(text);
+        text = NULL;
+    }
     ev_item *it = &r->v[r->next % r->cap];
+    if (it->text && r->budget.release) r->budget.release(r->budget.ctx, it->len);
+    if (it->text) r->held -= it->len;
     free(it->text);
     it->text = text; /* NULL: a hole, read as an overrun */
-    it->len = len;
+    it->len = text ? len : 0;
+    r->held += it->len;
     r->next++;
-    for (ev_stream *st = r->subs; st; st = st->rnext)
-        wake_locked(st);
+    wake_soon_locked(r);
 }
 
 void ev_ring_push(ev_ring *r, const char *type, json_t *data)
@@ -380,15 +407,26 @@ static void end_hung_up_locked(ev_hub *h)
     }
 }
 
-/* Every HANGUP_POLL_MS, end the streams whose clients have gone; every heartbeat interval,
+/* Resume the parked streams an event came for. Caller holds the hub lock. */
+static void resume_due_locked(ev_hub *h)
+{
+    for (ev_stream *st = h->all; st; st = st->hnext) {
+        pthread_mutex_lock(&st->ring->lock);
+        if (st->wake_due) wake_locked(st);
+        pthread_mutex_unlock(&st->ring->lock);
+    }
+}
+
+/* Every WAKE_TICK_MS while streams are open, resume those an event came for; every
+ * HANGUP_POLL_MS, end the streams whose clients have gone; every heartbeat interval,
  * wake each idle stream to send a comment (proxies keep it). */
 static void *beat_thread(void *arg)
 {
     ev_hub *h = arg;
     pthread_mutex_lock(&h->lock);
-    uint64_t ms = h->cfg->event_heartbeat_ms, since = 0;
+    uint64_t ms = h->cfg->event_heartbeat_ms, since = 0, since_hangup = 0;
     while (!h->stopping) {
-        uint64_t tick = ms < HANGUP_POLL_MS ? ms : HANGUP_POLL_MS;
+        uint64_t tick = h->count ? WAKE_TICK_MS : ms < HANGUP_POLL_MS ? ms : HANGUP_POLL_MS;
         struct timespec ts;
         clock_gettime(CLOCK_REALTIME, &ts);
         ts.tv_sec += (time_t)(tick / 1000);
@@ -401,7 +439,12 @@ static void *beat_thread(void *arg)
         while (!h->stopping && rc != ETIMEDOUT)
             rc = pthread_cond_timedwait(&h->wake, &h->lock, &ts);
         if (h->stopping) break;
-        end_hung_up_locked(h);
+        if (atomic_exchange(&h->pending, false)) resume_due_locked(h);
+        since_hangup += tick;
+        if (since_hangup >= HANGUP_POLL_MS) {
+            since_hangup = 0;
+            end_hung_up_locked(h);
+        }
         since += tick;
         if (since < ms) continue;
         since = 0;

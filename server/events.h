@@ -1,7 +1,8 @@
 /* events.h -- live progress as Server-Sent Events: a bounded ring of recent events per
  * session, and the streams (GET .../events) that follow one.
  *
- * A step's thread only appends to its session's ring and wakes the streams suspended on it;
+ * A step's thread only appends to its session's ring and marks the streams suspended on it,
+ * which the heartbeat thread resumes within a few milliseconds (one resume for many events);
  * it never waits for a reader. Each stream is an MHD callback response that pulls from the
  * ring at its own pace, one event at a time (its only buffer), and suspends its connection
  * when it has caught up. A reader that falls more than the ring behind (or reconnects with an
@@ -21,8 +22,18 @@
 typedef struct ev_ring ev_ring;
 typedef struct ev_hub ev_hub;
 
-/* A ring keeping the last cap events, with one reference held by the caller. NULL on ENOMEM. */
-ev_ring *ev_ring_new(size_t cap);
+/* What a ring's kept event texts are counted against: reserve(ctx, bytes) returns 0, or
+ * nonzero when they do not fit (the event is then dropped, read as an overrun: a "reset");
+ * release(ctx, bytes) gives bytes back (also when the ring goes). */
+typedef struct ev_budget {
+    int (*reserve)(void *ctx, size_t bytes);
+    void (*release)(void *ctx, size_t bytes);
+    void *ctx;
+} ev_budget;
+
+/* A ring keeping the last cap events, counted against budget (NULL: nothing), with one
+ * reference held by the caller. NULL on ENOMEM. */
+ev_ring *ev_ring_new(size_t cap, const ev_budget *budget);
 void ev_ring_retain(ev_ring *r);
 void ev_ring_release(ev_ring *r); /* NULL is a no-op */
 /* Append an event of type with data (stolen; an object) and wake its streams. An event that

@@ -753,10 +753,27 @@ static void announce_chunk(session *s, ev_ring *ev, json_t *progress, size_t *po
     ev_ring_push(ev, "progress", progress);
 }
 
+static int budget_reserve(void *ctx, size_t bytes)
+{
+    return sess_table_reserve_bytes(ctx, bytes) == SESS_OK ? 0 : -1;
+}
+
+static void budget_release(void *ctx, size_t bytes)
+{
+    sess_table_unreserve_bytes(ctx, bytes);
+}
+
+void sess_table_event_budget(sess_table *t, ev_budget *out)
+{
+    *out = (ev_budget){budget_reserve, budget_release, t};
+}
+
 ev_ring *sess_events(sess_table *t, session *s)
 {
+    ev_budget b;
+    sess_table_event_budget(t, &b);
     pthread_mutex_lock(&s->lock);
-    if (!s->events && !s->removed) s->events = ev_ring_new((size_t)t->cfg->event_ring);
+    if (!s->events && !s->removed) s->events = ev_ring_new((size_t)t->cfg->event_ring, &b);
     ev_ring *ev = s->removed ? NULL : s->events;
     if (ev) ev_ring_retain(ev);
     pthread_mutex_unlock(&s->lock);

@@ -167,6 +167,9 @@ const json_t *sess_provenance(const session *s);
  * releases (ev_ring_release); NULL once s is removed or on allocation failure. */
 struct ev_ring;
 struct ev_ring *sess_events(sess_table *t, session *s);
+/* The memory budget as event rings count their kept events against it (events.h). */
+struct ev_budget;
+void sess_table_event_budget(sess_table *t, struct ev_budget *out);
 /* Totals for metrics: sessions per class name and bytes in use. */
 size_t sess_table_count(sess_table *t, const char *model_name);
 size_t sess_table_memory(sess_table *t);

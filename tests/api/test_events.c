@@ -557,7 +557,14 @@ static void test_stream_fairness(void)
     sse v[5];
     for (int i = 0; i < 5; i++)
         CHECK(sse_open(&v[i], d.port, pa, NULL, NULL) == 0 && v[i].status == 200);
-    CHECK(http_call(d.url, "GET", pa, NULL, NULL, &r) == 0);
+    /* the connections of the calls before may not be closed on the server's side yet:
+     * until they are, a sixth connection is refused whole (--max-connections-per-address) */
+    int rc = -1;
+    for (int i = 0; i < 100 && rc != 0; i++) {
+        rc = http_call(d.url, "GET", pa, NULL, NULL, &r);
+        if (rc) sleep_ms(20);
+    }
+    CHECK(rc == 0);
     check_problem(&r, 503, "a sixth stream from one address");
     CHECK(strstr(r.body ? r.body : "", "max-connections-per-address = 6") != NULL);
     test_resp_free(&r);

@@ -139,10 +139,12 @@ static int run_replica(const ens_spec *s, uint64_t r, double *row, bool *cancell
         row[i] = NAN;
     model_params p = s->params;
     p.seed = ens_replica_seed(s->params.seed, r);
+    p.cancel = s->cancel; /* a long build (Lloyd) stops too */
     model *m = NULL;
     recorder *rec = NULL;
     int rc = model_create(s->cls, &p, &m, err);
-    if (rc) return rc;
+    if (rc == MODEL_ECANCELLED) *cancelled = true;
+    if (rc) return rc == MODEL_ECANCELLED ? MODEL_OK : rc;
     rc = rec_new(s->times, s->ntimes, s->kmax, &rec, err);
     if (!rc) rc = rec_set_stats(rec, s->stats, s->nstats, err);
     if (rc) goto done;

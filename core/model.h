@@ -70,6 +70,9 @@ typedef struct model_params {
     uint64_t seed;
     const model_option_value *opts;
     size_t nopts;
+    /* Polled by the long parts of a build (between Lloyd iterations): set, model_create
+     * stops with MODEL_ECANCELLED and makes nothing. NULL: never. */
+    const atomic_bool *cancel;
 } model_params;
 
 /* ---- queries ---- */

@@ -1,6 +1,8 @@
 /* h_sessions.c -- handlers for the session collection and items: create, list, get, delete. */
-#define _GNU_SOURCE /* POLLRDHUP */
+#define _GNU_SOURCE /* POLLRDHUP, gettid */
 #include <poll.h>
+#include <sys/resource.h>
+#include <unistd.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -39,16 +41,27 @@ typedef struct create_job {
     size_t series_bytes;
 } create_job;
 
-static void *create_thread(void *arg)
+/* Build j's model (then wake its request): stopped at shutdown between Lloyd iterations. */
+static void *build(create_job *j)
 {
-    create_job *j = arg;
     sess_table *t = j->r->server->table;
+    j->pb.p.cancel = sess_table_stop_flag(t);
     double t0 = sess_now();
     j->rc = model_create(j->cls, &j->pb.p, &j->m, &j->me);
     j->build_s = sess_now() - t0;
+    /* no longer an operation before its answer (a client's next create is not refused);
+     * shutdown still waits for the answer (http_drain: the request is waiting) */
+    sess_table_build_end(t);
     http_wake(j->r); /* from here on j and its request may be gone */
-    sess_table_job_end(t);
     return NULL;
+}
+
+/* A build's own thread, at the steps' nice (it is an operation: queries go first). */
+static void *create_thread(void *arg)
+{
+    create_job *j = arg;
+    setpriority(PRIO_PROCESS, (id_t)gettid(), (int)j->r->server->cfg.step_nice);
+    return build(j);
 }
 
 /* True if the client of r has closed its connection (checked before a create is kept). */
@@ -73,7 +86,10 @@ static enum MHD_Result create_answer(http_req *r)
     model_summary sum;
     if (j->rc) {
         sess_table_unreserve(sv->table, r->user, j->bytes);
-        if (j->rc == MODEL_ENOMEM)
+        if (j->rc == MODEL_ECANCELLED)
+            res = http_problem(r, 503, "limit-exceeded",
+                               "the server is stopping: the build was stopped (%s)", j->me.msg);
+        else if (j->rc == MODEL_ENOMEM)
             res = http_problem(r, 503, "out-of-memory", "%s", j->me.msg);
         else
             res = http_problem(r, 422, j->rc == MODEL_ELIMIT ? "limit-exceeded" : "invalid-field",
@@ -188,8 +204,18 @@ static enum MHD_Result create_from(http_req *r, json_t *body)
         sess_table_unreserve(sv->table, r->user, bytes);
         return sent;
     }
+    if (sess_table_build_begin(sv->table) != SESS_OK) {
+        series_free(ser);
+        jm_params_free(&pb);
+        sess_table_unreserve(sv->table, r->user, bytes);
+        return http_problem(r, 503, "limit-exceeded",
+                            "max-operations = %llu steps and builds are running (or the server "
+                            "is stopping)",
+                            (unsigned long long)sv->cfg.max_operations);
+    }
     create_job *j = calloc(1, sizeof *j);
     if (!j) {
+        sess_table_build_end(sv->table);
         series_free(ser);
         jm_params_free(&pb);
         sess_table_unreserve(sv->table, r->user, bytes);
@@ -213,10 +239,9 @@ static enum MHD_Result create_from(http_req *r, json_t *body)
     pthread_attr_t at;
     pthread_attr_init(&at);
     pthread_attr_setdetachstate(&at, PTHREAD_CREATE_DETACHED);
-    sess_table_job_begin(sv->table);
     int rc = pthread_create(&th, &at, create_thread, j);
     pthread_attr_destroy(&at);
-    if (rc) create_thread(j); /* no thread to be had: build it here */
+    if (rc) build(j); /* no thread to be had: build it here */
     return http_wait(r, create_answer);
 }
 

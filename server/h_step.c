@@ -187,7 +187,8 @@ static enum MHD_Result step(http_req *r, session *s, json_t *body)
                             "session '%s' is running a step; poll it or cancel it", sess_id(s));
     case SESS_EOPS:
         return http_problem(r, 503, "limit-exceeded",
-                            "max-operations = %llu steps are running (or the server is stopping)",
+                            "max-operations = %llu steps and builds are running (or the server "
+                            "is stopping)",
                             (unsigned long long)sv->cfg.max_operations);
     default:
         return http_problem(r, 503, "out-of-memory", "could not start the step");

@@ -99,7 +99,9 @@ struct sess_table {
     uint64_t reserved_sessions; /* reserved or inserted */
     size_t reserved_bytes;
     uint64_t running;
-    uint64_t jobs; /* creates being built */
+    uint64_t jobs;           /* work off the HTTP workers shutdown waits for (builds, renders) */
+    uint64_t builds;         /* creates being built: operations too (max_operations) */
+    atomic_bool stop_builds; /* set at shutdown: builds polling it stop (model_params.cancel) */
     bool stopping;
     sess_step_hook hook;
     void *hook_ctx;
@@ -119,6 +121,7 @@ sess_table *sess_table_new(const srv_config *cfg)
     sess_table *t = calloc(1, sizeof *t);
     if (!t) return NULL;
     t->cfg = cfg;
+    atomic_init(&t->stop_builds, false);
     pthread_mutex_init(&t->lock, NULL);
     pthread_cond_init(&t->ops_idle, NULL);
     return t;
@@ -933,10 +936,10 @@ sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess
     pthread_mutex_lock(&t->lock);
     pthread_mutex_lock(&s->lock);
     /* a busy session is the client's conflict (409) whatever the server's load */
-    sess_status st = s->removed                                            ? SESS_ENOTFOUND
-                     : s->busy || s->attaching                             ? SESS_EBUSY
-                     : t->stopping || t->running >= t->cfg->max_operations ? SESS_EOPS
-                                                                           : SESS_OK;
+    sess_status st = s->removed                ? SESS_ENOTFOUND
+                     : s->busy || s->attaching ? SESS_EBUSY
+                     : t->stopping || t->running + t->builds >= t->cfg->max_operations ? SESS_EOPS
+                                                                                       : SESS_OK;
     if (st != SESS_OK) {
         pthread_mutex_unlock(&s->lock);
         pthread_mutex_unlock(&t->lock);
@@ -984,6 +987,32 @@ void sess_table_wait_idle(sess_table *t)
     while (t->running || t->jobs)
         pthread_cond_wait(&t->ops_idle, &t->lock);
     pthread_mutex_unlock(&t->lock);
+}
+
+sess_status sess_table_build_begin(sess_table *t)
+{
+    pthread_mutex_lock(&t->lock);
+    bool full = t->stopping || t->running + t->builds >= t->cfg->max_operations;
+    if (!full) {
+        t->builds++;
+        t->jobs++;
+    }
+    pthread_mutex_unlock(&t->lock);
+    return full ? SESS_EOPS : SESS_OK;
+}
+
+void sess_table_build_end(sess_table *t)
+{
+    pthread_mutex_lock(&t->lock);
+    t->builds--;
+    t->jobs--;
+    pthread_cond_broadcast(&t->ops_idle);
+    pthread_mutex_unlock(&t->lock);
+}
+
+const atomic_bool *sess_table_stop_flag(sess_table *t)
+{
+    return &t->stop_builds;
 }
 
 void sess_table_job_begin(sess_table *t)
@@ -1050,6 +1079,7 @@ void sess_table_cancel_all(sess_table *t)
 {
     pthread_mutex_lock(&t->lock);
     t->stopping = true;
+    atomic_store(&t->stop_builds, true);
     for (size_t i = 0; i < t->n; i++)
         atomic_store(&t->v[i]->cancel, true);
     pthread_mutex_unlock(&t->lock);

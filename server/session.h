@@ -186,8 +186,14 @@ typedef void (*sess_done_fn)(void *ctx, const sess_view *end);
  * SESS_EOPS over max_operations or while stopping, SESS_ENOMEM if no thread could start. */
 sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess_done_fn done,
                       void *ctx);
-/* Count work done off the HTTP workers that is not a step (a create being built), so that
- * shutdown waits for it. */
+/* A create being built counts as an operation: SESS_EOPS over max_operations (steps and
+ * builds together) or while stopping; else SESS_OK and build_end once it is built. Its
+ * model_params.cancel is sess_table_stop_flag, set by sess_table_cancel_all. */
+sess_status sess_table_build_begin(sess_table *t);
+void sess_table_build_end(sess_table *t);
+const atomic_bool *sess_table_stop_flag(sess_table *t);
+/* Count other work done off the HTTP workers (an answer being rendered), so that shutdown
+ * waits for it. */
 void sess_table_job_begin(sess_table *t);
 void sess_table_job_end(sess_table *t);
 /* Wait until no operation or job runs (after sess_table_cancel_all, at shutdown). */

@@ -10,11 +10,12 @@
 
 enum {
     MODEL_OK = 0,
-    MODEL_EINVAL = 1,   /* an option or request value is invalid (client error) */
-    MODEL_ENOMEM = 2,   /* allocation failed; the instance (if any) is unchanged */
-    MODEL_ELIMIT = 3,   /* over a model limit (e.g. cells for this preset) */
-    MODEL_ENOTSUP = 4,  /* the model or instance lacks this feature (e.g. SVG) */
-    MODEL_ENUMERIC = 5, /* numerical failure; the instance keeps its last good state */
+    MODEL_EINVAL = 1,     /* an option or request value is invalid (client error) */
+    MODEL_ENOMEM = 2,     /* allocation failed; the instance (if any) is unchanged */
+    MODEL_ELIMIT = 3,     /* over a model limit (e.g. cells for this preset) */
+    MODEL_ENOTSUP = 4,    /* the model or instance lacks this feature (e.g. SVG) */
+    MODEL_ENUMERIC = 5,   /* numerical failure; the instance keeps its last good state */
+    MODEL_ECANCELLED = 6, /* a build saw its cancel flag set (model_params.cancel): none made */
 };
 
 typedef struct model_error {

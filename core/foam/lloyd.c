@@ -44,6 +44,12 @@ static void centroid_sites(const dcel *d, int32_t *x, int32_t *y)
 int lloyd_generate(uint32_t n, rng *r, dcel_domain dom, uint32_t iters, bool geometry, dcel **out,
                    char *msg, size_t msglen)
 {
+    return lloyd_generate_cancel(n, r, dom, iters, geometry, NULL, out, msg, msglen);
+}
+
+int lloyd_generate_cancel(uint32_t n, rng *r, dcel_domain dom, uint32_t iters, bool geometry,
+                          const atomic_bool *cancel, dcel **out, char *msg, size_t msglen)
+{
     *out = NULL;
     dcel *d;
     int rc = vor_generate_rng(n, r, dom, iters > 0 || geometry, &d, msg, msglen);
@@ -57,6 +63,11 @@ int lloyd_generate(uint32_t n, rng *r, dcel_domain dom, uint32_t iters, bool geo
         snprintf(msg, msglen, "out of memory for the Lloyd sites");
     }
     for (uint32_t it = 0; !rc && it < iters; it++) {
+        if (cancel && atomic_load(cancel)) {
+            rc = MODEL_ECANCELLED;
+            snprintf(msg, msglen, "cancelled after %u of %u Lloyd iterations", it, iters);
+            break;
+        }
         centroid_sites(d, x, y);
         dcel_free(d);
         d = NULL;

@@ -4,6 +4,7 @@
 #ifndef FOAM_LLOYD_H
 #define FOAM_LLOYD_H
 
+#include <stdatomic.h>
 #include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -23,5 +24,9 @@
  * with *out = NULL and msg set on failure. */
 int lloyd_generate(uint32_t n, rng *r, dcel_domain dom, uint32_t iters, bool geometry, dcel **out,
                    char *msg, size_t msglen);
+/* The same, polling cancel (NULL: never) before each iteration: set, it stops with
+ * MODEL_ECANCELLED (within one diagram's build). */
+int lloyd_generate_cancel(uint32_t n, rng *r, dcel_domain dom, uint32_t iters, bool geometry,
+                          const atomic_bool *cancel, dcel **out, char *msg, size_t msglen);
 
 #endif

@@ -198,7 +198,8 @@ static int build_start(const model_params *p, rng *r, dcel_domain dom, bool geom
         return snprintf(msg, msglen, "network: at most %u cells", NET_CELLS_MAX), MODEL_ELIMIT;
     /* voronoi: one stream, the sites are drawn first, then the ruptures */
     if (strcmp(p->preset, "voronoi") == 0)
-        return lloyd_generate((uint32_t)p->cells, r, dom, lloyd, geometry, d, msg, msglen);
+        return lloyd_generate_cancel((uint32_t)p->cells, r, dom, lloyd, geometry, p->cancel, d, msg,
+                                     msglen);
     if (strchr(p->preset, '.'))
         return tiling_build(p->preset, (uint32_t)p->cells, dom, geometry, d, msg, msglen);
     return lat_hex((uint32_t)p->cells, dom, geometry, d, msg, msglen);

@@ -300,8 +300,107 @@ static void test_huge_time_count(void)
     CHECK(daemon_stop(&D) == 0);
 }
 
+/* A connection that sends POST path with body and reads nothing yet. -1 on failure. */
+static int raw_post(int port, const char *path, const char *body)
+{
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    char req[1024];
+    int n = snprintf(req, sizeof req,
+                     "POST %s HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+                     "Content-Length: %zu\r\n\r\n%s",
+                     path, strlen(body), body);
+    if (fd < 0 || connect(fd, (struct sockaddr *)&a, sizeof a) ||
+        send(fd, req, (size_t)n, 0) != n) {
+        if (fd >= 0) close(fd);
+        return -1;
+    }
+    return fd;
+}
+
+/* A state's "state" member after polling until it is not queued or running (at most ~30 s,
+ * a bound on the wait, not a timing check). */
+static void wait_state(const char *base, const char *path, char *st, size_t cap)
+{
+    snprintf(st, cap, "gone");
+    for (int i = 0; i < 3000; i++) {
+        test_resp r;
+        if (http_call(base, "GET", path, NULL, NULL, &r) == 0 && r.json)
+            snprintf(st, cap, "%s", jstr(r.json, "state"));
+        test_resp_free(&r);
+        if (strcmp(st, "queued") && strcmp(st, "running")) return;
+        sleep_ms(10);
+    }
+}
+
+/* A foam build (10^5 Voronoi sites and 100 Lloyd iterations: 101 diagrams) is an operation:
+ * it counts in --max-operations, and SIGTERM stops it between two iterations: the daemon
+ * exits within a few diagrams' time (measured first, with "lloyd": 1), not a hundred, the
+ * create answered 503. An ensemble cancelled while its replica's foam is being built ends as
+ * promptly. */
+static void test_builds_stop(void)
+{
+    const char *slow = "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":100000,"
+                       "\"lloyd\":100}";
+    test_daemon d;
+    const char *args[] = {"--max-operations", "1", NULL};
+    CHECK(daemon_start(&d, args, NULL) == 0);
+    char id[32];
+    double t2 = now_s(); /* two diagrams */
+    create_at(d.url, "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":100000,\"lloyd\":1}",
+              id);
+    t2 = now_s() - t2;
+    double bound = 5 * t2 + 2; /* the build in flight, one more diagram, the shutdown */
+    create_at(d.url, "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000}", id);
+    int fd = raw_post(d.port, "/v1/sessions", slow);
+    CHECK(fd >= 0);
+    long st = -1;
+    for (int i = 0; i < 500 && st != 503; i++) { /* once the build has started */
+        st = step_at(d.url, id, "{\"ruptures\":10}");
+        if (st != 503) sleep_ms(10);
+    }
+    CHECKF(st == 503, "a step beside a build with --max-operations 1: %ld", st);
+    double t0 = now_s();
+    CHECK(daemon_stop(&d) == 0);
+    double dt = now_s() - t0;
+    CHECKF(dt < bound, "SIGTERM during a build: the daemon took %.1f s to exit (bound %.1f s)", dt,
+           bound);
+    char reply[2048] = "";
+    ssize_t n = readable(fd, 1000) ? recv(fd, reply, sizeof reply - 1, 0) : -1;
+    if (n > 0) reply[n] = '\0';
+    CHECKF(strncmp(reply, "HTTP/1.1 503", 12) == 0 && strstr(reply, "stopping"),
+           "the create's answer: %.200s", reply);
+    close(fd);
+    printf("SIGTERM during a Lloyd build: exit after %.2f s (two diagrams take %.2f s)\n", dt, t2);
+
+    CHECK(daemon_start(&d, NULL, NULL) == 0);
+    test_resp r;
+    CHECK(http_call(d.url, "POST", "/v1/ensembles",
+                    "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":100000,"
+                    "\"lloyd\":100,\"replicas\":2,\"times\":[0]}",
+                    NULL, &r) == 0);
+    CHECKF(r.status == 202, "create: %ld", r.status);
+    char path[96], state[32];
+    snprintf(path, sizeof path, "/v1/ensembles/%s", r.json ? jstr(r.json, "id") : "");
+    test_resp_free(&r);
+    sleep_ms(300); /* its first replica's foam is being built */
+    char cancel[128];
+    snprintf(cancel, sizeof cancel, "%s/cancel", path);
+    t0 = now_s();
+    CHECK(http_call(d.url, "POST", cancel, "{}", NULL, &r) == 0 && r.status == 202);
+    test_resp_free(&r);
+    wait_state(d.url, path, state, sizeof state);
+    dt = now_s() - t0;
+    CHECKF(strcmp(state, "cancelled") == 0 && dt < bound,
+           "ensemble cancelled during a build: %s after %.1f s (bound %.1f s)", state, dt, bound);
+    printf("ensemble cancelled during a Lloyd build: cancelled after %.2f s\n", dt);
+    CHECK(daemon_stop(&d) == 0);
+}
+
 int main(void)
 {
+    test_builds_stop();
     test_huge_time_count();
     test_snapshot_over_budget();
     test_result_readers();

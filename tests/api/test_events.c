@@ -562,7 +562,10 @@ static void test_stream_fairness(void)
     int rc = -1;
     for (int i = 0; i < 100 && rc != 0; i++) {
         rc = http_call(d.url, "GET", pa, NULL, NULL, &r);
-        if (rc) sleep_ms(20);
+        if (rc) {
+            test_resp_free(&r);
+            sleep_ms(20);
+        }
     }
     CHECK(rc == 0);
     check_problem(&r, 503, "a sixth stream from one address");

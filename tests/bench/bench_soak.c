@@ -5,6 +5,14 @@
  * own sessions and waits for each step), so any other status is an error. Per interval it
  * prints the requests done by kind, the errors, the daemon's RSS (/proc/PID/status) and the
  * sessions it holds; at the end a verdict on the RSS between the second interval and the end.
+ *
+ * One more client is hostile: it records a large series (about 11 MB of JSON) and has
+ * HOSTILE_READERS connections ask for that series, its CSV and the session list and never
+ * read, a few seconds at a time. A prober asks for health and steps a small session of its
+ * own every PROBE_MS. Each line also gives the largest RSS seen against the daemon's
+ * --memory-budget (BUDGET) + 64 MB + 1 MB per connection the benchmark may hold open, and
+ * the prober's p99 latencies; the verdict at the end checks RSS within that bound, health p99
+ * under 50 ms and the small step answered within 2 s.
  * Meant for an ASan build of foamd (leaks are reported when it exits; exit status 1 then).
  * Usage: bench_soak FOAMD [SECONDS [CLIENTS [INTERVAL]]]   (default 600 4 60) */
 #define _GNU_SOURCE /* memmem */
@@ -28,11 +36,15 @@
 #define MAX_CLIENTS 64
 #define MAX_INTERVALS 10000
 #define EVENT_WAIT_MS 10000 /* bound on the wait for an event stream's head */
+#define BUDGET 200000000    /* foamd's --memory-budget */
+#define HOSTILE_READERS 16  /* stalled readers the hostile client holds at a time */
+#define PROBE_MS 20         /* between two of the prober's requests */
+#define MAX_PROBES 200000
 
 /* The kinds of request counted. */
-enum { K_CREATE, K_STEP, K_QUERY, K_EVENTS, K_DELETE, K_ENSEMBLE, NKINDS };
-static const char *const kind_name[NKINDS] = {"create", "step",   "query",
-                                              "events", "delete", "ensemble"};
+enum { K_CREATE, K_STEP, K_QUERY, K_EVENTS, K_DELETE, K_ENSEMBLE, K_HOSTILE, NKINDS };
+static const char *const kind_name[NKINDS] = {"create", "step",     "query",  "events",
+                                              "delete", "ensemble", "hostile"};
 
 static int port;
 static atomic_bool stopping;
@@ -65,6 +77,11 @@ static bool expect(int kind, const char *method, const char *path, const char *b
     if (!out) out = local, cap = sizeof local;
     out[0] = '\0';
     int st = call(method, path, body, out, cap);
+    /* every heavy answer's slot taken (the hostile client's series): retry, as told */
+    for (int i = 0; i < 100 && st == 503 && strstr(out, "max-renders"); i++) {
+        usleep(100000);
+        st = call(method, path, body, out, cap);
+    }
     atomic_fetch_add(&done[kind], 1);
     if (st != want) {
         error(method, path, st, out);
@@ -212,11 +229,119 @@ static void *client(void *arg)
     return NULL;
 }
 
+/* ---- the hostile client and the prober ---- */
+
+/* A connection that sends GET path and never reads (a small receive buffer keeps the answer
+ * in the server); -1 on failure. */
+static int stalled_get(const char *path)
+{
+    int fd = wire_connect("127.0.0.1", port);
+    int small = 4096;
+    char req[256];
+    int n = snprintf(req, sizeof req, "GET %s HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n", path);
+    if (fd < 0) return -1;
+    setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+    if (send(fd, req, (size_t)n, MSG_NOSIGNAL) != n) {
+        close(fd);
+        return -1;
+    }
+    return fd;
+}
+
+static void *hostile(void *arg)
+{
+    (void)arg;
+    char out[1 << 16], id[64], base[96], path[160];
+    for (unsigned round = 0; !atomic_load(&stopping); round++) {
+        char body[256];
+        snprintf(body, sizeof body,
+                 "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":100000,\"seed\":%u,"
+                 "\"record\":{\"every\":0.0001,\"to\":0.9999,\"K\":100}}",
+                 round);
+        if (!expect(K_HOSTILE, "POST", "/v1/sessions", body, 201, out, sizeof out)) {
+            sleep(1);
+            continue;
+        }
+        string_field(out, "id", id, sizeof id);
+        snprintf(base, sizeof base, "/v1/sessions/%s", id);
+        snprintf(path, sizeof path, "%s/step", base);
+        expect(K_HOSTILE, "POST", path, "{\"until_time\":0.9999}", 200, NULL, 0);
+        int fds[HOSTILE_READERS];
+        for (int i = 0; i < HOSTILE_READERS; i++) {
+            static const char *const q[] = {"/series", "/series?format=csv", ""};
+            if (i % 3 == 2)
+                snprintf(path, sizeof path, "/v1/sessions");
+            else
+                snprintf(path, sizeof path, "%s%s", base, q[i % 3]);
+            fds[i] = stalled_get(path);
+            atomic_fetch_add(&done[K_HOSTILE], 1);
+        }
+        for (int i = 0; i < 30 && !atomic_load(&stopping); i++)
+            usleep(100000);
+        for (int i = 0; i < HOSTILE_READERS; i++)
+            if (fds[i] >= 0) close(fds[i]);
+        expect(K_HOSTILE, "DELETE", base, NULL, 204, NULL, 0);
+    }
+    return NULL;
+}
+
+/* The prober's latencies, in seconds. */
+static double health_s[MAX_PROBES], step_s[MAX_PROBES];
+static atomic_size_t nhealth, nstep;
+
+static double p99(double *v, size_t n)
+{
+    if (n == 0) return 0;
+    double *c = malloc(n * sizeof *c);
+    if (!c) return -1;
+    memcpy(c, v, n * sizeof *c);
+    for (size_t i = 1; i < n; i++) /* insertion sort: a few thousand */
+        for (size_t j = i; j > 0 && c[j - 1] > c[j]; j--) {
+            double t = c[j];
+            c[j] = c[j - 1];
+            c[j - 1] = t;
+        }
+    double r = c[(size_t)(0.99 * (double)(n - 1))];
+    free(c);
+    return r;
+}
+
+static void *prober(void *arg)
+{
+    (void)arg;
+    char out[4096], id[64], path[160];
+    if (call("POST", "/v1/sessions", "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":1000}",
+             out, sizeof out) != 201)
+        return NULL;
+    string_field(out, "id", id, sizeof id);
+    snprintf(path, sizeof path, "/v1/sessions/%s/step", id);
+    while (!atomic_load(&stopping)) {
+        double t = wire_now();
+        int st = call("GET", "/v1/health", NULL, out, sizeof out);
+        size_t k = atomic_load(&nhealth);
+        if (st == 200 && k < MAX_PROBES)
+            health_s[k] = wire_now() - t, atomic_store(&nhealth, k + 1);
+        if (st != 200) error("GET", "/v1/health", st, out);
+        t = wire_now();
+        st = call("POST", path, "{\"ruptures\":1}", out, sizeof out);
+        k = atomic_load(&nstep);
+        if (st == 200 && k < MAX_PROBES) step_s[k] = wire_now() - t, atomic_store(&nstep, k + 1);
+        /* an absorbed session (all but 2 cells gone) refuses nothing: steps stay 200 */
+        if (st != 200) error("POST", path, st, out);
+        usleep(PROBE_MS * 1000);
+    }
+    snprintf(path, sizeof path, "/v1/sessions/%s", id);
+    call("DELETE", path, NULL, out, sizeof out);
+    return NULL;
+}
+
 /* ---- the daemon, and what is measured of it ---- */
 
 static pid_t start_foamd(const char *foamd)
 {
-    return foamd_spawn(foamd, NULL, &port, NULL);
+    static const char *const args[] = {"--memory-budget", "200000000", "--max-ensemble-times",
+                                       "100000", NULL};
+    return foamd_spawn(foamd, args, &port, NULL);
 }
 
 /* The daemon's resident set in KiB, from /proc/PID/status (-1 if unreadable). */
@@ -268,10 +393,18 @@ int main(int argc, char **argv)
     printf("%6s", "t_s");
     for (int k = 0; k < NKINDS; k++)
         printf(" %9s", kind_name[k]);
-    printf(" %7s %10s %8s\n", "errors", "rss_kib", "sessions");
-    pthread_t th[MAX_CLIENTS];
+    printf(" %7s %10s %8s %10s %9s %9s\n", "errors", "rss_kib", "sessions", "bound_kib", "health99",
+           "step99");
+    /* the connections the benchmark may hold at once: each client's, the hostile readers and
+     * the hostile and the prober's own */
+    long bound_kib =
+        (BUDGET + (64L << 20) + (long)(clients + HOSTILE_READERS + 2) * (1L << 20)) / 1024;
+    long rss_max = 0;
+    pthread_t th[MAX_CLIENTS + 2];
     for (int i = 0; i < clients; i++)
         pthread_create(&th[i], NULL, client, (void *)(uintptr_t)i);
+    pthread_create(&th[clients], NULL, hostile, NULL);
+    pthread_create(&th[clients + 1], NULL, prober, NULL);
     double t0 = wire_now();
     unsigned long last[NKINDS] = {0};
     bool gone = false;
@@ -297,13 +430,16 @@ int main(int argc, char **argv)
             printf(" %9lu", d - last[k]);
             last[k] = d;
         }
-        printf(" %7lu %10ld %8ld\n", atomic_load(&errors), rss, sessions_held());
+        if (rss > rss_max) rss_max = rss;
+        printf(" %7lu %10ld %8ld %10ld %7.1fms %7.1fms\n", atomic_load(&errors), rss,
+               sessions_held(), bound_kib, 1e3 * p99(health_s, atomic_load(&nhealth)),
+               1e3 * p99(step_s, atomic_load(&nstep)));
         fflush(stdout);
         if (line == 2) rss_second = rss;
         rss_end = rss;
     }
     atomic_store(&stopping, true);
-    for (int i = 0; i < clients; i++)
+    for (int i = 0; i < clients + 2; i++)
         pthread_join(th[i], NULL);
     long held = gone ? -1 : sessions_held();
     if (!gone) {
@@ -324,5 +460,11 @@ int main(int argc, char **argv)
     } else {
         printf("soak: fewer than 2 intervals, no RSS verdict\n");
     }
-    return atomic_load(&errors) || held != 0 || code != 0 ? 1 : 0;
+    double h99 = p99(health_s, atomic_load(&nhealth)), s99 = p99(step_s, atomic_load(&nstep));
+    bool rss_ok = rss_max <= bound_kib, fair = h99 < 0.05 && s99 < 2;
+    printf("soak: largest RSS %ld KiB, bound %ld KiB (budget + 64 MB + 1 MB a connection): %s\n",
+           rss_max, bound_kib, rss_ok ? "within" : "OVER");
+    printf("soak: health p99 %.1f ms (goal < 50), a small step's p99 %.1f ms (goal < 2000): %s\n",
+           1e3 * h99, 1e3 * s99, fair ? "met" : "MISSED");
+    return atomic_load(&errors) || held != 0 || code != 0 || !rss_ok || !fair ? 1 : 0;
 }

@@ -1505,7 +1505,7 @@ components:
         rules: {type: string, enum: [typical, relaxed], description: "which edges may rupture: typical (the paper's rupturable edges) or relaxed (also the atypical reactions of its appendix: isthmus, halo, isthmus neighbours, at walls too; islands stay inside their cell; without geometry) (default typical)"}
         relax_every: {type: integer, minimum: 0, maximum: 1099511627776, description: "with geometry: relax the vertex positions after every this many ruptures (0: never) (default 0)"}
         relax_sweeps: {type: integer, minimum: 1, maximum: 1000, description: "with relax_every: spring (Tutte) sweeps per relaxation, O(cells) each (default 3)"}
-        foam: {$ref: "#/components/schemas/ImportedFoam", description: "import preset (square domain): a measured foam, {\"vertices\": [[x, y], ...], \"cells\": [[i, j, k, ...], ...], \"walls\": [i, ...] (optional)}; the vertices' bounding box (a square or a rectangle) is the domain, its sides the walls (the listed vertices, or those on the box) (1..1000000 cells)"}
+        foam: {oneOf: [{$ref: "#/components/schemas/ImportedFoam"}, {$ref: "#/components/schemas/FoamRef"}], description: "import preset (square domain): a measured foam, {\"vertices\": [[x, y], ...], \"cells\": [[i, j, k, ...], ...], \"walls\": [i, ...] (optional)}; the vertices' bounding box (a square or a rectangle) is the domain, its sides the walls (the listed vertices, or those on the box) (1..1000000 cells)"}
     NetworkCreateSession:
       type: object
       description: "A network session: its preset, size, seed, a recording, and its options."

@@ -298,6 +298,15 @@ paths:
       operationId: getSession
       tags: [sessions]
       summary: One session (its last consistent state, also while a step runs).
+      parameters:
+        - name: include
+          in: query
+          required: false
+          description: >-
+            foam: options carry an imported foam itself; without it (and in lists, step answers
+            and events) a foam option is {sha256, bytes}, the SHA-256 and length of its
+            canonical JSON (as spec_sha256). provenance.spec always refers to it so.
+          schema: {type: string, enum: [foam]}
       responses:
         "200":
           description: The session.
@@ -875,7 +884,11 @@ paths:
         A stream starts with the events after it opened; with Last-Event-ID it resumes after
         that event. The session keeps its last --event-ring events: a client further behind
         gets a "reset" event (data missed_after) and should refetch the session and its series.
-        A comment line is sent on an idle stream every --event-heartbeat-ms.
+        A comment line is sent on an idle stream every --event-heartbeat-ms. Streams are
+        limited in all (--max-event-streams, 503), per user (--max-event-streams-per-user, 429)
+        and per client address (--max-event-streams-per-address, always below
+        --max-connections-per-address, 503); a stream whose client has gone frees its slot
+        within a fraction of a second.
       security: [{bearer: []}, {}]
       parameters:
         - name: Last-Event-ID
@@ -896,6 +909,7 @@ paths:
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "429": {$ref: "#/components/responses/TooManyRequests"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
     head:
       operationId: headGetSessionEvents
@@ -1307,8 +1321,9 @@ paths:
       summary: Live progress of the ensemble as Server-Sent Events.
       description: >-
         A text/event-stream with an id on every event and a JSON data line: "progress" after
-        each replica (the ensemble's state, as GET /v1/ensembles/{id}: replicas_done,
-        eta_seconds, ...), "end" with the final state, then "closed", and the stream ends. A
+        each replica (the ensemble's state, as GET /v1/ensembles/{id} but without provenance:
+        replicas_done, eta_seconds, ...), "end" with the final state (with provenance), then
+        "closed", and the stream ends. A
         stream opened without Last-Event-ID starts from the oldest event kept (--event-ring);
         with it, after that event; a client further behind gets a "reset" event.
       security: [{bearer: []}, {}]
@@ -1331,6 +1346,7 @@ paths:
         "413": {$ref: "#/components/responses/ContentTooLarge"}
         "415": {$ref: "#/components/responses/UnsupportedMediaType"}
         "421": {$ref: "#/components/responses/MisdirectedRequest"}
+        "429": {$ref: "#/components/responses/TooManyRequests"}
         "503": {$ref: "#/components/responses/ServiceUnavailable"}
     head:
       operationId: headGetEnsembleEvents
@@ -1482,7 +1498,7 @@ components:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
     TooManyRequests:
-      description: The per-user limit (--max-sessions-per-user, sessions and ensembles together) is reached.
+      description: A per-user limit is reached (--max-sessions-per-user, sessions and ensembles together; --max-event-streams-per-user on the event routes).
       content:
         application/problem+json:
           schema: {$ref: "#/components/schemas/Problem"}
@@ -1661,7 +1677,7 @@ components:
         spec:
           type: object
           additionalProperties: true
-          description: "Free-form: the create request (session or ensemble) exactly as received; the seed used is beside it (chosen by the daemon when the spec has none)."
+          description: "Free-form: the create request (session or ensemble) exactly as received, except that an option of type foam is a FoamRef to it (the foam itself is in GET /v1/sessions/{id}?include=foam, and in an ensemble's result); the seed used is beside it (chosen by the daemon when the spec has none)."
         spec_sha256:
           type: string
           pattern: "^[0-9a-f]{64}$"
@@ -1869,7 +1885,7 @@ components:
         rules: {type: string, enum: [typical, relaxed], description: "which edges may rupture: typical (the paper's rupturable edges) or relaxed (also the atypical reactions of its appendix: isthmus, halo, isthmus neighbours, at walls too; islands stay inside their cell; without geometry) (default typical)"}
         relax_every: {type: integer, minimum: 0, maximum: 1099511627776, description: "with geometry: relax the vertex positions after every this many ruptures (0: never) (default 0)"}
         relax_sweeps: {type: integer, minimum: 1, maximum: 1000, description: "with relax_every: spring (Tutte) sweeps per relaxation, O(cells) each (default 3)"}
-        foam: {$ref: "#/components/schemas/ImportedFoam", description: "import preset (square domain): a measured foam, {\"vertices\": [[x, y], ...], \"cells\": [[i, j, k, ...], ...], \"walls\": [i, ...] (optional)}; the vertices' bounding box (a square or a rectangle) is the domain, its sides the walls (the listed vertices, or those on the box) (1..1000000 cells)"}
+        foam: {oneOf: [{$ref: "#/components/schemas/ImportedFoam"}, {$ref: "#/components/schemas/FoamRef"}], description: "import preset (square domain): a measured foam, {\"vertices\": [[x, y], ...], \"cells\": [[i, j, k, ...], ...], \"walls\": [i, ...] (optional)}; the vertices' bounding box (a square or a rectangle) is the domain, its sides the walls (the listed vertices, or those on the box) (1..1000000 cells)"}
     NetworkCreateSession:
       type: object
       description: "A network session: its preset, size, seed, a recording, and its options."
@@ -2044,6 +2060,18 @@ components:
         t_gel_error: {type: number, description: "its error bound, -1 until known"}
         t_loss_onset: {type: number}
         fft_floor: {type: number}
+    FoamRef:
+      type: object
+      description: >-
+        An imported foam as answers refer to it (a session's options unless GET
+        /v1/sessions/{id}?include=foam, its provenance.spec, lists, step answers, events): the
+        SHA-256 and length of its canonical JSON (compact, keys sorted, reals to 17 digits, as
+        spec_sha256). The foam is kept once, in the session's options.
+      required: [sha256, bytes]
+      additionalProperties: false
+      properties:
+        sha256: {type: string, pattern: "^[0-9a-f]{64}$"}
+        bytes: {type: integer, minimum: 1}
     ImportedFoam:
       type: object
       description: >-

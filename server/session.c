@@ -20,6 +20,7 @@
 #include "events.h"
 #include "jsonmodel.h"
 #include "jsonsession.h"
+#include "provenance.h"
 #include "series.h"
 
 #define MAX_DIAG 64    /* diagnostics fields a session reports */
@@ -50,10 +51,11 @@ struct session {
     model *m;
     char preset[32];
     uint64_t seed;
-    json_t *options;    /* the model options as given at creation */
-    json_t *provenance; /* provenance.c's object, set at creation, never changed */
-    size_t reserved;    /* bytes reserved from the memory budget */
-    double created;     /* wall clock, seconds since the epoch */
+    json_t *options;       /* the model options as given at creation */
+    json_t *options_brief; /* options with large inputs as references (prov_brief), or NULL */
+    json_t *provenance;    /* provenance.c's object, set at creation, never changed */
+    size_t reserved;       /* bytes reserved from the memory budget */
+    double created;        /* wall clock, seconds since the epoch */
 
     pthread_mutex_t lock;
     bool busy;          /* an operation owns the model */
@@ -97,7 +99,9 @@ struct sess_table {
     uint64_t reserved_sessions; /* reserved or inserted */
     size_t reserved_bytes;
     uint64_t running;
-    uint64_t jobs; /* creates being built */
+    uint64_t jobs;           /* work off the HTTP workers shutdown waits for (builds, renders) */
+    uint64_t builds;         /* creates being built: operations too (max_operations) */
+    atomic_bool stop_builds; /* set at shutdown: builds polling it stop (model_params.cancel) */
     bool stopping;
     sess_step_hook hook;
     void *hook_ctx;
@@ -117,6 +121,7 @@ sess_table *sess_table_new(const srv_config *cfg)
     sess_table *t = calloc(1, sizeof *t);
     if (!t) return NULL;
     t->cfg = cfg;
+    atomic_init(&t->stop_builds, false);
     pthread_mutex_init(&t->lock, NULL);
     pthread_cond_init(&t->ops_idle, NULL);
     return t;
@@ -216,6 +221,7 @@ static void session_destroy(session *s)
     series_free(s->series);
     model_free(s->m);
     json_decref(s->options);
+    json_decref(s->options_brief);
     json_decref(s->provenance);
     json_decref(s->snap_diag);
     model_hist_free(&s->snap_hist);
@@ -306,7 +312,15 @@ static session *insert(sess_table *t, const char *id, const char *user, const mo
         s->cls = cls;
         s->m = m;
         s->seed = seed;
+        /* a large input (an imported foam) is kept once: in the options; answers refer to
+         * it by its hash unless asked for it (sess_view_get_full) */
+        json_t *pb = provenance ? prov_brief_spec(cls, provenance) : NULL;
+        if (pb) {
+            json_decref(provenance);
+            provenance = pb;
+        }
         s->options = options;
+        s->options_brief = prov_brief(cls, options);
         s->provenance = provenance;
         s->reserved = bytes;
         s->created = (double)time(NULL);
@@ -399,7 +413,7 @@ const model_class *sess_class(const session *s)
 }
 
 /* Fill v from s; the caller holds s->lock. */
-static int view_locked(session *s, sess_view *v)
+static int view_locked(session *s, sess_view *v, bool full)
 {
     memset(v, 0, sizeof *v);
     snprintf(v->id, sizeof v->id, "%s", s->id);
@@ -412,7 +426,7 @@ static int view_locked(session *s, sess_view *v)
     v->op = s->op;
     /* copies, never shared references: a view lives in other threads, and a refcount one
      * thread changes while another reads it is a data race (jansson tests it unlocked) */
-    v->options = json_deep_copy(s->options);
+    v->options = json_deep_copy(full || !s->options_brief ? s->options : s->options_brief);
     v->diag = s->snap_diag ? json_deep_copy(s->snap_diag) : json_object();
     v->provenance = s->provenance ? json_deep_copy(s->provenance) : NULL;
     if (!v->options || !v->diag || (s->provenance && !v->provenance)) {
@@ -425,7 +439,15 @@ static int view_locked(session *s, sess_view *v)
 int sess_view_get(session *s, sess_view *v)
 {
     pthread_mutex_lock(&s->lock);
-    int rc = view_locked(s, v);
+    int rc = view_locked(s, v, false);
+    pthread_mutex_unlock(&s->lock);
+    return rc;
+}
+
+int sess_view_get_full(session *s, sess_view *v)
+{
+    pthread_mutex_lock(&s->lock);
+    int rc = view_locked(s, v, true);
     pthread_mutex_unlock(&s->lock);
     return rc;
 }
@@ -734,10 +756,27 @@ static void announce_chunk(session *s, ev_ring *ev, json_t *progress, size_t *po
     ev_ring_push(ev, "progress", progress);
 }
 
+static int budget_reserve(void *ctx, size_t bytes)
+{
+    return sess_table_reserve_bytes(ctx, bytes) == SESS_OK ? 0 : -1;
+}
+
+static void budget_release(void *ctx, size_t bytes)
+{
+    sess_table_unreserve_bytes(ctx, bytes);
+}
+
+void sess_table_event_budget(sess_table *t, ev_budget *out)
+{
+    *out = (ev_budget){budget_reserve, budget_release, t};
+}
+
 ev_ring *sess_events(sess_table *t, session *s)
 {
+    ev_budget b;
+    sess_table_event_budget(t, &b);
     pthread_mutex_lock(&s->lock);
-    if (!s->events && !s->removed) s->events = ev_ring_new((size_t)t->cfg->event_ring);
+    if (!s->events && !s->removed) s->events = ev_ring_new((size_t)t->cfg->event_ring, &b);
     ev_ring *ev = s->removed ? NULL : s->events;
     if (ev) ev_ring_retain(ev);
     pthread_mutex_unlock(&s->lock);
@@ -846,7 +885,7 @@ static void op_run(op_job *j)
     s->busy = false;
     j->waiters = s->waiters;
     s->waiters = NULL;
-    j->end_ok = view_locked(s, &j->end) == 0; /* the state the step ended at, for answers */
+    j->end_ok = view_locked(s, &j->end, false) == 0; /* the state the step ended at, for answers */
     double dur = s->op.t_end - s->op.t_start;
     ev_ring *ev = s->events;
     json_t *progress = ev ? progress_json(s) : NULL;
@@ -897,10 +936,10 @@ sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess
     pthread_mutex_lock(&t->lock);
     pthread_mutex_lock(&s->lock);
     /* a busy session is the client's conflict (409) whatever the server's load */
-    sess_status st = s->removed                                            ? SESS_ENOTFOUND
-                     : s->busy || s->attaching                             ? SESS_EBUSY
-                     : t->stopping || t->running >= t->cfg->max_operations ? SESS_EOPS
-                                                                           : SESS_OK;
+    sess_status st = s->removed                ? SESS_ENOTFOUND
+                     : s->busy || s->attaching ? SESS_EBUSY
+                     : t->stopping || t->running + t->builds >= t->cfg->max_operations ? SESS_EOPS
+                                                                                       : SESS_OK;
     if (st != SESS_OK) {
         pthread_mutex_unlock(&s->lock);
         pthread_mutex_unlock(&t->lock);
@@ -948,6 +987,32 @@ void sess_table_wait_idle(sess_table *t)
     while (t->running || t->jobs)
         pthread_cond_wait(&t->ops_idle, &t->lock);
     pthread_mutex_unlock(&t->lock);
+}
+
+sess_status sess_table_build_begin(sess_table *t)
+{
+    pthread_mutex_lock(&t->lock);
+    bool full = t->stopping || t->running + t->builds >= t->cfg->max_operations;
+    if (!full) {
+        t->builds++;
+        t->jobs++;
+    }
+    pthread_mutex_unlock(&t->lock);
+    return full ? SESS_EOPS : SESS_OK;
+}
+
+void sess_table_build_end(sess_table *t)
+{
+    pthread_mutex_lock(&t->lock);
+    t->builds--;
+    t->jobs--;
+    pthread_cond_broadcast(&t->ops_idle);
+    pthread_mutex_unlock(&t->lock);
+}
+
+const atomic_bool *sess_table_stop_flag(sess_table *t)
+{
+    return &t->stop_builds;
 }
 
 void sess_table_job_begin(sess_table *t)
@@ -1014,6 +1079,7 @@ void sess_table_cancel_all(sess_table *t)
 {
     pthread_mutex_lock(&t->lock);
     t->stopping = true;
+    atomic_store(&t->stop_builds, true);
     for (size_t i = 0; i < t->n; i++)
         atomic_store(&t->v[i]->cancel, true);
     pthread_mutex_unlock(&t->lock);

@@ -43,7 +43,8 @@ typedef struct sess_view {
     bool busy;          /* a step owns the model */
     json_t *provenance; /* provenance.c's object, set at creation */
     sess_op op;
-    json_t *options; /* the model options as given at creation */
+    json_t *options; /* the model options as given at creation (large inputs as references,
+                      * unless sess_view_get_full) */
     json_t *diag;    /* the model's diagnostics at the snapshot (an object) */
 } sess_view;
 
@@ -120,6 +121,9 @@ const model_class *sess_class(const session *s);
 /* Fill v with a consistent copy of s's state (one lock, one snapshot). Returns 0, or -1 on
  * allocation failure with v holding no references. */
 int sess_view_get(session *s, sess_view *v);
+/* The same, but options holds the large inputs (an imported foam) themselves rather than
+ * references to them (prov_brief): only when a client asks for them. */
+int sess_view_get_full(session *s, sess_view *v);
 void sess_view_free(sess_view *v);
 
 /* A text rendered from a snapshot (the histogram answer): malloc'd, NUL-terminated, *len
@@ -163,6 +167,9 @@ const json_t *sess_provenance(const session *s);
  * releases (ev_ring_release); NULL once s is removed or on allocation failure. */
 struct ev_ring;
 struct ev_ring *sess_events(sess_table *t, session *s);
+/* The memory budget as event rings count their kept events against it (events.h). */
+struct ev_budget;
+void sess_table_event_budget(sess_table *t, struct ev_budget *out);
 /* Totals for metrics: sessions per class name and bytes in use. */
 size_t sess_table_count(sess_table *t, const char *model_name);
 size_t sess_table_memory(sess_table *t);
@@ -179,8 +186,14 @@ typedef void (*sess_done_fn)(void *ctx, const sess_view *end);
  * SESS_EOPS over max_operations or while stopping, SESS_ENOMEM if no thread could start. */
 sess_status sess_step(sess_table *t, session *s, const model_step_req *req, sess_done_fn done,
                       void *ctx);
-/* Count work done off the HTTP workers that is not a step (a create being built), so that
- * shutdown waits for it. */
+/* A create being built counts as an operation: SESS_EOPS over max_operations (steps and
+ * builds together) or while stopping; else SESS_OK and build_end once it is built. Its
+ * model_params.cancel is sess_table_stop_flag, set by sess_table_cancel_all. */
+sess_status sess_table_build_begin(sess_table *t);
+void sess_table_build_end(sess_table *t);
+const atomic_bool *sess_table_stop_flag(sess_table *t);
+/* Count other work done off the HTTP workers (an answer being rendered), so that shutdown
+ * waits for it. */
 void sess_table_job_begin(sess_table *t);
 void sess_table_job_end(sess_table *t);
 /* Wait until no operation or job runs (after sess_table_cancel_all, at shutdown). */

@@ -40,6 +40,9 @@ pkg_check_modules(GSL REQUIRED IMPORTED_TARGET gsl)
 pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
 pkg_check_modules(CURL REQUIRED IMPORTED_TARGET libcurl)
 pkg_check_modules(SQLITE REQUIRED IMPORTED_TARGET sqlite3)
+# GnuTLS (libgnutls28-dev, which libmicrohttpd-dev already pulls in): the HTTPS certificate
+# callback of server/tls.c, which lets SIGHUP replace the certificate.
+pkg_check_modules(GNUTLS REQUIRED IMPORTED_TARGET gnutls)
 find_package(Threads REQUIRED)
 
 # core: the models; no HTTP, no JSON.
@@ -93,7 +96,7 @@ add_library(foamserver STATIC ${FOAM_SERVER_SRC} ${CMAKE_BINARY_DIR}/openapi_yam
             ${CMAKE_BINARY_DIR}/ui_assets.c)
 target_include_directories(foamserver PUBLIC server)
 target_link_libraries(foamserver PUBLIC foamcodec foamcore PkgConfig::MHD PkgConfig::JANSSON
-                      PkgConfig::SQLITE Threads::Threads)
+                      PkgConfig::SQLITE PkgConfig::GNUTLS Threads::Threads)
 add_executable(foamd server/main.c)
 target_link_libraries(foamd PRIVATE foamserver)
 

@@ -1,9 +1,12 @@
-/* foamctl.c -- the foamd command-line client: global options, environment, dispatch. */
+/* foamctl.c -- the foamd command-line client: global options, environment, configuration
+ * file (ctlconf.c), dispatch. A setting comes from its flag, else its environment variable,
+ * else the configuration file, else the default. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "commands.h"
+#include "ctlconf.h"
 #include "net.h"
 #include "progress.h"
 
@@ -11,7 +14,7 @@
 
 static void ctl_help(FILE *f)
 {
-    fprintf(f, "Usage: foamctl [--server URL] [--token T] [--json] COMMAND [ARGS]\n"
+    fprintf(f, "Usage: foamctl [--server URL] [--token T] [--cacert FILE] [--json] COMMAND [ARGS]\n"
                "Drive a foamd server: 2D foams coarsening by edge rupture.\n\n"
                "Commands:\n");
     for (const cmd_def *d = cmd_table(); d->name; d++)
@@ -20,10 +23,15 @@ static void ctl_help(FILE *f)
     fprintf(f, "\nGlobal options (anywhere on the line):\n"
                "  --server URL   server to talk to (env FOAMD_URL, default " CTL_DEFAULT_URL ")\n"
                "  --token T      bearer token (env FOAMD_TOKEN)\n"
+               "  --cacert FILE  CA certificate(s) that verify an https server (env FOAMD_CACERT;\n"
+               "                 default: the system's)\n"
                "  --json         print the server's JSON unchanged\n"
                "  --version      print foamctl's version\n\n"
                "Exit status: 0 success, 1 the server answered an error, 2 usage error,\n"
-               "3 server unreachable, 130 interrupted (the server's step is cancelled).\n");
+               "3 server unreachable, 130 interrupted (the server's step is cancelled).\n\n"
+               "Configuration file: ~/.config/foamctl/config ($XDG_CONFIG_HOME/foamctl/config),\n"
+               "'name = value' lines for server, token and cacert; flags and the environment\n"
+               "override it. A file holding a token must not be readable by others.\n");
 }
 
 /* Take a global option with a value at argv[*i] ("--name V" or "--name=V"): 1 if taken,
@@ -44,8 +52,8 @@ static int ctl_value(int argc, char **argv, int *i, const char *name, const char
 
 int main(int argc, char **argv)
 {
-    const char *server = getenv("FOAMD_URL"), *token = getenv("FOAMD_TOKEN");
-    if (!server || !*server) server = CTL_DEFAULT_URL;
+    const char *server = getenv("FOAMD_URL"), *token = getenv("FOAMD_TOKEN"),
+               *cacert = getenv("FOAMD_CACERT");
     bool json = false, want_help = false;
     /* Pull the global options out; the rest (command and its arguments) stays in order. */
     char **rest = calloc((size_t)argc + 1, sizeof *rest);
@@ -55,7 +63,8 @@ int main(int argc, char **argv)
         const char *a = argv[i];
         int r;
         if ((r = ctl_value(argc, argv, &i, "--server", &server)) ||
-            (r = ctl_value(argc, argv, &i, "--token", &token))) {
+            (r = ctl_value(argc, argv, &i, "--token", &token)) ||
+            (r = ctl_value(argc, argv, &i, "--cacert", &cacert))) {
             if (r < 0) {
                 fprintf(stderr, "foamctl: option %s needs a value\nTry 'foamctl help'.\n", a);
                 free(rest);
@@ -106,6 +115,16 @@ int main(int argc, char **argv)
         cmd_print_help(cmd, stdout);
         goto out;
     }
+    static ctl_conf conf;
+    char err[512];
+    if (ctl_conf_read(&conf, err, sizeof err)) {
+        fprintf(stderr, "foamctl: %s\n", err);
+        rc = CMD_EUSAGE;
+        goto out;
+    }
+    if (!server || !*server) server = conf.server[0] ? conf.server : CTL_DEFAULT_URL;
+    if (!token || !*token) token = conf.token;
+    if (!cacert || !*cacert) cacert = conf.cacert[0] ? conf.cacert : NULL;
     if (net_global_init()) {
         fprintf(stderr, "foamctl: cannot initialise the HTTP library\n");
         rc = CMD_ESERVER;
@@ -113,6 +132,7 @@ int main(int argc, char **argv)
     }
     net_client http;
     int hr = net_client_init(&http, server, token);
+    http.cacert = cacert;
     if (hr != NET_OK) {
         fprintf(stderr, "foamctl: %s\n", hr == NET_ENOMEM ? "out of memory" : http.error);
         rc = hr == NET_ENOMEM ? CMD_ESERVER : CMD_EUSAGE;

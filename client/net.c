@@ -140,8 +140,12 @@ static const char *net_reason(CURLcode rc)
     case CURLE_SEND_ERROR:
         return "the connection was lost";
     case CURLE_SSL_CONNECT_ERROR:
+        return "secure connection failed (does the server serve https?)";
     case CURLE_PEER_FAILED_VERIFICATION:
-        return "secure connection failed";
+        return "the server's certificate is not trusted: give its CA with --cacert FILE or "
+               "FOAMD_CACERT";
+    case CURLE_SSL_CACERT_BADFILE:
+        return "cannot read the CA file of --cacert or FOAMD_CACERT";
     default:
         return "the request failed";
     }
@@ -166,9 +170,10 @@ static int net_headers(const net_client *c, const char *json_body, struct curl_s
 }
 
 /* Set up the easy handle e for method on url; the body goes into *body. */
-static void net_setup(CURL *e, const char *url, const char *method, const char *json_body,
-                      long timeout_s, struct curl_slist *hdr, buf *body)
+static void net_setup(const net_client *c, CURL *e, const char *url, const char *method,
+                      const char *json_body, long timeout_s, struct curl_slist *hdr, buf *body)
 {
+    if (c->cacert) curl_easy_setopt(e, CURLOPT_CAINFO, c->cacert);
     curl_easy_setopt(e, CURLOPT_URL, url);
     curl_easy_setopt(e, CURLOPT_HTTPHEADER, hdr);
     curl_easy_setopt(e, CURLOPT_USERAGENT, "foamctl/" FOAM_VERSION);
@@ -277,7 +282,7 @@ static int net_run(net_client *c, const char *method, const char *path, const ch
     int ret = NET_ENOMEM;
     if (!url || !e || !m || !net_headers(c, json_body, &hdr)) goto done;
     snprintf(url, ulen, "%s%s", c->base, path);
-    net_setup(e, url, method, json_body, timeout_s, hdr, &body);
+    net_setup(c, e, url, method, json_body, timeout_s, hdr, &body);
     net_sink sink = {e, &body, chunk, carg, 0};
     if (chunk) {
         curl_easy_setopt(e, CURLOPT_WRITEFUNCTION, net_stream_cb);

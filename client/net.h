@@ -14,9 +14,11 @@ enum {
 };
 
 typedef struct net_client {
-    char *base;      /* server URL without trailing '/' */
-    char *auth;      /* "Authorization: Bearer ..." or NULL */
-    char error[256]; /* human explanation of the last non-NET_OK outcome */
+    char *base;         /* server URL without trailing '/' */
+    char *auth;         /* "Authorization: Bearer ..." or NULL */
+    const char *cacert; /* CA file that verifies an https server (not owned), NULL: the
+                         * system's CAs */
+    char error[512];    /* human explanation of the last non-NET_OK outcome */
 } net_client;
 
 typedef struct net_response {

@@ -106,6 +106,10 @@ static const setting settings[] = {
     U64("shutdown-grace-ms", shutdown_grace_ms, 0, 600000, "2000",
         "at shutdown, time left to send the answers of stopped steps"),
     STR("tokens", tokens, "", "file of 'token user' lines; requests then need a Bearer token"),
+    STR("tls-cert", tls_cert, "",
+        "serve HTTPS with this PEM certificate (chain); with --tls-key; re-read on SIGHUP"),
+    STR("tls-key", tls_key, "",
+        "the certificate's PEM private key (refused if others may read it); re-read on SIGHUP"),
     STR("cors-origin", cors_origin, "", "allowed browser origin (or *) for CORS; off if empty"),
     STR("data-dir", data_dir, "",
         "keep sessions in DIR (SQLite): every answered create, step and delete survives a "
@@ -125,7 +129,8 @@ static const setting settings[] = {
     U64("data-reserve-bytes", data_reserve_bytes, 0, 1ULL << 40, "4194304",
         "disk space the store holds back (DIR/foamd.reserve) and gives up when the disk is "
         "full, so deletes are still recorded; 0: none"),
-    BOOL("insecure-bind", insecure_bind, "allow a non-loopback bind without --tokens"),
+    BOOL("insecure-bind", insecure_bind,
+         "allow a non-loopback bind without --tokens and TLS (--tls-cert, --tls-key)"),
     BOOL("quiet", quiet, "no request log on stderr"),
 };
 #define NSETTINGS (sizeof settings / sizeof settings[0])

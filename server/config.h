@@ -45,6 +45,8 @@ typedef struct srv_config {
     char allow_host[1024];                /* Host names accepted besides loopback ones */
     uint64_t shutdown_grace_ms;  /* at shutdown, how long answers to waiting steps may take */
     char tokens[4096];           /* path of the token file, "" = no authentication */
+    char tls_cert[4096];         /* PEM certificate file, "" = plain HTTP */
+    char tls_key[4096];          /* its PEM private key file */
     char cors_origin[256];       /* "" = no CORS headers */
     char data_dir[4096];         /* "" = in memory only; else the store (store.c) */
     char check_data[4096];       /* verify this store and exit */

@@ -22,6 +22,7 @@
 #include "jsonmodel.h"
 #include "openapi.h"
 #include "problems.h"
+#include "tls.h"
 
 /* ---- responses ---- */
 
@@ -692,6 +693,11 @@ int http_start(srv *s, char *err, size_t errlen)
         snprintf(err, errlen, "cannot start the header-deadline thread");
         return -1;
     }
+    /* with TLS, the certificate comes from tls.c's callback at each handshake */
+    struct MHD_OptionItem tls_opts[] = {{s->tls ? MHD_OPTION_HTTPS_CERT_CALLBACK : MHD_OPTION_END,
+                                         0, s->tls ? tls_callback() : NULL},
+                                        {MHD_OPTION_END, 0, NULL}};
+    if (s->tls) flags |= MHD_USE_TLS;
     s->mhd = MHD_start_daemon(
         flags, (uint16_t)s->cfg.port, NULL, NULL, on_request, s, MHD_OPTION_SOCK_ADDR, &ss,
         MHD_OPTION_THREAD_POOL_SIZE, (unsigned)s->cfg.threads, MHD_OPTION_CONNECTION_LIMIT,
@@ -699,7 +705,7 @@ int http_start(srv *s, char *err, size_t errlen)
         (unsigned)s->cfg.connection_timeout, MHD_OPTION_PER_IP_CONNECTION_LIMIT,
         (unsigned)s->cfg.max_connections_per_address, MHD_OPTION_UNESCAPE_CALLBACK, unescape, NULL,
         MHD_OPTION_NOTIFY_COMPLETED, on_completed, s, MHD_OPTION_NOTIFY_CONNECTION, on_connection,
-        s, MHD_OPTION_END);
+        s, MHD_OPTION_ARRAY, tls_opts, MHD_OPTION_END);
     if (!s->mhd) {
         hw_stop(s->heads);
         s->heads = NULL;

@@ -50,6 +50,7 @@ struct srv {
     sess_table *table;
     metrics *metrics;
     struct tokens *tokens;
+    struct tls_creds *tls; /* --tls-cert/--tls-key (tls.h), loaded by the caller; else NULL */
     struct ens_table *ensembles;
     struct store *store;     /* with --data-dir, else NULL */
     struct headwatch *heads; /* --header-deadline (headwatch.c), from http_start */

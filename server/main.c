@@ -1,5 +1,6 @@
 /* main.c -- foamd: flags (and --config), the token commands, start-up checks, then the
- * server (lifecycle.c) until SIGTERM or SIGINT; SIGHUP re-reads the token file. */
+ * server (lifecycle.c) until SIGTERM or SIGINT; SIGHUP re-reads the token file and the TLS
+ * certificate and key. */
 #include <gsl/gsl_errno.h>
 #include <signal.h>
 #include <stdio.h>
@@ -8,6 +9,7 @@
 #include "auth.h"
 #include "lifecycle.h"
 #include "store.h"
+#include "tls.h"
 #include "token_cmd.h"
 
 static bool is_loopback(const char *addr)
@@ -15,20 +17,39 @@ static bool is_loopback(const char *addr)
     return strncmp(addr, "127.", 4) == 0 || strcmp(addr, "::1") == 0;
 }
 
-/* SIGHUP: the token file again (sessions and streams carry on; a bad file keeps the old
- * tokens in force). */
+/* SIGHUP: the token file and the certificate again (sessions and streams carry on; a file
+ * that cannot be read keeps what was in force). */
 static void reload(srv *s)
 {
     char err[512];
-    if (!s->tokens) {
-        fprintf(stderr, "foamd: SIGHUP: nothing to reload (no --tokens)\n");
+    if (!s->tokens && !s->tls) {
+        fprintf(stderr, "foamd: SIGHUP: nothing to reload (no --tokens, no --tls-cert)\n");
         return;
     }
-    int n = auth_reload(s->tokens, stderr, err, sizeof err);
-    if (n < 0)
-        fprintf(stderr, "foamd: SIGHUP: %s; the tokens read before stay in force\n", err);
-    else
-        fprintf(stderr, "foamd: SIGHUP: %d token(s) read from '%s'\n", n, s->cfg.tokens);
+    if (s->tokens) {
+        int n = auth_reload(s->tokens, stderr, err, sizeof err);
+        if (n < 0)
+            fprintf(stderr, "foamd: SIGHUP: %s; the tokens read before stay in force\n", err);
+        else
+            fprintf(stderr, "foamd: SIGHUP: %d token(s) read from '%s'\n", n, s->cfg.tokens);
+    }
+    if (s->tls) {
+        if (tls_reload(s->tls, err, sizeof err))
+            fprintf(stderr, "foamd: SIGHUP: %s; the certificate read before stays in force\n", err);
+        else
+            fprintf(stderr, "foamd: SIGHUP: certificate read from '%s'\n", s->cfg.tls_cert);
+    }
+}
+
+/* A bind other than loopback needs tokens and TLS, unless --insecure-bind. */
+static int check_bind(const srv_config *c)
+{
+    if (is_loopback(c->bind) || c->insecure_bind || (c->tokens[0] && c->tls_cert[0])) return 0;
+    fprintf(stderr, "foamd: refusing to bind %s without %s%s%s (use --insecure-bind to override)\n",
+            c->bind, c->tokens[0] ? "" : "--tokens",
+            !c->tokens[0] && !c->tls_cert[0] ? " and " : "",
+            c->tls_cert[0] ? "" : "TLS (--tls-cert, --tls-key)");
+    return -1;
 }
 
 int main(int argc, char **argv)
@@ -46,18 +67,24 @@ int main(int argc, char **argv)
     }
     if (s.cfg.command)
         return token_command(s.cfg.tokens, argc - s.cfg.command, argv + s.cfg.command);
-    if (!s.cfg.tokens[0] && !is_loopback(s.cfg.bind) && !s.cfg.insecure_bind) {
-        fprintf(stderr,
-                "foamd: refusing to bind %s without --tokens (use --insecure-bind to override)\n",
-                s.cfg.bind);
-        return 2;
-    }
+    if (check_bind(&s.cfg)) return 2;
     if (s.cfg.tokens[0] && !(s.tokens = auth_load(s.cfg.tokens, err, sizeof err))) {
         fprintf(stderr, "foamd: %s\n", err);
         return 2;
     }
+    if ((s.cfg.tls_cert[0] || s.cfg.tls_key[0]) &&
+        !(s.tls = tls_load(s.cfg.tls_cert, s.cfg.tls_key, err, sizeof err))) {
+        fprintf(stderr, "foamd: %s\n", err);
+        auth_free(s.tokens);
+        return 2;
+    }
     gsl_set_error_handler_off(); /* the core checks every GSL status; never abort */
-    if (s.cfg.check_data[0]) return store_check(s.cfg.check_data, &s.cfg, stderr);
+    if (s.cfg.check_data[0]) {
+        rc = store_check(s.cfg.check_data, &s.cfg, stderr);
+        tls_free(s.tls);
+        auth_free(s.tokens);
+        return rc;
+    }
 
     /* signals are taken by this thread alone (sigwait), never by the HTTP workers */
     sigset_t set;
@@ -70,13 +97,14 @@ int main(int argc, char **argv)
 
     if (srv_open(&s, stderr, err, sizeof err)) {
         fprintf(stderr, "foamd: %s\n", err);
+        tls_free(s.tls);
         auth_free(s.tokens);
         return 1;
     }
-    const char *host = s.cfg.bind;
-    printf(strchr(host, ':') ? "foamd %s listening on http://[%s]:%llu\n"
-                             : "foamd %s listening on http://%s:%llu\n",
-           FOAM_VERSION, host, (unsigned long long)s.cfg.port);
+    const char *host = s.cfg.bind, *scheme = s.tls ? "https" : "http";
+    printf(strchr(host, ':') ? "foamd %s listening on %s://[%s]:%llu\n"
+                             : "foamd %s listening on %s://%s:%llu\n",
+           FOAM_VERSION, scheme, host, (unsigned long long)s.cfg.port);
     fflush(stdout);
 
     int sig = 0;
@@ -84,6 +112,7 @@ int main(int argc, char **argv)
         reload(&s);
     if (!s.cfg.quiet) fprintf(stderr, "foamd: signal %d, shutting down\n", sig);
     srv_close(&s);
+    tls_free(s.tls); /* after the HTTP daemon: no handshake left */
     auth_free(s.tokens);
     if (!s.cfg.quiet) fprintf(stderr, "foamd: stopped\n");
     return 0;

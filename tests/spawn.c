@@ -49,13 +49,14 @@ pid_t foamd_spawn(const char *foamd, const char *const *args, int *port, int *ex
         fclose(f);
     else
         close(fds[0]);
-    const char *p = got ? strstr(line, "http://127.0.0.1:") : NULL;
+    /* http://, or https:// with --tls-cert */
+    const char *p = got ? strstr(line, "://127.0.0.1:") : NULL;
     if (!p) {
         int st = 0;
         if (waitpid(pid, &st, 0) == pid && exit_status) *exit_status = exit_code(st);
         return -1;
     }
-    *port = atoi(p + strlen("http://127.0.0.1:"));
+    *port = atoi(p + strlen("://127.0.0.1:"));
     return pid;
 }
 

@@ -18,6 +18,7 @@
 
 test_daemon D;
 const char *const *D_AUTH;
+const char *D_CACERT;
 
 int daemon_start(test_daemon *d, const char *const *extra_args, int *exit_status)
 {
@@ -25,7 +26,10 @@ int daemon_start(test_daemon *d, const char *const *extra_args, int *exit_status
     pid_t pid = foamd_spawn(FOAMD_PATH, extra_args, &d->port, exit_status);
     if (pid < 0) return -1;
     d->pid = pid;
-    snprintf(d->url, sizeof d->url, "http://127.0.0.1:%d", d->port);
+    bool tls = false; /* given --tls-cert (a test's TLS comes from its flags) */
+    for (int i = 0; extra_args && extra_args[i]; i++)
+        tls |= strncmp(extra_args[i], "--tls-cert", 10) == 0;
+    snprintf(d->url, sizeof d->url, "%s://127.0.0.1:%d", tls ? "https" : "http", d->port);
     return 0;
 }
 
@@ -160,6 +164,7 @@ int http_call(const char *base, const char *method, const char *path, const char
         h = curl_slist_append(h, headers[i]);
     if (body) h = curl_slist_append(h, "Content-Type: application/json");
     curl_easy_setopt(c, CURLOPT_URL, url);
+    if (D_CACERT) curl_easy_setopt(c, CURLOPT_CAINFO, D_CACERT);
     curl_easy_setopt(c, CURLOPT_CUSTOMREQUEST, method);
     if (strcmp(method, "HEAD") == 0) curl_easy_setopt(c, CURLOPT_NOBODY, 1L);
     if (body) {

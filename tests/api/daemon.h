@@ -9,7 +9,7 @@
 
 typedef struct test_daemon {
     pid_t pid;
-    char url[64]; /* http://127.0.0.1:PORT */
+    char url[64]; /* http://127.0.0.1:PORT (https:// when started with --tls-cert) */
     int port;
 } test_daemon;
 
@@ -40,6 +40,7 @@ void test_resp_free(test_resp *r);
 
 extern test_daemon D;             /* the test's daemon: call() and the helpers below use D.url */
 extern const char *const *D_AUTH; /* header lines every call() adds (a user's token), or NULL */
+extern const char *D_CACERT;      /* the CA file http_call trusts for https, or NULL */
 
 void sleep_ms(long ms);
 double now_s(void); /* CLOCK_MONOTONIC, in seconds */

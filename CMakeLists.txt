@@ -276,3 +276,44 @@ if(FOAM_FUZZ)
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   endforeach()
 endif()
+
+# Installing (cmake --install; the Debian package uses it): the programs, their manual pages
+# generated at build time from the programs' own tables (foamd's settings, foamctl's commands)
+# so they cannot drift, the service unit, a commented configuration (its defaults generated
+# the same way), and bash completion for foamctl.
+include(GNUInstallDirs)
+set(FOAM_SYSTEMD_UNIT_DIR "lib/systemd/system" CACHE STRING
+  "where the service unit is installed, relative to the prefix")
+set(FOAM_GEN ${CMAKE_BINARY_DIR}/dist)
+add_custom_command(OUTPUT ${FOAM_GEN}/foamd.1
+  COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:foamd> -DARG=--help-man -DOUT=${FOAM_GEN}/foamd.1
+          -P ${CMAKE_SOURCE_DIR}/cmake/run-to-file.cmake
+  DEPENDS foamd ${CMAKE_SOURCE_DIR}/cmake/run-to-file.cmake VERBATIM)
+add_custom_command(OUTPUT ${FOAM_GEN}/foamctl.1
+  COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:foamctl> -DARG=--help-man
+          -DOUT=${FOAM_GEN}/foamctl.1 -P ${CMAKE_SOURCE_DIR}/cmake/run-to-file.cmake
+  DEPENDS foamctl ${CMAKE_SOURCE_DIR}/cmake/run-to-file.cmake VERBATIM)
+add_custom_command(OUTPUT ${FOAM_GEN}/foamd.conf
+  COMMAND ${CMAKE_COMMAND} -DPROG=$<TARGET_FILE:foamd> -DARG=--help-conf
+          -DHEAD=${CMAKE_SOURCE_DIR}/dist/foamd.conf.head -DOUT=${FOAM_GEN}/foamd.conf
+          -P ${CMAKE_SOURCE_DIR}/cmake/run-to-file.cmake
+  DEPENDS foamd ${CMAKE_SOURCE_DIR}/dist/foamd.conf.head ${CMAKE_SOURCE_DIR}/cmake/run-to-file.cmake
+  VERBATIM)
+add_custom_target(dist_files ALL DEPENDS ${FOAM_GEN}/foamd.1 ${FOAM_GEN}/foamctl.1
+  ${FOAM_GEN}/foamd.conf)
+configure_file(dist/foamd.service.in ${FOAM_GEN}/foamd.service @ONLY)
+install(TARGETS foamd foamctl RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(TARGET foam-ensemble)
+  install(TARGETS foam-ensemble RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
+install(FILES ${FOAM_GEN}/foamd.1 ${FOAM_GEN}/foamctl.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
+install(FILES ${FOAM_GEN}/foamd.service DESTINATION ${FOAM_SYSTEMD_UNIT_DIR})
+install(FILES ${FOAM_GEN}/foamd.conf DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/foamd)
+install(FILES dist/foamctl.bash DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions
+  RENAME foamctl)
+# The install tree: every file in place, the manual pages naming every flag of --help, the
+# unit's ExecStart running the installed foamd on the installed configuration, and
+# systemd-analyze verify of the unit (skipped, 77, without systemd).
+add_test(NAME install/tree COMMAND ${CMAKE_SOURCE_DIR}/tests/install/test_install.sh
+  ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(install/tree PROPERTIES LABELS install TIMEOUT 300 SKIP_RETURN_CODE 77)

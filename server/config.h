@@ -17,8 +17,8 @@
 #define CFG_FROM_ARGV (-1)
 
 typedef struct srv_config {
-    char config[4096]; /* --config file ("" none) */
-    bool print_config;
+    char config[4096];                      /* --config file ("" none) */
+    bool print_config, help_man, help_conf; /* print and exit */
     int command; /* argv index of a command word (foamd ... token ...), 0 if none */
     char bind[64];
     uint64_t port;
@@ -73,6 +73,9 @@ void cfg_defaults(srv_config *c);
 int cfg_parse(srv_config *c, int argc, char **argv, char *err, size_t errlen);
 /* Print the settings in force as a configuration file, each with its origin in a comment. */
 void cfg_print(const srv_config *c, FILE *out);
+/* Print the manual page foamd(1) in roff, and every setting as a commented file. */
+void cfg_man(FILE *out);
+void cfg_conf(FILE *out);
 /* Print the usage text with every setting, its default and meaning. */
 void cfg_usage(const char *prog);
 /* The configured cell limit (--max-cells-NAME) of a class (0 if it is not registered). */

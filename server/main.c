@@ -8,6 +8,7 @@
 
 #include "auth.h"
 #include "lifecycle.h"
+#include "notify.h"
 #include "store.h"
 #include "tls.h"
 #include "token_cmd.h"
@@ -106,10 +107,19 @@ int main(int argc, char **argv)
                              : "foamd %s listening on %s://%s:%llu\n",
            FOAM_VERSION, scheme, host, (unsigned long long)s.cfg.port);
     fflush(stdout);
+    /* every stored session is back and the port is open: ready (Type=notify) */
+    char status[200];
+    snprintf(status, sizeof status, "READY=1\nSTATUS=serving on port %llu",
+             (unsigned long long)s.cfg.port);
+    if (notify_send(status) < 0) perror("foamd: NOTIFY_SOCKET");
 
     int sig = 0;
-    while (sigwait(&set, &sig) == 0 && sig == SIGHUP)
+    while (sigwait(&set, &sig) == 0 && sig == SIGHUP) {
+        notify_send("RELOADING=1");
         reload(&s);
+        notify_send(status);
+    }
+    notify_send("STOPPING=1");
     if (!s.cfg.quiet) fprintf(stderr, "foamd: signal %d, shutting down\n", sig);
     srv_close(&s);
     tls_free(s.tls); /* after the HTTP daemon: no handshake left */

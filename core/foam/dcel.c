@@ -7,6 +7,8 @@
  * around it. Bridges (an edge with the same cell on both sides) are valid in both. */
 #include "dcel.h"
 
+#include "bigmem.h"
+
 #include <math.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -25,21 +27,22 @@ dcel *dcel_alloc(uint32_t nv, uint32_t ne, uint32_t nf, bool geometry, bool toru
     d->nf = nf;
     /* malloc(0) may return NULL: allocate at least one element everywhere */
     size_t hv = nh ? nh : 1, fv = nf ? nf : 1, vv = nv ? nv : 1;
-    if (hv & 1) hv++; /* aligned_alloc needs a multiple of the alignment */
-    d->he = aligned_alloc(32, hv * sizeof *d->he);
-    d->sides = calloc(fv, sizeof *d->sides);
-    d->fhalf = malloc(fv * sizeof *d->fhalf);
-    d->vhalf = malloc(vv * sizeof *d->vhalf);
-    d->vwall = calloc(vv, sizeof *d->vwall);
+    /* big arrays go on huge pages (bigmem.h); the 64-byte alignment puts each pair of
+     * half-edges (one edge, 32 bytes) in one cache line */
+    d->he = big_alloc(hv * sizeof *d->he);
+    d->sides = big_calloc(fv, sizeof *d->sides);
+    d->fhalf = big_alloc(fv * sizeof *d->fhalf);
+    d->vhalf = big_alloc(vv * sizeof *d->vhalf);
+    d->vwall = big_calloc(vv, sizeof *d->vwall);
     bool ok = d->he && d->sides && d->fhalf && d->vhalf && d->vwall;
     if (geometry) {
-        d->x = malloc(vv * sizeof *d->x);
-        d->y = malloc(vv * sizeof *d->y);
+        d->x = big_alloc(vv * sizeof *d->x);
+        d->y = big_alloc(vv * sizeof *d->y);
         ok = ok && d->x && d->y;
     }
     if (torus_shifts) {
-        d->shift_x = malloc(hv * sizeof *d->shift_x);
-        d->shift_y = malloc(hv * sizeof *d->shift_y);
+        d->shift_x = big_alloc(hv * sizeof *d->shift_x);
+        d->shift_y = big_alloc(hv * sizeof *d->shift_y);
         ok = ok && d->shift_x && d->shift_y;
     }
     if (!ok) {

@@ -6,37 +6,13 @@
  * hull never changes. A point on an edge splits the two adjacent triangles into four; a
  * point strictly inside a triangle splits it into three. Triangles are never deleted:
  * after k insertions there are 2 + 2k of them. */
-#define _DEFAULT_SOURCE /* madvise */
 #include "delaunay.h"
+
+#include "bigmem.h"
 
 #include <assert.h>
 #include <math.h>
 #include <stdlib.h>
-#include <sys/mman.h>
-
-void *del_big_alloc(size_t bytes)
-{
-    const size_t huge = (size_t)2 << 20;
-    if (bytes < 2 * huge) return malloc(bytes ? bytes : 1);
-    void *p = NULL;
-    if (posix_memalign(&p, huge, bytes)) return NULL;
-#ifdef MADV_HUGEPAGE
-    madvise(p, bytes, MADV_HUGEPAGE); /* advisory: failure is harmless */
-#endif
-    return p;
-}
-
-void del_advise_huge(void *p, size_t bytes)
-{
-#ifdef MADV_HUGEPAGE
-    const uintptr_t huge = (uintptr_t)2 << 20;
-    uintptr_t a = ((uintptr_t)p + huge - 1) & ~(huge - 1), b = ((uintptr_t)p + bytes) & ~(huge - 1);
-    if (b > a) madvise((void *)a, b - a, MADV_HUGEPAGE);
-#else
-    (void)p;
-    (void)bytes;
-#endif
-}
 
 #define PX(d, i) ((d)->xy[i].x)
 #define PY(d, i) ((d)->xy[i].y)
@@ -101,9 +77,9 @@ int del_init(del *d, const int32_t *x, const int32_t *y, uint32_t n, int32_t lo,
     assert(npts > n);
     d->npts = npts;
     d->cap_t = 2 + 2 * n;
-    d->v = del_big_alloc((size_t)3 * d->cap_t * sizeof *d->v);
-    d->opp = del_big_alloc((size_t)3 * d->cap_t * sizeof *d->opp);
-    d->xy = del_big_alloc((size_t)npts * sizeof *d->xy);
+    d->v = big_alloc((size_t)3 * d->cap_t * sizeof *d->v);
+    d->opp = big_alloc((size_t)3 * d->cap_t * sizeof *d->opp);
+    d->xy = big_alloc((size_t)npts * sizeof *d->xy);
     d->stack_cap = 64;
     d->stack = malloc(d->stack_cap * sizeof *d->stack);
     if (!d->v || !d->opp || !d->stack || !d->xy) {

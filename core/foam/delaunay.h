@@ -62,12 +62,4 @@ int del_insert(del *d, uint32_t i);
 void del_vertex_edges(const del *d, uint32_t *out);
 void del_free(del *d); /* releases the arrays; d itself is the caller's */
 
-/* malloc for large temporary arrays: aligned and marked for transparent huge pages when
- * the system supports it (page faults dominate first touch on some machines). Returns
- * NULL on failure; free with free(). */
-void *del_big_alloc(size_t bytes);
-/* Ask for transparent huge pages on the whole 2 MiB blocks inside [p, p + bytes) (an
- * array malloc'd by someone else, before its first touch). Advisory; can't fail. */
-void del_advise_huge(void *p, size_t bytes);
-
 #endif

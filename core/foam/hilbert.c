@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "delaunay.h"
+#include "bigmem.h"
 
 uint32_t hil_index(uint32_t x, uint32_t y, int order)
 {
@@ -25,8 +25,8 @@ uint32_t hil_index(uint32_t x, uint32_t y, int order)
 int hil_sort(const int32_t *x, const int32_t *y, uint32_t n, int64_t lo, int64_t hi, uint32_t *perm,
              uint32_t *keys)
 {
-    uint64_t *a = del_big_alloc((size_t)(n ? n : 1) * sizeof *a);
-    uint64_t *b = del_big_alloc((size_t)(n ? n : 1) * sizeof *b);
+    uint64_t *a = big_alloc((size_t)(n ? n : 1) * sizeof *a);
+    uint64_t *b = big_alloc((size_t)(n ? n : 1) * sizeof *b);
     if (!a || !b) {
         free(a);
         free(b);

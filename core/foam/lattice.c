@@ -14,7 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#include "delaunay.h"
+#include "bigmem.h"
 #include "hilbert.h"
 #include "status.h"
 #include "voronoi.h"
@@ -52,9 +52,9 @@ int lat_hex(uint32_t n, dcel_domain dom, bool geometry, dcel **out, char *msg, s
     lat_hex_shape(n, dom, &R, &C);
     const double M = VOR_M;
     size_t cap = dom == DCEL_TORUS ? (size_t)R * C : (size_t)R * (C / 2 + 2);
-    int32_t *x = del_big_alloc(cap * sizeof *x), *y = del_big_alloc(cap * sizeof *y);
-    int32_t *sx = del_big_alloc(cap * sizeof *sx), *sy = del_big_alloc(cap * sizeof *sy);
-    uint32_t *perm = del_big_alloc(cap * sizeof *perm);
+    int32_t *x = big_alloc(cap * sizeof *x), *y = big_alloc(cap * sizeof *y);
+    int32_t *sx = big_alloc(cap * sizeof *sx), *sy = big_alloc(cap * sizeof *sy);
+    uint32_t *perm = big_alloc(cap * sizeof *perm);
     int ret = MODEL_ENOMEM;
     if (!x || !y || !sx || !sy || !perm) goto done;
     size_t k = 0;

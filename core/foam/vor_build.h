@@ -22,8 +22,6 @@ int vor_square_run(const int32_t *x, const int32_t *y, uint32_t n, bool geometry
 int vor_torus_run(const int32_t *x, const int32_t *y, uint32_t n, bool geometry, dcel **out,
                   char *msg, size_t msglen);
 
-/* Huge pages for the freshly allocated arrays of g (first touch is costly on some hosts). */
-void vor_advise_dcel(dcel *g);
 /* Copy s into msg (either may be absent). */
 void vor_setmsg(char *msg, size_t msglen, const char *s);
 /* Circumcentre of Delaunay triangle t in grid units (double; for coordinates only). */

@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bigmem.h"
 #include "status.h"
 #include "vor_build.h"
 #include "voronoi.h"
@@ -208,10 +209,10 @@ static int sq_build(sq *s, bool geometry, dcel **out, char *msg, size_t msglen)
 {
     const del *d = &s->dt;
     uint32_t n = s->n, nh3 = 3 * d->nt;
-    s->hmap = del_big_alloc((size_t)nh3 * sizeof *s->hmap);
-    s->tvid = del_big_alloc((size_t)d->nt * sizeof *s->tvid);
-    s->fid = del_big_alloc((size_t)n * sizeof *s->fid);
-    s->tin = del_big_alloc(d->nt);
+    s->hmap = big_alloc((size_t)nh3 * sizeof *s->hmap);
+    s->tvid = big_alloc((size_t)d->nt * sizeof *s->tvid);
+    s->fid = big_alloc((size_t)n * sizeof *s->fid);
+    s->tin = big_alloc(d->nt);
     if (!s->hmap || !s->tvid || !s->fid || !s->tin) goto nomem;
     for (uint32_t t = 0; t < d->nt; t++)
         s->tin[t] = tri_side(d, t, n);
@@ -273,7 +274,6 @@ static int sq_build(sq *s, bool geometry, dcel **out, char *msg, size_t msglen)
     uint32_t nw = (uint32_t)s->nw, nb = nw + 4; /* boundary vertices, CCW from (0,0) */
     dcel *g = dcel_alloc(nint + nb, nvor + nb, nf, geometry, false);
     if (!g) goto nomem;
-    vor_advise_dcel(g);
     g->domain = DCEL_SQUARE;
 
     /* Voronoi edges, in the order they were numbered. An end is a vertex exactly when its

@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "bigmem.h"
 #include "status.h"
 #include "vor_build.h"
 #include "voronoi.h"
@@ -88,12 +89,12 @@ static int tor_triangulate(tor *s, const int32_t *x, const int32_t *y, int64_t w
             }
         if (!pass) {
             cap = np + 4;
-            s->px = del_big_alloc(cap * sizeof *s->px);
-            s->py = del_big_alloc(cap * sizeof *s->py);
-            s->orig = del_big_alloc(cap * sizeof *s->orig);
-            s->shx = del_big_alloc(cap);
-            s->shy = del_big_alloc(cap);
-            s->vh = del_big_alloc(cap * sizeof *s->vh);
+            s->px = big_alloc(cap * sizeof *s->px);
+            s->py = big_alloc(cap * sizeof *s->py);
+            s->orig = big_alloc(cap * sizeof *s->orig);
+            s->shx = big_alloc(cap);
+            s->shy = big_alloc(cap);
+            s->vh = big_alloc(cap * sizeof *s->vh);
             if (!s->px || !s->py || !s->orig || !s->shx || !s->shy || !s->vh) return -1;
             for (uint32_t i = 0; i < n; i++) {
                 s->px[i] = x[i], s->py[i] = y[i];
@@ -146,9 +147,9 @@ static int tor_build(tor *s, bool geometry, dcel **out, char *msg, size_t msglen
 {
     const del *d = &s->dt;
     uint32_t n = s->n, nh3 = 3 * d->nt;
-    s->tvid = del_big_alloc((size_t)d->nt * sizeof *s->tvid);
-    s->hmap = del_big_alloc((size_t)nh3 * sizeof *s->hmap);
-    s->vtri = del_big_alloc((size_t)2 * n * sizeof *s->vtri);
+    s->tvid = big_alloc((size_t)d->nt * sizeof *s->tvid);
+    s->hmap = big_alloc((size_t)nh3 * sizeof *s->hmap);
+    s->vtri = big_alloc((size_t)2 * n * sizeof *s->vtri);
     if (!s->tvid || !s->hmap || !s->vtri) {
         vor_setmsg(msg, msglen, "out of memory building the torus Voronoi diagram");
         return MODEL_ENOMEM;
@@ -215,7 +216,6 @@ static int tor_build(tor *s, bool geometry, dcel **out, char *msg, size_t msglen
         vor_setmsg(msg, msglen, "out of memory building the torus Voronoi diagram");
         return MODEL_ENOMEM;
     }
-    vor_advise_dcel(g);
     g->domain = DCEL_TORUS;
     for (uint32_t p = 0; p < n; p++) {
         uint32_t e0 = s->vh[p], e = e0;

@@ -17,23 +17,13 @@
 #include <string.h>
 
 #include "hilbert.h"
+#include "bigmem.h"
 #include "status.h"
 #include "vor_build.h"
 
 #define RETRY_MAX 8 /* full redraws of a degenerate diagram before MODEL_ENUMERIC */
 
 /* ---------------------------------------------------------------- helpers --------- */
-
-void vor_advise_dcel(dcel *g)
-{
-    del_advise_huge(g->he, (size_t)g->nh * sizeof *g->he);
-    del_advise_huge(g->fhalf, (size_t)g->nf * 4);
-    del_advise_huge(g->vhalf, (size_t)g->nv * 4);
-    if (g->x) {
-        del_advise_huge(g->x, (size_t)g->nv * 8);
-        del_advise_huge(g->y, (size_t)g->nv * 8);
-    }
-}
 
 void vor_setmsg(char *msg, size_t msglen, const char *s)
 {
@@ -132,17 +122,17 @@ int vor_generate_grid(uint32_t n, rng *r, dcel_domain dom, int bits, bool geomet
     }
     /* sites in draw order (x, y), then along the curve (sx, sy); the former are freed
      * before the triangulation to keep the peak low */
-    int32_t *sx = del_big_alloc((size_t)n * sizeof *sx);
-    int32_t *sy = del_big_alloc((size_t)n * sizeof *sy);
+    int32_t *sx = big_alloc((size_t)n * sizeof *sx);
+    int32_t *sy = big_alloc((size_t)n * sizeof *sy);
     int32_t *x = NULL, *y = NULL;
     uint32_t *perm = NULL, *keys = NULL;
     int ret = MODEL_ENOMEM;
     if (!sx || !sy) goto done;
     for (int attempt = 0; attempt < RETRY_MAX; attempt++) {
-        x = del_big_alloc((size_t)n * sizeof *x);
-        y = del_big_alloc((size_t)n * sizeof *y);
-        perm = del_big_alloc((size_t)n * sizeof *perm);
-        keys = del_big_alloc((size_t)n * sizeof *keys);
+        x = big_alloc((size_t)n * sizeof *x);
+        y = big_alloc((size_t)n * sizeof *y);
+        perm = big_alloc((size_t)n * sizeof *perm);
+        keys = big_alloc((size_t)n * sizeof *keys);
         if (!x || !y || !perm || !keys) goto done;
         for (uint32_t i = 0; i < n; i++) {
             x[i] = draw(r, bits);

@@ -4,6 +4,7 @@
  * so the typical path is the paper's, untouched. */
 #include "chain.h"
 
+#include "bigmem.h"
 #include "geom.h"
 #include "sumtree.h"
 
@@ -356,8 +357,8 @@ chain *chain_new_rules(dcel *d, chain_rules rules)
     for (uint32_t f = 0; f < d->nf; f++)
         if (d->sides[f] > maxs) maxs = d->sides[f];
     c->hcap = maxs + 1 > HIST0 ? maxs + 1 : HIST0;
-    c->set = malloc(n * sizeof *c->set);
-    c->pos = malloc(n * sizeof *c->pos);
+    c->set = big_alloc(n * sizeof *c->set); /* huge pages when big (bigmem.h) */
+    c->pos = big_alloc(n * sizeof *c->pos);
     c->hist = calloc(c->hcap, sizeof *c->hist);
     if (!c->set || !c->pos || !c->hist) {
         chain_free(c);

@@ -59,6 +59,9 @@ static const setting settings[] = {
             "read settings from FILE ('name = value' lines, the flags' names; flags override it)"),
     CLI_BOOL("print-config", print_config,
              "print the settings in force, each with where it came from, then exit"),
+    CLI_BOOL("help-man", help_man, "print the manual page foamd(1) (roff), then exit"),
+    CLI_BOOL("help-conf", help_conf,
+             "print every setting with its default as a commented configuration file, then exit"),
     STR("bind", bind, "127.0.0.1", "address to listen on"),
     U64("port", port, 0, 65535, "8080", "TCP port (0: any free port)"),
     U64("threads", threads, 1, 256, "4", "HTTP worker threads"),
@@ -112,6 +115,10 @@ static const setting settings[] = {
     U64("shutdown-grace-ms", shutdown_grace_ms, 0, 600000, "2000",
         "at shutdown, time left to send the answers of stopped steps"),
     STR("tokens", tokens, "", "file of 'token user' lines; requests then need a Bearer token"),
+    STR("tls-cert", tls_cert, "",
+        "serve HTTPS with this PEM certificate (chain); with --tls-key; re-read on SIGHUP"),
+    STR("tls-key", tls_key, "",
+        "the certificate's PEM private key (refused if others may read it); re-read on SIGHUP"),
     STR("cors-origin", cors_origin, "", "allowed browser origin (or *) for CORS; off if empty"),
     STR("data-dir", data_dir, "",
         "keep sessions in DIR (SQLite): every answered create, step and delete survives a "
@@ -131,7 +138,8 @@ static const setting settings[] = {
     U64("data-reserve-bytes", data_reserve_bytes, 0, 1ULL << 40, "4194304",
         "disk space the store holds back (DIR/foamd.reserve) and gives up when the disk is "
         "full, so deletes are still recorded; 0: none"),
-    BOOL("insecure-bind", insecure_bind, "allow a non-loopback bind without --tokens"),
+    BOOL("insecure-bind", insecure_bind,
+         "allow a non-loopback bind without --tokens and TLS (--tls-cert, --tls-key)"),
     BOOL("quiet", quiet, "no request log on stderr"),
 };
 #define NSETTINGS (sizeof settings / sizeof settings[0])
@@ -266,31 +274,137 @@ void cfg_defaults(srv_config *c)
         c->max_cells[i] = v[i]->max_cells_default;
 }
 
-/* ---- the usage text ---- */
+/* ---- the usage text, the manual page and the commented file: all from the table ---- */
+
+/* The key's meaning into buf. */
+static const char *key_doc(int key, char *buf, size_t len)
+{
+    if ((size_t)key < NSETTINGS) return settings[key].doc;
+    const model_class *cls = model_classes()[key - (int)NSETTINGS];
+    snprintf(buf, len, "largest %s session, in cells (422; at most %llu)", cls->name,
+             (unsigned long long)cls->max_cells_ceiling);
+    return buf;
+}
+
+/* The key's default as text into buf ("" for none). */
+static const char *key_default(int key, char *buf, size_t len)
+{
+    if ((size_t)key < NSETTINGS) return settings[key].def;
+    snprintf(buf, len, "%llu",
+             (unsigned long long)model_classes()[key - (int)NSETTINGS]->max_cells_default);
+    return buf;
+}
+
+#define USAGE_TOKEN "[--config FILE | --tokens FILE] token add USER | list | revoke USER | convert"
+#define SUMMARY "serves foam-rupture simulations (meanfield, network, kinetic) as JSON over HTTP"
 
 void cfg_usage(const char *prog)
 {
     printf("usage: %s [--SETTING VALUE | --SETTING=VALUE]...\n"
-           "       %s [--config FILE | --tokens FILE] token add USER | list | revoke USER | "
-           "convert\n\n"
-           "foamd serves foam-rupture simulations (meanfield, network, kinetic) as JSON over "
-           "HTTP.\n\n",
+           "       %s " USAGE_TOKEN "\n\n"
+           "foamd " SUMMARY ".\n\n",
            prog, prog);
-    for (size_t i = 0; i < NSETTINGS; i++) {
-        const setting *s = &settings[i];
-        char head[64];
-        snprintf(head, sizeof head, "--%s%s", s->flag, s->type == SET_BOOL ? "" : " V");
-        printf("  %-28s %s (default: %s)\n", head, s->doc, *s->def ? s->def : "none");
-    }
-    const model_class *const *v = model_classes();
-    for (size_t i = 0; i < nclasses(); i++) {
-        char head[64];
-        snprintf(head, sizeof head, "--%s%s V", CELLS_PREFIX, v[i]->name);
-        printf("  %-28s largest %s session, in cells (422; at most %llu) (default: %llu)\n", head,
-               v[i]->name, (unsigned long long)v[i]->max_cells_ceiling,
-               (unsigned long long)v[i]->max_cells_default);
+    for (int key = 0; (size_t)key < NSETTINGS + nclasses(); key++) {
+        char head[80], nb[64], db[160], vb[32];
+        snprintf(head, sizeof head, "--%s%s", key_name(key, nb, sizeof nb),
+                 is_bool(key) ? "" : " V");
+        const char *def = key_default(key, vb, sizeof vb);
+        printf("  %-28s %s (default: %s)\n", head, key_doc(key, db, sizeof db),
+               *def ? def : "none");
     }
     printf("  %-28s this text\n", "--help");
+}
+
+/* text into out with roff's special characters escaped. */
+static void roff(FILE *out, const char *text)
+{
+    if (*text == '.' || *text == '\'') fputs("\\&", out);
+    for (const char *p = text; *p; p++) {
+        if (*p == '\\')
+            fputs("\\e", out);
+        else if (*p == '-')
+            fputs("\\-", out);
+        else
+            fputc(*p, out);
+    }
+}
+
+void cfg_man(FILE *out)
+{
+    fprintf(out,
+            ".\\\" foamd(1), generated by foamd --help-man from its settings table\n"
+            ".TH FOAMD 1 \"\" \"foamd %s\" \"User Commands\"\n"
+            ".SH NAME\nfoamd \\- " SUMMARY "\n"
+            ".SH SYNOPSIS\n.B foamd\n[\\fB\\-\\-config\\fR \\fIFILE\\fR] "
+            "[\\fB\\-\\-\\fISETTING\\fR \\fIVALUE\\fR]...\n.br\n.B foamd\n",
+            FOAM_VERSION);
+    roff(out, USAGE_TOKEN);
+    fputs("\n.SH DESCRIPTION\n"
+          "foamd keeps simulation sessions of two-dimensional foams coarsening by edge rupture "
+          "and answers their creation, steps and queries over HTTP (or HTTPS), as JSON; its API "
+          "is described at /v1/openapi.yaml. Every setting below is a flag, and can be written "
+          "in a configuration file instead.\n"
+          ".SH OPTIONS\n",
+          out);
+    for (int key = 0; (size_t)key < NSETTINGS + nclasses(); key++) {
+        char nb[64], db[160], vb[32];
+        const char *def = key_default(key, vb, sizeof vb);
+        fputs(".TP\n.B \\-\\-", out);
+        roff(out, key_name(key, nb, sizeof nb));
+        fputs(is_bool(key) ? "\n" : " \\fIV\\fR\n", out);
+        roff(out, key_doc(key, db, sizeof db));
+        fputs(" (default: ", out);
+        roff(out, *def ? def : "none");
+        fputs(")\n", out);
+    }
+    fputs(".TP\n.B \\-\\-help\nthe usage text\n"
+          ".SH CONFIGURATION FILE\n"
+          "\\fB\\-\\-config\\fR \\fIFILE\\fR reads one \\fIname\\fR = \\fIvalue\\fR per "
+          "line, the names of the options above without their dashes (but config, print\\-config, "
+          "check\\-data and the help options, which are flags only). A # at the start of a line "
+          "or after a space begins a comment. A switch takes on or off. Flags on the command "
+          "line override the file. An unknown name or a bad value stops foamd with a message "
+          "naming the file and the line. \\fB\\-\\-print\\-config\\fR prints the settings "
+          "in force in this format, each with where it came from.\n"
+          ".SH TOKENS\n"
+          "With \\fB\\-\\-tokens\\fR \\fIFILE\\fR requests need an Authorization: Bearer "
+          "token. The file holds one \\fBsha256:\\fR\\fIDIGEST\\fR \\fIuser\\fR line per "
+          "token (the SHA\\-256 of the token, in hex) and must be its owner's only. "
+          "\\fBfoamd token add\\fR \\fIUSER\\fR prints a new random token once and stores its "
+          "digest; \\fBtoken list\\fR lists the users; \\fBtoken revoke\\fR \\fIUSER\\fR "
+          "removes the user's tokens; \\fBtoken convert\\fR replaces plain tokens (an older "
+          "format, still read with a warning) by their digests.\n"
+          ".SH SIGNALS\n"
+          ".TP\n.B SIGHUP\nre\\-read the token file and the TLS certificate and key; sessions, "
+          "steps and open connections carry on; a file that cannot be read keeps what was in "
+          "force.\n"
+          ".TP\n.B SIGTERM, SIGINT\norderly shutdown: running steps stop at a consistent state, "
+          "waiting requests are answered, sessions are checkpointed.\n"
+          ".SH ENVIRONMENT\n.TP\n.B NOTIFY_SOCKET\nwhere to say READY=1 (after the stored "
+          "sessions are restored and the port is open), RELOADING=1 and STOPPING=1, as a "
+          "Type=notify service of systemd.\n"
+          ".SH EXIT STATUS\n0 after an orderly shutdown; 1 when the server cannot start (the "
+          "store, the port) or \\-\\-check\\-data finds damage; 2 for a bad command line, "
+          "configuration file, token file or certificate.\n"
+          ".SH FILES\n.TP\n.I /etc/foamd/foamd.conf\nthe installed service's configuration\n"
+          ".TP\n.I /var/lib/foamd\nthe installed service's store (\\-\\-data\\-dir)\n"
+          ".SH SEE ALSO\n.BR foamctl (1)\n",
+          out);
+}
+
+void cfg_conf(FILE *out)
+{
+    fprintf(out,
+            "# Every setting of foamd %s with its default, commented out (foamd "
+            "--help-conf).\n# Uncomment and change a line to set it; flags override this "
+            "file.\n",
+            FOAM_VERSION);
+    for (int key = 0; (size_t)key < NSETTINGS + nclasses(); key++) {
+        if ((size_t)key < NSETTINGS && settings[key].cli_only) continue;
+        char nb[64], db[160], vb[32];
+        fprintf(out, "\n# %s\n#%s = %s\n", key_doc(key, db, sizeof db),
+                key_name(key, nb, sizeof nb), key_default(key, vb, sizeof vb));
+    }
 }
 
 /* ---- the configuration file ---- */
@@ -438,10 +552,11 @@ int cfg_parse(srv_config *c, int argc, char **argv, char *err, size_t errlen)
             if (pass == 0 && read_file(c, c->config, err, errlen)) return -1;
         }
     }
-    if (c->print_config && !c->command) {
-        cfg_print(c, stdout);
-        return 1;
-    }
+    if (c->command) return 0;
+    if (c->print_config) cfg_print(c, stdout);
+    if (c->help_man) cfg_man(stdout);
+    if (c->help_conf) cfg_conf(stdout);
+    if (c->print_config || c->help_man || c->help_conf) return 1;
     return 0;
 }
 

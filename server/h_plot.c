@@ -26,7 +26,7 @@
 
 #define PLOT_LIST_MAX 64     /* side numbers or times in one request */
 #define PLOT_TIMES_DEFAULT 8 /* times drawn against n when none are asked for */
-#define PLOT_PARSE_FACTOR 4  /* bytes a parsed JSON text holds, per byte of text */
+#define PLOT_PARSE_FACTOR 10 /* bytes a parsed JSON text holds per byte of text (jansson) */
 
 typedef enum { Q_P, Q_U, Q_GEL, Q_CELLS } quantity;
 

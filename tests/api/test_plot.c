@@ -3,12 +3,17 @@
  * holds the same points; paths, bands, the dashed second ensemble and the distribution over n
  * are there in the numbers asked; a session's u_n is p_n cells / N; a snapshot grid steps a
  * copy (the session is unchanged) whose states equal the session's own once stepped there; each
- * bad request is a 422 naming what is wrong. Pictures are rendered with rsvg-convert when it is
+ * bad request is a 422 naming what is wrong; plots hold max-renders slots and memory-budget bytes
+ * like any picture. Pictures are rendered with rsvg-convert when it is
  * installed (parse, not blank). */
+#include <arpa/inet.h>
 #include <math.h>
+#include <netinet/in.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include "daemon.h"
 #include "svgcheck.h"
@@ -382,6 +387,99 @@ static void test_snapshots(void)
     expect_422("/v1/sessions/%s/snapshots.svg?ruptures=0%s", plain, "without geometry");
 }
 
+/* A connection that sends GET path and reads nothing (a small receive buffer: the answer
+ * stays in the server). -1 on failure. */
+static int stalled_get(int port, const char *path)
+{
+    int fd = socket(AF_INET, SOCK_STREAM, 0);
+    int small = 4096;
+    if (fd < 0) return -1;
+    setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
+    struct sockaddr_in a = {.sin_family = AF_INET, .sin_port = htons((uint16_t)port)};
+    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    char req[512];
+    int n = snprintf(req, sizeof req, "GET %s HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n", path);
+    if (connect(fd, (struct sockaddr *)&a, sizeof a) || send(fd, req, (size_t)n, 0) != n) {
+        close(fd);
+        return -1;
+    }
+    return fd;
+}
+
+static long long reserved_bytes(const char *base)
+{
+    test_resp r;
+    long long v = -1;
+    if (http_call(base, "GET", "/metrics", NULL, NULL, &r) == 0 && r.status == 200) {
+        const char *p = strstr(r.body, "\nfoamd_session_memory_bytes ");
+        if (p) v = strtoll(p + strlen("\nfoamd_session_memory_bytes "), NULL, 10);
+    }
+    test_resp_free(&r);
+    return v;
+}
+
+/* A plot is counted like any picture: a reader that does not read holds one of max-renders
+ * slots (the next plot is 503 with Retry-After until it goes), and a plot whose parsing would
+ * pass the memory budget is 503 before anything is parsed. */
+static void test_plot_limits(void)
+{
+    static const char spec[] = "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":200,"
+                               "\"replicas\":60,\"seed\":3,\"K\":12,\"paths\":true,"
+                               "\"times\":{\"from\":0,\"to\":0.9,\"every\":0.005}}";
+    test_daemon d;
+    const char *one[] = {"--max-renders", "1", NULL};
+    CHECK(daemon_start(&d, one, NULL) == 0);
+    test_daemon saved = D;
+    D = d;
+    char id[64], path[256];
+    char *text = start_ensemble(spec, id);
+    size_t len = strlen(text);
+    free(text);
+    long long held = reserved_bytes(d.url); /* the ensemble's result */
+    snprintf(path, sizeof path, "/v1/ensembles/%s/plot.svg?quantity=u&n=3-12", id);
+    int fd = stalled_get(d.port, path);
+    CHECK(fd >= 0);
+    test_resp r = {0};
+    bool refused = false;
+    for (int i = 0; i < 200 && !refused; i++) { /* once the stalled answer holds the slot */
+        sleep_ms(10);
+        test_resp_free(&r);
+        r = get("/v1/ensembles/%s/plot.svg?quantity=gel_fraction%s", id, "");
+        refused = r.status == 503;
+    }
+    CHECKF(refused, "a second plot was not refused: %ld", r.status);
+    CHECK(strstr(r.headers, "Retry-After: ") && strstr(r.body, "max-renders = 1"));
+    test_resp_free(&r);
+    close(fd);
+    bool answered = false;
+    for (int i = 0; i < 500 && !answered; i++) { /* the slot comes back once the reader goes */
+        sleep_ms(10);
+        r = get("/v1/ensembles/%s/plot.svg?quantity=gel_fraction%s", id, "");
+        answered = r.status == 200;
+        test_resp_free(&r);
+    }
+    CHECK(answered);
+    for (int i = 0; i < 500 && reserved_bytes(d.url) != held; i++)
+        sleep_ms(10);
+    CHECK(reserved_bytes(d.url) == held); /* the pictures' bytes returned */
+    D = saved;
+    CHECK(daemon_stop(&d) == 0);
+
+    /* a budget the ensemble fits in, its plot's parsing (10x the text) not */
+    char budget[32];
+    snprintf(budget, sizeof budget, "%lld", held + (long long)len * 5);
+    const char *tight[] = {"--memory-budget", budget, NULL};
+    CHECK(daemon_start(&d, tight, NULL) == 0);
+    D = d;
+    free(start_ensemble(spec, id));
+    r = get("/v1/ensembles/%s/plot.svg?paths=false%s", id, "");
+    check_problem(&r, 503, "plot over the budget");
+    CHECKF(strstr(r.body, "memory-budget") != NULL, "%s", r.body);
+    test_resp_free(&r);
+    D = saved;
+    CHECK(daemon_stop(&d) == 0);
+}
+
 int main(void)
 {
     if (daemon_start(&D, NULL, NULL)) {
@@ -391,6 +489,7 @@ int main(void)
     test_ensemble_plots();
     test_session_plot();
     test_snapshots();
+    test_plot_limits();
     daemon_stop(&D);
     return TEST_DONE();
 }

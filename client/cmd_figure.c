@@ -375,10 +375,9 @@ static const figure_def figures[] = {
 static int fig_usage(const char *why)
 {
     cli_error("figure: %s (see foamctl figure --help)", why);
-    fputs("figures:", stderr);
+    fputs("figures:\n", stderr);
     for (const figure_def *d = figures; d->name; d++)
-        fprintf(stderr, " %s", d->name);
-    fputc('\n', stderr);
+        fprintf(stderr, "  %-20s %s\n", d->name, d->paper);
     return CMD_EUSAGE;
 }
 

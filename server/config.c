@@ -27,31 +27,37 @@ typedef struct setting {
     uint64_t min, max;
     const char *def; /* default, as text */
     const char *doc;
-    bool cli_only; /* a flag only: not in a file, not in --print-config */
+    bool cli_only;       /* a flag only: not in a file, not in --print-config */
+    const char *choices; /* SET_STR: the values allowed, '|'-separated (NULL: any) */
 } setting;
 
 #define U64(flag, field, lo, hi, def, doc)                                                         \
     {                                                                                              \
-        flag, SET_U64, offsetof(srv_config, field), 0, lo, hi, def, doc, false                     \
+        flag, SET_U64, offsetof(srv_config, field), 0, lo, hi, def, doc, false, NULL               \
     }
 #define STR(flag, field, def, doc)                                                                 \
     {                                                                                              \
         flag, SET_STR, offsetof(srv_config, field), sizeof(((srv_config *)0)->field), 0, 0, def,   \
-            doc, false                                                                             \
+            doc, false, NULL                                                                       \
     }
 #define BOOL(flag, field, doc)                                                                     \
     {                                                                                              \
-        flag, SET_BOOL, offsetof(srv_config, field), 0, 0, 1, "off", doc, false                    \
+        flag, SET_BOOL, offsetof(srv_config, field), 0, 0, 1, "off", doc, false, NULL              \
+    }
+#define CHOICE(flag, field, choices, def, doc)                                                     \
+    {                                                                                              \
+        flag, SET_STR, offsetof(srv_config, field), sizeof(((srv_config *)0)->field), 0, 0, def,   \
+            doc, false, choices                                                                    \
     }
 /* rows that are command-line flags only */
 #define CLI_STR(flag, field, doc)                                                                  \
     {                                                                                              \
         flag, SET_STR, offsetof(srv_config, field), sizeof(((srv_config *)0)->field), 0, 0, "",    \
-            doc, true                                                                              \
+            doc, true, NULL                                                                        \
     }
 #define CLI_BOOL(flag, field, doc)                                                                 \
     {                                                                                              \
-        flag, SET_BOOL, offsetof(srv_config, field), 0, 0, 1, "off", doc, true                     \
+        flag, SET_BOOL, offsetof(srv_config, field), 0, 0, 1, "off", doc, true, NULL               \
     }
 
 static const setting settings[] = {
@@ -135,6 +141,11 @@ static const setting settings[] = {
     BOOL("insecure-bind", insecure_bind,
          "allow a non-loopback bind without --tokens and TLS (--tls-cert, --tls-key)"),
     BOOL("quiet", quiet, "no request log on stderr"),
+    CHOICE("log-format", log_format, "text|json", "text",
+           "the request log's lines: text (ADDR USER \"METHOD PATH\" STATUS MSms) or json"),
+    STR("trusted-proxy", trusted_proxy, "",
+        "address of a reverse proxy whose X-Forwarded-For names the client (in the log); off "
+        "if empty"),
 };
 #define NSETTINGS (sizeof settings / sizeof settings[0])
 _Static_assert(NSETTINGS + CFG_MAX_CLASSES <= CFG_MAX_KEYS, "srv_config.origin is too small");
@@ -219,6 +230,18 @@ static int parse_bool(const char *what, const char *val, bool *out, char *err, s
     return -1;
 }
 
+/* True if val is one of the '|'-separated choices. */
+static bool is_choice(const char *choices, const char *val)
+{
+    size_t n = strlen(val);
+    for (const char *p = choices; *p;) {
+        size_t k = strcspn(p, "|");
+        if (k == n && strncmp(p, val, n) == 0) return true;
+        p += k + (p[k] == '|');
+    }
+    return false;
+}
+
 /* Set key to val (text); what names it in a message ("--port", "FILE:LINE: port"). */
 static int set_value(srv_config *c, int key, const char *val, const char *what, char *err,
                      size_t errlen)
@@ -230,6 +253,10 @@ static int set_value(srv_config *c, int key, const char *val, const char *what, 
     }
     const setting *s = &settings[key];
     char *base = (char *)c + s->off;
+    if (s->type == SET_STR && s->choices && !is_choice(s->choices, val)) {
+        snprintf(err, errlen, "%s: '%s' is not one of %s", what, val, s->choices);
+        return -1;
+    }
     if (s->type == SET_STR) {
         if (strlen(val) >= s->size) {
             snprintf(err, errlen, "%s: value too long (at most %zu bytes)", what, s->size - 1);
@@ -500,11 +527,7 @@ static int next_flag(int argc, char **argv, int *i, int *key, const char **val, 
     }
     *val = eq ? eq + 1 : NULL;
     if (is_bool(*key)) {
-        if (*val) {
-            snprintf(err, errlen, "--%.*s takes no value", (int)len, a);
-            return -1;
-        }
-        *val = "on";
+        if (!*val) *val = "on"; /* --NAME, or --NAME=on|off */
     } else if (!*val) {
         if (*i + 1 >= argc) {
             snprintf(err, errlen, "--%.*s needs a value", (int)len, a);

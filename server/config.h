@@ -57,6 +57,8 @@ typedef struct srv_config {
     uint64_t data_reserve_bytes; /* space held back for deletes on a full disk (0: none) */
     bool insecure_bind;
     bool quiet;
+    char log_format[8];     /* "text" or "json" (the request log) */
+    char trusted_proxy[64]; /* address whose X-Forwarded-For is believed, "" none */
     /* ensembles (ensemble_run.h) */
     uint64_t ensemble_threads;      /* replica threads of the (one) running ensemble */
     uint64_t max_ensemble_replicas; /* replicas of one ensemble (413 above) */

@@ -26,6 +26,7 @@ static enum MHD_Result stream_answer(http_req *r, struct ev_ring *ring, bool fro
     if (st) return http_problem(r, 503, "out-of-memory", "no memory for an event stream");
     MHD_add_response_header(resp, "Content-Type", "text/event-stream");
     MHD_add_response_header(resp, "Cache-Control", "no-cache");
+    MHD_add_response_header(resp, "X-Accel-Buffering", "no"); /* nginx: pass events at once */
     return http_queue(r, 200, resp);
 }
 

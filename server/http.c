@@ -22,6 +22,7 @@
 #include "jsonmodel.h"
 #include "openapi.h"
 #include "problems.h"
+#include "reqlog.h"
 #include "tls.h"
 
 /* ---- responses ---- */
@@ -582,6 +583,7 @@ static enum MHD_Result on_request(void *cls, struct MHD_Connection *conn, const 
         r->t0 = sess_now();
         r->user = "";
         r->route = "unknown";
+        reqlog_client(&s->cfg, conn, r->addr, sizeof r->addr);
         *con_cls = r;
         const union MHD_ConnectionInfo *ci =
             MHD_get_connection_info(conn, MHD_CONNECTION_INFO_SOCKET_CONTEXT);
@@ -627,8 +629,7 @@ static void on_completed(void *cls, struct MHD_Connection *conn, void **con_cls,
     double dt = sess_now() - r->t0;
     metrics_request(s->metrics, r->route, r->status, dt);
     if (!s->cfg.quiet)
-        fprintf(stderr, "%s %s %u %.3fms user=%s\n", r->method, r->url, r->status, dt * 1e3,
-                r->user[0] ? r->user : "-");
+        reqlog_write(&s->cfg, r->addr, r->user, r->method, r->url, r->status, dt * 1e3, stderr);
     bool woken = false;
     if (r->resume) {
         pthread_mutex_lock(&r->wlock);

@@ -27,6 +27,7 @@ typedef struct http_req {
     double t0;
     const char *user; /* authenticated user ("" without --tokens): userbuf or "" */
     char userbuf[64]; /* the user a token names (AUTH_USER_MAX) */
+    char addr[64];    /* the client's address, for the log (reqlog.c) */
     const char *route;
     char allow[64]; /* methods of the path, for the Allow header of a 405 */
     unsigned status;

@@ -9,6 +9,7 @@
 #include "auth.h"
 #include "lifecycle.h"
 #include "notify.h"
+#include "reqlog.h"
 #include "store.h"
 #include "tls.h"
 #include "token_cmd.h"
@@ -69,6 +70,11 @@ int main(int argc, char **argv)
     if (s.cfg.command)
         return token_command(s.cfg.tokens, argc - s.cfg.command, argv + s.cfg.command);
     if (check_bind(&s.cfg)) return 2;
+    if (s.cfg.trusted_proxy[0] && !reqlog_valid_addr(s.cfg.trusted_proxy)) {
+        fprintf(stderr, "foamd: --trusted-proxy: '%s' is not an IPv4 or IPv6 address\n",
+                s.cfg.trusted_proxy);
+        return 2;
+    }
     if (s.cfg.tokens[0] && !(s.tokens = auth_load(s.cfg.tokens, err, sizeof err))) {
         fprintf(stderr, "foamd: %s\n", err);
         return 2;

@@ -40,10 +40,15 @@ for cmd in $("$bindir/foamctl" help | awk '/^Commands:/{on=1;next} /^$/{on=0} on
     [ "$cmd" = help ] && continue
     grep -q "^\.SS $cmd\\b" "$man1/foamctl.1" || fail "foamctl.1 lacks $cmd"
 done
-for page in foamd foamctl; do
-    warn=$(MANWIDTH=80 man --warnings -l "$man1/$page.1" 2>&1 >/dev/null) || fail "man $page"
-    [ -z "$warn" ] || fail "$page.1: $warn"
-done
+skipped=""
+if command -v man >/dev/null; then
+    for page in foamd foamctl; do
+        warn=$(MANWIDTH=80 man --warnings -l "$man1/$page.1" 2>&1 >/dev/null) || fail "man $page"
+        [ -z "$warn" ] || fail "$page.1: $warn"
+    done
+else
+    skipped="the pages' rendering (man-db is not installed)"
+fi
 
 # the configuration reads back, with the package's store
 "$bindir/foamd" --config "$conf" --print-config >"$dest/printed" || fail "installed foamd.conf refused"
@@ -67,11 +72,17 @@ kill "$pid"
 wait "$pid" || fail "the service did not stop cleanly"
 pid=""
 
-if ! command -v systemd-analyze >/dev/null; then
-    echo "SKIPPED: systemd-analyze verify (systemd is not installed); the rest passed"
+if command -v systemd-analyze >/dev/null; then
+    # verify the unit as installed, its ExecStart pointed into the install tree
+    sed "s|^ExecStart=/|ExecStart=$dest/|" "$unit" >"$dest/foamd.service"
+    [ -n "$skipped" ] && sed -i '/^Documentation=/d' "$dest/foamd.service" # it runs man
+    MANPATH=$(dirname "$man1") systemd-analyze verify "$dest/foamd.service" ||
+        fail "systemd-analyze verify"
+else
+    skipped="${skipped:+$skipped; }systemd-analyze verify (systemd is not installed)"
+fi
+if [ -n "$skipped" ]; then
+    echo "SKIPPED: $skipped; the rest passed"
     exit 77
 fi
-# verify the unit as installed, its ExecStart pointed into the install tree
-sed "s|^ExecStart=/|ExecStart=$dest/|" "$unit" >"$dest/foamd.service"
-MANPATH=$(dirname "$man1") systemd-analyze verify "$dest/foamd.service" || fail "systemd-analyze verify"
 echo "install tree, manual pages, configuration, ExecStart and systemd-analyze verify: ok"

@@ -259,6 +259,9 @@ set_tests_properties(ui/dashboard PROPERTIES LABELS ui TIMEOUT 1200 SKIP_RETURN_
 
 # The durability test reads and damages the store itself, and reseals checkpoints.
 if(TARGET test_durable)
+  # the store's row seals, to seal rows a test changes (the checks behind the seals)
+  target_sources(test_durable PRIVATE server/seal.c codec/sha256.c)
+  target_include_directories(test_durable PRIVATE server codec)
   target_link_libraries(test_durable PRIVATE foamcore PkgConfig::SQLITE)
 endif()
 

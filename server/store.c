@@ -2,15 +2,20 @@
  * commits, one writer thread that groups the commits of concurrent requests, and the
  * restore that rebuilds every session, on several threads, before the port opens.
  *
- * What is stored (STORE_FORMAT 2; a format 1 store, which lacks records, is upgraded):
+ * What is stored (STORE_FORMAT 3; older stores are upgraded in place, see upgrade()):
  *   meta(key, value)               'format' = STORE_FORMAT
- *   sessions(id, owner, spec, seed) the create request as received, and the seed it got
- *   steps(session, seq, ruptures, until_time, performed, total, seconds)
+ *   sessions(id, owner, spec, seed, seal) the create request as received, and the seed it got
+ *   steps(session, seq, ruptures, until_time, performed, total, seconds, digest, seal)
  *                                  every acknowledged step: its request (NULL = not given),
- *                                  the ruptures it performed and the session's total after it
- *   checkpoints(session, seq, blob) model_save after step seq (the latest only)
- *   records(session, after_seq, body) the latest POST .../record (it replaces the series of
- *                                  the create request), taken after step after_seq
+ *                                  the ruptures it performed, the session's total after it and
+ *                                  the digest of the state it reached (seal.h; NULL in rows
+ *                                  from a format 2 store)
+ *   checkpoints(session, seq, blob, seal) model_save after step seq (the latest only)
+ *   records(session, after_seq, body, seal) the latest POST .../record (it replaces the
+ *                                  series of the create request), taken after step after_seq
+ * Every row carries its seal (seal.h: a checksum over its other columns; a checkpoint's
+ * blob by its length and its own trailing checksum, which model_load verifies), checked
+ * wherever the row is read; rows naming a session the store does not have are damage.
  * A session is rebuilt from its latest checkpoint, or from its spec, then by replaying the
  * steps after it: every model steps k1 then k2 ruptures exactly as k1 + k2, so a replayed
  * step with ruptures = performed (and its time target) lands on the same state, and each
@@ -43,6 +48,7 @@
 #include "jsonmodel.h"
 #include "provenance.h"
 #include "rng.h"
+#include "seal.h"
 #include "series.h"
 
 #define STORE_BUSY_MS 5000  /* wait for a lock held by a reader this long */
@@ -77,7 +83,10 @@ typedef struct wop {
     double until_time, seconds;
     const void *blob; /* a checkpoint after this step (W_STEP, W_CHECKPOINT); NULL: none */
     size_t blen;
-    int rc; /* SQLite result */
+    char digest[SEAL_HEX]; /* W_STEP: the state reached */
+    char seal[SEAL_HEX];   /* the row's (W_CREATE, W_STEP, W_RECORD) */
+    char cseal[SEAL_HEX];  /* the checkpoint row's */
+    int rc;                /* SQLite result */
     char err[400];
     bool done;
     struct wop *next;
@@ -143,12 +152,14 @@ static void mark_del(store *st, const char *id)
 static const char schema[] =
     "CREATE TABLE meta(key TEXT PRIMARY KEY, value INTEGER NOT NULL);"
     "CREATE TABLE sessions(id TEXT PRIMARY KEY, owner TEXT NOT NULL, spec TEXT NOT NULL,"
-    " seed INTEGER NOT NULL);"
+    " seed INTEGER NOT NULL, seal TEXT);"
     "CREATE TABLE steps(session TEXT NOT NULL, seq INTEGER NOT NULL, ruptures INTEGER,"
     " until_time REAL, performed INTEGER NOT NULL, total INTEGER NOT NULL,"
-    " seconds REAL NOT NULL, PRIMARY KEY(session, seq)) WITHOUT ROWID;"
+    " seconds REAL NOT NULL, digest TEXT, seal TEXT, PRIMARY KEY(session, seq)) WITHOUT ROWID;"
     "CREATE TABLE checkpoints(session TEXT NOT NULL, seq INTEGER NOT NULL, blob BLOB NOT NULL,"
-    " PRIMARY KEY(session, seq)) WITHOUT ROWID;" RECORDS_TABLE;
+    " seal TEXT, PRIMARY KEY(session, seq)) WITHOUT ROWID;"
+    "CREATE TABLE records(session TEXT PRIMARY KEY, after_seq INTEGER NOT NULL,"
+    " body TEXT NOT NULL, seal TEXT);";
 
 /* Run sql with up to 4 text/integer parameters: a NULL-terminated list of "t:" texts or
  * "i:" integers is overkill here, so each statement binds its own (see the callers). */
@@ -168,13 +179,14 @@ static int put_checkpoint(sqlite3 *db, const wop *o)
 {
     sqlite3_stmt *q;
     int rc = sqlite3_prepare_v2(db,
-                                "INSERT OR REPLACE INTO checkpoints SELECT ?1, ?2, ?3 WHERE "
+                                "INSERT OR REPLACE INTO checkpoints SELECT ?1, ?2, ?3, ?4 WHERE "
                                 "EXISTS (SELECT 1 FROM sessions WHERE id = ?1)",
                                 -1, &q, NULL);
     if (rc) return rc;
     sqlite3_bind_text(q, 1, o->id, -1, SQLITE_STATIC);
     sqlite3_bind_int64(q, 2, (sqlite3_int64)o->seq);
     sqlite3_bind_blob(q, 3, o->blob, (int)o->blen, SQLITE_STATIC);
+    sqlite3_bind_text(q, 4, o->cseal, -1, SQLITE_STATIC);
     if ((rc = finish(q))) return rc;
     rc = sqlite3_prepare_v2(db, "DELETE FROM checkpoints WHERE session = ?1 AND seq < ?2", -1, &q,
                             NULL);
@@ -191,17 +203,19 @@ static int apply(sqlite3 *db, const wop *o)
     int rc;
     switch (o->kind) {
     case W_CREATE:
-        rc = sqlite3_prepare_v2(db, "INSERT INTO sessions VALUES(?1, ?2, ?3, ?4)", -1, &q, NULL);
+        rc =
+            sqlite3_prepare_v2(db, "INSERT INTO sessions VALUES(?1, ?2, ?3, ?4, ?5)", -1, &q, NULL);
         if (rc) return rc;
         sqlite3_bind_text(q, 1, o->id, -1, SQLITE_STATIC);
         sqlite3_bind_text(q, 2, o->owner, -1, SQLITE_STATIC);
         sqlite3_bind_text(q, 3, o->spec, -1, SQLITE_STATIC);
         sqlite3_bind_int64(q, 4, (sqlite3_int64)o->seed);
+        sqlite3_bind_text(q, 5, o->seal, -1, SQLITE_STATIC);
         return finish(q);
     case W_STEP: /* a step of a session deleted meanwhile is dropped */
         rc = sqlite3_prepare_v2(db,
-                                "INSERT INTO steps SELECT ?1, ?2, ?3, ?4, ?5, ?6, ?7 WHERE "
-                                "EXISTS (SELECT 1 FROM sessions WHERE id = ?1)",
+                                "INSERT INTO steps SELECT ?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9 "
+                                "WHERE EXISTS (SELECT 1 FROM sessions WHERE id = ?1)",
                                 -1, &q, NULL);
         if (rc) return rc;
         sqlite3_bind_text(q, 1, o->id, -1, SQLITE_STATIC);
@@ -217,19 +231,25 @@ static int apply(sqlite3 *db, const wop *o)
         sqlite3_bind_int64(q, 5, (sqlite3_int64)o->performed);
         sqlite3_bind_int64(q, 6, (sqlite3_int64)o->total);
         sqlite3_bind_double(q, 7, o->seconds);
+        if (o->digest[0])
+            sqlite3_bind_text(q, 8, o->digest, -1, SQLITE_STATIC);
+        else
+            sqlite3_bind_null(q, 8); /* out of memory for the histogram: checked by counts */
+        sqlite3_bind_text(q, 9, o->seal, -1, SQLITE_STATIC);
         if ((rc = finish(q))) return rc;
         return o->blob ? put_checkpoint(db, o) : SQLITE_OK;
     case W_CHECKPOINT:
         return put_checkpoint(db, o);
     case W_RECORD: /* replaces the last; dropped if the session was deleted meanwhile */
         rc = sqlite3_prepare_v2(db,
-                                "INSERT OR REPLACE INTO records SELECT ?1, ?2, ?3 WHERE "
+                                "INSERT OR REPLACE INTO records SELECT ?1, ?2, ?3, ?4 WHERE "
                                 "EXISTS (SELECT 1 FROM sessions WHERE id = ?1)",
                                 -1, &q, NULL);
         if (rc) return rc;
         sqlite3_bind_text(q, 1, o->id, -1, SQLITE_STATIC);
         sqlite3_bind_int64(q, 2, (sqlite3_int64)o->seq);
         sqlite3_bind_text(q, 3, o->spec, -1, SQLITE_STATIC);
+        sqlite3_bind_text(q, 4, o->seal, -1, SQLITE_STATIC);
         return finish(q);
     case W_DELETE:
         for (int i = 0; i < 4; i++) {
@@ -550,7 +570,38 @@ static int check_length_open(store *st, char *err, size_t errlen)
     return 0;
 }
 
-/* SQLite's own check and the format (a format 1 store is upgraded). */
+/* ---- upgrading an older store ---- */
+
+/* A format 1 store (before records) or 2 (before seals) brought to STORE_FORMAT in one
+ * transaction: the records table added (format 1), then the seal columns and steps.digest,
+ * every row sealed as it stands. Its steps keep a NULL digest: their replay is checked by
+ * its rupture counts, as format 2 did; steps stored from now on are checked by digest too.
+ * SQLite's error on failure (the caller rolls back). */
+static int upgrade(sqlite3 *db, int from)
+{
+    int rc = seal_sql_functions(db);
+    if (rc) return rc;
+    rc = exec(db, "BEGIN IMMEDIATE");
+    if (!rc && from == 1) rc = exec(db, RECORDS_TABLE);
+    if (!rc)
+        rc = exec(db, "ALTER TABLE sessions ADD COLUMN seal TEXT;"
+                      "ALTER TABLE steps ADD COLUMN digest TEXT;"
+                      "ALTER TABLE steps ADD COLUMN seal TEXT;"
+                      "ALTER TABLE checkpoints ADD COLUMN seal TEXT;"
+                      "ALTER TABLE records ADD COLUMN seal TEXT;"
+                      "UPDATE sessions SET seal = seal_session(id, owner, spec, seed);"
+                      "UPDATE steps SET seal = seal_step(session, seq, ruptures, until_time,"
+                      " performed, total, seconds, digest);"
+                      "UPDATE checkpoints SET seal = seal_checkpoint(session, seq, blob);"
+                      "UPDATE records SET seal = seal_record(session, after_seq, body);");
+    char sql[96];
+    snprintf(sql, sizeof sql, "UPDATE meta SET value = %d WHERE key = 'format'; COMMIT",
+             STORE_FORMAT);
+    if (!rc) rc = exec(db, sql);
+    return rc;
+}
+
+/* SQLite's own check and the format (an older store is upgraded). */
 static int check_db(store *st, char *err, size_t errlen)
 {
     sqlite3 *db = st->w;
@@ -575,19 +626,13 @@ static int check_db(store *st, char *err, size_t errlen)
                  rc == SQLITE_NOTFOUND ? "missing" : sqlite3_errmsg(db));
         return -1;
     }
-    if (format == 1) { /* before records: the same store with that table added */
-        char sql[sizeof RECORDS_TABLE + 128];
-        snprintf(sql, sizeof sql,
-                 "BEGIN; %s UPDATE meta SET value = %d WHERE key = 'format'; COMMIT;",
-                 RECORDS_TABLE, STORE_FORMAT);
-        if (exec(db, sql)) {
-            snprintf(err, errlen, "%s: cannot upgrade the store from format 1: %s", st->file,
-                     sqlite3_errmsg(db));
-            exec(db, "ROLLBACK");
-            return -1;
-        }
-        format = STORE_FORMAT;
+    if ((format == 1 || format == 2) && upgrade(db, (int)format)) {
+        snprintf(err, errlen, "%s: cannot upgrade the store from format %lld: %s", st->file,
+                 (long long)format, sqlite3_errmsg(db));
+        exec(db, "ROLLBACK");
+        return -1;
     }
+    if (format == 1 || format == 2) format = STORE_FORMAT;
     if (format != STORE_FORMAT) {
         snprintf(err, errlen, "%s: store format %lld is unknown (this foamd reads %d)", st->file,
                  (long long)format, STORE_FORMAT);
@@ -819,9 +864,9 @@ static int load_checkpoint(sqlite3 *db, const char *id, const model_class *cls, 
     *m = NULL;
     *seq = 0;
     if (sqlite3_prepare_v2(db,
-                           "SELECT c.seq, c.blob, s.total FROM checkpoints c LEFT JOIN steps s ON "
-                           "s.session = c.session AND s.seq = c.seq WHERE c.session = ?1 ORDER BY "
-                           "c.seq DESC LIMIT 1",
+                           "SELECT c.seq, c.blob, s.total, c.seal, s.digest FROM checkpoints c "
+                           "LEFT JOIN steps s ON s.session = c.session AND s.seq = c.seq WHERE "
+                           "c.session = ?1 ORDER BY c.seq DESC LIMIT 1",
                            -1, &q, NULL)) {
         snprintf(err, errlen, "%s", sqlite3_errmsg(db));
         return -1;
@@ -836,7 +881,16 @@ static int load_checkpoint(sqlite3 *db, const char *id, const model_class *cls, 
         uint64_t total = (uint64_t)sqlite3_column_int64(q, 2);
         model_error me = {0};
         model_summary sum = {0};
-        if (model_load(blob, len, m, &me)) {
+        char want[SEAL_HEX], have[SEAL_HEX] = "";
+        seal_checkpoint(id, (int64_t)*seq, blob, len, want);
+        const char *digest = (const char *)sqlite3_column_text(q, 4);
+        if (!seal_matches(want, (const char *)sqlite3_column_text(q, 3))) {
+            snprintf(err, errlen,
+                     "checkpoint after step %llu: its row does not match its seal (changed "
+                     "after it was written)",
+                     (unsigned long long)*seq);
+            rc = -1;
+        } else if (model_load(blob, len, m, &me)) {
             snprintf(err, errlen, "checkpoint after step %llu: %s", (unsigned long long)*seq,
                      me.msg);
             rc = -1;
@@ -847,6 +901,12 @@ static int load_checkpoint(sqlite3 *db, const char *id, const model_class *cls, 
                      "%llu ruptures; the step records %s%llu)",
                      (unsigned long long)*seq, (*m)->cls->name, (unsigned long long)sum.ruptures,
                      has_total ? "" : "no step, ", (unsigned long long)total);
+            rc = -1;
+        } else if (digest && (state_digest(*m, have) || strcmp(have, digest) != 0)) {
+            snprintf(err, errlen,
+                     "checkpoint after step %llu holds another state than the one that step "
+                     "reached (digest %s, the step records %s)",
+                     (unsigned long long)*seq, have[0] ? have : "?", digest);
             rc = -1;
         }
     }
@@ -875,31 +935,54 @@ static int replay(sqlite3 *db, const char *id, model *m, sess_series *ser, uint6
 {
     sqlite3_stmt *q;
     if (sqlite3_prepare_v2(db,
-                           "SELECT seq, until_time, performed, total, seconds FROM steps WHERE "
-                           "session = ?1 AND seq > ?2 ORDER BY seq",
+                           "SELECT seq, ruptures, until_time, performed, total, seconds, digest, "
+                           "seal FROM steps WHERE session = ?1 AND seq > ?2 ORDER BY seq",
                            -1, &q, NULL)) {
         snprintf(err, errlen, "%s", sqlite3_errmsg(db));
         return -1;
     }
     sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
-    sqlite3_bind_int64(q, 2, (sqlite3_int64)rb->ckpt_seq);
+    sqlite3_bind_int64(q, 2, 0); /* every step: those before the checkpoint are checked too */
     int rc = 0;
-    rb->next_seq = rb->ckpt_seq + 1;
+    rb->next_seq = 1;
     bool attached = !ser;
     model_error me = {0};
     while (!rc && sqlite3_step(q) == SQLITE_ROW) {
         uint64_t seq = (uint64_t)sqlite3_column_int64(q, 0);
-        if (!attached && seq > attach_seq && (rc = attach(ser, m, err, errlen))) break;
-        attached = attached || seq > attach_seq;
-        double until = sqlite3_column_type(q, 1) == SQLITE_NULL ? -1 : sqlite3_column_double(q, 1);
-        uint64_t performed = (uint64_t)sqlite3_column_int64(q, 2);
-        uint64_t total = (uint64_t)sqlite3_column_int64(q, 3);
+        step_row row = {.session = id,
+                        .seq = sqlite3_column_int64(q, 0),
+                        .has_ruptures = sqlite3_column_type(q, 1) != SQLITE_NULL,
+                        .ruptures = sqlite3_column_int64(q, 1),
+                        .has_until = sqlite3_column_type(q, 2) != SQLITE_NULL,
+                        .until_time = sqlite3_column_double(q, 2),
+                        .performed = sqlite3_column_int64(q, 3),
+                        .total = sqlite3_column_int64(q, 4),
+                        .seconds = sqlite3_column_double(q, 5),
+                        .digest = (const char *)sqlite3_column_text(q, 6)};
+        char want[SEAL_HEX], have[SEAL_HEX] = "";
+        seal_step(&row, want);
+        double until = row.has_until ? row.until_time : -1;
+        uint64_t performed = (uint64_t)row.performed;
+        uint64_t total = (uint64_t)row.total;
+        if (!seal_matches(want, (const char *)sqlite3_column_text(q, 7))) {
+            snprintf(err, errlen,
+                     "step %llu: its row does not match its seal (changed after it was written)",
+                     (unsigned long long)seq);
+            rc = -1;
+            break;
+        }
         if (seq != rb->next_seq) {
             snprintf(err, errlen, "step %llu missing (the next stored is step %llu)",
                      (unsigned long long)rb->next_seq, (unsigned long long)seq);
             rc = -1;
             break;
         }
+        if (seq <= rb->ckpt_seq) { /* in the checkpoint: sealed and in order, not replayed */
+            rb->next_seq = seq + 1;
+            continue;
+        }
+        if (!attached && seq > attach_seq && (rc = attach(ser, m, err, errlen))) break;
+        attached = attached || seq > attach_seq;
         model_step_req req = {.ruptures = performed, .until_time = until, .cancel = NULL};
         model_step_result res = {0};
         model_summary sum;
@@ -916,10 +999,16 @@ static int replay(sqlite3 *db, const char *id, model *m, sess_series *ser, uint6
                      (unsigned long long)sum.ruptures, (unsigned long long)performed,
                      (unsigned long long)total);
             rc = -1;
+        } else if (row.digest && (state_digest(m, have) || strcmp(have, row.digest) != 0)) {
+            snprintf(err, errlen,
+                     "step %llu: the replay reached another state than the one acknowledged "
+                     "(digest %s, the store records %s)",
+                     (unsigned long long)seq, have[0] ? have : "?", row.digest);
+            rc = -1;
         }
         rb->steps++;
         rb->ruptures += performed;
-        rb->replay_s += sqlite3_column_double(q, 4);
+        rb->replay_s += row.seconds;
         rb->next_seq = seq + 1;
     }
     sqlite3_finalize(q);
@@ -997,25 +1086,32 @@ static int session_series(const store *st, sqlite3 *db, const char *id, json_t *
     *out = NULL;
     *bytes = 0;
     *after = 0;
-    if (sqlite3_prepare_v2(db, "SELECT after_seq, body FROM records WHERE session = ?1", -1, &q,
-                           NULL)) {
+    if (sqlite3_prepare_v2(db, "SELECT after_seq, body, seal FROM records WHERE session = ?1", -1,
+                           &q, NULL)) {
         snprintf(err, errlen, "%s", sqlite3_errmsg(db));
         return -1;
     }
     sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
     json_t *stored = NULL;
-    bool row = sqlite3_step(q) == SQLITE_ROW;
+    bool row = sqlite3_step(q) == SQLITE_ROW, sealed = true;
     if (row) {
         *after = (uint64_t)sqlite3_column_int64(q, 0);
         const char *text = (const char *)sqlite3_column_text(q, 1);
-        stored = text ? json_loads(text, 0, NULL) : NULL;
+        char want[SEAL_HEX];
+        seal_record(id, (int64_t)*after, text, want);
+        sealed = seal_matches(want, (const char *)sqlite3_column_text(q, 2));
+        stored = text && sealed ? json_loads(text, 0, NULL) : NULL;
     }
     sqlite3_finalize(q);
     json_t *jr = row ? stored : json_object_get(spec, "record");
     const model_class *cls = model_find(json_string_value(json_object_get(spec, "model")));
     ensj_error e;
     int rc = -1;
-    if (row && !stored)
+    if (!sealed)
+        snprintf(err, errlen,
+                 "its stored record: its row does not match its seal (changed after it was "
+                 "written)");
+    else if (row && !stored)
         snprintf(err, errlen, "its stored record after step %llu is not JSON",
                  (unsigned long long)*after);
     else if (jr && !cls)
@@ -1041,11 +1137,16 @@ static int rebuild_id(store *st, const char *id, model **out, sess_series **ser,
     int rc = -1;
     json_t *spec = NULL;
     uint64_t seed = 0;
-    if (!sqlite3_prepare_v2(st->r, "SELECT spec, seed FROM sessions WHERE id = ?1", -1, &q, NULL)) {
+    if (!sqlite3_prepare_v2(st->r, "SELECT owner, spec, seed, seal FROM sessions WHERE id = ?1", -1,
+                            &q, NULL)) {
         sqlite3_bind_text(q, 1, id, -1, SQLITE_STATIC);
         if (sqlite3_step(q) == SQLITE_ROW) {
-            spec = json_loads((const char *)sqlite3_column_text(q, 0), 0, NULL);
-            seed = (uint64_t)sqlite3_column_int64(q, 1);
+            const char *text = (const char *)sqlite3_column_text(q, 1);
+            seed = (uint64_t)sqlite3_column_int64(q, 2);
+            char want[SEAL_HEX];
+            seal_session(id, (const char *)sqlite3_column_text(q, 0), text, (int64_t)seed, want);
+            if (text && seal_matches(want, (const char *)sqlite3_column_text(q, 3)))
+                spec = json_loads(text, 0, NULL);
         }
         sqlite3_finalize(q);
     }
@@ -1054,7 +1155,8 @@ static int rebuild_id(store *st, const char *id, model **out, sess_series **ser,
     size_t bytes = 0;
     uint64_t attach = 0;
     if (!spec)
-        snprintf(err, errlen, "session %s is not in the store", id);
+        snprintf(err, errlen,
+                 "session %s is not in the store (or its row no longer matches its seal)", id);
     else if (!ser || session_series(st, st->r, id, spec, &s, &bytes, &attach, err, errlen) == 0)
         rc = rebuild(st->r, id, spec, seed, s, attach, out, &rb, NULL, err, errlen);
     if (ser && rc == 0)
@@ -1130,6 +1232,7 @@ static int insert_restored(sess_table *t, const char *id, const char *owner, jso
 typedef struct rslot {
     char *id, *owner, *text; /* the session row (NULL: missing in the row) */
     uint64_t seed;
+    bool sealed; /* the row matches its seal */
     json_t *spec;
     model *m;
     sess_series *ser;
@@ -1156,6 +1259,9 @@ static void rslot_rebuild(store *st, rslot *r, sqlite3 *db, FILE *log)
     r->spec = r->text ? json_loads(r->text, 0, &je) : NULL;
     if (!r->id || strlen(r->id) >= sizeof st->marks[0].id || !r->owner)
         snprintf(r->why, sizeof r->why, "a session row without a valid id or owner");
+    else if (!r->sealed)
+        snprintf(r->why, sizeof r->why,
+                 "its row does not match its seal (changed after it was written)");
     else if (!json_is_object(r->spec))
         snprintf(r->why, sizeof r->why, "its create request is not a JSON object (%s)",
                  r->spec ? "not an object" : je.text);
@@ -1207,8 +1313,8 @@ static int read_rows(store *st, rslot **out, size_t *n, char *err, size_t errlen
     sqlite3_stmt *q;
     *out = NULL;
     *n = 0;
-    if (sqlite3_prepare_v2(st->r, "SELECT id, owner, spec, seed FROM sessions ORDER BY rowid", -1,
-                           &q, NULL)) {
+    if (sqlite3_prepare_v2(st->r, "SELECT id, owner, spec, seed, seal FROM sessions ORDER BY rowid",
+                           -1, &q, NULL)) {
         snprintf(err, errlen, "%s: %s", st->file, sqlite3_errmsg(st->r));
         return -1;
     }
@@ -1236,6 +1342,9 @@ static int read_rows(store *st, rslot **out, size_t *n, char *err, size_t errlen
             if (cols[c] && !(*dst[c] = text_copy(cols[c]))) rc = -1;
         }
         r->seed = (uint64_t)sqlite3_column_int64(q, 3);
+        char want[SEAL_HEX];
+        seal_session(cols[0], cols[1], cols[2], (int64_t)r->seed, want);
+        r->sealed = seal_matches(want, (const char *)sqlite3_column_text(q, 4));
         if (rc) break;
     }
     if (rc)
@@ -1290,6 +1399,36 @@ static void restore_run(rpool *p)
     free(tid);
 }
 
+/* Rows of steps, checkpoints or records naming a session the store does not have: a store
+ * never writes them (each write needs its session, a delete takes them all). 0, or -1. */
+static int check_orphans(store *st, char *err, size_t errlen)
+{
+    static const char *const tables[] = {"steps", "checkpoints", "records"};
+    int rc = 0;
+    for (size_t i = 0; i < sizeof tables / sizeof *tables && !rc; i++) {
+        char sql[160];
+        snprintf(sql, sizeof sql,
+                 "SELECT session FROM %s WHERE session IS NULL OR session NOT IN (SELECT id "
+                 "FROM sessions) LIMIT 1",
+                 tables[i]);
+        sqlite3_stmt *q;
+        if (sqlite3_prepare_v2(st->r, sql, -1, &q, NULL)) {
+            snprintf(err, errlen, "%s: %s", st->file, sqlite3_errmsg(st->r));
+            return -1;
+        }
+        if (sqlite3_step(q) == SQLITE_ROW) {
+            const char *who = (const char *)sqlite3_column_text(q, 0);
+            snprintf(err, errlen,
+                     "%s: table %s has rows of session %.40s, which the store does not have "
+                     "(changed after they were written)",
+                     st->file, tables[i], who ? who : "NULL");
+            rc = -1;
+        }
+        sqlite3_finalize(q);
+    }
+    return rc;
+}
+
 int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen)
 {
     double t0 = sess_now();
@@ -1304,6 +1443,7 @@ int store_restore(store *st, sess_table *t, FILE *log, char *err, size_t errlen)
     }
     pthread_mutex_lock(&st->rlock);
     int rc = read_rows(st, &p.v, &p.n, err, errlen);
+    if (!rc) rc = check_orphans(st, err, errlen);
     p.failed = p.n;
     pthread_mutex_init(&p.lock, NULL);
     if (!rc) restore_run(&p);
@@ -1379,7 +1519,9 @@ store_status store_create(store *st, const char *id, const char *owner, const js
         return STORE_EFAIL;
     }
     wop o = {.kind = W_CREATE, .id = id, .owner = owner, .spec = text, .seed = seed};
-    store_status ss = submit(st, &o, err, errlen);
+    seal_session(id, owner, text, (int64_t)seed, o.seal);
+    store_status ss = o.seal[0] ? submit(st, &o, err, errlen) : STORE_EFAIL;
+    if (!o.seal[0]) snprintf(err, errlen, "out of memory");
     free(text);
     if (ss) {
         pthread_mutex_lock(&st->lock);
@@ -1406,7 +1548,9 @@ store_status store_record(store *st, const char *id, const json_t *record, char 
         snprintf(err, errlen, "session %s is not in the store", id);
     else {
         wop o = {.kind = W_RECORD, .id = id, .spec = text, .seq = after};
-        ss = submit(st, &o, err, errlen);
+        seal_record(id, (int64_t)after, text, o.seal);
+        ss = o.seal[0] ? submit(st, &o, err, errlen) : STORE_EFAIL;
+        if (!o.seal[0]) snprintf(err, errlen, "out of memory");
         pthread_mutex_lock(&st->lock);
         if (!ss && (k = mark_get(st, id))) k->records = true;
         pthread_mutex_unlock(&st->lock);
@@ -1481,8 +1625,23 @@ int store_persist_step(void *ctx, const char *id, model **m, sess_series **serie
              .seconds = seconds,
              .blob = ckpt ? blob.data : NULL,
              .blen = blob.len};
-    char why[256];
-    store_status ss = submit(st, &o, why, sizeof why);
+    if (state_digest(*m, o.digest)) o.digest[0] = '\0';
+    step_row row = {.session = id,
+                    .seq = (int64_t)o.seq,
+                    .has_ruptures = o.ruptures >= 0,
+                    .ruptures = o.ruptures,
+                    .has_until = o.until_time >= 0,
+                    .until_time = o.until_time,
+                    .performed = (int64_t)o.performed,
+                    .total = (int64_t)o.total,
+                    .seconds = o.seconds,
+                    .digest = o.digest[0] ? o.digest : NULL};
+    seal_step(&row, o.seal);
+    if (ckpt) seal_checkpoint(id, (int64_t)o.seq, blob.data, blob.len, o.cseal);
+    if (ckpt && !o.cseal[0]) o.blob = NULL; /* out of memory for its seal: no checkpoint */
+    ckpt = ckpt && o.blob;
+    char why[256] = "out of memory";
+    store_status ss = o.seal[0] ? submit(st, &o, why, sizeof why) : STORE_EFAIL;
     model_buf_free(&blob);
     pthread_mutex_lock(&st->lock);
     k = mark_get(st, id);
@@ -1550,8 +1709,9 @@ void store_checkpoint_all(store *st, sess_table *t)
                      .seq = now.next_seq - 1,
                      .blob = blob.data,
                      .blen = blob.len};
+            seal_checkpoint(id, (int64_t)o.seq, blob.data, blob.len, o.cseal);
             char err[256];
-            if (submit(st, &o, err, sizeof err) == STORE_OK) {
+            if (o.cseal[0] && submit(st, &o, err, sizeof err) == STORE_OK) {
                 pthread_mutex_lock(&st->lock);
                 if ((k = mark_get(st, id))) {
                     k->ckpt_seq = now.next_seq - 1;

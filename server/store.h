@@ -11,7 +11,7 @@
 #include "config.h"
 #include "session.h"
 
-#define STORE_FORMAT 2                /* the store layout this build reads and writes */
+#define STORE_FORMAT 3                /* the store layout this build reads and writes */
 #define STORE_FILE "foamd.db"         /* in the data directory */
 #define STORE_LOCK "foamd.lock"       /* held (flock) by the one daemon using the directory */
 #define STORE_RESERVE "foamd.reserve" /* disk space held back for deletes on a full disk */

@@ -23,6 +23,7 @@
 
 #include "daemon.h"
 #include "model.h"
+#include "seal.h"
 #include "test.h"
 
 /* ---- client helpers ---- */
@@ -334,24 +335,36 @@ static void test_record_later(const char *extra)
 
 static void sql(const char *dir, const char *text);
 static void make_store(const char *dir);
+static int check_data(const char *dir, char *out, size_t len);
 
-/* A format 1 store (before records) is upgraded in place and its sessions restored. */
+/* A format 1 store (before records) and a format 2 store (before seals) are upgraded in
+ * place: every row sealed, the sessions restored, the store sound. */
 static void test_upgrade(void)
 {
-    char dir[64];
-    new_dir(dir, sizeof dir);
-    make_store(dir);
-    sql(dir, "DROP TABLE records; UPDATE meta SET value = 1 WHERE key = 'format'");
-    test_daemon d;
-    CHECK(start(&d, dir, NULL) == 0);
-    test_resp r;
-    CHECK(call_status(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
-    CHECK(json_array_size(json_object_get(r.json, "sessions")) == 2);
-    test_resp_free(&r);
-    CHECK(daemon_stop(&d) == 0);
-    CHECK(count_rows(dir, "SELECT value FROM meta WHERE key = 'format'") == 2);
-    CHECK(count_rows(dir, "SELECT count(*) FROM records") == 0);
-    remove_dir(dir);
+    for (int from = 1; from <= 2; from++) {
+        char dir[64];
+        new_dir(dir, sizeof dir);
+        make_store(dir);
+        sql(dir, "ALTER TABLE sessions DROP COLUMN seal; ALTER TABLE steps DROP COLUMN digest;"
+                 "ALTER TABLE steps DROP COLUMN seal; ALTER TABLE checkpoints DROP COLUMN seal;"
+                 "ALTER TABLE records DROP COLUMN seal; UPDATE meta SET value = 2");
+        if (from == 1) sql(dir, "DROP TABLE records; UPDATE meta SET value = 1");
+        test_daemon d;
+        CHECK(start(&d, dir, NULL) == 0);
+        test_resp r;
+        CHECK(call_status(d.url, "GET", "/v1/sessions", NULL, &r) == 200);
+        CHECK(json_array_size(json_object_get(r.json, "sessions")) == 2);
+        test_resp_free(&r);
+        CHECK(daemon_stop(&d) == 0);
+        CHECK(count_rows(dir, "SELECT value FROM meta WHERE key = 'format'") == 3);
+        CHECK(count_rows(dir, "SELECT count(*) FROM records") == 0);
+        CHECK(count_rows(dir, "SELECT count(*) FROM steps WHERE seal IS NULL OR digest IS NOT "
+                              "NULL") == 0); /* sealed, no digest: those steps had none */
+        CHECK(count_rows(dir, "SELECT count(*) FROM sessions WHERE seal IS NULL") == 0);
+        char out[1024];
+        CHECKF(check_data(dir, out, sizeof out) == 0, "from format %d: %s", from, out);
+        remove_dir(dir);
+    }
 }
 
 /* ---- a create not yet stored is nobody's to see ---- */
@@ -442,6 +455,26 @@ static void sql(const char *dir, const char *text)
     sqlite3 *db = db_of(dir);
     char *msg = NULL;
     CHECKF(sqlite3_exec(db, text, NULL, NULL, &msg) == SQLITE_OK, "%s: %s", text, msg);
+    sqlite3_free(msg);
+    sqlite3_close(db);
+}
+
+/* sql, then every row sealed again as it now stands: what the checks behind the seals find
+ * (a replay that diverges, a checkpoint that does not validate) is reached. */
+static void sql_sealed(const char *dir, const char *text)
+{
+    sql(dir, text);
+    sqlite3 *db = db_of(dir);
+    char *msg = NULL;
+    CHECK(seal_sql_functions(db) == SQLITE_OK);
+    CHECKF(sqlite3_exec(db,
+                        "UPDATE sessions SET seal = seal_session(id, owner, spec, seed);"
+                        "UPDATE steps SET seal = seal_step(session, seq, ruptures, until_time,"
+                        " performed, total, seconds, digest);"
+                        "UPDATE checkpoints SET seal = seal_checkpoint(session, seq, blob);"
+                        "UPDATE records SET seal = seal_record(session, after_seq, body);",
+                        NULL, NULL, &msg) == SQLITE_OK,
+           "%s", msg);
     sqlite3_free(msg);
     sqlite3_close(db);
 }
@@ -546,11 +579,26 @@ static void invalid_checkpoint(const char *dir)
     sqlite3_finalize(q);
     sqlite3_close(db);
     free(b);
+    sql_sealed(dir, "SELECT 1"); /* its seal too */
 }
 
 static void replay_mismatch(const char *dir)
 {
-    sql(dir, "DELETE FROM checkpoints; UPDATE steps SET performed = performed + 1 WHERE seq = 1");
+    sql_sealed(dir, "DELETE FROM checkpoints; UPDATE steps SET performed = performed + 1, "
+                    "digest = NULL WHERE seq = 1");
+}
+
+/* a step's digest no longer the state its replay reaches (the rupture counts still agree) */
+static void digest_mismatch(const char *dir)
+{
+    sql_sealed(dir, "DELETE FROM checkpoints; UPDATE steps SET digest = "
+                    "'00000000000000000000000000000000' WHERE seq = 1");
+}
+
+/* a row changed by hand, its seal not: the seal alone finds it */
+static void unsealed_change(const char *dir)
+{
+    sql(dir, "UPDATE sessions SET seed = seed + 1 WHERE rowid = 1");
 }
 
 static void missing_step(const char *dir)
@@ -561,12 +609,13 @@ static void missing_step(const char *dir)
 /* a series attached after a step the store does not have */
 static void record_beyond(const char *dir)
 {
-    sql(dir, "INSERT INTO records SELECT id, 99, '{\"every\":0.1}' FROM sessions LIMIT 1");
+    sql_sealed(dir, "INSERT INTO records SELECT id, 99, '{\"every\":0.1}', NULL FROM sessions "
+                    "LIMIT 1");
 }
 
 static void bad_spec(const char *dir)
 {
-    sql(dir, "UPDATE sessions SET spec = '{\"model\":\"meanfield\"' WHERE rowid = 1");
+    sql_sealed(dir, "UPDATE sessions SET spec = '{\"model\":\"meanfield\"' WHERE rowid = 1");
 }
 
 static void empty_file(const char *dir)
@@ -579,9 +628,10 @@ static void empty_file(const char *dir)
 /* the network session's checkpoint put in the mean-field session's place */
 static void foreign_checkpoint(const char *dir)
 {
-    sql(dir, "UPDATE checkpoints SET blob = (SELECT c.blob FROM checkpoints c JOIN sessions s ON "
-             "s.id = c.session WHERE s.spec LIKE '%\"network\"%') WHERE session = (SELECT id "
-             "FROM sessions WHERE spec LIKE '%\"meanfield\"%')");
+    sql_sealed(dir,
+               "UPDATE checkpoints SET blob = (SELECT c.blob FROM checkpoints c JOIN sessions s ON "
+               "s.id = c.session WHERE s.spec LIKE '%\"network\"%') WHERE session = (SELECT id "
+               "FROM sessions WHERE spec LIKE '%\"meanfield\"%')");
 }
 
 static void test_damage(void)
@@ -595,6 +645,10 @@ static void test_damage(void)
     expect_refused("invalid checkpoint", invalid_checkpoint, "cells after 601 ruptures");
     expect_refused("replay", replay_mismatch, "the store records 501 (total 500)");
     expect_refused("missing step", missing_step, "step 1 missing");
+    expect_refused("digest", digest_mismatch,
+                   "step 1: the replay reached another state than the one acknowledged");
+    expect_refused("seal", unsealed_change,
+                   "its row does not match its seal (changed after it was written)");
     expect_refused("spec", bad_spec, "not a JSON object");
     expect_refused("record", record_beyond, "recorded from after step 99; the last stored is");
     char out[1024];
@@ -723,6 +777,95 @@ static void test_files(void)
     remove_dir(dir);
 }
 
+/* ---- tampering: every column of every table ---- */
+
+/* A store with a checkpointed session stepped after its checkpoint (a step by time too), one
+ * that records a series attached after a step, and a network session. */
+static void make_tamper_store(const char *dir)
+{
+    test_daemon d;
+    CHECK(start(&d, dir, "--checkpoint-seconds 0") == 0);
+    char a[32], b[32], c[32];
+    create_at(d.url, specs[0], a);
+    CHECK(step_at(d.url, a, "{\"ruptures\":500}") == 200);
+    CHECK(step_at(d.url, a, "{\"until_time\":0.2}") == 200);
+    create_at(d.url, specs[2], b);
+    CHECK(step_at(d.url, b, "{\"ruptures\":50}") == 200);
+    create_at(d.url, specs[1], c);
+    CHECK(step_at(d.url, c, "{\"ruptures\":20}") == 200);
+    CHECK(record_at(d.url, c, "{\"every\":0.01}") == 200);
+    CHECK(step_at(d.url, c, "{\"ruptures\":30}") == 200);
+    CHECK(daemon_stop(&d) == 0);
+    /* then SIGKILL after a step: that step is replayed, not checkpointed */
+    CHECK(start(&d, dir, NULL) == 0);
+    CHECK(step_at(d.url, a, "{\"ruptures\":7}") == 200);
+    sigkill(&d);
+}
+
+/* Each column of each table changed in one row in turn (a text gets a character more, a
+ * number 1 more, a NULL becomes 1, a blob a byte flipped): the daemon refuses to start and
+ * --check-data exits 1, whatever was changed. */
+static void test_tamper(void)
+{
+    static const struct {
+        const char *table, *where;
+        const char *cols[10];
+    } t[] = {
+        {"sessions", "rowid = 1", {"id", "owner", "spec", "seed", "seal", NULL}},
+        {"steps",
+         "session = (SELECT id FROM sessions WHERE rowid = 1) AND seq = 2",
+         {"session", "ruptures", "until_time", "performed", "total", "seconds", "digest", "seal",
+          NULL}},
+        {"steps",
+         "session = (SELECT id FROM sessions WHERE rowid = 1) AND seq = 3",
+         {"seq", "ruptures", "until_time", "seconds", "digest", NULL}},
+        {"checkpoints",
+         "session = (SELECT id FROM sessions WHERE rowid = 2)",
+         {"session", "seq", "blob", "seal", NULL}},
+        {"records", "1", {"session", "after_seq", "body", "seal", NULL}},
+        {"meta", "1", {"key", "value", NULL}},
+    };
+    char base[64];
+    new_dir(base, sizeof base);
+    make_tamper_store(base);
+    char out[2048];
+    CHECKF(check_data(base, out, sizeof out) == 0 && strstr(out, "is sound"), "%s", out);
+    int cases = 0;
+    for (size_t i = 0; i < sizeof t / sizeof *t; i++) {
+        for (int c = 0; t[i].cols[c]; c++) {
+            char dir[64], cmd[512];
+            new_dir(dir, sizeof dir);
+            snprintf(cmd, sizeof cmd, "cp %s/foamd.db %s/", base, dir);
+            CHECK(system(cmd) == 0);
+            const char *col = t[i].cols[c];
+            char q[1024];
+            snprintf(q, sizeof q,
+                     "UPDATE %s SET %s = CASE typeof(%s) WHEN 'text' THEN %s || 'x' "
+                     "WHEN 'integer' THEN %s + 1 WHEN 'real' THEN %s + 1 WHEN 'null' THEN 1 "
+                     "ELSE CAST(substr(%s, 1, 40) || 'x' || substr(%s, 42) AS BLOB) END "
+                     "WHERE %s",
+                     t[i].table, col, col, col, col, col, col, col, t[i].where);
+            sqlite3 *db = db_of(dir);
+            char *msg = NULL;
+            CHECKF(sqlite3_exec(db, q, NULL, NULL, &msg) == SQLITE_OK && sqlite3_changes(db) == 1,
+                   "%s: %s (%d rows)", q, msg ? msg : "", sqlite3_changes(db));
+            sqlite3_free(msg);
+            sqlite3_close(db);
+            int rc = check_data(dir, out, sizeof out);
+            CHECKF(rc == 1 && strstr(out, "damaged store"), "%s.%s changed: --check-data %d: %s",
+                   t[i].table, col, rc, out);
+            test_daemon d;
+            rc = start(&d, dir, NULL);
+            CHECKF(rc == -1, "%s.%s changed: the daemon started (%d)", t[i].table, col, rc);
+            if (rc == 0) daemon_stop(&d);
+            remove_dir(dir);
+            cases++;
+        }
+    }
+    printf("tamper: %d columns changed in turn, each refused\n", cases);
+    remove_dir(base);
+}
+
 /* ---- restore threads ---- */
 
 /* Everything a client sees of session id, as text (malloc'd): its resource without the
@@ -830,10 +973,11 @@ static void test_restore_threads(void)
                strstr(out, "is sound") && strstr(out, "checked 14 sessions"),
            "%s", out);
     /* row 2 found late (its replay), row 9 at once (its request): row 2 is reported */
-    sql(dir, "DELETE FROM checkpoints WHERE session = (SELECT id FROM sessions WHERE rowid = 2);"
-             "UPDATE steps SET performed = performed + 1 WHERE seq = 1 AND session = "
-             "(SELECT id FROM sessions WHERE rowid = 2);"
-             "UPDATE sessions SET spec = '[]' WHERE rowid = 9");
+    sql_sealed(dir,
+               "DELETE FROM checkpoints WHERE session = (SELECT id FROM sessions WHERE rowid = 2);"
+               "UPDATE steps SET performed = performed + 1 WHERE seq = 1 AND session = "
+               "(SELECT id FROM sessions WHERE rowid = 2);"
+               "UPDATE sessions SET spec = '[]' WHERE rowid = 9");
     for (int k = 1; k <= 4; k *= 2) {
         char extra[32], want[96];
         snprintf(extra, sizeof extra, "--restore-threads %d", k);
@@ -989,6 +1133,7 @@ static void bulky_body(char *body, size_t len)
  * (no mount namespace here). */
 static int disk_full_child(const char *dir)
 {
+    test_checks_ = test_failures_ = 0; /* the child's own */
     if (unshare(CLONE_NEWNS) || mount("none", "/", NULL, MS_REC | MS_PRIVATE, NULL)) return 77;
     if (mount("tmpfs", dir, "tmpfs", 0, "size=6m,mode=0700")) return 77;
     char data[96];
@@ -1374,6 +1519,7 @@ int main(void)
     test_upgrade();
     test_pending_create();
     test_damage();
+    test_tamper();
     test_files();
     test_restore_threads();
     test_full();

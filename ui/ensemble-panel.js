@@ -143,15 +143,19 @@ const FoamEnsemblePanel = (() => {
     FoamPlots.redraw();
   }
 
-  /* The shown ensemble's state e; its result is read once it is done. */
+  /* The shown ensemble's state e; its result is read once it is done. An ensemble that has
+   * ended never runs again, so an active state that arrives after its end (a list read sent
+   * before the end, answered after it) is stale and ignored. */
   async function show(e) {
+    const ens = state.ensemble;
+    if (ens.id === e.id && ens.ended && active(e)) return;
+    if (ens.id === e.id && !active(e)) ens.ended = true;
     say('s-title', `${e.id}: ensemble of ${e.replicas} ${e.model} ${e.preset}, ${e.cells} cells, seed ${e.seed}`);
     say('s-state', `${e.times} times; ${progressText(e)}`);
     $('paths-label').hidden = !e.paths;
     $('ens-cancel-btn').hidden = false;
     $('ens-cancel-btn').disabled = !active(e);
     if (active(e)) watch(e.id);
-    const ens = state.ensemble;
     if (e.state === 'done' && !ens.result && !ens.loading) {
       ens.loading = true;
       try {

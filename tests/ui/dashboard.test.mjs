@@ -255,7 +255,10 @@ async function testSeries(page, fallbackF3) {
   await page.waitForFunction(() => /; cancelled/.test(document.getElementById('s-state').textContent), null, { timeout: 60000 });
   const ens = await (await fetch(`${page.url().replace(/\/$/, '')}/v1/ensembles/${eid}`)).json();
   check(ens.state === 'cancelled' && ens.replicas_done < 4, `the cancel button cancelled the ensemble (state ${ens.state}, ${ens.replicas_done} of 4 replicas)`);
-  check(await page.isDisabled('#ens-cancel-btn'), 'cancel is disabled once the ensemble has ended');
+  /* the state line and the button are redrawn by separate updates: wait (bounded) for the button */
+  const cancelOff = await page.waitForFunction(() => document.getElementById('ens-cancel-btn').disabled, null, { timeout: 10000 })
+    .then(() => true, () => false);
+  check(cancelOff, 'cancel is disabled once the ensemble has ended');
   await page.fill('#f-cells', '2000');
   await page.click('#ens-box summary');
   await page.click(`#sessions tr[data-id="${sid}"] button`);

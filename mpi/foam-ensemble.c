@@ -9,19 +9,35 @@
  * order, and reduces them exactly as the daemon does: the output depends on the spec alone,
  * not on the number of ranks or threads.
  *
- *   mpirun -np 2 foam-ensemble [--threads N] [--csv] [--timing] SPEC.json  (SPEC "-": stdin)
+ *   mpirun -np 2 foam-ensemble [--threads N] [--csv | --reduced] [--timing] [--progress-fd N]
+ *                              SPEC.json  (SPEC "-": stdin)
  *
  * --timing prints to stderr the wall time of the run and gather, replicas per second, and
  * the CPU seconds of every rank (the figures the scaling notes of docs/benchmarks.md use).
  *
+ * --progress-fd N: every rank writes one JSON line to its descriptor N as it goes, for the
+ * daemon that launched it (server/cluster.c): {"start":true,"ranks":P} from rank 0 once the
+ * spec is read, then {"rank":k,"replica":r,"done":d,"rows":n} whenever a replica of rank k
+ * has all its n recorded rows (d: that rank's replicas done so far). Each line is one
+ * write(), so lines of different ranks and threads never mix. N = 2 (stderr) is the one a
+ * launcher carries back from every node (mpirun and srun forward each rank's stderr).
+ *
+ * --reduced prints, instead of the JSON, the reduced result as exact numbers (C99 hex
+ * floats), the form the daemon reads back and renders with its own copy of the spec:
+ *   foam-ensemble-reduced 1 REPLICAS NTIMES NQ K VALUES INITIAL_CELLS
+ * then mean, se (NTIMES x NQ each) and, when VALUES is 1 (paths), every replica's values,
+ * one number a line, then "end". The normal output (JSON or CSV) is unchanged by it.
+ *
  * Exit status: 0 done, 1 failure (a message on stderr), 2 bad usage or spec, 3 interrupted
  * (SIGINT/SIGTERM stop every replica within the models' cancel poll). */
 #include <mpi.h>
+#include <pthread.h>
 #include <signal.h>
 #include <time.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "jsonensemble.h"
 
@@ -40,21 +56,29 @@ static void on_signal(int sig)
 
 typedef struct fe_opts {
     unsigned threads;
-    bool csv, timing;
+    bool csv, reduced, timing;
+    int progress_fd; /* -1: none */
     const char *spec_path;
 } fe_opts;
 
 static int parse_args(int argc, char **argv, fe_opts *o)
 {
-    *o = (fe_opts){.threads = 1};
+    *o = (fe_opts){.threads = 1, .progress_fd = -1};
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--threads") == 0 && i + 1 < argc) {
             char *end;
             unsigned long t = strtoul(argv[++i], &end, 10);
             if (*end || t < 1 || t > 1024) return -1;
             o->threads = (unsigned)t;
+        } else if (strcmp(argv[i], "--progress-fd") == 0 && i + 1 < argc) {
+            char *end;
+            long fd = strtol(argv[++i], &end, 10);
+            if (*end || fd < 1 || fd > 1023) return -1;
+            o->progress_fd = (int)fd;
         } else if (strcmp(argv[i], "--csv") == 0) {
             o->csv = true;
+        } else if (strcmp(argv[i], "--reduced") == 0) {
+            o->reduced = true;
         } else if (strcmp(argv[i], "--timing") == 0) {
             o->timing = true;
         } else if (!o->spec_path && (argv[i][0] != '-' || strcmp(argv[i], "-") == 0)) {
@@ -63,7 +87,37 @@ static int parse_args(int argc, char **argv, fe_opts *o)
             return -1;
         }
     }
-    return o->spec_path ? 0 : -1;
+    return o->spec_path && !(o->csv && o->reduced) ? 0 : -1;
+}
+
+/* ---- the progress channel (--progress-fd) ---- */
+
+typedef struct fe_progress {
+    int fd, rank;
+    size_t rows;
+    uint64_t done;
+    pthread_mutex_t lock; /* replicas of one rank end on several threads */
+} fe_progress;
+
+/* One whole line in one write (a short write or an error ends the channel, not the run). */
+static void progress_line(fe_progress *p, const char *line, int n)
+{
+    if (p->fd < 0 || n <= 0) return;
+    if (write(p->fd, line, (size_t)n) != (ssize_t)n) p->fd = -1;
+}
+
+static void on_replica(void *ctx, uint64_t r, const double *rows)
+{
+    (void)rows;
+    fe_progress *p = ctx;
+    char line[160];
+    pthread_mutex_lock(&p->lock);
+    p->done++;
+    int n =
+        snprintf(line, sizeof line, "{\"rank\":%d,\"replica\":%llu,\"done\":%llu,\"rows\":%zu}\n",
+                 p->rank, (unsigned long long)r, (unsigned long long)p->done, p->rows);
+    progress_line(p, line, n);
+    pthread_mutex_unlock(&p->lock);
 }
 
 /* Rank 0 reads the spec file; every rank gets the text. NULL (on every rank) on failure. */
@@ -161,13 +215,34 @@ static double *run_and_gather(ensj_spec *s, int rank, int size, int *status)
     return all;
 }
 
-static int write_result(const ensj_spec *s, const double *rows, bool csv)
+/* The reduced result as exact text (--reduced): the header line, the numbers, "end". */
+static int write_reduced(const ens_result *r)
+{
+    size_t n = r->ntimes * r->nq;
+    printf("foam-ensemble-reduced 1 %llu %zu %zu %u %d %a\n", (unsigned long long)r->replicas,
+           r->ntimes, r->nq, r->kmax, r->values != NULL, r->initial_cells);
+    for (size_t i = 0; i < n; i++)
+        printf("%a\n", r->mean[i]);
+    for (size_t i = 0; i < n; i++)
+        printf("%a\n", r->se[i]);
+    for (size_t i = 0; r->values && i < (size_t)r->replicas * n; i++)
+        printf("%a\n", r->values[i]);
+    printf("end\n");
+    return ferror(stdout) || fflush(stdout) ? 1 : 0;
+}
+
+static int write_result(const ensj_spec *s, const double *rows, bool csv, bool reduced)
 {
     ens_result res;
     model_error err;
     if (ens_reduce(&s->spec, rows, s->paths && !csv, &res, &err)) {
         fprintf(stderr, "foam-ensemble: %s\n", err.msg);
         return 1;
+    }
+    if (reduced) {
+        int rc = write_reduced(&res);
+        ens_result_free(&res);
+        return rc;
     }
     size_t len = 0;
     char *text = ensj_render(s, &res, csv, &len);
@@ -211,8 +286,8 @@ int main(int argc, char **argv)
     fe_opts o;
     if (parse_args(argc, argv, &o)) {
         if (rank == 0)
-            fprintf(stderr, "usage: mpirun -np P foam-ensemble [--threads N] [--csv] [--timing] "
-                            "SPEC.json\n");
+            fprintf(stderr, "usage: mpirun -np P foam-ensemble [--threads N] [--csv | --reduced] "
+                            "[--timing] [--progress-fd N] SPEC.json\n");
         MPI_Finalize();
         return 2;
     }
@@ -223,19 +298,31 @@ int main(int argc, char **argv)
     int status = text ? 0 : 2;
     if (text && parse_spec(text, &s, rank)) status = 2;
     free(text);
+    fe_progress prog = {.fd = o.progress_fd, .rank = rank};
+    pthread_mutex_init(&prog.lock, NULL);
     if (status == 0) {
         s.spec.threads = o.threads;
         s.spec.max_cells = s.spec.cls->max_cells_ceiling;
         s.spec.cancel = &interrupted;
+        if (prog.fd >= 0) {
+            prog.rows = s.spec.ntimes;
+            s.spec.on_replica = on_replica;
+            s.spec.ctx = &prog;
+            char line[64];
+            if (rank == 0)
+                progress_line(&prog, line,
+                              snprintf(line, sizeof line, "{\"start\":true,\"ranks\":%d}\n", size));
+        }
         MPI_Barrier(MPI_COMM_WORLD);
         double t0 = MPI_Wtime();
         double *rows = run_and_gather(&s, rank, size, &status);
         if (o.timing && status == 0) report_timing(&s, MPI_Wtime() - t0, rank, size, o.threads);
-        if (status == 0 && rank == 0) status = write_result(&s, rows, o.csv);
+        if (status == 0 && rank == 0) status = write_result(&s, rows, o.csv, o.reduced);
         if (status == 3 && rank == 0) fprintf(stderr, "foam-ensemble: interrupted\n");
         free(rows);
         ensj_spec_free(&s);
     }
+    pthread_mutex_destroy(&prog.lock);
     MPI_Bcast(&status, 1, MPI_INT, 0, MPI_COMM_WORLD);
     MPI_Finalize();
     return status;

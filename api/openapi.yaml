@@ -980,6 +980,12 @@ paths:
         counts against the same session limits and memory budget as a session. Replica r runs
         with seed ens_replica_seed(seed, r); the result is the mean and standard error over the
         replicas at each time.
+
+        With "where": "cluster" (or past --cluster-threshold) the ensemble starts at once as
+        foam-ensemble through the administrator's --cluster-launcher with "ranks" ranks,
+        counted against --max-cluster-ensembles (503) and --max-cluster-ensembles-per-user
+        (429) besides the session limits; it is followed, cancelled and deleted like a local
+        one, and its result has the same bytes as a local run of the same spec.
       requestBody:
         required: true
         content:
@@ -1538,6 +1544,7 @@ components:
         - unauthorized
         - session-busy
         - no-geometry
+        - no-cluster
         - body-too-large
         - unsupported-media-type
         - bad-request
@@ -1731,6 +1738,18 @@ components:
     Paths:
       type: boolean
       description: "true: the JSON result also holds every replica's values (default false)"
+    Where:
+      type: string
+      enum: [local, cluster]
+      description: >-
+        local: the daemon's own --ensemble-threads; cluster: foam-ensemble through the
+        administrator's --cluster-launcher (422 no-cluster when none is set). Absent: local, or
+        cluster when replicas x cells exceeds --cluster-threshold (when that is set). Not part of
+        the spec: the provenance and the result's bytes are the same either way.
+    Ranks:
+      type: integer
+      minimum: 1
+      description: "ranks of a cluster ensemble (only with where = cluster; default --cluster-ranks; at most --max-cluster-ranks, 422 out-of-range above)"
     StepDone:
       type: object
       description: What a step call did, beside the session.
@@ -1782,6 +1801,8 @@ components:
         K: {$ref: "#/components/schemas/SidesK"}
         paths: {$ref: "#/components/schemas/Paths"}
         statistics: {$ref: "#/components/schemas/RecordedStatistics"}
+        where: {$ref: "#/components/schemas/Where"}
+        ranks: {$ref: "#/components/schemas/Ranks"}
         histogram: {type: object, minProperties: 1, propertyNames: {pattern: "^[0-9]+$"}, additionalProperties: {type: number, minimum: 0}, description: "preset custom: initial counts, side number -> integer count (side numbers 3..100000000000000)"}
     MeanfieldSession:
       description: "A meanfield session."
@@ -1850,6 +1871,8 @@ components:
         K: {$ref: "#/components/schemas/SidesK"}
         paths: {$ref: "#/components/schemas/Paths"}
         statistics: {$ref: "#/components/schemas/RecordedStatistics"}
+        where: {$ref: "#/components/schemas/Where"}
+        ranks: {$ref: "#/components/schemas/Ranks"}
         equations: {type: string, enum: [gel, paper], description: "gel: docs/models.md §5, the gel is one cell in the draws; paper: Sec. 4, mass above n_max lost (default gel)"}
         histogram: {type: object, minProperties: 1, propertyNames: {pattern: "^[0-9]+$"}, additionalProperties: {type: number, minimum: 0}, description: "preset custom: initial side number -> density (normalised to sum 1) (side numbers 3..1048576)"}
         stepper: {type: string, enum: [rk8pd, rkf45, rkck, msadams, msbdf, bsimp, cvode], description: "GSL odeiv2 stepper (msbdf and bsimp: dense analytic Jacobian, n_max <= 1024), or cvode: SUNDIALS BDF, Newton-Krylov with the Jacobian-vector product by FFT (any n_max) (default cvode)"}
@@ -1922,6 +1945,8 @@ components:
         K: {$ref: "#/components/schemas/SidesK"}
         paths: {$ref: "#/components/schemas/Paths"}
         statistics: {$ref: "#/components/schemas/RecordedStatistics"}
+        where: {$ref: "#/components/schemas/Where"}
+        ranks: {$ref: "#/components/schemas/Ranks"}
         domain: {type: string, enum: [square, torus], description: "square (walls never rupture) or torus (periodic) (default square)"}
         geometry: {type: boolean, description: "keep vertex coordinates through ruptures (snapshot.svg, lengths, areas) (default false)"}
         lloyd: {type: integer, minimum: 0, maximum: 100, description: "voronoi preset: Lloyd iterations (sites to their cells' centroids; mu2 falls from 1.78 toward 0), each costing one more diagram (default 0)"}
@@ -2275,7 +2300,7 @@ components:
       enum: [queued, running, done, cancelled, failed]
     Ensemble:
       type: object
-      required: [id, state, model, preset, seed, cells, replicas, K, paths, times, replicas_done, points_done, elapsed_seconds, eta_seconds, result, memory_bytes, provenance]
+      required: [id, state, model, preset, seed, cells, replicas, K, paths, times, replicas_done, points_done, elapsed_seconds, eta_seconds, result, memory_bytes, where, provenance]
       additionalProperties: false
       properties:
         id: {type: string}
@@ -2295,6 +2320,8 @@ components:
         result: {type: string, description: the result's path (there once state is done)}
         memory_bytes: {type: integer, minimum: 0, description: the memory reserved for the ensemble now}
         error: {type: string, description: why it failed}
+        where: {type: string, enum: [local, cluster], description: "where it runs: the daemon's threads, or foam-ensemble through --cluster-launcher"}
+        ranks: {type: integer, minimum: 1, description: "a cluster ensemble's ranks"}
         provenance: {$ref: "#/components/schemas/Provenance"}
     EnsembleResult:
       type: object

@@ -66,7 +66,16 @@ typedef struct srv_config {
     uint64_t max_ensemble_replicas; /* replicas of one ensemble (413 above) */
     uint64_t max_ensemble_times;    /* recording times of one ensemble or series (413) */
     uint64_t max_ensemble_points;   /* replicas x times of one ensemble (413 above) */
-    int origin[CFG_MAX_KEYS];       /* each setting's CFG_FROM_ or line (config.c's keys) */
+    /* cluster ensembles (cluster.h) */
+    char cluster_launcher[1024];         /* the launcher command, "" = no cluster */
+    char cluster_program[4096];          /* foam-ensemble's path ("" = beside foamd) */
+    uint64_t cluster_ranks;              /* ranks when a request names none */
+    uint64_t max_cluster_ranks;          /* ranks one request may ask for */
+    uint64_t cluster_threshold;          /* replicas x cells that send it there (0: off) */
+    uint64_t max_cluster_ensembles;      /* launched at once in total (503) */
+    uint64_t max_cluster_ensembles_user; /* ... per user (429) */
+    uint64_t cluster_grace_ms;           /* SIGTERM to SIGKILL */
+    int origin[CFG_MAX_KEYS];            /* each setting's CFG_FROM_ or line (config.c's keys) */
 } srv_config;
 
 /* Defaults for every setting. This function can't fail. */

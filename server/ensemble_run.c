@@ -12,7 +12,12 @@
  * given round-robin over the users with work (each user's ensembles first come first run), a
  * slice being the replicas that take about SLICE_SECONDS: a small ensemble of one user starts
  * within about that while another's huge one runs. Each replica's rows depend on the spec and
- * its index alone, so the result is the same whatever the slices. */
+ * its index alone, so the result is the same whatever the slices.
+ *
+ * A cluster ensemble (ranks > 0) does not queue here: it starts at once on a thread of its
+ * own that runs it through the launcher (cluster.h) and ends like the runner's; their number
+ * is bounded by max-cluster-ensembles (and per user), checked under the lock when it is
+ * added. The table waits for those threads when it is freed. */
 #include "ensemble_run.h"
 
 #include <math.h>
@@ -21,6 +26,7 @@
 #include <string.h>
 #include <sys/random.h>
 
+#include "cluster.h"
 #include "events.h"
 #include "provenance.h"
 
@@ -33,6 +39,7 @@ struct ens_entry {
     char user[64];
     ensj_spec spec;
     ens_state state;
+    unsigned ranks; /* 0: the daemon's threads; else a cluster job of that many ranks */
     int refs;
     bool in_table;
     size_t reserved, running_bytes; /* reserved now; the part returned when the run ends */
@@ -76,6 +83,10 @@ struct ens_table {
     user_turn *turns; /* users given a slice, and when (turn counts) */
     size_t nturns;
     uint64_t turn;
+    size_t cluster_threads; /* cluster jobs' threads alive; cluster_done is signalled at 0 */
+    pthread_cond_t cluster_done;
+    char workdir[4200]; /* the cluster jobs' spec files ("" without a launcher) */
+    bool workdir_private;
 };
 
 /* ---- entries ---- */
@@ -299,6 +310,110 @@ static void serve_locked(ens_table *t)
         finish_locked(t, e, st, json, jlen, csv, clen, st == ENS_FAILED ? err.msg : "");
 }
 
+/* ---- cluster ensembles ---- */
+
+/* A cluster job's progress: a replica of some rank has all its rows. */
+static void on_cluster_replica(void *ctx, uint64_t rows)
+{
+    ens_entry *e = ctx;
+    atomic_fetch_add(&e->points_done, rows);
+    on_replica(ctx, 0, NULL);
+}
+
+/* Run e through the cluster launcher (no lock held) into res. */
+static ens_state run_cluster(ens_table *t, ens_entry *e, ens_result *res, char *error,
+                             size_t errlen)
+{
+    if (!t->workdir[0]) {
+        snprintf(error, errlen, "no directory for the cluster specs (see foamd's log)");
+        return ENS_FAILED;
+    }
+    cl_job job = {.cfg = t->cfg,
+                  .workdir = t->workdir,
+                  .id = e->id,
+                  .ranks = e->ranks,
+                  .cancel = &e->cancel,
+                  .on_replica = on_cluster_replica,
+                  .ctx = e};
+    switch (cl_run(&job, &e->spec, res, error, errlen)) {
+    case CL_DONE:
+        return ENS_DONE;
+    case CL_CANCELLED:
+        return ENS_CANCELLED;
+    default:
+        return ENS_FAILED;
+    }
+}
+
+/* A cluster ensemble's own thread, with a handle of its own: it is running from the start,
+ * and its reduced result is rendered with e's own spec, so the bytes are a local run's. */
+static void *cluster_thread(void *arg)
+{
+    ens_entry *e = arg;
+    ens_table *t = e->table;
+    ens_result res = {0};
+    char error[256] = "", *json = NULL, *csv = NULL;
+    size_t jlen = 0, clen = 0;
+    ens_state st = run_cluster(t, e, &res, error, sizeof error);
+    if (st == ENS_DONE) {
+        json = ensj_render(&e->spec, &res, false, &jlen);
+        csv = ensj_render(&e->spec, &res, true, &clen);
+        if (!json || !csv) {
+            free(json);
+            free(csv);
+            json = csv = NULL;
+            st = ENS_FAILED;
+            snprintf(error, sizeof error, "out of memory rendering the result");
+        }
+    }
+    ens_result_free(&res);
+    pthread_mutex_lock(&t->lock);
+    finish_locked(t, e, st, json, jlen, csv, clen, error);
+    if (--t->cluster_threads == 0) pthread_cond_broadcast(&t->cluster_done);
+    pthread_mutex_unlock(&t->lock);
+    return NULL;
+}
+
+/* Start e's own thread; caller holds t->lock. Without a thread e fails at once. */
+static void start_cluster_locked(ens_table *t, ens_entry *e)
+{
+    pthread_attr_t at;
+    pthread_t th;
+    e->state = ENS_RUNNING;
+    e->t_start = sess_now();
+    e->refs++;
+    t->cluster_threads++;
+    int rc = pthread_attr_init(&at);
+    if (!rc) {
+        pthread_attr_setdetachstate(&at, PTHREAD_CREATE_DETACHED);
+        rc = pthread_create(&th, &at, cluster_thread, e);
+        pthread_attr_destroy(&at);
+    }
+    if (rc == 0) return;
+    e->refs--;
+    t->cluster_threads--;
+    e->state = ENS_FAILED;
+    e->t_end = e->t_start;
+    snprintf(e->error, sizeof e->error, "no thread to follow the cluster job");
+    sess_table_shrink(t->sessions, e->running_bytes);
+    e->reserved -= e->running_bytes;
+    ev_ring_close(e->events, "ended");
+}
+
+/* Whether user may launch one more cluster ensemble; caller holds t->lock. */
+static ens_cluster_room cluster_room_locked(const ens_table *t, const char *user)
+{
+    uint64_t all = 0, mine = 0;
+    for (const ens_entry *e = t->head; e; e = e->next)
+        if (e->ranks && e->state <= ENS_RUNNING) {
+            all++;
+            mine += strcmp(e->user, user) == 0;
+        }
+    if (all >= t->cfg->max_cluster_ensembles) return ENS_CLUSTER_TOTAL;
+    if (mine >= t->cfg->max_cluster_ensembles_user) return ENS_CLUSTER_USER;
+    return ENS_CLUSTER_OK;
+}
+
 static void *runner(void *arg)
 {
     ens_table *t = arg;
@@ -337,7 +452,18 @@ ens_table *ens_table_new(const srv_config *cfg, sess_table *sessions)
     t->sessions = sessions;
     pthread_mutex_init(&t->lock, NULL);
     pthread_cond_init(&t->wake, NULL);
+    pthread_cond_init(&t->cluster_done, NULL);
+    if (cfg->cluster_launcher[0]) {
+        char err[256];
+        if (cl_workdir_open(cfg, t->workdir, sizeof t->workdir, &t->workdir_private, err,
+                            sizeof err)) {
+            t->workdir[0] = '\0'; /* cluster ensembles then fail, saying this */
+            fprintf(stderr, "foamd: cluster ensembles will fail: %s\n", err);
+        }
+    }
     if (pthread_create(&t->runner, NULL, runner, t)) {
+        cl_workdir_close(t->workdir, t->workdir_private);
+        pthread_cond_destroy(&t->cluster_done);
         pthread_cond_destroy(&t->wake);
         pthread_mutex_destroy(&t->lock);
         free(t);
@@ -352,7 +478,11 @@ void ens_table_free(ens_table *t)
     pthread_mutex_lock(&t->lock);
     t->stopping = true;
     if (t->current) atomic_store(&t->current->cancel, true);
+    for (ens_entry *e = t->head; e; e = e->next)
+        if (e->ranks) atomic_store(&e->cancel, true); /* their launchers end (cluster.h) */
     pthread_cond_signal(&t->wake);
+    while (t->cluster_threads)
+        pthread_cond_wait(&t->cluster_done, &t->lock);
     pthread_mutex_unlock(&t->lock);
     pthread_join(t->runner, NULL);
     for (ens_entry *e = t->head, *next; e; e = next) {
@@ -360,14 +490,26 @@ void ens_table_free(ens_table *t)
         entry_free(t, e); /* requests are over by now: the table's handle is the last */
     }
     free(t->turns);
+    cl_workdir_close(t->workdir, t->workdir_private);
+    pthread_cond_destroy(&t->cluster_done);
     pthread_cond_destroy(&t->wake);
     pthread_mutex_destroy(&t->lock);
     free(t);
 }
 
-void ens_table_bytes(const ens_table *t, const ensj_spec *spec, size_t *total, size_t *running)
+void ens_table_bytes(const ens_table *t, const ensj_spec *spec, bool cluster, size_t *total,
+                     size_t *running)
 {
     ens_spec s = spec->spec;
+    if (cluster) { /* no models here: the reduced result as text, as numbers, then rendered */
+        double numbers = (double)s.ntimes * (double)ens_spec_nq(&s) *
+                         (2.0 + (spec->paths ? (double)s.replicas : 0));
+        double run = 2.0 * 26.0 * numbers + 8.0 * numbers + 65536;
+        double sum = run + 26.0 * 2.0 * numbers + 4096;
+        *total = sum >= (double)SIZE_MAX ? SIZE_MAX : (size_t)sum;
+        *running = *total == SIZE_MAX ? SIZE_MAX / 2 : (size_t)run;
+        return;
+    }
     s.threads = (unsigned)t->cfg->ensemble_threads;
     size_t all = ens_mem_estimate(&s);
     /* the result texts: about 26 bytes a number, mean and SE (and every replica for paths)
@@ -381,10 +523,12 @@ void ens_table_bytes(const ens_table *t, const ensj_spec *spec, size_t *total, s
     *total = all == 0 || sum >= (double)SIZE_MAX ? SIZE_MAX : (size_t)sum;
 }
 
-ens_entry *ens_table_add(ens_table *t, const char *user, ensj_spec *spec, sess_status *st)
+ens_entry *ens_table_add(ens_table *t, const char *user, ensj_spec *spec, unsigned ranks,
+                         sess_status *st, ens_cluster_room *room)
 {
     size_t total, running;
-    ens_table_bytes(t, spec, &total, &running);
+    *room = ENS_CLUSTER_OK;
+    ens_table_bytes(t, spec, ranks > 0, &total, &running);
     *st = sess_table_reserve(t->sessions, user, total);
     if (*st != SESS_OK) {
         ensj_spec_free(spec);
@@ -423,12 +567,23 @@ ens_entry *ens_table_add(ens_table *t, const char *user, ensj_spec *spec, sess_s
     pthread_mutex_init(&e->progress_lock, NULL);
     e->refs = 2; /* the table's and the caller's */
     e->in_table = true;
+    e->ranks = ranks;
     pthread_mutex_lock(&t->lock);
+    if (ranks && (*room = cluster_room_locked(t, user)) != ENS_CLUSTER_OK) {
+        pthread_mutex_unlock(&t->lock);
+        entry_free(t, e);
+        return NULL;
+    }
     if (t->tail)
         t->tail->next = e;
     else
         t->head = e;
     t->tail = e;
+    if (ranks) {
+        start_cluster_locked(t, e);
+        pthread_mutex_unlock(&t->lock);
+        return e;
+    }
     if (t->qtail)
         t->qtail->queue_next = e;
     else
@@ -559,6 +714,8 @@ static json_t *state_json(ens_table *t, ens_entry *e, bool provenance)
                   "replicas_done", (json_int_t)reps, "points_done", (json_int_t)points,
                   "elapsed_seconds", elapsed, "eta_seconds", eta, "result", link);
     if (o) json_object_set_new(o, "state", json_string(state_names[st]));
+    if (o) json_object_set_new(o, "where", json_string(e->ranks ? "cluster" : "local"));
+    if (o && e->ranks) json_object_set_new(o, "ranks", json_integer((json_int_t)e->ranks));
     if (o) json_object_set_new(o, "memory_bytes", json_integer((json_int_t)reserved));
     if (o && st == ENS_FAILED) json_object_set_new(o, "error", json_string(error));
     if (o && provenance) json_object_set_new(o, "provenance", json_deep_copy(e->prov));

@@ -22,12 +22,20 @@ ens_table *ens_table_new(const srv_config *cfg, sess_table *sessions);
 /* Cancel every ensemble, wait for the runner, free all and return their reservations. */
 void ens_table_free(ens_table *t);
 
-/* Bytes an ensemble of spec holds in all (*total) and only while it runs (*running). */
-void ens_table_bytes(const ens_table *t, const ensj_spec *spec, size_t *total, size_t *running);
+/* Bytes an ensemble of spec holds in all (*total) and only while it runs (*running); a
+ * cluster one holds no models here, only its result. */
+void ens_table_bytes(const ens_table *t, const ensj_spec *spec, bool cluster, size_t *total,
+                     size_t *running);
 
-/* Reserve and queue spec (taken over in every case: freed on failure) for user. Returns a
- * handle (ens_entry_release) or NULL with *st saying why (the session table's statuses). */
-ens_entry *ens_table_add(ens_table *t, const char *user, ensj_spec *spec, sess_status *st);
+/* Why a cluster ensemble was not launched: max-cluster-ensembles, or ...-per-user. */
+typedef enum { ENS_CLUSTER_OK = 0, ENS_CLUSTER_TOTAL, ENS_CLUSTER_USER } ens_cluster_room;
+
+/* Reserve and queue spec (taken over in every case: freed on failure) for user; with
+ * ranks > 0 launch it on the cluster at once instead (cluster.h; its seed must be set).
+ * Returns a handle (ens_entry_release) or NULL with *room saying why (a cluster limit), or
+ * else *st (the session table's statuses). */
+ens_entry *ens_table_add(ens_table *t, const char *user, ensj_spec *spec, unsigned ranks,
+                         sess_status *st, ens_cluster_room *room);
 /* The ensemble id of user (another user's is not found), as a handle; NULL if none. */
 ens_entry *ens_table_get(ens_table *t, const char *id, const char *user);
 /* Handles of user's ensembles in creation order; caller releases each and frees *out. */

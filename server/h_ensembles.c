@@ -1,6 +1,10 @@
 /* h_ensembles.c -- handlers for the ensemble collection and items: create (202, queued),
  * list, state, result (JSON or CSV), cancel, delete. An ensemble is visible to its user
- * only (another user's id is 404). The spec is jsonensemble.h's, shared with foam-ensemble. */
+ * only (another user's id is 404). The spec is jsonensemble.h's, shared with foam-ensemble.
+ *
+ * Where it runs ("where": "local" or "cluster", with "ranks") is taken off the body before
+ * the spec is read: it is not part of the spec, so the provenance and the result's bytes are
+ * the same wherever it ran. */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -40,12 +44,64 @@ static enum MHD_Result refused(http_req *r, sess_status st, size_t bytes)
     }
 }
 
+/* "where" and "ranks" of body, removed from it: *ranks = 0 (local), the ranks asked for, or
+ * -1 when where is not named (cluster-threshold decides). 0, or -1 after queueing a 422. */
+static int placement(http_req *r, json_t *body, long long *ranks, enum MHD_Result *sent)
+{
+    const srv_config *c = &r->server->cfg;
+    json_t *w = json_object_get(body, "where"), *k = json_object_get(body, "ranks");
+    const char *where = json_string_value(w);
+    if (w && (!where || (strcmp(where, "local") && strcmp(where, "cluster")))) {
+        *sent = http_problem(r, 422, "invalid-field", "'where' must be \"local\" or \"cluster\"");
+        return -1;
+    }
+    bool cluster = where && strcmp(where, "cluster") == 0;
+    if (k && !cluster) {
+        *sent = http_problem(r, 422, "invalid-field", "'ranks' goes with \"where\": \"cluster\"");
+        return -1;
+    }
+    if (cluster && !c->cluster_launcher[0]) {
+        *sent = http_problem(r, 422, "no-cluster",
+                             "this server has no cluster-launcher: ensembles run on its own "
+                             "threads (leave out 'where')");
+        return -1;
+    }
+    if (k && (!json_is_integer(k) || json_integer_value(k) < 1 ||
+              (uint64_t)json_integer_value(k) > c->max_cluster_ranks)) {
+        *sent = http_problem(r, 422, "out-of-range",
+                             "'ranks' must be an integer from 1 to max-cluster-ranks = %llu",
+                             (unsigned long long)c->max_cluster_ranks);
+        return -1;
+    }
+    *ranks = k ? json_integer_value(k) : cluster ? (long long)c->cluster_ranks : w ? 0 : -1;
+    json_object_del(body, "where");
+    json_object_del(body, "ranks");
+    return 0;
+}
+
+static enum MHD_Result cluster_refused(http_req *r, ens_cluster_room room)
+{
+    const srv_config *c = &r->server->cfg;
+    if (room == ENS_CLUSTER_USER)
+        return http_problem(r, 429, "limit-exceeded",
+                            "you run max-cluster-ensembles-per-user = %llu cluster ensembles",
+                            (unsigned long long)c->max_cluster_ensembles_user);
+    return http_problem(r, 503, "limit-exceeded",
+                        "the server runs max-cluster-ensembles = %llu cluster ensembles",
+                        (unsigned long long)c->max_cluster_ensembles);
+}
+
 enum MHD_Result h_ensembles_create(http_req *r)
 {
     srv *sv = r->server;
     enum MHD_Result sent;
     json_t *body = http_body_object(r, false, &sent);
     if (!body) return sent;
+    long long ranks;
+    if (placement(r, body, &ranks, &sent)) {
+        json_decref(body);
+        return sent;
+    }
     ensj_limits lim = {sv->cfg.max_ensemble_replicas, sv->cfg.max_ensemble_times,
                        sv->cfg.max_ensemble_points};
     ensj_spec spec;
@@ -53,7 +109,15 @@ enum MHD_Result h_ensembles_create(http_req *r)
     int rc = ensj_parse(body, &lim, &spec, &e);
     json_decref(body); /* the spec holds its own reference */
     if (rc) return http_problem(r, (unsigned)e.status, e.type, "%s", e.msg);
-    uint64_t limit = cfg_max_cells(&sv->cfg, spec.spec.cls);
+    if (ranks < 0) /* where not named: the size decides */
+        ranks = sv->cfg.cluster_launcher[0] && sv->cfg.cluster_threshold &&
+                        (double)spec.spec.replicas * (double)spec.spec.params.cells >
+                            (double)sv->cfg.cluster_threshold
+                    ? (long long)sv->cfg.cluster_ranks
+                    : 0;
+    /* the daemon's cell limits bound its own memory; foam-ensemble has the model's ceiling */
+    uint64_t limit =
+        ranks ? spec.spec.cls->max_cells_ceiling : cfg_max_cells(&sv->cfg, spec.spec.cls);
     if (spec.spec.params.cells > limit) {
         enum MHD_Result res = http_problem(r, 422, "limit-exceeded",
                                            "cells = %llu exceeds the limit max-cells-%s = %llu",
@@ -65,10 +129,11 @@ enum MHD_Result h_ensembles_create(http_req *r)
     if (!spec.has_seed) spec.spec.params.seed = random_seed();
     spec.spec.max_cells = limit; /* presets that imply their size fail when they start */
     size_t bytes, running;
-    ens_table_bytes(sv->ensembles, &spec, &bytes, &running);
+    ens_table_bytes(sv->ensembles, &spec, ranks > 0, &bytes, &running);
     sess_status st;
-    ens_entry *en = ens_table_add(sv->ensembles, r->user, &spec, &st);
-    if (!en) return refused(r, st, bytes);
+    ens_cluster_room room;
+    ens_entry *en = ens_table_add(sv->ensembles, r->user, &spec, (unsigned)ranks, &st, &room);
+    if (!en) return room != ENS_CLUSTER_OK ? cluster_refused(r, room) : refused(r, st, bytes);
     json_t *o = ens_entry_state(sv->ensembles, en);
     ens_entry_release(sv->ensembles, en);
     if (!o) return MHD_NO; /* it is queued: no answer rather than a 503 that says it is not */

@@ -59,6 +59,10 @@ static const problem_type types[] = {
     {"no-geometry", 422, "No geometry",
      "The session keeps no vertex coordinates, so it has no picture.",
      "Create a network session with \"geometry\": true to use snapshot.svg."},
+    {"no-cluster", 422, "No cluster",
+     "The ensemble asked for \"where\": \"cluster\" but this daemon has no --cluster-launcher, "
+     "so it runs ensembles on its own threads only.",
+     "Leave out 'where' (or send \"local\"), or ask the operator to set cluster-launcher."},
     {"body-too-large", 413, "Body too large", "The request body exceeds --max-body-bytes.",
      "Send a smaller body, or start the daemon with a larger --max-body-bytes."},
     {"unsupported-media-type", 415, "Unsupported media type",

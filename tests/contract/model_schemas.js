@@ -160,6 +160,8 @@ function generate(classes) {
           K: REF('SidesK'),
           paths: REF('Paths'),
           statistics: REF('RecordedStatistics'),
+          where: REF('Where'),
+          ranks: REF('Ranks'),
         },
         opts
       ),

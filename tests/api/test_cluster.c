@@ -1,0 +1,349 @@
+/* test_cluster.c -- cluster ensembles (server/cluster.c) against a real foamd whose
+ * --cluster-launcher is this machine's mpirun (-np 2, --oversubscribe, as root): the result
+ * (JSON and CSV) equals a local run's bytes; the state says where and how many ranks, and
+ * counts every replica; cancel and DELETE end every rank and leave no child; the limits
+ * (ranks, per user) and a launcher that fails; a daemon stopped or killed mid-job takes the
+ * job with it. Without a launcher "where": "cluster" is a 422.
+ *
+ * A skip (77) when foam-ensemble is not built (CMake found no MPI). */
+#include <dirent.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "daemon.h"
+#include "test.h"
+
+/* small: 5 replicas of a meanfield, with paths (every replica's values in the result) */
+static const char spec_small[] =
+    "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":4000,\"replicas\":5,\"seed\":11,"
+    "\"times\":{\"from\":0,\"to\":0.9,\"every\":0.1},\"paths\":true%s}";
+/* long: network replicas of a few tenths of a second each, 40 of them */
+static const char spec_long[] = "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":20000,"
+                                "\"replicas\":40,\"seed\":3,\"times\":[0,0.5,1,2]%s}";
+
+static long create_ens(const char *fmt, const char *where, char *id, json_t **state)
+{
+    char body[512];
+    snprintf(body, sizeof body, fmt, where);
+    test_resp r = call("POST", "/v1/ensembles", body);
+    snprintf(id, 64, "%s", r.status == 202 && r.json ? jstr(r.json, "id") : "");
+    if (state) *state = r.status == 202 ? json_incref(r.json) : NULL;
+    long st = r.status;
+    test_resp_free(&r);
+    return st;
+}
+
+static json_t *get_state(const char *id)
+{
+    char path[128];
+    snprintf(path, sizeof path, "/v1/ensembles/%s", id);
+    test_resp r = call("GET", path, NULL);
+    json_t *j = r.status == 200 ? json_incref(r.json) : NULL;
+    test_resp_free(&r);
+    return j;
+}
+
+/* Poll until it has ended (at most ~120 s: mpirun starts in about a second, slower under
+ * the sanitizers); the final state ("gone" if it is not found). */
+static const char *wait_end(const char *id)
+{
+    static char st[32];
+    snprintf(st, sizeof st, "gone");
+    for (int i = 0; i < 12000; i++) {
+        json_t *j = get_state(id);
+        if (!j) break;
+        snprintf(st, sizeof st, "%s", jstr(j, "state"));
+        json_decref(j);
+        if (strcmp(st, "queued") && strcmp(st, "running")) break;
+        sleep_ms(10);
+    }
+    return st;
+}
+
+/* Poll until at least n replicas are done (at most ~120 s). */
+static bool wait_replicas(const char *id, long n)
+{
+    for (int i = 0; i < 12000; i++) {
+        json_t *j = get_state(id);
+        long done = j ? jint(j, "replicas_done") : -1;
+        bool running = j && strcmp(jstr(j, "state"), "running") == 0;
+        json_decref(j);
+        if (done >= n) return true;
+        if (!running) return false;
+        sleep_ms(10);
+    }
+    return false;
+}
+
+static test_resp get_result(const char *id, const char *query)
+{
+    char path[128];
+    snprintf(path, sizeof path, "/v1/ensembles/%s/result%s", id, query);
+    return call("GET", path, NULL);
+}
+
+/* Processes whose command line holds needle (the ranks of one job hold its spec file's
+ * name), and children of pid (zombies included) when pid > 0. */
+static int count_procs(const char *needle, pid_t parent)
+{
+    DIR *d = opendir("/proc");
+    int n = 0;
+    struct dirent *de;
+    while (d && (de = readdir(d))) {
+        if (de->d_name[0] < '0' || de->d_name[0] > '9') continue;
+        char path[300], buf[4096];
+        snprintf(path, sizeof path, "/proc/%s/%s", de->d_name, needle ? "cmdline" : "stat");
+        FILE *f = fopen(path, "r");
+        if (!f) continue;
+        size_t k = fread(buf, 1, sizeof buf - 1, f);
+        fclose(f);
+        for (size_t i = 0; i < k; i++)
+            if (buf[i] == '\0') buf[i] = ' ';
+        buf[k] = '\0';
+        if (needle) {
+            n += strstr(buf, needle) != NULL;
+        } else { /* "pid (comm) state ppid ...": the ppid after the last ')' */
+            char *p = strrchr(buf, ')');
+            int ppid = 0;
+            char s;
+            if (p && sscanf(p + 1, " %c %d", &s, &ppid) == 2 && ppid == parent) n++;
+        }
+    }
+    if (d) closedir(d);
+    return n;
+}
+
+/* Wait (at most ~20 s) until no process holds the job's spec file name; true if none. */
+static bool ranks_gone(const char *id)
+{
+    char needle[80];
+    snprintf(needle, sizeof needle, "%s.json", id);
+    for (int i = 0; i < 200; i++) {
+        if (count_procs(needle, 0) == 0) return true;
+        sleep_ms(100);
+    }
+    return false;
+}
+
+static bool no_children(pid_t daemon)
+{
+    for (int i = 0; i < 100; i++) {
+        if (count_procs(NULL, daemon) == 0) return true;
+        sleep_ms(100);
+    }
+    return false;
+}
+
+/* ---- without a launcher ---- */
+
+static void test_no_launcher(void)
+{
+    char body[512];
+    snprintf(body, sizeof body, spec_small, ",\"where\":\"cluster\"");
+    test_resp r = call("POST", "/v1/ensembles", body);
+    check_problem(&r, 422, "cluster without a launcher");
+    CHECK(strstr(r.body, "no-cluster") != NULL);
+    test_resp_free(&r);
+    snprintf(body, sizeof body, spec_small, ",\"where\":\"moon\"");
+    expect_problem("POST", "/v1/ensembles", body, 422);
+    snprintf(body, sizeof body, spec_small, ",\"ranks\":2");
+    expect_problem("POST", "/v1/ensembles", body, 422);
+    /* "local" is accepted and runs here */
+    char id[64];
+    json_t *st;
+    CHECK(create_ens(spec_small, ",\"where\":\"local\"", id, &st) == 202);
+    CHECK(st && strcmp(jstr(st, "where"), "local") == 0 && !json_object_get(st, "ranks"));
+    json_decref(st);
+    CHECK(strcmp(wait_end(id), "done") == 0);
+}
+
+/* ---- with mpirun ---- */
+
+/* The same spec locally and on 2 ranks: the same bytes, JSON and CSV. */
+static void test_same_bytes(void)
+{
+    char loc[64], clu[64];
+    json_t *st;
+    CHECK(create_ens(spec_small, "", loc, NULL) == 202);
+    CHECK(create_ens(spec_small, ",\"where\":\"cluster\",\"ranks\":2", clu, &st) == 202);
+    CHECK(st && strcmp(jstr(st, "where"), "cluster") == 0 && jint(st, "ranks") == 2 &&
+          strcmp(jstr(st, "state"), "running") == 0);
+    json_decref(st);
+    CHECK(strcmp(wait_end(loc), "done") == 0);
+    CHECKF(strcmp(wait_end(clu), "done") == 0, "cluster ensemble ended %s", wait_end(clu));
+    st = get_state(clu);
+    CHECK(st && jint(st, "replicas_done") == 5 && jint(st, "points_done") == 5 * 10);
+    CHECK(st && jnum(st, "eta_seconds") == 0);
+    json_decref(st);
+    test_resp a = get_result(loc, ""), b = get_result(clu, "");
+    CHECK(a.status == 200 && b.status == 200);
+    CHECKF(a.len == b.len && a.len > 0 && memcmp(a.body, b.body, a.len) == 0,
+           "cluster result differs from the local one (%zu vs %zu bytes)", b.len, a.len);
+    CHECK(strstr(a.body, "\"paths\":[") != NULL);
+    test_resp_free(&a);
+    test_resp_free(&b);
+    a = get_result(loc, "?format=csv");
+    b = get_result(clu, "?format=csv");
+    CHECK(a.status == 200 && b.status == 200 && strncmp(b.ctype, "text/csv", 8) == 0);
+    CHECK(a.len == b.len && a.len > 0 && memcmp(a.body, b.body, a.len) == 0);
+    test_resp_free(&a);
+    test_resp_free(&b);
+    /* one rank too */
+    CHECK(create_ens(spec_small, ",\"where\":\"cluster\",\"ranks\":1", clu, NULL) == 202);
+    CHECK(strcmp(wait_end(clu), "done") == 0);
+    a = get_result(loc, "");
+    b = get_result(clu, "");
+    CHECK(a.len == b.len && a.len > 0 && memcmp(a.body, b.body, a.len) == 0);
+    test_resp_free(&a);
+    test_resp_free(&b);
+    CHECK(no_children(D.pid));
+}
+
+/* Cancel and DELETE while the ranks run: every rank ends, no child is left. */
+static void test_cancel_delete(void)
+{
+    char id[64], path[128];
+    CHECK(create_ens(spec_long, ",\"where\":\"cluster\",\"ranks\":2", id, NULL) == 202);
+    CHECK(wait_replicas(id, 1));
+    /* the per-user limit (1 here) counts the running one */
+    char other[64];
+    CHECK(create_ens(spec_long, ",\"where\":\"cluster\"", other, NULL) == 429);
+    snprintf(path, sizeof path, "/v1/ensembles/%s/cancel", id);
+    test_resp r = call("POST", path, NULL);
+    CHECK(r.status == 202);
+    test_resp_free(&r);
+    CHECK(strcmp(wait_end(id), "cancelled") == 0);
+    CHECK(ranks_gone(id));
+    CHECK(no_children(D.pid));
+    json_t *st = get_state(id);
+    CHECK(st && jint(st, "replicas_done") < 40);
+    json_decref(st);
+
+    CHECK(create_ens(spec_long, ",\"where\":\"cluster\",\"ranks\":2", id, NULL) == 202);
+    CHECK(wait_replicas(id, 1));
+    snprintf(path, sizeof path, "/v1/ensembles/%s", id);
+    r = call("DELETE", path, NULL);
+    CHECK(r.status == 204);
+    test_resp_free(&r);
+    CHECK(ranks_gone(id));
+    CHECK(no_children(D.pid));
+}
+
+static void test_limits_threshold(void)
+{
+    char body[512], id[64];
+    snprintf(body, sizeof body, spec_small, ",\"where\":\"cluster\",\"ranks\":9");
+    expect_problem("POST", "/v1/ensembles", body, 422); /* max-cluster-ranks = 4 */
+    snprintf(body, sizeof body, spec_small, ",\"where\":\"cluster\",\"ranks\":0");
+    expect_problem("POST", "/v1/ensembles", body, 422);
+    snprintf(body, sizeof body, spec_small, ",\"where\":\"cluster\",\"ranks\":\"2\"");
+    expect_problem("POST", "/v1/ensembles", body, 422);
+    /* cluster-threshold = 100000: 5 x 4000 stays here, 40 x 20000 goes out (on
+     * cluster-ranks = 2), and "local" keeps it here */
+    json_t *st;
+    CHECK(create_ens(spec_small, "", id, &st) == 202);
+    CHECK(st && strcmp(jstr(st, "where"), "local") == 0);
+    json_decref(st);
+    CHECK(strcmp(wait_end(id), "done") == 0);
+    CHECK(create_ens(spec_long, "", id, &st) == 202);
+    CHECK(st && strcmp(jstr(st, "where"), "cluster") == 0 && jint(st, "ranks") == 2);
+    json_decref(st);
+    char path[128];
+    snprintf(path, sizeof path, "/v1/ensembles/%s", id);
+    test_resp r = call("DELETE", path, NULL);
+    CHECK(r.status == 204);
+    test_resp_free(&r);
+    CHECK(ranks_gone(id));
+    CHECK(create_ens(spec_long, ",\"where\":\"local\"", id, &st) == 202);
+    CHECK(st && strcmp(jstr(st, "where"), "local") == 0);
+    json_decref(st);
+    snprintf(path, sizeof path, "/v1/ensembles/%s", id);
+    r = call("DELETE", path, NULL);
+    CHECK(r.status == 204);
+    test_resp_free(&r);
+}
+
+/* A daemon stopped mid-job ends it; one killed mid-job too (mpirun loses its pipes). */
+static void test_daemon_end(const char *const *args)
+{
+    for (int kill9 = 0; kill9 < 2; kill9++) {
+        CHECK(daemon_start(&D, args, NULL) == 0);
+        char id[64];
+        CHECK(create_ens(spec_long, ",\"where\":\"cluster\",\"ranks\":2", id, NULL) == 202);
+        CHECK(wait_replicas(id, 1));
+        if (kill9) {
+            kill(D.pid, SIGKILL);
+            daemon_stop(&D); /* reaps it */
+        } else {
+            CHECK(daemon_stop(&D) == 0);
+        }
+        CHECKF(ranks_gone(id), "ranks left after the daemon %s", kill9 ? "was killed" : "stopped");
+    }
+}
+
+static void test_failing_launcher(const char *launcher)
+{
+    const char *args[] = {"--cluster-launcher", launcher, "--cluster-program",
+                          "/nonexistent/foam-ensemble", NULL};
+    CHECK(daemon_start(&D, args, NULL) == 0);
+    char id[64];
+    CHECK(create_ens(spec_small, ",\"where\":\"cluster\"", id, NULL) == 202);
+    CHECK(strcmp(wait_end(id), "failed") == 0);
+    json_t *st = get_state(id);
+    CHECKF(st && strstr(jstr(st, "error"), "launcher exited with status"), "error: %s",
+           st ? jstr(st, "error") : "?");
+    json_decref(st);
+    CHECK(daemon_stop(&D) == 0);
+    /* a launcher that is not there */
+    const char *bad[] = {"--cluster-launcher", "/nonexistent/mpirun -np {ranks}", NULL};
+    CHECK(daemon_start(&D, bad, NULL) == 0);
+    CHECK(create_ens(spec_small, ",\"where\":\"cluster\"", id, NULL) == 202);
+    CHECK(strcmp(wait_end(id), "failed") == 0);
+    st = get_state(id);
+    CHECKF(st && strstr(jstr(st, "error"), "cannot start"), "error: %s",
+           st ? jstr(st, "error") : "?");
+    json_decref(st);
+    CHECK(daemon_stop(&D) == 0);
+}
+
+int main(void)
+{
+    CHECK(daemon_start(&D, NULL, NULL) == 0);
+    test_no_launcher();
+    CHECK(daemon_stop(&D) == 0);
+#if !defined(FOAM_ENSEMBLE_PATH) || !defined(MPIEXEC_PATH)
+    printf("SKIPPED: foam-ensemble is not built (CMake found no MPI): no cluster launcher\n");
+    return TEST_DONE() ? 1 : 77;
+#else
+    /* Open MPI never frees its own start-up allocations: no leak check of the ranks (the
+     * daemon's own are still checked: it is not started through env) */
+    char launcher[1024];
+    snprintf(launcher, sizeof launcher,
+             "env ASAN_OPTIONS=detect_leaks=0 %s --allow-run-as-root --oversubscribe -np {ranks}",
+             MPIEXEC_PATH);
+    const char *args[] = {"--cluster-launcher",
+                          launcher,
+                          "--cluster-program",
+                          FOAM_ENSEMBLE_PATH,
+                          "--max-cluster-ranks",
+                          "4",
+                          "--max-cluster-ensembles-per-user",
+                          "1",
+                          "--cluster-threshold",
+                          "100000",
+                          "--cluster-grace-ms",
+                          "10000",
+                          NULL};
+    CHECK(daemon_start(&D, args, NULL) == 0);
+    test_same_bytes();
+    test_cancel_delete();
+    test_limits_threshold();
+    CHECK(daemon_stop(&D) == 0);
+    test_daemon_end(args);
+    test_failing_launcher(launcher);
+    return TEST_DONE();
+#endif
+}

@@ -230,6 +230,11 @@ if(TARGET foam-ensemble AND TARGET test_cluster)
 endif()
 if(TARGET test_cluster)
   set_tests_properties(api/test_cluster PROPERTIES LABELS "api;mpi" SKIP_RETURN_CODE 77)
+  # the same through srun on a one-node Slurm cluster the test starts (a skip, 77, saying why)
+  add_test(NAME api/test_cluster_slurm COMMAND test_cluster slurm)
+  set_tests_properties(api/test_cluster_slurm PROPERTIES LABELS "api;mpi;slurm" TIMEOUT 600
+    SKIP_RETURN_CODE 77 ENVIRONMENT FOAMD_CONTRACT_LOG=${FOAM_CONTRACT_LOG}
+    FIXTURES_REQUIRED contract_clean FIXTURES_SETUP contract_log)
 endif()
 # the same, run as "test_ensembles mpi": a skip (77) when foam-ensemble is not built
 if(TARGET test_ensembles)

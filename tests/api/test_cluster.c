@@ -5,12 +5,21 @@
  * (ranks, per user) and a launcher that fails; a daemon stopped or killed mid-job takes the
  * job with it. Without a launcher "where": "cluster" is a 422.
  *
- * A skip (77) when foam-ensemble is not built (CMake found no MPI). */
+ * A skip (77) when foam-ensemble is not built (CMake found no MPI).
+ *
+ * "test_cluster slurm" (ctest api/test_cluster_slurm): the same through srun on a real
+ * one-node Slurm cluster on localhost that the test starts in the foreground (munged -F,
+ * slurmctld -D, slurmd -D, with a private key, configuration and state in a temporary
+ * directory, ports from the test's pid): the result's bytes, cancel and DELETE. A skip (77)
+ * that says what stops it when Slurm is not installed or does not come up. */
 #include <dirent.h>
+#include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "daemon.h"
@@ -309,8 +318,205 @@ static void test_failing_launcher(const char *launcher)
     CHECK(daemon_stop(&D) == 0);
 }
 
-int main(void)
+/* ---- a one-node Slurm cluster on localhost ---- */
+
+typedef struct slurm {
+    char dir[64];
+    pid_t munged, ctld, slurmd;
+} slurm;
+
+/* Start argv in the background with its output in dir/log; its pid or -1. */
+static pid_t start_bg(char *const *argv, const char *log)
 {
+    pid_t pid = fork();
+    if (pid == 0) {
+        int fd = open(log, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+        if (fd >= 0) {
+            dup2(fd, 1);
+            dup2(fd, 2);
+        }
+        execvp(argv[0], argv);
+        _exit(127);
+    }
+    return pid;
+}
+
+static void stop_bg(pid_t *pid)
+{
+    if (*pid <= 0) return;
+    kill(*pid, SIGTERM);
+    for (int i = 0; i < 100 && waitpid(*pid, NULL, WNOHANG) == 0; i++)
+        sleep_ms(100);
+    if (waitpid(*pid, NULL, WNOHANG) == 0) {
+        kill(*pid, SIGKILL);
+        waitpid(*pid, NULL, 0);
+    }
+    *pid = 0;
+}
+
+static bool on_path(const char *prog)
+{
+    const char *path = getenv("PATH");
+    char buf[4096];
+    snprintf(buf, sizeof buf, "%s:/usr/sbin:/sbin", path ? path : "/usr/bin:/bin");
+    for (char *save, *d = strtok_r(buf, ":", &save); d; d = strtok_r(NULL, ":", &save)) {
+        char f[4200];
+        snprintf(f, sizeof f, "%s/%s", d, prog);
+        if (access(f, X_OK) == 0) return true;
+    }
+    return false;
+}
+
+/* The last line of file (for a skip's reason). */
+static void last_line(const char *file, char *out, size_t cap)
+{
+    FILE *f = fopen(file, "r");
+    char line[512];
+    snprintf(out, cap, "(no output)");
+    while (f && fgets(line, sizeof line, f))
+        if (line[0] != '\n') {
+            line[strcspn(line, "\n")] = '\0';
+            snprintf(out, cap, "%s", line);
+        }
+    if (f) fclose(f);
+}
+
+static void slurm_stop(slurm *s)
+{
+    stop_bg(&s->slurmd);
+    stop_bg(&s->ctld);
+    stop_bg(&s->munged);
+    char cmd[128];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", s->dir);
+    if (s->dir[0] && system(cmd) != 0) fprintf(stderr, "could not remove %s\n", s->dir);
+}
+
+/* Write the key and configuration, start the three daemons, wait until the node is idle.
+ * 0, or 77 with why printed. */
+static int slurm_start(slurm *s)
+{
+    const char *progs[] = {"munged", "slurmctld", "slurmd", "srun", "sinfo"};
+    for (size_t i = 0; i < sizeof progs / sizeof *progs; i++)
+        if (!on_path(progs[i])) {
+            printf("SKIPPED: %s is not installed (scripts/install-test-deps installs munge, "
+                   "slurmctld, slurmd and slurm-client)\n",
+                   progs[i]);
+            return 77;
+        }
+    snprintf(s->dir, sizeof s->dir, "/tmp/foam-slurm-XXXXXX");
+    if (!mkdtemp(s->dir)) return 77;
+    chmod(s->dir, 0755); /* munged wants its socket's directory reachable */
+    char f[256], key[128];
+    snprintf(key, sizeof key, "%s/munge.key", s->dir);
+    int fd = open(key, O_WRONLY | O_CREAT | O_TRUNC, 0600), rnd = open("/dev/urandom", O_RDONLY);
+    unsigned char k[1024];
+    CHECK(fd >= 0 && rnd >= 0 && read(rnd, k, sizeof k) == (ssize_t)sizeof k &&
+          write(fd, k, sizeof k) == (ssize_t)sizeof k);
+    close(fd);
+    close(rnd);
+    int port = 20000 + (int)(getpid() % 10000) * 2;
+    long cpus = sysconf(_SC_NPROCESSORS_ONLN);
+    snprintf(f, sizeof f, "%s/slurm.conf", s->dir);
+    FILE *c = fopen(f, "w");
+    CHECK(c != NULL);
+    if (!c) return 77;
+    fprintf(c,
+            "ClusterName=foamtest\nSlurmctldHost=localhost\nSlurmctldPort=%d\nSlurmdPort=%d\n"
+            "AuthType=auth/munge\nCredType=cred/munge\nAuthInfo=socket=%s/munge.sock\n"
+            "SlurmUser=root\nSlurmdUser=root\nStateSaveLocation=%s\nSlurmdSpoolDir=%s\n"
+            "SlurmctldPidFile=%s/slurmctld.pid\nSlurmdPidFile=%s/slurmd.pid\n"
+            "ProctrackType=proctrack/pgid\nTaskPlugin=task/none\nSelectType=select/cons_tres\n"
+            "SelectTypeParameters=CR_Core\nSchedulerType=sched/builtin\nMpiDefault=none\n"
+            "ReturnToService=2\nJobAcctGatherType=jobacct_gather/none\n"
+            "AccountingStorageType=accounting_storage/none\n"
+            "NodeName=localhost NodeHostname=localhost CPUs=%ld State=UNKNOWN\n"
+            "PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP\n",
+            port, port + 1, s->dir, s->dir, s->dir, s->dir, s->dir, cpus > 0 ? cpus : 1);
+    fclose(c);
+    setenv("SLURM_CONF", f, 1); /* for sinfo here, and srun under the daemon */
+    char sock[128], pidf[128], logf[128], seed[128], log[3][128];
+    snprintf(sock, sizeof sock, "--socket=%s/munge.sock", s->dir);
+    snprintf(pidf, sizeof pidf, "--pid-file=%s/munged.pid", s->dir);
+    snprintf(logf, sizeof logf, "--log-file=%s/munged.log", s->dir);
+    snprintf(seed, sizeof seed, "--seed-file=%s/munged.seed", s->dir);
+    char keyarg[160];
+    snprintf(keyarg, sizeof keyarg, "--key-file=%s", key);
+    for (int i = 0; i < 3; i++)
+        snprintf(log[i], sizeof log[i], "%s/%s.out", s->dir,
+                 (const char *[]){"munged", "slurmctld", "slurmd"}[i]);
+    char *m[] = {"munged", "-F", "--force", keyarg, sock, pidf, logf, seed, NULL};
+    char *ct[] = {"slurmctld", "-D", "-f", f, NULL};
+    char *sd[] = {"slurmd", "-D", "-f", f, "-N", "localhost", NULL};
+    s->munged = start_bg(m, log[0]);
+    sleep_ms(500);
+    s->ctld = start_bg(ct, log[1]);
+    s->slurmd = start_bg(sd, log[2]);
+    pid_t *pids[] = {&s->munged, &s->ctld, &s->slurmd};
+    for (int i = 0; i < 600; i++) { /* up to 60 s */
+        for (int k = 0; k < 3; k++)
+            if (waitpid(*pids[k], NULL, WNOHANG) == *pids[k]) {
+                char why[512];
+                last_line(log[k], why, sizeof why);
+                *pids[k] = 0;
+                printf("SKIPPED: %s could not run here: %s\n",
+                       (const char *[]){"munged", "slurmctld", "slurmd"}[k], why);
+                slurm_stop(s);
+                return 77;
+            }
+        FILE *p = popen("sinfo -h -o %t 2>/dev/null", "r");
+        char st[64] = "";
+        if (p) {
+            if (!fgets(st, sizeof st, p)) st[0] = '\0';
+            pclose(p);
+        }
+        if (strncmp(st, "idle", 4) == 0) return 0;
+        sleep_ms(100);
+    }
+    char why[512];
+    last_line(log[2], why, sizeof why);
+    printf("SKIPPED: the Slurm node did not become idle within 60 s (slurmd: %s)\n", why);
+    slurm_stop(s);
+    return 77;
+}
+
+/* srun as the launcher: the same bytes, cancel and DELETE end every rank. */
+static int test_slurm(void)
+{
+#if !defined(FOAM_ENSEMBLE_PATH)
+    printf("SKIPPED: foam-ensemble is not built (CMake found no MPI)\n");
+    return 77;
+#else
+    slurm s = {0};
+    int rc = slurm_start(&s);
+    if (rc) return rc;
+    /* --mpi=pmix: Open MPI's ranks find each other through Slurm's PMIx; --overcommit: two
+     * ranks even on a one-CPU node */
+    const char *args[] = {"--cluster-launcher",
+                          "env ASAN_OPTIONS=detect_leaks=0 srun --mpi=pmix --overcommit -n {ranks}",
+                          "--cluster-program",
+                          FOAM_ENSEMBLE_PATH,
+                          "--max-cluster-ensembles-per-user",
+                          "1",
+                          NULL};
+    CHECK(daemon_start(&D, args, NULL) == 0);
+    test_same_bytes();
+    test_cancel_delete();
+    CHECK(daemon_stop(&D) == 0);
+    FILE *p = popen("squeue -h 2>/dev/null | wc -l", "r");
+    int jobs = -1;
+    if (p) {
+        if (fscanf(p, "%d", &jobs) != 1) jobs = -1;
+        pclose(p);
+    }
+    CHECKF(jobs == 0, "%d Slurm jobs left", jobs);
+    slurm_stop(&s);
+    return TEST_DONE();
+#endif
+}
+
+int main(int argc, char **argv)
+{
+    if (argc > 1 && strcmp(argv[1], "slurm") == 0) return test_slurm();
     CHECK(daemon_start(&D, NULL, NULL) == 0);
     test_no_launcher();
     CHECK(daemon_stop(&D) == 0);

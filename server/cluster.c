@@ -41,7 +41,7 @@ typedef struct cl_argv {
     int n;
 } cl_argv;
 
-/* Split launcher at blanks into a->words, {ranks} replaced by ranks (0: left as it is). */
+/* Split launcher at blanks into a->words, {ranks} replaced by ranks. */
 static int split(const char *launcher, unsigned ranks, cl_argv *a, char *err, size_t errlen)
 {
     a->n = 0;
@@ -56,7 +56,7 @@ static int split(const char *launcher, unsigned ranks, cl_argv *a, char *err, si
         char *w = a->words[a->n];
         size_t k = 0;
         while (*p && *p != ' ' && *p != '\t') {
-            if (ranks && strncmp(p, "{ranks}", 7) == 0) {
+            if (strncmp(p, "{ranks}", 7) == 0) {
                 int m = snprintf(w + k, sizeof a->words[0] - k, "%u", ranks);
                 k += m > 0 ? (size_t)m : 0;
                 p += 7;
@@ -78,15 +78,6 @@ static int split(const char *launcher, unsigned ranks, cl_argv *a, char *err, si
         return -1;
     }
     return 0;
-}
-
-int cl_check_launcher(const char *launcher, char *err, size_t errlen)
-{
-    cl_argv *a = malloc(sizeof *a);
-    int rc = a ? split(launcher, 0, a, err, errlen) : -1;
-    if (!a) snprintf(err, errlen, "out of memory");
-    free(a);
-    return rc;
 }
 
 /* foam-ensemble's path: the setting, or the file beside this executable. */

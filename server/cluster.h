@@ -20,10 +20,8 @@
 
 #include <stdatomic.h>
 
-/* Check that the launcher setting splits into a command (at most CL_MAX_ARGS words, each
- * under 256 bytes). 0, or -1 with a message. */
+/* Most words of the launcher setting (each under 256 bytes); more fails the job, saying so. */
 #define CL_MAX_ARGS 64
-int cl_check_launcher(const char *launcher, char *err, size_t errlen);
 
 /* The directory spec files go to: DIR/cluster under --data-dir, else a new private
  * directory under $TMPDIR (or /tmp), made 0700. 0, or -1 with a message. cl_workdir_close

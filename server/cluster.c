@@ -8,6 +8,7 @@
  * pipe ends (which would hold them open after this launcher ends). */
 #include "cluster.h"
 
+#include <dirent.h>
 #include <errno.h>
 #include <fcntl.h>
 #include <limits.h>
@@ -96,6 +97,26 @@ static int program_path(const srv_config *cfg, char *out, size_t cap)
 
 /* ---- the work directory and the spec file ---- */
 
+/* Spec files left in dir are jobs a daemon was running when it was killed (a job removes its
+ * own when it ends, and a daemon that stops ends its jobs first): say so, and remove them. */
+static void forget_stale(const char *dir)
+{
+    DIR *d = opendir(dir);
+    struct dirent *de;
+    while (d && (de = readdir(d))) {
+        size_t n = strlen(de->d_name);
+        if (n < 6 || strcmp(de->d_name + n - 5, ".json") != 0) continue;
+        fprintf(stderr,
+                "foamd: cluster ensemble %.*s was running when foamd was last killed; it is not "
+                "followed again (its launcher ends when it loses foamd's pipes)\n",
+                (int)(n - 5), de->d_name);
+        char path[4200];
+        snprintf(path, sizeof path, "%s/%s", dir, de->d_name);
+        unlink(path);
+    }
+    if (d) closedir(d);
+}
+
 int cl_workdir_open(const srv_config *cfg, char *dir, size_t cap, bool *is_private, char *err,
                     size_t errlen)
 {
@@ -109,6 +130,7 @@ int cl_workdir_open(const srv_config *cfg, char *dir, size_t cap, bool *is_priva
             snprintf(err, errlen, "cannot make %s: %s", dir, strerror(errno));
             return -1;
         }
+        forget_stale(dir);
         return 0;
     }
     const char *tmp = getenv("TMPDIR");

@@ -275,11 +275,23 @@ static void test_limits_threshold(void)
     test_resp_free(&r);
 }
 
-/* A daemon stopped mid-job ends it; one killed mid-job too (mpirun loses its pipes). */
+/* A daemon stopped mid-job ends it; one killed mid-job too (mpirun loses its pipes), and
+ * with --data-dir the next start forgets the job's spec file, saying so in its log. */
 static void test_daemon_end(const char *const *args)
 {
+    char dir[] = "/tmp/foam-cluster-data-XXXXXX";
+    CHECK(mkdtemp(dir) != NULL);
+    const char *with_dir[40];
+    size_t n = 0;
+    while (args[n] && n < 36) {
+        with_dir[n] = args[n];
+        n++;
+    }
+    with_dir[n] = "--data-dir";
+    with_dir[n + 1] = dir;
+    with_dir[n + 2] = NULL;
     for (int kill9 = 0; kill9 < 2; kill9++) {
-        CHECK(daemon_start(&D, args, NULL) == 0);
+        CHECK(daemon_start(&D, kill9 ? with_dir : args, NULL) == 0);
         char id[64];
         CHECK(create_ens(spec_long, ",\"where\":\"cluster\",\"ranks\":2", id, NULL) == 202);
         CHECK(wait_replicas(id, 1));
@@ -290,7 +302,17 @@ static void test_daemon_end(const char *const *args)
             CHECK(daemon_stop(&D) == 0);
         }
         CHECKF(ranks_gone(id), "ranks left after the daemon %s", kill9 ? "was killed" : "stopped");
+        if (!kill9) continue;
+        char spec[160];
+        snprintf(spec, sizeof spec, "%s/cluster/%s.json", dir, id);
+        CHECK(access(spec, F_OK) == 0); /* left by the killed daemon */
+        CHECK(daemon_start(&D, with_dir, NULL) == 0);
+        CHECK(access(spec, F_OK) != 0); /* forgotten at the start */
+        CHECK(daemon_stop(&D) == 0);
     }
+    char cmd[128];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    CHECK(system(cmd) == 0);
 }
 
 static void test_failing_launcher(const char *launcher)

@@ -29,9 +29,9 @@
 static const char spec_small[] =
     "{\"model\":\"meanfield\",\"preset\":\"hex\",\"cells\":4000,\"replicas\":5,\"seed\":11,"
     "\"times\":{\"from\":0,\"to\":0.9,\"every\":0.1},\"paths\":true%s}";
-/* long: network replicas of a few tenths of a second each, 40 of them */
+/* long: network replicas of a tenth of a second or more each, 1000 of them (minutes) */
 static const char spec_long[] = "{\"model\":\"network\",\"preset\":\"voronoi\",\"cells\":20000,"
-                                "\"replicas\":40,\"seed\":3,\"times\":[0,0.5,1,2]%s}";
+                                "\"replicas\":1000,\"seed\":3,\"times\":[0,0.5,1,2]%s}";
 
 static long create_ens(const char *fmt, const char *where, char *id, json_t **state)
 {
@@ -228,7 +228,7 @@ static void test_cancel_delete(void)
     CHECK(ranks_gone(id));
     CHECK(no_children(D.pid));
     json_t *st = get_state(id);
-    CHECK(st && jint(st, "replicas_done") < 40);
+    CHECK(st && jint(st, "replicas_done") < 1000);
     json_decref(st);
 
     CHECK(create_ens(spec_long, ",\"where\":\"cluster\",\"ranks\":2", id, NULL) == 202);
@@ -250,7 +250,7 @@ static void test_limits_threshold(void)
     expect_problem("POST", "/v1/ensembles", body, 422);
     snprintf(body, sizeof body, spec_small, ",\"where\":\"cluster\",\"ranks\":\"2\"");
     expect_problem("POST", "/v1/ensembles", body, 422);
-    /* cluster-threshold = 100000: 5 x 4000 stays here, 40 x 20000 goes out (on
+    /* cluster-threshold = 100000: 5 x 4000 stays here, 1000 x 20000 goes out (on
      * cluster-ranks = 2), and "local" keeps it here */
     json_t *st;
     CHECK(create_ens(spec_small, "", id, &st) == 202);

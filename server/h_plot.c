@@ -640,7 +640,7 @@ static enum MHD_Result session_plot(http_req *r, bool csv)
     }
     sess_view v;
     bool none = false;
-    size_t len;
+    size_t len = 0; /* vrc != 0: no text, and no length */
     int vrc = sess_view_get(s, &v);
     j->owned = vrc ? NULL : sess_series_text(s, false, &len, &none);
     j->text[0] = j->owned;

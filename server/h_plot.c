@@ -554,15 +554,8 @@ static enum MHD_Result plot_answer(http_req *r)
 {
     plot_job *j = r->wjob;
     r->wjob = NULL;
-    srv *sv = r->server;
-    sess_table_unreserve_bytes(sv->table, j->reserved);
-    enum MHD_Result res;
-    if (j->status) {
-        h_render_end(sv);
-        res = http_problem(r, j->status, j->slug, "%s", j->msg);
-    } else {
-        res = h_send_picture(r, j->csv ? "text/csv; charset=utf-8" : "image/svg+xml", &j->out);
-    }
+    enum MHD_Result res =
+        h_send_drawing(r, j->reserved, j->status, j->slug, j->msg, j->csv, &j->out);
     job_free(j);
     return res;
 }

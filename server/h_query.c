@@ -98,6 +98,18 @@ enum MHD_Result h_send_picture(http_req *r, const char *ctype, model_buf *b)
     return http_raw_then(r, 200, ctype, data, len, render_done, h);
 }
 
+enum MHD_Result h_send_drawing(http_req *r, size_t reserved, int status, const char *slug,
+                               const char *msg, bool csv, model_buf *out)
+{
+    srv *sv = r->server;
+    sess_table_unreserve_bytes(sv->table, reserved);
+    if (status) {
+        h_render_end(sv);
+        return http_problem(r, status, slug, "%s", msg);
+    }
+    return h_send_picture(r, csv ? "text/csv; charset=utf-8" : "image/svg+xml", out);
+}
+
 /* Draw s and send it, the picture counted as above; the render slot passes to the answer. */
 static enum MHD_Result send_snapshot(http_req *r, session *s)
 {

@@ -123,6 +123,11 @@ int h_series_attach(http_req *r, session *s, struct sess_series *ser, size_t byt
 bool h_render_begin(http_req *r, enum MHD_Result *sent);
 void h_render_end(srv *sv);
 enum MHD_Result h_send_picture(http_req *r, const char *ctype, model_buf *b);
+/* The answer of a drawing job that ran off the workers (plots, snapshot grids): gives back the
+ * job's reserved bytes, then sends out (CSV or SVG) with h_send_picture or, when status is
+ * not 0, the problem status/slug/msg and ends the render. */
+enum MHD_Result h_send_drawing(http_req *r, size_t reserved, int status, const char *slug,
+                               const char *msg, bool csv, model_buf *out);
 /* Run fn(job) in a thread of its own (the HTTP worker is free meanwhile; fn calls
  * http_wake(r) when done and then sess_table_job_end); answer(r) answers (h_plot.c). */
 enum MHD_Result h_render_async(http_req *r, void *(*fn)(void *), void *job,
